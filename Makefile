@@ -1,0 +1,64 @@
+# meshlab-featreg: set-up, build, tests, demo. Everything goes into this folder (.venv, .cache,
+# build, out); system packages are installed by scripts/install_system_deps.sh when run as root.
+SHELL := /bin/bash
+PYTHON ?= python3
+VENV := .venv
+PY := $(VENV)/bin/python
+BUILD := build
+MESHLAB_SRC_DIR = $(shell $(PYTHON) scripts/fetch_meshlab_headers.py)
+
+.PHONY: setup system-deps venv headers meshes build install meshlab-plugin test test-core test-python demo bench clean
+
+## setup: everything the project needs, into .venv (Debian packages too when run as root)
+setup: system-deps venv headers meshes install
+
+system-deps:
+	@bash scripts/install_system_deps.sh
+
+venv: $(VENV)/.deps-stamp
+$(VENV)/.deps-stamp: requirements-dev.txt
+	test -x $(PY) || $(PYTHON) -m venv $(VENV)
+	$(PY) -m pip install -q --upgrade pip
+	$(PY) -m pip install -q -r requirements-dev.txt
+	touch $@
+
+headers:
+	@$(PYTHON) scripts/fetch_meshlab_headers.py >/dev/null
+
+meshes:
+	@bash sample_meshes/fetch_registry_meshes.sh
+
+## install: build the double (pymeshlab) plugin and install the package into .venv
+install: venv headers
+	FEATREG_BUILD_DIR=$(CURDIR)/$(BUILD)/double $(PY) -m pip install -q --no-build-isolation --no-deps .
+
+## build: core unit tests and both plugin variants
+build: install meshlab-plugin
+	cmake --build $(BUILD)/double
+
+## meshlab-plugin: the float variant for MeshLab 2025.07 desktop, copied to dist/meshlab-desktop/
+meshlab-plugin: headers
+	cmake -S filters -B $(BUILD)/float -G Ninja -DCMAKE_BUILD_TYPE=Release -DFEATREG_PRECISION=float \
+	  -DFEATREG_TESTS=OFF -DMESHLAB_SRC=$(MESHLAB_SRC_DIR) >/dev/null
+	cmake --build $(BUILD)/float
+	mkdir -p dist/meshlab-desktop && cp $(BUILD)/float/libfilter_featreg.so dist/meshlab-desktop/
+
+## test: set up everything, then run the C++ unit tests and the pytest suite
+test: setup build test-core test-python
+
+test-core:
+	cd $(BUILD)/double && ctest --output-on-failure --no-tests=error
+
+test-python:
+	FEATREG_FLOAT_PLUGIN=$(CURDIR)/dist/meshlab-desktop/libfilter_featreg.so $(VENV)/bin/pytest -q tests
+
+## demo: stage 1 on a sample mesh; writes out/demo/*.ply and a PNG picture
+demo: setup
+	$(PY) -m meshlab_featreg.demo --out out/demo
+
+## bench: stage timings as ratios to MeshLab's discrete curvature filter
+bench: setup
+	$(PY) benchmarks/bench_stages.py
+
+clean:
+	rm -rf $(BUILD) dist out

@@ -1,0 +1,86 @@
+# meshlab-featreg: the core algorithms (a static library with no MeshLab or Qt dependency), their
+# GoogleTest unit tests, and the MeshLab filter plugin.
+#
+#   -DMESHLAB_SRC=<MeshLab 2025.07 source tree>   (scripts/fetch_meshlab_headers.py provides one)
+#   -DFEATREG_PRECISION=double|float              double: pymeshlab 2025.7 ("2025.07d");
+#                                                 float: MeshLab desktop builds ("2025.07")
+#   -DMESHLAB_COMMON_LIB=<libmeshlab-common.so>   linked by the double build (pymeshlab's copy);
+#                                                 the float build resolves it in the host MeshLab
+#   -DFEATREG_PLUGIN=OFF                          only the core and its tests (no MeshLab headers)
+cmake_minimum_required(VERSION 3.16)
+project(meshlab_featreg CXX)
+
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_POSITION_INDEPENDENT_CODE ON)
+if(NOT CMAKE_BUILD_TYPE)
+  set(CMAKE_BUILD_TYPE Release)
+endif()
+
+option(FEATREG_PLUGIN "Build the MeshLab plugin" ON)
+option(FEATREG_TESTS "Build the core unit tests" ON)
+set(FEATREG_PRECISION "double" CACHE STRING "Scalar type of the MeshLab build: double or float")
+set(MESHLAB_SRC "" CACHE PATH "MeshLab 2025.07 source tree")
+set(MESHLAB_COMMON_LIB "" CACHE FILEPATH "libmeshlab-common.so to link against")
+
+# ---- core -----------------------------------------------------------------------------------
+add_library(featreg_core STATIC
+  core/mesh_topology.cpp
+  core/mesh_checks.cpp
+  core/feature_weights.cpp
+)
+target_include_directories(featreg_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/core)
+target_compile_options(featreg_core PRIVATE -Wall -Wextra)
+
+if(FEATREG_TESTS)
+  find_package(GTest QUIET)
+endif()
+if(FEATREG_TESTS AND NOT GTest_FOUND)
+  message(STATUS "GoogleTest not found (Debian: libgtest-dev): the core unit tests are not built")
+elseif(FEATREG_TESTS)
+  add_executable(featreg_core_tests
+    tests/test_mesh_topology.cpp
+    tests/test_feature_weights.cpp
+  )
+  target_link_libraries(featreg_core_tests PRIVATE featreg_core GTest::gtest GTest::gtest_main)
+  enable_testing()
+  include(GoogleTest)
+  gtest_discover_tests(featreg_core_tests)
+endif()
+
+# ---- MeshLab plugin -------------------------------------------------------------------------
+if(FEATREG_PLUGIN)
+  if(NOT EXISTS "${MESHLAB_SRC}/src/common/plugins/interfaces/filter_plugin.h")
+    message(FATAL_ERROR "MESHLAB_SRC='${MESHLAB_SRC}' is not a MeshLab source tree: "
+                        "run scripts/fetch_meshlab_headers.py and pass its output.")
+  endif()
+  if(FEATREG_PRECISION STREQUAL "double")
+    set(FEATREG_ML_VERSION "2025.07d")
+  elseif(FEATREG_PRECISION STREQUAL "float")
+    set(FEATREG_ML_VERSION "2025.07")
+  else()
+    message(FATAL_ERROR "FEATREG_PRECISION must be double or float")
+  endif()
+
+  set(CMAKE_AUTOMOC ON)
+  find_package(Qt5 REQUIRED COMPONENTS Core Gui Widgets OpenGL Xml)
+  find_package(Eigen3 REQUIRED NO_MODULE)
+
+  add_library(filter_featreg MODULE
+    plugin/filter_featreg.h
+    plugin/filter_featreg.cpp
+    plugin/mesh_arrays.cpp
+    plugin/stage1_feature_weights.cpp
+  )
+  target_include_directories(filter_featreg PRIVATE
+    ${MESHLAB_SRC}/src ${MESHLAB_SRC}/src/common ${MESHLAB_SRC}/src/vcglib)
+  target_compile_definitions(filter_featreg PRIVATE
+    MESHLAB_SCALAR=${FEATREG_PRECISION} MESHLAB_VERSION=${FEATREG_ML_VERSION})
+  target_compile_options(filter_featreg PRIVATE -Wno-deprecated-declarations -Wno-deprecated-copy)
+  target_link_libraries(filter_featreg PRIVATE featreg_core Qt5::Core Qt5::Gui Qt5::Widgets
+                        Qt5::OpenGL Qt5::Xml Eigen3::Eigen)
+  if(MESHLAB_COMMON_LIB)
+    target_link_libraries(filter_featreg PRIVATE ${MESHLAB_COMMON_LIB})
+  endif()
+  set_target_properties(filter_featreg PROPERTIES PREFIX "lib" OUTPUT_NAME "filter_featreg")
+endif()

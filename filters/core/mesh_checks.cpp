@@ -1,0 +1,123 @@
+#include "mesh_checks.h"
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <sstream>
+
+namespace featreg {
+namespace {
+
+std::string plural(long n, const char* one, const char* many)
+{
+    std::ostringstream s;
+    s << n << ' ' << (n == 1 ? one : many);
+    return s.str();
+}
+
+}  // namespace
+
+EdgeTopology check_triangle_mesh(const std::vector<double>& V, const std::vector<int>& F)
+{
+    const long nv = static_cast<long>(V.size() / 3);
+    const long nf = static_cast<long>(F.size() / 3);
+    if (nv == 0) throw InputError("The mesh is empty: it has no vertices. Load or select a triangle mesh.");
+    if (nf == 0)
+        throw InputError("The mesh has " + plural(nv, "vertex", "vertices") +
+                         " but no faces (a point cloud?): this filter needs a triangle mesh. "
+                         "Reconstruct a surface first, e.g. Filters > Remeshing, Simplification and "
+                         "Reconstruction > Surface Reconstruction: Screened Poisson.");
+    if (nv > 0x7fffffffL / 2 || nf > 0x7fffffffL / 3)
+        throw InputError("The mesh is too large for this filter (more than 2^30 vertices or faces).");
+
+    long bad = 0, first = -1;
+    for (long i = 0; i < nv; ++i)
+        if (!std::isfinite(V[3 * i]) || !std::isfinite(V[3 * i + 1]) || !std::isfinite(V[3 * i + 2])) {
+            if (bad++ == 0) first = i;
+        }
+    if (bad)
+        throw InputError(plural(bad, "vertex has", "vertices have") +
+                         " NaN or infinite coordinates (the first is vertex " + std::to_string(first) +
+                         "). Remove or repair them before computing features.");
+
+    long zero = 0;
+    first = -1;
+    for (long f = 0; f < nf; ++f) {
+        const int a = F[3 * f], b = F[3 * f + 1], c = F[3 * f + 2];
+        if (a < 0 || b < 0 || c < 0 || a >= nv || b >= nv || c >= nv)
+            throw InputError("Face " + std::to_string(f) + " references a vertex that does not exist.");
+        if (a == b || b == c || a == c) {
+            if (zero++ == 0) first = f;
+            continue;
+        }
+        const double* p = &V[3 * a];
+        const double* q = &V[3 * b];
+        const double* r = &V[3 * c];
+        const double u[3] = {q[0] - p[0], q[1] - p[1], q[2] - p[2]};
+        const double w[3] = {r[0] - p[0], r[1] - p[1], r[2] - p[2]};
+        const double x = u[1] * w[2] - u[2] * w[1], y = u[2] * w[0] - u[0] * w[2], z = u[0] * w[1] - u[1] * w[0];
+        const double cross2 = x * x + y * y + z * z;
+        const double l0 = u[0] * u[0] + u[1] * u[1] + u[2] * u[2];
+        const double l1 = w[0] * w[0] + w[1] * w[1] + w[2] * w[2];
+        const double l2 = (r[0] - q[0]) * (r[0] - q[0]) + (r[1] - q[1]) * (r[1] - q[1]) + (r[2] - q[2]) * (r[2] - q[2]);
+        const double lmax2 = std::max(l0, std::max(l1, l2));
+        if (!(cross2 > 1e-24 * lmax2 * lmax2)) {
+            if (zero++ == 0) first = f;
+        }
+    }
+    if (zero)
+        throw InputError(plural(zero, "face has", "faces have") + " zero area (the first is face " +
+                         std::to_string(first) +
+                         "): their normals and hinge angles are undefined. Run Filters > Cleaning and "
+                         "Repairing > Remove Zero Area Faces (pymeshlab: meshing_remove_null_faces).");
+
+    EdgeTopology topo = build_edge_topology(static_cast<int>(nv), F);
+    const int ne = topo.num_edges();
+    long nonmanifold = 0, flipped = 0, border = 0, interior = 0;
+    for (int e = 0; e < ne; ++e) {
+        const int c = topo.edge_face_count[e];
+        if (c > 2) ++nonmanifold;
+        else if (c == 1) ++border;
+        else if (topo.edge_flipped[e]) ++flipped;
+        else ++interior;
+    }
+    if (nonmanifold)
+        throw InputError(plural(nonmanifold, "edge is", "edges are") +
+                         " shared by more than two faces (non-manifold). Run Filters > Cleaning and "
+                         "Repairing > Repair non Manifold Edges (pymeshlab: meshing_repair_non_manifold_edges).");
+    if (flipped)
+        throw InputError(plural(flipped, "edge joins faces", "edges join faces") +
+                         " with opposite orientations, so convex and concave cannot be told apart there. "
+                         "Run Filters > Normals, Curvatures and Orientation > Re-Orient all faces coherently "
+                         "(pymeshlab: meshing_re_orient_faces_coherently).");
+
+    if (border) {
+        // Duplicated vertices show up as border edges whose vertices share their position with
+        // another border vertex. Only border vertices can be affected, so only they are sorted.
+        std::vector<int> bv;
+        bv.reserve(static_cast<size_t>(2) * border);
+        for (int e = 0; e < ne; ++e)
+            if (topo.edge_face_count[e] == 1) {
+                bv.push_back(topo.edge_vertices[2 * e]);
+                bv.push_back(topo.edge_vertices[2 * e + 1]);
+            }
+        std::sort(bv.begin(), bv.end());
+        bv.erase(std::unique(bv.begin(), bv.end()), bv.end());
+        auto pos = [&](int i) { return std::array<double, 3>{V[3 * i], V[3 * i + 1], V[3 * i + 2]}; };
+        std::sort(bv.begin(), bv.end(), [&](int i, int j) { return pos(i) < pos(j); });
+        long dup = 0;
+        for (size_t k = 1; k < bv.size(); ++k)
+            if (pos(bv[k]) == pos(bv[k - 1])) ++dup;
+        if (dup)
+            throw InputError(plural(dup, "border vertex shares its", "border vertices share their") +
+                             " position with another vertex: the surface is cut open along duplicated "
+                             "vertices. Run Filters > Cleaning and Repairing > Remove Duplicate Vertices "
+                             "(pymeshlab: meshing_remove_duplicate_vertices).");
+    }
+    if (interior == 0)
+        throw InputError("The mesh has no interior edge (no two faces share an edge), so it has no hinge "
+                         "angles: this filter needs a connected triangle surface, not isolated triangles.");
+    return topo;
+}
+
+}  // namespace featreg

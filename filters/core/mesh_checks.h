@@ -1,0 +1,33 @@
+// Input validation shared by every stage: the core refuses, with a message that says what is wrong
+// and which MeshLab filter fixes it, any mesh on which its results would be undefined.
+#pragma once
+
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include "mesh_topology.h"
+
+namespace featreg {
+
+// Thrown by the core for input it cannot process. The MeshLab glue rethrows it as MLException,
+// so the message is what the user reads in MeshLab's dialog or in PyMeshLabException.
+class InputError : public std::runtime_error {
+public:
+    using std::runtime_error::runtime_error;
+};
+
+// Checks a triangle mesh and returns its edge topology. Throws InputError when:
+//  - there are no vertices, or no faces (a point cloud);
+//  - a vertex has a NaN or infinite coordinate;
+//  - a face references a vertex out of range or repeats a vertex;
+//  - a face has (numerically) zero area: |cross| <= 1e-12 * (longest edge)^2, a test that does
+//    not depend on the mesh's scale;
+//  - an edge is shared by more than two faces (non-manifold);
+//  - two faces on an edge disagree on orientation;
+//  - border edges run through duplicated vertices (two indices at the same position, which cut
+//    the surface open where it should be connected).
+// Unreferenced vertices are allowed. O(nv + nf), plus a sort of the border vertices.
+EdgeTopology check_triangle_mesh(const std::vector<double>& V, const std::vector<int>& F);
+
+}  // namespace featreg

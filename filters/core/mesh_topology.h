@@ -1,0 +1,46 @@
+// Edge topology of a triangle mesh given as plain index arrays, shared by every stage.
+//
+// Conventions used by the whole core (filters/core):
+//   V  : 3 * nv doubles, vertex i at V[3i], V[3i+1], V[3i+2];
+//   F  : 3 * nf ints, triangle f = (F[3f], F[3f+1], F[3f+2]), counter-clockwise seen from outside;
+//   "edge k of face f" joins corners k and (k+1) % 3 of that face.
+//
+// Why our own code and not vcg::tri::UpdateTopology: the core is free of MeshLab types so that it
+// can be unit-tested and reused on plain arrays, and a bucket-by-smaller-vertex build is linear in
+// the mesh size (vcg sorts all 3 * nf half-edges).
+#pragma once
+
+#include <cstdint>
+#include <vector>
+
+namespace featreg {
+
+struct EdgeTopology {
+    // Undirected edges, each stored once with edge_vertices[2e] < edge_vertices[2e+1].
+    std::vector<int> edge_vertices;
+    // The first two faces on each edge; -1 where there is none (a border edge has one face).
+    std::vector<int> edge_faces;
+    // How many faces use each edge: 1 border, 2 interior, more than 2 non-manifold.
+    std::vector<int> edge_face_count;
+    // Per edge: true when the two faces traverse it in the same direction (inconsistent orientation).
+    std::vector<std::uint8_t> edge_flipped;
+    // face_edges[3f + k] = the edge joining corners k and k+1 of face f.
+    std::vector<int> face_edges;
+
+    int num_edges() const { return static_cast<int>(edge_face_count.size()); }
+};
+
+// Builds the edge topology of the triangles F over nv vertices. Faces must reference vertices in
+// [0, nv) and have three distinct corners (check_triangle_mesh enforces both).
+// Edges are numbered in increasing order of (smaller vertex, larger vertex). O(nv + nf).
+EdgeTopology build_edge_topology(int nv, const std::vector<int>& F);
+
+// Vertex-to-vertex adjacency in compressed rows: the neighbours of v are
+// adj[offsets[v] .. offsets[v+1]). Built from the edge list of `topo`.
+struct VertexAdjacency {
+    std::vector<int> offsets;
+    std::vector<int> adj;
+};
+VertexAdjacency build_vertex_adjacency(int nv, const EdgeTopology& topo);
+
+}  // namespace featreg

@@ -1,0 +1,92 @@
+#include "filter_featreg.h"
+
+#include <common/mlexception.h>
+
+#include <stdexcept>
+
+#include "stages.h"
+
+FilterFeatRegPlugin::FilterFeatRegPlugin()
+{
+    typeList = {FP_FEATURE_WEIGHTS};
+    for (ActionIDType t : types()) actionList.push_back(new QAction(filterName(t), this));
+}
+
+QString FilterFeatRegPlugin::pluginName() const { return "FilterFeatReg"; }
+
+QString FilterFeatRegPlugin::filterName(ActionIDType f) const
+{
+    switch (f) {
+    case FP_FEATURE_WEIGHTS: return "Feature Regions 1: Feature Weights by Hinge Angle";
+    default: assert(0); return QString();
+    }
+}
+
+QString FilterFeatRegPlugin::pythonFilterName(ActionIDType f) const
+{
+    switch (f) {
+    case FP_FEATURE_WEIGHTS: return "compute_scalar_feature_weights_by_hinge_angle";
+    default: assert(0); return QString();
+    }
+}
+
+QString FilterFeatRegPlugin::filterInfo(ActionIDType f) const
+{
+    switch (f) {
+    case FP_FEATURE_WEIGHTS: return featreg::stage1::info();
+    default: assert(0); return QString();
+    }
+}
+
+FilterPlugin::FilterClass FilterFeatRegPlugin::getClass(const QAction*) const
+{
+    // One class for all stages so that they sit together in Filters > Quality Measure and Computations.
+    return FilterPlugin::Quality;
+}
+
+FilterPlugin::FilterArity FilterFeatRegPlugin::filterArity(const QAction*) const { return SINGLE_MESH; }
+
+int FilterFeatRegPlugin::getPreConditions(const QAction*) const { return MeshModel::MM_NONE; }
+
+int FilterFeatRegPlugin::getRequirements(const QAction*) { return MeshModel::MM_NONE; }
+
+int FilterFeatRegPlugin::postCondition(const QAction* a) const
+{
+    switch (ID(a)) {
+    case FP_FEATURE_WEIGHTS: return MeshModel::MM_VERTQUALITY;
+    default: return MeshModel::MM_ALL;
+    }
+}
+
+RichParameterList FilterFeatRegPlugin::initParameterList(const QAction* a, const MeshModel&)
+{
+    switch (ID(a)) {
+    case FP_FEATURE_WEIGHTS: return featreg::stage1::parameters();
+    default: return RichParameterList();
+    }
+}
+
+std::map<std::string, QVariant> FilterFeatRegPlugin::applyFilter(
+    const QAction* action, const RichParameterList& par, MeshDocument& md, unsigned int&,
+    vcg::CallBackPos* cb)
+{
+    MeshModel* mm = md.mm();
+    if (mm == nullptr) throw MLException("No current mesh: load a mesh first.");
+    try {
+        switch (ID(action)) {
+        case FP_FEATURE_WEIGHTS: return featreg::stage1::apply(*mm, par, cb, *this);
+        default: wrongActionCalled(action);
+        }
+    } catch (const MLException&) {
+        throw;
+    } catch (const std::bad_alloc&) {
+        throw MLException("Out of memory while running " + filterName(action) + ".");
+    } catch (const std::exception& e) {
+        // vcg's Require* checks and the standard library throw std:: exceptions, which MeshLab
+        // desktop does not catch: report them as a filter error instead of ending the program.
+        throw MLException(filterName(action) + ": " + e.what());
+    }
+    return {};
+}
+
+MESHLAB_PLUGIN_NAME_EXPORTER(FilterFeatRegPlugin)

@@ -1,0 +1,52 @@
+#include "mesh_arrays.h"
+
+#include <common/mlexception.h>
+#include <vcg/complex/allocate.h>
+
+namespace featreg {
+
+MeshArrays read_mesh_arrays(const CMeshO& m)
+{
+    MeshArrays a;
+    std::vector<int> compact(m.vert.size(), -1);
+    a.V.reserve(3 * static_cast<size_t>(m.vn));
+    a.vertex.reserve(m.vn);
+    for (size_t i = 0; i < m.vert.size(); ++i) {
+        if (m.vert[i].IsD()) continue;
+        compact[i] = static_cast<int>(a.vertex.size());
+        a.vertex.push_back(static_cast<int>(i));
+        const auto& p = m.vert[i].cP();
+        a.V.push_back(p[0]);
+        a.V.push_back(p[1]);
+        a.V.push_back(p[2]);
+    }
+    a.F.reserve(3 * static_cast<size_t>(m.fn));
+    const CVertexO* base = m.vert.empty() ? nullptr : &m.vert[0];
+    for (const CFaceO& f : m.face) {
+        if (f.IsD()) continue;
+        for (int k = 0; k < 3; ++k) {
+            const CVertexO* v = f.cV(k);
+            const std::ptrdiff_t i = v - base;
+            if (v == nullptr || i < 0 || i >= static_cast<std::ptrdiff_t>(m.vert.size()) || compact[i] < 0)
+                throw MLException("The mesh is broken: a face references a deleted or missing vertex. "
+                                  "Save and reload the mesh, or run Filters > Cleaning and Repairing > "
+                                  "Remove Unreferenced Vertices.");
+            a.F.push_back(compact[i]);
+        }
+    }
+    return a;
+}
+
+void write_vertex_attribute(CMeshO& m, const MeshArrays& a, const char* name, const std::vector<double>& values)
+{
+    auto h = vcg::tri::Allocator<CMeshO>::GetPerVertexAttribute<Scalarm>(m, name);
+    for (auto& v : m.vert) h[v] = 0;
+    for (size_t i = 0; i < a.vertex.size(); ++i) h[a.vertex[i]] = static_cast<Scalarm>(values[i]);
+}
+
+void write_vertex_quality(CMeshO& m, const MeshArrays& a, const std::vector<double>& values)
+{
+    for (size_t i = 0; i < a.vertex.size(); ++i) m.vert[a.vertex[i]].Q() = static_cast<Scalarm>(values[i]);
+}
+
+}  // namespace featreg

@@ -1,0 +1,105 @@
+// Glue of stage 1 (feature weights from hinge angles); the algorithm is filters/core/feature_weights.h.
+#include <common/mlexception.h>
+#include <vcg/complex/allocate.h>
+
+#include <algorithm>
+
+#include "../core/feature_weights.h"
+#include "../core/mesh_checks.h"
+#include "mesh_arrays.h"
+#include "stages.h"
+
+namespace featreg::stage1 {
+
+QString info()
+{
+    return "Stage 1 of the feature-region pipeline (Kim et al., <i>An Active Contour Approach to "
+           "Extract Feature Regions from Triangular Meshes</i>, Eq. 1). For every vertex, the largest "
+           "signed hinge angle of its edges (<b>convex</b> weight) and minus the smallest "
+           "(<b>concave</b> weight), so that for both kinds a larger weight means a stronger feature. "
+           "The hinge angle of an edge is the angle between the normals of its two faces, positive "
+           "on convex edges. Border edges have no hinge angle; a vertex without any interior edge gets 0."
+           "<br>Writes: vertex <b>quality</b> = the chosen kind's weight (input of the next stage); "
+           "custom vertex attributes <i>featreg_convex_weight</i> and <i>featreg_concave_weight</i> "
+           "with both kinds. Returns min, max and mean weight.<br>The mesh must be a manifold, "
+           "coherently oriented triangle mesh without zero-area faces; the error message names the "
+           "MeshLab filter that repairs a mesh that is not.";
+}
+
+RichParameterList parameters()
+{
+    RichParameterList p;
+    p.addParam(RichEnum("feature_kind", 0, {"Convex (ridges)", "Concave (ravines)"}, "Feature kind",
+                        "Which weight goes to vertex quality: convex = largest hinge angle at the "
+                        "vertex, concave = minus the smallest. Both are always stored as attributes."));
+    p.addParam(RichEnum("normalization", 1,
+                        {"Radians (Eq. 1 as printed)", "Robust scale, clamped to [-1, 1]"},
+                        "Normalization",
+                        "Radians: the hinge angles themselves. Robust scale (default): both kinds "
+                        "divided by one scale, the chosen percentile of max(|convex|, |concave|) over "
+                        "the vertices, then clamped to [-1, 1], so that the paper's thresholds "
+                        "(T = 0.4) mean the same on coarse and dense meshes."));
+    p.addParam(RichFloat("percentile", 95.0, "Robust scale percentile",
+                         "Percentile (0, 100] of the per-vertex weight magnitudes that becomes weight 1 "
+                         "with the robust scale. Ignored for radians."));
+    return p;
+}
+
+FilterResult apply(MeshModel& mm, const RichParameterList& par, vcg::CallBackPos* cb,
+                   const MeshLabPluginLogger& logger)
+{
+    const int kind = par.getEnum("feature_kind");
+    const int norm = par.getEnum("normalization");
+    if (kind < 0 || kind > 1) throw MLException("feature_kind must be 0 (convex) or 1 (concave).");
+    if (norm < 0 || norm > 1) throw MLException("normalization must be 0 (radians) or 1 (robust scale).");
+    FeatureWeightsOptions opt;
+    opt.normalization = static_cast<WeightNormalization>(norm);
+    opt.percentile = par.getFloat("percentile");
+
+    CMeshO& m = mm.cm;
+    progress(cb, 0, "Feature weights: reading the mesh");
+    const MeshArrays a = read_mesh_arrays(m);
+    FeatureWeights w;
+    try {
+        progress(cb, 10, "Feature weights: checking the mesh");
+        const EdgeTopology topo = check_triangle_mesh(a.V, a.F);
+        progress(cb, 40, "Feature weights: hinge angles");
+        w = compute_feature_weights(a.V, a.F, topo, opt);
+    } catch (const InputError& e) {
+        throw MLException(QString("Feature weights: ") + e.what());
+    }
+
+    progress(cb, 80, "Feature weights: writing quality and attributes");
+    mm.updateDataMask(MeshModel::MM_VERTQUALITY);
+    const std::vector<double>& u = kind == 0 ? w.convex : w.concave;
+    write_vertex_quality(m, a, u);
+    write_vertex_attribute(m, a, attr::kConvexWeight, w.convex);
+    write_vertex_attribute(m, a, attr::kConcaveWeight, w.concave);
+    auto kindHandle = vcg::tri::Allocator<CMeshO>::GetPerMeshAttribute<int>(m, attr::kFeatureKind);
+    kindHandle() = kind;
+
+    double lo = u.empty() ? 0 : u[0], hi = lo, sum = 0;
+    for (double x : u) {
+        lo = std::min(lo, x);
+        hi = std::max(hi, x);
+        sum += x;
+    }
+    const double mean = u.empty() ? 0 : sum / u.size();
+    logger.log("Feature weights (%s, %s): min %.6g, max %.6g, mean %.6g; scale %.6g rad; "
+               "%d interior and %d border edges; %d vertices without hinge angle",
+               kind == 0 ? "convex" : "concave", norm == 0 ? "radians" : "robust scale", lo, hi, mean,
+               w.scale, w.interior_edges, w.border_edges, w.vertices_without_hinge);
+    progress(cb, 100, "Feature weights: done");
+
+    FilterResult r;
+    r["min_weight"] = QVariant(lo);
+    r["max_weight"] = QVariant(hi);
+    r["mean_weight"] = QVariant(mean);
+    r["scale"] = QVariant(w.scale);
+    r["interior_edges"] = QVariant(w.interior_edges);
+    r["border_edges"] = QVariant(w.border_edges);
+    r["vertices_without_hinge"] = QVariant(w.vertices_without_hinge);
+    return r;
+}
+
+}  // namespace featreg::stage1

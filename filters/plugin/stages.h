@@ -1,0 +1,39 @@
+// The MeshLab glue of each stage: its parameter list, its help text and its apply function.
+// One stageN_*.cpp per stage; the plugin class in filter_featreg.cpp dispatches to them.
+#pragma once
+
+#include <common/ml_document/mesh_model.h>
+#include <common/parameters/rich_parameter_list.h>
+#include <common/plugins/interfaces/meshlab_plugin_logger.h>
+
+#include <map>
+#include <string>
+
+#include <QVariant>
+
+namespace featreg {
+
+using FilterResult = std::map<std::string, QVariant>;
+
+// Names of the custom attributes and per-mesh values that chain the stages. Stable: users read
+// them from pymeshlab (vertex_custom_scalar_attribute_array) and from saved PLY files.
+namespace attr {
+inline constexpr const char* kConvexWeight = "featreg_convex_weight";
+inline constexpr const char* kConcaveWeight = "featreg_concave_weight";
+inline constexpr const char* kFeatureKind = "featreg_feature_kind";  // per mesh: 0 convex, 1 concave
+}  // namespace attr
+
+// Reports progress through MeshLab's callback, which may be null.
+inline void progress(vcg::CallBackPos* cb, int percent, const char* what)
+{
+    if (cb) cb(percent, what);
+}
+
+namespace stage1 {
+QString info();
+RichParameterList parameters();
+FilterResult apply(MeshModel& mm, const RichParameterList& par, vcg::CallBackPos* cb,
+                   const MeshLabPluginLogger& logger);
+}  // namespace stage1
+
+}  // namespace featreg

@@ -1,0 +1,149 @@
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <numeric>
+#include <random>
+
+#include "feature_weights.h"
+#include "mesh_checks.h"
+#include "test_meshes.h"
+
+using namespace featreg;
+
+namespace {
+
+const double kPi = std::acos(-1.0);
+
+FeatureWeights radians(const test::Mesh& m)
+{
+    const EdgeTopology t = check_triangle_mesh(m.V, m.F);
+    FeatureWeightsOptions o;
+    o.normalization = WeightNormalization::Radians;
+    return compute_feature_weights(m.V, m.F, t, o);
+}
+
+}  // namespace
+
+TEST(FeatureWeights, CubeVerticesHaveConvexWeightHalfPi)
+{
+    const test::Mesh m = test::cube(1);
+    const FeatureWeights w = radians(m);
+    ASSERT_EQ(w.convex.size(), 8u);
+    for (int v = 0; v < 8; ++v) {
+        EXPECT_NEAR(w.convex[v], kPi / 2, 1e-12);
+        EXPECT_NEAR(w.concave[v], 0.0, 1e-12);  // face diagonals are flat: -min = 0
+    }
+    EXPECT_EQ(w.border_edges, 0);
+    EXPECT_EQ(w.vertices_without_hinge, 0);
+}
+
+TEST(FeatureWeights, SubdividedCubeFlatInteriorVerticesAreZero)
+{
+    const int n = 4;
+    const test::Mesh m = test::cube(n);
+    const FeatureWeights w = radians(m);
+    for (int v = 0; v < m.nv(); ++v) {
+        int on_boundary = 0;  // coordinates at 0 or n: 1 on a face, 2 on a cube edge, 3 at a corner
+        for (int k = 0; k < 3; ++k) on_boundary += m.V[3 * v + k] == 0 || m.V[3 * v + k] == n;
+        EXPECT_NEAR(w.convex[v], on_boundary >= 2 ? kPi / 2 : 0.0, 1e-12) << "vertex " << v;
+        EXPECT_NEAR(w.concave[v], 0.0, 1e-12);
+    }
+}
+
+TEST(FeatureWeights, ReflexEdgeOfLPrismIsConcaveHalfPi)
+{
+    const test::Mesh m = test::l_prism();
+    const FeatureWeights w = radians(m);
+    int reflex = 0;
+    for (int v = 0; v < m.nv(); ++v) {
+        const bool on_reflex_edge = m.V[3 * v] == 1 && m.V[3 * v + 1] == 1;
+        if (on_reflex_edge) {
+            ++reflex;
+            EXPECT_NEAR(w.concave[v], kPi / 2, 1e-12);
+        } else {
+            EXPECT_LE(w.concave[v], 1e-12);
+        }
+    }
+    EXPECT_EQ(reflex, 2);
+}
+
+TEST(FeatureWeights, HingeAngleSignOnATent)
+{
+    // Two triangles folded along the x axis, once as a ridge and once as a valley.
+    for (double z : {-1.0, 1.0}) {
+        const std::vector<double> V = {0, 0, 0, 1, 0, 0, 0.5, 1, z, 0.5, -1, z};
+        const std::vector<int> F = {0, 1, 2, 1, 0, 3};
+        const EdgeTopology t = build_edge_topology(4, F);
+        const std::vector<double> d = hinge_angles(V, F, t);
+        int interior = 0;
+        for (int e = 0; e < t.num_edges(); ++e) {
+            if (t.edge_face_count[e] != 2) {
+                EXPECT_TRUE(std::isnan(d[e]));
+                continue;
+            }
+            ++interior;
+            EXPECT_NEAR(d[e], z < 0 ? kPi / 2 : -kPi / 2, 1e-12);  // z < 0: wings down = ridge
+        }
+        EXPECT_EQ(interior, 1);
+    }
+}
+
+TEST(FeatureWeights, InvariantUnderScalingRotationAndReordering)
+{
+    const test::Mesh m = test::l_prism();
+    const EdgeTopology t0 = check_triangle_mesh(m.V, m.F);
+    const FeatureWeights w0 = compute_feature_weights(m.V, m.F, t0, {});
+
+    // Uniform scaling and a rotation about an arbitrary axis.
+    test::Mesh r = m;
+    const double c = std::cos(0.7), s = std::sin(0.7);
+    for (int v = 0; v < r.nv(); ++v) {
+        double* p = &r.V[3 * v];
+        const double x = p[0], y = p[1], z = p[2];
+        p[0] = 37.5 * (c * x - s * z);
+        p[1] = 37.5 * y;
+        p[2] = 37.5 * (s * x + c * z);
+    }
+    const FeatureWeights w1 = compute_feature_weights(r.V, r.F, check_triangle_mesh(r.V, r.F), {});
+    for (int v = 0; v < m.nv(); ++v) {
+        EXPECT_NEAR(w0.convex[v], w1.convex[v], 1e-9);
+        EXPECT_NEAR(w0.concave[v], w1.concave[v], 1e-9);
+    }
+
+    // Vertex reordering by a random permutation.
+    std::vector<int> perm(m.nv());
+    std::iota(perm.begin(), perm.end(), 0);
+    std::shuffle(perm.begin(), perm.end(), std::mt19937(42));
+    test::Mesh p;
+    p.V.resize(m.V.size());
+    for (int v = 0; v < m.nv(); ++v)
+        for (int k = 0; k < 3; ++k) p.V[3 * perm[v] + k] = m.V[3 * v + k];
+    for (int i : m.F) p.F.push_back(perm[i]);
+    const FeatureWeights w2 = compute_feature_weights(p.V, p.F, check_triangle_mesh(p.V, p.F), {});
+    for (int v = 0; v < m.nv(); ++v) {
+        EXPECT_DOUBLE_EQ(w0.convex[v], w2.convex[perm[v]]);
+        EXPECT_DOUBLE_EQ(w0.concave[v], w2.concave[perm[v]]);
+    }
+}
+
+TEST(FeatureWeights, RobustScaleClampsToOne)
+{
+    const test::Mesh m = test::cube(3);
+    const FeatureWeights w = compute_feature_weights(m.V, m.F, check_triangle_mesh(m.V, m.F), {});
+    EXPECT_NEAR(w.scale, kPi / 2, 1e-12);  // more than 5% of the vertices lie on cube edges
+    for (double x : w.convex) EXPECT_TRUE(x == 0.0 || std::abs(x - 1.0) < 1e-12);
+    FeatureWeightsOptions bad;
+    bad.percentile = 0;
+    EXPECT_THROW(compute_feature_weights(m.V, m.F, check_triangle_mesh(m.V, m.F), bad), InputError);
+}
+
+TEST(FeatureWeights, UnreferencedVertexGetsZero)
+{
+    test::Mesh m = test::tetrahedron();
+    m.V.insert(m.V.end(), {5, 5, 5});
+    const FeatureWeights w = radians(m);
+    EXPECT_EQ(w.vertices_without_hinge, 1);
+    EXPECT_EQ(w.convex[4], 0.0);
+    EXPECT_EQ(w.concave[4], 0.0);
+}

@@ -1,0 +1,84 @@
+#include <gtest/gtest.h>
+
+#include "mesh_checks.h"
+#include "mesh_topology.h"
+#include "test_meshes.h"
+
+using namespace featreg;
+
+TEST(EdgeTopology, TetrahedronHasSixInteriorEdges)
+{
+    const test::Mesh m = test::tetrahedron();
+    const EdgeTopology t = build_edge_topology(4, m.F);
+    ASSERT_EQ(t.num_edges(), 6);
+    for (int e = 0; e < 6; ++e) {
+        EXPECT_EQ(t.edge_face_count[e], 2);
+        EXPECT_LT(t.edge_vertices[2 * e], t.edge_vertices[2 * e + 1]);
+        EXPECT_FALSE(t.edge_flipped[e]);
+    }
+    for (int h = 0; h < 12; ++h) EXPECT_GE(t.face_edges[h], 0);
+}
+
+TEST(EdgeTopology, BorderAndFlippedEdges)
+{
+    // Two triangles sharing edge (1, 2): consistent, then with the second one flipped.
+    std::vector<int> F = {0, 1, 2, 2, 1, 3};
+    EdgeTopology t = build_edge_topology(4, F);
+    ASSERT_EQ(t.num_edges(), 5);
+    int interior = 0;
+    for (int e = 0; e < 5; ++e) interior += t.edge_face_count[e] == 2;
+    EXPECT_EQ(interior, 1);
+    F = {0, 1, 2, 1, 2, 3};
+    t = build_edge_topology(4, F);
+    int flipped = 0;
+    for (int e = 0; e < t.num_edges(); ++e) flipped += t.edge_flipped[e];
+    EXPECT_EQ(flipped, 1);
+}
+
+TEST(VertexAdjacency, CubeVertexDegrees)
+{
+    const test::Mesh m = test::cube(1);
+    const EdgeTopology t = build_edge_topology(m.nv(), m.F);
+    const VertexAdjacency a = build_vertex_adjacency(m.nv(), t);
+    EXPECT_EQ(a.adj.size(), 2u * t.num_edges());
+    EXPECT_EQ(t.num_edges(), 18);  // 12 cube edges + 6 face diagonals
+}
+
+TEST(MeshChecks, RejectsBadInput)
+{
+    test::Mesh m = test::tetrahedron();
+    EXPECT_NO_THROW(check_triangle_mesh(m.V, m.F));
+    EXPECT_THROW(check_triangle_mesh({}, {}), InputError);
+    EXPECT_THROW(check_triangle_mesh(m.V, {}), InputError);  // point cloud
+    test::Mesh nan = m;
+    nan.V[4] = std::nan("");
+    EXPECT_THROW(check_triangle_mesh(nan.V, nan.F), InputError);
+    test::Mesh flat = m;  // vertex 3 moved onto vertex 0: faces through both have zero area
+    for (int k = 0; k < 3; ++k) flat.V[9 + k] = flat.V[k];
+    EXPECT_THROW(check_triangle_mesh(flat.V, flat.F), InputError);
+    EXPECT_THROW(check_triangle_mesh(m.V, {0, 1, 2}), InputError);  // single triangle: no interior edge
+    std::vector<int> nonmanifold = {0, 1, 2, 1, 0, 3, 0, 1, 3};
+    EXPECT_THROW(check_triangle_mesh(m.V, nonmanifold), InputError);
+}
+
+TEST(MeshChecks, ZeroAreaTestIsScaleFree)
+{
+    for (double s : {1e-6, 1.0, 1e6}) {
+        test::Mesh m = test::tetrahedron();
+        for (double& x : m.V) x *= s;
+        EXPECT_NO_THROW(check_triangle_mesh(m.V, m.F)) << "scale " << s;
+    }
+}
+
+TEST(MeshChecks, DuplicatedBorderVerticesAreReported)
+{
+    // A square of two triangles whose shared diagonal uses two copies of each end point.
+    std::vector<double> V = {0, 0, 0, 1, 0, 0, 1, 1, 0, 0, 1, 0, 0, 0, 0, 1, 1, 0};
+    std::vector<int> F = {0, 1, 2, 4, 5, 3};
+    try {
+        check_triangle_mesh(V, F);
+        FAIL() << "expected InputError";
+    } catch (const InputError& e) {
+        EXPECT_NE(std::string(e.what()).find("Duplicate"), std::string::npos) << e.what();
+    }
+}

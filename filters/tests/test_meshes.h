@@ -1,0 +1,74 @@
+// Small meshes with known answers for the core unit tests.
+#pragma once
+
+#include <array>
+#include <cmath>
+#include <map>
+#include <set>
+#include <tuple>
+#include <vector>
+
+namespace featreg::test {
+
+struct Mesh {
+    std::vector<double> V;
+    std::vector<int> F;
+    int nv() const { return static_cast<int>(V.size() / 3); }
+};
+
+inline Mesh tetrahedron()
+{
+    return {{0, 0, 0, 1, 0, 0, 0, 1, 0, 0, 0, 1}, {0, 2, 1, 0, 1, 3, 0, 3, 2, 1, 2, 3}};
+}
+
+// The boundary surface of a union of unit voxels (integer cell coordinates), each boundary
+// square split into two triangles, vertices shared, faces oriented outwards. The voxels must not
+// touch along an edge or a corner only (that would make the surface non-manifold).
+inline Mesh voxel_surface(const std::set<std::array<int, 3>>& cells)
+{
+    Mesh m;
+    std::map<std::array<int, 3>, int> index;
+    auto vid = [&](std::array<int, 3> p) {
+        auto it = index.find(p);
+        if (it != index.end()) return it->second;
+        const int i = static_cast<int>(index.size());
+        index[p] = i;
+        m.V.insert(m.V.end(), {double(p[0]), double(p[1]), double(p[2])});
+        return i;
+    };
+    for (const auto& c : cells)
+        for (int axis = 0; axis < 3; ++axis)
+            for (int side = 0; side < 2; ++side) {
+                std::array<int, 3> n = c;
+                n[axis] += side ? 1 : -1;
+                if (cells.count(n)) continue;
+                const int u = (axis + 1) % 3, w = (axis + 2) % 3;
+                std::array<int, 3> o = c;
+                o[axis] += side;
+                std::array<int, 3> p[4] = {o, o, o, o};
+                p[1][u] += 1;
+                p[2][u] += 1;
+                p[2][w] += 1;
+                p[3][w] += 1;
+                // (u, w, axis) is right-handed: p0 p1 p2 p3 turns counter-clockwise about +axis.
+                int q[4] = {vid(p[0]), vid(p[1]), vid(p[2]), vid(p[3])};
+                if (!side) std::swap(q[1], q[3]);
+                m.F.insert(m.F.end(), {q[0], q[1], q[2], q[0], q[2], q[3]});
+            }
+    return m;
+}
+
+// A cube of side n made of n^3 voxels: an n x n grid on each face.
+inline Mesh cube(int n)
+{
+    std::set<std::array<int, 3>> cells;
+    for (int i = 0; i < n; ++i)
+        for (int j = 0; j < n; ++j)
+            for (int k = 0; k < n; ++k) cells.insert({i, j, k});
+    return voxel_surface(cells);
+}
+
+// An L-shaped prism: three voxels, with one reflex (concave) vertical edge at x = y = 1.
+inline Mesh l_prism() { return voxel_surface({{0, 0, 0}, {1, 0, 0}, {0, 1, 0}}); }
+
+}  // namespace featreg::test

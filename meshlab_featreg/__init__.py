@@ -1,0 +1,16 @@
+"""meshlab-featreg: smooth feature regions and feature curves of triangle meshes, as MeshLab filters.
+
+Importing this package has no side effect on pymeshlab. Call :func:`load` to load the plugin
+into pymeshlab and bind its filters as ``pymeshlab.MeshSet`` methods::
+
+    import pymeshlab, meshlab_featreg
+    meshlab_featreg.load()
+    ms = pymeshlab.MeshSet()
+    ms.load_new_mesh("lion-head.off")
+    ms.compute_scalar_feature_weights_by_hinge_angle(feature_kind=0)
+    weights = ms.current_mesh().vertex_scalar_array()
+"""
+from .plugin import FILTERS, PLUGIN_ENV, PluginNotFoundError, load, plugin_path
+
+__all__ = ["FILTERS", "PLUGIN_ENV", "PluginNotFoundError", "load", "plugin_path"]
+__version__ = "0.1.0"

@@ -1,0 +1,58 @@
+"""Writing meshes with several per-vertex values in one file (pymeshlab saves one custom
+attribute per call through flags; these writers save any number of them)."""
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Mapping
+
+import numpy as np
+
+
+def write_ply(path: str | Path, vertices: np.ndarray, faces: np.ndarray | None = None,
+              vertex_properties: Mapping[str, np.ndarray] | None = None,
+              vertex_colors: np.ndarray | None = None) -> None:
+    """Write a binary little-endian PLY that MeshLab and pymeshlab read.
+
+    vertices: (n, 3) float, written as double; faces: (m, 3) int or None (a point cloud);
+    vertex_properties: name -> (n,) array written as a double property each (MeshLab loads them
+    as custom attributes, quality for the name ``quality``); vertex_colors: (n, 3) or (n, 4) uint8.
+    """
+    v = np.ascontiguousarray(vertices, dtype="<f8")
+    if v.ndim != 2 or v.shape[1] != 3:
+        raise ValueError(f"vertices must have shape (n, 3), got {v.shape}")
+    n = len(v)
+    props = dict(vertex_properties or {})
+    fields = [("x", "<f8"), ("y", "<f8"), ("z", "<f8")]
+    for name, values in props.items():
+        if np.asarray(values).shape != (n,):
+            raise ValueError(f"vertex property {name!r} must have shape ({n},)")
+        fields.append((name, "<f8"))
+    if vertex_colors is not None:
+        c = np.asarray(vertex_colors, dtype=np.uint8)
+        if c.shape not in ((n, 3), (n, 4)):
+            raise ValueError(f"vertex_colors must have shape ({n}, 3) or ({n}, 4)")
+        fields += [(ch, "u1") for ch in ("red", "green", "blue", "alpha")[: c.shape[1]]]
+    rec = np.empty(n, dtype=fields)
+    rec["x"], rec["y"], rec["z"] = v[:, 0], v[:, 1], v[:, 2]
+    for name, values in props.items():
+        rec[name] = values
+    if vertex_colors is not None:
+        for i, ch in enumerate(("red", "green", "blue", "alpha")[: c.shape[1]]):
+            rec[ch] = c[:, i]
+
+    f = np.zeros((0, 3), dtype="<i4") if faces is None else np.ascontiguousarray(faces, dtype="<i4")
+    if f.ndim != 2 or f.shape[1] != 3:
+        raise ValueError(f"faces must have shape (m, 3), got {f.shape}")
+    frec = np.empty(len(f), dtype=[("n", "u1"), ("i", "<i4", (3,))])
+    frec["n"], frec["i"] = 3, f
+
+    kinds = {"<f8": "double", "u1": "uchar"}
+    header = ["ply", "format binary_little_endian 1.0", "comment written by meshlab-featreg",
+              f"element vertex {n}"]
+    header += [f"property {kinds[t]} {name}" for name, t in fields]
+    header += [f"element face {len(f)}", "property list uchar int vertex_indices", "end_header"]
+    with open(path, "wb") as out:
+        out.write(("\n".join(header) + "\n").encode("ascii"))
+        out.write(rec.tobytes())
+        out.write(frec.tobytes())
+

@@ -1,0 +1,81 @@
+"""Bad meshes and bad parameters give a PyMeshLabException that says what is wrong, never a
+crash. Each case runs in its own process (conftest.run_isolated)."""
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from conftest import run_isolated
+from synthetic import cube, icosphere
+
+STAGE1 = "compute_scalar_feature_weights_by_hinge_angle"
+
+
+def _tetra():
+    return (np.array([[0, 0, 0], [1, 0, 0], [0, 1, 0], [0, 0, 1]], float),
+            np.array([[0, 2, 1], [0, 1, 3], [0, 3, 2], [1, 2, 3]]))
+
+
+def _bad_meshes():
+    v, f = _tetra()
+    nan = v.copy()
+    nan[2, 1] = np.nan
+    inf = v.copy()
+    inf[3, 0] = np.inf
+    collinear = np.vstack([v, [[2, 0, 0]]])  # vertex 4 on the line through vertices 0 and 1
+    # Duplicated vertices: a cube whose faces do not share vertices (a triangle soup).
+    cv, cf = cube(1)
+    soup_v = cv[cf.reshape(-1)]
+    soup_f = np.arange(len(soup_v)).reshape(-1, 3)
+    nonmanifold_f = np.vstack([f, [[0, 1, 2]]])  # edge (0, 1) now has three faces
+    flipped_f = f.copy()
+    flipped_f[0] = flipped_f[0, ::-1]
+    # Each case: (vertices, faces) and the words the error must contain.
+    return {
+        "point cloud": ((v, None), "no faces"),
+        "single triangle": ((v[:3], np.array([[0, 1, 2]])), "no interior edge"),
+        "NaN coordinate": ((nan, f), "NaN or infinite"),
+        "infinite coordinate": ((inf, f), "NaN or infinite"),
+        "zero-area face": ((collinear, np.vstack([f, [[0, 1, 4]]])), "zero area"),
+        "duplicate vertices": ((soup_v, soup_f), "Remove Duplicate Vertices"),
+        "non-manifold edge": ((v, nonmanifold_f), "non-manifold"),
+        "inconsistent orientation": ((v, flipped_f), "Re-Orient"),
+    }
+
+
+CASES = _bad_meshes()
+
+
+@pytest.mark.parametrize("case", list(CASES))
+def test_bad_mesh_gives_clear_error(mesh_file, case):
+    (v, f), expected = CASES[case]
+    as_arrays = not np.isfinite(v).all()
+    # MeshLab's file readers drop NaN vertices: those cases reach pymeshlab as arrays.
+    run = run_isolated(mesh_file.arrays(v, f) if as_arrays else mesh_file(v, f), STAGE1)
+    assert run.returncode == 0, f"the filter crashed (exit {run.returncode}):\n{run.stderr[-2000:]}"
+    assert run.error is not None, f"no error for {case}: {run.result}"
+    assert expected.lower() in run.error.lower(), run.error
+
+
+def test_empty_mesh_gives_clear_error():
+    run = run_isolated(None, STAGE1)
+    assert run.returncode == 0, run.stderr[-2000:]
+    assert run.error and "empty" in run.error.lower()
+
+
+@pytest.mark.parametrize("params, expected", [
+    (dict(percentile=0.0), "percentile"),
+    (dict(percentile=150.0), "percentile"),
+    (dict(percentile=float("nan")), "percentile"),
+])
+def test_bad_parameters_give_clear_error(mesh_file, params, expected):
+    run = run_isolated(mesh_file(*icosphere(1)), STAGE1, **params)
+    assert run.returncode == 0, run.stderr[-2000:]
+    assert run.error_type == "PyMeshLabException"
+    assert run.error and expected in run.error, (run.error, run.result)
+
+
+@pytest.mark.parametrize("params", [dict(feature_kind=2), dict(normalization=-1)])
+def test_out_of_range_enums_are_refused(mesh_file, params):
+    run = run_isolated(mesh_file(*icosphere(1)), STAGE1, **params)
+    assert run.returncode == 0, run.stderr[-2000:]
+    assert run.error and "not valid" in run.error, (run.error, run.result)

@@ -1,0 +1,143 @@
+"""Stage 1 (feature weights, Eq. 1) through the real plugin in pymeshlab: exact answers on boxes
+and prisms, open meshes, invariance under similarity transforms and vertex reordering."""
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from conftest import PYMESHLAB_SAMPLES, load, registry_mesh
+from synthetic import cube, cut_sphere, icosphere, l_prism
+
+FILTER = "compute_scalar_feature_weights_by_hinge_angle"
+RADIANS = dict(normalization=0)
+CONVEX, CONCAVE = 0, 1
+
+
+def weights(ms, **params):
+    result = ms.apply_filter(FILTER, **params)
+    m = ms.current_mesh()
+    return (m.vertex_scalar_array().copy(),
+            m.vertex_custom_scalar_attribute_array("featreg_convex_weight").copy(),
+            m.vertex_custom_scalar_attribute_array("featreg_concave_weight").copy(),
+            result)
+
+
+def test_every_cube_vertex_has_convex_weight_half_pi(mesh_file):
+    ms = load(mesh_file(*cube(1)))
+    q, convex, concave, r = weights(ms, feature_kind=CONVEX, **RADIANS)
+    assert q == pytest.approx(np.full(8, np.pi / 2), abs=1e-12)
+    assert convex == pytest.approx(q, abs=0)
+    assert concave == pytest.approx(np.zeros(8), abs=1e-12)  # face diagonals are flat
+    assert r["max_weight"] == pytest.approx(np.pi / 2) and r["border_edges"] == 0
+
+
+def test_cube_from_pymeshlab_samples():
+    ms = load(PYMESHLAB_SAMPLES / "cube.obj")
+    q, *_ = weights(ms, **RADIANS)
+    assert q == pytest.approx(np.full(len(q), np.pi / 2), abs=1e-6)
+
+
+def test_subdivided_cube_flat_interior_vertices_are_zero(mesh_file):
+    n = 4
+    v, f = cube(n)
+    ms = load(mesh_file(v, f))
+    q, *_ = weights(ms, **RADIANS)
+    on_box_edge = ((v == 0) | (v == n)).sum(axis=1) >= 2
+    assert q[on_box_edge] == pytest.approx(np.full(on_box_edge.sum(), np.pi / 2), abs=1e-12)
+    assert q[~on_box_edge] == pytest.approx(np.zeros((~on_box_edge).sum()), abs=1e-12)
+    assert (~on_box_edge).sum() == 6 * (n - 1) ** 2
+
+
+def test_reflex_edge_of_l_prism_has_concave_weight_half_pi(mesh_file):
+    v, f = l_prism(2)
+    ms = load(mesh_file(v, f))
+    q, convex, concave, _ = weights(ms, feature_kind=CONCAVE, **RADIANS)
+    reflex = (v[:, 0] == 2) & (v[:, 1] == 2)
+    assert reflex.sum() == 3  # the reflex edge is subdivided in two
+    assert q == pytest.approx(concave, abs=0)
+    assert q[reflex] == pytest.approx(np.full(3, np.pi / 2), abs=1e-12)
+    assert q[~reflex].max() <= 1e-12
+    assert ms.current_mesh().vertex_custom_scalar_attribute_array("featreg_convex_weight").max() == pytest.approx(np.pi / 2)
+
+
+def test_open_mesh_cut_sphere(mesh_file):
+    v, f = cut_sphere(3)
+    ms = load(mesh_file(v, f))
+    q, convex, concave, r = weights(ms, **RADIANS)
+    edges = np.sort(np.concatenate([f[:, [0, 1]], f[:, [1, 2]], f[:, [2, 0]]]), axis=1)
+    _, counts = np.unique(edges, axis=0, return_counts=True)
+    assert r["border_edges"] == (counts == 1).sum() > 0
+    assert r["interior_edges"] == (counts == 2).sum()
+    # Every edge of a sphere is convex: positive convex weights, negative concave weights.
+    assert convex.min() > 0 and concave.max() < 0
+    assert np.isfinite(q).all() and r["vertices_without_hinge"] == 0
+
+
+def test_robust_scale_is_a_percentile_and_clamps(mesh_file):
+    ms = load(PYMESHLAB_SAMPLES / "bunny.obj")
+    _, rad_convex, rad_concave, _ = weights(ms, **RADIANS)
+    _, convex, concave, r = weights(ms, normalization=1, percentile=90)
+    mag = np.maximum(np.abs(rad_convex), np.abs(rad_concave))
+    k = int(np.ceil(0.9 * len(mag))) - 1
+    assert r["scale"] == pytest.approx(np.sort(mag)[k], rel=1e-12)
+    assert convex == pytest.approx(np.clip(rad_convex / r["scale"], -1, 1), abs=1e-12)
+    assert concave.min() >= -1 and convex.max() == pytest.approx(1.0)
+
+
+def test_returned_summary_matches_quality():
+    ms = load(PYMESHLAB_SAMPLES / "bunny.obj")
+    q, *_, r = weights(ms, feature_kind=CONCAVE)
+    assert (r["min_weight"], r["max_weight"], r["mean_weight"]) == pytest.approx((q.min(), q.max(), q.mean()))
+
+
+def test_bound_method_matches_apply_filter():
+    ms = load(PYMESHLAB_SAMPLES / "bunny.obj")
+    r = ms.compute_scalar_feature_weights_by_hinge_angle(feature_kind=CONVEX)
+    assert r["max_weight"] == pytest.approx(ms.current_mesh().vertex_scalar_array().max())
+
+
+def _rotation(seed: int) -> np.ndarray:
+    q, _ = np.linalg.qr(np.random.default_rng(seed).normal(size=(3, 3)))
+    return q * np.sign(np.linalg.det(q))  # a proper rotation
+
+
+@pytest.mark.parametrize("normalization", [0, 1])
+def test_invariant_under_scaling_rotation_and_reordering(mesh_file, normalization):
+    path = registry_mesh("lion-head")
+    ms = load(path)
+    m = ms.current_mesh()
+    m.compact()  # the OFF reader leaves deleted vertices behind
+    v, f = m.vertex_matrix(), m.face_matrix()
+    _, c0, k0, _ = weights(load(mesh_file(v, f)), normalization=normalization)
+
+    for scale in (1e-3, 1e3):
+        _, c1, k1, _ = weights(load(mesh_file(v * scale @ _rotation(scale > 1).T + 7.0, f)),
+                               normalization=normalization)
+        assert c1 == pytest.approx(c0, abs=1e-7) and k1 == pytest.approx(k0, abs=1e-7)
+
+    perm = np.random.default_rng(3).permutation(len(v))  # new index of old vertex i is perm[i]
+    v2 = np.empty_like(v)
+    v2[perm] = v
+    _, c2, k2, _ = weights(load(mesh_file(v2, perm[f])), normalization=normalization)
+    assert c2[perm] == pytest.approx(c0, abs=1e-12) and k2[perm] == pytest.approx(k0, abs=1e-12)
+
+
+def test_unreferenced_vertices_get_zero_and_change_nothing(mesh_file):
+    v, f = icosphere(2)
+    _, c0, k0, _ = weights(load(mesh_file(v, f)))
+    extra = np.vstack([v, [[3.0, 0, 0], [0, 3.0, 0]]])
+    _, c1, k1, r = weights(load(mesh_file(extra, f)))
+    assert r["vertices_without_hinge"] == 2
+    assert c1[-2:] == pytest.approx([0, 0]) and k1[-2:] == pytest.approx([0, 0])
+    assert c1[:-2] == pytest.approx(c0, abs=1e-12) and k1[:-2] == pytest.approx(k0, abs=1e-12)
+
+
+def test_after_deleting_vertices_in_meshlab(mesh_file):
+    """Vertices deleted by MeshLab's own filters are skipped; the rest is an open mesh."""
+    v, f = icosphere(3)
+    ms = load(mesh_file(v, f))
+    ms.compute_selection_by_condition_per_vertex(condselect="z > 0.6")
+    ms.meshing_remove_selected_vertices()
+    kept = v[v[:, 2] <= 0.6]
+    _, c, _, r = weights(ms, **RADIANS)
+    assert ms.current_mesh().vertex_number() == len(kept) == len(c)
+    assert r["border_edges"] > 0 and c.min() > 0
