@@ -19,62 +19,65 @@ inline Vec3 cross(const Vec3& a, const Vec3& b)
 }
 inline double dot(const Vec3& a, const Vec3& b) { return a.x * b.x + a.y * b.y + a.z * b.z; }
 
+// Signed hinge angle of the interior edge a -> b between the faces (a, b, c0) and (b, a, c1).
+// atan2 keeps full precision near 0 and pi where acos of a dot product would not; the angle is
+// positive when the normals turn away from each other around a -> b (a convex edge).
+inline double hinge_angle(const double* V, int a, int b, int c0, int c1)
+{
+    const double* pa = V + 3 * a;
+    const Vec3 ab = sub(V + 3 * b, pa);
+    const Vec3 n0 = cross(ab, sub(V + 3 * c0, pa));
+    const Vec3 n1 = cross(sub(V + 3 * c1, pa), ab);
+    const Vec3 x = cross(n0, n1);
+    const double angle = std::atan2(std::sqrt(dot(x, x)), dot(n0, n1));
+    return dot(x, ab) >= 0 ? angle : -angle;
+}
+
 }  // namespace
 
-std::vector<double> hinge_angles(const std::vector<double>& V, const std::vector<int>& F,
+std::vector<double> hinge_angles(const std::vector<double>& V, const std::vector<int>&,
                                  const EdgeTopology& topo)
 {
-    const int nf = static_cast<int>(F.size() / 3);
-    std::vector<Vec3> n(nf);  // unnormalised face normals
-    for (int f = 0; f < nf; ++f) {
-        const double* p = &V[3 * F[3 * f]];
-        n[f] = cross(sub(&V[3 * F[3 * f + 1]], p), sub(&V[3 * F[3 * f + 2]], p));
-    }
     const int ne = topo.num_edges();
     std::vector<double> d(ne, std::numeric_limits<double>::quiet_NaN());
-    for (int e = 0; e < ne; ++e) {
-        if (topo.edge_face_count[e] != 2) continue;
-        const int f0 = topo.edge_faces[2 * e], f1 = topo.edge_faces[2 * e + 1];
-        // Direction a -> b in which f0 walks the edge.
-        int a = topo.edge_vertices[2 * e], b = topo.edge_vertices[2 * e + 1];
-        const int* c = &F[3 * f0];
-        const bool forward = (c[0] == a && c[1] == b) || (c[1] == a && c[2] == b) || (c[2] == a && c[0] == b);
-        if (!forward) std::swap(a, b);
-        const Vec3 x = cross(n[f0], n[f1]);
-        // atan2 keeps full precision near 0 and pi where acos of a dot product would not; the
-        // angle is positive when the normals turn away from each other around a -> b (convex).
-        const double s = std::sqrt(dot(x, x)), cth = dot(n[f0], n[f1]);
-        const double angle = std::atan2(s, cth);
-        d[e] = dot(x, sub(&V[3 * b], &V[3 * a])) >= 0 ? angle : -angle;
-    }
+    for (int e = 0; e < ne; ++e)
+        if (topo.edge_face_count[e] == 2 && !topo.edge_flipped[e])
+            d[e] = hinge_angle(V.data(), topo.edge_vertices[2 * e], topo.edge_vertices[2 * e + 1],
+                               topo.edge_opposite[2 * e], topo.edge_opposite[2 * e + 1]);
     return d;
 }
 
-FeatureWeights compute_feature_weights(const std::vector<double>& V, const std::vector<int>& F,
+FeatureWeights compute_feature_weights(const std::vector<double>& V, const std::vector<int>&,
                                        const EdgeTopology& topo, const FeatureWeightsOptions& options)
 {
     if (!(options.percentile > 0.0 && options.percentile <= 100.0))
         throw InputError("The percentile of the robust scale must be in (0, 100]; got " +
                          std::to_string(options.percentile) + ".");
     const int nv = static_cast<int>(V.size() / 3);
-    const std::vector<double> d = hinge_angles(V, F, topo);
     const double lowest = -std::numeric_limits<double>::infinity();
 
+    // max(d) and max(-d) side by side, so that each end of an edge costs one cache miss.
+    std::vector<double> best(2 * static_cast<size_t>(nv), lowest);
     FeatureWeights w;
-    w.convex.assign(nv, lowest);
-    w.concave.assign(nv, lowest);
     const int ne = topo.num_edges();
     for (int e = 0; e < ne; ++e) {
-        if (std::isnan(d[e])) {
+        if (topo.edge_face_count[e] != 2 || topo.edge_flipped[e]) {
             ++w.border_edges;
             continue;
         }
         ++w.interior_edges;
-        for (int k = 0; k < 2; ++k) {
-            const int v = topo.edge_vertices[2 * e + k];
-            w.convex[v] = std::max(w.convex[v], d[e]);
-            w.concave[v] = std::max(w.concave[v], 0.0 - d[e]);  // 0.0 - d: no negative zero
-        }
+        const int a = topo.edge_vertices[2 * e], b = topo.edge_vertices[2 * e + 1];
+        const double d = hinge_angle(V.data(), a, b, topo.edge_opposite[2 * e], topo.edge_opposite[2 * e + 1]);
+        best[2 * a] = std::max(best[2 * a], d);
+        best[2 * a + 1] = std::max(best[2 * a + 1], 0.0 - d);  // 0.0 - d: no negative zero
+        best[2 * b] = std::max(best[2 * b], d);
+        best[2 * b + 1] = std::max(best[2 * b + 1], 0.0 - d);
+    }
+    w.convex.resize(nv);
+    w.concave.resize(nv);
+    for (int v = 0; v < nv; ++v) {
+        w.convex[v] = best[2 * v];
+        w.concave[v] = best[2 * v + 1];
     }
     std::vector<double> mag;  // max(|convex|, |concave|) of the vertices that have a hinge angle
     mag.reserve(nv);

@@ -19,21 +19,30 @@ struct EdgeTopology {
     // Undirected edges, each stored once with edge_vertices[2e] < edge_vertices[2e+1].
     std::vector<int> edge_vertices;
     // The first two faces on each edge; -1 where there is none (a border edge has one face).
+    // When a face walks the edge from edge_vertices[2e] to edge_vertices[2e+1], it is
+    // edge_faces[2e] (so on a consistently oriented edge the second face walks it backwards).
     std::vector<int> edge_faces;
+    // The corner opposite the edge in edge_faces[2e] and edge_faces[2e+1]; -1 where no face.
+    std::vector<int> edge_opposite;
     // How many faces use each edge: 1 border, 2 interior, more than 2 non-manifold.
     std::vector<int> edge_face_count;
     // Per edge: true when the two faces traverse it in the same direction (inconsistent orientation).
     std::vector<std::uint8_t> edge_flipped;
-    // face_edges[3f + k] = the edge joining corners k and k+1 of face f.
-    std::vector<int> face_edges;
+    // The edges whose smaller vertex is v are [vertex_edge_start[v], vertex_edge_start[v+1]).
+    std::vector<int> vertex_edge_start;
 
     int num_edges() const { return static_cast<int>(edge_face_count.size()); }
+    // The edge joining vertices a and b, or -1. O(degree).
+    int find_edge(int a, int b) const;
 };
 
 // Builds the edge topology of the triangles F over nv vertices. Faces must reference vertices in
 // [0, nv) and have three distinct corners (check_triangle_mesh enforces both).
 // Edges are numbered in increasing order of (smaller vertex, larger vertex). O(nv + nf).
 EdgeTopology build_edge_topology(int nv, const std::vector<int>& F);
+
+// face_edges[3f + k] = the edge joining corners k and k+1 of face f.
+std::vector<int> face_edge_table(const EdgeTopology& topo, const std::vector<int>& F);
 
 // Vertex-to-vertex adjacency in compressed rows: the neighbours of v are
 // adj[offsets[v] .. offsets[v+1]). Built from the edge list of `topo`.

@@ -1,5 +1,7 @@
 #include <gtest/gtest.h>
 
+#include <algorithm>
+
 #include "mesh_checks.h"
 #include "mesh_topology.h"
 #include "test_meshes.h"
@@ -16,7 +18,14 @@ TEST(EdgeTopology, TetrahedronHasSixInteriorEdges)
         EXPECT_LT(t.edge_vertices[2 * e], t.edge_vertices[2 * e + 1]);
         EXPECT_FALSE(t.edge_flipped[e]);
     }
-    for (int h = 0; h < 12; ++h) EXPECT_GE(t.face_edges[h], 0);
+    const std::vector<int> fe = face_edge_table(t, m.F);
+    for (int h = 0; h < 12; ++h) {
+        ASSERT_GE(fe[h], 0);
+        const int a = m.F[h], b = m.F[h - h % 3 + (h % 3 + 1) % 3];
+        EXPECT_EQ(std::min(a, b), t.edge_vertices[2 * fe[h]]);
+        EXPECT_EQ(std::max(a, b), t.edge_vertices[2 * fe[h] + 1]);
+    }
+    EXPECT_EQ(t.find_edge(3, 0), t.find_edge(0, 3));
 }
 
 TEST(EdgeTopology, BorderAndFlippedEdges)

@@ -1,0 +1,105 @@
+#!/usr/bin/env python3
+"""Benchmark of the meshlab-featreg stages against MeshLab's own discrete curvature filter.
+
+For each target size (about 35K, 67K, 250K and 1M vertices, made by Loop-subdividing pymeshlab's
+bunny sample, the last step restricted to the longest edges so that the size is hit within a few
+percent), times each stage and ``compute_scalar_by_discrete_curvature_per_vertex`` on the same
+mesh in the same process, and prints both times and their ratio (the targets in the issues are
+ratios: stage 1 at most 0.2x). Times are the median of ``--repeat`` runs, through pymeshlab's
+``apply_filter`` for both sides.
+
+    python benchmarks/bench_stages.py [--sizes 35000,67000,250000,1000000] [--repeat 5] [--json F]
+"""
+from __future__ import annotations
+
+import argparse
+import json
+import statistics
+import sys
+import time
+from pathlib import Path
+
+import meshlab_featreg
+import pymeshlab
+
+BASE = Path(pymeshlab.__file__).parent / "tests" / "sample_meshes" / "bunny.obj"
+CACHE = Path(__file__).resolve().parent / ".cache"
+REFERENCE = "compute_scalar_by_discrete_curvature_per_vertex"
+
+# name -> (filter, parameters); later stages are added here as they land.
+STAGES = {
+    "stage 1 feature weights": ("compute_scalar_feature_weights_by_hinge_angle", {}),
+}
+
+
+def loop(ms: pymeshlab.MeshSet, threshold: float) -> None:
+    ms.meshing_surface_subdivision_loop(iterations=1, threshold=pymeshlab.PercentageValue(threshold))
+
+
+def make_mesh(target: int) -> Path:
+    """A Loop-subdivided bunny with ``target`` vertices (within 3%), cached as PLY."""
+    CACHE.mkdir(exist_ok=True)
+    path = CACHE / f"bunny_{target}.ply"
+    if path.is_file():
+        return path
+    ms = pymeshlab.MeshSet()
+    ms.load_new_mesh(str(BASE))
+    while ms.current_mesh().vertex_number() * 4 <= target:
+        loop(ms, 0.0)
+    base = ms.current_mesh()
+    if base.vertex_number() < 0.97 * target:
+        # One more Loop step on the edges longer than a threshold (percent of the bbox diagonal),
+        # found by bisection so that the vertex count lands near the target.
+        lo, hi = 0.0, 5.0
+        for _ in range(30):
+            mid = (lo + hi) / 2
+            trial = pymeshlab.MeshSet()
+            trial.add_mesh(base)
+            loop(trial, mid)
+            n = trial.current_mesh().vertex_number()
+            if abs(n - target) <= 0.03 * target:
+                ms = trial
+                break
+            lo, hi = (lo, mid) if n < target else (mid, hi)
+        else:
+            sys.exit(f"could not make a mesh of about {target} vertices")
+    ms.save_current_mesh(str(path), save_vertex_quality=False, save_vertex_color=False)
+    return path
+
+
+def timed(ms: pymeshlab.MeshSet, name: str, params: dict, repeat: int) -> float:
+    times = []
+    for _ in range(repeat):
+        t0 = time.perf_counter()
+        ms.apply_filter(name, **params)
+        times.append(time.perf_counter() - t0)
+    return statistics.median(times)
+
+
+def main() -> int:
+    ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    ap.add_argument("--sizes", default="35000,67000,250000,1000000",
+                    help="comma-separated target vertex counts")
+    ap.add_argument("--repeat", type=int, default=5, help="runs per measurement (median is kept)")
+    ap.add_argument("--json", type=Path, help="also write the results to this JSON file")
+    args = ap.parse_args()
+    meshlab_featreg.load()
+
+    rows = []
+    print(f"{'vertices':>9}  {'stage':<26} {'stage s':>9} {'curvature s':>12} {'ratio':>7}")
+    for target in (int(s) for s in args.sizes.split(",")):
+        ms = pymeshlab.MeshSet()
+        ms.load_new_mesh(str(make_mesh(target)))
+        nv = ms.current_mesh().vertex_number()
+        ref = timed(ms, REFERENCE, {}, args.repeat)
+        for stage, (name, params) in STAGES.items():
+            t = timed(ms, name, params, args.repeat)
+            rows.append(dict(vertices=nv, stage=stage, seconds=t, curvature_seconds=ref, ratio=t / ref))
+            print(f"{nv:>9}  {stage:<26} {t:>9.4f} {ref:>12.4f} {t / ref:>6.3f}x", flush=True)
+    if args.json:
+        args.json.write_text(json.dumps(rows, indent=2))
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

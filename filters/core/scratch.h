@@ -1,0 +1,68 @@
+// Large temporary arrays for the core: uninitialised, and backed by transparent huge pages where
+// the kernel allows it. Page faults are a large share of the cost of a pass over a big mesh
+// (about 0.4 ms per MB with 4 KiB pages on the machines we measured, 3x less with huge pages),
+// and a std::vector would also zero the memory before it is overwritten.
+#pragma once
+
+#include <cstddef>
+#include <new>
+#include <type_traits>
+
+#if defined(__linux__)
+#include <sys/mman.h>
+#endif
+
+namespace featreg {
+
+template <class T>
+class ScratchArray {
+    static_assert(std::is_trivially_copyable_v<T> && std::is_trivially_destructible_v<T>);
+
+public:
+    explicit ScratchArray(std::size_t n) : n_(n)
+    {
+        if (n == 0) return;
+        bytes_ = n * sizeof(T);
+#if defined(__linux__)
+        if (bytes_ >= (std::size_t(4) << 20)) {
+            void* p = mmap(nullptr, bytes_, PROT_READ | PROT_WRITE, MAP_PRIVATE | MAP_ANONYMOUS, -1, 0);
+            if (p == MAP_FAILED) throw std::bad_alloc();
+            madvise(p, bytes_, MADV_HUGEPAGE);  // a hint: ignored where huge pages are off
+            data_ = static_cast<T*>(p);
+            mapped_ = true;
+            return;
+        }
+#endif
+        data_ = static_cast<T*>(::operator new(bytes_));
+    }
+    ~ScratchArray() { release(); }
+    ScratchArray(const ScratchArray&) = delete;
+    ScratchArray& operator=(const ScratchArray&) = delete;
+
+    T* data() { return data_; }
+    const T* data() const { return data_; }
+    T& operator[](std::size_t i) { return data_[i]; }
+    const T& operator[](std::size_t i) const { return data_[i]; }
+    std::size_t size() const { return n_; }
+    // Frees the memory now rather than at the end of the scope.
+    void release()
+    {
+        if (!data_) return;
+#if defined(__linux__)
+        if (mapped_) {
+            munmap(data_, bytes_);
+            data_ = nullptr;
+            return;
+        }
+#endif
+        ::operator delete(data_);
+        data_ = nullptr;
+    }
+
+private:
+    T* data_ = nullptr;
+    std::size_t n_ = 0, bytes_ = 0;
+    bool mapped_ = false;
+};
+
+}  // namespace featreg

@@ -1,0 +1,56 @@
+""".mlx filter scripts: saved through pymeshlab with non-default parameters, replayed on a fresh
+MeshSet from the saved file, same results."""
+from __future__ import annotations
+
+import xml.etree.ElementTree as ET
+
+import numpy as np
+import pymeshlab
+import pytest
+from conftest import PYMESHLAB_SAMPLES, load
+
+STAGE1 = "compute_scalar_feature_weights_by_hinge_angle"
+STAGE1_MENU = "Feature Regions 1: Feature Weights by Hinge Angle"
+
+
+def test_stage1_script_round_trip(tmp_path):
+    mesh = PYMESHLAB_SAMPLES / "bunny.obj"
+    ms = load(mesh)
+    params = dict(feature_kind=1, normalization=1, percentile=80.0)
+    ms.apply_filter(STAGE1, **params)
+    expected = ms.current_mesh().vertex_scalar_array().copy()
+    script = tmp_path / "stage1.mlx"
+    ms.save_filter_script(str(script))
+
+    # The script names the filter by its menu text and stores the non-default values.
+    xml = ET.parse(script).getroot()
+    (flt,) = [f for f in xml.iter("filter") if f.get("name") == STAGE1_MENU]
+    values = {p.get("name"): p.get("value") for p in flt.iter("Param")}
+    assert values["feature_kind"] == "1" and values["normalization"] == "1"
+    assert float(values["percentile"]) == pytest.approx(80.0)
+
+    replay = load(mesh)
+    replay.load_filter_script(str(script))
+    replay.apply_filter_script()
+    got = replay.current_mesh().vertex_scalar_array()
+    assert got == pytest.approx(expected, abs=1e-6)
+    # Non-default parameters matter: the default run gives other weights.
+    default = load(mesh)
+    default.apply_filter(STAGE1)
+    assert not np.allclose(default.current_mesh().vertex_scalar_array(), expected, atol=1e-3)
+
+
+def test_script_mixing_meshlab_filters_and_ours(tmp_path):
+    ms = load(PYMESHLAB_SAMPLES / "bunny.obj")
+    ms.meshing_surface_subdivision_midpoint(iterations=1)
+    ms.apply_filter(STAGE1, feature_kind=0)
+    expected = ms.current_mesh().vertex_scalar_array().copy()
+    script = tmp_path / "chain.mlx"
+    ms.save_filter_script(str(script))
+
+    replay = pymeshlab.MeshSet()
+    replay.load_new_mesh(str(PYMESHLAB_SAMPLES / "bunny.obj"))
+    replay.load_filter_script(str(script))
+    replay.apply_filter_script()
+    assert replay.current_mesh().vertex_number() == len(expected)
+    assert replay.current_mesh().vertex_scalar_array() == pytest.approx(expected, abs=1e-6)
