@@ -27,10 +27,15 @@ set(MESHLAB_COMMON_LIB "" CACHE FILEPATH "libmeshlab-common.so to link against")
 add_library(featreg_core STATIC
   core/mesh_topology.cpp
   core/mesh_checks.cpp
+  core/mesh_geometry.cpp
+  core/components.cpp
   core/feature_weights.cpp
+  core/raw_regions.cpp
 )
 target_include_directories(featreg_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/core)
 target_compile_options(featreg_core PRIVATE -Wall -Wextra)
+find_package(Threads REQUIRED)
+target_link_libraries(featreg_core PUBLIC Threads::Threads)
 
 if(FEATREG_TESTS)
   find_package(GTest QUIET)
@@ -41,6 +46,7 @@ elseif(FEATREG_TESTS)
   add_executable(featreg_core_tests
     tests/test_mesh_topology.cpp
     tests/test_feature_weights.cpp
+    tests/test_raw_regions.cpp
   )
   target_link_libraries(featreg_core_tests PRIVATE featreg_core GTest::gtest GTest::gtest_main)
   enable_testing()
@@ -71,6 +77,7 @@ if(FEATREG_PLUGIN)
     plugin/filter_featreg.cpp
     plugin/mesh_arrays.cpp
     plugin/stage1_feature_weights.cpp
+    plugin/stage2_raw_regions.cpp
   )
   target_include_directories(filter_featreg PRIVATE
     ${MESHLAB_SRC}/src ${MESHLAB_SRC}/src/common ${MESHLAB_SRC}/src/vcglib)

@@ -14,8 +14,9 @@ def write_ply(path: str | Path, vertices: np.ndarray, faces: np.ndarray | None =
     """Write a binary little-endian PLY that MeshLab and pymeshlab read.
 
     vertices: (n, 3) float, written as double; faces: (m, 3) int or None (a point cloud);
-    vertex_properties: name -> (n,) array written as a double property each (MeshLab loads them
-    as custom attributes, quality for the name ``quality``); vertex_colors: (n, 3) or (n, 4) uint8.
+    vertex_properties: name -> (n,) array written as a double property each (MeshLab reads the
+    one named ``quality`` as vertex quality; other readers, e.g. plyfile or Open3D, read them all);
+    vertex_colors: (n, 3) or (n, 4) uint8.
     """
     v = np.ascontiguousarray(vertices, dtype="<f8")
     if v.ndim != 2 or v.shape[1] != 3:

@@ -11,6 +11,7 @@ PLUGIN_ENV = "MESHLAB_FEATREG_PLUGIN"
 #: pymeshlab names of the filters this plugin registers, in pipeline order.
 FILTERS = (
     "compute_scalar_feature_weights_by_hinge_angle",
+    "compute_selection_raw_feature_regions",
 )
 
 _loaded: Path | None = None

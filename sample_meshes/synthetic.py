@@ -97,6 +97,37 @@ def cut_sphere(subdivisions: int = 3, z_max: float = 0.5) -> Mesh:
     return v[used], inverse.reshape(-1, 3).astype(np.int32)
 
 
+def fibonacci_directions(k: int) -> np.ndarray:
+    """k well separated unit vectors (a Fibonacci spiral), shape (k, 3)."""
+    i = np.arange(k) + 0.5
+    z = 1 - 2 * i / k
+    phi = np.pi * (1 + 5 ** 0.5) * i
+    r = np.sqrt(1 - z * z)
+    return np.column_stack([r * np.cos(phi), r * np.sin(phi), z])
+
+
+def bumpy_sphere(k: int, height: float = 0.25, width: float = 0.18, subdivisions: int = 5) -> Mesh:
+    """Unit sphere with k Gaussian bumps (height > 0) or dents (height < 0) of angular width
+    ``width`` radians, centred on ``fibonacci_directions(k)``."""
+    v, f = icosphere(subdivisions)
+    centres = fibonacci_directions(k)
+    angle = np.arccos(np.clip(v @ centres.T, -1, 1))  # (n, k)
+    r = 1 + height * np.exp(-(angle / width) ** 2).sum(axis=1)
+    return v * r[:, None], f
+
+
+def grid(n: int, m: int | None = None) -> Mesh:
+    """Flat grid of n x m unit squares in z = 0, two triangles per square; vertex (i, j) is at
+    index j * (n + 1) + i, so a per-vertex array reshaped to (m + 1, n + 1) is an image."""
+    m = n if m is None else m
+    j, i = np.mgrid[0:m + 1, 0:n + 1]
+    v = np.column_stack([i.ravel(), j.ravel(), np.zeros(i.size)]).astype(float)
+    a = (np.arange(m)[:, None] * (n + 1) + np.arange(n)[None, :]).ravel()
+    b, c, d = a + 1, a + n + 2, a + n + 1
+    f = np.concatenate([np.column_stack([a, b, c]), np.column_stack([a, c, d])])
+    return v, f.astype(np.int32)
+
+
 def write_all(folder: Path) -> list[Path]:
     """Write every sample as PLY into ``folder``; return the paths."""
     sys.path.insert(0, str(Path(__file__).resolve().parent.parent))
@@ -104,7 +135,8 @@ def write_all(folder: Path) -> list[Path]:
 
     folder.mkdir(parents=True, exist_ok=True)
     samples = {"cube": cube(1), "cube_4x4": cube(4), "l_prism": l_prism(2),
-               "sphere": icosphere(4), "cut_sphere": cut_sphere(4)}
+               "sphere": icosphere(4), "cut_sphere": cut_sphere(4),
+               "sphere_5_bumps": bumpy_sphere(5), "sphere_3_dents": bumpy_sphere(3, height=-0.25)}
     paths = []
     for name, (v, f) in samples.items():
         paths.append(folder / f"{name}.ply")

@@ -8,7 +8,7 @@
 
 FilterFeatRegPlugin::FilterFeatRegPlugin()
 {
-    typeList = {FP_FEATURE_WEIGHTS};
+    typeList = {FP_FEATURE_WEIGHTS, FP_RAW_REGIONS};
     for (ActionIDType t : types()) actionList.push_back(new QAction(filterName(t), this));
 }
 
@@ -18,6 +18,7 @@ QString FilterFeatRegPlugin::filterName(ActionIDType f) const
 {
     switch (f) {
     case FP_FEATURE_WEIGHTS: return "Feature Regions 1: Feature Weights by Hinge Angle";
+    case FP_RAW_REGIONS: return "Feature Regions 2: Raw Feature Regions (Level-Set Active Contour)";
     default: assert(0); return QString();
     }
 }
@@ -26,6 +27,7 @@ QString FilterFeatRegPlugin::pythonFilterName(ActionIDType f) const
 {
     switch (f) {
     case FP_FEATURE_WEIGHTS: return "compute_scalar_feature_weights_by_hinge_angle";
+    case FP_RAW_REGIONS: return "compute_selection_raw_feature_regions";
     default: assert(0); return QString();
     }
 }
@@ -34,6 +36,7 @@ QString FilterFeatRegPlugin::filterInfo(ActionIDType f) const
 {
     switch (f) {
     case FP_FEATURE_WEIGHTS: return featreg::stage1::info();
+    case FP_RAW_REGIONS: return featreg::stage2::info();
     default: assert(0); return QString();
     }
 }
@@ -54,6 +57,7 @@ int FilterFeatRegPlugin::postCondition(const QAction* a) const
 {
     switch (ID(a)) {
     case FP_FEATURE_WEIGHTS: return MeshModel::MM_VERTQUALITY;
+    case FP_RAW_REGIONS: return MeshModel::MM_VERTFLAGSELECT | MeshModel::MM_FACEFLAGSELECT;
     default: return MeshModel::MM_ALL;
     }
 }
@@ -62,6 +66,7 @@ RichParameterList FilterFeatRegPlugin::initParameterList(const QAction* a, const
 {
     switch (ID(a)) {
     case FP_FEATURE_WEIGHTS: return featreg::stage1::parameters();
+    case FP_RAW_REGIONS: return featreg::stage2::parameters();
     default: return RichParameterList();
     }
 }
@@ -75,6 +80,7 @@ std::map<std::string, QVariant> FilterFeatRegPlugin::applyFilter(
     try {
         switch (ID(action)) {
         case FP_FEATURE_WEIGHTS: return featreg::stage1::apply(*mm, par, cb, *this);
+        case FP_RAW_REGIONS: return featreg::stage2::apply(*mm, par, cb, *this);
         default: wrongActionCalled(action);
         }
     } catch (const MLException&) {

@@ -59,15 +59,10 @@ FilterResult apply(MeshModel& mm, const RichParameterList& par, vcg::CallBackPos
     CMeshO& m = mm.cm;
     progress(cb, 0, "Feature weights: reading the mesh");
     const MeshArrays a = read_mesh_arrays(m);
-    FeatureWeights w;
-    try {
-        progress(cb, 10, "Feature weights: checking the mesh");
-        const EdgeTopology topo = check_triangle_mesh(a.V, a.F);
-        progress(cb, 40, "Feature weights: hinge angles");
-        w = compute_feature_weights(a.V, a.F, topo, opt);
-    } catch (const InputError& e) {
-        throw MLException(QString("Feature weights: ") + e.what());
-    }
+    progress(cb, 10, "Feature weights: checking the mesh");
+    const EdgeTopology topo = check_triangle_mesh(a.V, a.F);  // InputError: reported by the plugin
+    progress(cb, 40, "Feature weights: hinge angles");
+    const FeatureWeights w = compute_feature_weights(a.V, a.F, topo, opt);
 
     progress(cb, 80, "Feature weights: writing quality and attributes");
     mm.updateDataMask(MeshModel::MM_VERTQUALITY);

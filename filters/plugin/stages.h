@@ -6,10 +6,14 @@
 #include <common/parameters/rich_parameter_list.h>
 #include <common/plugins/interfaces/meshlab_plugin_logger.h>
 
+#include <cstdint>
 #include <map>
+#include <vector>
 #include <string>
 
 #include <QVariant>
+
+#include "mesh_arrays.h"
 
 namespace featreg {
 
@@ -21,6 +25,8 @@ namespace attr {
 inline constexpr const char* kConvexWeight = "featreg_convex_weight";
 inline constexpr const char* kConcaveWeight = "featreg_concave_weight";
 inline constexpr const char* kFeatureKind = "featreg_feature_kind";  // per mesh: 0 convex, 1 concave
+inline constexpr const char* kRawRegion = "featreg_raw_region";      // region id, -1 outside
+inline constexpr const char* kLevelSet = "featreg_level_set";        // stage 2's final phi
 }  // namespace attr
 
 // Reports progress through MeshLab's callback, which may be null.
@@ -35,5 +41,16 @@ RichParameterList parameters();
 FilterResult apply(MeshModel& mm, const RichParameterList& par, vcg::CallBackPos* cb,
                    const MeshLabPluginLogger& logger);
 }  // namespace stage1
+
+namespace stage2 {
+QString info();
+RichParameterList parameters();
+FilterResult apply(MeshModel& mm, const RichParameterList& par, vcg::CallBackPos* cb,
+                   const MeshLabPluginLogger& logger);
+}  // namespace stage2
+
+// Selection helpers shared by the stages that output regions: vertex selection = `selected`
+// (one flag per compact vertex), faces selected when their three vertices are.
+void write_vertex_and_face_selection(CMeshO& m, const MeshArrays& a, const std::vector<std::uint8_t>& selected);
 
 }  // namespace featreg

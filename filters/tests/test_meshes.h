@@ -71,4 +71,19 @@ inline Mesh cube(int n)
 // An L-shaped prism: three voxels, with one reflex (concave) vertical edge at x = y = 1.
 inline Mesh l_prism() { return voxel_surface({{0, 0, 0}, {1, 0, 0}, {0, 1, 0}}); }
 
+// A flat n x m grid of unit squares in the plane z = 0, two triangles per square, vertex (i, j)
+// at index j * (n + 1) + i.
+inline Mesh grid(int n, int m)
+{
+    Mesh g;
+    for (int j = 0; j <= m; ++j)
+        for (int i = 0; i <= n; ++i) g.V.insert(g.V.end(), {double(i), double(j), 0.0});
+    for (int j = 0; j < m; ++j)
+        for (int i = 0; i < n; ++i) {
+            const int a = j * (n + 1) + i, b = a + 1, c = a + n + 2, d = a + n + 1;
+            g.F.insert(g.F.end(), {a, b, c, a, c, d});
+        }
+    return g;
+}
+
 }  // namespace featreg::test

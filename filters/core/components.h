@@ -1,0 +1,20 @@
+// Connected components of a vertex subset along mesh edges.
+//
+// Written here rather than taken from vcg::tri::Clean::ConnectedComponents because the core works
+// on index arrays without MeshLab types, and vcg's version labels face components, not vertex
+// subsets.
+#pragma once
+
+#include <cstdint>
+#include <vector>
+
+#include "mesh_topology.h"
+
+namespace featreg {
+
+// Labels the connected components of the vertices v with member[v] != 0, two members being
+// connected when an edge joins them. Returns one label per vertex (-1 for non-members), labels
+// 0..count-1 numbered in the order of their smallest vertex index; `count` receives the number.
+std::vector<int> label_components(const VertexAdjacency& adj, const std::vector<std::uint8_t>& member, int& count);
+
+}  // namespace featreg

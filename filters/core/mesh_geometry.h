@@ -1,0 +1,18 @@
+// Geometric quantities shared by the stages.
+#pragma once
+
+#include <vector>
+
+#include "mesh_topology.h"
+
+namespace featreg {
+
+// Area of each vertex: one third of the area of each incident triangle (the barycentric cell),
+// so that integrals "dv" over vertices (DESIGN.md point 2) do not change when a mesh is refined
+// unevenly. Unreferenced vertices have area 0.
+std::vector<double> vertex_areas(const std::vector<double>& V, const std::vector<int>& F);
+
+// Mean length of the edges of `topo` (the length unit of the scale-free energies of stage 3).
+double mean_edge_length(const std::vector<double>& V, const EdgeTopology& topo);
+
+}  // namespace featreg

@@ -1,0 +1,249 @@
+#include "raw_regions.h"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <numeric>
+#include <string>
+
+#include "components.h"
+#include "mesh_checks.h"
+#include "mesh_geometry.h"
+
+namespace featreg {
+namespace {
+
+const double kPi = 3.14159265358979323846;
+
+void check_options(const RawRegionOptions& o, size_t nv, const std::vector<double>& u0)
+{
+    auto bad = [](const std::string& what) { throw InputError(what); };
+    if (!std::isfinite(o.T)) bad("T must be a finite number.");
+    if (!(o.lambda1 >= 0) || !(o.lambda2 >= 0) || !std::isfinite(o.lambda1) || !std::isfinite(o.lambda2))
+        bad("lambda1 and lambda2 must be finite and >= 0 (got " + std::to_string(o.lambda1) + ", " +
+            std::to_string(o.lambda2) + ").");
+    if (!(o.nu >= 0) || !std::isfinite(o.nu)) bad("nu must be finite and >= 0 (got " + std::to_string(o.nu) + ").");
+    if (!(o.dt > 0) || !std::isfinite(o.dt)) bad("dt must be > 0 (got " + std::to_string(o.dt) + ").");
+    if (o.max_iterations < 1) bad("The iteration cap must be at least 1 (got " + std::to_string(o.max_iterations) + ").");
+    if (!(o.min_region_area >= 0 && o.min_region_area <= 1) || !(o.max_hole_area >= 0 && o.max_hole_area <= 1))
+        bad("The minimum region and maximum hole sizes must be fractions of the mesh area in [0, 1].");
+    if (u0.size() != nv) bad("There must be one weight per vertex.");
+    size_t nonfinite = 0;
+    for (double x : u0) nonfinite += !std::isfinite(x);
+    if (nonfinite)
+        bad(std::to_string(nonfinite) + " vertices have a NaN or infinite quality. Recompute the weights "
+            "(stage 1) or repair the quality before extracting regions.");
+    const auto [lo, hi] = std::minmax_element(u0.begin(), u0.end());
+    if (u0.empty() || *lo == *hi)
+        bad("The vertex quality is the same on every vertex (" + std::to_string(u0.empty() ? 0.0 : *lo) +
+            "): there is no feature to separate. Compute feature weights first (stage 1).");
+}
+
+struct Means {
+    double c1, c2;
+};
+
+// Area-weighted means inside and outside; an empty side gets T (the level at which a region
+// would start), so that its term neither attracts nor repels arbitrarily.
+Means means(const std::vector<double>& u0, const std::vector<double>& area, const std::vector<std::uint8_t>& inside,
+            double total_au, double total_a, double T)
+{
+    double au = 0, a = 0;
+    const size_t n = u0.size();
+    for (size_t v = 0; v < n; ++v)
+        if (inside[v]) {
+            au += area[v] * u0[v];
+            a += area[v];
+        }
+    const double out_a = total_a - a;
+    return {a > 0 ? au / a : T, out_a > 1e-300 ? (total_au - au) / out_a : T};
+}
+
+}  // namespace
+
+double raw_region_energy(const std::vector<double>& u0, const std::vector<double>& area,
+                         const std::vector<std::uint8_t>& inside, const RawRegionOptions& o)
+{
+    double total_au = 0, total_a = 0;
+    for (size_t v = 0; v < u0.size(); ++v) {
+        total_au += area[v] * u0[v];
+        total_a += area[v];
+    }
+    const Means m = means(u0, area, inside, total_au, total_a, o.T);
+    double e = 0;
+    for (size_t v = 0; v < u0.size(); ++v) {
+        const double u = u0[v];
+        e += inside[v] ? area[v] * (o.lambda1 * (u - m.c1) * (u - m.c1) + o.nu * (o.T - u))
+                       : area[v] * o.lambda2 * (u - m.c2) * (u - m.c2);
+    }
+    return e;
+}
+
+RawRegions compute_raw_regions(const std::vector<double>& V, const std::vector<int>& F, const EdgeTopology& topo,
+                               const std::vector<double>& u0, const RawRegionOptions& o, const Progress& progress)
+{
+    const size_t nv = V.size() / 3;
+    check_options(o, nv, u0);
+    const std::vector<double> area = vertex_areas(V, F);
+    double total_au = 0, total_a = 0;
+    for (size_t v = 0; v < nv; ++v) {
+        total_au += area[v] * u0[v];
+        total_a += area[v];
+    }
+
+    RawRegions r;
+    // Level set: phi_0 = u0 - T. Only the candidates (u0 > T) evolve; the others stay outside.
+    r.phi.resize(nv);
+    std::vector<std::uint8_t> inside(nv, 0);
+    std::vector<int> cand;
+    for (size_t v = 0; v < nv; ++v) {
+        r.phi[v] = u0[v] - o.T;
+        if (r.phi[v] > 0) {
+            inside[v] = 1;
+            cand.push_back(static_cast<int>(v));
+        }
+    }
+    r.candidates = static_cast<int>(cand.size());
+
+    // Inside sums are kept up to date from the side changes; outside = total - inside.
+    double in_au = 0, in_a = 0;
+    for (int v : cand) {
+        in_au += area[v] * u0[v];
+        in_a += area[v];
+    }
+    auto current_means = [&]() -> Means {
+        const double out_a = total_a - in_a;
+        return {in_a > 0 ? in_au / in_a : o.T, out_a > 1e-300 * total_a ? (total_au - in_au) / out_a : o.T};
+    };
+    r.energy_initial = raw_region_energy(u0, area, inside, o);
+
+    // Stationary when no vertex changed side in an iteration and every candidate's force points
+    // to the side it is on: c1 and c2 change only when a vertex changes side, so from then on
+    // every phi moves away from zero and the partition is final.
+    //
+    // Quiet phases are skipped: after an iteration in which no vertex changed side, c1 and c2
+    // stay constant until the next change, so Eq. 11 can be integrated exactly per vertex. With
+    // G(phi) = eps^2 phi + phi^3 / 3, dG/dt = (eps / pi) force: G is linear in time. The
+    // iterations until the first vertex would reach phi = 0 are done in one step (and counted
+    // as iterations), which turns thousands of iterations near a tie into one.
+    const double eps = 1.0;
+    auto G = [eps](double p) { return eps * eps * p + p * p * p / 3.0; };
+    auto G_inverse = [eps](double g) {  // the real root of phi^3 + 3 eps^2 phi - 3 g = 0
+        const double q = -3.0 * g, h = std::sqrt(q * q / 4.0 + eps * eps * eps * eps * eps * eps);
+        return std::cbrt(-q / 2.0 + h) + std::cbrt(-q / 2.0 - h);
+    };
+    std::vector<double> force(nv, 0.0);
+    for (int it = 1; it <= o.max_iterations && !cand.empty(); ++it) {
+        const Means m = current_means();
+        int changes = 0, pending = 0;
+        for (int v : cand) {
+            const double u = u0[v];
+            const double f = -o.lambda1 * (u - m.c1) * (u - m.c1) + o.lambda2 * (u - m.c2) * (u - m.c2) +
+                             o.nu * (u - o.T);
+            force[v] = f;
+            double& p = r.phi[v];
+            p += o.dt * (eps / (kPi * (eps * eps + p * p))) * f;
+            const std::uint8_t now = p > 0;
+            if (now != inside[v]) {
+                ++changes;
+                const double sgn = now ? 1.0 : -1.0;
+                in_au += sgn * area[v] * u;
+                in_a += sgn * area[v];
+                inside[v] = now;
+            }
+            pending += (f > 0 && !now) || (f < 0 && now);
+        }
+        r.iterations = it;
+        if (changes == 0 && pending == 0) {
+            r.converged = true;
+            break;
+        }
+        if (changes == 0) {
+            // Iterations until the first pending vertex reaches zero, at the current forces.
+            double skip = std::numeric_limits<double>::infinity();
+            for (int v : cand) {
+                const double rate = o.dt * eps / kPi * force[v];  // dG per iteration
+                if ((rate < 0 && inside[v]) || (rate > 0 && !inside[v])) skip = std::min(skip, -G(r.phi[v]) / rate);
+            }
+            const int n = static_cast<int>(std::min<double>(std::floor(skip) - 1, o.max_iterations - it));
+            if (n > 0) {
+                for (int v : cand) r.phi[v] = G_inverse(G(r.phi[v]) + n * o.dt * eps / kPi * force[v]);
+                it += n;
+                r.iterations = it;
+            }
+        }
+        if (it % 16 == 0) report(progress, 10 + 70 * std::min(it, o.max_iterations) / o.max_iterations,
+                                 "Raw regions: level-set evolution");
+    }
+    if (cand.empty()) r.converged = true;  // nothing can be inside: the empty region is final
+    r.energy_final = raw_region_energy(u0, area, inside, o);
+    const Means m = current_means();
+    r.c1 = m.c1;
+    r.c2 = m.c2;
+
+    // Noise removal: drop small regions, then fill small holes enclosed by a single region.
+    report(progress, 85, "Raw regions: removing small regions and holes");
+    const VertexAdjacency adj = build_vertex_adjacency(static_cast<int>(nv), topo);
+    std::vector<std::uint8_t> border(nv, 0);
+    for (int e = 0; e < topo.num_edges(); ++e)
+        if (topo.edge_face_count[e] == 1) border[topo.edge_vertices[2 * e]] = border[topo.edge_vertices[2 * e + 1]] = 1;
+
+    int count = 0;
+    std::vector<int> label = label_components(adj, inside, count);
+    std::vector<double> comp_area(count, 0.0);
+    for (size_t v = 0; v < nv; ++v)
+        if (label[v] >= 0) comp_area[label[v]] += area[v];
+    for (size_t v = 0; v < nv; ++v)
+        if (label[v] >= 0 && comp_area[label[v]] < o.min_region_area * total_a) {
+            inside[v] = 0;
+            label[v] = -1;
+        }
+    for (double a : comp_area) r.removed_regions += a < o.min_region_area * total_a;
+
+    std::vector<std::uint8_t> outside(nv);
+    for (size_t v = 0; v < nv; ++v) outside[v] = !inside[v];
+    int holes = 0;
+    const std::vector<int> hole = label_components(adj, outside, holes);
+    // Per outside component: area, whether it reaches the border, and the one region around it
+    // (-1 none yet, -2 several).
+    std::vector<double> hole_area(holes, 0.0);
+    std::vector<std::uint8_t> open(holes, 0);
+    std::vector<int> around(holes, -1);
+    for (size_t v = 0; v < nv; ++v) {
+        const int h = hole[v];
+        if (h < 0) continue;
+        hole_area[h] += area[v];
+        open[h] |= border[v];
+        for (int k = adj.offsets[v]; k < adj.offsets[v + 1]; ++k) {
+            const int l = label[adj.adj[k]];
+            if (l < 0) continue;
+            around[h] = around[h] == -1 || around[h] == l ? l : -2;
+        }
+    }
+    for (size_t v = 0; v < nv; ++v) {
+        const int h = hole[v];
+        if (h >= 0 && !open[h] && around[h] >= 0 && hole_area[h] < o.max_hole_area * total_a) inside[v] = 1;
+    }
+    for (int h = 0; h < holes; ++h)
+        r.filled_holes += !open[h] && around[h] >= 0 && hole_area[h] < o.max_hole_area * total_a;
+
+    // Final regions, numbered by decreasing area (ties: smallest vertex index first).
+    int regions = 0;
+    const std::vector<int> final_label = label_components(adj, inside, regions);
+    std::vector<double> region_area(regions, 0.0);
+    for (size_t v = 0; v < nv; ++v)
+        if (final_label[v] >= 0) region_area[final_label[v]] += area[v];
+    std::vector<int> order(regions);
+    std::iota(order.begin(), order.end(), 0);
+    std::stable_sort(order.begin(), order.end(), [&](int a, int b) { return region_area[a] > region_area[b]; });
+    std::vector<int> rank(regions);
+    for (int i = 0; i < regions; ++i) rank[order[i]] = i;
+    r.region.assign(nv, -1);
+    for (size_t v = 0; v < nv; ++v)
+        if (final_label[v] >= 0) r.region[v] = rank[final_label[v]];
+    r.regions = regions;
+    report(progress, 100, "Raw regions: done");
+    return r;
+}
+
+}  // namespace featreg

@@ -1,0 +1,125 @@
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <set>
+
+#include "mesh_checks.h"
+#include "mesh_geometry.h"
+#include "raw_regions.h"
+#include "test_meshes.h"
+
+using namespace featreg;
+
+namespace {
+
+// Weights on a 40 x 40 grid: 1 inside the given discs (centre x, centre y, radius), 0 elsewhere,
+// plus a small deterministic ripple so that the weights are not two-valued.
+std::vector<double> discs(const test::Mesh& g, const std::vector<std::array<double, 3>>& d)
+{
+    std::vector<double> u(g.nv());
+    for (int v = 0; v < g.nv(); ++v) {
+        const double x = g.V[3 * v], y = g.V[3 * v + 1];
+        u[v] = 0.05 * std::sin(0.7 * x + 1.3 * y);
+        for (const auto& c : d)
+            if (std::hypot(x - c[0], y - c[1]) <= c[2]) u[v] = 1.0 + 0.05 * std::cos(x);
+    }
+    return u;
+}
+
+RawRegions run(const test::Mesh& g, const std::vector<double>& u, RawRegionOptions o = {})
+{
+    return compute_raw_regions(g.V, g.F, check_triangle_mesh(g.V, g.F), u, o);
+}
+
+}  // namespace
+
+TEST(RawRegions, ThreeDiscsGiveThreeRegions)
+{
+    const test::Mesh g = test::grid(40, 40);
+    const auto u = discs(g, {{{8, 8, 4}}, {{30, 10, 5}}, {{20, 30, 6}}});
+    const RawRegions r = run(g, u);
+    EXPECT_TRUE(r.converged);
+    EXPECT_EQ(r.regions, 3);
+    for (int v = 0; v < g.nv(); ++v) EXPECT_EQ(r.region[v] >= 0, u[v] > 0.5) << v;
+    // Numbered by decreasing area: the disc of radius 6 first.
+    EXPECT_EQ(r.region[30 * 41 + 20], 0);
+    EXPECT_LE(r.energy_final, r.energy_initial + 1e-12);
+    EXPECT_NEAR(r.c1, 1.0, 0.06);
+    EXPECT_NEAR(r.c2, 0.0, 0.06);
+}
+
+TEST(RawRegions, ThresholdAboveEveryWeightGivesNoRegion)
+{
+    const test::Mesh g = test::grid(20, 20);
+    const auto u = discs(g, {{{10, 10, 4}}});
+    RawRegionOptions o;
+    o.T = 1.2;
+    const RawRegions r = run(g, u, o);
+    EXPECT_EQ(r.regions, 0);
+    EXPECT_EQ(r.candidates, 0);
+    EXPECT_TRUE(r.converged);
+}
+
+TEST(RawRegions, SpecksRemovedAndHolesFilled)
+{
+    const test::Mesh g = test::grid(40, 40);
+    // A large disc with a one-vertex hole, and a one-vertex speck far away.
+    auto u = discs(g, {{{20, 20, 10}}});
+    u[20 * 41 + 20] = 0.0;  // hole
+    u[3 * 41 + 36] = 1.0;   // speck
+    RawRegionOptions o;
+    o.min_region_area = 0.002;  // a vertex is 1/1600 of the area
+    o.max_hole_area = 0.002;
+    RawRegions r = run(g, u, o);
+    EXPECT_EQ(r.regions, 1);
+    EXPECT_EQ(r.region[20 * 41 + 20], 0);  // filled
+    EXPECT_EQ(r.region[3 * 41 + 36], -1);  // removed
+    EXPECT_EQ(r.removed_regions, 1);
+    EXPECT_EQ(r.filled_holes, 1);
+    EXPECT_LT(r.phi[20 * 41 + 20], 0);  // the level set itself is the raw evolution result
+
+    o.min_region_area = o.max_hole_area = 0;  // no noise removal
+    r = run(g, u, o);
+    EXPECT_EQ(r.regions, 2);
+    EXPECT_EQ(r.region[20 * 41 + 20], -1);
+}
+
+TEST(RawRegions, HoleReachingTheBorderIsNotFilled)
+{
+    const test::Mesh g = test::grid(20, 20);
+    std::vector<double> u(g.nv(), 1.0);
+    u[0] = 0.0;  // a corner vertex: outside, touching the mesh border
+    u[1] = 0.01;
+    RawRegionOptions o;
+    o.max_hole_area = 0.5;
+    const RawRegions r = run(g, u, o);
+    EXPECT_EQ(r.region[0], -1);
+    EXPECT_EQ(r.filled_holes, 0);
+}
+
+TEST(RawRegions, RejectsBadOptionsAndWeights)
+{
+    const test::Mesh g = test::grid(5, 5);
+    const EdgeTopology t = check_triangle_mesh(g.V, g.F);
+    const auto u = discs(g, {{{2, 2, 1}}});
+    auto with = [&](auto change) {
+        RawRegionOptions o;
+        change(o);
+        return o;
+    };
+    EXPECT_THROW(compute_raw_regions(g.V, g.F, t, u, with([](auto& o) { o.dt = 0; })), InputError);
+    EXPECT_THROW(compute_raw_regions(g.V, g.F, t, u, with([](auto& o) { o.lambda1 = -1; })), InputError);
+    EXPECT_THROW(compute_raw_regions(g.V, g.F, t, u, with([](auto& o) { o.max_iterations = 0; })), InputError);
+    EXPECT_THROW(compute_raw_regions(g.V, g.F, t, std::vector<double>(g.nv(), 0.3), {}), InputError);
+    std::vector<double> nan = u;
+    nan[3] = std::nan("");
+    EXPECT_THROW(compute_raw_regions(g.V, g.F, t, nan, {}), InputError);
+}
+
+TEST(VertexAreas, SumToMeshArea)
+{
+    const test::Mesh g = test::grid(7, 3);
+    double sum = 0;
+    for (double a : vertex_areas(g.V, g.F)) sum += a;
+    EXPECT_NEAR(sum, 21.0, 1e-12);
+}

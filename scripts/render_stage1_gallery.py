@@ -1,0 +1,127 @@
+"""Render the stage 1 README figures into docs/images/.
+
+- ``stage1_weights.png``: convex and concave feature weights (default normalization, robust
+  scale) on five registry meshes.
+- ``stage1_normalization.png``: convex weights in radians next to the robust scale, on the
+  lion-head, the fandisk and a Loop-subdivided lion-head (edges 4x shorter), with one colour
+  scale for all radian pictures: radians shrink with refinement, the robust scale does not.
+
+Run from the repository after ``make setup``: ``.venv/bin/python scripts/render_stage1_gallery.py``
+(``--out DIR`` writes elsewhere, ``--size N`` sets the size of each picture).
+"""
+from __future__ import annotations
+
+import argparse
+import sys
+import time
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+import pymeshlab
+
+import meshlab_featreg
+from meshlab_featreg.render import View, render_grid, render_image
+
+REPO = Path(__file__).resolve().parent.parent
+REGISTRY = REPO / "sample_meshes" / "registry"
+CONVEX, CONCAVE = 0, 1
+RADIANS, ROBUST = 0, 1
+LOOP_ITERATIONS = 2  # each halves the edge length: 4x shorter edges, 16x more faces
+
+#: Hand-picked views (direction towards the viewer, and the axis kept upright).
+VIEWS: dict[str, View] = {
+    "lion-head": {"direction": (-0.5, 0.3, 1.0), "up": (0, 1, 0)},
+    "mannequin-devil": {"direction": (0.5, -1.0, 0.25), "up": (0, 0, 1)},
+    "fandisk": {"direction": (1.0, -1.0, 0.9), "up": (0, 0, 1)},
+    "rotor": {"direction": (-1.0, -1.0, 1.0), "up": (0, 0, 1)},
+    "bunny00": {"direction": (0.35, 0.3, 1.0), "up": (0, 1, 0)},
+}
+
+
+@dataclass
+class Weights:
+    vertices: np.ndarray
+    faces: np.ndarray
+    values: np.ndarray
+    scale: float  # radians per weight unit (1 for radians)
+
+
+def load_mesh(name: str, loop_iterations: int = 0) -> pymeshlab.MeshSet:
+    path = REGISTRY / f"{name}.off"
+    if not path.is_file():
+        sys.exit(f"error: {path} is missing: run 'make meshes'")
+    ms = pymeshlab.MeshSet()
+    ms.load_new_mesh(str(path))
+    ms.current_mesh().compact()
+    if loop_iterations:
+        ms.meshing_surface_subdivision_loop(iterations=loop_iterations,
+                                            threshold=pymeshlab.PercentageValue(0.0))
+    return ms
+
+
+def weights(ms: pymeshlab.MeshSet, kind: int, normalization: int = ROBUST) -> Weights:
+    result = ms.compute_scalar_feature_weights_by_hinge_angle(feature_kind=kind,
+                                                              normalization=normalization)
+    m = ms.current_mesh()
+    return Weights(m.vertex_matrix(), m.face_matrix(), m.vertex_scalar_array().copy(),
+                   float(result["scale"]) if normalization == ROBUST else 1.0)
+
+
+def weights_figure(out: Path, size: int) -> Path:
+    names = list(VIEWS)
+    pictures: list = [None] * (2 * len(names))
+    labels = [""] * (2 * len(names))
+    for col, name in enumerate(names):
+        ms = load_mesh(name)
+        for row, (kind, title) in enumerate(((CONVEX, "convex"), (CONCAVE, "concave"))):
+            w = weights(ms, kind)
+            k = row * len(names) + col
+            pictures[k] = render_image(w.vertices, w.faces, scalar=w.values, view=VIEWS[name],
+                                       value_range=(-1.0, 1.0), size=(size, size), fit="tight")
+            labels[k] = f"{name}: {title}\n{len(w.vertices)} vertices"
+    return render_grid(out / "stage1_weights.png", pictures, columns=len(names), labels=labels,
+                       title="Stage 1 feature weights, default normalization (robust scale): "
+                             "red +1 = feature of that kind, white 0, blue -1 = the opposite kind")
+
+
+def normalization_figure(out: Path, size: int) -> Path:
+    rows = [("lion-head", 0), ("fandisk", 0), ("lion-head", LOOP_ITERATIONS)]
+    radians_range = None
+    pictures, labels = [], []
+    for name, iterations in rows:
+        ms = load_mesh(name, iterations)
+        rad = weights(ms, CONVEX, RADIANS)
+        rob = weights(ms, CONVEX, ROBUST)
+        if radians_range is None:  # one colour scale for every radian picture
+            radians_range = rob.scale
+        n = len(rad.vertices)
+        mesh = f"{name}, {iterations} Loop iterations" if iterations else name
+        for w, vrange, text in (
+                (rad, radians_range, f"in radians, colour scale \u00b1{radians_range:.2f} rad"),
+                (rob, 1.0, f"/ robust scale s = {rob.scale:.3f} rad, colour scale \u00b11")):
+            pictures.append(render_image(w.vertices, w.faces, scalar=w.values, view=VIEWS[name],
+                                         value_range=(-vrange, vrange), size=(size, size),
+                                         colorbar=True, fit="tight"))
+            labels.append(f"{mesh} ({n} vertices)\nconvex hinge angle {text}")
+    return render_grid(out / "stage1_normalization.png", pictures, columns=2, labels=labels,
+                       title="Convex weights in radians (left, one colour scale) and with the "
+                             "robust scale (right)")
+
+
+def main() -> int:
+    parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    parser.add_argument("--out", type=Path, default=REPO / "docs" / "images")
+    parser.add_argument("--size", type=int, default=480, help="pixels per picture")
+    args = parser.parse_args()
+    meshlab_featreg.load()
+    args.out.mkdir(parents=True, exist_ok=True)
+    for make in (weights_figure, normalization_figure):
+        start = time.perf_counter()
+        path = make(args.out, args.size)
+        print(f"{path} ({time.perf_counter() - start:.1f} s)")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,224 @@
+"""The headless renderer: visibility (z-buffer), colours, polylines with depth test, framing,
+the picture grid, and the stage 1 demo run as a command."""
+from __future__ import annotations
+
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+from PIL import Image
+from conftest import load
+from synthetic import icosphere
+
+from meshlab_featreg import render
+
+FRONT = {"azimuth": 0.0, "elevation": 0.0}  # looking from +z towards -z, +y up
+WHITE = (255, 255, 255)
+
+
+def face_colored_cube(front=(0, 200, 0), other=(200, 0, 0)):
+    """Unit cube centred at the origin, 4 own vertices per side so each side has one colour;
+    the +z side is ``front``."""
+    verts, faces, colors = [], [], []
+    for axis in range(3):
+        for sign in (-1.0, 1.0):
+            u, w = (axis + 1) % 3, (axis + 2) % 3
+            base = len(verts)
+            for a, b in ((-1, -1), (1, -1), (1, 1), (-1, 1)):
+                p = np.zeros(3)
+                p[axis], p[u], p[w] = 0.5 * sign, 0.5 * a, 0.5 * b
+                verts.append(p)
+            quad = [(0, 1, 2), (0, 2, 3)] if sign > 0 else [(0, 2, 1), (0, 3, 2)]
+            faces += [(base + i, base + j, base + k) for i, j, k in quad]
+            colors += [front if (axis == 2 and sign > 0) else other] * 4
+    return np.array(verts), np.array(faces), np.array(colors, dtype=np.uint8)
+
+
+def dominant(pixel) -> int:
+    return int(np.argmax(np.asarray(pixel[:3], dtype=int)))
+
+
+def test_cube_from_front_shows_front_face_and_background_at_corners():
+    v, f, c = face_colored_cube()
+    a = np.asarray(render.render_image(v, f, c, view=FRONT, size=(120, 100))).astype(int)
+    assert a.shape == (100, 120, 3)
+    center = a[50, 60]
+    assert dominant(center) == 1 and center[0] < 40 and center[1] > 120  # lit green, no red
+    for y, x in ((0, 0), (0, 119), (99, 0), (99, 119)):
+        assert tuple(a[y, x]) == WHITE
+    # Seen straight on, the cube is a square: no side face shows anywhere.
+    covered = np.any(a != 255, axis=2)
+    assert not np.any((a[..., 0] > a[..., 1] + 30) & covered)
+
+
+def test_cube_from_behind_shows_the_other_colour():
+    v, f, c = face_colored_cube()
+    a = np.asarray(render.render_image(v, f, c, view=(180.0, 0.0), size=(80, 80)))
+    assert dominant(a[40, 40]) == 0
+
+
+@pytest.mark.parametrize("near_first", [True, False])
+def test_nearer_triangle_wins_whatever_the_face_order(near_first):
+    # Two overlapping triangles facing +z: the red one at z = 0.5 (nearer), blue at z = -0.5.
+    tri = np.array([[-1.0, -1.0, 0.0], [1.0, -1.0, 0.0], [0.0, 1.0, 0.0]])
+    near, far = tri + [0, 0, 0.5], tri * 1.2 + [0.1, 0, -0.5]
+    v = np.vstack([near, far] if near_first else [far, near])
+    f = np.array([[0, 1, 2], [3, 4, 5]])
+    red, blue = (220, 0, 0), (0, 0, 220)
+    c = np.array([red] * 3 + [blue] * 3 if near_first else [blue] * 3 + [red] * 3, dtype=np.uint8)
+    a = np.asarray(render.render_image(v, f, c, view=FRONT, size=(100, 100), supersample=1))
+    red_px = (a[..., 0] > 100) & (a[..., 2] < 30)
+    blue_px = (a[..., 2] > 100) & (a[..., 0] < 30)
+    assert dominant(a[55, 50]) == 0  # the middle of the near triangle
+    assert red_px.sum() > 1000 and blue_px.sum() > 100  # blue only around the red triangle
+    # Every pixel the near triangle covers is red: none of the far one shows through.
+    s = render.make_camera(v, render.direction_from_angles(0, 0)).project(near, 100, 100, 0.04)
+    fid, _, _ = render.rasterize(s, np.array([[0, 1, 2]]), 100, 100)
+    assert np.all(red_px[fid >= 0])
+
+
+def test_scalar_colormap_is_diverging_and_centred_at_zero():
+    rgb = render.apply_colormap(np.array([-2.0, 0.0, 2.0]), "featreg", (-2.0, 2.0))
+    assert dominant(rgb[0]) == 2 and dominant(rgb[2]) == 0 and rgb[1].min() > 240
+    assert render.scalar_range(np.array([-0.1, 0.3, 5.0] + [0.2] * 100)) == \
+        pytest.approx((-0.3, 0.3), abs=0.2)  # a robust, symmetric range
+    v, f = icosphere(2)
+    a = np.asarray(render.render_image(v, f, scalar=v[:, 0], view=FRONT, size=(100, 100)))
+    assert dominant(a[50, 90]) == 0 and dominant(a[50, 10]) == 2  # +x red, -x blue
+    with pytest.raises(ValueError, match="colormap"):
+        render.render_image(v, f, scalar=v[:, 0], cmap="nope", size=(10, 10))
+
+
+def circle(z: float, radius: float, n: int = 200) -> np.ndarray:
+    t = np.linspace(0, 2 * np.pi, n)
+    return np.column_stack([radius * np.cos(t), radius * np.sin(t), np.full(n, z)])
+
+
+def test_polylines_on_the_visible_side_show_and_behind_the_sphere_hide():
+    v, f = icosphere(4)
+    r = np.sqrt(1 - 0.6 ** 2)
+    front, back = circle(0.6, r), circle(-0.6, r)  # both on the sphere, same projection
+    green, magenta = (0, 255, 0), (255, 0, 255)
+    common = dict(view=FRONT, size=(160, 160))
+    a = np.asarray(render.render_image(v, f, polylines=[front], polyline_colors=[green], **common))
+    b = np.asarray(render.render_image(v, f, polylines=[back], polyline_colors=[magenta], **common))
+    plain = np.asarray(render.render_image(v, f, **common))
+    is_green = (a[..., 1] > 150) & (a[..., 0] < 100) & (a[..., 2] < 100)
+    assert is_green.sum() > 200  # a circle ~2 px wide, radius ~60 px
+    is_magenta = (b[..., 0] > 150) & (b[..., 2] > 150) & (b[..., 1] < 100)
+    assert is_magenta.sum() == 0
+    assert np.abs(b.astype(int) - plain.astype(int)).max() == 0
+    # The default line colour is black; a line outside the mesh is drawn too.
+    c = np.asarray(render.render_image(v, f, polylines=[circle(0.0, 1.05)], **common))
+    assert (c.sum(axis=2) < 60).sum() > 200
+
+
+def test_png_file_has_requested_size(tmp_path):
+    v, f = icosphere(1)
+    out = render.render_mesh(tmp_path / "sub" / "sphere.png", v, f, size=(64, 48))
+    assert out == tmp_path / "sub" / "sphere.png"
+    with Image.open(out) as im:
+        assert im.format == "PNG" and im.size == (64, 48) and im.mode == "RGB"
+
+
+def test_automatic_view_and_framing():
+    v, f = icosphere(2)
+    v = v * [2.0, 0.2, 1.0] + [10, 0, 0]  # a flat disk facing +-y, off the origin
+    view = render.auto_view(v, f)
+    d = render.direction_from_angles(view["azimuth"], view["elevation"])
+    assert abs(d[1]) > 0.7  # looks at the disk's broad side
+    a = np.asarray(render.render_image(v, f, size=(100, 100)))
+    covered = np.any(a != 255, axis=2)
+    ys, xs = np.nonzero(covered)
+    assert covered.sum() > 2000 and abs(xs.mean() - 50) < 3 and abs(ys.mean() - 50) < 3
+
+
+def test_tight_fit_fills_the_picture():
+    v, f, c = face_colored_cube()
+    v = v + [3.0, -1.0, 0.0]
+    sphere = np.asarray(render.render_image(v, f, c, view=FRONT, size=(100, 100), margin=0.0))
+    tight = np.asarray(render.render_image(v, f, c, view=FRONT, size=(100, 100), margin=0.0,
+                                           fit="tight"))
+    # The square side of a cube fills sqrt(1/3) of the bounding sphere's diameter, or all.
+    side = np.sqrt(np.any(sphere != 255, axis=2).sum())
+    assert side == pytest.approx(100 / np.sqrt(3), abs=2)
+    assert np.any(tight != 255, axis=2).sum() >= 98 * 98
+
+
+def test_render_grid_tiles_pictures_with_labels(tmp_path):
+    red = Image.new("RGB", (50, 40), (255, 0, 0))
+    path = tmp_path / "blue.png"
+    Image.new("RGB", (30, 40), (0, 0, 255)).save(path)
+    out = render.render_grid(tmp_path / "grid.png", [red, path, red], columns=2,
+                             labels=["a", "b\nsecond line"], title="title")
+    with Image.open(out) as im:
+        w, h = im.size
+        a = np.asarray(im.convert("RGB"))
+    assert w >= 2 * 50 and h >= 2 * 40
+    assert np.count_nonzero(np.all(a == (255, 0, 0), axis=2)) == 2 * 50 * 40
+    assert np.count_nonzero(np.all(a == (0, 0, 255), axis=2)) == 30 * 40
+    with pytest.raises(ValueError):
+        render.render_grid(tmp_path / "x.png", [red], columns=1, labels=["a", "b"])
+
+
+def test_invalid_input_is_rejected():
+    v, f = icosphere(1)
+    with pytest.raises(ValueError):
+        render.render_image(v, f + len(v), size=(10, 10))
+    with pytest.raises(ValueError):
+        render.render_image(v, f, scalar=np.zeros(3), size=(10, 10))
+    with pytest.raises(ValueError):
+        render.render_image(v[:, :2], f, size=(10, 10))
+
+
+def read_ply_vertices(path) -> np.ndarray:
+    """The vertex records of a binary little-endian PLY with scalar vertex properties."""
+    raw = path.read_bytes()
+    head, body = raw.split(b"end_header\n", 1)
+    types = {"double": "<f8", "float": "<f4", "uchar": "u1", "int": "<i4"}
+    fields, count, in_vertex = [], 0, False
+    for line in head.decode("ascii").splitlines():
+        words = line.split()
+        if words[:2] == ["element", "vertex"]:
+            count, in_vertex = int(words[2]), True
+        elif words[:1] == ["element"]:
+            in_vertex = False
+        elif in_vertex and words[:1] == ["property"]:
+            fields.append((words[2], types[words[1]]))
+    return np.frombuffer(body, dtype=np.dtype(fields), count=count)
+
+
+def run_demo(tmp_path, *args):
+    # cwd outside the repository: the source folder would shadow the installed package.
+    return subprocess.run([sys.executable, "-m", "meshlab_featreg.demo", *args],
+                          capture_output=True, text=True, cwd=tmp_path, timeout=120)
+
+
+def test_demo_writes_ply_with_both_weights_and_png(tmp_path, mesh_file):
+    mesh = mesh_file(*icosphere(2), name="ball").resolve()
+    p = run_demo(tmp_path, "--out", "out", "--mesh", str(mesh))
+    assert p.returncode == 0, p.stderr
+    ply = tmp_path / "out" / f"{mesh.stem}_feature_weights.ply"
+    png = tmp_path / "out" / f"{mesh.stem}_feature_weights.png"
+    assert ply.is_file() and png.is_file()
+    assert str(ply.name) in p.stdout and "convex" in p.stdout and "concave" in p.stdout
+    data = read_ply_vertices(ply)
+    assert {"convex_weight", "concave_weight", "quality"} <= set(data.dtype.names)
+    ms = load(mesh)
+    ms.current_mesh().compact()
+    for kind, name in ((0, "convex_weight"), (1, "concave_weight")):
+        ms.compute_scalar_feature_weights_by_hinge_angle(feature_kind=kind)
+        assert data[name] == pytest.approx(ms.current_mesh().vertex_scalar_array(), abs=1e-12)
+    assert np.array_equal(data["quality"], data["convex_weight"])
+    with Image.open(png) as im:
+        assert im.format == "PNG" and im.width > im.height
+
+
+def test_demo_reports_errors_in_one_line(tmp_path):
+    p = run_demo(tmp_path, "--out", "out", "--mesh", str(tmp_path / "missing.off"))
+    assert p.returncode == 1
+    assert "missing.off" in p.stderr and len(p.stderr.strip().splitlines()) == 1
+    assert "Traceback" not in p.stderr
+    h = run_demo(tmp_path, "--help")
+    assert h.returncode == 0 and "--mesh" in h.stdout
