@@ -5,7 +5,7 @@ For each target size (about 35K, 67K, 250K and 1M vertices, made by Loop-subdivi
 bunny sample, the last step restricted to the longest edges so that the size is hit within a few
 percent), times each stage and ``compute_scalar_by_discrete_curvature_per_vertex`` on the same
 mesh in the same process, and prints both times and their ratio (the targets in the issues are
-ratios: stage 1 at most 0.2x). Times are the median of ``--repeat`` runs, through pymeshlab's
+ratios: stage 1 at most 0.2x, stage 2 at most 0.5x). Times are the median of ``--repeat`` runs, through pymeshlab's
 ``apply_filter`` for both sides.
 
     python benchmarks/bench_stages.py [--sizes 35000,67000,250000,1000000] [--repeat 5] [--json F]
@@ -26,9 +26,11 @@ BASE = Path(pymeshlab.__file__).parent / "tests" / "sample_meshes" / "bunny.obj"
 CACHE = Path(__file__).resolve().parent / ".cache"
 REFERENCE = "compute_scalar_by_discrete_curvature_per_vertex"
 
-# name -> (filter, parameters); later stages are added here as they land.
+# name -> (filter, parameters), run in this order on the same mesh: each stage reads what the
+# previous one wrote. Later stages are added here as they land.
 STAGES = {
     "stage 1 feature weights": ("compute_scalar_feature_weights_by_hinge_angle", {}),
+    "stage 2 raw regions": ("compute_selection_raw_feature_regions", {}),
 }
 
 

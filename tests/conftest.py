@@ -42,11 +42,13 @@ def mesh_file(tmp_path):
                   vertex_properties)
         return path
 
-    def write_arrays(vertices, faces, name: str | None = None) -> Path:
+    def write_arrays(vertices, faces, name: str | None = None, quality=None) -> Path:
         path = tmp_path / f"{name or 'arrays'}_{next(counter)}.npz"
         arrays = {"vertices": np.asarray(vertices, dtype=float)}
         if faces is not None:
             arrays["faces"] = np.asarray(faces, dtype=np.int32)
+        if quality is not None:
+            arrays["quality"] = np.asarray(quality, dtype=float)
         np.savez(path, **arrays)
         return path
 
@@ -78,13 +80,15 @@ class IsolatedRun:
     stderr: str
 
 
-def run_isolated(mesh: Path | None, filter_name: str, timeout: float = 120, **params) -> IsolatedRun:
+def run_isolated(mesh: Path | None, filter_name: str, timeout: float = 120,
+                 before: list[tuple[str, dict]] = (), **params) -> IsolatedRun:
     """Apply one filter in a child Python process; a segfault or abort shows as a negative return
     code instead of killing pytest.
 
-    mesh: a mesh file to load; an ``.npz`` with arrays ``vertices`` (and ``faces``) that go into
-    ``pymeshlab.Mesh`` unchanged (MeshLab's readers drop NaN vertices, arrays keep them); or None
-    for an empty mesh (a loaded mesh whose vertices were all deleted).
+    mesh: a mesh file to load; an ``.npz`` with arrays ``vertices`` (and ``faces``, ``quality``)
+    that go into ``pymeshlab.Mesh`` unchanged (MeshLab's readers drop NaN vertices, arrays keep
+    them); or None for an empty mesh (a loaded mesh whose vertices were all deleted).
+    before: filters applied first, as (name, parameters), outside the checked call.
     """
     code = textwrap.dedent(f"""
         import json, sys
@@ -100,10 +104,13 @@ def run_isolated(mesh: Path | None, filter_name: str, timeout: float = 120, **pa
             assert ms.current_mesh().vertex_number() == 0
         elif path.endswith(".npz"):
             a = np.load(path)
-            ms.add_mesh(pymeshlab.Mesh(a["vertices"], a["faces"]) if "faces" in a
-                        else pymeshlab.Mesh(a["vertices"]))
+            kw = {{"v_scalar_array": a["quality"]}} if "quality" in a else {{}}
+            ms.add_mesh(pymeshlab.Mesh(a["vertices"], a["faces"], **kw) if "faces" in a
+                        else pymeshlab.Mesh(a["vertices"], **kw))
         else:
             ms.load_new_mesh(path)
+        for name, kwargs in {list(before)!r}:
+            ms.apply_filter(name, **kwargs)
         try:
             r = ms.apply_filter({filter_name!r}, **json.loads({json.dumps(json.dumps(params))}))
             print(json.dumps({{"result": {{k: (v if isinstance(v, (int, float, str, bool)) else str(v))

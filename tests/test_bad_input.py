@@ -79,3 +79,60 @@ def test_out_of_range_enums_are_refused(mesh_file, params):
     run = run_isolated(mesh_file(*icosphere(1)), STAGE1, **params)
     assert run.returncode == 0, run.stderr[-2000:]
     assert run.error and "not valid" in run.error, (run.error, run.result)
+
+
+STAGE2 = "compute_selection_raw_feature_regions"
+WEIGHTS = [(STAGE1, {})]
+
+
+def test_stage2_without_quality_says_run_stage1(mesh_file):
+    run = run_isolated(mesh_file(*icosphere(2)), STAGE2)
+    assert run.returncode == 0, run.stderr[-2000:]
+    assert run.error and "no vertex quality" in run.error and "Feature Weights" in run.error
+
+
+@pytest.mark.parametrize("quality, expected", [
+    ("constant", "same on every vertex"),
+    ("nan", "NaN or infinite quality"),
+])
+def test_stage2_bad_quality(mesh_file, quality, expected):
+    v, f = icosphere(2)
+    q = np.full(len(v), 0.5)
+    if quality == "nan":
+        q = np.linspace(0, 1, len(v))
+        q[7] = np.nan
+    run = run_isolated(mesh_file.arrays(v, f, quality=q), STAGE2)
+    assert run.returncode == 0, run.stderr[-2000:]
+    assert run.error and expected in run.error, run.error
+
+
+@pytest.mark.parametrize("params, expected", [
+    (dict(lambda1=-1.0), "lambda1 and lambda2"),
+    (dict(lambda2=-0.5), "lambda1 and lambda2"),
+    (dict(nu=-2.0), "nu must be"),
+    (dict(dt=0.0), "dt must be > 0"),
+    (dict(dt=-0.1), "dt must be > 0"),
+    (dict(max_iterations=0), "iteration cap"),
+    (dict(min_region_percent=-1.0), "fractions of the mesh area"),
+    (dict(max_hole_percent=150.0), "fractions of the mesh area"),
+    (dict(threshold=float("inf")), "T must be"),
+])
+def test_stage2_bad_parameters(mesh_file, params, expected):
+    run = run_isolated(mesh_file(*icosphere(2)), STAGE2, before=WEIGHTS, **params)
+    assert run.returncode == 0, run.stderr[-2000:]
+    assert run.error_type == "PyMeshLabException" and expected in run.error, run.error
+
+
+@pytest.mark.parametrize("case", ["point cloud", "single triangle", "non-manifold edge"])
+def test_stage2_bad_meshes(mesh_file, case):
+    (v, f), expected = CASES[case]
+    q = np.linspace(0, 1, len(v))
+    run = run_isolated(mesh_file.arrays(v, f, quality=q), STAGE2)
+    assert run.returncode == 0, run.stderr[-2000:]
+    assert run.error and expected.lower() in run.error.lower(), run.error
+
+
+def test_stage2_empty_mesh():
+    run = run_isolated(None, STAGE2)
+    assert run.returncode == 0, run.stderr[-2000:]
+    assert run.error

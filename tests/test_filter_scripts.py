@@ -54,3 +54,19 @@ def test_script_mixing_meshlab_filters_and_ours(tmp_path):
     replay.apply_filter_script()
     assert replay.current_mesh().vertex_number() == len(expected)
     assert replay.current_mesh().vertex_scalar_array() == pytest.approx(expected, abs=1e-6)
+
+
+def test_stage1_and_stage2_chain_round_trip(tmp_path):
+    mesh = PYMESHLAB_SAMPLES / "bunny.obj"
+    ms = load(mesh)
+    ms.apply_filter(STAGE1, feature_kind=1)
+    ms.apply_filter("compute_selection_raw_feature_regions", threshold=0.5, nu=1.5, min_region_percent=0.1)
+    expected = ms.current_mesh().vertex_selection_array().copy()
+    script = tmp_path / "chain.mlx"
+    ms.save_filter_script(str(script))
+    assert "Feature Regions 2: Raw Feature Regions (Level-Set Active Contour)" in script.read_text()
+
+    replay = load(mesh)
+    replay.load_filter_script(str(script))
+    replay.apply_filter_script()
+    assert expected.any() and (replay.current_mesh().vertex_selection_array() == expected).all()

@@ -121,18 +121,22 @@ RawRegions compute_raw_regions(const std::vector<double>& V, const std::vector<i
     // to the side it is on: c1 and c2 change only when a vertex changes side, so from then on
     // every phi moves away from zero and the partition is final.
     //
-    // Quiet phases are skipped: after an iteration in which no vertex changed side, c1 and c2
-    // stay constant until the next change, so Eq. 11 can be integrated exactly per vertex. With
-    // G(phi) = eps^2 phi + phi^3 / 3, dG/dt = (eps / pi) force: G is linear in time. The
-    // iterations until the first vertex would reach phi = 0 are done in one step (and counted
-    // as iterations), which turns thousands of iterations near a tie into one.
+    // Quiet phases are integrated in one step: while few vertices change side, c1 and c2 hardly
+    // move, and with them frozen Eq. 11 can be integrated exactly per vertex: with
+    // G(phi) = eps^2 phi + phi^3 / 3, dG/dt = (eps / pi) force, so G is linear in time. After an
+    // iteration in which at most K = max(1, candidates / 1000) vertices changed side, the
+    // iterations until K more vertices would change side are done in one step (and counted as
+    // iterations). This is exact when K = 1 and otherwise freezes c1 and c2 while 0.1% of the
+    // candidates move; it turns thousands of iterations near a tie into a few, and keeps the
+    // number of passes over the candidates independent of the mesh size.
     const double eps = 1.0;
     auto G = [eps](double p) { return eps * eps * p + p * p * p / 3.0; };
     auto G_inverse = [eps](double g) {  // the real root of phi^3 + 3 eps^2 phi - 3 g = 0
         const double q = -3.0 * g, h = std::sqrt(q * q / 4.0 + eps * eps * eps * eps * eps * eps);
         return std::cbrt(-q / 2.0 + h) + std::cbrt(-q / 2.0 - h);
     };
-    std::vector<double> force(nv, 0.0);
+    std::vector<double> force(nv, 0.0), crossing;
+    const int quiet = std::max(1, static_cast<int>(cand.size() / 1000));
     for (int it = 1; it <= o.max_iterations && !cand.empty(); ++it) {
         const Means m = current_means();
         int changes = 0, pending = 0;
@@ -158,18 +162,32 @@ RawRegions compute_raw_regions(const std::vector<double>& V, const std::vector<i
             r.converged = true;
             break;
         }
-        if (changes == 0) {
-            // Iterations until the first pending vertex reaches zero, at the current forces.
-            double skip = std::numeric_limits<double>::infinity();
+        if (changes <= quiet) {
+            // Iterations until `quiet` pending vertices reach zero, at the current forces.
+            crossing.clear();
             for (int v : cand) {
                 const double rate = o.dt * eps / kPi * force[v];  // dG per iteration
-                if ((rate < 0 && inside[v]) || (rate > 0 && !inside[v])) skip = std::min(skip, -G(r.phi[v]) / rate);
+                if ((rate < 0 && inside[v]) || (rate > 0 && !inside[v])) crossing.push_back(-G(r.phi[v]) / rate);
             }
-            const int n = static_cast<int>(std::min<double>(std::floor(skip) - 1, o.max_iterations - it));
-            if (n > 0) {
-                for (int v : cand) r.phi[v] = G_inverse(G(r.phi[v]) + n * o.dt * eps / kPi * force[v]);
-                it += n;
-                r.iterations = it;
+            if (!crossing.empty()) {
+                const size_t k = std::min(crossing.size(), static_cast<size_t>(quiet)) - 1;
+                std::nth_element(crossing.begin(), crossing.begin() + static_cast<long>(k), crossing.end());
+                const double steps = std::ceil(crossing[k]) - 1;  // the next Euler step crosses
+                const int n = static_cast<int>(std::min<double>(steps, o.max_iterations - it));
+                if (n > 0) {
+                    for (int v : cand) {
+                        r.phi[v] = G_inverse(G(r.phi[v]) + n * o.dt * eps / kPi * force[v]);
+                        const std::uint8_t now = r.phi[v] > 0;
+                        if (now != inside[v]) {
+                            const double sgn = now ? 1.0 : -1.0;
+                            in_au += sgn * area[v] * u0[v];
+                            in_a += sgn * area[v];
+                            inside[v] = now;
+                        }
+                    }
+                    it += n;
+                    r.iterations = it;
+                }
             }
         }
         if (it % 16 == 0) report(progress, 10 + 70 * std::min(it, o.max_iterations) / o.max_iterations,
