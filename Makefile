@@ -54,7 +54,7 @@ test-python:
 
 ## demo: stage 1 on a sample mesh; writes out/demo/*.ply and a PNG picture
 demo: setup
-	$(PY) -m meshlab_featreg.demo --out out/demo
+	$(PY) -P -m meshlab_featreg.demo --out out/demo  # -P: the installed package, not ./meshlab_featreg
 
 ## bench: stage timings as ratios to MeshLab's discrete curvature filter
 bench: setup
