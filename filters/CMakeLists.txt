@@ -31,11 +31,13 @@ add_library(featreg_core STATIC
   core/components.cpp
   core/feature_weights.cpp
   core/raw_regions.cpp
+  core/smooth_regions.cpp
 )
 target_include_directories(featreg_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/core)
 target_compile_options(featreg_core PRIVATE -Wall -Wextra)
 find_package(Threads REQUIRED)
-target_link_libraries(featreg_core PUBLIC Threads::Threads)
+find_package(Eigen3 REQUIRED NO_MODULE)
+target_link_libraries(featreg_core PUBLIC Threads::Threads Eigen3::Eigen)
 
 if(FEATREG_TESTS)
   find_package(GTest QUIET)
@@ -47,6 +49,7 @@ elseif(FEATREG_TESTS)
     tests/test_mesh_topology.cpp
     tests/test_feature_weights.cpp
     tests/test_raw_regions.cpp
+    tests/test_smooth_regions.cpp
   )
   target_link_libraries(featreg_core_tests PRIVATE featreg_core GTest::gtest GTest::gtest_main)
   enable_testing()
@@ -70,7 +73,6 @@ if(FEATREG_PLUGIN)
 
   set(CMAKE_AUTOMOC ON)
   find_package(Qt5 REQUIRED COMPONENTS Core Gui Widgets OpenGL Xml)
-  find_package(Eigen3 REQUIRED NO_MODULE)
 
   add_library(filter_featreg MODULE
     plugin/filter_featreg.h
@@ -78,6 +80,7 @@ if(FEATREG_PLUGIN)
     plugin/mesh_arrays.cpp
     plugin/stage1_feature_weights.cpp
     plugin/stage2_raw_regions.cpp
+    plugin/stage3_smooth_regions.cpp
   )
   target_include_directories(filter_featreg PRIVATE
     ${MESHLAB_SRC}/src ${MESHLAB_SRC}/src/common ${MESHLAB_SRC}/src/vcglib)

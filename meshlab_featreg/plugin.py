@@ -12,6 +12,7 @@ PLUGIN_ENV = "MESHLAB_FEATREG_PLUGIN"
 FILTERS = (
     "compute_scalar_feature_weights_by_hinge_angle",
     "compute_selection_raw_feature_regions",
+    "compute_selection_smooth_feature_regions",
 )
 
 _loaded: Path | None = None

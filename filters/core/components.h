@@ -17,4 +17,9 @@ namespace featreg {
 // 0..count-1 numbered in the order of their smallest vertex index; `count` receives the number.
 std::vector<int> label_components(const VertexAdjacency& adj, const std::vector<std::uint8_t>& member, int& count);
 
+// Like label_components, with the labels numbered by decreasing total `weight` of their
+// vertices (ties: smallest vertex index first), which does not depend on the vertex order.
+std::vector<int> label_components_by_weight(const VertexAdjacency& adj, const std::vector<std::uint8_t>& member,
+                                            const std::vector<double>& weight, int& count);
+
 }  // namespace featreg

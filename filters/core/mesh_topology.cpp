@@ -161,4 +161,83 @@ VertexAdjacency build_vertex_adjacency(int nv, const EdgeTopology& topo)
     return a;
 }
 
+VertexRings build_vertex_rings(int nv, const std::vector<int>& F)
+{
+    const int nf = static_cast<int>(F.size() / 3);
+    // Per vertex, the directed link edges a -> b of its faces (v, a, b).
+    std::vector<int> start(static_cast<size_t>(nv) + 1, 0);
+    for (int h = 0; h < 3 * nf; ++h) ++start[F[h] + 1];
+    for (int v = 0; v < nv; ++v) start[v + 1] += start[v];
+    struct Link {
+        int a, b, face;
+    };
+    std::vector<Link> links(3 * static_cast<size_t>(nf));
+    {
+        std::vector<int> fill(start.begin(), start.end() - 1);
+        for (int f = 0; f < nf; ++f)
+            for (int k = 0; k < 3; ++k)
+                links[fill[F[3 * f + k]]++] = {F[3 * f + (k + 1) % 3], F[3 * f + (k + 2) % 3], f};
+    }
+    VertexRings r;
+    r.offsets.assign(static_cast<size_t>(nv) + 1, 0);
+    r.kind.assign(nv, VertexRings::Irregular);
+    r.ring.reserve(3 * static_cast<size_t>(nf) + 16);
+    r.ring_face.reserve(3 * static_cast<size_t>(nf) + 16);
+    std::vector<int> chain;
+    std::vector<int> chain_face;
+    for (int v = 0; v < nv; ++v) {
+        const Link* first = links.data() + start[v];
+        const int d = start[v + 1] - start[v];
+        chain.clear();
+        chain_face.clear();
+        if (d > 0) {
+            // Start at a link whose start is no link's end (a border fan), else anywhere.
+            int s0 = 0, starts = 0;
+            for (int i = 0; i < d; ++i) {
+                bool is_end = false;
+                for (int j = 0; j < d; ++j) is_end |= first[j].b == first[i].a;
+                if (!is_end) {
+                    s0 = i;
+                    ++starts;
+                }
+            }
+            std::vector<std::uint8_t> used(d, 0);
+            int cur = s0, count = 0;
+            chain.push_back(first[cur].a);
+            while (cur >= 0 && !used[cur]) {
+                used[cur] = 1;
+                ++count;
+                chain.push_back(first[cur].b);
+                chain_face.push_back(first[cur].face);
+                int next = -1;
+                for (int j = 0; j < d; ++j)
+                    if (!used[j] && first[j].a == first[cur].b) next = next < 0 ? j : -2;
+                cur = next;
+                if (cur == -2) break;
+            }
+            const bool closed = starts == 0 && count == d && chain.front() == chain.back();
+            const bool open = starts == 1 && count == d;
+            if (closed) {
+                chain.pop_back();
+                r.kind[v] = VertexRings::Closed;
+            } else if (open) {
+                chain_face.push_back(-1);
+                r.kind[v] = VertexRings::Open;
+            } else {
+                // Non-manifold vertex: keep the neighbours, in no particular order.
+                chain.clear();
+                chain_face.clear();
+                for (int j = 0; j < d; ++j) {
+                    chain.push_back(first[j].a);
+                    chain_face.push_back(-1);
+                }
+            }
+        }
+        r.ring.insert(r.ring.end(), chain.begin(), chain.end());
+        r.ring_face.insert(r.ring_face.end(), chain_face.begin(), chain_face.end());
+        r.offsets[v + 1] = static_cast<int>(r.ring.size());
+    }
+    return r;
+}
+
 }  // namespace featreg

@@ -52,4 +52,17 @@ struct VertexAdjacency {
 };
 VertexAdjacency build_vertex_adjacency(int nv, const EdgeTopology& topo);
 
+// The one-ring of every vertex in counter-clockwise order (seen from outside), with the face
+// between consecutive neighbours: for vertex v, neighbours ring[offsets[v] .. offsets[v+1]) and
+// ring_face[k] = the face (v, ring[k], ring[k+1]) (cyclically for a closed ring; an open fan has
+// one face fewer than neighbours and ring_face of its last entry is -1).
+struct VertexRings {
+    enum Kind : std::uint8_t { Closed = 0, Open = 1, Irregular = 2 };  // Irregular: non-manifold vertex
+    std::vector<int> offsets;
+    std::vector<int> ring;
+    std::vector<int> ring_face;
+    std::vector<std::uint8_t> kind;  // per vertex; isolated vertices are Irregular
+};
+VertexRings build_vertex_rings(int nv, const std::vector<int>& F);
+
 }  // namespace featreg

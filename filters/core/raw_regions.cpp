@@ -3,7 +3,6 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
-#include <numeric>
 #include <string>
 
 #include "components.h"
@@ -245,20 +244,9 @@ RawRegions compute_raw_regions(const std::vector<double>& V, const std::vector<i
     for (int h = 0; h < holes; ++h)
         r.filled_holes += !open[h] && around[h] >= 0 && hole_area[h] < o.max_hole_area * total_a;
 
-    // Final regions, numbered by decreasing area (ties: smallest vertex index first).
+    // Final regions, numbered by decreasing area.
     int regions = 0;
-    const std::vector<int> final_label = label_components(adj, inside, regions);
-    std::vector<double> region_area(regions, 0.0);
-    for (size_t v = 0; v < nv; ++v)
-        if (final_label[v] >= 0) region_area[final_label[v]] += area[v];
-    std::vector<int> order(regions);
-    std::iota(order.begin(), order.end(), 0);
-    std::stable_sort(order.begin(), order.end(), [&](int a, int b) { return region_area[a] > region_area[b]; });
-    std::vector<int> rank(regions);
-    for (int i = 0; i < regions; ++i) rank[order[i]] = i;
-    r.region.assign(nv, -1);
-    for (size_t v = 0; v < nv; ++v)
-        if (final_label[v] >= 0) r.region[v] = rank[final_label[v]];
+    r.region = label_components_by_weight(adj, inside, area, regions);
     r.regions = regions;
     report(progress, 100, "Raw regions: done");
     return r;

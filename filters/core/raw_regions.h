@@ -42,7 +42,7 @@ struct RawRegionOptions {
     double nu = 2.0;        // weight of the threshold term
     double dt = 0.1;        // time step of Eq. 12
     int max_iterations = 10000;  // time steps of Eq. 12 (quiet phases are skipped, see the .cpp)
-    double min_region_area = 5e-4;  // regions smaller than this fraction of the mesh area are dropped
+    double min_region_area = 3e-4;  // regions smaller than this fraction of the mesh area are dropped
     double max_hole_area = 5e-4;    // holes smaller than this fraction of the mesh area are filled
 };
 

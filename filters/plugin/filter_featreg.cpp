@@ -8,7 +8,7 @@
 
 FilterFeatRegPlugin::FilterFeatRegPlugin()
 {
-    typeList = {FP_FEATURE_WEIGHTS, FP_RAW_REGIONS};
+    typeList = {FP_FEATURE_WEIGHTS, FP_RAW_REGIONS, FP_SMOOTH_REGIONS};
     for (ActionIDType t : types()) actionList.push_back(new QAction(filterName(t), this));
 }
 
@@ -19,6 +19,7 @@ QString FilterFeatRegPlugin::filterName(ActionIDType f) const
     switch (f) {
     case FP_FEATURE_WEIGHTS: return "Feature Regions 1: Feature Weights by Hinge Angle";
     case FP_RAW_REGIONS: return "Feature Regions 2: Raw Feature Regions (Level-Set Active Contour)";
+    case FP_SMOOTH_REGIONS: return "Feature Regions 3: Smooth Feature Regions (Boundary Active Contour)";
     default: assert(0); return QString();
     }
 }
@@ -28,6 +29,7 @@ QString FilterFeatRegPlugin::pythonFilterName(ActionIDType f) const
     switch (f) {
     case FP_FEATURE_WEIGHTS: return "compute_scalar_feature_weights_by_hinge_angle";
     case FP_RAW_REGIONS: return "compute_selection_raw_feature_regions";
+    case FP_SMOOTH_REGIONS: return "compute_selection_smooth_feature_regions";
     default: assert(0); return QString();
     }
 }
@@ -37,6 +39,7 @@ QString FilterFeatRegPlugin::filterInfo(ActionIDType f) const
     switch (f) {
     case FP_FEATURE_WEIGHTS: return featreg::stage1::info();
     case FP_RAW_REGIONS: return featreg::stage2::info();
+    case FP_SMOOTH_REGIONS: return featreg::stage3::info();
     default: assert(0); return QString();
     }
 }
@@ -58,6 +61,7 @@ int FilterFeatRegPlugin::postCondition(const QAction* a) const
     switch (ID(a)) {
     case FP_FEATURE_WEIGHTS: return MeshModel::MM_VERTQUALITY;
     case FP_RAW_REGIONS: return MeshModel::MM_VERTFLAGSELECT | MeshModel::MM_FACEFLAGSELECT;
+    case FP_SMOOTH_REGIONS: return MeshModel::MM_NONE;  // it adds a layer
     default: return MeshModel::MM_ALL;
     }
 }
@@ -67,6 +71,7 @@ RichParameterList FilterFeatRegPlugin::initParameterList(const QAction* a, const
     switch (ID(a)) {
     case FP_FEATURE_WEIGHTS: return featreg::stage1::parameters();
     case FP_RAW_REGIONS: return featreg::stage2::parameters();
+    case FP_SMOOTH_REGIONS: return featreg::stage3::parameters();
     default: return RichParameterList();
     }
 }
@@ -81,6 +86,7 @@ std::map<std::string, QVariant> FilterFeatRegPlugin::applyFilter(
         switch (ID(action)) {
         case FP_FEATURE_WEIGHTS: return featreg::stage1::apply(*mm, par, cb, *this);
         case FP_RAW_REGIONS: return featreg::stage2::apply(*mm, par, cb, *this);
+        case FP_SMOOTH_REGIONS: return featreg::stage3::apply(md, *mm, par, cb, *this);
         default: wrongActionCalled(action);
         }
     } catch (const MLException&) {

@@ -2,6 +2,7 @@
 // One stageN_*.cpp per stage; the plugin class in filter_featreg.cpp dispatches to them.
 #pragma once
 
+#include <common/ml_document/mesh_document.h>
 #include <common/ml_document/mesh_model.h>
 #include <common/parameters/rich_parameter_list.h>
 #include <common/plugins/interfaces/meshlab_plugin_logger.h>
@@ -27,6 +28,8 @@ inline constexpr const char* kConcaveWeight = "featreg_concave_weight";
 inline constexpr const char* kFeatureKind = "featreg_feature_kind";  // per mesh: 0 convex, 1 concave
 inline constexpr const char* kRawRegion = "featreg_raw_region";      // region id, -1 outside
 inline constexpr const char* kLevelSet = "featreg_level_set";        // stage 2's final phi
+inline constexpr const char* kSmoothRegion = "featreg_smooth_region";  // region id, -1 outside
+inline constexpr const char* kRegion = "featreg_region";               // on polyline layers
 }  // namespace attr
 
 // Reports progress through MeshLab's callback, which may be null.
@@ -48,6 +51,13 @@ RichParameterList parameters();
 FilterResult apply(MeshModel& mm, const RichParameterList& par, vcg::CallBackPos* cb,
                    const MeshLabPluginLogger& logger);
 }  // namespace stage2
+
+namespace stage3 {
+QString info();
+RichParameterList parameters();
+FilterResult apply(MeshDocument& md, MeshModel& mm, const RichParameterList& par, vcg::CallBackPos* cb,
+                   const MeshLabPluginLogger& logger);
+}  // namespace stage3
 
 // Selection helpers shared by the stages that output regions: vertex selection = `selected`
 // (one flag per compact vertex), faces selected when their three vertices are.

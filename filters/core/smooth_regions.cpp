@@ -1,0 +1,566 @@
+#include "smooth_regions.h"
+
+#include <Eigen/Sparse>
+
+#include <algorithm>
+#include <cmath>
+#include <numeric>
+#include <string>
+
+#include "mesh_checks.h"
+#include "mesh_geometry.h"
+
+namespace featreg {
+namespace {
+
+// E is measured in units of kAreaUnit mean vertex areas (and I in mean edge lengths squared).
+// The paper gives no units; with one vertex area per unit, Table 2's alpha = 0.15-0.25 would
+// never remove a one-vertex spike of a boundary (that lowers I by at most about 1.5 after the
+// t-optimisation), while the paper's figures show such spikes smoothed away. With 4, those alphas
+// remove spikes and notches (the squared turning angles of a jagged disc drop 5-6x, and the
+// region stays within 1% of its area: filters/tests/test_smooth_regions.cpp) while strips one
+// edge wide, such as the creases of CAD parts, keep their shape; with 8, strips narrower than
+// about two edge lengths would be eaten from their ends.
+constexpr double kAreaUnit = 4.0;
+
+struct P3 {
+    double x = 0, y = 0, z = 0;
+};
+inline P3 operator+(P3 a, P3 b) { return {a.x + b.x, a.y + b.y, a.z + b.z}; }
+inline P3 operator-(P3 a, P3 b) { return {a.x - b.x, a.y - b.y, a.z - b.z}; }
+inline P3 operator*(double s, P3 a) { return {s * a.x, s * a.y, s * a.z}; }
+inline double dot(P3 a, P3 b) { return a.x * b.x + a.y * b.y + a.z * b.z; }
+inline P3 at(const std::vector<double>& V, int i) { return {V[3 * i], V[3 * i + 1], V[3 * i + 2]}; }
+
+// ---- The box-constrained quadratic programme of one loop ----------------------------------------
+//
+// Point i is p_i = o_i + t_i d_i (o = outside vertex, d = inside - outside). Every term of I is
+// |c + sum_j a_j t_j d_j|^2 over two (length) or three (curvature) consecutive points.
+struct LoopQP {
+    int n = 0;
+    bool closed = true;
+    std::vector<P3> o, d;
+};
+
+template <class F>
+void for_each_term(const LoopQP& q, F&& f)
+{
+    const int n = q.n;
+    auto idx = [&](int i) { return ((i % n) + n) % n; };
+    const int nl = q.closed ? n : n - 1;
+    for (int i = 0; i < nl; ++i) {  // l_i = p_i - p_{i+1}
+        const int a[2] = {i, idx(i + 1)};
+        const double w[2] = {1.0, -1.0};
+        f(2, a, w);
+    }
+    const int k0 = q.closed ? 0 : 1, k1 = q.closed ? n : n - 1;
+    if (n >= 3)
+        for (int i = k0; i < k1; ++i) {  // kappa_i = p_{i+1} - 2 p_i + p_{i-1}
+            const int a[3] = {idx(i - 1), i, idx(i + 1)};
+            const double w[3] = {1.0, -2.0, 1.0};
+            f(3, a, w);
+        }
+}
+
+double qp_energy(const LoopQP& q, const std::vector<double>& t)
+{
+    double e = 0;
+    for_each_term(q, [&](int m, const int* a, const double* w) {
+        P3 r;
+        for (int k = 0; k < m; ++k) r = r + w[k] * (q.o[a[k]] + t[a[k]] * q.d[a[k]]);
+        e += dot(r, r);
+    });
+    return e;
+}
+
+// Exact minimiser of the loop's I over [0, 1]^n: a primal active-set method whose equality
+// subproblems are solved with a sparse LDL^T factorisation (the Hessian is cyclic pentadiagonal),
+// polished by projected Gauss-Seidel. A ridge of 1e-10 times the mean diagonal towards t = 0.5
+// makes the Hessian definite where I is flat in some direction; it changes I by less than 1e-9.
+void solve_qp(const LoopQP& q, std::vector<double>& t)
+{
+    const int n = q.n;
+    if (n == 0) return;
+    std::vector<Eigen::Triplet<double>> trip;
+    Eigen::VectorXd g = Eigen::VectorXd::Zero(n);
+    for_each_term(q, [&](int m, const int* a, const double* w) {
+        P3 c;
+        for (int k = 0; k < m; ++k) c = c + w[k] * q.o[a[k]];
+        for (int i = 0; i < m; ++i) {
+            g[a[i]] += 2 * w[i] * dot(c, q.d[a[i]]);
+            for (int j = 0; j < m; ++j) trip.emplace_back(a[i], a[j], 2 * w[i] * w[j] * dot(q.d[a[i]], q.d[a[j]]));
+        }
+    });
+    Eigen::SparseMatrix<double> H(n, n);
+    H.setFromTriplets(trip.begin(), trip.end());
+    double mean_diag = 0;
+    for (int i = 0; i < n; ++i) mean_diag += H.coeff(i, i);
+    mean_diag = std::max(mean_diag / n, 1e-300);
+    const double ridge = 1e-10 * mean_diag;
+    for (int i = 0; i < n; ++i) {
+        H.coeffRef(i, i) += ridge;
+        g[i] -= ridge * 0.5;
+    }
+
+    enum : std::uint8_t { Free, Lower, Upper };
+    std::vector<std::uint8_t> state(n, Free);
+    Eigen::VectorXd x = Eigen::VectorXd::Constant(n, 0.5);
+    for (int iteration = 0; iteration < 4 * n + 20; ++iteration) {
+        std::vector<int> free_index(n, -1), free_vars;
+        for (int i = 0; i < n; ++i)
+            if (state[i] == Free) {
+                free_index[i] = static_cast<int>(free_vars.size());
+                free_vars.push_back(i);
+            } else {
+                x[i] = state[i] == Lower ? 0.0 : 1.0;
+            }
+        const int nfree = static_cast<int>(free_vars.size());
+        if (nfree > 0) {
+            std::vector<Eigen::Triplet<double>> sub;
+            Eigen::VectorXd rhs(nfree);
+            for (int r = 0; r < nfree; ++r) rhs[r] = -g[free_vars[r]];
+            for (int k = 0; k < H.outerSize(); ++k)
+                for (Eigen::SparseMatrix<double>::InnerIterator it(H, k); it; ++it) {
+                    const int i = static_cast<int>(it.row()), j = static_cast<int>(it.col());
+                    if (free_index[i] < 0) continue;
+                    if (free_index[j] >= 0) sub.emplace_back(free_index[i], free_index[j], it.value());
+                    else rhs[free_index[i]] -= it.value() * x[j];
+                }
+            Eigen::SparseMatrix<double> Hf(nfree, nfree);
+            Hf.setFromTriplets(sub.begin(), sub.end());
+            Eigen::SimplicialLDLT<Eigen::SparseMatrix<double>> ldlt(Hf);
+            if (ldlt.info() != Eigen::Success) break;
+            const Eigen::VectorXd y = ldlt.solve(rhs);
+            // Step from the current (feasible) point towards y as far as the box allows, and
+            // fix the variable that blocks the step.
+            double step = 1.0;
+            int blocking = -1;
+            for (int r = 0; r < nfree; ++r) {
+                const int i = free_vars[r];
+                const double cur = std::clamp(x[i], 0.0, 1.0), dir = y[r] - cur;
+                if (dir < 0 && cur + step * dir < 0) {
+                    step = cur / -dir;
+                    blocking = i;
+                } else if (dir > 0 && cur + step * dir > 1) {
+                    step = (1 - cur) / dir;
+                    blocking = i;
+                }
+            }
+            for (int r = 0; r < nfree; ++r) {
+                const int i = free_vars[r];
+                const double cur = std::clamp(x[i], 0.0, 1.0);
+                x[i] = std::clamp(cur + step * (y[r] - cur), 0.0, 1.0);
+            }
+            if (blocking >= 0) {
+                state[blocking] = x[blocking] < 0.5 ? Lower : Upper;
+                continue;
+            }
+        }
+        // All free variables optimal: release the bound variable with the most wrong multiplier.
+        const Eigen::VectorXd grad = H * x + g;
+        int release = -1;
+        double worst = 0;
+        for (int i = 0; i < n; ++i) {
+            const double wrong = state[i] == Lower ? -grad[i] : state[i] == Upper ? grad[i] : 0.0;
+            if (wrong > worst * 1.0 + 1e-14 * mean_diag) {
+                worst = wrong;
+                release = i;
+            }
+        }
+        if (release < 0) break;
+        state[release] = Free;
+    }
+    t.assign(x.data(), x.data() + n);
+    // Projected Gauss-Seidel polish (also the fallback should the factorisation fail).
+    for (int sweep = 0; sweep < 3; ++sweep)
+        for (int i = 0; i < n; ++i) {
+            double num = g[i], diag = 0;
+            for (Eigen::SparseMatrix<double>::InnerIterator it(H, i); it; ++it) {
+                if (static_cast<int>(it.row()) == i) diag = it.value();
+                else num += it.value() * t[it.row()];
+            }
+            if (diag > 0) t[i] = std::clamp(-num / diag, 0.0, 1.0);
+        }
+}
+
+LoopQP loop_qp(const std::vector<double>& V, const ContourLoop& loop)
+{
+    LoopQP q;
+    q.n = static_cast<int>(loop.edges.size());
+    q.closed = loop.closed;
+    for (int i = 0; i < q.n; ++i) {
+        q.o.push_back(at(V, loop.outside_vertex[i]));
+        q.d.push_back(at(V, loop.inside_vertex[i]) - at(V, loop.outside_vertex[i]));
+    }
+    return q;
+}
+
+// ---- The contour as links between candidate edges ------------------------------------------------
+
+struct Contour {
+    const std::vector<double>& V;  // scaled coordinates
+    const std::vector<int>& F;
+    const EdgeTopology& topo;
+    const std::vector<int>& face_edges;
+    std::vector<std::uint8_t> inside;
+    std::vector<int> succ, pred;  // per edge, -1 when not on the contour or at a chain end
+    std::vector<double> t;        // per edge, the parameter of its point
+
+    Contour(const std::vector<double>& V_, const std::vector<int>& F_, const EdgeTopology& topo_,
+            const std::vector<int>& fe, std::vector<std::uint8_t> in)
+        : V(V_), F(F_), topo(topo_), face_edges(fe), inside(std::move(in)),
+          succ(topo_.num_edges(), -1), pred(topo_.num_edges(), -1), t(topo_.num_edges(), 0.5)
+    {
+        const int nf = static_cast<int>(F.size() / 3);
+        for (int f = 0; f < nf; ++f) link_face(f);
+    }
+
+    bool candidate(int e) const
+    {
+        return inside[topo.edge_vertices[2 * e]] != inside[topo.edge_vertices[2 * e + 1]];
+    }
+    int inner(int e) const { return inside[topo.edge_vertices[2 * e]] ? topo.edge_vertices[2 * e] : topo.edge_vertices[2 * e + 1]; }
+    int outer(int e) const { return inside[topo.edge_vertices[2 * e]] ? topo.edge_vertices[2 * e + 1] : topo.edge_vertices[2 * e]; }
+    P3 point(int e) const
+    {
+        const P3 o = at(V, outer(e));
+        return o + t[e] * (at(V, inner(e)) - o);
+    }
+    P3 dir(int e) const { return at(V, inner(e)) - at(V, outer(e)); }
+
+    // In face f (corners counter-clockwise), the contour enters through the edge that goes from
+    // outside to inside and leaves through the edge that goes from inside to outside.
+    void face_link(int f, int& from, int& to) const
+    {
+        from = to = -1;
+        for (int k = 0; k < 3; ++k) {
+            const bool a = inside[F[3 * f + k]], b = inside[F[3 * f + (k + 1) % 3]];
+            if (!a && b) from = face_edges[3 * f + k];
+            if (a && !b) to = face_edges[3 * f + k];
+        }
+    }
+    void link_face(int f)
+    {
+        int a, b;
+        face_link(f, a, b);
+        if (a >= 0 && b >= 0) {
+            succ[a] = b;
+            pred[b] = a;
+        }
+    }
+    void unlink_face(int f)
+    {
+        int a, b;
+        face_link(f, a, b);
+        if (a >= 0 && b >= 0) {
+            succ[a] = -1;
+            pred[b] = -1;
+        }
+    }
+
+    // Squared length term of the point e and its successor; curvature term centred at e.
+    double l_term(int e) const
+    {
+        if (succ[e] < 0) return 0;
+        const P3 r = point(e) - point(succ[e]);
+        return dot(r, r);
+    }
+    double k_term(int e) const
+    {
+        if (succ[e] < 0 || pred[e] < 0) return 0;
+        const P3 r = point(succ[e]) - 2.0 * point(e) + point(pred[e]);
+        return dot(r, r);
+    }
+};
+
+// Scratch sets of edges with O(1) membership, reused across trial moves.
+struct EdgeSet {
+    std::vector<int> stamp;
+    std::vector<int> items;
+    int current = 1;
+    explicit EdgeSet(int ne) : stamp(ne, 0) {}
+    void clear()
+    {
+        items.clear();
+        ++current;
+    }
+    bool insert(int e)
+    {
+        if (e < 0 || stamp[e] == current) return false;
+        stamp[e] = current;
+        items.push_back(e);
+        return true;
+    }
+    bool contains(int e) const { return e >= 0 && stamp[e] == current; }
+};
+
+// The terms of I that involve at least one edge of `set`.
+double local_energy(const Contour& c, const EdgeSet& set, EdgeSet& terms)
+{
+    terms.clear();
+    for (int e : set.items) {
+        terms.insert(e);
+        terms.insert(c.pred[e]);
+        terms.insert(c.succ[e]);
+        if (c.pred[e] >= 0) terms.insert(c.pred[c.pred[e]]);
+    }
+    double s = 0;
+    for (int e : terms.items) {
+        // l(e) couples e and succ(e); kappa(e) couples pred(e), e, succ(e).
+        if (set.contains(e) || set.contains(c.succ[e])) s += c.l_term(e);
+        if (set.contains(e) || set.contains(c.succ[e]) || set.contains(c.pred[e])) s += c.k_term(e);
+    }
+    return s;
+}
+
+// Projected Gauss-Seidel on the t's of `vars`, the other points fixed.
+void relax(Contour& c, const std::vector<int>& vars, int sweeps)
+{
+    for (int s = 0; s < sweeps; ++s)
+        for (int pass = 0; pass < 2; ++pass)
+            for (size_t k = 0; k < vars.size(); ++k) {
+                const int e = vars[pass == 0 ? k : vars.size() - 1 - k];
+                const P3 d = c.dir(e);
+                const double dd = dot(d, d);
+                if (dd <= 0) continue;
+                const int p = c.pred[e], n = c.succ[e];
+                const int pp = p >= 0 ? c.pred[p] : -1, nn = n >= 0 ? c.succ[n] : -1;
+                const double te = c.t[e];
+                // Each term is r = r0 + w t_e d; minimise sum |r|^2 over t_e.
+                double A = 0, B = 0;
+                auto add = [&](P3 r, double w) {
+                    const P3 r0 = r - (w * te) * d;
+                    A += w * w * dd;
+                    B += w * dot(r0, d);
+                };
+                const P3 pe = c.point(e);
+                if (n >= 0) add(pe - c.point(n), 1.0);
+                if (p >= 0) add(c.point(p) - pe, -1.0);
+                if (p >= 0 && n >= 0) add(c.point(n) - 2.0 * pe + c.point(p), -2.0);
+                if (p >= 0 && pp >= 0) add(pe - 2.0 * c.point(p) + c.point(pp), 1.0);
+                if (n >= 0 && nn >= 0) add(c.point(nn) - 2.0 * c.point(n) + pe, 1.0);
+                if (A > 0) c.t[e] = std::clamp(-B / A, 0.0, 1.0);
+            }
+}
+
+}  // namespace
+
+std::vector<ContourLoop> trace_contour(const std::vector<int>& F, const EdgeTopology& topo,
+                                       const std::vector<std::uint8_t>& inside)
+{
+    static const std::vector<double> no_coordinates;
+    const std::vector<int> fe = face_edge_table(topo, F);
+    Contour c(no_coordinates, F, topo, fe, inside);
+    std::vector<ContourLoop> loops;
+    std::vector<std::uint8_t> seen(topo.num_edges(), 0);
+    for (int e0 = 0; e0 < topo.num_edges(); ++e0) {
+        if (seen[e0] || !c.candidate(e0)) continue;
+        // Walk back to the start of an open chain (or once around a loop).
+        int s = e0;
+        while (c.pred[s] >= 0 && c.pred[s] != e0) s = c.pred[s];
+        ContourLoop loop;
+        loop.closed = c.pred[s] >= 0;  // the walk back ended at e0's successor: a closed loop
+        for (int e = s; e >= 0 && !seen[e]; e = c.succ[e]) {
+            seen[e] = 1;
+            loop.edges.push_back(e);
+            loop.inside_vertex.push_back(c.inner(e));
+            loop.outside_vertex.push_back(c.outer(e));
+            loop.t.push_back(0.5);
+        }
+        loops.push_back(std::move(loop));
+    }
+    return loops;
+}
+
+double internal_energy(const std::vector<double>& V, const ContourLoop& loop)
+{
+    return qp_energy(loop_qp(V, loop), loop.t);
+}
+
+double optimize_contour(const std::vector<double>& V, ContourLoop& loop)
+{
+    const LoopQP q = loop_qp(V, loop);
+    solve_qp(q, loop.t);
+    return qp_energy(q, loop.t);
+}
+
+SmoothRegions compute_smooth_regions(const std::vector<double>& V, const std::vector<int>& F,
+                                     const EdgeTopology& topo, const std::vector<int>& raw_region,
+                                     const SmoothRegionOptions& o, const Progress& progress)
+{
+    const int nv = static_cast<int>(V.size() / 3);
+    if (!(o.alpha >= 0 && o.alpha <= 1)) throw InputError("alpha must be in [0, 1] (got " + std::to_string(o.alpha) + ").");
+    if (o.max_rounds < 0) throw InputError("The round cap must be >= 0.");
+    if (o.window < 0 || o.window > 64) throw InputError("The window must be in [0, 64].");
+    if (static_cast<int>(raw_region.size()) != nv) throw InputError("There must be one region label per vertex.");
+    int regions = 0;
+    for (int r : raw_region) regions = std::max(regions, r + 1);
+
+    // Scale-free units: lengths in mean edge lengths, areas in mean vertex areas.
+    const double L = mean_edge_length(V, topo);
+    std::vector<double> Vs(V.size());
+    for (size_t i = 0; i < V.size(); ++i) Vs[i] = V[i] / L;
+    std::vector<double> area = vertex_areas(V, F);
+    double total = 0;
+    int with_area = 0;
+    for (double a : area) {
+        total += a;
+        with_area += a > 0;
+    }
+    const double area_unit = kAreaUnit * total / std::max(with_area, 1);
+    for (double& a : area) a /= area_unit;
+
+    std::vector<std::uint8_t> raw(nv);
+    for (int v = 0; v < nv; ++v) raw[v] = raw_region[v] >= 0;
+    const std::vector<int> fe = face_edge_table(topo, F);
+    const VertexRings rings = build_vertex_rings(nv, F);
+    Contour c(Vs, F, topo, fe, raw);
+
+    SmoothRegions out;
+    out.regions = regions;
+    auto optimize_all = [&](double& internal) {
+        internal = 0;
+        std::vector<ContourLoop> loops = trace_contour(F, topo, c.inside);
+        for (ContourLoop& loop : loops) {
+            for (size_t i = 0; i < loop.edges.size(); ++i) loop.t[i] = c.t[loop.edges[i]];
+            internal += optimize_contour(Vs, loop);
+            for (size_t i = 0; i < loop.edges.size(); ++i) c.t[loop.edges[i]] = loop.t[i];
+        }
+        return loops;
+    };
+    report(progress, 5, "Smooth regions: optimising the initial contour");
+    optimize_all(out.internal_before);
+    out.external_before = 0;
+    out.energy_before = o.alpha * out.internal_before;
+
+    // A vertex may move when it is an interior manifold vertex whose ring has exactly one run of
+    // inside neighbours and one run of outside neighbours (removing or adding it keeps the topology).
+    auto simple = [&](int v) {
+        if (rings.kind[v] != VertexRings::Closed) return false;
+        const int b = rings.offsets[v], d = rings.offsets[v + 1] - b;
+        int changes = 0;
+        for (int k = 0; k < d; ++k) changes += c.inside[rings.ring[b + k]] != c.inside[rings.ring[b + (k + 1) % d]];
+        return changes == 2;
+    };
+    // Local internal energy (Eq. 16): the terms of the contour points on the edges of v.
+    auto local_internal = [&](int v) {
+        double s = 0;
+        for (int k = rings.offsets[v]; k < rings.offsets[v + 1]; ++k) {
+            const int e = topo.find_edge(v, rings.ring[k]);
+            if (e >= 0 && c.candidate(e)) s += c.l_term(e) + c.k_term(e);
+        }
+        return s;
+    };
+
+    EdgeSet before(topo.num_edges()), after(topo.num_edges()), terms(topo.num_edges());
+    std::vector<int> saved_edges;
+    std::vector<double> saved_t;
+    std::vector<int> vars;
+    auto star_edges = [&](int v, EdgeSet& set) {
+        // The candidate edges of the star of v (its spokes and the edges of its link) and
+        // `window` points on either side of them along the contour.
+        set.clear();
+        for (int k = rings.offsets[v]; k < rings.offsets[v + 1]; ++k) {
+            const int f = rings.ring_face[k];
+            for (int j = 0; j < 3; ++j)
+                if (c.candidate(fe[3 * f + j])) set.insert(fe[3 * f + j]);
+        }
+        const size_t core = set.items.size();
+        for (size_t i = 0; i < core; ++i) {
+            int a = set.items[i], b = set.items[i];
+            for (int w = 0; w < o.window; ++w) {
+                a = a >= 0 ? c.pred[a] : -1;
+                b = b >= 0 ? c.succ[b] : -1;
+                set.insert(a);
+                set.insert(b);
+            }
+        }
+    };
+    auto flip = [&](int v) {
+        for (int k = rings.offsets[v]; k < rings.offsets[v + 1]; ++k) c.unlink_face(rings.ring_face[k]);
+        c.inside[v] = !c.inside[v];
+        for (int k = rings.offsets[v]; k < rings.offsets[v + 1]; ++k) c.link_face(rings.ring_face[k]);
+        for (int k = rings.offsets[v]; k < rings.offsets[v + 1]; ++k) {
+            const int e = topo.find_edge(v, rings.ring[k]);
+            if (c.candidate(e)) c.t[e] = 0.5;
+        }
+    };
+    // Tries moving v to the other side; keeps the move when J drops. Returns whether kept.
+    std::vector<std::uint8_t> dirty(nv, 1), next_dirty(nv, 0);
+    // The region of each inside vertex: a vertex that joins takes the region of its inside
+    // neighbours (one run of them, so one region: moves never merge regions).
+    std::vector<int> label(raw_region);
+    auto try_move = [&](int v) {
+        if (!simple(v)) return false;
+        star_edges(v, before);
+        const double i_before = local_energy(c, before, terms);
+        saved_edges = before.items;
+        saved_t.clear();
+        for (int e : saved_edges) saved_t.push_back(c.t[e]);
+        flip(v);
+        star_edges(v, after);
+        vars = after.items;
+        relax(c, vars, 4);
+        const double i_after = local_energy(c, after, terms);
+        const double de = (c.inside[v] == raw[v] ? -1.0 : 1.0) * area[v];
+        const double dj = o.alpha * (i_after - i_before) + (1 - o.alpha) * de;
+        if (dj < -1e-12) {
+            if (c.inside[v]) {
+                for (int k = rings.offsets[v]; k < rings.offsets[v + 1]; ++k)
+                    if (c.inside[rings.ring[k]]) label[v] = label[rings.ring[k]];
+            } else {
+                label[v] = -1;
+            }
+            for (int e : after.items) next_dirty[topo.edge_vertices[2 * e]] = next_dirty[topo.edge_vertices[2 * e + 1]] = 1;
+            return true;
+        }
+        flip(v);
+        for (size_t i = 0; i < saved_edges.size(); ++i) c.t[saved_edges[i]] = saved_t[i];
+        return false;
+    };
+
+    std::vector<std::pair<double, int>> order;
+    for (out.rounds = 0; out.rounds < o.max_rounds && o.alpha > 0; ++out.rounds) {
+        int moved = 0;
+        for (int pass = 0; pass < 2; ++pass) {  // (c) removals, then (d) additions
+            order.clear();
+            for (int v = 0; v < nv; ++v) {
+                if (!dirty[v] || c.inside[v] != (pass == 0)) continue;
+                bool boundary = false;
+                for (int k = rings.offsets[v]; k < rings.offsets[v + 1] && !boundary; ++k)
+                    boundary = c.inside[rings.ring[k]] != c.inside[v];
+                if (boundary && simple(v)) order.emplace_back(pass == 0 ? -local_internal(v) : local_internal(v), v);
+            }
+            std::sort(order.begin(), order.end());
+            for (const auto& [key, v] : order) {
+                (void)key;
+                if (c.inside[v] != (pass == 0)) continue;
+                if (try_move(v)) {
+                    ++moved;
+                    ++(pass == 0 ? out.removed : out.added);
+                }
+            }
+        }
+        dirty.swap(next_dirty);
+        std::fill(next_dirty.begin(), next_dirty.end(), 0);
+        report(progress, 10 + std::min(80, 8 * out.rounds), "Smooth regions: moving the boundary");
+        if (moved == 0) {
+            out.converged = true;
+            break;
+        }
+    }
+    if (o.alpha == 0) out.converged = true;
+
+    report(progress, 92, "Smooth regions: optimising the final contour");
+    out.loops = optimize_all(out.internal_after);
+    double ext = 0;
+    for (int v = 0; v < nv; ++v) ext += c.inside[v] != raw[v] ? area[v] : 0.0;
+    out.external_after = ext;
+    out.energy_after = o.alpha * out.internal_after + (1 - o.alpha) * out.external_after;
+    out.region = label;
+    for (ContourLoop& loop : out.loops) loop.region = label[loop.inside_vertex.front()];
+    report(progress, 100, "Smooth regions: done");
+    return out;
+}
+
+}  // namespace featreg

@@ -1,0 +1,89 @@
+// Stage 3: smooth feature regions by an active contour on the mesh edges (paper §5, Eq. 13-19).
+//
+// For a vertex set S (the current region), the candidate edges are the edges (v, w) with v in S
+// and w outside. The active contour C passes through one point per candidate edge (Eq. 13),
+//   p = t v + (1 - t) w,  t in [0, 1],
+// joined across every triangle that has vertices on both sides; the points form closed loops
+// and, where S reaches the mesh border, open chains. Its internal energy (Eq. 17-19) is
+//   I(C) = sum_i |p_i - p_{i+1}|^2 + sum_i |p_{i+1} - 2 p_i + p_{i-1}|^2,
+// a convex quadratic in the t's (the curvature sum runs over the inner points of an open chain).
+// The external energy against the raw region R (Eq. 15) is the area of the symmetric difference
+// of S and R, and J = alpha I + (1 - alpha) E (Eq. 14).
+//
+// Algorithm: S starts as R (step a). For a fixed S, the t's minimising I are found exactly (a
+// box-constrained quadratic programme: active set on a sparse Cholesky factorisation; step b).
+// Then the greedy moves of steps (c)-(e): boundary vertices of S are tried for removal in
+// decreasing order of their local internal energy (Eq. 16: the terms of the contour points on
+// their edges), outside neighbours for addition in increasing order, and a move is kept when it
+// lowers J; rounds repeat, over the vertices near the moves of the previous round only, until no
+// move lowers J. A trial move is evaluated locally: the contour changes only in the star of the
+// moved vertex; the t's of the points there and of `window` points on either side are
+// re-optimised with the others fixed, and only the terms that involve them are recomputed.
+//
+// Deviations and decisions (README, "Design decisions"):
+//  - Units (DESIGN.md point 4): lengths in mean edge lengths and areas in units of 4 mean vertex
+//    areas, so that alpha means the same on every mesh and the result does not change under
+//    uniform scaling; the factor 4 calibrates Table 2's alphas (see kAreaUnit in the .cpp).
+//  - Moves keep the topology of each region: only "simple" vertices move (an interior manifold
+//    vertex whose one-ring has exactly one run of neighbours inside and one outside). Regions are
+//    therefore never split, merged, pierced or emptied, which also smooths every raw region
+//    separately as the paper asks. Vertices on the mesh border never move; the contour's open
+//    chains still end on border edges and their points are optimised.
+//  - The local internal energy of Eq. 16 is taken with the squared terms of Eq. 18-19, so that it
+//    is the share of I(C) of the points on the vertex's edges.
+#pragma once
+
+#include <cstdint>
+#include <vector>
+
+#include "mesh_topology.h"
+#include "progress.h"
+
+namespace featreg {
+
+struct SmoothRegionOptions {
+    double alpha = 0.2;     // weight of the internal energy (Table 2, Buddha row)
+    int max_rounds = 100;   // cap on the rounds of greedy moves
+    int window = 4;         // contour points re-optimised on either side of a trial move
+};
+
+// One boundary curve: the candidate edge of each point in order, the point's parameter t (the
+// point is t * inside vertex + (1 - t) * outside vertex), closed or open, and its region.
+struct ContourLoop {
+    std::vector<int> edges;
+    std::vector<int> inside_vertex;
+    std::vector<int> outside_vertex;
+    std::vector<double> t;
+    bool closed = true;
+    int region = -1;
+};
+
+struct SmoothRegions {
+    std::vector<int> region;          // smooth region of each vertex (the raw region's id), -1 outside
+    std::vector<ContourLoop> loops;   // the optimised boundaries of the smooth regions
+    int regions = 0;
+    // Energies in the scale-free units: before = the raw region with its optimal contour.
+    double internal_before = 0, external_before = 0, energy_before = 0;
+    double internal_after = 0, external_after = 0, energy_after = 0;
+    int removed = 0, added = 0, rounds = 0;
+    bool converged = false;
+};
+
+// The contour of the vertex set `inside` (one flag per vertex) with every t = 0.5, loops ordered
+// with the inside on a consistent side. Requires a consistently oriented manifold mesh.
+std::vector<ContourLoop> trace_contour(const std::vector<int>& F, const EdgeTopology& topo,
+                                       const std::vector<std::uint8_t>& inside);
+
+// I(C) of a loop for its current t's, in the units of V (Eq. 17-19).
+double internal_energy(const std::vector<double>& V, const ContourLoop& loop);
+
+// Sets the t's of `loop` to the exact minimiser of I(C) over [0, 1]^n; returns the minimum.
+double optimize_contour(const std::vector<double>& V, ContourLoop& loop);
+
+// Smooth regions for the raw regions given as one label per vertex (-1 outside, labels 0..k-1).
+// Throws InputError for invalid options or labels.
+SmoothRegions compute_smooth_regions(const std::vector<double>& V, const std::vector<int>& F,
+                                     const EdgeTopology& topo, const std::vector<int>& raw_region,
+                                     const SmoothRegionOptions& options, const Progress& progress = {});
+
+}  // namespace featreg
