@@ -16,12 +16,10 @@ namespace {
 // E is measured in units of kAreaUnit mean vertex areas (and I in mean edge lengths squared).
 // The paper gives no units; with one vertex area per unit, Table 2's alpha = 0.15-0.25 would
 // never remove a one-vertex spike of a boundary (that lowers I by at most about 1.5 after the
-// t-optimisation), while the paper's figures show such spikes smoothed away. With 4, those alphas
-// remove spikes and notches (the squared turning angles of a jagged disc drop 5-6x, and the
-// region stays within 1% of its area: filters/tests/test_smooth_regions.cpp) while strips one
-// edge wide, such as the creases of CAD parts, keep their shape; with 8, strips narrower than
-// about two edge lengths would be eaten from their ends.
-constexpr double kAreaUnit = 4.0;
+// t-optimisation), while the paper's figures show such spikes smoothed away. With 8, those alphas
+// remove spikes and notches: the squared turning angles of a jagged disc drop 7-8x and the region
+// stays within 2% of its area (tests/test_stage3_smooth_regions.py); with 4 they drop only 4-5x.
+constexpr double kAreaUnit = 8.0;
 
 struct P3 {
     double x = 0, y = 0, z = 0;
@@ -442,6 +440,22 @@ SmoothRegions compute_smooth_regions(const std::vector<double>& V, const std::ve
         for (int k = 0; k < d; ++k) changes += c.inside[rings.ring[b + k]] != c.inside[rings.ring[b + (k + 1) % d]];
         return changes == 2;
     };
+    // The end of a strip one vertex wide and at least two long is kept: locally it is the same as
+    // a one-vertex spike, and removing it would pay in the same way, so without this rule such
+    // strips (the creases of CAD parts) would be eaten from their ends one vertex at a time.
+    auto inside_neighbours = [&](int v, int& last) {
+        int n = 0;
+        for (int k = rings.offsets[v]; k < rings.offsets[v + 1]; ++k)
+            if (c.inside[rings.ring[k]]) {
+                ++n;
+                last = rings.ring[k];
+            }
+        return n;
+    };
+    auto strip_end = [&](int v) {
+        int u = -1, w = -1;
+        return inside_neighbours(v, u) == 1 && inside_neighbours(u, w) <= 2;
+    };
     // Local internal energy (Eq. 16): the terms of the contour points on the edges of v.
     auto local_internal = [&](int v) {
         double s = 0;
@@ -491,7 +505,7 @@ SmoothRegions compute_smooth_regions(const std::vector<double>& V, const std::ve
     // neighbours (one run of them, so one region: moves never merge regions).
     std::vector<int> label(raw_region);
     auto try_move = [&](int v) {
-        if (!simple(v)) return false;
+        if (!simple(v) || (c.inside[v] && strip_end(v))) return false;
         star_edges(v, before);
         const double i_before = local_energy(c, before, terms);
         saved_edges = before.items;
@@ -504,7 +518,7 @@ SmoothRegions compute_smooth_regions(const std::vector<double>& V, const std::ve
         const double i_after = local_energy(c, after, terms);
         const double de = (c.inside[v] == raw[v] ? -1.0 : 1.0) * area[v];
         const double dj = o.alpha * (i_after - i_before) + (1 - o.alpha) * de;
-        if (dj < -1e-12) {
+        if (dj < -1e-9) {  // a margin, so that rounding never decides a move
             if (c.inside[v]) {
                 for (int k = rings.offsets[v]; k < rings.offsets[v + 1]; ++k)
                     if (c.inside[rings.ring[k]]) label[v] = label[rings.ring[k]];
