@@ -5,7 +5,8 @@ For each target size (about 35K, 67K, 250K and 1M vertices, made by Loop-subdivi
 bunny sample, the last step restricted to the longest edges so that the size is hit within a few
 percent), times each stage and ``compute_scalar_by_discrete_curvature_per_vertex`` on the same
 mesh in the same process, and prints both times and their ratio (the targets in the issues are
-ratios: stage 1 at most 0.2x, stage 2 at most 0.5x). Times are the median of ``--repeat`` runs, through pymeshlab's
+ratios: stage 1 at most 0.2x, stage 2 at most 0.5x,
+stage 3 at most 1x). Times are the median of ``--repeat`` runs, through pymeshlab's
 ``apply_filter`` for both sides.
 
     python benchmarks/bench_stages.py [--sizes 35000,67000,250000,1000000] [--repeat 5] [--json F]
@@ -13,6 +14,7 @@ ratios: stage 1 at most 0.2x, stage 2 at most 0.5x). Times are the median of ``-
 from __future__ import annotations
 
 import argparse
+import itertools
 import json
 import statistics
 import sys
@@ -31,6 +33,7 @@ REFERENCE = "compute_scalar_by_discrete_curvature_per_vertex"
 STAGES = {
     "stage 1 feature weights": ("compute_scalar_feature_weights_by_hinge_angle", {}),
     "stage 2 raw regions": ("compute_selection_raw_feature_regions", {}),
+    "stage 3 smooth regions": ("compute_selection_smooth_feature_regions", {}),
 }
 
 
@@ -70,12 +73,35 @@ def make_mesh(target: int) -> Path:
 
 
 def timed(ms: pymeshlab.MeshSet, name: str, params: dict, repeat: int) -> float:
+    """Median time of `repeat` runs, each on the state the previous stages left: the selection
+    is saved and restored around each run (stage 3 rewrites the selection it reads) and the
+    layers a run adds are deleted."""
     times = []
+    source = ms.current_mesh_id()
+    selection = ms.current_mesh().vertex_selection_array().copy()
     for _ in range(repeat):
+        restore_selection(ms, selection)
         t0 = time.perf_counter()
         ms.apply_filter(name, **params)
         times.append(time.perf_counter() - t0)
+        for layer in range(source + 1, source + 64):
+            if ms.mesh_id_exists(layer):
+                ms.set_current_mesh(layer)
+                ms.delete_current_mesh()
+        ms.set_current_mesh(source)
     return statistics.median(times)
+
+
+def restore_selection(ms: pymeshlab.MeshSet, selection) -> None:
+    """Puts back a vertex selection (through a temporary attribute and MeshLab's own filter)."""
+    if not selection.any():
+        return
+    name = f"bench_selection_{next(_ATTRIBUTE_NAMES)}"  # pymeshlab cannot remove attributes
+    ms.current_mesh().add_vertex_custom_scalar_attribute(selection.astype(float), name)
+    ms.compute_selection_by_condition_per_vertex(condselect=f"{name} > 0.5")
+
+
+_ATTRIBUTE_NAMES = itertools.count()
 
 
 def main() -> int:

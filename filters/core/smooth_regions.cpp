@@ -1,6 +1,8 @@
 #include "smooth_regions.h"
 
-#include <Eigen/Sparse>
+#include <Eigen/Dense>
+
+#include <array>
 
 #include <algorithm>
 #include <cmath>
@@ -71,96 +73,295 @@ double qp_energy(const LoopQP& q, const std::vector<double>& t)
     return e;
 }
 
-// Exact minimiser of the loop's I over [0, 1]^n: a primal active-set method whose equality
-// subproblems are solved with a sparse LDL^T factorisation (the Hessian is cyclic pentadiagonal),
-// polished by projected Gauss-Seidel. A ridge of 1e-10 times the mean diagonal towards t = 0.5
-// makes the Hessian definite where I is flat in some direction; it changes I by less than 1e-9.
-void solve_qp(const LoopQP& q, std::vector<double>& t)
+// The Hessian of a loop's I in band form: h[i][k] = H(i, i + k) for k = 0, 1, 2 (indices cyclic
+// for a closed loop; only the upper half is stored, H is symmetric), and the linear term g.
+struct Bands {
+    int n = 0;
+    bool closed = true;
+    std::vector<std::array<double, 3>> h;
+    std::vector<double> g;
+    double at(int i, int j) const  // H(i, j) for cyclic distance <= 2
+    {
+        const int n_ = n;
+        int k = j - i;
+        if (closed) k = ((k % n_) + n_) % n_;
+        if (k <= 2 && k >= 0 && (closed || i + k < n_)) return h[i][k];
+        k = -k;
+        if (closed) k = ((k % n_) + n_) % n_;
+        const int base = closed ? ((j % n_) + n_) % n_ : j;
+        if (k <= 2 && k >= 0) return h[base][k];
+        return 0.0;
+    }
+};
+
+Bands loop_bands(const LoopQP& q)
+{
+    Bands b;
+    b.n = q.n;
+    b.closed = q.closed;
+    b.h.assign(q.n, {0.0, 0.0, 0.0});
+    b.g.assign(q.n, 0.0);
+    for_each_term(q, [&](int m, const int* a, const double* w) {
+        P3 c;
+        for (int k = 0; k < m; ++k) c = c + w[k] * q.o[a[k]];
+        for (int i = 0; i < m; ++i) {
+            b.g[a[i]] += 2 * w[i] * dot(c, q.d[a[i]]);
+            for (int j = 0; j < m; ++j) {
+                // Store H(a_i, a_j) at the row from which a_j is 0..2 steps ahead (n >= 5: once).
+                int k = a[j] - a[i];
+                if (q.closed) k = ((k % q.n) + q.n) % q.n;
+                if (k >= 0 && k <= 2) b.h[a[i]][k] += 2 * w[i] * w[j] * dot(q.d[a[i]], q.d[a[j]]);
+            }
+        }
+    });
+    return b;
+}
+
+// Solves M x = r for a symmetric positive definite pentadiagonal M given by its bands
+// (m[i] = {M(i,i), M(i,i+1), M(i,i+2)}): banded LDL^T, O(n).
+void solve_pentadiagonal(const std::vector<std::array<double, 3>>& m, std::vector<double>& x)
+{
+    const int n = static_cast<int>(m.size());
+    std::vector<double> D(n), e1(n, 0.0), e2(n, 0.0);
+    for (int i = 0; i < n; ++i) {
+        if (i >= 2) e2[i] = m[i - 2][2] / D[i - 2];
+        if (i >= 1) e1[i] = (m[i - 1][1] - (i >= 2 ? e2[i] * e1[i - 1] * D[i - 2] : 0.0)) / D[i - 1];
+        D[i] = m[i][0] - (i >= 2 ? e2[i] * e2[i] * D[i - 2] : 0.0) - (i >= 1 ? e1[i] * e1[i] * D[i - 1] : 0.0);
+    }
+    for (int i = 0; i < n; ++i) x[i] -= (i >= 1 ? e1[i] * x[i - 1] : 0.0) + (i >= 2 ? e2[i] * x[i - 2] : 0.0);
+    for (int i = 0; i < n; ++i) x[i] /= D[i];
+    for (int i = n - 1; i >= 0; --i)
+        x[i] -= (i + 1 < n ? e1[i + 1] * x[i + 1] : 0.0) + (i + 2 < n ? e2[i + 2] * x[i + 2] : 0.0);
+}
+
+// Solves M x = r for a symmetric positive definite cyclic pentadiagonal M (bands as above, with
+// M(i, i+k) = m[i][k] and indices mod n, n >= 5): the last two variables are eliminated by their
+// Schur complement, which leaves an ordinary pentadiagonal system for the others.
+void solve_cyclic_pentadiagonal(const std::vector<std::array<double, 3>>& m, std::vector<double>& x)
+{
+    const int n = static_cast<int>(m.size()), k = n - 2;
+    std::vector<std::array<double, 3>> A(k);
+    for (int i = 0; i < k; ++i) A[i] = {m[i][0], i + 1 < k ? m[i][1] : 0.0, i + 2 < k ? m[i][2] : 0.0};
+    // Columns of the coupling B between the first k variables and the last two.
+    std::vector<double> c0(k, 0.0), c1(k, 0.0);
+    c0[k - 2] = m[k - 2][2];  // (n-4, n-2)
+    c0[k - 1] = m[k - 1][1];  // (n-3, n-2)
+    c1[k - 1] = m[k - 1][2];  // (n-3, n-1)
+    c0[0] += m[n - 2][2];     // (n-2, 0)
+    c1[0] += m[n - 1][1];     // (n-1, 0)
+    c1[1] += m[n - 1][2];     // (n-1, 1)
+    std::vector<double> y(x.begin(), x.begin() + k), X0 = c0, X1 = c1;
+    solve_pentadiagonal(A, y);
+    solve_pentadiagonal(A, X0);
+    solve_pentadiagonal(A, X1);
+    double S00 = m[n - 2][0], S01 = m[n - 2][1], S11 = m[n - 1][0], t0 = x[n - 2], t1 = x[n - 1];
+    for (int i = 0; i < k; ++i) {
+        S00 -= c0[i] * X0[i];
+        S01 -= c0[i] * X1[i];
+        S11 -= c1[i] * X1[i];
+        t0 -= c0[i] * y[i];
+        t1 -= c1[i] * y[i];
+    }
+    const double det = S00 * S11 - S01 * S01;
+    const double z0 = (S11 * t0 - S01 * t1) / det, z1 = (S00 * t1 - S01 * t0) / det;
+    for (int i = 0; i < k; ++i) x[i] = y[i] - X0[i] * z0 - X1[i] * z1;
+    x[n - 2] = z0;
+    x[n - 1] = z1;
+}
+
+// Solves H_FF x_F = -(g_F + H_FB x_B) for the free variables (is_free), writing x_F into x.
+// In the order of the loop, the free variables restricted to H form pentadiagonal systems: the
+// restriction only shortens distances. Two free variables are coupled when at most one bound
+// variable lies between them, so the free variables split into independent groups at every gap of
+// two or more bound variables; a closed loop without such a gap is one cyclic system.
+void solve_free(const Bands& b, const std::vector<std::uint8_t>& is_free, std::vector<double>& x)
+{
+    const int n = b.n;
+    std::vector<int> fr;
+    int start = 0;
+    if (b.closed) {  // start the walk just after a gap of two bound variables, if there is one
+        for (int i = 0; i < n; ++i)
+            if (!is_free[i] && !is_free[(i + 1) % n]) {
+                start = (i + 2) % n;
+                break;
+            }
+    }
+    bool cyclic = b.closed;
+    for (int i = 0; i < n && cyclic; ++i) cyclic = is_free[i] || is_free[(i + 1) % n];
+    auto solve_group = [&](bool closed_group) {
+        const int m = static_cast<int>(fr.size());
+        if (m == 0) return;
+        std::vector<std::array<double, 3>> M(m);
+        std::vector<double> r(m);
+        for (int a = 0; a < m; ++a) {
+            const int i = fr[a];
+            M[a] = {b.at(i, i), 0.0, 0.0};
+            for (int k = 1; k <= 2; ++k)
+                if (a + k < m || (closed_group && m >= 5)) M[a][k] = b.at(i, fr[(a + k) % m]);
+            r[a] = -b.g[i];
+            for (int k = -2; k <= 2; ++k) {  // bound neighbours move to the right-hand side
+                int j = i + k;
+                if (b.closed) j = ((j % n) + n) % n;
+                else if (j < 0 || j >= n) continue;
+                if (k != 0 && !is_free[j]) r[a] -= b.at(i, j) * x[j];
+            }
+        }
+        if (closed_group && m >= 5) {
+            solve_cyclic_pentadiagonal(M, r);
+        } else if (closed_group) {  // a handful of free variables around a loop: dense
+            Eigen::MatrixXd D = Eigen::MatrixXd::Zero(m, m);
+            Eigen::VectorXd rr(m);
+            for (int a = 0; a < m; ++a) {
+                rr[a] = r[a];
+                for (int c2 = 0; c2 < m; ++c2) D(a, c2) = b.at(fr[a], fr[c2]);
+            }
+            const Eigen::VectorXd y = D.ldlt().solve(rr);
+            for (int a = 0; a < m; ++a) r[a] = y[a];
+        } else {
+            solve_pentadiagonal(M, r);
+        }
+        for (int a = 0; a < m; ++a) x[fr[a]] = r[a];
+        fr.clear();
+    };
+    int gap = 0;
+    for (int s = 0; s < n; ++s) {
+        const int i = (start + s) % n;
+        if (is_free[i]) {
+            fr.push_back(i);
+            gap = 0;
+        } else if (++gap == 2) {
+            solve_group(false);
+        }
+    }
+    solve_group(cyclic);
+}
+
+// Loops of fewer than five points: enumerate the faces of the box (at most 3^4 sign patterns) and
+// keep the best stationary point of each.
+void solve_qp_dense(const LoopQP& q, std::vector<double>& t)
 {
     const int n = q.n;
-    if (n == 0) return;
-    std::vector<Eigen::Triplet<double>> trip;
+    Eigen::MatrixXd H = Eigen::MatrixXd::Zero(n, n);
     Eigen::VectorXd g = Eigen::VectorXd::Zero(n);
     for_each_term(q, [&](int m, const int* a, const double* w) {
         P3 c;
         for (int k = 0; k < m; ++k) c = c + w[k] * q.o[a[k]];
         for (int i = 0; i < m; ++i) {
             g[a[i]] += 2 * w[i] * dot(c, q.d[a[i]]);
-            for (int j = 0; j < m; ++j) trip.emplace_back(a[i], a[j], 2 * w[i] * w[j] * dot(q.d[a[i]], q.d[a[j]]));
+            for (int j = 0; j < m; ++j) H(a[i], a[j]) += 2 * w[i] * w[j] * dot(q.d[a[i]], q.d[a[j]]);
         }
     });
-    Eigen::SparseMatrix<double> H(n, n);
-    H.setFromTriplets(trip.begin(), trip.end());
+    H.diagonal().array() += 1e-10 * std::max(H.diagonal().mean(), 1e-300);
+    int patterns = 1;
+    for (int i = 0; i < n; ++i) patterns *= 3;
+    std::vector<double> best(n, 0.5), x(n);
+    double best_e = qp_energy(q, best);
+    for (int p = 0; p < patterns; ++p) {
+        std::vector<int> fr;
+        int code = p;
+        for (int i = 0; i < n; ++i, code /= 3) {
+            const int s = code % 3;  // 0 free, 1 at 0, 2 at 1
+            x[i] = s == 1 ? 0.0 : 1.0;
+            if (s == 0) fr.push_back(i);
+        }
+        if (!fr.empty()) {
+            Eigen::MatrixXd M(fr.size(), fr.size());
+            Eigen::VectorXd r(fr.size());
+            for (size_t a = 0; a < fr.size(); ++a) {
+                r[a] = -g[fr[a]];
+                for (int j = 0; j < n; ++j)
+                    if (std::find(fr.begin(), fr.end(), j) == fr.end()) r[a] -= H(fr[a], j) * x[j];
+                for (size_t b2 = 0; b2 < fr.size(); ++b2) M(a, b2) = H(fr[a], fr[b2]);
+            }
+            const Eigen::VectorXd y = M.ldlt().solve(r);
+            bool inside_box = true;
+            for (size_t a = 0; a < fr.size(); ++a) {
+                inside_box &= y[a] >= 0 && y[a] <= 1;
+                x[fr[a]] = y[a];
+            }
+            if (!inside_box) continue;
+        }
+        const double e = qp_energy(q, x);
+        if (e < best_e) {
+            best_e = e;
+            best = x;
+        }
+    }
+    t = best;
+}
+
+// Exact minimiser of the loop's I over [0, 1]^n: a primal active-set method whose equality
+// subproblems are banded solves (solve_free), polished by projected Gauss-Seidel. A ridge of
+// 1e-10 times the mean diagonal towards t = 0.5 makes the Hessian definite where I is flat in
+// some direction; it changes I by less than 1e-9 relative.
+void solve_qp(const LoopQP& q, std::vector<double>& t)
+{
+    const int n = q.n;
+    if (n == 0) return;
+    if (n < 5) {  // the band form needs n >= 5 (each pair of points at most once within 2 steps)
+        solve_qp_dense(q, t);
+        return;
+    }
+    Bands b = loop_bands(q);
     double mean_diag = 0;
-    for (int i = 0; i < n; ++i) mean_diag += H.coeff(i, i);
+    for (int i = 0; i < n; ++i) mean_diag += b.h[i][0];
     mean_diag = std::max(mean_diag / n, 1e-300);
     const double ridge = 1e-10 * mean_diag;
     for (int i = 0; i < n; ++i) {
-        H.coeffRef(i, i) += ridge;
-        g[i] -= ridge * 0.5;
+        b.h[i][0] += ridge;
+        b.g[i] -= ridge * 0.5;
     }
+    auto grad = [&](const std::vector<double>& x, int i) {
+        double r = b.g[i];
+        for (int k = -2; k <= 2; ++k) {
+            int j = i + k;
+            if (b.closed) j = ((j % n) + n) % n;
+            else if (j < 0 || j >= n) continue;
+            if (k != 0 && j == i) continue;
+            r += b.at(i, j) * x[j];
+        }
+        return r;
+    };
 
     enum : std::uint8_t { Free, Lower, Upper };
-    std::vector<std::uint8_t> state(n, Free);
-    Eigen::VectorXd x = Eigen::VectorXd::Constant(n, 0.5);
+    std::vector<std::uint8_t> state(n, Free), is_free(n, 1);
+    std::vector<double> x(n, 0.5), y(n);
     for (int iteration = 0; iteration < 4 * n + 20; ++iteration) {
-        std::vector<int> free_index(n, -1), free_vars;
-        for (int i = 0; i < n; ++i)
-            if (state[i] == Free) {
-                free_index[i] = static_cast<int>(free_vars.size());
-                free_vars.push_back(i);
-            } else {
-                x[i] = state[i] == Lower ? 0.0 : 1.0;
-            }
-        const int nfree = static_cast<int>(free_vars.size());
-        if (nfree > 0) {
-            std::vector<Eigen::Triplet<double>> sub;
-            Eigen::VectorXd rhs(nfree);
-            for (int r = 0; r < nfree; ++r) rhs[r] = -g[free_vars[r]];
-            for (int k = 0; k < H.outerSize(); ++k)
-                for (Eigen::SparseMatrix<double>::InnerIterator it(H, k); it; ++it) {
-                    const int i = static_cast<int>(it.row()), j = static_cast<int>(it.col());
-                    if (free_index[i] < 0) continue;
-                    if (free_index[j] >= 0) sub.emplace_back(free_index[i], free_index[j], it.value());
-                    else rhs[free_index[i]] -= it.value() * x[j];
-                }
-            Eigen::SparseMatrix<double> Hf(nfree, nfree);
-            Hf.setFromTriplets(sub.begin(), sub.end());
-            Eigen::SimplicialLDLT<Eigen::SparseMatrix<double>> ldlt(Hf);
-            if (ldlt.info() != Eigen::Success) break;
-            const Eigen::VectorXd y = ldlt.solve(rhs);
-            // Step from the current (feasible) point towards y as far as the box allows, and
-            // fix the variable that blocks the step.
-            double step = 1.0;
-            int blocking = -1;
-            for (int r = 0; r < nfree; ++r) {
-                const int i = free_vars[r];
-                const double cur = std::clamp(x[i], 0.0, 1.0), dir = y[r] - cur;
-                if (dir < 0 && cur + step * dir < 0) {
-                    step = cur / -dir;
-                    blocking = i;
-                } else if (dir > 0 && cur + step * dir > 1) {
-                    step = (1 - cur) / dir;
-                    blocking = i;
-                }
-            }
-            for (int r = 0; r < nfree; ++r) {
-                const int i = free_vars[r];
-                const double cur = std::clamp(x[i], 0.0, 1.0);
-                x[i] = std::clamp(cur + step * (y[r] - cur), 0.0, 1.0);
-            }
-            if (blocking >= 0) {
-                state[blocking] = x[blocking] < 0.5 ? Lower : Upper;
-                continue;
+        for (int i = 0; i < n; ++i) {
+            is_free[i] = state[i] == Free;
+            if (!is_free[i]) x[i] = state[i] == Lower ? 0.0 : 1.0;
+        }
+        y = x;
+        solve_free(b, is_free, y);
+        // Step from the current (feasible) point towards y as far as the box allows, and fix the
+        // variable that blocks the step.
+        double step = 1.0;
+        int blocking = -1;
+        for (int i = 0; i < n; ++i) {
+            if (!is_free[i]) continue;
+            const double dir = y[i] - x[i];
+            if (dir < 0 && x[i] + step * dir < 0) {
+                step = x[i] / -dir;
+                blocking = i;
+            } else if (dir > 0 && x[i] + step * dir > 1) {
+                step = (1 - x[i]) / dir;
+                blocking = i;
             }
         }
+        for (int i = 0; i < n; ++i)
+            if (is_free[i]) x[i] = std::clamp(x[i] + step * (y[i] - x[i]), 0.0, 1.0);
+        if (blocking >= 0) {
+            state[blocking] = x[blocking] < 0.5 ? Lower : Upper;
+            continue;
+        }
         // All free variables optimal: release the bound variable with the most wrong multiplier.
-        const Eigen::VectorXd grad = H * x + g;
         int release = -1;
-        double worst = 0;
+        double worst = 1e-14 * mean_diag;
         for (int i = 0; i < n; ++i) {
-            const double wrong = state[i] == Lower ? -grad[i] : state[i] == Upper ? grad[i] : 0.0;
-            if (wrong > worst * 1.0 + 1e-14 * mean_diag) {
+            if (state[i] == Free) continue;
+            const double gi = grad(x, i);
+            const double wrong = state[i] == Lower ? -gi : gi;
+            if (wrong > worst) {
                 worst = wrong;
                 release = i;
             }
@@ -168,16 +369,12 @@ void solve_qp(const LoopQP& q, std::vector<double>& t)
         if (release < 0) break;
         state[release] = Free;
     }
-    t.assign(x.data(), x.data() + n);
-    // Projected Gauss-Seidel polish (also the fallback should the factorisation fail).
+    t = x;
+    // Projected Gauss-Seidel polish.
     for (int sweep = 0; sweep < 3; ++sweep)
         for (int i = 0; i < n; ++i) {
-            double num = g[i], diag = 0;
-            for (Eigen::SparseMatrix<double>::InnerIterator it(H, i); it; ++it) {
-                if (static_cast<int>(it.row()) == i) diag = it.value();
-                else num += it.value() * t[it.row()];
-            }
-            if (diag > 0) t[i] = std::clamp(-num / diag, 0.0, 1.0);
+            const double diag = b.h[i][0];
+            if (diag > 0) t[i] = std::clamp(t[i] - grad(t, i) / diag, 0.0, 1.0);
         }
 }
 
@@ -203,14 +400,19 @@ struct Contour {
     std::vector<std::uint8_t> inside;
     std::vector<int> succ, pred;  // per edge, -1 when not on the contour or at a chain end
     std::vector<double> t;        // per edge, the parameter of its point
+    std::vector<P3> pos, dirv;    // per candidate edge: its point and inside - outside (caches)
 
     Contour(const std::vector<double>& V_, const std::vector<int>& F_, const EdgeTopology& topo_,
             const std::vector<int>& fe, std::vector<std::uint8_t> in)
         : V(V_), F(F_), topo(topo_), face_edges(fe), inside(std::move(in)),
-          succ(topo_.num_edges(), -1), pred(topo_.num_edges(), -1), t(topo_.num_edges(), 0.5)
+          succ(topo_.num_edges(), -1), pred(topo_.num_edges(), -1), t(topo_.num_edges(), 0.5),
+          pos(V_.empty() ? 0 : topo_.num_edges()), dirv(V_.empty() ? 0 : topo_.num_edges())
     {
         const int nf = static_cast<int>(F.size() / 3);
         for (int f = 0; f < nf; ++f) link_face(f);
+        if (!V.empty())
+            for (int e = 0; e < topo.num_edges(); ++e)
+                if (candidate(e)) set_t(e, 0.5);
     }
 
     bool candidate(int e) const
@@ -219,12 +421,16 @@ struct Contour {
     }
     int inner(int e) const { return inside[topo.edge_vertices[2 * e]] ? topo.edge_vertices[2 * e] : topo.edge_vertices[2 * e + 1]; }
     int outer(int e) const { return inside[topo.edge_vertices[2 * e]] ? topo.edge_vertices[2 * e + 1] : topo.edge_vertices[2 * e]; }
-    P3 point(int e) const
+    const P3& point(int e) const { return pos[e]; }
+    const P3& dir(int e) const { return dirv[e]; }
+    // Sets the parameter of candidate edge e and refreshes its cached point and direction.
+    void set_t(int e, double value)
     {
+        t[e] = value;
         const P3 o = at(V, outer(e));
-        return o + t[e] * (at(V, inner(e)) - o);
+        dirv[e] = at(V, inner(e)) - o;
+        pos[e] = o + value * dirv[e];
     }
-    P3 dir(int e) const { return at(V, inner(e)) - at(V, outer(e)); }
 
     // In face f (corners counter-clockwise), the contour enters through the edge that goes from
     // outside to inside and leaves through the edge that goes from inside to outside.
@@ -337,21 +543,21 @@ void relax(Contour& c, const std::vector<int>& vars, int sweeps)
                 if (p >= 0 && n >= 0) add(c.point(n) - 2.0 * pe + c.point(p), -2.0);
                 if (p >= 0 && pp >= 0) add(pe - 2.0 * c.point(p) + c.point(pp), 1.0);
                 if (n >= 0 && nn >= 0) add(c.point(nn) - 2.0 * c.point(n) + pe, 1.0);
-                if (A > 0) c.t[e] = std::clamp(-B / A, 0.0, 1.0);
+                if (A > 0) c.set_t(e, std::clamp(-B / A, 0.0, 1.0));
             }
 }
 
 }  // namespace
 
-std::vector<ContourLoop> trace_contour(const std::vector<int>& F, const EdgeTopology& topo,
-                                       const std::vector<std::uint8_t>& inside)
+namespace {
+
+// The loops of a contour, each walked from the start of its chain (or from its first edge),
+// with the current t's.
+std::vector<ContourLoop> extract_loops(const Contour& c)
 {
-    static const std::vector<double> no_coordinates;
-    const std::vector<int> fe = face_edge_table(topo, F);
-    Contour c(no_coordinates, F, topo, fe, inside);
     std::vector<ContourLoop> loops;
-    std::vector<std::uint8_t> seen(topo.num_edges(), 0);
-    for (int e0 = 0; e0 < topo.num_edges(); ++e0) {
+    std::vector<std::uint8_t> seen(c.topo.num_edges(), 0);
+    for (int e0 = 0; e0 < c.topo.num_edges(); ++e0) {
         if (seen[e0] || !c.candidate(e0)) continue;
         // Walk back to the start of an open chain (or once around a loop).
         int s = e0;
@@ -363,11 +569,21 @@ std::vector<ContourLoop> trace_contour(const std::vector<int>& F, const EdgeTopo
             loop.edges.push_back(e);
             loop.inside_vertex.push_back(c.inner(e));
             loop.outside_vertex.push_back(c.outer(e));
-            loop.t.push_back(0.5);
+            loop.t.push_back(c.t[e]);
         }
         loops.push_back(std::move(loop));
     }
     return loops;
+}
+
+}  // namespace
+
+std::vector<ContourLoop> trace_contour(const std::vector<int>& F, const EdgeTopology& topo,
+                                       const std::vector<std::uint8_t>& inside)
+{
+    static const std::vector<double> no_coordinates;
+    const std::vector<int> fe = face_edge_table(topo, F);
+    return extract_loops(Contour(no_coordinates, F, topo, fe, inside));
 }
 
 double internal_energy(const std::vector<double>& V, const ContourLoop& loop)
@@ -413,16 +629,19 @@ SmoothRegions compute_smooth_regions(const std::vector<double>& V, const std::ve
     const std::vector<int> fe = face_edge_table(topo, F);
     const VertexRings rings = build_vertex_rings(nv, F);
     Contour c(Vs, F, topo, fe, raw);
+    // ring_edge[k]: the edge from the vertex to rings.ring[k], aligned with the rings.
+    std::vector<int> ring_edge(rings.ring.size());
+    for (int v = 0; v < nv; ++v)
+        for (int k = rings.offsets[v]; k < rings.offsets[v + 1]; ++k) ring_edge[k] = topo.find_edge(v, rings.ring[k]);
 
     SmoothRegions out;
     out.regions = regions;
     auto optimize_all = [&](double& internal) {
         internal = 0;
-        std::vector<ContourLoop> loops = trace_contour(F, topo, c.inside);
+        std::vector<ContourLoop> loops = extract_loops(c);
         for (ContourLoop& loop : loops) {
-            for (size_t i = 0; i < loop.edges.size(); ++i) loop.t[i] = c.t[loop.edges[i]];
             internal += optimize_contour(Vs, loop);
-            for (size_t i = 0; i < loop.edges.size(); ++i) c.t[loop.edges[i]] = loop.t[i];
+            for (size_t i = 0; i < loop.edges.size(); ++i) c.set_t(loop.edges[i], loop.t[i]);
         }
         return loops;
     };
@@ -460,7 +679,7 @@ SmoothRegions compute_smooth_regions(const std::vector<double>& V, const std::ve
     auto local_internal = [&](int v) {
         double s = 0;
         for (int k = rings.offsets[v]; k < rings.offsets[v + 1]; ++k) {
-            const int e = topo.find_edge(v, rings.ring[k]);
+            const int e = ring_edge[k];
             if (e >= 0 && c.candidate(e)) s += c.l_term(e) + c.k_term(e);
         }
         return s;
@@ -495,8 +714,8 @@ SmoothRegions compute_smooth_regions(const std::vector<double>& V, const std::ve
         c.inside[v] = !c.inside[v];
         for (int k = rings.offsets[v]; k < rings.offsets[v + 1]; ++k) c.link_face(rings.ring_face[k]);
         for (int k = rings.offsets[v]; k < rings.offsets[v + 1]; ++k) {
-            const int e = topo.find_edge(v, rings.ring[k]);
-            if (c.candidate(e)) c.t[e] = 0.5;
+            const int e = ring_edge[k];
+            if (c.candidate(e)) c.set_t(e, 0.5);
         }
     };
     // Tries moving v to the other side; keeps the move when J drops. Returns whether kept.
@@ -529,7 +748,7 @@ SmoothRegions compute_smooth_regions(const std::vector<double>& V, const std::ve
             return true;
         }
         flip(v);
-        for (size_t i = 0; i < saved_edges.size(); ++i) c.t[saved_edges[i]] = saved_t[i];
+        for (size_t i = 0; i < saved_edges.size(); ++i) c.set_t(saved_edges[i], saved_t[i]);
         return false;
     };
 
