@@ -733,7 +733,7 @@ SmoothRegions compute_smooth_regions(const std::vector<double>& V, const std::ve
         flip(v);
         star_edges(v, after);
         vars = after.items;
-        relax(c, vars, 4);
+        relax(c, vars, 2);
         const double i_after = local_energy(c, after, terms);
         const double de = (c.inside[v] == raw[v] ? -1.0 : 1.0) * area[v];
         const double dj = o.alpha * (i_after - i_before) + (1 - o.alpha) * de;
