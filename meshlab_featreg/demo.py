@@ -1,22 +1,41 @@
-"""Stage 1 demo: convex and concave feature weights of a sample mesh, as a PLY and a PNG.
+"""Demo of the whole pipeline on a sample mesh: feature weights (stage 1), raw feature regions
+(stage 2) and smooth feature regions with their boundary curves (stage 3), convex and concave.
 
 Run ``python -m meshlab_featreg.demo --out DIR [--mesh FILE]``. It writes
-``DIR/<name>_feature_weights.ply`` (vertex properties ``quality`` = ``convex_weight``,
-``convex_weight`` and ``concave_weight``, with the filter's default normalization) and
-``DIR/<name>_feature_weights.png`` (both weights rendered side by side, red = positive).
+
+- ``DIR/<name>_features.ply``: the mesh with the vertex properties ``convex_weight``,
+  ``concave_weight`` (stage 1, default normalization), ``convex_raw_region``,
+  ``concave_raw_region`` (stage 2, region id or -1), ``convex_smooth_region``,
+  ``concave_smooth_region`` (stage 3, region id or -1) and ``quality`` = ``convex_weight``;
+- ``DIR/<name>_convex_boundaries.obj`` and ``DIR/<name>_concave_boundaries.obj``: the smooth
+  region boundaries as polylines (OBJ ``v`` and ``l`` lines);
+- ``DIR/<name>_features.png``: both weights and the smooth regions with their boundaries.
+
+All stages run with their default parameters. The helpers :func:`smooth_feature_regions` and
+:func:`boundary_polylines` read what stage 3 writes (the selection, the region attribute and the
+boundary layer) and are used by the scripts that render the documentation figures as well.
 """
 from __future__ import annotations
 
 import argparse
 import sys
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from pathlib import Path
-from typing import NoReturn, Sequence
+from typing import TYPE_CHECKING, NoReturn, Sequence
 
 import numpy as np
 
+if TYPE_CHECKING:
+    import pymeshlab
+
 DEFAULT_MESH = Path("sample_meshes") / "registry" / "lion-head.off"
 KINDS = (("convex", 0), ("concave", 1))
+
+GREY = (205, 205, 210)
+RED = (225, 60, 50)
+BLUE = (55, 105, 225)
+PURPLE = (155, 60, 180)
+DARK = {"convex": (110, 0, 0), "concave": (0, 15, 100)}
 
 
 class _Parser(argparse.ArgumentParser):
@@ -27,11 +46,51 @@ class _Parser(argparse.ArgumentParser):
 
 
 @dataclass
-class Stage1Result:
+class Boundary:
+    """One boundary curve of a smooth region: its points in order (each on a mesh edge), whether
+    it is a closed loop (else an open chain ending on the mesh border) and the region's id."""
+
+    points: np.ndarray
+    closed: bool
+    region: int
+
+
+@dataclass
+class SmoothResult:
+    """What stage 3 wrote: the smooth region of each vertex (-1 outside), the boundary curves and
+    the values the filter returned."""
+
+    region: np.ndarray
+    boundaries: list[Boundary]
+    stats: dict[str, object]
+
+
+@dataclass
+class KindResult:
+    """The three stages of one feature kind."""
+
+    weights: np.ndarray       # stage 1 weight per vertex
+    raw_region: np.ndarray    # stage 2 region id per vertex, -1 outside
+    raw_stats: dict[str, object]
+    smooth: SmoothResult
+
+    @property
+    def raw_regions(self) -> int:
+        return int(self.raw_stats.get("regions", 0))
+
+    @property
+    def smooth_regions(self) -> int:
+        return int(self.smooth.stats.get("regions", 0))
+
+
+@dataclass
+class DemoResult:
+    """All stages of both kinds on one mesh."""
+
     name: str
     vertices: np.ndarray
     faces: np.ndarray
-    weights: dict[str, np.ndarray]
+    kinds: dict[str, KindResult] = field(default_factory=dict)
 
 
 def default_mesh() -> Path:
@@ -50,8 +109,69 @@ def default_mesh() -> Path:
     raise FileNotFoundError(f"no sample mesh found ({DEFAULT_MESH} or {bunny}); pass --mesh FILE")
 
 
-def run_stage1(mesh: Path) -> Stage1Result:
-    """Load ``mesh`` and compute both feature weights with the default normalization."""
+def boundary_polylines(layer: "pymeshlab.Mesh") -> list[Boundary]:
+    """The polylines of a stage 3 boundary layer (an edge mesh: one vertex per contour point,
+    one edge per consecutive pair, region id in vertex quality), in the layer's order.
+
+    Each polyline follows the edges from a point with no predecessor (an open chain) or from the
+    first point of a loop not yet visited (a closed loop); a point without edges is a polyline
+    of one point."""
+    n = layer.vertex_number()
+    if n == 0:
+        return []
+    points = np.asarray(layer.vertex_matrix(), dtype=float)
+    quality = np.asarray(layer.vertex_scalar_array(), dtype=float) if layer.has_vertex_scalar() \
+        else np.full(n, -1.0)
+    edges = np.asarray(layer.edge_matrix(), dtype=np.int64).reshape(-1, 2) \
+        if layer.edge_number() else np.zeros((0, 2), dtype=np.int64)
+    succ = np.full(n, -1, dtype=np.int64)
+    pred = np.full(n, -1, dtype=np.int64)
+    for a, b in edges:
+        if a != b and succ[a] < 0 and pred[b] < 0:
+            succ[a], pred[b] = b, a
+    seen = np.zeros(n, dtype=bool)
+    out: list[Boundary] = []
+    starts = np.concatenate([np.flatnonzero(pred < 0), np.arange(n)])
+    for s in starts:
+        if seen[s]:
+            continue
+        chain = [int(s)]
+        seen[s] = True
+        while succ[chain[-1]] >= 0 and not seen[succ[chain[-1]]]:
+            chain.append(int(succ[chain[-1]]))
+            seen[chain[-1]] = True
+        closed = len(chain) > 1 and succ[chain[-1]] == s
+        out.append(Boundary(points[chain], bool(closed), int(round(quality[s]))))
+    return out
+
+
+def smooth_feature_regions(ms: "pymeshlab.MeshSet", **params: float) -> SmoothResult:
+    """Apply stage 3 to the current mesh of ``ms`` (its vertex selection = the raw regions) with
+    ``params`` (defaults for the others) and read the result: the smooth region of each vertex,
+    the boundary polylines of the new layer and the returned values. The current mesh stays the
+    source mesh; the boundary layer stays in ``ms``.
+
+    An empty selection has nothing to smooth (the filter refuses it): the result then has no
+    region and no boundary."""
+    m = ms.current_mesh()
+    if not np.any(m.vertex_selection_array()):
+        return SmoothResult(np.full(m.vertex_number(), -1, dtype=np.int64), [],
+                            {"regions": 0, "loops": 0, "energy_before": 0.0, "energy_after": 0.0,
+                             "internal_before": 0.0, "internal_after": 0.0,
+                             "external_after": 0.0, "removed": 0, "added": 0, "rounds": 0,
+                             "converged": True})
+    source = ms.current_mesh_id()
+    stats = dict(ms.compute_selection_smooth_feature_regions(**params) or {})
+    layer = ms.mesh(ms.mesh_number() - 1)
+    boundaries = boundary_polylines(layer)
+    ms.set_current_mesh(source)
+    m = ms.current_mesh()
+    region = np.rint(m.vertex_custom_scalar_attribute_array("featreg_smooth_region"))
+    return SmoothResult(region.astype(np.int64), boundaries, stats)
+
+
+def run_pipeline(mesh: Path) -> DemoResult:
+    """Load ``mesh`` and run stages 1, 2 and 3 with default parameters for both kinds."""
     import pymeshlab
 
     import meshlab_featreg
@@ -68,48 +188,102 @@ def run_stage1(mesh: Path) -> Stage1Result:
     m.compact()
     if m.vertex_number() == 0 or m.face_number() == 0:
         raise ValueError(f"{mesh} has no triangles")
-    weights = {}
+    result = DemoResult(mesh.stem, np.array(m.vertex_matrix()), np.array(m.face_matrix()))
     for kind, code in KINDS:
         ms.compute_scalar_feature_weights_by_hinge_angle(feature_kind=code)
-        weights[kind] = np.array(ms.current_mesh().vertex_scalar_array(), dtype=float)
-    m = ms.current_mesh()
-    return Stage1Result(mesh.stem, np.array(m.vertex_matrix()), np.array(m.face_matrix()), weights)
+        weights = np.array(ms.current_mesh().vertex_scalar_array(), dtype=float)
+        if np.ptp(weights) == 0:  # e.g. no concave edge at all: stage 2 has nothing to separate
+            ms.set_selection_none()
+            raw_stats: dict[str, object] = {"regions": 0}
+            raw = np.full(len(weights), -1.0)
+        else:
+            raw_stats = dict(ms.compute_selection_raw_feature_regions() or {})
+            raw = np.rint(ms.current_mesh().vertex_custom_scalar_attribute_array(
+                "featreg_raw_region"))
+        smooth = smooth_feature_regions(ms)
+        result.kinds[kind] = KindResult(weights, raw.astype(np.int64), raw_stats, smooth)
+    return result
 
 
-def write_outputs(result: Stage1Result, out: Path, size: int = 700) -> tuple[Path, Path]:
-    """Write the PLY and the PNG of :func:`run_stage1`'s result into ``out``."""
-    from .io import write_ply
+def region_colors(convex: np.ndarray, concave: np.ndarray) -> np.ndarray:
+    """Per-vertex RGB: red in a convex region, blue in a concave one, purple in both, grey
+    elsewhere."""
+    rgb = np.tile(np.array(GREY, dtype=np.uint8), (len(convex), 1))
+    rgb[convex & ~concave] = RED
+    rgb[concave & ~convex] = BLUE
+    rgb[convex & concave] = PURPLE
+    return rgb
+
+
+def write_outputs(result: DemoResult, out: Path, size: int = 600) -> list[Path]:
+    """Write the PLY, the two OBJ files and the PNG of :func:`run_pipeline`'s result into
+    ``out``; return their paths."""
+    from .io import write_obj_polylines, write_ply
     from .render import auto_view, render_grid, render_image
 
     out.mkdir(parents=True, exist_ok=True)
-    w = result.weights
-    ply = out / f"{result.name}_feature_weights.ply"
-    write_ply(ply, result.vertices, result.faces,
-              {"quality": w["convex"], "convex_weight": w["convex"],
-               "concave_weight": w["concave"]})
+    k = result.kinds
+    properties = {"quality": k["convex"].weights}
+    for kind, _ in KINDS:
+        properties[f"{kind}_weight"] = k[kind].weights
+    for stage in ("raw", "smooth"):
+        for kind, _ in KINDS:
+            region = k[kind].raw_region if stage == "raw" else k[kind].smooth.region
+            properties[f"{kind}_{stage}_region"] = region.astype(float)
+    ply = out / f"{result.name}_features.ply"
+    write_ply(ply, result.vertices, result.faces, properties)
+    paths = [ply]
+    for kind, _ in KINDS:
+        obj = out / f"{result.name}_{kind}_boundaries.obj"
+        b = k[kind].smooth.boundaries
+        write_obj_polylines(obj, [x.points for x in b], [x.closed for x in b])
+        paths.append(obj)
+
     view = auto_view(result.vertices, result.faces)
-    pictures = [render_image(result.vertices, result.faces, scalar=w[kind], view=view,
-                             value_range=(-1.0, 1.0), size=(size, size), colorbar=True,
-                             fit="tight")
+    common = dict(view=view, size=(size, size), fit="tight")
+    pictures = [render_image(result.vertices, result.faces, scalar=k[kind].weights,
+                             value_range=(-1.0, 1.0), colorbar=True, **common)
                 for kind, _ in KINDS]
-    png = render_grid(out / f"{result.name}_feature_weights.png", pictures, columns=2,
-                      labels=[f"{result.name}: {kind} weight (red = {kind} feature)"
-                              for kind, _ in KINDS])
-    return ply, png
+    lines = [(b.points, DARK[kind]) for kind, _ in KINDS for b in k[kind].smooth.boundaries]
+    colors = region_colors(k["convex"].smooth.region >= 0, k["concave"].smooth.region >= 0)
+    pictures.append(render_image(result.vertices, result.faces, colors,
+                                 polylines=[p for p, _ in lines],
+                                 polyline_colors=[c for _, c in lines], line_width=1.5,
+                                 **common))
+    labels = [f"{result.name}: {kind} weight (stage 1)" for kind, _ in KINDS]
+    labels.append(f"smooth regions (stage 3) and their boundaries:\n"
+                  f"{k['convex'].smooth_regions} convex (red), "
+                  f"{k['concave'].smooth_regions} concave (blue)")
+    png = render_grid(out / f"{result.name}_features.png", pictures, columns=3, labels=labels)
+    paths.append(png)
+    return paths
 
 
-def summary(result: Stage1Result) -> str:
-    """One line: min / max / mean weight per kind."""
-    parts = [f"{kind} min {w.min():.3f} max {w.max():.3f} mean {w.mean():.3f}"
-             for kind, w in result.weights.items()]
-    return (f"{result.name}: {len(result.vertices)} vertices, {len(result.faces)} faces; "
-            + "; ".join(parts))
+def summary(result: DemoResult) -> list[str]:
+    """A line on the mesh, then one line per kind: regions raw / smooth, selected vertices and
+    the stage 3 energy J before and after."""
+    def count(n: int, word: str, plural: str | None = None) -> str:
+        return f"{n} {word if n == 1 else plural or word + 's'}"
+
+    lines = [f"{result.name}: {len(result.vertices)} vertices, {len(result.faces)} faces"]
+    for kind, r in result.kinds.items():
+        s = r.smooth.stats
+        lines.append(
+            f"{kind}: {count(r.raw_regions, 'raw region')} "
+            f"({count(int(np.count_nonzero(r.raw_region >= 0)), 'vertex', 'vertices')})"
+            f" -> {r.smooth_regions} smooth "
+            f"({count(int(np.count_nonzero(r.smooth.region >= 0)), 'vertex', 'vertices')}, "
+            f"{count(len(r.smooth.boundaries), 'boundary curve')}); "
+            f"J {float(s['energy_before']):.4g} -> {float(s['energy_after']):.4g}")
+    return lines
 
 
 def main(argv: Sequence[str] | None = None) -> int:
     parser = _Parser(prog="python -m meshlab_featreg.demo",
-                     description="Compute the stage 1 convex and concave feature weights of a "
-                                 "mesh and write them as a PLY file and a PNG picture.")
+                     description="Run the three stages (feature weights, raw feature regions, "
+                                 "smooth feature regions) for convex and concave features of a "
+                                 "mesh; write a PLY file, the boundary curves as OBJ files and "
+                                 "a PNG picture.")
     parser.add_argument("--out", required=True, type=Path, metavar="DIR",
                         help="output folder (created if missing)")
     parser.add_argument("--mesh", type=Path, metavar="FILE",
@@ -118,15 +292,16 @@ def main(argv: Sequence[str] | None = None) -> int:
     args = parser.parse_args(argv)
     try:
         mesh = args.mesh if args.mesh is not None else default_mesh()
-        result = run_stage1(mesh)
-        ply, png = write_outputs(result, args.out)
+        result = run_pipeline(mesh)
+        paths = write_outputs(result, args.out)
     except Exception as e:  # any failure: one clear line, no traceback
         message = " ".join(str(e).split()) or type(e).__name__  # pymeshlab's are multi-line
         print(f"{parser.prog}: error: {message}", file=sys.stderr)
         return 1
-    print(ply)
-    print(png)
-    print(summary(result))
+    for path in paths:
+        print(path)
+    for line in summary(result):
+        print(line)
     return 0
 
 

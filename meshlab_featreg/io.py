@@ -1,9 +1,10 @@
 """Writing meshes with several per-vertex values in one file (pymeshlab saves one custom
-attribute per call through flags; these writers save any number of them)."""
+attribute per call through flags; these writers save any number of them), and polylines as
+Wavefront OBJ line elements."""
 from __future__ import annotations
 
 from pathlib import Path
-from typing import Mapping
+from typing import Mapping, Sequence
 
 import numpy as np
 
@@ -57,3 +58,36 @@ def write_ply(path: str | Path, vertices: np.ndarray, faces: np.ndarray | None =
         out.write(rec.tobytes())
         out.write(frec.tobytes())
 
+
+
+def write_obj_polylines(path: str | Path, polylines: Sequence[np.ndarray],
+                        closed: Sequence[bool]) -> None:
+    """Write polylines as a Wavefront OBJ file of ``v`` and ``l`` lines (MeshLab, Blender and
+    most viewers read them as edges).
+
+    polylines: (k, 3) float arrays of points in order; closed: one flag per polyline, True to
+    join its last point back to its first (the ``l`` line then repeats the first index). A
+    polyline of a single point is written as a vertex without a line.
+    """
+    lines = list(polylines)
+    flags = [bool(c) for c in closed]
+    if len(flags) != len(lines):
+        raise ValueError(f"{len(flags)} closed flags for {len(lines)} polylines")
+    out = ["# written by meshlab-featreg", f"# {len(lines)} polylines"]
+    elements = []
+    first = 1  # OBJ indices start at 1
+    for points, is_closed in zip(lines, flags):
+        p = np.asarray(points, dtype=float)
+        if p.size == 0:
+            p = np.zeros((0, 3))
+        if p.ndim != 2 or p.shape[1] != 3:
+            raise ValueError(f"polyline points must have shape (k, 3), got {np.shape(points)}")
+        out += [f"v {x:.17g} {y:.17g} {z:.17g}" for x, y, z in p]
+        index = list(range(first, first + len(p)))
+        if is_closed and len(index) > 1:
+            index.append(first)
+        if len(index) > 1:
+            elements.append("l " + " ".join(map(str, index)))
+        first += len(p)
+    with open(path, "w", encoding="ascii") as f:
+        f.write("\n".join(out + elements) + "\n")

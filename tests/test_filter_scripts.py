@@ -70,3 +70,26 @@ def test_stage1_and_stage2_chain_round_trip(tmp_path):
     replay.load_filter_script(str(script))
     replay.apply_filter_script()
     assert expected.any() and (replay.current_mesh().vertex_selection_array() == expected).all()
+
+
+def test_three_stage_chain_round_trip(tmp_path):
+    """Stage 3 adds a boundary layer; replaying the script gives the same selection and layer."""
+    mesh = PYMESHLAB_SAMPLES / "bunny.obj"
+    ms = load(mesh)
+    ms.apply_filter(STAGE1, feature_kind=0)
+    ms.apply_filter("compute_selection_raw_feature_regions")
+    ms.apply_filter("compute_selection_smooth_feature_regions", alpha=0.25, window=3)
+    expected = ms.current_mesh().vertex_selection_array().copy()
+    layer = ms.mesh(ms.mesh_number() - 1)
+    expected_points = layer.vertex_matrix().copy()
+    script = tmp_path / "chain3.mlx"
+    ms.save_filter_script(str(script))
+    text = script.read_text()
+    assert "Feature Regions 3: Smooth Feature Regions (Boundary Active Contour)" in text and '"0.25"' in text
+
+    replay = load(mesh)
+    replay.load_filter_script(str(script))
+    replay.apply_filter_script()
+    assert replay.mesh_number() == 2
+    assert (replay.current_mesh().vertex_selection_array() == expected).all()
+    assert replay.mesh(replay.mesh_number() - 1).vertex_matrix() == pytest.approx(expected_points)

@@ -1,5 +1,5 @@
 """The headless renderer: visibility (z-buffer), colours, polylines with depth test, framing,
-the picture grid, and the stage 1 demo run as a command."""
+the picture grid; the OBJ polyline writer; and the demo (stages 1, 2 and 3) run as a command."""
 from __future__ import annotations
 
 import subprocess
@@ -9,9 +9,10 @@ import numpy as np
 import pytest
 from PIL import Image
 from conftest import load
-from synthetic import icosphere
+from synthetic import bumpy_sphere, cube, icosphere
 
 from meshlab_featreg import render
+from meshlab_featreg.io import write_obj_polylines
 
 FRONT = {"azimuth": 0.0, "elevation": 0.0}  # looking from +z towards -z, +y up
 WHITE = (255, 255, 255)
@@ -195,24 +196,94 @@ def run_demo(tmp_path, *args):
                           capture_output=True, text=True, cwd=tmp_path, timeout=120)
 
 
-def test_demo_writes_ply_with_both_weights_and_png(tmp_path, mesh_file):
-    mesh = mesh_file(*icosphere(2), name="ball").resolve()
-    p = run_demo(tmp_path, "--out", "out", "--mesh", str(mesh))
-    assert p.returncode == 0, p.stderr
-    ply = tmp_path / "out" / f"{mesh.stem}_feature_weights.ply"
-    png = tmp_path / "out" / f"{mesh.stem}_feature_weights.png"
-    assert ply.is_file() and png.is_file()
-    assert str(ply.name) in p.stdout and "convex" in p.stdout and "concave" in p.stdout
-    data = read_ply_vertices(ply)
-    assert {"convex_weight", "concave_weight", "quality"} <= set(data.dtype.names)
+def read_obj_polylines(path) -> tuple[np.ndarray, list[list[int]]]:
+    """The ``v`` points and the ``l`` index lists (0-based) of an OBJ file."""
+    points, lines = [], []
+    for line in path.read_text().splitlines():
+        words = line.split()
+        if words[:1] == ["v"]:
+            points.append([float(x) for x in words[1:4]])
+        elif words[:1] == ["l"]:
+            lines.append([int(i) - 1 for i in words[1:]])
+    return np.array(points).reshape(-1, 3), lines
+
+
+def test_obj_polylines_close_loops_and_skip_single_points(tmp_path):
+    square = np.array([[0.0, 0, 0], [1, 0, 0], [1, 1, 0], [0, 1, 0]])
+    chain = np.array([[0.0, 0, 1], [0.5, 0, 1], [1, 0.25, 1]])
+    path = tmp_path / "lines.obj"
+    write_obj_polylines(path, [square, chain, np.array([[2.0, 2, 2]])], [True, False, True])
+    points, lines = read_obj_polylines(path)
+    assert np.array_equal(points, np.vstack([square, chain, [[2.0, 2, 2]]]))
+    assert lines == [[0, 1, 2, 3, 0], [4, 5, 6]]
+    write_obj_polylines(path, [], [])
+    assert read_obj_polylines(path)[0].shape == (0, 3)
+    with pytest.raises(ValueError):
+        write_obj_polylines(path, [square], [True, False])
+    with pytest.raises(ValueError):
+        write_obj_polylines(path, [square[:, :2]], [True])
+
+
+def expected_stages(mesh, kind: int):
+    """Stages 1, 2 and 3 with default parameters for one kind, applied here: weights, raw and
+    smooth region ids, and the boundary layer."""
     ms = load(mesh)
     ms.current_mesh().compact()
-    for kind, name in ((0, "convex_weight"), (1, "concave_weight")):
-        ms.compute_scalar_feature_weights_by_hinge_angle(feature_kind=kind)
-        assert data[name] == pytest.approx(ms.current_mesh().vertex_scalar_array(), abs=1e-12)
+    ms.compute_scalar_feature_weights_by_hinge_angle(feature_kind=kind)
+    weights = ms.current_mesh().vertex_scalar_array().copy()
+    ms.compute_selection_raw_feature_regions()
+    m = ms.current_mesh()
+    raw = m.vertex_custom_scalar_attribute_array("featreg_raw_region").copy()
+    ms.compute_selection_smooth_feature_regions()
+    smooth = ms.current_mesh().vertex_custom_scalar_attribute_array("featreg_smooth_region").copy()
+    layer = ms.mesh(ms.mesh_number() - 1)
+    return weights, raw, smooth, layer.vertex_matrix().copy(), layer.edge_number(), ms
+
+
+def test_demo_writes_ply_obj_and_png_of_all_three_stages(tmp_path, mesh_file):
+    mesh = mesh_file(*bumpy_sphere(5, subdivisions=3), name="bumps").resolve()
+    p = run_demo(tmp_path, "--out", "out", "--mesh", str(mesh))
+    assert p.returncode == 0, p.stderr
+    out = tmp_path / "out"
+    ply = out / f"{mesh.stem}_features.ply"
+    png = out / f"{mesh.stem}_features.png"
+    objs = {kind: out / f"{mesh.stem}_{kind}_boundaries.obj" for kind in ("convex", "concave")}
+    for path in (ply, png, *objs.values()):
+        assert path.is_file() and path.name in p.stdout
+    summary = [line for line in p.stdout.splitlines() if line.startswith(("convex:", "concave:"))]
+    assert len(summary) == 2 and all("raw region" in s and "J " in s for s in summary)
+
+    data = read_ply_vertices(ply)
+    names = {f"{kind}_{what}" for kind in ("convex", "concave")
+             for what in ("weight", "raw_region", "smooth_region")}
+    assert names | {"quality"} <= set(data.dtype.names)
     assert np.array_equal(data["quality"], data["convex_weight"])
+    for code, kind in ((0, "convex"), (1, "concave")):
+        weights, raw, smooth, layer_points, layer_edges, _ms = expected_stages(mesh, code)
+        assert data[f"{kind}_weight"] == pytest.approx(weights, abs=1e-12)
+        assert np.array_equal(data[f"{kind}_raw_region"], raw)
+        assert np.array_equal(data[f"{kind}_smooth_region"], smooth)
+        assert (raw >= 0).any() and (smooth >= 0).any()  # the test mesh has both kinds
+        points, lines = read_obj_polylines(objs[kind])
+        assert len(lines) > 0
+        assert points == pytest.approx(layer_points, abs=1e-12)  # the layer's points, in order
+        # One "l" line per polyline; together they hold every edge of the layer.
+        assert sum(len(line) - 1 for line in lines) == layer_edges
+        assert all(0 <= i < len(points) for line in lines for i in line)
     with Image.open(png) as im:
-        assert im.format == "PNG" and im.width > im.height
+        assert im.format == "PNG" and im.width > 2 * im.height
+
+
+def test_demo_copes_with_a_mesh_without_concave_features(tmp_path, mesh_file):
+    mesh = mesh_file(*cube(2), name="box").resolve()  # convex edges only: concave weights all 0
+    p = run_demo(tmp_path, "--out", "out", "--mesh", str(mesh))
+    assert p.returncode == 0, p.stderr
+    data = read_ply_vertices(tmp_path / "out" / f"{mesh.stem}_features.ply")
+    assert np.all(data["concave_weight"] == 0) and np.all(data["concave_smooth_region"] == -1)
+    assert (data["convex_raw_region"] >= 0).any()
+    points, lines = read_obj_polylines(tmp_path / "out" / f"{mesh.stem}_concave_boundaries.obj")
+    assert len(points) == 0 and lines == []
+    assert "concave: 0 raw regions" in p.stdout
 
 
 def test_demo_reports_errors_in_one_line(tmp_path):

@@ -47,32 +47,35 @@ std::vector<double> hinge_angles(const std::vector<double>& V, const std::vector
     return d;
 }
 
-FeatureWeights compute_feature_weights(const std::vector<double>& V, const std::vector<int>&,
-                                       const EdgeTopology& topo, const FeatureWeightsOptions& options)
+FeatureWeights compute_feature_weights(const std::vector<double>& V, const std::vector<int>& F,
+                                       const FeatureWeightsOptions& options)
 {
     if (!(options.percentile > 0.0 && options.percentile <= 100.0))
         throw InputError("The percentile of the robust scale must be in (0, 100]; got " +
                          std::to_string(options.percentile) + ".");
+    check_vertices_and_faces(V, F);
     const int nv = static_cast<int>(V.size() / 3);
     const double lowest = -std::numeric_limits<double>::infinity();
 
-    // max(d) and max(-d) side by side, so that each end of an edge costs one cache miss.
+    // One pass over the edges checks them and folds every hinge angle into its two vertices:
+    // max(d) and max(-d) side by side, so that each end of an edge costs one cache miss. The
+    // edge topology is never stored (stage 1 is a single pass; see for_each_edge).
     std::vector<double> best(2 * static_cast<size_t>(nv), lowest);
+    EdgeCheck check;
+    for_each_edge(nv, F, [&](const EdgeRecord& e) {
+        check.add(e);
+        if (e.count != 2 || e.flipped) return;
+        const double d = hinge_angle(V.data(), e.a, e.b, e.opposite[0], e.opposite[1]);
+        best[2 * e.a] = std::max(best[2 * e.a], d);
+        best[2 * e.a + 1] = std::max(best[2 * e.a + 1], 0.0 - d);  // 0.0 - d: no negative zero
+        best[2 * e.b] = std::max(best[2 * e.b], d);
+        best[2 * e.b + 1] = std::max(best[2 * e.b + 1], 0.0 - d);
+    });
+    check_edges(V, check);
+
     FeatureWeights w;
-    const int ne = topo.num_edges();
-    for (int e = 0; e < ne; ++e) {
-        if (topo.edge_face_count[e] != 2 || topo.edge_flipped[e]) {
-            ++w.border_edges;
-            continue;
-        }
-        ++w.interior_edges;
-        const int a = topo.edge_vertices[2 * e], b = topo.edge_vertices[2 * e + 1];
-        const double d = hinge_angle(V.data(), a, b, topo.edge_opposite[2 * e], topo.edge_opposite[2 * e + 1]);
-        best[2 * a] = std::max(best[2 * a], d);
-        best[2 * a + 1] = std::max(best[2 * a + 1], 0.0 - d);  // 0.0 - d: no negative zero
-        best[2 * b] = std::max(best[2 * b], d);
-        best[2 * b + 1] = std::max(best[2 * b + 1], 0.0 - d);
-    }
+    w.interior_edges = static_cast<int>(check.interior);
+    w.border_edges = static_cast<int>(check.border);
     w.convex.resize(nv);
     w.concave.resize(nv);
     for (int v = 0; v < nv; ++v) {

@@ -50,9 +50,9 @@ std::vector<double> hinge_angles(const std::vector<double>& V, const std::vector
                                  const EdgeTopology& topo);
 
 // Per-vertex convex and concave feature weights (Eq. 1 with the decisions above) of the mesh
-// (V, F) whose topology `topo` was returned by check_triangle_mesh. Throws InputError for a
-// percentile outside (0, 100].
+// (V, F). Checks the mesh as check_triangle_mesh does and throws InputError for the same bad
+// meshes, and for a percentile outside (0, 100]. One pass over the edges, no stored topology.
 FeatureWeights compute_feature_weights(const std::vector<double>& V, const std::vector<int>& F,
-                                       const EdgeTopology& topo, const FeatureWeightsOptions& options);
+                                       const FeatureWeightsOptions& options);
 
 }  // namespace featreg

@@ -17,7 +17,7 @@ std::string plural(long n, const char* one, const char* many)
 
 }  // namespace
 
-EdgeTopology check_triangle_mesh(const std::vector<double>& V, const std::vector<int>& F)
+void check_vertices_and_faces(const std::vector<double>& V, const std::vector<int>& F)
 {
     const long nv = static_cast<long>(V.size() / 3);
     const long nf = static_cast<long>(F.size() / 3);
@@ -71,16 +71,27 @@ EdgeTopology check_triangle_mesh(const std::vector<double>& V, const std::vector
                          "): their normals and hinge angles are undefined. Run Filters > Cleaning and "
                          "Repairing > Remove Zero Area Faces (pymeshlab: meshing_remove_null_faces).");
 
-    EdgeTopology topo = build_edge_topology(static_cast<int>(nv), F);
-    const int ne = topo.num_edges();
-    long nonmanifold = 0, flipped = 0, border = 0, interior = 0;
-    for (int e = 0; e < ne; ++e) {
-        const int c = topo.edge_face_count[e];
-        if (c > 2) ++nonmanifold;
-        else if (c == 1) ++border;
-        else if (topo.edge_flipped[e]) ++flipped;
-        else ++interior;
+}
+
+void EdgeCheck::add(const EdgeRecord& e)
+{
+    if (e.count > 2) {
+        ++nonmanifold;
+    } else if (e.count == 1) {
+        ++border;
+        border_vertices.push_back(e.a);
+        border_vertices.push_back(e.b);
+    } else if (e.flipped) {
+        ++flipped;
+    } else {
+        ++interior;
     }
+}
+
+void check_edges(const std::vector<double>& V, EdgeCheck& check)
+{
+    const long nonmanifold = check.nonmanifold, flipped = check.flipped, border = check.border,
+               interior = check.interior;
     if (nonmanifold)
         throw InputError(plural(nonmanifold, "edge is", "edges are") +
                          " shared by more than two faces (non-manifold). Run Filters > Cleaning and "
@@ -94,13 +105,7 @@ EdgeTopology check_triangle_mesh(const std::vector<double>& V, const std::vector
     if (border) {
         // Duplicated vertices show up as border edges whose vertices share their position with
         // another border vertex. Only border vertices can be affected, so only they are sorted.
-        std::vector<int> bv;
-        bv.reserve(static_cast<size_t>(2) * border);
-        for (int e = 0; e < ne; ++e)
-            if (topo.edge_face_count[e] == 1) {
-                bv.push_back(topo.edge_vertices[2 * e]);
-                bv.push_back(topo.edge_vertices[2 * e + 1]);
-            }
+        std::vector<int>& bv = check.border_vertices;
         std::sort(bv.begin(), bv.end());
         bv.erase(std::unique(bv.begin(), bv.end()), bv.end());
         auto pos = [&](int i) { return std::array<double, 3>{V[3 * i], V[3 * i + 1], V[3 * i + 2]}; };
@@ -117,6 +122,21 @@ EdgeTopology check_triangle_mesh(const std::vector<double>& V, const std::vector
     if (interior == 0)
         throw InputError("The mesh has no interior edge (no two faces share an edge), so it has no hinge "
                          "angles: this filter needs a connected triangle surface, not isolated triangles.");
+}
+
+EdgeTopology check_triangle_mesh(const std::vector<double>& V, const std::vector<int>& F)
+{
+    check_vertices_and_faces(V, F);
+    EdgeTopology topo = build_edge_topology(static_cast<int>(V.size() / 3), F);
+    EdgeCheck check;
+    for (int e = 0; e < topo.num_edges(); ++e) {
+        const EdgeRecord r{topo.edge_vertices[2 * e], topo.edge_vertices[2 * e + 1],
+                           {topo.edge_faces[2 * e], topo.edge_faces[2 * e + 1]},
+                           {topo.edge_opposite[2 * e], topo.edge_opposite[2 * e + 1]},
+                           topo.edge_face_count[e], topo.edge_flipped[e] != 0};
+        check.add(r);
+    }
+    check_edges(V, check);
     return topo;
 }
 

@@ -17,6 +17,19 @@ public:
     using std::runtime_error::runtime_error;
 };
 
+// The checks of check_triangle_mesh that need no edges: sizes, finite coordinates, valid
+// indices, no zero-area face. Throws InputError.
+void check_vertices_and_faces(const std::vector<double>& V, const std::vector<int>& F);
+
+// The edge checks of check_triangle_mesh, accumulated one edge at a time (so that they can run
+// inside a pass of for_each_edge) and then judged by check_edges, which throws InputError.
+struct EdgeCheck {
+    long nonmanifold = 0, flipped = 0, border = 0, interior = 0;
+    std::vector<int> border_vertices;
+    void add(const EdgeRecord& e);
+};
+void check_edges(const std::vector<double>& V, EdgeCheck& check);
+
 // Checks a triangle mesh and returns its edge topology. Throws InputError when:
 //  - there are no vertices, or no faces (a point cloud);
 //  - a vertex has a NaN or infinite coordinate;

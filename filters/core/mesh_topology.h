@@ -10,8 +10,11 @@
 // the mesh size (vcg sorts all 3 * nf half-edges).
 #pragma once
 
+#include <algorithm>
 #include <cstdint>
 #include <vector>
+
+#include "scratch.h"
 
 namespace featreg {
 
@@ -35,6 +38,23 @@ struct EdgeTopology {
     // The edge joining vertices a and b, or -1. O(degree).
     int find_edge(int a, int b) const;
 };
+
+// One undirected edge, as enumerated by for_each_edge.
+struct EdgeRecord {
+    int a, b;         // the two vertices, a < b
+    int face[2];      // the first two faces on the edge (-1 for none); when a face walks the edge
+                      // from a to b, it is face[0]
+    int opposite[2];  // the corners opposite the edge in face[0] and face[1] (-1 for none)
+    int count;        // how many faces use the edge
+    bool flipped;     // face[0] and face[1] walk the edge in the same direction
+};
+
+// Calls visit(const EdgeRecord&) once for every edge of the triangles F over nv vertices, in
+// increasing order of (a, b). Faces must reference vertices in [0, nv) and have three distinct
+// corners. O(nv + nf) time; the enumeration itself stores nothing per edge, so a caller that
+// needs only a pass over the edges (stage 1) never materialises the topology.
+template <class Visit>
+void for_each_edge(int nv, const std::vector<int>& F, Visit&& visit);
 
 // Builds the edge topology of the triangles F over nv vertices. Faces must reference vertices in
 // [0, nv) and have three distinct corners (check_triangle_mesh enforces both).
@@ -64,5 +84,91 @@ struct VertexRings {
     std::vector<std::uint8_t> kind;  // per vertex; isolated vertices are Irregular
 };
 VertexRings build_vertex_rings(int nv, const std::vector<int>& F);
+
+// ---- implementation of for_each_edge -------------------------------------------------------------
+//
+// The half-edges are sorted by their smaller vertex with a cache-conscious two-level counting sort:
+// first partitioned into blocks of 4096 vertices (a few hundred sequential write streams), then
+// each block, small enough for the L2 cache, is counting-sorted by vertex. A direct scatter into
+// per-vertex buckets misses the cache on every half-edge and is several times slower on meshes
+// with a million vertices. The half-edges of one vertex are then sorted by (larger vertex, corner).
+template <class Visit>
+void for_each_edge(int nv, const std::vector<int>& F, Visit&& visit)
+{
+    struct HalfEdge {
+        int small;          // the smaller vertex
+        int opposite;       // 2 * (vertex at corner k + 2) + (1 if the face walks small -> other)
+        std::uint64_t key;  // (larger vertex << 32) | corner, where corner = 3 * face + k and the
+                            // half-edge joins corners k and k + 1 of the face
+        int other() const { return static_cast<int>(key >> 32); }
+        int face() const { return static_cast<int>(key & 0xffffffffu) / 3; }
+    };
+    constexpr int kBlockBits = 12;
+    const int nf = static_cast<int>(F.size() / 3);
+    const size_t nh = 3 * static_cast<size_t>(nf);
+    const long parts = (static_cast<long>(nv) >> kBlockBits) + 1;
+    std::vector<size_t> part_start(parts + 1, 0);
+    for (int f = 0; f < nf; ++f)
+        for (int k = 0; k < 3; ++k)
+            ++part_start[(std::min(F[3 * f + k], F[3 * f + (k + 1) % 3]) >> kBlockBits) + 1];
+    for (long p = 0; p < parts; ++p) part_start[p + 1] += part_start[p];
+    ScratchArray<HalfEdge> staged(nh);
+    {
+        std::vector<size_t> fill(part_start.begin(), part_start.end() - 1);
+        for (int f = 0; f < nf; ++f)
+            for (int k = 0; k < 3; ++k) {
+                const int a = F[3 * f + k], b = F[3 * f + (k + 1) % 3], m = std::min(a, b);
+                staged[fill[m >> kBlockBits]++] = {
+                    m, 2 * F[3 * f + (k + 2) % 3] + (a < b),
+                    (static_cast<std::uint64_t>(std::max(a, b)) << 32) | static_cast<std::uint32_t>(3 * f + k)};
+            }
+    }
+    std::vector<HalfEdge> block;
+    std::vector<size_t> pos(static_cast<size_t>(1) << kBlockBits), end(static_cast<size_t>(1) << kBlockBits);
+    for (long p = 0; p < parts; ++p) {
+        const int vlo = static_cast<int>(p << kBlockBits);
+        const int vhi = std::min<long>(nv, vlo + (1L << kBlockBits));
+        const size_t base = part_start[p], count = part_start[p + 1] - base;
+        block.resize(count);
+        std::fill(pos.begin(), pos.end(), 0);
+        for (size_t i = 0; i < count; ++i) ++pos[staged[base + i].small - vlo];
+        size_t at = 0;
+        for (int v = vlo; v < vhi; ++v) {
+            const size_t c = pos[v - vlo];
+            pos[v - vlo] = at;
+            at += c;
+            end[v - vlo] = at;
+        }
+        for (size_t i = 0; i < count; ++i) block[pos[staged[base + i].small - vlo]++] = staged[base + i];
+        size_t first = 0;
+        for (int v = vlo; v < vhi; ++v) {
+            HalfEdge* lo = block.data() + first;
+            HalfEdge* hi = block.data() + end[v - vlo];
+            first = end[v - vlo];
+            for (HalfEdge* x = lo + 1; x < hi; ++x) {  // insertion sort by key: buckets are small
+                const HalfEdge h = *x;
+                HalfEdge* q = x;
+                for (; q > lo && q[-1].key > h.key; --q) *q = q[-1];
+                *q = h;
+            }
+            for (const HalfEdge* h = lo; h != hi;) {
+                EdgeRecord e{v, h->other(), {-1, -1}, {-1, -1}, 0, false};
+                bool forward[2] = {false, false};
+                for (; h != hi && h->other() == e.b; ++h, ++e.count)
+                    if (e.count < 2) {
+                        e.face[e.count] = h->face();
+                        e.opposite[e.count] = h->opposite >> 1;
+                        forward[e.count] = h->opposite & 1;  // this face walks a -> b
+                    }
+                if (e.count >= 2 && !forward[0] && forward[1]) {
+                    std::swap(e.face[0], e.face[1]);
+                    std::swap(e.opposite[0], e.opposite[1]);
+                }
+                e.flipped = e.count >= 2 && forward[0] == forward[1];
+                visit(static_cast<const EdgeRecord&>(e));
+            }
+        }
+    }
+}
 
 }  // namespace featreg

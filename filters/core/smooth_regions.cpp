@@ -18,10 +18,13 @@ namespace {
 // E is measured in units of kAreaUnit mean vertex areas (and I in mean edge lengths squared).
 // The paper gives no units; with one vertex area per unit, Table 2's alpha = 0.15-0.25 would
 // never remove a one-vertex spike of a boundary (that lowers I by at most about 1.5 after the
-// t-optimisation), while the paper's figures show such spikes smoothed away. With 8, those alphas
-// remove spikes and notches: the squared turning angles of a jagged disc drop 7-8x and the region
-// stays within 2% of its area (tests/test_stage3_smooth_regions.py); with 4 they drop only 4-5x.
-constexpr double kAreaUnit = 8.0;
+// t-optimisation), while the paper's figures show such spikes smoothed away. With 4, those alphas
+// remove the worst spikes and notches: the squared turning angles of a jagged disc drop 7-8x and
+// the region stays within 1% of its area (tests/test_stage3_smooth_regions.py), and on the
+// registry meshes, whose regions are often one to three vertices wide, 10-15% of the raw
+// region's vertices change; 8 smooths more (a disc with stronger noise also drops 7-8x) but
+// reshapes thin regions: 25-30% of their vertices change and V-shaped regions become blobs.
+constexpr double kAreaUnit = 4.0;
 
 struct P3 {
     double x = 0, y = 0, z = 0;

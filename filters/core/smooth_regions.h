@@ -21,9 +21,9 @@
 // re-optimised with the others fixed, and only the terms that involve them are recomputed.
 //
 // Deviations and decisions (README, "Design decisions"):
-//  - Units (DESIGN.md point 4): lengths in mean edge lengths and areas in units of 8 mean vertex
+//  - Units (DESIGN.md point 4): lengths in mean edge lengths and areas in units of 4 mean vertex
 //    areas, so that alpha means the same on every mesh and the result does not change under
-//    uniform scaling; the factor 8 calibrates Table 2's alphas (see kAreaUnit in the .cpp).
+//    uniform scaling; the factor 4 calibrates Table 2's alphas (see kAreaUnit in the .cpp).
 //  - Moves keep the topology of each region: only "simple" vertices move (an interior manifold
 //    vertex whose one-ring has exactly one run of neighbours inside and one outside). Regions are
 //    therefore never split, merged, pierced or emptied, which also smooths every raw region
@@ -31,6 +31,8 @@
 //    chains still end on border edges and their points are optimised. The end vertex of a strip
 //    one vertex wide (and at least two long) is never removed, so that such strips are not eaten
 //    from their ends.
+//  - Minimising the squared lengths pulls the contour points of a thin region towards its inside
+//    vertices (a shrink bias of Eq. 18 itself); the region's vertices do not change because of it.
 //  - The local internal energy of Eq. 16 is taken with the squared terms of Eq. 18-19, so that it
 //    is the share of I(C) of the points on the vertex's edges.
 #pragma once

@@ -5,7 +5,6 @@
 #include <algorithm>
 
 #include "../core/feature_weights.h"
-#include "../core/mesh_checks.h"
 #include "mesh_arrays.h"
 #include "stages.h"
 
@@ -59,10 +58,8 @@ FilterResult apply(MeshModel& mm, const RichParameterList& par, vcg::CallBackPos
     CMeshO& m = mm.cm;
     progress(cb, 0, "Feature weights: reading the mesh");
     const MeshArrays a = read_mesh_arrays(m);
-    progress(cb, 10, "Feature weights: checking the mesh");
-    const EdgeTopology topo = check_triangle_mesh(a.V, a.F);  // InputError: reported by the plugin
-    progress(cb, 40, "Feature weights: hinge angles");
-    const FeatureWeights w = compute_feature_weights(a.V, a.F, topo, opt);
+    progress(cb, 10, "Feature weights: checking the mesh and computing hinge angles");
+    const FeatureWeights w = compute_feature_weights(a.V, a.F, opt);  // InputError: reported by the plugin
 
     progress(cb, 80, "Feature weights: writing quality and attributes");
     mm.updateDataMask(MeshModel::MM_VERTQUALITY);

@@ -17,10 +17,9 @@ const double kPi = std::acos(-1.0);
 
 FeatureWeights radians(const test::Mesh& m)
 {
-    const EdgeTopology t = check_triangle_mesh(m.V, m.F);
     FeatureWeightsOptions o;
     o.normalization = WeightNormalization::Radians;
-    return compute_feature_weights(m.V, m.F, t, o);
+    return compute_feature_weights(m.V, m.F, o);
 }
 
 }  // namespace
@@ -92,8 +91,7 @@ TEST(FeatureWeights, HingeAngleSignOnATent)
 TEST(FeatureWeights, InvariantUnderScalingRotationAndReordering)
 {
     const test::Mesh m = test::l_prism();
-    const EdgeTopology t0 = check_triangle_mesh(m.V, m.F);
-    const FeatureWeights w0 = compute_feature_weights(m.V, m.F, t0, {});
+    const FeatureWeights w0 = compute_feature_weights(m.V, m.F, {});
 
     // Uniform scaling and a rotation about an arbitrary axis.
     test::Mesh r = m;
@@ -105,7 +103,7 @@ TEST(FeatureWeights, InvariantUnderScalingRotationAndReordering)
         p[1] = 37.5 * y;
         p[2] = 37.5 * (s * x + c * z);
     }
-    const FeatureWeights w1 = compute_feature_weights(r.V, r.F, check_triangle_mesh(r.V, r.F), {});
+    const FeatureWeights w1 = compute_feature_weights(r.V, r.F, {});
     for (int v = 0; v < m.nv(); ++v) {
         EXPECT_NEAR(w0.convex[v], w1.convex[v], 1e-9);
         EXPECT_NEAR(w0.concave[v], w1.concave[v], 1e-9);
@@ -120,7 +118,7 @@ TEST(FeatureWeights, InvariantUnderScalingRotationAndReordering)
     for (int v = 0; v < m.nv(); ++v)
         for (int k = 0; k < 3; ++k) p.V[3 * perm[v] + k] = m.V[3 * v + k];
     for (int i : m.F) p.F.push_back(perm[i]);
-    const FeatureWeights w2 = compute_feature_weights(p.V, p.F, check_triangle_mesh(p.V, p.F), {});
+    const FeatureWeights w2 = compute_feature_weights(p.V, p.F, {});
     for (int v = 0; v < m.nv(); ++v) {
         EXPECT_DOUBLE_EQ(w0.convex[v], w2.convex[perm[v]]);
         EXPECT_DOUBLE_EQ(w0.concave[v], w2.concave[perm[v]]);
@@ -130,12 +128,12 @@ TEST(FeatureWeights, InvariantUnderScalingRotationAndReordering)
 TEST(FeatureWeights, RobustScaleClampsToOne)
 {
     const test::Mesh m = test::cube(3);
-    const FeatureWeights w = compute_feature_weights(m.V, m.F, check_triangle_mesh(m.V, m.F), {});
+    const FeatureWeights w = compute_feature_weights(m.V, m.F, {});
     EXPECT_NEAR(w.scale, kPi / 2, 1e-12);  // more than 5% of the vertices lie on cube edges
     for (double x : w.convex) EXPECT_TRUE(x == 0.0 || std::abs(x - 1.0) < 1e-12);
     FeatureWeightsOptions bad;
     bad.percentile = 0;
-    EXPECT_THROW(compute_feature_weights(m.V, m.F, check_triangle_mesh(m.V, m.F), bad), InputError);
+    EXPECT_THROW(compute_feature_weights(m.V, m.F, bad), InputError);
 }
 
 TEST(FeatureWeights, UnreferencedVertexGetsZero)

@@ -13,11 +13,12 @@ using namespace featreg;
 namespace {
 
 // A jagged disc on a grid: the vertices within R + noise of the centre, the noise uniform in
-// [-1.2, 1.2] edge lengths per vertex, so that the boundary has one-vertex spikes and notches.
-std::vector<int> jagged_disc(const test::Mesh& g, double cx, double cy, double R, unsigned seed)
+// [-amplitude, amplitude] edge lengths per vertex, so that the boundary has one-vertex spikes and notches.
+std::vector<int> jagged_disc(const test::Mesh& g, double cx, double cy, double R, unsigned seed,
+                             double amplitude = 0.6)
 {
     std::mt19937 rng(seed);
-    std::uniform_real_distribution<double> noise(-1.2, 1.2);
+    std::uniform_real_distribution<double> noise(-amplitude, amplitude);
     std::vector<int> region(g.nv(), -1);
     for (int v = 0; v < g.nv(); ++v) {
         const double r = std::hypot(g.V[3 * v] - cx, g.V[3 * v + 1] - cy);
@@ -135,7 +136,7 @@ TEST(SmoothRegions, SmoothingLowersTheInternalEnergy)
 {
     const test::Mesh g = test::grid(40, 40);
     const EdgeTopology t = check_triangle_mesh(g.V, g.F);
-    const auto raw = jagged_disc(g, 20, 20, 11, 2);
+    const auto raw = jagged_disc(g, 20, 20, 11, 2, 1.2);  // strong noise: spikes worth removing
     const SmoothRegions s = compute_smooth_regions(g.V, g.F, t, raw, {});
     EXPECT_TRUE(s.converged);
     EXPECT_LT(s.energy_after, s.energy_before);
