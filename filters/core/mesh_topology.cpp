@@ -37,9 +37,22 @@ int EdgeTopology::find_edge(int a, int b) const
 
 std::vector<int> face_edge_table(const EdgeTopology& topo, const std::vector<int>& F)
 {
+    // From the (up to two) faces stored on each edge: O(edges). Faces beyond the second on a
+    // non-manifold edge, which check_triangle_mesh refuses, fall back to find_edge.
     const size_t nh = F.size() - F.size() % 3;
-    std::vector<int> fe(nh);
-    for (size_t h = 0; h < nh; ++h) fe[h] = topo.find_edge(F[h], F[h - h % 3 + (h % 3 + 1) % 3]);
+    std::vector<int> fe(nh, -1);
+    for (int e = 0; e < topo.num_edges(); ++e)
+        for (int s = 0; s < 2; ++s) {
+            const int f = topo.edge_faces[2 * e + s];
+            if (f < 0) continue;
+            const int a = topo.edge_vertices[2 * e], b = topo.edge_vertices[2 * e + 1];
+            for (int k = 0; k < 3; ++k) {
+                const int p = F[3 * f + k], q = F[3 * f + (k + 1) % 3];
+                if ((p == a && q == b) || (p == b && q == a)) fe[3 * static_cast<size_t>(f) + k] = e;
+            }
+        }
+    for (size_t h = 0; h < nh; ++h)
+        if (fe[h] < 0) fe[h] = topo.find_edge(F[h], F[h - h % 3 + (h % 3 + 1) % 3]);
     return fe;
 }
 

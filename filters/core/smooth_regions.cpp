@@ -635,7 +635,17 @@ SmoothRegions compute_smooth_regions(const std::vector<double>& V, const std::ve
     // ring_edge[k]: the edge from the vertex to rings.ring[k], aligned with the rings.
     std::vector<int> ring_edge(rings.ring.size());
     for (int v = 0; v < nv; ++v)
-        for (int k = rings.offsets[v]; k < rings.offsets[v + 1]; ++k) ring_edge[k] = topo.find_edge(v, rings.ring[k]);
+        for (int k = rings.offsets[v]; k < rings.offsets[v + 1]; ++k) {
+            // The edge (v, ring[k]) is an edge of the face after it, or of the one before it.
+            int e = -1;
+            for (int f : {rings.ring_face[k], k > rings.offsets[v] ? rings.ring_face[k - 1] : rings.ring_face[rings.offsets[v + 1] - 1]}) {
+                for (int j = 0; j < 3 && f >= 0 && e < 0; ++j) {
+                    const int x = topo.edge_vertices[2 * fe[3 * f + j]], y = topo.edge_vertices[2 * fe[3 * f + j] + 1];
+                    if ((x == v && y == rings.ring[k]) || (y == v && x == rings.ring[k])) e = fe[3 * f + j];
+                }
+            }
+            ring_edge[k] = e >= 0 ? e : topo.find_edge(v, rings.ring[k]);
+        }
 
     SmoothRegions out;
     out.regions = regions;
@@ -701,15 +711,14 @@ SmoothRegions compute_smooth_regions(const std::vector<double>& V, const std::ve
             for (int j = 0; j < 3; ++j)
                 if (c.candidate(fe[3 * f + j])) set.insert(fe[3 * f + j]);
         }
+        // Walk outwards only from the ends of the piece of contour inside the star.
         const size_t core = set.items.size();
         for (size_t i = 0; i < core; ++i) {
-            int a = set.items[i], b = set.items[i];
-            for (int w = 0; w < o.window; ++w) {
-                a = a >= 0 ? c.pred[a] : -1;
-                b = b >= 0 ? c.succ[b] : -1;
-                set.insert(a);
-                set.insert(b);
-            }
+            const int e = set.items[i];
+            if (c.pred[e] >= 0 && !set.contains(c.pred[e]))
+                for (int a = c.pred[e], w = 0; a >= 0 && w < o.window; a = c.pred[a], ++w) set.insert(a);
+            if (c.succ[e] >= 0 && !set.contains(c.succ[e]))
+                for (int b = c.succ[e], w = 0; b >= 0 && w < o.window; b = c.succ[b], ++w) set.insert(b);
         }
     };
     auto flip = [&](int v) {
