@@ -140,4 +140,24 @@ EdgeTopology check_triangle_mesh(const std::vector<double>& V, const std::vector
     return topo;
 }
 
+VertexGraph check_triangle_mesh_graph(const std::vector<double>& V, const std::vector<int>& F)
+{
+    check_vertices_and_faces(V, F);
+    const int nv = static_cast<int>(V.size() / 3);
+    std::vector<int> edges;
+    edges.reserve(F.size() + 16);
+    EdgeCheck check;
+    for_each_edge(nv, F, [&](const EdgeRecord& e) {
+        check.add(e);
+        edges.push_back(e.a);
+        edges.push_back(e.b);
+    });
+    VertexGraph g;
+    g.border.assign(nv, 0);
+    for (int v : check.border_vertices) g.border[v] = 1;
+    check_edges(V, check);
+    g.adjacency = adjacency_from_edges(nv, edges);
+    return g;
+}
+
 }  // namespace featreg

@@ -2,6 +2,7 @@
 // and which MeshLab filter fixes it, any mesh on which its results would be undefined.
 #pragma once
 
+#include <cstdint>
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -42,5 +43,13 @@ void check_edges(const std::vector<double>& V, EdgeCheck& check);
 //    the surface open where it should be connected).
 // Unreferenced vertices are allowed. O(nv + nf), plus a sort of the border vertices.
 EdgeTopology check_triangle_mesh(const std::vector<double>& V, const std::vector<int>& F);
+
+// The checks of check_triangle_mesh, returning only the vertex adjacency and the border vertices
+// (the vertices of edges with one face): what stage 2 needs, without storing the edge topology.
+struct VertexGraph {
+    VertexAdjacency adjacency;
+    std::vector<std::uint8_t> border;
+};
+VertexGraph check_triangle_mesh_graph(const std::vector<double>& V, const std::vector<int>& F);
 
 }  // namespace featreg

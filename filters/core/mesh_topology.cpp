@@ -58,18 +58,23 @@ std::vector<int> face_edge_table(const EdgeTopology& topo, const std::vector<int
 
 VertexAdjacency build_vertex_adjacency(int nv, const EdgeTopology& topo)
 {
+    return adjacency_from_edges(nv, topo.edge_vertices);
+}
+
+VertexAdjacency adjacency_from_edges(int nv, const std::vector<int>& edge_vertices)
+{
     VertexAdjacency a;
-    const int ne = topo.num_edges();
+    const size_t ne = edge_vertices.size() / 2;
     a.offsets.assign(static_cast<size_t>(nv) + 1, 0);
-    for (int e = 0; e < ne; ++e) {
-        ++a.offsets[topo.edge_vertices[2 * e] + 1];
-        ++a.offsets[topo.edge_vertices[2 * e + 1] + 1];
+    for (size_t e = 0; e < ne; ++e) {
+        ++a.offsets[edge_vertices[2 * e] + 1];
+        ++a.offsets[edge_vertices[2 * e + 1] + 1];
     }
     for (int v = 0; v < nv; ++v) a.offsets[v + 1] += a.offsets[v];
-    a.adj.resize(static_cast<size_t>(2) * ne);
+    a.adj.resize(2 * ne);
     std::vector<int> fill(a.offsets.begin(), a.offsets.end() - 1);
-    for (int e = 0; e < ne; ++e) {
-        const int u = topo.edge_vertices[2 * e], w = topo.edge_vertices[2 * e + 1];
+    for (size_t e = 0; e < ne; ++e) {
+        const int u = edge_vertices[2 * e], w = edge_vertices[2 * e + 1];
         a.adj[fill[u]++] = w;
         a.adj[fill[w]++] = u;
     }

@@ -71,6 +71,8 @@ struct VertexAdjacency {
     std::vector<int> adj;
 };
 VertexAdjacency build_vertex_adjacency(int nv, const EdgeTopology& topo);
+// The same from a plain edge list (2 vertex indices per edge).
+VertexAdjacency adjacency_from_edges(int nv, const std::vector<int>& edge_vertices);
 
 // The one-ring of every vertex in counter-clockwise order (seen from outside), with the face
 // between consecutive neighbours: for vertex v, neighbours ring[offsets[v] .. offsets[v+1]) and

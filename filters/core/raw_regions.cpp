@@ -78,7 +78,7 @@ double raw_region_energy(const std::vector<double>& u0, const std::vector<double
     return e;
 }
 
-RawRegions compute_raw_regions(const std::vector<double>& V, const std::vector<int>& F, const EdgeTopology& topo,
+RawRegions compute_raw_regions(const std::vector<double>& V, const std::vector<int>& F, const VertexGraph& graph,
                                const std::vector<double>& u0, const RawRegionOptions& o, const Progress& progress)
 {
     const size_t nv = V.size() / 3;
@@ -130,7 +130,15 @@ RawRegions compute_raw_regions(const std::vector<double>& V, const std::vector<i
     // number of passes over the candidates independent of the mesh size.
     const double eps = 1.0;
     auto G = [eps](double p) { return eps * eps * p + p * p * p / 3.0; };
-    auto G_inverse = [eps](double g) {  // the real root of phi^3 + 3 eps^2 phi - 3 g = 0
+    auto G_inverse = [eps, &G](double g, double guess) {  // the real root of phi^3 + 3 eps^2 phi - 3 g = 0
+        // Newton from the previous phi (G is increasing and convex on each side of 0, so this
+        // converges in a few steps); Cardano's formula if it has not converged.
+        double p = guess;
+        for (int k = 0; k < 6; ++k) {
+            const double step = (G(p) - g) / (eps * eps + p * p);
+            p -= step;
+            if (std::abs(step) <= 1e-15 * (1.0 + std::abs(p))) return p;
+        }
         const double q = -3.0 * g, h = std::sqrt(q * q / 4.0 + eps * eps * eps * eps * eps * eps);
         return std::cbrt(-q / 2.0 + h) + std::cbrt(-q / 2.0 - h);
     };
@@ -175,7 +183,7 @@ RawRegions compute_raw_regions(const std::vector<double>& V, const std::vector<i
                 const int n = static_cast<int>(std::min<double>(steps, o.max_iterations - it));
                 if (n > 0) {
                     for (int v : cand) {
-                        r.phi[v] = G_inverse(G(r.phi[v]) + n * o.dt * eps / kPi * force[v]);
+                        r.phi[v] = G_inverse(G(r.phi[v]) + n * o.dt * eps / kPi * force[v], r.phi[v]);
                         const std::uint8_t now = r.phi[v] > 0;
                         if (now != inside[v]) {
                             const double sgn = now ? 1.0 : -1.0;
@@ -200,10 +208,8 @@ RawRegions compute_raw_regions(const std::vector<double>& V, const std::vector<i
 
     // Noise removal: drop small regions, then fill small holes enclosed by a single region.
     report(progress, 85, "Raw regions: removing small regions and holes");
-    const VertexAdjacency adj = build_vertex_adjacency(static_cast<int>(nv), topo);
-    std::vector<std::uint8_t> border(nv, 0);
-    for (int e = 0; e < topo.num_edges(); ++e)
-        if (topo.edge_face_count[e] == 1) border[topo.edge_vertices[2 * e]] = border[topo.edge_vertices[2 * e + 1]] = 1;
+    const VertexAdjacency& adj = graph.adjacency;
+    const std::vector<std::uint8_t>& border = graph.border;
 
     int count = 0;
     std::vector<int> label = label_components(adj, inside, count);

@@ -30,6 +30,7 @@
 #include <cstdint>
 #include <vector>
 
+#include "mesh_checks.h"
 #include "mesh_topology.h"
 #include "progress.h"
 
@@ -66,11 +67,11 @@ struct RawRegions {
 double raw_region_energy(const std::vector<double>& u0, const std::vector<double>& area,
                          const std::vector<std::uint8_t>& inside, const RawRegionOptions& options);
 
-// Raw feature regions of the mesh (V, F) with edge topology `topo` (from check_triangle_mesh)
-// for the per-vertex weights u0. Throws InputError for invalid options or weights (non-finite,
-// all equal, wrong length).
+// Raw feature regions of the mesh (V, F) with vertex graph `graph` (from
+// check_triangle_mesh_graph) for the per-vertex weights u0. Throws InputError for invalid
+// options or weights (non-finite, all equal, wrong length).
 RawRegions compute_raw_regions(const std::vector<double>& V, const std::vector<int>& F,
-                               const EdgeTopology& topo, const std::vector<double>& u0,
+                               const VertexGraph& graph, const std::vector<double>& u0,
                                const RawRegionOptions& options, const Progress& progress = {});
 
 }  // namespace featreg

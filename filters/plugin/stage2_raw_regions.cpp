@@ -89,11 +89,11 @@ FilterResult apply(MeshModel& mm, const RichParameterList& par, vcg::CallBackPos
                           "per-vertex scalar in quality.");
     progress(cb, 0, "Raw regions: reading the mesh");
     const MeshArrays a = read_mesh_arrays(m);
-    const EdgeTopology topo = check_triangle_mesh(a.V, a.F);
+    const VertexGraph graph = check_triangle_mesh_graph(a.V, a.F);
     std::vector<double> u0(a.vertex.size());
     for (size_t i = 0; i < a.vertex.size(); ++i) u0[i] = m.vert[a.vertex[i]].cQ();
 
-    const RawRegions r = compute_raw_regions(a.V, a.F, topo, u0, o,
+    const RawRegions r = compute_raw_regions(a.V, a.F, graph, u0, o,
                                              [cb](int pc, const char* what) { progress(cb, pc, what); });
 
     std::vector<std::uint8_t> selected(r.region.size());

@@ -28,7 +28,7 @@ std::vector<double> discs(const test::Mesh& g, const std::vector<std::array<doub
 
 RawRegions run(const test::Mesh& g, const std::vector<double>& u, RawRegionOptions o = {})
 {
-    return compute_raw_regions(g.V, g.F, check_triangle_mesh(g.V, g.F), u, o);
+    return compute_raw_regions(g.V, g.F, check_triangle_mesh_graph(g.V, g.F), u, o);
 }
 
 }  // namespace
@@ -100,7 +100,7 @@ TEST(RawRegions, HoleReachingTheBorderIsNotFilled)
 TEST(RawRegions, RejectsBadOptionsAndWeights)
 {
     const test::Mesh g = test::grid(5, 5);
-    const EdgeTopology t = check_triangle_mesh(g.V, g.F);
+    const VertexGraph t = check_triangle_mesh_graph(g.V, g.F);
     const auto u = discs(g, {{{2, 2, 1}}});
     auto with = [&](auto change) {
         RawRegionOptions o;
