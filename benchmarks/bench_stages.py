@@ -6,7 +6,7 @@ bunny sample, the last step restricted to the longest edges so that the size is 
 percent), times each stage and ``compute_scalar_by_discrete_curvature_per_vertex`` on the same
 mesh in the same process, and prints both times and their ratio (the targets in the issues are
 ratios: stage 1 at most 0.2x, stage 2 at most 0.5x,
-stage 3 at most 1x). Times are the median of ``--repeat`` runs, through pymeshlab's
+stage 3 and 4 at most 1x). Times are the median of ``--repeat`` runs, through pymeshlab's
 ``apply_filter`` for both sides.
 
     python benchmarks/bench_stages.py [--sizes 35000,67000,250000,1000000] [--repeat 5] [--json F]
@@ -34,6 +34,7 @@ STAGES = {
     "stage 1 feature weights": ("compute_scalar_feature_weights_by_hinge_angle", {}),
     "stage 2 raw regions": ("compute_selection_raw_feature_regions", {}),
     "stage 3 smooth regions": ("compute_selection_smooth_feature_regions", {}),
+    "stage 4 feature curves": ("generate_feature_curves_by_skeleton", {}),
 }
 
 

@@ -32,6 +32,7 @@ add_library(featreg_core STATIC
   core/feature_weights.cpp
   core/raw_regions.cpp
   core/smooth_regions.cpp
+  core/feature_curves.cpp
 )
 target_include_directories(featreg_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/core)
 target_compile_options(featreg_core PRIVATE -Wall -Wextra)
@@ -50,6 +51,7 @@ elseif(FEATREG_TESTS)
     tests/test_feature_weights.cpp
     tests/test_raw_regions.cpp
     tests/test_smooth_regions.cpp
+    tests/test_feature_curves.cpp
   )
   target_link_libraries(featreg_core_tests PRIVATE featreg_core GTest::gtest GTest::gtest_main)
   enable_testing()
@@ -81,6 +83,7 @@ if(FEATREG_PLUGIN)
     plugin/stage1_feature_weights.cpp
     plugin/stage2_raw_regions.cpp
     plugin/stage3_smooth_regions.cpp
+    plugin/stage4_feature_curves.cpp
   )
   target_include_directories(filter_featreg PRIVATE
     ${MESHLAB_SRC}/src ${MESHLAB_SRC}/src/common ${MESHLAB_SRC}/src/vcglib)

@@ -13,6 +13,7 @@ FILTERS = (
     "compute_scalar_feature_weights_by_hinge_angle",
     "compute_selection_raw_feature_regions",
     "compute_selection_smooth_feature_regions",
+    "generate_feature_curves_by_skeleton",
 )
 
 _loaded: Path | None = None

@@ -8,7 +8,7 @@
 
 FilterFeatRegPlugin::FilterFeatRegPlugin()
 {
-    typeList = {FP_FEATURE_WEIGHTS, FP_RAW_REGIONS, FP_SMOOTH_REGIONS};
+    typeList = {FP_FEATURE_WEIGHTS, FP_RAW_REGIONS, FP_SMOOTH_REGIONS, FP_FEATURE_CURVES};
     for (ActionIDType t : types()) actionList.push_back(new QAction(filterName(t), this));
 }
 
@@ -20,6 +20,7 @@ QString FilterFeatRegPlugin::filterName(ActionIDType f) const
     case FP_FEATURE_WEIGHTS: return "Feature Regions 1: Feature Weights by Hinge Angle";
     case FP_RAW_REGIONS: return "Feature Regions 2: Raw Feature Regions (Level-Set Active Contour)";
     case FP_SMOOTH_REGIONS: return "Feature Regions 3: Smooth Feature Regions (Boundary Active Contour)";
+    case FP_FEATURE_CURVES: return "Feature Regions 4: Feature Curves by Skeleton";
     default: assert(0); return QString();
     }
 }
@@ -30,6 +31,7 @@ QString FilterFeatRegPlugin::pythonFilterName(ActionIDType f) const
     case FP_FEATURE_WEIGHTS: return "compute_scalar_feature_weights_by_hinge_angle";
     case FP_RAW_REGIONS: return "compute_selection_raw_feature_regions";
     case FP_SMOOTH_REGIONS: return "compute_selection_smooth_feature_regions";
+    case FP_FEATURE_CURVES: return "generate_feature_curves_by_skeleton";
     default: assert(0); return QString();
     }
 }
@@ -40,6 +42,7 @@ QString FilterFeatRegPlugin::filterInfo(ActionIDType f) const
     case FP_FEATURE_WEIGHTS: return featreg::stage1::info();
     case FP_RAW_REGIONS: return featreg::stage2::info();
     case FP_SMOOTH_REGIONS: return featreg::stage3::info();
+    case FP_FEATURE_CURVES: return featreg::stage4::info();
     default: assert(0); return QString();
     }
 }
@@ -62,6 +65,7 @@ int FilterFeatRegPlugin::postCondition(const QAction* a) const
     case FP_FEATURE_WEIGHTS: return MeshModel::MM_VERTQUALITY;
     case FP_RAW_REGIONS: return MeshModel::MM_VERTFLAGSELECT | MeshModel::MM_FACEFLAGSELECT;
     case FP_SMOOTH_REGIONS: return MeshModel::MM_NONE;  // it adds a layer
+    case FP_FEATURE_CURVES: return MeshModel::MM_NONE;  // it adds a layer
     default: return MeshModel::MM_ALL;
     }
 }
@@ -72,6 +76,7 @@ RichParameterList FilterFeatRegPlugin::initParameterList(const QAction* a, const
     case FP_FEATURE_WEIGHTS: return featreg::stage1::parameters();
     case FP_RAW_REGIONS: return featreg::stage2::parameters();
     case FP_SMOOTH_REGIONS: return featreg::stage3::parameters();
+    case FP_FEATURE_CURVES: return featreg::stage4::parameters();
     default: return RichParameterList();
     }
 }
@@ -87,6 +92,7 @@ std::map<std::string, QVariant> FilterFeatRegPlugin::applyFilter(
         case FP_FEATURE_WEIGHTS: return featreg::stage1::apply(*mm, par, cb, *this);
         case FP_RAW_REGIONS: return featreg::stage2::apply(*mm, par, cb, *this);
         case FP_SMOOTH_REGIONS: return featreg::stage3::apply(md, *mm, par, cb, *this);
+        case FP_FEATURE_CURVES: return featreg::stage4::apply(md, *mm, par, cb, *this);
         default: wrongActionCalled(action);
         }
     } catch (const MLException&) {

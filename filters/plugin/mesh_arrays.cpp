@@ -3,6 +3,10 @@
 #include <common/mlexception.h>
 #include <vcg/complex/allocate.h>
 
+#include "../core/components.h"
+#include "../core/mesh_geometry.h"
+#include "stages.h"
+
 namespace featreg {
 
 MeshArrays read_mesh_arrays(const CMeshO& m)
@@ -47,6 +51,18 @@ void write_vertex_attribute(CMeshO& m, const MeshArrays& a, const char* name, co
 void write_vertex_quality(CMeshO& m, const MeshArrays& a, const std::vector<double>& values)
 {
     for (size_t i = 0; i < a.vertex.size(); ++i) m.vert[a.vertex[i]].Q() = static_cast<Scalarm>(values[i]);
+}
+
+std::vector<int> selected_regions(const CMeshO& m, const MeshArrays& a, const EdgeTopology& topo,
+                                  const char* what_for, int& regions)
+{
+    std::vector<std::uint8_t> selected(a.vertex.size());
+    size_t count = 0;
+    for (size_t i = 0; i < a.vertex.size(); ++i) count += selected[i] = m.vert[a.vertex[i]].IsS();
+    if (count == 0)
+        throw MLException(QString("No vertex is selected: ") + what_for);
+    const VertexAdjacency adj = build_vertex_adjacency(static_cast<int>(a.vertex.size()), topo);
+    return label_components_by_weight(adj, selected, vertex_areas(a.V, a.F), regions);
 }
 
 }  // namespace featreg

@@ -2,9 +2,7 @@
 #include <common/mlexception.h>
 #include <vcg/complex/allocate.h>
 
-#include "../core/components.h"
 #include "../core/mesh_checks.h"
-#include "../core/mesh_geometry.h"
 #include "../core/smooth_regions.h"
 #include "mesh_arrays.h"
 #include "stages.h"
@@ -99,18 +97,12 @@ FilterResult apply(MeshDocument& md, MeshModel& mm, const RichParameterList& par
     progress(cb, 0, "Smooth regions: reading the mesh");
     const MeshArrays a = read_mesh_arrays(m);
     const EdgeTopology topo = check_triangle_mesh(a.V, a.F);
-    std::vector<std::uint8_t> selected(a.vertex.size());
-    size_t count = 0;
-    for (size_t i = 0; i < a.vertex.size(); ++i) count += selected[i] = m.vert[a.vertex[i]].IsS();
-    if (count == 0)
-        throw MLException("No vertex is selected: this stage smooths the selected regions. Run \"Feature "
-                          "Regions 2: Raw Feature Regions\" first (pymeshlab: "
-                          "compute_selection_raw_feature_regions), or select the regions to smooth.");
-
-    // The raw regions: the connected parts of the selection, numbered by decreasing area.
-    const VertexAdjacency adj = build_vertex_adjacency(static_cast<int>(a.vertex.size()), topo);
     int regions = 0;
-    const std::vector<int> raw = label_components_by_weight(adj, selected, vertex_areas(a.V, a.F), regions);
+    const std::vector<int> raw = selected_regions(
+        m, a, topo,
+        "this stage smooths the selected regions. Run \"Feature Regions 2: Raw Feature Regions\" first "
+        "(pymeshlab: compute_selection_raw_feature_regions), or select the regions to smooth.",
+        regions);
     const SmoothRegions s = compute_smooth_regions(a.V, a.F, topo, raw, o,
                                                    [cb](int pc, const char* what) { progress(cb, pc, what); });
 

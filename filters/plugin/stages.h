@@ -14,6 +14,7 @@
 
 #include <QVariant>
 
+#include "../core/mesh_topology.h"
 #include "mesh_arrays.h"
 
 namespace featreg {
@@ -30,6 +31,8 @@ inline constexpr const char* kRawRegion = "featreg_raw_region";      // region i
 inline constexpr const char* kLevelSet = "featreg_level_set";        // stage 2's final phi
 inline constexpr const char* kSmoothRegion = "featreg_smooth_region";  // region id, -1 outside
 inline constexpr const char* kRegion = "featreg_region";               // on polyline layers
+inline constexpr const char* kCurve = "featreg_curve";                 // curve id, -1 off the skeleton
+inline constexpr const char* kSkeletonWeight = "featreg_skeleton_weight";  // k of Eq. 20
 }  // namespace attr
 
 // Reports progress through MeshLab's callback, which may be null.
@@ -58,6 +61,18 @@ RichParameterList parameters();
 FilterResult apply(MeshDocument& md, MeshModel& mm, const RichParameterList& par, vcg::CallBackPos* cb,
                    const MeshLabPluginLogger& logger);
 }  // namespace stage3
+
+namespace stage4 {
+QString info();
+RichParameterList parameters();
+FilterResult apply(MeshDocument& md, MeshModel& mm, const RichParameterList& par, vcg::CallBackPos* cb,
+                   const MeshLabPluginLogger& logger);
+}  // namespace stage4
+
+// The selected regions: the connected parts of the vertex selection, numbered by decreasing area
+// (-1 outside). Throws MLException naming `what_for` when nothing is selected.
+std::vector<int> selected_regions(const CMeshO& m, const MeshArrays& a, const EdgeTopology& topo,
+                                  const char* what_for, int& regions);
 
 // Selection helpers shared by the stages that output regions: vertex selection = `selected`
 // (one flag per compact vertex), faces selected when their three vertices are.

@@ -1,0 +1,142 @@
+// Stage 4: feature curves by skeletonising the smooth feature regions (paper §6, Eq. 20), smoothed
+// with the internal energy of §5.3 (Eq. 17-19).
+//
+// Skeleton weight (Eq. 20), per region vertex v:
+//   k(v) = omega * u0n(v) + (1 - omega) * u1n(v),
+// u0 the feature weight, u1 the medial axis weight (the distance along the surface from v to the
+// boundary of its region), u0n and u1n their normalised values (below). The region's vertices are
+// peeled in ascending k until the rest is a set of curves one vertex wide (the skeleton), which
+// is traced into polylines split at junctions, pruned of short spurs and smoothed by minimising
+//   I(C) = sum_i |p_i - p_{i+1}|^2 + sum_i |p_{i+1} - 2 p_i + p_{i-1}|^2     (Eq. 17-19)
+// with the points kept on the surface.
+//
+// Deviations and decisions (README, "Design decisions"):
+//  - u1, the distance to the region's boundary: multi-source fast marching inside the region
+//    (Dijkstra's order; each accepted vertex updates its neighbours along their edges and, in every
+//    triangle of the region, from the planar front through the triangle's two accepted corners,
+//    Kimmel and Sethian's update, used where the front arrives through the triangle), seeded with
+//    the exact distance from each boundary vertex to the region's contour (stage 3's contour with
+//    t = 0.5: in each triangle with corners inside and outside the region, the segment joining the
+//    midpoints of its two crossing edges), and with 0 at vertices on the mesh border (or
+//    non-manifold): the border of an open mesh bounds the region too. Other regions count as
+//    outside. Plain Dijkstra along edges overestimates distances across the diagonals of a regular
+//    grid by up to 41%, which turns the medial axis of a disc into a long segment; with fast
+//    marching it is a point. A region component with no boundary at all (a whole closed surface)
+//    gets u1 = 0 and is punched at its vertex of lowest k, so that peeling can start.
+//  - Normalisation: u0 and u1 are each mapped affinely to [0, 1] over the vertices of each region
+//    (min-max; a constant gives 0), so that omega means the same in every region and on every
+//    mesh, and k does not change under uniform scaling (u1 scales, its normalised value does not).
+//  - Peeling: a priority queue in ascending k (ties: smaller vertex index) with lazy re-insertion:
+//    a vertex is queued when it is removable, re-tested when popped, and offered again whenever a
+//    neighbour is removed. Removable ("simple", DESIGN.md): a manifold vertex whose one-ring
+//    (cyclic for an interior vertex; for a mesh-border vertex the open fan closed by one virtual
+//    outside neighbour, the outside of the mesh) has exactly one run of neighbours still in the
+//    same region's skeleton and one run of the others, and at least two inside neighbours: one
+//    inside neighbour makes it an end point, which is protected. Removing a simple vertex changes
+//    neither the topology of the region nor that of its complement, so a region with a hole gives
+//    a loop, a region of one vertex keeps it and a region of two keeps both. Non-manifold vertices
+//    are never removed.
+//  - What the peeling keeps are the ridges of k (as the paper's order implies). Feature regions
+//    are bands around a crest where u0 peaks, and there the skeleton follows the crest. Where u0
+//    is largest on a region's boundary the skeleton follows that boundary, and on wide regions
+//    with noisy u0 every ridge of the noise that the peeling front passes grows a branch; a lower
+//    omega (or smoothing u0) helps there. A component whose skeleton is a single path is never
+//    trimmed (it is a whole component), so a round blob with flat u0 can keep a radius.
+//  - Triangles and clumps: at the end of peeling every vertex of a triangle of skeleton vertices
+//    has at least three skeleton neighbours (a vertex whose inside neighbours all lie in one run of
+//    its ring is simple, so it would have been removed): such triangles, and any other clump of
+//    adjacent vertices with >= 3 skeleton neighbours, are junctions whose removal would disconnect
+//    a branch. Adjacent junction vertices form one junction (a cluster); the curves that meet there
+//    all start or end at one point, the cluster's centre vertex (the one nearest the centroid of the
+//    cluster, ties: larger k, then smaller index), reached from the branch through the cluster.
+//    When pruning removes branches, peeling resumes around them, which thins the clusters that are
+//    no longer needed (a triangle left with two branches loses its third vertex).
+//  - Spurs (a branch from a junction to an end point) that stick out of the region by less than
+//    min_spur_length (in mean edge lengths) are removed. A spur's length is that of its curve
+//    before smoothing (the skeleton path from the junction point through the cluster to the end
+//    point); it sticks out by that length minus spur_width_factor * (u1(junction) - u1(end point)),
+//    the part of it that lies within the inscribed disc at the junction. With the factor 0 this is
+//    the plain length test. Why the default 1: end points are protected from the moment they
+//    appear, so on a wide region every corner of the boundary staircase that becomes an end point
+//    can grow a spur all the way to the skeleton (a wide disc with a linear u0 and omega = 0.5
+//    gives a comb of parallel spurs); those spurs lie inside the region's width and the width term
+//    removes them, while the branches of a thin region (u1 at most its half-width) are judged by
+//    their length almost alone. After each round of removals the peeling resumes and the skeleton
+//    is traced again, so that a junction left with two branches becomes an ordinary point and its
+//    two curves merge, and a branch that becomes a spur is judged by its new length; rounds repeat
+//    until no spur is removed. When every branch of a junction is a short spur (the whole component
+//    is a small star), the two longest stay, so a component never disappears.
+//  - Smoothing: each curve's points start at their skeleton vertices; end points, junction points
+//    (and the first point of a loop through a junction) and points at non-manifold vertices stay
+//    put; each other point moves within the star of its skeleton vertex (the union of its incident
+//    triangles). Projected block Gauss-Seidel: I is an isotropic quadratic in each point, so the
+//    exact minimiser of I over the star with the other points fixed is the nearest point of the
+//    star to the unconstrained minimiser; sweeps alternate direction and stop after
+//    smoothing_iterations or when no point moves more than 1e-7 mean edge lengths. I never
+//    increases, and every point lies on a triangle of the mesh. Like stage 3, the squared lengths
+//    pull curved curves towards their chords (a loop shrinks), by less than one edge length.
+//    Gauss-Seidel converges slowly along long curves (100 sweeps leave the points on average 0.006
+//    mean edge lengths from the converged ones, mostly sliding along the curve).
+//  - Output conventions: a skeleton vertex with no skeleton neighbour (a one-vertex region, or an
+//    unreferenced vertex in a region: the only point not on a triangle) gives a one-point curve; a
+//    clump of junction vertices with no branch gives a one-point curve at its centre (not a
+//    junction). Every skeleton vertex has a curve id; the vertices of a junction cluster get the
+//    smallest id of the curves that meet there. Curves are numbered by region, then by decreasing
+//    length; junctions in the order in which the curves reach them. Each curve has a canonical
+//    start and direction that does not depend on the vertex numbering: a junction before an end
+//    point, otherwise the end of larger k; a loop without junction starts at its vertex of largest
+//    k; loops run towards the neighbour of larger k. Only exact ties in k (broken by vertex index,
+//    in the peeling too) make a result depend on the vertex order.
+#pragma once
+
+#include <vector>
+
+#include "mesh_topology.h"
+#include "progress.h"
+
+namespace featreg {
+
+struct FeatureCurveOptions {
+    double omega = 0.9;            // weight of u0 against u1 in Eq. 20 (paper: 0.9), in [0, 1]
+    double min_spur_length = 3.0;  // spurs that stick out less than this are removed, in mean edge
+                                   // lengths (>= 0); see spur_width_factor
+    double spur_width_factor = 1.0;  // >= 0; a spur sticks out by its length minus this factor times
+                                     // u1(junction) - u1(end point), the part of it inside the region's
+                                     // width at the junction (0: a spur is judged by its length alone)
+    int smoothing_iterations = 100;  // cap on the sweeps of the smoothing (0: no smoothing)
+};
+
+// One feature curve.
+struct FeatureCurve {
+    std::vector<double> points;  // 3 per point, smoothed, on the surface; for a closed curve the
+                                 // last point joins the first (not repeated)
+    std::vector<int> vertices;   // the skeleton vertex of each point (the point before smoothing)
+    bool closed = false;         // a loop: without junction, or through one (then it starts there)
+    int region = -1;             // the region it belongs to
+    int start_junction = -1;     // junction at the first point, -1 for an end point
+    int end_junction = -1;       // junction at the last point, -1 for an end point (a loop through
+                                 // a junction has start_junction == end_junction)
+};
+
+struct FeatureCurves {
+    std::vector<int> skeleton;            // per vertex: 1 if on the skeleton, else 0
+    std::vector<int> curve;               // per vertex: curve id of a skeleton vertex (junction
+                                          // cluster vertices: the smallest id meeting there), else -1
+    std::vector<double> skeleton_weight;  // per vertex: k of Eq. 20 (0 outside the regions)
+    std::vector<FeatureCurve> curves;
+    int junctions = 0;                    // number of junctions (clusters with at least one branch)
+    double total_length = 0;              // sum of the smoothed curve lengths, in the units of V
+    int pruned_spurs = 0;                 // spurs removed
+    int pruning_rounds = 0;               // rounds of spur removal that removed something
+};
+
+// Feature curves of the regions given as one label per vertex (-1 outside; labels in [0, nv)),
+// with u0 the feature weight of each vertex (only the regions' values are used). `topo` is the
+// edge topology of (V, F) (check_triangle_mesh). Throws InputError for invalid options, sizes,
+// labels or non-finite weights in a region. O(n log n).
+FeatureCurves compute_feature_curves(const std::vector<double>& V, const std::vector<int>& F,
+                                     const EdgeTopology& topo, const std::vector<int>& region,
+                                     const std::vector<double>& u0, const FeatureCurveOptions& options,
+                                     const Progress& progress = {});
+
+}  // namespace featreg

@@ -1,0 +1,160 @@
+// Glue of stage 4 (feature curves); the algorithm is filters/core/feature_curves.h.
+#include <common/mlexception.h>
+#include <vcg/complex/allocate.h>
+#include <vcg/complex/algorithms/update/selection.h>
+
+#include "../core/feature_curves.h"
+#include "../core/mesh_checks.h"
+#include "mesh_arrays.h"
+#include "stages.h"
+
+namespace featreg::stage4 {
+
+QString info()
+{
+    return "Stage 4 of the feature-region pipeline (paper §6, Eq. 20): feature curves. Each connected "
+           "part of the current <b>vertex selection</b> (the smooth regions of stage 3, or any "
+           "selection) is peeled down to its skeleton: its vertices are removed in ascending order of "
+           "the skeleton weight k = omega u0 + (1 - omega) u1 (u0 = vertex <b>quality</b>, the feature "
+           "weight; u1 = distance to the region's boundary; both normalised per region) as long as "
+           "removing them keeps the region's topology, with curve end points protected. The skeleton "
+           "is traced into curves split at junctions, spurs shorter than the minimum length are "
+           "removed, and each curve is smoothed with the internal energy of Eq. 17-19 while its points "
+           "stay on the surface. Curves of convex regions are ridges (red), of concave regions ravines "
+           "(blue): the kind is the one stage 1 computed on this mesh."
+           "<br>Writes: vertex <b>selection</b> = the skeleton vertices; custom vertex attributes "
+           "<i>featreg_curve</i> (curve id, -1 off the skeleton) and <i>featreg_skeleton_weight</i> (k); "
+           "a new layer with the smoothed curves (coloured, curve id in vertex quality and in attribute "
+           "<i>featreg_curve</i>). Returns curves, junctions, total length.";
+}
+
+RichParameterList parameters()
+{
+    const FeatureCurveOptions d;
+    RichParameterList p;
+    p.addParam(RichFloat("omega", d.omega, "omega (feature weight share)",
+                         "omega of Eq. 20, in [0, 1]: the share of the feature weight u0 in the skeleton "
+                         "weight, the rest being the distance to the region's boundary. 0.9 is the "
+                         "paper's value."));
+    p.addParam(RichFloat("min_spur_length", d.min_spur_length, "Minimum spur length (edge lengths)",
+                         "Branches from a junction to an end point that stick out by less than this, in "
+                         "mean edge lengths, are removed (see the spur width allowance). 0 keeps every "
+                         "branch."));
+    p.addParam(RichFloat("spur_width_factor", d.spur_width_factor, "Spur width allowance",
+                         "A spur is judged by how far it sticks out of the region: its length minus this "
+                         "factor times the drop of the distance to the region's boundary from its junction "
+                         "to its end. 1 (default) ignores the part of a spur that only crosses the "
+                         "region's width; 0 judges spurs by their plain length. >= 0."));
+    p.addParam(RichInt("smoothing_iterations", d.smoothing_iterations, "Smoothing sweeps",
+                       "At most this many sweeps of the curve smoothing (0: the curves follow the "
+                       "skeleton's vertices). >= 0."));
+    return p;
+}
+
+namespace {
+
+// A new layer holding the curves as an edge mesh coloured by kind; curve id in quality and in an
+// attribute.
+void add_curve_layer(MeshDocument& md, const MeshModel& source, const std::vector<FeatureCurve>& curves,
+                     int kind)
+{
+    MeshModel* layer = md.addNewMesh("", source.label() + (kind == 1 ? " ravines" : " ridges"), false);
+    CMeshO& m = layer->cm;
+    layer->updateDataMask(MeshModel::MM_VERTQUALITY | MeshModel::MM_VERTCOLOR);
+    size_t nverts = 0, nedges = 0;
+    for (const FeatureCurve& c : curves) {
+        const size_t n = c.points.size() / 3;
+        nverts += n;
+        nedges += n < 2 ? 0 : (c.closed ? n : n - 1);
+    }
+    if (nverts == 0) return;
+    auto vi = vcg::tri::Allocator<CMeshO>::AddVertices(m, nverts);
+    auto ei = nedges ? vcg::tri::Allocator<CMeshO>::AddEdges(m, nedges) : m.edge.end();
+    auto id = vcg::tri::Allocator<CMeshO>::GetPerVertexAttribute<Scalarm>(m, attr::kCurve);
+    const vcg::Color4b colour = kind == 1 ? vcg::Color4b(30, 60, 220, 255) : vcg::Color4b(220, 30, 30, 255);
+    CVertexO* base = &*vi;
+    size_t at = 0;
+    for (size_t ci = 0; ci < curves.size(); ++ci) {
+        const FeatureCurve& c = curves[ci];
+        const size_t n = c.points.size() / 3, first = at;
+        for (size_t i = 0; i < n; ++i, ++at) {
+            base[at].P() = Point3m(c.points[3 * i], c.points[3 * i + 1], c.points[3 * i + 2]);
+            base[at].Q() = static_cast<Scalarm>(ci);
+            base[at].C() = colour;
+            id[base[at]] = static_cast<Scalarm>(ci);
+        }
+        const size_t edges = n < 2 ? 0 : (c.closed ? n : n - 1);
+        for (size_t i = 0; i < edges; ++i, ++ei) {
+            ei->V(0) = base + first + i;
+            ei->V(1) = base + first + (i + 1) % n;
+        }
+    }
+    vcg::tri::UpdateBounding<CMeshO>::Box(m);
+}
+
+}  // namespace
+
+FilterResult apply(MeshDocument& md, MeshModel& mm, const RichParameterList& par, vcg::CallBackPos* cb,
+                   const MeshLabPluginLogger& logger)
+{
+    FeatureCurveOptions o;
+    o.omega = par.getFloat("omega");
+    o.min_spur_length = par.getFloat("min_spur_length");
+    o.spur_width_factor = par.getFloat("spur_width_factor");
+    o.smoothing_iterations = par.getInt("smoothing_iterations");
+
+    CMeshO& m = mm.cm;
+    if (!mm.hasDataMask(MeshModel::MM_VERTQUALITY))
+        throw MLException("The mesh has no vertex quality, which this stage reads as the feature weights. "
+                          "Run \"Feature Regions 1: Feature Weights by Hinge Angle\" first (pymeshlab: "
+                          "compute_scalar_feature_weights_by_hinge_angle).");
+    progress(cb, 0, "Feature curves: reading the mesh");
+    const MeshArrays a = read_mesh_arrays(m);
+    const EdgeTopology topo = check_triangle_mesh(a.V, a.F);
+    int regions = 0;
+    const std::vector<int> region = selected_regions(
+        m, a, topo,
+        "this stage skeletonises the selected regions. Run \"Feature Regions 3: Smooth Feature Regions\" "
+        "(or stage 2) first, or select the regions.",
+        regions);
+    std::vector<double> u0(a.vertex.size());
+    for (size_t i = 0; i < a.vertex.size(); ++i) u0[i] = m.vert[a.vertex[i]].cQ();
+
+    // The kind (ridges or ravines) is the one stage 1 stored on this mesh.
+    auto kind_handle = vcg::tri::Allocator<CMeshO>::FindPerMeshAttribute<int>(m, attr::kFeatureKind);
+    const bool known_kind = vcg::tri::Allocator<CMeshO>::IsValidHandle(m, kind_handle);
+    const int kind = known_kind ? kind_handle() : 0;
+    if (!known_kind)
+        logger.log("Feature curves: stage 1 has not run on this mesh, so the curves are taken as ridges.");
+
+    const FeatureCurves fc = compute_feature_curves(a.V, a.F, topo, region, u0, o,
+                                                    [cb](int pc, const char* what) { progress(cb, pc, what); });
+
+    std::vector<std::uint8_t> skeleton(a.vertex.size());
+    std::vector<double> curve(a.vertex.size());
+    for (size_t i = 0; i < a.vertex.size(); ++i) {
+        skeleton[i] = fc.skeleton[i] != 0;
+        curve[i] = fc.curve[i];
+    }
+    vcg::tri::UpdateSelection<CMeshO>::VertexClear(m);
+    vcg::tri::UpdateSelection<CMeshO>::FaceClear(m);
+    for (size_t i = 0; i < a.vertex.size(); ++i)
+        if (skeleton[i]) m.vert[a.vertex[i]].SetS();
+    write_vertex_attribute(m, a, attr::kCurve, curve);
+    write_vertex_attribute(m, a, attr::kSkeletonWeight, fc.skeleton_weight);
+    add_curve_layer(md, mm, fc.curves, kind);
+
+    logger.log("Feature curves (%s): %d regions, %zu curves, %d junctions, total length %.6g; %d spurs removed",
+               kind == 1 ? "ravines" : "ridges", regions, fc.curves.size(), fc.junctions, fc.total_length,
+               fc.pruned_spurs);
+    FilterResult out;
+    out["curves"] = QVariant(static_cast<int>(fc.curves.size()));
+    out["junctions"] = QVariant(fc.junctions);
+    out["total_length"] = QVariant(fc.total_length);
+    out["regions"] = QVariant(regions);
+    out["pruned_spurs"] = QVariant(fc.pruned_spurs);
+    out["feature_kind"] = QVariant(kind);  // 0 convex (ridges), 1 concave (ravines)
+    return out;
+}
+
+}  // namespace featreg::stage4
