@@ -93,3 +93,25 @@ def test_three_stage_chain_round_trip(tmp_path):
     assert replay.mesh_number() == 2
     assert (replay.current_mesh().vertex_selection_array() == expected).all()
     assert replay.mesh(replay.mesh_number() - 1).vertex_matrix() == pytest.approx(expected_points)
+
+
+def test_four_stage_chain_round_trip(tmp_path):
+    """The whole chain: stage 4's curve layer is rebuilt identically from the saved script."""
+    mesh = PYMESHLAB_SAMPLES / "bunny.obj"
+    ms = load(mesh)
+    ms.apply_filter(STAGE1, feature_kind=1)
+    ms.apply_filter("compute_selection_raw_feature_regions")
+    ms.apply_filter("compute_selection_smooth_feature_regions")
+    r = ms.apply_filter("generate_feature_curves_by_skeleton", omega=0.8, min_spur_length=4.0)
+    curves = ms.mesh(ms.mesh_number() - 1)
+    expected = curves.vertex_matrix().copy()
+    assert "ravines" in curves.label() and r["curves"] > 0
+    script = tmp_path / "chain4.mlx"
+    ms.save_filter_script(str(script))
+    assert "Feature Regions 4: Feature Curves by Skeleton" in script.read_text()
+
+    replay = load(mesh)
+    replay.load_filter_script(str(script))
+    replay.apply_filter_script()
+    assert replay.mesh_number() == 3
+    assert replay.mesh(replay.mesh_number() - 1).vertex_matrix() == pytest.approx(expected)

@@ -738,7 +738,7 @@ FeatureCurves compute_feature_curves(const std::vector<double>& V, const std::ve
         } else if (r.cluster[0] >= 0) {
             fixed[0] = 1;
         }
-        smooth_curve(V, F, rings, pts, c.vertices, fixed, c.closed, o.smoothing_iterations, 1e-7 * L);
+        smooth_curve(V, F, rings, pts, c.vertices, fixed, c.closed, o.smoothing_iterations, 1e-4 * L);  // stop when no point moves 1e-4 edge lengths
         c.points.resize(3 * static_cast<size_t>(n));
         r.length = 0;
         for (int i = 0; i < n; ++i) {

@@ -72,7 +72,7 @@
 //    triangles). Projected block Gauss-Seidel: I is an isotropic quadratic in each point, so the
 //    exact minimiser of I over the star with the other points fixed is the nearest point of the
 //    star to the unconstrained minimiser; sweeps alternate direction and stop after
-//    smoothing_iterations or when no point moves more than 1e-7 mean edge lengths. I never
+//    smoothing_iterations or when no point moves more than 1e-4 mean edge lengths. I never
 //    increases, and every point lies on a triangle of the mesh. Like stage 3, the squared lengths
 //    pull curved curves towards their chords (a loop shrinks), by less than one edge length.
 //    Gauss-Seidel converges slowly along long curves (100 sweeps leave the points on average 0.006
@@ -103,7 +103,7 @@ struct FeatureCurveOptions {
     double spur_width_factor = 1.0;  // >= 0; a spur sticks out by its length minus this factor times
                                      // u1(junction) - u1(end point), the part of it inside the region's
                                      // width at the junction (0: a spur is judged by its length alone)
-    int smoothing_iterations = 100;  // cap on the sweeps of the smoothing (0: no smoothing)
+    int smoothing_iterations = 30;  // cap on the sweeps of the smoothing (0: no smoothing)
 };
 
 // One feature curve.
