@@ -12,19 +12,11 @@
 
 #include "mesh_checks.h"
 #include "mesh_geometry.h"
+#include "vec3.h"
 
 namespace featreg {
 namespace {
 
-struct P3 {
-    double x = 0, y = 0, z = 0;
-};
-inline P3 operator+(P3 a, P3 b) { return {a.x + b.x, a.y + b.y, a.z + b.z}; }
-inline P3 operator-(P3 a, P3 b) { return {a.x - b.x, a.y - b.y, a.z - b.z}; }
-inline P3 operator*(double s, P3 a) { return {s * a.x, s * a.y, s * a.z}; }
-inline double dot(P3 a, P3 b) { return a.x * b.x + a.y * b.y + a.z * b.z; }
-inline double norm(P3 a) { return std::sqrt(dot(a, a)); }
-inline P3 at(const std::vector<double>& V, int i) { return {V[3 * i], V[3 * i + 1], V[3 * i + 2]}; }
 
 // Distance from p to the segment [a, b].
 double segment_distance(P3 p, P3 a, P3 b)

@@ -5,30 +5,22 @@
 #include <limits>
 
 #include "mesh_checks.h"
+#include "vec3.h"
 
 namespace featreg {
 namespace {
 
-struct Vec3 {
-    double x, y, z;
-};
-inline Vec3 sub(const double* a, const double* b) { return {a[0] - b[0], a[1] - b[1], a[2] - b[2]}; }
-inline Vec3 cross(const Vec3& a, const Vec3& b)
-{
-    return {a.y * b.z - a.z * b.y, a.z * b.x - a.x * b.z, a.x * b.y - a.y * b.x};
-}
-inline double dot(const Vec3& a, const Vec3& b) { return a.x * b.x + a.y * b.y + a.z * b.z; }
 
 // Signed hinge angle of the interior edge a -> b between the faces (a, b, c0) and (b, a, c1).
 // atan2 keeps full precision near 0 and pi where acos of a dot product would not; the angle is
 // positive when the normals turn away from each other around a -> b (a convex edge).
 inline double hinge_angle(const double* V, int a, int b, int c0, int c1)
 {
-    const double* pa = V + 3 * a;
-    const Vec3 ab = sub(V + 3 * b, pa);
-    const Vec3 n0 = cross(ab, sub(V + 3 * c0, pa));
-    const Vec3 n1 = cross(sub(V + 3 * c1, pa), ab);
-    const Vec3 x = cross(n0, n1);
+    const P3 pa = at(V, a);
+    const P3 ab = at(V, b) - pa;
+    const P3 n0 = cross(ab, at(V, c0) - pa);
+    const P3 n1 = cross(at(V, c1) - pa, ab);
+    const P3 x = cross(n0, n1);
     const double angle = std::atan2(std::sqrt(dot(x, x)), dot(n0, n1));
     return dot(x, ab) >= 0 ? angle : -angle;
 }

@@ -11,6 +11,7 @@
 
 #include "mesh_checks.h"
 #include "mesh_geometry.h"
+#include "vec3.h"
 
 namespace featreg {
 namespace {
@@ -26,14 +27,6 @@ namespace {
 // reshapes thin regions: 25-30% of their vertices change and V-shaped regions become blobs.
 constexpr double kAreaUnit = 4.0;
 
-struct P3 {
-    double x = 0, y = 0, z = 0;
-};
-inline P3 operator+(P3 a, P3 b) { return {a.x + b.x, a.y + b.y, a.z + b.z}; }
-inline P3 operator-(P3 a, P3 b) { return {a.x - b.x, a.y - b.y, a.z - b.z}; }
-inline P3 operator*(double s, P3 a) { return {s * a.x, s * a.y, s * a.z}; }
-inline double dot(P3 a, P3 b) { return a.x * b.x + a.y * b.y + a.z * b.z; }
-inline P3 at(const std::vector<double>& V, int i) { return {V[3 * i], V[3 * i + 1], V[3 * i + 2]}; }
 
 // ---- The box-constrained quadratic programme of one loop ----------------------------------------
 //
