@@ -65,4 +65,39 @@ std::vector<int> selected_regions(const CMeshO& m, const MeshArrays& a, const Ed
     return label_components_by_weight(adj, selected, vertex_areas(a.V, a.F), regions);
 }
 
+void add_polyline_layer(MeshDocument& md, const QString& label, const std::vector<Polyline>& lines,
+                        const char* id_attribute, const vcg::Color4b* colour)
+{
+    MeshModel* layer = md.addNewMesh("", label, false);
+    CMeshO& m = layer->cm;
+    layer->updateDataMask(MeshModel::MM_VERTQUALITY | (colour ? MeshModel::MM_VERTCOLOR : 0));
+    size_t nverts = 0, nedges = 0;
+    for (const Polyline& l : lines) {
+        const size_t n = l.points.size() / 3;
+        nverts += n;
+        nedges += n < 2 ? 0 : (l.closed ? n : n - 1);
+    }
+    if (nverts == 0) return;
+    auto vi = vcg::tri::Allocator<CMeshO>::AddVertices(m, nverts);
+    auto ei = nedges ? vcg::tri::Allocator<CMeshO>::AddEdges(m, nedges) : m.edge.end();
+    auto id = vcg::tri::Allocator<CMeshO>::GetPerVertexAttribute<Scalarm>(m, id_attribute);
+    CVertexO* base = &*vi;
+    size_t at = 0;
+    for (const Polyline& l : lines) {
+        const size_t n = l.points.size() / 3, first = at;
+        for (size_t i = 0; i < n; ++i, ++at) {
+            base[at].P() = Point3m(l.points[3 * i], l.points[3 * i + 1], l.points[3 * i + 2]);
+            base[at].Q() = static_cast<Scalarm>(l.id);
+            if (colour) base[at].C() = *colour;
+            id[base[at]] = static_cast<Scalarm>(l.id);
+        }
+        const size_t edges = n < 2 ? 0 : (l.closed ? n : n - 1);
+        for (size_t i = 0; i < edges; ++i, ++ei) {
+            ei->V(0) = base + first + i;
+            ei->V(1) = base + first + (i + 1) % n;
+        }
+    }
+    vcg::tri::UpdateBounding<CMeshO>::Box(m);
+}
+
 }  // namespace featreg

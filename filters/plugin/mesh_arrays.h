@@ -2,6 +2,7 @@
 #pragma once
 
 #include <common/ml_document/cmesh.h>
+#include <common/ml_document/mesh_document.h>
 
 #include <vector>
 
@@ -24,5 +25,20 @@ void write_vertex_attribute(CMeshO& m, const MeshArrays& a, const char* name, co
 
 // Per-vertex quality set from `values` (one per compact vertex), quality enabled in the mesh.
 void write_vertex_quality(CMeshO& m, const MeshArrays& a, const std::vector<double>& values);
+
+// A polyline for a new layer: its points (3 doubles each), closed or open, and an id written to
+// the quality and to a custom attribute of its vertices.
+struct Polyline {
+    std::vector<double> points;
+    bool closed = false;
+    int id = -1;
+};
+
+// Adds an edge-mesh layer labelled `label` (not made current) holding the polylines: one vertex
+// per point, one edge per consecutive pair (and a closing edge for closed ones), the polyline's id
+// in vertex quality and in the Scalarm attribute `id_attribute`, and `colour` on every vertex
+// when given.
+void add_polyline_layer(MeshDocument& md, const QString& label, const std::vector<Polyline>& lines,
+                        const char* id_attribute, const vcg::Color4b* colour = nullptr);
 
 }  // namespace featreg

@@ -44,43 +44,20 @@ RichParameterList parameters()
 
 namespace {
 
-// A new layer holding the loops as an edge mesh: one vertex per contour point, one edge per
-// consecutive pair (closing edge for closed loops), region id in quality and in an attribute.
-int add_boundary_layer(MeshDocument& md, const MeshModel& source, const MeshArrays& a,
-                       const std::vector<ContourLoop>& loops)
+// The loops as polylines: each point at t * inside vertex + (1 - t) * outside vertex.
+std::vector<Polyline> loop_polylines(const MeshArrays& a, const std::vector<ContourLoop>& loops)
 {
-    MeshModel* layer = md.addNewMesh("", source.label() + " smooth boundaries", false);
-    CMeshO& m = layer->cm;
-    size_t nverts = 0, nedges = 0;
+    std::vector<Polyline> lines;
     for (const ContourLoop& l : loops) {
-        nverts += l.edges.size();
-        nedges += l.closed ? l.edges.size() : l.edges.size() - 1;
+        Polyline p;
+        p.closed = l.closed;
+        p.id = l.region;
+        for (size_t i = 0; i < l.edges.size(); ++i)
+            for (int k = 0; k < 3; ++k)
+                p.points.push_back(l.t[i] * a.V[3 * l.inside_vertex[i] + k] + (1 - l.t[i]) * a.V[3 * l.outside_vertex[i] + k]);
+        lines.push_back(std::move(p));
     }
-    layer->updateDataMask(MeshModel::MM_VERTQUALITY);
-    if (nverts == 0) return 0;
-    auto vi = vcg::tri::Allocator<CMeshO>::AddVertices(m, nverts);
-    auto ei = vcg::tri::Allocator<CMeshO>::AddEdges(m, nedges);
-    auto region = vcg::tri::Allocator<CMeshO>::GetPerVertexAttribute<Scalarm>(m, attr::kRegion);
-    CVertexO* base = &*vi;
-    size_t at = 0;
-    for (const ContourLoop& l : loops) {
-        const size_t first = at;
-        for (size_t i = 0; i < l.edges.size(); ++i, ++at) {
-            const double t = l.t[i];
-            const double* p = &a.V[3 * l.inside_vertex[i]];
-            const double* q = &a.V[3 * l.outside_vertex[i]];
-            base[at].P() = Point3m(t * p[0] + (1 - t) * q[0], t * p[1] + (1 - t) * q[1], t * p[2] + (1 - t) * q[2]);
-            base[at].Q() = l.region;
-            region[base[at]] = l.region;
-        }
-        const size_t n = at - first;
-        for (size_t i = 0; i + 1 < n || (l.closed && i < n && n > 1); ++i, ++ei) {
-            ei->V(0) = base + first + i;
-            ei->V(1) = base + first + (i + 1) % n;
-        }
-    }
-    vcg::tri::UpdateBounding<CMeshO>::Box(m);
-    return static_cast<int>(loops.size());
+    return lines;
 }
 
 }  // namespace
@@ -114,7 +91,8 @@ FilterResult apply(MeshDocument& md, MeshModel& mm, const RichParameterList& par
     }
     write_vertex_and_face_selection(m, a, smooth);
     write_vertex_attribute(m, a, attr::kSmoothRegion, region);
-    const int loops = add_boundary_layer(md, mm, a, s.loops);
+    add_polyline_layer(md, mm.label() + " smooth boundaries", loop_polylines(a, s.loops), attr::kRegion);
+    const int loops = static_cast<int>(s.loops.size());
 
     if (loops == 0)
         logger.log("Smooth regions: the selection has no boundary (the whole mesh is selected), so there "

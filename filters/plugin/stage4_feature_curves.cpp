@@ -53,43 +53,12 @@ RichParameterList parameters()
 
 namespace {
 
-// A new layer holding the curves as an edge mesh coloured by kind; curve id in quality and in an
-// attribute.
-void add_curve_layer(MeshDocument& md, const MeshModel& source, const std::vector<FeatureCurve>& curves,
-                     int kind)
+// The curves as polylines with their index as id.
+std::vector<Polyline> curve_polylines(const std::vector<FeatureCurve>& curves)
 {
-    MeshModel* layer = md.addNewMesh("", source.label() + (kind == 1 ? " ravines" : " ridges"), false);
-    CMeshO& m = layer->cm;
-    layer->updateDataMask(MeshModel::MM_VERTQUALITY | MeshModel::MM_VERTCOLOR);
-    size_t nverts = 0, nedges = 0;
-    for (const FeatureCurve& c : curves) {
-        const size_t n = c.points.size() / 3;
-        nverts += n;
-        nedges += n < 2 ? 0 : (c.closed ? n : n - 1);
-    }
-    if (nverts == 0) return;
-    auto vi = vcg::tri::Allocator<CMeshO>::AddVertices(m, nverts);
-    auto ei = nedges ? vcg::tri::Allocator<CMeshO>::AddEdges(m, nedges) : m.edge.end();
-    auto id = vcg::tri::Allocator<CMeshO>::GetPerVertexAttribute<Scalarm>(m, attr::kCurve);
-    const vcg::Color4b colour = kind == 1 ? vcg::Color4b(30, 60, 220, 255) : vcg::Color4b(220, 30, 30, 255);
-    CVertexO* base = &*vi;
-    size_t at = 0;
-    for (size_t ci = 0; ci < curves.size(); ++ci) {
-        const FeatureCurve& c = curves[ci];
-        const size_t n = c.points.size() / 3, first = at;
-        for (size_t i = 0; i < n; ++i, ++at) {
-            base[at].P() = Point3m(c.points[3 * i], c.points[3 * i + 1], c.points[3 * i + 2]);
-            base[at].Q() = static_cast<Scalarm>(ci);
-            base[at].C() = colour;
-            id[base[at]] = static_cast<Scalarm>(ci);
-        }
-        const size_t edges = n < 2 ? 0 : (c.closed ? n : n - 1);
-        for (size_t i = 0; i < edges; ++i, ++ei) {
-            ei->V(0) = base + first + i;
-            ei->V(1) = base + first + (i + 1) % n;
-        }
-    }
-    vcg::tri::UpdateBounding<CMeshO>::Box(m);
+    std::vector<Polyline> lines;
+    for (size_t ci = 0; ci < curves.size(); ++ci) lines.push_back({curves[ci].points, curves[ci].closed, static_cast<int>(ci)});
+    return lines;
 }
 
 }  // namespace
@@ -142,7 +111,9 @@ FilterResult apply(MeshDocument& md, MeshModel& mm, const RichParameterList& par
         if (skeleton[i]) m.vert[a.vertex[i]].SetS();
     write_vertex_attribute(m, a, attr::kCurve, curve);
     write_vertex_attribute(m, a, attr::kSkeletonWeight, fc.skeleton_weight);
-    add_curve_layer(md, mm, fc.curves, kind);
+    const vcg::Color4b colour = kind == 1 ? vcg::Color4b(30, 60, 220, 255) : vcg::Color4b(220, 30, 30, 255);
+    add_polyline_layer(md, mm.label() + (kind == 1 ? " ravines" : " ridges"), curve_polylines(fc.curves),
+                       attr::kCurve, &colour);
 
     logger.log("Feature curves (%s): %d regions, %zu curves, %d junctions, total length %.6g; %d spurs removed",
                kind == 1 ? "ravines" : "ridges", regions, fc.curves.size(), fc.junctions, fc.total_length,
