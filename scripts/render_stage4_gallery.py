@@ -38,7 +38,7 @@ from meshlab_featreg.render import View, render_grid, render_image
 from render_stage1_gallery import CONCAVE, CONVEX, REGISTRY, REPO, load_mesh
 from render_stage2_gallery import VIEWS as STAGE2_VIEWS, WIDE_MESHES, plural, stack
 from render_stage3_gallery import (REGION, UPPER_PARTS, EdgeContour, chain_segments, cut_along,
-                                   face_edges, layer_contour, quantized)
+                                   face_edges, layer_contour, quantized, vertex_areas)
 
 MESHES = ("lion-head", "mannequin-devil", "man", "bunny00", "fandisk", "anchor_dense", "blade")
 CAD_MESHES = ("fandisk", "rotor", "blade", "anchor_dense", "couplingdown", "fandisk_large")
@@ -439,15 +439,6 @@ class CreaseRow:
     edge_percentiles: tuple[float, float, float]   # 10th, 50th, 90th, in h
     region_area: tuple[float, float]               # % of the area in convex / concave regions
     concave_to_convex: Distances                   # concave creases against convex ones
-
-
-def vertex_areas(vertices: np.ndarray, faces: np.ndarray) -> np.ndarray:
-    """A third of the area of the faces around each vertex."""
-    a, b, c = (vertices[faces[:, i]] for i in range(3))
-    area = 0.5 * np.linalg.norm(np.cross(b - a, c - a), axis=1)
-    out = np.zeros(len(vertices))
-    np.add.at(out, faces.ravel(), np.repeat(area / 3.0, 3))
-    return out
 
 
 def crease_row(r: MeshCurves) -> CreaseRow:
