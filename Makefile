@@ -52,7 +52,7 @@ test-core:
 test-python:
 	FEATREG_FLOAT_PLUGIN=$(CURDIR)/dist/meshlab-desktop/libfilter_featreg.so $(VENV)/bin/pytest -q tests
 
-## demo: stages 1-3 (both kinds) on a sample mesh; writes out/demo/*.ply, *.obj and a PNG picture
+## demo: the four stages (both kinds) on a sample mesh; writes out/demo/*.ply, *.obj and a PNG picture
 demo: setup
 	$(PY) -P -m meshlab_featreg.demo --out out/demo  # -P: the installed package, not ./meshlab_featreg
 

@@ -1,15 +1,19 @@
 """Demo of the whole pipeline on a sample mesh: feature weights (stage 1), raw feature regions
-(stage 2) and smooth feature regions with their boundary curves (stage 3), convex and concave.
+(stage 2), smooth feature regions with their boundary curves (stage 3) and feature curves
+(stage 4: ridges of the convex regions, ravines of the concave ones).
 
 Run ``python -m meshlab_featreg.demo --out DIR [--mesh FILE]``. It writes
 
 - ``DIR/<name>_features.ply``: the mesh with the vertex properties ``convex_weight``,
   ``concave_weight`` (stage 1, default normalization), ``convex_raw_region``,
   ``concave_raw_region`` (stage 2, region id or -1), ``convex_smooth_region``,
-  ``concave_smooth_region`` (stage 3, region id or -1) and ``quality`` = ``convex_weight``;
+  ``concave_smooth_region`` (stage 3, region id or -1), ``convex_curve``, ``concave_curve``
+  (stage 4, curve id of the skeleton vertices or -1) and ``quality`` = ``convex_weight``;
 - ``DIR/<name>_convex_boundaries.obj`` and ``DIR/<name>_concave_boundaries.obj``: the smooth
   region boundaries as polylines (OBJ ``v`` and ``l`` lines);
-- ``DIR/<name>_features.png``: both weights and the smooth regions with their boundaries.
+- ``DIR/<name>_ridges.obj`` and ``DIR/<name>_ravines.obj``: the feature curves, likewise;
+- ``DIR/<name>_features.png``: both weights, the smooth regions with their boundaries, and the
+  feature curves.
 
 All stages run with their default parameters. The helpers :func:`smooth_feature_regions` and
 :func:`boundary_polylines` read what stage 3 writes (the selection, the region attribute and the
@@ -36,6 +40,7 @@ RED = (225, 60, 50)
 BLUE = (55, 105, 225)
 PURPLE = (155, 60, 180)
 DARK = {"convex": (110, 0, 0), "concave": (0, 15, 100)}
+CURVE_NAMES = {"convex": "ridges", "concave": "ravines"}  # stage 4's curves of each kind
 
 
 class _Parser(argparse.ArgumentParser):
@@ -66,13 +71,24 @@ class SmoothResult:
 
 
 @dataclass
+class CurveResult:
+    """What stage 4 wrote: the curve id of each vertex (-1 off the skeleton), the smoothed
+    curves (ridges for convex regions, ravines for concave ones) and the returned values."""
+
+    curve: np.ndarray
+    curves: list[Boundary]
+    stats: dict[str, object]
+
+
+@dataclass
 class KindResult:
-    """The three stages of one feature kind."""
+    """The four stages of one feature kind."""
 
     weights: np.ndarray       # stage 1 weight per vertex
     raw_region: np.ndarray    # stage 2 region id per vertex, -1 outside
     raw_stats: dict[str, object]
     smooth: SmoothResult
+    curves: CurveResult
 
     @property
     def raw_regions(self) -> int:
@@ -170,8 +186,23 @@ def smooth_feature_regions(ms: "pymeshlab.MeshSet", **params: float) -> SmoothRe
     return SmoothResult(region.astype(np.int64), boundaries, stats)
 
 
+def feature_curves(ms: "pymeshlab.MeshSet") -> CurveResult:
+    """Apply stage 4 to the current mesh of ``ms`` (its vertex selection = the regions) with
+    default parameters and read the result; nothing selected gives no curve."""
+    m = ms.current_mesh()
+    if not np.any(m.vertex_selection_array()):
+        return CurveResult(np.full(m.vertex_number(), -1, dtype=np.int64), [],
+                           {"curves": 0, "junctions": 0, "total_length": 0.0})
+    source = ms.current_mesh_id()
+    stats = dict(ms.generate_feature_curves_by_skeleton() or {})
+    curves = boundary_polylines(ms.mesh(ms.mesh_number() - 1))  # the same layer format
+    ms.set_current_mesh(source)
+    curve = np.rint(ms.current_mesh().vertex_custom_scalar_attribute_array("featreg_curve"))
+    return CurveResult(curve.astype(np.int64), curves, stats)
+
+
 def run_pipeline(mesh: Path) -> DemoResult:
-    """Load ``mesh`` and run stages 1, 2 and 3 with default parameters for both kinds."""
+    """Load ``mesh`` and run the four stages with default parameters for both kinds."""
     import pymeshlab
 
     import meshlab_featreg
@@ -201,7 +232,8 @@ def run_pipeline(mesh: Path) -> DemoResult:
             raw = np.rint(ms.current_mesh().vertex_custom_scalar_attribute_array(
                 "featreg_raw_region"))
         smooth = smooth_feature_regions(ms)
-        result.kinds[kind] = KindResult(weights, raw.astype(np.int64), raw_stats, smooth)
+        curves = feature_curves(ms)
+        result.kinds[kind] = KindResult(weights, raw.astype(np.int64), raw_stats, smooth, curves)
     return result
 
 
@@ -230,6 +262,8 @@ def write_outputs(result: DemoResult, out: Path, size: int = 600) -> list[Path]:
         for kind, _ in KINDS:
             region = k[kind].raw_region if stage == "raw" else k[kind].smooth.region
             properties[f"{kind}_{stage}_region"] = region.astype(float)
+    for kind, _ in KINDS:
+        properties[f"{kind}_curve"] = k[kind].curves.curve.astype(float)
     ply = out / f"{result.name}_features.ply"
     write_ply(ply, result.vertices, result.faces, properties)
     paths = [ply]
@@ -237,6 +271,11 @@ def write_outputs(result: DemoResult, out: Path, size: int = 600) -> list[Path]:
         obj = out / f"{result.name}_{kind}_boundaries.obj"
         b = k[kind].smooth.boundaries
         write_obj_polylines(obj, [x.points for x in b], [x.closed for x in b])
+        paths.append(obj)
+    for kind, _ in KINDS:
+        obj = out / f"{result.name}_{CURVE_NAMES[kind]}.obj"
+        c = k[kind].curves.curves
+        write_obj_polylines(obj, [x.points for x in c], [x.closed for x in c])
         paths.append(obj)
 
     view = auto_view(result.vertices, result.faces)
@@ -250,11 +289,18 @@ def write_outputs(result: DemoResult, out: Path, size: int = 600) -> list[Path]:
                                  polylines=[p for p, _ in lines],
                                  polyline_colors=[c for _, c in lines], line_width=1.5,
                                  **common))
+    curve_lines = [(c.points, DARK[kind]) for kind, _ in KINDS for c in k[kind].curves.curves]
+    pictures.append(render_image(result.vertices, result.faces, colors,
+                                 polylines=[p for p, _ in curve_lines],
+                                 polyline_colors=[c for _, c in curve_lines], line_width=2.0,
+                                 **common))
     labels = [f"{result.name}: {kind} weight (stage 1)" for kind, _ in KINDS]
     labels.append(f"smooth regions (stage 3) and their boundaries:\n"
                   f"{k['convex'].smooth_regions} convex (red), "
                   f"{k['concave'].smooth_regions} concave (blue)")
-    png = render_grid(out / f"{result.name}_features.png", pictures, columns=3, labels=labels)
+    labels.append(f"feature curves (stage 4):\n{k['convex'].curves.stats['curves']} ridges (red), "
+                  f"{k['concave'].curves.stats['curves']} ravines (blue)")
+    png = render_grid(out / f"{result.name}_features.png", pictures, columns=2, labels=labels)
     paths.append(png)
     return paths
 
@@ -274,16 +320,17 @@ def summary(result: DemoResult) -> list[str]:
             f" -> {r.smooth_regions} smooth "
             f"({count(int(np.count_nonzero(r.smooth.region >= 0)), 'vertex', 'vertices')}, "
             f"{count(len(r.smooth.boundaries), 'boundary curve')}); "
-            f"J {float(s['energy_before']):.4g} -> {float(s['energy_after']):.4g}")
+            f"J {float(s['energy_before']):.4g} -> {float(s['energy_after']):.4g}; "
+            f"{count(int(r.curves.stats['curves']), CURVE_NAMES[kind][:-1])}")
     return lines
 
 
 def main(argv: Sequence[str] | None = None) -> int:
     parser = _Parser(prog="python -m meshlab_featreg.demo",
-                     description="Run the three stages (feature weights, raw feature regions, "
-                                 "smooth feature regions) for convex and concave features of a "
-                                 "mesh; write a PLY file, the boundary curves as OBJ files and "
-                                 "a PNG picture.")
+                     description="Run the four stages (feature weights, raw feature regions, "
+                                 "smooth feature regions, feature curves) for convex and concave "
+                                 "features of a mesh; write a PLY file, the boundaries and curves "
+                                 "as OBJ files and a PNG picture.")
     parser.add_argument("--out", required=True, type=Path, metavar="DIR",
                         help="output folder (created if missing)")
     parser.add_argument("--mesh", type=Path, metavar="FILE",

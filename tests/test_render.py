@@ -240,7 +240,7 @@ def expected_stages(mesh, kind: int):
     return weights, raw, smooth, layer.vertex_matrix().copy(), layer.edge_number(), ms
 
 
-def test_demo_writes_ply_obj_and_png_of_all_three_stages(tmp_path, mesh_file):
+def test_demo_writes_ply_obj_and_png_of_all_four_stages(tmp_path, mesh_file):
     mesh = mesh_file(*bumpy_sphere(5, subdivisions=3), name="bumps").resolve()
     p = run_demo(tmp_path, "--out", "out", "--mesh", str(mesh))
     assert p.returncode == 0, p.stderr
@@ -248,14 +248,15 @@ def test_demo_writes_ply_obj_and_png_of_all_three_stages(tmp_path, mesh_file):
     ply = out / f"{mesh.stem}_features.ply"
     png = out / f"{mesh.stem}_features.png"
     objs = {kind: out / f"{mesh.stem}_{kind}_boundaries.obj" for kind in ("convex", "concave")}
-    for path in (ply, png, *objs.values()):
+    curve_objs = {kind: out / f"{mesh.stem}_{name}.obj" for kind, name in (("convex", "ridges"), ("concave", "ravines"))}
+    for path in (ply, png, *objs.values(), *curve_objs.values()):
         assert path.is_file() and path.name in p.stdout
     summary = [line for line in p.stdout.splitlines() if line.startswith(("convex:", "concave:"))]
     assert len(summary) == 2 and all("raw region" in s and "J " in s for s in summary)
 
     data = read_ply_vertices(ply)
     names = {f"{kind}_{what}" for kind in ("convex", "concave")
-             for what in ("weight", "raw_region", "smooth_region")}
+             for what in ("weight", "raw_region", "smooth_region", "curve")}
     assert names | {"quality"} <= set(data.dtype.names)
     assert np.array_equal(data["quality"], data["convex_weight"])
     for code, kind in ((0, "convex"), (1, "concave")):
@@ -270,8 +271,13 @@ def test_demo_writes_ply_obj_and_png_of_all_three_stages(tmp_path, mesh_file):
         # One "l" line per polyline; together they hold every edge of the layer.
         assert sum(len(line) - 1 for line in lines) == layer_edges
         assert all(0 <= i < len(points) for line in lines for i in line)
+        # Stage 4: the skeleton vertices carry curve ids, inside the smooth regions.
+        curve = data[f"{kind}_curve"]
+        assert (curve >= 0).any() and ((curve < 0) | (smooth >= 0)).all()
+        points, lines = read_obj_polylines(curve_objs[kind])
+        assert len(points) > 0
     with Image.open(png) as im:
-        assert im.format == "PNG" and im.width > 2 * im.height
+        assert im.format == "PNG" and min(im.size) > 1000  # a 2 x 2 grid of 600-pixel pictures
 
 
 def test_demo_copes_with_a_mesh_without_concave_features(tmp_path, mesh_file):
