@@ -115,25 +115,32 @@ class EdgeContour:
         vertices are all kept."""
         p = self.points(vertices)
         ok = np.ones(len(p), dtype=bool) if keep is None else keep[self.inner] & keep[self.outer]
-        out = []
-        for chain, closed in zip(self.chains, self.closed):
-            c = np.asarray(chain, dtype=np.int64)
-            if closed and len(c) > 1:
-                if ok[c].all():
-                    out.append(p[np.append(c, c[0])])
-                    continue
-                c = np.roll(c, -int(np.argmin(ok[c])))  # start at a dropped point: no run wraps
-            run: list[int] = []
-            for i in c:
-                if ok[i]:
-                    run.append(int(i))
-                    continue
-                if len(run) > 1:
-                    out.append(p[run])
-                run = []
+        return kept_runs(p, self.chains, self.closed, ok)
+
+
+def kept_runs(points: np.ndarray, chains, closed, ok: np.ndarray) -> list[np.ndarray]:
+    """Polylines (index chains into ``points``, closed or not) cut where a point is not ``ok``:
+    the runs of two or more kept points, loops that keep every point closed by repeating their
+    first point."""
+    out = []
+    for chain, is_closed in zip(chains, closed):
+        c = np.asarray(chain, dtype=np.int64)
+        if is_closed and len(c) > 1:
+            if ok[c].all():
+                out.append(points[np.append(c, c[0])])
+                continue
+            c = np.roll(c, -int(np.argmin(ok[c])))  # start at a dropped point: no run wraps
+        run: list[int] = []
+        for i in c:
+            if ok[i]:
+                run.append(int(i))
+                continue
             if len(run) > 1:
-                out.append(p[run])
-        return out
+                out.append(points[run])
+            run = []
+        if len(run) > 1:
+            out.append(points[run])
+    return out
 
 
 def face_edges(faces: np.ndarray) -> np.ndarray:

@@ -38,7 +38,8 @@ from meshlab_featreg.render import View, render_grid, render_image
 from render_stage1_gallery import CONCAVE, CONVEX, REGISTRY, REPO, load_mesh
 from render_stage2_gallery import VIEWS as STAGE2_VIEWS, WIDE_MESHES, plural, stack
 from render_stage3_gallery import (REGION, UPPER_PARTS, EdgeContour, chain_segments, cut_along,
-                                   face_edges, layer_contour, quantized, vertex_areas)
+                                   face_edges, kept_runs, layer_contour, quantized,
+                                   vertex_areas)
 
 MESHES = ("lion-head", "mannequin-devil", "man", "bunny00", "fandisk", "anchor_dense", "blade")
 CAD_MESHES = ("fandisk", "rotor", "blade", "anchor_dense", "couplingdown", "fandisk_large")
@@ -242,20 +243,7 @@ def _kept_curves(k: KindCurves, r: MeshCurves, faces_kept: np.ndarray | None
     _, nearest = cKDTree(r.vertices).query(k.points)
     ok = shown[nearest]
     chains, closed = chain_segments(len(k.points), k.edges)
-    out = []
-    for c, loop in zip(chains, closed):
-        c = np.append(c, c[0]) if loop else c
-        run: list[int] = []
-        for i in c:
-            if ok[i]:
-                run.append(int(i))
-                continue
-            if len(run) > 1:
-                out.append(k.points[run])
-            run = []
-        if len(run) > 1:
-            out.append(k.points[run])
-    return out
+    return kept_runs(k.points, chains, closed, ok)
 
 
 def shown_faces(r: MeshCurves) -> np.ndarray | None:
