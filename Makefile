@@ -7,7 +7,7 @@ PY := $(VENV)/bin/python
 BUILD := build
 MESHLAB_SRC_DIR = $(shell $(PYTHON) scripts/fetch_meshlab_headers.py)
 
-.PHONY: setup system-deps venv headers meshes build install meshlab-plugin test test-core test-python demo bench clean
+.PHONY: setup system-deps venv headers meshes build install meshlab-plugin test test-core test-python gui-test demo bench clean
 
 ## setup: everything the project needs, into .venv (Debian packages too when run as root)
 setup: system-deps venv headers meshes install
@@ -43,14 +43,21 @@ meshlab-plugin: headers
 	cmake --build $(BUILD)/float
 	mkdir -p dist/meshlab-desktop && cp $(BUILD)/float/libfilter_featreg.so dist/meshlab-desktop/
 
-## test: set up everything, then run the C++ unit tests and the pytest suite
-test: setup build test-core test-python
+## test: set up everything, then run the C++ unit tests, the pytest suite and the GUI test
+test: setup build test-core test-python gui-test
+	@if [ -f out/gui/SKIPPED ]; then cat out/gui/SKIPPED; fi
 
 test-core:
 	cd $(BUILD)/double && ctest --output-on-failure --no-tests=error
 
 test-python:
 	FEATREG_FLOAT_PLUGIN=$(CURDIR)/dist/meshlab-desktop/libfilter_featreg.so $(VENV)/bin/pytest -q tests
+
+## gui-test: the filters in the real MeshLab 2025.07 desktop program (Debian sid root in
+## .cache/gui-root, Xvfb); screenshots in out/gui. GUI_DOCS=docs/images also refreshes the
+## README's screenshots. Skipped (with the reason) when not root or without debootstrap, never in CI.
+gui-test: install meshlab-plugin meshes
+	bash tests/gui/run.sh $(if $(GUI_DOCS),--docs $(GUI_DOCS))
 
 ## demo: the four stages (both kinds) on a sample mesh; writes out/demo/*.ply, *.obj and a PNG picture
 demo: setup

@@ -16,19 +16,28 @@ declare -A probe=(
   [libgtest-dev]=/usr/lib/x86_64-linux-gnu/cmake/GTest/GTestConfig.cmake
   [xz-utils]=/usr/bin/xz
 )
+# Only for the GUI test (make gui-test), which builds a Debian sid root with MeshLab desktop and
+# so runs as root anyway: installed when this script runs as root, not required otherwise.
+declare -A optional=(
+  [debootstrap]=/usr/sbin/debootstrap
+)
 missing=()
 for pkg in "${!probe[@]}"; do
   [ -e "${probe[$pkg]}" ] || missing+=("$pkg")
 done
 # python3 -m venv needs ensurepip (Debian splits it into python3-venv).
 if ! python3 -c 'import ensurepip' >/dev/null 2>&1; then missing+=(python3-venv); fi
-[ ${#missing[@]} -eq 0 ] && exit 0
 
 if [ "$(id -u)" -ne 0 ]; then
+  [ ${#missing[@]} -eq 0 ] && exit 0
   echo "meshlab-featreg needs these Debian packages: ${missing[*]}" >&2
   echo "install them with: sudo apt-get install ${missing[*]}" >&2
   exit 1
 fi
+for pkg in "${!optional[@]}"; do
+  [ -e "${optional[$pkg]}" ] || missing+=("$pkg")
+done
+[ ${#missing[@]} -eq 0 ] && exit 0
 echo "installing: ${missing[*]}" >&2
 export DEBIAN_FRONTEND=noninteractive
 apt-get update -qq

@@ -1,0 +1,501 @@
+#!/usr/bin/env python3
+"""End-to-end test of the plugin in the real MeshLab 2025.07 desktop program.
+
+MeshLab runs under Xvfb inside a Debian sid root (scripts/gui_root.sh); this script runs on the
+host with the project's .venv (pymeshlab and the double plugin give the expected results). Run it
+with ``make gui-test``, which mounts the root and sets FEATREG_GUI_ROOT.
+
+What it checks, each part in a MeshLab session of its own:
+
+1. menu + chain: the Filters > Quality Measure and Computations submenu, read off the screen,
+   lists exactly the filters of FILTERS among its "Feature Regions" entries; each filter's dialog
+   names its pymeshlab filter; stages 1-4 applied with their default parameters, the mesh
+   exported after each (PLY: quality, vertex flags, custom attributes) equals the same chain in
+   pymeshlab (quality within float precision, the same selection); the new layers show in the
+   layer panel.
+2. script: a .mlx filter script run through Filters > Show current filter script > Open Script
+   and Apply Script gives what pymeshlab's replay of the same file gives (the package's shipped
+   scripts when there are any, otherwise one saved by pymeshlab).
+3. point cloud, 4. missing inputs: each filter on a point cloud, and stages on a mesh without
+   their input (no quality, no selection), show MeshLab's "Filter Failure" dialog with the
+   plugin's message (the message pymeshlab raises for the same input), and MeshLab keeps
+   running and answers afterwards.
+
+Screenshots, MeshLab's logs and the exported meshes go to --out (default out/gui).
+"""
+from __future__ import annotations
+
+import argparse
+import json
+import difflib
+import os
+import shutil
+import signal
+import subprocess
+import tempfile
+import sys
+import time
+import traceback
+import xml.etree.ElementTree as ET
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+
+HERE = Path(__file__).resolve().parent
+REPO = HERE.parent.parent
+sys.path.insert(0, str(HERE))
+
+import pymeshlab  # noqa: E402
+
+import meshlab_featreg  # noqa: E402
+from meshlab_featreg.io import write_ply  # noqa: E402
+from meshlab_gui import FILTERS_MENU, MeshLab, MeshLabError  # noqa: E402
+from ply import read_vertices, selection  # noqa: E402
+from screen import RUN_DIR, Chroot, Processes, Screen, find_text, normalise, wait_for  # noqa: E402
+
+
+@dataclass(frozen=True)
+class Filter:
+    menu: str  # MeshLab's menu text (the filterName that .mlx scripts store)
+    name: str  # the pymeshlab name
+
+
+#: The filters this suite registers: the one list the test checks MeshLab's menu against.
+FILTERS = [
+    Filter("Feature Regions 1: Feature Weights by Hinge Angle", "compute_scalar_feature_weights_by_hinge_angle"),
+    Filter("Feature Regions 2: Raw Feature Regions (Level-Set Active Contour)", "compute_selection_raw_feature_regions"),
+    Filter("Feature Regions 3: Smooth Feature Regions (Boundary Active Contour)", "compute_selection_smooth_feature_regions"),
+    Filter("Feature Regions 4: Feature Curves by Skeleton", "generate_feature_curves_by_skeleton"),
+]
+STAGE1, STAGE2, STAGE3, STAGE4 = FILTERS[:4]
+#: Stages 1-4 in pipeline order, applied one by one.
+CHAIN = [STAGE1, STAGE2, STAGE3, STAGE4]
+#: Menu entries of this suite start with this; any other such entry is a filter the test lacks.
+PREFIX = "Feature Regions"
+SUBMENU = "Quality Measure and Computations"
+MENU_PATH = [FILTERS_MENU, SUBMENU]
+
+#: Stages applied to a triangle mesh that lacks their input, in one session: (filter, why).
+MISSING_INPUT_STEPS = [
+    (STAGE2, "no quality"),
+    (STAGE3, "no selection"),
+    (STAGE4, "no quality"),
+    (STAGE1, None),  # gives quality, not a selection
+    (STAGE4, "no selection"),
+]
+
+PLUGIN = REPO / "dist" / "meshlab-desktop" / "libfilter_featreg.so"
+PLUGIN_FOLDER = ".local/share/VCG/MeshLab_64bit_fp/MeshLabExtraPlugins/2025.07"
+SHIPPED_SCRIPTS = REPO / "meshlab_featreg" / "scripts"
+#: Screenshots worth showing in the README (copied by --docs).
+DOC_SHOTS = ["gui_menu.png", "gui_dialog.png", "gui_result.png", "gui_curves.png", "gui_script.png",
+             "gui_error.png"]
+
+ZOOM_STEPS = 2
+QUALITY_TOL = dict(rtol=1e-6, atol=1e-6)  # float precision of values of order 1
+ATTRIBUTE_TOL = dict(rtol=1e-5, atol=1e-5)
+
+
+# -- the expected results: pymeshlab with the double plugin -----------------------------------
+
+class Reference:
+    """The same steps in pymeshlab, on the same file."""
+
+    def __init__(self, mesh: Path):
+        meshlab_featreg.load()
+        self.ms = pymeshlab.MeshSet()
+        self.ms.load_new_mesh(str(mesh))
+
+    def apply(self, f: Filter) -> str | None:
+        """Applies f with its defaults; returns the plugin's error message, or None."""
+        try:
+            self.ms.apply_filter(f.name)
+            return None
+        except pymeshlab.PyMeshLabException as e:
+            text = str(e)
+            return text.split("Details:", 1)[1].strip() if "Details:" in text else text
+
+    def layer_labels(self) -> list[str]:
+        return [self.ms.mesh(i).label() for i in range(self.ms.mesh_number())]
+
+
+def expected_errors(mesh: Path, steps: list[Filter]) -> list[str | None]:
+    """The plugin's error message (None: success) for each step applied in turn to one mesh in
+    pymeshlab. In a child process: a failed filter may leave pymeshlab's heap damaged."""
+    p = subprocess.run([sys.executable, "-P", __file__, "--expected-errors", str(mesh),
+                        *[f.name for f in steps]], capture_output=True, text=True, timeout=300,
+                       cwd=tempfile.gettempdir())
+    lines = [ln for ln in p.stdout.splitlines() if ln.startswith("{")]
+    if not lines:
+        raise RuntimeError(f"the pymeshlab reference run failed ({p.returncode}): {p.stderr[-2000:]}")
+    return json.loads(lines[-1])["errors"]
+
+
+def _print_expected_errors(mesh: str, names: list[str]) -> int:
+    by_name = {f.name: f for f in FILTERS}
+    ref = Reference(Path(mesh))
+    errors = [ref.apply(by_name[n]) for n in names]
+    print(json.dumps({"errors": errors}), flush=True)
+    os._exit(0)  # no MeshSet destructor
+
+
+def snapshot_of(m: pymeshlab.Mesh, attributes: list[str]) -> dict[str, np.ndarray]:
+    snap = {"positions": m.vertex_matrix().copy(), "quality": m.vertex_scalar_array().copy(),
+            "selection": m.vertex_selection_array().copy()}
+    for a in attributes:
+        snap[a] = m.vertex_custom_scalar_attribute_array(a).copy()
+    return snap
+
+
+def compare_export(ply: Path, ref: dict[str, np.ndarray], attributes: list[str], what: str) -> str:
+    """Checks MeshLab's export against pymeshlab's mesh; returns a one-line summary."""
+    v = read_vertices(ply)
+    pos = np.stack([v["x"], v["y"], v["z"]], axis=1)
+    if len(pos) != len(ref["positions"]):
+        raise AssertionError(f"{what}: {len(pos)} vertices exported, pymeshlab has {len(ref['positions'])}")
+    if not np.array_equal(pos, ref["positions"].astype(np.float32)):
+        raise AssertionError(f"{what}: vertex positions (and so their order) differ from pymeshlab's")
+    if "quality" not in v:
+        raise AssertionError(f"{what}: the export has no vertex quality")
+    dq = np.abs(v["quality"] - ref["quality"])
+    if not np.allclose(v["quality"], ref["quality"], **QUALITY_TOL):
+        raise AssertionError(f"{what}: quality differs from pymeshlab's by up to {dq.max():.3g}")
+    sel = selection(v)
+    if not np.array_equal(sel, ref["selection"]):
+        n = int((sel != ref["selection"]).sum())
+        raise AssertionError(f"{what}: the selection differs from pymeshlab's at {n} vertices "
+                             f"({int(sel.sum())} selected in MeshLab, {int(ref['selection'].sum())} in pymeshlab)")
+    worst = []
+    for a in attributes:
+        if a not in v:
+            raise AssertionError(f"{what}: attribute {a} ticked but not exported")
+        if not np.allclose(v[a], ref[a], **ATTRIBUTE_TOL):
+            raise AssertionError(f"{what}: attribute {a} differs from pymeshlab's by up to "
+                                 f"{np.abs(v[a] - ref[a]).max():.3g}")
+        worst.append(float(np.abs(v[a] - ref[a]).max()))
+    return (f"{len(pos)} vertices, {int(sel.sum())} selected, quality max |diff| {dq.max():.2g}, "
+            f"{len(attributes)} attributes max |diff| {max(worst, default=0):.2g}")
+
+
+def coverage(expected: str, shown: str) -> float:
+    """The fraction of `expected` that appears, in order, in `shown` (both normalised)."""
+    a, b = normalise(expected), normalise(shown)
+    blocks = difflib.SequenceMatcher(None, a, b, autojunk=False).get_matching_blocks()
+    return sum(bl.size for bl in blocks) / max(1, len(a))
+
+
+# -- the run ------------------------------------------------------------------------------
+
+@dataclass
+class Part:
+    name: str
+    ok: bool = False
+    seconds: float = 0.0
+    notes: list[str] = field(default_factory=list)
+    error: str = ""
+
+
+class GuiTest:
+    def __init__(self, root: Path, out: Path, mesh: Path):
+        self.root = root
+        self.out = out
+        self.mesh_source = mesh
+        self.parts: list[Part] = []
+        self.procs = Processes()
+        self.chroot = Chroot(root, {})
+        self.home = f"{RUN_DIR}/home"
+        self.run_dir = self.chroot.host(RUN_DIR)
+        self.session: MeshLab | None = None
+
+    # set-up ---------------------------------------------------------------------------------
+
+    def prepare(self) -> None:
+        if not PLUGIN.is_file():
+            raise SystemExit(f"{PLUGIN} missing: run 'make meshlab-plugin'")
+        shutil.rmtree(self.run_dir, ignore_errors=True)
+        (self.run_dir / "xdg").mkdir(parents=True, mode=0o700)
+        plugins = self.chroot.host(f"{self.home}/{PLUGIN_FOLDER}")
+        plugins.mkdir(parents=True)
+        shutil.copy2(PLUGIN, plugins / PLUGIN.name)
+        self.out.mkdir(parents=True, exist_ok=True)
+        for old in self.out.glob("*"):
+            if old.is_file():
+                old.unlink()
+        # Coordinates rounded to float first, so that MeshLab (float) and pymeshlab (double)
+        # start from exactly the same numbers.
+        ms = pymeshlab.MeshSet()
+        ms.load_new_mesh(str(self.mesh_source))
+        m = ms.current_mesh()
+        v = m.vertex_matrix().astype(np.float32).astype(np.float64)
+        self.mesh = self.run_dir / "mesh.ply"
+        self.cloud = self.run_dir / "cloud.ply"
+        write_ply(self.mesh, v, m.face_matrix())
+        write_ply(self.cloud, v)
+
+    def in_root(self, host_path: Path) -> str:
+        return "/" + str(host_path.relative_to(self.root))
+
+    def start(self, name: str, mesh: Path) -> MeshLab:
+        self.session = MeshLab(self.screen, self.procs, self.in_root(mesh), name, self.home)
+        return self.session
+
+    def stop(self) -> None:
+        if self.session is not None:
+            self.session.close()
+            shutil.copy2(self.session.log_path, self.out / self.session.log_path.name)
+            self.session = None
+
+    def shot(self, name: str, box=None) -> Path:
+        assert self.session is not None
+        return self.session.save_screenshot(self.out / name, box)
+
+    def part(self, name: str, fn) -> None:
+        p = Part(name)
+        self.parts.append(p)
+        t0 = time.time()
+        print(f"[gui test] {name} ...", flush=True)
+        try:
+            fn(p)
+            p.ok = True
+        except Exception as e:  # a failed check or a GUI that did not do what was expected
+            p.error = f"{type(e).__name__}: {e}"
+            print(traceback.format_exc(), file=sys.stderr)
+            if self.session is not None:
+                try:
+                    self.shot(f"failed_{name.replace(' ', '_')}.png")
+                except Exception:
+                    pass
+        finally:
+            self.stop()
+            p.seconds = time.time() - t0
+        status = "ok" if p.ok else "FAILED"
+        print(f"[gui test] {name}: {status} ({p.seconds:.1f} s)", flush=True)
+        for n in p.notes:
+            print(f"[gui test]   {n}", flush=True)
+        if p.error:
+            print(f"[gui test]   {p.error}", flush=True)
+
+    # parts ----------------------------------------------------------------------------------
+
+    def menu_and_chain(self, p: Part) -> None:
+        ml = self.start("chain", self.mesh)
+        ml.zoom(ZOOM_STEPS)  # the mesh fills the 3D view in the screenshots
+        popups, lines = ml.open_menu(MENU_PATH)
+        ours = [ln.text for ln in lines if normalise(ln.text).startswith(normalise(PREFIX))]
+        missing = [f.menu for f in FILTERS if find_text(lines, f.menu, 0.95) is None]
+        unknown = [t for t in ours if max(_sim(t, f.menu) for f in FILTERS) < 0.95]
+        box = _union([w.box for w in popups] + [(0, 0, 420, 24)], margin=12, limit=self.screen.size)
+        self.shot("gui_menu.png", box)
+        ml.close_menus()
+        if missing:
+            raise AssertionError(f"not in {' > '.join(MENU_PATH)}: {missing} (read: {[ln.text for ln in lines]})")
+        if unknown:
+            raise AssertionError(f"{' > '.join(MENU_PATH)} shows filters that the test does not list: {unknown}")
+        p.notes.append(f"{' > '.join(MENU_PATH)} lists the {len(FILTERS)} filters ({len(lines)} entries read)")
+
+        ref = Reference(self.mesh)
+        for i, f in enumerate(CHAIN, 1):
+            dialog = ml.filter_dialog(MENU_PATH, f.menu)
+            text = ml.read(dialog, lines=True)
+            if find_text(text, f.name, 0.95) is None:
+                raise AssertionError(f"the dialog of {f.menu!r} does not name {f.name}")
+            if i == 1:
+                self.shot("gui_dialog.png", _union([dialog.box], 8, self.screen.size))
+            outcome, box = ml.apply_dialog(dialog, f.menu)
+            if outcome != "applied":
+                msg = " ".join(w.text for w in ml.read(box, lines=True))
+                raise AssertionError(f"{f.menu} failed in MeshLab: {msg}")
+            ml.close_dialog(dialog)
+            error = ref.apply(f)
+            if error:
+                raise AssertionError(f"{f.name} failed in pymeshlab: {error}")
+            ply = self.run_dir / f"chain_stage{i}.ply"
+            attributes = ml.export(self.in_root(ply))
+            summary = compare_export(ply, snapshot_of(ref.ms.current_mesh(), attributes), attributes,
+                                     f"after stage {i}")
+            shutil.copy2(ply, self.out / ply.name)
+            p.notes.append(f"stage {i} = pymeshlab: {summary}")
+            if f is STAGE3:
+                self.shot("gui_result.png")  # the smooth regions: selected faces in red
+        self.shot("gui_curves.png")
+        # The layers that stages 3 and 4 added: MeshLab's info bar gives the current layer's
+        # vertex count and, in brackets, that of all layers. (The layer panel cannot tell the new
+        # layers apart by name: it shows each label up to its last dot, see the README.)
+        total = sum(ref.ms.mesh(i).vertex_number() for i in range(ref.ms.mesh_number()))
+        current = ref.ms.current_mesh().vertex_number()
+        shown = ml.vertex_counts()
+        if shown != (current, total):
+            raise AssertionError(f"MeshLab's info bar shows {shown} vertices (current layer, all layers); "
+                                 f"pymeshlab has {(current, total)} in {ref.ms.mesh_number()} layers")
+        p.notes.append(f"{ref.ms.mesh_number()} layers with {total} vertices in all, as in pymeshlab")
+
+    def scripts(self) -> list[Path]:
+        shipped = sorted(SHIPPED_SCRIPTS.glob("*.mlx"))
+        if shipped:
+            return shipped
+        # No shipped script yet: one saved by pymeshlab, with non-default parameters.
+        ms = pymeshlab.MeshSet()
+        meshlab_featreg.load()
+        ms.load_new_mesh(str(self.mesh))
+        ms.apply_filter(STAGE1.name, feature_kind=1)
+        ms.apply_filter(STAGE2.name, threshold=0.35)
+        ms.apply_filter(STAGE3.name, alpha=0.3)
+        ms.apply_filter(STAGE4.name, omega=0.8)
+        path = self.run_dir / "pymeshlab_chain.mlx"
+        ms.save_filter_script(str(path))
+        return [path]
+
+    def script(self, p: Part, mlx: Path) -> None:
+        local = self.run_dir / mlx.name
+        if mlx.resolve() != local.resolve():
+            shutil.copy2(mlx, local)
+        names = [f.get("name") for f in ET.parse(local).getroot().iter("filter")]
+        ml = self.start(f"script_{mlx.stem}", self.mesh)
+        ml.click_menu_item([FILTERS_MENU], "Show current filter script")
+        dialog = ml.wait_window("Dialog")
+        ml.screen.click(ml.button(dialog, "Open").center)
+        ml.open_dialog_file("Open Filter Script File", self.in_root(local))
+        time.sleep(0.5)
+        listed = ml.read(dialog, lines=True)
+        absent = [n for n in dict.fromkeys(names) if find_text(listed, n, 0.9) is None]
+        if absent:
+            raise AssertionError(f"the script dialog does not list {absent} (read: {[ln.text for ln in listed]})")
+        self.shot(f"gui_script_{mlx.stem}.png", _union([dialog.box], 8, self.screen.size))
+        since = len(ml.log())
+        ml.screen.click(ml.button(dialog, "Apply").center)
+
+        def done():
+            if not ml.alive():
+                raise MeshLabError(f"MeshLab exited (code {ml.proc.returncode}) running {mlx.name}")
+            box = ml.window_named("Filter Failure")
+            if box:
+                raise AssertionError(f"{mlx.name} failed in MeshLab: "
+                                     + " ".join(w.text for w in ml.read(box, lines=True)))
+            ran = [ln for ln in ml.log()[since:] if ln.startswith("Re-Applied filter")]
+            return len(ran) >= len(names)
+        wait_for(done, 600, f"the {len(names)} filters of {mlx.name}")
+        ml.wait_gone(dialog)
+        ref = Reference(self.mesh)
+        ref.ms.load_filter_script(str(local))
+        ref.ms.apply_filter_script()
+        ply = self.run_dir / f"script_{mlx.stem}.ply"
+        attributes = ml.export(self.in_root(ply))
+        summary = compare_export(ply, snapshot_of(ref.ms.current_mesh(), attributes), attributes,
+                                 f"after {mlx.name}")
+        shutil.copy2(ply, self.out / ply.name)
+        p.notes.append(f"{mlx.name} ({len(names)} filters{', shipped' if mlx.parent == SHIPPED_SCRIPTS else ', saved by pymeshlab'}) = pymeshlab: {summary}")
+
+    def bad_input(self, p: Part, name: str, mesh: Path, steps: list[tuple[Filter, str | None]]) -> None:
+        """Applies the steps; where pymeshlab raises, MeshLab must show the same message in its
+        failure dialog and stay responsive; where pymeshlab succeeds, MeshLab must too."""
+        ml = self.start(name, mesh)
+        expected_all = expected_errors(mesh, [f for f, _ in steps])
+        for (f, why), expected in zip(steps, expected_all):
+            if (expected is None) != (why is None):
+                raise AssertionError(f"{f.name} on {name} ({why}): pymeshlab "
+                                     + ("succeeded" if expected is None else f"failed: {expected}"))
+            dialog = ml.filter_dialog(MENU_PATH, f.menu)
+            outcome, box = ml.apply_dialog(dialog, f.menu)
+            if expected is None:
+                if outcome != "applied":
+                    raise AssertionError(f"{f.menu} failed in MeshLab on {name}")
+                ml.close_dialog(dialog)
+                continue
+            if outcome != "failed":
+                raise AssertionError(f"{f.menu} on {name} ({why}) did not fail in MeshLab")
+            shown = " ".join(w.text for w in ml.read(box, lines=True))
+            c = coverage(expected, shown)
+            if c < 0.9:
+                raise AssertionError(f"{f.menu} on {name}: the failure dialog shows {shown!r}, "
+                                     f"not the plugin's message {expected!r} ({c:.0%} of it)")
+            if not self.out.joinpath("gui_error.png").exists():
+                self.shot("gui_error.png", _union([box.box, dialog.box], 8, self.screen.size))
+            ml.dismiss(box)
+            ml.close_dialog(dialog)
+            ml.check_responsive()
+            p.notes.append(f"{f.menu.split(':')[0]} ({why}): failure dialog with the plugin's message "
+                           f"({c:.0%} read), MeshLab responsive")
+
+    # driver ---------------------------------------------------------------------------------
+
+    def run(self) -> bool:
+        self.prepare()
+        t0 = time.time()
+        try:
+            self.screen = Screen(self.chroot, self.procs)
+            self.part("menu and chain", self.menu_and_chain)
+            for mlx in self.scripts():
+                self.part(f"script {mlx.name}", lambda p, m=mlx: self.script(p, m))
+            self.part("point cloud", lambda p: self.bad_input(
+                p, "point_cloud", self.cloud, [(f, "point cloud") for f in FILTERS]))
+            self.part("missing inputs", lambda p: self.bad_input(
+                p, "missing_inputs", self.mesh, MISSING_INPUT_STEPS))
+        finally:
+            self.stop()
+            self.procs.close()
+        total = time.time() - t0
+        ok = all(p.ok for p in self.parts)
+        with open(self.out / "report.txt", "w") as rep:
+            for p in self.parts:
+                rep.write(f"{p.name}: {'ok' if p.ok else 'FAILED'} ({p.seconds:.1f} s)\n")
+                for n in p.notes:
+                    rep.write(f"  {n}\n")
+                if p.error:
+                    rep.write(f"  {p.error}\n")
+            rep.write(f"total {total:.1f} s (OCR {self.screen.ocr_seconds:.1f} s)\n")
+        print(f"[gui test] {'passed' if ok else 'FAILED'}: {sum(p.ok for p in self.parts)}/{len(self.parts)} "
+              f"parts in {total:.0f} s (OCR {self.screen.ocr_seconds:.0f} s); screenshots and report in {self.out}")
+        return ok
+
+
+def _sim(a: str, b: str) -> float:
+    return difflib.SequenceMatcher(None, normalise(a), normalise(b)).ratio()
+
+
+def _union(boxes, margin: int, limit) -> tuple[int, int, int, int]:
+    x0 = max(0, min(b[0] for b in boxes) - margin)
+    y0 = max(0, min(b[1] for b in boxes) - margin)
+    x1 = min(limit[0], max(b[2] for b in boxes) + margin)
+    y1 = min(limit[1], max(b[3] for b in boxes) + margin)
+    return (x0, y0, x1, y1)
+
+
+def main() -> int:
+    if len(sys.argv) > 2 and sys.argv[1] == "--expected-errors":
+        return _print_expected_errors(sys.argv[2], sys.argv[3:])
+    ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    ap.add_argument("--out", type=Path, default=REPO / "out" / "gui")
+    ap.add_argument("--mesh", type=Path, default=REPO / "sample_meshes" / "registry" / "lion-head.off")
+    ap.add_argument("--docs", type=Path, help="copy the README's screenshots here when the test passes")
+    args = ap.parse_args()
+    # SIGTERM (e.g. from the root's run wrapper or a timeout) unwinds like Ctrl-C, so that every
+    # MeshLab and the X server are stopped by the finally blocks.
+    signal.signal(signal.SIGTERM, lambda *_: sys.exit(143))
+    root = os.environ.get("FEATREG_GUI_ROOT")
+    if not root:
+        print("FEATREG_GUI_ROOT is not set: run this through 'make gui-test'", file=sys.stderr)
+        return 2
+    if not args.mesh.is_file():
+        print(f"{args.mesh} missing: run 'make meshes'", file=sys.stderr)
+        return 2
+    names = {f.name for f in FILTERS}
+    if names != set(meshlab_featreg.FILTERS):
+        print(f"the test's FILTERS {sorted(names)} differ from meshlab_featreg.FILTERS "
+              f"{sorted(meshlab_featreg.FILTERS)}: extend the test", file=sys.stderr)
+        return 1
+    test = GuiTest(Path(root), args.out.resolve(), args.mesh)
+    ok = test.run()
+    if ok and args.docs:
+        args.docs.mkdir(parents=True, exist_ok=True)
+        script_shots = sorted(args.out.glob("gui_script_*.png"))
+        if script_shots:
+            shutil.copy2(script_shots[0], args.out / "gui_script.png")
+        for name in DOC_SHOTS:
+            shutil.copy2(args.out / name, args.docs / name)
+        print(f"[gui test] copied {', '.join(DOC_SHOTS)} to {args.docs}")
+    return 0 if ok else 1
+
+
+if __name__ == "__main__":
+    sys.exit(main())
