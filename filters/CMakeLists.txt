@@ -79,6 +79,7 @@ if(FEATREG_PLUGIN)
   add_library(filter_featreg MODULE
     plugin/filter_featreg.h
     plugin/filter_featreg.cpp
+    plugin/all_stages.cpp
     plugin/mesh_arrays.cpp
     plugin/stage1_feature_weights.cpp
     plugin/stage2_raw_regions.cpp

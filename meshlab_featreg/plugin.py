@@ -14,6 +14,7 @@ FILTERS = (
     "compute_selection_raw_feature_regions",
     "compute_selection_smooth_feature_regions",
     "generate_feature_curves_by_skeleton",
+    "compute_feature_regions_and_curves",  # all four stages, both kinds
 )
 
 _loaded: Path | None = None

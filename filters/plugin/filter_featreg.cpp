@@ -8,7 +8,7 @@
 
 FilterFeatRegPlugin::FilterFeatRegPlugin()
 {
-    typeList = {FP_FEATURE_WEIGHTS, FP_RAW_REGIONS, FP_SMOOTH_REGIONS, FP_FEATURE_CURVES};
+    typeList = {FP_FEATURE_WEIGHTS, FP_RAW_REGIONS, FP_SMOOTH_REGIONS, FP_FEATURE_CURVES, FP_ALL_STAGES};
     for (ActionIDType t : types()) actionList.push_back(new QAction(filterName(t), this));
 }
 
@@ -21,6 +21,7 @@ QString FilterFeatRegPlugin::filterName(ActionIDType f) const
     case FP_RAW_REGIONS: return "Feature Regions 2: Raw Feature Regions (Level-Set Active Contour)";
     case FP_SMOOTH_REGIONS: return "Feature Regions 3: Smooth Feature Regions (Boundary Active Contour)";
     case FP_FEATURE_CURVES: return "Feature Regions 4: Feature Curves by Skeleton";
+    case FP_ALL_STAGES: return "Feature Regions: All Stages, Convex and Concave";
     default: assert(0); return QString();
     }
 }
@@ -32,6 +33,7 @@ QString FilterFeatRegPlugin::pythonFilterName(ActionIDType f) const
     case FP_RAW_REGIONS: return "compute_selection_raw_feature_regions";
     case FP_SMOOTH_REGIONS: return "compute_selection_smooth_feature_regions";
     case FP_FEATURE_CURVES: return "generate_feature_curves_by_skeleton";
+    case FP_ALL_STAGES: return "compute_feature_regions_and_curves";
     default: assert(0); return QString();
     }
 }
@@ -43,13 +45,17 @@ QString FilterFeatRegPlugin::filterInfo(ActionIDType f) const
     case FP_RAW_REGIONS: return featreg::stage2::info();
     case FP_SMOOTH_REGIONS: return featreg::stage3::info();
     case FP_FEATURE_CURVES: return featreg::stage4::info();
+    case FP_ALL_STAGES: return featreg::all_stages::info();
     default: assert(0); return QString();
     }
 }
 
-FilterPlugin::FilterClass FilterFeatRegPlugin::getClass(const QAction*) const
+FilterPlugin::FilterClass FilterFeatRegPlugin::getClass(const QAction* a) const
 {
     // One class for all stages so that they sit together in Filters > Quality Measure and Computations.
+    // The all-stages filter colours the mesh: VertexColoring also makes MeshLab redraw the colours
+    // (its postCondition must stay MM_NONE because it adds layers) and lists it under Color too.
+    if (ID(a) == FP_ALL_STAGES) return FilterPlugin::FilterClass(FilterPlugin::Quality | FilterPlugin::VertexColoring);
     return FilterPlugin::Quality;
 }
 
@@ -66,6 +72,7 @@ int FilterFeatRegPlugin::postCondition(const QAction* a) const
     case FP_RAW_REGIONS: return MeshModel::MM_VERTFLAGSELECT | MeshModel::MM_FACEFLAGSELECT;
     case FP_SMOOTH_REGIONS: return MeshModel::MM_NONE;  // it adds a layer
     case FP_FEATURE_CURVES: return MeshModel::MM_NONE;  // it adds a layer
+    case FP_ALL_STAGES: return MeshModel::MM_NONE;      // it adds layers
     default: return MeshModel::MM_ALL;
     }
 }
@@ -77,6 +84,7 @@ RichParameterList FilterFeatRegPlugin::initParameterList(const QAction* a, const
     case FP_RAW_REGIONS: return featreg::stage2::parameters();
     case FP_SMOOTH_REGIONS: return featreg::stage3::parameters();
     case FP_FEATURE_CURVES: return featreg::stage4::parameters();
+    case FP_ALL_STAGES: return featreg::all_stages::parameters();
     default: return RichParameterList();
     }
 }
@@ -93,6 +101,7 @@ std::map<std::string, QVariant> FilterFeatRegPlugin::applyFilter(
         case FP_RAW_REGIONS: return featreg::stage2::apply(*mm, par, cb, *this);
         case FP_SMOOTH_REGIONS: return featreg::stage3::apply(md, *mm, par, cb, *this);
         case FP_FEATURE_CURVES: return featreg::stage4::apply(md, *mm, par, cb, *this);
+        case FP_ALL_STAGES: return featreg::all_stages::apply(md, *mm, par, cb, *this);
         default: wrongActionCalled(action);
         }
     } catch (const MLException&) {

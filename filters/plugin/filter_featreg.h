@@ -14,7 +14,7 @@ class FilterFeatRegPlugin : public QObject, public FilterPlugin
 
 public:
     // Filter ids. The menu texts (filterName) are stored in .mlx scripts: never rename them.
-    enum { FP_FEATURE_WEIGHTS, FP_RAW_REGIONS, FP_SMOOTH_REGIONS, FP_FEATURE_CURVES };
+    enum { FP_FEATURE_WEIGHTS, FP_RAW_REGIONS, FP_SMOOTH_REGIONS, FP_FEATURE_CURVES, FP_ALL_STAGES };
 
     FilterFeatRegPlugin();
     using FilterPlugin::filterInfo;

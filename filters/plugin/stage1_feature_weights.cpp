@@ -44,16 +44,23 @@ RichParameterList parameters()
     return p;
 }
 
-FilterResult apply(MeshModel& mm, const RichParameterList& par, vcg::CallBackPos* cb,
-                   const MeshLabPluginLogger& logger)
+FeatureWeightsOptions options(const RichParameterList& par)
 {
-    const int kind = par.getEnum("feature_kind");
     const int norm = par.getEnum("normalization");
-    if (kind < 0 || kind > 1) throw MLException("feature_kind must be 0 (convex) or 1 (concave).");
     if (norm < 0 || norm > 1) throw MLException("normalization must be 0 (radians) or 1 (robust scale).");
     FeatureWeightsOptions opt;
     opt.normalization = static_cast<WeightNormalization>(norm);
     opt.percentile = par.getFloat("percentile");
+    return opt;
+}
+
+FilterResult apply(MeshModel& mm, const RichParameterList& par, vcg::CallBackPos* cb,
+                   const MeshLabPluginLogger& logger)
+{
+    const int kind = par.getEnum("feature_kind");
+    if (kind < 0 || kind > 1) throw MLException("feature_kind must be 0 (convex) or 1 (concave).");
+    const FeatureWeightsOptions opt = options(par);
+    const int norm = static_cast<int>(opt.normalization);
 
     CMeshO& m = mm.cm;
     progress(cb, 0, "Feature weights: reading the mesh");

@@ -68,8 +68,7 @@ RichParameterList parameters()
     return p;
 }
 
-FilterResult apply(MeshModel& mm, const RichParameterList& par, vcg::CallBackPos* cb,
-                   const MeshLabPluginLogger& logger)
+RawRegionOptions options(const RichParameterList& par)
 {
     RawRegionOptions o;
     o.T = par.getFloat("threshold");
@@ -80,7 +79,13 @@ FilterResult apply(MeshModel& mm, const RichParameterList& par, vcg::CallBackPos
     o.max_iterations = par.getInt("max_iterations");
     o.min_region_area = par.getFloat("min_region_percent") / 100.0;
     o.max_hole_area = par.getFloat("max_hole_percent") / 100.0;
+    return o;
+}
 
+FilterResult apply(MeshModel& mm, const RichParameterList& par, vcg::CallBackPos* cb,
+                   const MeshLabPluginLogger& logger)
+{
+    const RawRegionOptions o = options(par);
     CMeshO& m = mm.cm;
     if (!mm.hasDataMask(MeshModel::MM_VERTQUALITY))
         throw MLException("The mesh has no vertex quality, which this stage reads as the feature "

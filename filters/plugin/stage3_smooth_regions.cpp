@@ -42,8 +42,6 @@ RichParameterList parameters()
     return p;
 }
 
-namespace {
-
 // The loops as polylines: each point at t * inside vertex + (1 - t) * outside vertex.
 std::vector<Polyline> loop_polylines(const MeshArrays& a, const std::vector<ContourLoop>& loops)
 {
@@ -60,15 +58,19 @@ std::vector<Polyline> loop_polylines(const MeshArrays& a, const std::vector<Cont
     return lines;
 }
 
-}  // namespace
-
-FilterResult apply(MeshDocument& md, MeshModel& mm, const RichParameterList& par, vcg::CallBackPos* cb,
-                   const MeshLabPluginLogger& logger)
+SmoothRegionOptions options(const RichParameterList& par)
 {
     SmoothRegionOptions o;
     o.alpha = par.getFloat("alpha");
     o.max_rounds = par.getInt("max_rounds");
     o.window = par.getInt("window");
+    return o;
+}
+
+FilterResult apply(MeshDocument& md, MeshModel& mm, const RichParameterList& par, vcg::CallBackPos* cb,
+                   const MeshLabPluginLogger& logger)
+{
+    const SmoothRegionOptions o = options(par);
 
     CMeshO& m = mm.cm;
     progress(cb, 0, "Smooth regions: reading the mesh");

@@ -51,8 +51,6 @@ RichParameterList parameters()
     return p;
 }
 
-namespace {
-
 // The curves as polylines with their index as id.
 std::vector<Polyline> curve_polylines(const std::vector<FeatureCurve>& curves)
 {
@@ -61,16 +59,25 @@ std::vector<Polyline> curve_polylines(const std::vector<FeatureCurve>& curves)
     return lines;
 }
 
-}  // namespace
+vcg::Color4b curve_colour(int kind)
+{
+    return kind == 1 ? vcg::Color4b(30, 60, 220, 255) : vcg::Color4b(220, 30, 30, 255);
+}
 
-FilterResult apply(MeshDocument& md, MeshModel& mm, const RichParameterList& par, vcg::CallBackPos* cb,
-                   const MeshLabPluginLogger& logger)
+FeatureCurveOptions options(const RichParameterList& par)
 {
     FeatureCurveOptions o;
     o.omega = par.getFloat("omega");
     o.min_spur_length = par.getFloat("min_spur_length");
     o.spur_width_factor = par.getFloat("spur_width_factor");
     o.smoothing_iterations = par.getInt("smoothing_iterations");
+    return o;
+}
+
+FilterResult apply(MeshDocument& md, MeshModel& mm, const RichParameterList& par, vcg::CallBackPos* cb,
+                   const MeshLabPluginLogger& logger)
+{
+    const FeatureCurveOptions o = options(par);
 
     CMeshO& m = mm.cm;
     if (!mm.hasDataMask(MeshModel::MM_VERTQUALITY))
@@ -111,7 +118,7 @@ FilterResult apply(MeshDocument& md, MeshModel& mm, const RichParameterList& par
         if (skeleton[i]) m.vert[a.vertex[i]].SetS();
     write_vertex_attribute(m, a, attr::kCurve, curve);
     write_vertex_attribute(m, a, attr::kSkeletonWeight, fc.skeleton_weight);
-    const vcg::Color4b colour = kind == 1 ? vcg::Color4b(30, 60, 220, 255) : vcg::Color4b(220, 30, 30, 255);
+    const vcg::Color4b colour = curve_colour(kind);
     add_polyline_layer(md, mm.label() + (kind == 1 ? " ravines" : " ridges"), curve_polylines(fc.curves),
                        attr::kCurve, &colour);
 

@@ -14,7 +14,11 @@
 
 #include <QVariant>
 
+#include "../core/feature_curves.h"
+#include "../core/feature_weights.h"
 #include "../core/mesh_topology.h"
+#include "../core/raw_regions.h"
+#include "../core/smooth_regions.h"
 #include "mesh_arrays.h"
 
 namespace featreg {
@@ -33,6 +37,13 @@ inline constexpr const char* kSmoothRegion = "featreg_smooth_region";  // region
 inline constexpr const char* kRegion = "featreg_region";               // on polyline layers
 inline constexpr const char* kCurve = "featreg_curve";                 // curve id, -1 off the skeleton
 inline constexpr const char* kSkeletonWeight = "featreg_skeleton_weight";  // k of Eq. 20
+// Written by the all-stages filter, one per kind (the stage filters write the names above).
+inline constexpr const char* kConvexRawRegion = "featreg_convex_raw_region";
+inline constexpr const char* kConcaveRawRegion = "featreg_concave_raw_region";
+inline constexpr const char* kConvexRegion = "featreg_convex_region";
+inline constexpr const char* kConcaveRegion = "featreg_concave_region";
+inline constexpr const char* kConvexCurve = "featreg_convex_curve";
+inline constexpr const char* kConcaveCurve = "featreg_concave_curve";
 }  // namespace attr
 
 // Reports progress through MeshLab's callback, which may be null.
@@ -41,9 +52,12 @@ inline void progress(vcg::CallBackPos* cb, int percent, const char* what)
     if (cb) cb(percent, what);
 }
 
+// Each stage: its help text, its parameters, the core options read from them (MLException for an
+// invalid choice; the core checks the ranges), and the filter itself.
 namespace stage1 {
 QString info();
 RichParameterList parameters();
+FeatureWeightsOptions options(const RichParameterList& par);
 FilterResult apply(MeshModel& mm, const RichParameterList& par, vcg::CallBackPos* cb,
                    const MeshLabPluginLogger& logger);
 }  // namespace stage1
@@ -51,6 +65,7 @@ FilterResult apply(MeshModel& mm, const RichParameterList& par, vcg::CallBackPos
 namespace stage2 {
 QString info();
 RichParameterList parameters();
+RawRegionOptions options(const RichParameterList& par);
 FilterResult apply(MeshModel& mm, const RichParameterList& par, vcg::CallBackPos* cb,
                    const MeshLabPluginLogger& logger);
 }  // namespace stage2
@@ -58,6 +73,9 @@ FilterResult apply(MeshModel& mm, const RichParameterList& par, vcg::CallBackPos
 namespace stage3 {
 QString info();
 RichParameterList parameters();
+SmoothRegionOptions options(const RichParameterList& par);
+// The contour loops as polylines: point i at t_i v_i + (1 - t_i) w_i, the region id as id.
+std::vector<Polyline> loop_polylines(const MeshArrays& a, const std::vector<ContourLoop>& loops);
 FilterResult apply(MeshDocument& md, MeshModel& mm, const RichParameterList& par, vcg::CallBackPos* cb,
                    const MeshLabPluginLogger& logger);
 }  // namespace stage3
@@ -65,14 +83,31 @@ FilterResult apply(MeshDocument& md, MeshModel& mm, const RichParameterList& par
 namespace stage4 {
 QString info();
 RichParameterList parameters();
+FeatureCurveOptions options(const RichParameterList& par);
+// The curves as polylines with their index as id; the layer colour of ridges (0) and ravines (1).
+std::vector<Polyline> curve_polylines(const std::vector<FeatureCurve>& curves);
+vcg::Color4b curve_colour(int kind);
 FilterResult apply(MeshDocument& md, MeshModel& mm, const RichParameterList& par, vcg::CallBackPos* cb,
                    const MeshLabPluginLogger& logger);
 }  // namespace stage4
+
+// The all-stages filter: stages 1-4 for convex and concave features with one parameter set and a
+// preset of the paper's Table 2 (all_stages.cpp).
+namespace all_stages {
+QString info();
+RichParameterList parameters();
+FilterResult apply(MeshDocument& md, MeshModel& mm, const RichParameterList& par, vcg::CallBackPos* cb,
+                   const MeshLabPluginLogger& logger);
+}  // namespace all_stages
 
 // The selected regions: the connected parts of the vertex selection, numbered by decreasing area
 // (-1 outside). Throws MLException naming `what_for` when nothing is selected.
 std::vector<int> selected_regions(const CMeshO& m, const MeshArrays& a, const EdgeTopology& topo,
                                   const char* what_for, int& regions);
+
+// The same for a selection given as one flag per compact vertex (empty selection: no region).
+std::vector<int> selection_regions(const MeshArrays& a, const EdgeTopology& topo,
+                                   const std::vector<std::uint8_t>& selected, int& regions);
 
 // Selection helpers shared by the stages that output regions: vertex selection = `selected`
 // (one flag per compact vertex), faces selected when their three vertices are.

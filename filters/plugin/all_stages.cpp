@@ -1,0 +1,299 @@
+// Glue of the all-stages filter: stages 1-4 (filters/core/feature_weights.h, raw_regions.h,
+// smooth_regions.h, feature_curves.h) for convex and concave features in one filter, with the
+// parameters of the paper's Table 2 as presets. It computes exactly what the chain of the four
+// stage filters computes for each kind (stage 1 with that kind, then stages 2, 3 and 4 with the
+// same parameters): the regions passed from stage to stage are the connected parts of the previous
+// stage's selection, as when the stages chain through the vertex selection, and the feature
+// weights are read at the precision of vertex quality. Only the outputs differ: one attribute per
+// kind, vertex colours as in the paper's Fig. 8 and the layers of both kinds.
+#include <common/mlexception.h>
+#include <vcg/complex/allocate.h>
+
+#include <algorithm>
+#include <array>
+#include <chrono>
+#include <cmath>
+#include <functional>
+
+#include "../core/mesh_checks.h"
+#include "stages.h"
+
+namespace featreg::all_stages {
+namespace {
+
+// One row of Table 2. The order is the order of the "preset" choice; kCustom follows the rows.
+struct Preset {
+    const char* name;
+    double T, lambda1, lambda2, nu, dt, alpha, omega;
+};
+constexpr std::array<Preset, 4> kPresets = {{
+    {"Buddha head", 0.4, 1.0, 1.0, 2.0, 0.1, 0.2, 0.9},
+    {"Venus", 0.6, 1.0, 1.0, 4.5, 0.1, 0.25, 0.9},
+    {"Female", 0.4, 1.0, 1.0, 2.0, 0.1, 0.15, 0.9},
+    {"Male", 0.4, 1.0, 1.0, 2.0, 0.1, 0.15, 0.9},
+}};
+constexpr int kCustom = static_cast<int>(kPresets.size());
+
+enum Kinds { kBoth = 0, kConvexOnly = 1, kConcaveOnly = 2 };
+
+// Fig. 8's colours: red convex regions, blue concave ones; purple where a vertex is in both.
+const vcg::Color4b kNeutral(200, 200, 200, 255), kConvexColour(220, 45, 40, 255),
+    kConcaveColour(50, 95, 220, 255), kBothColour(150, 60, 175, 255);
+const vcg::Color4b kBoundaryColour[2] = {vcg::Color4b(110, 0, 0, 255), vcg::Color4b(0, 20, 100, 255)};
+
+// A Table 2 value that the user set differs from both the field's default and the preset's value:
+// the preset would silently override the user's choice, so this is refused.
+void check_not_overridden(const char* name, double given, double field_default, double preset_value,
+                          const Preset& preset)
+{
+    auto same = [](double x, double y) { return std::abs(x - y) <= 1e-6 * std::max(1.0, std::abs(y)); };
+    if (same(given, field_default) || same(given, preset_value)) return;
+    throw MLException(QString("The preset \"%1\" sets %2 = %3, but %2 = %4 was given. Choose the preset "
+                              "\"Custom\" (preset=%5 in pymeshlab) to use your own values, or leave %2 "
+                              "at its default.")
+                          .arg(preset.name)
+                          .arg(name)
+                          .arg(preset_value)
+                          .arg(given)
+                          .arg(kCustom));
+}
+
+// The vertex graph of stage 2 from an edge topology that is already built.
+VertexGraph vertex_graph(int nv, const EdgeTopology& topo)
+{
+    VertexGraph g;
+    g.adjacency = build_vertex_adjacency(nv, topo);
+    g.border.assign(nv, 0);
+    for (size_t e = 0; e < topo.edge_face_count.size(); ++e)
+        if (topo.edge_face_count[e] == 1) g.border[topo.edge_vertices[2 * e]] = g.border[topo.edge_vertices[2 * e + 1]] = 1;
+    return g;
+}
+
+double seconds_since(std::chrono::steady_clock::time_point t0)
+{
+    return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+}
+
+}  // namespace
+
+QString info()
+{
+    return "The whole feature-region pipeline in one filter (paper §4-6): feature weights from hinge "
+           "angles (stage 1), raw feature regions by a level-set active contour (stage 2), smooth feature "
+           "regions by a boundary active contour (stage 3) and feature curves by skeletons (stage 4), for "
+           "<b>convex</b> and <b>concave</b> features with one parameter set. The result for each kind is "
+           "the one the four stage filters give when applied one after the other with the same values."
+           "<br>The <b>preset</b> chooses a row of the paper's Table 2 (T, lambda1, lambda2, nu, dt, alpha, "
+           "omega): Buddha head (the defaults), Venus, Female or Male; with \"Custom\" the values below are "
+           "used. With a preset, a Table 2 value changed from its default is refused (choose Custom)."
+           "<br>Writes: vertex <b>colour</b> as the paper's Fig. 8 (red convex regions, blue concave, purple "
+           "in both, light grey elsewhere); vertex and face <b>selection</b> = the smooth regions of both "
+           "kinds; vertex <b>quality</b> = the feature weight of the first kind computed; custom vertex "
+           "attributes <i>featreg_convex_weight</i>, <i>featreg_concave_weight</i>, "
+           "<i>featreg_convex_raw_region</i>, <i>featreg_concave_raw_region</i>, <i>featreg_convex_region</i>, "
+           "<i>featreg_concave_region</i> (region ids, -1 outside), <i>featreg_convex_curve</i> and "
+           "<i>featreg_concave_curve</i> (curve ids of the skeleton vertices, -1 elsewhere); two new "
+           "layers per kind: \"&lt;mesh&gt; convex boundaries\" (smooth region boundaries) and "
+           "\"&lt;mesh&gt; ridges\", \"&lt;mesh&gt; concave boundaries\" and \"&lt;mesh&gt; ravines\". The "
+           "source mesh stays current. Returns per kind (prefix convex_ or concave_): raw_regions, "
+           "regions, loops, curves, junctions, energy_before, energy_after; the parameters used; and the "
+           "seconds spent in each stage.";
+}
+
+RichParameterList parameters()
+{
+    RichParameterList p;
+    QStringList presets;
+    for (const Preset& r : kPresets) presets << QString("%1 (Table 2)").arg(r.name);
+    presets << "Custom (the values below)";
+    p.addParam(RichEnum("preset", kCustom, presets, "Preset (Table 2)",
+                        "A row of the paper's Table 2 sets T, lambda1, lambda2, nu, dt, alpha and omega "
+                        "(Buddha head: the paper's defaults, also the defaults of the fields below; Venus: "
+                        "higher T and nu, only the strongest features of a detailed surface; Female and "
+                        "Male: smaller alpha, boundaries closer to the raw regions). Custom (default) uses "
+                        "the values below."));
+    p.addParam(RichEnum("feature_kinds", kBoth,
+                        {"Convex and concave", "Convex only (ridges)", "Concave only (ravines)"},
+                        "Feature kinds", "Which kinds of features to extract."));
+    for (const RichParameter& r : stage1::parameters())
+        if (r.name() != "feature_kind") p.addParam(r);
+    p.join(stage2::parameters());
+    p.join(stage3::parameters());
+    p.join(stage4::parameters());
+    return p;
+}
+
+FilterResult apply(MeshDocument& md, MeshModel& mm, const RichParameterList& par, vcg::CallBackPos* cb,
+                   const MeshLabPluginLogger& logger)
+{
+    const int preset = par.getEnum("preset");
+    const int kinds = par.getEnum("feature_kinds");
+    if (preset < 0 || preset > kCustom)
+        throw MLException(QString("preset must be 0-%1 (Buddha head, Venus, Female, Male, Custom).").arg(kCustom));
+    if (kinds < 0 || kinds > 2)
+        throw MLException("feature_kinds must be 0 (convex and concave), 1 (convex only) or 2 (concave only).");
+    const FeatureWeightsOptions o1 = stage1::options(par);
+    RawRegionOptions o2 = stage2::options(par);
+    SmoothRegionOptions o3 = stage3::options(par);
+    FeatureCurveOptions o4 = stage4::options(par);
+    if (preset != kCustom) {
+        const Preset& row = kPresets[preset];
+        const RawRegionOptions d2;
+        const SmoothRegionOptions d3;
+        const FeatureCurveOptions d4;
+        check_not_overridden("threshold", o2.T, d2.T, row.T, row);
+        check_not_overridden("lambda1", o2.lambda1, d2.lambda1, row.lambda1, row);
+        check_not_overridden("lambda2", o2.lambda2, d2.lambda2, row.lambda2, row);
+        check_not_overridden("nu", o2.nu, d2.nu, row.nu, row);
+        check_not_overridden("dt", o2.dt, d2.dt, row.dt, row);
+        check_not_overridden("alpha", o3.alpha, d3.alpha, row.alpha, row);
+        check_not_overridden("omega", o4.omega, d4.omega, row.omega, row);
+        o2.T = row.T;
+        o2.lambda1 = row.lambda1;
+        o2.lambda2 = row.lambda2;
+        o2.nu = row.nu;
+        o2.dt = row.dt;
+        o3.alpha = row.alpha;
+        o4.omega = row.omega;
+    }
+    std::vector<int> run;
+    if (kinds != kConcaveOnly) run.push_back(0);
+    if (kinds != kConvexOnly) run.push_back(1);
+    static const char* kKindName[2] = {"convex", "concave"};
+
+    CMeshO& m = mm.cm;
+    FilterResult out;
+    progress(cb, 0, "Feature regions: reading and checking the mesh");
+    const MeshArrays a = read_mesh_arrays(m);
+    const int nv = static_cast<int>(a.vertex.size());
+    auto t0 = std::chrono::steady_clock::now();
+    const FeatureWeights w = compute_feature_weights(a.V, a.F, o1);  // checks the mesh: InputError
+    double time_weights = seconds_since(t0);
+    t0 = std::chrono::steady_clock::now();
+    const EdgeTopology topo = check_triangle_mesh(a.V, a.F);
+    const VertexGraph graph = vertex_graph(nv, topo);
+    time_weights += seconds_since(t0);
+    double time_raw = 0, time_smooth = 0, time_curves = 0;
+
+    logger.log("Feature regions: preset %s; T %g, lambda1 %g, lambda2 %g, nu %g, dt %g, alpha %g, omega %g",
+               preset == kCustom ? "Custom" : kPresets[preset].name, o2.T, o2.lambda1, o2.lambda2, o2.nu, o2.dt,
+               o3.alpha, o4.omega);
+
+    std::vector<std::uint8_t> in_region[2] = {std::vector<std::uint8_t>(nv, 0), std::vector<std::uint8_t>(nv, 0)};
+    std::vector<std::uint8_t> union_selection(nv, 0);
+    for (size_t k = 0; k < run.size(); ++k) {
+        const int kind = run[k];
+        const QString name = kKindName[kind];
+        // Progress: 5% for the weights, then an equal share per kind (stage 2: 30%, 3: 45%, 4: 25%).
+        const double share = 95.0 / run.size(), base = 5 + k * share;
+        auto part = [&](double from, double to) {
+            return [cb, from, to, base, share](int pc, const char* what) {
+                progress(cb, static_cast<int>(base + share * (from + (to - from) * pc / 100.0)), what);
+            };
+        };
+        // Stage 2 and 4 read the weights from quality, at its precision.
+        std::vector<double> u0(nv);
+        const std::vector<double>& wk = kind == 0 ? w.convex : w.concave;
+        for (int i = 0; i < nv; ++i) u0[i] = static_cast<Scalarm>(wk[i]);
+
+        std::vector<double> raw_id(nv, -1), smooth_id(nv, -1), curve_id(nv, -1);
+        std::vector<Polyline> boundaries, curves;
+        int raw_regions = 0, regions = 0, curve_count = 0, junctions = 0;
+        double energy_before = 0, energy_after = 0;
+        const auto [lo, hi] = std::minmax_element(u0.begin(), u0.end());
+        if (*lo == *hi) {
+            logger.log("Feature regions (%s): every %s weight is %g, so there is no %s feature.",
+                       qUtf8Printable(name), qUtf8Printable(name), *lo, qUtf8Printable(name));
+        } else {
+            t0 = std::chrono::steady_clock::now();
+            const RawRegions r = compute_raw_regions(a.V, a.F, graph, u0, o2, part(0, 0.3));
+            std::vector<std::uint8_t> raw_sel(nv);
+            for (int i = 0; i < nv; ++i) raw_sel[i] = r.region[i] >= 0;
+            const std::vector<int> raw = selection_regions(a, topo, raw_sel, raw_regions);
+            for (int i = 0; i < nv; ++i) raw_id[i] = r.region[i];
+            time_raw += seconds_since(t0);
+            if (!r.converged)
+                logger.log("Feature regions (%s): the level set did NOT converge in %d iterations (raise the "
+                           "iteration cap).", qUtf8Printable(name), r.iterations);
+            if (raw_regions == 0) {
+                logger.log("Feature regions (%s): no raw region (%s weights above T = %g: %d vertices).",
+                           qUtf8Printable(name), qUtf8Printable(name), o2.T, r.candidates);
+            } else {
+                t0 = std::chrono::steady_clock::now();
+                const SmoothRegions s = compute_smooth_regions(a.V, a.F, topo, raw, o3, part(0.3, 0.75));
+                boundaries = stage3::loop_polylines(a, s.loops);
+                energy_before = s.energy_before;
+                energy_after = s.energy_after;
+                for (int i = 0; i < nv; ++i) {
+                    in_region[kind][i] = s.region[i] >= 0;
+                    smooth_id[i] = s.region[i];
+                }
+                const std::vector<int> smooth = selection_regions(a, topo, in_region[kind], regions);
+                time_smooth += seconds_since(t0);
+
+                t0 = std::chrono::steady_clock::now();
+                if (regions > 0) {
+                    const FeatureCurves fc = compute_feature_curves(a.V, a.F, topo, smooth, u0, o4, part(0.75, 1));
+                    curves = stage4::curve_polylines(fc.curves);
+                    for (int i = 0; i < nv; ++i) curve_id[i] = fc.curve[i];
+                    curve_count = static_cast<int>(fc.curves.size());
+                    junctions = fc.junctions;
+                }
+                time_curves += seconds_since(t0);
+            }
+        }
+        write_vertex_attribute(m, a, kind == 0 ? attr::kConvexRawRegion : attr::kConcaveRawRegion, raw_id);
+        write_vertex_attribute(m, a, kind == 0 ? attr::kConvexRegion : attr::kConcaveRegion, smooth_id);
+        write_vertex_attribute(m, a, kind == 0 ? attr::kConvexCurve : attr::kConcaveCurve, curve_id);
+        add_polyline_layer(md, mm.label() + " " + name + " boundaries", boundaries, attr::kRegion,
+                           &kBoundaryColour[kind]);
+        const vcg::Color4b colour = stage4::curve_colour(kind);
+        add_polyline_layer(md, mm.label() + (kind == 0 ? " ridges" : " ravines"), curves, attr::kCurve, &colour);
+        logger.log("Feature regions (%s): %d raw regions -> %d smooth regions (%zu boundaries, J %.6g -> %.6g), "
+                   "%d %s",
+                   qUtf8Printable(name), raw_regions, regions, boundaries.size(), energy_before, energy_after,
+                   curve_count, kind == 0 ? "ridges" : "ravines");
+        const std::string prefix = kind == 0 ? "convex_" : "concave_";
+        out[prefix + "raw_regions"] = QVariant(raw_regions);
+        out[prefix + "regions"] = QVariant(regions);
+        out[prefix + "loops"] = QVariant(static_cast<int>(boundaries.size()));
+        out[prefix + "curves"] = QVariant(curve_count);
+        out[prefix + "junctions"] = QVariant(junctions);
+        out[prefix + "energy_before"] = QVariant(energy_before);
+        out[prefix + "energy_after"] = QVariant(energy_after);
+    }
+
+    // Quality, the stage-1 attributes and the kind marker as stage 1 of the first kind leaves them,
+    // so that running a single stage filter afterwards works on this kind.
+    progress(cb, 99, "Feature regions: writing colours, selection and attributes");
+    mm.updateDataMask(MeshModel::MM_VERTQUALITY | MeshModel::MM_VERTCOLOR);
+    write_vertex_quality(m, a, run[0] == 0 ? w.convex : w.concave);
+    write_vertex_attribute(m, a, attr::kConvexWeight, w.convex);
+    write_vertex_attribute(m, a, attr::kConcaveWeight, w.concave);
+    vcg::tri::Allocator<CMeshO>::GetPerMeshAttribute<int>(m, attr::kFeatureKind)() = run[0];
+    for (int i = 0; i < nv; ++i) {
+        const bool cx = in_region[0][i], cc = in_region[1][i];
+        m.vert[a.vertex[i]].C() = cx && cc ? kBothColour : cx ? kConvexColour : cc ? kConcaveColour : kNeutral;
+        union_selection[i] = cx || cc;
+    }
+    write_vertex_and_face_selection(m, a, union_selection);
+
+    out["threshold"] = QVariant(o2.T);
+    out["lambda1"] = QVariant(o2.lambda1);
+    out["lambda2"] = QVariant(o2.lambda2);
+    out["nu"] = QVariant(o2.nu);
+    out["dt"] = QVariant(o2.dt);
+    out["alpha"] = QVariant(o3.alpha);
+    out["omega"] = QVariant(o4.omega);
+    out["seconds_weights"] = QVariant(time_weights);
+    out["seconds_raw_regions"] = QVariant(time_raw);
+    out["seconds_smooth_regions"] = QVariant(time_smooth);
+    out["seconds_curves"] = QVariant(time_curves);
+    logger.log("Feature regions: %.3f s (weights %.3f, raw regions %.3f, smooth regions %.3f, curves %.3f)",
+               time_weights + time_raw + time_smooth + time_curves, time_weights, time_raw, time_smooth,
+               time_curves);
+    progress(cb, 100, "Feature regions: done");
+    return out;
+}
+
+}  // namespace featreg::all_stages

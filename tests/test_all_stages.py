@@ -1,0 +1,200 @@
+"""The all-stages filter compute_feature_regions_and_curves: the same result as the chain of the
+four stage filters (as the shipped .mlx scripts run it), the presets of Table 2, known answers on
+bumps and dents, Fig. 8's colours, invariance, and bad input in child processes."""
+from __future__ import annotations
+
+import numpy as np
+import pymeshlab
+import pytest
+from conftest import load, registry_mesh, run_isolated
+from synthetic import bumpy_sphere, cube, fibonacci_directions
+
+from meshlab_featreg.filter_scripts import SHIPPED_SCRIPTS, chain_steps, shipped_script
+from meshlab_featreg.presets import PRESET_ORDER, PRESETS
+
+ALL = "compute_feature_regions_and_curves"
+CUSTOM = len(PRESET_ORDER)
+RED, BLUE, PURPLE, GREY = (220, 45, 40), (50, 95, 220), (150, 60, 175), (200, 200, 200)
+
+
+def _mesh_set(vertices, faces) -> pymeshlab.MeshSet:
+    ms = pymeshlab.MeshSet()
+    ms.add_mesh(pymeshlab.Mesh(vertices, faces))
+    return ms
+
+
+def _attr(ms: pymeshlab.MeshSet, name: str, mesh_id: int = 0) -> np.ndarray:
+    return np.rint(ms.mesh(mesh_id).vertex_custom_scalar_attribute_array(name)).astype(int)
+
+
+def _layers(ms: pymeshlab.MeshSet) -> list[np.ndarray]:
+    return [ms.mesh(i).vertex_matrix().copy() if ms.mesh(i).vertex_number() else np.zeros((0, 3))
+            for i in range(1, ms.mesh_number())]
+
+
+@pytest.mark.parametrize("script", list(SHIPPED_SCRIPTS))
+def test_shipped_script_matches_all_stages_filter(script):
+    """Replaying a shipped script (eight stage filters) gives the layers, regions and curves of
+    the all-stages filter with the script's preset."""
+    mesh = registry_mesh("lion-head")
+    chain = load(mesh)
+    chain.load_filter_script(str(shipped_script(script)))
+    chain.apply_filter_script()
+    whole = load(mesh)
+    r = whole.apply_filter(ALL, preset=PRESET_ORDER.index(SHIPPED_SCRIPTS[script]))
+
+    assert chain.mesh_number() == whole.mesh_number() == 5
+    for got, expected in zip(_layers(whole), _layers(chain)):
+        assert got.shape == expected.shape and np.array_equal(got, expected)
+    # The chain leaves the concave stage attributes; the filter has one per kind.
+    assert np.array_equal(_attr(whole, "featreg_concave_raw_region"), _attr(chain, "featreg_raw_region"))
+    assert np.array_equal(_attr(whole, "featreg_concave_region"), _attr(chain, "featreg_smooth_region"))
+    assert np.array_equal(_attr(whole, "featreg_concave_curve"), _attr(chain, "featreg_curve"))
+    assert r["convex_regions"] > 5 and r["concave_regions"] > 5 and r["convex_curves"] > 5
+    # Convex regions: ids on the boundary layer equal the region ids of the filter's attribute.
+    convex_ids = set(np.unique(_attr(whole, "featreg_convex_region"))) - {-1}
+    assert set(np.unique(np.rint(whole.mesh(1).vertex_scalar_array()).astype(int))) == convex_ids
+
+
+def test_shipped_scripts_hold_their_presets():
+    """Each script's Table 2 values are its preset's, the rest the filters' defaults."""
+    import xml.etree.ElementTree as ET
+
+    for script, preset in SHIPPED_SCRIPTS.items():
+        filters = ET.parse(shipped_script(script)).getroot().findall("filter")
+        steps = chain_steps(preset)
+        assert len(filters) == len(steps) == 8
+        for flt, (_, params) in zip(filters, steps):
+            values = {p.get("name"): float(p.get("value")) for p in flt.iter("Param")}
+            for name, value in params.items():
+                assert values[name] == pytest.approx(value, rel=1e-6), (script, name)
+
+
+@pytest.mark.parametrize("index, name", list(enumerate(PRESET_ORDER)))
+def test_presets_are_table_2(index, name):
+    ms = _mesh_set(*bumpy_sphere(4, subdivisions=4))
+    r = ms.apply_filter(ALL, preset=index)
+    for param, value in PRESETS[name].items():
+        assert r[param] == pytest.approx(value, rel=1e-6), param
+
+
+def test_custom_preset_uses_given_values():
+    ms = _mesh_set(*bumpy_sphere(4, subdivisions=4))
+    r = ms.apply_filter(ALL, preset=CUSTOM, threshold=0.5, alpha=0.3, omega=0.7)
+    assert (r["threshold"], r["alpha"], r["omega"]) == pytest.approx((0.5, 0.3, 0.7), rel=1e-6)
+
+
+@pytest.mark.parametrize("k", [3, 6])
+def test_k_bumps_give_k_convex_regions_each_with_a_ridge(k):
+    v, f = bumpy_sphere(k)
+    ms = _mesh_set(v, f)
+    r = ms.apply_filter(ALL)
+    assert r["convex_regions"] == k
+    region = _attr(ms, "featreg_convex_region")
+    # The vertex nearest each bump's top is inside a region, and the k tops are in k regions.
+    tops = [int(np.argmax(v @ d)) for d in fibonacci_directions(k)]
+    assert all(region[t] >= 0 for t in tops) and len({region[t] for t in tops}) == k
+    curve = _attr(ms, "featreg_convex_curve")
+    assert r["convex_curves"] >= k
+    assert len({region[i] for i in np.flatnonzero(curve >= 0)}) == k  # every region has a curve
+
+
+def test_dents_give_concave_regions():
+    k = 4
+    v, f = bumpy_sphere(k, height=-0.25)
+    ms = _mesh_set(v, f)
+    r = ms.apply_filter(ALL)
+    assert r["concave_regions"] == k
+    region = _attr(ms, "featreg_concave_region")
+    bottoms = [int(np.argmin(np.linalg.norm(v - d, axis=1) + 10 * (np.linalg.norm(v, axis=1))))
+               for d in fibonacci_directions(k)]
+    assert len({region[b] for b in bottoms} - {-1}) == k
+
+
+def test_colours_selection_and_layers():
+    ms = _mesh_set(*bumpy_sphere(5))
+    ms.apply_filter(ALL)
+    m = ms.current_mesh()
+    assert ms.current_mesh_id() == 0
+    convex = _attr(ms, "featreg_convex_region") >= 0
+    concave = _attr(ms, "featreg_concave_region") >= 0
+    assert convex.any() and concave.any()
+    rgb = np.rint(m.vertex_color_matrix()[:, :3] * 255).astype(int)
+    expected = np.where((convex & concave)[:, None], PURPLE,
+                        np.where(convex[:, None], RED, np.where(concave[:, None], BLUE, GREY)))
+    assert np.array_equal(rgb, expected)
+    assert np.array_equal(m.vertex_selection_array(), convex | concave)
+    labels = [ms.mesh(i).label() for i in range(1, ms.mesh_number())]
+    assert [s.split(" ", 1)[1] if " " in s else s for s in labels] == \
+        ["convex boundaries", "ridges", "concave boundaries", "ravines"]
+    # Quality = the convex weights, as stage 1 of the first kind leaves it.
+    assert m.vertex_scalar_array() == pytest.approx(
+        m.vertex_custom_scalar_attribute_array("featreg_convex_weight"))
+
+
+def test_one_kind_only():
+    ms = _mesh_set(*bumpy_sphere(3))
+    r = ms.apply_filter(ALL, feature_kinds=2)
+    assert ms.mesh_number() == 3 and "ravines" in ms.mesh(2).label()
+    assert "convex_regions" not in r and r["concave_regions"] > 0
+
+
+def test_convex_polytope_has_no_concave_feature():
+    """A subdivided cube: convex regions along the edges, and no concave region, not an error."""
+    ms = _mesh_set(*cube(6))
+    r = ms.apply_filter(ALL)
+    assert r["convex_regions"] >= 1 and r["concave_raw_regions"] == 0 and r["concave_regions"] == 0
+    assert ms.mesh_number() == 5 and ms.mesh(3).vertex_number() == 0  # empty concave layers
+    assert (_attr(ms, "featreg_concave_region") == -1).all()
+
+
+def _partition(labels: np.ndarray) -> set[frozenset[int]]:
+    return {frozenset(np.flatnonzero(labels == r).tolist()) for r in np.unique(labels) if r >= 0}
+
+
+def test_invariant_under_scaling_rotation_and_reordering():
+    v, f = bumpy_sphere(5)
+    ms = _mesh_set(v, f)
+    ms.apply_filter(ALL)
+    base = {k: _partition(_attr(ms, f"featreg_{k}_region")) for k in ("convex", "concave")}
+
+    rng = np.random.default_rng(3)
+    q, _ = np.linalg.qr(rng.normal(size=(3, 3)))
+    q *= np.sign(np.linalg.det(q))  # a rotation, not a reflection
+    perm = rng.permutation(len(v))
+    inverse = np.argsort(perm)
+    moved = _mesh_set((7.5 * v @ q.T)[perm], inverse[f])
+    moved.apply_filter(ALL)
+    for k in ("convex", "concave"):
+        labels = _attr(moved, f"featreg_{k}_region")[inverse]  # back to the original order
+        assert _partition(labels) == base[k], k
+
+
+@pytest.mark.parametrize("params, expected", [
+    (dict(preset=1, alpha=0.3), 'preset "Venus" sets alpha = 0.25'),
+    (dict(preset=0, threshold=0.55), "threshold"),
+    (dict(alpha=1.5), "alpha must be in [0, 1]"),
+    (dict(omega=-0.1), "omega must be in [0, 1]"),
+    (dict(dt=0.0), "dt must be > 0"),
+])
+def test_bad_parameters_are_refused(mesh_file, params, expected):
+    run = run_isolated(mesh_file(*bumpy_sphere(3, subdivisions=3)), ALL, **params)
+    assert run.returncode == 0, run.stderr[-2000:]
+    assert run.error and expected in run.error, (run.error, run.result)
+
+
+@pytest.mark.parametrize("params", [dict(preset=9), dict(feature_kinds=3)])
+def test_out_of_range_choices_are_refused(mesh_file, params):
+    run = run_isolated(mesh_file(*bumpy_sphere(3, subdivisions=3)), ALL, **params)
+    assert run.returncode == 0, run.stderr[-2000:]
+    assert run.error, run.result
+
+
+def test_point_cloud_and_empty_mesh_are_refused(mesh_file):
+    v, _ = bumpy_sphere(3, subdivisions=2)
+    cloud = run_isolated(mesh_file(v, None), ALL)
+    assert cloud.returncode == 0, cloud.stderr[-2000:]
+    assert cloud.error and "no faces" in cloud.error.lower()
+    empty = run_isolated(None, ALL)
+    assert empty.returncode == 0, empty.stderr[-2000:]
+    assert empty.error and "empty" in empty.error.lower()
