@@ -6,8 +6,13 @@ bunny sample, the last step restricted to the longest edges so that the size is 
 percent), times each stage and ``compute_scalar_by_discrete_curvature_per_vertex`` on the same
 mesh in the same process, and prints both times and their ratio (the targets in the issues are
 ratios: stage 1 at most 0.2x, stage 2 at most 0.5x,
-stage 3 and 4 at most 1x). Times are the median of ``--repeat`` runs, through pymeshlab's
-``apply_filter`` for both sides.
+stage 3 and 4 at most 1x; the whole pipeline, both kinds, at most 3x and linear growth). Times are
+the median of ``--repeat`` runs, through pymeshlab's ``apply_filter`` for both sides.
+
+The last row per size is the all-stages filter ``compute_feature_regions_and_curves`` (stages 1-4
+for convex and concave features). After the table, its growth between sizes (time ratio against
+vertex ratio) and, as a reference, the paper's Table 1 totals (Pentium IV 3.06 GHz): 9.891 s for
+the 35,378-vertex Buddha head and 15.399 s for the 67,173-vertex Venus, one kind per run.
 
     python benchmarks/bench_stages.py [--sizes 35000,67000,250000,1000000] [--repeat 5] [--json F]
 """
@@ -35,7 +40,11 @@ STAGES = {
     "stage 2 raw regions": ("compute_selection_raw_feature_regions", {}),
     "stage 3 smooth regions": ("compute_selection_smooth_feature_regions", {}),
     "stage 4 feature curves": ("generate_feature_curves_by_skeleton", {}),
+    "pipeline, both kinds": ("compute_feature_regions_and_curves", {}),
 }
+PIPELINE = "pipeline, both kinds"
+# The paper's Table 1: vertices -> total seconds of its four steps (one feature kind).
+PAPER_TOTALS = {35_378: 0.851 + 2.105 + 3.795 + 3.140, 67_173: 1.732 + 3.914 + 5.215 + 4.538}
 
 
 def loop(ms: pymeshlab.MeshSet, threshold: float) -> None:
@@ -125,6 +134,12 @@ def main() -> int:
             t = timed(ms, name, params, args.repeat)
             rows.append(dict(vertices=nv, stage=stage, seconds=t, curvature_seconds=ref, ratio=t / ref))
             print(f"{nv:>9}  {stage:<26} {t:>9.4f} {ref:>12.4f} {t / ref:>6.3f}x", flush=True)
+    pipeline = [r for r in rows if r["stage"] == PIPELINE]
+    for a, b in zip(pipeline, pipeline[1:]):
+        print(f"pipeline growth {a['vertices']} -> {b['vertices']} vertices: "
+              f"{b['vertices'] / a['vertices']:.2f}x vertices, {b['seconds'] / a['seconds']:.2f}x time")
+    for nv, total in PAPER_TOTALS.items():
+        print(f"paper's Table 1: {nv} vertices, {total:.3f} s for one kind (Pentium IV)")
     if args.json:
         args.json.write_text(json.dumps(rows, indent=2))
     return 0

@@ -14,6 +14,8 @@
 #include <chrono>
 #include <cmath>
 #include <functional>
+#include <future>
+#include <string>
 
 #include "../core/mesh_checks.h"
 #include "stages.h"
@@ -72,6 +74,88 @@ VertexGraph vertex_graph(int nv, const EdgeTopology& topo)
 double seconds_since(std::chrono::steady_clock::time_point t0)
 {
     return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+}
+
+// What stages 2-4 share for both kinds: the mesh, its topology and the options.
+struct Stages {
+    const MeshArrays& a;
+    const EdgeTopology& topo;
+    const VertexGraph& graph;
+    const RawRegionOptions& o2;
+    const SmoothRegionOptions& o3;
+    const FeatureCurveOptions& o4;
+};
+
+// Stages 2-4 of one kind; the log lines are kept for the caller to write.
+struct KindResult {
+    std::vector<double> raw_id, smooth_id, curve_id;  // per vertex, -1 outside
+    std::vector<Polyline> boundaries, curves;
+    int raw_regions = 0, regions = 0, junctions = 0;
+    double energy_before = 0, energy_after = 0;
+    double seconds_raw = 0, seconds_smooth = 0, seconds_curves = 0;
+    std::vector<std::string> log;
+};
+
+// Stages 2, 3 and 4 on the weights of one kind, as the stage filters chain them: the weights at
+// the precision of vertex quality, and each stage's regions = the connected parts of the
+// previous stage's selection. Progress goes to `report` (0-100 over the three stages).
+KindResult run_kind(const Stages& s, const std::vector<double>& weights, const Progress& report)
+{
+    const int nv = static_cast<int>(s.a.vertex.size());
+    auto part = [&report](double from, double to) -> Progress {
+        if (!report) return {};
+        return [&report, from, to](int pc, const char* what) { report(static_cast<int>(from + (to - from) * pc / 100.0), what); };
+    };
+    KindResult r;
+    r.raw_id.assign(nv, -1);
+    r.smooth_id.assign(nv, -1);
+    r.curve_id.assign(nv, -1);
+    std::vector<double> u0(nv);
+    for (int i = 0; i < nv; ++i) u0[i] = static_cast<Scalarm>(weights[i]);
+    const auto [lo, hi] = std::minmax_element(u0.begin(), u0.end());
+    if (*lo == *hi) {
+        r.log.push_back("every weight is " + std::to_string(*lo) + ", so there is no feature of this kind.");
+        return r;
+    }
+    auto t0 = std::chrono::steady_clock::now();
+    const RawRegions raw = compute_raw_regions(s.a.V, s.a.F, s.graph, u0, s.o2, part(0, 30));
+    std::vector<std::uint8_t> selected(nv);
+    for (int i = 0; i < nv; ++i) {
+        selected[i] = raw.region[i] >= 0;
+        r.raw_id[i] = raw.region[i];
+    }
+    const std::vector<int> raw_regions = selection_regions(s.a, s.topo, selected, r.raw_regions);
+    r.seconds_raw = seconds_since(t0);
+    if (!raw.converged)
+        r.log.push_back("the level set did NOT converge in " + std::to_string(raw.iterations) +
+                        " iterations (raise the iteration cap).");
+    if (r.raw_regions == 0) {
+        r.log.push_back("no raw region (" + std::to_string(raw.candidates) + " vertices have a weight above T = " +
+                        std::to_string(s.o2.T) + ").");
+        return r;
+    }
+
+    t0 = std::chrono::steady_clock::now();
+    const SmoothRegions smooth = compute_smooth_regions(s.a.V, s.a.F, s.topo, raw_regions, s.o3, part(30, 75));
+    r.boundaries = stage3::loop_polylines(s.a, smooth.loops);
+    r.energy_before = smooth.energy_before;
+    r.energy_after = smooth.energy_after;
+    for (int i = 0; i < nv; ++i) {
+        selected[i] = smooth.region[i] >= 0;
+        r.smooth_id[i] = smooth.region[i];
+    }
+    const std::vector<int> regions = selection_regions(s.a, s.topo, selected, r.regions);
+    r.seconds_smooth = seconds_since(t0);
+
+    t0 = std::chrono::steady_clock::now();
+    if (r.regions > 0) {
+        const FeatureCurves fc = compute_feature_curves(s.a.V, s.a.F, s.topo, regions, u0, s.o4, part(75, 100));
+        r.curves = stage4::curve_polylines(fc.curves);
+        for (int i = 0; i < nv; ++i) r.curve_id[i] = fc.curve[i];
+        r.junctions = fc.junctions;
+    }
+    r.seconds_curves = seconds_since(t0);
+    return r;
 }
 
 }  // namespace
@@ -173,96 +257,64 @@ FilterResult apply(MeshDocument& md, MeshModel& mm, const RichParameterList& par
     const EdgeTopology topo = check_triangle_mesh(a.V, a.F);
     const VertexGraph graph = vertex_graph(nv, topo);
     time_weights += seconds_since(t0);
-    double time_raw = 0, time_smooth = 0, time_curves = 0;
 
     logger.log("Feature regions: preset %s; T %g, lambda1 %g, lambda2 %g, nu %g, dt %g, alpha %g, omega %g",
                preset == kCustom ? "Custom" : kPresets[preset].name, o2.T, o2.lambda1, o2.lambda2, o2.nu, o2.dt,
                o3.alpha, o4.omega);
 
-    std::vector<std::uint8_t> in_region[2] = {std::vector<std::uint8_t>(nv, 0), std::vector<std::uint8_t>(nv, 0)};
-    std::vector<std::uint8_t> union_selection(nv, 0);
-    for (size_t k = 0; k < run.size(); ++k) {
-        const int kind = run[k];
-        const QString name = kKindName[kind];
-        // Progress: 5% for the weights, then an equal share per kind (stage 2: 30%, 3: 45%, 4: 25%).
-        const double share = 95.0 / run.size(), base = 5 + k * share;
-        auto part = [&](double from, double to) {
-            return [cb, from, to, base, share](int pc, const char* what) {
-                progress(cb, static_cast<int>(base + share * (from + (to - from) * pc / 100.0)), what);
-            };
-        };
-        // Stage 2 and 4 read the weights from quality, at its precision.
-        std::vector<double> u0(nv);
-        const std::vector<double>& wk = kind == 0 ? w.convex : w.concave;
-        for (int i = 0; i < nv; ++i) u0[i] = static_cast<Scalarm>(wk[i]);
-
-        std::vector<double> raw_id(nv, -1), smooth_id(nv, -1), curve_id(nv, -1);
-        std::vector<Polyline> boundaries, curves;
-        int raw_regions = 0, regions = 0, curve_count = 0, junctions = 0;
-        double energy_before = 0, energy_after = 0;
-        const auto [lo, hi] = std::minmax_element(u0.begin(), u0.end());
-        if (*lo == *hi) {
-            logger.log("Feature regions (%s): every %s weight is %g, so there is no %s feature.",
-                       qUtf8Printable(name), qUtf8Printable(name), *lo, qUtf8Printable(name));
-        } else {
-            t0 = std::chrono::steady_clock::now();
-            const RawRegions r = compute_raw_regions(a.V, a.F, graph, u0, o2, part(0, 0.3));
-            std::vector<std::uint8_t> raw_sel(nv);
-            for (int i = 0; i < nv; ++i) raw_sel[i] = r.region[i] >= 0;
-            const std::vector<int> raw = selection_regions(a, topo, raw_sel, raw_regions);
-            for (int i = 0; i < nv; ++i) raw_id[i] = r.region[i];
-            time_raw += seconds_since(t0);
-            if (!r.converged)
-                logger.log("Feature regions (%s): the level set did NOT converge in %d iterations (raise the "
-                           "iteration cap).", qUtf8Printable(name), r.iterations);
-            if (raw_regions == 0) {
-                logger.log("Feature regions (%s): no raw region (%s weights above T = %g: %d vertices).",
-                           qUtf8Printable(name), qUtf8Printable(name), o2.T, r.candidates);
-            } else {
-                t0 = std::chrono::steady_clock::now();
-                const SmoothRegions s = compute_smooth_regions(a.V, a.F, topo, raw, o3, part(0.3, 0.75));
-                boundaries = stage3::loop_polylines(a, s.loops);
-                energy_before = s.energy_before;
-                energy_after = s.energy_after;
-                for (int i = 0; i < nv; ++i) {
-                    in_region[kind][i] = s.region[i] >= 0;
-                    smooth_id[i] = s.region[i];
-                }
-                const std::vector<int> smooth = selection_regions(a, topo, in_region[kind], regions);
-                time_smooth += seconds_since(t0);
-
-                t0 = std::chrono::steady_clock::now();
-                if (regions > 0) {
-                    const FeatureCurves fc = compute_feature_curves(a.V, a.F, topo, smooth, u0, o4, part(0.75, 1));
-                    curves = stage4::curve_polylines(fc.curves);
-                    for (int i = 0; i < nv; ++i) curve_id[i] = fc.curve[i];
-                    curve_count = static_cast<int>(fc.curves.size());
-                    junctions = fc.junctions;
-                }
-                time_curves += seconds_since(t0);
-            }
+    // The kinds are independent: with both, the concave one runs in a second thread (without
+    // progress reports, which MeshLab only accepts from its own thread) while this thread runs the
+    // convex one. Each writes only its own KindResult; the mesh is written afterwards, here.
+    const Stages stages{a, topo, graph, o2, o3, o4};
+    KindResult result[2];
+    auto report = [cb](double from, double to) {
+        return [cb, from, to](int pc, const char* what) { progress(cb, static_cast<int>(from + (to - from) * pc / 100.0), what); };
+    };
+    if (run.size() == 2) {
+        auto concave = std::async(std::launch::async, [&] { return run_kind(stages, w.concave, Progress{}); });
+        try {
+            result[0] = run_kind(stages, w.convex, report(5, 98));
+        } catch (...) {
+            concave.wait();  // never leave the worker running on the arrays of this frame
+            throw;
         }
-        write_vertex_attribute(m, a, kind == 0 ? attr::kConvexRawRegion : attr::kConcaveRawRegion, raw_id);
-        write_vertex_attribute(m, a, kind == 0 ? attr::kConvexRegion : attr::kConcaveRegion, smooth_id);
-        write_vertex_attribute(m, a, kind == 0 ? attr::kConvexCurve : attr::kConcaveCurve, curve_id);
-        add_polyline_layer(md, mm.label() + " " + name + " boundaries", boundaries, attr::kRegion,
-                           &kBoundaryColour[kind]);
-        const vcg::Color4b colour = stage4::curve_colour(kind);
-        add_polyline_layer(md, mm.label() + (kind == 0 ? " ridges" : " ravines"), curves, attr::kCurve, &colour);
-        logger.log("Feature regions (%s): %d raw regions -> %d smooth regions (%zu boundaries, J %.6g -> %.6g), "
-                   "%d %s",
-                   qUtf8Printable(name), raw_regions, regions, boundaries.size(), energy_before, energy_after,
-                   curve_count, kind == 0 ? "ridges" : "ravines");
-        const std::string prefix = kind == 0 ? "convex_" : "concave_";
-        out[prefix + "raw_regions"] = QVariant(raw_regions);
-        out[prefix + "regions"] = QVariant(regions);
-        out[prefix + "loops"] = QVariant(static_cast<int>(boundaries.size()));
-        out[prefix + "curves"] = QVariant(curve_count);
-        out[prefix + "junctions"] = QVariant(junctions);
-        out[prefix + "energy_before"] = QVariant(energy_before);
-        out[prefix + "energy_after"] = QVariant(energy_after);
+        result[1] = concave.get();
+    } else {
+        result[run[0]] = run_kind(stages, run[0] == 0 ? w.convex : w.concave, report(5, 98));
     }
 
+    std::vector<std::uint8_t> in_region[2] = {std::vector<std::uint8_t>(nv, 0), std::vector<std::uint8_t>(nv, 0)};
+    double time_raw = 0, time_smooth = 0, time_curves = 0;
+    for (const int kind : run) {
+        const KindResult& r = result[kind];
+        const char* name = kKindName[kind];
+        for (const std::string& line : r.log) logger.log("Feature regions (%s): %s", name, line.c_str());
+        for (int i = 0; i < nv; ++i) in_region[kind][i] = r.smooth_id[i] >= 0;
+        time_raw += r.seconds_raw;
+        time_smooth += r.seconds_smooth;
+        time_curves += r.seconds_curves;
+        write_vertex_attribute(m, a, kind == 0 ? attr::kConvexRawRegion : attr::kConcaveRawRegion, r.raw_id);
+        write_vertex_attribute(m, a, kind == 0 ? attr::kConvexRegion : attr::kConcaveRegion, r.smooth_id);
+        write_vertex_attribute(m, a, kind == 0 ? attr::kConvexCurve : attr::kConcaveCurve, r.curve_id);
+        add_polyline_layer(md, mm.label() + " " + name + " boundaries", r.boundaries, attr::kRegion,
+                           &kBoundaryColour[kind]);
+        const vcg::Color4b colour = stage4::curve_colour(kind);
+        add_polyline_layer(md, mm.label() + (kind == 0 ? " ridges" : " ravines"), r.curves, attr::kCurve, &colour);
+        logger.log("Feature regions (%s): %d raw regions -> %d smooth regions (%zu boundaries, J %.6g -> %.6g), "
+                   "%d %s",
+                   name, r.raw_regions, r.regions, r.boundaries.size(), r.energy_before, r.energy_after,
+                   static_cast<int>(r.curves.size()), kind == 0 ? "ridges" : "ravines");
+        const std::string prefix = std::string(name) + "_";
+        out[prefix + "raw_regions"] = QVariant(r.raw_regions);
+        out[prefix + "regions"] = QVariant(r.regions);
+        out[prefix + "loops"] = QVariant(static_cast<int>(r.boundaries.size()));
+        out[prefix + "curves"] = QVariant(static_cast<int>(r.curves.size()));
+        out[prefix + "junctions"] = QVariant(r.junctions);
+        out[prefix + "energy_before"] = QVariant(r.energy_before);
+        out[prefix + "energy_after"] = QVariant(r.energy_after);
+    }
+
+    std::vector<std::uint8_t> union_selection(nv, 0);
     // Quality, the stage-1 attributes and the kind marker as stage 1 of the first kind leaves them,
     // so that running a single stage filter afterwards works on this kind.
     progress(cb, 99, "Feature regions: writing colours, selection and attributes");
