@@ -9,8 +9,20 @@ into pymeshlab and bind its filters as ``pymeshlab.MeshSet`` methods::
     ms.load_new_mesh("lion-head.off")
     ms.compute_scalar_feature_weights_by_hinge_angle(feature_kind=0)
     weights = ms.current_mesh().vertex_scalar_array()
-"""
-from .plugin import FILTERS, PLUGIN_ENV, PluginNotFoundError, load, plugin_path
 
-__all__ = ["FILTERS", "PLUGIN_ENV", "PluginNotFoundError", "load", "plugin_path"]
+or run the whole pipeline (both kinds, four stages) in one call and get numpy arrays::
+
+    result = meshlab_featreg.extract("lion-head.off", preset="venus")
+    result.regions["convex"], result.curves["concave"]
+    result.save("out/lion-head")
+    result.render("out/lion-head.png")
+
+(:func:`extract` loads the plugin itself.)
+"""
+from .api import FeatureResult, extract, parameter_names
+from .plugin import FILTERS, PLUGIN_ENV, PluginNotFoundError, load, plugin_path
+from .presets import PRESET_ORDER, PRESETS
+
+__all__ = ["FILTERS", "PLUGIN_ENV", "PRESETS", "PRESET_ORDER", "FeatureResult",
+           "PluginNotFoundError", "extract", "load", "parameter_names", "plugin_path"]
 __version__ = "0.1.0"
