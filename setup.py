@@ -80,6 +80,7 @@ setup(
     packages=["meshlab_featreg"],
     package_data={"meshlab_featreg": ["scripts/*.mlx"]},
     install_requires=["pymeshlab==2025.7.post1", "numpy", "pillow"],
+    entry_points={"console_scripts": ["meshlab-featreg = meshlab_featreg.cli:main"]},
     cmdclass={"build_py": BuildPyWithPlugin},
     distclass=BinaryDistribution,
     zip_safe=False,

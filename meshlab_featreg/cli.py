@@ -1,0 +1,789 @@
+"""The ``meshlab-featreg`` command (also ``python -m meshlab_featreg``).
+
+Subcommands:
+
+- ``extract IN [-o OUTPREFIX] [--kinds convex,concave] [--preset NAME] [--param NAME=VALUE ...]
+  [--png FILE] [--save-script FILE.mlx]``: the four stages on one mesh, files as
+  :meth:`FeatureResult.save` writes them;
+- ``batch IN... -o OUTDIR [--jobs N]``: the same on many meshes (files, folders, glob patterns)
+  in parallel worker processes, with a progress bar on stderr; a mesh that fails is reported
+  and skipped; a summary table at the end; exit status 1 if any mesh failed;
+- ``run-script FILE.mlx IN -o OUT``: replay a MeshLab filter script (this plugin's filters and
+  MeshLab's own) on a mesh, with the plugin loaded;
+- ``parameters``: the stage parameters, their defaults and the presets.
+
+Errors are reported as one line on stderr (no traceback): exit status 2 for a bad command line,
+1 for a failure.
+"""
+from __future__ import annotations
+
+import argparse
+import contextlib
+import csv
+import ctypes
+import glob
+import multiprocessing
+import os
+import re
+import sys
+import tempfile
+import time
+import xml.etree.ElementTree as ET
+from dataclasses import dataclass
+from multiprocessing.connection import Connection, wait
+from pathlib import Path
+from typing import Any, Iterator, NoReturn, Sequence, TextIO
+
+PROG = "meshlab-featreg"
+
+#: File name endings that ``batch`` picks up inside folders (formats MeshLab reads).
+MESH_SUFFIXES = (".off", ".ply", ".obj", ".stl", ".wrl", ".3ds", ".dae", ".ptx", ".vmi",
+                 ".gltf", ".glb", ".x3d", ".xyz")
+
+
+class CommandError(Exception):
+    """A failure to report as one line, with exit status 1."""
+
+
+class _Parser(argparse.ArgumentParser):
+    """Usage errors as one line (and a pointer to --help), exit status 2."""
+
+    def error(self, message: str) -> NoReturn:
+        self.exit(2, f"{self.prog}: error: {message} (see '{self.prog} --help')\n")
+
+
+def _one_line(e: BaseException) -> str:
+    return " ".join(str(e).split()) or type(e).__name__
+
+
+# ------------------------------------------------------------------------------ arguments
+
+
+def _parse_param(text: str) -> tuple[str, int | float]:
+    """``NAME=VALUE`` with a number as the value (an integer where the parameter needs one)."""
+    from .api import CONTROLLED, parameter_names, stage_parameters
+
+    name, sep, value = text.partition("=")
+    name, value = name.strip(), value.strip()
+    if not sep or not name or not value:
+        raise argparse.ArgumentTypeError(f"{text!r} is not NAME=VALUE")
+    if name in CONTROLLED:
+        raise argparse.ArgumentTypeError(f"{name}: set by --kinds, not as a parameter")
+    try:
+        defaults = {p: v for values in stage_parameters().values() for p, v in values.items()}
+    except Exception as e:  # e.g. the plugin is not built
+        raise argparse.ArgumentTypeError(_one_line(e)) from None
+    if name not in defaults:
+        raise argparse.ArgumentTypeError(
+            f"{name}: unknown parameter; valid parameters: {', '.join(parameter_names())}")
+    try:
+        number: int | float = int(value) if isinstance(defaults[name], int) else float(value)
+    except ValueError:
+        kind = "an integer" if isinstance(defaults[name], int) else "a number"
+        raise argparse.ArgumentTypeError(f"{name} must be {kind}, got {value!r}") from None
+    return name, number
+
+
+def _parse_kinds(text: str) -> tuple[str, ...]:
+    from .api import _check_kinds
+
+    try:
+        return _check_kinds(text)
+    except ValueError as e:
+        raise argparse.ArgumentTypeError(str(e).removeprefix("kinds: ")) from None
+
+
+def _parse_preset(text: str) -> str:
+    from .presets import preset_parameters
+
+    if text.strip().lower() == "custom":
+        return text
+    try:
+        preset_parameters(text)
+    except ValueError as e:
+        raise argparse.ArgumentTypeError(f"{e}, or custom") from None
+    return text
+
+
+def _parse_view(text: str) -> Any:
+    """``auto``, ``AZIMUTH,ELEVATION`` in degrees, or ``X,Y,Z`` (a direction towards the
+    viewer, +y up)."""
+    if text.strip().lower() == "auto":
+        return None
+    try:
+        values = [float(x) for x in text.split(",")]
+    except ValueError:
+        values = []
+    if len(values) == 2:
+        return tuple(values)
+    if len(values) == 3 and any(values):
+        return {"direction": tuple(values)}
+    raise argparse.ArgumentTypeError(
+        f"{text!r} is not 'auto', AZIMUTH,ELEVATION or a direction X,Y,Z")
+
+
+def _parse_size(text: str) -> tuple[int, int]:
+    from .api import _size
+
+    try:
+        w, _, h = text.lower().partition("x")
+        return _size((int(w), int(h or w)))
+    except ValueError as e:
+        raise argparse.ArgumentTypeError(_one_line(e) if "pixels" in str(e) else
+                                         f"{text!r} is not N or WxH pixels") from None
+
+
+def _add_pipeline_options(p: argparse.ArgumentParser) -> None:
+    from .presets import PRESET_ORDER
+
+    p.add_argument("--kinds", type=_parse_kinds, default=("convex", "concave"),
+                   metavar="KINDS", help="convex (ridges), concave (ravines) or convex,concave "
+                                         "(default), in the order they run")
+    p.add_argument("--preset", type=_parse_preset, metavar="NAME",
+                   help="a row of the paper's Table 2 for threshold, lambda1, lambda2, nu, dt, "
+                        f"alpha and omega: {', '.join(PRESET_ORDER)} (default: the filters' "
+                        "defaults, the buddha_head row); --param overrides its values")
+    p.add_argument("--param", type=_parse_param, action="append", default=[],
+                   metavar="NAME=VALUE",
+                   help="a stage parameter by its filter parameter name, e.g. --param "
+                        "threshold=0.5 --param alpha=0.3 (repeat for several; "
+                        "'meshlab-featreg parameters' lists them)")
+    p.add_argument("--size", type=_parse_size, default=(900, 900), metavar="N|WxH",
+                   help="picture size in pixels (default 900)")
+    p.add_argument("--view", type=_parse_view, default=None, metavar="VIEW",
+                   help="picture view: auto (default), AZIMUTH,ELEVATION in degrees or a "
+                        "direction X,Y,Z towards the viewer")
+    p.add_argument("--boundaries", action="store_true",
+                   help="draw the regions' boundaries in the picture as well as the curves")
+    p.add_argument("--flat", action="store_true",
+                   help="flat shading in the picture (CAD parts)")
+
+
+def build_parser() -> argparse.ArgumentParser:
+    parser = _Parser(prog=PROG, description="Smooth feature regions and feature curves (ridges "
+                     "and ravines) of triangle meshes: the four stages of the meshlab-featreg "
+                     "MeshLab filters, on one mesh, on many, or as a MeshLab filter script.")
+    parser.add_argument("--version", action="version", version=f"%(prog)s {_version()}")
+    sub = parser.add_subparsers(dest="command", metavar="COMMAND", parser_class=_Parser)
+
+    ex = sub.add_parser("extract", help="the four stages on one mesh",
+                        description="Run the four stages (feature weights, raw regions, smooth "
+                        "regions, curves) for each kind on one mesh and write "
+                        "OUTPREFIX_features.ply (every per-vertex result as a property), "
+                        "OUTPREFIX_<kind>_boundaries.obj, OUTPREFIX_ridges.obj, "
+                        "OUTPREFIX_ravines.obj and OUTPREFIX_summary.json.")
+    ex.add_argument("input", type=Path, metavar="IN", help="mesh file (any format MeshLab reads)")
+    ex.add_argument("-o", "--output", metavar="OUTPREFIX",
+                    help="prefix of the files written (default: IN's name in the current "
+                         "folder; a folder: IN's name in it)")
+    _add_pipeline_options(ex)
+    ex.add_argument("--png", type=Path, metavar="FILE",
+                    help="also write a picture: regions red (convex) and blue (concave), "
+                         "curves drawn over them")
+    ex.add_argument("--save-script", type=Path, metavar="FILE.mlx",
+                    help="also write the filter chain that ran as a MeshLab filter script")
+    ex.add_argument("-q", "--quiet", action="store_true", help="print nothing but errors")
+
+    ba = sub.add_parser("batch", help="the four stages on many meshes, in parallel",
+                        description="Run 'extract' on many meshes in parallel worker processes. "
+                        "IN: mesh files, folders (their mesh files, not recursive) or glob "
+                        "patterns ('**' recurses). Per mesh the files of 'extract' go into "
+                        "OUTDIR (and a picture with --png); OUTDIR/batch_summary.csv gets the "
+                        "table printed at the end. A mesh that fails is reported and skipped; "
+                        "the exit status is 1 if any failed.")
+    ba.add_argument("inputs", nargs="+", metavar="IN", help="mesh files, folders or globs")
+    ba.add_argument("-o", "--output", required=True, type=Path, metavar="OUTDIR",
+                    help="output folder (created if missing)")
+    ba.add_argument("-j", "--jobs", type=_positive_int, default=_default_jobs(), metavar="N",
+                    help=f"worker processes (default: the number of cores, {_default_jobs()})")
+    ba.add_argument("--timeout", type=float, default=None, metavar="SECONDS",
+                    help="give up on a mesh after this long (default: no limit)")
+    _add_pipeline_options(ba)
+    ba.add_argument("--png", action="store_true", help="also write OUTDIR/<name>.png")
+    ba.add_argument("--no-progress", action="store_true", help="no progress bar on stderr")
+
+    rs = sub.add_parser("run-script", help="replay a MeshLab filter script (.mlx) on a mesh",
+                        description="Load IN, apply every filter of FILE.mlx (this plugin's and "
+                        "MeshLab's own, as saved by MeshLab's Filters > Show current filter "
+                        "script, pymeshlab's save_filter_script or 'extract --save-script') and "
+                        "save the current mesh to OUT, with its custom per-vertex attributes "
+                        "when the format can hold them (PLY). With --layers the other layers "
+                        "(e.g. the boundary and curve polylines) are saved beside OUT.")
+    rs.add_argument("script", type=Path, metavar="FILE.mlx", help="MeshLab filter script")
+    rs.add_argument("input", type=Path, metavar="IN", help="mesh file")
+    rs.add_argument("-o", "--output", required=True, type=Path, metavar="OUT",
+                    help="mesh file to write (format by its extension)")
+    rs.add_argument("--layers", action="store_true",
+                    help="also save every other layer as OUT's name + _<layer name> (edge-only "
+                         "layers as OBJ polylines)")
+    rs.add_argument("-q", "--quiet", action="store_true", help="print nothing but errors")
+
+    sub.add_parser("parameters", help="list the stage parameters, defaults and presets",
+                   description="List every stage parameter (name, stage filter, default) and "
+                   "the presets of the paper's Table 2.")
+    return parser
+
+
+def _version() -> str:
+    from . import __version__
+
+    return __version__
+
+
+def _positive_int(text: str) -> int:
+    try:
+        n = int(text)
+    except ValueError:
+        n = 0
+    if n < 1:
+        raise argparse.ArgumentTypeError(f"must be a positive integer, got {text!r}")
+    return n
+
+
+def _default_jobs() -> int:
+    try:
+        return max(1, len(os.sched_getaffinity(0)))
+    except AttributeError:  # not on Linux
+        return max(1, os.cpu_count() or 1)
+
+
+# -------------------------------------------------------------------------------- extract
+
+
+def _output_prefix(mesh: Path, output: str | None) -> Path:
+    if output is None:
+        return Path.cwd() / mesh.stem
+    out = Path(output)
+    if output.endswith(("/", os.sep)) or out.is_dir():
+        return out / mesh.stem
+    return out
+
+
+def _render_options(args: argparse.Namespace) -> dict[str, Any]:
+    return {"view": args.view, "size": args.size, "boundaries": args.boundaries,
+            "shading": "flat" if args.flat else "smooth"}
+
+
+def summary_lines(result: Any) -> list[str]:
+    """The mesh, one line per kind (regions and curves) and the seconds per stage."""
+    from .api import CURVE_NAMES
+
+    lines = [f"{result.name}: {len(result.vertices)} vertices, {len(result.faces)} faces"]
+    for kind, c in result.counts().items():
+        lines.append(f"{kind}: {c['raw_regions']} raw regions -> {c['regions']} smooth regions "
+                     f"({c['region_vertices']} vertices, {c['boundaries']} boundaries), "
+                     f"{c['curves']} {CURVE_NAMES[kind]} ({c['junctions']} junctions, "
+                     f"length {c['curve_length']:.4g})")
+    t = result.timings
+    lines.append("seconds: " + ", ".join(f"{k} {v:.3f}" for k, v in t.items())
+                 + f", total {sum(t.values()):.3f}")
+    return lines
+
+
+def cmd_extract(args: argparse.Namespace) -> int:
+    from .api import extract
+
+    if args.png is not None and args.png.suffix.lower() != ".png":
+        raise CommandError(f"--png: {args.png} must end with .png")
+    if args.save_script is not None and args.save_script.suffix.lower() != ".mlx":
+        raise CommandError(f"--save-script: {args.save_script} must end with .mlx")
+    prefix = _output_prefix(args.input, args.output)
+    result = extract(args.input, kinds=args.kinds, preset=args.preset, **dict(args.param))
+    paths = result.save(prefix)
+    if args.png is not None:
+        paths.append(result.render(args.png, **_render_options(args)))
+    if args.save_script is not None:
+        paths.append(result.save_script(args.save_script))
+    if not args.quiet:
+        for path in paths:
+            print(path)
+        for line in summary_lines(result):
+            print(line)
+    return 0
+
+
+# ---------------------------------------------------------------------------------- batch
+
+
+def expand_inputs(items: Sequence[str]) -> tuple[list[Path], list[tuple[str, str]]]:
+    """The mesh files named by ``items`` (files, folders, glob patterns), each once in the
+    order given, and the items that name none as ``(item, reason)``."""
+    found: list[Path] = []
+    missing: list[tuple[str, str]] = []
+    seen: set[Path] = set()
+
+    def add(path: Path) -> None:
+        key = path.resolve()
+        if key not in seen:
+            seen.add(key)
+            found.append(path)
+
+    for item in items:
+        path = Path(item)
+        if path.is_dir():
+            meshes = sorted(p for p in path.iterdir()
+                            if p.is_file() and p.suffix.lower() in MESH_SUFFIXES)
+            if not meshes:
+                missing.append((item, "folder without mesh files"))
+            for p in meshes:
+                add(p)
+        elif path.is_file():
+            add(path)
+        elif glob.has_magic(item):
+            matches = sorted(Path(p) for p in glob.glob(item, recursive=True))
+            files = [p for p in matches if p.is_file()]
+            if not files:
+                missing.append((item, "no file matches"))
+            for p in files:
+                add(p)
+        else:
+            missing.append((item, "no such file or folder"))
+    return found, missing
+
+
+def _unique_prefixes(meshes: Sequence[Path], out: Path) -> list[Path]:
+    """``OUTDIR/<stem>``, with ``-2``, ``-3``... for meshes of the same name."""
+    used: dict[str, int] = {}
+    prefixes = []
+    for mesh in meshes:
+        stem = mesh.stem
+        n = used.get(stem, 0) + 1
+        used[stem] = n
+        prefixes.append(out / (stem if n == 1 else f"{stem}-{n}"))
+    return prefixes
+
+
+def run_one(mesh: str, prefix: str, options: dict[str, Any]) -> dict[str, Any]:
+    """One batch task (in a worker process): extract, save, render; a row of the summary."""
+    from .api import extract
+
+    start = time.perf_counter()
+    result = extract(mesh, kinds=options["kinds"], preset=options["preset"], **options["params"])
+    result.save(prefix)
+    if options["png"]:
+        result.render(prefix + ".png", **options["render"])
+    counts = result.counts()
+    row: dict[str, Any] = {"vertices": len(result.vertices)}
+    for kind in ("convex", "concave"):
+        c = counts.get(kind)
+        row[f"{kind}_regions"] = c["regions"] if c else None
+        row[f"{kind}_curves"] = c["curves"] if c else None
+    row["seconds"] = time.perf_counter() - start
+    return row
+
+
+def _worker(conn: Connection) -> None:
+    """A batch worker process: run tasks ``(index, mesh, prefix, options)`` until ``None``;
+    send back ``(index, row, None)`` or ``(index, None, error message)``."""
+    try:
+        from .plugin import load
+
+        load()
+        error = None
+    except Exception as e:  # reported with every task
+        error = _one_line(e)
+    while True:
+        try:
+            task = conn.recv()
+        except (EOFError, KeyboardInterrupt):
+            return
+        if task is None:
+            return
+        index, mesh, prefix, options = task
+        if error is not None:
+            conn.send((index, None, error))
+            continue
+        try:
+            conn.send((index, run_one(mesh, prefix, options), None))
+        except Exception as e:
+            conn.send((index, None, _one_line(e)))
+
+
+@dataclass
+class _Slot:
+    process: Any
+    conn: Connection
+    task: int | None = None
+    started: float = 0.0
+
+
+@dataclass
+class BatchOutcome:
+    """One mesh of a batch: its row of the summary (None if it failed) or the error."""
+
+    mesh: str
+    row: dict[str, Any] | None = None
+    error: str | None = None
+
+
+class Progress:
+    """A progress bar on ``stream``: redrawn in place on a terminal, one line per finished
+    mesh otherwise (logs)."""
+
+    def __init__(self, total: int, stream: TextIO, enabled: bool = True, width: int = 30):
+        self.total, self.stream, self.enabled, self.width = total, stream, enabled, width
+        self.done = self.failed = 0
+        self.tty = enabled and stream.isatty()
+        self.start = time.perf_counter()
+
+    def _bar(self) -> str:
+        filled = int(round(self.width * self.done / max(self.total, 1)))
+        failed = f", {self.failed} failed" if self.failed else ""
+        return (f"[{'#' * filled}{'.' * (self.width - filled)}] {self.done}/{self.total}"
+                f"{failed} {time.perf_counter() - self.start:.1f} s")
+
+    def update(self, name: str, ok: bool) -> None:
+        self.done += 1
+        self.failed += 0 if ok else 1
+        if not self.enabled:
+            return
+        status = "ok" if ok else "FAILED"
+        if self.tty:
+            self.stream.write(f"\r\033[K{self._bar()} {name}: {status}")
+            if self.done == self.total:
+                self.stream.write("\n")
+        else:
+            self.stream.write(f"{self._bar()} {name}: {status}\n")
+        self.stream.flush()
+
+
+def run_batch(meshes: Sequence[Path], prefixes: Sequence[Path], options: dict[str, Any],
+              jobs: int, timeout: float | None, progress: Progress) -> list[BatchOutcome]:
+    """Run :func:`run_one` for every mesh in up to ``jobs`` worker processes. A worker that
+    dies (a crash) or exceeds ``timeout`` fails its mesh only: it is replaced by a new one."""
+    ctx = multiprocessing.get_context("spawn")  # no fork of a process that may hold Qt state
+    outcomes = [BatchOutcome(str(m)) for m in meshes]
+    pending = list(range(len(meshes)))[::-1]
+    slots: list[_Slot] = []
+
+    def finish(slot: _Slot, row: dict[str, Any] | None, error: str | None) -> None:
+        i = slot.task
+        assert i is not None
+        outcomes[i].row, outcomes[i].error = row, error
+        slot.task = None
+        progress.update(meshes[i].name, error is None)
+
+    def retire(slot: _Slot) -> None:
+        slot.conn.close()
+        slot.process.join(timeout=5)
+        slots.remove(slot)
+
+    try:
+        while pending or any(s.task is not None for s in slots):
+            while pending and len(slots) < min(jobs, len(meshes)):
+                parent, child = ctx.Pipe()
+                proc = ctx.Process(target=_worker, args=(child,), daemon=True)
+                proc.start()
+                child.close()
+                slots.append(_Slot(proc, parent))
+            for slot in slots:
+                if slot.task is None and pending:
+                    i = pending.pop()
+                    slot.task, slot.started = i, time.perf_counter()
+                    slot.conn.send((i, str(meshes[i]), str(prefixes[i]), options))
+            busy = [s for s in slots if s.task is not None]
+            ready = wait([s.conn for s in busy] + [s.process.sentinel for s in busy],
+                         timeout=min(1.0, max(0.05, timeout / 4)) if timeout else None)
+            for slot in busy:
+                if slot.conn in ready:
+                    try:
+                        _, row, error = slot.conn.recv()
+                        finish(slot, row, error)
+                        continue
+                    except (EOFError, OSError):
+                        pass  # the worker died before answering
+                if slot.conn in ready or slot.process.sentinel in ready:
+                    slot.process.join(timeout=5)
+                    code = slot.process.exitcode
+                    how = f"killed by signal {-code}" if code is not None and code < 0 \
+                        else f"exit status {code}"
+                    finish(slot, None, f"worker process died ({how})")
+                    retire(slot)
+                elif timeout and time.perf_counter() - slot.started > timeout:
+                    slot.process.kill()
+                    finish(slot, None, f"timed out after {timeout:g} s")
+                    retire(slot)
+    finally:
+        for slot in slots:
+            try:
+                slot.conn.send(None)
+            except OSError:
+                pass
+        for slot in slots:
+            slot.process.join(timeout=5)
+            if slot.process.is_alive():
+                slot.process.kill()
+    return outcomes
+
+
+COLUMNS = (("mesh", "mesh"), ("status", "status"), ("vertices", "vertices"),
+           ("convex_regions", "convex"), ("concave_regions", "concave"),
+           ("convex_curves", "ridges"), ("concave_curves", "ravines"), ("seconds", "seconds"))
+
+
+def summary_table(outcomes: Sequence[BatchOutcome]) -> list[list[str]]:
+    """Header and one row per mesh: name, ok/FAILED, vertices, convex and concave regions,
+    ridges, ravines, seconds (``-`` for a kind not extracted or a failed mesh)."""
+    rows = [[title for _, title in COLUMNS]]
+    for o in outcomes:
+        r = o.row or {}
+        cells = [Path(o.mesh).name, "ok" if o.error is None else "FAILED"]
+        for key, _ in COLUMNS[2:]:
+            v = r.get(key)
+            cells.append("-" if v is None else f"{v:.2f}" if key == "seconds" else str(v))
+        rows.append(cells)
+    return rows
+
+
+def cmd_batch(args: argparse.Namespace) -> int:
+    meshes, missing = expand_inputs(args.inputs)
+    if not meshes and not missing:
+        raise CommandError("no input mesh")
+    if args.timeout is not None and args.timeout <= 0:
+        raise CommandError(f"--timeout must be positive, got {args.timeout:g}")
+    args.output.mkdir(parents=True, exist_ok=True)
+    options = {"kinds": args.kinds, "preset": args.preset, "params": dict(args.param),
+               "png": args.png, "render": _render_options(args)}
+    from .api import resolve_parameters
+
+    try:  # bad parameter values fail here once, not once per mesh
+        resolve_parameters(args.preset, **options["params"])
+    except ValueError as e:
+        raise CommandError(str(e)) from None
+    progress = Progress(len(meshes), sys.stderr, enabled=not args.no_progress)
+    outcomes = [BatchOutcome(item, error=reason) for item, reason in missing]
+    outcomes += run_batch(meshes, _unique_prefixes(meshes, args.output), options,
+                          args.jobs, args.timeout, progress)
+    rows = summary_table(outcomes)
+    widths = [max(len(r[c]) for r in rows) for c in range(len(rows[0]))]
+    for r in rows:
+        print("  ".join(cell.ljust(w) if c < 2 else cell.rjust(w)
+                        for c, (cell, w) in enumerate(zip(r, widths))).rstrip())
+    with open(args.output / "batch_summary.csv", "w", newline="", encoding="utf-8") as f:
+        writer = csv.writer(f)
+        writer.writerow(rows[0] + ["error"])
+        for r, o in zip(rows[1:], outcomes):
+            writer.writerow(r + [o.error or ""])
+    failed = [o for o in outcomes if o.error is not None]
+    for o in failed:
+        print(f"{PROG} batch: failed: {o.mesh}: {o.error}", file=sys.stderr)
+    print(f"{len(outcomes)} meshes: {len(outcomes) - len(failed)} done, {len(failed)} failed; "
+          f"results in {args.output}")
+    return 1 if failed else 0
+
+
+# ----------------------------------------------------------------------------- run-script
+
+
+def _layer_name(label: str, source: str) -> str:
+    """A file name part for a layer: its label without the source mesh's label in front
+    ("lion-head.off ridges" -> "ridges", "... smooth boundaries(1)" -> "smooth_boundaries-1")."""
+    stem, suffix = os.path.splitext(source)
+    m = re.match(re.escape(stem) + r"(\(\d+\))?" + re.escape(suffix) + r"\s+(.*)", label)
+    if source and m:
+        label = m.group(2)
+    label = re.sub(r"\((\d+)\)", r"-\1", label.strip())
+    keep = "".join(c if c.isalnum() or c in "-_." else "_" for c in label)
+    return keep.strip("._-") or "layer"
+
+
+@contextlib.contextmanager
+def _quiet_output() -> Iterator[None]:
+    """Silence what the C++ side prints on the process's standard output and error
+    (pymeshlab's script reader reports every filter it reads)."""
+    sys.stdout.flush()
+    sys.stderr.flush()
+    try:
+        saved = [os.dup(1), os.dup(2)]
+    except OSError:  # no such file descriptors
+        yield
+        return
+    try:
+        with open(os.devnull, "wb") as null:
+            os.dup2(null.fileno(), 1)
+            os.dup2(null.fileno(), 2)
+            yield
+    finally:
+        try:
+            ctypes.CDLL(None).fflush(None)  # C and C++ buffers, while they still go nowhere
+        except (OSError, AttributeError):
+            pass
+        for fd, copy in zip((1, 2), saved):
+            os.dup2(copy, fd)
+            os.close(copy)
+
+
+def script_filters(path: Path) -> list[ET.Element]:
+    """The filter elements of a MeshLab filter script, in order; ``CommandError`` if the file
+    is not one."""
+    try:
+        root = ET.parse(path).getroot()
+    except (ET.ParseError, OSError) as e:
+        raise CommandError(f"{path} is not a MeshLab filter script: {_one_line(e)}") from None
+    if root.tag != "FilterScript":
+        raise CommandError(f"{path} is not a MeshLab filter script (its root element is "
+                           f"<{root.tag}>, not <FilterScript>)")
+    filters = [e for e in root if e.tag in ("filter", "xmlfilter")]
+    if not filters:
+        raise CommandError(f"{path} holds no filter")
+    return filters
+
+
+def apply_script(ms: Any, path: Path, report: TextIO | None = None) -> float:
+    """Apply the filters of the script ``path`` to ``ms`` one at a time (so that a failure names
+    the filter; the result is that of ``ms.apply_filter_script()``); return the seconds spent.
+    ``report``: a line per filter with its time."""
+    import pymeshlab
+
+    filters = script_filters(path)
+    total = 0.0
+    with tempfile.TemporaryDirectory() as tmp:
+        one = Path(tmp) / "filter.mlx"
+        for i, element in enumerate(filters, 1):
+            name = element.get("name", "?")
+            one.write_text("<!DOCTYPE FilterScript>\n<FilterScript>\n"
+                           + ET.tostring(element, encoding="unicode") + "</FilterScript>\n",
+                           encoding="utf-8")
+            with _quiet_output():
+                ms.load_filter_script(str(one))
+            start = time.perf_counter()
+            try:
+                ms.apply_filter_script()
+            except pymeshlab.PyMeshLabException as e:
+                from .api import recover_after_failure
+
+                recover_after_failure(ms)
+                detail = _one_line(e)
+                if "Something really bad happened" in detail:
+                    detail = "pymeshlab cannot apply it (unknown filter, or a parameter it " \
+                             "does not know)"
+                raise CommandError(f"filter {i} of {len(filters)} ({name!r}) failed: "
+                                   f"{detail}") from None
+            seconds = time.perf_counter() - start
+            total += seconds
+            if report is not None:
+                print(f"{i}/{len(filters)} {name}: {seconds:.3f} s", file=report)
+    return total
+
+
+def cmd_run_script(args: argparse.Namespace) -> int:
+    import pymeshlab
+
+    from .plugin import load
+
+    for what, path in (("FILE.mlx", args.script), ("IN", args.input)):
+        if not path.is_file():
+            raise CommandError(f"{what}: {path} does not exist" if not path.exists()
+                               else f"{what}: {path} is not a file")
+    if not args.output.suffix:
+        raise CommandError(f"-o: {args.output} needs a file extension (the format to write)")
+    script_filters(args.script)  # a bad script fails before the mesh is read
+    load()
+    ms = pymeshlab.MeshSet()
+    try:
+        ms.load_new_mesh(str(args.input))
+    except pymeshlab.PyMeshLabException as e:
+        raise CommandError(f"cannot read {args.input}: {_one_line(e)}") from None
+    source = ms.current_mesh().label()
+    seconds = apply_script(ms, args.script, None if args.quiet else sys.stdout)
+    args.output.parent.mkdir(parents=True, exist_ok=True)
+    written = [_save_current(ms, args.output)]
+    if args.layers:
+        current = ms.current_mesh_id()
+        used: set[str] = set()
+        for i in range(ms.mesh_number()):
+            if not ms.mesh_id_exists(i) or i == current:
+                continue
+            ms.set_current_mesh(i)
+            m = ms.current_mesh()
+            suffix = ".obj" if m.face_number() == 0 and m.edge_number() > 0 \
+                else args.output.suffix
+            name = base = f"{args.output.stem}_{_layer_name(m.label(), source)}"
+            k = 1
+            while name in used:
+                k += 1
+                name = f"{base}-{k}"
+            used.add(name)
+            written.append(_save_current(ms, args.output.with_name(name + suffix)))
+        ms.set_current_mesh(current)
+    if not args.quiet:
+        for path in written:
+            print(path)
+        m = ms.current_mesh()
+        print(f"{args.script.name} on {args.input.name}: {m.vertex_number()} vertices, "
+              f"{m.face_number()} faces, {ms.mesh_number()} layers, {seconds:.3f} s")
+    return 0
+
+
+def _save_current(ms: Any, path: Path) -> Path:
+    """Save the current mesh; into formats that can hold them (PLY), with every custom
+    per-vertex attribute."""
+    import pymeshlab
+
+    try:
+        flags = {k: True for k in ms.filter_parameter_values(path.suffix.lower().lstrip("."))
+                 if k.startswith("__ca_vs__")}
+    except pymeshlab.PyMeshLabException:
+        flags = {}
+    try:
+        ms.save_current_mesh(str(path), **flags)
+    except pymeshlab.PyMeshLabException as e:
+        raise CommandError(f"cannot write {path}: {_one_line(e)}") from None
+    return path
+
+
+# ----------------------------------------------------------------------------- parameters
+
+
+def cmd_parameters(args: argparse.Namespace) -> int:
+    from .api import STAGES, stage_parameters
+    from .presets import PRESET_DESCRIPTIONS, PRESET_ORDER, PRESETS
+
+    stage_of = {name: key for key, name in STAGES}
+    rows = [("parameter", "stage", "default")]
+    for stage, values in stage_parameters().items():
+        rows += [(p, f"{stage_of[stage]} ({stage})", f"{v:g}") for p, v in values.items()]
+    widths = [max(len(r[c]) for r in rows) for c in range(3)]
+    for r in rows:
+        print("  ".join(c.ljust(w) for c, w in zip(r, widths)).rstrip())
+    print("\npresets (--preset NAME; --param overrides their values):")
+    names = list(PRESETS[PRESET_ORDER[0]])
+    print("  " + "name".ljust(12) + "".join(n.rjust(10) for n in names))
+    for preset in PRESET_ORDER:
+        print("  " + preset.ljust(12) + "".join(f"{PRESETS[preset][n]:g}".rjust(10)
+                                                 for n in names))
+    for preset in PRESET_ORDER:
+        print(f"  {preset}: {PRESET_DESCRIPTIONS[preset]}")
+    return 0
+
+
+# ----------------------------------------------------------------------------------- main
+
+
+COMMANDS = {"extract": cmd_extract, "batch": cmd_batch, "run-script": cmd_run_script,
+            "parameters": cmd_parameters}
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    parser = build_parser()
+    try:
+        args = parser.parse_args(argv)
+    except KeyboardInterrupt:
+        return 130
+    if args.command is None:
+        print(f"{PROG}: error: choose a command: {', '.join(COMMANDS)} "
+              f"(see '{PROG} --help')", file=sys.stderr)
+        return 2
+    prog = f"{PROG} {args.command}"
+    try:
+        return COMMANDS[args.command](args)
+    except KeyboardInterrupt:
+        print(f"{prog}: interrupted", file=sys.stderr)
+        return 130
+    except Exception as e:  # any failure: one clear line, no traceback
+        print(f"{prog}: error: {_one_line(e)}", file=sys.stderr)
+        return 1
+
+
+if __name__ == "__main__":
+    sys.exit(main())
