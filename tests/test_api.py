@@ -1,11 +1,12 @@
 """The Python API (meshlab_featreg.extract and FeatureResult): the same results as applying the
 four stage filters one by one through pymeshlab, every kind of mesh input, presets and
 parameters, timings, the files of save(), the picture of render(), the saved filter chain,
-edge cases, bad arguments (in a child process)."""
+edge cases, bad arguments (in a child process), and the README's example."""
 from __future__ import annotations
 
 import json
 import os
+import re
 import subprocess
 import sys
 import tempfile
@@ -16,7 +17,7 @@ import meshlab_featreg
 import numpy as np
 import pymeshlab
 import pytest
-from conftest import REGISTRY, load
+from conftest import REGISTRY, REPO, load
 from PIL import Image
 from synthetic import bumpy_sphere, cube
 from test_render import read_obj_polylines, read_ply_vertices
@@ -343,3 +344,28 @@ def test_bad_arguments_raise_value_errors_naming_them(small_mesh, mesh_file, tmp
         assert message is not None, f"{expression} raised no ValueError"
         assert message.startswith(argument), (expression, message)
         assert words in message, (expression, message)
+
+
+# ------------------------------------------------------------------------------------ README
+
+
+def readme_block(heading: str, language: str) -> str:
+    text = (REPO / "README.md").read_text()
+    section = text[text.index(heading):]
+    return re.search(rf"```{language}\n(.*?)```", section, re.S).group(1)
+
+
+def test_readme_python_api_example_runs(tmp_path):
+    if not (REGISTRY / "lion-head.off").is_file():
+        pytest.skip("registry meshes missing: run 'make meshes'")
+    code = readme_block("## Using it from the Python API", "python")
+    (tmp_path / "sample_meshes").symlink_to(REPO / "sample_meshes")  # the README's paths
+    p = subprocess.run([sys.executable, "-P", "-c", code], cwd=tmp_path, capture_output=True,
+                       text=True, timeout=300)
+    assert p.returncode == 0, p.stderr[-3000:]
+    written = sorted(q.relative_to(tmp_path).as_posix() for q in (tmp_path / "out").rglob("*"))
+    assert "out/lion-head.png" in written and "out/lion-head_features.ply" in written, written
+    assert "out/lion-head_summary.json" in written
+    summary = json.loads((tmp_path / "out" / "lion-head_summary.json").read_text())
+    assert summary["params"]["nu"] == 4.5  # the venus preset
+    assert str(summary["counts"]["convex"]["regions"]) in p.stdout

@@ -1,11 +1,13 @@
 """The meshlab-featreg command, run as installed by 'pip install .' in child processes on mesh
 files: --help, extract (files like the Python API's, picture, saved filter chain), run-script
 (our filters mixed with MeshLab's), batch (folders, globs, parallel workers, a failing mesh
-reported and skipped, timeouts), and one-line errors for bad command lines."""
+reported and skipped, timeouts), one-line errors for bad command lines, and the README's
+example."""
 from __future__ import annotations
 
 import csv
 import json
+import os
 import re
 import shutil
 import subprocess
@@ -15,7 +17,7 @@ from pathlib import Path
 import meshlab_featreg
 import numpy as np
 import pytest
-from conftest import REGISTRY, load
+from conftest import REGISTRY, REPO, load
 from PIL import Image
 from scipy.spatial import cKDTree
 from synthetic import bumpy_sphere, l_prism
@@ -192,9 +194,9 @@ def test_run_script_replays_meshlab_filters_mixed_with_ours(meshes, tmp_path):
 def table_rows(stdout: str) -> dict[str, list[str]]:
     """The summary table's rows by mesh file name."""
     rows = {}
-    for line in stdout.splitlines()[1:]:
+    for line in stdout.splitlines():
         cells = line.split()
-        if len(cells) == 8:
+        if len(cells) == 8 and cells[1] in ("ok", "FAILED"):
             rows[cells[0]] = cells[1:]
     return rows
 
@@ -305,3 +307,25 @@ def test_bad_command_lines_give_one_line_errors(meshes, nonmanifold, tmp_path, a
     assert p.returncode == status, (p.returncode, p.stderr)
     line = one_line_error(p)
     assert line.startswith("meshlab-featreg") and "error:" in line and words in line, line
+
+
+# ------------------------------------------------------------------------------------ README
+
+
+def test_readme_command_line_example_runs(tmp_path):
+    if not (REGISTRY / "lion-head.off").is_file():
+        pytest.skip("registry meshes missing: run 'make meshes'")
+    text = (REPO / "README.md").read_text()
+    section = text[text.index("## Using it from the command line"):]
+    commands = re.search(r"```sh\n(.*?)```", section, re.S).group(1)
+    (tmp_path / "sample_meshes").symlink_to(REPO / "sample_meshes")  # the README's paths
+    env = {**os.environ, "PATH": f"{COMMAND.parent}{os.pathsep}{os.environ.get('PATH', '')}"}
+    p = subprocess.run(["bash", "-euo", "pipefail", "-c", commands], cwd=tmp_path, env=env,
+                       capture_output=True, text=True, timeout=600)
+    assert p.returncode == 0, p.stdout[-2000:] + p.stderr[-3000:]
+    out = tmp_path / "out"
+    assert (out / "lion-head_features.ply").is_file() and (out / "lion-head.png").is_file()
+    assert (out / "lion-head.mlx").is_file() and (out / "batch" / "batch_summary.csv").is_file()
+    assert (out / "fandisk_replayed.ply").is_file()
+    rows = table_rows(p.stdout)
+    assert rows and all(r[0] == "ok" for r in rows.values())
