@@ -157,6 +157,16 @@ def _last_layer(ms: "pymeshlab.MeshSet", source: int) -> "pymeshlab.Mesh":
     return layer
 
 
+def _new_polylines(ms: "pymeshlab.MeshSet", layers_before: int,
+                   source: int) -> list[Boundary]:
+    """The polylines of the layer a stage 3 or 4 filter has just added (none if it added no
+    layer); ``source`` is current again."""
+    if ms.mesh_number() == layers_before:
+        ms.set_current_mesh(source)
+        return []
+    return boundary_polylines(_last_layer(ms, source))
+
+
 def smooth_feature_regions(ms: "pymeshlab.MeshSet", **params: float) -> SmoothResult:
     """Apply stage 3 to the current mesh of ``ms`` (its vertex selection = the raw regions) with
     ``params`` (defaults for the others) and read the result: the smooth region of each vertex,
@@ -745,15 +755,17 @@ def extract(mesh: MeshInput, kinds: str | Iterable[str] = KINDS, preset: str | N
         result.raw_regions[kind] = _int_attribute(ms.current_mesh(), "featreg_raw_region")
         if not np.any(ms.current_mesh().vertex_selection_array()):
             continue  # no region: stages 3 and 4 have nothing to work on
+        layers = ms.mesh_number()
         stats["smooth_regions"] = run(kind, STAGE3)
-        boundaries = boundary_polylines(_last_layer(ms, source_id))
+        boundaries = _new_polylines(ms, layers, source_id)
         result.regions[kind] = _int_attribute(ms.current_mesh(), "featreg_smooth_region")
         result.boundaries[kind] = _as_arrays(boundaries)
         result.boundary_regions[kind] = [b.region for b in boundaries]
         if not np.any(ms.current_mesh().vertex_selection_array()):
             continue
+        layers = ms.mesh_number()
         stats["curves"] = run(kind, STAGE4)
-        result.curves[kind] = _as_arrays(boundary_polylines(_last_layer(ms, source_id)))
+        result.curves[kind] = _as_arrays(_new_polylines(ms, layers, source_id))
         result.curve_ids[kind] = _int_attribute(ms.current_mesh(), "featreg_curve")
 
     with tempfile.TemporaryDirectory() as tmp:

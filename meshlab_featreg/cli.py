@@ -432,6 +432,12 @@ class Progress:
         return (f"[{'#' * filled}{'.' * (self.width - filled)}] {self.done}/{self.total}"
                 f"{failed} {time.perf_counter() - self.start:.1f} s")
 
+    def begin(self) -> None:
+        """Draw the empty bar (on a terminal: workers take a moment to start)."""
+        if self.tty:
+            self.stream.write(f"\r\033[K{self._bar()} starting")
+            self.stream.flush()
+
     def update(self, name: str, ok: bool) -> None:
         self.done += 1
         self.failed += 0 if ok else 1
@@ -551,6 +557,7 @@ def cmd_batch(args: argparse.Namespace) -> int:
     except ValueError as e:
         raise CommandError(str(e)) from None
     progress = Progress(len(meshes), sys.stderr, enabled=not args.no_progress)
+    progress.begin()
     outcomes = [BatchOutcome(item, error=reason) for item, reason in missing]
     outcomes += run_batch(meshes, _unique_prefixes(meshes, args.output), options,
                           args.jobs, args.timeout, progress)
