@@ -9,7 +9,10 @@ ratios: stage 1 at most 0.2x, stage 2 at most 0.5x,
 stage 3 and 4 at most 1x). Times are the median of ``--repeat`` runs, through pymeshlab's
 ``apply_filter`` for both sides.
 
-    python benchmarks/bench_stages.py [--sizes 35000,67000,250000,1000000] [--repeat 5] [--json F]
+    python benchmarks/bench_stages.py [--sizes 35000,67000,250000,1000000] [--stages 1,2,3,4]
+                                      [--repeat 5] [--json F]
+
+``--stages`` times only the given stages; the earlier stages they read from still run once, untimed.
 """
 from __future__ import annotations
 
@@ -110,8 +113,13 @@ def main() -> int:
     ap.add_argument("--sizes", default="35000,67000,250000,1000000",
                     help="comma-separated target vertex counts")
     ap.add_argument("--repeat", type=int, default=5, help="runs per measurement (median is kept)")
+    ap.add_argument("--stages", default=",".join(str(i + 1) for i in range(len(STAGES))),
+                    help="comma-separated stage numbers to time (earlier stages run once, untimed)")
     ap.add_argument("--json", type=Path, help="also write the results to this JSON file")
     args = ap.parse_args()
+    wanted = {int(s) for s in args.stages.split(",")}
+    if not wanted <= set(range(1, len(STAGES) + 1)):
+        ap.error(f"--stages: numbers from 1 to {len(STAGES)}")
     meshlab_featreg.load()
 
     rows = []
@@ -121,7 +129,12 @@ def main() -> int:
         ms.load_new_mesh(str(make_mesh(target)))
         nv = ms.current_mesh().vertex_number()
         ref = timed(ms, REFERENCE, {}, args.repeat)
-        for stage, (name, params) in STAGES.items():
+        for number, (stage, (name, params)) in enumerate(STAGES.items(), start=1):
+            if number > max(wanted):
+                break
+            if number not in wanted:  # only to give the later stages their input
+                ms.apply_filter(name, **params)
+                continue
             t = timed(ms, name, params, args.repeat)
             rows.append(dict(vertices=nv, stage=stage, seconds=t, curvature_seconds=ref, ratio=t / ref))
             print(f"{nv:>9}  {stage:<26} {t:>9.4f} {ref:>12.4f} {t / ref:>6.3f}x", flush=True)
