@@ -81,6 +81,62 @@ VertexAdjacency adjacency_from_edges(int nv, const std::vector<int>& edge_vertic
     return a;
 }
 
+namespace {
+
+// Orders the d links (a_i -> b_i, tagged tag_i) of one vertex's faces (v, a_i, b_i) into its ring,
+// appended to `ring` and `ring_tag` (see VertexRings). `used` is scratch.
+template <class A, class B, class Tag>
+VertexRings::Kind order_ring(int d, A a, B b, Tag tag, std::vector<std::uint8_t>& used, std::vector<int>& ring,
+                             std::vector<int>& ring_tag)
+{
+    if (d == 0) return VertexRings::Irregular;
+    const size_t r0 = ring.size(), t0 = ring_tag.size();
+    // Start at a link whose start is no link's end (a border fan), else anywhere.
+    int s0 = 0, starts = 0;
+    for (int i = 0; i < d; ++i) {
+        bool is_end = false;
+        for (int j = 0; j < d; ++j) is_end |= b(j) == a(i);
+        if (!is_end) {
+            s0 = i;
+            ++starts;
+        }
+    }
+    used.assign(d, 0);
+    int cur = s0, count = 0;
+    ring.push_back(a(cur));
+    while (cur >= 0 && !used[cur]) {
+        used[cur] = 1;
+        ++count;
+        ring.push_back(b(cur));
+        ring_tag.push_back(tag(cur));
+        int next = -1;
+        for (int j = 0; j < d; ++j)
+            if (!used[j] && a(j) == b(cur)) next = next < 0 ? j : -2;
+        cur = next;
+        if (cur == -2) break;
+    }
+    const bool closed = starts == 0 && count == d && ring[r0] == ring.back();
+    const bool open = starts == 1 && count == d;
+    if (closed) {
+        ring.pop_back();
+        return VertexRings::Closed;
+    }
+    if (open) {
+        ring_tag.push_back(-1);
+        return VertexRings::Open;
+    }
+    // Non-manifold vertex: keep the neighbours, in no particular order.
+    ring.resize(r0);
+    ring_tag.resize(t0);
+    for (int j = 0; j < d; ++j) {
+        ring.push_back(a(j));
+        ring_tag.push_back(-1);
+    }
+    return VertexRings::Irregular;
+}
+
+}  // namespace
+
 VertexRings build_vertex_rings(int nv, const std::vector<int>& F)
 {
     const int nf = static_cast<int>(F.size() / 3);
@@ -103,61 +159,58 @@ VertexRings build_vertex_rings(int nv, const std::vector<int>& F)
     r.kind.assign(nv, VertexRings::Irregular);
     r.ring.reserve(3 * static_cast<size_t>(nf) + 16);
     r.ring_face.reserve(3 * static_cast<size_t>(nf) + 16);
-    std::vector<int> chain;
-    std::vector<int> chain_face;
+    std::vector<std::uint8_t> used;
     for (int v = 0; v < nv; ++v) {
         const Link* first = links.data() + start[v];
-        const int d = start[v + 1] - start[v];
-        chain.clear();
-        chain_face.clear();
-        if (d > 0) {
-            // Start at a link whose start is no link's end (a border fan), else anywhere.
-            int s0 = 0, starts = 0;
-            for (int i = 0; i < d; ++i) {
-                bool is_end = false;
-                for (int j = 0; j < d; ++j) is_end |= first[j].b == first[i].a;
-                if (!is_end) {
-                    s0 = i;
-                    ++starts;
-                }
-            }
-            std::vector<std::uint8_t> used(d, 0);
-            int cur = s0, count = 0;
-            chain.push_back(first[cur].a);
-            while (cur >= 0 && !used[cur]) {
-                used[cur] = 1;
-                ++count;
-                chain.push_back(first[cur].b);
-                chain_face.push_back(first[cur].face);
-                int next = -1;
-                for (int j = 0; j < d; ++j)
-                    if (!used[j] && first[j].a == first[cur].b) next = next < 0 ? j : -2;
-                cur = next;
-                if (cur == -2) break;
-            }
-            const bool closed = starts == 0 && count == d && chain.front() == chain.back();
-            const bool open = starts == 1 && count == d;
-            if (closed) {
-                chain.pop_back();
-                r.kind[v] = VertexRings::Closed;
-            } else if (open) {
-                chain_face.push_back(-1);
-                r.kind[v] = VertexRings::Open;
-            } else {
-                // Non-manifold vertex: keep the neighbours, in no particular order.
-                chain.clear();
-                chain_face.clear();
-                for (int j = 0; j < d; ++j) {
-                    chain.push_back(first[j].a);
-                    chain_face.push_back(-1);
-                }
-            }
-        }
-        r.ring.insert(r.ring.end(), chain.begin(), chain.end());
-        r.ring_face.insert(r.ring_face.end(), chain_face.begin(), chain_face.end());
+        r.kind[v] = order_ring(
+            start[v + 1] - start[v], [&](int i) { return first[i].a; }, [&](int i) { return first[i].b; },
+            [&](int i) { return first[i].face; }, used, r.ring, r.ring_face);
         r.offsets[v + 1] = static_cast<int>(r.ring.size());
     }
     return r;
+}
+
+VertexRingCache::VertexRingCache(int nv, const std::vector<int>& F) : F_(F), first_(nv, -1)
+{
+    const size_t nh = F.size() - F.size() % 3;
+    corner_start_.assign(static_cast<size_t>(nv) + 1, 0);
+    for (size_t h = 0; h < nh; ++h) ++corner_start_[F[h] + 1];
+    for (int v = 0; v < nv; ++v) corner_start_[v + 1] += corner_start_[v];
+    corners_.resize(nh);
+    std::vector<int> fill(corner_start_.begin(), corner_start_.end() - 1);
+    for (size_t h = 0; h < nh; ++h) corners_[fill[F[h]]++] = static_cast<int>(h);
+}
+
+void VertexRingCache::compute(int v)
+{
+    const int* c = corners_.data() + corner_start_[v];
+    const int d = corner_start_[v + 1] - corner_start_[v];
+    a_.resize(d);
+    b_.resize(d);
+    for (int i = 0; i < d; ++i) {
+        const int f3 = c[i] - c[i] % 3, k = c[i] % 3;
+        a_[i] = F_[f3 + (k + 1) % 3];
+        b_[i] = F_[f3 + (k + 2) % 3];
+    }
+    ring_.clear();
+    tag_.clear();
+    const VertexRings::Kind kind = order_ring(
+        d, [&](int i) { return a_[i]; }, [&](int i) { return b_[i]; }, [&](int i) { return c[i]; }, used_, ring_, tag_);
+    const int n = static_cast<int>(ring_.size());
+    // Layout in the pool: kind, size, n neighbours, n corners.
+    if (chunk_used_ + 2 + 2 * n > chunk_capacity_) {
+        chunk_capacity_ = std::max(kChunk, 2 + 2 * n);
+        chunks_.emplace_back(new int[chunk_capacity_]);
+        chunk_used_ = 0;
+    }
+    int* p = chunks_.back().get() + chunk_used_;
+    p[0] = kind;
+    p[1] = n;
+    std::copy(ring_.begin(), ring_.end(), p + 2);
+    std::copy(tag_.begin(), tag_.end(), p + 2 + n);
+    ptr_.push_back(p);
+    first_[v] = static_cast<int>(ptr_.size()) - 1;
+    chunk_used_ += 2 + 2 * n;
 }
 
 }  // namespace featreg

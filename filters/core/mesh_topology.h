@@ -12,6 +12,7 @@
 
 #include <algorithm>
 #include <cstdint>
+#include <memory>
 #include <vector>
 
 #include "scratch.h"
@@ -86,6 +87,42 @@ struct VertexRings {
     std::vector<std::uint8_t> kind;  // per vertex; isolated vertices are Irregular
 };
 VertexRings build_vertex_rings(int nv, const std::vector<int>& F);
+
+// The rings of build_vertex_rings (the same order, kinds and faces), computed one vertex at a
+// time when first asked for and then kept: for algorithms that visit a small part of a large
+// mesh. Construction stores only the corners of each vertex (one pass over F); each ring then
+// costs O(degree^2) once.
+class VertexRingCache {
+public:
+    VertexRingCache(int nv, const std::vector<int>& F);
+    struct Ring {
+        const int* ring;    // the neighbours, as VertexRings::ring
+        const int* corner;  // 3 * face + (corner of the vertex in it) for each ring_face; -1 for none
+        int size;
+        VertexRings::Kind kind;
+    };
+    // The ring of v; the pointers stay valid for the life of the cache.
+    Ring get(int v)
+    {
+        if (first_[v] < 0) compute(v);
+        const int* p = ptr_[first_[v]];
+        return {p + 2, p + 2 + p[1], p[1], static_cast<VertexRings::Kind>(p[0])};
+    }
+    // The number of faces that use v.
+    int faces(int v) const { return corner_start_[v + 1] - corner_start_[v]; }
+
+private:
+    void compute(int v);
+    static constexpr int kChunk = 1 << 16;
+    const std::vector<int>& F_;
+    std::vector<int> corner_start_, corners_;  // the corners of each vertex, by increasing face
+    std::vector<int> first_;                   // per vertex: its entry in ptr_, -1 not computed yet
+    std::vector<const int*> ptr_;
+    std::vector<std::unique_ptr<int[]>> chunks_;  // never moved, so that the pointers stay valid
+    int chunk_used_ = 0, chunk_capacity_ = 0;
+    std::vector<int> ring_, tag_, a_, b_;
+    std::vector<std::uint8_t> used_;
+};
 
 // ---- implementation of for_each_edge -------------------------------------------------------------
 //

@@ -11,6 +11,7 @@
 
 #include "mesh_checks.h"
 #include "mesh_geometry.h"
+#include "scratch.h"
 #include "vec3.h"
 
 namespace featreg {
@@ -42,17 +43,16 @@ template <class F>
 void for_each_term(const LoopQP& q, F&& f)
 {
     const int n = q.n;
-    auto idx = [&](int i) { return ((i % n) + n) % n; };
     const int nl = q.closed ? n : n - 1;
     for (int i = 0; i < nl; ++i) {  // l_i = p_i - p_{i+1}
-        const int a[2] = {i, idx(i + 1)};
+        const int a[2] = {i, i + 1 < n ? i + 1 : 0};
         const double w[2] = {1.0, -1.0};
         f(2, a, w);
     }
     const int k0 = q.closed ? 0 : 1, k1 = q.closed ? n : n - 1;
     if (n >= 3)
         for (int i = k0; i < k1; ++i) {  // kappa_i = p_{i+1} - 2 p_i + p_{i-1}
-            const int a[3] = {idx(i - 1), i, idx(i + 1)};
+            const int a[3] = {i > 0 ? i - 1 : n - 1, i, i + 1 < n ? i + 1 : 0};
             const double w[3] = {1.0, -2.0, 1.0};
             f(3, a, w);
         }
@@ -69,30 +69,39 @@ double qp_energy(const LoopQP& q, const std::vector<double>& t)
     return e;
 }
 
+using Band = std::array<double, 3>;
+
 // The Hessian of a loop's I in band form: h[i][k] = H(i, i + k) for k = 0, 1, 2 (indices cyclic
 // for a closed loop; only the upper half is stored, H is symmetric), and the linear term g.
 struct Bands {
     int n = 0;
     bool closed = true;
-    std::vector<std::array<double, 3>> h;
+    std::vector<Band> h;
     std::vector<double> g;
-    double at(int i, int j) const  // H(i, j) for cyclic distance <= 2
+    double at(int i, int j) const  // H(i, j) for 0 <= i, j < n, 0 beyond cyclic distance 2
     {
-        const int n_ = n;
         int k = j - i;
-        if (closed) k = ((k % n_) + n_) % n_;
-        if (k <= 2 && k >= 0 && (closed || i + k < n_)) return h[i][k];
-        k = -k;
-        if (closed) k = ((k % n_) + n_) % n_;
-        const int base = closed ? ((j % n_) + n_) % n_ : j;
-        if (k <= 2 && k >= 0) return h[base][k];
+        if (closed && k < 0) k += n;
+        if (k >= 0 && k <= 2) return h[i][k];
+        k = i - j;
+        if (closed && k < 0) k += n;
+        if (k >= 0 && k <= 2) return h[j][k];
         return 0.0;
     }
 };
 
-Bands loop_bands(const LoopQP& q)
-{
+// Scratch arrays of the QP solver, kept across loops so that a solve allocates nothing.
+struct QPWork {
     Bands b;
+    std::vector<std::uint8_t> state, is_free;
+    std::vector<double> x, y;
+    std::vector<int> fr;
+    std::vector<Band> M, A;
+    std::vector<double> r, D, e1, e2, c0, c1, X0, X1, z;
+};
+
+void loop_bands(const LoopQP& q, Bands& b)
+{
     b.n = q.n;
     b.closed = q.closed;
     b.h.assign(q.n, {0.0, 0.0, 0.0});
@@ -105,20 +114,23 @@ Bands loop_bands(const LoopQP& q)
             for (int j = 0; j < m; ++j) {
                 // Store H(a_i, a_j) at the row from which a_j is 0..2 steps ahead (n >= 5: once).
                 int k = a[j] - a[i];
-                if (q.closed) k = ((k % q.n) + q.n) % q.n;
+                if (q.closed && k < 0) k += q.n;
                 if (k >= 0 && k <= 2) b.h[a[i]][k] += 2 * w[i] * w[j] * dot(q.d[a[i]], q.d[a[j]]);
             }
         }
     });
-    return b;
 }
 
-// Solves M x = r for a symmetric positive definite pentadiagonal M given by its bands
-// (m[i] = {M(i,i), M(i,i+1), M(i,i+2)}): banded LDL^T, O(n).
-void solve_pentadiagonal(const std::vector<std::array<double, 3>>& m, std::vector<double>& x)
+// Solves M x = r for a symmetric positive definite pentadiagonal M of order n given by its bands
+// (m[i] = {M(i,i), M(i,i+1), M(i,i+2)}): banded LDL^T, O(n). x holds r on entry.
+void solve_pentadiagonal(const Band* m, int n, double* x, QPWork& w)
 {
-    const int n = static_cast<int>(m.size());
-    std::vector<double> D(n), e1(n, 0.0), e2(n, 0.0);
+    w.D.resize(n);
+    w.e1.assign(n, 0.0);
+    w.e2.assign(n, 0.0);
+    double* D = w.D.data();
+    double* e1 = w.e1.data();
+    double* e2 = w.e2.data();
     for (int i = 0; i < n; ++i) {
         if (i >= 2) e2[i] = m[i - 2][2] / D[i - 2];
         if (i >= 1) e1[i] = (m[i - 1][1] - (i >= 2 ? e2[i] * e1[i - 1] * D[i - 2] : 0.0)) / D[i - 1];
@@ -133,23 +145,27 @@ void solve_pentadiagonal(const std::vector<std::array<double, 3>>& m, std::vecto
 // Solves M x = r for a symmetric positive definite cyclic pentadiagonal M (bands as above, with
 // M(i, i+k) = m[i][k] and indices mod n, n >= 5): the last two variables are eliminated by their
 // Schur complement, which leaves an ordinary pentadiagonal system for the others.
-void solve_cyclic_pentadiagonal(const std::vector<std::array<double, 3>>& m, std::vector<double>& x)
+void solve_cyclic_pentadiagonal(const Band* m, int n, double* x, QPWork& w)
 {
-    const int n = static_cast<int>(m.size()), k = n - 2;
-    std::vector<std::array<double, 3>> A(k);
-    for (int i = 0; i < k; ++i) A[i] = {m[i][0], i + 1 < k ? m[i][1] : 0.0, i + 2 < k ? m[i][2] : 0.0};
+    const int k = n - 2;
+    w.A.resize(k);
+    for (int i = 0; i < k; ++i) w.A[i] = {m[i][0], i + 1 < k ? m[i][1] : 0.0, i + 2 < k ? m[i][2] : 0.0};
     // Columns of the coupling B between the first k variables and the last two.
-    std::vector<double> c0(k, 0.0), c1(k, 0.0);
+    std::vector<double>&c0 = w.c0, &c1 = w.c1, &X0 = w.X0, &X1 = w.X1, &y = w.z;
+    c0.assign(k, 0.0);
+    c1.assign(k, 0.0);
     c0[k - 2] = m[k - 2][2];  // (n-4, n-2)
     c0[k - 1] = m[k - 1][1];  // (n-3, n-2)
     c1[k - 1] = m[k - 1][2];  // (n-3, n-1)
     c0[0] += m[n - 2][2];     // (n-2, 0)
     c1[0] += m[n - 1][1];     // (n-1, 0)
     c1[1] += m[n - 1][2];     // (n-1, 1)
-    std::vector<double> y(x.begin(), x.begin() + k), X0 = c0, X1 = c1;
-    solve_pentadiagonal(A, y);
-    solve_pentadiagonal(A, X0);
-    solve_pentadiagonal(A, X1);
+    y.assign(x, x + k);
+    X0 = c0;
+    X1 = c1;
+    solve_pentadiagonal(w.A.data(), k, y.data(), w);
+    solve_pentadiagonal(w.A.data(), k, X0.data(), w);
+    solve_pentadiagonal(w.A.data(), k, X1.data(), w);
     double S00 = m[n - 2][0], S01 = m[n - 2][1], S11 = m[n - 1][0], t0 = x[n - 2], t1 = x[n - 1];
     for (int i = 0; i < k; ++i) {
         S00 -= c0[i] * X0[i];
@@ -170,40 +186,43 @@ void solve_cyclic_pentadiagonal(const std::vector<std::array<double, 3>>& m, std
 // restriction only shortens distances. Two free variables are coupled when at most one bound
 // variable lies between them, so the free variables split into independent groups at every gap of
 // two or more bound variables; a closed loop without such a gap is one cyclic system.
-void solve_free(const Bands& b, const std::vector<std::uint8_t>& is_free, std::vector<double>& x)
+void solve_free(const Bands& b, const std::vector<std::uint8_t>& is_free, std::vector<double>& x, QPWork& w)
 {
     const int n = b.n;
-    std::vector<int> fr;
+    std::vector<int>& fr = w.fr;
+    fr.clear();
     int start = 0;
     if (b.closed) {  // start the walk just after a gap of two bound variables, if there is one
         for (int i = 0; i < n; ++i)
-            if (!is_free[i] && !is_free[(i + 1) % n]) {
-                start = (i + 2) % n;
+            if (!is_free[i] && !is_free[i + 1 < n ? i + 1 : 0]) {
+                start = i + 2 < n ? i + 2 : i + 2 - n;
                 break;
             }
     }
     bool cyclic = b.closed;
-    for (int i = 0; i < n && cyclic; ++i) cyclic = is_free[i] || is_free[(i + 1) % n];
+    for (int i = 0; i < n && cyclic; ++i) cyclic = is_free[i] || is_free[i + 1 < n ? i + 1 : 0];
     auto solve_group = [&](bool closed_group) {
         const int m = static_cast<int>(fr.size());
         if (m == 0) return;
-        std::vector<std::array<double, 3>> M(m);
-        std::vector<double> r(m);
+        w.M.resize(m);
+        w.r.resize(m);
+        Band* M = w.M.data();
+        double* r = w.r.data();
         for (int a = 0; a < m; ++a) {
             const int i = fr[a];
             M[a] = {b.at(i, i), 0.0, 0.0};
             for (int k = 1; k <= 2; ++k)
-                if (a + k < m || (closed_group && m >= 5)) M[a][k] = b.at(i, fr[(a + k) % m]);
+                if (a + k < m || (closed_group && m >= 5)) M[a][k] = b.at(i, fr[a + k < m ? a + k : a + k - m]);
             r[a] = -b.g[i];
             for (int k = -2; k <= 2; ++k) {  // bound neighbours move to the right-hand side
                 int j = i + k;
-                if (b.closed) j = ((j % n) + n) % n;
+                if (b.closed) j = j < 0 ? j + n : (j >= n ? j - n : j);
                 else if (j < 0 || j >= n) continue;
                 if (k != 0 && !is_free[j]) r[a] -= b.at(i, j) * x[j];
             }
         }
         if (closed_group && m >= 5) {
-            solve_cyclic_pentadiagonal(M, r);
+            solve_cyclic_pentadiagonal(M, m, r, w);
         } else if (closed_group) {  // a handful of free variables around a loop: dense
             Eigen::MatrixXd D = Eigen::MatrixXd::Zero(m, m);
             Eigen::VectorXd rr(m);
@@ -214,14 +233,13 @@ void solve_free(const Bands& b, const std::vector<std::uint8_t>& is_free, std::v
             const Eigen::VectorXd y = D.ldlt().solve(rr);
             for (int a = 0; a < m; ++a) r[a] = y[a];
         } else {
-            solve_pentadiagonal(M, r);
+            solve_pentadiagonal(M, m, r, w);
         }
         for (int a = 0; a < m; ++a) x[fr[a]] = r[a];
         fr.clear();
     };
     int gap = 0;
-    for (int s = 0; s < n; ++s) {
-        const int i = (start + s) % n;
+    for (int s = 0, i = start; s < n; ++s, i = i + 1 < n ? i + 1 : 0) {
         if (is_free[i]) {
             fr.push_back(i);
             gap = 0;
@@ -290,7 +308,7 @@ void solve_qp_dense(const LoopQP& q, std::vector<double>& t)
 // subproblems are banded solves (solve_free), polished by projected Gauss-Seidel. A ridge of
 // 1e-10 times the mean diagonal towards t = 0.5 makes the Hessian definite where I is flat in
 // some direction; it changes I by less than 1e-9 relative.
-void solve_qp(const LoopQP& q, std::vector<double>& t)
+void solve_qp(const LoopQP& q, std::vector<double>& t, QPWork& w)
 {
     const int n = q.n;
     if (n == 0) return;
@@ -298,7 +316,8 @@ void solve_qp(const LoopQP& q, std::vector<double>& t)
         solve_qp_dense(q, t);
         return;
     }
-    Bands b = loop_bands(q);
+    Bands& b = w.b;
+    loop_bands(q, b);
     double mean_diag = 0;
     for (int i = 0; i < n; ++i) mean_diag += b.h[i][0];
     mean_diag = std::max(mean_diag / n, 1e-300);
@@ -311,7 +330,7 @@ void solve_qp(const LoopQP& q, std::vector<double>& t)
         double r = b.g[i];
         for (int k = -2; k <= 2; ++k) {
             int j = i + k;
-            if (b.closed) j = ((j % n) + n) % n;
+            if (b.closed) j = j < 0 ? j + n : (j >= n ? j - n : j);
             else if (j < 0 || j >= n) continue;
             if (k != 0 && j == i) continue;
             r += b.at(i, j) * x[j];
@@ -320,15 +339,19 @@ void solve_qp(const LoopQP& q, std::vector<double>& t)
     };
 
     enum : std::uint8_t { Free, Lower, Upper };
-    std::vector<std::uint8_t> state(n, Free), is_free(n, 1);
-    std::vector<double> x(n, 0.5), y(n);
+    std::vector<std::uint8_t>&state = w.state, &is_free = w.is_free;
+    std::vector<double>&x = w.x, &y = w.y;
+    state.assign(n, Free);
+    is_free.assign(n, 1);
+    x.assign(n, 0.5);
+    y.resize(n);
     for (int iteration = 0; iteration < 4 * n + 20; ++iteration) {
         for (int i = 0; i < n; ++i) {
             is_free[i] = state[i] == Free;
             if (!is_free[i]) x[i] = state[i] == Lower ? 0.0 : 1.0;
         }
         y = x;
-        solve_free(b, is_free, y);
+        solve_free(b, is_free, y, w);
         // Step from the current (feasible) point towards y as far as the box allows, and fix the
         // variable that blocks the step.
         double step = 1.0;
@@ -374,6 +397,12 @@ void solve_qp(const LoopQP& q, std::vector<double>& t)
         }
 }
 
+void solve_qp(const LoopQP& q, std::vector<double>& t)
+{
+    QPWork w;
+    solve_qp(q, t, w);
+}
+
 LoopQP loop_qp(const std::vector<double>& V, const ContourLoop& loop)
 {
     LoopQP q;
@@ -386,186 +415,236 @@ LoopQP loop_qp(const std::vector<double>& V, const ContourLoop& loop)
     return q;
 }
 
-// ---- The contour as links between candidate edges ------------------------------------------------
+// ---- The live contour of compute_smooth_regions ---------------------------------------------------
+//
+// During the greedy moves the contour is kept as one array of points per loop, in the order of the
+// loop, so that a trial move reads a short contiguous stretch of memory. Moving a simple vertex v
+// (see compute_smooth_regions) changes one piece of one loop: the points on the spokes of v between
+// the two edges of v's link that the contour crosses, which stay. A trial move copies the piece and
+// `window + 2` points on either side into a LocalContour, evaluates the energies there, and writes
+// back only when the move is kept.
 
-struct Contour {
-    const std::vector<double>& V;  // scaled coordinates
-    const std::vector<int>& F;
-    const EdgeTopology& topo;
-    const std::vector<int>& face_edges;
-    std::vector<std::uint8_t> inside;
-    std::vector<int> succ, pred;  // per edge, -1 when not on the contour or at a chain end
-    std::vector<double> t;        // per edge, the parameter of its point
-    std::vector<P3> pos, dirv;    // per candidate edge: its point and inside - outside (caches)
+struct Point {
+    int edge, in, out;  // the candidate edge, its inside and its outside vertex
+    double t;
+    P3 o, d;            // the outside vertex and inside - outside (scaled coordinates)
+    P3 pos() const { return o + t * d; }
+};
 
-    Contour(const std::vector<double>& V_, const std::vector<int>& F_, const EdgeTopology& topo_,
-            const std::vector<int>& fe, std::vector<std::uint8_t> in)
-        : V(V_), F(F_), topo(topo_), face_edges(fe), inside(std::move(in)),
-          succ(topo_.num_edges(), -1), pred(topo_.num_edges(), -1), t(topo_.num_edges(), 0.5),
-          pos(V_.empty() ? 0 : topo_.num_edges()), dirv(V_.empty() ? 0 : topo_.num_edges())
+struct Loop {
+    std::vector<Point> pts;
+    bool closed = true;
+    int succ(int i) const { return i + 1 < static_cast<int>(pts.size()) ? i + 1 : (closed ? 0 : -1); }
+    int pred(int i) const { return i > 0 ? i - 1 : (closed ? static_cast<int>(pts.size()) - 1 : -1); }
+    // Squared length term of point i and its successor; curvature term centred at i (Eq. 18-19).
+    double l_term(int i) const
     {
-        const int nf = static_cast<int>(F.size() / 3);
-        for (int f = 0; f < nf; ++f) link_face(f);
-        if (!V.empty())
-            for (int e = 0; e < topo.num_edges(); ++e)
-                if (candidate(e)) set_t(e, 0.5);
-    }
-
-    bool candidate(int e) const
-    {
-        return inside[topo.edge_vertices[2 * e]] != inside[topo.edge_vertices[2 * e + 1]];
-    }
-    int inner(int e) const { return inside[topo.edge_vertices[2 * e]] ? topo.edge_vertices[2 * e] : topo.edge_vertices[2 * e + 1]; }
-    int outer(int e) const { return inside[topo.edge_vertices[2 * e]] ? topo.edge_vertices[2 * e + 1] : topo.edge_vertices[2 * e]; }
-    const P3& point(int e) const { return pos[e]; }
-    const P3& dir(int e) const { return dirv[e]; }
-    // Sets the parameter of candidate edge e and refreshes its cached point and direction.
-    void set_t(int e, double value)
-    {
-        t[e] = value;
-        const P3 o = at(V, outer(e));
-        dirv[e] = at(V, inner(e)) - o;
-        pos[e] = o + value * dirv[e];
-    }
-
-    // In face f (corners counter-clockwise), the contour enters through the edge that goes from
-    // outside to inside and leaves through the edge that goes from inside to outside.
-    void face_link(int f, int& from, int& to) const
-    {
-        from = to = -1;
-        for (int k = 0; k < 3; ++k) {
-            const bool a = inside[F[3 * f + k]], b = inside[F[3 * f + (k + 1) % 3]];
-            if (!a && b) from = face_edges[3 * f + k];
-            if (a && !b) to = face_edges[3 * f + k];
-        }
-    }
-    void link_face(int f)
-    {
-        int a, b;
-        face_link(f, a, b);
-        if (a >= 0 && b >= 0) {
-            succ[a] = b;
-            pred[b] = a;
-        }
-    }
-    void unlink_face(int f)
-    {
-        int a, b;
-        face_link(f, a, b);
-        if (a >= 0 && b >= 0) {
-            succ[a] = -1;
-            pred[b] = -1;
-        }
-    }
-
-    // Squared length term of the point e and its successor; curvature term centred at e.
-    double l_term(int e) const
-    {
-        if (succ[e] < 0) return 0;
-        const P3 r = point(e) - point(succ[e]);
+        const int s = succ(i);
+        if (s < 0) return 0;
+        const P3 r = pts[i].pos() - pts[s].pos();
         return dot(r, r);
     }
-    double k_term(int e) const
+    double k_term(int i) const
     {
-        if (succ[e] < 0 || pred[e] < 0) return 0;
-        const P3 r = point(succ[e]) - 2.0 * point(e) + point(pred[e]);
+        const int s = succ(i), p = pred(i);
+        if (s < 0 || p < 0) return 0;
+        const P3 r = pts[s].pos() - 2.0 * pts[i].pos() + pts[p].pos();
         return dot(r, r);
     }
 };
 
-// Scratch sets of edges with O(1) membership, reused across trial moves.
-struct EdgeSet {
-    std::vector<int> stamp;
+LoopQP loop_qp(const Loop& loop)
+{
+    LoopQP q;
+    q.n = static_cast<int>(loop.pts.size());
+    q.closed = loop.closed;
+    q.o.reserve(q.n);
+    q.d.reserve(q.n);
+    for (const Point& p : loop.pts) {
+        q.o.push_back(p.o);
+        q.d.push_back(p.d);
+    }
+    return q;
+}
+
+// A stretch of contour for one trial move: its points with links between them (-1 where the chain
+// or the stretch ends), the set of points whose t's are re-optimised (`items`, in the order in
+// which they are relaxed) and the terms of I that involve them.
+struct LocalContour {
+    struct LP {
+        P3 pos, o, d;
+        double t;
+        int pred, succ;
+        int src;      // position in the loop, -1 for a point that the move creates
+        int in, out;  // its vertices
+    };
+    std::vector<LP> p;
     std::vector<int> items;
-    int current = 1;
-    explicit EdgeSet(int ne) : stamp(ne, 0) {}
-    void clear()
+    std::vector<unsigned> in_set;
+    unsigned stamp = 0;
+
+    void set_t(int i, double value)
     {
+        p[i].t = value;
+        p[i].pos = p[i].o + value * p[i].d;
+    }
+    void link(bool cyclic)
+    {
+        const int n = static_cast<int>(p.size());
+        for (int i = 0; i < n; ++i) {
+            p[i].pred = i > 0 ? i - 1 : (cyclic ? n - 1 : -1);
+            p[i].succ = i + 1 < n ? i + 1 : (cyclic ? 0 : -1);
+        }
+        if (in_set.size() < p.size()) in_set.resize(p.size(), 0);
+    }
+    bool contains(int i) const { return i >= 0 && in_set[i] == stamp; }
+    void insert(int i)
+    {
+        if (i < 0 || in_set[i] == stamp) return;
+        in_set[i] = stamp;
+        items.push_back(i);
+    }
+    // The points of `core` (in order) and `window` points on either side of the pieces they form.
+    void select(const int* core, int ncore, int window)
+    {
+        ++stamp;
         items.clear();
-        ++current;
+        for (int k = 0; k < ncore; ++k) insert(core[k]);
+        const size_t n = items.size();
+        for (size_t k = 0; k < n; ++k) {
+            const int e = items[k];
+            if (p[e].pred >= 0 && !contains(p[e].pred))
+                for (int a = p[e].pred, w = 0; a >= 0 && w < window; a = p[a].pred, ++w) insert(a);
+            if (p[e].succ >= 0 && !contains(p[e].succ))
+                for (int b = p[e].succ, w = 0; b >= 0 && w < window; b = p[b].succ, ++w) insert(b);
+        }
     }
-    bool insert(int e)
+    double l_term(int i) const
     {
-        if (e < 0 || stamp[e] == current) return false;
-        stamp[e] = current;
-        items.push_back(e);
-        return true;
+        const int s = p[i].succ;
+        if (s < 0) return 0;
+        const P3 r = p[i].pos - p[s].pos;
+        return dot(r, r);
     }
-    bool contains(int e) const { return e >= 0 && stamp[e] == current; }
+    double k_term(int i) const
+    {
+        const int s = p[i].succ, q = p[i].pred;
+        if (s < 0 || q < 0) return 0;
+        const P3 r = p[s].pos - 2.0 * p[i].pos + p[q].pos;
+        return dot(r, r);
+    }
+    // The terms of I that involve at least one selected point. (The stretch holds two points
+    // beyond the selected ones wherever the chain goes on, so every such term is complete.)
+    double energy() const
+    {
+        double s = 0;
+        for (int e = 0; e < static_cast<int>(p.size()); ++e) {
+            // l(e) couples e and succ(e); kappa(e) couples pred(e), e, succ(e).
+            const bool l = contains(e) || contains(p[e].succ);
+            if (l) s += l_term(e);
+            if (l || contains(p[e].pred)) s += k_term(e);
+        }
+        return s;
+    }
+    // Projected Gauss-Seidel on the t's of the selected points, the others fixed. Each term
+    // involving t_e is r = r0 + w t_e d (d = inside - outside of e), so the best t_e is
+    // t_e - (sum_w w r) . d / (sum_w w^2 |d|^2), clamped to [0, 1].
+    void relax(int sweeps)
+    {
+        for (int s = 0; s < sweeps; ++s)
+            for (int pass = 0; pass < 2; ++pass)
+                for (size_t k = 0; k < items.size(); ++k) {
+                    const int e = items[pass == 0 ? k : items.size() - 1 - k];
+                    const P3 d = p[e].d;
+                    const double dd = dot(d, d);
+                    if (dd <= 0) continue;
+                    const int q = p[e].pred, n = p[e].succ;
+                    const P3 pe = p[e].pos;
+                    P3 S;
+                    double w2 = 0;
+                    if (n >= 0) {  // l(e), w = 1
+                        S = S + (pe - p[n].pos);
+                        w2 += 1;
+                        if (p[n].succ >= 0) {  // kappa(succ e), w = 1
+                            S = S + (p[p[n].succ].pos - 2.0 * p[n].pos + pe);
+                            w2 += 1;
+                        }
+                    }
+                    if (q >= 0) {  // l(pred e), w = -1
+                        S = S + (pe - p[q].pos);
+                        w2 += 1;
+                        if (p[q].pred >= 0) {  // kappa(pred e), w = 1
+                            S = S + (pe - 2.0 * p[q].pos + p[p[q].pred].pos);
+                            w2 += 1;
+                        }
+                        if (n >= 0) {  // kappa(e), w = -2
+                            S = S - 2.0 * (p[n].pos - 2.0 * pe + p[q].pos);
+                            w2 += 4;
+                        }
+                    }
+                    if (w2 > 0) set_t(e, std::clamp(p[e].t - dot(S, d) / (w2 * dd), 0.0, 1.0));
+                }
+    }
 };
-
-// The terms of I that involve at least one edge of `set`.
-double local_energy(const Contour& c, const EdgeSet& set, EdgeSet& terms)
-{
-    terms.clear();
-    for (int e : set.items) {
-        terms.insert(e);
-        terms.insert(c.pred[e]);
-        terms.insert(c.succ[e]);
-        if (c.pred[e] >= 0) terms.insert(c.pred[c.pred[e]]);
-    }
-    double s = 0;
-    for (int e : terms.items) {
-        // l(e) couples e and succ(e); kappa(e) couples pred(e), e, succ(e).
-        if (set.contains(e) || set.contains(c.succ[e])) s += c.l_term(e);
-        if (set.contains(e) || set.contains(c.succ[e]) || set.contains(c.pred[e])) s += c.k_term(e);
-    }
-    return s;
-}
-
-// Projected Gauss-Seidel on the t's of `vars`, the other points fixed.
-void relax(Contour& c, const std::vector<int>& vars, int sweeps)
-{
-    for (int s = 0; s < sweeps; ++s)
-        for (int pass = 0; pass < 2; ++pass)
-            for (size_t k = 0; k < vars.size(); ++k) {
-                const int e = vars[pass == 0 ? k : vars.size() - 1 - k];
-                const P3 d = c.dir(e);
-                const double dd = dot(d, d);
-                if (dd <= 0) continue;
-                const int p = c.pred[e], n = c.succ[e];
-                const int pp = p >= 0 ? c.pred[p] : -1, nn = n >= 0 ? c.succ[n] : -1;
-                const double te = c.t[e];
-                // Each term is r = r0 + w t_e d; minimise sum |r|^2 over t_e.
-                double A = 0, B = 0;
-                auto add = [&](P3 r, double w) {
-                    const P3 r0 = r - (w * te) * d;
-                    A += w * w * dd;
-                    B += w * dot(r0, d);
-                };
-                const P3 pe = c.point(e);
-                if (n >= 0) add(pe - c.point(n), 1.0);
-                if (p >= 0) add(c.point(p) - pe, -1.0);
-                if (p >= 0 && n >= 0) add(c.point(n) - 2.0 * pe + c.point(p), -2.0);
-                if (p >= 0 && pp >= 0) add(pe - 2.0 * c.point(p) + c.point(pp), 1.0);
-                if (n >= 0 && nn >= 0) add(c.point(nn) - 2.0 * c.point(n) + pe, 1.0);
-                if (A > 0) c.set_t(e, std::clamp(-B / A, 0.0, 1.0));
-            }
-}
 
 }  // namespace
 
 namespace {
 
-// The loops of a contour, each walked from the start of its chain (or from its first edge),
-// with the current t's.
-std::vector<ContourLoop> extract_loops(const Contour& c)
+// The loops of the contour of `inside`: each walked from the start of its chain, or for a closed
+// loop from the successor of its first edge in edge order; the loops in the order of their first
+// edges. The contour enters each triangle with vertices on both sides through the edge that its
+// corners (counter-clockwise) walk from outside to inside and leaves through the edge they walk
+// from inside to outside.
+struct TracedLoop {
+    std::vector<int> edges;
+    bool closed = true;
+};
+
+std::vector<TracedLoop> trace_loops(const std::vector<int>& F, const EdgeTopology& topo,
+                                    const std::vector<std::uint8_t>& inside)
 {
-    std::vector<ContourLoop> loops;
-    std::vector<std::uint8_t> seen(c.topo.num_edges(), 0);
-    for (int e0 = 0; e0 < c.topo.num_edges(); ++e0) {
-        if (seen[e0] || !c.candidate(e0)) continue;
+    const int ne = topo.num_edges();
+    const std::vector<int>& ev = topo.edge_vertices;
+    std::vector<int> cand;  // the candidate edges, increasing
+    for (int e = 0; e < ne; ++e)
+        if (inside[ev[2 * e]] != inside[ev[2 * e + 1]]) cand.push_back(e);
+    const int nc = static_cast<int>(cand.size());
+    ScratchArray<int> slot(ne);  // read only at candidate edges
+    for (int c = 0; c < nc; ++c) slot[cand[c]] = c;
+    std::vector<int> succ(nc, -1), pred(nc, -1);
+    for (int c = 0; c < nc; ++c) {
+        const int e = cand[c], a = ev[2 * e], b = ev[2 * e + 1];
+        const int in = inside[a] ? a : b, out = inside[a] ? b : a;
+        for (int s = 0; s < 2; ++s) {
+            const int f = topo.edge_faces[2 * e + s];
+            if (f < 0) continue;
+            bool enters = false;  // does f walk this edge from outside to inside?
+            for (int k = 0; k < 3; ++k) enters |= F[3 * f + k] == out && F[3 * f + (k + 1) % 3] == in;
+            if (!enters) continue;
+            for (int k = 0; k < 3; ++k) {
+                const int x = F[3 * f + k], y = F[3 * f + (k + 1) % 3];
+                if (inside[x] && !inside[y]) {
+                    const int next = slot[topo.find_edge(x, y)];
+                    succ[c] = next;
+                    pred[next] = c;
+                }
+            }
+            break;
+        }
+    }
+    std::vector<TracedLoop> loops;
+    std::vector<std::uint8_t> seen(nc, 0);
+    for (int c0 = 0; c0 < nc; ++c0) {
+        if (seen[c0]) continue;
         // Walk back to the start of an open chain (or once around a loop).
-        int s = e0;
-        while (c.pred[s] >= 0 && c.pred[s] != e0) s = c.pred[s];
-        ContourLoop loop;
-        loop.closed = c.pred[s] >= 0;  // the walk back ended at e0's successor: a closed loop
-        for (int e = s; e >= 0 && !seen[e]; e = c.succ[e]) {
-            seen[e] = 1;
-            loop.edges.push_back(e);
-            loop.inside_vertex.push_back(c.inner(e));
-            loop.outside_vertex.push_back(c.outer(e));
-            loop.t.push_back(c.t[e]);
+        int s = c0;
+        while (pred[s] >= 0 && pred[s] != c0) s = pred[s];
+        TracedLoop loop;
+        loop.closed = pred[s] >= 0;  // the walk back ended at c0's successor: a closed loop
+        for (int c = s; c >= 0 && !seen[c]; c = succ[c]) {
+            seen[c] = 1;
+            loop.edges.push_back(cand[c]);
         }
         loops.push_back(std::move(loop));
     }
@@ -577,9 +656,20 @@ std::vector<ContourLoop> extract_loops(const Contour& c)
 std::vector<ContourLoop> trace_contour(const std::vector<int>& F, const EdgeTopology& topo,
                                        const std::vector<std::uint8_t>& inside)
 {
-    static const std::vector<double> no_coordinates;
-    const std::vector<int> fe = face_edge_table(topo, F);
-    return extract_loops(Contour(no_coordinates, F, topo, fe, inside));
+    std::vector<ContourLoop> out;
+    for (TracedLoop& l : trace_loops(F, topo, inside)) {
+        ContourLoop loop;
+        loop.closed = l.closed;
+        for (int e : l.edges) {
+            const int a = topo.edge_vertices[2 * e], b = topo.edge_vertices[2 * e + 1];
+            loop.inside_vertex.push_back(inside[a] ? a : b);
+            loop.outside_vertex.push_back(inside[a] ? b : a);
+        }
+        loop.t.assign(l.edges.size(), 0.5);
+        loop.edges = std::move(l.edges);
+        out.push_back(std::move(loop));
+    }
+    return out;
 }
 
 double internal_energy(const std::vector<double>& V, const ContourLoop& loop)
@@ -608,8 +698,7 @@ SmoothRegions compute_smooth_regions(const std::vector<double>& V, const std::ve
 
     // Scale-free units: lengths in mean edge lengths, areas in mean vertex areas.
     const double L = mean_edge_length(V, topo);
-    std::vector<double> Vs(V.size());
-    for (size_t i = 0; i < V.size(); ++i) Vs[i] = V[i] / L;
+    auto scaled = [&](int v) { return P3{V[3 * v] / L, V[3 * v + 1] / L, V[3 * v + 2] / L}; };
     std::vector<double> area = vertex_areas(V, F);
     double total = 0;
     int with_area = 0;
@@ -622,58 +711,81 @@ SmoothRegions compute_smooth_regions(const std::vector<double>& V, const std::ve
 
     std::vector<std::uint8_t> raw(nv);
     for (int v = 0; v < nv; ++v) raw[v] = raw_region[v] >= 0;
-    const std::vector<int> fe = face_edge_table(topo, F);
-    const VertexRings rings = build_vertex_rings(nv, F);
-    Contour c(Vs, F, topo, fe, raw);
-    // ring_edge[k]: the edge from the vertex to rings.ring[k], aligned with the rings.
-    std::vector<int> ring_edge(rings.ring.size());
-    for (int v = 0; v < nv; ++v)
-        for (int k = rings.offsets[v]; k < rings.offsets[v + 1]; ++k) {
-            // The edge (v, ring[k]) is an edge of the face after it, or of the one before it.
-            int e = -1;
-            for (int f : {rings.ring_face[k], k > rings.offsets[v] ? rings.ring_face[k - 1] : rings.ring_face[rings.offsets[v + 1] - 1]}) {
-                for (int j = 0; j < 3 && f >= 0 && e < 0; ++j) {
-                    const int x = topo.edge_vertices[2 * fe[3 * f + j]], y = topo.edge_vertices[2 * fe[3 * f + j] + 1];
-                    if ((x == v && y == rings.ring[k]) || (y == v && x == rings.ring[k])) e = fe[3 * f + j];
-                }
-            }
-            ring_edge[k] = e >= 0 ? e : topo.find_edge(v, rings.ring[k]);
+    std::vector<std::uint8_t> inside = raw;
+    const std::vector<int>& ev = topo.edge_vertices;
+
+    // The contour: loops of points, and where each candidate edge's point is.
+    struct Where {
+        int loop, idx;
+    };
+    ScratchArray<Where> where(topo.num_edges());  // read only at candidate edges
+    std::vector<Loop> loops;
+    auto make_point = [&](int e, int in, int out, double t) {
+        Point p;
+        p.edge = e;
+        p.in = in;
+        p.out = out;
+        p.t = t;
+        p.o = scaled(out);
+        p.d = scaled(in) - p.o;
+        return p;
+    };
+    auto index_loop = [&](int li, int from) {
+        const std::vector<Point>& pts = loops[li].pts;
+        for (int i = from; i < static_cast<int>(pts.size()); ++i) where[pts[i].edge] = {li, i};
+    };
+    for (TracedLoop& tl : trace_loops(F, topo, inside)) {
+        Loop l;
+        l.closed = tl.closed;
+        l.pts.reserve(tl.edges.size());
+        for (int e : tl.edges) {
+            const int a = ev[2 * e], b = ev[2 * e + 1];
+            l.pts.push_back(make_point(e, inside[a] ? a : b, inside[a] ? b : a, 0.5));
         }
+        loops.push_back(std::move(l));
+        index_loop(static_cast<int>(loops.size()) - 1, 0);
+    }
+    // Exact t's of every loop (in the order of trace_loops); returns I(C).
+    auto optimize_all = [&]() {
+        double internal = 0;
+        std::vector<double> t;
+        QPWork work;
+        for (Loop& l : loops) {
+            const LoopQP q = loop_qp(l);
+            t.assign(q.n, 0.5);
+            solve_qp(q, t, work);
+            internal += qp_energy(q, t);
+            for (int i = 0; i < q.n; ++i) l.pts[i].t = t[i];
+        }
+        return internal;
+    };
 
     SmoothRegions out;
     out.regions = regions;
-    auto optimize_all = [&](double& internal) {
-        internal = 0;
-        std::vector<ContourLoop> loops = extract_loops(c);
-        for (ContourLoop& loop : loops) {
-            internal += optimize_contour(Vs, loop);
-            for (size_t i = 0; i < loop.edges.size(); ++i) c.set_t(loop.edges[i], loop.t[i]);
-        }
-        return loops;
-    };
     report(progress, 5, "Smooth regions: optimising the initial contour");
-    optimize_all(out.internal_before);
+    out.internal_before = optimize_all();
     out.external_before = 0;
     out.energy_before = o.alpha * out.internal_before;
 
+    VertexRingCache rings(nv, F);
     // A vertex may move when it is an interior manifold vertex whose ring has exactly one run of
     // inside neighbours and one run of outside neighbours (removing or adding it keeps the topology).
-    auto simple = [&](int v) {
-        if (rings.kind[v] != VertexRings::Closed) return false;
-        const int b = rings.offsets[v], d = rings.offsets[v + 1] - b;
+    auto simple = [&](const VertexRingCache::Ring& r) {
+        if (r.kind != VertexRings::Closed) return false;
         int changes = 0;
-        for (int k = 0; k < d; ++k) changes += c.inside[rings.ring[b + k]] != c.inside[rings.ring[b + (k + 1) % d]];
+        for (int k = 0; k < r.size; ++k) changes += inside[r.ring[k]] != inside[r.ring[(k + 1) % r.size]];
         return changes == 2;
     };
     // The end of a strip one vertex wide and at least two long is kept: locally it is the same as
     // a one-vertex spike, and removing it would pay in the same way, so without this rule such
     // strips (the creases of CAD parts) would be eaten from their ends one vertex at a time.
     auto inside_neighbours = [&](int v, int& last) {
+        const VertexRingCache::Ring r = rings.get(v);
         int n = 0;
-        for (int k = rings.offsets[v]; k < rings.offsets[v + 1]; ++k)
-            if (c.inside[rings.ring[k]]) {
+        for (int k = 0; k < r.size; ++k)
+            if (inside[r.ring[k]]) {
                 ++n;
-                last = rings.ring[k];
+                last = r.ring[k];
             }
         return n;
     };
@@ -682,107 +794,213 @@ SmoothRegions compute_smooth_regions(const std::vector<double>& V, const std::ve
         return inside_neighbours(v, u) == 1 && inside_neighbours(u, w) <= 2;
     };
     // Local internal energy (Eq. 16): the terms of the contour points on the edges of v.
-    auto local_internal = [&](int v) {
+    auto local_internal = [&](int v, const VertexRingCache::Ring& r) {
         double s = 0;
-        for (int k = rings.offsets[v]; k < rings.offsets[v + 1]; ++k) {
-            const int e = ring_edge[k];
-            if (e >= 0 && c.candidate(e)) s += c.l_term(e) + c.k_term(e);
-        }
+        for (int k = 0; k < r.size; ++k)
+            if (inside[r.ring[k]] != inside[v]) {
+                const Where w = where[topo.find_edge(v, r.ring[k])];
+                s += loops[w.loop].l_term(w.idx) + loops[w.loop].k_term(w.idx);
+            }
         return s;
     };
 
-    EdgeSet before(topo.num_edges()), after(topo.num_edges()), terms(topo.num_edges());
-    std::vector<int> saved_edges;
-    std::vector<double> saved_t;
-    std::vector<int> vars;
-    auto star_edges = [&](int v, EdgeSet& set) {
-        // The candidate edges of the star of v (its spokes and the edges of its link) and
-        // `window` points on either side of them along the contour.
-        set.clear();
-        for (int k = rings.offsets[v]; k < rings.offsets[v + 1]; ++k) {
-            const int f = rings.ring_face[k];
-            for (int j = 0; j < 3; ++j)
-                if (c.candidate(fe[3 * f + j])) set.insert(fe[3 * f + j]);
-        }
-        // Walk outwards only from the ends of the piece of contour inside the star.
-        const size_t core = set.items.size();
-        for (size_t i = 0; i < core; ++i) {
-            const int e = set.items[i];
-            if (c.pred[e] >= 0 && !set.contains(c.pred[e]))
-                for (int a = c.pred[e], w = 0; a >= 0 && w < o.window; a = c.pred[a], ++w) set.insert(a);
-            if (c.succ[e] >= 0 && !set.contains(c.succ[e]))
-                for (int b = c.succ[e], w = 0; b >= 0 && w < o.window; b = c.succ[b], ++w) set.insert(b);
-        }
-    };
-    auto flip = [&](int v) {
-        for (int k = rings.offsets[v]; k < rings.offsets[v + 1]; ++k) c.unlink_face(rings.ring_face[k]);
-        c.inside[v] = !c.inside[v];
-        for (int k = rings.offsets[v]; k < rings.offsets[v + 1]; ++k) c.link_face(rings.ring_face[k]);
-        for (int k = rings.offsets[v]; k < rings.offsets[v + 1]; ++k) {
-            const int e = ring_edge[k];
-            if (c.candidate(e)) c.set_t(e, 0.5);
-        }
-    };
-    // Tries moving v to the other side; keeps the move when J drops. Returns whether kept.
-    std::vector<std::uint8_t> dirty(nv, 1), next_dirty(nv, 0);
     // The region of each inside vertex: a vertex that joins takes the region of its inside
     // neighbours (one run of them, so one region: moves never merge regions).
     std::vector<int> label(raw_region);
-    auto try_move = [&](int v) {
-        if (!simple(v) || (c.inside[v] && strip_end(v))) return false;
-        star_edges(v, before);
-        const double i_before = local_energy(c, before, terms);
-        saved_edges = before.items;
-        saved_t.clear();
-        for (int e : saved_edges) saved_t.push_back(c.t[e]);
-        flip(v);
-        star_edges(v, after);
-        vars = after.items;
-        relax(c, vars, 2);
-        const double i_after = local_energy(c, after, terms);
-        const double de = (c.inside[v] == raw[v] ? -1.0 : 1.0) * area[v];
-        const double dj = o.alpha * (i_after - i_before) + (1 - o.alpha) * de;
-        if (dj < -1e-9) {  // a margin, so that rounding never decides a move
-            if (c.inside[v]) {
-                for (int k = rings.offsets[v]; k < rings.offsets[v + 1]; ++k)
-                    if (c.inside[rings.ring[k]]) label[v] = label[rings.ring[k]];
-            } else {
-                label[v] = -1;
-            }
-            for (int e : after.items) next_dirty[topo.edge_vertices[2 * e]] = next_dirty[topo.edge_vertices[2 * e + 1]] = 1;
-            return true;
+    std::vector<int> dirty, next_dirty, moved;
+    std::vector<std::uint8_t> queued(nv, 0);
+    auto mark = [&](int v) {
+        if (!queued[v]) {
+            queued[v] = 1;
+            next_dirty.push_back(v);
         }
-        flip(v);
-        for (size_t i = 0; i < saved_edges.size(); ++i) c.set_t(saved_edges[i], saved_t[i]);
-        return false;
+    };
+    LocalContour before, after;
+    std::vector<int> core;
+    std::vector<Point> fresh;
+    const int window = o.window;
+
+    // Tries moving v to the other side; keeps the move when J drops. Returns whether kept.
+    // With the one run r_a .. r_b of neighbours on the other side of v (ring indices mod d), the
+    // contour crosses the star of v from the link edge l_b = (r_b, r_b+1) to l_a-1 along the spokes
+    // r_b, ..., r_a when v is inside, and from l_a-1 to l_b along r_a, ..., r_b when v is outside;
+    // after the move it runs between the same link edges along the other spokes.
+    auto try_move = [&](int v) {
+        const VertexRingCache::Ring r = rings.get(v);
+        if (!simple(r) || (inside[v] && strip_end(v))) return false;
+        const int d = r.size;
+        const bool was = inside[v], now = !was;
+        auto other = [&](int k) { return inside[r.ring[k]] != was; };
+        int a = -1, b = -1;
+        for (int k = 0; k < d; ++k) {
+            if (other(k) && !other((k + d - 1) % d)) a = k;
+            if (other(k) && !other((k + 1) % d)) b = k;
+        }
+        const int run = (b - a + d) % d + 1, rest = d - run;
+        const int before_a = (a + d - 1) % d;
+        const int link_in = was ? b : before_a, link_out = was ? before_a : b;
+        auto link_edge = [&](int k) { return topo.find_edge(r.ring[k], r.ring[(k + 1) % d]); };
+        const int e_in = link_edge(link_in);
+        const Where w_in = where[e_in];
+        if (w_in.loop < 0 || w_in.loop >= static_cast<int>(loops.size())) return false;
+        Loop& lp = loops[w_in.loop];
+        const int n = static_cast<int>(lp.pts.size());
+        int i_in = w_in.idx;
+        if (i_in < 0 || i_in >= n || lp.pts[i_in].edge != e_in) return false;
+        const int m_old = run + 2;
+        auto wrap = [&](int i) { return lp.closed ? ((i % n) + n) % n : i; };
+        const int i_out = i_in + m_old - 1;  // unwrapped
+        if ((!lp.closed && i_out >= n) || lp.pts[wrap(i_out)].edge != link_edge(link_out)) return false;
+
+        // The stretch: `window` + 2 points before and after the piece, or the whole loop when
+        // those would meet.
+        const int g = window + 2;
+        bool cyclic = false;
+        int nb = 0, na = 0;
+        if (lp.closed) {
+            cyclic = n - m_old < 2 * g;
+            if (!cyclic) nb = na = g;
+        } else {
+            nb = std::min(g, i_in);
+            na = std::min(g, n - 1 - i_out);
+        }
+        // Spoke k's position in the piece (1 .. m - 2) before and after the move.
+        auto old_pos = [&](int k) { return other(k) ? 1 + (was ? (b - k + d) % d : (k - a + d) % d) : -1; };
+        auto new_pos = [&](int k) { return other(k) ? -1 : 1 + (was ? (k - b - 1 + 2 * d) % d : (before_a - k + d) % d); };
+        auto gather = [&](LocalContour& lc, bool moved_side) {
+            lc.p.clear();
+            auto push = [&](int pos) {
+                const Point& q = lp.pts[pos];
+                lc.p.push_back({q.pos(), q.o, q.d, q.t, -1, -1, pos, q.in, q.out});
+            };
+            for (int j = nb; j > 0; --j) push(wrap(i_in - j));
+            const int base = static_cast<int>(lc.p.size());
+            push(i_in);
+            if (!moved_side) {
+                for (int j = 1; j <= run; ++j) push(wrap(i_in + j));
+            } else {
+                lc.p.resize(base + 1 + rest);
+                for (int k = 0; k < d; ++k) {
+                    const int pos = new_pos(k);
+                    if (pos < 0) continue;
+                    const int u = r.ring[k], in = now ? v : u, outv = now ? u : v;
+                    LocalContour::LP& q = lc.p[base + pos];
+                    q.o = scaled(outv);
+                    q.d = scaled(in) - q.o;
+                    q.t = 0.5;
+                    q.pos = q.o + 0.5 * q.d;
+                    q.src = -1 - k;
+                    q.in = in;
+                    q.out = outv;
+                }
+            }
+            push(wrap(i_out));
+            const int tail = cyclic ? n - m_old : na;
+            for (int j = 1; j <= tail; ++j) push(wrap(i_out + j));
+            lc.link(cyclic);
+            // The candidate edges of the star of v in the order of its faces and their corners.
+            const int m = moved_side ? rest + 2 : m_old;
+            auto spoke = [&](int k) {
+                const int pos = moved_side ? new_pos(k) : old_pos(k);
+                return pos < 0 ? -1 : base + pos;
+            };
+            core.clear();
+            for (int k = 0; k < d; ++k) {
+                const int c = r.corner[k] % 3;
+                for (int j = 0; j < 3; ++j) {
+                    const int which = (j - c + 3) % 3;  // 0: spoke k, 1: link k, 2: spoke k + 1
+                    const int i = which == 0   ? spoke(k)
+                                  : which == 2 ? spoke((k + 1) % d)
+                                  : k == link_in ? base
+                                  : k == link_out ? base + m - 1
+                                                  : -1;
+                    if (i >= 0) core.push_back(i);
+                }
+            }
+            lc.select(core.data(), static_cast<int>(core.size()), window);
+            return base;
+        };
+        gather(before, false);
+        const double i_before = before.energy();
+        const int base = gather(after, true);
+        after.relax(2);
+        const double i_after = after.energy();
+        const double de = (now == raw[v] ? -1.0 : 1.0) * area[v];
+        const double dj = o.alpha * (i_after - i_before) + (1 - o.alpha) * de;
+        if (!(dj < -1e-9)) return false;  // a margin, so that rounding never decides a move
+
+        // Keep the move: the new t's, then the new piece in place of the old one.
+        for (const LocalContour::LP& q : after.p)
+            if (q.src >= 0) lp.pts[q.src].t = q.t;
+        fresh.clear();
+        for (int j = 0; j < rest; ++j) {
+            const LocalContour::LP& q = after.p[base + 1 + j];
+            const int k = -1 - q.src;
+            Point p;
+            p.edge = topo.find_edge(v, r.ring[k]);
+            p.in = q.in;
+            p.out = q.out;
+            p.t = q.t;
+            p.o = q.o;
+            p.d = q.d;
+            fresh.push_back(p);
+        }
+        if (i_in + m_old > n) {  // the piece wraps around the end of a closed loop's array
+            std::rotate(lp.pts.begin(), lp.pts.begin() + i_in, lp.pts.end());
+            i_in = 0;
+            index_loop(w_in.loop, 0);
+        }
+        lp.pts.erase(lp.pts.begin() + i_in + 1, lp.pts.begin() + i_in + 1 + run);
+        lp.pts.insert(lp.pts.begin() + i_in + 1, fresh.begin(), fresh.end());
+        index_loop(w_in.loop, i_in + 1);
+        inside[v] = now;
+        if (now) {
+            for (int k = 0; k < d; ++k)
+                if (inside[r.ring[k]]) label[v] = label[r.ring[k]];
+        } else {
+            label[v] = -1;
+        }
+        for (int i : after.items) {
+            mark(after.p[i].in);
+            mark(after.p[i].out);
+        }
+        moved.push_back(v);
+        return true;
     };
 
+    // Round 0 tries every boundary vertex: the vertices of the candidate edges.
+    for (const Loop& l : loops)
+        for (const Point& p : l.pts) {
+            mark(p.in);
+            mark(p.out);
+        }
     std::vector<std::pair<double, int>> order;
     for (out.rounds = 0; out.rounds < o.max_rounds && o.alpha > 0; ++out.rounds) {
-        int moved = 0;
+        dirty.swap(next_dirty);
+        next_dirty.clear();
+        for (int v : dirty) queued[v] = 0;
+        int moves = 0;
         for (int pass = 0; pass < 2; ++pass) {  // (c) removals, then (d) additions
             order.clear();
-            for (int v = 0; v < nv; ++v) {
-                if (!dirty[v] || c.inside[v] != (pass == 0)) continue;
+            for (int v : dirty) {
+                if (inside[v] != (pass == 0)) continue;
+                const VertexRingCache::Ring r = rings.get(v);
                 bool boundary = false;
-                for (int k = rings.offsets[v]; k < rings.offsets[v + 1] && !boundary; ++k)
-                    boundary = c.inside[rings.ring[k]] != c.inside[v];
-                if (boundary && simple(v)) order.emplace_back(pass == 0 ? -local_internal(v) : local_internal(v), v);
+                for (int k = 0; k < r.size && !boundary; ++k) boundary = inside[r.ring[k]] != inside[v];
+                if (boundary && simple(r)) order.emplace_back(pass == 0 ? -local_internal(v, r) : local_internal(v, r), v);
             }
             std::sort(order.begin(), order.end());
             for (const auto& [key, v] : order) {
                 (void)key;
-                if (c.inside[v] != (pass == 0)) continue;
+                if (inside[v] != (pass == 0)) continue;
                 if (try_move(v)) {
-                    ++moved;
+                    ++moves;
                     ++(pass == 0 ? out.removed : out.added);
                 }
             }
         }
-        dirty.swap(next_dirty);
-        std::fill(next_dirty.begin(), next_dirty.end(), 0);
         report(progress, 10 + std::min(80, 8 * out.rounds), "Smooth regions: moving the boundary");
-        if (moved == 0) {
+        if (moves == 0) {
             out.converged = true;
             break;
         }
@@ -790,13 +1008,46 @@ SmoothRegions compute_smooth_regions(const std::vector<double>& V, const std::ve
     if (o.alpha == 0) out.converged = true;
 
     report(progress, 92, "Smooth regions: optimising the final contour");
-    out.loops = optimize_all(out.internal_after);
+    // The loops in the order and with the starts of trace_loops.
+    std::vector<std::pair<int, int>> first;  // (first edge, loop)
+    for (int li = 0; li < static_cast<int>(loops.size()); ++li) {
+        std::vector<Point>& pts = loops[li].pts;
+        int m = 0;
+        for (int i = 1; i < static_cast<int>(pts.size()); ++i)
+            if (pts[i].edge < pts[m].edge) m = i;
+        first.emplace_back(pts[m].edge, li);
+        if (loops[li].closed) std::rotate(pts.begin(), pts.begin() + (m + 1) % pts.size(), pts.end());
+    }
+    std::sort(first.begin(), first.end());
+    {
+        std::vector<Loop> sorted;
+        sorted.reserve(loops.size());
+        for (const auto& [e, li] : first) {
+            (void)e;
+            sorted.push_back(std::move(loops[li]));
+        }
+        loops.swap(sorted);
+    }
+    out.internal_after = optimize_all();
+    for (const Loop& l : loops) {
+        ContourLoop c;
+        c.closed = l.closed;
+        for (const Point& p : l.pts) {
+            c.edges.push_back(p.edge);
+            c.inside_vertex.push_back(p.in);
+            c.outside_vertex.push_back(p.out);
+            c.t.push_back(p.t);
+        }
+        c.region = label[c.inside_vertex.front()];
+        out.loops.push_back(std::move(c));
+    }
+    std::sort(moved.begin(), moved.end());
+    moved.erase(std::unique(moved.begin(), moved.end()), moved.end());
     double ext = 0;
-    for (int v = 0; v < nv; ++v) ext += c.inside[v] != raw[v] ? area[v] : 0.0;
+    for (int v : moved) ext += inside[v] != raw[v] ? area[v] : 0.0;
     out.external_after = ext;
     out.energy_after = o.alpha * out.internal_after + (1 - o.alpha) * out.external_after;
-    out.region = label;
-    for (ContourLoop& loop : out.loops) loop.region = label[loop.inside_vertex.front()];
+    out.region = std::move(label);
     report(progress, 100, "Smooth regions: done");
     return out;
 }
