@@ -14,7 +14,10 @@ for convex and concave features). After the table, its growth between sizes (tim
 vertex ratio) and, as a reference, the paper's Table 1 totals (Pentium IV 3.06 GHz): 9.891 s for
 the 35,378-vertex Buddha head and 15.399 s for the 67,173-vertex Venus, one kind per run.
 
-    python benchmarks/bench_stages.py [--sizes 35000,67000,250000,1000000] [--repeat 5] [--json F]
+    python benchmarks/bench_stages.py [--sizes 35000,67000,250000,1000000] [--stages 1,2,3,4]
+                                      [--repeat 5] [--json F]
+
+``--stages`` times only the given stages; the earlier stages they read from still run once, untimed.
 """
 from __future__ import annotations
 
@@ -119,8 +122,13 @@ def main() -> int:
     ap.add_argument("--sizes", default="35000,67000,250000,1000000",
                     help="comma-separated target vertex counts")
     ap.add_argument("--repeat", type=int, default=5, help="runs per measurement (median is kept)")
+    ap.add_argument("--stages", default=",".join(str(i + 1) for i in range(len(STAGES))),
+                    help="comma-separated stage numbers to time (earlier stages run once, untimed)")
     ap.add_argument("--json", type=Path, help="also write the results to this JSON file")
     args = ap.parse_args()
+    wanted = {int(s) for s in args.stages.split(",")}
+    if not wanted <= set(range(1, len(STAGES) + 1)):
+        ap.error(f"--stages: numbers from 1 to {len(STAGES)}")
     meshlab_featreg.load()
 
     rows = []
@@ -130,7 +138,12 @@ def main() -> int:
         ms.load_new_mesh(str(make_mesh(target)))
         nv = ms.current_mesh().vertex_number()
         ref = timed(ms, REFERENCE, {}, args.repeat)
-        for stage, (name, params) in STAGES.items():
+        for number, (stage, (name, params)) in enumerate(STAGES.items(), start=1):
+            if number > max(wanted):
+                break
+            if number not in wanted:  # only to give the later stages their input
+                ms.apply_filter(name, **params)
+                continue
             t = timed(ms, name, params, args.repeat)
             rows.append(dict(vertices=nv, stage=stage, seconds=t, curvature_seconds=ref, ratio=t / ref))
             print(f"{nv:>9}  {stage:<26} {t:>9.4f} {ref:>12.4f} {t / ref:>6.3f}x", flush=True)
