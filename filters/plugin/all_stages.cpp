@@ -15,6 +15,7 @@
 #include <cmath>
 #include <functional>
 #include <future>
+#include <optional>
 #include <string>
 
 #include "../core/mesh_checks.h"
@@ -250,13 +251,28 @@ FilterResult apply(MeshDocument& md, MeshModel& mm, const RichParameterList& par
     progress(cb, 0, "Feature regions: reading and checking the mesh");
     const MeshArrays a = read_mesh_arrays(m);
     const int nv = static_cast<int>(a.vertex.size());
-    auto t0 = std::chrono::steady_clock::now();
-    const FeatureWeights w = compute_feature_weights(a.V, a.F, o1);  // checks the mesh: InputError
-    double time_weights = seconds_since(t0);
-    t0 = std::chrono::steady_clock::now();
-    const EdgeTopology topo = check_triangle_mesh(a.V, a.F);
+    // Stage 1 checks the mesh (InputError) while a second thread builds the edge topology that
+    // stages 2-4 share; a mesh stage 1 refuses is reported by stage 1's check.
+    const auto t0 = std::chrono::steady_clock::now();
+    auto topology = std::async(std::launch::async, [&a] {
+        try {
+            return std::optional<EdgeTopology>(check_triangle_mesh(a.V, a.F));
+        } catch (const InputError&) {
+            return std::optional<EdgeTopology>();
+        }
+    });
+    FeatureWeights w;
+    try {
+        w = compute_feature_weights(a.V, a.F, o1);
+    } catch (...) {
+        topology.wait();
+        throw;
+    }
+    std::optional<EdgeTopology> checked = topology.get();
+    if (!checked) checked = check_triangle_mesh(a.V, a.F);  // stage 1 accepted what this refused: rethrow
+    const EdgeTopology& topo = *checked;
     const VertexGraph graph = vertex_graph(nv, topo);
-    time_weights += seconds_since(t0);
+    const double time_weights = seconds_since(t0);
 
     logger.log("Feature regions: preset %s; T %g, lambda1 %g, lambda2 %g, nu %g, dt %g, alpha %g, omega %g",
                preset == kCustom ? "Custom" : kPresets[preset].name, o2.T, o2.lambda1, o2.lambda2, o2.nu, o2.dt,
