@@ -17,9 +17,12 @@ EdgeTopology build_edge_topology(int nv, const std::vector<int>& F)
     t.vertex_edge_start.assign(static_cast<size_t>(nv) + 1, 0);
     for_each_edge(nv, F, [&](const EdgeRecord& e) {
         ++t.vertex_edge_start[e.a + 1];
-        t.edge_vertices.insert(t.edge_vertices.end(), {e.a, e.b});
-        t.edge_faces.insert(t.edge_faces.end(), {e.face[0], e.face[1]});
-        t.edge_opposite.insert(t.edge_opposite.end(), {e.opposite[0], e.opposite[1]});
+        t.edge_vertices.push_back(e.a);
+        t.edge_vertices.push_back(e.b);
+        t.edge_faces.push_back(e.face[0]);
+        t.edge_faces.push_back(e.face[1]);
+        t.edge_opposite.push_back(e.opposite[0]);
+        t.edge_opposite.push_back(e.opposite[1]);
         t.edge_face_count.push_back(e.count);
         t.edge_flipped.push_back(e.flipped ? 1 : 0);
     });
