@@ -6,6 +6,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <numeric>
 #include <string>
 
@@ -481,6 +482,7 @@ struct LocalContour {
     std::vector<LP> p;
     std::vector<int> items;
     std::vector<unsigned> in_set;
+
     unsigned stamp = 0;
 
     void set_t(int i, double value)
@@ -586,6 +588,91 @@ struct LocalContour {
                 }
     }
 };
+
+// The terms of I that involve a point of [lo, hi] on a stretch of n points p that is not linked
+// beyond its ends (the stretch holds two points beyond [lo, hi] wherever the chain goes on).
+double stretch_energy(const P3* p, int n, int lo, int hi)
+{
+    double s = 0;
+    for (int j = std::max(lo - 1, 0); j <= std::min(hi, n - 2); ++j) {
+        const P3 r = p[j] - p[j + 1];
+        s += dot(r, r);
+    }
+    for (int j = std::max(lo - 1, 1); j <= std::min(hi + 1, n - 2); ++j) {
+        const P3 r = p[j + 1] - 2.0 * p[j] + p[j - 1];
+        s += dot(r, r);
+    }
+    return s;
+}
+
+// A lower bound of stretch_energy over all t's of the points [lo, hi] (d: inside - outside of
+// each point), given its value e at the current t's: the minimum of that quadratic without the
+// box [0, 1], e - g H^-1 g / 2 with the gradient g and the Hessian H, which is pentadiagonal
+// along the stretch. -infinity where a pivot of H is not clearly positive.
+struct BoundScratch {
+    std::vector<Band> h;
+    std::vector<double> g, D, e1, e2, y;
+};
+double stretch_bound(const P3* p, const P3* d, int n, int lo, int hi, double e, BoundScratch& w)
+{
+    constexpr double none = -std::numeric_limits<double>::infinity();
+    const int m = hi - lo + 1;
+    if (m <= 0) return e;
+    w.h.resize(m);
+    w.g.resize(m);
+    w.D.resize(m);
+    w.e1.resize(m);
+    w.e2.resize(m);
+    for (int i = 0; i < m; ++i) {
+        const int a = lo + i;
+        const bool q = a > 0, nx = a + 1 < n, qq = a > 1, nn = a + 2 < n;
+        const P3 pa = p[a];
+        P3 S;  // the terms r with t_a in them, weighted by their coefficient w of t_a d_a
+        double w2 = 0;
+        if (nx) {  // l(a), w = 1
+            S = S + (pa - p[a + 1]);
+            w2 += 1;
+            if (nn) {  // kappa(a + 1), w = 1
+                S = S + (p[a + 2] - 2.0 * p[a + 1] + pa);
+                w2 += 1;
+            }
+        }
+        if (q) {  // l(a - 1), w = -1
+            S = S + (pa - p[a - 1]);
+            w2 += 1;
+            if (qq) {  // kappa(a - 1), w = 1
+                S = S + (pa - 2.0 * p[a - 1] + p[a - 2]);
+                w2 += 1;
+            }
+            if (nx) {  // kappa(a), w = -2
+                S = S - 2.0 * (p[a + 1] - 2.0 * pa + p[a - 1]);
+                w2 += 4;
+            }
+        }
+        w.g[i] = 2 * dot(S, d[a]);
+        w.h[i] = {2 * w2 * dot(d[a], d[a]), 0.0, 0.0};
+        // H(a, a+1): l(a) -1, kappa(a) -2, kappa(a+1) -2; H(a, a+2): kappa(a+1) 1.
+        if (i + 1 < m) w.h[i][1] = 2 * (-1.0 - (q ? 2.0 : 0.0) - (nn ? 2.0 : 0.0)) * dot(d[a], d[a + 1]);
+        if (i + 2 < m) w.h[i][2] = 2 * dot(d[a], d[a + 2]);
+    }
+    double* D = w.D.data();
+    double* e1 = w.e1.data();
+    double* e2 = w.e2.data();
+    for (int i = 0; i < m; ++i) {  // banded LDL^T
+        e2[i] = i >= 2 ? w.h[i - 2][2] / D[i - 2] : 0.0;
+        e1[i] = i >= 1 ? (w.h[i - 1][1] - (i >= 2 ? e2[i] * e1[i - 1] * D[i - 2] : 0.0)) / D[i - 1] : 0.0;
+        D[i] = w.h[i][0] - (i >= 2 ? e2[i] * e2[i] * D[i - 2] : 0.0) - (i >= 1 ? e1[i] * e1[i] * D[i - 1] : 0.0);
+        if (!(D[i] > 1e-9 * w.h[i][0])) return none;
+    }
+    std::vector<double>& y = w.y;
+    y = w.g;
+    for (int i = 0; i < m; ++i) y[i] -= (i >= 1 ? e1[i] * y[i - 1] : 0.0) + (i >= 2 ? e2[i] * y[i - 2] : 0.0);
+    for (int i = 0; i < m; ++i) y[i] /= D[i];
+    for (int i = m - 1; i >= 0; --i) y[i] -= (i + 1 < m ? e1[i + 1] * y[i + 1] : 0.0) + (i + 2 < m ? e2[i + 2] * y[i + 2] : 0.0);
+    double gy = 0;
+    for (int i = 0; i < m; ++i) gy += w.g[i] * y[i];
+    return e - 0.5 * gy;
+}
 
 }  // namespace
 
@@ -816,6 +903,8 @@ SmoothRegions compute_smooth_regions(const std::vector<double>& V, const std::ve
         }
     };
     LocalContour before, after;
+    std::vector<P3> sp_, sd_, ap_, ad_;
+    BoundScratch bound_scratch;
     std::vector<int> core;
     std::vector<Point> fresh;
     const int window = o.window;
@@ -920,12 +1009,42 @@ SmoothRegions compute_smooth_regions(const std::vector<double>& V, const std::ve
             lc.select(core.data(), static_cast<int>(core.size()), window);
             return base;
         };
+        const double de = (now == raw[v] ? -1.0 : 1.0) * area[v];
+        if (!cyclic) {
+            // Screening on plain arrays of points: the stretch before the move, the stretch
+            // after it with the new points at t = 0.5, and a lower bound of I after the move over
+            // all t's. When even the bound (less a margin for rounding) does not lower J, the
+            // relaxation below could not either, and most trial moves end here.
+            const int back = std::min(window, nb), fwd = std::min(window, na);
+            const int len = nb + m_old + na;
+            sp_.clear();
+            sd_.clear();
+            for (int j = 0, i = wrap(i_in - nb); j < len; ++j, i = i + 1 < n ? i + 1 : 0) {
+                sp_.push_back(lp.pts[i].pos());
+                sd_.push_back(lp.pts[i].d);
+            }
+            const double e_before = stretch_energy(sp_.data(), len, nb - back, nb + m_old - 1 + fwd);
+            ap_.assign(sp_.begin(), sp_.begin() + nb + 1);
+            ad_.assign(sd_.begin(), sd_.begin() + nb + 1);
+            for (int pos = 1; pos <= rest; ++pos) {
+                const int u = r.ring[was ? (b + pos) % d : (before_a - pos + 1 + d) % d];
+                const P3 q = scaled(now ? u : v);
+                ad_.push_back(scaled(now ? v : u) - q);
+                ap_.push_back(q + 0.5 * ad_.back());
+            }
+            ap_.insert(ap_.end(), sp_.begin() + nb + m_old - 1, sp_.end());
+            ad_.insert(ad_.end(), sd_.begin() + nb + m_old - 1, sd_.end());
+            const int la = static_cast<int>(ap_.size()), hi = nb + rest + 1 + fwd;
+            const double e0 = stretch_energy(ap_.data(), la, nb - back, hi);
+            const double bound =
+                stretch_bound(ap_.data(), ad_.data(), la, nb - back, hi, e0, bound_scratch) - 1e-9 * (1 + e0 + e_before);
+            if (!(o.alpha * (bound - e_before) + (1 - o.alpha) * de < -1e-9)) return false;
+        }
         gather(before, false);
         const double i_before = before.energy();
         const int base = gather(after, true);
         after.relax(2);
         const double i_after = after.energy();
-        const double de = (now == raw[v] ? -1.0 : 1.0) * area[v];
         const double dj = o.alpha * (i_after - i_before) + (1 - o.alpha) * de;
         if (!(dj < -1e-9)) return false;  // a margin, so that rounding never decides a move
 
