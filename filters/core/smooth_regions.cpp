@@ -122,9 +122,10 @@ void loop_bands(const LoopQP& q, Bands& b)
     });
 }
 
-// Solves M x = r for a symmetric positive definite pentadiagonal M of order n given by its bands
-// (m[i] = {M(i,i), M(i,i+1), M(i,i+2)}): banded LDL^T, O(n). x holds r on entry.
-void solve_pentadiagonal(const Band* m, int n, double* x, QPWork& w)
+// Banded LDL^T of a symmetric positive definite pentadiagonal M of order n given by its bands
+// (m[i] = {M(i,i), M(i,i+1), M(i,i+2)}) into w.D, w.e1, w.e2, O(n); then solve_factored solves
+// M x = r for one right-hand side (x holds r on entry).
+void factor_pentadiagonal(const Band* m, int n, QPWork& w)
 {
     w.D.resize(n);
     w.e1.assign(n, 0.0);
@@ -137,10 +138,23 @@ void solve_pentadiagonal(const Band* m, int n, double* x, QPWork& w)
         if (i >= 1) e1[i] = (m[i - 1][1] - (i >= 2 ? e2[i] * e1[i - 1] * D[i - 2] : 0.0)) / D[i - 1];
         D[i] = m[i][0] - (i >= 2 ? e2[i] * e2[i] * D[i - 2] : 0.0) - (i >= 1 ? e1[i] * e1[i] * D[i - 1] : 0.0);
     }
+}
+
+void solve_factored(int n, double* x, const QPWork& w)
+{
+    const double* D = w.D.data();
+    const double* e1 = w.e1.data();
+    const double* e2 = w.e2.data();
     for (int i = 0; i < n; ++i) x[i] -= (i >= 1 ? e1[i] * x[i - 1] : 0.0) + (i >= 2 ? e2[i] * x[i - 2] : 0.0);
     for (int i = 0; i < n; ++i) x[i] /= D[i];
     for (int i = n - 1; i >= 0; --i)
         x[i] -= (i + 1 < n ? e1[i + 1] * x[i + 1] : 0.0) + (i + 2 < n ? e2[i + 2] * x[i + 2] : 0.0);
+}
+
+void solve_pentadiagonal(const Band* m, int n, double* x, QPWork& w)
+{
+    factor_pentadiagonal(m, n, w);
+    solve_factored(n, x, w);
 }
 
 // Solves M x = r for a symmetric positive definite cyclic pentadiagonal M (bands as above, with
@@ -164,9 +178,10 @@ void solve_cyclic_pentadiagonal(const Band* m, int n, double* x, QPWork& w)
     y.assign(x, x + k);
     X0 = c0;
     X1 = c1;
-    solve_pentadiagonal(w.A.data(), k, y.data(), w);
-    solve_pentadiagonal(w.A.data(), k, X0.data(), w);
-    solve_pentadiagonal(w.A.data(), k, X1.data(), w);
+    factor_pentadiagonal(w.A.data(), k, w);
+    solve_factored(k, y.data(), w);
+    solve_factored(k, X0.data(), w);
+    solve_factored(k, X1.data(), w);
     double S00 = m[n - 2][0], S01 = m[n - 2][1], S11 = m[n - 1][0], t0 = x[n - 2], t1 = x[n - 1];
     for (int i = 0; i < k; ++i) {
         S00 -= c0[i] * X0[i];
@@ -327,14 +342,22 @@ void solve_qp(const LoopQP& q, std::vector<double>& t, QPWork& w)
         b.h[i][0] += ridge;
         b.g[i] -= ridge * 0.5;
     }
-    auto grad = [&](const std::vector<double>& x, int i) {
+    auto grad = [&](const std::vector<double>& x, int i) {  // (H x + g)_i, n >= 5
         double r = b.g[i];
-        for (int k = -2; k <= 2; ++k) {
-            int j = i + k;
-            if (b.closed) j = j < 0 ? j + n : (j >= n ? j - n : j);
-            else if (j < 0 || j >= n) continue;
-            if (k != 0 && j == i) continue;
-            r += b.at(i, j) * x[j];
+        if (b.closed) {
+            const int a2 = i >= 2 ? i - 2 : i - 2 + n, a1 = i >= 1 ? i - 1 : n - 1;
+            const int c1 = i + 1 < n ? i + 1 : i + 1 - n, c2 = i + 2 < n ? i + 2 : i + 2 - n;
+            r += b.h[a2][2] * x[a2];
+            r += b.h[a1][1] * x[a1];
+            r += b.h[i][0] * x[i];
+            r += b.h[i][1] * x[c1];
+            r += b.h[i][2] * x[c2];
+        } else {
+            if (i >= 2) r += b.h[i - 2][2] * x[i - 2];
+            if (i >= 1) r += b.h[i - 1][1] * x[i - 1];
+            r += b.h[i][0] * x[i];
+            if (i + 1 < n) r += b.h[i][1] * x[i + 1];
+            if (i + 2 < n) r += b.h[i][2] * x[i + 2];
         }
         return r;
     };
@@ -435,6 +458,8 @@ struct Point {
 struct Loop {
     std::vector<Point> pts;
     bool closed = true;
+    bool changed = true;   // since its t's were last optimised
+    double internal = 0;   // its I(C) after that optimisation
     int succ(int i) const { return i + 1 < static_cast<int>(pts.size()) ? i + 1 : (closed ? 0 : -1); }
     int pred(int i) const { return i > 0 ? i - 1 : (closed ? static_cast<int>(pts.size()) - 1 : -1); }
     // Squared length term of point i and its successor; curvature term centred at i (Eq. 18-19).
@@ -833,16 +858,21 @@ SmoothRegions compute_smooth_regions(const std::vector<double>& V, const std::ve
         index_loop(static_cast<int>(loops.size()) - 1, 0);
     }
     // Exact t's of every loop (in the order of trace_loops); returns I(C).
+    // A loop that no kept move has touched has the same optimum as before: it is not solved again.
     auto optimize_all = [&]() {
         double internal = 0;
         std::vector<double> t;
         QPWork work;
         for (Loop& l : loops) {
-            const LoopQP q = loop_qp(l);
-            t.assign(q.n, 0.5);
-            solve_qp(q, t, work);
-            internal += qp_energy(q, t);
-            for (int i = 0; i < q.n; ++i) l.pts[i].t = t[i];
+            if (l.changed) {
+                const LoopQP q = loop_qp(l);
+                t.assign(q.n, 0.5);
+                solve_qp(q, t, work);
+                l.internal = qp_energy(q, t);
+                for (int i = 0; i < q.n; ++i) l.pts[i].t = t[i];
+                l.changed = false;
+            }
+            internal += l.internal;
         }
         return internal;
     };
@@ -1049,6 +1079,7 @@ SmoothRegions compute_smooth_regions(const std::vector<double>& V, const std::ve
         if (!(dj < -1e-9)) return false;  // a margin, so that rounding never decides a move
 
         // Keep the move: the new t's, then the new piece in place of the old one.
+        lp.changed = true;
         for (const LocalContour::LP& q : after.p)
             if (q.src >= 0) lp.pts[q.src].t = q.t;
         fresh.clear();
