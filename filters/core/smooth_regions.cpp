@@ -6,6 +6,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <numeric>
 #include <string>
 
@@ -121,9 +122,10 @@ void loop_bands(const LoopQP& q, Bands& b)
     });
 }
 
-// Solves M x = r for a symmetric positive definite pentadiagonal M of order n given by its bands
-// (m[i] = {M(i,i), M(i,i+1), M(i,i+2)}): banded LDL^T, O(n). x holds r on entry.
-void solve_pentadiagonal(const Band* m, int n, double* x, QPWork& w)
+// Banded LDL^T of a symmetric positive definite pentadiagonal M of order n given by its bands
+// (m[i] = {M(i,i), M(i,i+1), M(i,i+2)}) into w.D, w.e1, w.e2, O(n); then solve_factored solves
+// M x = r for one right-hand side (x holds r on entry).
+void factor_pentadiagonal(const Band* m, int n, QPWork& w)
 {
     w.D.resize(n);
     w.e1.assign(n, 0.0);
@@ -136,10 +138,23 @@ void solve_pentadiagonal(const Band* m, int n, double* x, QPWork& w)
         if (i >= 1) e1[i] = (m[i - 1][1] - (i >= 2 ? e2[i] * e1[i - 1] * D[i - 2] : 0.0)) / D[i - 1];
         D[i] = m[i][0] - (i >= 2 ? e2[i] * e2[i] * D[i - 2] : 0.0) - (i >= 1 ? e1[i] * e1[i] * D[i - 1] : 0.0);
     }
+}
+
+void solve_factored(int n, double* x, const QPWork& w)
+{
+    const double* D = w.D.data();
+    const double* e1 = w.e1.data();
+    const double* e2 = w.e2.data();
     for (int i = 0; i < n; ++i) x[i] -= (i >= 1 ? e1[i] * x[i - 1] : 0.0) + (i >= 2 ? e2[i] * x[i - 2] : 0.0);
     for (int i = 0; i < n; ++i) x[i] /= D[i];
     for (int i = n - 1; i >= 0; --i)
         x[i] -= (i + 1 < n ? e1[i + 1] * x[i + 1] : 0.0) + (i + 2 < n ? e2[i + 2] * x[i + 2] : 0.0);
+}
+
+void solve_pentadiagonal(const Band* m, int n, double* x, QPWork& w)
+{
+    factor_pentadiagonal(m, n, w);
+    solve_factored(n, x, w);
 }
 
 // Solves M x = r for a symmetric positive definite cyclic pentadiagonal M (bands as above, with
@@ -163,9 +178,10 @@ void solve_cyclic_pentadiagonal(const Band* m, int n, double* x, QPWork& w)
     y.assign(x, x + k);
     X0 = c0;
     X1 = c1;
-    solve_pentadiagonal(w.A.data(), k, y.data(), w);
-    solve_pentadiagonal(w.A.data(), k, X0.data(), w);
-    solve_pentadiagonal(w.A.data(), k, X1.data(), w);
+    factor_pentadiagonal(w.A.data(), k, w);
+    solve_factored(k, y.data(), w);
+    solve_factored(k, X0.data(), w);
+    solve_factored(k, X1.data(), w);
     double S00 = m[n - 2][0], S01 = m[n - 2][1], S11 = m[n - 1][0], t0 = x[n - 2], t1 = x[n - 1];
     for (int i = 0; i < k; ++i) {
         S00 -= c0[i] * X0[i];
@@ -326,14 +342,22 @@ void solve_qp(const LoopQP& q, std::vector<double>& t, QPWork& w)
         b.h[i][0] += ridge;
         b.g[i] -= ridge * 0.5;
     }
-    auto grad = [&](const std::vector<double>& x, int i) {
+    auto grad = [&](const std::vector<double>& x, int i) {  // (H x + g)_i, n >= 5
         double r = b.g[i];
-        for (int k = -2; k <= 2; ++k) {
-            int j = i + k;
-            if (b.closed) j = j < 0 ? j + n : (j >= n ? j - n : j);
-            else if (j < 0 || j >= n) continue;
-            if (k != 0 && j == i) continue;
-            r += b.at(i, j) * x[j];
+        if (b.closed) {
+            const int a2 = i >= 2 ? i - 2 : i - 2 + n, a1 = i >= 1 ? i - 1 : n - 1;
+            const int c1 = i + 1 < n ? i + 1 : i + 1 - n, c2 = i + 2 < n ? i + 2 : i + 2 - n;
+            r += b.h[a2][2] * x[a2];
+            r += b.h[a1][1] * x[a1];
+            r += b.h[i][0] * x[i];
+            r += b.h[i][1] * x[c1];
+            r += b.h[i][2] * x[c2];
+        } else {
+            if (i >= 2) r += b.h[i - 2][2] * x[i - 2];
+            if (i >= 1) r += b.h[i - 1][1] * x[i - 1];
+            r += b.h[i][0] * x[i];
+            if (i + 1 < n) r += b.h[i][1] * x[i + 1];
+            if (i + 2 < n) r += b.h[i][2] * x[i + 2];
         }
         return r;
     };
@@ -434,6 +458,8 @@ struct Point {
 struct Loop {
     std::vector<Point> pts;
     bool closed = true;
+    bool changed = true;   // since its t's were last optimised
+    double internal = 0;   // its I(C) after that optimisation
     int succ(int i) const { return i + 1 < static_cast<int>(pts.size()) ? i + 1 : (closed ? 0 : -1); }
     int pred(int i) const { return i > 0 ? i - 1 : (closed ? static_cast<int>(pts.size()) - 1 : -1); }
     // Squared length term of point i and its successor; curvature term centred at i (Eq. 18-19).
@@ -481,6 +507,7 @@ struct LocalContour {
     std::vector<LP> p;
     std::vector<int> items;
     std::vector<unsigned> in_set;
+
     unsigned stamp = 0;
 
     void set_t(int i, double value)
@@ -586,6 +613,91 @@ struct LocalContour {
                 }
     }
 };
+
+// The terms of I that involve a point of [lo, hi] on a stretch of n points p that is not linked
+// beyond its ends (the stretch holds two points beyond [lo, hi] wherever the chain goes on).
+double stretch_energy(const P3* p, int n, int lo, int hi)
+{
+    double s = 0;
+    for (int j = std::max(lo - 1, 0); j <= std::min(hi, n - 2); ++j) {
+        const P3 r = p[j] - p[j + 1];
+        s += dot(r, r);
+    }
+    for (int j = std::max(lo - 1, 1); j <= std::min(hi + 1, n - 2); ++j) {
+        const P3 r = p[j + 1] - 2.0 * p[j] + p[j - 1];
+        s += dot(r, r);
+    }
+    return s;
+}
+
+// A lower bound of stretch_energy over all t's of the points [lo, hi] (d: inside - outside of
+// each point), given its value e at the current t's: the minimum of that quadratic without the
+// box [0, 1], e - g H^-1 g / 2 with the gradient g and the Hessian H, which is pentadiagonal
+// along the stretch. -infinity where a pivot of H is not clearly positive.
+struct BoundScratch {
+    std::vector<Band> h;
+    std::vector<double> g, D, e1, e2, y;
+};
+double stretch_bound(const P3* p, const P3* d, int n, int lo, int hi, double e, BoundScratch& w)
+{
+    constexpr double none = -std::numeric_limits<double>::infinity();
+    const int m = hi - lo + 1;
+    if (m <= 0) return e;
+    w.h.resize(m);
+    w.g.resize(m);
+    w.D.resize(m);
+    w.e1.resize(m);
+    w.e2.resize(m);
+    for (int i = 0; i < m; ++i) {
+        const int a = lo + i;
+        const bool q = a > 0, nx = a + 1 < n, qq = a > 1, nn = a + 2 < n;
+        const P3 pa = p[a];
+        P3 S;  // the terms r with t_a in them, weighted by their coefficient w of t_a d_a
+        double w2 = 0;
+        if (nx) {  // l(a), w = 1
+            S = S + (pa - p[a + 1]);
+            w2 += 1;
+            if (nn) {  // kappa(a + 1), w = 1
+                S = S + (p[a + 2] - 2.0 * p[a + 1] + pa);
+                w2 += 1;
+            }
+        }
+        if (q) {  // l(a - 1), w = -1
+            S = S + (pa - p[a - 1]);
+            w2 += 1;
+            if (qq) {  // kappa(a - 1), w = 1
+                S = S + (pa - 2.0 * p[a - 1] + p[a - 2]);
+                w2 += 1;
+            }
+            if (nx) {  // kappa(a), w = -2
+                S = S - 2.0 * (p[a + 1] - 2.0 * pa + p[a - 1]);
+                w2 += 4;
+            }
+        }
+        w.g[i] = 2 * dot(S, d[a]);
+        w.h[i] = {2 * w2 * dot(d[a], d[a]), 0.0, 0.0};
+        // H(a, a+1): l(a) -1, kappa(a) -2, kappa(a+1) -2; H(a, a+2): kappa(a+1) 1.
+        if (i + 1 < m) w.h[i][1] = 2 * (-1.0 - (q ? 2.0 : 0.0) - (nn ? 2.0 : 0.0)) * dot(d[a], d[a + 1]);
+        if (i + 2 < m) w.h[i][2] = 2 * dot(d[a], d[a + 2]);
+    }
+    double* D = w.D.data();
+    double* e1 = w.e1.data();
+    double* e2 = w.e2.data();
+    for (int i = 0; i < m; ++i) {  // banded LDL^T
+        e2[i] = i >= 2 ? w.h[i - 2][2] / D[i - 2] : 0.0;
+        e1[i] = i >= 1 ? (w.h[i - 1][1] - (i >= 2 ? e2[i] * e1[i - 1] * D[i - 2] : 0.0)) / D[i - 1] : 0.0;
+        D[i] = w.h[i][0] - (i >= 2 ? e2[i] * e2[i] * D[i - 2] : 0.0) - (i >= 1 ? e1[i] * e1[i] * D[i - 1] : 0.0);
+        if (!(D[i] > 1e-9 * w.h[i][0])) return none;
+    }
+    std::vector<double>& y = w.y;
+    y = w.g;
+    for (int i = 0; i < m; ++i) y[i] -= (i >= 1 ? e1[i] * y[i - 1] : 0.0) + (i >= 2 ? e2[i] * y[i - 2] : 0.0);
+    for (int i = 0; i < m; ++i) y[i] /= D[i];
+    for (int i = m - 1; i >= 0; --i) y[i] -= (i + 1 < m ? e1[i + 1] * y[i + 1] : 0.0) + (i + 2 < m ? e2[i + 2] * y[i + 2] : 0.0);
+    double gy = 0;
+    for (int i = 0; i < m; ++i) gy += w.g[i] * y[i];
+    return e - 0.5 * gy;
+}
 
 }  // namespace
 
@@ -746,16 +858,21 @@ SmoothRegions compute_smooth_regions(const std::vector<double>& V, const std::ve
         index_loop(static_cast<int>(loops.size()) - 1, 0);
     }
     // Exact t's of every loop (in the order of trace_loops); returns I(C).
+    // A loop that no kept move has touched has the same optimum as before: it is not solved again.
     auto optimize_all = [&]() {
         double internal = 0;
         std::vector<double> t;
         QPWork work;
         for (Loop& l : loops) {
-            const LoopQP q = loop_qp(l);
-            t.assign(q.n, 0.5);
-            solve_qp(q, t, work);
-            internal += qp_energy(q, t);
-            for (int i = 0; i < q.n; ++i) l.pts[i].t = t[i];
+            if (l.changed) {
+                const LoopQP q = loop_qp(l);
+                t.assign(q.n, 0.5);
+                solve_qp(q, t, work);
+                l.internal = qp_energy(q, t);
+                for (int i = 0; i < q.n; ++i) l.pts[i].t = t[i];
+                l.changed = false;
+            }
+            internal += l.internal;
         }
         return internal;
     };
@@ -816,6 +933,8 @@ SmoothRegions compute_smooth_regions(const std::vector<double>& V, const std::ve
         }
     };
     LocalContour before, after;
+    std::vector<P3> sp_, sd_, ap_, ad_;
+    BoundScratch bound_scratch;
     std::vector<int> core;
     std::vector<Point> fresh;
     const int window = o.window;
@@ -920,16 +1039,47 @@ SmoothRegions compute_smooth_regions(const std::vector<double>& V, const std::ve
             lc.select(core.data(), static_cast<int>(core.size()), window);
             return base;
         };
+        const double de = (now == raw[v] ? -1.0 : 1.0) * area[v];
+        if (!cyclic) {
+            // Screening on plain arrays of points: the stretch before the move, the stretch
+            // after it with the new points at t = 0.5, and a lower bound of I after the move over
+            // all t's. When even the bound (less a margin for rounding) does not lower J, the
+            // relaxation below could not either, and most trial moves end here.
+            const int back = std::min(window, nb), fwd = std::min(window, na);
+            const int len = nb + m_old + na;
+            sp_.clear();
+            sd_.clear();
+            for (int j = 0, i = wrap(i_in - nb); j < len; ++j, i = i + 1 < n ? i + 1 : 0) {
+                sp_.push_back(lp.pts[i].pos());
+                sd_.push_back(lp.pts[i].d);
+            }
+            const double e_before = stretch_energy(sp_.data(), len, nb - back, nb + m_old - 1 + fwd);
+            ap_.assign(sp_.begin(), sp_.begin() + nb + 1);
+            ad_.assign(sd_.begin(), sd_.begin() + nb + 1);
+            for (int pos = 1; pos <= rest; ++pos) {
+                const int u = r.ring[was ? (b + pos) % d : (before_a - pos + 1 + d) % d];
+                const P3 q = scaled(now ? u : v);
+                ad_.push_back(scaled(now ? v : u) - q);
+                ap_.push_back(q + 0.5 * ad_.back());
+            }
+            ap_.insert(ap_.end(), sp_.begin() + nb + m_old - 1, sp_.end());
+            ad_.insert(ad_.end(), sd_.begin() + nb + m_old - 1, sd_.end());
+            const int la = static_cast<int>(ap_.size()), hi = nb + rest + 1 + fwd;
+            const double e0 = stretch_energy(ap_.data(), la, nb - back, hi);
+            const double bound =
+                stretch_bound(ap_.data(), ad_.data(), la, nb - back, hi, e0, bound_scratch) - 1e-9 * (1 + e0 + e_before);
+            if (!(o.alpha * (bound - e_before) + (1 - o.alpha) * de < -1e-9)) return false;
+        }
         gather(before, false);
         const double i_before = before.energy();
         const int base = gather(after, true);
         after.relax(2);
         const double i_after = after.energy();
-        const double de = (now == raw[v] ? -1.0 : 1.0) * area[v];
         const double dj = o.alpha * (i_after - i_before) + (1 - o.alpha) * de;
         if (!(dj < -1e-9)) return false;  // a margin, so that rounding never decides a move
 
         // Keep the move: the new t's, then the new piece in place of the old one.
+        lp.changed = true;
         for (const LocalContour::LP& q : after.p)
             if (q.src >= 0) lp.pts[q.src].t = q.t;
         fresh.clear();
