@@ -87,66 +87,280 @@ double front_update(P3 w, P3 a, P3 b, double da, double db)
     return d;
 }
 
-using MinHeap = std::priority_queue<std::pair<double, int>, std::vector<std::pair<double, int>>, std::greater<>>;
-
-// u1 of Eq. 20 before normalisation (see the header), by fast marching. Vertices of a region
-// component without any boundary are left at +infinity.
-std::vector<double> boundary_distance(const std::vector<double>& V, const std::vector<int>& F,
-                                      const VertexRings& rings, const VertexAdjacency& adj,
-                                      const std::vector<int>& region)
-{
-    const int nv = static_cast<int>(region.size());
-    const double inf = std::numeric_limits<double>::infinity();
-    std::vector<double> dist(nv, inf);
-    for (int v = 0; v < nv; ++v)
-        if (region[v] >= 0 && rings.kind[v] != VertexRings::Closed) dist[v] = 0;
-    const size_t nf = F.size() / 3;
-    for (size_t f = 0; f < nf; ++f)
-        for (int k = 0; k < 3; ++k) {
-            const int x = F[3 * f + k], y = F[3 * f + (k + 1) % 3], z = F[3 * f + (k + 2) % 3];
-            const int r = region[x];
-            if (r < 0) continue;
-            const bool iy = region[y] == r, iz = region[z] == r;
-            if (iy && iz) continue;
-            const P3 px = at(V, x), py = at(V, y), pz = at(V, z);
-            auto mid = [](P3 a, P3 b) { return 0.5 * (a + b); };
-            double d;
-            if (!iy && !iz) d = segment_distance(px, mid(px, py), mid(px, pz));
-            else if (iy) d = segment_distance(px, mid(px, pz), mid(py, pz));
-            else d = segment_distance(px, mid(px, py), mid(pz, py));
-            dist[x] = std::min(dist[x], d);
+// A min-heap of vertices ordered by (key, vertex index), each vertex in it at most once, with
+// decrease-key. Four children per node: fewer levels, and the children share a cache line.
+class VertexHeap {
+public:
+    explicit VertexHeap(int n) : at_(n, -1) {}
+    bool empty() const { return heap_.empty(); }
+    bool contains(int v) const { return at_[v] >= 0; }
+    // Inserts v with `key`, or lowers its key to `key` if it is in the heap already.
+    void push(int v, double key)
+    {
+        int i = at_[v];
+        if (i < 0) {
+            i = static_cast<int>(heap_.size());
+            heap_.push_back({key, v});
         }
-    // Fast marching: vertices are accepted in increasing distance (Dijkstra's order); an accepted
-    // vertex v updates each neighbour along their edge and, in each triangle (v, a, w) of its ring
-    // with a accepted too, from the planar front through v and a.
-    std::vector<std::uint8_t> accepted(nv, 0);
-    MinHeap heap;
-    for (int v = 0; v < nv; ++v)
-        if (dist[v] < inf) heap.emplace(dist[v], v);
+        up(i, {key, v});
+    }
+    // Removes and returns the vertex of smallest (key, index).
+    int pop()
+    {
+        const int top = heap_[0].v;
+        at_[top] = -1;
+        const Node last = heap_.back();
+        heap_.pop_back();
+        if (!heap_.empty()) down(0, last);
+        return top;
+    }
+
+private:
+    struct Node {
+        double key;
+        int v;
+    };
+    static bool less(const Node& a, const Node& b) { return a.key < b.key || (a.key == b.key && a.v < b.v); }
+    void place(int i, const Node& x)
+    {
+        heap_[i] = x;
+        at_[x.v] = i;
+    }
+    void up(int i, const Node& x)
+    {
+        while (i > 0) {
+            const int p = (i - 1) / 4;
+            if (!less(x, heap_[p])) break;
+            place(i, heap_[p]);
+            i = p;
+        }
+        place(i, x);
+    }
+    void down(int i, const Node& x)
+    {
+        const int n = static_cast<int>(heap_.size());
+        for (;;) {
+            const int c = 4 * i + 1;
+            if (c >= n) break;
+            int best = c;
+            for (int d = c + 1; d < std::min(c + 4, n); ++d)
+                if (less(heap_[d], heap_[best])) best = d;
+            if (!less(heap_[best], x)) break;
+            place(i, heap_[best]);
+            i = best;
+        }
+        place(i, x);
+    }
+    std::vector<Node> heap_;
+    std::vector<int> at_;
+};
+
+// The region vertices in a compact numbering, with what the stage needs of their neighbourhoods.
+// Local indices follow the mesh's vertex indices in increasing order, so every tie broken by
+// vertex index is broken as on the mesh. Everything after one pass over the faces is then
+// proportional to the size of the regions and runs on small arrays.
+struct RegionMesh {
+    std::vector<int> global;   // per local vertex: its mesh vertex
+    std::vector<int> region;   // per local vertex: its region
+    std::vector<P3> pos;       // per local vertex: its position
+    // The one-ring of each vertex exactly as build_vertex_rings gives it (same start, order and
+    // kind), with the neighbours as local indices and -1 for a neighbour outside the vertex's
+    // region: ring[ring_offsets[v] .. ring_offsets[v+1]), ring_face the mesh face (v, ring[j],
+    // ring[j+1]) (-1 after the last neighbour of an open fan and at non-manifold vertices).
+    std::vector<int> ring_offsets, ring, ring_face;
+    std::vector<std::uint8_t> kind;  // VertexRings::Kind
+    // The neighbours of each vertex in its own region, in increasing order (the order of
+    // build_vertex_adjacency).
+    std::vector<int> adj_offsets, adj;
+    // The seeds of u1: the distance from the vertex to its region's midpoint contour in the
+    // triangles around it (+infinity where none crosses them), 0 on the mesh border and at
+    // non-manifold vertices.
+    std::vector<double> seed;
+    int size() const { return static_cast<int>(global.size()); }
+};
+
+// Builds the RegionMesh of the vertices with local[v] >= 0 (global: the inverse of local).
+RegionMesh build_region_mesh(const std::vector<double>& V, const std::vector<int>& F, const std::vector<int>& region,
+                             const std::vector<int>& local, std::vector<int> global)
+{
+    RegionMesh g;
+    const int m = static_cast<int>(global.size());
+    g.global = std::move(global);
+    g.region.resize(m);
+    g.pos.resize(m);
+    for (int i = 0; i < m; ++i) {
+        g.region[i] = region[g.global[i]];
+        g.pos[i] = at(V, g.global[i]);
+    }
+    // The link of each region vertex v: the edge (a, b) opposite to it in each face (v, a, b), in
+    // the order of the faces (as build_vertex_rings has them).
+    struct Link {
+        int a, b;    // mesh vertices
+        int la, lb;  // their local indices, -1 outside every region
+        int face;
+    };
+    const int nf = static_cast<int>(F.size() / 3);
+    std::vector<int> start(static_cast<size_t>(m) + 1, 0);
+    for (size_t h = 0; h < 3 * static_cast<size_t>(nf); ++h) {
+        const int l = local[F[h]];
+        if (l >= 0) ++start[l + 1];
+    }
+    for (int v = 0; v < m; ++v) start[v + 1] += start[v];
+    std::vector<Link> links(start[m]);
+    {
+        std::vector<int> fill(start.begin(), start.end() - 1);
+        for (int f = 0; f < nf; ++f) {
+            const int c[3] = {F[3 * f], F[3 * f + 1], F[3 * f + 2]};
+            const int l[3] = {local[c[0]], local[c[1]], local[c[2]]};
+            if (l[0] < 0 && l[1] < 0 && l[2] < 0) continue;
+            for (int k = 0; k < 3; ++k)
+                if (l[k] >= 0) {
+                    const int k1 = (k + 1) % 3, k2 = (k + 2) % 3;
+                    links[fill[l[k]]++] = {c[k1], c[k2], l[k1], l[k2], f};
+                }
+        }
+    }
+
+    g.ring_offsets.assign(static_cast<size_t>(m) + 1, 0);
+    g.kind.assign(m, VertexRings::Irregular);
+    g.seed.assign(m, std::numeric_limits<double>::infinity());
+    g.ring.reserve(links.size() + m);
+    g.ring_face.reserve(links.size() + m);
+    std::vector<int> chain, chain_face;  // local indices (-1 outside the region) and faces
+    std::vector<std::uint8_t> used;
+    std::vector<int> nbr, nbr_offsets(static_cast<size_t>(m) + 1, 0), stamp(m, -1);
+    nbr.reserve(links.size());
+    for (int v = 0; v < m; ++v) {
+        const Link* first = links.data() + start[v];
+        const int d = start[v + 1] - start[v];
+        const int r = g.region[v];
+        auto same = [&](int l) { return l >= 0 && g.region[l] == r ? l : -1; };
+        chain.clear();
+        chain_face.clear();
+        if (d > 0) {
+            // As build_vertex_rings: start at a link whose start is no link's end (a border fan),
+            // else at the first; follow the links; closed, open or non-manifold.
+            int s0 = 0, starts = 0;
+            for (int i = 0; i < d; ++i) {
+                bool is_end = false;
+                for (int j = 0; j < d; ++j) is_end |= first[j].b == first[i].a;
+                if (!is_end) {
+                    s0 = i;
+                    ++starts;
+                }
+            }
+            used.assign(d, 0);
+            int cur = s0, count = 0, back = first[cur].a;
+            const int front = back;
+            chain.push_back(same(first[cur].la));
+            while (cur >= 0 && !used[cur]) {
+                used[cur] = 1;
+                ++count;
+                back = first[cur].b;
+                chain.push_back(same(first[cur].lb));
+                chain_face.push_back(first[cur].face);
+                int next = -1;
+                for (int j = 0; j < d; ++j)
+                    if (!used[j] && first[j].a == first[cur].b) next = next < 0 ? j : -2;
+                cur = next;
+                if (cur == -2) break;
+            }
+            const bool closed = starts == 0 && count == d && front == back;
+            const bool open = starts == 1 && count == d;
+            if (closed) {
+                chain.pop_back();
+                g.kind[v] = VertexRings::Closed;
+            } else if (open) {
+                chain_face.push_back(-1);
+                g.kind[v] = VertexRings::Open;
+            } else {
+                chain.clear();
+                chain_face.clear();
+                for (int j = 0; j < d; ++j) {
+                    chain.push_back(same(first[j].la));
+                    chain_face.push_back(-1);
+                }
+            }
+        }
+        g.ring.insert(g.ring.end(), chain.begin(), chain.end());
+        g.ring_face.insert(g.ring_face.end(), chain_face.begin(), chain_face.end());
+        g.ring_offsets[v + 1] = static_cast<int>(g.ring.size());
+
+        // Neighbours in the region: the other corners of the faces around v, once each (in no
+        // particular order; sorted below).
+        for (int j = 0; j < d; ++j)
+            for (int l : {first[j].la, first[j].lb})
+                if (same(l) >= 0 && l != v && stamp[l] != v) {
+                    stamp[l] = v;
+                    nbr.push_back(l);
+                }
+        nbr_offsets[v + 1] = static_cast<int>(nbr.size());
+
+        // Seed of u1: 0 on the border and at non-manifold vertices; else the distance to the
+        // segment joining the midpoints of the crossing edges of each triangle (v, a, b) that
+        // leaves the region (the contour with t = 0.5).
+        double& s = g.seed[v];
+        if (g.kind[v] != VertexRings::Closed) s = 0;
+        const P3 px = g.pos[v];
+        for (int j = 0; j < d; ++j) {
+            const bool iy = same(first[j].la) >= 0, iz = same(first[j].lb) >= 0;
+            if (iy && iz) continue;
+            const P3 py = at(V, first[j].a), pz = at(V, first[j].b);
+            auto mid = [](P3 a, P3 b) { return 0.5 * (a + b); };
+            double dd;
+            if (!iy && !iz) dd = segment_distance(px, mid(px, py), mid(px, pz));
+            else if (iy) dd = segment_distance(px, mid(px, pz), mid(py, pz));
+            else dd = segment_distance(px, mid(px, py), mid(pz, py));
+            s = std::min(s, dd);
+        }
+    }
+    // The adjacency in increasing order: the relation is symmetric, so appending each u, in
+    // increasing order, to the rows of its neighbours sorts every row.
+    g.adj_offsets = nbr_offsets;  // the same row sizes
+    g.adj.resize(nbr.size());
+    std::vector<int>& fill = stamp;
+    std::copy(nbr_offsets.begin(), nbr_offsets.end() - 1, fill.begin());
+    for (int u = 0; u < m; ++u)
+        for (int j = nbr_offsets[u]; j < nbr_offsets[u + 1]; ++j) g.adj[fill[nbr[j]]++] = u;
+    return g;
+}
+
+// u1 of Eq. 20 before normalisation (see the header), by fast marching from the seeds. Vertices
+// of a region component without any boundary are left at +infinity.
+std::vector<double> boundary_distance(const RegionMesh& g)
+{
+    const int m = g.size();
+    const double inf = std::numeric_limits<double>::infinity();
+    std::vector<double> dist = g.seed;
+    // Fast marching: vertices are accepted in increasing distance (Dijkstra's order; ties: smaller
+    // index); an accepted vertex v updates each neighbour along their edge and, in each triangle
+    // (v, a, w) of its ring with a accepted too, from the planar front through v and a.
+    std::vector<std::uint8_t> accepted(m, 0);
+    VertexHeap heap(m);
+    for (int v = 0; v < m; ++v)
+        if (dist[v] < inf) heap.push(v, dist[v]);
     auto relax = [&](int w, double d) {
         if (d < dist[w]) {
             dist[w] = d;
-            heap.emplace(d, w);
+            heap.push(w, d);
         }
     };
     while (!heap.empty()) {
-        const auto [d, v] = heap.top();
-        heap.pop();
-        if (accepted[v] || d > dist[v]) continue;
+        const int v = heap.pop();
+        const double d = dist[v];
         accepted[v] = 1;
-        const int r = region[v];
-        const P3 pv = at(V, v);
-        for (int j = adj.offsets[v]; j < adj.offsets[v + 1]; ++j) {
-            const int w = adj.adj[j];
-            if (region[w] == r && !accepted[w]) relax(w, d + norm(at(V, w) - pv));
+        const P3 pv = g.pos[v];
+        for (int j = g.adj_offsets[v]; j < g.adj_offsets[v + 1]; ++j) {
+            const int w = g.adj[j];
+            if (!accepted[w]) relax(w, d + norm(g.pos[w] - pv));
         }
-        const int b = rings.offsets[v], e = rings.offsets[v + 1];
+        const int b = g.ring_offsets[v], e = g.ring_offsets[v + 1];
         for (int j = b; j < e; ++j) {
-            if (rings.ring_face[j] < 0) continue;
-            const int x = rings.ring[j], y = rings.ring[j + 1 < e ? j + 1 : b];  // face (v, x, y)
-            if (region[x] != r || region[y] != r || accepted[x] == accepted[y]) continue;
+            if (g.ring_face[j] < 0) continue;
+            const int x = g.ring[j], y = g.ring[j + 1 < e ? j + 1 : b];  // face (v, x, y)
+            if (x < 0 || y < 0 || accepted[x] == accepted[y]) continue;
             const int a = accepted[x] ? x : y, w = accepted[x] ? y : x;
-            relax(w, front_update(at(V, w), pv, at(V, a), d, dist[a]));
+            relax(w, front_update(g.pos[w], pv, g.pos[a], d, dist[a]));
         }
     }
     return dist;
@@ -155,26 +369,24 @@ std::vector<double> boundary_distance(const std::vector<double>& V, const std::v
 // The peeling process: removes simple vertices in ascending k (see the header).
 class Peeler {
 public:
-    Peeler(const VertexRings& rings, const VertexAdjacency& adj, const std::vector<int>& region,
-           const std::vector<double>& k, std::vector<std::uint8_t>& alive)
-        : rings_(rings), adj_(adj), region_(region), k_(k), alive_(alive), queued_(alive.size(), 0)
+    Peeler(const RegionMesh& g, const std::vector<double>& k, std::vector<std::uint8_t>& alive)
+        : g_(g), k_(k), alive_(alive), heap_(g.size())
     {
     }
-
-    bool inside(int r, int w) const { return alive_[w] && region_[w] == r; }
 
     // One run of inside neighbours, one run of others (the outside of the mesh closing an open
     // fan), and at least two inside neighbours.
     bool removable(int v) const
     {
-        const std::uint8_t kind = rings_.kind[v];
+        const std::uint8_t kind = g_.kind[v];
         if (kind == VertexRings::Irregular) return false;
-        const int r = region_[v], b = rings_.offsets[v], e = rings_.offsets[v + 1];
+        const int b = g_.ring_offsets[v], e = g_.ring_offsets[v + 1];
         if (b == e) return false;
-        bool prev = kind == VertexRings::Closed ? inside(r, rings_.ring[e - 1]) : false;
+        auto inside = [&](int w) { return w >= 0 && alive_[w]; };
+        bool prev = kind == VertexRings::Closed ? inside(g_.ring[e - 1]) : false;
         int n_in = 0, changes = 0;
         for (int j = b; j < e; ++j) {
-            const bool cur = inside(r, rings_.ring[j]);
+            const bool cur = inside(g_.ring[j]);
             n_in += cur;
             changes += cur != prev;
             prev = cur;
@@ -185,26 +397,18 @@ public:
 
     void offer(int v)
     {
-        if (alive_[v] && !queued_[v] && removable(v)) {
-            queued_[v] = 1;
-            heap_.emplace(k_[v], v);
-        }
+        if (alive_[v] && !heap_.contains(v) && removable(v)) heap_.push(v, k_[v]);
     }
     void offer_neighbours(int v)
     {
-        for (int j = adj_.offsets[v]; j < adj_.offsets[v + 1]; ++j) {
-            const int w = adj_.adj[j];
-            if (region_[w] == region_[v]) offer(w);
-        }
+        for (int j = g_.adj_offsets[v]; j < g_.adj_offsets[v + 1]; ++j) offer(g_.adj[j]);
     }
     // Removes removable vertices in ascending k until none is left; returns how many.
     long run()
     {
         long removed = 0;
         while (!heap_.empty()) {
-            const int v = heap_.top().second;
-            heap_.pop();
-            queued_[v] = 0;
+            const int v = heap_.pop();
             if (!alive_[v] || !removable(v)) continue;  // re-offered when a neighbour goes
             alive_[v] = 0;
             ++removed;
@@ -214,13 +418,10 @@ public:
     }
 
 private:
-    const VertexRings& rings_;
-    const VertexAdjacency& adj_;
-    const std::vector<int>& region_;
+    const RegionMesh& g_;
     const std::vector<double>& k_;
     std::vector<std::uint8_t>& alive_;
-    std::vector<std::uint8_t> queued_;
-    MinHeap heap_;
+    VertexHeap heap_;
 };
 
 // A maximal chain of the skeleton graph between junction clusters and end points.
@@ -235,9 +436,8 @@ struct Branch {
 // The skeleton graph: vertices of the same region, alive, joined by mesh edges.
 class Tracer {
 public:
-    Tracer(const std::vector<double>& V, const VertexAdjacency& adj, const std::vector<int>& region,
-           const std::vector<std::uint8_t>& alive)
-        : V_(V), adj_(adj), region_(region), alive_(alive), visited_(alive.size(), 0)
+    Tracer(const RegionMesh& g, const std::vector<std::uint8_t>& alive)
+        : g_(g), alive_(alive), visited_(alive.size(), 0)
     {
         deg.assign(alive.size(), 0);
         cluster_of.assign(alive.size(), -1);
@@ -247,14 +447,15 @@ public:
     std::vector<Branch> branches;
     std::vector<int> deg, cluster_of;
 
-    bool linked(int v, int w) const { return alive_[w] && region_[w] == region_[v]; }
+    // The neighbours in g's adjacency are in the same region: linked when alive.
+    bool linked(int w) const { return alive_[w]; }
     int clusters() const { return static_cast<int>(cluster_offsets.size()) - 1; }
 
     void trace(const std::vector<int>& verts)
     {
         for (int v : verts) {
             int d = 0;
-            for (int j = adj_.offsets[v]; j < adj_.offsets[v + 1]; ++j) d += linked(v, adj_.adj[j]);
+            for (int j = g_.adj_offsets[v]; j < g_.adj_offsets[v + 1]; ++j) d += linked(g_.adj[j]);
             deg[v] = d;
             cluster_of[v] = -1;
             visited_[v] = 0;
@@ -270,9 +471,9 @@ public:
             cluster_members.push_back(s);
             while (head < cluster_members.size()) {
                 const int v = cluster_members[head++];
-                for (int j = adj_.offsets[v]; j < adj_.offsets[v + 1]; ++j) {
-                    const int w = adj_.adj[j];
-                    if (linked(v, w) && deg[w] >= 3 && cluster_of[w] < 0) {
+                for (int j = g_.adj_offsets[v]; j < g_.adj_offsets[v + 1]; ++j) {
+                    const int w = g_.adj[j];
+                    if (linked(w) && deg[w] >= 3 && cluster_of[w] < 0) {
                         cluster_of[w] = c;
                         cluster_members.push_back(w);
                     }
@@ -284,9 +485,9 @@ public:
         // Branches leaving the clusters.
         for (int m = 0; m < static_cast<int>(cluster_members.size()); ++m) {
             const int j0 = cluster_members[m];
-            for (int j = adj_.offsets[j0]; j < adj_.offsets[j0 + 1]; ++j) {
-                const int n = adj_.adj[j];
-                if (!linked(j0, n) || deg[n] >= 3 || visited_[n]) continue;
+            for (int j = g_.adj_offsets[j0]; j < g_.adj_offsets[j0 + 1]; ++j) {
+                const int n = g_.adj[j];
+                if (!linked(n) || deg[n] >= 3 || visited_[n]) continue;
                 Branch b;
                 b.path.push_back(j0);
                 b.cluster[0] = cluster_of[j0];
@@ -326,9 +527,9 @@ public:
 private:
     int first_neighbour(int v, int not_this) const
     {
-        for (int j = adj_.offsets[v]; j < adj_.offsets[v + 1]; ++j) {
-            const int w = adj_.adj[j];
-            if (w != not_this && linked(v, w)) return w;
+        for (int j = g_.adj_offsets[v]; j < g_.adj_offsets[v + 1]; ++j) {
+            const int w = g_.adj[j];
+            if (w != not_this && linked(w)) return w;
         }
         return -1;
     }
@@ -352,14 +553,12 @@ private:
     }
     void finish(Branch& b)
     {
-        for (size_t i = 0; i + 1 < b.path.size(); ++i) b.length += norm(at(V_, b.path[i + 1]) - at(V_, b.path[i]));
-        if (b.loop && b.path.size() > 2) b.length += norm(at(V_, b.path.front()) - at(V_, b.path.back()));
+        for (size_t i = 0; i + 1 < b.path.size(); ++i) b.length += norm(g_.pos[b.path[i + 1]] - g_.pos[b.path[i]]);
+        if (b.loop && b.path.size() > 2) b.length += norm(g_.pos[b.path.front()] - g_.pos[b.path.back()]);
         branches.push_back(std::move(b));
     }
 
-    const std::vector<double>& V_;
-    const VertexAdjacency& adj_;
-    const std::vector<int>& region_;
+    const RegionMesh& g_;
     const std::vector<std::uint8_t>& alive_;
     std::vector<std::uint8_t> visited_;
 };
@@ -373,8 +572,7 @@ struct Centres {
     std::vector<double> depth;  // per vertex (valid for cluster members): tree path length to the centre
     std::vector<int> queue;
 
-    void compute(const Tracer& t, const std::vector<double>& V, const std::vector<double>& k,
-                 const VertexAdjacency& adj)
+    void compute(const Tracer& t, const RegionMesh& g, const std::vector<double>& k)
     {
         const int nc = t.clusters();
         if (parent.size() != k.size()) {
@@ -384,17 +582,17 @@ struct Centres {
         centre.assign(nc, -1);
         for (int c = 0; c < nc; ++c) {
             const int b = t.cluster_offsets[c], e = t.cluster_offsets[c + 1];
-            P3 g;
+            P3 s;
             for (int m = b; m < e; ++m) {
-                g = g + at(V, t.cluster_members[m]);
+                s = s + g.pos[t.cluster_members[m]];
                 parent[t.cluster_members[m]] = -1;
             }
-            g = (1.0 / (e - b)) * g;
+            s = (1.0 / (e - b)) * s;
             int best = -1;
             double best_d = std::numeric_limits<double>::infinity();
             for (int m = b; m < e; ++m) {
                 const int v = t.cluster_members[m];
-                const P3 d = at(V, v) - g;
+                const P3 d = g.pos[v] - s;
                 const double dd = dot(d, d);
                 if (best < 0 || dd < best_d || (dd == best_d && (k[v] > k[best] || (k[v] == k[best] && v < best)))) {
                     best = v;
@@ -407,11 +605,11 @@ struct Centres {
             depth[best] = 0;
             for (size_t h = 0; h < queue.size(); ++h) {
                 const int v = queue[h];
-                for (int j = adj.offsets[v]; j < adj.offsets[v + 1]; ++j) {
-                    const int w = adj.adj[j];
-                    if (t.linked(v, w) && t.cluster_of[w] == c && parent[w] < 0) {
+                for (int j = g.adj_offsets[v]; j < g.adj_offsets[v + 1]; ++j) {
+                    const int w = g.adj[j];
+                    if (t.linked(w) && t.cluster_of[w] == c && parent[w] < 0) {
                         parent[w] = v;
-                        depth[w] = depth[v] + norm(at(V, w) - at(V, v));
+                        depth[w] = depth[v] + norm(g.pos[w] - g.pos[v]);
                         queue.push_back(w);
                     }
                 }
@@ -420,59 +618,83 @@ struct Centres {
     }
 };
 
-// Projected block Gauss-Seidel on I(C) (Eq. 17-19), see the header.
-void smooth_curve(const std::vector<double>& V, const std::vector<int>& F, const VertexRings& rings,
-                  std::vector<P3>& p, const std::vector<int>& vertices, std::vector<std::uint8_t>& fixed,
-                  bool closed, int iterations, double tolerance)
-{
-    const int n = static_cast<int>(p.size());
-    if (n < 3 || iterations <= 0) return;
-    for (int i = 0; i < n; ++i) {
-        const int v = vertices[i];
-        if (rings.kind[v] == VertexRings::Irregular || rings.offsets[v] == rings.offsets[v + 1]) fixed[i] = 1;
-    }
-    auto has = [&](int j) { return closed || (j >= 0 && j < n); };
-    auto P = [&](int j) -> const P3& { return p[closed ? ((j % n) + n) % n : j]; };
-    for (int sweep = 0; sweep < iterations; ++sweep) {
-        double moved = 0;
-        for (int s = 0; s < n; ++s) {
-            const int i = sweep % 2 == 0 ? s : n - 1 - s;
-            if (fixed[i]) continue;
-            // Every term containing p_i is c p_i + r; the sum of their squares is minimal at -B/A.
-            double A = 0;
-            P3 B;
-            auto add = [&](double c, P3 r) {
-                A += c * c;
-                B = B + c * r;
-            };
-            if (has(i - 1)) add(-1, P(i - 1));                                      // l_{i-1}
-            if (has(i + 1)) add(1, -1.0 * P(i + 1));                                // l_i
-            if (has(i - 2) && has(i - 1)) add(1, P(i - 2) - 2.0 * P(i - 1));        // kappa_{i-1}
-            if (has(i - 1) && has(i + 1)) add(-2, P(i - 1) + P(i + 1));             // kappa_i
-            if (has(i + 1) && has(i + 2)) add(1, P(i + 2) - 2.0 * P(i + 1));        // kappa_{i+1}
-            if (A <= 0) continue;
-            const P3 target = (-1.0 / A) * B;
-            // The nearest point of the star of the skeleton vertex.
+// Projected block Gauss-Seidel on I(C) (Eq. 17-19), see the header. The buffers are kept from
+// curve to curve.
+class CurveSmoother {
+public:
+    CurveSmoother(const std::vector<double>& V, const std::vector<int>& F, const RegionMesh& g) : V_(V), F_(F), g_(g) {}
+
+    // Smooths the points p of the curve through the local vertices `vertices`; fixed points and
+    // points at vertices without a manifold star stay put.
+    void run(std::vector<P3>& p, const std::vector<int>& vertices, std::vector<std::uint8_t>& fixed, bool closed,
+             int iterations, double tolerance)
+    {
+        const int n = static_cast<int>(p.size());
+        if (n < 3 || iterations <= 0) return;
+        // The triangles of the star of each free point's vertex, their corners copied in ring order.
+        star_offsets_.assign(static_cast<size_t>(n) + 1, 0);
+        star_.clear();
+        for (int i = 0; i < n; ++i) {
             const int v = vertices[i];
-            P3 best = p[i];
-            double best_d = std::numeric_limits<double>::infinity();
-            for (int j = rings.offsets[v]; j < rings.offsets[v + 1]; ++j) {
-                const int f = rings.ring_face[j];
-                if (f < 0) continue;
-                const P3 q = closest_on_triangle(target, at(V, F[3 * f]), at(V, F[3 * f + 1]), at(V, F[3 * f + 2]));
-                const P3 d = q - target;
-                const double dd = dot(d, d);
-                if (dd < best_d) {
-                    best_d = dd;
-                    best = q;
+            if (g_.kind[v] == VertexRings::Irregular || g_.ring_offsets[v] == g_.ring_offsets[v + 1]) fixed[i] = 1;
+            if (!fixed[i])
+                for (int j = g_.ring_offsets[v]; j < g_.ring_offsets[v + 1]; ++j) {
+                    const int f = g_.ring_face[j];
+                    if (f >= 0) star_.push_back({at(V_, F_[3 * f]), at(V_, F_[3 * f + 1]), at(V_, F_[3 * f + 2])});
                 }
-            }
-            moved = std::max(moved, norm(best - p[i]));
-            p[i] = best;
+            star_offsets_[i + 1] = static_cast<int>(star_.size());
         }
-        if (moved <= tolerance) break;
+        auto has = [&](int j) { return closed || (j >= 0 && j < n); };
+        auto P = [&](int j) -> const P3& { return p[j < 0 ? j + n : j >= n ? j - n : j]; };  // |j - i| <= 2 < n
+        for (int sweep = 0; sweep < iterations; ++sweep) {
+            double moved = 0;
+            for (int s = 0; s < n; ++s) {
+                const int i = sweep % 2 == 0 ? s : n - 1 - s;
+                if (fixed[i]) continue;
+                // Every term containing p_i is c p_i + r; the sum of their squares is minimal at -B/A.
+                double A = 0;
+                P3 B;
+                auto add = [&](double c, P3 r) {
+                    A += c * c;
+                    B = B + c * r;
+                };
+                if (has(i - 1)) add(-1, P(i - 1));                                      // l_{i-1}
+                if (has(i + 1)) add(1, -1.0 * P(i + 1));                                // l_i
+                if (has(i - 2) && has(i - 1)) add(1, P(i - 2) - 2.0 * P(i - 1));        // kappa_{i-1}
+                if (has(i - 1) && has(i + 1)) add(-2, P(i - 1) + P(i + 1));             // kappa_i
+                if (has(i + 1) && has(i + 2)) add(1, P(i + 2) - 2.0 * P(i + 1));        // kappa_{i+1}
+                if (A <= 0) continue;
+                const P3 target = (-1.0 / A) * B;
+                // The nearest point of the star of the skeleton vertex (the first in ring order on a tie).
+                P3 best = p[i];
+                double best_d = std::numeric_limits<double>::infinity();
+                for (int t = star_offsets_[i]; t < star_offsets_[i + 1]; ++t) {
+                    const Triangle& tr = star_[t];
+                    const P3 q = closest_on_triangle(target, tr.a, tr.b, tr.c);
+                    const P3 d = q - target;
+                    const double dd = dot(d, d);
+                    if (dd < best_d) {
+                        best_d = dd;
+                        best = q;
+                    }
+                }
+                moved = std::max(moved, norm(best - p[i]));
+                p[i] = best;
+            }
+            if (moved <= tolerance) break;
+        }
     }
-}
+
+private:
+    struct Triangle {
+        P3 a, b, c;
+    };
+    const std::vector<double>& V_;
+    const std::vector<int>& F_;
+    const RegionMesh& g_;
+    std::vector<int> star_offsets_;
+    std::vector<Triangle> star_;
+};
 
 }  // namespace
 
@@ -500,12 +722,17 @@ FeatureCurves compute_feature_curves(const std::vector<double>& V, const std::ve
     if (static_cast<int>(region.size()) != nv) throw InputError("There must be one region label per vertex.");
     if (static_cast<int>(u0.size()) != nv) throw InputError("There must be one feature weight per vertex.");
     int regions = 0;
+    // The region vertices in a compact numbering (RegionMesh): local[v] for a mesh vertex v.
+    std::vector<int> local(nv, -1), global;
     for (int v = 0; v < nv; ++v) {
         if (region[v] < -1 || region[v] >= nv)
             throw InputError("Region labels must be -1 (outside) or in [0, number of vertices).");
-        if (region[v] >= 0 && !std::isfinite(u0[v]))
+        if (region[v] < 0) continue;
+        if (!std::isfinite(u0[v]))
             throw InputError("The feature weight of vertex " + std::to_string(v) + " in a region is not finite.");
         regions = std::max(regions, region[v] + 1);
+        local[v] = static_cast<int>(global.size());
+        global.push_back(v);
     }
 
     FeatureCurves out;
@@ -517,18 +744,20 @@ FeatureCurves compute_feature_curves(const std::vector<double>& V, const std::ve
     report(progress, 2, "Feature curves: topology");
     double L = mean_edge_length(V, topo);
     if (!(L > 0)) L = 1;
-    const VertexRings rings = build_vertex_rings(nv, F);
-    const VertexAdjacency adj = build_vertex_adjacency(nv, topo);
+    const RegionMesh g = build_region_mesh(V, F, region, local, std::move(global));
+    const int m = g.size();
+    const std::vector<int>& adj_offsets = g.adj_offsets;
+    const std::vector<int>& adj = g.adj;
 
     // ---- Skeleton weight (Eq. 20) ----
     report(progress, 10, "Feature curves: distance to the region boundaries");
-    std::vector<double> u1 = boundary_distance(V, F, rings, adj, region);
+    std::vector<double> u1 = boundary_distance(g);
     // Components with no boundary: u1 = 0, punched at their lowest k below.
     std::vector<std::vector<int>> closed_components;
     {
         std::vector<int> stack;
-        for (int s = 0; s < nv; ++s) {
-            if (region[s] < 0 || std::isfinite(u1[s])) continue;
+        for (int s = 0; s < m; ++s) {
+            if (std::isfinite(u1[s])) continue;
             closed_components.emplace_back();
             u1[s] = 0;
             stack.push_back(s);
@@ -536,9 +765,9 @@ FeatureCurves compute_feature_curves(const std::vector<double>& V, const std::ve
                 const int v = stack.back();
                 stack.pop_back();
                 closed_components.back().push_back(v);
-                for (int j = adj.offsets[v]; j < adj.offsets[v + 1]; ++j) {
-                    const int w = adj.adj[j];
-                    if (region[w] == region[v] && !std::isfinite(u1[w])) {
+                for (int j = adj_offsets[v]; j < adj_offsets[v + 1]; ++j) {
+                    const int w = adj[j];
+                    if (!std::isfinite(u1[w])) {
                         u1[w] = 0;
                         stack.push_back(w);
                     }
@@ -548,28 +777,28 @@ FeatureCurves compute_feature_curves(const std::vector<double>& V, const std::ve
     }
     const double inf = std::numeric_limits<double>::infinity();
     std::vector<double> lo0(regions, inf), hi0(regions, -inf), lo1(regions, inf), hi1(regions, -inf);
-    for (int v = 0; v < nv; ++v) {
-        const int r = region[v];
-        if (r < 0) continue;
-        lo0[r] = std::min(lo0[r], u0[v]);
-        hi0[r] = std::max(hi0[r], u0[v]);
+    for (int v = 0; v < m; ++v) {
+        const int r = g.region[v];
+        const double w = u0[g.global[v]];
+        lo0[r] = std::min(lo0[r], w);
+        hi0[r] = std::max(hi0[r], w);
         lo1[r] = std::min(lo1[r], u1[v]);
         hi1[r] = std::max(hi1[r], u1[v]);
     }
-    std::vector<double>& k = out.skeleton_weight;
-    for (int v = 0; v < nv; ++v) {
-        const int r = region[v];
-        if (r < 0) continue;
-        const double a = hi0[r] > lo0[r] ? (u0[v] - lo0[r]) / (hi0[r] - lo0[r]) : 0.0;
+    std::vector<double> k(m);
+    for (int v = 0; v < m; ++v) {
+        const int r = g.region[v];
+        const double w = u0[g.global[v]];
+        const double a = hi0[r] > lo0[r] ? (w - lo0[r]) / (hi0[r] - lo0[r]) : 0.0;
         const double b = hi1[r] > lo1[r] ? (u1[v] - lo1[r]) / (hi1[r] - lo1[r]) : 0.0;
         k[v] = o.omega * a + (1 - o.omega) * b;
+        out.skeleton_weight[g.global[v]] = k[v];
     }
 
     // ---- Peeling ----
     report(progress, 30, "Feature curves: peeling the regions");
-    std::vector<std::uint8_t> alive(nv, 0);
-    for (int v = 0; v < nv; ++v) alive[v] = region[v] >= 0;
-    Peeler peeler(rings, adj, region, k, alive);
+    std::vector<std::uint8_t> alive(m, 1);
+    Peeler peeler(g, k, alive);
     for (const std::vector<int>& comp : closed_components) {
         if (comp.size() < 3) continue;
         int punch = comp.front();
@@ -577,16 +806,16 @@ FeatureCurves compute_feature_curves(const std::vector<double>& V, const std::ve
             if (k[v] < k[punch] || (k[v] == k[punch] && v < punch)) punch = v;
         alive[punch] = 0;
     }
-    for (int v = 0; v < nv; ++v)
+    for (int v = 0; v < m; ++v)
         if (alive[v]) peeler.offer(v);
     peeler.run();
 
     // ---- Tracing and spur pruning ----
     report(progress, 60, "Feature curves: tracing and pruning");
     std::vector<int> verts;
-    for (int v = 0; v < nv; ++v)
+    for (int v = 0; v < m; ++v)
         if (alive[v]) verts.push_back(v);
-    Tracer tracer(V, adj, region, alive);
+    Tracer tracer(g, alive);
     std::vector<int> att_offsets;
     std::vector<std::pair<int, int>> att;
     std::vector<int> removed;
@@ -604,7 +833,7 @@ FeatureCurves compute_feature_curves(const std::vector<double>& V, const std::ve
     for (;;) {
         tracer.trace(verts);
         if (o.min_spur_length <= 0 && o.spur_width_factor <= 0) break;
-        centres.compute(tracer, V, k, adj);
+        centres.compute(tracer, g, k);
         tracer.attachments(att_offsets, att);
         removed.clear();
         for (int c = 0; c < tracer.clusters(); ++c) {
@@ -644,11 +873,11 @@ FeatureCurves compute_feature_curves(const std::vector<double>& V, const std::ve
     // ---- Curves ----
     report(progress, 75, "Feature curves: building the curves");
     const int nc = tracer.clusters();
-    centres.compute(tracer, V, k, adj);
+    centres.compute(tracer, g, k);
     const std::vector<int>& centre = centres.centre;
     const std::vector<int>& parent = centres.parent;
     struct Raw {
-        FeatureCurve curve;
+        FeatureCurve curve;  // vertices: local indices until the numbering
         int cluster[2];
         double length;
     };
@@ -685,7 +914,7 @@ FeatureCurves compute_feature_curves(const std::vector<double>& V, const std::ve
         r.cluster[0] = b.cluster[0];
         r.cluster[1] = b.cluster[1] >= 0 ? b.cluster[1] : -1;
         FeatureCurve& c = r.curve;
-        c.region = region[b.path.front()];
+        c.region = g.region[b.path.front()];
         std::vector<int>& seq = c.vertices;
         if (b.cluster[0] >= 0) {  // centre -> path.front() through the cluster
             chain.clear();
@@ -710,7 +939,7 @@ FeatureCurves compute_feature_curves(const std::vector<double>& V, const std::ve
         if (branch_count[c] == 0) {  // a clump with no branch: one point at its centre
             Raw r;
             r.cluster[0] = r.cluster[1] = -1;
-            r.curve.region = region[centre[c]];
+            r.curve.region = g.region[centre[c]];
             r.curve.vertices.push_back(centre[c]);
             raw.push_back(std::move(r));
         }
@@ -719,18 +948,19 @@ FeatureCurves compute_feature_curves(const std::vector<double>& V, const std::ve
     report(progress, 85, "Feature curves: smoothing");
     std::vector<P3> pts;
     std::vector<std::uint8_t> fixed;
+    CurveSmoother smoother(V, F, g);
     for (Raw& r : raw) {
         FeatureCurve& c = r.curve;
         const int n = static_cast<int>(c.vertices.size());
         pts.resize(n);
-        for (int i = 0; i < n; ++i) pts[i] = at(V, c.vertices[i]);
+        for (int i = 0; i < n; ++i) pts[i] = g.pos[c.vertices[i]];
         fixed.assign(n, 0);
         if (!c.closed) {
             fixed[0] = fixed[n - 1] = 1;
         } else if (r.cluster[0] >= 0) {
             fixed[0] = 1;
         }
-        smooth_curve(V, F, rings, pts, c.vertices, fixed, c.closed, o.smoothing_iterations, 1e-4 * L);  // stop when no point moves 1e-4 edge lengths
+        smoother.run(pts, c.vertices, fixed, c.closed, o.smoothing_iterations, 1e-4 * L);  // stop when no point moves 1e-4 edge lengths
         c.points.resize(3 * static_cast<size_t>(n));
         r.length = 0;
         for (int i = 0; i < n; ++i) {
@@ -761,22 +991,22 @@ FeatureCurves compute_feature_curves(const std::vector<double>& V, const std::ve
         }
         r.curve.start_junction = r.cluster[0] >= 0 ? junction_id[r.cluster[0]] : -1;
         r.curve.end_junction = r.cluster[1] >= 0 ? junction_id[r.cluster[1]] : -1;
-        for (int v : r.curve.vertices)
-            if (out.curve[v] < 0) out.curve[v] = id;
+        for (int& v : r.curve.vertices) {
+            if (out.curve[g.global[v]] < 0) out.curve[g.global[v]] = id;
+        }
         if (r.curve.vertices.size() == 1 && r.cluster[0] < 0) {  // a branchless clump's point
             const int v = r.curve.vertices[0];
             if (tracer.cluster_of[v] >= 0 && alive[v]) cluster_curve[tracer.cluster_of[v]] = id;
         }
+        for (int& v : r.curve.vertices) v = g.global[v];
         out.total_length += r.length;
     }
     for (int c = 0; c < nc; ++c)
-        for (int m = tracer.cluster_offsets[c]; m < tracer.cluster_offsets[c + 1]; ++m) {
-            const int v = tracer.cluster_members[m];
-            out.curve[v] = cluster_curve[c];
-        }
+        for (int i = tracer.cluster_offsets[c]; i < tracer.cluster_offsets[c + 1]; ++i)
+            out.curve[g.global[tracer.cluster_members[i]]] = cluster_curve[c];
     out.curves.reserve(raw.size());
     for (int id : order) out.curves.push_back(std::move(raw[id].curve));
-    for (int v = 0; v < nv; ++v) out.skeleton[v] = alive[v];
+    for (int v = 0; v < m; ++v) out.skeleton[g.global[v]] = alive[v];
     report(progress, 100, "Feature curves: done");
     return out;
 }
