@@ -7,19 +7,21 @@ with ``make gui-test``, which mounts the root and sets FEATREG_GUI_ROOT.
 
 What it checks, each part in a MeshLab session of its own:
 
-1. menu + chain: the Filters > Quality Measure and Computations submenu, read off the screen,
-   lists exactly the filters of FILTERS among its "Feature Regions" entries; each filter's dialog
-   names its pymeshlab filter; stages 1-4 applied with their default parameters, the mesh
-   exported after each (PLY: quality, vertex flags, custom attributes) equals the same chain in
-   pymeshlab (quality within float precision, the same selection); the new layers show in the
-   layer panel.
-2. script: a .mlx filter script run through Filters > Show current filter script > Open Script
-   and Apply Script gives what pymeshlab's replay of the same file gives (the package's shipped
-   scripts when there are any, otherwise one saved by pymeshlab).
-3. point cloud, 4. missing inputs: each filter on a point cloud, and stages on a mesh without
-   their input (no quality, no selection), show MeshLab's "Filter Failure" dialog with the
-   plugin's message (the message pymeshlab raises for the same input), and MeshLab keeps
-   running and answers afterwards.
+1. menu and chain: each Filters submenu that should list this suite's filters (read off the
+   screen) lists exactly the filters of FILTERS among its "Feature Regions" entries; each
+   filter's dialog names its pymeshlab filter; stages 1-4 applied one by one with their default
+   parameters, the mesh exported after each (PLY: quality, vertex flags, custom attributes)
+   equals the same chain in pymeshlab (quality within float precision, the same selection), and
+   the layers that stages 3 and 4 add hold as many vertices as pymeshlab's.
+2. all stages: the all-stages filter on a fresh mesh, compared in the same way (and its colours).
+3. script: each .mlx filter script shipped in meshlab_featreg/scripts (or, without any, one
+   saved by pymeshlab), run through Filters > Show current filter script > Open Script and
+   Apply Script, gives what pymeshlab's replay of the same file gives.
+4. point cloud, missing inputs: each filter on a point cloud, and stages on a mesh without their
+   input (no quality, no selection), show MeshLab's "Filter Failure" dialog with the plugin's
+   message (the message pymeshlab raises for the same input), and MeshLab keeps running and
+   answers afterwards.
+5. precision mismatch: the double build in this float MeshLab is refused with MeshLab's message.
 
 Screenshots, MeshLab's logs and the exported meshes go to --out (default out/gui).
 """
@@ -55,26 +57,32 @@ from ply import read_vertices, selection  # noqa: E402
 from screen import RUN_DIR, Chroot, Processes, Screen, find_text, normalise, wait_for  # noqa: E402
 
 
+QUALITY = "Quality Measure and Computations"
+COLOR = "Color Creation and Processing"
+
+
 @dataclass(frozen=True)
 class Filter:
     menu: str  # MeshLab's menu text (the filterName that .mlx scripts store)
     name: str  # the pymeshlab name
+    submenus: tuple[str, ...] = (QUALITY,)  # the Filters submenus that list it (its classes)
 
 
-#: The filters this suite registers: the one list the test checks MeshLab's menu against.
+#: The filters this suite registers: the one list the test checks MeshLab's menus against.
 FILTERS = [
     Filter("Feature Regions 1: Feature Weights by Hinge Angle", "compute_scalar_feature_weights_by_hinge_angle"),
     Filter("Feature Regions 2: Raw Feature Regions (Level-Set Active Contour)", "compute_selection_raw_feature_regions"),
     Filter("Feature Regions 3: Smooth Feature Regions (Boundary Active Contour)", "compute_selection_smooth_feature_regions"),
     Filter("Feature Regions 4: Feature Curves by Skeleton", "generate_feature_curves_by_skeleton"),
+    Filter("Feature Regions: All Stages, Convex and Concave", "compute_feature_regions_and_curves", (QUALITY, COLOR)),
 ]
-STAGE1, STAGE2, STAGE3, STAGE4 = FILTERS[:4]
+STAGE1, STAGE2, STAGE3, STAGE4, ALL_STAGES = FILTERS
 #: Stages 1-4 in pipeline order, applied one by one.
 CHAIN = [STAGE1, STAGE2, STAGE3, STAGE4]
 #: Menu entries of this suite start with this; any other such entry is a filter the test lacks.
 PREFIX = "Feature Regions"
-SUBMENU = "Quality Measure and Computations"
-MENU_PATH = [FILTERS_MENU, SUBMENU]
+#: Where the test applies the filters from.
+MENU_PATH = [FILTERS_MENU, QUALITY]
 
 #: Stages applied to a triangle mesh that lacks their input, in one session: (filter, why).
 MISSING_INPUT_STEPS = [
@@ -89,7 +97,7 @@ PLUGIN = REPO / "dist" / "meshlab-desktop" / "libfilter_featreg.so"
 PLUGIN_FOLDER = ".local/share/VCG/MeshLab_64bit_fp/MeshLabExtraPlugins/2025.07"
 SHIPPED_SCRIPTS = REPO / "meshlab_featreg" / "scripts"
 #: Screenshots worth showing in the README (copied by --docs).
-DOC_SHOTS = ["gui_menu.png", "gui_dialog.png", "gui_result.png", "gui_curves.png", "gui_script.png",
+DOC_SHOTS = ["gui_menu.png", "gui_dialog.png", "gui_result.png", "gui_all_stages.png", "gui_script.png",
              "gui_error.png"]
 
 ZOOM_STEPS = 2
@@ -145,6 +153,8 @@ def snapshot_of(m: pymeshlab.Mesh, attributes: list[str]) -> dict[str, np.ndarra
             "selection": m.vertex_selection_array().copy()}
     for a in attributes:
         snap[a] = m.vertex_custom_scalar_attribute_array(a).copy()
+    if m.has_vertex_color():
+        snap["colour"] = np.rint(m.vertex_color_matrix() * 255).astype(np.uint8)
     return snap
 
 
@@ -166,6 +176,15 @@ def compare_export(ply: Path, ref: dict[str, np.ndarray], attributes: list[str],
         n = int((sel != ref["selection"]).sum())
         raise AssertionError(f"{what}: the selection differs from pymeshlab's at {n} vertices "
                              f"({int(sel.sum())} selected in MeshLab, {int(ref['selection'].sum())} in pymeshlab)")
+    colours = ""
+    if "red" in v:
+        got = np.stack([v[c] for c in ("red", "green", "blue", "alpha") if c in v], axis=1)
+        if "colour" not in ref:
+            raise AssertionError(f"{what}: MeshLab exported vertex colours, pymeshlab's mesh has none")
+        if not np.array_equal(got, ref["colour"][:, :got.shape[1]]):
+            n = int((got != ref["colour"][:, :got.shape[1]]).any(axis=1).sum())
+            raise AssertionError(f"{what}: vertex colours differ from pymeshlab's at {n} vertices")
+        colours = ", the same vertex colours"
     worst = []
     for a in attributes:
         if a not in v:
@@ -175,7 +194,7 @@ def compare_export(ply: Path, ref: dict[str, np.ndarray], attributes: list[str],
                                  f"{np.abs(v[a] - ref[a]).max():.3g}")
         worst.append(float(np.abs(v[a] - ref[a]).max()))
     return (f"{len(pos)} vertices, {int(sel.sum())} selected, quality max |diff| {dq.max():.2g}, "
-            f"{len(attributes)} attributes max |diff| {max(worst, default=0):.2g}")
+            f"{len(attributes)} attributes max |diff| {max(worst, default=0):.2g}{colours}")
 
 
 def coverage(expected: str, shown: str) -> float:
@@ -204,7 +223,6 @@ class GuiTest:
         self.parts: list[Part] = []
         self.procs = Processes()
         self.chroot = Chroot(root, {})
-        self.home = f"{RUN_DIR}/home"
         self.run_dir = self.chroot.host(RUN_DIR)
         self.session: MeshLab | None = None
 
@@ -215,9 +233,6 @@ class GuiTest:
             raise SystemExit(f"{PLUGIN} missing: run 'make meshlab-plugin'")
         shutil.rmtree(self.run_dir, ignore_errors=True)
         (self.run_dir / "xdg").mkdir(parents=True, mode=0o700)
-        plugins = self.chroot.host(f"{self.home}/{PLUGIN_FOLDER}")
-        plugins.mkdir(parents=True)
-        shutil.copy2(PLUGIN, plugins / PLUGIN.name)
         self.out.mkdir(parents=True, exist_ok=True)
         for old in self.out.glob("*"):
             if old.is_file():
@@ -237,7 +252,13 @@ class GuiTest:
         return "/" + str(host_path.relative_to(self.root))
 
     def start(self, name: str, mesh: Path) -> MeshLab:
-        self.session = MeshLab(self.screen, self.procs, self.in_root(mesh), name, self.home)
+        # A home of its own for each session: MeshLab keeps settings (window geometry, recent
+        # files) there between runs.
+        home = f"{RUN_DIR}/home-{name}"
+        plugins = self.chroot.host(f"{home}/{PLUGIN_FOLDER}")
+        plugins.mkdir(parents=True)
+        shutil.copy2(PLUGIN, plugins / PLUGIN.name)
+        self.session = MeshLab(self.screen, self.procs, self.in_root(mesh), name, home)
         return self.session
 
     def stop(self) -> None:
@@ -281,18 +302,22 @@ class GuiTest:
     def menu_and_chain(self, p: Part) -> None:
         ml = self.start("chain", self.mesh)
         ml.zoom(ZOOM_STEPS)  # the mesh fills the 3D view in the screenshots
-        popups, lines = ml.open_menu(MENU_PATH)
-        ours = [ln.text for ln in lines if normalise(ln.text).startswith(normalise(PREFIX))]
-        missing = [f.menu for f in FILTERS if find_text(lines, f.menu, 0.95) is None]
-        unknown = [t for t in ours if max(_sim(t, f.menu) for f in FILTERS) < 0.95]
-        box = _union([w.box for w in popups] + [(0, 0, 420, 24)], margin=12, limit=self.screen.size)
-        self.shot("gui_menu.png", box)
-        ml.close_menus()
-        if missing:
-            raise AssertionError(f"not in {' > '.join(MENU_PATH)}: {missing} (read: {[ln.text for ln in lines]})")
-        if unknown:
-            raise AssertionError(f"{' > '.join(MENU_PATH)} shows filters that the test does not list: {unknown}")
-        p.notes.append(f"{' > '.join(MENU_PATH)} lists the {len(FILTERS)} filters ({len(lines)} entries read)")
+        for submenu in dict.fromkeys(m for f in FILTERS for m in f.submenus):
+            popups, lines = ml.open_menu([FILTERS_MENU, submenu])
+            if submenu == QUALITY:
+                box = _union([w.box for w in popups] + [(0, 0, 420, 24)], margin=12, limit=self.screen.size)
+                self.shot("gui_menu.png", box)
+            ml.close_menus()
+            expected = [f.menu for f in FILTERS if submenu in f.submenus]
+            missing = [t for t in expected if find_text(lines, t, 0.95) is None]
+            ours = [ln.text for ln in lines if normalise(ln.text).startswith(normalise(PREFIX))]
+            unknown = [t for t in ours if max(_sim(t, e) for e in expected) < 0.95]
+            if missing:
+                raise AssertionError(f"not in Filters > {submenu}: {missing} (read: {[ln.text for ln in lines]})")
+            if unknown:
+                raise AssertionError(f"Filters > {submenu} shows filters that the test does not list there: {unknown}")
+            p.notes.append(f"Filters > {submenu} lists the {len(expected)} expected filters "
+                           f"({len(lines)} entries read)")
 
         ref = Reference(self.mesh)
         for i, f in enumerate(CHAIN, 1):
@@ -319,16 +344,71 @@ class GuiTest:
             if f is STAGE3:
                 self.shot("gui_result.png")  # the smooth regions: selected faces in red
         self.shot("gui_curves.png")
-        # The layers that stages 3 and 4 added: MeshLab's info bar gives the current layer's
-        # vertex count and, in brackets, that of all layers. (The layer panel cannot tell the new
-        # layers apart by name: it shows each label up to its last dot, see the README.)
+        p.notes.append(self.check_layers(ml, ref))
+
+    def all_stages(self, p: Part) -> None:
+        """The all-stages filter with its defaults on a fresh mesh: vertex colours, selection,
+        quality, attributes and four new layers, as in pymeshlab."""
+        ml = self.start("all_stages", self.mesh)
+        ml.zoom(ZOOM_STEPS)
+        dialog = ml.filter_dialog(MENU_PATH, ALL_STAGES.menu)
+        if find_text(ml.read(dialog, lines=True), ALL_STAGES.name, 0.95) is None:
+            raise AssertionError(f"the dialog of {ALL_STAGES.menu!r} does not name {ALL_STAGES.name}")
+        outcome, box = ml.apply_dialog(dialog, ALL_STAGES.menu)
+        if outcome != "applied":
+            raise AssertionError(f"{ALL_STAGES.menu} failed in MeshLab: "
+                                 + " ".join(w.text for w in ml.read(box, lines=True)))
+        ml.close_dialog(dialog)
+        ref = Reference(self.mesh)
+        error = ref.apply(ALL_STAGES)
+        if error:
+            raise AssertionError(f"{ALL_STAGES.name} failed in pymeshlab: {error}")
+        self.shot("gui_all_stages.png")
+        ply = self.run_dir / "all_stages.ply"
+        attributes = ml.export(self.in_root(ply))
+        snap = snapshot_of(ref.ms.current_mesh(), attributes)
+        summary = compare_export(ply, snap, attributes, "after the all-stages filter")
+        shutil.copy2(ply, self.out / ply.name)
+        p.notes.append(f"{ALL_STAGES.name} = pymeshlab: {summary}")
+        p.notes.append(self.check_layers(ml, ref))
+
+    def check_layers(self, ml: MeshLab, ref: Reference) -> str:
+        """The layers that the filters added: MeshLab's info bar gives the current layer's vertex
+        count and, in brackets, that of all layers. (The layer panel cannot tell the new layers
+        apart by name: it shows each label only up to its last dot, see the README.)"""
         total = sum(ref.ms.mesh(i).vertex_number() for i in range(ref.ms.mesh_number()))
         current = ref.ms.current_mesh().vertex_number()
         shown = ml.vertex_counts()
         if shown != (current, total):
             raise AssertionError(f"MeshLab's info bar shows {shown} vertices (current layer, all layers); "
                                  f"pymeshlab has {(current, total)} in {ref.ms.mesh_number()} layers")
-        p.notes.append(f"{ref.ms.mesh_number()} layers with {total} vertices in all, as in pymeshlab")
+        return f"{ref.ms.mesh_number()} layers with {total} vertices in all, as in pymeshlab"
+
+    def precision_mismatch(self, p: Part) -> None:
+        """The double (pymeshlab) build of the plugin in this float MeshLab's plugin folder:
+        MeshLab says at start-up that it has the other floating point precision."""
+        home = f"{RUN_DIR}/home-mismatch"
+        plugins = self.chroot.host(f"{home}/{PLUGIN_FOLDER}")
+        plugins.mkdir(parents=True)
+        shutil.copy2(meshlab_featreg.plugin_path(), plugins / PLUGIN.name)
+        log = open(self.out / "precision_mismatch.log", "wb")
+        proc = self.procs.start(self.chroot.argv(["meshlab", self.in_root(self.mesh)], {
+            "DISPLAY": self.screen.display, "HOME": home, "XDG_RUNTIME_DIR": f"{RUN_DIR}/xdg",
+            "LIBGL_ALWAYS_SOFTWARE": "1"}), stdout=log, stderr=subprocess.STDOUT)
+        try:
+            title = "Error while loading plugins."
+            box = wait_for(lambda: next((w for w in self.screen.windows("meshlab") if w.name == title), None),
+                           60, f"the window {title!r}")
+            text = " ".join(ln.text for ln in self.screen.read(box.box, lines=True))
+            expected = f"{PLUGIN.name} has different floating point precision from the running MeshLab version"
+            if coverage(expected, text) < 0.9:
+                raise AssertionError(f"MeshLab's plugin error reads {text!r}, not {expected!r}")
+            self.screen.screenshot(self.screen.clip(_union([box.box], 8, self.screen.size))).save(
+                self.out / "gui_precision_mismatch.png")
+            p.notes.append(f"the double build is refused: {text!r}")
+        finally:
+            self.procs.stop(proc)
+            log.close()
 
     def scripts(self) -> list[Path]:
         shipped = sorted(SHIPPED_SCRIPTS.glob("*.mlx"))
@@ -359,8 +439,10 @@ class GuiTest:
         time.sleep(0.5)
         listed = ml.read(dialog, lines=True)
         absent = [n for n in dict.fromkeys(names) if find_text(listed, n, 0.9) is None]
-        if absent:
-            raise AssertionError(f"the script dialog does not list {absent} (read: {[ln.text for ln in listed]})")
+        ours = [ln for ln in listed if normalise(ln.text).startswith(normalise(PREFIX))]
+        if absent or len(ours) != len(names):
+            raise AssertionError(f"the script dialog does not list the {len(names)} filters of {mlx.name} "
+                                 f"(missing: {absent}; read: {[ln.text for ln in listed]})")
         self.shot(f"gui_script_{mlx.stem}.png", _union([dialog.box], 8, self.screen.size))
         since = len(ml.log())
         ml.screen.click(ml.button(dialog, "Apply").center)
@@ -414,7 +496,7 @@ class GuiTest:
             ml.dismiss(box)
             ml.close_dialog(dialog)
             ml.check_responsive()
-            p.notes.append(f"{f.menu.split(':')[0]} ({why}): failure dialog with the plugin's message "
+            p.notes.append(f"{f.menu.split(':')[0] if f in CHAIN else f.menu} ({why}): failure dialog with the plugin's message "
                            f"({c:.0%} read), MeshLab responsive")
 
     # driver ---------------------------------------------------------------------------------
@@ -425,12 +507,14 @@ class GuiTest:
         try:
             self.screen = Screen(self.chroot, self.procs)
             self.part("menu and chain", self.menu_and_chain)
+            self.part("all stages", self.all_stages)
             for mlx in self.scripts():
                 self.part(f"script {mlx.name}", lambda p, m=mlx: self.script(p, m))
             self.part("point cloud", lambda p: self.bad_input(
                 p, "point_cloud", self.cloud, [(f, "point cloud") for f in FILTERS]))
             self.part("missing inputs", lambda p: self.bad_input(
                 p, "missing_inputs", self.mesh, MISSING_INPUT_STEPS))
+            self.part("precision mismatch", self.precision_mismatch)
         finally:
             self.stop()
             self.procs.close()

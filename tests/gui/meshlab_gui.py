@@ -35,13 +35,20 @@ class MeshLab:
             "LIBGL_ALWAYS_SOFTWARE": "1", "QT_QPA_PLATFORM": "xcb"})
         self._popups: list[Window] = []
         self.proc = procs.start(argv, stdout=self._log, stderr=subprocess.STDOUT)
-        self.main = wait_for(self._main_window, 60, "MeshLab's main window")
-        # No window manager: size the window to the screen and give it the keyboard.
-        self.screen.xdotool("windowmove", str(self.main.id), "0", "0")
-        self.screen.xdotool("windowsize", "--sync", str(self.main.id), *map(str, screen.size))
+        wait_for(self._main_window, 60, "MeshLab's main window")
         self.wait_log(r"All files opened", 0, 60)
-        self.main = wait_for(self._main_window, 10, "MeshLab's main window")
+        # No window manager: put the window over the whole screen and give it the keyboard.
+        self.main = wait_for(self._full_screen, 20, "MeshLab's main window to fill the screen", 0.5)
         self.focus_main()
+
+    def _full_screen(self) -> Window | None:
+        w = self._main_window()
+        if w is not None and (w.x, w.y, w.w, w.h) == (0, 0, *self.screen.size):
+            return w
+        if w is not None:
+            self.screen.xdotool("windowmove", str(w.id), "0", "0")
+            self.screen.xdotool("windowsize", str(w.id), *map(str, self.screen.size))
+        return None
 
     # -- state ------------------------------------------------------------------------------
 
@@ -94,6 +101,7 @@ class MeshLab:
         return self.window_named(MAIN_TITLE, exact=False)
 
     def focus_main(self) -> None:
+        self.main = self._main_window() or self.main
         self.screen.focus(self.main)
 
     def new_popup(self, before: set[int], timeout: float = 10) -> Window:
@@ -220,7 +228,7 @@ class MeshLab:
     def vertex_counts(self) -> tuple[int, int] | None:
         """(current layer, all layers) from the info bar at the bottom of the 3D view, which reads
         "Vertices: 8,356 (11,675)" once there are several layers."""
-        m = self.main
+        m = self.main = self._main_window() or self.main
         bar = self.screen.read((m.x + m.w // 4, m.y + int(m.h * 0.86), m.x + int(m.w * 0.72), m.y + int(m.h * 0.97)),
                                lines=True)
         for line in bar:
@@ -264,11 +272,8 @@ class MeshLab:
         return attributes
 
     def toggle(self, xy: tuple[int, int]) -> None:
-        """Clicks a check box and checks that it changed on screen."""
-        box = (xy[0] - 60, xy[1] - 10, xy[0] + 60, xy[1] + 10)
-        before = self.screen.screenshot(box).tobytes()
+        """Clicks a check box (the exported file's header shows whether it took)."""
         self.screen.click(xy)
-        wait_for(lambda: self.screen.screenshot(box).tobytes() != before, 5, "a check box to change")
 
     def check_box_right_of(self, label: Word) -> tuple[int, int]:
         """The centre of the check box that follows a label on its row (the first column right

@@ -118,7 +118,7 @@ class Processes:
 class Screen:
     """An Xvfb display inside the root, and what can be seen and done on it."""
 
-    def __init__(self, chroot: Chroot, procs: Processes, size=(1600, 1000)):
+    def __init__(self, chroot: Chroot, procs: Processes, size=(1600, 1200)):
         self.chroot = chroot
         self.size = size
         self.procs = procs
@@ -178,8 +178,7 @@ class Screen:
         self.xdotool("type", "--delay", "15", text)
 
     def focus(self, win: Window) -> None:
-        self.xdotool("windowraise", str(win.id))
-        self.xdotool("windowfocus", "--sync", str(win.id))
+        self.xdotool("windowraise", str(win.id), "windowfocus", "--sync", str(win.id))
 
     # -- pictures and text --------------------------------------------------------------------
 
@@ -187,8 +186,7 @@ class Screen:
         """The screen (or a box of it, x0, y0, x1, y1) as a PIL image."""
         crop = []
         if box:
-            x0, y0 = max(0, box[0]), max(0, box[1])
-            x1, y1 = min(self.size[0], box[2]), min(self.size[1], box[3])
+            x0, y0, x1, y1 = self.clip(box)
             crop = ["-crop", f"{x1 - x0}x{y1 - y0}+{x0}+{y0}", "+repage"]
         # 8 bits per channel: PIL decodes 16-bit PPM (ImageMagick's default here) in pure Python
         p = subprocess.run(self.chroot.argv(["import", "-window", "root", *crop, "-depth", "8", "ppm:-"],
@@ -199,9 +197,14 @@ class Screen:
         img.load()
         return img
 
+    def clip(self, box: tuple[int, int, int, int]) -> tuple[int, int, int, int]:
+        """The part of a box that is on the screen (windows may reach beyond its edges)."""
+        return (max(0, box[0]), max(0, box[1]), min(self.size[0], box[2]), min(self.size[1], box[3]))
+
     def read(self, box: tuple[int, int, int, int], lines: bool = False, scale: int = 2) -> list[Word]:
         """Words (or lines) of text in a box of the screen, read by tesseract from the box scaled
         up (small UI fonts read much better at twice their size). The same pixels are read once."""
+        box = self.clip(box)
         img = self.screenshot(box)
         key = hashlib.sha1(img.tobytes() + bytes([lines])).hexdigest()
         if key not in self._ocr_cache:
