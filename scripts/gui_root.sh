@@ -171,7 +171,19 @@ ensure() {
   bash "$0" _build
 }
 
+# One user of the root at a time: a second run would unmount the first one's mounts and stop its
+# processes when it ends.
+lock() {
+  mkdir -p "$(dirname "$ROOT")"
+  exec 9>"$ROOT.lock"
+  if ! flock -n 9; then
+    log "another run is using $ROOT: waiting for it"
+    flock 9
+  fi
+}
+
 cmd=${1:-ensure}
+[ "$cmd" = _build ] || lock
 case "$cmd" in
   ensure)
     ensure
@@ -190,11 +202,11 @@ case "$cmd" in
       exit "$rc"
     }
     trap on_exit EXIT
-    trap 'exit 130' INT
-    trap 'exit 143' TERM
+    trap 'log "interrupted: stopping the run and unmounting"; exit 130' INT
+    trap 'log "terminated: stopping the run and unmounting"; exit 143' TERM
     mount_all
     # In the background so that a signal reaches the trap at once, not when CMD ends.
-    FEATREG_GUI_ROOT=$ROOT "$@" &
+    FEATREG_GUI_ROOT=$ROOT "$@" 9>&- &
     child=$!
     set +e
     wait "$child"
