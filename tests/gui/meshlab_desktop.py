@@ -28,14 +28,14 @@ Screenshots, MeshLab's logs and the exported meshes go to --out (default out/gui
 from __future__ import annotations
 
 import argparse
-import json
 import difflib
+import json
 import os
 import shutil
 import signal
 import subprocess
-import tempfile
 import sys
+import tempfile
 import time
 import traceback
 import xml.etree.ElementTree as ET
@@ -48,13 +48,15 @@ HERE = Path(__file__).resolve().parent
 REPO = HERE.parent.parent
 sys.path.insert(0, str(HERE))
 
+# pymeshlab's Qt debug messages ("Reading filter with name ...") would drown the test's output.
+os.environ.setdefault("QT_LOGGING_RULES", "*.debug=false")
 import pymeshlab  # noqa: E402
 
 import meshlab_featreg  # noqa: E402
 from meshlab_featreg.io import write_ply  # noqa: E402
 from meshlab_gui import FILTERS_MENU, MeshLab, MeshLabError  # noqa: E402
 from ply import read_vertices, selection  # noqa: E402
-from screen import RUN_DIR, Chroot, Processes, Screen, find_text, normalise, wait_for  # noqa: E402
+from screen import RUN_DIR, Chroot, Processes, Screen, find_text, normalise, similarity, wait_for  # noqa: E402
 
 
 QUALITY = "Quality Measure and Computations"
@@ -311,7 +313,7 @@ class GuiTest:
             expected = [f.menu for f in FILTERS if submenu in f.submenus]
             missing = [t for t in expected if find_text(lines, t, 0.95) is None]
             ours = [ln.text for ln in lines if normalise(ln.text).startswith(normalise(PREFIX))]
-            unknown = [t for t in ours if max(_sim(t, e) for e in expected) < 0.95]
+            unknown = [t for t in ours if max(similarity(t, e) for e in expected) < 0.95]
             if missing:
                 raise AssertionError(f"not in Filters > {submenu}: {missing} (read: {[ln.text for ln in lines]})")
             if unknown:
@@ -531,10 +533,6 @@ class GuiTest:
         print(f"[gui test] {'passed' if ok else 'FAILED'}: {sum(p.ok for p in self.parts)}/{len(self.parts)} "
               f"parts in {total:.0f} s (OCR {self.screen.ocr_seconds:.0f} s); screenshots and report in {self.out}")
         return ok
-
-
-def _sim(a: str, b: str) -> float:
-    return difflib.SequenceMatcher(None, normalise(a), normalise(b)).ratio()
 
 
 def _union(boxes, margin: int, limit) -> tuple[int, int, int, int]:

@@ -10,7 +10,7 @@ from pathlib import Path
 
 from PIL import Image
 
-from screen import RUN_DIR, Chroot, Processes, Screen, Window, Word, find_text, normalise, wait_for
+from screen import RUN_DIR, Processes, Screen, Window, Word, find_text, normalise, wait_for
 
 APP_CLASS = "meshlab"
 MAIN_TITLE = "MeshLab 2025.07"
