@@ -11,18 +11,58 @@ namespace featreg {
 namespace {
 
 
-// Signed hinge angle of the interior edge a -> b between the faces (a, b, c0) and (b, a, c1).
-// atan2 keeps full precision near 0 and pi where acos of a dot product would not; the angle is
-// positive when the normals turn away from each other around a -> b (a convex edge).
-inline double hinge_angle(const double* V, int a, int b, int c0, int c1)
+// atan2(y, x) for finite y, x, within one unit in the last place of pi of std::atan2, exact at
+// 0, pi/2 and pi, and without branches, so that a loop over many angles vectorises: the ratio
+// of the smaller to the larger of |y|, |x| in [0, 1], reduced to [-0.21, 0.66] with
+// atan(t) = pi/4 + atan((t - 1) / (t + 1)), then Cephes' rational approximation of atan.
+inline double fast_atan2(double y, double x)
+{
+    constexpr double P0 = -8.750608600031904122785E-1, P1 = -1.615753718733365076637E1,
+                     P2 = -7.500855792314704667340E1, P3 = -1.228866684490136173410E2,
+                     P4 = -6.485021904942025371773E1;
+    constexpr double Q0 = 2.485846490142306297962E1, Q1 = 1.650270098316988542046E2,
+                     Q2 = 4.328810604912902668951E2, Q3 = 4.853903996359136964868E2,
+                     Q4 = 1.945506571482613964425E2;
+    constexpr double kPi = 3.14159265358979323846, kPi2 = 1.57079632679489661923, kPi4 = 0.785398163397448309616;
+    constexpr double kMoreBits = 6.123233995736765886130E-17;  // pi/2 - double(pi/2)
+    const double ay = std::fabs(y), ax = std::fabs(x);
+    const bool swap = ay > ax;
+    const double num = swap ? ax : ay, den = swap ? ay : ax;
+    const double q = num / den;
+    const double t = den > 0 ? q : 0.0;
+    const bool big = t > 0.66;
+    const double reduced = (t - 1.0) / (t + 1.0);
+    const double u = big ? reduced : t;
+    const double z = u * u;
+    const double p = (((P0 * z + P1) * z + P2) * z + P3) * z + P4;
+    const double d = ((((z + Q0) * z + Q1) * z + Q2) * z + Q3) * z + Q4;
+    const double r = (big ? kPi4 : 0.0) + ((u * (z * p / d) + u) + (big ? 0.5 * kMoreBits : 0.0));
+    const double quadrant = swap ? kPi2 - r : r;
+    const double half = x < 0 ? kPi - quadrant : quadrant;
+    return y < 0 ? -half : half;
+}
+
+// The hinge angle of the interior edge a -> b between the faces (a, b, c0) and (b, a, c1) as
+// atan2(sin, cos) of the angle between the face normals: `sin` is |n0 x n1|, negative when the
+// normals turn towards each other around a -> b (a concave edge), `cos` is n0 . n1. (atan2 keeps
+// full precision near 0 and pi where acos of a dot product would not.)
+inline void hinge_sin_cos(const double* V, int a, int b, int c0, int c1, double& sin, double& cos)
 {
     const P3 pa = at(V, a);
     const P3 ab = at(V, b) - pa;
     const P3 n0 = cross(ab, at(V, c0) - pa);
     const P3 n1 = cross(at(V, c1) - pa, ab);
     const P3 x = cross(n0, n1);
-    const double angle = std::atan2(std::sqrt(dot(x, x)), dot(n0, n1));
-    return dot(x, ab) >= 0 ? angle : -angle;
+    const double s = std::sqrt(dot(x, x));
+    sin = dot(x, ab) >= 0 ? s : -s;
+    cos = dot(n0, n1);
+}
+
+inline double hinge_angle(const double* V, int a, int b, int c0, int c1)
+{
+    double s, c;
+    hinge_sin_cos(V, a, b, c0, c1, s, c);
+    return fast_atan2(s, c);
 }
 
 }  // namespace
@@ -52,17 +92,34 @@ FeatureWeights compute_feature_weights(const std::vector<double>& V, const std::
     // One pass over the edges checks them and folds every hinge angle into its two vertices:
     // max(d) and max(-d) side by side, so that each end of an edge costs one cache miss. The
     // edge topology is never stored (stage 1 is a single pass; see for_each_edge).
+    // The angles of a batch of edges are taken together, so that fast_atan2 vectorises.
     std::vector<double> best(2 * static_cast<size_t>(nv), lowest);
     EdgeCheck check;
+    constexpr int kBatch = 256;
+    double sin[kBatch], cos[kBatch], angle[kBatch];
+    int ends[2 * kBatch];
+    int pending = 0;
+    auto flush = [&]() {
+        for (int i = 0; i < pending; ++i) angle[i] = fast_atan2(sin[i], cos[i]);
+        for (int i = 0; i < pending; ++i) {
+            const double d = angle[i];
+            const int a = ends[2 * i], b = ends[2 * i + 1];
+            best[2 * a] = std::max(best[2 * a], d);
+            best[2 * a + 1] = std::max(best[2 * a + 1], 0.0 - d);  // 0.0 - d: no negative zero
+            best[2 * b] = std::max(best[2 * b], d);
+            best[2 * b + 1] = std::max(best[2 * b + 1], 0.0 - d);
+        }
+        pending = 0;
+    };
     for_each_edge(nv, F, [&](const EdgeRecord& e) {
         check.add(e);
         if (e.count != 2 || e.flipped) return;
-        const double d = hinge_angle(V.data(), e.a, e.b, e.opposite[0], e.opposite[1]);
-        best[2 * e.a] = std::max(best[2 * e.a], d);
-        best[2 * e.a + 1] = std::max(best[2 * e.a + 1], 0.0 - d);  // 0.0 - d: no negative zero
-        best[2 * e.b] = std::max(best[2 * e.b], d);
-        best[2 * e.b + 1] = std::max(best[2 * e.b + 1], 0.0 - d);
+        hinge_sin_cos(V.data(), e.a, e.b, e.opposite[0], e.opposite[1], sin[pending], cos[pending]);
+        ends[2 * pending] = e.a;
+        ends[2 * pending + 1] = e.b;
+        if (++pending == kBatch) flush();
     });
+    flush();
     check_edges(V, check);
 
     FeatureWeights w;
