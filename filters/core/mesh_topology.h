@@ -130,7 +130,9 @@ private:
 // first partitioned into blocks of 4096 vertices (a few hundred sequential write streams), then
 // each block, small enough for the L2 cache, is counting-sorted by vertex. A direct scatter into
 // per-vertex buckets misses the cache on every half-edge and is several times slower on meshes
-// with a million vertices. The half-edges of one vertex are then sorted by (larger vertex, corner).
+// with a million vertices. The half-edges of one vertex are then sorted by (larger vertex, corner):
+// by rank (each key counts the smaller keys, no branches to mispredict) for the usual handful of
+// them, by insertion above 16.
 template <class Visit>
 void for_each_edge(int nv, const std::vector<int>& F, Visit&& visit)
 {
@@ -180,15 +182,28 @@ void for_each_edge(int nv, const std::vector<int>& F, Visit&& visit)
         }
         for (size_t i = 0; i < count; ++i) block[pos[staged[base + i].small - vlo]++] = staged[base + i];
         size_t first = 0;
+        HalfEdge sorted[16];
         for (int v = vlo; v < vhi; ++v) {
             HalfEdge* lo = block.data() + first;
             HalfEdge* hi = block.data() + end[v - vlo];
             first = end[v - vlo];
-            for (HalfEdge* x = lo + 1; x < hi; ++x) {  // insertion sort by key: buckets are small
-                const HalfEdge h = *x;
-                HalfEdge* q = x;
-                for (; q > lo && q[-1].key > h.key; --q) *q = q[-1];
-                *q = h;
+            const long k = hi - lo;
+            if (k <= 16) {  // rank sort without branches: the keys are distinct
+                HalfEdge* out = sorted;
+                for (long i = 0; i < k; ++i) {
+                    int rank = 0;
+                    for (long j = 0; j < k; ++j) rank += lo[j].key < lo[i].key;
+                    out[rank] = lo[i];
+                }
+                lo = out;
+                hi = out + k;
+            } else {
+                for (HalfEdge* x = lo + 1; x < hi; ++x) {  // insertion sort by key
+                    const HalfEdge h = *x;
+                    HalfEdge* q = x;
+                    for (; q > lo && q[-1].key > h.key; --q) *q = q[-1];
+                    *q = h;
+                }
             }
             for (const HalfEdge* h = lo; h != hi;) {
                 EdgeRecord e{v, h->other(), {-1, -1}, {-1, -1}, 0, false};
