@@ -128,7 +128,8 @@ private:
 //
 // The half-edges are sorted by their smaller vertex with a cache-conscious two-level counting sort:
 // first partitioned into blocks of 4096 vertices (a few hundred sequential write streams), then
-// each block, small enough for the L2 cache, is counting-sorted by vertex. A direct scatter into
+// each block, small enough for the L2 cache, is counting-sorted by vertex (with the counts per
+// vertex taken in the first pass over the faces). A direct scatter into
 // per-vertex buckets misses the cache on every half-edge and is several times slower on meshes
 // with a million vertices. The half-edges of one vertex are then sorted by (larger vertex, corner):
 // by rank (each key counts the smaller keys, no branches to mispredict) for the usual handful of
@@ -149,9 +150,13 @@ void for_each_edge(int nv, const std::vector<int>& F, Visit&& visit)
     const size_t nh = 3 * static_cast<size_t>(nf);
     const long parts = (static_cast<long>(nv) >> kBlockBits) + 1;
     std::vector<size_t> part_start(parts + 1, 0);
+    std::vector<int> vcount(static_cast<size_t>(nv), 0);  // half-edges per smaller vertex
     for (int f = 0; f < nf; ++f)
-        for (int k = 0; k < 3; ++k)
-            ++part_start[(std::min(F[3 * f + k], F[3 * f + (k + 1) % 3]) >> kBlockBits) + 1];
+        for (int k = 0; k < 3; ++k) {
+            const int m = std::min(F[3 * f + k], F[3 * f + (k + 1) % 3]);
+            ++part_start[(m >> kBlockBits) + 1];
+            ++vcount[m];
+        }
     for (long p = 0; p < parts; ++p) part_start[p + 1] += part_start[p];
     ScratchArray<HalfEdge> staged(nh);
     {
@@ -171,11 +176,9 @@ void for_each_edge(int nv, const std::vector<int>& F, Visit&& visit)
         const int vhi = std::min<long>(nv, vlo + (1L << kBlockBits));
         const size_t base = part_start[p], count = part_start[p + 1] - base;
         block.resize(count);
-        std::fill(pos.begin(), pos.end(), 0);
-        for (size_t i = 0; i < count; ++i) ++pos[staged[base + i].small - vlo];
         size_t at = 0;
         for (int v = vlo; v < vhi; ++v) {
-            const size_t c = pos[v - vlo];
+            const size_t c = vcount[v];
             pos[v - vlo] = at;
             at += c;
             end[v - vlo] = at;
