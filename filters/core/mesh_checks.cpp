@@ -73,21 +73,6 @@ void check_vertices_and_faces(const std::vector<double>& V, const std::vector<in
 
 }
 
-void EdgeCheck::add(const EdgeRecord& e)
-{
-    if (e.count > 2) {
-        ++nonmanifold;
-    } else if (e.count == 1) {
-        ++border;
-        border_vertices.push_back(e.a);
-        border_vertices.push_back(e.b);
-    } else if (e.flipped) {
-        ++flipped;
-    } else {
-        ++interior;
-    }
-}
-
 void check_edges(const std::vector<double>& V, EdgeCheck& check)
 {
     const long nonmanifold = check.nonmanifold, flipped = check.flipped, border = check.border,

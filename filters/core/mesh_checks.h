@@ -27,7 +27,20 @@ void check_vertices_and_faces(const std::vector<double>& V, const std::vector<in
 struct EdgeCheck {
     long nonmanifold = 0, flipped = 0, border = 0, interior = 0;
     std::vector<int> border_vertices;
-    void add(const EdgeRecord& e);
+    void add(const EdgeRecord& e)  // inline: called once per edge
+    {
+        if (e.count > 2) {
+            ++nonmanifold;
+        } else if (e.count == 1) {
+            ++border;
+            border_vertices.push_back(e.a);
+            border_vertices.push_back(e.b);
+        } else if (e.flipped) {
+            ++flipped;
+        } else {
+            ++interior;
+        }
+    }
 };
 void check_edges(const std::vector<double>& V, EdgeCheck& check);
 
