@@ -11,10 +11,10 @@ namespace featreg {
 namespace {
 
 
-// atan2(y, x) for finite y, x, within one unit in the last place of pi of std::atan2, exact at
-// 0, pi/2 and pi, and without branches, so that a loop over many angles vectorises: the ratio
-// of the smaller to the larger of |y|, |x| in [0, 1], reduced to [-0.21, 0.66] with
-// atan(t) = pi/4 + atan((t - 1) / (t + 1)), then Cephes' rational approximation of atan.
+// atan2(y, x) (y = +-infinity allowed), within one unit in the last place of pi of std::atan2
+// and exact at 0, pi/4, pi/2 and pi, without branches: the ratio of the smaller to the larger of
+// |y|, |x| in [0, 1], reduced to [-0.21, 0.66] with atan(t) = pi/4 + atan((t - 1) / (t + 1)),
+// then Cephes' rational approximation of atan.
 inline double fast_atan2(double y, double x)
 {
     constexpr double P0 = -8.750608600031904122785E-1, P1 = -1.615753718733365076637E1,
@@ -65,6 +65,24 @@ inline double hinge_angle(const double* V, int a, int b, int c0, int c1)
     return fast_atan2(s, c);
 }
 
+// tan(d / 2) of the hinge angle d of that edge: increasing in d, so the largest hinge angle at a
+// vertex is the one with the largest tan(d / 2), and d = 2 atan(tan(d / 2)) needs only one atan
+// per vertex. With sin = +-|n0 x n1|, cos = n0 . n1 and r = |n0| |n1|, tan(d / 2) = sin / (r + cos),
+// or (r - cos) / sin for cos < 0 (no cancellation either way). Exact at 0 (sin = 0) and at pi/2
+// (cos = 0 gives r = |sin| to the last bit, so the ratio is 1); +infinity at d = pi.
+inline double hinge_half_tangent(const double* V, int a, int b, int c0, int c1)
+{
+    const P3 pa = at(V, a);
+    const P3 ab = at(V, b) - pa;
+    const P3 n0 = cross(ab, at(V, c0) - pa);
+    const P3 n1 = cross(at(V, c1) - pa, ab);
+    const P3 x = cross(n0, n1);
+    const double xx = dot(x, x), cos = dot(n0, n1);
+    const double s = std::sqrt(xx), r = std::sqrt(xx + cos * cos);
+    const double sin = dot(x, ab) >= 0 ? s : -s;
+    return cos >= 0 ? sin / (r + cos) : (r - cos) / sin;
+}
+
 }  // namespace
 
 std::vector<double> hinge_angles(const std::vector<double>& V, const std::vector<int>&,
@@ -89,37 +107,21 @@ FeatureWeights compute_feature_weights(const std::vector<double>& V, const std::
     const int nv = static_cast<int>(V.size() / 3);
     const double lowest = -std::numeric_limits<double>::infinity();
 
-    // One pass over the edges checks them and folds every hinge angle into its two vertices:
-    // max(d) and max(-d) side by side, so that each end of an edge costs one cache miss. The
-    // edge topology is never stored (stage 1 is a single pass; see for_each_edge).
-    // The angles of a batch of edges are taken together, so that fast_atan2 vectorises.
+    // One pass over the edges checks them and folds every hinge angle d into its two vertices,
+    // as max(tan(d / 2)) and max(tan(-d / 2)) side by side so that each end of an edge costs one
+    // cache miss; the angles come after the pass, one atan per vertex and kind. The edge
+    // topology is never stored (stage 1 is a single pass; see for_each_edge).
     std::vector<double> best(2 * static_cast<size_t>(nv), lowest);
     EdgeCheck check;
-    constexpr int kBatch = 256;
-    double sin[kBatch], cos[kBatch], angle[kBatch];
-    int ends[2 * kBatch];
-    int pending = 0;
-    auto flush = [&]() {
-        for (int i = 0; i < pending; ++i) angle[i] = fast_atan2(sin[i], cos[i]);
-        for (int i = 0; i < pending; ++i) {
-            const double d = angle[i];
-            const int a = ends[2 * i], b = ends[2 * i + 1];
-            best[2 * a] = std::max(best[2 * a], d);
-            best[2 * a + 1] = std::max(best[2 * a + 1], 0.0 - d);  // 0.0 - d: no negative zero
-            best[2 * b] = std::max(best[2 * b], d);
-            best[2 * b + 1] = std::max(best[2 * b + 1], 0.0 - d);
-        }
-        pending = 0;
-    };
     for_each_edge(nv, F, [&](const EdgeRecord& e) {
         check.add(e);
         if (e.count != 2 || e.flipped) return;
-        hinge_sin_cos(V.data(), e.a, e.b, e.opposite[0], e.opposite[1], sin[pending], cos[pending]);
-        ends[2 * pending] = e.a;
-        ends[2 * pending + 1] = e.b;
-        if (++pending == kBatch) flush();
+        const double h = hinge_half_tangent(V.data(), e.a, e.b, e.opposite[0], e.opposite[1]);
+        best[2 * e.a] = std::max(best[2 * e.a], h);
+        best[2 * e.a + 1] = std::max(best[2 * e.a + 1], 0.0 - h);  // 0.0 - h: no negative zero
+        best[2 * e.b] = std::max(best[2 * e.b], h);
+        best[2 * e.b + 1] = std::max(best[2 * e.b + 1], 0.0 - h);
     });
-    flush();
     check_edges(V, check);
 
     FeatureWeights w;
@@ -127,9 +129,10 @@ FeatureWeights compute_feature_weights(const std::vector<double>& V, const std::
     w.border_edges = static_cast<int>(check.border);
     w.convex.resize(nv);
     w.concave.resize(nv);
-    for (int v = 0; v < nv; ++v) {
-        w.convex[v] = best[2 * v];
-        w.concave[v] = best[2 * v + 1];
+    for (int v = 0; v < nv; ++v) {  // d = 2 atan(tan(d / 2))
+        const bool any = best[2 * v] != lowest;
+        w.convex[v] = any ? 2.0 * fast_atan2(best[2 * v], 1.0) : lowest;
+        w.concave[v] = any ? 2.0 * fast_atan2(best[2 * v + 1], 1.0) : lowest;
     }
     std::vector<double> mag;  // max(|convex|, |concave|) of the vertices that have a hinge angle
     mag.reserve(nv);
