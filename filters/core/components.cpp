@@ -35,9 +35,29 @@ std::vector<int> label_components_by_weight(const VertexAdjacency& adj, const st
                                             const std::vector<double>& weight, int& count)
 {
     std::vector<int> label = label_components(adj, member, count);
-    std::vector<double> total(count, 0.0);
-    for (size_t v = 0; v < label.size(); ++v)
-        if (label[v] >= 0) total[label[v]] += weight[v];
+    number_components_by_weight(label, weight, count);
+    return label;
+}
+
+void number_components_by_weight(std::vector<int>& label, const std::vector<double>& weight, int& count)
+{
+    // First by smallest vertex index (the order of label_components), with the totals summed in
+    // vertex order; then a stable sort by decreasing total.
+    int labels = 0;
+    for (int l : label) labels = std::max(labels, l + 1);
+    std::vector<int> first(labels, -1);  // old label -> order of first appearance
+    std::vector<double> total;
+    for (size_t v = 0; v < label.size(); ++v) {
+        int& l = label[v];
+        if (l < 0) continue;
+        if (first[l] < 0) {
+            first[l] = static_cast<int>(total.size());
+            total.push_back(0.0);
+        }
+        l = first[l];
+        total[l] += weight[v];
+    }
+    count = static_cast<int>(total.size());
     std::vector<int> order(count);
     std::iota(order.begin(), order.end(), 0);
     std::stable_sort(order.begin(), order.end(), [&](int a, int b) { return total[a] > total[b]; });
@@ -45,7 +65,6 @@ std::vector<int> label_components_by_weight(const VertexAdjacency& adj, const st
     for (int i = 0; i < count; ++i) rank[order[i]] = i;
     for (int& l : label)
         if (l >= 0) l = rank[l];
-    return label;
 }
 
 }  // namespace featreg

@@ -22,4 +22,9 @@ std::vector<int> label_components(const VertexAdjacency& adj, const std::vector<
 std::vector<int> label_components_by_weight(const VertexAdjacency& adj, const std::vector<std::uint8_t>& member,
                                             const std::vector<double>& weight, int& count);
 
+// Renumbers a labelling of connected components (labels >= 0, -1 for non-members, any numbering)
+// as label_components_by_weight numbers them: by decreasing total `weight` of their vertices,
+// ties by smallest vertex index. `count` receives the number of labels in use.
+void number_components_by_weight(std::vector<int>& label, const std::vector<double>& weight, int& count);
+
 }  // namespace featreg

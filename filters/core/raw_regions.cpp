@@ -130,18 +130,14 @@ RawRegions compute_raw_regions(const std::vector<double>& V, const std::vector<i
     // number of passes over the candidates independent of the mesh size.
     const double eps = 1.0;
     auto G = [eps](double p) { return eps * eps * p + p * p * p / 3.0; };
-    auto G_inverse = [eps, &G](double g, double guess) {  // the real root of phi^3 + 3 eps^2 phi - 3 g = 0
-        // Newton from the previous phi (G is increasing and convex on each side of 0, so this
-        // converges in a few steps); Cardano's formula if it has not converged.
-        double p = guess;
-        for (int k = 0; k < 6; ++k) {
-            const double step = (G(p) - g) / (eps * eps + p * p);
-            p -= step;
-            if (std::abs(step) <= 1e-15 * (1.0 + std::abs(p))) return p;
-        }
+    // G_inverse(g), the real root of phi^3 + 3 eps^2 phi - 3 g = 0, is found by Newton's method
+    // from the previous phi (G is increasing and convex on each side of 0, so this converges in a
+    // few steps), with Cardano's formula when six steps have not converged.
+    auto cardano = [eps](double g) {
         const double q = -3.0 * g, h = std::sqrt(q * q / 4.0 + eps * eps * eps * eps * eps * eps);
         return std::cbrt(-q / 2.0 + h) + std::cbrt(-q / 2.0 - h);
     };
+    constexpr size_t kBlock = 8;
     std::vector<double> force(nv, 0.0), crossing;
     const int quiet = std::max(1, static_cast<int>(cand.size() / 1000));
     for (int it = 1; it <= o.max_iterations && !cand.empty(); ++it) {
@@ -182,8 +178,30 @@ RawRegions compute_raw_regions(const std::vector<double>& V, const std::vector<i
                 const double steps = std::ceil(crossing[k]) - 1;  // the next Euler step crosses
                 const int n = static_cast<int>(std::min<double>(steps, o.max_iterations - it));
                 if (n > 0) {
+                    // G_inverse on blocks of candidates: the same Newton steps and Cardano
+                    // fallback for each, but the blocks' independent chains overlap in the CPU.
+                    const size_t nc = cand.size();
+                    for (size_t b0 = 0; b0 < nc; b0 += kBlock) {
+                        const size_t nb = std::min(kBlock, nc - b0);
+                        double p[kBlock], g[kBlock];
+                        bool done[kBlock];
+                        for (size_t l = 0; l < kBlock; ++l) {
+                            const int v = cand[b0 + std::min(l, nb - 1)];
+                            p[l] = r.phi[v];
+                            g[l] = G(r.phi[v]) + n * o.dt * eps / kPi * force[v];
+                            done[l] = false;
+                        }
+                        for (int k = 0; k < 6; ++k)
+                            for (size_t l = 0; l < kBlock; ++l) {
+                                const double step = (G(p[l]) - g[l]) / (eps * eps + p[l] * p[l]);
+                                const double next = p[l] - step;
+                                const bool converged = std::abs(step) <= 1e-15 * (1.0 + std::abs(next));
+                                p[l] = done[l] ? p[l] : next;
+                                done[l] = done[l] || converged;
+                            }
+                        for (size_t l = 0; l < nb; ++l) r.phi[cand[b0 + l]] = done[l] ? p[l] : cardano(g[l]);
+                    }
                     for (int v : cand) {
-                        r.phi[v] = G_inverse(G(r.phi[v]) + n * o.dt * eps / kPi * force[v], r.phi[v]);
                         const std::uint8_t now = r.phi[v] > 0;
                         if (now != inside[v]) {
                             const double sgn = now ? 1.0 : -1.0;
@@ -223,36 +241,65 @@ RawRegions compute_raw_regions(const std::vector<double>& V, const std::vector<i
         }
     for (double a : comp_area) r.removed_regions += a < o.min_region_area * total_a;
 
-    std::vector<std::uint8_t> outside(nv);
-    for (size_t v = 0; v < nv; ++v) outside[v] = !inside[v];
-    int holes = 0;
-    const std::vector<int> hole = label_components(adj, outside, holes);
-    // Per outside component: area, whether it reaches the border, and the one region around it
-    // (-1 none yet, -2 several).
-    std::vector<double> hole_area(holes, 0.0);
-    std::vector<std::uint8_t> open(holes, 0);
-    std::vector<int> around(holes, -1);
+    // Holes: the components of the outside that touch exactly one region, do not reach the mesh
+    // border and have less than max_hole_area of the area. Only components next to a region can
+    // qualify, so each is flooded from the region's rim, and a flood stops as soon as its
+    // component cannot qualify (the background component is never walked whole). Those vertices
+    // are marked rejected, and a later flood that meets one is rejected too (same component).
+    // The area of a complete component is summed in increasing vertex order, as a pass over the
+    // vertices would, so that the comparison with the limit is the same.
+    const double hole_limit = o.max_hole_area * total_a;
+    enum : std::uint8_t { kUnseen = 0, kSeen = 1, kRejected = 2 };
+    std::vector<std::uint8_t> mark(nv, kUnseen);
+    std::vector<int> flood, fill, fill_label;
+    auto flood_hole = [&](int s) {
+        flood.assign(1, s);
+        mark[s] = kSeen;
+        int around = -1;
+        bool reject = false;
+        double partial = 0;
+        for (size_t head = 0; head < flood.size() && !reject; ++head) {
+            const int v = flood[head];
+            partial += area[v];
+            reject = border[v] || partial > hole_limit * (1 + 1e-9);  // the exact sum is larger still
+            for (int k = adj.offsets[v]; k < adj.offsets[v + 1] && !reject; ++k) {
+                const int w = adj.adj[k];
+                if (label[w] >= 0) {
+                    around = around == -1 || around == label[w] ? label[w] : -2;
+                    reject = around == -2;
+                } else if (!inside[w]) {
+                    if (mark[w] == kRejected) reject = true;
+                    else if (mark[w] == kUnseen) {
+                        mark[w] = kSeen;
+                        flood.push_back(w);
+                    }
+                }
+            }
+        }
+        if (reject) {
+            for (int v : flood) mark[v] = kRejected;
+            return;
+        }
+        std::sort(flood.begin(), flood.end());
+        double hole_area = 0;
+        for (int v : flood) hole_area += area[v];
+        if (!(hole_area < hole_limit)) return;
+        for (int v : flood) fill.push_back(v), fill_label.push_back(around);
+        ++r.filled_holes;
+    };
     for (size_t v = 0; v < nv; ++v) {
-        const int h = hole[v];
-        if (h < 0) continue;
-        hole_area[h] += area[v];
-        open[h] |= border[v];
+        if (label[v] < 0) continue;
         for (int k = adj.offsets[v]; k < adj.offsets[v + 1]; ++k) {
-            const int l = label[adj.adj[k]];
-            if (l < 0) continue;
-            around[h] = around[h] == -1 || around[h] == l ? l : -2;
+            const int w = adj.adj[k];
+            if (!inside[w] && mark[w] == kUnseen) flood_hole(w);
         }
     }
-    for (size_t v = 0; v < nv; ++v) {
-        const int h = hole[v];
-        if (h >= 0 && !open[h] && around[h] >= 0 && hole_area[h] < o.max_hole_area * total_a) inside[v] = 1;
-    }
-    for (int h = 0; h < holes; ++h)
-        r.filled_holes += !open[h] && around[h] >= 0 && hole_area[h] < o.max_hole_area * total_a;
-
-    // Final regions, numbered by decreasing area.
+    // Final regions, numbered by decreasing area: a filled hole joins the one region around it,
+    // so the components of the final selection are the kept regions with their holes.
+    for (size_t i = 0; i < fill.size(); ++i) label[fill[i]] = fill_label[i];
     int regions = 0;
-    r.region = label_components_by_weight(adj, inside, area, regions);
+    number_components_by_weight(label, area, regions);
+    r.region = std::move(label);
     r.regions = regions;
     report(progress, 100, "Raw regions: done");
     return r;
