@@ -634,23 +634,45 @@ public:
         // The triangles of the star of each free point's vertex, their corners copied in ring order.
         star_offsets_.assign(static_cast<size_t>(n) + 1, 0);
         star_.clear();
+        nearest_.assign(n, -1);
+        double extent = 0;  // the largest coordinate magnitude of the stars
         for (int i = 0; i < n; ++i) {
             const int v = vertices[i];
             if (g_.kind[v] == VertexRings::Irregular || g_.ring_offsets[v] == g_.ring_offsets[v + 1]) fixed[i] = 1;
             if (!fixed[i])
                 for (int j = g_.ring_offsets[v]; j < g_.ring_offsets[v + 1]; ++j) {
                     const int f = g_.ring_face[j];
-                    if (f >= 0) star_.push_back({at(V_, F_[3 * f]), at(V_, F_[3 * f + 1]), at(V_, F_[3 * f + 2])});
+                    if (f < 0) continue;
+                    Triangle t{at(V_, F_[3 * f]), at(V_, F_[3 * f + 1]), at(V_, F_[3 * f + 2]), {}};
+                    const P3 c = cross(t.b - t.a, t.c - t.a);
+                    t.n = (1 / norm(c)) * c;  // NaN for a degenerate triangle: never skipped
+                    for (const P3& x : {t.a, t.b, t.c})
+                        extent = std::max({extent, std::fabs(x.x), std::fabs(x.y), std::fabs(x.z)});
+                    star_.push_back(t);
                 }
             star_offsets_[i + 1] = static_cast<int>(star_.size());
         }
+        // Rounding errors of the distances are a few units in the last place of the coordinates;
+        // the targets are affine combinations of points of the stars with weights of magnitude
+        // at most 12/8, so this margin exceeds them by orders of magnitude.
+        const double margin = 1e-12 * extent;
         auto has = [&](int j) { return closed || (j >= 0 && j < n); };
         auto P = [&](int j) -> const P3& { return p[j < 0 ? j + n : j >= n ? j - n : j]; };  // |j - i| <= 2 < n
+        // A point whose four neighbours have not moved since it was last updated has the same
+        // target, hence the same nearest point: it is skipped (it would not move).
+        changed_.assign(n, 0);
+        updated_.assign(n, -1);
+        auto idx = [&](int j) { return j < 0 ? j + n : j >= n ? j - n : j; };
+        auto changed = [&](int j) { return has(j) ? changed_[idx(j)] : 0; };
+        long clock = 0;
         for (int sweep = 0; sweep < iterations; ++sweep) {
             double moved = 0;
             for (int s = 0; s < n; ++s) {
                 const int i = sweep % 2 == 0 ? s : n - 1 - s;
                 if (fixed[i]) continue;
+                ++clock;
+                if (updated_[i] > std::max({changed(i - 2), changed(i - 1), changed(i + 1), changed(i + 2)})) continue;
+                updated_[i] = clock;
                 // Every term containing p_i is c p_i + r; the sum of their squares is minimal at -B/A.
                 double A = 0;
                 P3 B;
@@ -665,20 +687,36 @@ public:
                 if (has(i + 1) && has(i + 2)) add(1, P(i + 2) - 2.0 * P(i + 1));        // kappa_{i+1}
                 if (A <= 0) continue;
                 const P3 target = (-1.0 / A) * B;
-                // The nearest point of the star of the skeleton vertex (the first in ring order on a tie).
+                // The nearest point of the star of the skeleton vertex: the first triangle in ring
+                // order at the smallest distance. The triangle that was nearest last time is tried
+                // first; a triangle whose plane is farther than the nearest point so far is skipped
+                // (its own nearest point is farther still), with a margin far above rounding, so
+                // that the result is the one of trying every triangle in ring order.
+                const int t0 = star_offsets_[i], t1 = star_offsets_[i + 1];
                 P3 best = p[i];
-                double best_d = std::numeric_limits<double>::infinity();
-                for (int t = star_offsets_[i]; t < star_offsets_[i + 1]; ++t) {
+                double best_d = std::numeric_limits<double>::infinity(), bound = best_d;
+                int best_t = -1;
+                auto consider = [&](int t) {
                     const Triangle& tr = star_[t];
+                    const double h = std::fabs(dot(tr.n, target - tr.a)) - margin;
+                    if (h > 0 && h * h > bound) return;
                     const P3 q = closest_on_triangle(target, tr.a, tr.b, tr.c);
                     const P3 d = q - target;
                     const double dd = dot(d, d);
-                    if (dd < best_d) {
+                    if (dd < best_d || (dd == best_d && t < best_t)) {
                         best_d = dd;
                         best = q;
+                        best_t = t;
+                        bound = dd * (1 + 1e-8);
                     }
-                }
+                };
+                const int hint = nearest_[i];
+                if (hint >= 0) consider(hint);
+                for (int t = t0; t < t1; ++t)
+                    if (t != hint) consider(t);
+                nearest_[i] = best_t;
                 moved = std::max(moved, norm(best - p[i]));
+                if (best.x != p[i].x || best.y != p[i].y || best.z != p[i].z) changed_[i] = clock;
                 p[i] = best;
             }
             if (moved <= tolerance) break;
@@ -688,12 +726,15 @@ public:
 private:
     struct Triangle {
         P3 a, b, c;
+        P3 n;  // unit normal
     };
     const std::vector<double>& V_;
     const std::vector<int>& F_;
     const RegionMesh& g_;
     std::vector<int> star_offsets_;
     std::vector<Triangle> star_;
+    std::vector<int> nearest_;  // per point: the star triangle nearest at its last update, -1 none
+    std::vector<long> changed_, updated_;  // per point: when it last moved, when it was last updated
 };
 
 }  // namespace
