@@ -227,7 +227,7 @@ RegionMesh build_region_mesh(const std::vector<double>& V, const std::vector<int
     g.ring.reserve(links.size() + m);
     g.ring_face.reserve(links.size() + m);
     std::vector<int> chain, chain_face;  // local indices (-1 outside the region) and faces
-    std::vector<std::uint8_t> used;
+    std::vector<int> A, B, order;
     std::vector<int> nbr, nbr_offsets(static_cast<size_t>(m) + 1, 0), stamp(m, -1);
     nbr.reserve(links.size());
     for (int v = 0; v < m; ++v) {
@@ -239,34 +239,47 @@ RegionMesh build_region_mesh(const std::vector<double>& V, const std::vector<int
         chain_face.clear();
         if (d > 0) {
             // As build_vertex_rings: start at a link whose start is no link's end (a border fan),
-            // else at the first; follow the links; closed, open or non-manifold.
+            // else at the first; follow the links; closed, open or non-manifold. The searches run
+            // over small contiguous copies of the link ends, without branches.
+            A.resize(d);
+            B.resize(d);
+            for (int j = 0; j < d; ++j) {
+                A[j] = first[j].a;
+                B[j] = first[j].b;
+            }
             int s0 = 0, starts = 0;
             for (int i = 0; i < d; ++i) {
                 bool is_end = false;
-                for (int j = 0; j < d; ++j) is_end |= first[j].b == first[i].a;
-                if (!is_end) {
-                    s0 = i;
-                    ++starts;
+                for (int j = 0; j < d; ++j) is_end |= B[j] == A[i];
+                s0 = is_end ? s0 : i;
+                starts += !is_end;
+            }
+            // The next link after cur is the unused one starting where cur ends; build_vertex_rings
+            // takes, of k such links, the last when k is odd and none (-2) when k is even.
+            order.clear();
+            int cur = s0;
+            while (cur >= 0) {
+                order.push_back(cur);
+                A[cur] = -1;  // used (vertex indices are >= 0)
+                const int end = B[cur];
+                int hits = 0, last = -1;
+                for (int j = 0; j < d; ++j) {
+                    const bool hit = A[j] == end;
+                    hits += hit;
+                    last = hit ? j : last;
+                }
+                cur = hits == 0 ? -1 : (hits & 1) ? last : -2;
+            }
+            const int count = static_cast<int>(order.size());
+            const bool closed = starts == 0 && count == d && first[order.front()].a == first[order.back()].b;
+            const bool open = starts == 1 && count == d;
+            if (closed || open) {
+                chain.push_back(same(first[order.front()].la));
+                for (int i : order) {
+                    chain.push_back(same(first[i].lb));
+                    chain_face.push_back(first[i].face);
                 }
             }
-            used.assign(d, 0);
-            int cur = s0, count = 0, back = first[cur].a;
-            const int front = back;
-            chain.push_back(same(first[cur].la));
-            while (cur >= 0 && !used[cur]) {
-                used[cur] = 1;
-                ++count;
-                back = first[cur].b;
-                chain.push_back(same(first[cur].lb));
-                chain_face.push_back(first[cur].face);
-                int next = -1;
-                for (int j = 0; j < d; ++j)
-                    if (!used[j] && first[j].a == first[cur].b) next = next < 0 ? j : -2;
-                cur = next;
-                if (cur == -2) break;
-            }
-            const bool closed = starts == 0 && count == d && front == back;
-            const bool open = starts == 1 && count == d;
             if (closed) {
                 chain.pop_back();
                 g.kind[v] = VertexRings::Closed;
@@ -274,8 +287,6 @@ RegionMesh build_region_mesh(const std::vector<double>& V, const std::vector<int
                 chain_face.push_back(-1);
                 g.kind[v] = VertexRings::Open;
             } else {
-                chain.clear();
-                chain_face.clear();
                 for (int j = 0; j < d; ++j) {
                     chain.push_back(same(first[j].la));
                     chain_face.push_back(-1);
