@@ -131,12 +131,15 @@ private:
 // each block, small enough for the L2 cache, is counting-sorted by vertex (with the counts per
 // vertex taken in the first pass over the faces). A direct scatter into
 // per-vertex buckets misses the cache on every half-edge and is several times slower on meshes
-// with a million vertices. The half-edges of one vertex are then sorted by (larger vertex, corner):
+// with a million vertices; up to 4 MB of half-edges (some 45K vertices), which stay in a typical
+// L3 cache, that direct scatter is the cheaper one (3.5 -> 2.9 ms at 35K vertices) and is used.
+// The half-edges of one vertex are then sorted by (larger vertex, corner):
 // by rank (each key counts the smaller keys, no branches to mispredict) for the usual handful of
 // them, by insertion above 16.
 template <class Visit>
 void for_each_edge(int nv, const std::vector<int>& F, Visit&& visit)
 {
+    constexpr size_t kOneLevelBytes = size_t(4) << 20;  // up to here one scatter (see above)
     struct HalfEdge {
         int small;          // the smaller vertex
         int opposite;       // 2 * (vertex at corner k + 2) + (1 if the face walks small -> other)
@@ -158,37 +161,19 @@ void for_each_edge(int nv, const std::vector<int>& F, Visit&& visit)
             ++vcount[m];
         }
     for (long p = 0; p < parts; ++p) part_start[p + 1] += part_start[p];
-    ScratchArray<HalfEdge> staged(nh);
-    {
-        std::vector<size_t> fill(part_start.begin(), part_start.end() - 1);
-        for (int f = 0; f < nf; ++f)
-            for (int k = 0; k < 3; ++k) {
-                const int a = F[3 * f + k], b = F[3 * f + (k + 1) % 3], m = std::min(a, b);
-                staged[fill[m >> kBlockBits]++] = {
-                    m, 2 * F[3 * f + (k + 2) % 3] + (a < b),
-                    (static_cast<std::uint64_t>(std::max(a, b)) << 32) | static_cast<std::uint32_t>(3 * f + k)};
-            }
-    }
-    std::vector<HalfEdge> block;
-    std::vector<size_t> pos(static_cast<size_t>(1) << kBlockBits), end(static_cast<size_t>(1) << kBlockBits);
-    for (long p = 0; p < parts; ++p) {
-        const int vlo = static_cast<int>(p << kBlockBits);
-        const int vhi = std::min<long>(nv, vlo + (1L << kBlockBits));
-        const size_t base = part_start[p], count = part_start[p + 1] - base;
-        block.resize(count);
-        size_t at = 0;
-        for (int v = vlo; v < vhi; ++v) {
-            const size_t c = vcount[v];
-            pos[v - vlo] = at;
-            at += c;
-            end[v - vlo] = at;
-        }
-        for (size_t i = 0; i < count; ++i) block[pos[staged[base + i].small - vlo]++] = staged[base + i];
+    auto half_edge = [&](int f, int k) {
+        const int a = F[3 * f + k], b = F[3 * f + (k + 1) % 3];
+        return HalfEdge{std::min(a, b), 2 * F[3 * f + (k + 2) % 3] + (a < b),
+                        (static_cast<std::uint64_t>(std::max(a, b)) << 32) | static_cast<std::uint32_t>(3 * f + k)};
+    };
+    // The edges of the vertices [vlo, vhi), whose half-edges are in `data` grouped by vertex,
+    // vertex v's ending at end[v - vlo].
+    HalfEdge sorted[16];
+    auto visit_vertices = [&](HalfEdge* data, int vlo, int vhi, const size_t* end) {
         size_t first = 0;
-        HalfEdge sorted[16];
         for (int v = vlo; v < vhi; ++v) {
-            HalfEdge* lo = block.data() + first;
-            HalfEdge* hi = block.data() + end[v - vlo];
+            HalfEdge* lo = data + first;
+            HalfEdge* hi = data + end[v - vlo];
             first = end[v - vlo];
             const long k = hi - lo;
             if (k <= 16) {  // rank sort without branches: the keys are distinct
@@ -225,6 +210,48 @@ void for_each_edge(int nv, const std::vector<int>& F, Visit&& visit)
                 visit(static_cast<const EdgeRecord&>(e));
             }
         }
+    };
+    ScratchArray<HalfEdge> staged(nh);
+    if (nh * sizeof(HalfEdge) <= kOneLevelBytes) {
+        // Few enough half-edges for the cache: scattered by vertex straight away.
+        std::vector<size_t> fill(nv), end(nv);
+        size_t at = 0;
+        for (int v = 0; v < nv; ++v) {
+            fill[v] = at;
+            at += vcount[v];
+            end[v] = at;
+        }
+        for (int f = 0; f < nf; ++f)
+            for (int k = 0; k < 3; ++k) {
+                const HalfEdge h = half_edge(f, k);
+                staged[fill[h.small]++] = h;
+            }
+        visit_vertices(staged.data(), 0, nv, end.data());
+        return;
+    }
+    {
+        std::vector<size_t> fill(part_start.begin(), part_start.end() - 1);
+        for (int f = 0; f < nf; ++f)
+            for (int k = 0; k < 3; ++k) {
+                const HalfEdge h = half_edge(f, k);
+                staged[fill[h.small >> kBlockBits]++] = h;
+            }
+    }
+    std::vector<HalfEdge> block;
+    std::vector<size_t> pos(static_cast<size_t>(1) << kBlockBits), end(static_cast<size_t>(1) << kBlockBits);
+    for (long p = 0; p < parts; ++p) {
+        const int vlo = static_cast<int>(p << kBlockBits);
+        const int vhi = std::min<long>(nv, vlo + (1L << kBlockBits));
+        const size_t base = part_start[p], count = part_start[p + 1] - base;
+        block.resize(count);
+        size_t at = 0;
+        for (int v = vlo; v < vhi; ++v) {
+            pos[v - vlo] = at;
+            at += vcount[v];
+            end[v - vlo] = at;
+        }
+        for (size_t i = 0; i < count; ++i) block[pos[staged[base + i].small - vlo]++] = staged[base + i];
+        visit_vertices(block.data(), vlo, vhi, end.data());
     }
 }
 
