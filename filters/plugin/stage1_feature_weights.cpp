@@ -44,6 +44,26 @@ RichParameterList parameters()
     return p;
 }
 
+namespace {
+
+// Quality and both weight attributes in one pass over the vertices (as write_vertex_quality and
+// write_vertex_attribute do one at a time): deleted vertices get attribute 0.
+void write_weights(CMeshO& m, const MeshArrays& a, const std::vector<double>& quality, const FeatureWeights& w)
+{
+    auto convex = vcg::tri::Allocator<CMeshO>::GetPerVertexAttribute<Scalarm>(m, attr::kConvexWeight);
+    auto concave = vcg::tri::Allocator<CMeshO>::GetPerVertexAttribute<Scalarm>(m, attr::kConcaveWeight);
+    if (a.vertex.size() != m.vert.size())
+        for (auto& v : m.vert) convex[v] = concave[v] = 0;
+    for (size_t i = 0; i < a.vertex.size(); ++i) {
+        CVertexO& v = m.vert[a.vertex[i]];
+        v.Q() = static_cast<Scalarm>(quality[i]);
+        convex[v] = static_cast<Scalarm>(w.convex[i]);
+        concave[v] = static_cast<Scalarm>(w.concave[i]);
+    }
+}
+
+}  // namespace
+
 FilterResult apply(MeshModel& mm, const RichParameterList& par, vcg::CallBackPos* cb,
                    const MeshLabPluginLogger& logger)
 {
@@ -64,9 +84,7 @@ FilterResult apply(MeshModel& mm, const RichParameterList& par, vcg::CallBackPos
     progress(cb, 80, "Feature weights: writing quality and attributes");
     mm.updateDataMask(MeshModel::MM_VERTQUALITY);
     const std::vector<double>& u = kind == 0 ? w.convex : w.concave;
-    write_vertex_quality(m, a, u);
-    write_vertex_attribute(m, a, attr::kConvexWeight, w.convex);
-    write_vertex_attribute(m, a, attr::kConcaveWeight, w.concave);
+    write_weights(m, a, u, w);
     auto kindHandle = vcg::tri::Allocator<CMeshO>::GetPerMeshAttribute<int>(m, attr::kFeatureKind);
     kindHandle() = kind;
 
