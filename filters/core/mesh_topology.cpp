@@ -188,6 +188,14 @@ void VertexRingCache::compute(int v)
 {
     const int* c = corners_.data() + corner_start_[v];
     const int d = corner_start_[v + 1] - corner_start_[v];
+    // Room for the ring in the pool: kind, size, up to d + 1 neighbours and as many corners.
+    const int need = 2 + 2 * (d + 1);
+    if (chunk_used_ + need > chunk_capacity_) {
+        chunk_capacity_ = std::max(kChunk, need);
+        chunks_.emplace_back(new int[chunk_capacity_]);
+        chunk_used_ = 0;
+    }
+    int* p = chunks_.back().get() + chunk_used_;
     a_.resize(d);
     b_.resize(d);
     for (int i = 0; i < d; ++i) {
@@ -195,22 +203,65 @@ void VertexRingCache::compute(int v)
         a_[i] = F_[f3 + (k + 1) % 3];
         b_[i] = F_[f3 + (k + 2) % 3];
     }
-    ring_.clear();
-    tag_.clear();
-    const VertexRings::Kind kind = order_ring(
-        d, [&](int i) { return a_[i]; }, [&](int i) { return b_[i]; }, [&](int i) { return c[i]; }, used_, ring_, tag_);
-    const int n = static_cast<int>(ring_.size());
-    // Layout in the pool: kind, size, n neighbours, n corners.
-    if (chunk_used_ + 2 + 2 * n > chunk_capacity_) {
-        chunk_capacity_ = std::max(kChunk, 2 + 2 * n);
-        chunks_.emplace_back(new int[chunk_capacity_]);
-        chunk_used_ = 0;
+    int n = 0;
+    VertexRings::Kind kind = VertexRings::Irregular;
+    if (d > 0 && d <= 64) {
+        // order_ring on plain arrays, written straight into the pool (same result).
+        const int* a = a_.data();
+        const int* b = b_.data();
+        int s0 = 0, starts = 0;
+        for (int i = 0; i < d; ++i) {
+            bool is_end = false;
+            for (int j = 0; j < d; ++j) is_end |= b[j] == a[i];
+            if (!is_end) {
+                s0 = i;
+                ++starts;
+            }
+        }
+        std::uint64_t used = 0;
+        int* ring = p + 2;
+        int* tag = p + 2 + (d + 1);
+        int cur = s0, count = 0, nr = 0, nt = 0;
+        ring[nr++] = a[cur];
+        while (cur >= 0 && !(used >> cur & 1)) {
+            used |= std::uint64_t(1) << cur;
+            ++count;
+            ring[nr++] = b[cur];
+            tag[nt++] = c[cur];
+            int next = -1;
+            for (int j = 0; j < d; ++j)
+                if (!(used >> j & 1) && a[j] == b[cur]) next = next < 0 ? j : -2;
+            cur = next;
+            if (cur == -2) break;
+        }
+        if (starts == 0 && count == d && ring[0] == ring[nr - 1]) {
+            kind = VertexRings::Closed;
+            n = d;
+        } else if (starts == 1 && count == d) {
+            kind = VertexRings::Open;
+            tag[nt++] = -1;
+            n = d + 1;
+        } else {
+            kind = VertexRings::Irregular;
+            n = d;
+            for (int j = 0; j < d; ++j) {
+                ring[j] = a[j];
+                tag[j] = -1;
+            }
+        }
+        if (n != d + 1) std::copy(tag, tag + n, p + 2 + n);  // corners right after the n neighbours
+    } else if (d > 0) {
+        ring_.clear();
+        tag_.clear();
+        kind = order_ring(
+            d, [&](int i) { return a_[i]; }, [&](int i) { return b_[i]; }, [&](int i) { return c[i]; }, used_, ring_, tag_);
+        n = static_cast<int>(ring_.size());
+        std::copy(ring_.begin(), ring_.end(), p + 2);
+        std::copy(tag_.begin(), tag_.end(), p + 2 + n);
     }
-    int* p = chunks_.back().get() + chunk_used_;
+    // Layout in the pool: kind, size, n neighbours, n corners.
     p[0] = kind;
     p[1] = n;
-    std::copy(ring_.begin(), ring_.end(), p + 2);
-    std::copy(tag_.begin(), tag_.end(), p + 2 + n);
     ptr_.push_back(p);
     first_[v] = static_cast<int>(ptr_.size()) - 1;
     chunk_used_ += 2 + 2 * n;

@@ -1,6 +1,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <cmath>
 
 #include "mesh_checks.h"
 #include "mesh_topology.h"
@@ -90,4 +91,50 @@ TEST(MeshChecks, DuplicatedBorderVerticesAreReported)
     } catch (const InputError& e) {
         EXPECT_NE(std::string(e.what()).find("Duplicate"), std::string::npos) << e.what();
     }
+}
+
+TEST(VertexRingCache, SameRingsAsBuildVertexRings)
+{
+    // A grid (closed and open fans) joined at one corner to a second grid (a bowtie: a
+    // non-manifold vertex), a vertex of valence 70 (a fan wider than the cache's fast path) and
+    // an unreferenced vertex.
+    test::Mesh a = test::grid(6, 6);
+    const int shared = a.nv() - 1;
+    const test::Mesh b = test::grid(6, 6);
+    std::vector<int> map(b.nv());
+    for (int v = 0; v < b.nv(); ++v) {
+        if (v == 0) {
+            map[v] = shared;
+            continue;
+        }
+        map[v] = a.nv();
+        a.V.insert(a.V.end(), {b.V[3 * v] + 6, b.V[3 * v + 1] + 6, 0.0});
+    }
+    for (int x : b.F) a.F.push_back(map[x]);
+    const int hub = a.nv();
+    a.V.insert(a.V.end(), {20.0, 0.0, 0.0});
+    const int n = 70;
+    for (int k = 0; k < n; ++k) a.V.insert(a.V.end(), {20 + std::cos(k * 0.0897), std::sin(k * 0.0897), 0.0});
+    for (int k = 0; k < n; ++k) a.F.insert(a.F.end(), {hub, hub + 1 + k, hub + 1 + (k + 1) % n});
+    a.V.insert(a.V.end(), {-5.0, -5.0, 0.0});  // unreferenced
+
+    const VertexRings rings = build_vertex_rings(a.nv(), a.F);
+    ASSERT_EQ(rings.kind[shared], VertexRings::Irregular);
+    ASSERT_EQ(rings.kind[hub], VertexRings::Closed);
+    VertexRingCache cache(a.nv(), a.F);
+    for (int v = a.nv() - 1; v >= 0; --v) {  // out of order, and each vertex twice
+        for (int again = 0; again < 2; ++again) {
+            const VertexRingCache::Ring r = cache.get(v);
+            const int b0 = rings.offsets[v], d = rings.offsets[v + 1] - b0;
+            ASSERT_EQ(r.size, d) << "vertex " << v;
+            EXPECT_EQ(r.kind, rings.kind[v]) << "vertex " << v;
+            for (int k = 0; k < d; ++k) {
+                EXPECT_EQ(r.ring[k], rings.ring[b0 + k]) << "vertex " << v;
+                EXPECT_EQ(r.corner[k] < 0 ? -1 : r.corner[k] / 3, rings.ring_face[b0 + k]) << "vertex " << v;
+                if (r.corner[k] >= 0) EXPECT_EQ(a.F[r.corner[k]], v);
+            }
+        }
+    }
+    EXPECT_EQ(cache.faces(hub), n);
+    EXPECT_EQ(cache.faces(a.nv() - 1), 0);
 }
