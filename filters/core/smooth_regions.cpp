@@ -933,7 +933,7 @@ SmoothRegions compute_smooth_regions(const std::vector<double>& V, const std::ve
         }
     };
     LocalContour before, after;
-    std::vector<P3> sp_, sd_, ap_, ad_;
+    std::vector<P3> ap_, ad_, bp_;
     BoundScratch bound_scratch;
     std::vector<int> core;
     std::vector<Point> fresh;
@@ -1041,34 +1041,38 @@ SmoothRegions compute_smooth_regions(const std::vector<double>& V, const std::ve
         };
         const double de = (now == raw[v] ? -1.0 : 1.0) * area[v];
         if (!cyclic) {
-            // Screening on plain arrays of points: the stretch before the move, the stretch
-            // after it with the new points at t = 0.5, and a lower bound of I after the move over
-            // all t's. When even the bound (less a margin for rounding) does not lower J, the
-            // relaxation below could not either, and most trial moves end here.
+            // Screening on plain arrays of points: the stretch after the move with the new points
+            // at t = 0.5, and a lower bound of the change of I over all t's of the stretch. When
+            // even the bound (less a margin for rounding) does not lower J, the relaxation below
+            // could not either, and most trial moves end here.
+            // Only the terms that involve a point of the piece differ between the two stretches
+            // (the others cancel), so the change of I at the current t's is taken on those.
             const int back = std::min(window, nb), fwd = std::min(window, na);
-            const int len = nb + m_old + na;
-            sp_.clear();
-            sd_.clear();
-            for (int j = 0, i = wrap(i_in - nb); j < len; ++j, i = i + 1 < n ? i + 1 : 0) {
-                sp_.push_back(lp.pts[i].pos());
-                sd_.push_back(lp.pts[i].d);
+            const int la = nb + rest + 2 + na, hi = nb + rest + 1 + fwd;
+            ap_.resize(la);
+            ad_.resize(la);
+            for (int j = 0, i = wrap(i_in - nb); j <= nb; ++j, i = i + 1 < n ? i + 1 : 0) {
+                ap_[j] = lp.pts[i].pos();
+                ad_[j] = lp.pts[i].d;
             }
-            const double e_before = stretch_energy(sp_.data(), len, nb - back, nb + m_old - 1 + fwd);
-            ap_.assign(sp_.begin(), sp_.begin() + nb + 1);
-            ad_.assign(sd_.begin(), sd_.begin() + nb + 1);
             for (int pos = 1; pos <= rest; ++pos) {
                 const int u = r.ring[was ? (b + pos) % d : (before_a - pos + 1 + d) % d];
                 const P3 q = scaled(now ? u : v);
-                ad_.push_back(scaled(now ? v : u) - q);
-                ap_.push_back(q + 0.5 * ad_.back());
+                ad_[nb + pos] = scaled(now ? v : u) - q;
+                ap_[nb + pos] = q + 0.5 * ad_[nb + pos];
             }
-            ap_.insert(ap_.end(), sp_.begin() + nb + m_old - 1, sp_.end());
-            ad_.insert(ad_.end(), sd_.begin() + nb + m_old - 1, sd_.end());
-            const int la = static_cast<int>(ap_.size()), hi = nb + rest + 1 + fwd;
-            const double e0 = stretch_energy(ap_.data(), la, nb - back, hi);
-            const double bound =
-                stretch_bound(ap_.data(), ad_.data(), la, nb - back, hi, e0, bound_scratch) - 1e-9 * (1 + e0 + e_before);
-            if (!(o.alpha * (bound - e_before) + (1 - o.alpha) * de < -1e-9)) return false;
+            for (int j = nb + rest + 1, i = wrap(i_out); j < la; ++j, i = i + 1 < n ? i + 1 : 0) {
+                ap_[j] = lp.pts[i].pos();
+                ad_[j] = lp.pts[i].d;
+            }
+            const int k0 = std::min(2, nb), k1 = std::min(2, na), lb = k0 + m_old + k1;
+            bp_.resize(lb);
+            for (int j = 0, i = wrap(i_in - k0); j < lb; ++j, i = i + 1 < n ? i + 1 : 0) bp_[j] = lp.pts[i].pos();
+            const double e_old = stretch_energy(bp_.data(), lb, k0, k0 + m_old - 1);
+            const double e_new = stretch_energy(ap_.data(), la, nb, nb + rest + 1);
+            const double drop = stretch_bound(ap_.data(), ad_.data(), la, nb - back, hi, 0.0, bound_scratch);
+            const double change = e_new - e_old + drop - 1e-9 * (1 + e_new + e_old - drop);
+            if (!(o.alpha * change + (1 - o.alpha) * de < -1e-9)) return false;
         }
         gather(before, false);
         const double i_before = before.energy();
