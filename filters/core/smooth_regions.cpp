@@ -323,8 +323,10 @@ void solve_qp_dense(const LoopQP& q, std::vector<double>& t)
 // Exact minimiser of the loop's I over [0, 1]^n: a primal active-set method whose equality
 // subproblems are banded solves (solve_free), polished by projected Gauss-Seidel. A ridge of
 // 1e-10 times the mean diagonal towards t = 0.5 makes the Hessian definite where I is flat in
-// some direction; it changes I by less than 1e-9 relative.
-void solve_qp(const LoopQP& q, std::vector<double>& t, QPWork& w)
+// some direction; it changes I by less than 1e-9 relative. The method starts from t = 0.5 with
+// no bound active, or with `warm` from the given t's, the bounds they touch active (the same
+// minimiser, in fewer steps when the t's are close to it).
+void solve_qp(const LoopQP& q, std::vector<double>& t, QPWork& w, bool warm = false)
 {
     const int n = q.n;
     if (n == 0) return;
@@ -369,6 +371,12 @@ void solve_qp(const LoopQP& q, std::vector<double>& t, QPWork& w)
     is_free.assign(n, 1);
     x.assign(n, 0.5);
     y.resize(n);
+    if (warm)
+        for (int i = 0; i < n; ++i) {
+            x[i] = std::clamp(t[i], 0.0, 1.0);
+            if (x[i] == 0.0) state[i] = Lower;
+            if (x[i] == 1.0) state[i] = Upper;
+        }
     for (int iteration = 0; iteration < 4 * n + 20; ++iteration) {
         for (int i = 0; i < n; ++i) {
             is_free[i] = state[i] == Free;
@@ -859,15 +867,16 @@ SmoothRegions compute_smooth_regions(const std::vector<double>& V, const std::ve
     }
     // Exact t's of every loop (in the order of trace_loops); returns I(C).
     // A loop that no kept move has touched has the same optimum as before: it is not solved again.
-    auto optimize_all = [&]() {
+    auto optimize_all = [&](bool warm) {
         double internal = 0;
         std::vector<double> t;
         QPWork work;
         for (Loop& l : loops) {
             if (l.changed) {
                 const LoopQP q = loop_qp(l);
-                t.assign(q.n, 0.5);
-                solve_qp(q, t, work);
+                t.resize(q.n);
+                for (int i = 0; i < q.n; ++i) t[i] = l.pts[i].t;
+                solve_qp(q, t, work, warm);
                 l.internal = qp_energy(q, t);
                 for (int i = 0; i < q.n; ++i) l.pts[i].t = t[i];
                 l.changed = false;
@@ -880,7 +889,7 @@ SmoothRegions compute_smooth_regions(const std::vector<double>& V, const std::ve
     SmoothRegions out;
     out.regions = regions;
     report(progress, 5, "Smooth regions: optimising the initial contour");
-    out.internal_before = optimize_all();
+    out.internal_before = optimize_all(false);
     out.external_before = 0;
     out.energy_before = o.alpha * out.internal_before;
 
@@ -1182,7 +1191,7 @@ SmoothRegions compute_smooth_regions(const std::vector<double>& V, const std::ve
         }
         loops.swap(sorted);
     }
-    out.internal_after = optimize_all();
+    out.internal_after = optimize_all(true);  // from the t's of the moves: near the optimum
     for (const Loop& l : loops) {
         ContourLoop c;
         c.closed = l.closed;
