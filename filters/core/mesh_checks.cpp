@@ -112,15 +112,9 @@ void check_edges(const std::vector<double>& V, EdgeCheck& check)
 EdgeTopology check_triangle_mesh(const std::vector<double>& V, const std::vector<int>& F)
 {
     check_vertices_and_faces(V, F);
-    EdgeTopology topo = build_edge_topology(static_cast<int>(V.size() / 3), F);
     EdgeCheck check;
-    for (int e = 0; e < topo.num_edges(); ++e) {
-        const EdgeRecord r{topo.edge_vertices[2 * e], topo.edge_vertices[2 * e + 1],
-                           {topo.edge_faces[2 * e], topo.edge_faces[2 * e + 1]},
-                           {topo.edge_opposite[2 * e], topo.edge_opposite[2 * e + 1]},
-                           topo.edge_face_count[e], topo.edge_flipped[e] != 0};
-        check.add(r);
-    }
+    EdgeTopology topo = build_edge_topology(static_cast<int>(V.size() / 3), F,
+                                            [&](const EdgeRecord& e) { check.add(e); });
     check_edges(V, check);
     return topo;
 }

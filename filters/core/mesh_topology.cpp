@@ -7,27 +7,7 @@ namespace featreg {
 
 EdgeTopology build_edge_topology(int nv, const std::vector<int>& F)
 {
-    EdgeTopology t;
-    const size_t guess = 3 * (F.size() / 3) / 2 + 16;
-    t.edge_vertices.reserve(2 * guess);
-    t.edge_faces.reserve(2 * guess);
-    t.edge_opposite.reserve(2 * guess);
-    t.edge_face_count.reserve(guess);
-    t.edge_flipped.reserve(guess);
-    t.vertex_edge_start.assign(static_cast<size_t>(nv) + 1, 0);
-    for_each_edge(nv, F, [&](const EdgeRecord& e) {
-        ++t.vertex_edge_start[e.a + 1];
-        t.edge_vertices.push_back(e.a);
-        t.edge_vertices.push_back(e.b);
-        t.edge_faces.push_back(e.face[0]);
-        t.edge_faces.push_back(e.face[1]);
-        t.edge_opposite.push_back(e.opposite[0]);
-        t.edge_opposite.push_back(e.opposite[1]);
-        t.edge_face_count.push_back(e.count);
-        t.edge_flipped.push_back(e.flipped ? 1 : 0);
-    });
-    for (int v = 0; v < nv; ++v) t.vertex_edge_start[v + 1] += t.vertex_edge_start[v];
-    return t;
+    return build_edge_topology(nv, F, [](const EdgeRecord&) {});
 }
 
 int EdgeTopology::find_edge(int a, int b) const

@@ -61,6 +61,9 @@ void for_each_edge(int nv, const std::vector<int>& F, Visit&& visit);
 // [0, nv) and have three distinct corners (check_triangle_mesh enforces both).
 // Edges are numbered in increasing order of (smaller vertex, larger vertex). O(nv + nf).
 EdgeTopology build_edge_topology(int nv, const std::vector<int>& F);
+// The same, calling also(const EdgeRecord&) for every edge on the way (one pass for both).
+template <class Also>
+EdgeTopology build_edge_topology(int nv, const std::vector<int>& F, Also&& also);
 
 // face_edges[3f + k] = the edge joining corners k and k+1 of face f.
 std::vector<int> face_edge_table(const EdgeTopology& topo, const std::vector<int>& F);
@@ -253,6 +256,33 @@ void for_each_edge(int nv, const std::vector<int>& F, Visit&& visit)
         for (size_t i = 0; i < count; ++i) block[pos[staged[base + i].small - vlo]++] = staged[base + i];
         visit_vertices(block.data(), vlo, vhi, end.data());
     }
+}
+
+template <class Also>
+EdgeTopology build_edge_topology(int nv, const std::vector<int>& F, Also&& also)
+{
+    EdgeTopology t;
+    const size_t guess = 3 * (F.size() / 3) / 2 + 16;
+    t.edge_vertices.reserve(2 * guess);
+    t.edge_faces.reserve(2 * guess);
+    t.edge_opposite.reserve(2 * guess);
+    t.edge_face_count.reserve(guess);
+    t.edge_flipped.reserve(guess);
+    t.vertex_edge_start.assign(static_cast<size_t>(nv) + 1, 0);
+    for_each_edge(nv, F, [&](const EdgeRecord& e) {
+        also(e);
+        ++t.vertex_edge_start[e.a + 1];
+        t.edge_vertices.push_back(e.a);
+        t.edge_vertices.push_back(e.b);
+        t.edge_faces.push_back(e.face[0]);
+        t.edge_faces.push_back(e.face[1]);
+        t.edge_opposite.push_back(e.opposite[0]);
+        t.edge_opposite.push_back(e.opposite[1]);
+        t.edge_face_count.push_back(e.count);
+        t.edge_flipped.push_back(e.flipped ? 1 : 0);
+    });
+    for (int v = 0; v < nv; ++v) t.vertex_edge_start[v + 1] += t.vertex_edge_start[v];
+    return t;
 }
 
 }  // namespace featreg
