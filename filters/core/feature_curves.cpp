@@ -28,10 +28,10 @@ double segment_distance(P3 p, P3 a, P3 b)
 }
 
 // The point of triangle (a, b, c) nearest to p (Ericson, Real-Time Collision Detection, 5.1.5),
-// returned as a barycentric combination of the corners so that it lies on the triangle.
-P3 closest_on_triangle(P3 p, P3 a, P3 b, P3 c)
+// returned as a barycentric combination of the corners so that it lies on the triangle; ab, ac
+// and ap are b - a, c - a and p - a.
+P3 closest_on_triangle(P3 p, P3 a, P3 b, P3 c, P3 ab, P3 ac, P3 ap)
 {
-    const P3 ab = b - a, ac = c - a, ap = p - a;
     const double d1 = dot(ab, ap), d2 = dot(ac, ap);
     if (d1 <= 0 && d2 <= 0) return a;
     const P3 bp = p - b;
@@ -654,8 +654,13 @@ public:
                 for (int j = g_.ring_offsets[v]; j < g_.ring_offsets[v + 1]; ++j) {
                     const int f = g_.ring_face[j];
                     if (f < 0) continue;
-                    Triangle t{at(V_, F_[3 * f]), at(V_, F_[3 * f + 1]), at(V_, F_[3 * f + 2]), {}};
-                    const P3 c = cross(t.b - t.a, t.c - t.a);
+                    Triangle t;
+                    t.a = at(V_, F_[3 * f]);
+                    t.b = at(V_, F_[3 * f + 1]);
+                    t.c = at(V_, F_[3 * f + 2]);
+                    t.ab = t.b - t.a;
+                    t.ac = t.c - t.a;
+                    const P3 c = cross(t.ab, t.ac);
                     t.n = (1 / norm(c)) * c;  // NaN for a degenerate triangle: never skipped
                     for (const P3& x : {t.a, t.b, t.c})
                         extent = std::max({extent, std::fabs(x.x), std::fabs(x.y), std::fabs(x.z)});
@@ -709,9 +714,10 @@ public:
                 int best_t = -1;
                 auto consider = [&](int t) {
                     const Triangle& tr = star_[t];
-                    const double h = std::fabs(dot(tr.n, target - tr.a)) - margin;
+                    const P3 ap = target - tr.a;
+                    const double h = std::fabs(dot(tr.n, ap)) - margin;
                     if (h > 0 && h * h > bound) return;
-                    const P3 q = closest_on_triangle(target, tr.a, tr.b, tr.c);
+                    const P3 q = closest_on_triangle(target, tr.a, tr.b, tr.c, tr.ab, tr.ac, ap);
                     const P3 d = q - target;
                     const double dd = dot(d, d);
                     if (dd < best_d || (dd == best_d && t < best_t)) {
@@ -737,7 +743,8 @@ public:
 private:
     struct Triangle {
         P3 a, b, c;
-        P3 n;  // unit normal
+        P3 ab, ac;  // b - a, c - a
+        P3 n;       // unit normal
     };
     const std::vector<double>& V_;
     const std::vector<int>& F_;
