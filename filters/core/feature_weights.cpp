@@ -11,18 +11,76 @@ namespace featreg {
 namespace {
 
 
-// Signed hinge angle of the interior edge a -> b between the faces (a, b, c0) and (b, a, c1).
-// atan2 keeps full precision near 0 and pi where acos of a dot product would not; the angle is
-// positive when the normals turn away from each other around a -> b (a convex edge).
-inline double hinge_angle(const double* V, int a, int b, int c0, int c1)
+// atan2(y, x) (y = +-infinity allowed), within one unit in the last place of pi of std::atan2
+// and exact at 0, pi/4, pi/2 and pi, without branches: the ratio of the smaller to the larger of
+// |y|, |x| in [0, 1], reduced to [-0.21, 0.66] with atan(t) = pi/4 + atan((t - 1) / (t + 1)),
+// then Cephes' rational approximation of atan.
+inline double fast_atan2(double y, double x)
+{
+    constexpr double P0 = -8.750608600031904122785E-1, P1 = -1.615753718733365076637E1,
+                     P2 = -7.500855792314704667340E1, P3 = -1.228866684490136173410E2,
+                     P4 = -6.485021904942025371773E1;
+    constexpr double Q0 = 2.485846490142306297962E1, Q1 = 1.650270098316988542046E2,
+                     Q2 = 4.328810604912902668951E2, Q3 = 4.853903996359136964868E2,
+                     Q4 = 1.945506571482613964425E2;
+    constexpr double kPi = 3.14159265358979323846, kPi2 = 1.57079632679489661923, kPi4 = 0.785398163397448309616;
+    constexpr double kMoreBits = 6.123233995736765886130E-17;  // pi/2 - double(pi/2)
+    const double ay = std::fabs(y), ax = std::fabs(x);
+    const bool swap = ay > ax;
+    const double num = swap ? ax : ay, den = swap ? ay : ax;
+    const double q = num / den;
+    const double t = den > 0 ? q : 0.0;
+    const bool big = t > 0.66;
+    const double reduced = (t - 1.0) / (t + 1.0);
+    const double u = big ? reduced : t;
+    const double z = u * u;
+    const double p = (((P0 * z + P1) * z + P2) * z + P3) * z + P4;
+    const double d = ((((z + Q0) * z + Q1) * z + Q2) * z + Q3) * z + Q4;
+    const double r = (big ? kPi4 : 0.0) + ((u * (z * p / d) + u) + (big ? 0.5 * kMoreBits : 0.0));
+    const double quadrant = swap ? kPi2 - r : r;
+    const double half = x < 0 ? kPi - quadrant : quadrant;
+    return y < 0 ? -half : half;
+}
+
+// The hinge angle of the interior edge a -> b between the faces (a, b, c0) and (b, a, c1) as
+// atan2(sin, cos) of the angle between the face normals: `sin` is |n0 x n1|, negative when the
+// normals turn towards each other around a -> b (a concave edge), `cos` is n0 . n1. (atan2 keeps
+// full precision near 0 and pi where acos of a dot product would not.)
+inline void hinge_sin_cos(const double* V, int a, int b, int c0, int c1, double& sin, double& cos)
 {
     const P3 pa = at(V, a);
     const P3 ab = at(V, b) - pa;
     const P3 n0 = cross(ab, at(V, c0) - pa);
     const P3 n1 = cross(at(V, c1) - pa, ab);
     const P3 x = cross(n0, n1);
-    const double angle = std::atan2(std::sqrt(dot(x, x)), dot(n0, n1));
-    return dot(x, ab) >= 0 ? angle : -angle;
+    const double s = std::sqrt(dot(x, x));
+    sin = dot(x, ab) >= 0 ? s : -s;
+    cos = dot(n0, n1);
+}
+
+inline double hinge_angle(const double* V, int a, int b, int c0, int c1)
+{
+    double s, c;
+    hinge_sin_cos(V, a, b, c0, c1, s, c);
+    return fast_atan2(s, c);
+}
+
+// tan(d / 2) of the hinge angle d of that edge: increasing in d, so the largest hinge angle at a
+// vertex is the one with the largest tan(d / 2), and d = 2 atan(tan(d / 2)) needs only one atan
+// per vertex. With sin = +-|n0 x n1|, cos = n0 . n1 and r = |n0| |n1|, tan(d / 2) = sin / (r + cos),
+// or (r - cos) / sin for cos < 0 (no cancellation either way). Exact at 0 (sin = 0) and at pi/2
+// (cos = 0 gives r = |sin| to the last bit, so the ratio is 1); +infinity at d = pi.
+inline double hinge_half_tangent(const double* V, int a, int b, int c0, int c1)
+{
+    const P3 pa = at(V, a);
+    const P3 ab = at(V, b) - pa;
+    const P3 n0 = cross(ab, at(V, c0) - pa);
+    const P3 n1 = cross(at(V, c1) - pa, ab);
+    const P3 x = cross(n0, n1);
+    const double xx = dot(x, x), cos = dot(n0, n1);
+    const double s = std::sqrt(xx), r = std::sqrt(xx + cos * cos);
+    const double sin = dot(x, ab) >= 0 ? s : -s;
+    return cos >= 0 ? sin / (r + cos) : (r - cos) / sin;
 }
 
 }  // namespace
@@ -49,19 +107,20 @@ FeatureWeights compute_feature_weights(const std::vector<double>& V, const std::
     const int nv = static_cast<int>(V.size() / 3);
     const double lowest = -std::numeric_limits<double>::infinity();
 
-    // One pass over the edges checks them and folds every hinge angle into its two vertices:
-    // max(d) and max(-d) side by side, so that each end of an edge costs one cache miss. The
-    // edge topology is never stored (stage 1 is a single pass; see for_each_edge).
+    // One pass over the edges checks them and folds every hinge angle d into its two vertices,
+    // as max(tan(d / 2)) and max(tan(-d / 2)) side by side so that each end of an edge costs one
+    // cache miss; the angles come after the pass, one atan per vertex and kind. The edge
+    // topology is never stored (stage 1 is a single pass; see for_each_edge).
     std::vector<double> best(2 * static_cast<size_t>(nv), lowest);
     EdgeCheck check;
     for_each_edge(nv, F, [&](const EdgeRecord& e) {
         check.add(e);
         if (e.count != 2 || e.flipped) return;
-        const double d = hinge_angle(V.data(), e.a, e.b, e.opposite[0], e.opposite[1]);
-        best[2 * e.a] = std::max(best[2 * e.a], d);
-        best[2 * e.a + 1] = std::max(best[2 * e.a + 1], 0.0 - d);  // 0.0 - d: no negative zero
-        best[2 * e.b] = std::max(best[2 * e.b], d);
-        best[2 * e.b + 1] = std::max(best[2 * e.b + 1], 0.0 - d);
+        const double h = hinge_half_tangent(V.data(), e.a, e.b, e.opposite[0], e.opposite[1]);
+        best[2 * e.a] = std::max(best[2 * e.a], h);
+        best[2 * e.a + 1] = std::max(best[2 * e.a + 1], 0.0 - h);  // 0.0 - h: no negative zero
+        best[2 * e.b] = std::max(best[2 * e.b], h);
+        best[2 * e.b + 1] = std::max(best[2 * e.b + 1], 0.0 - h);
     });
     check_edges(V, check);
 
@@ -70,9 +129,10 @@ FeatureWeights compute_feature_weights(const std::vector<double>& V, const std::
     w.border_edges = static_cast<int>(check.border);
     w.convex.resize(nv);
     w.concave.resize(nv);
-    for (int v = 0; v < nv; ++v) {
-        w.convex[v] = best[2 * v];
-        w.concave[v] = best[2 * v + 1];
+    for (int v = 0; v < nv; ++v) {  // d = 2 atan(tan(d / 2))
+        const bool any = best[2 * v] != lowest;
+        w.convex[v] = any ? 2.0 * fast_atan2(best[2 * v], 1.0) : lowest;
+        w.concave[v] = any ? 2.0 * fast_atan2(best[2 * v + 1], 1.0) : lowest;
     }
     std::vector<double> mag;  // max(|convex|, |concave|) of the vertices that have a hinge angle
     mag.reserve(nv);

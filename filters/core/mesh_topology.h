@@ -61,6 +61,9 @@ void for_each_edge(int nv, const std::vector<int>& F, Visit&& visit);
 // [0, nv) and have three distinct corners (check_triangle_mesh enforces both).
 // Edges are numbered in increasing order of (smaller vertex, larger vertex). O(nv + nf).
 EdgeTopology build_edge_topology(int nv, const std::vector<int>& F);
+// The same, calling also(const EdgeRecord&) for every edge on the way (one pass for both).
+template <class Also>
+EdgeTopology build_edge_topology(int nv, const std::vector<int>& F, Also&& also);
 
 // face_edges[3f + k] = the edge joining corners k and k+1 of face f.
 std::vector<int> face_edge_table(const EdgeTopology& topo, const std::vector<int>& F);
@@ -128,12 +131,18 @@ private:
 //
 // The half-edges are sorted by their smaller vertex with a cache-conscious two-level counting sort:
 // first partitioned into blocks of 4096 vertices (a few hundred sequential write streams), then
-// each block, small enough for the L2 cache, is counting-sorted by vertex. A direct scatter into
+// each block, small enough for the L2 cache, is counting-sorted by vertex (with the counts per
+// vertex taken in the first pass over the faces). A direct scatter into
 // per-vertex buckets misses the cache on every half-edge and is several times slower on meshes
-// with a million vertices. The half-edges of one vertex are then sorted by (larger vertex, corner).
+// with a million vertices; up to 4 MB of half-edges (some 45K vertices), which stay in a typical
+// L3 cache, that direct scatter is the cheaper one (3.5 -> 2.9 ms at 35K vertices) and is used.
+// The half-edges of one vertex are then sorted by (larger vertex, corner):
+// by rank (each key counts the smaller keys, no branches to mispredict) for the usual handful of
+// them, by insertion above 16.
 template <class Visit>
 void for_each_edge(int nv, const std::vector<int>& F, Visit&& visit)
 {
+    constexpr size_t kOneLevelBytes = size_t(4) << 20;  // up to here one scatter (see above)
     struct HalfEdge {
         int small;          // the smaller vertex
         int opposite;       // 2 * (vertex at corner k + 2) + (1 if the face walks small -> other)
@@ -147,48 +156,45 @@ void for_each_edge(int nv, const std::vector<int>& F, Visit&& visit)
     const size_t nh = 3 * static_cast<size_t>(nf);
     const long parts = (static_cast<long>(nv) >> kBlockBits) + 1;
     std::vector<size_t> part_start(parts + 1, 0);
+    std::vector<int> vcount(static_cast<size_t>(nv), 0);  // half-edges per smaller vertex
     for (int f = 0; f < nf; ++f)
-        for (int k = 0; k < 3; ++k)
-            ++part_start[(std::min(F[3 * f + k], F[3 * f + (k + 1) % 3]) >> kBlockBits) + 1];
-    for (long p = 0; p < parts; ++p) part_start[p + 1] += part_start[p];
-    ScratchArray<HalfEdge> staged(nh);
-    {
-        std::vector<size_t> fill(part_start.begin(), part_start.end() - 1);
-        for (int f = 0; f < nf; ++f)
-            for (int k = 0; k < 3; ++k) {
-                const int a = F[3 * f + k], b = F[3 * f + (k + 1) % 3], m = std::min(a, b);
-                staged[fill[m >> kBlockBits]++] = {
-                    m, 2 * F[3 * f + (k + 2) % 3] + (a < b),
-                    (static_cast<std::uint64_t>(std::max(a, b)) << 32) | static_cast<std::uint32_t>(3 * f + k)};
-            }
-    }
-    std::vector<HalfEdge> block;
-    std::vector<size_t> pos(static_cast<size_t>(1) << kBlockBits), end(static_cast<size_t>(1) << kBlockBits);
-    for (long p = 0; p < parts; ++p) {
-        const int vlo = static_cast<int>(p << kBlockBits);
-        const int vhi = std::min<long>(nv, vlo + (1L << kBlockBits));
-        const size_t base = part_start[p], count = part_start[p + 1] - base;
-        block.resize(count);
-        std::fill(pos.begin(), pos.end(), 0);
-        for (size_t i = 0; i < count; ++i) ++pos[staged[base + i].small - vlo];
-        size_t at = 0;
-        for (int v = vlo; v < vhi; ++v) {
-            const size_t c = pos[v - vlo];
-            pos[v - vlo] = at;
-            at += c;
-            end[v - vlo] = at;
+        for (int k = 0; k < 3; ++k) {
+            const int m = std::min(F[3 * f + k], F[3 * f + (k + 1) % 3]);
+            ++part_start[(m >> kBlockBits) + 1];
+            ++vcount[m];
         }
-        for (size_t i = 0; i < count; ++i) block[pos[staged[base + i].small - vlo]++] = staged[base + i];
+    for (long p = 0; p < parts; ++p) part_start[p + 1] += part_start[p];
+    auto half_edge = [&](int f, int k) {
+        const int a = F[3 * f + k], b = F[3 * f + (k + 1) % 3];
+        return HalfEdge{std::min(a, b), 2 * F[3 * f + (k + 2) % 3] + (a < b),
+                        (static_cast<std::uint64_t>(std::max(a, b)) << 32) | static_cast<std::uint32_t>(3 * f + k)};
+    };
+    // The edges of the vertices [vlo, vhi), whose half-edges are in `data` grouped by vertex,
+    // vertex v's ending at end[v - vlo].
+    HalfEdge sorted[16];
+    auto visit_vertices = [&](HalfEdge* data, int vlo, int vhi, const size_t* end) {
         size_t first = 0;
         for (int v = vlo; v < vhi; ++v) {
-            HalfEdge* lo = block.data() + first;
-            HalfEdge* hi = block.data() + end[v - vlo];
+            HalfEdge* lo = data + first;
+            HalfEdge* hi = data + end[v - vlo];
             first = end[v - vlo];
-            for (HalfEdge* x = lo + 1; x < hi; ++x) {  // insertion sort by key: buckets are small
-                const HalfEdge h = *x;
-                HalfEdge* q = x;
-                for (; q > lo && q[-1].key > h.key; --q) *q = q[-1];
-                *q = h;
+            const long k = hi - lo;
+            if (k <= 16) {  // rank sort without branches: the keys are distinct
+                HalfEdge* out = sorted;
+                for (long i = 0; i < k; ++i) {
+                    int rank = 0;
+                    for (long j = 0; j < k; ++j) rank += lo[j].key < lo[i].key;
+                    out[rank] = lo[i];
+                }
+                lo = out;
+                hi = out + k;
+            } else {
+                for (HalfEdge* x = lo + 1; x < hi; ++x) {  // insertion sort by key
+                    const HalfEdge h = *x;
+                    HalfEdge* q = x;
+                    for (; q > lo && q[-1].key > h.key; --q) *q = q[-1];
+                    *q = h;
+                }
             }
             for (const HalfEdge* h = lo; h != hi;) {
                 EdgeRecord e{v, h->other(), {-1, -1}, {-1, -1}, 0, false};
@@ -207,7 +213,76 @@ void for_each_edge(int nv, const std::vector<int>& F, Visit&& visit)
                 visit(static_cast<const EdgeRecord&>(e));
             }
         }
+    };
+    ScratchArray<HalfEdge> staged(nh);
+    if (nh * sizeof(HalfEdge) <= kOneLevelBytes) {
+        // Few enough half-edges for the cache: scattered by vertex straight away.
+        std::vector<size_t> fill(nv), end(nv);
+        size_t at = 0;
+        for (int v = 0; v < nv; ++v) {
+            fill[v] = at;
+            at += vcount[v];
+            end[v] = at;
+        }
+        for (int f = 0; f < nf; ++f)
+            for (int k = 0; k < 3; ++k) {
+                const HalfEdge h = half_edge(f, k);
+                staged[fill[h.small]++] = h;
+            }
+        visit_vertices(staged.data(), 0, nv, end.data());
+        return;
     }
+    {
+        std::vector<size_t> fill(part_start.begin(), part_start.end() - 1);
+        for (int f = 0; f < nf; ++f)
+            for (int k = 0; k < 3; ++k) {
+                const HalfEdge h = half_edge(f, k);
+                staged[fill[h.small >> kBlockBits]++] = h;
+            }
+    }
+    std::vector<HalfEdge> block;
+    std::vector<size_t> pos(static_cast<size_t>(1) << kBlockBits), end(static_cast<size_t>(1) << kBlockBits);
+    for (long p = 0; p < parts; ++p) {
+        const int vlo = static_cast<int>(p << kBlockBits);
+        const int vhi = std::min<long>(nv, vlo + (1L << kBlockBits));
+        const size_t base = part_start[p], count = part_start[p + 1] - base;
+        block.resize(count);
+        size_t at = 0;
+        for (int v = vlo; v < vhi; ++v) {
+            pos[v - vlo] = at;
+            at += vcount[v];
+            end[v - vlo] = at;
+        }
+        for (size_t i = 0; i < count; ++i) block[pos[staged[base + i].small - vlo]++] = staged[base + i];
+        visit_vertices(block.data(), vlo, vhi, end.data());
+    }
+}
+
+template <class Also>
+EdgeTopology build_edge_topology(int nv, const std::vector<int>& F, Also&& also)
+{
+    EdgeTopology t;
+    const size_t guess = 3 * (F.size() / 3) / 2 + 16;
+    t.edge_vertices.reserve(2 * guess);
+    t.edge_faces.reserve(2 * guess);
+    t.edge_opposite.reserve(2 * guess);
+    t.edge_face_count.reserve(guess);
+    t.edge_flipped.reserve(guess);
+    t.vertex_edge_start.assign(static_cast<size_t>(nv) + 1, 0);
+    for_each_edge(nv, F, [&](const EdgeRecord& e) {
+        also(e);
+        ++t.vertex_edge_start[e.a + 1];
+        t.edge_vertices.push_back(e.a);
+        t.edge_vertices.push_back(e.b);
+        t.edge_faces.push_back(e.face[0]);
+        t.edge_faces.push_back(e.face[1]);
+        t.edge_opposite.push_back(e.opposite[0]);
+        t.edge_opposite.push_back(e.opposite[1]);
+        t.edge_face_count.push_back(e.count);
+        t.edge_flipped.push_back(e.flipped ? 1 : 0);
+    });
+    for (int v = 0; v < nv; ++v) t.vertex_edge_start[v + 1] += t.vertex_edge_start[v];
+    return t;
 }
 
 }  // namespace featreg
