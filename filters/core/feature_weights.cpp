@@ -111,17 +111,44 @@ FeatureWeights compute_feature_weights(const std::vector<double>& V, const std::
     // as max(tan(d / 2)) and max(tan(-d / 2)) side by side so that each end of an edge costs one
     // cache miss; the angles come after the pass, one atan per vertex and kind. The edge
     // topology is never stored (stage 1 is a single pass; see for_each_edge).
+    // The interior edges are taken in batches, so that the vertices of an edge a few places
+    // ahead can be prefetched while one is computed (the larger and the opposite vertices of
+    // consecutive edges are scattered in memory).
     std::vector<double> best(2 * static_cast<size_t>(nv), lowest);
     EdgeCheck check;
+    constexpr int kBatch = 256, kAhead = 8;
+    int quad[4 * (kBatch + kAhead)] = {};  // a, b, c0, c1 per edge; zeros past the end
+    int pending = 0;
+    const double* Vp = V.data();
+    auto flush = [&]() {
+        std::fill(quad + 4 * pending, quad + 4 * (pending + kAhead), 0);
+        for (int i = 0; i < pending; ++i) {
+            const int* q = quad + 4 * i;
+            const int* ahead = q + 4 * kAhead;
+            __builtin_prefetch(Vp + 3 * ahead[1]);
+            __builtin_prefetch(Vp + 3 * ahead[2]);
+            __builtin_prefetch(Vp + 3 * ahead[3]);
+            __builtin_prefetch(best.data() + 2 * ahead[1]);
+            const double h = hinge_half_tangent(Vp, q[0], q[1], q[2], q[3]);
+            const int a = q[0], b = q[1];
+            best[2 * a] = std::max(best[2 * a], h);
+            best[2 * a + 1] = std::max(best[2 * a + 1], 0.0 - h);  // 0.0 - h: no negative zero
+            best[2 * b] = std::max(best[2 * b], h);
+            best[2 * b + 1] = std::max(best[2 * b + 1], 0.0 - h);
+        }
+        pending = 0;
+    };
     for_each_edge(nv, F, [&](const EdgeRecord& e) {
         check.add(e);
         if (e.count != 2 || e.flipped) return;
-        const double h = hinge_half_tangent(V.data(), e.a, e.b, e.opposite[0], e.opposite[1]);
-        best[2 * e.a] = std::max(best[2 * e.a], h);
-        best[2 * e.a + 1] = std::max(best[2 * e.a + 1], 0.0 - h);  // 0.0 - h: no negative zero
-        best[2 * e.b] = std::max(best[2 * e.b], h);
-        best[2 * e.b + 1] = std::max(best[2 * e.b + 1], 0.0 - h);
+        int* q = quad + 4 * pending;
+        q[0] = e.a;
+        q[1] = e.b;
+        q[2] = e.opposite[0];
+        q[3] = e.opposite[1];
+        if (++pending == kBatch) flush();
     });
+    flush();
     check_edges(V, check);
 
     FeatureWeights w;
