@@ -11,11 +11,16 @@
 #pragma once
 
 #include <algorithm>
+#include <cstddef>
 #include <cstdint>
 #include <memory>
 #include <vector>
 
 #include "scratch.h"
+
+#if defined(__unix__)
+#include <unistd.h>
+#endif
 
 namespace featreg {
 
@@ -127,6 +132,19 @@ private:
     std::vector<std::uint8_t> used_;
 };
 
+// The size of the last-level (L3) cache as the C library reports it, 4 MB where it does not.
+inline std::size_t last_level_cache_bytes()
+{
+    static const std::size_t bytes = [] {
+        long l3 = -1;
+#if defined(_SC_LEVEL3_CACHE_SIZE)
+        l3 = sysconf(_SC_LEVEL3_CACHE_SIZE);
+#endif
+        return l3 > 0 ? static_cast<std::size_t>(l3) : std::size_t(4) << 20;
+    }();
+    return bytes;
+}
+
 // ---- implementation of for_each_edge -------------------------------------------------------------
 //
 // The half-edges are sorted by their smaller vertex with a cache-conscious two-level counting sort:
@@ -134,15 +152,15 @@ private:
 // each block, small enough for the L2 cache, is counting-sorted by vertex (with the counts per
 // vertex taken in the first pass over the faces). A direct scatter into
 // per-vertex buckets misses the cache on every half-edge and is several times slower on meshes
-// with a million vertices; up to 4 MB of half-edges (some 45K vertices), which stay in a typical
-// L3 cache, that direct scatter is the cheaper one (3.5 -> 2.9 ms at 35K vertices) and is used.
+// with a million vertices; while the half-edges fit in the last-level cache (8 MB: some 80K
+// vertices) that direct scatter is the cheaper one and is used (-5% of stage 1 at 35K and 67K).
 // The half-edges of one vertex are then sorted by (larger vertex, corner):
 // by rank (each key counts the smaller keys, no branches to mispredict) for the usual handful of
 // them, by insertion above 16.
 template <class Visit>
 void for_each_edge(int nv, const std::vector<int>& F, Visit&& visit)
 {
-    constexpr size_t kOneLevelBytes = size_t(4) << 20;  // up to here one scatter (see above)
+    const size_t one_level_bytes = last_level_cache_bytes();  // up to here one scatter (see above)
     struct HalfEdge {
         int small;          // the smaller vertex
         int opposite;       // 2 * (vertex at corner k + 2) + (1 if the face walks small -> other)
@@ -215,7 +233,7 @@ void for_each_edge(int nv, const std::vector<int>& F, Visit&& visit)
         }
     };
     ScratchArray<HalfEdge> staged(nh);
-    if (nh * sizeof(HalfEdge) <= kOneLevelBytes) {
+    if (nh * sizeof(HalfEdge) <= one_level_bytes) {
         // Few enough half-edges for the cache: scattered by vertex straight away.
         std::vector<size_t> fill(nv), end(nv);
         size_t at = 0;
