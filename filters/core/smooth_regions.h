@@ -11,14 +11,17 @@
 // of S and R, and J = alpha I + (1 - alpha) E (Eq. 14).
 //
 // Algorithm: S starts as R (step a). For a fixed S, the t's minimising I are found exactly (a
-// box-constrained quadratic programme: active set on a sparse Cholesky factorisation; step b).
+// box-constrained quadratic programme: active set on banded factorisations; step b).
 // Then the greedy moves of steps (c)-(e): boundary vertices of S are tried for removal in
 // decreasing order of their local internal energy (Eq. 16: the terms of the contour points on
 // their edges), outside neighbours for addition in increasing order, and a move is kept when it
 // lowers J; rounds repeat, over the vertices near the moves of the previous round only, until no
 // move lowers J. A trial move is evaluated locally: the contour changes only in the star of the
 // moved vertex; the t's of the points there and of `window` points on either side are
-// re-optimised with the others fixed, and only the terms that involve them are recomputed.
+// re-optimised with the others fixed (two projected Gauss-Seidel sweeps), and only the terms that
+// involve them are recomputed. A move that could not lower J even with the unconstrained optimum
+// of those t's (a lower bound of the relaxed energy, from one banded solve) is rejected before
+// the relaxation: the same decisions, and most trial moves end there.
 //
 // Deviations and decisions (README, "Design decisions"):
 //  - Units (DESIGN.md point 4): lengths in mean edge lengths and areas in units of 4 mean vertex
