@@ -1,8 +1,12 @@
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
+#include <numeric>
+#include <random>
 #include <set>
 
+#include "components.h"
 #include "mesh_checks.h"
 #include "mesh_geometry.h"
 #include "raw_regions.h"
@@ -95,6 +99,87 @@ TEST(RawRegions, HoleReachingTheBorderIsNotFilled)
     const RawRegions r = run(g, u, o);
     EXPECT_EQ(r.region[0], -1);
     EXPECT_EQ(r.filled_holes, 0);
+}
+
+TEST(RawRegions, OnlyHolesOfOneRegionBelowTheLimitAreFilled)
+{
+    // A ring (radius 8 to 11) with a one-vertex hole, around an island (radius 3) or not.
+    const test::Mesh g = test::grid(40, 40);
+    const int c = 20 * 41 + 20, gap = 20 * 41 + 25, pin = 20 * 41 + 29;
+    auto weights = [&](bool island) {
+        std::vector<double> u(g.nv());
+        for (int v = 0; v < g.nv(); ++v) {
+            const double x = g.V[3 * v], y = g.V[3 * v + 1], r = std::hypot(x - 20, y - 20);
+            u[v] = 0.05 * std::sin(0.7 * x + 1.3 * y);
+            if ((r >= 8 && r <= 11) || (island && r <= 3)) u[v] = 1.0 + 0.05 * std::cos(x);
+        }
+        u[pin] = 0.0;
+        return u;
+    };
+    RawRegionOptions o;
+    o.min_region_area = 0;
+    o.max_hole_area = 0.5;
+    // The gap between the ring and the island touches both: never filled. The background reaches
+    // the border: never filled either.
+    RawRegions r = run(g, weights(true), o);
+    EXPECT_EQ(r.regions, 2);
+    EXPECT_EQ(r.filled_holes, 1);
+    EXPECT_EQ(r.region[pin], 0);  // the ring, the larger region
+    EXPECT_EQ(r.region[c], 1);
+    EXPECT_EQ(r.region[gap], -1);
+    EXPECT_EQ(r.region[0], -1);
+
+    // Without the island, the gap is a hole of the ring: filled when its area is below the limit.
+    const std::vector<double> u = weights(false);
+    const std::vector<double> area = vertex_areas(g.V, g.F);
+    double total = 0, hole = 0;
+    for (int v = 0; v < g.nv(); ++v) {
+        total += area[v];
+        if (std::hypot(g.V[3 * v] - 20, g.V[3 * v + 1] - 20) < 8) hole += area[v];
+    }
+    r = run(g, u, o);
+    EXPECT_EQ(r.regions, 1);
+    EXPECT_EQ(r.filled_holes, 2);
+    EXPECT_EQ(r.region[c], 0);
+    EXPECT_EQ(r.region[gap], 0);
+    o.max_hole_area = hole / total * (1 + 1e-9);
+    r = run(g, u, o);
+    EXPECT_EQ(r.filled_holes, 2);
+    EXPECT_EQ(r.region[gap], 0);
+    o.max_hole_area = hole / total * (1 - 1e-9);
+    r = run(g, u, o);
+    EXPECT_EQ(r.filled_holes, 1);  // only the one-vertex hole
+    EXPECT_EQ(r.region[pin], 0);
+    EXPECT_EQ(r.region[gap], -1);
+    EXPECT_EQ(r.region[c], -1);
+}
+
+TEST(Components, NumberingByWeightDoesNotDependOnTheLabels)
+{
+    const test::Mesh g = test::grid(30, 20);
+    const VertexAdjacency adj = build_vertex_adjacency(g.nv(), check_triangle_mesh(g.V, g.F));
+    std::mt19937 rng(5);
+    std::vector<std::uint8_t> member(g.nv());
+    std::vector<double> weight(g.nv());
+    for (int v = 0; v < g.nv(); ++v) {
+        member[v] = rng() % 3 == 0;
+        weight[v] = 1.0 + rng() % 2;  // small integers: components with equal totals
+    }
+    int count = 0;
+    const std::vector<int> expected = label_components_by_weight(adj, member, weight, count);
+    EXPECT_GT(count, 20);
+    // The same components under other labels, with gaps.
+    int n = 0;
+    std::vector<int> label = label_components(adj, member, n);
+    std::vector<int> other(n);
+    std::iota(other.begin(), other.end(), 0);
+    std::shuffle(other.begin(), other.end(), rng);
+    for (int& l : label)
+        if (l >= 0) l = 3 * other[l] + 1;
+    int renumbered = 0;
+    number_components_by_weight(label, weight, renumbered);
+    EXPECT_EQ(renumbered, count);
+    EXPECT_EQ(label, expected);
 }
 
 TEST(RawRegions, RejectsBadOptionsAndWeights)
