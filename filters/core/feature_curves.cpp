@@ -3,10 +3,8 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
-#include <functional>
 #include <limits>
 #include <numeric>
-#include <queue>
 #include <string>
 #include <utility>
 
@@ -661,16 +659,21 @@ public:
                     t.ab = t.b - t.a;
                     t.ac = t.c - t.a;
                     const P3 c = cross(t.ab, t.ac);
-                    t.n = (1 / norm(c)) * c;  // NaN for a degenerate triangle: never skipped
+                    const double area2 = norm(c);
+                    t.n = (1 / area2) * c;  // NaN for a degenerate triangle: never skipped
+                    // The normal's direction is as accurate as the cross product is well
+                    // conditioned: its rounding error, relative to |c|, grows as |ab| |ac| / |c|.
+                    t.slack = 1 + std::sqrt(dot(t.ab, t.ab) * dot(t.ac, t.ac)) / area2;
                     for (const P3& x : {t.a, t.b, t.c})
                         extent = std::max({extent, std::fabs(x.x), std::fabs(x.y), std::fabs(x.z)});
                     star_.push_back(t);
                 }
             star_offsets_[i + 1] = static_cast<int>(star_.size());
         }
-        // Rounding errors of the distances are a few units in the last place of the coordinates;
-        // the targets are affine combinations of points of the stars with weights of magnitude
-        // at most 12/8, so this margin exceeds them by orders of magnitude.
+        // Rounding errors of the distances are a few units in the last place of the coordinates
+        // (times the conditioning of the normal for the plane distance; the targets are affine
+        // combinations of points of the stars with weights of magnitude at most 12/8), so this
+        // margin exceeds them by orders of magnitude.
         const double margin = 1e-12 * extent;
         auto has = [&](int j) { return closed || (j >= 0 && j < n); };
         auto P = [&](int j) -> const P3& { return p[j < 0 ? j + n : j >= n ? j - n : j]; };  // |j - i| <= 2 < n
@@ -715,7 +718,7 @@ public:
                 auto consider = [&](int t) {
                     const Triangle& tr = star_[t];
                     const P3 ap = target - tr.a;
-                    const double h = std::fabs(dot(tr.n, ap)) - margin;
+                    const double h = std::fabs(dot(tr.n, ap)) - margin * tr.slack;
                     if (h > 0 && h * h > bound) return;
                     const P3 q = closest_on_triangle(target, tr.a, tr.b, tr.c, tr.ab, tr.ac, ap);
                     const P3 d = q - target;
@@ -745,6 +748,7 @@ private:
         P3 a, b, c;
         P3 ab, ac;  // b - a, c - a
         P3 n;       // unit normal
+        double slack;  // 1 + |ab| |ac| / |ab x ac|: how much the rounding of n is amplified
     };
     const std::vector<double>& V_;
     const std::vector<int>& F_;
