@@ -130,9 +130,9 @@ RawRegions compute_raw_regions(const std::vector<double>& V, const std::vector<i
     // number of passes over the candidates independent of the mesh size.
     const double eps = 1.0;
     auto G = [eps](double p) { return eps * eps * p + p * p * p / 3.0; };
-    // G_inverse(g), the real root of phi^3 + 3 eps^2 phi - 3 g = 0, is found by Newton's method
-    // from the previous phi (G is increasing and convex on each side of 0, so this converges in a
-    // few steps), with Cardano's formula when six steps have not converged.
+    // The inverse of G at g, the real root of phi^3 + 3 eps^2 phi - 3 g = 0, is found by Newton's
+    // method from the previous phi (G is increasing and convex on each side of 0, so this
+    // converges in a few steps), with Cardano's formula when six steps have not converged.
     auto cardano = [eps](double g) {
         const double q = -3.0 * g, h = std::sqrt(q * q / 4.0 + eps * eps * eps * eps * eps * eps);
         return std::cbrt(-q / 2.0 + h) + std::cbrt(-q / 2.0 - h);
@@ -178,8 +178,9 @@ RawRegions compute_raw_regions(const std::vector<double>& V, const std::vector<i
                 const double steps = std::ceil(crossing[k]) - 1;  // the next Euler step crosses
                 const int n = static_cast<int>(std::min<double>(steps, o.max_iterations - it));
                 if (n > 0) {
-                    // G_inverse on blocks of candidates: the same Newton steps and Cardano
-                    // fallback for each, but the blocks' independent chains overlap in the CPU.
+                    // phi = G^-1(G(phi) + n rate), on blocks of candidates: the same Newton steps
+                    // and Cardano fallback for each, but the independent chains of a block
+                    // overlap in the CPU instead of waiting on each other's divisions.
                     const size_t nc = cand.size();
                     for (size_t b0 = 0; b0 < nc; b0 += kBlock) {
                         const size_t nb = std::min(kBlock, nc - b0);
