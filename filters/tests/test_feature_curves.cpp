@@ -559,19 +559,8 @@ TEST(FeatureCurves, NonManifoldAndUnreferencedVertices)
 {
     // Two grids sharing one corner vertex (a bowtie: a non-manifold vertex), plus an unreferenced
     // vertex; everything is one region.
-    test::Mesh a = test::grid(6, 6);
-    const int shared = a.nv() - 1;  // (6, 6)
-    const test::Mesh b = test::grid(6, 6);
-    std::vector<int> map(b.nv());
-    for (int v = 0; v < b.nv(); ++v) {
-        if (v == 0) {
-            map[v] = shared;
-            continue;
-        }
-        map[v] = a.nv();
-        a.V.insert(a.V.end(), {b.V[3 * v] + 6, b.V[3 * v + 1] + 6, 0.0});
-    }
-    for (int x : b.F) a.F.push_back(map[x]);
+    int shared = -1;
+    test::Mesh a = test::bowtie_grids(shared);
     a.V.insert(a.V.end(), {-5.0, -5.0, 0.0});  // unreferenced
     const EdgeTopology t = check_triangle_mesh(a.V, a.F);
     const VertexRings rings = build_vertex_rings(a.nv(), a.F);

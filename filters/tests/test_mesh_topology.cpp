@@ -98,19 +98,8 @@ TEST(VertexRingCache, SameRingsAsBuildVertexRings)
     // A grid (closed and open fans) joined at one corner to a second grid (a bowtie: a
     // non-manifold vertex), a vertex of valence 70 (a fan wider than the cache's fast path) and
     // an unreferenced vertex.
-    test::Mesh a = test::grid(6, 6);
-    const int shared = a.nv() - 1;
-    const test::Mesh b = test::grid(6, 6);
-    std::vector<int> map(b.nv());
-    for (int v = 0; v < b.nv(); ++v) {
-        if (v == 0) {
-            map[v] = shared;
-            continue;
-        }
-        map[v] = a.nv();
-        a.V.insert(a.V.end(), {b.V[3 * v] + 6, b.V[3 * v + 1] + 6, 0.0});
-    }
-    for (int x : b.F) a.F.push_back(map[x]);
+    int shared = -1;
+    test::Mesh a = test::bowtie_grids(shared);
     const int hub = a.nv();
     a.V.insert(a.V.end(), {20.0, 0.0, 0.0});
     const int n = 70;

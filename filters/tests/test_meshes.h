@@ -86,4 +86,24 @@ inline Mesh grid(int n, int m)
     return g;
 }
 
+// Two 6 x 6 grids sharing one vertex: the corner (6, 6) of the first is the corner (0, 0) of the
+// second, shifted by (6, 6) (a bowtie: a non-manifold vertex). `shared` is that vertex's index.
+inline Mesh bowtie_grids(int& shared)
+{
+    Mesh a = grid(6, 6);
+    shared = a.nv() - 1;
+    const Mesh b = grid(6, 6);
+    std::vector<int> map(b.nv());
+    for (int v = 0; v < b.nv(); ++v) {
+        if (v == 0) {
+            map[v] = shared;
+            continue;
+        }
+        map[v] = a.nv();
+        a.V.insert(a.V.end(), {b.V[3 * v] + 6, b.V[3 * v + 1] + 6, 0.0});
+    }
+    for (int x : b.F) a.F.push_back(map[x]);
+    return a;
+}
+
 }  // namespace featreg::test
