@@ -2,9 +2,14 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
+#include <iterator>
+#include <memory>
+#include <utility>
 
 #include "mesh_checks.h"
 #include "mesh_topology.h"
+#include "scratch.h"
 #include "test_meshes.h"
 
 using namespace featreg;
@@ -137,4 +142,24 @@ TEST(VertexRingCache, SameRingsAsBuildVertexRings)
     }
     EXPECT_EQ(cache.faces(hub), n);
     EXPECT_EQ(cache.faces(a.nv() - 1), 0);
+}
+
+TEST(ScratchArray, LargeArraysAreDistinctAndReusable)
+{
+    // Arrays of 4 MB and more are mappings, kept for reuse when released: every live array must
+    // be its own memory, whatever was released before. (Sizes in 8-byte elements.)
+    const size_t sizes[] = {1 << 20, 3 << 20, 1 << 19, 5 << 20, 1 << 20, 2 << 20, 7 << 20, 1 << 21};
+    for (int round = 0; round < 3; ++round) {
+        std::vector<std::pair<size_t, std::unique_ptr<ScratchArray<std::uint64_t>>>> live;
+        for (size_t k = 0; k < std::size(sizes); ++k) {
+            live.emplace_back(k, std::make_unique<ScratchArray<std::uint64_t>>(sizes[k]));
+            ScratchArray<std::uint64_t>& a = *live.back().second;
+            ASSERT_EQ(a.size(), sizes[k]);
+            for (size_t i = 0; i < a.size(); i += 509) a[i] = (static_cast<std::uint64_t>(k) << 40) | i;
+            if (k % 3 == 2) live.erase(live.begin());  // release some on the way
+        }
+        for (const auto& [k, a] : live)
+            for (size_t i = 0; i < a->size(); i += 509)
+                ASSERT_EQ((*a)[i], (static_cast<std::uint64_t>(k) << 40) | i) << "array " << k << " at " << i;
+    }
 }
