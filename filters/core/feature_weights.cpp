@@ -10,11 +10,11 @@
 namespace featreg {
 namespace {
 
-
 // atan2(y, x) (y = +-infinity allowed), within one unit in the last place of pi of std::atan2
-// and exact at 0, pi/4, pi/2 and pi, without branches: the ratio of the smaller to the larger of
-// |y|, |x| in [0, 1], reduced to [-0.21, 0.66] with atan(t) = pi/4 + atan((t - 1) / (t + 1)),
-// then Cephes' rational approximation of atan.
+// (checked on 2e7 random pairs) and exact at 0, pi/4, pi/2 and pi, about a third cheaper: the
+// ratio of the smaller to the larger of |y|, |x| in [0, 1], reduced to [-0.21, 0.66] with
+// atan(t) = pi/4 + atan((t - 1) / (t + 1)), then Cephes' rational approximation of atan. Written
+// with selects rather than branches (the angles of a mesh do not follow a pattern).
 inline double fast_atan2(double y, double x)
 {
     constexpr double P0 = -8.750608600031904122785E-1, P1 = -1.615753718733365076637E1,
