@@ -38,7 +38,7 @@ from meshlab_featreg.render import View, render_grid, render_image
 from render_stage1_gallery import CONCAVE, CONVEX, REGISTRY, REPO, load_mesh
 from render_stage2_gallery import VIEWS as STAGE2_VIEWS, WIDE_MESHES, plural, stack
 from render_stage3_gallery import (REGION, UPPER_PARTS, EdgeContour, chain_segments, cut_along,
-                                   face_edges, kept_runs, layer_contour, quantized,
+                                   face_edges, kept_runs, layer_contour, quantized, upper_faces,
                                    vertex_areas)
 
 MESHES = ("lion-head", "mannequin-devil", "man", "bunny00", "fandisk", "anchor_dense", "blade")
@@ -246,16 +246,6 @@ def _kept_curves(k: KindCurves, r: MeshCurves, faces_kept: np.ndarray | None
     return kept_runs(k.points, chains, closed, ok)
 
 
-def shown_faces(r: MeshCurves) -> np.ndarray | None:
-    """The faces shown: all, or for a tall mesh (``UPPER_PARTS``) those in its upper part."""
-    if r.name not in UPPER_PARTS:
-        return None
-    axis, fraction = UPPER_PARTS[r.name]
-    x = r.vertices[:, axis]
-    cut = x.max() - fraction * (x.max() - x.min())
-    return np.all(x[r.faces] >= cut, axis=1)
-
-
 def caption(r: MeshCurves) -> str:
     cx, cc = r.kinds[CONVEX], r.kinds[CONCAVE]
     part = f" (upper {100 * UPPER_PARTS[r.name][1]:g} %)" if r.name in UPPER_PARTS else ""
@@ -276,7 +266,7 @@ def figure(results: Sequence[MeshCurves], out: Path, size: int, columns: int = 3
     strips = [r for r in results if r.name in WIDE_MESHES]
     path = out / "stage4_curves.png"
     with tempfile.TemporaryDirectory() as tmp:
-        pictures = [curves_picture(r, VIEWS[r.name], (size, size), shown_faces(r),
+        pictures = [curves_picture(r, VIEWS[r.name], (size, size), upper_faces(r),
                                    shading=shading(r.name)) for r in squares]
         parts = [render_grid(Path(tmp) / "grid.png", pictures, columns=columns,
                              labels=[caption(r) for r in squares], font_size=18,
