@@ -18,7 +18,9 @@
 #include <optional>
 #include <string>
 
+#include "../core/components.h"
 #include "../core/mesh_checks.h"
+#include "../core/mesh_geometry.h"
 #include "stages.h"
 
 namespace featreg::all_stages {
@@ -82,6 +84,7 @@ struct Stages {
     const MeshArrays& a;
     const EdgeTopology& topo;
     const VertexGraph& graph;
+    const std::vector<double>& areas;  // vertex areas, the weights that number the regions
     const RawRegionOptions& o2;
     const SmoothRegionOptions& o3;
     const FeatureCurveOptions& o4;
@@ -125,7 +128,8 @@ KindResult run_kind(const Stages& s, const std::vector<double>& weights, const P
         selected[i] = raw.region[i] >= 0;
         r.raw_id[i] = raw.region[i];
     }
-    const std::vector<int> raw_regions = selection_regions(s.a, s.topo, selected, r.raw_regions);
+    const std::vector<int> raw_regions =
+        label_components_by_weight(s.graph.adjacency, selected, s.areas, r.raw_regions);
     r.seconds_raw = seconds_since(t0);
     if (!raw.converged)
         r.log.push_back("the level set did NOT converge in " + std::to_string(raw.iterations) +
@@ -145,7 +149,7 @@ KindResult run_kind(const Stages& s, const std::vector<double>& weights, const P
         selected[i] = smooth.region[i] >= 0;
         r.smooth_id[i] = smooth.region[i];
     }
-    const std::vector<int> regions = selection_regions(s.a, s.topo, selected, r.regions);
+    const std::vector<int> regions = label_components_by_weight(s.graph.adjacency, selected, s.areas, r.regions);
     r.seconds_smooth = seconds_since(t0);
 
     t0 = std::chrono::steady_clock::now();
@@ -281,7 +285,8 @@ FilterResult apply(MeshDocument& md, MeshModel& mm, const RichParameterList& par
     // The kinds are independent: with both, the concave one runs in a second thread (without
     // progress reports, which MeshLab only accepts from its own thread) while this thread runs the
     // convex one. Each writes only its own KindResult; the mesh is written afterwards, here.
-    const Stages stages{a, topo, graph, o2, o3, o4};
+    const std::vector<double> areas = vertex_areas(a.V, a.F);
+    const Stages stages{a, topo, graph, areas, o2, o3, o4};
     KindResult result[2];
     auto report = [cb](double from, double to) {
         return [cb, from, to](int pc, const char* what) { progress(cb, static_cast<int>(from + (to - from) * pc / 100.0), what); };

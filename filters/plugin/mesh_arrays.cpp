@@ -61,12 +61,6 @@ std::vector<int> selected_regions(const CMeshO& m, const MeshArrays& a, const Ed
     for (size_t i = 0; i < a.vertex.size(); ++i) count += selected[i] = m.vert[a.vertex[i]].IsS();
     if (count == 0)
         throw MLException(QString("No vertex is selected: ") + what_for);
-    return selection_regions(a, topo, selected, regions);
-}
-
-std::vector<int> selection_regions(const MeshArrays& a, const EdgeTopology& topo,
-                                   const std::vector<std::uint8_t>& selected, int& regions)
-{
     const VertexAdjacency adj = build_vertex_adjacency(static_cast<int>(a.vertex.size()), topo);
     return label_components_by_weight(adj, selected, vertex_areas(a.V, a.F), regions);
 }

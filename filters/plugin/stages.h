@@ -105,10 +105,6 @@ FilterResult apply(MeshDocument& md, MeshModel& mm, const RichParameterList& par
 std::vector<int> selected_regions(const CMeshO& m, const MeshArrays& a, const EdgeTopology& topo,
                                   const char* what_for, int& regions);
 
-// The same for a selection given as one flag per compact vertex (empty selection: no region).
-std::vector<int> selection_regions(const MeshArrays& a, const EdgeTopology& topo,
-                                   const std::vector<std::uint8_t>& selected, int& regions);
-
 // Selection helpers shared by the stages that output regions: vertex selection = `selected`
 // (one flag per compact vertex), faces selected when their three vertices are.
 void write_vertex_and_face_selection(CMeshO& m, const MeshArrays& a, const std::vector<std::uint8_t>& selected);
