@@ -29,6 +29,7 @@ add_library(featreg_core STATIC
   core/mesh_checks.cpp
   core/mesh_geometry.cpp
   core/components.cpp
+  core/bending_at_scale.cpp
   core/feature_weights.cpp
   core/raw_regions.cpp
   core/smooth_regions.cpp
@@ -49,6 +50,8 @@ elseif(FEATREG_TESTS)
   add_executable(featreg_core_tests
     tests/test_mesh_topology.cpp
     tests/test_feature_weights.cpp
+    tests/test_bending_at_scale.cpp
+    tests/test_fast_atan2.cpp
     tests/test_raw_regions.cpp
     tests/test_smooth_regions.cpp
     tests/test_feature_curves.cpp

@@ -56,7 +56,8 @@ CURVE_NAMES = {"convex": "ridges", "concave": "ravines"}
 #: Parameters that :func:`extract` sets itself (``feature_kind`` comes from ``kinds``).
 CONTROLLED = ("feature_kind",)
 #: Enumerated parameters and their values.
-ENUMS = {"normalization": {0: "radians (Eq. 1 as printed)", 1: "robust scale, clamped to [-1, 1]"}}
+ENUMS = {"normalization": {0: "radians (Eq. 1 as printed)", 1: "robust scale, clamped to [-1, 1]",
+                           2: "typical bending, tanh to [0, 1)"}}
 
 #: Colours of :meth:`FeatureResult.render` (as the paper's Fig. 8: red convex, blue concave).
 SURFACE = (205, 205, 210)

@@ -128,6 +128,94 @@ def grid(n: int, m: int | None = None) -> Mesh:
     return v, f.astype(np.int32)
 
 
+def torus(nu: int = 120, nv: int = 40, major: float = 1.0, minor: float = 0.35) -> Mesh:
+    """Torus around the z axis, a regular grid of nu x nv quads (two triangles each) in the
+    angles around the axis and around the tube; a smooth surface without any crease. nu = 40,
+    nv = 400 gives triangles about 10:1."""
+    u = np.linspace(0, 2 * np.pi, nu, endpoint=False)
+    w = np.linspace(0, 2 * np.pi, nv, endpoint=False)
+    U, W = np.meshgrid(u, w, indexing="ij")
+    ring = major + minor * np.cos(W)
+    v = np.column_stack([(ring * np.cos(U)).ravel(), (ring * np.sin(U)).ravel(),
+                         (minor * np.sin(W)).ravel()])
+    i, j = np.meshgrid(np.arange(nu), np.arange(nv), indexing="ij")
+    a = (i * nv + j).ravel()
+    b = (((i + 1) % nu) * nv + j).ravel()
+    c = (((i + 1) % nu) * nv + (j + 1) % nv).ravel()
+    d = (i * nv + (j + 1) % nv).ravel()
+    f = np.concatenate([np.column_stack([a, b, c]), np.column_stack([a, c, d])])
+    return v, f.astype(np.int32)
+
+
+#: Orthogonal polygons (unions of unit squares) for extruded_polygon: both convex and reflex corners.
+POLYGONS = {
+    "L": {(0, 0), (1, 0), (2, 0), (0, 1), (0, 2)},
+    "T": {(0, 2), (1, 2), (2, 2), (1, 1), (1, 0)},
+    "cross": {(1, 0), (0, 1), (1, 1), (2, 1), (1, 2)},
+    "stairs": {(0, 0), (1, 0), (2, 0), (0, 1), (1, 1), (0, 2)},
+}
+
+
+def extruded_polygon(name: str, cell: int = 1, height: int = 1) -> Mesh:
+    """The polygon POLYGONS[name] (unit squares scaled by ``cell``) extruded ``height`` cells:
+    convex creases along its top and bottom rims and convex corners, concave ones at its reflex
+    corners."""
+    squares = POLYGONS[name]
+    return voxel_surface({(x * cell + i, y * cell + j, k) for x, y in squares
+                          for i in range(cell) for j in range(cell) for k in range(height * cell)})
+
+
+def random_flips(v: np.ndarray, f: np.ndarray, fraction: float = 0.3, seed: int = 0) -> Mesh:
+    """The same surface with a share of its interior edges flipped at random (an irregular
+    triangulation of the same vertices): an edge is flipped only when both new triangles keep
+    their orientation and it does not create an existing edge. On a curved surface the flipped
+    triangles cut the chord, so this changes the surface by the sagitta of one triangle."""
+    f = np.array(f, dtype=np.int64)
+    rng = np.random.default_rng(seed)
+    edges: dict[tuple[int, int], tuple[int, int]] = {}
+    for t, tri in enumerate(f):
+        for k in range(3):
+            edges[(int(tri[k]), int(tri[(k + 1) % 3]))] = (t, k)
+    present = {tuple(sorted(e)) for e in edges}
+    keys = [e for e in edges if e[0] < e[1] and (e[1], e[0]) in edges]
+    used: set[int] = set()
+    for idx in rng.permutation(len(keys))[: int(fraction * len(keys))]:
+        a, b = keys[idx]
+        t0, k0 = edges[(a, b)]
+        t1, k1 = edges[(b, a)]
+        if t0 in used or t1 in used:
+            continue
+        c = int(f[t0][(k0 + 2) % 3])
+        d = int(f[t1][(k1 + 2) % 3])
+        if c == d or tuple(sorted((c, d))) in present:
+            continue
+        n_old = np.cross(v[b] - v[a], v[c] - v[a]) + np.cross(v[a] - v[b], v[d] - v[b])
+        n0 = np.cross(v[a] - v[c], v[d] - v[c])  # the new triangles (c, a, d) and (d, b, c)
+        n1 = np.cross(v[b] - v[d], v[c] - v[d])
+        if np.dot(n0, n_old) <= 0 or np.dot(n1, n_old) <= 0:
+            continue
+        f[t0] = (c, a, d)
+        f[t1] = (d, b, c)
+        present.discard(tuple(sorted((a, b))))
+        present.add(tuple(sorted((c, d))))
+        used.update((t0, t1))
+    return np.asarray(v, dtype=np.float64), f.astype(np.int32)
+
+
+def remeshed(v: np.ndarray, f: np.ndarray, edge_percent: float = 1.0, iterations: int = 10) -> Mesh:
+    """An isotropic remesh of (v, f) by MeshLab's own filter (pymeshlab
+    ``meshing_isotropic_explicit_remeshing``, creases of 30 degrees or more kept), with target
+    edges of ``edge_percent`` of the bounding box diagonal."""
+    import pymeshlab
+
+    ms = pymeshlab.MeshSet()
+    ms.add_mesh(pymeshlab.Mesh(np.asarray(v, dtype=np.float64), np.asarray(f, dtype=np.int32)))
+    ms.meshing_isotropic_explicit_remeshing(iterations=iterations,
+                                            targetlen=pymeshlab.PercentageValue(edge_percent))
+    m = ms.current_mesh()
+    return np.array(m.vertex_matrix(), dtype=np.float64), np.array(m.face_matrix(), dtype=np.int32)
+
+
 def write_all(folder: Path) -> list[Path]:
     """Write every sample as PLY into ``folder``; return the paths."""
     sys.path.insert(0, str(Path(__file__).resolve().parent.parent))

@@ -22,10 +22,10 @@ from meshlab_featreg.filter_scripts import SHIPPED_SCRIPTS, chain_steps  # noqa:
 
 
 def write_script(path: Path, preset: str) -> None:
-    """Apply the chain of ``preset`` to a bumpy sphere (bumps are convex regions, their feet
-    concave ones) and save the filter history as ``path``."""
+    """Apply the chain of ``preset`` to an extruded cross (convex creases on its rims, concave
+    ones at its reflex corners) and save the filter history as ``path``."""
     ms = pymeshlab.MeshSet()
-    ms.add_mesh(pymeshlab.Mesh(*synthetic.bumpy_sphere(6)))
+    ms.add_mesh(pymeshlab.Mesh(*synthetic.extruded_polygon("cross", cell=12)))
     for name, params in chain_steps(preset):
         ms.apply_filter(name, **params)
     ms.save_filter_script(str(path))

@@ -775,6 +775,9 @@ FeatureCurves compute_feature_curves(const std::vector<double>& V, const std::ve
         throw InputError("The spur width factor must be a finite number >= 0 (got " +
                          std::to_string(o.spur_width_factor) + ").");
     if (o.smoothing_iterations < 0) throw InputError("The number of smoothing iterations must be >= 0.");
+    if (!(o.min_curve_length >= 0) || !std::isfinite(o.min_curve_length))
+        throw InputError("min_curve_length: the minimum curve length must be a finite number >= 0 (got " +
+                         std::to_string(o.min_curve_length) + ").");
     if (V.size() % 3 != 0 || F.size() % 3 != 0)
         throw InputError("V and F must hold 3 numbers per vertex and per face.");
     const int nv = static_cast<int>(V.size() / 3);
@@ -1070,8 +1073,71 @@ FeatureCurves compute_feature_curves(const std::vector<double>& V, const std::ve
     out.curves.reserve(raw.size());
     for (int id : order) out.curves.push_back(std::move(raw[id].curve));
     for (int v = 0; v < m; ++v) out.skeleton[g.global[v]] = alive[v];
+    drop_short_curves(out, o.min_curve_length * L);
     report(progress, 100, "Feature curves: done");
     return out;
+}
+
+void drop_short_curves(FeatureCurves& out, double min_length)
+{
+    const int nc = static_cast<int>(out.curves.size());
+    if (nc == 0 || !(min_length > 0)) return;
+    // Groups: curves that share a junction, by union-find over the junction ids.
+    std::vector<int> parent(nc);
+    std::iota(parent.begin(), parent.end(), 0);
+    auto find = [&](int x) {
+        while (parent[x] != x) x = parent[x] = parent[parent[x]];
+        return x;
+    };
+    std::vector<int> first_at(out.junctions, -1);
+    std::vector<double> length(nc, 0.0);
+    for (int c = 0; c < nc; ++c) {
+        const FeatureCurve& fc = out.curves[c];
+        const size_t n = fc.points.size() / 3;
+        for (size_t i = 0; i + 1 < n + (fc.closed && n > 2 ? 1 : 0); ++i) {
+            const size_t j = (i + 1) % n;
+            const P3 a{fc.points[3 * i], fc.points[3 * i + 1], fc.points[3 * i + 2]};
+            const P3 b{fc.points[3 * j], fc.points[3 * j + 1], fc.points[3 * j + 2]};
+            length[c] += norm(b - a);
+        }
+        for (int j : {fc.start_junction, fc.end_junction}) {
+            if (j < 0) continue;
+            if (first_at[j] < 0) first_at[j] = c;
+            else parent[find(c)] = find(first_at[j]);
+        }
+    }
+    std::vector<double> group(nc, 0.0);
+    for (int c = 0; c < nc; ++c) group[find(c)] += length[c];
+    bool any = false;
+    for (int c = 0; c < nc; ++c) any = any || group[find(c)] < min_length;
+    if (!any) return;
+    std::vector<int> new_id(nc, -1), new_junction(out.junctions, -1);
+    std::vector<FeatureCurve> kept;
+    int junctions = 0;
+    double total = 0;
+    for (int c = 0; c < nc; ++c) {
+        if (group[find(c)] < min_length) {
+            ++out.dropped_curves;
+            continue;
+        }
+        new_id[c] = static_cast<int>(kept.size());
+        FeatureCurve& fc = out.curves[c];
+        for (int* j : {&fc.start_junction, &fc.end_junction}) {
+            if (*j < 0) continue;
+            if (new_junction[*j] < 0) new_junction[*j] = junctions++;
+            *j = new_junction[*j];
+        }
+        total += length[c];
+        kept.push_back(std::move(fc));
+    }
+    for (size_t v = 0; v < out.curve.size(); ++v) {
+        if (out.curve[v] < 0) continue;
+        out.curve[v] = new_id[out.curve[v]];
+        if (out.curve[v] < 0) out.skeleton[v] = 0;
+    }
+    out.curves = std::move(kept);
+    out.junctions = junctions;
+    out.total_length = total;
 }
 
 }  // namespace featreg

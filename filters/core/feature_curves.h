@@ -66,6 +66,10 @@
 //    two curves merge, and a branch that becomes a spur is judged by its new length; rounds repeat
 //    until no spur is removed. When every branch of a junction is a short spur (the whole component
 //    is a small star), the two longest stay, so a component never disappears.
+//  - Short curves: a group of curves joined at junctions (an isolated curve, or a small web) whose
+//    smoothed length is below min_curve_length mean edge lengths is dropped at the end, with its
+//    skeleton vertices (default 5: on scans, the regions of noise that survive stages 2 and 3 are
+//    a few vertices wide and give curves of one to four edges, which no user draws).
 //  - Smoothing: each curve's points start at their skeleton vertices; end points, junction points
 //    (and the first point of a loop through a junction) and points at non-manifold vertices stay
 //    put; each other point moves within the star of its skeleton vertex (the union of its incident
@@ -100,10 +104,12 @@ struct FeatureCurveOptions {
     double omega = 0.9;            // weight of u0 against u1 in Eq. 20 (paper: 0.9), in [0, 1]
     double min_spur_length = 3.0;  // spurs that stick out less than this are removed, in mean edge
                                    // lengths (>= 0); see spur_width_factor
-    double spur_width_factor = 1.0;  // >= 0; a spur sticks out by its length minus this factor times
+    double spur_width_factor = 2.0;  // >= 0; a spur sticks out by its length minus this factor times
                                      // u1(junction) - u1(end point), the part of it inside the region's
                                      // width at the junction (0: a spur is judged by its length alone)
     int smoothing_iterations = 30;  // cap on the sweeps of the smoothing (0: no smoothing)
+    double min_curve_length = 5.0;  // a group of curves joined at junctions, shorter in all than
+                                    // this many mean edge lengths, is dropped (>= 0; 0 keeps all)
 };
 
 // One feature curve.
@@ -128,7 +134,14 @@ struct FeatureCurves {
     double total_length = 0;              // sum of the smoothed curve lengths, in the units of V
     int pruned_spurs = 0;                 // spurs removed
     int pruning_rounds = 0;               // rounds of spur removal that removed something
+    int dropped_curves = 0;               // curves of the groups shorter than min_curve_length
 };
+
+// Drops every group of curves (curves joined at junctions) whose total length is below
+// `min_length` (in the units of V): their curves, junctions and skeleton vertices go, the other
+// curves and junctions are renumbered in their order, and total_length and dropped_curves are
+// updated. This is the last step of compute_feature_curves (its min_curve_length).
+void drop_short_curves(FeatureCurves& curves, double min_length);
 
 // Feature curves of the regions given as one label per vertex (-1 outside; labels in [0, nv)),
 // with u0 the feature weight of each vertex (only the regions' values are used). `topo` is the

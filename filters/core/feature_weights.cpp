@@ -2,45 +2,17 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <limits>
+#include <thread>
 
+#include "bending_at_scale.h"
+#include "fast_atan2.h"
 #include "mesh_checks.h"
 #include "vec3.h"
 
 namespace featreg {
 namespace {
-
-// atan2(y, x) (y = +-infinity allowed), within one unit in the last place of pi of std::atan2
-// (checked on 2e7 random pairs) and exact at 0, pi/4, pi/2 and pi, about a third cheaper: the
-// ratio of the smaller to the larger of |y|, |x| in [0, 1], reduced to [-0.21, 0.66] with
-// atan(t) = pi/4 + atan((t - 1) / (t + 1)), then Cephes' rational approximation of atan. Written
-// with selects rather than branches (the angles of a mesh do not follow a pattern).
-inline double fast_atan2(double y, double x)
-{
-    constexpr double P0 = -8.750608600031904122785E-1, P1 = -1.615753718733365076637E1,
-                     P2 = -7.500855792314704667340E1, P3 = -1.228866684490136173410E2,
-                     P4 = -6.485021904942025371773E1;
-    constexpr double Q0 = 2.485846490142306297962E1, Q1 = 1.650270098316988542046E2,
-                     Q2 = 4.328810604912902668951E2, Q3 = 4.853903996359136964868E2,
-                     Q4 = 1.945506571482613964425E2;
-    constexpr double kPi = 3.14159265358979323846, kPi2 = 1.57079632679489661923, kPi4 = 0.785398163397448309616;
-    constexpr double kMoreBits = 6.123233995736765886130E-17;  // pi/2 - double(pi/2)
-    const double ay = std::fabs(y), ax = std::fabs(x);
-    const bool swap = ay > ax;
-    const double num = swap ? ax : ay, den = swap ? ay : ax;
-    const double q = num / den;
-    const double t = den > 0 ? q : 0.0;
-    const bool big = t > 0.66;
-    const double reduced = (t - 1.0) / (t + 1.0);
-    const double u = big ? reduced : t;
-    const double z = u * u;
-    const double p = (((P0 * z + P1) * z + P2) * z + P3) * z + P4;
-    const double d = ((((z + Q0) * z + Q1) * z + Q2) * z + Q3) * z + Q4;
-    const double r = (big ? kPi4 : 0.0) + ((u * (z * p / d) + u) + (big ? 0.5 * kMoreBits : 0.0));
-    const double quadrant = swap ? kPi2 - r : r;
-    const double half = x < 0 ? kPi - quadrant : quadrant;
-    return y < 0 ? -half : half;
-}
 
 // The hinge angle of the interior edge a -> b between the faces (a, b, c0) and (b, a, c1) as
 // atan2(sin, cos) of the angle between the face normals: `sin` is |n0 x n1|, negative when the
@@ -97,13 +69,12 @@ std::vector<double> hinge_angles(const std::vector<double>& V, const std::vector
     return d;
 }
 
-FeatureWeights compute_feature_weights(const std::vector<double>& V, const std::vector<int>& F,
-                                       const FeatureWeightsOptions& options)
+namespace {
+
+// Eq. 1: the largest and minus the smallest hinge angle at each vertex (-infinity for a vertex
+// without interior edge), checking the edges on the way.
+void eq1_weights(const std::vector<double>& V, const std::vector<int>& F, FeatureWeights& w, EdgeCheck& check)
 {
-    if (!(options.percentile > 0.0 && options.percentile <= 100.0))
-        throw InputError("The percentile of the robust scale must be in (0, 100]; got " +
-                         std::to_string(options.percentile) + ".");
-    check_vertices_and_faces(V, F);
     const int nv = static_cast<int>(V.size() / 3);
     const double lowest = -std::numeric_limits<double>::infinity();
 
@@ -115,7 +86,6 @@ FeatureWeights compute_feature_weights(const std::vector<double>& V, const std::
     // ahead can be prefetched while one is computed (the larger and the opposite vertices of
     // consecutive edges are scattered in memory).
     std::vector<double> best(2 * static_cast<size_t>(nv), lowest);
-    EdgeCheck check;
     constexpr int kBatch = 256, kAhead = 8;
     int quad[4 * (kBatch + kAhead)] = {};  // a, b, c0, c1 per edge; zeros past the end
     int pending = 0;
@@ -149,11 +119,6 @@ FeatureWeights compute_feature_weights(const std::vector<double>& V, const std::
         if (++pending == kBatch) flush();
     });
     flush();
-    check_edges(V, check);
-
-    FeatureWeights w;
-    w.interior_edges = static_cast<int>(check.interior);
-    w.border_edges = static_cast<int>(check.border);
     w.convex.resize(nv);
     w.concave.resize(nv);
     for (int v = 0; v < nv; ++v) {  // d = 2 atan(tan(d / 2))
@@ -161,6 +126,65 @@ FeatureWeights compute_feature_weights(const std::vector<double>& V, const std::
         w.convex[v] = any ? 2.0 * fast_atan2(best[2 * v], 1.0) : lowest;
         w.concave[v] = any ? 2.0 * fast_atan2(best[2 * v + 1], 1.0) : lowest;
     }
+}
+
+// The bending at scale (bending_at_scale.h) split into its convex and concave parts, checking
+// the edges on the way; -infinity for a vertex without interior edge, as in eq1_weights, so that
+// it is counted alike (its weight is then the bending around it, not 0). Throws InputError for a
+// mesh that check_edges refuses.
+void bending_weights(const std::vector<double>& V, const std::vector<int>& F, const FeatureWeightsOptions& opt,
+                     FeatureWeights& w, EdgeCheck& check)
+{
+    const int nv = static_cast<int>(V.size() / 3);
+    std::vector<int> order;  // the renumbering of bending_at_scale, sorted while the edges are read
+    std::thread sorter([&]() { order = morton_order(V); });
+    std::vector<int> edges;
+    std::vector<double> measure(nv, 0.0);
+    std::vector<std::uint8_t> hinge(nv, 0);
+    edges.reserve(3 * F.size() / 2 + 64);
+    double length = 0;
+    long count = 0;
+    const double* Vp = V.data();
+    for_each_edge(nv, F, [&](const EdgeRecord& e) {
+        check.add(e);
+        if (e.count > 2) return;  // refused by check_edges below
+        edges.push_back(e.a);
+        edges.push_back(e.b);
+        const double len = norm(at(Vp, e.b) - at(Vp, e.a));
+        length += len;
+        ++count;
+        if (e.count != 2 || e.flipped) return;
+        const double half = 0.5 * len * hinge_angle(Vp, e.a, e.b, e.opposite[0], e.opposite[1]);
+        measure[e.a] += half;
+        measure[e.b] += half;
+        hinge[e.a] = hinge[e.b] = 1;
+    });
+    sorter.join();
+    check_edges(V, check);  // before the search, which assumes a valid mesh
+    w.radius = opt.scale * length / static_cast<double>(count);
+    const std::vector<double> b = bending_at_scale(V, edges, measure, w.radius, opt.threads, std::move(order));
+    const double lowest = -std::numeric_limits<double>::infinity();
+    w.convex.resize(nv);
+    w.concave.resize(nv);
+    for (int v = 0; v < nv; ++v) {
+        w.convex[v] = hinge[v] ? std::max(b[v], 0.0) : lowest;
+        w.concave[v] = hinge[v] ? std::max(-b[v], 0.0) : lowest;
+    }
+}
+
+// Nearest-rank percentile p in (0, 100] of x (reordered): invariant under vertex reordering.
+double percentile_of(std::vector<double>& x, double p)
+{
+    const size_t k = std::min(x.size() - 1, static_cast<size_t>(std::ceil(p / 100.0 * x.size())) - 1);
+    std::nth_element(x.begin(), x.begin() + static_cast<long>(k), x.end());
+    return x[k];
+}
+
+// Vertices without hinge get 0; then the normalisation of the options (see the header).
+void normalize(const FeatureWeightsOptions& options, FeatureWeights& w)
+{
+    const int nv = static_cast<int>(w.convex.size());
+    const double lowest = -std::numeric_limits<double>::infinity();
     std::vector<double> mag;  // max(|convex|, |concave|) of the vertices that have a hinge angle
     mag.reserve(nv);
     for (int v = 0; v < nv; ++v) {
@@ -171,20 +195,55 @@ FeatureWeights compute_feature_weights(const std::vector<double>& V, const std::
             mag.push_back(std::max(std::abs(w.convex[v]), std::abs(w.concave[v])));
         }
     }
-
-    if (options.normalization == WeightNormalization::RobustScale && !mag.empty()) {
-        // Nearest-rank percentile: invariant under vertex reordering.
-        const size_t k = std::min(mag.size() - 1,
-                                  static_cast<size_t>(std::ceil(options.percentile / 100.0 * mag.size())) - 1);
-        std::nth_element(mag.begin(), mag.begin() + static_cast<long>(k), mag.end());
-        const double s = mag[k];
+    if (options.normalization == WeightNormalization::Radians || mag.empty()) return;
+    double s = 0;
+    if (options.normalization == WeightNormalization::RobustScale) {
+        s = percentile_of(mag, options.percentile);
         // A flat mesh (every hinge angle 0) has no feature scale: keep radians (all zeros anyway).
-        w.scale = s > 0 ? s : 1.0;
+        if (!(s > 0)) s = 1.0;
+    } else {
+        s = std::clamp(kTypicalFactor * percentile_of(mag, 50.0), kMinimumUnit, kMaximumUnit);
+    }
+    w.scale = s;
+    if (options.normalization == WeightNormalization::RobustScale) {
         for (int v = 0; v < nv; ++v) {
-            w.convex[v] = std::clamp(w.convex[v] / w.scale, -1.0, 1.0);
-            w.concave[v] = std::clamp(w.concave[v] / w.scale, -1.0, 1.0);
+            w.convex[v] = std::clamp(w.convex[v] / s, -1.0, 1.0);
+            w.concave[v] = std::clamp(w.concave[v] / s, -1.0, 1.0);
+        }
+    } else {
+        // tanh rather than a clamp: a clamp makes the weight flat across the middle of a strong
+        // crease, where stage 4 needs its crest to follow.
+        for (int v = 0; v < nv; ++v) {
+            w.convex[v] = std::tanh(w.convex[v] / s);
+            w.concave[v] = std::tanh(w.concave[v] / s);
         }
     }
+}
+
+}  // namespace
+
+FeatureWeights compute_feature_weights(const std::vector<double>& V, const std::vector<int>& F,
+                                       const FeatureWeightsOptions& options)
+{
+    if (!(options.percentile > 0.0 && options.percentile <= 100.0))
+        throw InputError("percentile: the percentile of the robust scale must be in (0, 100]; got " +
+                         std::to_string(options.percentile) + ".");
+    if (!(options.scale >= 0.0 && options.scale <= kMaximumScale))
+        throw InputError("scale: the scale must be 0 (Eq. 1, one edge) or a radius of up to " +
+                         std::to_string(static_cast<int>(kMaximumScale)) + " mean edge lengths; got " +
+                         std::to_string(options.scale) + ".");
+    check_vertices_and_faces(V, F);
+    FeatureWeights w;
+    EdgeCheck check;
+    if (options.scale > 0) {
+        bending_weights(V, F, options, w, check);
+    } else {
+        eq1_weights(V, F, w, check);
+        check_edges(V, check);
+    }
+    w.interior_edges = static_cast<int>(check.interior);
+    w.border_edges = static_cast<int>(check.border);
+    normalize(options, w);
     return w;
 }
 

@@ -1,9 +1,19 @@
-// Stage 1: feature weights from hinge angles (paper §4.1, Eq. 1).
+// Stage 1: feature weights from hinge angles (paper §4.1, Eq. 1), at a geometric scale.
 //
 //   d(e)       signed hinge angle of an interior edge e: the angle between the normals of its two
 //              faces, in [-pi, pi], positive where the edge is convex, negative where concave;
-//   convex(v)  = max_{e incident to v} d(e)           (Eq. 1, first case);
-//   concave(v) = -min_{e incident to v} d(e)          (Eq. 1, second case, negated).
+//   scale 0:   convex(v)  = max_{e incident to v} d(e)    (Eq. 1, first case, exactly as printed);
+//              concave(v) = -min_{e incident to v} d(e)   (Eq. 1, second case, negated);
+//   scale s>0: b(v) = the signed bending across the ball of radius r = s mean edge lengths around
+//              v (bending_at_scale.h: the hinge angles integrated along the edges with a smooth
+//              kernel, divided by the kernel's diameter, so that a crease through v gives its
+//              full angle); convex(v) = max(b(v), 0), concave(v) = max(-b(v), 0).
+//
+// Deviation from the paper: Eq. 1 reads one edge, so on a scan its weights are the noise (a normal
+// displacement of 0.1 edge lengths already gives hinge angles of 0.3 rad) and they follow the
+// triangulation (long thin triangles have large hinge angles on a smooth surface). The default is
+// the bending at scale 3 (docs/robust_weights.md measures the choice), where noise averages out
+// and a crease keeps its angle. Scale 0 is Eq. 1.
 //
 // Deviations and decisions (README, "Design decisions"):
 //  - The concave weight is negated (DESIGN.md point 5) so that for both kinds a larger weight
@@ -14,9 +24,17 @@
 //    check_triangle_mesh.
 //  - Normalisation (DESIGN.md point 6): Eq. 1 gives radians, and a hinge angle shrinks with the
 //    edge length (about curvature x edge length), so a fixed T in radians means different things
-//    on a coarse and a dense mesh. The default divides both kinds by one robust scale, the given
+//    on a coarse and a dense mesh. RobustScale divides both kinds by one robust scale, the given
 //    percentile of the per-vertex values max(|convex|, |concave|), and clamps to [-1, 1]; the
-//    paper's T = 0.4 is then a fraction of the mesh's strong features. Radians remain available.
+//    paper's T = 0.4 is then a fraction of the mesh's strong features, but the top few percent of
+//    any surface, a smooth torus included, become features. The default, TypicalBending, maps the
+//    bending b to tanh(b / U) with the unit U = kTypicalFactor x the median of
+//    max(|convex|, |concave|), kept within [kMinimumUnit, kMaximumUnit] radians: a feature is
+//    bending well above the mesh's typical bending (a torus, bent alike everywhere, has none), on
+//    a mostly flat part (median about 0, or the noise) above an absolute angle, and on a small
+//    part whose creases are everywhere (median inflated by them) still a strong crease. T = 0.4
+//    then asks for b > atanh(0.4) U: 39 to 58 degrees of bending across the ball. tanh instead of
+//    a clamp keeps the crest of a strong crease, which stage 4 follows. Radians remain available.
 #pragma once
 
 #include <vector>
@@ -26,19 +44,31 @@
 namespace featreg {
 
 enum class WeightNormalization {
-    Radians = 0,      // Eq. 1 as printed
-    RobustScale = 1,  // divided by a percentile of max(|convex|, |concave|), clamped to [-1, 1]
+    Radians = 0,         // Eq. 1 as printed (or the bending at scale, in radians)
+    RobustScale = 1,     // divided by a percentile of max(|convex|, |concave|), clamped to [-1, 1]
+    TypicalBending = 2,  // tanh(b / U), U = kTypicalFactor x median within [kMinimumUnit, kMaximumUnit]
 };
 
+// TypicalBending: the unit U is kTypicalFactor times the median bending of the mesh, kept within
+// [kMinimumUnit, kMaximumUnit] radians (docs/robust_weights.md shows how they were chosen).
+constexpr double kTypicalFactor = 4.0;
+constexpr double kMinimumUnit = 1.6;
+constexpr double kMaximumUnit = 2.4;
+// The largest scale accepted, in mean edge lengths (the ball then holds about 2,000 vertices).
+constexpr double kMaximumScale = 25.0;
+
 struct FeatureWeightsOptions {
-    WeightNormalization normalization = WeightNormalization::RobustScale;
+    WeightNormalization normalization = WeightNormalization::TypicalBending;
     double percentile = 95.0;  // in (0, 100], used by RobustScale
+    double scale = 2.5;        // ball radius in mean edge lengths; 0 = Eq. 1 (one edge)
+    int threads = 2;           // for the bending at scale
 };
 
 struct FeatureWeights {
     std::vector<double> convex;   // per vertex
     std::vector<double> concave;  // per vertex
-    double scale = 1.0;           // weights = radians / scale (then clamped for RobustScale)
+    double scale = 1.0;           // weights = radians / scale (then clamped unless Radians)
+    double radius = 0.0;          // the ball radius of the bending at scale (0: Eq. 1)
     int interior_edges = 0;
     int border_edges = 0;
     int vertices_without_hinge = 0;  // vertices with no interior edge (weight 0)
@@ -51,7 +81,9 @@ std::vector<double> hinge_angles(const std::vector<double>& V, const std::vector
 
 // Per-vertex convex and concave feature weights (Eq. 1 with the decisions above) of the mesh
 // (V, F). Checks the mesh as check_triangle_mesh does and throws InputError for the same bad
-// meshes, and for a percentile outside (0, 100]. One pass over the edges, no stored topology.
+// meshes, for a percentile outside (0, 100] and for a scale outside [0, kMaximumScale]. At scale 0,
+// one pass over the edges and no stored topology; at scale s, that pass stores the edges and
+// bending_at_scale runs on them.
 FeatureWeights compute_feature_weights(const std::vector<double>& V, const std::vector<int>& F,
                                        const FeatureWeightsOptions& options);
 

@@ -26,6 +26,9 @@ void check_options(const RawRegionOptions& o, size_t nv, const std::vector<doubl
     if (o.max_iterations < 1) bad("The iteration cap must be at least 1 (got " + std::to_string(o.max_iterations) + ").");
     if (!(o.min_region_area >= 0 && o.min_region_area <= 1) || !(o.max_hole_area >= 0 && o.max_hole_area <= 1))
         bad("The minimum region and maximum hole sizes must be fractions of the mesh area in [0, 1].");
+    if (o.min_region_vertices < 0)
+        bad("min_region_vertices: the minimum region size must be >= 0 vertices (got " +
+            std::to_string(o.min_region_vertices) + ").");
     if (u0.size() != nv) bad("There must be one weight per vertex.");
     size_t nonfinite = 0;
     for (double x : u0) nonfinite += !std::isfinite(x);
@@ -78,22 +81,18 @@ double raw_region_energy(const std::vector<double>& u0, const std::vector<double
     return e;
 }
 
-RawRegions compute_raw_regions(const std::vector<double>& V, const std::vector<int>& F, const VertexGraph& graph,
-                               const std::vector<double>& u0, const RawRegionOptions& o, const Progress& progress)
+void evolve_level_set(const std::vector<double>& u0, const std::vector<double>& area, const RawRegionOptions& o,
+                       RawRegions& r, std::vector<std::uint8_t>& inside, const Progress& progress)
 {
-    const size_t nv = V.size() / 3;
-    check_options(o, nv, u0);
-    const std::vector<double> area = vertex_areas(V, F);
+    const size_t nv = u0.size();
     double total_au = 0, total_a = 0;
     for (size_t v = 0; v < nv; ++v) {
         total_au += area[v] * u0[v];
         total_a += area[v];
     }
-
-    RawRegions r;
     // Level set: phi_0 = u0 - T. Only the candidates (u0 > T) evolve; the others stay outside.
     r.phi.resize(nv);
-    std::vector<std::uint8_t> inside(nv, 0);
+    inside.assign(nv, 0);
     std::vector<int> cand;
     for (size_t v = 0; v < nv; ++v) {
         r.phi[v] = u0[v] - o.T;
@@ -225,25 +224,37 @@ RawRegions compute_raw_regions(const std::vector<double>& V, const std::vector<i
     r.c1 = m.c1;
     r.c2 = m.c2;
 
-    // Noise removal: drop small regions, then fill small holes enclosed by a single region.
-    report(progress, 85, "Raw regions: removing small regions and holes");
+}
+
+void remove_noise(const VertexGraph& graph, const std::vector<double>& area, std::vector<std::uint8_t>& inside,
+                  const RawRegionOptions& o, RawRegions& r)
+{
+    const size_t nv = inside.size();
+    double total_a = 0;
+    for (size_t v = 0; v < nv; ++v) total_a += area[v];
     const VertexAdjacency& adj = graph.adjacency;
     const std::vector<std::uint8_t>& border = graph.border;
 
     int count = 0;
     std::vector<int> label = label_components(adj, inside, count);
     std::vector<double> comp_area(count, 0.0);
+    std::vector<int> comp_size(count, 0);
     for (size_t v = 0; v < nv; ++v)
-        if (label[v] >= 0) comp_area[label[v]] += area[v];
+        if (label[v] >= 0) comp_area[label[v]] += area[v], ++comp_size[label[v]];
+    std::vector<std::uint8_t> small(count, 0);
+    for (int c = 0; c < count; ++c) {
+        small[c] = comp_area[c] < o.min_region_area * total_a || comp_size[c] < o.min_region_vertices;
+        r.removed_regions += small[c];
+    }
     for (size_t v = 0; v < nv; ++v)
-        if (label[v] >= 0 && comp_area[label[v]] < o.min_region_area * total_a) {
+        if (label[v] >= 0 && small[label[v]]) {
             inside[v] = 0;
             label[v] = -1;
         }
-    for (double a : comp_area) r.removed_regions += a < o.min_region_area * total_a;
 
     // Holes: the components of the outside that touch exactly one region, do not reach the mesh
-    // border and have less than max_hole_area of the area. Only components next to a region can
+    // border and have less than max_hole_area of the area or fewer than min_region_vertices
+    // vertices. Only components next to a region can
     // qualify, so each is flooded from the region's rim, and a flood stops as soon as its
     // component cannot qualify (the background component is never walked whole). Those vertices
     // are marked rejected, and a later flood that meets one is rejected too (same component).
@@ -262,7 +273,9 @@ RawRegions compute_raw_regions(const std::vector<double>& V, const std::vector<i
         for (size_t head = 0; head < flood.size() && !reject; ++head) {
             const int v = flood[head];
             partial += area[v];
-            reject = border[v] || partial > hole_limit * (1 + 1e-9);  // the exact sum is larger still
+            // (1 + 1e-9): the exact sum is larger still
+            reject = border[v] || (partial > hole_limit * (1 + 1e-9) &&
+                                   static_cast<int>(flood.size()) >= o.min_region_vertices);
             for (int k = adj.offsets[v]; k < adj.offsets[v + 1] && !reject; ++k) {
                 const int w = adj.adj[k];
                 if (label[w] >= 0) {
@@ -284,7 +297,7 @@ RawRegions compute_raw_regions(const std::vector<double>& V, const std::vector<i
         std::sort(flood.begin(), flood.end());
         double hole_area = 0;
         for (int v : flood) hole_area += area[v];
-        if (!(hole_area < hole_limit)) return;
+        if (!(hole_area < hole_limit) && static_cast<int>(flood.size()) >= o.min_region_vertices) return;
         for (int v : flood) fill.push_back(v), fill_label.push_back(around);
         ++r.filled_holes;
     };
@@ -302,6 +315,18 @@ RawRegions compute_raw_regions(const std::vector<double>& V, const std::vector<i
     number_components_by_weight(label, area, regions);
     r.region = std::move(label);
     r.regions = regions;
+}
+
+RawRegions compute_raw_regions(const std::vector<double>& V, const std::vector<int>& F, const VertexGraph& graph,
+                               const std::vector<double>& u0, const RawRegionOptions& o, const Progress& progress)
+{
+    check_options(o, V.size() / 3, u0);
+    const std::vector<double> area = vertex_areas(V, F);
+    RawRegions r;
+    std::vector<std::uint8_t> inside;
+    evolve_level_set(u0, area, o, r, inside, progress);
+    report(progress, 85, "Raw regions: removing small regions and holes");
+    remove_noise(graph, area, inside, o, r);
     report(progress, 100, "Raw regions: done");
     return r;
 }

@@ -45,6 +45,9 @@ struct RawRegionOptions {
     int max_iterations = 10000;  // time steps of Eq. 12 (quiet phases are skipped, see the .cpp)
     double min_region_area = 3e-4;  // regions smaller than this fraction of the mesh area are dropped
     double max_hole_area = 5e-4;    // holes smaller than this fraction of the mesh area are filled
+    int min_region_vertices = 10;   // and regions with fewer vertices are dropped, holes with fewer
+                                    // vertices filled, whatever their area (an absolute floor: on a
+                                    // dense scan 0.03% of the area is a few vertices of noise)
 };
 
 struct RawRegions {
@@ -66,6 +69,21 @@ struct RawRegions {
 // (an empty side contributes nothing).
 double raw_region_energy(const std::vector<double>& u0, const std::vector<double>& area,
                          const std::vector<std::uint8_t>& inside, const RawRegionOptions& options);
+
+// The level-set part of compute_raw_regions (Eq. 9-12, with the decisions above): fills phi,
+// iterations, converged, c1, c2, the energies and candidates of `r`, and `inside` (one flag per
+// vertex, phi > 0). `area` holds the vertex areas. Options are not checked.
+void evolve_level_set(const std::vector<double>& u0, const std::vector<double>& area, const RawRegionOptions& options,
+                      RawRegions& r, std::vector<std::uint8_t>& inside, const Progress& progress = {});
+
+// The noise removal of compute_raw_regions: drops the components of `inside` (connected in
+// graph's adjacency) that are smaller than min_region_area of the total area or have fewer than
+// min_region_vertices vertices, then fills the holes (components of the outside that touch one
+// region and not the mesh border) below max_hole_area of the area or below min_region_vertices
+// vertices. Fills region (numbered by decreasing area), regions, removed_regions and filled_holes
+// of `r`, and updates `inside`.
+void remove_noise(const VertexGraph& graph, const std::vector<double>& area, std::vector<std::uint8_t>& inside,
+                  const RawRegionOptions& options, RawRegions& r);
 
 // Raw feature regions of the mesh (V, F) with vertex graph `graph` (from
 // check_triangle_mesh_graph) for the per-vertex weights u0. Throws InputError for invalid

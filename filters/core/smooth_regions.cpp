@@ -28,6 +28,8 @@ namespace {
 // region's vertices change; 8 smooths more (a disc with stronger noise also drops 7-8x) but
 // reshapes thin regions: 25-30% of their vertices change and V-shaped regions become blobs.
 constexpr double kAreaUnit = 4.0;
+// No region is left with less than this share of its raw area (see label / region_area below).
+constexpr double kMinKeptArea = 0.75;
 
 
 // ---- The box-constrained quadratic programme of one loop ----------------------------------------
@@ -933,6 +935,13 @@ SmoothRegions compute_smooth_regions(const std::vector<double>& V, const std::ve
     // The region of each inside vertex: a vertex that joins takes the region of its inside
     // neighbours (one run of them, so one region: moves never merge regions).
     std::vector<int> label(raw_region);
+    // The area of each region, raw and now: a removal that would leave a region less than
+    // kMinKeptArea of its raw area is refused (thin regions would otherwise be eaten: J favours
+    // short boundaries, and a band two vertices wide is mostly boundary).
+    std::vector<double> raw_area(std::max(regions, 0), 0.0);
+    for (int v = 0; v < nv; ++v)
+        if (label[v] >= 0 && label[v] < regions) raw_area[label[v]] += area[v];
+    std::vector<double> region_area(raw_area);
     std::vector<int> dirty, next_dirty, moved;
     std::vector<std::uint8_t> queued(nv, 0);
     auto mark = [&](int v) {
@@ -956,6 +965,9 @@ SmoothRegions compute_smooth_regions(const std::vector<double>& V, const std::ve
     auto try_move = [&](int v) {
         const VertexRingCache::Ring r = rings.get(v);
         if (!simple(r) || (inside[v] && strip_end(v))) return false;
+        if (inside[v] && label[v] >= 0 && label[v] < regions &&
+            region_area[label[v]] - area[v] < kMinKeptArea * raw_area[label[v]])
+            return false;
         const int d = r.size;
         const bool was = inside[v], now = !was;
         auto other = [&](int k) { return inside[r.ring[k]] != was; };
@@ -1120,7 +1132,9 @@ SmoothRegions compute_smooth_regions(const std::vector<double>& V, const std::ve
         if (now) {
             for (int k = 0; k < d; ++k)
                 if (inside[r.ring[k]]) label[v] = label[r.ring[k]];
+            if (label[v] >= 0 && label[v] < regions) region_area[label[v]] += area[v];
         } else {
+            if (label[v] >= 0 && label[v] < regions) region_area[label[v]] -= area[v];
             label[v] = -1;
         }
         for (int i : after.items) {

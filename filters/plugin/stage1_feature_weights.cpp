@@ -18,6 +18,10 @@ QString info()
            "(<b>concave</b> weight), so that for both kinds a larger weight means a stronger feature. "
            "The hinge angle of an edge is the angle between the normals of its two faces, positive "
            "on convex edges. Border edges have no hinge angle; a vertex without any interior edge gets 0."
+           "<br>With a <b>scale</b> above 0 (the default), the weight is the signed bending of the surface "
+           "across a ball of that many mean edge lengths around the vertex (the hinge angles integrated "
+           "along the edges with a smooth kernel): a crease keeps its full angle, while the noise of a scan "
+           "and the shape of its triangles average out. Scale 0 is Eq. 1 as printed."
            "<br>Writes: vertex <b>quality</b> = the chosen kind's weight (input of the next stage); "
            "custom vertex attributes <i>featreg_convex_weight</i> and <i>featreg_concave_weight</i> "
            "with both kinds. Returns min, max and mean weight.<br>The mesh must be a manifold, "
@@ -31,16 +35,33 @@ RichParameterList parameters()
     p.addParam(RichEnum("feature_kind", 0, {"Convex (ridges)", "Concave (ravines)"}, "Feature kind",
                         "Which weight goes to vertex quality: convex = largest hinge angle at the "
                         "vertex, concave = minus the smallest. Both are always stored as attributes."));
-    p.addParam(RichEnum("normalization", 1,
-                        {"Radians (Eq. 1 as printed)", "Robust scale, clamped to [-1, 1]"},
+    const FeatureWeightsOptions defaults;
+    p.addParam(RichEnum("normalization", static_cast<int>(defaults.normalization),
+                        {"Radians (Eq. 1 as printed)", "Robust scale, clamped to [-1, 1]",
+                         "Typical bending, tanh to [0, 1)"},
                         "Normalization",
-                        "Radians: the hinge angles themselves. Robust scale (default): both kinds "
-                        "divided by one scale, the chosen percentile of max(|convex|, |concave|) over "
-                        "the vertices, then clamped to [-1, 1], so that the paper's thresholds "
-                        "(T = 0.4) mean the same on coarse and dense meshes."));
+                        QString("Radians: the angles themselves. Robust scale: both kinds divided by the "
+                                "chosen percentile of max(|convex|, |concave|) over the vertices (the top "
+                                "few percent of any surface reach 1), clamped to [-1, 1]. Typical bending "
+                                "(default): tanh(weight / U), with U = %1 times the median of "
+                                "max(|convex|, |concave|), kept within [%2, %3] rad, so that a surface "
+                                "bent alike everywhere (a torus) has no feature and the paper's thresholds "
+                                "(T = 0.4) mean the same on coarse and dense meshes.")
+                            .arg(kTypicalFactor)
+                            .arg(kMinimumUnit)
+                            .arg(kMaximumUnit)));
     p.addParam(RichFloat("percentile", 95.0, "Robust scale percentile",
                          "Percentile (0, 100] of the per-vertex weight magnitudes that becomes weight 1 "
-                         "with the robust scale. Ignored for radians."));
+                         "with the robust scale. Used only by the robust scale."));
+    p.addParam(RichFloat("scale", defaults.scale, "Scale (mean edge lengths)",
+                         QString("Radius of the neighbourhood over which the weight measures the bending "
+                                 "of the surface, in mean edge lengths (0 to %1). 0: Eq. 1 as printed, the "
+                                 "hinge angles of the vertex's own edges. Above 0: the hinge angles "
+                                 "integrated over a ball of that radius with a smooth kernel, so that a "
+                                 "crease through the vertex keeps its full angle while noise and the "
+                                 "triangulation average out. Raise it on noisier scans; a feature narrower "
+                                 "than the scale is blurred into its neighbours.")
+                             .arg(kMaximumScale)));
     return p;
 }
 
@@ -67,10 +88,13 @@ void write_weights(CMeshO& m, const MeshArrays& a, const std::vector<double>& qu
 FeatureWeightsOptions options(const RichParameterList& par)
 {
     const int norm = par.getEnum("normalization");
-    if (norm < 0 || norm > 1) throw MLException("normalization must be 0 (radians) or 1 (robust scale).");
+    if (norm < 0 || norm > 2)
+        throw MLException("normalization: must be 0 (radians), 1 (robust scale) or 2 (typical bending); "
+                          "got " + QString::number(norm) + ".");
     FeatureWeightsOptions opt;
     opt.normalization = static_cast<WeightNormalization>(norm);
     opt.percentile = par.getFloat("percentile");
+    opt.scale = par.getFloat("scale");  // range checked by compute_feature_weights
     return opt;
 }
 
@@ -102,9 +126,10 @@ FilterResult apply(MeshModel& mm, const RichParameterList& par, vcg::CallBackPos
         sum += x;
     }
     const double mean = u.empty() ? 0 : sum / u.size();
-    logger.log("Feature weights (%s, %s): min %.6g, max %.6g, mean %.6g; scale %.6g rad; "
-               "%d interior and %d border edges; %d vertices without hinge angle",
-               kind == 0 ? "convex" : "concave", norm == 0 ? "radians" : "robust scale", lo, hi, mean,
+    static const char* const kNormNames[] = {"radians", "robust scale", "typical bending"};
+    logger.log("Feature weights (%s, %s, scale %.3g = radius %.6g): min %.6g, max %.6g, mean %.6g; "
+               "weight 1 = %.6g rad; %d interior and %d border edges; %d vertices without hinge angle",
+               kind == 0 ? "convex" : "concave", kNormNames[norm], opt.scale, w.radius, lo, hi, mean,
                w.scale, w.interior_edges, w.border_edges, w.vertices_without_hinge);
     progress(cb, 100, "Feature weights: done");
 
@@ -113,6 +138,7 @@ FilterResult apply(MeshModel& mm, const RichParameterList& par, vcg::CallBackPos
     r["max_weight"] = QVariant(hi);
     r["mean_weight"] = QVariant(mean);
     r["scale"] = QVariant(w.scale);
+    r["radius"] = QVariant(w.radius);
     r["interior_edges"] = QVariant(w.interior_edges);
     r["border_edges"] = QVariant(w.border_edges);
     r["vertices_without_hinge"] = QVariant(w.vertices_without_hinge);

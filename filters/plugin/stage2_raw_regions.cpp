@@ -43,7 +43,7 @@ RichParameterList parameters()
     p.addParam(RichFloat("threshold", d.T, "Threshold T",
                          "T of Eq. 8: only vertices whose quality exceeds T can be in a region, and the "
                          "threshold term favours them in proportion to quality - T. 0.4 is the paper's "
-                         "value (Table 2) for stage 1's default robust-scale weights."));
+                         "value (Table 2) for stage 1's default weights (typical bending, in [0, 1))."));
     p.addParam(RichFloat("lambda1", d.lambda1, "lambda1 (inside homogeneity)",
                          "Weight of the inside term of Eq. 9: how strongly a region rejects vertices "
                          "whose weight differs from its mean c1. >= 0."));
@@ -65,6 +65,10 @@ RichParameterList parameters()
                          "Holes (parts outside every region, enclosed by one region, not reaching the "
                          "mesh border) smaller than this percentage of the mesh area are filled. 0 "
                          "fills none."));
+    p.addParam(RichInt("min_region_vertices", d.min_region_vertices, "Minimum region size (vertices)",
+                       "Regions with fewer vertices than this are dropped, and holes with fewer vertices "
+                       "are filled, whatever their share of the area (on a dense scan a share of the "
+                       "area can be a few vertices of noise). 0 or 1: no floor. >= 0."));
     return p;
 }
 
@@ -79,6 +83,7 @@ RawRegionOptions options(const RichParameterList& par)
     o.max_iterations = par.getInt("max_iterations");
     o.min_region_area = par.getFloat("min_region_percent") / 100.0;
     o.max_hole_area = par.getFloat("max_hole_percent") / 100.0;
+    o.min_region_vertices = par.getInt("min_region_vertices");
     return o;
 }
 

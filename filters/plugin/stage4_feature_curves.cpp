@@ -48,6 +48,10 @@ RichParameterList parameters()
     p.addParam(RichInt("smoothing_iterations", d.smoothing_iterations, "Smoothing sweeps",
                        "At most this many sweeps of the curve smoothing (0: the curves follow the "
                        "skeleton's vertices). >= 0."));
+    p.addParam(RichFloat("min_curve_length", d.min_curve_length, "Minimum curve length (edge lengths)",
+                         "Curves joined at junctions that are shorter in all than this, in mean edge "
+                         "lengths, are dropped with their skeleton vertices: on scans, the small regions "
+                         "that noise leaves give curves of a few edges. 0 keeps every curve. >= 0."));
     return p;
 }
 
@@ -71,6 +75,7 @@ FeatureCurveOptions options(const RichParameterList& par)
     o.min_spur_length = par.getFloat("min_spur_length");
     o.spur_width_factor = par.getFloat("spur_width_factor");
     o.smoothing_iterations = par.getInt("smoothing_iterations");
+    o.min_curve_length = par.getFloat("min_curve_length");
     return o;
 }
 
@@ -122,15 +127,17 @@ FilterResult apply(MeshDocument& md, MeshModel& mm, const RichParameterList& par
     add_polyline_layer(md, mm.label() + (kind == 1 ? " ravines" : " ridges"), curve_polylines(fc.curves),
                        attr::kCurve, &colour);
 
-    logger.log("Feature curves (%s): %d regions, %zu curves, %d junctions, total length %.6g; %d spurs removed",
+    logger.log("Feature curves (%s): %d regions, %zu curves, %d junctions, total length %.6g; %d spurs removed, "
+               "%d curves shorter than %.3g edge lengths dropped",
                kind == 1 ? "ravines" : "ridges", regions, fc.curves.size(), fc.junctions, fc.total_length,
-               fc.pruned_spurs);
+               fc.pruned_spurs, fc.dropped_curves, o.min_curve_length);
     FilterResult out;
     out["curves"] = QVariant(static_cast<int>(fc.curves.size()));
     out["junctions"] = QVariant(fc.junctions);
     out["total_length"] = QVariant(fc.total_length);
     out["regions"] = QVariant(regions);
     out["pruned_spurs"] = QVariant(fc.pruned_spurs);
+    out["dropped_curves"] = QVariant(fc.dropped_curves);
     out["feature_kind"] = QVariant(kind);  // 0 convex (ridges), 1 concave (ravines)
     return out;
 }

@@ -566,7 +566,9 @@ TEST(FeatureCurves, NonManifoldAndUnreferencedVertices)
     const VertexRings rings = build_vertex_rings(a.nv(), a.F);
     ASSERT_EQ(rings.kind[shared], VertexRings::Irregular);
     std::vector<int> region(a.nv(), 0);
-    const FeatureCurves r = compute_feature_curves(a.V, a.F, t, region, constant(a.nv(), 1.0), {});
+    FeatureCurveOptions keep_all;
+    keep_all.min_curve_length = 0;  // the one-point curve of the unreferenced vertex stays
+    const FeatureCurves r = compute_feature_curves(a.V, a.F, t, region, constant(a.nv(), 1.0), keep_all);
     check_invariants(a, region, r);
     EXPECT_EQ(r.skeleton[shared], 1);          // never removed
     EXPECT_EQ(r.skeleton[a.nv() - 1], 1);      // a region of its own component: kept
@@ -586,6 +588,7 @@ TEST(FeatureCurves, WholeComponentIsNeverPruned)
     for (int d : {1, 2}) region[c + d] = region[c - d] = region[c + 21 * d] = region[c - 21 * d] = 0;
     FeatureCurveOptions o;
     o.min_spur_length = 10;
+    o.min_curve_length = 0;  // the curve is 4 edges long
     const FeatureCurves r = compute_feature_curves(g.V, g.F, t, region, constant(g.nv(), 1.0), o);
     check_invariants(g, region, r);
     // The two longest arms stay as one curve through the centre.
@@ -685,7 +688,9 @@ TEST(FeatureCurves, TinyRegionsKeepTheirVertices)
     region[3 * 11 + 3] = 0;                        // one vertex
     region[6 * 11 + 6] = region[6 * 11 + 7] = 1;   // two vertices
     region[8 * 11 + 2] = region[8 * 11 + 3] = region[9 * 11 + 3] = 2;  // a triangle
-    const FeatureCurves r = compute_feature_curves(g.V, g.F, t, region, constant(g.nv(), 1.0), {});
+    FeatureCurveOptions keep_all;
+    keep_all.min_curve_length = 0;
+    const FeatureCurves r = compute_feature_curves(g.V, g.F, t, region, constant(g.nv(), 1.0), keep_all);
     check_invariants(g, region, r);
     // One vertex: a one-point curve; two vertices: a two-point curve; a triangle: a two-point curve.
     ASSERT_EQ(r.curves.size(), 3u);
@@ -806,10 +811,45 @@ TEST(FeatureCurves, RandomRegionsKeepTheInvariants)
         o.min_spur_length = 6 * uni(rng);
         o.spur_width_factor = trial % 4 == 0 ? 0.0 : 2 * uni(rng);
         o.smoothing_iterations = trial % 5 == 0 ? 0 : 50;
+        o.min_curve_length = 0;  // check_invariants expects a curve in every region
         const FeatureCurves r = compute_feature_curves(m.V, m.F, t, region, u0, o);
         SCOPED_TRACE("trial " + std::to_string(trial));
         check_invariants(m, region, r);
     }
+}
+
+TEST(FeatureCurves, ShortCurveGroupsAreDroppedAndTheRestRenumbered)
+{
+    // Three strips on one grid: 2, 8 and 14 edges long. With min_curve_length 5 the shortest goes
+    // with its skeleton vertices, the others keep their curves, renumbered from 0.
+    const test::Mesh g = test::grid(30, 30);
+    const EdgeTopology t = check_triangle_mesh(g.V, g.F);
+    std::vector<int> region(g.nv(), -1);
+    auto strip = [&](int row, int from, int to, int id) {
+        for (int x = from; x <= to; ++x) region[row * 31 + x] = id;
+    };
+    strip(5, 3, 5, 0);    // 2 edges
+    strip(15, 3, 11, 1);  // 8 edges
+    strip(25, 3, 17, 2);  // 14 edges
+    FeatureCurveOptions o;
+    o.min_curve_length = 0;
+    const FeatureCurves all = compute_feature_curves(g.V, g.F, t, region, constant(g.nv(), 1.0), o);
+    ASSERT_EQ(all.curves.size(), 3u);
+    o.min_curve_length = 5;
+    const FeatureCurves r = compute_feature_curves(g.V, g.F, t, region, constant(g.nv(), 1.0), o);
+    ASSERT_EQ(r.curves.size(), 2u);
+    EXPECT_EQ(r.dropped_curves, 1);
+    EXPECT_EQ(r.curves[0].region, 1);
+    EXPECT_EQ(r.curves[1].region, 2);
+    for (int x = 3; x <= 5; ++x) {
+        EXPECT_EQ(r.skeleton[5 * 31 + x], 0);
+        EXPECT_EQ(r.curve[5 * 31 + x], -1);
+    }
+    EXPECT_EQ(r.curve[15 * 31 + 7], 0);
+    EXPECT_EQ(r.curve[25 * 31 + 7], 1);
+    EXPECT_NEAR(r.total_length, all.total_length - 2.0, 1e-9);
+    o.min_curve_length = -1;
+    EXPECT_THROW(compute_feature_curves(g.V, g.F, t, region, constant(g.nv(), 1.0), o), InputError);
 }
 
 TEST(FeatureCurves, RejectsBadInput)

@@ -19,6 +19,7 @@ FeatureWeights radians(const test::Mesh& m)
 {
     FeatureWeightsOptions o;
     o.normalization = WeightNormalization::Radians;
+    o.scale = 0;  // Eq. 1 as printed
     return compute_feature_weights(m.V, m.F, o);
 }
 
@@ -128,7 +129,10 @@ TEST(FeatureWeights, InvariantUnderScalingRotationAndReordering)
 TEST(FeatureWeights, RobustScaleClampsToOne)
 {
     const test::Mesh m = test::cube(3);
-    const FeatureWeights w = compute_feature_weights(m.V, m.F, {});
+    FeatureWeightsOptions robust;
+    robust.normalization = WeightNormalization::RobustScale;
+    robust.scale = 0;
+    const FeatureWeights w = compute_feature_weights(m.V, m.F, robust);
     EXPECT_NEAR(w.scale, kPi / 2, 1e-12);  // more than 5% of the vertices lie on cube edges
     for (double x : w.convex) EXPECT_TRUE(x == 0.0 || std::abs(x - 1.0) < 1e-12);
     FeatureWeightsOptions bad;

@@ -82,10 +82,26 @@ TEST(RawRegions, SpecksRemovedAndHolesFilled)
     EXPECT_EQ(r.filled_holes, 1);
     EXPECT_LT(r.phi[20 * 41 + 20], 0);  // the level set itself is the raw evolution result
 
-    o.min_region_area = o.max_hole_area = 0;  // no noise removal
+    o.min_region_area = o.max_hole_area = 0;  // no noise removal by area: the vertex floor alone
+    r = run(g, u, o);
+    EXPECT_EQ(r.regions, 1);               // the one-vertex speck is below 10 vertices
+    EXPECT_EQ(r.region[20 * 41 + 20], 0);  // and so is the one-vertex hole
+
+    o.min_region_vertices = 0;  // no noise removal at all
     r = run(g, u, o);
     EXPECT_EQ(r.regions, 2);
     EXPECT_EQ(r.region[20 * 41 + 20], -1);
+
+    // The floor is absolute: a 9-vertex speck goes, a 10-vertex one stays, at any area share.
+    auto w = discs(g, {{{20, 20, 10}}});
+    for (int x = 0; x < 9; ++x) w[2 * 41 + 30 + x] = 1.0;   // 9 vertices in a row
+    for (int x = 0; x < 10; ++x) w[37 * 41 + 5 + x] = 1.0;  // 10 vertices in a row
+    o = RawRegionOptions{};
+    o.min_region_area = o.max_hole_area = 0;
+    r = run(g, w, o);
+    EXPECT_EQ(r.regions, 2);
+    EXPECT_EQ(r.region[2 * 41 + 30], -1);
+    EXPECT_GE(r.region[37 * 41 + 5], 0);
 }
 
 TEST(RawRegions, HoleReachingTheBorderIsNotFilled)

@@ -1,0 +1,253 @@
+#!/usr/bin/env python3
+"""Robustness of the default pipeline on noisy and irregular meshes with known answers.
+
+Runs ``meshlab_featreg.extract`` with default parameters (or ``--param name=value``) on:
+
+- **creases**: CAD-like shapes whose creases are known: extruded orthogonal polygons and the
+  registry's CAD parts (fandisk, rotor, couplingdown, anchor_dense), remeshed isotropically by
+  MeshLab, with noise of 0, 0.1, 0.2 and 0.3 mean edge lengths (e) along the unit normals. The
+  ground truth is the creases of the coarse model that turn at least 45 degrees. Ridges are
+  judged against convex creases and ravines against concave ones: precision (share of curve
+  length within 2 e of a crease; 1 e on clean meshes), recall (share of crease length within that
+  of a curve) and the curves' median offset from the crease. The same is measured for MeshLab's
+  own ``compute_selection_crease_per_edge`` at its default 45 degrees, each kind on its own.
+- **bumps**: spheres with k Gaussian bumps, noise up to 0.2 e: counts of regions and curves.
+- **tori**: a smooth torus in four triangulations (regular grid, 10:1 thin triangles, random
+  edge flips, isotropic remesh): counts (no region and no curve is right).
+- **organic**: the registry's organic meshes: the share of curves shorter than 5 e, the smallest
+  region; with noise of 0.3 e, the selected area against the clean mesh's and their IoU.
+- **triangulation**: one surface in two triangulations: IoU of the regions of each kind.
+
+    python benchmarks/robustness.py [--groups creases,bumps,tori,organic,triangulation]
+                                    [--param scale=4] [--json out.json] [--quick]
+
+Prints one table per group and the targets of the issue "Robust features on real scans" next to
+the measured values. The registry meshes come from ``make meshes`` (sample_meshes/registry);
+groups that need them are skipped with a note when they are missing.
+"""
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+import time
+from pathlib import Path
+from typing import Any, Iterator
+
+import numpy as np
+import pymeshlab
+
+import meshlab_featreg
+from meshlab_featreg import analysis
+
+ROOT = Path(__file__).resolve().parent.parent
+sys.path.insert(0, str(ROOT / "sample_meshes"))
+import synthetic  # noqa: E402
+
+REGISTRY = ROOT / "sample_meshes" / "registry"
+CAD_PARTS = ("fandisk", "rotor", "couplingdown", "anchor_dense")
+ORGANIC = ("lion-head", "mannequin-devil", "man", "bunny00", "head")
+NOISE = (0.0, 0.1, 0.2, 0.3)
+CURVE_OF = {"convex": "ridges", "concave": "ravines"}
+
+
+def load(path: Path) -> tuple[np.ndarray, np.ndarray]:
+    ms = pymeshlab.MeshSet()
+    ms.load_new_mesh(str(path.resolve()))
+    m = ms.current_mesh()
+    return np.array(m.vertex_matrix()), np.array(m.face_matrix())
+
+
+def meshlab_creases(V: np.ndarray, F: np.ndarray, kind: str) -> list[np.ndarray]:
+    """MeshLab's crease selection at its default 45 degrees, one kind (the other side's limit
+    moved out of reach), as two-point polylines."""
+    ms = pymeshlab.MeshSet()
+    ms.add_mesh(pymeshlab.Mesh(V, F))
+    limits = {"angledegpos": 45.0, "angledegneg": -181.0} if kind == "convex" else \
+        {"angledegpos": 181.0, "angledegneg": -45.0}
+    ms.compute_selection_crease_per_edge(**limits)
+    ms.generate_polyline_from_selected_edges()
+    layer = ms.current_mesh()
+    if layer.edge_number() == 0:
+        return []
+    P, E = layer.vertex_matrix(), layer.edge_matrix()
+    return [P[e] for e in E]
+
+
+def crease_cases(quick: bool) -> Iterator[tuple[str, np.ndarray, np.ndarray, dict[str, np.ndarray]]]:
+    """(name, coarse V, coarse F, remesh target in % of the diagonal) of the crease shapes."""
+    for name in (("L", "cross") if quick else tuple(synthetic.POLYGONS)):
+        v, f = synthetic.extruded_polygon(name, cell=1, height=1)
+        yield f"extruded {name}", v, f, 1.2
+    for name in (() if quick else CAD_PARTS):
+        path = REGISTRY / f"{name}.off"
+        if path.is_file():
+            v, f = load(path)
+            yield name, v, f, 0.8
+
+
+ONLY = ""  # --only: a substring of the case names to run
+
+
+def run_creases(params: dict[str, Any], quick: bool) -> list[dict[str, Any]]:
+    rows = []
+    for name, v, f, target in crease_cases(quick):
+        if ONLY not in name:
+            continue
+        truth = analysis.crease_segments(v, f, 45.0)
+        V0, F0 = synthetic.remeshed(v, f, target)
+        e = analysis.mean_edge_length(V0, F0)
+        for noise in NOISE:
+            V = analysis.add_normal_noise(V0, F0, noise, seed=1)
+            r = meshlab_featreg.extract((V, F0), **params)
+            tol = (1.0 if noise == 0 else 2.0) * e
+            row: dict[str, Any] = {"case": name, "noise": noise, "vertices": len(V), "tolerance_e": tol / e}
+            for kind in ("convex", "concave"):
+                if len(truth[kind]) == 0:
+                    continue
+                p, rc = analysis.precision_recall(r.curves[kind], truth[kind], tol, e / 4)
+                mp, mr = analysis.precision_recall(meshlab_creases(V, F0, kind), truth[kind], tol, e / 4)
+                row[kind] = {"precision": p, "recall": rc, "curves": len(r.curves[kind]),
+                             "offset_e": analysis.median_offset(r.curves[kind], truth[kind], e / 4) / e,
+                             "meshlab_precision": mp, "meshlab_recall": mr}
+            rows.append(row)
+            print(format_crease_row(row), flush=True)
+    return rows
+
+
+def format_crease_row(row: dict[str, Any]) -> str:
+    out = f"{row['case']:18s} noise {row['noise']:.1f}  "
+    for kind in ("convex", "concave"):
+        if kind in row:
+            k = row[kind]
+            out += (f"{CURVE_OF[kind]}: P {k['precision']:.3f} R {k['recall']:.3f} off {k['offset_e']:.2f}e "
+                    f"n {k['curves']:3d} (MeshLab P {k['meshlab_precision']:.3f} R {k['meshlab_recall']:.3f})  ")
+    return out
+
+
+def counts(r: meshlab_featreg.FeatureResult) -> dict[str, int]:
+    c = r.counts()
+    return {"convex_regions": c["convex"]["regions"], "concave_regions": c["concave"]["regions"],
+            "ridges": len(r.curves["convex"]), "ravines": len(r.curves["concave"])}
+
+
+def run_bumps(params: dict[str, Any], quick: bool) -> list[dict[str, Any]]:
+    rows = []
+    for k in ((3, 6) if quick else (3, 6, 10)):
+        v, f = synthetic.bumpy_sphere(k, subdivisions=6)
+        for noise in (0.0, 0.1, 0.2):
+            r = meshlab_featreg.extract((analysis.add_normal_noise(v, f, noise, seed=2), f), **params)
+            row = {"k": k, "noise": noise, **counts(r)}
+            row["ok"] = (row["convex_regions"] == k and abs(row["concave_regions"] - k) <= 1
+                         and row["ridges"] <= k and row["ravines"] <= k + 1)
+            rows.append(row)
+            print(f"bumps k={k:2d} noise {noise:.1f}: {row}", flush=True)
+    return rows
+
+
+def tori() -> Iterator[tuple[str, np.ndarray, np.ndarray]]:
+    v, f = synthetic.torus(120, 40)
+    yield "regular", v, f
+    yield "thin 10:1", *synthetic.torus(40, 400)
+    yield "random flips", *synthetic.random_flips(v, f, 0.3)
+    yield "isotropic", *synthetic.remeshed(*synthetic.torus(240, 80), 1.5)
+
+
+def run_tori(params: dict[str, Any], quick: bool) -> list[dict[str, Any]]:
+    rows = []
+    for name, v, f in tori():
+        row = {"triangulation": name, "vertices": len(v),
+               **counts(meshlab_featreg.extract((v, f), **params))}
+        rows.append(row)
+        print(f"torus {name:14s}: {row}", flush=True)
+    return rows
+
+
+def run_organic(params: dict[str, Any], quick: bool) -> list[dict[str, Any]]:
+    rows = []
+    for name in (ORGANIC[:2] if quick else ORGANIC):
+        path = REGISTRY / f"{name}.off"
+        if not path.is_file():
+            print(f"organic {name}: skipped, {path} is missing (make meshes)")
+            continue
+        v, f = load(path)
+        e = analysis.mean_edge_length(v, f)
+        area = analysis.vertex_areas(v, f)
+        clean = meshlab_featreg.extract((v, f), **params)
+        noisy = meshlab_featreg.extract((analysis.add_normal_noise(v, f, 0.3, seed=3), f), **params)
+        lengths = [float(np.linalg.norm(np.diff(c, axis=0), axis=1).sum()) / e
+                   for kind in clean.kinds for c in clean.curves[kind]]
+        sizes = [int(np.sum(clean.regions[kind] == i)) for kind in clean.kinds
+                 for i in range(int(clean.regions[kind].max()) + 1)]
+        row: dict[str, Any] = {"mesh": name, "vertices": len(v), "curves": len(lengths),
+                               "short_curve_share": float(np.mean(np.array(lengths) < 5)) if lengths else 0.0,
+                               "smallest_region": min(sizes) if sizes else None}
+        for kind in clean.kinds:
+            a, b = clean.regions[kind] >= 0, noisy.regions[kind] >= 0
+            union = area[a | b].sum()
+            row[kind] = {"selected_share": float(area[a].sum() / area.sum()),
+                         "noisy_area_ratio": float(area[b].sum() / area[a].sum()) if a.any() else None,
+                         "noisy_iou": float(area[a & b].sum() / union) if union > 0 else 1.0}
+        rows.append(row)
+        print(f"organic {name:16s}: {row}", flush=True)
+    return rows
+
+
+def run_triangulation(params: dict[str, Any], quick: bool) -> list[dict[str, Any]]:
+    pairs = []
+    v, f = synthetic.bumpy_sphere(6, subdivisions=6)
+    pairs.append(("bumpy sphere: icosphere / isotropic", (v, f), synthetic.remeshed(v, f, 1.2)))
+    pairs.append(("bumpy sphere: icosphere / random flips", (v, f), synthetic.random_flips(v, f, 0.3)))
+    cv, cf = synthetic.extruded_polygon("cross", cell=1, height=1)
+    pairs.append(("extruded cross: two isotropic remeshes",
+                  synthetic.remeshed(cv, cf, 1.2), synthetic.remeshed(cv, cf, 0.9)))
+    rows = []
+    for name, (v1, f1), (v2, f2) in pairs:
+        r1 = meshlab_featreg.extract((v1, f1), **params)
+        r2 = meshlab_featreg.extract((v2, f2), **params)
+        row: dict[str, Any] = {"pair": name}
+        for kind in ("convex", "concave"):
+            a, b = r1.regions[kind] >= 0, r2.regions[kind] >= 0
+            if a.any() or b.any():
+                row[kind] = analysis.transferred_iou(v1, f1, a, v2, f2, b)
+        rows.append(row)
+        print(f"triangulation {row}", flush=True)
+    return rows
+
+
+GROUPS = {"creases": run_creases, "bumps": run_bumps, "tori": run_tori, "organic": run_organic,
+          "triangulation": run_triangulation}
+
+
+def parse_params(items: list[str]) -> dict[str, Any]:
+    out: dict[str, Any] = {}
+    for item in items:
+        name, _, value = item.partition("=")
+        out[name] = float(value) if any(c in value for c in ".e") else int(value)
+    return out
+
+
+def main() -> int:
+    ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    ap.add_argument("--groups", default=",".join(GROUPS))
+    ap.add_argument("--param", action="append", default=[], help="name=value for extract()")
+    ap.add_argument("--quick", action="store_true", help="fewer shapes (a smoke run)")
+    ap.add_argument("--only", default="", help="only the cases whose name contains this")
+    ap.add_argument("--json", type=Path)
+    args = ap.parse_args()
+    params = parse_params(args.param)
+    global ONLY
+    ONLY = args.only
+    results: dict[str, Any] = {"params": params}
+    for group in args.groups.split(","):
+        start = time.perf_counter()
+        print(f"== {group}")
+        results[group] = GROUPS[group](params, args.quick)
+        print(f"   ({time.perf_counter() - start:.0f} s)")
+    if args.json:
+        args.json.write_text(json.dumps(results, indent=1))
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

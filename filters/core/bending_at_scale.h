@@ -1,0 +1,47 @@
+// The signed bending of a surface across a ball around each vertex: stage 1's weight at a
+// geometric scale (issue "robust features on real scans"; docs/robust_weights.md compares it with
+// the alternative that was tried).
+//
+// This is the mean-curvature measure of the normal cycle (Cohen-Steiner and Morvan, "Restricted
+// Delaunay triangulations and normal cycle", SoCG 2003): the integral of the signed dihedral
+// angle along the edges inside a ball B(v, r),
+//
+//     H_B(v) = sum over edges e of  beta(e) * |e| * k(|m(e) - x_v| / r),
+//
+// with beta(e) the signed hinge angle of Eq. 1, |e| the edge length, m(e) its midpoint, and a
+// smooth radial kernel k(t) = (1 - t^2)^2 for t < 1 (0 beyond) instead of the ball's indicator:
+// with the indicator the noise of a rough surface enters through the ball's rim and falls only
+// as r^(-1/2); with a kernel whose slope vanishes at the rim it falls as r^(-2). The result is
+// divided by the integral of k along a diameter, 16 r / 15, so that
+//  - a straight crease of angle theta through x_v gives exactly theta, whatever r and whatever
+//    the triangulation (the crease edges lie on the diameter), and a crease at distance d gives
+//    theta * (1 - d^2 / r^2)^(5/2) (the kernel integrated along the chord, over 16 r / 15);
+//  - a smooth surface of mean curvature H gives about (pi / 1.6) r H (a sphere of radius R: 1.96 r / R);
+//  - noise of amplitude sigma along the normals gives a residue of order sigma * h / r^2 radians
+//    (h the edge length), since the measure of a normal displacement is the displacement tested
+//    against the Laplacian of the kernel.
+// The ball is the set of vertices reachable from v through mesh edges without leaving B(v, r)
+// (so that a thin wall or a nearby sheet does not count). The measure of an edge is located at
+// its ends, half at each (so the kernel is read at vertices, not at midpoints: one search over
+// vertices per ball instead of one over edges, and the same sums to second order in |e| / r).
+#pragma once
+
+#include <vector>
+
+namespace featreg {
+
+// H_B(v) / (16 r / 15) for every vertex of a mesh with vertices V (3 doubles each) and the edges
+// edge_vertices (2 indices per edge; border edges too, which connect the ball), where measure[v]
+// is the vertex's share of the edges' measure: half of beta(e) |e| summed over its edges
+// (vertex_bending_measure). radius > 0. `threads` > 1 splits the work (the result does not depend
+// on it). `order` may pass morton_order(V), computed beforehand (e.g. while the edges are
+// enumerated); otherwise it is computed here. O(sum over v of the edges in its ball).
+std::vector<double> bending_at_scale(const std::vector<double>& V, const std::vector<int>& edge_vertices,
+                                     const std::vector<double>& measure, double radius, int threads = 1,
+                                     std::vector<int> order = {});
+
+// The vertices in the order of a Morton (Z-order) curve through their positions (ties by
+// index), the renumbering under which bending_at_scale searches its balls.
+std::vector<int> morton_order(const std::vector<double>& V);
+
+}  // namespace featreg

@@ -1,0 +1,168 @@
+// The bending at scale (filters/core/bending_at_scale.h) and stage 1's weights at a scale.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <numeric>
+#include <random>
+#include <set>
+#include <array>
+
+#include "bending_at_scale.h"
+#include "feature_weights.h"
+#include "mesh_checks.h"
+#include "test_meshes.h"
+
+using namespace featreg;
+
+namespace {
+
+const double kPi = std::acos(-1.0);
+
+FeatureWeights bending(const test::Mesh& m, double scale, int threads = 1)
+{
+    FeatureWeightsOptions o;
+    o.normalization = WeightNormalization::Radians;
+    o.scale = scale;
+    o.threads = threads;
+    return compute_feature_weights(m.V, m.F, o);
+}
+
+int vertex_at(const test::Mesh& m, double x, double y, double z)
+{
+    for (int v = 0; v < m.nv(); ++v)
+        if (m.V[3 * v] == x && m.V[3 * v + 1] == y && m.V[3 * v + 2] == z) return v;
+    return -1;
+}
+
+}  // namespace
+
+TEST(BendingAtScale, CreaseKeepsItsAngleAndFlatPartsHaveNone)
+{
+    const test::Mesh m = test::cube(12);
+    for (double scale : {2.0, 2.5, 4.0}) {
+        const FeatureWeights w = bending(m, scale);
+        const int edge = vertex_at(m, 6, 0, 0), face = vertex_at(m, 6, 6, 0);
+        // The crease through the vertex, sampled at its vertices: pi/2 up to the sampling of
+        // the kernel along it (under 2% from two edge lengths on).
+        EXPECT_NEAR(w.convex[edge], kPi / 2, 0.02 * kPi / 2) << scale;
+        EXPECT_EQ(w.concave[edge], 0.0);
+        EXPECT_NEAR(w.convex[face], 0.0, 1e-12) << scale;  // no hinge in the ball
+        EXPECT_GT(w.radius, 0.0);
+    }
+    // The reflex edge of the L-prism is concave; at a distance from it the weight falls off.
+    const test::Mesh l = test::voxel_surface([] {
+        std::set<std::array<int, 3>> cells;
+        for (int i = 0; i < 12; ++i)
+            for (int j = 0; j < 12; ++j)
+                for (int k = 0; k < 12; ++k)
+                    if (i < 6 || j < 6) cells.insert({i, j, k});
+        return cells;
+    }());
+    const FeatureWeights w = bending(l, 2.5);
+    const int reflex = vertex_at(l, 6, 6, 6), near = vertex_at(l, 7, 6, 6), far = vertex_at(l, 9, 6, 6);
+    EXPECT_NEAR(w.concave[reflex], kPi / 2, 0.02 * kPi / 2);
+    EXPECT_LT(w.concave[near], w.concave[reflex]);
+    EXPECT_GT(w.concave[near], 0.0);
+    EXPECT_NEAR(w.concave[far], 0.0, 1e-12);  // farther than the radius
+}
+
+TEST(BendingAtScale, SphereBendsInProportionToTheRadius)
+{
+    // A sphere of radius R gives about 1.96 r / R (the kernel's share of the mean curvature),
+    // and scale 0 is Eq. 1 (the hinge angles of a vertex's own edges).
+    test::Mesh m = test::cube(16);
+    for (int v = 0; v < m.nv(); ++v) {  // project the cube's grid onto the sphere of radius 8
+        double* p = &m.V[3 * v];
+        const double x = p[0] - 8, y = p[1] - 8, z = p[2] - 8, n = std::sqrt(x * x + y * y + z * z);
+        p[0] = 8 * x / n, p[1] = 8 * y / n, p[2] = 8 * z / n;
+    }
+    const FeatureWeights w = bending(m, 3.0);
+    std::vector<double> c = w.convex;
+    std::nth_element(c.begin(), c.begin() + c.size() / 2, c.end());
+    EXPECT_NEAR(c[c.size() / 2], 1.96 * w.radius / 8, 0.1 * 1.96 * w.radius / 8);
+    for (double x : w.concave) EXPECT_EQ(x, 0.0);
+}
+
+TEST(BendingAtScale, NoiseAveragesOut)
+{
+    // A flat grid with normal noise of 0.2 edge lengths: Eq. 1 sees hinge angles of about
+    // 0.5 rad, the bending at scale 3 a small fraction of that.
+    test::Mesh m = test::grid(60, 60);
+    std::mt19937 rng(3);
+    std::normal_distribution<double> noise(0.0, 0.2);
+    for (int v = 0; v < m.nv(); ++v) m.V[3 * v + 2] = noise(rng);
+    auto median_of = [](std::vector<double> a, std::vector<double> b) {
+        for (size_t i = 0; i < a.size(); ++i) a[i] = std::max(a[i], b[i]);
+        std::nth_element(a.begin(), a.begin() + a.size() / 2, a.end());
+        return a[a.size() / 2];
+    };
+    const FeatureWeights eq1 = bending(m, 0.0), at3 = bending(m, 3.0);
+    const double before = median_of(eq1.convex, eq1.concave), after = median_of(at3.convex, at3.concave);
+    EXPECT_GT(before, 0.3);
+    EXPECT_LT(after, before / 6);
+}
+
+TEST(BendingAtScale, InvariantUnderScalingRotationReorderingAndThreads)
+{
+    test::Mesh m = test::cube(8);
+    std::mt19937 rng(5);
+    std::uniform_real_distribution<double> jitter(-0.1, 0.1);
+    for (double& x : m.V) x += jitter(rng);
+    const FeatureWeights w0 = bending(m, 2.5);
+    const FeatureWeights w2 = bending(m, 2.5, 2);
+    EXPECT_EQ(w0.convex, w2.convex);  // the threads split the work, not the sums
+    test::Mesh r = m;
+    const double c = std::cos(0.4), s = std::sin(0.4);
+    for (int v = 0; v < r.nv(); ++v) {
+        double* p = &r.V[3 * v];
+        const double x = p[0], y = p[1];
+        p[0] = 3.5 * (c * x - s * y);
+        p[1] = 3.5 * (s * x + c * y);
+        p[2] *= 3.5;
+    }
+    const FeatureWeights w1 = bending(r, 2.5);
+    std::vector<int> perm(m.nv());
+    std::iota(perm.begin(), perm.end(), 0);
+    std::shuffle(perm.begin(), perm.end(), std::mt19937(9));
+    test::Mesh p;
+    p.V.resize(m.V.size());
+    for (int v = 0; v < m.nv(); ++v)
+        for (int k = 0; k < 3; ++k) p.V[3 * perm[v] + k] = m.V[3 * v + k];
+    for (int i : m.F) p.F.push_back(perm[i]);
+    const FeatureWeights w3 = bending(p, 2.5);
+    for (int v = 0; v < m.nv(); ++v) {
+        EXPECT_NEAR(w0.convex[v], w1.convex[v], 1e-9);
+        EXPECT_NEAR(w0.concave[v], w1.concave[v], 1e-9);
+        EXPECT_NEAR(w0.convex[v], w3.convex[perm[v]], 1e-12);
+        EXPECT_NEAR(w0.concave[v], w3.concave[perm[v]], 1e-12);
+    }
+}
+
+TEST(BendingAtScale, TypicalBendingNormalisation)
+{
+    // A cube: the median bending is 0 (most vertices are flat), so the weight 1 is
+    // kMinimumUnit radians and a right-angle crease gets tanh(pi/2 / kMinimumUnit).
+    const test::Mesh m = test::cube(12);
+    const FeatureWeights w = compute_feature_weights(m.V, m.F, {});
+    EXPECT_EQ(w.scale, kMinimumUnit);
+    const int edge = vertex_at(m, 6, 0, 0);
+    EXPECT_NEAR(w.convex[edge], std::tanh(kPi / 2 / kMinimumUnit), 0.02);
+    // A small part whose creases are everywhere: the median is inflated, the unit is capped.
+    const test::Mesh small = test::cube(4);
+    EXPECT_EQ(compute_feature_weights(small.V, small.F, {}).scale, kMaximumUnit);
+    for (double x : w.convex) EXPECT_TRUE(x >= 0.0 && x < 1.0);
+    FeatureWeightsOptions bad;
+    bad.scale = -1;
+    EXPECT_THROW(compute_feature_weights(m.V, m.F, bad), InputError);
+    bad.scale = kMaximumScale * 2;
+    EXPECT_THROW(compute_feature_weights(m.V, m.F, bad), InputError);
+}
+
+TEST(BendingAtScale, MortonOrderIsAPermutation)
+{
+    const test::Mesh m = test::cube(5);
+    std::vector<int> order = morton_order(m.V);
+    std::sort(order.begin(), order.end());
+    for (int i = 0; i < m.nv(); ++i) EXPECT_EQ(order[i], i);
+}
