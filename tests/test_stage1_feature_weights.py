@@ -8,7 +8,7 @@ from conftest import PYMESHLAB_SAMPLES, load, registry_mesh
 from synthetic import cube, cut_sphere, icosphere, l_prism
 
 FILTER = "compute_scalar_feature_weights_by_hinge_angle"
-RADIANS = dict(normalization=0)
+RADIANS = dict(normalization=0, scale=0.0)  # Eq. 1 as printed
 CONVEX, CONCAVE = 0, 1
 
 
@@ -100,7 +100,7 @@ def _rotation(seed: int) -> np.ndarray:
     return q * np.sign(np.linalg.det(q))  # a proper rotation
 
 
-@pytest.mark.parametrize("normalization", [0, 1])
+@pytest.mark.parametrize("normalization", [0, 1, 2])
 def test_invariant_under_scaling_rotation_and_reordering(mesh_file, normalization):
     path = registry_mesh("lion-head")
     ms = load(path)

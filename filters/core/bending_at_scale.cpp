@@ -95,24 +95,24 @@ LocalMesh local_mesh(const std::vector<double>& V, std::vector<int> order, const
 // up to kCluster consecutive vertices (close in space, thanks to the Morton order) within the
 // radius r of its first vertex c. One search, from all its vertices at once, gathers the vertices
 // within r + rho of c (rho: the cluster's largest distance from c) that are connected to the
-// cluster through such vertices; this holds the ball of every vertex of the cluster. Each vertex
-// then sums the kernel over the gathered points, a branch-free loop over contiguous arrays.
-// (One search per vertex costs about 10x more: it chases the adjacency of every point of every
-// ball.) A point is thus counted when it lies within r of v and is connected to v's cluster within
-// r + rho: a slightly wider rule than "connected to v within r", the same on any sheet whose
-// parts within 2r of each other are connected within 2r.
+// cluster through such vertices, into compact arrays with their own adjacency: they hold the
+// ball of every vertex of the cluster. Each vertex then searches its ball in those arrays (the
+// vertices within r connected to it within r, the rule of the header, whatever the clusters).
+// One search per vertex through the whole mesh's arrays costs about 3x more: it misses the cache
+// on most neighbours.
 class ClusterSums {
 public:
-    static constexpr int kCluster = 16;
+    static constexpr int kCluster = 8;
 
-    ClusterSums(const LocalMesh& L, double r) : L_(L), r_(r), mark_(L.offsets.size() - 1, -1) {}
+    ClusterSums(const LocalMesh& L, double r)
+        : L_(L), r_(r), mark_(L.offsets.size() - 1, -1), slot_(L.offsets.size() - 1, -1) {}
 
     void run(int begin, int end, std::vector<double>& out)
     {
         for (int c = begin; c < end;) {
             const int stop = cluster_end(c, end);
             gather(c, stop);
-            for (int v = c; v < stop; ++v) out[v] = kernel_sum(v);
+            for (int v = c; v < stop; ++v) out[v] = ball_sum(v - c);
             c = stop;
         }
     }
@@ -141,8 +141,10 @@ private:
         return stop;
     }
 
-    // The points within r + rho of c connected to the cluster [c, stop), into the arrays x_, y_,
-    // z_, m_ (the search's marks are the cluster's first vertex, unique per cluster).
+    // The points within r + rho of c connected to the cluster [c, stop) (the cluster's vertices
+    // first, in order), as xyzm_ and the compact adjacency adj_offsets_ / adj_. The marks of the
+    // search are the cluster's first vertex, unique per cluster; slot_ holds each gathered
+    // point's compact index (-1 for a point met but outside).
     void gather(int c, int stop)
     {
         const double R = r_ + std::sqrt(rho2_), R2 = R * R;
@@ -150,6 +152,7 @@ private:
         queue_.clear();
         for (int v = c; v < stop; ++v) {
             mark_[v] = c;
+            slot_[v] = static_cast<int>(queue_.size());
             queue_.push_back(v);
         }
         for (size_t head = 0; head < queue_.size(); ++head) {
@@ -158,63 +161,68 @@ private:
                 const int w = L_.adj[k];
                 if (mark_[w] == c) continue;
                 mark_[w] = c;
-                if (dist2(at(w), pc) < R2) queue_.push_back(w);
+                slot_[w] = -1;
+                if (dist2(at(w), pc) < R2) {
+                    slot_[w] = static_cast<int>(queue_.size());
+                    queue_.push_back(w);
+                }
             }
         }
-        const size_t n = queue_.size(), padded = (n + 3) & ~size_t(3);
-        x_.assign(padded, 0.0);
-        y_.assign(padded, 0.0);
-        z_.assign(padded, 0.0);
-        m_.assign(padded, 0.0);  // padding: points at the origin with measure 0
+        const size_t n = queue_.size();
+        xyzm_.resize(4 * n);
+        adj_offsets_.assign(n + 1, 0);
+        adj_.clear();
         for (size_t i = 0; i < n; ++i) {
-            const double* p = at(queue_[i]);
-            x_[i] = p[0];
-            y_[i] = p[1];
-            z_[i] = p[2];
-            m_[i] = p[3];
+            const int u = queue_[i];
+            std::copy(at(u), at(u) + 4, xyzm_.begin() + 4 * i);
+            for (int k = L_.offsets[u]; k < L_.offsets[u + 1]; ++k) {
+                const int w = L_.adj[k];
+                if (mark_[w] == c && slot_[w] >= 0) adj_.push_back(slot_[w]);
+            }
+            adj_offsets_[i + 1] = static_cast<int>(adj_.size());
         }
+        seen_.assign(n, 0);
+        stamp_ = 0;
     }
 
-    // sum over the gathered points of k(|p - x_v| / r) m(p), k(t) = (1 - t^2)^2 for t < 1: two
-    // points at a time in vectors of two doubles (GCC's vector extensions: SSE2 or NEON), with
-    // the points padded to a multiple of 4 by a zero measure. (Single precision, four at a time,
-    // measured no faster: the search of gather costs as much.)
-    double kernel_sum(int v) const
+    // sum over the points of the ball of the gathered point i (those within r connected to it
+    // within r) of k(|p - x_i| / r) m(p), k(t) = (1 - t^2)^2.
+    double ball_sum(int i)
     {
-        typedef double v2 __attribute__((vector_size(16)));
-        const double* pv = at(v);
-        const v2 cx = {pv[0], pv[0]}, cy = {pv[1], pv[1]}, cz = {pv[2], pv[2]};
+        const double* pv = &xyzm_[4 * i];
         const double inv = 1.0 / (r_ * r_);
-        const v2 vinv = {inv, inv}, one = {1.0, 1.0}, zero = {0.0, 0.0};
-        v2 s0 = zero, s1 = zero;
-        const size_t n = x_.size();
-        for (size_t i = 0; i < n; i += 4) {
-            v2 x0, y0, z0, m0, x1, y1, z1, m1;
-            __builtin_memcpy(&x0, &x_[i], 16);
-            __builtin_memcpy(&y0, &y_[i], 16);
-            __builtin_memcpy(&z0, &z_[i], 16);
-            __builtin_memcpy(&m0, &m_[i], 16);
-            __builtin_memcpy(&x1, &x_[i + 2], 16);
-            __builtin_memcpy(&y1, &y_[i + 2], 16);
-            __builtin_memcpy(&z1, &z_[i + 2], 16);
-            __builtin_memcpy(&m1, &m_[i + 2], 16);
-            x0 -= cx, y0 -= cy, z0 -= cz, x1 -= cx, y1 -= cy, z1 -= cz;
-            v2 q0 = one - (x0 * x0 + y0 * y0 + z0 * z0) * vinv;
-            v2 q1 = one - (x1 * x1 + y1 * y1 + z1 * z1) * vinv;
-            q0 = q0 > zero ? q0 : zero;
-            q1 = q1 > zero ? q1 : zero;
-            s0 += q0 * q0 * m0;
-            s1 += q1 * q1 * m1;
+        if (++stamp_ == 0) {  // the stamps wrapped: clear them
+            std::fill(seen_.begin(), seen_.end(), 0);
+            stamp_ = 1;
         }
-        const v2 s = s0 + s1;
-        return s[0] + s[1];
+        double sum = pv[3];
+        local_.clear();
+        local_.push_back(i);
+        seen_[i] = stamp_;
+        for (size_t head = 0; head < local_.size(); ++head) {
+            const int u = local_[head];
+            for (int k = adj_offsets_[u]; k < adj_offsets_[u + 1]; ++k) {
+                const int w = adj_[k];
+                if (seen_[w] == stamp_) continue;
+                seen_[w] = stamp_;
+                const double* p = &xyzm_[4 * w];
+                const double q = 1.0 - dist2(p, pv) * inv;
+                if (q <= 0) continue;
+                sum += q * q * p[3];
+                local_.push_back(w);
+            }
+        }
+        return sum;
     }
 
     const LocalMesh& L_;
     const double r_;
     double rho2_ = 0;
-    std::vector<int> mark_, queue_;
-    std::vector<double> x_, y_, z_, m_;
+    std::vector<int> mark_, slot_, queue_;
+    std::vector<double> xyzm_;
+    std::vector<int> adj_offsets_, adj_, local_;
+    std::vector<std::uint32_t> seen_;
+    std::uint32_t stamp_ = 0;
 };
 
 }  // namespace

@@ -21,7 +21,8 @@
 //    (h the edge length), since the measure of a normal displacement is the displacement tested
 //    against the Laplacian of the kernel.
 // The ball is the set of vertices reachable from v through mesh edges without leaving B(v, r)
-// (so that a thin wall or a nearby sheet does not count). The measure of an edge is located at
+// (so that a thin wall, the other lip of a mouth or a nearby sheet does not count, and the result
+// does not depend on the vertex order or on a rotation). The measure of an edge is located at
 // its ends, half at each (so the kernel is read at vertices, not at midpoints: one search over
 // vertices per ball instead of one over edges, and the same sums to second order in |e| / r).
 #pragma once
