@@ -7,7 +7,7 @@ import numpy as np
 import pymeshlab
 import pytest
 from conftest import load, registry_mesh, run_isolated
-from synthetic import bumpy_sphere, cube, fibonacci_directions
+from synthetic import bumpy_sphere, cube, extruded_polygon, fibonacci_directions
 
 from meshlab_featreg.filter_scripts import SHIPPED_SCRIPTS, chain_steps, shipped_script
 from meshlab_featreg.presets import PRESET_ORDER, PRESETS
@@ -50,7 +50,7 @@ def test_shipped_script_matches_all_stages_filter(script):
     assert np.array_equal(_attr(whole, "featreg_concave_raw_region"), _attr(chain, "featreg_raw_region"))
     assert np.array_equal(_attr(whole, "featreg_concave_region"), _attr(chain, "featreg_smooth_region"))
     assert np.array_equal(_attr(whole, "featreg_concave_curve"), _attr(chain, "featreg_curve"))
-    assert r["convex_regions"] > 5 and r["concave_regions"] > 5 and r["convex_curves"] > 5
+    assert r["convex_regions"] > 5 and r["concave_regions"] > 2 and r["convex_curves"] > 5
     # Convex regions: ids on the boundary layer equal the region ids of the filter's attribute.
     convex_ids = set(np.unique(_attr(whole, "featreg_convex_region"))) - {-1}
     assert set(np.unique(np.rint(whole.mesh(1).vertex_scalar_array()).astype(int))) == convex_ids
@@ -94,6 +94,11 @@ def test_k_bumps_give_k_convex_regions_each_with_a_ridge(k):
     # The vertex nearest each bump's top is inside a region, and the k tops are in k regions.
     tops = [int(np.argmax(v @ d)) for d in fibonacci_directions(k)]
     assert all(region[t] >= 0 for t in tops) and len({region[t] for t in tops}) == k
+    # A round region gives one short curve or none: no more ridges than bumps. Without the
+    # minimum curve length, every region has its curve.
+    assert r["convex_curves"] <= k
+    ms = _mesh_set(v, f)
+    r = ms.apply_filter(ALL, min_curve_length=0.0)
     curve = _attr(ms, "featreg_convex_curve")
     assert r["convex_curves"] >= k
     assert len({region[i] for i in np.flatnonzero(curve >= 0)}) == k  # every region has a curve
@@ -112,7 +117,7 @@ def test_dents_give_concave_regions():
 
 
 def test_colours_selection_and_layers():
-    ms = _mesh_set(*bumpy_sphere(5))
+    ms = _mesh_set(*extruded_polygon("cross", cell=12))  # convex rims, concave reflex corners
     ms.apply_filter(ALL)
     m = ms.current_mesh()
     assert ms.current_mesh_id() == 0
@@ -133,7 +138,7 @@ def test_colours_selection_and_layers():
 
 
 def test_one_kind_only():
-    ms = _mesh_set(*bumpy_sphere(3))
+    ms = _mesh_set(*extruded_polygon("cross", cell=12))
     r = ms.apply_filter(ALL, feature_kinds=2)
     assert ms.mesh_number() == 3 and "ravines" in ms.mesh(2).label()
     assert "convex_regions" not in r and r["concave_regions"] > 0

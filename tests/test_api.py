@@ -139,7 +139,7 @@ def test_meshset_input_is_copied_and_left_unchanged(small_mesh):
 
 
 def test_array_input_keeps_the_callers_vertex_order():
-    v, f = bumps_and_dents(subdivisions=3)
+    v, f = bumps_and_dents(subdivisions=5)
     perm = np.random.default_rng(1).permutation(len(v))
     inverse = np.argsort(perm)
     r = meshlab_featreg.extract((v[perm], inverse[f]), kinds=("convex",))
@@ -173,7 +173,7 @@ def test_preset_gives_table_2_and_explicit_parameters_win(small_mesh):
 
 
 def test_a_kind_without_features_skips_its_later_stages(mesh_file):
-    box = mesh_file(*cube(2), name="box")  # convex edges only
+    box = mesh_file(*cube(8), name="box")  # convex edges only
     r = meshlab_featreg.extract(box)
     assert np.all(r.weights["concave"] == 0)
     assert np.all(r.raw_regions["concave"] == -1) and np.all(r.regions["concave"] == -1)

@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 from PIL import Image
 from conftest import load
-from synthetic import bumpy_sphere, cube, icosphere
+from synthetic import bumpy_sphere, cube, extruded_polygon, icosphere
 
 from meshlab_featreg import render
 from meshlab_featreg.io import write_obj_polylines
@@ -241,7 +241,7 @@ def expected_stages(mesh, kind: int):
 
 
 def test_demo_writes_ply_obj_and_png_of_all_four_stages(tmp_path, mesh_file):
-    mesh = mesh_file(*bumpy_sphere(5, subdivisions=3), name="bumps").resolve()
+    mesh = mesh_file(*extruded_polygon("cross", cell=12), name="cross").resolve()  # both kinds
     p = run_demo(tmp_path, "--out", "out", "--mesh", str(mesh))
     assert p.returncode == 0, p.stderr
     out = tmp_path / "out"

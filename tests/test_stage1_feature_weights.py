@@ -75,7 +75,7 @@ def test_open_mesh_cut_sphere(mesh_file):
 def test_robust_scale_is_a_percentile_and_clamps(mesh_file):
     ms = load(PYMESHLAB_SAMPLES / "bunny.obj")
     _, rad_convex, rad_concave, _ = weights(ms, **RADIANS)
-    _, convex, concave, r = weights(ms, normalization=1, percentile=90)
+    _, convex, concave, r = weights(ms, normalization=1, percentile=90, scale=0.0)
     mag = np.maximum(np.abs(rad_convex), np.abs(rad_concave))
     k = int(np.ceil(0.9 * len(mag))) - 1
     assert r["scale"] == pytest.approx(np.sort(mag)[k], rel=1e-12)

@@ -11,7 +11,7 @@ from synthetic import bumpy_sphere, fibonacci_directions, grid
 
 STAGE1 = "compute_scalar_feature_weights_by_hinge_angle"
 STAGE2 = "compute_selection_raw_feature_regions"
-NO_NOISE_REMOVAL = dict(min_region_percent=0.0, max_hole_percent=0.0)
+NO_NOISE_REMOVAL = dict(min_region_percent=0.0, max_hole_percent=0.0, min_region_vertices=0)
 
 
 def vertex_areas(v: np.ndarray, f: np.ndarray) -> np.ndarray:
@@ -47,10 +47,11 @@ def mesh_set(v, f, quality=None) -> pymeshlab.MeshSet:
 
 @pytest.fixture(scope="module")
 def lion():
-    """lion-head's vertices, faces and convex weights (stage 1 defaults)."""
+    """lion-head's vertices, faces and convex weights (Eq. 1 with the robust scale: a fixed,
+    varied weight field for the tests of the level set's mechanics)."""
     ms = load(registry_mesh("lion-head"))
     ms.current_mesh().compact()
-    ms.apply_filter(STAGE1, feature_kind=0)
+    ms.apply_filter(STAGE1, feature_kind=0, scale=0.0, normalization=1)
     m = ms.current_mesh()
     return m.vertex_matrix().copy(), m.face_matrix().copy(), m.vertex_scalar_array().copy()
 

@@ -148,7 +148,9 @@ def test_points_lie_on_the_surface_and_skeleton_is_selected():
     v, f = grid(30, 30)
     v[:, 2] = 0.3 * np.sin(v[:, 0] / 4) * np.cos(v[:, 1] / 5)
     region = np.hypot(v[:, 0] - 15, v[:, 1] - 15) <= 7
-    sel, curve_id, lines, r = curves(with_selection_and_quality(v, f, region, np.ones(len(v))))
+    # A disc's skeleton is short: keep it (min_curve_length 0) to look at its points.
+    sel, curve_id, lines, r = curves(with_selection_and_quality(v, f, region, np.ones(len(v))),
+                                     min_curve_length=0.0)
     assert sel.any() and (sel <= region).all() and (curve_id[sel] >= 0).all() and (curve_id[~sel] == -1).all()
     # Each point lies on the surface: the height function's value there, within the mesh's own
     # piecewise-linear approximation (0.05 is far below the 0.3 amplitude).

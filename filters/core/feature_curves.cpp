@@ -761,10 +761,7 @@ private:
 
 }  // namespace
 
-FeatureCurves compute_feature_curves(const std::vector<double>& V, const std::vector<int>& F,
-                                     const EdgeTopology& topo, const std::vector<int>& region,
-                                     const std::vector<double>& u0, const FeatureCurveOptions& o,
-                                     const Progress& progress)
+void check_feature_curve_options(const FeatureCurveOptions& o)
 {
     if (!(o.omega >= 0 && o.omega <= 1))
         throw InputError("omega must be in [0, 1] (got " + std::to_string(o.omega) + ").");
@@ -778,6 +775,14 @@ FeatureCurves compute_feature_curves(const std::vector<double>& V, const std::ve
     if (!(o.min_curve_length >= 0) || !std::isfinite(o.min_curve_length))
         throw InputError("min_curve_length: the minimum curve length must be a finite number >= 0 (got " +
                          std::to_string(o.min_curve_length) + ").");
+}
+
+FeatureCurves compute_feature_curves(const std::vector<double>& V, const std::vector<int>& F,
+                                     const EdgeTopology& topo, const std::vector<int>& region,
+                                     const std::vector<double>& u0, const FeatureCurveOptions& o,
+                                     const Progress& progress)
+{
+    check_feature_curve_options(o);
     if (V.size() % 3 != 0 || F.size() % 3 != 0)
         throw InputError("V and F must hold 3 numbers per vertex and per face.");
     const int nv = static_cast<int>(V.size() / 3);

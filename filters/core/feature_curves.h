@@ -137,6 +137,9 @@ struct FeatureCurves {
     int dropped_curves = 0;               // curves of the groups shorter than min_curve_length
 };
 
+// Throws InputError for options that compute_feature_curves refuses (checked there too).
+void check_feature_curve_options(const FeatureCurveOptions& options);
+
 // Drops every group of curves (curves joined at junctions) whose total length is below
 // `min_length` (in the units of V): their curves, junctions and skeleton vertices go, the other
 // curves and junctions are renumbered in their order, and total_length and dropped_curves are

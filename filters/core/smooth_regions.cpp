@@ -806,14 +806,19 @@ double optimize_contour(const std::vector<double>& V, ContourLoop& loop)
     return qp_energy(q, loop.t);
 }
 
+void check_smooth_region_options(const SmoothRegionOptions& o)
+{
+    if (!(o.alpha >= 0 && o.alpha <= 1)) throw InputError("alpha must be in [0, 1] (got " + std::to_string(o.alpha) + ").");
+    if (o.max_rounds < 0) throw InputError("The round cap must be >= 0.");
+    if (o.window < 0 || o.window > 64) throw InputError("The window must be in [0, 64].");
+}
+
 SmoothRegions compute_smooth_regions(const std::vector<double>& V, const std::vector<int>& F,
                                      const EdgeTopology& topo, const std::vector<int>& raw_region,
                                      const SmoothRegionOptions& o, const Progress& progress)
 {
     const int nv = static_cast<int>(V.size() / 3);
-    if (!(o.alpha >= 0 && o.alpha <= 1)) throw InputError("alpha must be in [0, 1] (got " + std::to_string(o.alpha) + ").");
-    if (o.max_rounds < 0) throw InputError("The round cap must be >= 0.");
-    if (o.window < 0 || o.window > 64) throw InputError("The window must be in [0, 64].");
+    check_smooth_region_options(o);
     if (static_cast<int>(raw_region.size()) != nv) throw InputError("There must be one region label per vertex.");
     int regions = 0;
     for (int r : raw_region) regions = std::max(regions, r + 1);

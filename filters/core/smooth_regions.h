@@ -89,6 +89,9 @@ double internal_energy(const std::vector<double>& V, const ContourLoop& loop);
 // Sets the t's of `loop` to the exact minimiser of I(C) over [0, 1]^n; returns the minimum.
 double optimize_contour(const std::vector<double>& V, ContourLoop& loop);
 
+// Throws InputError for options that compute_smooth_regions refuses (checked there too).
+void check_smooth_region_options(const SmoothRegionOptions& options);
+
 // Smooth regions for the raw regions given as one label per vertex (-1 outside, labels 0..k-1).
 // Throws InputError for invalid options or labels.
 SmoothRegions compute_smooth_regions(const std::vector<double>& V, const std::vector<int>& F,

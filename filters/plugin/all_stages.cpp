@@ -245,6 +245,10 @@ FilterResult apply(MeshDocument& md, MeshModel& mm, const RichParameterList& par
         o3.alpha = row.alpha;
         o4.omega = row.omega;
     }
+    // Every value is checked before any work starts: a kind without regions never reaches the
+    // checks of stages 3 and 4.
+    check_smooth_region_options(o3);
+    check_feature_curve_options(o4);
     std::vector<int> run;
     if (kinds != kConcaveOnly) run.push_back(0);
     if (kinds != kConvexOnly) run.push_back(1);
