@@ -6,6 +6,8 @@
 #include <numeric>
 #include <thread>
 
+#include "mesh_topology.h"
+
 namespace featreg {
 namespace {
 
@@ -78,16 +80,10 @@ LocalMesh local_mesh(const std::vector<double>& V, std::vector<int> order, const
         L.xyzm[4 * i + 3] = measure[v];
     }
     std::vector<int> R(2 * ne);
-    L.offsets.assign(nv + 1, 0);
-    for (size_t k = 0; k < 2 * ne; ++k) ++L.offsets[(R[k] = rank[E[k]]) + 1];
-    for (int v = 0; v < nv; ++v) L.offsets[v + 1] += L.offsets[v];
-    L.adj.resize(2 * ne);
-    std::vector<int> fill(L.offsets.begin(), L.offsets.end() - 1);
-    for (size_t e = 0; e < ne; ++e) {
-        const int a = R[2 * e], b = R[2 * e + 1];
-        L.adj[fill[a]++] = b;
-        L.adj[fill[b]++] = a;
-    }
+    for (size_t k = 0; k < 2 * ne; ++k) R[k] = rank[E[k]];
+    VertexAdjacency adjacency = adjacency_from_edges(nv, R);
+    L.offsets = std::move(adjacency.offsets);
+    L.adj = std::move(adjacency.adj);
     return L;
 }
 
