@@ -1,5 +1,7 @@
 #include "smooth_regions.h"
 
+#include "raw_regions.h"
+
 #include <Eigen/Dense>
 
 #include <array>
@@ -909,22 +911,39 @@ SmoothRegions compute_smooth_regions(const std::vector<double>& V, const std::ve
         for (int k = 0; k < r.size; ++k) changes += inside[r.ring[k]] != inside[r.ring[(k + 1) % r.size]];
         return changes == 2;
     };
-    // The end of a strip one vertex wide and at least two long is kept: locally it is the same as
-    // a one-vertex spike, and removing it would pay in the same way, so without this rule such
-    // strips (the creases of CAD parts) would be eaten from their ends one vertex at a time.
-    auto inside_neighbours = [&](int v, int& last) {
+    // The end of a band one or two vertices wide is kept: a vertex with at most two inside
+    // neighbours from which a path of kBandLength thin inside vertices (at most four inside
+    // neighbours each; inside a thick region a vertex has six) runs into the region. Locally such
+    // an end is the same as a one-vertex spike, and removing it would pay in the same way, so
+    // without this rule such bands (the creases of CAD parts, the eyelids of a scan) would be
+    // eaten from their ends one vertex at a time; a spike of a thick region's jagged boundary
+    // reaches thick vertices within a step or two and stays removable.
+    constexpr int kBandLength = 4;
+    auto inside_neighbours = [&](int v) {
         const VertexRingCache::Ring r = rings.get(v);
         int n = 0;
-        for (int k = 0; k < r.size; ++k)
-            if (inside[r.ring[k]]) {
-                ++n;
-                last = r.ring[k];
-            }
+        for (int k = 0; k < r.size; ++k) n += inside[r.ring[k]];
         return n;
     };
+    std::vector<int> band_path, band_depth;
     auto strip_end = [&](int v) {
-        int u = -1, w = -1;
-        return inside_neighbours(v, u) == 1 && inside_neighbours(u, w) <= 2;
+        const int n = inside_neighbours(v);
+        if (n == 0 || n > 2) return false;
+        band_path.assign(1, v);
+        band_depth.assign(1, 0);
+        for (size_t head = 0; head < band_path.size(); ++head) {
+            if (band_depth[head] == kBandLength) return true;
+            const VertexRingCache::Ring r = rings.get(band_path[head]);
+            for (int k = 0; k < r.size; ++k) {
+                const int u = r.ring[k];
+                if (!inside[u] || std::find(band_path.begin(), band_path.end(), u) != band_path.end()) continue;
+                if (inside_neighbours(u) > 4) continue;
+                band_path.push_back(u);
+                band_depth.push_back(band_depth[head] + 1);
+                if (band_path.size() > 64) return true;  // a thin part this large is a band
+            }
+        }
+        return false;
     };
     // Local internal energy (Eq. 16): the terms of the contour points on the edges of v.
     auto local_internal = [&](int v, const VertexRingCache::Ring& r) {
@@ -943,10 +962,16 @@ SmoothRegions compute_smooth_regions(const std::vector<double>& V, const std::ve
     // The area of each region, raw and now: a removal that would leave a region less than
     // kMinKeptArea of its raw area is refused (thin regions would otherwise be eaten: J favours
     // short boundaries, and a band two vertices wide is mostly boundary).
+    // Likewise for the vertex count: no removal below stage 2's floor (or below the raw count of
+    // a region that the user made smaller than that), so that stage 3 never makes a speck.
     std::vector<double> raw_area(std::max(regions, 0), 0.0);
+    std::vector<int> region_size(std::max(regions, 0), 0);
     for (int v = 0; v < nv; ++v)
-        if (label[v] >= 0 && label[v] < regions) raw_area[label[v]] += area[v];
+        if (label[v] >= 0 && label[v] < regions) raw_area[label[v]] += area[v], ++region_size[label[v]];
     std::vector<double> region_area(raw_area);
+    const int size_floor = RawRegionOptions{}.min_region_vertices;
+    std::vector<int> min_size(region_size);
+    for (int& n : min_size) n = std::min(n, size_floor);
     std::vector<int> dirty, next_dirty, moved;
     std::vector<std::uint8_t> queued(nv, 0);
     auto mark = [&](int v) {
@@ -971,7 +996,8 @@ SmoothRegions compute_smooth_regions(const std::vector<double>& V, const std::ve
         const VertexRingCache::Ring r = rings.get(v);
         if (!simple(r) || (inside[v] && strip_end(v))) return false;
         if (inside[v] && label[v] >= 0 && label[v] < regions &&
-            region_area[label[v]] - area[v] < kMinKeptArea * raw_area[label[v]])
+            (region_area[label[v]] - area[v] < kMinKeptArea * raw_area[label[v]] ||
+             region_size[label[v]] - 1 < min_size[label[v]]))
             return false;
         const int d = r.size;
         const bool was = inside[v], now = !was;
@@ -1137,9 +1163,9 @@ SmoothRegions compute_smooth_regions(const std::vector<double>& V, const std::ve
         if (now) {
             for (int k = 0; k < d; ++k)
                 if (inside[r.ring[k]]) label[v] = label[r.ring[k]];
-            if (label[v] >= 0 && label[v] < regions) region_area[label[v]] += area[v];
+            if (label[v] >= 0 && label[v] < regions) region_area[label[v]] += area[v], ++region_size[label[v]];
         } else {
-            if (label[v] >= 0 && label[v] < regions) region_area[label[v]] -= area[v];
+            if (label[v] >= 0 && label[v] < regions) region_area[label[v]] -= area[v], --region_size[label[v]];
             label[v] = -1;
         }
         for (int i : after.items) {

@@ -31,11 +31,12 @@
 //    vertex whose one-ring has exactly one run of neighbours inside and one outside). Regions are
 //    therefore never split, merged, pierced or emptied, which also smooths every raw region
 //    separately as the paper asks. Vertices on the mesh border never move; the contour's open
-//    chains still end on border edges and their points are optimised. The end vertex of a strip
-//    one vertex wide (and at least two long) is never removed, so that such strips are not eaten
-//    from their ends, and no removal may leave a region with less than 75% of its raw area
-//    (kMinKeptArea): J favours short boundaries, and a band two vertices wide is mostly boundary,
-//    so without the floor such bands shrink to dots.
+//    chains still end on border edges and their points are optimised. The end vertex of a band
+//    one or two vertices wide (at most two inside neighbours, with a path of four thin inside
+//    vertices behind it) is never removed, so that such bands keep their length, and no removal may leave a region with less than 75% of its raw area
+//    (kMinKeptArea) or fewer vertices than stage 2's floor (RawRegionOptions::min_region_vertices;
+//    or than its raw count, if smaller): J favours short boundaries, and a band two vertices wide
+//    is mostly boundary, so without the floors such bands shrink to dots.
 //  - Minimising the squared lengths pulls the contour points of a thin region towards its inside
 //    vertices (a shrink bias of Eq. 18 itself); the region's vertices do not change because of it.
 //  - The local internal energy of Eq. 16 is taken with the squared terms of Eq. 18-19, so that it

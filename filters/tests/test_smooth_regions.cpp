@@ -145,3 +145,35 @@ TEST(SmoothRegions, SmoothingLowersTheInternalEnergy)
     ASSERT_GE(s.loops.size(), 1u);  // the disc, and the specks and holes that the noise made
     for (const ContourLoop& l : s.loops) EXPECT_EQ(l.region, 0);
 }
+
+TEST(SmoothRegions, ThinBandsKeepTheirLengthAndMostOfTheirArea)
+{
+    // Bands one and two vertices wide, a small blob and a diagonal band: no region loses more
+    // than 25% of its area or goes below 10 vertices, and every band keeps both of its ends.
+    const test::Mesh g = test::grid(50, 50);
+    const EdgeTopology t = check_triangle_mesh(g.V, g.F);
+    std::vector<int> raw(g.nv(), -1);
+    auto at = [](int x, int y) { return y * 51 + x; };
+    for (int x = 5; x <= 40; ++x) raw[at(x, 10)] = 0;                      // one vertex wide
+    for (int x = 5; x <= 40; ++x) raw[at(x, 20)] = raw[at(x, 21)] = 1;     // two wide
+    for (int x = 5; x <= 35; ++x) raw[at(x, x / 3 + 30)] = raw[at(x, x / 3 + 31)] = 2;  // stepped
+    for (int y = 44; y <= 46; ++y)
+        for (int x = 20; x <= 23; ++x) raw[at(x, y)] = 3;                  // 12 vertices
+    SmoothRegionOptions o;
+    o.alpha = 1.0;  // all smoothness, no fidelity: the strongest pull to shrink
+    const SmoothRegions s = compute_smooth_regions(g.V, g.F, t, raw, o);
+    std::vector<int> before(4, 0), after(4, 0);
+    for (int v = 0; v < g.nv(); ++v) {
+        if (raw[v] >= 0) ++before[raw[v]];
+        if (s.region[v] >= 0) ++after[s.region[v]];
+    }
+    for (int r = 0; r < 4; ++r) {
+        EXPECT_GE(after[r], 0.75 * before[r]) << r;  // a grid's interior vertices have equal areas
+        EXPECT_GE(after[r], 10) << r;
+    }
+    for (int r : {0, 1}) {
+        const int y = r == 0 ? 10 : 20;
+        EXPECT_EQ(s.region[at(5, y)] == r || s.region[at(5, y + 1)] == r, true) << r;
+        EXPECT_EQ(s.region[at(40, y)] == r || s.region[at(40, y + 1)] == r, true) << r;
+    }
+}
