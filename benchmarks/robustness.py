@@ -87,6 +87,64 @@ def crease_cases(quick: bool) -> Iterator[tuple[str, np.ndarray, np.ndarray, dic
 
 
 ONLY = ""  # --only: a substring of the case names to run
+CANDIDATE = "plugin"  # --candidate: "plugin" (stage 1 as built) or "bilateral" (see bilateral_weights)
+
+
+def bilateral_weights(V: np.ndarray, F: np.ndarray, iterations: int = 10,
+                      sigma_r: float = 0.35) -> dict[str, np.ndarray]:
+    """The other candidate for stage 1 at a scale: bilateral filtering of the face normals (Zheng
+    et al., "Bilateral normal filtering for mesh denoising", 2011, its local iterative scheme over
+    the faces that share a vertex, spatial sigma the mean distance of adjacent face centroids),
+    then Eq. 1 on the hinge angles between filtered normals, normalised as stage 1's default
+    (tanh of the bending over 4 x the median, within [1.6, 2.4] rad)."""
+    from scipy import sparse
+
+    V, F = np.asarray(V, dtype=float), np.asarray(F, dtype=np.int64)
+    incidence = sparse.csr_matrix((np.ones(F.size), (np.repeat(np.arange(len(F)), 3), F.ravel())),
+                                  shape=(len(F), len(V)))
+    ff = (incidence @ incidence.T).tocoo()
+    i, j = ff.row, ff.col
+    raw = np.cross(V[F[:, 1]] - V[F[:, 0]], V[F[:, 2]] - V[F[:, 0]])
+    area = 0.5 * np.linalg.norm(raw, axis=1)
+    n = raw / (2 * area[:, None])
+    c = V[F].mean(axis=1)
+    d = np.linalg.norm(c[i] - c[j], axis=1)
+    sigma_s = d[i != j].mean()
+    ws = area[j] * np.exp(-d ** 2 / (2 * sigma_s ** 2))
+    for _ in range(iterations):
+        wr = np.exp(-np.sum((n[i] - n[j]) ** 2, axis=1) / (2 * sigma_r ** 2))
+        acc = np.zeros_like(n)
+        np.add.at(acc, i, (ws * wr)[:, None] * n[j])
+        n = acc / np.linalg.norm(acc, axis=1, keepdims=True)
+    E, f0, f1 = analysis.edges_of(F)
+    x = np.cross(n[f0], n[f1])
+    sign = np.sign(np.einsum("ij,ij->i", x, V[E[:, 1]] - V[E[:, 0]]))
+    angle = np.arctan2(np.linalg.norm(x, axis=1) * sign, np.einsum("ij,ij->i", n[f0], n[f1]))
+    convex, concave = np.zeros(len(V)), np.zeros(len(V))
+    for k in range(2):
+        np.maximum.at(convex, E[:, k], angle)
+        np.maximum.at(concave, E[:, k], -angle)
+    unit = np.clip(4 * np.median(np.maximum(convex, concave)), 1.6, 2.4)
+    return {"convex": np.tanh(convex / unit), "concave": np.tanh(concave / unit)}
+
+
+def curves_from_weights(V: np.ndarray, F: np.ndarray, weights: dict[str, np.ndarray],
+                        params: dict[str, Any]) -> dict[str, list[np.ndarray]]:
+    """Stages 2-4 (the filters, with their defaults and ``params``) on given weights."""
+    from meshlab_featreg import api
+
+    meshlab_featreg.load()
+    out: dict[str, list[np.ndarray]] = {}
+    for kind, u in weights.items():
+        ms = pymeshlab.MeshSet()
+        ms.add_mesh(pymeshlab.Mesh(V, F, v_scalar_array=u))
+        ms.apply_filter(api.STAGE2, **{k: v for k, v in params.items()
+                                       if api.parameter_stage(k) == api.STAGE2})
+        out[kind] = []
+        if ms.current_mesh().vertex_selection_array().any():
+            api.smooth_feature_regions(ms)
+            out[kind] = [b.points for b in api.feature_curves(ms).curves]
+    return out
 
 
 def run_creases(params: dict[str, Any], quick: bool) -> list[dict[str, Any]]:
@@ -99,7 +157,10 @@ def run_creases(params: dict[str, Any], quick: bool) -> list[dict[str, Any]]:
         e = analysis.mean_edge_length(V0, F0)
         for noise in NOISE:
             V = analysis.add_normal_noise(V0, F0, noise, seed=1)
-            r = meshlab_featreg.extract((V, F0), **params)
+            if CANDIDATE == "bilateral":
+                r = argparse.Namespace(curves=curves_from_weights(V, F0, bilateral_weights(V, F0), params))
+            else:
+                r = meshlab_featreg.extract((V, F0), **params)
             tol = (1.0 if noise == 0 else 2.0) * e
             row: dict[str, Any] = {"case": name, "noise": noise, "vertices": len(V), "tolerance_e": tol / e}
             for kind in ("convex", "concave"):
@@ -233,11 +294,13 @@ def main() -> int:
     ap.add_argument("--param", action="append", default=[], help="name=value for extract()")
     ap.add_argument("--quick", action="store_true", help="fewer shapes (a smoke run)")
     ap.add_argument("--only", default="", help="only the cases whose name contains this")
+    ap.add_argument("--candidate", choices=("plugin", "bilateral"), default="plugin",
+                    help="creases group: stage 1 of the plugin, or bilateral normal filtering")
     ap.add_argument("--json", type=Path)
     args = ap.parse_args()
     params = parse_params(args.param)
-    global ONLY
-    ONLY = args.only
+    global ONLY, CANDIDATE
+    ONLY, CANDIDATE = args.only, args.candidate
     results: dict[str, Any] = {"params": params}
     for group in args.groups.split(","):
         start = time.perf_counter()

@@ -1,6 +1,7 @@
 #include "feature_curves.h"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstdint>
 #include <limits>
@@ -772,6 +773,9 @@ void check_feature_curve_options(const FeatureCurveOptions& o)
         throw InputError("The spur width factor must be a finite number >= 0 (got " +
                          std::to_string(o.spur_width_factor) + ").");
     if (o.smoothing_iterations < 0) throw InputError("The number of smoothing iterations must be >= 0.");
+    if (!(o.min_curve_aspect >= 0) || !std::isfinite(o.min_curve_aspect))
+        throw InputError("min_curve_aspect: the minimum curve aspect must be a finite number >= 0 (got " +
+                         std::to_string(o.min_curve_aspect) + ").");
     if (!(o.min_curve_length >= 0) || !std::isfinite(o.min_curve_length))
         throw InputError("min_curve_length: the minimum curve length must be a finite number >= 0 (got " +
                          std::to_string(o.min_curve_length) + ").");
@@ -1078,15 +1082,21 @@ FeatureCurves compute_feature_curves(const std::vector<double>& V, const std::ve
     out.curves.reserve(raw.size());
     for (int id : order) out.curves.push_back(std::move(raw[id].curve));
     for (int v = 0; v < m; ++v) out.skeleton[g.global[v]] = alive[v];
-    drop_short_curves(out, o.min_curve_length * L);
+    std::vector<double> region_area(regions, 0.0);  // for the aspect rule of drop_short_curves
+    {
+        const std::vector<double> area = vertex_areas(V, F);
+        for (int v = 0; v < m; ++v) region_area[g.region[v]] += area[g.global[v]];
+    }
+    drop_short_curves(out, o.min_curve_length * L, region_area, o.min_curve_aspect);
     report(progress, 100, "Feature curves: done");
     return out;
 }
 
-void drop_short_curves(FeatureCurves& out, double min_length)
+void drop_short_curves(FeatureCurves& out, double min_length, const std::vector<double>& region_area,
+                       double aspect)
 {
     const int nc = static_cast<int>(out.curves.size());
-    if (nc == 0 || !(min_length > 0)) return;
+    if (nc == 0 || !(min_length > 0 || aspect > 0)) return;
     // Groups: curves that share a junction, by union-find over the junction ids.
     std::vector<int> parent(nc);
     std::iota(parent.begin(), parent.end(), 0);
@@ -1111,17 +1121,36 @@ void drop_short_curves(FeatureCurves& out, double min_length)
             else parent[find(c)] = find(first_at[j]);
         }
     }
-    std::vector<double> group(nc, 0.0);
-    for (int c = 0; c < nc; ++c) group[find(c)] += length[c];
+    // Per group: its length, the largest area of its regions, and its bounding box (whose
+    // diagonal is the group's extent).
+    std::vector<double> group(nc, 0.0), area(nc, 0.0);
+    std::vector<std::array<double, 6>> box(nc, {1e300, 1e300, 1e300, -1e300, -1e300, -1e300});
+    for (int c = 0; c < nc; ++c) {
+        const int g = find(c);
+        group[g] += length[c];
+        const int r = out.curves[c].region;
+        if (r >= 0 && r < static_cast<int>(region_area.size())) area[g] = std::max(area[g], region_area[r]);
+        const std::vector<double>& p = out.curves[c].points;
+        for (size_t i = 0; i < p.size(); ++i) {
+            box[g][i % 3] = std::min(box[g][i % 3], p[i]);
+            box[g][3 + i % 3] = std::max(box[g][3 + i % 3], p[i]);
+        }
+    }
+    auto dropped = [&](int c) {
+        const int g = find(c);
+        const double dx = box[g][3] - box[g][0], dy = box[g][4] - box[g][1], dz = box[g][5] - box[g][2];
+        const double extent = box[g][3] >= box[g][0] ? std::sqrt(dx * dx + dy * dy + dz * dz) : 0.0;
+        return group[g] < min_length || extent * group[g] < aspect * area[g];
+    };
     bool any = false;
-    for (int c = 0; c < nc; ++c) any = any || group[find(c)] < min_length;
+    for (int c = 0; c < nc; ++c) any = any || dropped(c);
     if (!any) return;
     std::vector<int> new_id(nc, -1), new_junction(out.junctions, -1);
     std::vector<FeatureCurve> kept;
     int junctions = 0;
     double total = 0;
     for (int c = 0; c < nc; ++c) {
-        if (group[find(c)] < min_length) {
+        if (dropped(c)) {
             ++out.dropped_curves;
             continue;
         }

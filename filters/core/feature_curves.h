@@ -69,7 +69,15 @@
 //  - Short curves: a group of curves joined at junctions (an isolated curve, or a small web) whose
 //    smoothed length is below min_curve_length mean edge lengths is dropped at the end, with its
 //    skeleton vertices (default 5: on scans, the regions of noise that survive stages 2 and 3 are
-//    a few vertices wide and give curves of one to four edges, which no user draws).
+//    a few vertices wide and give curves of one to four edges, which no user draws), and so is a
+//    group whose extent e (its bounding box's diagonal) is below min_curve_aspect (default 4)
+//    times its region's mean width, the region's area A over the group's length l: the skeleton
+//    of a round region (a bump's top, an eye socket) is a short line or a star of no meaning (k
+//    arms in a disc of radius R: e l <= 2.83 k R^2 < 4 pi R^2 up to 4 arms), while a band of
+//    length l and width w keeps its axis when l > 4 w, and a network of thin bands around a part
+//    (a cube's edges) is far longer than wide. The area rather than the distance to the boundary:
+//    the boundary of a region on a scan is ragged, and its largest distance to the boundary is
+//    then far below its half-width.
 //  - Smoothing: each curve's points start at their skeleton vertices; end points, junction points
 //    (and the first point of a loop through a junction) and points at non-manifold vertices stay
 //    put; each other point moves within the star of its skeleton vertex (the union of its incident
@@ -110,6 +118,10 @@ struct FeatureCurveOptions {
     int smoothing_iterations = 30;  // cap on the sweeps of the smoothing (0: no smoothing)
     double min_curve_length = 5.0;  // a group of curves joined at junctions, shorter in all than
                                     // this many mean edge lengths, is dropped (>= 0; 0 keeps all)
+    double min_curve_aspect = 4.0;  // and so is a group whose extent e (its bounding box diagonal)
+                                    // is below this many times its region's mean width (area A
+                                    // over the group's length l): e l < aspect A. A round region
+                                    // gives no curve, a band longer than 4 widths its axis (>= 0)
 };
 
 // One feature curve.
@@ -141,10 +153,14 @@ struct FeatureCurves {
 void check_feature_curve_options(const FeatureCurveOptions& options);
 
 // Drops every group of curves (curves joined at junctions) whose total length is below
-// `min_length` (in the units of V): their curves, junctions and skeleton vertices go, the other
-// curves and junctions are renumbered in their order, and total_length and dropped_curves are
-// updated. This is the last step of compute_feature_curves (its min_curve_length).
-void drop_short_curves(FeatureCurves& curves, double min_length);
+// `min_length` (in the units of V), or whose extent e (the diagonal of the bounding box of its
+// points) and length l have e l < aspect x region_area[r] for the largest region r of the group
+// (e below aspect times the region's mean width A / l): their curves, junctions and skeleton vertices go, the other curves and junctions are
+// renumbered in their order, and total_length and dropped_curves are updated. This is the last
+// step of compute_feature_curves (its min_curve_length and min_curve_aspect, with the regions'
+// areas as sums of vertex areas).
+void drop_short_curves(FeatureCurves& curves, double min_length, const std::vector<double>& region_area = {},
+                       double aspect = 0.0);
 
 // Feature curves of the regions given as one label per vertex (-1 outside; labels in [0, nv)),
 // with u0 the feature weight of each vertex (only the regions' values are used). `topo` is the

@@ -71,6 +71,14 @@ std::vector<double> hinge_angles(const std::vector<double>& V, const std::vector
 
 namespace {
 
+// Nearest-rank percentile p in (0, 100] of x (reordered): invariant under vertex reordering.
+double percentile_of(std::vector<double>& x, double p)
+{
+    const size_t k = std::min(x.size() - 1, static_cast<size_t>(std::ceil(p / 100.0 * x.size())) - 1);
+    std::nth_element(x.begin(), x.begin() + static_cast<long>(k), x.end());
+    return x[k];
+}
+
 // Eq. 1: the largest and minus the smallest hinge angle at each vertex (-infinity for a vertex
 // without interior edge), checking the edges on the way.
 void eq1_weights(const std::vector<double>& V, const std::vector<int>& F, FeatureWeights& w, EdgeCheck& check)
@@ -139,7 +147,7 @@ void bending_weights(const std::vector<double>& V, const std::vector<int>& F, co
     std::vector<int> order;  // the renumbering of bending_at_scale, sorted while the edges are read
     std::thread sorter([&]() { order = morton_order(V); });
     std::vector<int> edges;
-    std::vector<double> measure(nv, 0.0);
+    std::vector<double> measure(nv, 0.0), rough(nv, 0.0);
     std::vector<std::uint8_t> hinge(nv, 0);
     edges.reserve(3 * F.size() / 2 + 64);
     double length = 0;
@@ -154,14 +162,21 @@ void bending_weights(const std::vector<double>& V, const std::vector<int>& F, co
         length += len;
         ++count;
         if (e.count != 2 || e.flipped) return;
-        const double half = 0.5 * len * hinge_angle(Vp, e.a, e.b, e.opposite[0], e.opposite[1]);
+        const double angle = hinge_angle(Vp, e.a, e.b, e.opposite[0], e.opposite[1]);
+        const double half = 0.5 * len * angle;
         measure[e.a] += half;
         measure[e.b] += half;
+        rough[e.a] = std::max(rough[e.a], std::abs(angle));
+        rough[e.b] = std::max(rough[e.b], std::abs(angle));
         hinge[e.a] = hinge[e.b] = 1;
     });
     sorter.join();
     check_edges(V, check);  // before the search, which assumes a valid mesh
     w.radius = opt.scale * length / static_cast<double>(count);
+    std::vector<double> with_hinge;  // the Eq. 1 magnitudes, for the noise level of normalize
+    for (int v = 0; v < nv; ++v)
+        if (hinge[v]) with_hinge.push_back(rough[v]);
+    if (!with_hinge.empty()) w.roughness = percentile_of(with_hinge, 50.0);
     const std::vector<double> b = bending_at_scale(V, edges, measure, w.radius, opt.threads, std::move(order));
     const double lowest = -std::numeric_limits<double>::infinity();
     w.convex.resize(nv);
@@ -170,14 +185,6 @@ void bending_weights(const std::vector<double>& V, const std::vector<int>& F, co
         w.convex[v] = hinge[v] ? std::max(b[v], 0.0) : lowest;
         w.concave[v] = hinge[v] ? std::max(-b[v], 0.0) : lowest;
     }
-}
-
-// Nearest-rank percentile p in (0, 100] of x (reordered): invariant under vertex reordering.
-double percentile_of(std::vector<double>& x, double p)
-{
-    const size_t k = std::min(x.size() - 1, static_cast<size_t>(std::ceil(p / 100.0 * x.size())) - 1);
-    std::nth_element(x.begin(), x.begin() + static_cast<long>(k), x.end());
-    return x[k];
 }
 
 // Vertices without hinge get 0; then the normalisation of the options (see the header).
@@ -202,7 +209,11 @@ void normalize(const FeatureWeightsOptions& options, FeatureWeights& w)
         // A flat mesh (every hinge angle 0) has no feature scale: keep radians (all zeros anyway).
         if (!(s > 0)) s = 1.0;
     } else {
-        s = std::clamp(kTypicalFactor * percentile_of(mag, 50.0), kMinimumUnit, kMaximumUnit);
+        const double median = percentile_of(mag, 50.0), p99 = percentile_of(mag, 99.0);
+        // The noise of the bending at scale s: about the roughness (the median Eq. 1 magnitude,
+        // the noise's own hinge angles on a rough surface) over s^2 (bending_at_scale.h).
+        const double noise = options.scale > 0 ? kNoiseFactor * w.roughness / (options.scale * options.scale) : 0.0;
+        s = std::clamp(std::max({kTypicalFactor * median, kCreaseShare * p99, noise}), kMinimumUnit, kMaximumUnit);
     }
     w.scale = s;
     if (options.normalization == WeightNormalization::RobustScale) {

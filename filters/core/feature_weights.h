@@ -28,13 +28,16 @@
 //    percentile of the per-vertex values max(|convex|, |concave|), and clamps to [-1, 1]; the
 //    paper's T = 0.4 is then a fraction of the mesh's strong features, but the top few percent of
 //    any surface, a smooth torus included, become features. The default, TypicalBending, maps the
-//    bending b to tanh(b / U) with the unit U = kTypicalFactor x the median of
-//    max(|convex|, |concave|), kept within [kMinimumUnit, kMaximumUnit] radians: a feature is
-//    bending well above the mesh's typical bending (a torus, bent alike everywhere, has none), on
-//    a mostly flat part (median about 0, or the noise) above an absolute angle, and on a small
-//    part whose creases are everywhere (median inflated by them) still a strong crease. T = 0.4
-//    then asks for b > atanh(0.4) U: 39 to 58 degrees of bending across the ball. tanh instead of
-//    a clamp keeps the crest of a strong crease, which stage 4 follows. Radians remain available.
+//    bending b to tanh(b / U), the unit U the largest of three levels, each in radians: well
+//    above the mesh's typical bending (kTypicalFactor x the median of max(|convex|, |concave|):
+//    a torus, bent alike everywhere, has no feature), a share of its strongest bending
+//    (kCreaseShare x the 99th percentile: on a CAD part, its creases, so that its fillets and
+//    curved faces are not features), and above the noise (kNoiseFactor x the median Eq. 1
+//    magnitude / scale^2, the noise left in the bending at that scale); all within
+//    [kMinimumUnit, kMaximumUnit], the cap for small parts whose creases are everywhere. On
+//    smooth surfaces all three levels grow with the ball like the bending itself, so a dense
+//    smooth scan keeps its features. tanh instead of a clamp keeps the crest of a strong crease,
+//    which stage 4 follows. Radians remain available.
 #pragma once
 
 #include <vector>
@@ -49,10 +52,14 @@ enum class WeightNormalization {
     TypicalBending = 2,  // tanh(b / U), U = kTypicalFactor x median within [kMinimumUnit, kMaximumUnit]
 };
 
-// TypicalBending: the unit U is kTypicalFactor times the median bending of the mesh, kept within
-// [kMinimumUnit, kMaximumUnit] radians (docs/robust_weights.md shows how they were chosen).
+// TypicalBending: the unit U is the largest of kTypicalFactor times the median bending of the
+// mesh, kCreaseShare times its 99th percentile and the noise level kNoiseFactor x roughness /
+// scale^2, kept within [kMinimumUnit, kMaximumUnit] radians (docs/robust_weights.md shows how
+// they were chosen).
 constexpr double kTypicalFactor = 4.0;
-constexpr double kMinimumUnit = 1.6;
+constexpr double kCreaseShare = 0.8;
+constexpr double kNoiseFactor = 11.0;
+constexpr double kMinimumUnit = 0.1;
 constexpr double kMaximumUnit = 2.4;
 // The largest scale accepted, in mean edge lengths (the ball then holds about 2,000 vertices).
 constexpr double kMaximumScale = 25.0;
@@ -69,6 +76,7 @@ struct FeatureWeights {
     std::vector<double> concave;  // per vertex
     double scale = 1.0;           // weights = radians / scale (then clamped unless Radians)
     double radius = 0.0;          // the ball radius of the bending at scale (0: Eq. 1)
+    double roughness = 0.0;       // the median Eq. 1 magnitude (computed at scale > 0 only)
     int interior_edges = 0;
     int border_edges = 0;
     int vertices_without_hinge = 0;  // vertices with no interior edge (weight 0)

@@ -43,11 +43,15 @@ RichParameterList parameters()
                         QString("Radians: the angles themselves. Robust scale: both kinds divided by the "
                                 "chosen percentile of max(|convex|, |concave|) over the vertices (the top "
                                 "few percent of any surface reach 1), clamped to [-1, 1]. Typical bending "
-                                "(default): tanh(weight / U), with U = %1 times the median of "
-                                "max(|convex|, |concave|), kept within [%2, %3] rad, so that a surface "
-                                "bent alike everywhere (a torus) has no feature and the paper's thresholds "
-                                "(T = 0.4) mean the same on coarse and dense meshes.")
+                                "(default): tanh(weight / U), with U the largest of %1 times the median of "
+                                "max(|convex|, |concave|), %2 times its 99th percentile and the noise level "
+                                "(%3 times the median hinge angle / scale^2), kept within [%4, %5] rad, so "
+                                "that a surface bent alike everywhere (a torus) has no feature, the fillets "
+                                "of a CAD part stay below its creases, noise stays out, and the paper's "
+                                "thresholds (T = 0.4) mean the same on coarse and dense meshes.")
                             .arg(kTypicalFactor)
+                            .arg(kCreaseShare)
+                            .arg(kNoiseFactor)
                             .arg(kMinimumUnit)
                             .arg(kMaximumUnit)));
     p.addParam(RichFloat("percentile", 95.0, "Robust scale percentile",

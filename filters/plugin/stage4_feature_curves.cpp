@@ -52,6 +52,11 @@ RichParameterList parameters()
                          "Curves joined at junctions that are shorter in all than this, in mean edge "
                          "lengths, are dropped with their skeleton vertices: on scans, the small regions "
                          "that noise leaves give curves of a few edges. 0 keeps every curve. >= 0."));
+    p.addParam(RichFloat("min_curve_aspect", d.min_curve_aspect, "Minimum curve aspect",
+                         "Curves joined at junctions whose extent (the diagonal of their bounding box) is "
+                         "below this many times their region's mean width (its area over their length) "
+                         "are dropped: a round region gives no curve, a band longer than this many "
+                         "widths its axis. 0 keeps them. >= 0."));
     return p;
 }
 
@@ -76,6 +81,7 @@ FeatureCurveOptions options(const RichParameterList& par)
     o.spur_width_factor = par.getFloat("spur_width_factor");
     o.smoothing_iterations = par.getInt("smoothing_iterations");
     o.min_curve_length = par.getFloat("min_curve_length");
+    o.min_curve_aspect = par.getFloat("min_curve_aspect");
     return o;
 }
 

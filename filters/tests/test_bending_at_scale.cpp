@@ -141,19 +141,36 @@ TEST(BendingAtScale, InvariantUnderScalingRotationReorderingAndThreads)
 
 TEST(BendingAtScale, TypicalBendingNormalisation)
 {
-    // A cube: the median bending is 0 (most vertices are flat), so the weight 1 is
-    // kMinimumUnit radians and a right-angle crease gets tanh(pi/2 / kMinimumUnit).
-    const test::Mesh m = test::cube(12);
-    const FeatureWeights w = compute_feature_weights(m.V, m.F, {});
-    EXPECT_EQ(w.scale, kMinimumUnit);
-    const int edge = vertex_at(m, 6, 0, 0);
-    EXPECT_NEAR(w.convex[edge], std::tanh(kPi / 2 / kMinimumUnit), 0.02);
-    // A small part whose creases are everywhere: the median is inflated, the unit is capped.
-    const test::Mesh small = test::cube(4);
-    EXPECT_EQ(compute_feature_weights(small.V, small.F, {}).scale, kMaximumUnit);
-    for (double x : w.convex) EXPECT_TRUE(x >= 0.0 && x < 1.0);
+    // U is the largest of kTypicalFactor x the median bending, kCreaseShare x its 99th
+    // percentile and kNoiseFactor x the median Eq. 1 magnitude / scale^2, within
+    // [kMinimumUnit, kMaximumUnit]; the weights are tanh(bending / U).
+    auto magnitudes = [](const FeatureWeights& w) {
+        std::vector<double> m(w.convex.size());
+        for (size_t i = 0; i < m.size(); ++i) m[i] = std::max(w.convex[i], w.concave[i]);
+        return m;
+    };
+    auto rank = [](std::vector<double> x, double p) {
+        const size_t k = static_cast<size_t>(std::ceil(p / 100.0 * x.size())) - 1;
+        std::nth_element(x.begin(), x.begin() + k, x.end());
+        return x[k];
+    };
+    test::Mesh noisy = test::cube(10);
+    std::mt19937 rng(4);
+    std::normal_distribution<double> noise(0.0, 0.15);
+    for (double& x : noisy.V) x += noise(rng);
+    for (const test::Mesh& m : {test::cube(12), test::cube(4), noisy}) {
+        const FeatureWeights b = bending(m, 2.5), eq1 = bending(m, 0.0);
+        const std::vector<double> mb = magnitudes(b), me = magnitudes(eq1);
+        const double expected = std::clamp(
+            std::max({kTypicalFactor * rank(mb, 50), kCreaseShare * rank(mb, 99), kNoiseFactor * rank(me, 50) / 6.25}),
+            kMinimumUnit, kMaximumUnit);
+        const FeatureWeights w = compute_feature_weights(m.V, m.F, {});
+        EXPECT_NEAR(w.scale, expected, 1e-12);
+        for (size_t i = 0; i < w.convex.size(); ++i) EXPECT_NEAR(w.convex[i], std::tanh(b.convex[i] / w.scale), 1e-12);
+    }
     FeatureWeightsOptions bad;
     bad.scale = -1;
+    const test::Mesh m = test::cube(4);
     EXPECT_THROW(compute_feature_weights(m.V, m.F, bad), InputError);
     bad.scale = kMaximumScale * 2;
     EXPECT_THROW(compute_feature_weights(m.V, m.F, bad), InputError);

@@ -465,6 +465,7 @@ TEST(FeatureCurves, WidthTermRemovesSpursInsideAWideRegion)
     FeatureCurveOptions o;
     o.omega = 0.5;
     o.spur_width_factor = 0;
+    o.min_curve_aspect = 0;  // the disc is round: with the aspect rule it keeps no curve at all
     const FeatureCurves plain = compute_feature_curves(g.V, g.F, t, region, u0, o);
     o.spur_width_factor = 1;
     const FeatureCurves width = compute_feature_curves(g.V, g.F, t, region, u0, o);
@@ -568,6 +569,7 @@ TEST(FeatureCurves, NonManifoldAndUnreferencedVertices)
     std::vector<int> region(a.nv(), 0);
     FeatureCurveOptions keep_all;
     keep_all.min_curve_length = 0;  // the one-point curve of the unreferenced vertex stays
+    keep_all.min_curve_aspect = 0;
     const FeatureCurves r = compute_feature_curves(a.V, a.F, t, region, constant(a.nv(), 1.0), keep_all);
     check_invariants(a, region, r);
     EXPECT_EQ(r.skeleton[shared], 1);          // never removed
@@ -589,6 +591,7 @@ TEST(FeatureCurves, WholeComponentIsNeverPruned)
     FeatureCurveOptions o;
     o.min_spur_length = 10;
     o.min_curve_length = 0;  // the curve is 4 edges long
+    o.min_curve_aspect = 0;
     const FeatureCurves r = compute_feature_curves(g.V, g.F, t, region, constant(g.nv(), 1.0), o);
     check_invariants(g, region, r);
     // The two longest arms stay as one curve through the centre.
@@ -642,8 +645,10 @@ TEST(FeatureCurves, InvariantUnderScalingRotationAndReordering)
         for (int k = 0; k < 3; ++k) b.F.push_back(perm[a.F[3 * f + (k + r0) % 3]]);
     }
     const EdgeTopology ta = check_triangle_mesh(a.V, a.F), tb = check_triangle_mesh(b.V, b.F);
-    const FeatureCurves ra = compute_feature_curves(a.V, a.F, ta, region, u0, {});
-    const FeatureCurves rb = compute_feature_curves(b.V, b.F, tb, region_b, u0_b, {});
+    FeatureCurveOptions o;
+    o.min_curve_aspect = 0;  // the ring is thick: keep its loop
+    const FeatureCurves ra = compute_feature_curves(a.V, a.F, ta, region, u0, o);
+    const FeatureCurves rb = compute_feature_curves(b.V, b.F, tb, region_b, u0_b, o);
     check_invariants(a, region, ra);
     check_invariants(b, region_b, rb);
     for (int v = 0; v < a.nv(); ++v) {
@@ -690,6 +695,7 @@ TEST(FeatureCurves, TinyRegionsKeepTheirVertices)
     region[8 * 11 + 2] = region[8 * 11 + 3] = region[9 * 11 + 3] = 2;  // a triangle
     FeatureCurveOptions keep_all;
     keep_all.min_curve_length = 0;
+    keep_all.min_curve_aspect = 0;
     const FeatureCurves r = compute_feature_curves(g.V, g.F, t, region, constant(g.nv(), 1.0), keep_all);
     check_invariants(g, region, r);
     // One vertex: a one-point curve; two vertices: a two-point curve; a triangle: a two-point curve.
@@ -713,7 +719,9 @@ TEST(FeatureCurves, RegionOnAClosedSurfaceAndOnTheBorder)
     const test::Mesh m = test::cube(4);
     const EdgeTopology t = check_triangle_mesh(m.V, m.F);
     std::vector<int> all(m.nv(), 0);
-    const FeatureCurves r = compute_feature_curves(m.V, m.F, t, all, constant(m.nv(), 1.0), {});
+    FeatureCurveOptions o;
+    o.min_curve_aspect = 0;  // the whole cube is no band: keep its tree
+    const FeatureCurves r = compute_feature_curves(m.V, m.F, t, all, constant(m.nv(), 1.0), o);
     check_invariants(m, all, r);
     int count = 0;
     for (int v = 0; v < m.nv(); ++v) count += r.skeleton[v];
@@ -812,6 +820,7 @@ TEST(FeatureCurves, RandomRegionsKeepTheInvariants)
         o.spur_width_factor = trial % 4 == 0 ? 0.0 : 2 * uni(rng);
         o.smoothing_iterations = trial % 5 == 0 ? 0 : 50;
         o.min_curve_length = 0;  // check_invariants expects a curve in every region
+        o.min_curve_aspect = 0;
         const FeatureCurves r = compute_feature_curves(m.V, m.F, t, region, u0, o);
         SCOPED_TRACE("trial " + std::to_string(trial));
         check_invariants(m, region, r);
@@ -833,6 +842,7 @@ TEST(FeatureCurves, ShortCurveGroupsAreDroppedAndTheRestRenumbered)
     strip(25, 3, 17, 2);  // 14 edges
     FeatureCurveOptions o;
     o.min_curve_length = 0;
+    o.min_curve_aspect = 0;
     const FeatureCurves all = compute_feature_curves(g.V, g.F, t, region, constant(g.nv(), 1.0), o);
     ASSERT_EQ(all.curves.size(), 3u);
     o.min_curve_length = 5;
@@ -849,6 +859,40 @@ TEST(FeatureCurves, ShortCurveGroupsAreDroppedAndTheRestRenumbered)
     EXPECT_EQ(r.curve[25 * 31 + 7], 1);
     EXPECT_NEAR(r.total_length, all.total_length - 2.0, 1e-9);
     o.min_curve_length = -1;
+    EXPECT_THROW(compute_feature_curves(g.V, g.F, t, region, constant(g.nv(), 1.0), o), InputError);
+}
+
+TEST(FeatureCurves, RoundRegionsGiveNoCurveAndBandsTheirAxis)
+{
+    // A disc of radius 8 and a band 5 wide and 30 long: with min_curve_aspect 4 the disc's
+    // skeleton goes, the band keeps its axis.
+    const test::Mesh g = test::grid(60, 40);
+    const EdgeTopology t = check_triangle_mesh(g.V, g.F);
+    std::vector<int> region(g.nv(), -1);
+    for (int v = 0; v < g.nv(); ++v) {
+        const double x = g.V[3 * v], y = g.V[3 * v + 1];
+        if (std::hypot(x - 12, y - 20) <= 8) region[v] = 0;
+        if (x >= 25 && x <= 55 && y >= 18 && y <= 22) region[v] = 1;
+    }
+    std::vector<double> u0(g.nv());
+    for (int v = 0; v < g.nv(); ++v) u0[v] = g.V[3 * v] / 60;  // a slope: the disc's skeleton is a line
+    FeatureCurveOptions o;
+    o.omega = 0.5;
+    o.min_curve_length = 0;  // the aspect rule alone
+    o.min_curve_aspect = 0;
+    const FeatureCurves all = compute_feature_curves(g.V, g.F, t, region, u0, o);
+    o.min_curve_aspect = 4;
+    const FeatureCurves r = compute_feature_curves(g.V, g.F, t, region, u0, o);
+    bool disc_before = false, disc_after = false, band_after = false;
+    for (const FeatureCurve& c : all.curves) disc_before |= c.region == 0;
+    for (const FeatureCurve& c : r.curves) {
+        disc_after |= c.region == 0;
+        band_after |= c.region == 1;
+    }
+    EXPECT_TRUE(disc_before);
+    EXPECT_FALSE(disc_after);
+    EXPECT_TRUE(band_after);
+    o.min_curve_aspect = -1;
     EXPECT_THROW(compute_feature_curves(g.V, g.F, t, region, constant(g.nv(), 1.0), o), InputError);
 }
 
