@@ -128,23 +128,42 @@ def bilateral_weights(V: np.ndarray, F: np.ndarray, iterations: int = 10,
     return {"convex": np.tanh(convex / unit), "concave": np.tanh(concave / unit)}
 
 
-def curves_from_weights(V: np.ndarray, F: np.ndarray, weights: dict[str, np.ndarray],
-                        params: dict[str, Any]) -> dict[str, list[np.ndarray]]:
+class CandidateResult:
+    """What the benchmark reads of a run of stages 2-4 on given weights (as of a FeatureResult)."""
+
+    kinds = ("convex", "concave")
+
+    def __init__(self, regions: dict[str, np.ndarray], curves: dict[str, list[np.ndarray]]):
+        self.regions, self.curves = regions, curves
+
+    def counts(self) -> dict[str, dict[str, int]]:
+        return {k: {"regions": int(self.regions[k].max() + 1)} for k in self.kinds}
+
+
+def stages_on_weights(V: np.ndarray, F: np.ndarray, weights: dict[str, np.ndarray],
+                      params: dict[str, Any]) -> CandidateResult:
     """Stages 2-4 (the filters, with their defaults and ``params``) on given weights."""
     from meshlab_featreg import api
 
     meshlab_featreg.load()
-    out: dict[str, list[np.ndarray]] = {}
+    regions, curves = {}, {}
     for kind, u in weights.items():
         ms = pymeshlab.MeshSet()
         ms.add_mesh(pymeshlab.Mesh(V, F, v_scalar_array=u))
         ms.apply_filter(api.STAGE2, **{k: v for k, v in params.items()
                                        if api.parameter_stage(k) == api.STAGE2})
-        out[kind] = []
+        regions[kind], curves[kind] = np.full(len(V), -1), []
         if ms.current_mesh().vertex_selection_array().any():
-            api.smooth_feature_regions(ms)
-            out[kind] = [b.points for b in api.feature_curves(ms).curves]
-    return out
+            regions[kind] = api.smooth_feature_regions(ms).region
+            curves[kind] = [b.points for b in api.feature_curves(ms).curves]
+    return CandidateResult(regions, curves)
+
+
+def run(V: np.ndarray, F: np.ndarray, params: dict[str, Any]):
+    """The pipeline with stage 1 of the plugin, or of the --candidate."""
+    if CANDIDATE == "bilateral":
+        return stages_on_weights(V, F, bilateral_weights(V, F), params)
+    return meshlab_featreg.extract((V, F), **params)
 
 
 def run_creases(params: dict[str, Any], quick: bool) -> list[dict[str, Any]]:
@@ -157,10 +176,7 @@ def run_creases(params: dict[str, Any], quick: bool) -> list[dict[str, Any]]:
         e = analysis.mean_edge_length(V0, F0)
         for noise in NOISE:
             V = analysis.add_normal_noise(V0, F0, noise, seed=1)
-            if CANDIDATE == "bilateral":
-                r = argparse.Namespace(curves=curves_from_weights(V, F0, bilateral_weights(V, F0), params))
-            else:
-                r = meshlab_featreg.extract((V, F0), **params)
+            r = run(V, F0, params)
             tol = (1.0 if noise == 0 else 2.0) * e
             row: dict[str, Any] = {"case": name, "noise": noise, "vertices": len(V), "tolerance_e": tol / e}
             for kind in ("convex", "concave"):
@@ -197,7 +213,7 @@ def run_bumps(params: dict[str, Any], quick: bool) -> list[dict[str, Any]]:
     for k in ((3, 6) if quick else (3, 6, 10)):
         v, f = synthetic.bumpy_sphere(k, subdivisions=6)
         for noise in (0.0, 0.1, 0.2):
-            r = meshlab_featreg.extract((analysis.add_normal_noise(v, f, noise, seed=2), f), **params)
+            r = run(analysis.add_normal_noise(v, f, noise, seed=2), f, params)
             row = {"k": k, "noise": noise, **counts(r)}
             row["ok"] = (row["convex_regions"] == k and abs(row["concave_regions"] - k) <= 1
                          and row["ridges"] <= k and row["ravines"] <= k + 1)
@@ -218,7 +234,7 @@ def run_tori(params: dict[str, Any], quick: bool) -> list[dict[str, Any]]:
     rows = []
     for name, v, f in tori():
         row = {"triangulation": name, "vertices": len(v),
-               **counts(meshlab_featreg.extract((v, f), **params))}
+               **counts(run(v, f, params))}
         rows.append(row)
         print(f"torus {name:14s}: {row}", flush=True)
     return rows
@@ -234,8 +250,8 @@ def run_organic(params: dict[str, Any], quick: bool) -> list[dict[str, Any]]:
         v, f = load(path)
         e = analysis.mean_edge_length(v, f)
         area = analysis.vertex_areas(v, f)
-        clean = meshlab_featreg.extract((v, f), **params)
-        noisy = meshlab_featreg.extract((analysis.add_normal_noise(v, f, 0.3, seed=3), f), **params)
+        clean = run(v, f, params)
+        noisy = run(analysis.add_normal_noise(v, f, 0.3, seed=3), f, params)
         lengths = [float(np.linalg.norm(np.diff(c, axis=0), axis=1).sum()) / e
                    for kind in clean.kinds for c in clean.curves[kind]]
         sizes = [int(np.sum(clean.regions[kind] == i)) for kind in clean.kinds
@@ -264,8 +280,8 @@ def run_triangulation(params: dict[str, Any], quick: bool) -> list[dict[str, Any
                   synthetic.remeshed(cv, cf, 1.2), synthetic.remeshed(cv, cf, 0.9)))
     rows = []
     for name, (v1, f1), (v2, f2) in pairs:
-        r1 = meshlab_featreg.extract((v1, f1), **params)
-        r2 = meshlab_featreg.extract((v2, f2), **params)
+        r1 = run(v1, f1, params)
+        r2 = run(v2, f2, params)
         row: dict[str, Any] = {"pair": name}
         for kind in ("convex", "concave"):
             a, b = r1.regions[kind] >= 0, r2.regions[kind] >= 0
@@ -295,7 +311,7 @@ def main() -> int:
     ap.add_argument("--quick", action="store_true", help="fewer shapes (a smoke run)")
     ap.add_argument("--only", default="", help="only the cases whose name contains this")
     ap.add_argument("--candidate", choices=("plugin", "bilateral"), default="plugin",
-                    help="creases group: stage 1 of the plugin, or bilateral normal filtering")
+                    help="stage 1 of the plugin, or bilateral normal filtering (bilateral_weights)")
     ap.add_argument("--json", type=Path)
     args = ap.parse_args()
     params = parse_params(args.param)

@@ -98,7 +98,7 @@ def test_k_bumps_give_k_convex_regions_each_with_a_ridge(k):
     # minimum curve length, every region has its curve.
     assert r["convex_curves"] <= k
     ms = _mesh_set(v, f)
-    r = ms.apply_filter(ALL, min_curve_length=0.0)
+    r = ms.apply_filter(ALL, min_curve_length=0.0, min_curve_aspect=0.0)
     curve = _attr(ms, "featreg_convex_curve")
     assert r["convex_curves"] >= k
     assert len({region[i] for i in np.flatnonzero(curve >= 0)}) == k  # every region has a curve

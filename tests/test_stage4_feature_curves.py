@@ -117,7 +117,8 @@ def test_spur_pruning_removes_short_branches_only(min_spur, n_curves, n_junction
     region = (np.abs(y - 10) <= 1) & (x >= 5) & (x <= 55)
     region |= (np.abs(x - 20) <= 1) & (y >= 10) & (y <= 15)   # short branch
     region |= (np.abs(x - 40) <= 1) & (y >= 10) & (y <= 23)   # long branch
-    _, _, lines, r = curves(with_selection_and_quality(v, f, region, np.ones(len(v))), min_spur_length=min_spur)
+    _, _, lines, r = curves(with_selection_and_quality(v, f, region, np.ones(len(v))), min_spur_length=min_spur,
+                            min_curve_aspect=0.0)  # what is left after pruning is judged by the spur rule only
     assert (r["curves"], r["junctions"]) == (n_curves, n_junctions), r
     assert len(lines) == r["curves"]
 
@@ -150,7 +151,7 @@ def test_points_lie_on_the_surface_and_skeleton_is_selected():
     region = np.hypot(v[:, 0] - 15, v[:, 1] - 15) <= 7
     # A disc's skeleton is short: keep it (min_curve_length 0) to look at its points.
     sel, curve_id, lines, r = curves(with_selection_and_quality(v, f, region, np.ones(len(v))),
-                                     min_curve_length=0.0)
+                                     min_curve_length=0.0, min_curve_aspect=0.0)
     assert sel.any() and (sel <= region).all() and (curve_id[sel] >= 0).all() and (curve_id[~sel] == -1).all()
     # Each point lies on the surface: the height function's value there, within the mesh's own
     # piecewise-linear approximation (0.05 is far below the 0.3 amplitude).
@@ -193,7 +194,7 @@ def test_kind_comes_from_stage1_ridges_red_ravines_blue():
         m = ms.current_mesh()
         m.add_vertex_custom_scalar_attribute(near_reflex.astype(float), "test_selection")
         ms.compute_selection_by_condition_per_vertex(condselect="test_selection > 0.5")
-        _, _, lines, r = curves(ms)
+        _, _, lines, r = curves(ms, min_curve_aspect=0.0)  # the band is short: keep its curve
         layer = ms.mesh(ms.mesh_number() - 1)
         rgba = layer.vertex_color_matrix()
         assert r["feature_kind"] == kind and r["curves"] >= 1

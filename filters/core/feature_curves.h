@@ -70,12 +70,13 @@
 //    smoothed length is below min_curve_length mean edge lengths is dropped at the end, with its
 //    skeleton vertices (default 5: on scans, the regions of noise that survive stages 2 and 3 are
 //    a few vertices wide and give curves of one to four edges, which no user draws), and so is a
-//    group whose extent e (its bounding box's diagonal) is below min_curve_aspect (default 4)
+//    group whose extent e (its bounding box's diagonal) is below min_curve_aspect (default 2.5)
 //    times its region's mean width, the region's area A over the group's length l: the skeleton
-//    of a round region (a bump's top, an eye socket) is a short line or a star of no meaning (k
-//    arms in a disc of radius R: e l <= 2.83 k R^2 < 4 pi R^2 up to 4 arms), while a band of
-//    length l and width w keeps its axis when l > 4 w, and a network of thin bands around a part
-//    (a cube's edges) is far longer than wide. The area rather than the distance to the boundary:
+//    of a round region (a bump's top, an eye socket) is a short line or a star of no meaning (a
+//    line through a disc of radius R: e l = 4 R^2 < 2.5 pi R^2; k arms: e l <= 2.83 k R^2, so
+//    stars of up to two arms go), while a band of length l and width w keeps its axis when
+//    l > 2.5 w (4, measured, dropped the short ravines at the reflex corners of extruded parts),
+//    and a network of thin bands around a part (a cube's edges) is far longer than wide. The area rather than the distance to the boundary:
 //    the boundary of a region on a scan is ragged, and its largest distance to the boundary is
 //    then far below its half-width.
 //  - Smoothing: each curve's points start at their skeleton vertices; end points, junction points
@@ -118,10 +119,10 @@ struct FeatureCurveOptions {
     int smoothing_iterations = 30;  // cap on the sweeps of the smoothing (0: no smoothing)
     double min_curve_length = 5.0;  // a group of curves joined at junctions, shorter in all than
                                     // this many mean edge lengths, is dropped (>= 0; 0 keeps all)
-    double min_curve_aspect = 4.0;  // and so is a group whose extent e (its bounding box diagonal)
+    double min_curve_aspect = 2.5;  // and so is a group whose extent e (its bounding box diagonal)
                                     // is below this many times its region's mean width (area A
                                     // over the group's length l): e l < aspect A. A round region
-                                    // gives no curve, a band longer than 4 widths its axis (>= 0)
+                                    // gives no curve, a band longer than 2.5 widths its axis (>= 0)
 };
 
 // One feature curve.
