@@ -764,21 +764,17 @@ private:
 
 void check_feature_curve_options(const FeatureCurveOptions& o)
 {
+    auto non_negative = [](double x, const char* what) {
+        if (!(x >= 0) || !std::isfinite(x))
+            throw InputError(std::string(what) + " must be a finite number >= 0 (got " + std::to_string(x) + ").");
+    };
     if (!(o.omega >= 0 && o.omega <= 1))
         throw InputError("omega must be in [0, 1] (got " + std::to_string(o.omega) + ").");
-    if (!(o.min_spur_length >= 0) || !std::isfinite(o.min_spur_length))
-        throw InputError("The minimum spur length must be a finite number >= 0 (got " +
-                         std::to_string(o.min_spur_length) + ").");
-    if (!(o.spur_width_factor >= 0) || !std::isfinite(o.spur_width_factor))
-        throw InputError("The spur width factor must be a finite number >= 0 (got " +
-                         std::to_string(o.spur_width_factor) + ").");
+    non_negative(o.min_spur_length, "The minimum spur length");
+    non_negative(o.spur_width_factor, "The spur width factor");
     if (o.smoothing_iterations < 0) throw InputError("The number of smoothing iterations must be >= 0.");
-    if (!(o.min_curve_aspect >= 0) || !std::isfinite(o.min_curve_aspect))
-        throw InputError("min_curve_aspect: the minimum curve aspect must be a finite number >= 0 (got " +
-                         std::to_string(o.min_curve_aspect) + ").");
-    if (!(o.min_curve_length >= 0) || !std::isfinite(o.min_curve_length))
-        throw InputError("min_curve_length: the minimum curve length must be a finite number >= 0 (got " +
-                         std::to_string(o.min_curve_length) + ").");
+    non_negative(o.min_curve_aspect, "min_curve_aspect: the minimum curve aspect");
+    non_negative(o.min_curve_length, "min_curve_length: the minimum curve length");
 }
 
 FeatureCurves compute_feature_curves(const std::vector<double>& V, const std::vector<int>& F,

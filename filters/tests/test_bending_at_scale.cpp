@@ -122,14 +122,8 @@ TEST(BendingAtScale, InvariantUnderScalingRotationReorderingAndThreads)
         p[2] *= 3.5;
     }
     const FeatureWeights w1 = bending(r, 2.5);
-    std::vector<int> perm(m.nv());
-    std::iota(perm.begin(), perm.end(), 0);
-    std::shuffle(perm.begin(), perm.end(), std::mt19937(9));
-    test::Mesh p;
-    p.V.resize(m.V.size());
-    for (int v = 0; v < m.nv(); ++v)
-        for (int k = 0; k < 3; ++k) p.V[3 * perm[v] + k] = m.V[3 * v + k];
-    for (int i : m.F) p.F.push_back(perm[i]);
+    std::vector<int> perm;
+    const test::Mesh p = test::permuted(m, perm, 9);
     const FeatureWeights w3 = bending(p, 2.5);
     for (int v = 0; v < m.nv(); ++v) {
         EXPECT_NEAR(w0.convex[v], w1.convex[v], 1e-9);

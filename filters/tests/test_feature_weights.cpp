@@ -111,14 +111,8 @@ TEST(FeatureWeights, InvariantUnderScalingRotationAndReordering)
     }
 
     // Vertex reordering by a random permutation.
-    std::vector<int> perm(m.nv());
-    std::iota(perm.begin(), perm.end(), 0);
-    std::shuffle(perm.begin(), perm.end(), std::mt19937(42));
-    test::Mesh p;
-    p.V.resize(m.V.size());
-    for (int v = 0; v < m.nv(); ++v)
-        for (int k = 0; k < 3; ++k) p.V[3 * perm[v] + k] = m.V[3 * v + k];
-    for (int i : m.F) p.F.push_back(perm[i]);
+    std::vector<int> perm;
+    const test::Mesh p = test::permuted(m, perm, 42);
     const FeatureWeights w2 = compute_feature_weights(p.V, p.F, {});
     for (int v = 0; v < m.nv(); ++v) {
         EXPECT_DOUBLE_EQ(w0.convex[v], w2.convex[perm[v]]);

@@ -6,6 +6,9 @@
 #include <map>
 #include <set>
 #include <tuple>
+#include <algorithm>
+#include <numeric>
+#include <random>
 #include <vector>
 
 namespace featreg::test {
@@ -104,6 +107,21 @@ inline Mesh bowtie_grids(int& shared)
     }
     for (int x : b.F) a.F.push_back(map[x]);
     return a;
+}
+
+// The mesh m with its vertices renumbered by a random permutation (seeded): vertex v of m is
+// vertex perm[v] of the result, and the faces follow.
+inline Mesh permuted(const Mesh& m, std::vector<int>& perm, unsigned seed)
+{
+    perm.resize(m.nv());
+    std::iota(perm.begin(), perm.end(), 0);
+    std::shuffle(perm.begin(), perm.end(), std::mt19937(seed));
+    Mesh p;
+    p.V.resize(m.V.size());
+    for (int v = 0; v < m.nv(); ++v)
+        for (int k = 0; k < 3; ++k) p.V[3 * perm[v] + k] = m.V[3 * v + k];
+    for (int i : m.F) p.F.push_back(perm[i]);
+    return p;
 }
 
 }  // namespace featreg::test
