@@ -39,6 +39,9 @@ def _bad_meshes():
         "duplicate vertices": ((soup_v, soup_f), "Remove Duplicate Vertices"),
         "non-manifold edge": ((v, nonmanifold_f), "non-manifold"),
         "inconsistent orientation": ((v, flipped_f), "Re-Orient"),
+        # Squared areas overflow a double: named as out of range, not as zero-area faces.
+        "huge coordinates": ((v * 1e150, f), "out of the range"),
+        "tiny coordinates": ((v * 1e-150, f), "out of the range"),
     }
 
 
@@ -48,8 +51,9 @@ CASES = _bad_meshes()
 @pytest.mark.parametrize("case", list(CASES))
 def test_bad_mesh_gives_clear_error(mesh_file, case):
     (v, f), expected = CASES[case]
-    as_arrays = not np.isfinite(v).all()
-    # MeshLab's file readers drop NaN vertices: those cases reach pymeshlab as arrays.
+    as_arrays = not np.isfinite(v).all() or not 1e-30 < np.abs(v).max() < 1e30
+    # MeshLab's file readers drop NaN vertices (and the PLY files of the tests are single
+    # precision): those cases reach pymeshlab as arrays.
     run = run_isolated(mesh_file.arrays(v, f) if as_arrays else mesh_file(v, f), STAGE1)
     assert run.returncode == 0, f"the filter crashed (exit {run.returncode}):\n{run.stderr[-2000:]}"
     assert run.error is not None, f"no error for {case}: {run.result}"

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <cstdio>
 #include <sstream>
 
 namespace featreg {
@@ -16,6 +17,35 @@ std::string plural(long n, const char* one, const char* many)
 }
 
 }  // namespace
+
+void check_coordinate_range(const std::vector<double>& V)
+{
+    // Areas are products of four coordinates: with coordinates beyond about 1e75 they overflow a
+    // double, below about 1e-75 they underflow, and every face would look degenerate.
+    double largest = 0;
+    for (double x : V) largest = std::max(largest, std::abs(x));
+    double lo[3] = {V[0], V[1], V[2]}, hi[3] = {V[0], V[1], V[2]};
+    for (size_t i = 0; i < V.size(); ++i) {
+        lo[i % 3] = std::min(lo[i % 3], V[i]);
+        hi[i % 3] = std::max(hi[i % 3], V[i]);
+    }
+    const double extent = std::max({hi[0] - lo[0], hi[1] - lo[1], hi[2] - lo[2]});
+    char buf[64];
+    if (largest > kMaxCoordinate) {
+        std::snprintf(buf, sizeof buf, "%.3g", largest);
+        throw InputError(std::string("Vertex coordinates reach ") + buf +
+                         ": out of the range this filter computes in (magnitudes up to 1e75). Scale the "
+                         "mesh down first (Filters > Normals, Curvatures and Orientation > Transform: Scale, "
+                         "Normalize; pymeshlab: compute_matrix_from_scaling_or_normalization).");
+    }
+    if (extent > 0 && extent < kMinExtent) {
+        std::snprintf(buf, sizeof buf, "%.3g", extent);
+        throw InputError(std::string("The mesh is ") + buf +
+                         " across: out of the range this filter computes in (at least 1e-70). Scale the mesh "
+                         "up first (Filters > Normals, Curvatures and Orientation > Transform: Scale, "
+                         "Normalize; pymeshlab: compute_matrix_from_scaling_or_normalization).");
+    }
+}
 
 void check_vertices_and_faces(const std::vector<double>& V, const std::vector<int>& F)
 {
@@ -39,6 +69,7 @@ void check_vertices_and_faces(const std::vector<double>& V, const std::vector<in
         throw InputError(plural(bad, "vertex has", "vertices have") +
                          " NaN or infinite coordinates (the first is vertex " + std::to_string(first) +
                          "). Remove or repair them before computing features.");
+    check_coordinate_range(V);
 
     long zero = 0;
     first = -1;

@@ -18,8 +18,17 @@ public:
     using std::runtime_error::runtime_error;
 };
 
-// The checks of check_triangle_mesh that need no edges: sizes, finite coordinates, valid
-// indices, no zero-area face. Throws InputError.
+// The range of coordinates the core computes in: products of four coordinates (squared areas)
+// must stay finite and above the smallest normal double.
+constexpr double kMaxCoordinate = 1e75;
+constexpr double kMinExtent = 1e-70;
+
+// Throws InputError when a coordinate's magnitude exceeds kMaxCoordinate or the mesh's extent is
+// below kMinExtent (saying so, and which MeshLab filter rescales the mesh). V must be finite.
+void check_coordinate_range(const std::vector<double>& V);
+
+// The checks of check_triangle_mesh that need no edges: sizes, finite coordinates within
+// check_coordinate_range, valid indices, no zero-area face. Throws InputError.
 void check_vertices_and_faces(const std::vector<double>& V, const std::vector<int>& F);
 
 // The edge checks of check_triangle_mesh, accumulated one edge at a time (so that they can run

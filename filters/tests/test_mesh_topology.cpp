@@ -85,6 +85,28 @@ TEST(MeshChecks, ZeroAreaTestIsScaleFree)
     }
 }
 
+TEST(MeshChecks, CoordinatesOutOfRangeAreNamed)
+{
+    // Coordinates of 1e150 overflow the squared areas, 1e-150 underflows them: both are refused
+    // as out of range (not as zero-area faces), with the filter that rescales the mesh; 1e60 and
+    // 1e-60 work.
+    for (double scale : {1e150, 1e-150, 1e60, 1e-60}) {
+        test::Mesh m = test::cube(2);
+        for (double& x : m.V) x *= scale;
+        if (scale > 1e100 || scale < 1e-100) {
+            try {
+                check_triangle_mesh(m.V, m.F);
+                ADD_FAILURE() << scale;
+            } catch (const InputError& e) {
+                EXPECT_NE(std::string(e.what()).find("out of the range"), std::string::npos) << e.what();
+                EXPECT_NE(std::string(e.what()).find("Transform: Scale"), std::string::npos);
+            }
+        } else {
+            EXPECT_NO_THROW(check_triangle_mesh(m.V, m.F)) << scale;
+        }
+    }
+}
+
 TEST(MeshChecks, DuplicatedBorderVerticesAreReported)
 {
     // A square of two triangles whose shared diagonal uses two copies of each end point.
