@@ -296,3 +296,27 @@ def test_real_mesh_after_stage2(tmp_path):
     sel, region, lines, r = smooth(ms)
     assert r["regions"] == r2["regions"] and r["energy_after"] < r["energy_before"]
     assert (sel != raw).mean() < 0.05 and set(np.unique(region[sel])) == set(range(r["regions"]))
+
+
+def test_selected_vertices_on_no_face_are_ignored_by_stages_3_and_4():
+    """Two selected points that belong to no face are no region (stage 3) and no curve (stage 4),
+    and the log says how many were ignored."""
+    v, f = grid(30, 30)
+    region = (np.abs(v[:, 1] - 15) <= 1) & (v[:, 0] >= 5) & (v[:, 0] <= 25)  # a band 3 x 21
+
+    def run(extra_points: int) -> tuple[dict, dict]:
+        vv = np.vstack([v, np.array([[100.0 + i, 100.0, 0.0] for i in range(extra_points)]).reshape(-1, 3)])
+        ms = pymeshlab.MeshSet()
+        ms.add_mesh(pymeshlab.Mesh(vv, f, v_scalar_array=np.ones(len(vv))))
+        sel = np.concatenate([region, np.ones(extra_points, dtype=bool)]).astype(float)
+        ms.current_mesh().add_vertex_custom_scalar_attribute(sel, "test_selection")
+        ms.compute_selection_by_condition_per_vertex(condselect="test_selection > 0.5")
+        s = ms.apply_filter("compute_selection_smooth_feature_regions")
+        ms.set_current_mesh(0)
+        c = ms.apply_filter("generate_feature_curves_by_skeleton")
+        return s, c
+
+    s0, c0 = run(0)
+    s2, c2 = run(2)
+    assert s0["regions"] == 1 and s2["regions"] == 1
+    assert c0["curves"] == c2["curves"] >= 1

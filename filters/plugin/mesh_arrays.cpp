@@ -54,13 +54,27 @@ void write_vertex_quality(CMeshO& m, const MeshArrays& a, const std::vector<doub
 }
 
 std::vector<int> selected_regions(const CMeshO& m, const MeshArrays& a, const EdgeTopology& topo,
-                                  const char* what_for, int& regions)
+                                  const char* what_for, int& regions, const MeshLabPluginLogger& logger)
 {
+    // A selected vertex that belongs to no face (an unreferenced point) has no surface around it:
+    // it is no region, and it is said in the log.
+    std::vector<std::uint8_t> on_face(a.vertex.size(), 0);
+    for (int v : a.F) on_face[v] = 1;
     std::vector<std::uint8_t> selected(a.vertex.size());
-    size_t count = 0;
-    for (size_t i = 0; i < a.vertex.size(); ++i) count += selected[i] = m.vert[a.vertex[i]].IsS();
+    size_t count = 0, ignored = 0;
+    for (size_t i = 0; i < a.vertex.size(); ++i) {
+        const bool s = m.vert[a.vertex[i]].IsS();
+        selected[i] = s && on_face[i];
+        count += selected[i];
+        ignored += s && !on_face[i];
+    }
+    if (ignored)
+        logger.log("%zu selected vertices belong to no face and were ignored", ignored);
     if (count == 0)
-        throw MLException(QString("No vertex is selected: ") + what_for);
+        throw MLException(QString(ignored ? "No vertex of a face is selected (only vertices that belong to no "
+                                            "face): "
+                                          : "No vertex is selected: ") +
+                          what_for);
     const VertexAdjacency adj = build_vertex_adjacency(static_cast<int>(a.vertex.size()), topo);
     return label_components_by_weight(adj, selected, vertex_areas(a.V, a.F), regions);
 }

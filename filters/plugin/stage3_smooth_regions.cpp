@@ -81,7 +81,7 @@ FilterResult apply(MeshDocument& md, MeshModel& mm, const RichParameterList& par
         m, a, topo,
         "this stage smooths the selected regions. Run \"Feature Regions 2: Raw Feature Regions\" first "
         "(pymeshlab: compute_selection_raw_feature_regions), or select the regions to smooth.",
-        regions);
+        regions, logger);
     const SmoothRegions s = compute_smooth_regions(a.V, a.F, topo, raw, o,
                                                    [cb](int pc, const char* what) { progress(cb, pc, what); });
 

@@ -103,7 +103,7 @@ FilterResult apply(MeshDocument& md, MeshModel& mm, const RichParameterList& par
         m, a, topo,
         "this stage skeletonises the selected regions. Run \"Feature Regions 3: Smooth Feature Regions\" "
         "(or stage 2) first, or select the regions.",
-        regions);
+        regions, logger);
     std::vector<double> u0(a.vertex.size());
     for (size_t i = 0; i < a.vertex.size(); ++i) u0[i] = m.vert[a.vertex[i]].cQ();
 

@@ -101,9 +101,10 @@ FilterResult apply(MeshDocument& md, MeshModel& mm, const RichParameterList& par
 }  // namespace all_stages
 
 // The selected regions: the connected parts of the vertex selection, numbered by decreasing area
-// (-1 outside). Throws MLException naming `what_for` when nothing is selected.
+// (-1 outside). Selected vertices that belong to no face are ignored, and their number logged.
+// Throws MLException naming `what_for` when nothing (on a face) is selected.
 std::vector<int> selected_regions(const CMeshO& m, const MeshArrays& a, const EdgeTopology& topo,
-                                  const char* what_for, int& regions);
+                                  const char* what_for, int& regions, const MeshLabPluginLogger& logger);
 
 // Selection helpers shared by the stages that output regions: vertex selection = `selected`
 // (one flag per compact vertex), faces selected when their three vertices are.
