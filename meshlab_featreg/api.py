@@ -345,6 +345,22 @@ def _mesh_arrays(mesh: Sequence[Any]) -> tuple[np.ndarray, np.ndarray]:
     return v, f.astype(np.int32)
 
 
+def load_mesh_file(ms: "pymeshlab.MeshSet", path: str | os.PathLike[str], what: str) -> None:
+    """``ms.load_new_mesh`` on the absolute path of ``path``, with the process's working folder
+    restored afterwards: pymeshlab leaves it in the mesh's folder when a load fails, which would
+    move every later relative path. Raises ValueError starting with ``what`` when the file cannot
+    be read."""
+    import pymeshlab
+
+    here = os.getcwd()
+    try:
+        ms.load_new_mesh(str(Path(path).resolve()))
+    except pymeshlab.PyMeshLabException as e:
+        raise ValueError(f"{what}: {_one_line(e)}") from None
+    finally:
+        os.chdir(here)
+
+
 def _load(mesh: MeshInput) -> tuple["pymeshlab.MeshSet", str, str | None]:
     """A private MeshSet holding a copy of ``mesh`` (compacted) as its only mesh, the mesh's
     name and the source file (None for a MeshSet or arrays)."""
@@ -357,10 +373,7 @@ def _load(mesh: MeshInput) -> tuple["pymeshlab.MeshSet", str, str | None]:
         if not path.is_file():
             raise ValueError(f"mesh: file {path} does not exist" if not path.exists()
                              else f"mesh: {path} is not a file")
-        try:
-            ms.load_new_mesh(str(path))
-        except pymeshlab.PyMeshLabException as e:
-            raise ValueError(f"mesh: cannot read {path}: {_one_line(e)}") from None
+        load_mesh_file(ms, path, f"mesh: cannot read {path}")
         name, source = path.stem, str(path)
     elif isinstance(mesh, pymeshlab.MeshSet):
         if mesh.mesh_number() == 0:
@@ -375,9 +388,15 @@ def _load(mesh: MeshInput) -> tuple["pymeshlab.MeshSet", str, str | None]:
         v, f = _mesh_arrays(mesh)
         name = "mesh"
         ms.add_mesh(pymeshlab.Mesh(v, f), name)
+    elif hasattr(mesh, "vertices") and hasattr(mesh, "faces"):  # trimesh.Trimesh and the like
+        v, f = _mesh_arrays((mesh.vertices, mesh.faces))
+        name = str(getattr(mesh, "metadata", {}).get("file_name", "") or "mesh")
+        name = Path(name).stem or "mesh"
+        ms.add_mesh(pymeshlab.Mesh(v, f), name)
     else:
-        raise ValueError("mesh must be a file path, a pymeshlab.MeshSet, a pymeshlab.Mesh or a "
-                         f"(vertices, faces) pair of arrays, got {type(mesh).__name__}")
+        raise TypeError("mesh must be a file path, a pymeshlab.MeshSet, a pymeshlab.Mesh, an object "
+                        "with vertices and faces (a trimesh.Trimesh) or a (vertices, faces) pair of "
+                        f"arrays, got {type(mesh).__name__}")
     m = ms.current_mesh()
     m.compact()
     if m.vertex_number() == 0 or m.face_number() == 0:
@@ -474,6 +493,14 @@ class FeatureResult:
     script: str = ""
 
     # --------------------------------------------------------------------------- summaries
+
+    def __repr__(self) -> str:
+        """One line: the mesh, its size and per kind the regions and curves."""
+        kinds = ", ".join(f"{kind}: {int(self.regions[kind].max()) + 1 if kind in self.regions else 0} "
+                          f"regions, {len(self.curves.get(kind, []))} {CURVE_NAMES[kind]}"
+                          for kind in self.kinds)
+        return (f"<FeatureResult {self.name!r}: {len(self.vertices)} vertices, {len(self.faces)} faces; "
+                f"{kinds}>")
 
     def counts(self) -> dict[str, dict[str, int | float]]:
         """Per kind: raw and smooth regions, vertices in them, boundary polylines, curves,

@@ -676,6 +676,7 @@ def apply_script(ms: Any, path: Path, report: TextIO | None = None) -> float:
 def cmd_run_script(args: argparse.Namespace) -> int:
     import pymeshlab
 
+    from .api import load_mesh_file
     from .plugin import load
 
     for what, path in (("FILE.mlx", args.script), ("IN", args.input)):
@@ -688,9 +689,9 @@ def cmd_run_script(args: argparse.Namespace) -> int:
     load()
     ms = pymeshlab.MeshSet()
     try:
-        ms.load_new_mesh(str(args.input))
-    except pymeshlab.PyMeshLabException as e:
-        raise CommandError(f"cannot read {args.input}: {_one_line(e)}") from None
+        load_mesh_file(ms, args.input, f"cannot read {args.input}")
+    except ValueError as e:
+        raise CommandError(str(e)) from None
     source = ms.current_mesh().label()
     seconds = apply_script(ms, args.script, None if args.quiet else sys.stdout)
     args.output.parent.mkdir(parents=True, exist_ok=True)

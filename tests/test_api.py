@@ -12,6 +12,7 @@ import sys
 import tempfile
 import textwrap
 import xml.etree.ElementTree as ET
+from pathlib import Path
 
 import meshlab_featreg
 import numpy as np
@@ -331,7 +332,7 @@ def test_bad_arguments_raise_value_errors_naming_them(small_mesh, mesh_file, tmp
             try:
                 eval(expression)
                 out[expression] = None
-            except ValueError as e:
+            except (ValueError, TypeError) as e:  # TypeError for a mesh of the wrong type
                 out[expression] = str(e)
         print(json.dumps(out))
     """)
@@ -369,3 +370,38 @@ def test_readme_python_api_example_runs(tmp_path):
     summary = json.loads((tmp_path / "out" / "lion-head_summary.json").read_text())
     assert summary["params"]["nu"] == 4.5  # the venus preset
     assert str(summary["counts"]["convex"]["regions"]) in p.stdout
+
+
+def test_a_failed_load_leaves_the_working_folder_and_later_relative_paths_work(tmp_path, monkeypatch):
+    """pymeshlab moves the process into the folder of a mesh it fails to read; extract() puts it
+    back, so a relative path after a broken file still works."""
+    folder = tmp_path / "dir"
+    folder.mkdir()
+    (folder / "broken.off").write_text("OFF\n3 1 0\n0 0 0\n1 0 0\n")  # truncated
+    v, f = cube(8)
+    good = folder / "good.ply"
+    ms = pymeshlab.MeshSet()
+    ms.add_mesh(pymeshlab.Mesh(v.astype(float), f))
+    ms.save_current_mesh(str(good))
+    monkeypatch.chdir(tmp_path)
+    with pytest.raises(ValueError, match="^mesh: cannot read"):
+        meshlab_featreg.extract("dir/broken.off")
+    assert Path.cwd() == tmp_path
+    r = meshlab_featreg.extract("dir/good.ply", kinds="convex")
+    assert (r.regions["convex"] >= 0).any()
+
+
+def test_repr_is_one_line_and_duck_typed_meshes_are_accepted():
+    """repr(FeatureResult) is a one-line summary; an object with vertices and faces (as a
+    trimesh.Trimesh) is a mesh."""
+    class Duck:
+        def __init__(self, v, f):
+            self.vertices, self.faces = v, f
+    v, f = cube(8)
+    r = meshlab_featreg.extract(Duck(v, f), kinds="convex")
+    text = repr(r)
+    assert "\n" not in text and len(text) < 200 and "convex" in text and "ridges" in text
+    ref = meshlab_featreg.extract((v, f), kinds="convex")
+    assert np.array_equal(r.regions["convex"], ref.regions["convex"])
+    with pytest.raises(TypeError, match="^mesh must be"):
+        meshlab_featreg.extract(42)
