@@ -25,7 +25,7 @@ def write_script(path: Path, preset: str) -> None:
     """Apply the chain of ``preset`` to an extruded cross (convex creases on its rims, concave
     ones at its reflex corners) and save the filter history as ``path``."""
     ms = pymeshlab.MeshSet()
-    ms.add_mesh(pymeshlab.Mesh(*synthetic.extruded_polygon("cross", cell=12)))
+    ms.add_mesh(pymeshlab.Mesh(*synthetic.extruded_polygon("cross", cell=16)))
     for name, params in chain_steps(preset):
         ms.apply_filter(name, **params)
     ms.save_filter_script(str(path))

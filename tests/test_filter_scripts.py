@@ -115,3 +115,28 @@ def test_four_stage_chain_round_trip(tmp_path):
     replay.apply_filter_script()
     assert replay.mesh_number() == 3
     assert replay.mesh(replay.mesh_number() - 1).vertex_matrix() == pytest.approx(expected)
+
+
+def _script_values(path) -> list[tuple[str, list[tuple[str, str]]]]:
+    root = ET.parse(path).getroot()
+    return [(f.get("name"), [(p.get("name"), p.get("value")) for p in f.iter("Param")])
+            for f in root.iter("filter")]
+
+
+def test_shipped_scripts_are_up_to_date(tmp_path):
+    """Each shipped .mlx is what scripts/make_filter_scripts.py writes today: every parameter of
+    every filter, with today's values (MeshLab desktop refuses a script that lacks a parameter the
+    glue does not default)."""
+    import sys
+    from pathlib import Path
+
+    sys.path.insert(0, str(Path(__file__).resolve().parent.parent / "scripts"))
+    from make_filter_scripts import write_script
+
+    from meshlab_featreg.filter_scripts import SHIPPED_SCRIPTS, shipped_script
+
+    for file, preset in SHIPPED_SCRIPTS.items():
+        fresh = tmp_path / file
+        write_script(fresh, preset)
+        assert _script_values(shipped_script(file)) == _script_values(fresh), \
+            f"{file} is out of date: run .venv/bin/python -P scripts/make_filter_scripts.py"

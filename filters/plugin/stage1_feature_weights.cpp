@@ -98,7 +98,7 @@ FeatureWeightsOptions options(const RichParameterList& par)
     FeatureWeightsOptions opt;
     opt.normalization = static_cast<WeightNormalization>(norm);
     opt.percentile = par.getFloat("percentile");
-    opt.scale = par.getFloat("scale");  // range checked by compute_feature_weights
+    opt.scale = float_or_default(par, "scale", FeatureWeightsOptions{}.scale);  // range checked by the core
     return opt;
 }
 

@@ -83,7 +83,7 @@ RawRegionOptions options(const RichParameterList& par)
     o.max_iterations = par.getInt("max_iterations");
     o.min_region_area = par.getFloat("min_region_percent") / 100.0;
     o.max_hole_area = par.getFloat("max_hole_percent") / 100.0;
-    o.min_region_vertices = par.getInt("min_region_vertices");
+    o.min_region_vertices = int_or_default(par, "min_region_vertices", RawRegionOptions{}.min_region_vertices);
     return o;
 }
 

@@ -80,8 +80,8 @@ FeatureCurveOptions options(const RichParameterList& par)
     o.min_spur_length = par.getFloat("min_spur_length");
     o.spur_width_factor = par.getFloat("spur_width_factor");
     o.smoothing_iterations = par.getInt("smoothing_iterations");
-    o.min_curve_length = par.getFloat("min_curve_length");
-    o.min_curve_aspect = par.getFloat("min_curve_aspect");
+    o.min_curve_length = float_or_default(par, "min_curve_length", FeatureCurveOptions{}.min_curve_length);
+    o.min_curve_aspect = float_or_default(par, "min_curve_aspect", FeatureCurveOptions{}.min_curve_aspect);
     return o;
 }
 

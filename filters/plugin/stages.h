@@ -100,6 +100,18 @@ FilterResult apply(MeshDocument& md, MeshModel& mm, const RichParameterList& par
                    const MeshLabPluginLogger& logger);
 }  // namespace all_stages
 
+// A parameter added after the first release: a .mlx script saved before it does not have it, and
+// MeshLab desktop passes the script's list as it is (pymeshlab fills in defaults itself), so its
+// default is used when it is absent.
+inline Scalarm float_or_default(const RichParameterList& par, const char* name, double fallback)
+{
+    return par.hasParameter(name) ? par.getFloat(name) : static_cast<Scalarm>(fallback);
+}
+inline int int_or_default(const RichParameterList& par, const char* name, int fallback)
+{
+    return par.hasParameter(name) ? par.getInt(name) : fallback;
+}
+
 // The selected regions: the connected parts of the vertex selection, numbered by decreasing area
 // (-1 outside). Selected vertices that belong to no face are ignored, and their number logged.
 // Throws MLException naming `what_for` when nothing (on a face) is selected.

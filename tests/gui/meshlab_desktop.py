@@ -98,6 +98,8 @@ MISSING_INPUT_STEPS = [
 PLUGIN = REPO / "dist" / "meshlab-desktop" / "libfilter_featreg.so"
 PLUGIN_FOLDER = ".local/share/VCG/MeshLab_64bit_fp/MeshLabExtraPlugins/2025.07"
 SHIPPED_SCRIPTS = REPO / "meshlab_featreg" / "scripts"
+#: Parameters added after the first release (the filters' glue reads them with a default).
+ADDED_PARAMETERS = ("scale", "min_region_vertices", "min_curve_length", "min_curve_aspect")
 #: Screenshots worth showing in the README (copied by --docs).
 DOC_SHOTS = ["gui_menu.png", "gui_dialog.png", "gui_result.png", "gui_all_stages.png", "gui_script.png",
              "gui_error.png"]
@@ -415,7 +417,7 @@ class GuiTest:
     def scripts(self) -> list[Path]:
         shipped = sorted(SHIPPED_SCRIPTS.glob("*.mlx"))
         if shipped:
-            return shipped
+            return shipped + [self.legacy_script(shipped[0])]
         # No shipped script yet: one saved by pymeshlab, with non-default parameters.
         ms = pymeshlab.MeshSet()
         meshlab_featreg.load()
@@ -427,6 +429,19 @@ class GuiTest:
         path = self.run_dir / "pymeshlab_chain.mlx"
         ms.save_filter_script(str(path))
         return [path]
+
+    def legacy_script(self, mlx: Path) -> Path:
+        """``mlx`` without the parameters added after the first release, as a script saved then
+        has them: MeshLab desktop passes a script's parameter list as it is, and the filters must
+        take their defaults for what is missing."""
+        tree = ET.parse(mlx)
+        for f in tree.getroot().iter("filter"):
+            for param in list(f):
+                if param.get("name") in ADDED_PARAMETERS:
+                    f.remove(param)
+        path = self.run_dir / "legacy_chain.mlx"
+        tree.write(path, encoding="utf-8")
+        return path
 
     def script(self, p: Part, mlx: Path) -> None:
         local = self.run_dir / mlx.name
