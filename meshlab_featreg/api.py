@@ -546,15 +546,15 @@ class FeatureResult:
         """The per-vertex results as :meth:`save` writes them into the PLY file: ``quality``
         (the first kind's weight, which MeshLab shows as vertex quality), then per kind
         ``<kind>_weight``, ``<kind>_raw_region``, ``<kind>_smooth_region`` and ``<kind>_curve``
-        (region and curve ids, -1 for none)."""
+        (region and curve ids, -1 for none, as int32: the PLY gets int properties for them)."""
         props = {"quality": self.weights[self.kinds[0]]}
         for kind in self.kinds:
             props[f"{kind}_weight"] = self.weights[kind]
         for what, field_ in (("raw_region", self.raw_regions), ("smooth_region", self.regions)):
             for kind in self.kinds:
-                props[f"{kind}_{what}"] = field_[kind].astype(float)
+                props[f"{kind}_{what}"] = field_[kind].astype(np.int32)
         for kind in self.kinds:
-            props[f"{kind}_curve"] = self.curve_ids[kind].astype(float)
+            props[f"{kind}_curve"] = self.curve_ids[kind].astype(np.int32)
         return props
 
     def save(self, path_prefix: str | os.PathLike[str], summary: bool = True) -> list[Path]:

@@ -1,6 +1,6 @@
 """Writing meshes with several per-vertex values in one file (pymeshlab saves one custom
 attribute per call through flags; these writers save any number of them), and polylines as
-Wavefront OBJ line elements."""
+Wavefront OBJ line elements, one segment per ``l`` line."""
 from __future__ import annotations
 
 from pathlib import Path
@@ -15,8 +15,9 @@ def write_ply(path: str | Path, vertices: np.ndarray, faces: np.ndarray | None =
     """Write a binary little-endian PLY that MeshLab and pymeshlab read.
 
     vertices: (n, 3) float, written as double; faces: (m, 3) int or None (a point cloud);
-    vertex_properties: name -> (n,) array written as a double property each (MeshLab reads the
-    one named ``quality`` as vertex quality; other readers, e.g. plyfile or Open3D, read them all);
+    vertex_properties: name -> (n,) array, one property each: an int property for an integer
+    array (ids), a double one otherwise (MeshLab reads the one named ``quality`` as vertex
+    quality; other readers, e.g. plyfile, trimesh or Open3D, read them all);
     vertex_colors: (n, 3) or (n, 4) uint8.
     """
     v = np.ascontiguousarray(vertices, dtype="<f8")
@@ -26,9 +27,10 @@ def write_ply(path: str | Path, vertices: np.ndarray, faces: np.ndarray | None =
     props = dict(vertex_properties or {})
     fields = [("x", "<f8"), ("y", "<f8"), ("z", "<f8")]
     for name, values in props.items():
-        if np.asarray(values).shape != (n,):
+        values = np.asarray(values)
+        if values.shape != (n,):
             raise ValueError(f"vertex property {name!r} must have shape ({n},)")
-        fields.append((name, "<f8"))
+        fields.append((name, "<i4" if np.issubdtype(values.dtype, np.integer) else "<f8"))
     if vertex_colors is not None:
         c = np.asarray(vertex_colors, dtype=np.uint8)
         if c.shape not in ((n, 3), (n, 4)):
@@ -48,7 +50,7 @@ def write_ply(path: str | Path, vertices: np.ndarray, faces: np.ndarray | None =
     frec = np.empty(len(f), dtype=[("n", "u1"), ("i", "<i4", (3,))])
     frec["n"], frec["i"] = 3, f
 
-    kinds = {"<f8": "double", "u1": "uchar"}
+    kinds = {"<f8": "double", "<i4": "int", "u1": "uchar"}
     header = ["ply", "format binary_little_endian 1.0", "comment written by meshlab-featreg",
               f"element vertex {n}"]
     header += [f"property {kinds[t]} {name}" for name, t in fields]
@@ -62,12 +64,16 @@ def write_ply(path: str | Path, vertices: np.ndarray, faces: np.ndarray | None =
 
 def write_obj_polylines(path: str | Path, polylines: Sequence[np.ndarray],
                         closed: Sequence[bool]) -> None:
-    """Write polylines as a Wavefront OBJ file of ``v`` and ``l`` lines (MeshLab, Blender and
-    most viewers read them as edges).
+    """Write polylines as a Wavefront OBJ file of ``v`` lines and one ``l a b`` line per segment.
+
+    One line per segment because MeshLab's OBJ reader (and so pymeshlab's) takes only the first
+    two indices of an ``l`` line: ``l 1 2 3 4`` would read back as one edge. The segments of a
+    polyline follow each other, so ``l`` lines that share their ends chain back into it.
 
     polylines: (k, 3) float arrays of points in order; closed: one flag per polyline, True to
-    join its last point back to its first (the ``l`` line then repeats the first index). A
-    polyline of a single point is written as a vertex without a line.
+    join its last point back to its first (the last segment then ends at the first point's
+    index; the point is not repeated). A polyline of a single point is written as a vertex
+    without a line.
     """
     lines = list(polylines)
     flags = [bool(c) for c in closed]
@@ -86,8 +92,7 @@ def write_obj_polylines(path: str | Path, polylines: Sequence[np.ndarray],
         index = list(range(first, first + len(p)))
         if is_closed and len(index) > 1:
             index.append(first)
-        if len(index) > 1:
-            elements.append("l " + " ".join(map(str, index)))
+        elements += [f"l {a} {b}" for a, b in zip(index, index[1:])]
         first += len(p)
     with open(path, "w", encoding="ascii") as f:
         f.write("\n".join(out + elements) + "\n")

@@ -206,6 +206,9 @@ def test_save_writes_ply_obj_and_json(small_mesh, tmp_path):
         assert np.array_equal(data[f"{kind}_raw_region"], r.raw_regions[kind])
         assert np.array_equal(data[f"{kind}_smooth_region"], r.regions[kind])
         assert np.array_equal(data[f"{kind}_curve"], r.curve_ids[kind])
+        for what in ("raw_region", "smooth_region", "curve"):  # ids are int properties
+            assert data.dtype[f"{kind}_{what}"] == np.dtype("<i4")
+    assert data.dtype["convex_weight"] == np.dtype("<f8")
     assert np.array_equal(np.column_stack([data["x"], data["y"], data["z"]]), r.vertices)
     # MeshLab reads the file (vertex quality = the first kind's weight).
     ms = load(tmp_path / "out" / "part_features.ply")

@@ -6,6 +6,7 @@ import subprocess
 import sys
 
 import numpy as np
+import pymeshlab
 import pytest
 from PIL import Image
 from conftest import load
@@ -197,14 +198,20 @@ def run_demo(tmp_path, *args):
 
 
 def read_obj_polylines(path) -> tuple[np.ndarray, list[list[int]]]:
-    """The ``v`` points and the ``l`` index lists (0-based) of an OBJ file."""
+    """The ``v`` points and the polylines (0-based index lists) of an OBJ file: consecutive
+    ``l`` lines that share an end are chained into one polyline."""
     points, lines = [], []
     for line in path.read_text().splitlines():
         words = line.split()
         if words[:1] == ["v"]:
             points.append([float(x) for x in words[1:4]])
         elif words[:1] == ["l"]:
-            lines.append([int(i) - 1 for i in words[1:]])
+            index = [int(i) - 1 for i in words[1:]]
+            closed = bool(lines) and lines[-1][0] == lines[-1][-1] and len(lines[-1]) > 2
+            if lines and lines[-1][-1] == index[0] and not closed:
+                lines[-1] += index[1:]
+            else:
+                lines.append(index)
     return np.array(points).reshape(-1, 3), lines
 
 
@@ -216,6 +223,11 @@ def test_obj_polylines_close_loops_and_skip_single_points(tmp_path):
     points, lines = read_obj_polylines(path)
     assert np.array_equal(points, np.vstack([square, chain, [[2.0, 2, 2]]]))
     assert lines == [[0, 1, 2, 3, 0], [4, 5, 6]]
+    # One segment per "l" line: MeshLab's reader (pymeshlab's) reads every edge back.
+    assert all(len(line.split()) == 3 for line in path.read_text().splitlines() if line.startswith("l "))
+    ms = pymeshlab.MeshSet()
+    ms.load_new_mesh(str(path))
+    assert ms.current_mesh().edge_number() == 4 + 2
     write_obj_polylines(path, [], [])
     assert read_obj_polylines(path)[0].shape == (0, 3)
     with pytest.raises(ValueError):
@@ -268,7 +280,7 @@ def test_demo_writes_ply_obj_and_png_of_all_four_stages(tmp_path, mesh_file):
         points, lines = read_obj_polylines(objs[kind])
         assert len(lines) > 0
         assert points == pytest.approx(layer_points, abs=1e-12)  # the layer's points, in order
-        # One "l" line per polyline; together they hold every edge of the layer.
+        # One "l" line per segment, chained back into polylines that hold every edge of the layer.
         assert sum(len(line) - 1 for line in lines) == layer_edges
         assert all(0 <= i < len(points) for line in lines for i in line)
         # Stage 4: the skeleton vertices carry curve ids, inside the smooth regions.

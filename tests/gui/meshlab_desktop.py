@@ -483,7 +483,10 @@ class GuiTest:
         summary = compare_export(ply, snapshot_of(ref.ms.current_mesh(), attributes), attributes,
                                  f"after {mlx.name}")
         shutil.copy2(ply, self.out / ply.name)
-        p.notes.append(f"{mlx.name} ({len(names)} filters{', shipped' if mlx.parent == SHIPPED_SCRIPTS else ', saved by pymeshlab'}) = pymeshlab: {summary}")
+        origin = ("shipped" if mlx.parent == SHIPPED_SCRIPTS else
+                  "without the parameters added since the first release" if mlx.stem == "legacy_chain" else
+                  "saved by pymeshlab")
+        p.notes.append(f"{mlx.name} ({len(names)} filters, {origin}) = pymeshlab: {summary}")
 
     def bad_input(self, p: Part, name: str, mesh: Path, steps: list[tuple[Filter, str | None]]) -> None:
         """Applies the steps; where pymeshlab raises, MeshLab must show the same message in its
