@@ -583,10 +583,12 @@ def cmd_batch(args: argparse.Namespace) -> int:
 
 
 def _layer_name(label: str, source: str) -> str:
-    """A file name part for a layer: its label without the source mesh's label in front
-    ("lion-head.off ridges" -> "ridges", "... smooth boundaries(1)" -> "smooth_boundaries-1")."""
+    """A file name part for a layer: its label without the source mesh's name in front
+    ("lion-head ridges" -> "ridges", "lion-head convex boundaries(1)" -> "convex_boundaries-1";
+    the filters name a layer after the mesh without its extension, older ones with it)."""
     stem, suffix = os.path.splitext(source)
-    m = re.match(re.escape(stem) + r"(\(\d+\))?" + re.escape(suffix) + r"\s+(.*)", label)
+    m = re.match("(?:" + re.escape(stem) + "|" + re.escape(stem.replace(".", "_")) + r")(\(\d+\))?(?:"
+                 + re.escape(suffix) + r")?\s+(.*)", label)
     if source and m:
         label = m.group(2)
     label = re.sub(r"\((\d+)\)", r"-\1", label.strip())

@@ -132,6 +132,13 @@ def test_colours_selection_and_layers():
     labels = [ms.mesh(i).label() for i in range(1, ms.mesh_number())]
     assert [s.split(" ", 1)[1] if " " in s else s for s in labels] == \
         ["convex boundaries", "ridges", "concave boundaries", "ravines"]
+    # Named after the mesh without its extension (MeshLab's layer panel cuts a label at its
+    # last dot), other dots made underscores.
+    named = pymeshlab.MeshSet()
+    named.add_mesh(pymeshlab.Mesh(*extruded_polygon("cross", cell=12)), "part.v2.off")
+    named.apply_filter(ALL)
+    assert [named.mesh(i).label() for i in range(1, named.mesh_number())] == \
+        ["part_v2 convex boundaries", "part_v2 ridges", "part_v2 concave boundaries", "part_v2 ravines"]
     # Quality = the convex weights, as stage 1 of the first kind leaves it.
     assert m.vertex_scalar_array() == pytest.approx(
         m.vertex_custom_scalar_attribute_array("featreg_convex_weight"))

@@ -184,7 +184,8 @@ def test_run_script_replays_meshlab_filters_mixed_with_ours(meshes, tmp_path):
     assert np.array_equal(data["featreg_smooth_region"], expected)
     got = np.column_stack([data["red"], data["green"], data["blue"]]) / 255.0
     assert np.allclose(got, colors[:, :3], atol=1 / 255 + 1e-9)
-    points, lines = read_obj_polylines(tmp_path / "out" / "mixed_smooth_boundaries.obj")
+    # The layer is named after the mesh without its extension and the kind stage 1 computed.
+    points, lines = read_obj_polylines(tmp_path / "out" / "mixed_concave_boundaries.obj")
     assert np.allclose(points, layer, atol=1e-6) and lines
 
 

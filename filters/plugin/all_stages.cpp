@@ -321,10 +321,10 @@ FilterResult apply(MeshDocument& md, MeshModel& mm, const RichParameterList& par
         write_vertex_attribute(m, a, kind == 0 ? attr::kConvexRawRegion : attr::kConcaveRawRegion, r.raw_id);
         write_vertex_attribute(m, a, kind == 0 ? attr::kConvexRegion : attr::kConcaveRegion, r.smooth_id);
         write_vertex_attribute(m, a, kind == 0 ? attr::kConvexCurve : attr::kConcaveCurve, r.curve_id);
-        add_polyline_layer(md, mm.label() + " " + name + " boundaries", r.boundaries, attr::kRegion,
+        add_polyline_layer(md, layer_label(mm, QString(name) + " boundaries"), r.boundaries, attr::kRegion,
                            &kBoundaryColour[kind]);
         const vcg::Color4b colour = stage4::curve_colour(kind);
-        add_polyline_layer(md, mm.label() + (kind == 0 ? " ridges" : " ravines"), r.curves, attr::kCurve, &colour);
+        add_polyline_layer(md, layer_label(mm, kind == 0 ? "ridges" : "ravines"), r.curves, attr::kCurve, &colour);
         logger.log("Feature regions (%s): %d raw regions -> %d smooth regions (%zu boundaries, J %.6g -> %.6g), "
                    "%d %s",
                    name, r.raw_regions, r.regions, r.boundaries.size(), r.energy_before, r.energy_after,

@@ -1,5 +1,7 @@
 #include "mesh_arrays.h"
 
+#include <QFileInfo>
+
 #include <common/mlexception.h>
 #include <vcg/complex/allocate.h>
 
@@ -51,6 +53,20 @@ void write_vertex_attribute(CMeshO& m, const MeshArrays& a, const char* name, co
 void write_vertex_quality(CMeshO& m, const MeshArrays& a, const std::vector<double>& values)
 {
     for (size_t i = 0; i < a.vertex.size(); ++i) m.vert[a.vertex[i]].Q() = static_cast<Scalarm>(values[i]);
+}
+
+QString layer_label(const MeshModel& mm, const QString& what)
+{
+    QString base = QFileInfo(mm.label()).completeBaseName();
+    base.replace('.', '_');
+    return (base.isEmpty() ? QString("mesh") : base) + " " + what;
+}
+
+QString stored_kind_prefix(const CMeshO& m)
+{
+    auto h = vcg::tri::Allocator<CMeshO>::FindPerMeshAttribute<int>(m, attr::kFeatureKind);
+    if (!vcg::tri::Allocator<CMeshO>::IsValidHandle(m, h)) return "";
+    return h() == 1 ? "concave " : "convex ";
 }
 
 std::vector<int> selected_regions(const CMeshO& m, const MeshArrays& a, const EdgeTopology& topo,

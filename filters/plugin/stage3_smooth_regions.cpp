@@ -93,7 +93,8 @@ FilterResult apply(MeshDocument& md, MeshModel& mm, const RichParameterList& par
     }
     write_vertex_and_face_selection(m, a, smooth);
     write_vertex_attribute(m, a, attr::kSmoothRegion, region);
-    add_polyline_layer(md, mm.label() + " smooth boundaries", loop_polylines(a, s.loops), attr::kRegion);
+    add_polyline_layer(md, layer_label(mm, stored_kind_prefix(m) + "boundaries"), loop_polylines(a, s.loops),
+                       attr::kRegion);
     const int loops = static_cast<int>(s.loops.size());
 
     if (loops == 0)

@@ -130,7 +130,7 @@ FilterResult apply(MeshDocument& md, MeshModel& mm, const RichParameterList& par
     write_vertex_attribute(m, a, attr::kCurve, curve);
     write_vertex_attribute(m, a, attr::kSkeletonWeight, fc.skeleton_weight);
     const vcg::Color4b colour = curve_colour(kind);
-    add_polyline_layer(md, mm.label() + (kind == 1 ? " ravines" : " ridges"), curve_polylines(fc.curves),
+    add_polyline_layer(md, layer_label(mm, kind == 1 ? "ravines" : "ridges"), curve_polylines(fc.curves),
                        attr::kCurve, &colour);
 
     logger.log("Feature curves (%s): %d regions, %zu curves, %d junctions, total length %.6g; %d spurs removed, "

@@ -100,6 +100,15 @@ FilterResult apply(MeshDocument& md, MeshModel& mm, const RichParameterList& par
                    const MeshLabPluginLogger& logger);
 }  // namespace all_stages
 
+// The label of a layer that a stage adds to mesh `mm`: the mesh's name without its extension
+// (MeshLab's layer panel cuts a label at its last dot, so "lion-head.off ridges" would read
+// "lion-head"; other dots become '_') and what the layer holds: "lion-head convex boundaries",
+// "lion-head ridges".
+QString layer_label(const MeshModel& mm, const QString& what);
+
+// "convex " or "concave " for the kind stage 1 stored on `m`, "" when stage 1 has not run.
+QString stored_kind_prefix(const CMeshO& m);
+
 // A parameter added after the first release: a .mlx script saved before it does not have it, and
 // MeshLab desktop passes the script's list as it is (pymeshlab fills in defaults itself), so its
 // default is used when it is absent.
