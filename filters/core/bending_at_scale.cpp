@@ -91,14 +91,15 @@ LocalMesh local_mesh(const std::vector<double>& V, std::vector<int> order, const
 // up to kCluster consecutive vertices (close in space, thanks to the Morton order) within the
 // radius r of its first vertex c. One search, from all its vertices at once, gathers the vertices
 // within r + rho of c (rho: the cluster's largest distance from c) that are connected to the
-// cluster through such vertices, into compact arrays with their own adjacency: they hold the
-// ball of every vertex of the cluster. Each vertex then searches its ball in those arrays (the
-// vertices within r connected to it within r, the rule of the header, whatever the clusters).
-// One search per vertex through the whole mesh's arrays costs about 3x more: it misses the cache
-// on most neighbours.
+// cluster through such vertices, into compact arrays with their own adjacency, as bit sets: they
+// hold the ball of every vertex of the cluster. Each vertex then searches its ball in those
+// arrays (the vertices within r connected to it within r, the rule of the header, whatever the
+// clusters), a front of bits at a time. One search per vertex through the whole mesh's arrays
+// costs about 3x more (it misses the cache on most neighbours), and one over the compact arrays
+// by a queue 1.4x more.
 class ClusterSums {
 public:
-    static constexpr int kCluster = 8;
+    static constexpr int kCluster = 16;
 
     ClusterSums(const LocalMesh& L, double r)
         : L_(L), r_(r), mark_(L.offsets.size() - 1, -1), slot_(L.offsets.size() - 1, -1) {}
@@ -179,11 +180,57 @@ private:
         }
         seen_.assign(n, 0);
         stamp_ = 0;
+        // The gathered points' adjacency as bit sets, for the searches of ball_sum (words_ words
+        // per point; 0 when the cluster gathered too many points, which then use the plain search).
+        words_ = n <= kMaxBitPoints ? (n + 63) / 64 : 0;
+        bits_.assign(words_ * n, 0);
+        for (size_t i = 0; i < n && words_; ++i)
+            for (int k = adj_offsets_[i]; k < adj_offsets_[i + 1]; ++k)
+                bits_[i * words_ + adj_[k] / 64] |= std::uint64_t(1) << (adj_[k] % 64);
     }
 
     // sum over the points of the ball of the gathered point i (those within r connected to it
     // within r) of k(|p - x_i| / r) m(p), k(t) = (1 - t^2)^2.
-    double ball_sum(int i)
+    double ball_sum(int i) { return words_ ? ball_sum_bits(i) : ball_sum_search(i); }
+
+    // ball_sum with the search on bit sets: the points within r (a mask, with their kernel
+    // terms), then fronts grown by OR-ing the neighbour sets of the front, kept within the mask.
+    // The same points as ball_sum_search, summed in increasing gathered order.
+    double ball_sum_bits(int i)
+    {
+        const size_t n = xyzm_.size() / 4, W = words_;
+        const double* pv = &xyzm_[4 * i];
+        const double inv = 1.0 / (r_ * r_);
+        term_.resize(n);
+        std::uint64_t inside[kMaxBitPoints / 64] = {}, reached[kMaxBitPoints / 64] = {},
+                      front[kMaxBitPoints / 64] = {}, next[kMaxBitPoints / 64];
+        for (size_t j = 0; j < n; ++j) {
+            const double q = 1.0 - dist2(&xyzm_[4 * j], pv) * inv;
+            term_[j] = q * q * xyzm_[4 * j + 3];
+            if (q > 0) inside[j / 64] |= std::uint64_t(1) << (j % 64);
+        }
+        reached[i / 64] = front[i / 64] = std::uint64_t(1) << (i % 64);
+        for (bool any = true; any;) {
+            std::fill(next, next + W, 0);
+            for (size_t w = 0; w < W; ++w)
+                for (std::uint64_t f = front[w]; f; f &= f - 1) {
+                    const std::uint64_t* a = &bits_[(64 * w + __builtin_ctzll(f)) * W];
+                    for (size_t k = 0; k < W; ++k) next[k] |= a[k];
+                }
+            any = false;
+            for (size_t k = 0; k < W; ++k) {
+                front[k] = next[k] & inside[k] & ~reached[k];
+                reached[k] |= front[k];
+                any = any || front[k];
+            }
+        }
+        double sum = 0;
+        for (size_t w = 0; w < W; ++w)
+            for (std::uint64_t b = reached[w]; b; b &= b - 1) sum += term_[64 * w + __builtin_ctzll(b)];
+        return sum;
+    }
+
+    double ball_sum_search(int i)
     {
         const double* pv = &xyzm_[4 * i];
         const double inv = 1.0 / (r_ * r_);
@@ -219,6 +266,10 @@ private:
     std::vector<int> adj_offsets_, adj_, local_;
     std::vector<std::uint32_t> seen_;
     std::uint32_t stamp_ = 0;
+    static constexpr size_t kMaxBitPoints = 512;
+    size_t words_ = 0;
+    std::vector<std::uint64_t> bits_;
+    std::vector<double> term_;
 };
 
 }  // namespace
