@@ -16,7 +16,8 @@ Runs ``meshlab_featreg.extract`` with default parameters (or ``--param name=valu
   edge flips, isotropic remesh): counts (no region and no curve is right).
 - **organic**: the registry's organic meshes: the share of curves shorter than 5 e, the smallest
   region; with noise of 0.3 e, the selected area against the clean mesh's and their IoU.
-- **triangulation**: one surface in two triangulations: IoU of the regions of each kind.
+- **triangulation**: one surface in two triangulations or at two resolutions: IoU of the regions
+  of each kind.
 
     python benchmarks/robustness.py [--groups creases,bumps,tori,organic,triangulation]
                                     [--param scale=4] [--json out.json] [--quick]
@@ -275,6 +276,7 @@ def run_triangulation(params: dict[str, Any], quick: bool) -> list[dict[str, Any
     v, f = synthetic.bumpy_sphere(6, subdivisions=6)
     pairs.append(("bumpy sphere: icosphere / isotropic", (v, f), synthetic.remeshed(v, f, 1.2)))
     pairs.append(("bumpy sphere: icosphere / random flips", (v, f), synthetic.random_flips(v, f, 0.3)))
+    pairs.append(("bumpy sphere: 40,962 / 10,242 vertices", (v, f), synthetic.bumpy_sphere(6, subdivisions=5)))
     cv, cf = synthetic.extruded_polygon("cross", cell=1, height=1)
     pairs.append(("extruded cross: two isotropic remeshes",
                   synthetic.remeshed(cv, cf, 1.2), synthetic.remeshed(cv, cf, 0.9)))
