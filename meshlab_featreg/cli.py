@@ -785,11 +785,17 @@ def main(argv: Sequence[str] | None = None) -> int:
               f"(see '{PROG} --help')", file=sys.stderr)
         return 2
     prog = f"{PROG} {args.command}"
+    if getattr(args, "view", None) is not None and not getattr(args, "png", None):
+        print(f"{prog}: warning: --view has no effect without --png", file=sys.stderr)
     try:
         return COMMANDS[args.command](args)
     except KeyboardInterrupt:
         print(f"{prog}: interrupted", file=sys.stderr)
         return 130
+    except BrokenPipeError:  # the reader went away (e.g. '| head -1'): stop quietly
+        devnull = os.open(os.devnull, os.O_WRONLY)
+        os.dup2(devnull, sys.stdout.fileno())  # so that the final flush at exit does not fail again
+        return 141
     except Exception as e:  # any failure: one clear line, no traceback
         print(f"{prog}: error: {_one_line(e)}", file=sys.stderr)
         return 1

@@ -330,3 +330,15 @@ def test_readme_command_line_example_runs(tmp_path):
     assert (out / "fandisk_replayed.ply").is_file()
     rows = table_rows(p.stdout)
     assert rows and all(r[0] == "ok" for r in rows.values())
+
+
+def test_view_without_png_warns_and_a_closed_pipe_ends_quietly(meshes, tmp_path):
+    """--view without --png does nothing, so it is said; a reader that closes the pipe early
+    (| head -1) ends the command without a traceback or an error line."""
+    p = cli("extract", meshes[0], "-o", tmp_path / "out", "--view", "30,20", cwd=tmp_path)
+    assert p.returncode == 0, p.stderr
+    assert "--view has no effect without --png" in p.stderr
+    shell = subprocess.run(f"'{COMMAND}' batch '{meshes[0]}' '{meshes[1]}' -o '{tmp_path / 'b'}' | head -1",
+                           shell=True, cwd=tmp_path, capture_output=True, text=True, timeout=300)
+    assert shell.stdout.count("\n") == 1
+    assert "Traceback" not in shell.stderr and "error" not in shell.stderr.lower(), shell.stderr
