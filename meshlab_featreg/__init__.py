@@ -19,10 +19,10 @@ or run the whole pipeline (both kinds, four stages) in one call and get numpy ar
 
 (:func:`extract` loads the plugin itself.)
 """
-from .api import FeatureResult, extract, parameter_names
+from .api import FeatureResult, extract, parameter_names, read_result
 from .plugin import FILTERS, PLUGIN_ENV, PluginNotFoundError, load, plugin_path
 from .presets import PRESET_ORDER, PRESETS
 
 __all__ = ["FILTERS", "PLUGIN_ENV", "PRESETS", "PRESET_ORDER", "FeatureResult",
-           "PluginNotFoundError", "extract", "load", "parameter_names", "plugin_path"]
+           "PluginNotFoundError", "extract", "load", "parameter_names", "plugin_path", "read_result"]
 __version__ = "0.1.0"

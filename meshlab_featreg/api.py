@@ -561,12 +561,15 @@ class FeatureResult:
         """Write the results next to ``path_prefix`` (its folder is created) and return the
         paths written:
 
-        - ``<prefix>_features.ply``: the mesh with every per-vertex result as its own double
-          property (:meth:`vertex_properties`); binary PLY that MeshLab reads;
+        - ``<prefix>_features.ply``: the mesh with every per-vertex result as its own property
+          (:meth:`vertex_properties`: weights double, ids int); binary PLY that MeshLab reads;
         - ``<prefix>_<kind>_boundaries.obj`` per kind: the smooth regions' boundaries, and
           ``<prefix>_ridges.obj`` / ``<prefix>_ravines.obj``: the feature curves, as OBJ
-          polylines (``v`` and ``l`` lines; a closed loop's ``l`` line repeats its first index);
+          polylines (``v`` lines and one ``l a b`` line per segment, each polyline after a
+          ``# polyline <id> closed|open`` comment with its region or curve id);
         - ``<prefix>_summary.json`` (unless ``summary`` is False): :meth:`summary`.
+
+        :func:`read_result` reads them back.
         """
         from .io import write_obj_polylines, write_ply
 
@@ -581,13 +584,13 @@ class FeatureResult:
         ply = named("_features.ply")
         write_ply(ply, self.vertices, self.faces, self.vertex_properties())
         paths = [ply]
-        files = [(f"_{k}_boundaries.obj", self.boundaries[k]) for k in self.kinds]
-        files += [(f"_{CURVE_NAMES[k]}.obj", self.curves[k]) for k in self.kinds]
-        for suffix, polylines in files:
+        files = [(f"_{k}_boundaries.obj", self.boundaries[k], self.boundary_regions[k]) for k in self.kinds]
+        files += [(f"_{CURVE_NAMES[k]}.obj", self.curves[k], range(len(self.curves[k]))) for k in self.kinds]
+        for suffix, polylines, ids in files:
             closed = [_closed(p) for p in polylines]
             path = named(suffix)
             write_obj_polylines(path, [p[:-1] if c else p for p, c in zip(polylines, closed)],
-                                closed)
+                                closed, list(ids))
             paths.append(path)
         if summary:
             path = named("_summary.json")
@@ -686,6 +689,46 @@ class FeatureResult:
         path.parent.mkdir(parents=True, exist_ok=True)
         img.save(path, format="PNG")
         return path
+
+
+def read_result(path_prefix: str | os.PathLike[str]) -> FeatureResult:
+    """The :class:`FeatureResult` that :meth:`FeatureResult.save` wrote at ``path_prefix``: the
+    mesh and every per-vertex result from ``<prefix>_features.ply``, the boundaries and curves
+    (with their region and curve ids) from the OBJ files, and the parameters, counts, timings
+    and stage values from ``<prefix>_summary.json``. ``script`` is empty (save the chain with
+    :meth:`FeatureResult.save_script`). Raises ValueError naming a missing file."""
+    from .io import read_obj_polylines, read_ply
+
+    prefix = Path(path_prefix)
+
+    def named(suffix: str) -> Path:
+        path = prefix.with_name(prefix.name + suffix)
+        if not path.is_file():
+            raise ValueError(f"path_prefix: {path} is missing (FeatureResult.save writes it)")
+        return path
+
+    summary = json.loads(named("_summary.json").read_text(encoding="utf-8"))
+    vertices, faces, props = read_ply(named("_features.ply"))
+    kinds = tuple(summary["kinds"])
+    result = FeatureResult(summary["mesh"], vertices, faces, kinds, summary["params"],
+                           summary["preset"], summary["source"])
+    result.timings, result.kind_timings = summary["timings"], summary["kind_timings"]
+    result.stats = summary["stats"]
+
+    def polylines(path: Path) -> tuple[list[np.ndarray], list[int]]:
+        read = read_obj_polylines(path)
+        return ([np.vstack([p, p[:1]]) if closed else p for p, closed, _ in read],
+                [tag for _, _, tag in read])
+
+    for kind in kinds:
+        result.weights[kind] = props[f"{kind}_weight"]
+        result.raw_regions[kind] = props[f"{kind}_raw_region"].astype(np.int64)
+        result.regions[kind] = props[f"{kind}_smooth_region"].astype(np.int64)
+        result.curve_ids[kind] = props[f"{kind}_curve"].astype(np.int64)
+        result.boundaries[kind], result.boundary_regions[kind] = \
+            polylines(named(f"_{kind}_boundaries.obj"))
+        result.curves[kind], _ = polylines(named(f"_{CURVE_NAMES[kind]}.obj"))
+    return result
 
 
 def _size(size: int | tuple[int, int]) -> tuple[int, int]:

@@ -63,7 +63,7 @@ def write_ply(path: str | Path, vertices: np.ndarray, faces: np.ndarray | None =
 
 
 def write_obj_polylines(path: str | Path, polylines: Sequence[np.ndarray],
-                        closed: Sequence[bool]) -> None:
+                        closed: Sequence[bool], ids: Sequence[int] | None = None) -> None:
     """Write polylines as a Wavefront OBJ file of ``v`` lines and one ``l a b`` line per segment.
 
     One line per segment because MeshLab's OBJ reader (and so pymeshlab's) takes only the first
@@ -73,21 +73,27 @@ def write_obj_polylines(path: str | Path, polylines: Sequence[np.ndarray],
     polylines: (k, 3) float arrays of points in order; closed: one flag per polyline, True to
     join its last point back to its first (the last segment then ends at the first point's
     index; the point is not repeated). A polyline of a single point is written as a vertex
-    without a line.
+    without a line. ids: one integer per polyline (its region or curve id), written as a
+    ``# polyline <id> closed|open`` comment before its points, which other readers skip and
+    :func:`read_obj_polylines` reads.
     """
     lines = list(polylines)
     flags = [bool(c) for c in closed]
     if len(flags) != len(lines):
         raise ValueError(f"{len(flags)} closed flags for {len(lines)} polylines")
+    tags = list(range(len(lines))) if ids is None else [int(i) for i in ids]
+    if len(tags) != len(lines):
+        raise ValueError(f"{len(tags)} ids for {len(lines)} polylines")
     out = ["# written by meshlab-featreg", f"# {len(lines)} polylines"]
     elements = []
     first = 1  # OBJ indices start at 1
-    for points, is_closed in zip(lines, flags):
+    for points, is_closed, tag in zip(lines, flags, tags):
         p = np.asarray(points, dtype=float)
         if p.size == 0:
             p = np.zeros((0, 3))
         if p.ndim != 2 or p.shape[1] != 3:
             raise ValueError(f"polyline points must have shape (k, 3), got {np.shape(points)}")
+        out.append(f"# polyline {tag} {'closed' if is_closed else 'open'} {len(p)}")
         out += [f"v {x:.17g} {y:.17g} {z:.17g}" for x, y, z in p]
         index = list(range(first, first + len(p)))
         if is_closed and len(index) > 1:
@@ -96,3 +102,49 @@ def write_obj_polylines(path: str | Path, polylines: Sequence[np.ndarray],
         first += len(p)
     with open(path, "w", encoding="ascii") as f:
         f.write("\n".join(out + elements) + "\n")
+
+
+def read_obj_polylines(path: str | Path) -> list[tuple[np.ndarray, bool, int]]:
+    """The polylines of an OBJ file that :func:`write_obj_polylines` wrote: (points, closed, id)
+    per polyline, the points without the closing repeat."""
+    polylines: list[tuple[np.ndarray, bool, int]] = []
+    current: list[list[float]] | None = None
+    for line in Path(path).read_text(encoding="ascii").splitlines():
+        words = line.split()
+        if words[:2] == ["#", "polyline"] and len(words) >= 4:
+            current = []
+            polylines.append((current, words[3] == "closed", int(words[2])))  # type: ignore[arg-type]
+        elif words[:1] == ["v"] and current is not None:
+            current.append([float(x) for x in words[1:4]])
+    return [(np.array(p, dtype=float).reshape(-1, 3), closed, tag) for p, closed, tag in polylines]
+
+
+def read_ply(path: str | Path) -> tuple[np.ndarray, np.ndarray, dict[str, np.ndarray]]:
+    """Vertices (n, 3), triangles (m, 3) and the other scalar vertex properties of a binary
+    little-endian PLY that :func:`write_ply` wrote (double, float, int and uchar properties)."""
+    raw = Path(path).read_bytes()
+    head, sep, body = raw.partition(b"end_header\n")
+    if not sep or not head.startswith(b"ply"):
+        raise ValueError(f"{path} is not a PLY file")
+    types = {"double": "<f8", "float": "<f4", "int": "<i4", "uchar": "u1"}
+    fields: list[tuple[str, str]] = []
+    nv = nf = 0
+    element = None
+    for line in head.decode("ascii").splitlines():
+        words = line.split()
+        if words[:1] == ["format"] and words[1] != "binary_little_endian":
+            raise ValueError(f"{path}: only binary little-endian PLY files are read")
+        if words[:1] == ["element"]:
+            element = words[1]
+            if element == "vertex":
+                nv = int(words[2])
+            elif element == "face":
+                nf = int(words[2])
+        elif words[:1] == ["property"] and element == "vertex":
+            fields.append((words[2], types[words[1]]))
+    vrec = np.frombuffer(body, dtype=np.dtype(fields), count=nv)
+    frec = np.frombuffer(body, dtype=np.dtype([("n", "u1"), ("i", "<i4", (3,))]), count=nf,
+                         offset=vrec.nbytes)
+    vertices = np.column_stack([vrec["x"], vrec["y"], vrec["z"]]).astype(float)
+    props = {name: np.array(vrec[name]) for name, _ in fields if name not in ("x", "y", "z")}
+    return vertices, np.array(frec["i"], dtype=np.int64), props

@@ -408,3 +408,23 @@ def test_repr_is_one_line_and_duck_typed_meshes_are_accepted():
     assert np.array_equal(r.regions["convex"], ref.regions["convex"])
     with pytest.raises(TypeError, match="^mesh must be"):
         meshlab_featreg.extract(42)
+
+
+def test_read_result_gives_back_what_save_wrote(small_mesh, tmp_path):
+    r = meshlab_featreg.extract(small_mesh, threshold=0.5)
+    r.save(tmp_path / "out" / "part")
+    back = meshlab_featreg.read_result(tmp_path / "out" / "part")
+    assert back.name == r.name and back.kinds == r.kinds and back.params == r.params
+    assert np.array_equal(back.vertices, r.vertices) and np.array_equal(back.faces, r.faces)
+    for kind in r.kinds:
+        assert np.array_equal(back.weights[kind], r.weights[kind])
+        for field in ("raw_regions", "regions", "curve_ids"):
+            assert np.array_equal(getattr(back, field)[kind], getattr(r, field)[kind]), field
+        assert back.boundary_regions[kind] == r.boundary_regions[kind]
+        for got, expected in ((back.boundaries[kind], r.boundaries[kind]), (back.curves[kind], r.curves[kind])):
+            assert len(got) == len(expected)
+            assert all(np.array_equal(a, b) for a, b in zip(got, expected))
+    assert back.counts() == r.counts()
+    assert back.stats == json.loads(json.dumps(r.summary()))["stats"]
+    with pytest.raises(ValueError, match="path_prefix: .*missing"):
+        meshlab_featreg.read_result(tmp_path / "out" / "nothing")
