@@ -258,13 +258,15 @@ def _unknown_parameter(name: str) -> ValueError:
 
 def _check_value(name: str, value: Any, default: int | float) -> int | float:
     if isinstance(value, (bool, np.bool_)) or not isinstance(value, numbers.Real):
-        raise ValueError(f"{name} must be a number, got {value!r}")
+        raise TypeError(f"{name} must be a number, got {value!r}")
     if not math.isfinite(float(value)):
         raise ValueError(f"{name} must be finite, got {value!r}")
     if isinstance(default, int):
         if float(value) != int(value):
             raise ValueError(f"{name} must be an integer, got {value!r}")
         value = int(value)
+        if not -2**31 <= value < 2**31:  # the filters' integers are 32 bits
+            raise ValueError(f"{name} must be between {-2**31} and {2**31 - 1}, got {value!r}")
         if name in ENUMS and value not in ENUMS[name]:
             choices = ", ".join(f"{k} ({v})" for k, v in ENUMS[name].items())
             raise ValueError(f"{name} must be one of {choices}, got {value!r}")
@@ -428,6 +430,15 @@ def _filter_error(e: Exception, stage: str, given: Mapping[str, Any], name: str)
     detail = _one_line(e)
     if "Details:" in detail:
         detail = detail.split("Details:", 1)[1].strip()
+    # The filters' messages about a parameter start with its name ("alpha must be ...",
+    # "max_iterations: the iteration cap ..."), after the filter's name that the plugin puts in
+    # front of some: such a message is the parameter's.
+    starts = [0] + [i + 2 for i in range(len(detail)) if detail.startswith(": ", i)]
+    for start in starts:
+        rest = detail[start:]
+        first = rest.replace(",", " ").replace(":", " ").split()[:1]
+        if first and first[0] in stage_parameters()[stage]:
+            return ValueError(rest)  # it starts with the parameter's name already
     words = set(detail.replace("(", " ").replace(")", " ").replace(":", " ").split())
     for p in given:
         if p in words and parameter_stage(p) == stage:

@@ -290,6 +290,11 @@ BAD_CALLS = {
     "extract(MESH, omega=float('nan'))": ("omega", "finite"),
     "extract(MESH, normalization=3)": ("normalization", "one of"),
     "extract(MESH, dt=-1.0)": ("dt", "dt must be > 0"),
+    # values the filters refuse: blamed on the parameter, not on the mesh
+    "extract(MESH, max_iterations=0)": ("max_iterations", "iteration cap"),
+    "extract(MESH, smoothing_iterations=-1)": ("smoothing_iterations", ">= 0"),
+    "extract(MESH, max_iterations=2**40)": ("max_iterations", "between"),
+    "extract(MESH, min_region_percent=-1.0)": ("min_region_percent", "percentages"),
     "extract(MESH, percentile=0.0)": ("percentile", "percentile"),
     "extract(MESH, kinds='ridges')": ("kinds", "convex, concave"),
     "extract(MESH, kinds=())": ("kinds", "at least one"),

@@ -116,10 +116,10 @@ def test_stage2_bad_quality(mesh_file, quality, expected):
     (dict(nu=-2.0), "nu must be"),
     (dict(dt=0.0), "dt must be > 0"),
     (dict(dt=-0.1), "dt must be > 0"),
-    (dict(max_iterations=0), "iteration cap"),
-    (dict(min_region_percent=-1.0), "fractions of the mesh area"),
-    (dict(max_hole_percent=150.0), "fractions of the mesh area"),
-    (dict(threshold=float("inf")), "T must be"),
+    (dict(max_iterations=0), "max_iterations: the iteration cap"),
+    (dict(min_region_percent=-1.0), "percentages of the mesh area"),
+    (dict(max_hole_percent=150.0), "percentages of the mesh area"),
+    (dict(threshold=float("inf")), "threshold: T must be"),
 ])
 def test_stage2_bad_parameters(mesh_file, params, expected):
     run = run_isolated(mesh_file(*icosphere(2)), STAGE2, before=WEIGHTS, **params)

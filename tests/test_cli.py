@@ -287,7 +287,7 @@ BOGUS_SCRIPT = """<!DOCTYPE FilterScript>
     (("extract", "MESH", "--size", "5"), 2, "pixels"),
     (("extract", "MESH", "--view", "up"), 2, "AZIMUTH,ELEVATION"),
     (("extract", "missing.off"), 1, "does not exist"),
-    (("extract", "MESH", "--param", "dt=-1"), 1, "dt: "),
+    (("extract", "MESH", "--param", "dt=-1"), 1, "error: dt must be > 0"),
     (("extract", "NONMANIFOLD"), 1, "non-manifold"),
     (("extract", "MESH", "--png", "picture.jpg"), 1, ".png"),
     (("extract", "MESH", "--save-script", "chain.txt"), 1, ".mlx"),

@@ -266,7 +266,7 @@ def test_empty_selection_says_what_to_do(mesh_file):
 @pytest.mark.parametrize("params, expected", [
     (dict(alpha=-0.1), "alpha must be in [0, 1]"),
     (dict(alpha=1.5), "alpha must be in [0, 1]"),
-    (dict(max_rounds=-1), "round cap"),
+    (dict(max_rounds=-1), "max_rounds: the round cap"),
     (dict(window=65), "window"),
 ])
 def test_bad_parameters(mesh_file, params, expected):

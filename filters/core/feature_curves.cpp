@@ -770,9 +770,10 @@ void check_feature_curve_options(const FeatureCurveOptions& o)
     };
     if (!(o.omega >= 0 && o.omega <= 1))
         throw InputError("omega must be in [0, 1] (got " + std::to_string(o.omega) + ").");
-    non_negative(o.min_spur_length, "The minimum spur length");
-    non_negative(o.spur_width_factor, "The spur width factor");
-    if (o.smoothing_iterations < 0) throw InputError("The number of smoothing iterations must be >= 0.");
+    non_negative(o.min_spur_length, "min_spur_length: the minimum spur length");
+    non_negative(o.spur_width_factor, "spur_width_factor: the spur width factor");
+    if (o.smoothing_iterations < 0)
+        throw InputError("smoothing_iterations: the number of smoothing iterations must be >= 0.");
     non_negative(o.min_curve_aspect, "min_curve_aspect: the minimum curve aspect");
     non_negative(o.min_curve_length, "min_curve_length: the minimum curve length");
 }

@@ -17,15 +17,17 @@ const double kPi = 3.14159265358979323846;
 void check_options(const RawRegionOptions& o, size_t nv, const std::vector<double>& u0)
 {
     auto bad = [](const std::string& what) { throw InputError(what); };
-    if (!std::isfinite(o.T)) bad("T must be a finite number.");
+    if (!std::isfinite(o.T)) bad("threshold: T must be a finite number.");
     if (!(o.lambda1 >= 0) || !(o.lambda2 >= 0) || !std::isfinite(o.lambda1) || !std::isfinite(o.lambda2))
         bad("lambda1 and lambda2 must be finite and >= 0 (got " + std::to_string(o.lambda1) + ", " +
             std::to_string(o.lambda2) + ").");
     if (!(o.nu >= 0) || !std::isfinite(o.nu)) bad("nu must be finite and >= 0 (got " + std::to_string(o.nu) + ").");
     if (!(o.dt > 0) || !std::isfinite(o.dt)) bad("dt must be > 0 (got " + std::to_string(o.dt) + ").");
-    if (o.max_iterations < 1) bad("The iteration cap must be at least 1 (got " + std::to_string(o.max_iterations) + ").");
+    if (o.max_iterations < 1)
+        bad("max_iterations: the iteration cap must be at least 1 (got " + std::to_string(o.max_iterations) + ").");
     if (!(o.min_region_area >= 0 && o.min_region_area <= 1) || !(o.max_hole_area >= 0 && o.max_hole_area <= 1))
-        bad("The minimum region and maximum hole sizes must be fractions of the mesh area in [0, 1].");
+        bad("min_region_percent, max_hole_percent: the minimum region and maximum hole sizes must be "
+            "percentages of the mesh area in [0, 100].");
     if (o.min_region_vertices < 0)
         bad("min_region_vertices: the minimum region size must be >= 0 vertices (got " +
             std::to_string(o.min_region_vertices) + ").");

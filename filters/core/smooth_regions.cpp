@@ -811,8 +811,8 @@ double optimize_contour(const std::vector<double>& V, ContourLoop& loop)
 void check_smooth_region_options(const SmoothRegionOptions& o)
 {
     if (!(o.alpha >= 0 && o.alpha <= 1)) throw InputError("alpha must be in [0, 1] (got " + std::to_string(o.alpha) + ").");
-    if (o.max_rounds < 0) throw InputError("The round cap must be >= 0.");
-    if (o.window < 0 || o.window > 64) throw InputError("The window must be in [0, 64].");
+    if (o.max_rounds < 0) throw InputError("max_rounds: the round cap must be >= 0.");
+    if (o.window < 0 || o.window > 64) throw InputError("window: the window must be in [0, 64].");
 }
 
 SmoothRegions compute_smooth_regions(const std::vector<double>& V, const std::vector<int>& F,
