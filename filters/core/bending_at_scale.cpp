@@ -178,11 +178,14 @@ private:
             }
             adj_offsets_[i + 1] = static_cast<int>(adj_.size());
         }
-        seen_.assign(n, 0);
-        stamp_ = 0;
         // The gathered points' adjacency as bit sets, for the searches of ball_sum (words_ words
-        // per point; 0 when the cluster gathered too many points, which then use the plain search).
+        // per point; 0 when the cluster gathered too many points, which then use the plain search
+        // and its stamps).
         words_ = n <= kMaxBitPoints ? (n + 63) / 64 : 0;
+        if (!words_) {
+            seen_.assign(n, 0);
+            stamp_ = 0;
+        }
         bits_.assign(words_ * n, 0);
         for (size_t i = 0; i < n && words_; ++i)
             for (int k = adj_offsets_[i]; k < adj_offsets_[i + 1]; ++k)

@@ -13,8 +13,9 @@
 // with the indicator the noise of a rough surface enters through the ball's rim and falls only
 // as r^(-1/2); with a kernel whose slope vanishes at the rim it falls as r^(-2). The result is
 // divided by the integral of k along a diameter, 16 r / 15, so that
-//  - a straight crease of angle theta through x_v gives exactly theta, whatever r and whatever
-//    the triangulation (the crease edges lie on the diameter), and a crease at distance d gives
+//  - a straight crease of angle theta through x_v gives theta, whatever r and whatever the
+//    triangulation (the crease edges lie on the diameter; the kernel is sampled at the crease's
+//    vertices, which costs under 2% from r = 2 edge lengths on), and a crease at distance d gives
 //    theta * (1 - d^2 / r^2)^(5/2) (the kernel integrated along the chord, over 16 r / 15);
 //  - a smooth surface of mean curvature H gives about (pi / 1.6) r H (a sphere of radius R: 1.96 r / R);
 //  - noise of amplitude sigma along the normals gives a residue of order sigma * h / r^2 radians
