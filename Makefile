@@ -61,7 +61,7 @@ gui-test: install meshlab-plugin meshes
 
 ## demo: the four stages (both kinds) on a sample mesh; writes out/demo/*.ply, *.obj and a PNG picture
 demo: setup
-	$(PY) -P -m meshlab_featreg.demo --out out/demo  # -P: the installed package, not ./meshlab_featreg
+	$(PY) -m meshlab_featreg.demo --out out/demo
 
 ## bench: stage timings as ratios to MeshLab's discrete curvature filter
 bench: setup

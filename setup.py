@@ -77,6 +77,7 @@ setup(
                  "Programming Language :: C++", "Programming Language :: Python :: 3",
                  "Topic :: Scientific/Engineering :: Visualization"],
     python_requires=">=3.9",
+    package_dir={"": "src"},
     packages=["meshlab_featreg"],
     package_data={"meshlab_featreg": ["scripts/*.mlx"]},
     install_requires=["pymeshlab==2025.7.post1", "numpy", "pillow"],

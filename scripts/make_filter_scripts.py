@@ -1,10 +1,10 @@
-"""Write the shipped filter scripts meshlab_featreg/scripts/*.mlx (see
-meshlab_featreg/filter_scripts.py) by applying each chain through pymeshlab to a sample mesh
+"""Write the shipped filter scripts src/meshlab_featreg/scripts/*.mlx (see
+src/meshlab_featreg/filter_scripts.py) by applying each chain through pymeshlab to a sample mesh
 with convex and concave features and saving the MeshSet's filter history, so that every
 parameter is written the way MeshLab itself writes it.
 
 Run from the repository with the package installed (``make setup``):
-    .venv/bin/python -P scripts/make_filter_scripts.py
+    .venv/bin/python scripts/make_filter_scripts.py
 """
 from __future__ import annotations
 
@@ -33,7 +33,7 @@ def write_script(path: Path, preset: str) -> None:
 
 def main() -> int:
     meshlab_featreg.load()
-    out = ROOT / "meshlab_featreg" / "scripts"
+    out = ROOT / "src" / "meshlab_featreg" / "scripts"
     out.mkdir(exist_ok=True)
     for file, preset in SHIPPED_SCRIPTS.items():
         write_script(out / file, preset)

@@ -118,8 +118,7 @@ def run_isolated(mesh: Path | None, filter_name: str, timeout: float = 120,
         except Exception as e:  # PyMeshLabException, or pymeshlab's own argument checks
             print(json.dumps({{"error": str(e), "type": type(e).__name__}}))
     """)
-    # cwd outside the source tree: 'python -c' puts cwd first on sys.path, and the source folder
-    # meshlab_featreg/ (without the built plugin) would shadow the installed package.
+    # cwd outside the source tree: the child's files (if any) land in a scratch folder.
     p = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=timeout,
                        cwd=tempfile.gettempdir(), env={**os.environ, "PYTHONFAULTHANDLER": "1"})
     out = p.stdout.strip().splitlines()

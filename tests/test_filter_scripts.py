@@ -139,4 +139,4 @@ def test_shipped_scripts_are_up_to_date(tmp_path):
         fresh = tmp_path / file
         write_script(fresh, preset)
         assert _script_values(shipped_script(file)) == _script_values(fresh), \
-            f"{file} is out of date: run .venv/bin/python -P scripts/make_filter_scripts.py"
+            f"{file} is out of date: run .venv/bin/python scripts/make_filter_scripts.py"

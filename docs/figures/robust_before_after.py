@@ -2,7 +2,7 @@
 irregular meshes with the parameters of the previous release (Eq. 1 with the robust scale, no
 vertex floor, no minimum curve length) against today's defaults.
 
-    .venv/bin/python -P docs/figures/robust_before_after.py [--out docs/images/robust_before_after.png]
+    .venv/bin/python docs/figures/robust_before_after.py [--out docs/images/robust_before_after.png]
 """
 from __future__ import annotations
 

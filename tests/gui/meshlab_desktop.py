@@ -14,7 +14,7 @@ What it checks, each part in a MeshLab session of its own:
    equals the same chain in pymeshlab (quality within float precision, the same selection), and
    the layers that stages 3 and 4 add hold as many vertices as pymeshlab's.
 2. all stages: the all-stages filter on a fresh mesh, compared in the same way (and its colours).
-3. script: each .mlx filter script shipped in meshlab_featreg/scripts (or, without any, one
+3. script: each .mlx filter script shipped in src/meshlab_featreg/scripts (or, without any, one
    saved by pymeshlab), run through Filters > Show current filter script > Open Script and
    Apply Script, gives what pymeshlab's replay of the same file gives.
 4. point cloud, missing inputs: each filter on a point cloud, and stages on a mesh without their
@@ -97,7 +97,7 @@ MISSING_INPUT_STEPS = [
 
 PLUGIN = REPO / "dist" / "meshlab-desktop" / "libfilter_featreg.so"
 PLUGIN_FOLDER = ".local/share/VCG/MeshLab_64bit_fp/MeshLabExtraPlugins/2025.07"
-SHIPPED_SCRIPTS = REPO / "meshlab_featreg" / "scripts"
+SHIPPED_SCRIPTS = REPO / "src" / "meshlab_featreg" / "scripts"
 #: Parameters added after the first release (the filters' glue reads them with a default).
 ADDED_PARAMETERS = ("scale", "min_region_vertices", "min_curve_length", "min_curve_aspect")
 #: Screenshots worth showing in the README (copied by --docs).
