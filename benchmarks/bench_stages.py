@@ -5,16 +5,20 @@ For each target size (about 35K, 67K, 250K and 1M vertices, made by Loop-subdivi
 bunny sample, the last step restricted to the longest edges so that the size is hit within a few
 percent), times each stage and ``compute_scalar_by_discrete_curvature_per_vertex`` on the same
 mesh in the same process, and prints both times and their ratio (the targets in the issues are
-ratios: stage 1 at most 0.2x, stage 2 at most 0.5x,
-stage 3 and 4 at most 1x; the whole pipeline, both kinds, at most 3x and linear growth). Times are
-the median of ``--repeat`` runs, through pymeshlab's ``apply_filter`` for both sides.
+ratios: stage 1 at the default scale at most 0.5x, the whole pipeline, both kinds, at most 1.2x;
+``cut_mesh`` adds at most 0.3x to stage 3). Times are the median of ``--repeat`` runs, through
+pymeshlab's ``apply_filter`` for both sides.
+
+The rows, numbered as ``--stages`` takes them: 1 stage 1, 2 stage 2, 3 stage 3 with
+``cut_mesh`` (on the same raw regions as row 4, which it leaves selected), 4 stage 3, 5 stage 4,
+6 the all-stages filter; after the table, what ``cut_mesh`` adds to stage 3 (rows 3 and 4).
 
 The last row per size is the all-stages filter ``compute_feature_regions_and_curves`` (stages 1-4
 for convex and concave features). After the table, its growth between sizes (time ratio against
 vertex ratio) and, as a reference, the paper's Table 1 totals (Pentium IV 3.06 GHz): 9.891 s for
 the 35,378-vertex Buddha head and 15.399 s for the 67,173-vertex Venus, one kind per run.
 
-    python benchmarks/bench_stages.py [--sizes 35000,67000,250000,1000000] [--stages 1,2,3,4]
+    python benchmarks/bench_stages.py [--sizes 35000,67000,250000,1000000] [--stages 1,2,3,4,5,6]
                                       [--repeat 5] [--json F]
 
 ``--stages`` times only the given stages; the earlier stages they read from still run once, untimed.
@@ -37,15 +41,19 @@ CACHE = Path(__file__).resolve().parent / ".cache"
 REFERENCE = "compute_scalar_by_discrete_curvature_per_vertex"
 
 # name -> (filter, parameters), run in this order on the same mesh: each stage reads what the
-# previous one wrote. Later stages are added here as they land.
+# previous one wrote; an entry in KEEPS_INPUT leaves the selection as it found it, so that the
+# next one runs on the same input.
 STAGES = {
     "stage 1 feature weights": ("compute_scalar_feature_weights_by_hinge_angle", {}),
     "stage 2 raw regions": ("compute_selection_raw_feature_regions", {}),
+    "stage 3 with cut_mesh": ("compute_selection_smooth_feature_regions", {"cut_mesh": True}),
     "stage 3 smooth regions": ("compute_selection_smooth_feature_regions", {}),
     "stage 4 feature curves": ("generate_feature_curves_by_skeleton", {}),
     "pipeline, both kinds": ("compute_feature_regions_and_curves", {}),
 }
 PIPELINE = "pipeline, both kinds"
+KEEPS_INPUT = {"stage 3 with cut_mesh"}
+CUT, SMOOTH = "stage 3 with cut_mesh", "stage 3 smooth regions"
 # The paper's Table 1: vertices -> total seconds of its four steps (one feature kind).
 PAPER_TOTALS = {35_378: 0.851 + 2.105 + 3.795 + 3.140, 67_173: 1.732 + 3.914 + 5.215 + 4.538}
 
@@ -85,10 +93,10 @@ def make_mesh(target: int) -> Path:
     return path
 
 
-def timed(ms: pymeshlab.MeshSet, name: str, params: dict, repeat: int) -> float:
+def timed(ms: pymeshlab.MeshSet, name: str, params: dict, repeat: int, keep_input: bool = False) -> float:
     """Median time of `repeat` runs, each on the state the previous stages left: the selection
-    is saved and restored around each run (stage 3 rewrites the selection it reads) and the
-    layers a run adds are deleted."""
+    is saved and restored around each run (stage 3 rewrites the selection it reads), and after
+    the last one too with `keep_input`; the layers a run adds are deleted."""
     times = []
     source = ms.current_mesh_id()
     selection = ms.current_mesh().vertex_selection_array().copy()
@@ -102,6 +110,8 @@ def timed(ms: pymeshlab.MeshSet, name: str, params: dict, repeat: int) -> float:
                 ms.set_current_mesh(layer)
                 ms.delete_current_mesh()
         ms.set_current_mesh(source)
+    if keep_input:
+        restore_selection(ms, selection)
     return statistics.median(times)
 
 
@@ -142,11 +152,17 @@ def main() -> int:
             if number > max(wanted):
                 break
             if number not in wanted:  # only to give the later stages their input
-                ms.apply_filter(name, **params)
+                if stage not in KEEPS_INPUT:
+                    ms.apply_filter(name, **params)
                 continue
-            t = timed(ms, name, params, args.repeat)
+            t = timed(ms, name, params, args.repeat, keep_input=stage in KEEPS_INPUT)
             rows.append(dict(vertices=nv, stage=stage, seconds=t, curvature_seconds=ref, ratio=t / ref))
             print(f"{nv:>9}  {stage:<26} {t:>9.4f} {ref:>12.4f} {t / ref:>6.3f}x", flush=True)
+    for nv in sorted({r["vertices"] for r in rows}):
+        at = {r["stage"]: r for r in rows if r["vertices"] == nv}
+        if CUT in at and SMOOTH in at:
+            extra = (at[CUT]["seconds"] - at[SMOOTH]["seconds"]) / at[SMOOTH]["curvature_seconds"]
+            print(f"cut_mesh adds {extra:.3f}x discrete curvature to stage 3 at {nv} vertices")
     pipeline = [r for r in rows if r["stage"] == PIPELINE]
     for a, b in zip(pipeline, pipeline[1:]):
         print(f"pipeline growth {a['vertices']} -> {b['vertices']} vertices: "

@@ -33,6 +33,7 @@ add_library(featreg_core STATIC
   core/feature_weights.cpp
   core/raw_regions.cpp
   core/smooth_regions.cpp
+  core/cut_mesh.cpp
   core/feature_curves.cpp
 )
 target_include_directories(featreg_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/core)
@@ -54,6 +55,7 @@ elseif(FEATREG_TESTS)
     tests/test_fast_atan2.cpp
     tests/test_raw_regions.cpp
     tests/test_smooth_regions.cpp
+    tests/test_cut_mesh.cpp
     tests/test_feature_curves.cpp
   )
   target_link_libraries(featreg_core_tests PRIVATE featreg_core GTest::gtest GTest::gtest_main)

@@ -65,7 +65,8 @@ def test_shipped_scripts_hold_their_presets():
         steps = chain_steps(preset)
         assert len(filters) == len(steps) == 8
         for flt, (_, params) in zip(filters, steps):
-            values = {p.get("name"): float(p.get("value")) for p in flt.iter("Param")}
+            values = {p.get("name"): p.get("value") for p in flt.iter("Param")}
+            values = {k: v == "true" if v in ("true", "false") else float(v) for k, v in values.items()}
             for name, value in params.items():
                 assert values[name] == pytest.approx(value, rel=1e-6), (script, name)
 

@@ -41,10 +41,6 @@ constexpr int kCustom = static_cast<int>(kPresets.size());
 
 enum Kinds { kBoth = 0, kConvexOnly = 1, kConcaveOnly = 2 };
 
-// Fig. 8's colours: red convex regions, blue concave ones; purple where a vertex is in both.
-const vcg::Color4b kNeutral(200, 200, 200, 255), kConvexColour(220, 45, 40, 255),
-    kConcaveColour(50, 95, 220, 255), kBothColour(150, 60, 175, 255);
-const vcg::Color4b kBoundaryColour[2] = {vcg::Color4b(110, 0, 0, 255), vcg::Color4b(0, 20, 100, 255)};
 
 // A Table 2 value that the user set differs from both the field's default and the preset's value:
 // the preset would silently override the user's choice, so this is refused.
@@ -88,12 +84,14 @@ struct Stages {
     const RawRegionOptions& o2;
     const SmoothRegionOptions& o3;
     const FeatureCurveOptions& o4;
+    bool cut_mesh;  // also cut the mesh along the smooth contour (stage 3's cut_mesh)
 };
 
 // Stages 2-4 of one kind; the log lines are kept for the caller to write.
 struct KindResult {
     std::vector<double> raw_id, smooth_id, curve_id;  // per vertex, -1 outside
     std::vector<Polyline> boundaries, curves;
+    std::optional<CutMesh> cut;
     int raw_regions = 0, regions = 0, junctions = 0;
     double energy_before = 0, energy_after = 0;
     double seconds_raw = 0, seconds_smooth = 0, seconds_curves = 0;
@@ -143,6 +141,7 @@ KindResult run_kind(const Stages& s, const std::vector<double>& weights, const P
     t0 = std::chrono::steady_clock::now();
     const SmoothRegions smooth = compute_smooth_regions(s.a.V, s.a.F, s.topo, raw_regions, s.o3, part(30, 75));
     r.boundaries = stage3::loop_polylines(s.a, smooth.loops);
+    if (s.cut_mesh) r.cut = cut_mesh_along_contour(s.a.V, s.a.F, s.topo, smooth.region, smooth.loops);
     r.energy_before = smooth.energy_before;
     r.energy_after = smooth.energy_after;
     for (int i = 0; i < nv; ++i) {
@@ -183,8 +182,9 @@ QString info()
            "<i>featreg_concave_region</i> (region ids, -1 outside), <i>featreg_convex_curve</i> and "
            "<i>featreg_concave_curve</i> (curve ids of the skeleton vertices, -1 elsewhere); two new "
            "layers per kind: \"&lt;mesh&gt; convex boundaries\" (smooth region boundaries) and "
-           "\"&lt;mesh&gt; ridges\", \"&lt;mesh&gt; concave boundaries\" and \"&lt;mesh&gt; ravines\". The "
-           "source mesh stays current. Returns per kind (prefix convex_ or concave_): raw_regions, "
+           "\"&lt;mesh&gt; ridges\", \"&lt;mesh&gt; concave boundaries\" and \"&lt;mesh&gt; ravines\"; with "
+           "<i>cut_mesh</i> also \"&lt;mesh&gt; convex regions (cut)\" and \"&lt;mesh&gt; concave regions "
+           "(cut)\" (see the smooth-regions filter). The source mesh stays current. Returns per kind (prefix convex_ or concave_): raw_regions, "
            "regions, loops, curves, junctions, energy_before, energy_after; the parameters used; and the "
            "seconds spent in each stage.";
 }
@@ -290,7 +290,7 @@ FilterResult apply(MeshDocument& md, MeshModel& mm, const RichParameterList& par
     // progress reports, which MeshLab only accepts from its own thread) while this thread runs the
     // convex one. Each writes only its own KindResult; the mesh is written afterwards, here.
     const std::vector<double> areas = vertex_areas(a.V, a.F);
-    const Stages stages{a, topo, graph, areas, o2, o3, o4};
+    const Stages stages{a, topo, graph, areas, o2, o3, o4, stage3::cut_mesh(par)};
     KindResult result[2];
     auto report = [cb](double from, double to) {
         return [cb, from, to](int pc, const char* what) { progress(cb, static_cast<int>(from + (to - from) * pc / 100.0), what); };
@@ -321,8 +321,11 @@ FilterResult apply(MeshDocument& md, MeshModel& mm, const RichParameterList& par
         write_vertex_attribute(m, a, kind == 0 ? attr::kConvexRawRegion : attr::kConcaveRawRegion, r.raw_id);
         write_vertex_attribute(m, a, kind == 0 ? attr::kConvexRegion : attr::kConcaveRegion, r.smooth_id);
         write_vertex_attribute(m, a, kind == 0 ? attr::kConvexCurve : attr::kConcaveCurve, r.curve_id);
+        if (r.cut)
+            add_cut_layer(md, layer_label(mm, QString(name) + " regions (cut)"), *r.cut, kind == 0 ? w.convex : w.concave,
+                          attr::kSmoothRegion, palette::kRegion[kind]);
         add_polyline_layer(md, layer_label(mm, QString(name) + " boundaries"), r.boundaries, attr::kRegion,
-                           &kBoundaryColour[kind]);
+                           &palette::kBoundary[kind]);
         const vcg::Color4b colour = stage4::curve_colour(kind);
         add_polyline_layer(md, layer_label(mm, kind == 0 ? "ridges" : "ravines"), r.curves, attr::kCurve, &colour);
         logger.log("Feature regions (%s): %d raw regions -> %d smooth regions (%zu boundaries, J %.6g -> %.6g), "
@@ -350,7 +353,7 @@ FilterResult apply(MeshDocument& md, MeshModel& mm, const RichParameterList& par
     vcg::tri::Allocator<CMeshO>::GetPerMeshAttribute<int>(m, attr::kFeatureKind)() = run[0];
     for (int i = 0; i < nv; ++i) {
         const bool cx = in_region[0][i], cc = in_region[1][i];
-        m.vert[a.vertex[i]].C() = cx && cc ? kBothColour : cx ? kConvexColour : cc ? kConcaveColour : kNeutral;
+        m.vert[a.vertex[i]].C() = cx && cc ? palette::kBoth : cx ? palette::kRegion[0] : cc ? palette::kRegion[1] : palette::kSurface;
         union_selection[i] = cx || cc;
     }
     write_vertex_and_face_selection(m, a, union_selection);

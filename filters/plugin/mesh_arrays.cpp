@@ -4,6 +4,8 @@
 
 #include <common/mlexception.h>
 #include <vcg/complex/allocate.h>
+#include <vcg/complex/algorithms/update/bounding.h>
+#include <vcg/complex/algorithms/update/normal.h>
 
 #include "../core/components.h"
 #include "../core/mesh_geometry.h"
@@ -128,6 +130,54 @@ void add_polyline_layer(MeshDocument& md, const QString& label, const std::vecto
         }
     }
     vcg::tri::UpdateBounding<CMeshO>::Box(m);
+}
+
+}  // namespace featreg
+
+namespace featreg {
+
+void add_cut_layer(MeshDocument& md, const QString& label, const CutMesh& cut, const std::vector<double>& quality,
+                   const char* region_attribute, const vcg::Color4b& inside)
+{
+    MeshModel* layer = md.addNewMesh("", label, false);
+    CMeshO& m = layer->cm;
+    layer->updateDataMask(MeshModel::MM_FACECOLOR | (quality.empty() ? 0 : MeshModel::MM_VERTQUALITY));
+    const size_t nv = cut.V.size() / 3, nf = cut.F.size() / 3;
+    if (nf == 0) return;
+    auto vi = vcg::tri::Allocator<CMeshO>::AddVertices(m, nv);
+    auto fi = vcg::tri::Allocator<CMeshO>::AddFaces(m, nf);
+    CVertexO* v = &*vi;
+    for (size_t i = 0; i < nv; ++i) {
+        v[i].P() = Point3m(cut.V[3 * i], cut.V[3 * i + 1], cut.V[3 * i + 2]);
+        if (quality.empty()) continue;
+        const size_t p = i - cut.source_vertices;
+        v[i].Q() = static_cast<Scalarm>(i < static_cast<size_t>(cut.source_vertices) ? quality[i]
+                   : cut.point_t[p] * quality[cut.point_inside[p]] + (1 - cut.point_t[p]) * quality[cut.point_outside[p]]);
+    }
+    auto region = vcg::tri::Allocator<CMeshO>::GetPerFaceAttribute<Scalarm>(m, region_attribute);
+    CFaceO* f = &*fi;
+    for (size_t i = 0; i < nf; ++i) {
+        for (int k = 0; k < 3; ++k) f[i].V(k) = v + cut.F[3 * i + k];
+        const bool in = cut.face_region[i] >= 0;
+        region[f[i]] = static_cast<Scalarm>(cut.face_region[i]);
+        f[i].C() = in ? inside : palette::kSurface;
+        if (in) {
+            f[i].SetS();
+            for (int k = 0; k < 3; ++k) f[i].V(k)->SetS();
+        }
+    }
+    vcg::tri::UpdateNormal<CMeshO>::PerFaceNormalized(m);
+    vcg::tri::UpdateNormal<CMeshO>::PerVertexNormalized(m);
+    vcg::tri::UpdateBounding<CMeshO>::Box(m);
+}
+
+std::vector<double> read_vertex_quality(const MeshModel& mm, const MeshArrays& a)
+{
+    std::vector<double> q;
+    if (!mm.hasDataMask(MeshModel::MM_VERTQUALITY)) return q;
+    q.reserve(a.vertex.size());
+    for (int i : a.vertex) q.push_back(mm.cm.vert[i].cQ());
+    return q;
 }
 
 }  // namespace featreg

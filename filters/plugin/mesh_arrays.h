@@ -6,6 +6,8 @@
 
 #include <vector>
 
+#include "../core/cut_mesh.h"
+
 namespace featreg {
 
 // The live (not deleted) vertices and faces of a CMeshO as compact arrays.
@@ -40,5 +42,16 @@ struct Polyline {
 // when given.
 void add_polyline_layer(MeshDocument& md, const QString& label, const std::vector<Polyline>& lines,
                         const char* id_attribute, const vcg::Color4b* colour = nullptr);
+
+// Adds a triangle-mesh layer labelled `label` (not made current) holding `cut` (stage 3's mesh
+// cut along the smooth contour): face selection = the faces inside a region, vertex selection =
+// their corners, the face's region id in the Scalarm face attribute `region_attribute`, face
+// colour `inside` / palette::kSurface, and per-vertex quality interpolated from `quality` (one
+// value per source vertex) when it is not empty.
+void add_cut_layer(MeshDocument& md, const QString& label, const CutMesh& cut, const std::vector<double>& quality,
+                   const char* region_attribute, const vcg::Color4b& inside);
+
+// The quality of the live vertices of mm (one per compact vertex), empty when it has none.
+std::vector<double> read_vertex_quality(const MeshModel& mm, const MeshArrays& a);
 
 }  // namespace featreg

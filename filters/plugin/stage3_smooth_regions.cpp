@@ -22,7 +22,9 @@ QString info()
            "<br>Writes: vertex and face <b>selection</b> = the smooth regions; custom vertex attribute "
            "<i>featreg_smooth_region</i> (the raw region's id, -1 outside); a new layer with the smooth "
            "boundary polylines (points on the mesh edges, region id in vertex quality and in attribute "
-           "<i>featreg_region</i>). Returns regions, loops, J before and after.";
+           "<i>featreg_region</i>); with <i>cut_mesh</i>, before it, a layer with the mesh cut along the "
+           "boundaries, whose face selection is exactly the smooth regions. Returns regions, loops, J before "
+           "and after.";
 }
 
 RichParameterList parameters()
@@ -39,6 +41,13 @@ RichParameterList parameters()
     p.addParam(RichInt("window", d.window, "Optimisation window",
                        "Contour points re-optimised on either side of a trial move when its energy "
                        "change is evaluated. Larger is more accurate and slower. 0-64."));
+    p.addParam(RichBool("cut_mesh", false, "Cut the mesh along the boundaries",
+                        "Also add a layer \"<mesh> <kind> regions (cut)\": the mesh with every face that a "
+                        "smooth boundary crosses split at the boundary's points, so that its face selection "
+                        "is exactly the smooth regions (its border is the boundary polyline, point for "
+                        "point). Per-face attribute featreg_smooth_region = the face's region (-1 "
+                        "outside), faces coloured by region, vertex quality interpolated. The source mesh "
+                        "is not changed and stays current."));
     return p;
 }
 
@@ -56,6 +65,11 @@ std::vector<Polyline> loop_polylines(const MeshArrays& a, const std::vector<Cont
         lines.push_back(std::move(p));
     }
     return lines;
+}
+
+bool cut_mesh(const RichParameterList& par)
+{
+    return par.hasParameter("cut_mesh") && par.getBool("cut_mesh");  // absent in scripts saved before it
 }
 
 SmoothRegionOptions options(const RichParameterList& par)
@@ -93,6 +107,15 @@ FilterResult apply(MeshDocument& md, MeshModel& mm, const RichParameterList& par
     }
     write_vertex_and_face_selection(m, a, smooth);
     write_vertex_attribute(m, a, attr::kSmoothRegion, region);
+    if (cut_mesh(par)) {
+        progress(cb, 98, "Smooth regions: cutting the mesh along the boundaries");
+        const CutMesh cut = cut_mesh_along_contour(a.V, a.F, topo, s.region, s.loops);
+        const int kind = stored_kind_prefix(m).startsWith("concave") ? 1 : 0;
+        add_cut_layer(md, layer_label(mm, stored_kind_prefix(m) + "regions (cut)"), cut, read_vertex_quality(mm, a),
+                      attr::kSmoothRegion, palette::kRegion[kind]);
+        logger.log("Smooth regions: cut layer with %d faces (%d faces cut, %d boundary points on vertices)",
+                   static_cast<int>(cut.F.size() / 3), cut.cut_faces, cut.snapped);
+    }
     add_polyline_layer(md, layer_label(mm, stored_kind_prefix(m) + "boundaries"), loop_polylines(a, s.loops),
                        attr::kRegion);
     const int loops = static_cast<int>(s.loops.size());

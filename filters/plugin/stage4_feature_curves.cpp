@@ -70,7 +70,7 @@ std::vector<Polyline> curve_polylines(const std::vector<FeatureCurve>& curves)
 
 vcg::Color4b curve_colour(int kind)
 {
-    return kind == 1 ? vcg::Color4b(30, 60, 220, 255) : vcg::Color4b(220, 30, 30, 255);
+    return palette::kCurve[kind == 1 ? 1 : 0];
 }
 
 FeatureCurveOptions options(const RichParameterList& par)

@@ -20,6 +20,7 @@
 #include "../core/raw_regions.h"
 #include "../core/smooth_regions.h"
 #include "mesh_arrays.h"
+#include "palette.h"
 
 namespace featreg {
 
@@ -74,6 +75,8 @@ namespace stage3 {
 QString info();
 RichParameterList parameters();
 SmoothRegionOptions options(const RichParameterList& par);
+// The cut_mesh choice (false when a script saved before it lacks it).
+bool cut_mesh(const RichParameterList& par);
 // The contour loops as polylines: point i at t_i v_i + (1 - t_i) w_i, the region id as id.
 std::vector<Polyline> loop_polylines(const MeshArrays& a, const std::vector<ContourLoop>& loops);
 FilterResult apply(MeshDocument& md, MeshModel& mm, const RichParameterList& par, vcg::CallBackPos* cb,

@@ -140,6 +140,29 @@ class CurveResult:
     stats: dict[str, object]
 
 
+@dataclass
+class CutMesh:
+    """Stage 3's mesh cut along the smooth boundaries (its ``cut_mesh`` layer): the source's
+    vertices first, then the boundary points; triangles oriented as the source; and the smooth
+    region of each face (-1 outside), so that the faces of a region are exactly that region
+    with its smooth boundary."""
+
+    vertices: np.ndarray
+    faces: np.ndarray
+    face_region: np.ndarray
+
+    @classmethod
+    def from_layer(cls, layer: "pymeshlab.Mesh") -> "CutMesh":
+        region = np.rint(layer.face_custom_scalar_attribute_array("featreg_smooth_region"))
+        return cls(np.array(layer.vertex_matrix(), dtype=float),
+                   np.array(layer.face_matrix(), dtype=np.int64), region.astype(np.int64))
+
+    @classmethod
+    def uncut(cls, vertices: np.ndarray, faces: np.ndarray) -> "CutMesh":
+        """The cut mesh of a kind without regions: the mesh itself, every face outside."""
+        return cls(vertices.copy(), faces.copy(), np.full(len(faces), -1, dtype=np.int64))
+
+
 NO_SMOOTH_STATS = {"regions": 0, "loops": 0, "energy_before": 0.0, "energy_after": 0.0,
                    "internal_before": 0.0, "internal_after": 0.0, "external_after": 0.0,
                    "removed": 0, "added": 0, "rounds": 0, "converged": True}
@@ -207,11 +230,11 @@ def feature_curves(ms: "pymeshlab.MeshSet", **params: float) -> CurveResult:
 _defaults: dict[str, dict[str, int | float]] | None = None
 
 
-def _clean(value: Any) -> int | float:
+def _clean(value: Any) -> bool | int | float:
     """A parameter value as a plain int or float; pymeshlab reports floats as float32, so
     0.4 comes back as 0.4000000059604645: keep 7 significant digits."""
     if isinstance(value, (bool, np.bool_)):
-        return int(value)
+        return bool(value)
     if isinstance(value, numbers.Integral):
         return int(value)
     return float(f"{float(value):.7g}")
@@ -257,6 +280,10 @@ def _unknown_parameter(name: str) -> ValueError:
 
 
 def _check_value(name: str, value: Any, default: int | float) -> int | float:
+    if isinstance(default, bool):  # a switch: True/False, or 1/0 as a script or command line has it
+        if isinstance(value, (bool, np.bool_)) or (isinstance(value, numbers.Integral) and value in (0, 1)):
+            return bool(value)
+        raise TypeError(f"{name} must be True or False, got {value!r}")
     if isinstance(value, (bool, np.bool_)) or not isinstance(value, numbers.Real):
         raise TypeError(f"{name} must be a number, got {value!r}")
     if not math.isfinite(float(value)):
@@ -474,7 +501,8 @@ class FeatureResult:
     with its first point repeated, an open chain ends on the mesh border), with
     ``boundary_regions`` the region id of each; ``curves`` list of (k, 3) arrays, stage 4's
     ridges (convex) or ravines (concave), likewise; ``curve_ids`` (n,) int, the curve id of the
-    skeleton vertices or -1; ``stats`` the values each stage filter returned (None for a stage
+    skeleton vertices or -1; ``cut_meshes`` (only with ``cut_mesh=True``) the mesh cut along the
+    smooth boundaries (:class:`CutMesh`); ``stats`` the values each stage filter returned (None for a stage
     that did not run: no feature of the kind at all, or no region).
 
     ``vertices`` (n, 3) and ``faces`` (m, 3) are the mesh the arrays index (the input, compacted);
@@ -498,6 +526,7 @@ class FeatureResult:
     boundary_regions: dict[str, list[int]] = field(default_factory=dict)
     curves: dict[str, list[np.ndarray]] = field(default_factory=dict)
     curve_ids: dict[str, np.ndarray] = field(default_factory=dict)
+    cut_meshes: dict[str, CutMesh] = field(default_factory=dict)
     stats: dict[str, dict[str, dict[str, Any] | None]] = field(default_factory=dict)
     timings: dict[str, float] = field(default_factory=dict)
     kind_timings: dict[str, dict[str, float]] = field(default_factory=dict)
@@ -578,6 +607,9 @@ class FeatureResult:
           ``<prefix>_ridges.obj`` / ``<prefix>_ravines.obj``: the feature curves, as OBJ
           polylines (``v`` lines and one ``l a b`` line per segment, each polyline after a
           ``# polyline <id> closed|open`` comment with its region or curve id);
+        - ``<prefix>_<kind>_regions_cut.ply`` per kind with a cut mesh (``cut_mesh=True``): the
+          mesh cut along the smooth boundaries, the face's region as the int face property
+          ``smooth_region`` and the faces coloured by region;
         - ``<prefix>_summary.json`` (unless ``summary`` is False): :meth:`summary`.
 
         :func:`read_result` reads them back.
@@ -602,6 +634,12 @@ class FeatureResult:
             path = named(suffix)
             write_obj_polylines(path, [p[:-1] if c else p for p, c in zip(polylines, closed)],
                                 closed, list(ids))
+            paths.append(path)
+        for kind, cut in self.cut_meshes.items():
+            path = named(f"_{kind}_regions_cut.ply")
+            colors = np.where((cut.face_region >= 0)[:, None], REGION_COLORS[kind], SURFACE)
+            write_ply(path, cut.vertices, cut.faces, face_properties={"smooth_region": cut.face_region.astype(np.int32)},
+                      face_colors=colors.astype(np.uint8))
             paths.append(path)
         if summary:
             path = named("_summary.json")
@@ -708,7 +746,7 @@ def read_result(path_prefix: str | os.PathLike[str]) -> FeatureResult:
     (with their region and curve ids) from the OBJ files, and the parameters, counts, timings
     and stage values from ``<prefix>_summary.json``. ``script`` is empty (save the chain with
     :meth:`FeatureResult.save_script`). Raises ValueError naming a missing file."""
-    from .io import read_obj_polylines, read_ply
+    from .io import read_obj_polylines, read_ply, read_ply_elements
 
     prefix = Path(path_prefix)
 
@@ -739,6 +777,9 @@ def read_result(path_prefix: str | os.PathLike[str]) -> FeatureResult:
         result.boundaries[kind], result.boundary_regions[kind] = \
             polylines(named(f"_{kind}_boundaries.obj"))
         result.curves[kind], _ = polylines(named(f"_{CURVE_NAMES[kind]}.obj"))
+        if summary["params"].get("cut_mesh"):
+            cut_v, cut_f, _, face_props = read_ply_elements(named(f"_{kind}_regions_cut.ply"))
+            result.cut_meshes[kind] = CutMesh(cut_v, cut_f, face_props["smooth_region"].astype(np.int64))
     return result
 
 
@@ -831,6 +872,8 @@ def extract(mesh: MeshInput, kinds: str | Iterable[str] = KINDS, preset: str | N
         stats["weights"] = run(kind, STAGE1, feature_kind=KIND_CODES[kind])
         weights = np.array(ms.current_mesh().vertex_scalar_array(), dtype=float)
         result.weights[kind] = weights
+        if resolved.get("cut_mesh"):  # replaced below when the kind has regions
+            result.cut_meshes[kind] = CutMesh.uncut(result.vertices, result.faces)
         if np.ptp(weights) == 0:  # nothing of this kind at all: stage 2 has nothing to separate
             continue
         stats["raw_regions"] = run(kind, STAGE2)
@@ -839,6 +882,8 @@ def extract(mesh: MeshInput, kinds: str | Iterable[str] = KINDS, preset: str | N
             continue  # no region: stages 3 and 4 have nothing to work on
         layers = ms.mesh_number()
         stats["smooth_regions"] = run(kind, STAGE3)
+        if resolved.get("cut_mesh"):  # the cut layer comes first, the boundaries last
+            result.cut_meshes[kind] = CutMesh.from_layer(ms.mesh(ms.mesh_number() - 2))
         boundaries = _new_polylines(ms, layers, source_id)
         result.regions[kind] = _int_attribute(ms.current_mesh(), "featreg_smooth_region")
         result.boundaries[kind] = _as_arrays(boundaries)

@@ -59,8 +59,13 @@ def _one_line(e: BaseException) -> str:
 # ------------------------------------------------------------------------------ arguments
 
 
-def _parse_param(text: str) -> tuple[str, int | float]:
-    """``NAME=VALUE`` with a number as the value (an integer where the parameter needs one)."""
+SWITCH_VALUES = {"1": True, "true": True, "yes": True, "on": True,
+                 "0": False, "false": False, "no": False, "off": False}
+
+
+def _parse_param(text: str) -> tuple[str, bool | int | float]:
+    """``NAME=VALUE`` with a number as the value (an integer where the parameter needs one, and
+    1/0, true/false, yes/no or on/off for a switch such as ``cut_mesh``)."""
     from .api import CONTROLLED, parameter_names, stage_parameters
 
     name, sep, value = text.partition("=")
@@ -76,6 +81,10 @@ def _parse_param(text: str) -> tuple[str, int | float]:
     if name not in defaults:
         raise argparse.ArgumentTypeError(
             f"{name}: unknown parameter; valid parameters: {', '.join(parameter_names())}")
+    if isinstance(defaults[name], bool):
+        if value.lower() not in SWITCH_VALUES:
+            raise argparse.ArgumentTypeError(f"{name} must be 1 or 0 (true or false), got {value!r}")
+        return name, SWITCH_VALUES[value.lower()]
     try:
         number: int | float = int(value) if isinstance(defaults[name], int) else float(value)
     except ValueError:
@@ -752,7 +761,8 @@ def cmd_parameters(args: argparse.Namespace) -> int:
     stage_of = {name: key for key, name in STAGES}
     rows = [("parameter", "stage", "default")]
     for stage, values in stage_parameters().items():
-        rows += [(p, f"{stage_of[stage]} ({stage})", f"{v:g}") for p, v in values.items()]
+        rows += [(p, f"{stage_of[stage]} ({stage})", str(v).lower() if isinstance(v, bool) else f"{v:g}")
+                 for p, v in values.items()]
     widths = [max(len(r[c]) for r in rows) for c in range(3)]
     for r in rows:
         print("  ".join(c.ljust(w) for c, w in zip(r, widths)).rstrip())

@@ -11,55 +11,70 @@ import numpy as np
 
 def write_ply(path: str | Path, vertices: np.ndarray, faces: np.ndarray | None = None,
               vertex_properties: Mapping[str, np.ndarray] | None = None,
-              vertex_colors: np.ndarray | None = None) -> None:
+              vertex_colors: np.ndarray | None = None,
+              face_properties: Mapping[str, np.ndarray] | None = None,
+              face_colors: np.ndarray | None = None) -> None:
     """Write a binary little-endian PLY that MeshLab and pymeshlab read.
 
     vertices: (n, 3) float, written as double; faces: (m, 3) int or None (a point cloud);
     vertex_properties: name -> (n,) array, one property each: an int property for an integer
     array (ids), a double one otherwise (MeshLab reads the one named ``quality`` as vertex
     quality; other readers, e.g. plyfile, trimesh or Open3D, read them all);
-    vertex_colors: (n, 3) or (n, 4) uint8.
+    vertex_colors: (n, 3) or (n, 4) uint8; face_properties and face_colors: the same per face.
     """
     v = np.ascontiguousarray(vertices, dtype="<f8")
     if v.ndim != 2 or v.shape[1] != 3:
         raise ValueError(f"vertices must have shape (n, 3), got {v.shape}")
     n = len(v)
-    props = dict(vertex_properties or {})
-    fields = [("x", "<f8"), ("y", "<f8"), ("z", "<f8")]
-    for name, values in props.items():
-        values = np.asarray(values)
-        if values.shape != (n,):
-            raise ValueError(f"vertex property {name!r} must have shape ({n},)")
-        fields.append((name, "<i4" if np.issubdtype(values.dtype, np.integer) else "<f8"))
-    if vertex_colors is not None:
-        c = np.asarray(vertex_colors, dtype=np.uint8)
-        if c.shape not in ((n, 3), (n, 4)):
-            raise ValueError(f"vertex_colors must have shape ({n}, 3) or ({n}, 4)")
-        fields += [(ch, "u1") for ch in ("red", "green", "blue", "alpha")[: c.shape[1]]]
-    rec = np.empty(n, dtype=fields)
-    rec["x"], rec["y"], rec["z"] = v[:, 0], v[:, 1], v[:, 2]
-    for name, values in props.items():
-        rec[name] = values
-    if vertex_colors is not None:
-        for i, ch in enumerate(("red", "green", "blue", "alpha")[: c.shape[1]]):
-            rec[ch] = c[:, i]
-
+    rec = _records([("x", "<f8"), ("y", "<f8"), ("z", "<f8")], n, "vertex",
+                   {"x": v[:, 0], "y": v[:, 1], "z": v[:, 2], **dict(vertex_properties or {})},
+                   vertex_colors)
     f = np.zeros((0, 3), dtype="<i4") if faces is None else np.ascontiguousarray(faces, dtype="<i4")
     if f.ndim != 2 or f.shape[1] != 3:
         raise ValueError(f"faces must have shape (m, 3), got {f.shape}")
-    frec = np.empty(len(f), dtype=[("n", "u1"), ("i", "<i4", (3,))])
-    frec["n"], frec["i"] = 3, f
+    frec = _records([("n", "u1"), ("i", "<i4", (3,))], len(f), "face",
+                    {"n": np.full(len(f), 3), "i": f, **dict(face_properties or {})}, face_colors)
 
-    kinds = {"<f8": "double", "<i4": "int", "u1": "uchar"}
+    kinds = {"<f8": "double", "<i4": "int", "|u1": "uchar"}
     header = ["ply", "format binary_little_endian 1.0", "comment written by meshlab-featreg",
               f"element vertex {n}"]
-    header += [f"property {kinds[t]} {name}" for name, t in fields]
-    header += [f"element face {len(f)}", "property list uchar int vertex_indices", "end_header"]
+    header += [f"property {kinds[field[1]]} {field[0]}" for field in rec.dtype.descr]
+    header += [f"element face {len(f)}", "property list uchar int vertex_indices"]
+    header += [f"property {kinds[field[1]]} {field[0]}" for field in frec.dtype.descr[2:]]
+    header += ["end_header"]
     with open(path, "wb") as out:
         out.write(("\n".join(header) + "\n").encode("ascii"))
         out.write(rec.tobytes())
         out.write(frec.tobytes())
 
+
+
+def _records(fields: list, n: int, element: str, values: Mapping[str, np.ndarray],
+             colors: np.ndarray | None) -> np.ndarray:
+    """One PLY element as a record array: the given fields, then one property per other entry of
+    ``values`` (int for integer arrays, double otherwise), then the colour channels."""
+    fields = list(fields)
+    given = {name for name, *_ in fields}
+    for name, array in values.items():
+        if name in given:
+            continue
+        array = np.asarray(array)
+        if array.shape != (n,):
+            raise ValueError(f"{element} property {name!r} must have shape ({n},)")
+        fields.append((name, "<i4" if np.issubdtype(array.dtype, np.integer) else "<f8"))
+    channels: tuple[str, ...] = ()
+    if colors is not None:
+        c = np.asarray(colors, dtype=np.uint8)
+        if c.shape not in ((n, 3), (n, 4)):
+            raise ValueError(f"{element}_colors must have shape ({n}, 3) or ({n}, 4)")
+        channels = ("red", "green", "blue", "alpha")[: c.shape[1]]
+        fields += [(ch, "u1") for ch in channels]
+    rec = np.empty(n, dtype=fields)
+    for name, array in values.items():
+        rec[name] = array
+    for i, ch in enumerate(channels):
+        rec[ch] = c[:, i]
+    return rec
 
 
 def write_obj_polylines(path: str | Path, polylines: Sequence[np.ndarray],
@@ -122,13 +137,20 @@ def read_obj_polylines(path: str | Path) -> list[tuple[np.ndarray, bool, int]]:
 def read_ply(path: str | Path) -> tuple[np.ndarray, np.ndarray, dict[str, np.ndarray]]:
     """Vertices (n, 3), triangles (m, 3) and the other scalar vertex properties of a binary
     little-endian PLY that :func:`write_ply` wrote (double, float, int and uchar properties)."""
+    vertices, faces, props, _ = read_ply_elements(path)
+    return vertices, faces, props
+
+
+def read_ply_elements(path: str | Path) -> tuple[np.ndarray, np.ndarray, dict[str, np.ndarray],
+                                                 dict[str, np.ndarray]]:
+    """As :func:`read_ply`, and the scalar face properties (colour channels included) too."""
     raw = Path(path).read_bytes()
     head, sep, body = raw.partition(b"end_header\n")
     if not sep or not head.startswith(b"ply"):
         raise ValueError(f"{path} is not a PLY file")
     types = {"double": "<f8", "float": "<f4", "int": "<i4", "uchar": "u1"}
-    fields: list[tuple[str, str]] = []
-    nv = nf = 0
+    fields: dict[str, list] = {"vertex": [], "face": [("n", "u1"), ("i", "<i4", (3,))]}
+    count = {"vertex": 0, "face": 0}
     element = None
     for line in head.decode("ascii").splitlines():
         words = line.split()
@@ -136,15 +158,12 @@ def read_ply(path: str | Path) -> tuple[np.ndarray, np.ndarray, dict[str, np.nda
             raise ValueError(f"{path}: only binary little-endian PLY files are read")
         if words[:1] == ["element"]:
             element = words[1]
-            if element == "vertex":
-                nv = int(words[2])
-            elif element == "face":
-                nf = int(words[2])
-        elif words[:1] == ["property"] and element == "vertex":
-            fields.append((words[2], types[words[1]]))
-    vrec = np.frombuffer(body, dtype=np.dtype(fields), count=nv)
-    frec = np.frombuffer(body, dtype=np.dtype([("n", "u1"), ("i", "<i4", (3,))]), count=nf,
-                         offset=vrec.nbytes)
+            count[element] = int(words[2])
+        elif words[:1] == ["property"] and element in fields and words[1] != "list":
+            fields[element].append((words[2], types[words[1]]))
+    vrec = np.frombuffer(body, dtype=np.dtype(fields["vertex"]), count=count["vertex"])
+    frec = np.frombuffer(body, dtype=np.dtype(fields["face"]), count=count["face"], offset=vrec.nbytes)
     vertices = np.column_stack([vrec["x"], vrec["y"], vrec["z"]]).astype(float)
-    props = {name: np.array(vrec[name]) for name, _ in fields if name not in ("x", "y", "z")}
-    return vertices, np.array(frec["i"], dtype=np.int64), props
+    props = {f[0]: np.array(vrec[f[0]]) for f in fields["vertex"] if f[0] not in ("x", "y", "z")}
+    face_props = {f[0]: np.array(frec[f[0]]) for f in fields["face"][2:]}
+    return vertices, np.array(frec["i"], dtype=np.int64), props, face_props
