@@ -597,7 +597,8 @@ class FeatureResult:
             props[f"{kind}_curve"] = self.curve_ids[kind].astype(np.int32)
         return props
 
-    def save(self, path_prefix: str | os.PathLike[str], summary: bool = True) -> list[Path]:
+    def save(self, path_prefix: str | os.PathLike[str], summary: bool = True,
+             polylines: str = "obj") -> list[Path]:
         """Write the results next to ``path_prefix`` (its folder is created) and return the
         paths written:
 
@@ -606,7 +607,9 @@ class FeatureResult:
         - ``<prefix>_<kind>_boundaries.obj`` per kind: the smooth regions' boundaries, and
           ``<prefix>_ridges.obj`` / ``<prefix>_ravines.obj``: the feature curves, as OBJ
           polylines (``v`` lines and one ``l a b`` line per segment, each polyline after a
-          ``# polyline <id> closed|open`` comment with its region or curve id);
+          ``# polyline <id> closed|open`` comment with its region or curve id); with
+          ``polylines="ply"`` the same as ``.ply`` edge meshes (:func:`io.write_ply_polylines`:
+          MeshLab, pymeshlab and trimesh read every segment; trimesh ignores OBJ lines);
         - ``<prefix>_<kind>_regions_cut.ply`` per kind with a cut mesh (``cut_mesh=True``): the
           mesh cut along the smooth boundaries, the face's region as the int face property
           ``smooth_region`` and the faces coloured by region;
@@ -614,11 +617,14 @@ class FeatureResult:
 
         :func:`read_result` reads them back.
         """
-        from .io import write_obj_polylines, write_ply
+        from .io import write_obj_polylines, write_ply, write_ply_polylines
 
         prefix = Path(path_prefix)
         if not prefix.name:
             raise ValueError(f"path_prefix must end with a file name prefix, got {path_prefix!r}")
+        writers = {"obj": write_obj_polylines, "ply": write_ply_polylines}
+        if polylines not in writers:
+            raise ValueError(f"polylines must be 'obj' or 'ply', got {polylines!r}")
         prefix.parent.mkdir(parents=True, exist_ok=True)
 
         def named(suffix: str) -> Path:
@@ -627,13 +633,12 @@ class FeatureResult:
         ply = named("_features.ply")
         write_ply(ply, self.vertices, self.faces, self.vertex_properties())
         paths = [ply]
-        files = [(f"_{k}_boundaries.obj", self.boundaries[k], self.boundary_regions[k]) for k in self.kinds]
-        files += [(f"_{CURVE_NAMES[k]}.obj", self.curves[k], range(len(self.curves[k]))) for k in self.kinds]
-        for suffix, polylines, ids in files:
-            closed = [_closed(p) for p in polylines]
+        files = [(f"_{k}_boundaries.{polylines}", self.boundaries[k], self.boundary_regions[k]) for k in self.kinds]
+        files += [(f"_{CURVE_NAMES[k]}.{polylines}", self.curves[k], range(len(self.curves[k]))) for k in self.kinds]
+        for suffix, lines, ids in files:
+            closed = [_closed(p) for p in lines]
             path = named(suffix)
-            write_obj_polylines(path, [p[:-1] if c else p for p, c in zip(polylines, closed)],
-                                closed, list(ids))
+            writers[polylines](path, [p[:-1] if c else p for p, c in zip(lines, closed)], closed, list(ids))
             paths.append(path)
         for kind, cut in self.cut_meshes.items():
             path = named(f"_{kind}_regions_cut.ply")
@@ -743,10 +748,11 @@ class FeatureResult:
 def read_result(path_prefix: str | os.PathLike[str]) -> FeatureResult:
     """The :class:`FeatureResult` that :meth:`FeatureResult.save` wrote at ``path_prefix``: the
     mesh and every per-vertex result from ``<prefix>_features.ply``, the boundaries and curves
-    (with their region and curve ids) from the OBJ files, and the parameters, counts, timings
+    (with their region and curve ids) from the OBJ files (or the PLY ones of
+    ``save(polylines="ply")``), and the parameters, counts, timings
     and stage values from ``<prefix>_summary.json``. ``script`` is empty (save the chain with
     :meth:`FeatureResult.save_script`). Raises ValueError naming a missing file."""
-    from .io import read_obj_polylines, read_ply, read_ply_elements
+    from .io import read_obj_polylines, read_ply, read_ply_elements, read_ply_polylines
 
     prefix = Path(path_prefix)
 
@@ -764,8 +770,9 @@ def read_result(path_prefix: str | os.PathLike[str]) -> FeatureResult:
     result.timings, result.kind_timings = summary["timings"], summary["kind_timings"]
     result.stats = summary["stats"]
 
-    def polylines(path: Path) -> tuple[list[np.ndarray], list[int]]:
-        read = read_obj_polylines(path)
+    def polylines(stem: str) -> tuple[list[np.ndarray], list[int]]:
+        ply = prefix.with_name(prefix.name + stem + ".ply")  # save(polylines="ply")
+        read = read_ply_polylines(ply) if ply.is_file() else read_obj_polylines(named(stem + ".obj"))
         return ([np.vstack([p, p[:1]]) if closed else p for p, closed, _ in read],
                 [tag for _, _, tag in read])
 
@@ -775,8 +782,8 @@ def read_result(path_prefix: str | os.PathLike[str]) -> FeatureResult:
         result.regions[kind] = props[f"{kind}_smooth_region"].astype(np.int64)
         result.curve_ids[kind] = props[f"{kind}_curve"].astype(np.int64)
         result.boundaries[kind], result.boundary_regions[kind] = \
-            polylines(named(f"_{kind}_boundaries.obj"))
-        result.curves[kind], _ = polylines(named(f"_{CURVE_NAMES[kind]}.obj"))
+            polylines(f"_{kind}_boundaries")
+        result.curves[kind], _ = polylines(f"_{CURVE_NAMES[kind]}")
         if summary["params"].get("cut_mesh"):
             cut_v, cut_f, _, face_props = read_ply_elements(named(f"_{kind}_regions_cut.ply"))
             result.cut_meshes[kind] = CutMesh(cut_v, cut_f, face_props["smooth_region"].astype(np.int64))

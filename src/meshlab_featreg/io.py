@@ -119,6 +119,58 @@ def write_obj_polylines(path: str | Path, polylines: Sequence[np.ndarray],
         f.write("\n".join(out + elements) + "\n")
 
 
+def write_ply_polylines(path: str | Path, polylines: Sequence[np.ndarray],
+                        closed: Sequence[bool], ids: Sequence[int] | None = None) -> None:
+    """Write polylines as a binary PLY edge mesh: the points as vertices (with the int properties
+    ``polyline``, the polyline's index in the file, ``id``, its region or curve id, and the uchar
+    ``closed``), one ``edge`` element (``vertex1``, ``vertex2``) per segment, a closed polyline's
+    last segment ending at its first point. MeshLab and pymeshlab read it as an edge layer and
+    trimesh as a ``Path3D`` (which trimesh does not do with OBJ ``l`` lines);
+    :func:`read_ply_polylines` reads the polylines back. Arguments as :func:`write_obj_polylines`."""
+    lines = [np.asarray(p, dtype=float).reshape(-1, 3) for p in polylines]
+    flags = [bool(c) for c in closed]
+    tags = list(range(len(lines))) if ids is None else [int(i) for i in ids]
+    if len(flags) != len(lines) or len(tags) != len(lines):
+        raise ValueError(f"{len(flags)} closed flags and {len(tags)} ids for {len(lines)} polylines")
+    sizes = np.array([len(p) for p in lines], dtype=np.int64)
+    starts = np.concatenate([[0], np.cumsum(sizes)[:-1]]).astype(np.int64)
+    edges = []
+    for start, size, is_closed in zip(starts, sizes, flags):
+        index = np.arange(start, start + size)
+        if is_closed and size > 1:
+            index = np.append(index, start)
+        edges.append(np.column_stack([index[:-1], index[1:]]))
+    e = np.vstack(edges).astype("<i4") if edges else np.zeros((0, 2), dtype="<i4")
+    rec = _records([("x", "<f8"), ("y", "<f8"), ("z", "<f8")], int(sizes.sum()), "vertex",
+                   {**dict(zip("xyz", (np.vstack(lines) if lines else np.zeros((0, 3))).T)),
+                    "polyline": np.repeat(np.arange(len(lines)), sizes).astype(np.int32),
+                    "id": np.repeat(np.array(tags, dtype=np.int32), sizes),
+                    "closed": np.repeat(np.array(flags, dtype=np.uint8), sizes)}, None)
+    kinds = {"<f8": "double", "<i4": "int", "|u1": "uchar"}
+    header = ["ply", "format binary_little_endian 1.0", "comment written by meshlab-featreg",
+              f"comment {len(lines)} polylines", f"element vertex {len(rec)}"]
+    header += [f"property {kinds[field[1]]} {field[0]}" for field in rec.dtype.descr]
+    header += [f"element edge {len(e)}", "property int vertex1", "property int vertex2", "end_header"]
+    with open(path, "wb") as out:
+        out.write(("\n".join(header) + "\n").encode("ascii"))
+        out.write(rec.tobytes())
+        out.write(e.tobytes())
+
+
+def read_ply_polylines(path: str | Path) -> list[tuple[np.ndarray, bool, int]]:
+    """The polylines of a PLY file that :func:`write_ply_polylines` wrote: (points, closed, id)
+    per polyline, the points without the closing repeat."""
+    vertices, _, props, _ = read_ply_elements(path)
+    which = props["polyline"].astype(np.int64)
+    out = []
+    for i in range(int(which.max()) + 1 if len(which) else 0):
+        at = np.flatnonzero(which == i)
+        if at.size == 0:
+            raise ValueError(f"{path}: polyline {i} has no point")
+        out.append((vertices[at], bool(props["closed"][at[0]]), int(props["id"][at[0]])))
+    return out
+
+
 def read_obj_polylines(path: str | Path) -> list[tuple[np.ndarray, bool, int]]:
     """The polylines of an OBJ file that :func:`write_obj_polylines` wrote: (points, closed, id)
     per polyline, the points without the closing repeat."""
