@@ -28,6 +28,7 @@ add_library(featreg_core STATIC
   core/mesh_topology.cpp
   core/mesh_checks.cpp
   core/mesh_geometry.cpp
+  core/canonical_order.cpp
   core/components.cpp
   core/bending_at_scale.cpp
   core/feature_weights.cpp
@@ -56,6 +57,7 @@ elseif(FEATREG_TESTS)
     tests/test_raw_regions.cpp
     tests/test_smooth_regions.cpp
     tests/test_cut_mesh.cpp
+    tests/test_canonical_order.cpp
     tests/test_feature_curves.cpp
   )
   target_link_libraries(featreg_core_tests PRIVATE featreg_core GTest::gtest GTest::gtest_main)

@@ -52,9 +52,16 @@ std::vector<int> morton_order(const std::vector<double>& V)
         std::uint64_t code = 0;
         for (int k = 0; k < 3; ++k)
             code |= spread_bits(static_cast<std::uint64_t>((V[3 * v + k] - lo[k]) * q)) << k;
-        key[v] = {code, v};  // ties broken by index: the order is a function of the input alone
+        key[v] = {code, v};
     }
-    std::sort(key.begin(), key.end());
+    // Ties by position, then by index (coincident vertices only): the order then depends on the
+    // geometry, not on the input's numbering (canonical_mesh relies on it).
+    std::sort(key.begin(), key.end(), [&V](const std::pair<std::uint64_t, int>& a, const std::pair<std::uint64_t, int>& b) {
+        if (a.first != b.first) return a.first < b.first;
+        for (int k = 0; k < 3; ++k)
+            if (V[3 * a.second + k] != V[3 * b.second + k]) return V[3 * a.second + k] < V[3 * b.second + k];
+        return a.second < b.second;
+    });
     std::vector<int> order(nv);
     for (int i = 0; i < nv; ++i) order[i] = key[i].second;
     return order;

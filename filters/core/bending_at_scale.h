@@ -43,7 +43,7 @@ std::vector<double> bending_at_scale(const std::vector<double>& V, const std::ve
                                      std::vector<int> order = {});
 
 // The vertices in the order of a Morton (Z-order) curve through their positions (ties by
-// index), the renumbering under which bending_at_scale searches its balls.
+// position, then by index), the renumbering under which bending_at_scale searches its balls.
 std::vector<int> morton_order(const std::vector<double>& V);
 
 }  // namespace featreg

@@ -2,6 +2,8 @@
 
 #include <cmath>
 
+#include "vec3.h"
+
 namespace featreg {
 
 std::vector<double> vertex_areas(const std::vector<double>& V, const std::vector<int>& F)
@@ -32,6 +34,26 @@ double mean_edge_length(const std::vector<double>& V, const EdgeTopology& topo)
         sum += std::sqrt((a[0] - b[0]) * (a[0] - b[0]) + (a[1] - b[1]) * (a[1] - b[1]) + (a[2] - b[2]) * (a[2] - b[2]));
     }
     return sum / ne;
+}
+
+std::vector<double> vertex_normals(const std::vector<double>& V, const std::vector<int>& F)
+{
+    std::vector<double> N(V.size(), 0.0);
+    for (size_t f = 0; f + 2 < F.size(); f += 3) {
+        const int a = F[f], b = F[f + 1], c = F[f + 2];
+        const P3 n = cross(at(V, b) - at(V, a), at(V, c) - at(V, a));  // twice the area, outwards
+        for (const int v : {a, b, c}) {
+            N[3 * v] += n.x;
+            N[3 * v + 1] += n.y;
+            N[3 * v + 2] += n.z;
+        }
+    }
+    for (size_t v = 0; v < N.size(); v += 3) {
+        const double len = std::sqrt(N[v] * N[v] + N[v + 1] * N[v + 1] + N[v + 2] * N[v + 2]);
+        if (len > 0)
+            for (int k = 0; k < 3; ++k) N[v + k] /= len;
+    }
+    return N;
 }
 
 }  // namespace featreg

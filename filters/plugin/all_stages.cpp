@@ -81,6 +81,7 @@ struct Stages {
     const EdgeTopology& topo;
     const VertexGraph& graph;
     const std::vector<double>& areas;  // vertex areas, the weights that number the regions
+    const std::vector<double>& normals;  // vertex normals, for the layers' points
     const RawRegionOptions& o2;
     const SmoothRegionOptions& o3;
     const FeatureCurveOptions& o4;
@@ -140,7 +141,7 @@ KindResult run_kind(const Stages& s, const std::vector<double>& weights, const P
 
     t0 = std::chrono::steady_clock::now();
     const SmoothRegions smooth = compute_smooth_regions(s.a.V, s.a.F, s.topo, raw_regions, s.o3, part(30, 75));
-    r.boundaries = stage3::loop_polylines(s.a, smooth.loops);
+    r.boundaries = stage3::loop_polylines(s.a, smooth.loops, s.normals);
     if (s.cut_mesh) r.cut = cut_mesh_along_contour(s.a.V, s.a.F, s.topo, smooth.region, smooth.loops);
     r.energy_before = smooth.energy_before;
     r.energy_after = smooth.energy_after;
@@ -154,7 +155,7 @@ KindResult run_kind(const Stages& s, const std::vector<double>& weights, const P
     t0 = std::chrono::steady_clock::now();
     if (r.regions > 0) {
         const FeatureCurves fc = compute_feature_curves(s.a.V, s.a.F, s.topo, regions, u0, s.o4, part(75, 100));
-        r.curves = stage4::curve_polylines(fc.curves);
+        r.curves = stage4::curve_polylines(fc.curves, s.normals);
         for (int i = 0; i < nv; ++i) r.curve_id[i] = fc.curve[i];
         r.junctions = fc.junctions;
     }
@@ -290,7 +291,8 @@ FilterResult apply(MeshDocument& md, MeshModel& mm, const RichParameterList& par
     // progress reports, which MeshLab only accepts from its own thread) while this thread runs the
     // convex one. Each writes only its own KindResult; the mesh is written afterwards, here.
     const std::vector<double> areas = vertex_areas(a.V, a.F);
-    const Stages stages{a, topo, graph, areas, o2, o3, o4, stage3::cut_mesh(par)};
+    const std::vector<double> normals = vertex_normals(a.V, a.F);
+    const Stages stages{a, topo, graph, areas, normals, o2, o3, o4, stage3::cut_mesh(par)};
     KindResult result[2];
     auto report = [cb](double from, double to) {
         return [cb, from, to](int pc, const char* what) { progress(cb, static_cast<int>(from + (to - from) * pc / 100.0), what); };
@@ -322,12 +324,12 @@ FilterResult apply(MeshDocument& md, MeshModel& mm, const RichParameterList& par
         write_vertex_attribute(m, a, kind == 0 ? attr::kConvexRegion : attr::kConcaveRegion, r.smooth_id);
         write_vertex_attribute(m, a, kind == 0 ? attr::kConvexCurve : attr::kConcaveCurve, r.curve_id);
         if (r.cut)
-            add_cut_layer(md, layer_label(mm, QString(name) + " regions (cut)"), *r.cut, kind == 0 ? w.convex : w.concave,
+            add_cut_layer(md, layer_label(mm, QString(name) + " regions (cut)"), a, *r.cut, kind == 0 ? w.convex : w.concave,
                           attr::kSmoothRegion, palette::kRegion[kind]);
         add_polyline_layer(md, layer_label(mm, QString(name) + " boundaries"), r.boundaries, attr::kRegion,
-                           &palette::kBoundary[kind]);
-        const vcg::Color4b colour = stage4::curve_colour(kind);
-        add_polyline_layer(md, layer_label(mm, kind == 0 ? "ridges" : "ravines"), r.curves, attr::kCurve, &colour);
+                           palette::kBoundary[kind]);
+        add_polyline_layer(md, layer_label(mm, kind == 0 ? "ridges" : "ravines"), r.curves, attr::kCurve,
+                           palette::kCurve[kind]);
         logger.log("Feature regions (%s): %d raw regions -> %d smooth regions (%zu boundaries, J %.6g -> %.6g), "
                    "%d %s",
                    name, r.raw_regions, r.regions, r.boundaries.size(), r.energy_before, r.energy_after,

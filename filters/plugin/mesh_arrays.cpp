@@ -7,6 +7,7 @@
 #include <vcg/complex/algorithms/update/bounding.h>
 #include <vcg/complex/algorithms/update/normal.h>
 
+#include "../core/canonical_order.h"
 #include "../core/components.h"
 #include "../core/mesh_geometry.h"
 #include "stages.h"
@@ -42,6 +43,13 @@ MeshArrays read_mesh_arrays(const CMeshO& m)
             a.F.push_back(compact[i]);
         }
     }
+    CanonicalMesh c = canonical_mesh(a.V, a.F);
+    a.V = std::move(c.V);
+    a.F = std::move(c.F);
+    std::vector<int> vertex(c.vertex.size());
+    for (size_t i = 0; i < c.vertex.size(); ++i) vertex[i] = a.vertex[c.vertex[i]];
+    a.vertex = std::move(vertex);
+    a.compact = std::move(c.vertex);
     return a;
 }
 
@@ -98,11 +106,12 @@ std::vector<int> selected_regions(const CMeshO& m, const MeshArrays& a, const Ed
 }
 
 void add_polyline_layer(MeshDocument& md, const QString& label, const std::vector<Polyline>& lines,
-                        const char* id_attribute, const vcg::Color4b* colour)
+                        const char* id_attribute, const vcg::Color4b& colour)
 {
     MeshModel* layer = md.addNewMesh("", label, false);
     CMeshO& m = layer->cm;
-    layer->updateDataMask(MeshModel::MM_VERTQUALITY | (colour ? MeshModel::MM_VERTCOLOR : 0));
+    layer->updateDataMask(MeshModel::MM_VERTQUALITY | MeshModel::MM_VERTCOLOR | MeshModel::MM_COLOR);
+    m.C() = colour;
     size_t nverts = 0, nedges = 0;
     for (const Polyline& l : lines) {
         const size_t n = l.points.size() / 3;
@@ -120,7 +129,9 @@ void add_polyline_layer(MeshDocument& md, const QString& label, const std::vecto
         for (size_t i = 0; i < n; ++i, ++at) {
             base[at].P() = Point3m(l.points[3 * i], l.points[3 * i + 1], l.points[3 * i + 2]);
             base[at].Q() = static_cast<Scalarm>(l.id);
-            if (colour) base[at].C() = *colour;
+            base[at].C() = colour;
+            if (l.normals.size() == l.points.size())
+                base[at].N() = Point3m(l.normals[3 * i], l.normals[3 * i + 1], l.normals[3 * i + 2]);
             id[base[at]] = static_cast<Scalarm>(l.id);
         }
         const size_t edges = n < 2 ? 0 : (l.closed ? n : n - 1);
@@ -136,8 +147,8 @@ void add_polyline_layer(MeshDocument& md, const QString& label, const std::vecto
 
 namespace featreg {
 
-void add_cut_layer(MeshDocument& md, const QString& label, const CutMesh& cut, const std::vector<double>& quality,
-                   const char* region_attribute, const vcg::Color4b& inside)
+void add_cut_layer(MeshDocument& md, const QString& label, const MeshArrays& a, const CutMesh& cut,
+                   const std::vector<double>& quality, const char* region_attribute, const vcg::Color4b& inside)
 {
     MeshModel* layer = md.addNewMesh("", label, false);
     CMeshO& m = layer->cm;
@@ -146,18 +157,23 @@ void add_cut_layer(MeshDocument& md, const QString& label, const CutMesh& cut, c
     if (nf == 0) return;
     auto vi = vcg::tri::Allocator<CMeshO>::AddVertices(m, nv);
     auto fi = vcg::tri::Allocator<CMeshO>::AddFaces(m, nf);
+    // Layer vertex of each cut-mesh vertex: the source's vertices where the source has them.
+    std::vector<int> slot(nv);
+    for (size_t i = 0; i < nv; ++i)
+        slot[i] = i < static_cast<size_t>(cut.source_vertices) ? a.compact[i] : static_cast<int>(i);
     CVertexO* v = &*vi;
     for (size_t i = 0; i < nv; ++i) {
-        v[i].P() = Point3m(cut.V[3 * i], cut.V[3 * i + 1], cut.V[3 * i + 2]);
+        CVertexO& out = v[slot[i]];
+        out.P() = Point3m(cut.V[3 * i], cut.V[3 * i + 1], cut.V[3 * i + 2]);
         if (quality.empty()) continue;
         const size_t p = i - cut.source_vertices;
-        v[i].Q() = static_cast<Scalarm>(i < static_cast<size_t>(cut.source_vertices) ? quality[i]
-                   : cut.point_t[p] * quality[cut.point_inside[p]] + (1 - cut.point_t[p]) * quality[cut.point_outside[p]]);
+        out.Q() = static_cast<Scalarm>(i < static_cast<size_t>(cut.source_vertices) ? quality[i]
+                  : cut.point_t[p] * quality[cut.point_inside[p]] + (1 - cut.point_t[p]) * quality[cut.point_outside[p]]);
     }
     auto region = vcg::tri::Allocator<CMeshO>::GetPerFaceAttribute<Scalarm>(m, region_attribute);
     CFaceO* f = &*fi;
     for (size_t i = 0; i < nf; ++i) {
-        for (int k = 0; k < 3; ++k) f[i].V(k) = v + cut.F[3 * i + k];
+        for (int k = 0; k < 3; ++k) f[i].V(k) = v + slot[cut.F[3 * i + k]];
         const bool in = cut.face_region[i] >= 0;
         region[f[i]] = static_cast<Scalarm>(cut.face_region[i]);
         f[i].C() = in ? inside : palette::kSurface;

@@ -10,11 +10,14 @@
 
 namespace featreg {
 
-// The live (not deleted) vertices and faces of a CMeshO as compact arrays.
+// The live (not deleted) vertices and faces of a CMeshO as arrays in the canonical order of
+// filters/core/canonical_order.h, so that no result depends on the mesh's numbering.
 struct MeshArrays {
     std::vector<double> V;     // 3 per live vertex
-    std::vector<int> F;        // 3 per live face, indices into the compact vertices
-    std::vector<int> vertex;   // compact vertex i is m.vert[vertex[i]]
+    std::vector<int> F;        // 3 per live face, indices into V
+    std::vector<int> vertex;   // vertex i is m.vert[vertex[i]]
+    std::vector<int> compact;  // vertex i is the compact[i]-th live vertex of m (its index in an
+                               // export, in pymeshlab's vertex_matrix)
 };
 
 // Reads the live vertices and faces of m. Faces that reference a deleted vertex are a broken mesh
@@ -28,28 +31,35 @@ void write_vertex_attribute(CMeshO& m, const MeshArrays& a, const char* name, co
 // Per-vertex quality set from `values` (one per compact vertex), quality enabled in the mesh.
 void write_vertex_quality(CMeshO& m, const MeshArrays& a, const std::vector<double>& values);
 
-// A polyline for a new layer: its points (3 doubles each), closed or open, and an id written to
-// the quality and to a custom attribute of its vertices.
+// A polyline for a new layer: its points (3 doubles each), closed or open, an id written to the
+// quality and to a custom attribute of its vertices, and the surface normal at each point (3
+// doubles each, or empty).
 struct Polyline {
     std::vector<double> points;
     bool closed = false;
     int id = -1;
+    std::vector<double> normals;
 };
 
 // Adds an edge-mesh layer labelled `label` (not made current) holding the polylines: one vertex
 // per point, one edge per consecutive pair (and a closing edge for closed ones), the polyline's id
-// in vertex quality and in the Scalarm attribute `id_attribute`, and `colour` on every vertex
-// when given.
+// in vertex quality and in the Scalarm attribute `id_attribute`, the normals as vertex normals,
+// and `colour` on every vertex and as the layer's colour. MeshLab desktop draws a new edge layer
+// as points (in their vertex colour, lit by their normals) and lines in its fixed wire colour:
+// the lines take the layer's colour only when the user picks "Vert" or "Mesh" as the wire colour
+// (MLPoliciesStandAloneFunctions::suggestedDefaultPerViewRenderingData gives a new edge layer's
+// wire no colour attribute, whatever the layer holds; README, "Using it in MeshLab desktop").
 void add_polyline_layer(MeshDocument& md, const QString& label, const std::vector<Polyline>& lines,
-                        const char* id_attribute, const vcg::Color4b* colour = nullptr);
+                        const char* id_attribute, const vcg::Color4b& colour);
 
 // Adds a triangle-mesh layer labelled `label` (not made current) holding `cut` (stage 3's mesh
 // cut along the smooth contour): face selection = the faces inside a region, vertex selection =
 // their corners, the face's region id in the Scalarm face attribute `region_attribute`, face
 // colour `inside` / palette::kSurface, and per-vertex quality interpolated from `quality` (one
 // value per source vertex) when it is not empty.
-void add_cut_layer(MeshDocument& md, const QString& label, const CutMesh& cut, const std::vector<double>& quality,
-                   const char* region_attribute, const vcg::Color4b& inside);
+// The layer's first vertices are the source's, in the source's order (`a` maps them).
+void add_cut_layer(MeshDocument& md, const QString& label, const MeshArrays& a, const CutMesh& cut,
+                   const std::vector<double>& quality, const char* region_attribute, const vcg::Color4b& inside);
 
 // The quality of the live vertices of mm (one per compact vertex), empty when it has none.
 std::vector<double> read_vertex_quality(const MeshModel& mm, const MeshArrays& a);

@@ -3,6 +3,7 @@
 #include <vcg/complex/allocate.h>
 
 #include "../core/mesh_checks.h"
+#include "../core/mesh_geometry.h"
 #include "../core/smooth_regions.h"
 #include "mesh_arrays.h"
 #include "stages.h"
@@ -51,17 +52,23 @@ RichParameterList parameters()
     return p;
 }
 
-// The loops as polylines: each point at t * inside vertex + (1 - t) * outside vertex.
-std::vector<Polyline> loop_polylines(const MeshArrays& a, const std::vector<ContourLoop>& loops)
+// The loops as polylines: each point at t * inside vertex + (1 - t) * outside vertex, its
+// normal interpolated the same way.
+std::vector<Polyline> loop_polylines(const MeshArrays& a, const std::vector<ContourLoop>& loops,
+                                     const std::vector<double>& normals)
 {
     std::vector<Polyline> lines;
     for (const ContourLoop& l : loops) {
         Polyline p;
         p.closed = l.closed;
         p.id = l.region;
-        for (size_t i = 0; i < l.edges.size(); ++i)
-            for (int k = 0; k < 3; ++k)
-                p.points.push_back(l.t[i] * a.V[3 * l.inside_vertex[i] + k] + (1 - l.t[i]) * a.V[3 * l.outside_vertex[i] + k]);
+        for (size_t i = 0; i < l.edges.size(); ++i) {
+            const int in = l.inside_vertex[i], out = l.outside_vertex[i];
+            for (int k = 0; k < 3; ++k) {
+                p.points.push_back(l.t[i] * a.V[3 * in + k] + (1 - l.t[i]) * a.V[3 * out + k]);
+                p.normals.push_back(l.t[i] * normals[3 * in + k] + (1 - l.t[i]) * normals[3 * out + k]);
+            }
+        }
         lines.push_back(std::move(p));
     }
     return lines;
@@ -107,17 +114,17 @@ FilterResult apply(MeshDocument& md, MeshModel& mm, const RichParameterList& par
     }
     write_vertex_and_face_selection(m, a, smooth);
     write_vertex_attribute(m, a, attr::kSmoothRegion, region);
+    const int kind = stored_kind_prefix(m).startsWith("concave") ? 1 : 0;
     if (cut_mesh(par)) {
         progress(cb, 98, "Smooth regions: cutting the mesh along the boundaries");
         const CutMesh cut = cut_mesh_along_contour(a.V, a.F, topo, s.region, s.loops);
-        const int kind = stored_kind_prefix(m).startsWith("concave") ? 1 : 0;
-        add_cut_layer(md, layer_label(mm, stored_kind_prefix(m) + "regions (cut)"), cut, read_vertex_quality(mm, a),
+        add_cut_layer(md, layer_label(mm, stored_kind_prefix(m) + "regions (cut)"), a, cut, read_vertex_quality(mm, a),
                       attr::kSmoothRegion, palette::kRegion[kind]);
         logger.log("Smooth regions: cut layer with %d faces (%d faces cut, %d boundary points on vertices)",
                    static_cast<int>(cut.F.size() / 3), cut.cut_faces, cut.snapped);
     }
-    add_polyline_layer(md, layer_label(mm, stored_kind_prefix(m) + "boundaries"), loop_polylines(a, s.loops),
-                       attr::kRegion);
+    add_polyline_layer(md, layer_label(mm, stored_kind_prefix(m) + "boundaries"),
+                       loop_polylines(a, s.loops, vertex_normals(a.V, a.F)), attr::kRegion, palette::kBoundary[kind]);
     const int loops = static_cast<int>(s.loops.size());
 
     if (loops == 0)

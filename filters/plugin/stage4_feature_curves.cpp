@@ -5,6 +5,7 @@
 
 #include "../core/feature_curves.h"
 #include "../core/mesh_checks.h"
+#include "../core/mesh_geometry.h"
 #include "mesh_arrays.h"
 #include "stages.h"
 
@@ -61,16 +62,15 @@ RichParameterList parameters()
 }
 
 // The curves as polylines with their index as id.
-std::vector<Polyline> curve_polylines(const std::vector<FeatureCurve>& curves)
+std::vector<Polyline> curve_polylines(const std::vector<FeatureCurve>& curves, const std::vector<double>& normals)
 {
     std::vector<Polyline> lines;
-    for (size_t ci = 0; ci < curves.size(); ++ci) lines.push_back({curves[ci].points, curves[ci].closed, static_cast<int>(ci)});
+    for (size_t ci = 0; ci < curves.size(); ++ci) {
+        Polyline p{curves[ci].points, curves[ci].closed, static_cast<int>(ci), {}};
+        for (const int v : curves[ci].vertices) p.normals.insert(p.normals.end(), &normals[3 * v], &normals[3 * v] + 3);
+        lines.push_back(std::move(p));
+    }
     return lines;
-}
-
-vcg::Color4b curve_colour(int kind)
-{
-    return palette::kCurve[kind == 1 ? 1 : 0];
 }
 
 FeatureCurveOptions options(const RichParameterList& par)
@@ -129,9 +129,8 @@ FilterResult apply(MeshDocument& md, MeshModel& mm, const RichParameterList& par
         if (skeleton[i]) m.vert[a.vertex[i]].SetS();
     write_vertex_attribute(m, a, attr::kCurve, curve);
     write_vertex_attribute(m, a, attr::kSkeletonWeight, fc.skeleton_weight);
-    const vcg::Color4b colour = curve_colour(kind);
-    add_polyline_layer(md, layer_label(mm, kind == 1 ? "ravines" : "ridges"), curve_polylines(fc.curves),
-                       attr::kCurve, &colour);
+    add_polyline_layer(md, layer_label(mm, kind == 1 ? "ravines" : "ridges"),
+                       curve_polylines(fc.curves, vertex_normals(a.V, a.F)), attr::kCurve, palette::kCurve[kind == 1]);
 
     logger.log("Feature curves (%s): %d regions, %zu curves, %d junctions, total length %.6g; %d spurs removed, "
                "%d curves shorter than %.3g edge lengths dropped",

@@ -77,8 +77,10 @@ RichParameterList parameters();
 SmoothRegionOptions options(const RichParameterList& par);
 // The cut_mesh choice (false when a script saved before it lacks it).
 bool cut_mesh(const RichParameterList& par);
-// The contour loops as polylines: point i at t_i v_i + (1 - t_i) w_i, the region id as id.
-std::vector<Polyline> loop_polylines(const MeshArrays& a, const std::vector<ContourLoop>& loops);
+// The contour loops as polylines: point i at t_i v_i + (1 - t_i) w_i, the region id as id, the
+// normals (one per vertex of `a`) interpolated.
+std::vector<Polyline> loop_polylines(const MeshArrays& a, const std::vector<ContourLoop>& loops,
+                                     const std::vector<double>& normals);
 FilterResult apply(MeshDocument& md, MeshModel& mm, const RichParameterList& par, vcg::CallBackPos* cb,
                    const MeshLabPluginLogger& logger);
 }  // namespace stage3
@@ -87,9 +89,9 @@ namespace stage4 {
 QString info();
 RichParameterList parameters();
 FeatureCurveOptions options(const RichParameterList& par);
-// The curves as polylines with their index as id; the layer colour of ridges (0) and ravines (1).
-std::vector<Polyline> curve_polylines(const std::vector<FeatureCurve>& curves);
-vcg::Color4b curve_colour(int kind);
+// The curves as polylines with their index as id.
+// Each point gets the normal (one per vertex of the mesh) of its skeleton vertex.
+std::vector<Polyline> curve_polylines(const std::vector<FeatureCurve>& curves, const std::vector<double>& normals);
 FilterResult apply(MeshDocument& md, MeshModel& mm, const RichParameterList& par, vcg::CallBackPos* cb,
                    const MeshLabPluginLogger& logger);
 }  // namespace stage4

@@ -1,0 +1,44 @@
+#include "canonical_order.h"
+
+#include <algorithm>
+#include <array>
+
+#include "bending_at_scale.h"
+
+namespace featreg {
+
+CanonicalMesh canonical_mesh(const std::vector<double>& V, const std::vector<int>& F)
+{
+    const int nv = static_cast<int>(V.size() / 3), nf = static_cast<int>(F.size() / 3);
+    CanonicalMesh c;
+    c.vertex = morton_order(V);
+    std::vector<int> rank(nv);
+    for (int i = 0; i < nv; ++i) rank[c.vertex[i]] = i;
+    c.V.resize(V.size());
+    for (int i = 0; i < nv; ++i)
+        for (int k = 0; k < 3; ++k) c.V[3 * i + k] = V[3 * c.vertex[i] + k];
+
+    // Faces bucketed by their smallest corner (a counting sort), then sorted within a bucket
+    // (a handful of faces) by their other two corners.
+    std::vector<std::array<int, 3>> faces(nf);
+    std::vector<int> start(nv + 1, 0);
+    for (int f = 0; f < nf; ++f) {
+        std::array<int, 3> r = {rank[F[3 * f]], rank[F[3 * f + 1]], rank[F[3 * f + 2]]};
+        const int k = r[0] <= r[1] && r[0] <= r[2] ? 0 : (r[1] <= r[2] ? 1 : 2);
+        faces[f] = {r[k], r[(k + 1) % 3], r[(k + 2) % 3]};
+        ++start[faces[f][0] + 1];
+    }
+    for (int v = 0; v < nv; ++v) start[v + 1] += start[v];
+    c.face.resize(nf);
+    std::vector<int> fill(start.begin(), start.end() - 1);
+    for (int f = 0; f < nf; ++f) c.face[fill[faces[f][0]]++] = f;
+    for (int v = 0; v < nv; ++v)
+        std::sort(c.face.begin() + start[v], c.face.begin() + start[v + 1],
+                  [&faces](int a, int b) { return faces[a] < faces[b] || (faces[a] == faces[b] && a < b); });
+    c.F.resize(F.size());
+    for (int f = 0; f < nf; ++f)
+        for (int k = 0; k < 3; ++k) c.F[3 * f + k] = faces[c.face[f]][k];
+    return c;
+}
+
+}  // namespace featreg

@@ -1,0 +1,64 @@
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <random>
+
+#include "canonical_order.h"
+#include "test_meshes.h"
+
+using namespace featreg;
+
+namespace {
+
+// m with its faces shuffled and each face's corners rotated (orientation kept).
+test::Mesh shuffled_faces(const test::Mesh& m, unsigned seed)
+{
+    std::mt19937 rng(seed);
+    const int nf = static_cast<int>(m.F.size() / 3);
+    std::vector<int> order(nf);
+    for (int f = 0; f < nf; ++f) order[f] = f;
+    std::shuffle(order.begin(), order.end(), rng);
+    test::Mesh out;
+    out.V = m.V;
+    for (int f : order) {
+        const int r = static_cast<int>(rng() % 3);
+        for (int k = 0; k < 3; ++k) out.F.push_back(m.F[3 * f + (k + r) % 3]);
+    }
+    return out;
+}
+
+}  // namespace
+
+TEST(CanonicalOrder, SameForAnyNumberingOfVerticesFacesAndCorners)
+{
+    const test::Mesh m = test::cube(5);
+    const CanonicalMesh c = canonical_mesh(m.V, m.F);
+    for (unsigned seed = 1; seed <= 4; ++seed) {
+        std::vector<int> perm;
+        const test::Mesh p = shuffled_faces(test::permuted(m, perm, seed), seed);
+        const CanonicalMesh q = canonical_mesh(p.V, p.F);
+        EXPECT_EQ(q.V, c.V);
+        EXPECT_EQ(q.F, c.F);
+        for (size_t i = 0; i < q.vertex.size(); ++i) EXPECT_EQ(q.vertex[i], perm[c.vertex[i]]);
+    }
+}
+
+TEST(CanonicalOrder, KeepsEveryFaceWithItsOrientation)
+{
+    const test::Mesh m = test::grid(7, 5);
+    const CanonicalMesh c = canonical_mesh(m.V, m.F);
+    ASSERT_EQ(c.F.size(), m.F.size());
+    for (size_t f = 0; f < c.face.size(); ++f) {
+        const int* in = &m.F[3 * c.face[f]];
+        const int* out = &c.F[3 * f];
+        // The same triangle, its corners rotated: a cyclic shift of the input's corners.
+        bool same = false;
+        for (int r = 0; r < 3; ++r)
+            same = same || (c.vertex[out[0]] == in[r] && c.vertex[out[1]] == in[(r + 1) % 3] &&
+                            c.vertex[out[2]] == in[(r + 2) % 3]);
+        EXPECT_TRUE(same) << f;
+        EXPECT_LT(out[0], out[1]);
+        EXPECT_LT(out[0], out[2]);
+    }
+    for (size_t f = 1; f < c.face.size(); ++f) EXPECT_LE(c.F[3 * (f - 1)], c.F[3 * f]);
+}
