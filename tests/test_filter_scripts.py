@@ -2,12 +2,16 @@
 MeshSet from the saved file, same results."""
 from __future__ import annotations
 
+import subprocess
+import sys
 import xml.etree.ElementTree as ET
 
 import numpy as np
 import pymeshlab
 import pytest
-from conftest import PYMESHLAB_SAMPLES, load
+from conftest import PYMESHLAB_SAMPLES, REGISTRY, load
+
+from meshlab_featreg.filter_scripts import shipped_script
 
 STAGE1 = "compute_scalar_feature_weights_by_hinge_angle"
 STAGE1_MENU = "Feature Regions 1: Feature Weights by Hinge Angle"
@@ -140,3 +144,81 @@ def test_shipped_scripts_are_up_to_date(tmp_path):
         write_script(fresh, preset)
         assert _script_values(shipped_script(file)) == _script_values(fresh), \
             f"{file} is out of date: run .venv/bin/python scripts/make_filter_scripts.py"
+
+
+# ------------------------------------------------------------------ values a script may hold
+
+BAD_VALUES = [  # (what is replaced in default_chain.mlx, by what, the message)
+    ('name="alpha" value="0.2"', 'name="alpha" value="abc"', "parameter 'alpha' must be a number"),
+    ('name="alpha" value="0.2"', 'name="alpha" value=""', "parameter 'alpha' must be a number"),
+    ('name="alpha" value="0.2"', 'name="alpha" value="1e999"', "parameter 'alpha' must be a finite number"),
+    ('name="alpha" value="0.2"', 'name="alpha" value="0,4"', "with a point as the decimal separator"),
+    ('enum_cardinality="3" value="2"', 'enum_cardinality="3" value="1.5"', "parameter 'normalization' must be an integer"),
+    ('enum_cardinality="3" value="2"', 'enum_cardinality="3" value="3"', "parameter 'normalization' must be one of 0 to 2"),
+    ('name="cut_mesh" value="false"', 'name="cut_mesh" value="yes"', "parameter 'cut_mesh' must be true or false"),
+    ('name="alpha" value="0.2"', 'name="alpha"', "parameter 'alpha' has no value"),
+    ('name="alpha" value="0.2"', 'value="0.2"', "a parameter without a name"),
+    ('name="alpha" value="0.2"', 'name="alfa" value="0.2"', "unknown parameter 'alfa'"),
+]
+
+
+def _line_of(text: str, needle: str) -> int:
+    return text[:text.index(needle)].count("\n") + 1
+
+
+@pytest.mark.parametrize("old, new, message", BAD_VALUES)
+def test_run_script_refuses_an_unreadable_value_naming_filter_parameter_and_line(tmp_path, old, new, message):
+    text = shipped_script("default_chain").read_text()
+    assert old in text
+    bad = tmp_path / "bad.mlx"
+    bad.write_text(text.replace(old, new, 1))
+    p = subprocess.run([sys.executable, "-m", "meshlab_featreg", "run-script", str(bad),
+                        str(REGISTRY / "fandisk.off"), "-o", str(tmp_path / "out.ply")],
+                       capture_output=True, text=True, timeout=120)
+    assert p.returncode == 1, p.stderr
+    assert message in p.stderr and f"bad.mlx:{_line_of(text, old)}:" in p.stderr, p.stderr
+    assert "Feature Regions" in p.stderr
+    assert not (tmp_path / "out.ply").exists()
+
+
+def test_run_script_names_the_line_of_a_value_out_of_range(tmp_path):
+    text = shipped_script("default_chain").read_text()
+    bad = tmp_path / "range.mlx"
+    bad.write_text(text.replace('name="alpha" value="0.2"', 'name="alpha" value="7"', 1))
+    p = subprocess.run([sys.executable, "-m", "meshlab_featreg", "run-script", str(bad),
+                        str(REGISTRY / "fandisk.off"), "-o", str(tmp_path / "out.ply")],
+                       capture_output=True, text=True, timeout=120)
+    assert p.returncode == 1
+    line = _line_of(text, 'name="alpha"')
+    assert f"range.mlx:{line}:" in p.stderr and "alpha must be in [0, 1]" in p.stderr, p.stderr
+
+
+def test_pymeshlab_replaces_an_unreadable_value_by_the_default(tmp_path):
+    """What the README says pymeshlab does with such a file (and why run-script checks)."""
+    text = shipped_script("default_chain").read_text()
+    bad = tmp_path / "abc.mlx"
+    bad.write_text(text.replace('name="alpha" value="0.2"', 'name="alpha" value="abc"', 1))
+    results = []
+    for script in (shipped_script("default_chain"), bad):
+        ms = pymeshlab.MeshSet()
+        ms.load_new_mesh(str(REGISTRY / "lion-head.off"))
+        ms.load_filter_script(str(script))
+        ms.apply_filter_script()
+        results.append(np.array(ms.mesh(0).vertex_selection_array()))
+    assert np.array_equal(results[0], results[1])
+
+
+def test_names_are_the_plugins(tmp_path):
+    """names.py spells each filter as the plugin does: pymeshlab knows every name, and a saved
+    script stores each filter's menu text."""
+    from meshlab_featreg import names
+
+    assert set(names.FILTERS) <= set(pymeshlab.filter_list())
+    ms = pymeshlab.MeshSet()
+    ms.load_new_mesh(str(REGISTRY / "lion-head.off"))
+    for name in names.FILTERS:
+        ms.set_current_mesh(0)
+        ms.apply_filter(name)
+    ms.save_filter_script(str(tmp_path / "all.mlx"))
+    saved = [f.get("name") for f in ET.parse(tmp_path / "all.mlx").getroot().findall("filter")]
+    assert saved == [names.MENU_TEXT[n] for n in names.FILTERS]

@@ -44,8 +44,9 @@ RichParameterList parameters()
     p.addParam(RichFloat("spur_width_factor", d.spur_width_factor, "Spur width allowance",
                          "A spur is judged by how far it sticks out of the region: its length minus this "
                          "factor times the drop of the distance to the region's boundary from its junction "
-                         "to its end. 1 (default) ignores the part of a spur that only crosses the "
-                         "region's width; 0 judges spurs by their plain length. >= 0."));
+                         "to its end. 1 ignores the part of a spur that only crosses the region's width, "
+                         "the default 2 also branches that cross a widening region; 0 judges spurs by "
+                         "their plain length. >= 0."));
     p.addParam(RichInt("smoothing_iterations", d.smoothing_iterations, "Smoothing sweeps",
                        "At most this many sweeps of the curve smoothing (0: the curves follow the "
                        "skeleton's vertices). >= 0."));

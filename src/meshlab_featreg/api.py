@@ -30,6 +30,7 @@ from typing import TYPE_CHECKING, Any, Iterable, Mapping, Sequence, Union
 
 import numpy as np
 
+from .names import FILTERS, STAGE1, STAGE2, STAGE3, STAGE4
 from .presets import PRESET_ORDER, preset_parameters
 
 if TYPE_CHECKING:
@@ -37,11 +38,6 @@ if TYPE_CHECKING:
     from PIL import Image
 
     from .render import View
-
-STAGE1 = "compute_scalar_feature_weights_by_hinge_angle"
-STAGE2 = "compute_selection_raw_feature_regions"
-STAGE3 = "compute_selection_smooth_feature_regions"
-STAGE4 = "generate_feature_curves_by_skeleton"
 
 #: The stages in order: the key of each in :attr:`FeatureResult.timings` and its filter.
 STAGES = (("weights", STAGE1), ("raw_regions", STAGE2), ("smooth_regions", STAGE3),
@@ -227,7 +223,7 @@ def feature_curves(ms: "pymeshlab.MeshSet", **params: float) -> CurveResult:
 # ------------------------------------------------------------------------------- parameters
 
 
-_defaults: dict[str, dict[str, int | float]] | None = None
+_defaults: dict[str, dict[str, bool | int | float]] | None = None
 
 
 def _clean(value: Any) -> bool | int | float:
@@ -240,10 +236,9 @@ def _clean(value: Any) -> bool | int | float:
     return float(f"{float(value):.7g}")
 
 
-def stage_parameters() -> dict[str, dict[str, int | float]]:
-    """Each stage filter's parameters and their default values, read from the plugin (loaded
-    if needed): ``{filter name: {parameter: default}}`` in pipeline order, without the
-    parameters :func:`extract` sets itself (:data:`CONTROLLED`)."""
+def filter_defaults() -> dict[str, dict[str, bool | int | float]]:
+    """Every filter's parameters (:data:`names.FILTERS`) and their default values, read from the
+    plugin (loaded if needed): ``{filter name: {parameter: default}}``."""
     global _defaults
     if _defaults is None:
         import pymeshlab
@@ -253,10 +248,17 @@ def stage_parameters() -> dict[str, dict[str, int | float]]:
         load()
         ms = pymeshlab.MeshSet()  # defaults may depend on the mesh: none of ours do
         ms.add_mesh(pymeshlab.Mesh(np.eye(3), np.array([[0, 1, 2]])))
-        _defaults = {name: {p: _clean(v) for p, v in ms.filter_parameter_values(name).items()
-                            if p not in CONTROLLED}
-                     for _, name in STAGES}
+        _defaults = {name: {p: _clean(v) for p, v in ms.filter_parameter_values(name).items()}
+                     for name in FILTERS}
     return {name: dict(values) for name, values in _defaults.items()}
+
+
+def stage_parameters() -> dict[str, dict[str, int | float]]:
+    """Each stage filter's parameters and their default values, read from the plugin (loaded
+    if needed): ``{filter name: {parameter: default}}`` in pipeline order, without the
+    parameters :func:`extract` sets itself (:data:`CONTROLLED`)."""
+    defaults = filter_defaults()
+    return {name: {p: v for p, v in defaults[name].items() if p not in CONTROLLED} for _, name in STAGES}
 
 
 def parameter_names() -> list[str]:

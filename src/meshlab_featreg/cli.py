@@ -34,6 +34,8 @@ from multiprocessing.connection import Connection, wait
 from pathlib import Path
 from typing import Any, Iterator, NoReturn, Sequence, TextIO
 
+from .filter_scripts import ScriptError, check_script, read_script
+
 PROG = "meshlab-featreg"
 
 #: File name endings that ``batch`` picks up inside folders (formats MeshLab reads).
@@ -654,6 +656,7 @@ def apply_script(ms: Any, path: Path, report: TextIO | None = None) -> float:
     import pymeshlab
 
     filters = script_filters(path)
+    checked = read_script(path)
     total = 0.0
     with tempfile.TemporaryDirectory() as tmp:
         one = Path(tmp) / "filter.mlx"
@@ -675,8 +678,11 @@ def apply_script(ms: Any, path: Path, report: TextIO | None = None) -> float:
                 if "Something really bad happened" in detail:
                     detail = "pymeshlab cannot apply it (unknown filter, or a parameter it " \
                              "does not know)"
-                raise CommandError(f"filter {i} of {len(filters)} ({name!r}) failed: "
-                                   f"{detail}") from None
+                # the line of the parameter the message names (the plugin's start with it)
+                lines = [int(a["__line__"]) for a in checked[i - 1].params
+                         if a.get("name") and re.search(rf"\b{re.escape(a['name'])}\b", detail)]
+                raise CommandError(f"{path}:{(lines or [checked[i - 1].line])[0]}: filter {i} of "
+                                   f"{len(filters)} ({name!r}) failed: {detail}") from None
             seconds = time.perf_counter() - start
             total += seconds
             if report is not None:
@@ -697,6 +703,10 @@ def cmd_run_script(args: argparse.Namespace) -> int:
     if not args.output.suffix:
         raise CommandError(f"-o: {args.output} needs a file extension (the format to write)")
     script_filters(args.script)  # a bad script fails before the mesh is read
+    try:
+        check_script(args.script)  # so does a value that pymeshlab would replace by its default
+    except ScriptError as e:
+        raise CommandError(str(e)) from None
     load()
     ms = pymeshlab.MeshSet()
     try:

@@ -4,18 +4,12 @@ from __future__ import annotations
 import os
 from pathlib import Path
 
+from .names import FILTERS
+
 PLUGIN_FILE = "libfilter_featreg.so"
 #: Environment variable that points at a plugin file to load instead of the packaged one.
 PLUGIN_ENV = "MESHLAB_FEATREG_PLUGIN"
 
-#: pymeshlab names of the filters this plugin registers, in pipeline order.
-FILTERS = (
-    "compute_scalar_feature_weights_by_hinge_angle",
-    "compute_selection_raw_feature_regions",
-    "compute_selection_smooth_feature_regions",
-    "generate_feature_curves_by_skeleton",
-    "compute_feature_regions_and_curves",  # all four stages, both kinds
-)
 
 _loaded: Path | None = None
 

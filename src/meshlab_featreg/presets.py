@@ -8,16 +8,11 @@ index in :data:`PRESET_ORDER`, and the last index is "custom"); a test checks th
 """
 from __future__ import annotations
 
+from .names import STAGE2, STAGE3, STAGE4
+
 #: Which stage's filter takes each Table 2 parameter.
-PARAMETER_STAGE = {
-    "threshold": "compute_selection_raw_feature_regions",
-    "lambda1": "compute_selection_raw_feature_regions",
-    "lambda2": "compute_selection_raw_feature_regions",
-    "nu": "compute_selection_raw_feature_regions",
-    "dt": "compute_selection_raw_feature_regions",
-    "alpha": "compute_selection_smooth_feature_regions",
-    "omega": "generate_feature_curves_by_skeleton",
-}
+PARAMETER_STAGE = {"threshold": STAGE2, "lambda1": STAGE2, "lambda2": STAGE2, "nu": STAGE2, "dt": STAGE2,
+                   "alpha": STAGE3, "omega": STAGE4}
 
 #: Table 2 of the paper, one row per model.
 PRESETS: dict[str, dict[str, float]] = {

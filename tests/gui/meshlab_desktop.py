@@ -349,6 +349,7 @@ class GuiTest:
                 self.shot("gui_result.png")  # the smooth regions: selected faces in red
         self.shot("gui_curves.png")
         p.notes.append(self.check_layers(ml, ref))
+        p.notes.append(self.check_labels(ml, [f"{self.mesh.stem} convex boundaries", f"{self.mesh.stem} ridges"]))
 
     def all_stages(self, p: Part) -> None:
         """The all-stages filter with its defaults on a fresh mesh: vertex colours, selection,
@@ -375,11 +376,12 @@ class GuiTest:
         shutil.copy2(ply, self.out / ply.name)
         p.notes.append(f"{ALL_STAGES.name} = pymeshlab: {summary}")
         p.notes.append(self.check_layers(ml, ref))
+        p.notes.append(self.check_labels(ml, [f"{self.mesh.stem} {what}" for what in
+                                              ("convex boundaries", "ridges", "concave boundaries", "ravines")]))
 
     def check_layers(self, ml: MeshLab, ref: Reference) -> str:
         """The layers that the filters added: MeshLab's info bar gives the current layer's vertex
-        count and, in brackets, that of all layers. (The layer panel cannot tell the new layers
-        apart by name: it shows each label only up to its last dot, see the README.)"""
+        count and, in brackets, that of all layers (check_labels reads their names)."""
         total = sum(ref.ms.mesh(i).vertex_number() for i in range(ref.ms.mesh_number()))
         current = ref.ms.current_mesh().vertex_number()
         shown = ml.vertex_counts()
@@ -387,6 +389,17 @@ class GuiTest:
             raise AssertionError(f"MeshLab's info bar shows {shown} vertices (current layer, all layers); "
                                  f"pymeshlab has {(current, total)} in {ref.ms.mesh_number()} layers")
         return f"{ref.ms.mesh_number()} layers with {total} vertices in all, as in pymeshlab"
+
+    def check_labels(self, ml: MeshLab, expected: list[str]) -> str:
+        """The new layers' labels as MeshLab's layer panel (right of the 3D view) shows them."""
+        m = ml.main
+        panel = (m.x + int(m.w * 0.73), m.y + int(m.h * 0.05), m.x + m.w, m.y + int(m.h * 0.40))
+        lines = self.screen.read(panel, lines=True)
+        # A row reads "<arrow> <eye> <id> <label> <icons>": the label is a part of the line.
+        missing = [t for t in expected if not any(normalise(t) in normalise(ln.text) for ln in lines)]
+        if missing:
+            raise AssertionError(f"the layer panel does not show {missing} (read: {[ln.text for ln in lines]})")
+        return f"the layer panel shows {expected}"
 
     def precision_mismatch(self, p: Part) -> None:
         """The double (pymeshlab) build of the plugin in this float MeshLab's plugin folder:
