@@ -36,7 +36,7 @@ def render_mesh(name: str, out: Path, size: int, preset: str | None) -> tuple[Pa
     path = REGISTRY / f"{name}.off"
     if not path.is_file():
         sys.exit(f"error: {path} is missing: run 'make meshes'")
-    result = meshlab_featreg.extract(path, preset=preset)
+    result = meshlab_featreg.extract(path, preset=preset, cut_mesh=True)  # exact region borders
     fw, fh = SHAPES.get(name, (1.0, 1.0))
     start = time.perf_counter()
     png = result.render(out / f"gallery_{name}.png", view=VIEWS.get(name),

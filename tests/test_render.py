@@ -136,6 +136,33 @@ def test_automatic_view_and_framing():
     assert covered.sum() > 2000 and abs(xs.mean() - 50) < 3 and abs(ys.mean() - 50) < 3
 
 
+def test_overlay_paints_its_region_with_an_exact_border_and_only_on_the_visible_side():
+    v, f = icosphere(4)
+    centre = v[f].mean(axis=1)
+    # The upper half as a region (its own faces, on the surface), and one behind the sphere.
+    top = render.Overlay(v, f[centre[:, 1] > 0], (255, 0, 0))
+    hidden = render.Overlay(v, f[centre[:, 2] < -0.5], (0, 0, 255))
+    a = np.asarray(render.render_image(v, f, view=FRONT, size=(160, 160), overlays=[top, hidden]))
+    red = (a[..., 0] > 120) & (a[..., 1] < 60) & (a[..., 2] < 60)
+    ys, xs = np.nonzero(red)
+    assert red.sum() > 3000 and ys.max() <= 82  # the top half, down to the equator (y = 80)
+    assert not ((a[..., 2] > 120) & (a[..., 0] < 60)).any()  # the back one is hidden
+    # Overlapping overlays: the second one's "both" colour where they meet.
+    left = render.Overlay(v, f[centre[:, 0] < 0], (0, 0, 255), both=(0, 255, 0))
+    b = np.asarray(render.render_image(v, f, view=FRONT, size=(160, 160), overlays=[top, left]))
+    green = (b[..., 1] > 120) & (b[..., 0] < 60) & (b[..., 2] < 60)
+    gy, gx = np.nonzero(green)
+    assert green.sum() > 1000 and gy.max() <= 82 and gx.max() <= 82
+
+
+def test_automatic_view_faces_the_features():
+    v, f = icosphere(3)
+    centre = v[f].mean(axis=1)
+    features = centre[:, 0] > 0.6  # a cap on the +x side
+    view = render.auto_view(v, f, feature_faces=features)
+    assert np.asarray(view["direction"]) @ np.array([1.0, 0.0, 0.0]) > 0.5
+
+
 def test_tight_fit_fills_the_picture():
     v, f, c = face_colored_cube()
     v = v + [3.0, -1.0, 0.0]

@@ -681,7 +681,7 @@ class FeatureResult:
               boundaries: bool = False, shading: str = "smooth",
               line_width: float | None = None, caption: bool | str = False) -> "Image.Image":
         """The picture :meth:`render` writes, as a ``PIL.Image``."""
-        from .render import render_grid, render_image
+        from .render import Overlay, auto_view, render_grid, render_image
 
         width, height = _size(size)
         lines: list[np.ndarray] = []
@@ -695,8 +695,19 @@ class FeatureResult:
             colors += [CURVE_COLORS[kind]] * len(self.curves[kind])
         if line_width is None:
             line_width = max(1.5, 2.4 * min(width, height) / 700.0)
+        if view is None:  # the side that shows the features: faces touching a region or a curve
+            marked = np.zeros(len(self.vertices), dtype=bool)
+            for kind in self.kinds:
+                marked |= (self.regions[kind] >= 0) | (self.curve_ids[kind] >= 0)
+            view = auto_view(self.vertices, self.faces, feature_faces=marked[self.faces].any(axis=1))
+        # With the cut meshes, the regions with their exact smooth borders; else per vertex.
+        overlays = [Overlay(cut.vertices, cut.faces[cut.face_region >= 0], REGION_COLORS[kind],
+                            BOTH_COLOR if i else None)
+                    for i, (kind, cut) in enumerate(self.cut_meshes.items())]
+        surface = np.tile(np.array(SURFACE, dtype=np.uint8), (len(self.vertices), 1)) if overlays \
+            else self.vertex_colors()
         try:
-            picture = render_image(self.vertices, self.faces, self.vertex_colors(),
+            picture = render_image(self.vertices, self.faces, surface, overlays=overlays,
                                    polylines=lines, polyline_colors=colors, view=view,
                                    size=(width, height), shading=shading, fit="tight",
                                    line_width=line_width)
@@ -729,9 +740,12 @@ class FeatureResult:
         """Write a PNG picture of the shaded mesh, its regions coloured as the paper's Fig. 8
         (convex red, concave blue, both purple, the rest grey) and the curves drawn over it
         (ridges dark red, ravines dark blue; with ``boundaries`` the regions' boundaries as well,
-        darker), without a display or GPU (:mod:`meshlab_featreg.render`).
+        darker), without a display or GPU (:mod:`meshlab_featreg.render`). With the cut meshes
+        (``extract(..., cut_mesh=True)``) the regions are drawn with their exact smooth borders,
+        otherwise as per-vertex colours, whose borders blend over a triangle.
 
-        view: None (automatic: the axis or diagonal direction that shows most of the surface),
+        view: None (automatic: the axis or diagonal direction, of the world's or the surface's
+        principal axes, that shows most of the surface and of its regions and curves),
         ``(azimuth, elevation)`` in degrees or a mapping with ``direction`` and ``up`` vectors
         (see :data:`meshlab_featreg.render.View`); size: pixels, one number (square) or
         ``(width, height)``; shading: ``"smooth"`` or ``"flat"`` (better for CAD parts);

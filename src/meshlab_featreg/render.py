@@ -198,11 +198,28 @@ def make_camera(vertices: np.ndarray, direction: Sequence[float],
     return Camera(center, right, np.cross(back, right), back, radius)
 
 
-def _candidate_directions() -> np.ndarray:
-    """The 26 directions of the faces, edges and corners of a cube around the mesh."""
+def _candidate_directions(frame: np.ndarray | None = None) -> np.ndarray:
+    """The 26 directions of the faces, edges and corners of a cube around the mesh, in pairs
+    of opposite directions (the second half are the first half negated); the cube's axes are
+    the world axes, or the rows of ``frame``."""
     g = np.array(np.meshgrid([-1, 0, 1], [-1, 0, 1], [-1, 0, 1], indexing="ij")).reshape(3, -1).T
     g = g[np.any(g != 0, axis=1)].astype(float)
-    return g / np.linalg.norm(g, axis=1, keepdims=True)
+    g = g / np.linalg.norm(g, axis=1, keepdims=True)
+    return g if frame is None else g @ frame
+
+
+def principal_axes(vertices: np.ndarray, faces: np.ndarray) -> np.ndarray:
+    """The principal axes of the surface (rows, by decreasing spread): eigenvectors of the
+    area-weighted covariance of the face centres."""
+    tri = vertices[faces]
+    area = 0.5 * np.linalg.norm(np.cross(tri[:, 1] - tri[:, 0], tri[:, 2] - tri[:, 0]), axis=1)
+    centre = tri.mean(axis=1)
+    w = area / max(area.sum(), 1e-300)
+    mean = w @ centre
+    d = centre - mean
+    cov = (d * w[:, None]).T @ d
+    values, vectors = np.linalg.eigh(cov)
+    return vectors[:, ::-1].T
 
 
 def _guess_up(vertices: np.ndarray) -> np.ndarray:
@@ -216,14 +233,21 @@ def _guess_up(vertices: np.ndarray) -> np.ndarray:
 
 
 def auto_view(vertices: np.ndarray, faces: np.ndarray, up: Sequence[float] | None = None,
-              resolution: int = 96) -> dict[str, object]:
-    """The view that shows most of the mesh, as a mapping for the ``view`` arguments.
+              resolution: int = 96, feature_faces: np.ndarray | None = None,
+              feature_weight: float = 3.0) -> dict[str, object]:
+    """The view that shows most of the mesh and of its features, as a mapping for the ``view``
+    arguments.
 
-    Among the 26 axis and diagonal directions, the one whose low-resolution z-buffered picture
-    has the largest area of front-facing surface (back faces seen through holes of an open
-    surface do not count); views from above win near-ties. ``up`` (the direction kept upright in
-    the picture) defaults to +y, or to the axis along which the mesh's bounding box is longest
-    if it is more than 1.5 times longer than along the other two."""
+    Candidates: the 26 axis and diagonal directions of the world axes and of the surface's
+    principal axes (:func:`principal_axes`: the front of a face scan or of a flat part is along
+    its thinnest axis). The score of a direction is the area of front-facing surface in its
+    low-resolution z-buffered picture (back faces seen through holes of an open surface do not
+    count), plus ``feature_weight`` times the area of the visible faces flagged in
+    ``feature_faces`` (a boolean per face: the regions, so that a face is seen from the front
+    and a part from the side that shows its features); views from below lose 15%, and views
+    from above win near-ties. ``up`` (the direction kept upright in the picture) defaults to
+    +y, or to the axis along which the mesh's bounding box is longest if it is more than 1.5
+    times longer than along the other two."""
     v = np.asarray(vertices, dtype=float)
     f = np.asarray(faces, dtype=np.int64).reshape(-1, 3)
     up_w = np.asarray(up if up is not None else _guess_up(v), dtype=float)
@@ -231,20 +255,25 @@ def auto_view(vertices: np.ndarray, faces: np.ndarray, up: Sequence[float] | Non
         return {"azimuth": 0.0, "elevation": 0.0, "direction": (0.0, 0.0, 1.0),
                 "up": tuple(float(x) for x in up_w)}
     normals = _face_normals(v, f) * _outward(v, f)
+    feature = np.zeros(len(f), dtype=bool) if feature_faces is None else np.asarray(feature_faces, dtype=bool)
     n_pix = resolution * resolution
     best, best_area = None, -1.0
-    dirs = _candidate_directions()
-    for d in dirs[: len(dirs) // 2]:  # the other half are the opposite views of the same pass
-        cam = make_camera(v, d, up_w)
-        pix, depth, face, _ = _fragments(cam.project(v, resolution, resolution, 0.05), f,
-                                         resolution, resolution)
-        for sign in (1.0, -1.0):  # looking from -d is the mirror image with depth reversed
-            fid, _ = _resolve(pix, sign * depth, face, n_pix)
-            hit = fid[fid >= 0]
-            area = float(np.count_nonzero(normals[hit] @ (sign * cam.back) > 0))
-            area *= 1.0 + 0.02 * float(sign * d @ up_w > 1e-9)
-            if area > best_area:
-                best, best_area = sign * d, area
+    up_unit = up_w / max(np.linalg.norm(up_w), 1e-300)
+    for frame in (None, principal_axes(v, f)):
+        dirs = _candidate_directions(frame)
+        for d in dirs[: len(dirs) // 2]:  # the other half are the opposite views of the same pass
+            cam = make_camera(v, d, up_w)
+            pix, depth, face, _ = _fragments(cam.project(v, resolution, resolution, 0.05), f,
+                                             resolution, resolution)
+            for sign in (1.0, -1.0):  # looking from -d is the mirror image with depth reversed
+                fid, _ = _resolve(pix, sign * depth, face, n_pix)
+                hit = fid[fid >= 0]
+                front = normals[hit] @ (sign * cam.back) > 0
+                area = float(np.count_nonzero(front) + feature_weight * np.count_nonzero(front & feature[hit]))
+                height = float(sign * d @ up_unit)
+                area *= (1.0 + 0.02 * float(height > 1e-9)) * (0.85 if height < -0.3 else 1.0)
+                if area > best_area:
+                    best, best_area = sign * d, area
     if best is None:
         best = np.array([0.0, 0.0, 1.0])
     az, el = angles_from_direction(best)
@@ -477,8 +506,8 @@ def render_image(vertices: np.ndarray, faces: np.ndarray, vertex_colors: np.ndar
                  size: tuple[int, int] = (900, 900), background: Color = (255, 255, 255),
                  supersample: int = 2, shading: str = "smooth", margin: float = 0.04,
                  line_width: float = 2.0, line_tolerance: float = 0.01,
-                 ambient: float = 0.3, colorbar: bool = False, fit: str = "sphere"
-                 ) -> Image.Image:
+                 ambient: float = 0.3, colorbar: bool = False, fit: str = "sphere",
+                 overlays: Sequence["Overlay"] = ()) -> Image.Image:
     """Render a triangle mesh to an RGB ``PIL.Image`` of ``size = (width, height)`` pixels.
 
     vertices: (n, 3) float; faces: (m, 3) int. Colours: ``vertex_colors`` (n, 3) uint8, else
@@ -491,7 +520,10 @@ def render_image(vertices: np.ndarray, faces: np.ndarray, vertex_colors: np.ndar
     that many times larger and downscale (anti-aliasing; 1 turns it off). ``colorbar``: draw
     the scalar's colour scale below the mesh. ``fit``: ``"sphere"`` scales the picture to the
     mesh's bounding sphere (the same framing from every direction), ``"tight"`` to the mesh's
-    projected bounding box; ``margin``: fraction of the picture left around it.
+    projected bounding box; ``margin``: fraction of the picture left around it. ``overlays``:
+    regions painted over the surface with exact borders (:class:`Overlay`: faces of a
+    refinement of the same surface, e.g. a mesh cut along a region's boundary), lit as the
+    surface; where two overlap, the later one's ``both`` colour (if set) wins.
     """
     v = np.asarray(vertices, dtype=float)
     if v.ndim != 2 or v.shape[1] != 3 or len(v) == 0:
@@ -523,7 +555,11 @@ def render_image(vertices: np.ndarray, faces: np.ndarray, vertex_colors: np.ndar
     pix = np.flatnonzero(fid.ravel() >= 0)
     if pix.size:
         light = _lighting(v, f, cam, shading, ambient)
-        rgb[pix] = _shade(pix, fid.ravel()[pix], W, f, coef, light, colors, values, cmap, rng)
+        rgb[pix], lit = _shade(pix, fid.ravel()[pix], W, f, coef, light, colors, values, cmap, rng)
+        if overlays:
+            tol = 1e-3 * 2.0 * cam.radius + 2.0 / cam.pixels_per_unit(W, H, margin)
+            _paint_overlays(rgb, pix, lit, depth.ravel(), overlays, lambda p: cam.project(p, W, H, margin),
+                            W, H, tol)
     rgb = rgb.reshape(H, W, 3)
     if polylines:
         line_colors = list(polyline_colors) if polyline_colors is not None else []
@@ -613,9 +649,9 @@ def _lighting(v: np.ndarray, f: np.ndarray, cam: Camera, shading: str, ambient: 
 def _shade(pix: np.ndarray, face: np.ndarray, width: int, f: np.ndarray, coef: np.ndarray,
            light: tuple[np.ndarray, np.ndarray], colors: np.ndarray | None,
            values: np.ndarray | None, cmap: str, rng) -> np.ndarray:
-    """RGB floats of the covered pixels ``pix`` whose visible face is ``face``: colours (or
-    scalar values) and light intensities interpolated with the pixel centre's barycentric
-    coordinates."""
+    """``(rgb, lit)``: RGB floats of the covered pixels ``pix`` whose visible face is ``face``
+    (colours or scalar values interpolated with the pixel centre's barycentric coordinates,
+    times the light) and the light intensity of each."""
     yi, xi = np.divmod(pix, width)
     x = xi.astype(np.float32) + np.float32(0.5)
     y = yi.astype(np.float32) + np.float32(0.5)
@@ -635,7 +671,41 @@ def _shade(pix: np.ndarray, face: np.ndarray, width: int, f: np.ndarray, coef: n
     else:
         rgb = np.einsum("pk,pkj->pj", lam, colors[corners])
     rgb *= lit[:, None]
-    return np.clip(rgb, 0.0, 255.0, out=rgb)
+    return np.clip(rgb, 0.0, 255.0, out=rgb), lit
+
+
+@dataclass
+class Overlay:
+    """A region drawn over the surface: triangles (``vertices``, ``faces``) lying on it, in
+    ``color``; ``both``: the colour where it overlaps an earlier overlay (None: its own)."""
+
+    vertices: np.ndarray
+    faces: np.ndarray
+    color: Color
+    both: Color | None = None
+
+
+def _paint_overlays(rgb: np.ndarray, pix: np.ndarray, lit: np.ndarray, zbuf: np.ndarray,
+                    overlays: Sequence[Overlay], project, width: int, height: int, tol: float) -> None:
+    """Paints the covered pixels ``pix`` (lit by ``lit``) where an overlay's triangles are at
+    the surface's depth (within ``tol``: the same surface, not one seen through it)."""
+    covered = np.zeros(width * height, dtype=np.int8)  # how many overlays cover each pixel
+    for o in overlays:
+        f = np.asarray(o.faces, dtype=np.int64).reshape(-1, 3)
+        if len(f) == 0:
+            continue
+        _, odepth, _ = rasterize(project(np.asarray(o.vertices, dtype=float)), f, width, height)
+        on = np.abs(odepth.ravel()[pix] - zbuf[pix]) <= tol
+        at = pix[on]
+        color = np.asarray(o.color, dtype=np.float32)[:3]
+        if o.both is not None:
+            both = covered[at] > 0
+            rgb[at[both]] = np.asarray(o.both, dtype=np.float32)[:3] * lit[on][both, None]
+            rgb[at[~both]] = color * lit[on][~both, None]
+        else:
+            rgb[at] = color * lit[on][:, None]
+        covered[at] += 1
+    np.clip(rgb, 0.0, 255.0, out=rgb)
 
 
 def _font(size: int) -> ImageFont.ImageFont:
