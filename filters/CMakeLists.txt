@@ -86,6 +86,7 @@ if(FEATREG_PLUGIN)
   add_library(filter_featreg MODULE
     plugin/filter_featreg.h
     plugin/filter_featreg.cpp
+    plugin/filter_table.cpp
     plugin/all_stages.cpp
     plugin/mesh_arrays.cpp
     plugin/stage1_feature_weights.cpp

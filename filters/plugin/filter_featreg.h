@@ -1,7 +1,7 @@
 // MeshLab plugin "FeatReg": the four stages of "An Active Contour Approach to Extract Feature
-// Regions from Triangular Meshes" as MeshLab filters. This class only declares the filters and
-// dispatches; each stage's glue is in its own stageN_*.cpp next to this file, and each algorithm
-// in filters/core/.
+// Regions from Triangular Meshes" as MeshLab filters. This class only answers MeshLab from the
+// filter table (filter_table.h); each stage's glue is in its own stageN_*.cpp next to this file,
+// and each algorithm in filters/core/.
 #pragma once
 
 #include <common/plugins/interfaces/filter_plugin.h>
@@ -13,9 +13,7 @@ class FilterFeatRegPlugin : public QObject, public FilterPlugin
     Q_INTERFACES(FilterPlugin)
 
 public:
-    // Filter ids. The menu texts (filterName) are stored in .mlx scripts: never rename them.
-    enum { FP_FEATURE_WEIGHTS, FP_RAW_REGIONS, FP_SMOOTH_REGIONS, FP_FEATURE_CURVES, FP_ALL_STAGES };
-
+    // The filters, their ids, names and glue: featreg::FilterId and the table in filter_table.cpp.
     FilterFeatRegPlugin();
     using FilterPlugin::filterInfo;
     using FilterPlugin::filterName;

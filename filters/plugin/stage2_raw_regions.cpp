@@ -5,6 +5,7 @@
 #include "../core/mesh_checks.h"
 #include "../core/raw_regions.h"
 #include "mesh_arrays.h"
+#include "filter_table.h"
 #include "stages.h"
 
 namespace featreg {
@@ -93,10 +94,9 @@ FilterResult apply(MeshModel& mm, const RichParameterList& par, vcg::CallBackPos
     const RawRegionOptions o = options(par);
     CMeshO& m = mm.cm;
     if (!mm.hasDataMask(MeshModel::MM_VERTQUALITY))
-        throw MLException("The mesh has no vertex quality, which this stage reads as the feature "
-                          "weights. Run \"Feature Regions 1: Feature Weights by Hinge Angle\" first "
-                          "(pymeshlab: compute_scalar_feature_weights_by_hinge_angle), or put any "
-                          "per-vertex scalar in quality.");
+        throw MLException(QString::fromStdString(
+            "The mesh has no vertex quality, which this stage reads as the feature weights. Run " +
+            filter_reference(kFeatureWeights) + " first, or put any per-vertex scalar in quality."));
     progress(cb, 0, "Raw regions: reading the mesh");
     const MeshArrays a = read_mesh_arrays(m);
     const VertexGraph graph = check_triangle_mesh_graph(a.V, a.F);

@@ -6,6 +6,7 @@
 #include "../core/mesh_geometry.h"
 #include "../core/smooth_regions.h"
 #include "mesh_arrays.h"
+#include "filter_table.h"
 #include "stages.h"
 
 namespace featreg::stage3 {
@@ -98,11 +99,9 @@ FilterResult apply(MeshDocument& md, MeshModel& mm, const RichParameterList& par
     const MeshArrays a = read_mesh_arrays(m);
     const EdgeTopology topo = check_triangle_mesh(a.V, a.F);
     int regions = 0;
-    const std::vector<int> raw = selected_regions(
-        m, a, topo,
-        "this stage smooths the selected regions. Run \"Feature Regions 2: Raw Feature Regions\" first "
-        "(pymeshlab: compute_selection_raw_feature_regions), or select the regions to smooth.",
-        regions, logger);
+    const std::string what_for = "this stage smooths the selected regions. Run " + filter_reference(kRawRegions) +
+                                 " first, or select the regions to smooth.";
+    const std::vector<int> raw = selected_regions(m, a, topo, what_for.c_str(), regions, logger);
     const SmoothRegions s = compute_smooth_regions(a.V, a.F, topo, raw, o,
                                                    [cb](int pc, const char* what) { progress(cb, pc, what); });
 

@@ -7,6 +7,7 @@
 #include "../core/mesh_checks.h"
 #include "../core/mesh_geometry.h"
 #include "mesh_arrays.h"
+#include "filter_table.h"
 #include "stages.h"
 
 namespace featreg::stage4 {
@@ -93,18 +94,16 @@ FilterResult apply(MeshDocument& md, MeshModel& mm, const RichParameterList& par
 
     CMeshO& m = mm.cm;
     if (!mm.hasDataMask(MeshModel::MM_VERTQUALITY))
-        throw MLException("The mesh has no vertex quality, which this stage reads as the feature weights. "
-                          "Run \"Feature Regions 1: Feature Weights by Hinge Angle\" first (pymeshlab: "
-                          "compute_scalar_feature_weights_by_hinge_angle).");
+        throw MLException(QString::fromStdString(
+            "The mesh has no vertex quality, which this stage reads as the feature weights. Run " +
+            filter_reference(kFeatureWeights) + " first."));
     progress(cb, 0, "Feature curves: reading the mesh");
     const MeshArrays a = read_mesh_arrays(m);
     const EdgeTopology topo = check_triangle_mesh(a.V, a.F);
     int regions = 0;
-    const std::vector<int> region = selected_regions(
-        m, a, topo,
-        "this stage skeletonises the selected regions. Run \"Feature Regions 3: Smooth Feature Regions\" "
-        "(or stage 2) first, or select the regions.",
-        regions, logger);
+    const std::string what_for = "this stage skeletonises the selected regions. Run " +
+                                 filter_reference(kSmoothRegions) + " (or stage 2) first, or select the regions.";
+    const std::vector<int> region = selected_regions(m, a, topo, what_for.c_str(), regions, logger);
     std::vector<double> u0(a.vertex.size());
     for (size_t i = 0; i < a.vertex.size(); ++i) u0[i] = m.vert[a.vertex[i]].cQ();
 

@@ -21,7 +21,9 @@ What it checks, each part in a MeshLab session of its own:
    input (no quality, no selection), show MeshLab's "Filter Failure" dialog with the plugin's
    message (the message pymeshlab raises for the same input), and MeshLab keeps running and
    answers afterwards.
-5. precision mismatch: the double build in this float MeshLab is refused with MeshLab's message.
+5. saved files: FeatureResult.save's PLY read by MeshLab (quality exported back equals pymeshlab's
+   reading, the first kind's weight) and its cut mesh drawn in its face colours.
+6. precision mismatch: the double build in this float MeshLab is refused with MeshLab's message.
 
 Screenshots, MeshLab's logs and the exported meshes go to --out (default out/gui).
 """
@@ -43,6 +45,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
+from PIL import Image
 
 HERE = Path(__file__).resolve().parent
 REPO = HERE.parent.parent
@@ -390,6 +393,37 @@ class GuiTest:
                                  f"pymeshlab has {(current, total)} in {ref.ms.mesh_number()} layers")
         return f"{ref.ms.mesh_number()} layers with {total} vertices in all, as in pymeshlab"
 
+    def saved_files(self, p: Part) -> None:
+        """What FeatureResult.save writes, opened in MeshLab: the features PLY (its quality,
+        exported back, is the first kind's weight, as pymeshlab reads it) and the cut mesh (its
+        faces shown in the region colour, read from the PLY's face colours)."""
+        out = self.run_dir / "saved"
+        result = meshlab_featreg.extract(self.mesh, cut_mesh=True)
+        result.save(out / "mesh")
+        features = out / "mesh_features.ply"
+        ml = self.start("saved_features", features)
+        ply = self.run_dir / "saved_features_export.ply"
+        attributes = ml.export(self.in_root(ply))
+        ref = pymeshlab.MeshSet()
+        ref.load_new_mesh(str(features))
+        if not np.allclose(ref.current_mesh().vertex_scalar_array(), result.weights[result.kinds[0]], **QUALITY_TOL):
+            raise AssertionError("pymeshlab does not read the saved PLY's quality as the first kind's weight")
+        p.notes.append("MeshLab reads mesh_features.ply: "
+                       + compare_export(ply, snapshot_of(ref.current_mesh(), attributes), attributes, "the saved PLY"))
+        self.stop()
+        ml = self.start("saved_cut", out / "mesh_convex_regions_cut.ply")
+        ml.zoom(ZOOM_STEPS)
+        shot = np.asarray(Image.open(self.shot("gui_cut_mesh.png")).convert("RGB")).astype(int)
+        m = ml.main
+        view = shot[m.y + int(0.07 * m.h):m.y + int(0.86 * m.h), m.x:m.x + int(0.72 * m.w)]
+        r, g, b = view[..., 0], view[..., 1], view[..., 2]
+        red = int(((r > 120) & (r > 2 * g + 20) & (r > 2 * b + 20)).sum())
+        inside = int((result.cut_meshes["convex"].face_region >= 0).sum())
+        if red < 500:
+            raise AssertionError(f"the cut mesh shows {red} pixels in the region colour: MeshLab did not "
+                                 f"draw its {inside} region faces' colours")
+        p.notes.append(f"MeshLab draws the cut mesh's {inside} region faces in their colour ({red} pixels)")
+
     def check_labels(self, ml: MeshLab, expected: list[str]) -> str:
         """The new layers' labels as MeshLab's layer panel (right of the 3D view) shows them."""
         m = ml.main
@@ -547,6 +581,7 @@ class GuiTest:
                 p, "point_cloud", self.cloud, [(f, "point cloud") for f in FILTERS]))
             self.part("missing inputs", lambda p: self.bad_input(
                 p, "missing_inputs", self.mesh, MISSING_INPUT_STEPS))
+            self.part("saved files", self.saved_files)
             self.part("precision mismatch", self.precision_mismatch)
         finally:
             self.stop()
