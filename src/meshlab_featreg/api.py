@@ -582,7 +582,7 @@ class FeatureResult:
 
         :func:`read_result` reads them back.
         """
-        from .io import write_obj_polylines, write_ply
+        from .io import write_obj_polylines, write_ply, write_text_atomic
 
         prefix = Path(path_prefix)
         if not prefix.name:
@@ -605,7 +605,7 @@ class FeatureResult:
             paths.append(path)
         if summary:
             path = named("_summary.json")
-            path.write_text(json.dumps(self.summary(), indent=2) + "\n", encoding="utf-8")
+            write_text_atomic(path, json.dumps(self.summary(), indent=2) + "\n")
             paths.append(path)
         return paths
 
@@ -616,8 +616,9 @@ class FeatureResult:
         did not run (a kind without any feature or region) are not in it."""
         path = Path(path)
         path.parent.mkdir(parents=True, exist_ok=True)
-        path.write_text(self.script, encoding="utf-8")
-        return path
+        from .io import write_text_atomic
+
+        return write_text_atomic(path, self.script)
 
     # ---------------------------------------------------------------------------- pictures
 
@@ -698,7 +699,10 @@ class FeatureResult:
         img = self.image(view=view, size=size, boundaries=boundaries, shading=shading,
                          line_width=line_width, caption=caption)
         path.parent.mkdir(parents=True, exist_ok=True)
-        img.save(path, format="PNG")
+        from .io import atomic_path
+
+        with atomic_path(path) as tmp:
+            img.save(tmp, format="PNG")
         return path
 
 

@@ -1,12 +1,90 @@
 """Writing meshes with several per-vertex values in one file (pymeshlab saves one custom
 attribute per call through flags; these writers save any number of them), and polylines as
-Wavefront OBJ line elements, one segment per ``l`` line."""
+Wavefront OBJ line elements, one segment per ``l`` line.
+
+Every file is written atomically (:func:`atomic_path`): under a temporary name in the same
+folder, then renamed over the final name with ``os.replace``, so that a reader (or a process
+killed while writing) never sees a truncated file: the final name holds the old file or the
+complete new one.
+"""
 from __future__ import annotations
 
+import contextlib
+import os
+import secrets
 from pathlib import Path
-from typing import Mapping, Sequence
+from typing import IO, Iterator, Mapping, Sequence
 
 import numpy as np
+
+#: Part of every temporary file name: ``.<stem>.featreg-tmp-<token><suffix>`` beside the final
+#: file (:func:`remove_temporaries` deletes the ones a killed process left behind).
+TMP_MARK = ".featreg-tmp-"
+
+
+def _temporary_name(path: Path) -> Path:
+    """A new name in ``path``'s folder, hidden, with ``path``'s extension kept last (writers
+    that choose the format by the extension, e.g. PIL, still see it)."""
+    return path.with_name(f".{path.stem}{TMP_MARK}{secrets.token_hex(6)}{path.suffix}")
+
+
+@contextlib.contextmanager
+def atomic_path(path: str | os.PathLike[str], fsync: bool = True) -> Iterator[Path]:
+    """Yield a temporary path beside ``path`` to write the file to; when the block ends
+    without an exception the file is flushed to disk (``fsync``) and renamed to ``path`` with
+    ``os.replace`` (atomic within a filesystem); on an exception it is deleted and ``path`` is
+    left as it was.
+
+    >>> with atomic_path("out/picture.png") as tmp:   # doctest: +SKIP
+    ...     image.save(tmp, format="PNG")
+    """
+    final = Path(path)
+    tmp = _temporary_name(final)
+    try:
+        yield tmp
+        if fsync:
+            fd = os.open(tmp, os.O_RDONLY)
+            try:
+                os.fsync(fd)
+            finally:
+                os.close(fd)
+        os.replace(tmp, final)
+    except BaseException:
+        with contextlib.suppress(OSError):
+            os.unlink(tmp)
+        raise
+
+
+@contextlib.contextmanager
+def atomic_write(path: str | os.PathLike[str], mode: str = "w",
+                 **open_args: object) -> Iterator[IO]:
+    """``open(path, mode)`` for writing, atomically (:func:`atomic_path`): the file appears
+    under its name complete, or not at all. ``mode``: ``"w"`` or ``"wb"``; ``open_args`` go to
+    :func:`open` (``encoding``, ``newline``)."""
+    if mode not in ("w", "wb"):
+        raise ValueError(f"mode must be 'w' or 'wb', got {mode!r}")
+    with atomic_path(path) as tmp:
+        with open(tmp, mode.replace("w", "x"), **open_args) as f:  # type: ignore[call-overload]
+            yield f
+
+
+def write_text_atomic(path: str | os.PathLike[str], text: str, encoding: str = "utf-8") -> Path:
+    """Write ``text`` to ``path`` atomically; return the path."""
+    with atomic_write(path, "w", encoding=encoding) as f:
+        f.write(text)
+    return Path(path)
+
+
+def remove_temporaries(folder: str | os.PathLike[str]) -> list[Path]:
+    """Delete the temporary files of :func:`atomic_path` left in ``folder`` by a process that
+    was killed while writing (not while another process still writes there); return them."""
+    removed = []
+    for tmp in Path(folder).glob(f".*{TMP_MARK}*"):
+        if tmp.is_file():
+            with contextlib.suppress(FileNotFoundError):
+                tmp.unlink()
+                removed.append(tmp)
+    return removed
 
 
 def write_ply(path: str | Path, vertices: np.ndarray, faces: np.ndarray | None = None,
@@ -55,7 +133,7 @@ def write_ply(path: str | Path, vertices: np.ndarray, faces: np.ndarray | None =
               f"element vertex {n}"]
     header += [f"property {kinds[t]} {name}" for name, t in fields]
     header += [f"element face {len(f)}", "property list uchar int vertex_indices", "end_header"]
-    with open(path, "wb") as out:
+    with atomic_write(path, "wb") as out:
         out.write(("\n".join(header) + "\n").encode("ascii"))
         out.write(rec.tobytes())
         out.write(frec.tobytes())
@@ -100,7 +178,7 @@ def write_obj_polylines(path: str | Path, polylines: Sequence[np.ndarray],
             index.append(first)
         elements += [f"l {a} {b}" for a, b in zip(index, index[1:])]
         first += len(p)
-    with open(path, "w", encoding="ascii") as f:
+    with atomic_write(path, "w", encoding="ascii") as f:
         f.write("\n".join(out + elements) + "\n")
 
 

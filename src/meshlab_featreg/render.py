@@ -21,6 +21,8 @@ from typing import Mapping, Sequence, Union
 import numpy as np
 from PIL import Image, ImageDraw, ImageFont
 
+from .io import atomic_path
+
 #: A view: None (automatic, :func:`auto_view`), ``(azimuth, elevation)`` in degrees, or a
 #: mapping with ``direction`` (a vector from the mesh towards the viewer; wins if given) or
 #: ``azimuth`` and ``elevation`` (degrees, about +y: see :func:`direction_from_angles`),
@@ -558,7 +560,8 @@ def render_mesh(path: str | Path, vertices: np.ndarray, faces: np.ndarray,
                        size=size, background=background, **options)
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
-    img.save(path, format="PNG")
+    with atomic_path(path) as tmp:
+        img.save(tmp, format="PNG")
     return path
 
 
@@ -727,5 +730,6 @@ def render_grid(path: str | Path, images: Sequence[Union[Image.Image, str, Path]
             draw_centered(draw, text, x, cw, y + ch + padding // 2)
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
-    out.save(path, format="PNG")
+    with atomic_path(path) as tmp:
+        out.save(tmp, format="PNG")
     return path
