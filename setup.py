@@ -78,9 +78,11 @@ setup(
                  "Topic :: Scientific/Engineering :: Visualization"],
     python_requires=">=3.9",
     package_dir={"": "src"},
-    packages=["meshlab_featreg"],
+    packages=["meshlab_featreg", "meshlab_featreg.cli"],
     package_data={"meshlab_featreg": ["scripts/*.mlx"]},
     install_requires=["pymeshlab==2025.7.post1", "numpy", "pillow"],
+    # 'batch --scheduler': each mesh a task on a Dask cluster (pip install meshlab-featreg[cluster])
+    extras_require={"cluster": ["distributed>=2023.4"]},
     entry_points={"console_scripts": ["meshlab-featreg = meshlab_featreg.cli:main"]},
     cmdclass={"build_py": BuildPyWithPlugin},
     distclass=BinaryDistribution,

@@ -5,9 +5,10 @@ Subcommands:
 - ``extract IN [-o OUTPREFIX] [--kinds convex,concave] [--preset NAME] [--param NAME=VALUE ...]
   [--png FILE] [--save-script FILE.mlx]``: the four stages on one mesh, files as
   :meth:`FeatureResult.save` writes them;
-- ``batch IN... -o OUTDIR [--jobs N]``: the same on many meshes (files, folders, glob patterns)
-  in parallel worker processes, with a progress bar on stderr; a mesh that fails is reported
-  and skipped; a summary table at the end; exit status 1 if any mesh failed;
+- ``batch IN... -o OUTDIR [--jobs N | --scheduler ADDRESS] [--resume]``: the same on many
+  meshes (files, folders, glob patterns) in local worker processes or as tasks on a Dask
+  cluster (:mod:`meshlab_featreg.cli.batch`), with a progress bar on stderr; a mesh that fails
+  is reported and skipped; a summary table at the end; exit status 1 if any mesh failed;
 - ``run-script FILE.mlx IN -o OUT``: replay a MeshLab filter script (this plugin's filters and
   MeshLab's own) on a mesh, with the plugin loaded;
 - ``parameters``: the stage parameters, their defaults and the presets.
@@ -19,26 +20,24 @@ from __future__ import annotations
 
 import argparse
 import contextlib
-import csv
 import ctypes
-import glob
-import multiprocessing
 import os
 import re
 import sys
 import tempfile
 import time
 import xml.etree.ElementTree as ET
-from dataclasses import dataclass
-from multiprocessing.connection import Connection, wait
 from pathlib import Path
 from typing import Any, Iterator, NoReturn, Sequence, TextIO
 
-PROG = "meshlab-featreg"
+from . import batch as _engine  # the module stays meshlab_featreg.cli.batch
+from .batch import (CONNECT_TIMEOUT, MESH_SUFFIXES, BatchOutcome, Progress, default_jobs,
+                    expand_inputs, summary_table, unique_prefixes)
 
-#: File name endings that ``batch`` picks up inside folders (formats MeshLab reads).
-MESH_SUFFIXES = (".off", ".ply", ".obj", ".stl", ".wrl", ".3ds", ".dae", ".ptx", ".vmi",
-                 ".gltf", ".glb", ".x3d", ".xyz")
+__all__ = ["BatchOutcome", "CommandError", "MESH_SUFFIXES", "Progress", "build_parser", "expand_inputs", "main", "summary_lines", "summary_table",
+           "unique_prefixes"]
+
+PROG = "meshlab-featreg"
 
 
 class CommandError(Exception):
@@ -61,7 +60,7 @@ def _one_line(e: BaseException) -> str:
 
 def _parse_param(text: str) -> tuple[str, int | float]:
     """``NAME=VALUE`` with a number as the value (an integer where the parameter needs one)."""
-    from .api import CONTROLLED, parameter_names, stage_parameters
+    from ..api import CONTROLLED, parameter_names, stage_parameters
 
     name, sep, value = text.partition("=")
     name, value = name.strip(), value.strip()
@@ -85,7 +84,7 @@ def _parse_param(text: str) -> tuple[str, int | float]:
 
 
 def _parse_kinds(text: str) -> tuple[str, ...]:
-    from .api import _check_kinds
+    from ..api import _check_kinds
 
     try:
         return _check_kinds(text)
@@ -94,7 +93,7 @@ def _parse_kinds(text: str) -> tuple[str, ...]:
 
 
 def _parse_preset(text: str) -> str:
-    from .presets import preset_parameters
+    from ..presets import preset_parameters
 
     if text.strip().lower() == "custom":
         return text
@@ -123,7 +122,7 @@ def _parse_view(text: str) -> Any:
 
 
 def _parse_size(text: str) -> tuple[int, int]:
-    from .api import _size
+    from ..api import _size
 
     try:
         w, _, h = text.lower().partition("x")
@@ -134,7 +133,7 @@ def _parse_size(text: str) -> tuple[int, int]:
 
 
 def _add_pipeline_options(p: argparse.ArgumentParser) -> None:
-    from .presets import PRESET_ORDER
+    from ..presets import PRESET_ORDER
 
     p.add_argument("--kinds", type=_parse_kinds, default=("convex", "concave"),
                    metavar="KINDS", help="convex (ridges), concave (ravines) or convex,concave "
@@ -185,17 +184,31 @@ def build_parser() -> argparse.ArgumentParser:
     ex.add_argument("-q", "--quiet", action="store_true", help="print nothing but errors")
 
     ba = sub.add_parser("batch", help="the four stages on many meshes, in parallel",
-                        description="Run 'extract' on many meshes in parallel worker processes. "
-                        "IN: mesh files, folders (their mesh files, not recursive) or glob "
-                        "patterns ('**' recurses). Per mesh the files of 'extract' go into "
-                        "OUTDIR (and a picture with --png); OUTDIR/batch_summary.csv gets the "
-                        "table printed at the end. A mesh that fails is reported and skipped; "
-                        "the exit status is 1 if any failed.")
+                        description="Run 'extract' on many meshes in parallel worker processes, "
+                        "or as tasks on a Dask cluster (--scheduler). IN: mesh files, folders "
+                        "(their mesh files, not recursive) or glob patterns ('**' recurses). Per "
+                        "mesh the files of 'extract' go into OUTDIR (and a picture with --png), "
+                        "each written atomically, then OUTDIR/<name>_manifest.json, which marks "
+                        "the set complete; OUTDIR/batch_summary.csv gets the table printed at "
+                        "the end. A mesh that fails is reported and skipped; the exit status is "
+                        "1 if any failed.")
     ba.add_argument("inputs", nargs="+", metavar="IN", help="mesh files, folders or globs")
     ba.add_argument("-o", "--output", required=True, type=Path, metavar="OUTDIR",
                     help="output folder (created if missing)")
-    ba.add_argument("-j", "--jobs", type=_positive_int, default=_default_jobs(), metavar="N",
-                    help=f"worker processes (default: the number of cores, {_default_jobs()})")
+    ba.add_argument("-j", "--jobs", type=_positive_int, default=None, metavar="N",
+                    help=f"local worker processes (default: the number of cores, "
+                         f"{default_jobs()})")
+    ba.add_argument("--scheduler", metavar="ADDRESS",
+                    help="run each mesh as a task on the Dask cluster of this scheduler (e.g. "
+                         "tcp://host:8786); its workers need meshlab-featreg installed and the "
+                         "files on a shared filesystem at the same paths (needs "
+                         "'pip install meshlab-featreg[cluster]')")
+    ba.add_argument("--connect-timeout", type=float, default=CONNECT_TIMEOUT, metavar="SECONDS",
+                    help=f"give up on reaching the scheduler after this long (default "
+                         f"{CONNECT_TIMEOUT:g})")
+    ba.add_argument("--resume", action="store_true",
+                    help="skip the meshes whose outputs in OUTDIR are complete and were made "
+                         "from the same input file, options and package version")
     ba.add_argument("--timeout", type=float, default=None, metavar="SECONDS",
                     help="give up on a mesh after this long (default: no limit)")
     _add_pipeline_options(ba)
@@ -225,7 +238,7 @@ def build_parser() -> argparse.ArgumentParser:
 
 
 def _version() -> str:
-    from . import __version__
+    from .. import __version__
 
     return __version__
 
@@ -238,13 +251,6 @@ def _positive_int(text: str) -> int:
     if n < 1:
         raise argparse.ArgumentTypeError(f"must be a positive integer, got {text!r}")
     return n
-
-
-def _default_jobs() -> int:
-    try:
-        return max(1, len(os.sched_getaffinity(0)))
-    except AttributeError:  # not on Linux
-        return max(1, os.cpu_count() or 1)
 
 
 # -------------------------------------------------------------------------------- extract
@@ -266,7 +272,7 @@ def _render_options(args: argparse.Namespace) -> dict[str, Any]:
 
 def summary_lines(result: Any) -> list[str]:
     """The mesh, one line per kind (regions and curves) and the seconds per stage."""
-    from .api import CURVE_NAMES
+    from ..api import CURVE_NAMES
 
     lines = [f"{result.name}: {len(result.vertices)} vertices, {len(result.faces)} faces"]
     for kind, c in result.counts().items():
@@ -281,7 +287,7 @@ def summary_lines(result: Any) -> list[str]:
 
 
 def cmd_extract(args: argparse.Namespace) -> int:
-    from .api import extract
+    from ..api import extract
 
     if args.png is not None and args.png.suffix.lower() != ".png":
         raise CommandError(f"--png: {args.png} must end with .png")
@@ -305,277 +311,41 @@ def cmd_extract(args: argparse.Namespace) -> int:
 # ---------------------------------------------------------------------------------- batch
 
 
-def expand_inputs(items: Sequence[str]) -> tuple[list[Path], list[tuple[str, str]]]:
-    """The mesh files named by ``items`` (files, folders, glob patterns), each once in the
-    order given, and the items that name none as ``(item, reason)``."""
-    found: list[Path] = []
-    missing: list[tuple[str, str]] = []
-    seen: set[Path] = set()
-
-    def add(path: Path) -> None:
-        key = path.resolve()
-        if key not in seen:
-            seen.add(key)
-            found.append(path)
-
-    for item in items:
-        path = Path(item)
-        if path.is_dir():
-            meshes = sorted(p for p in path.iterdir()
-                            if p.is_file() and p.suffix.lower() in MESH_SUFFIXES)
-            if not meshes:
-                missing.append((item, "folder without mesh files"))
-            for p in meshes:
-                add(p)
-        elif path.is_file():
-            add(path)
-        elif glob.has_magic(item):
-            matches = sorted(Path(p) for p in glob.glob(item, recursive=True))
-            files = [p for p in matches if p.is_file()]
-            if not files:
-                missing.append((item, "no file matches"))
-            for p in files:
-                add(p)
-        else:
-            missing.append((item, "no such file or folder"))
-    return found, missing
-
-
-def _unique_prefixes(meshes: Sequence[Path], out: Path) -> list[Path]:
-    """``OUTDIR/<stem>``, with ``-2``, ``-3``... for meshes of the same name."""
-    used: dict[str, int] = {}
-    prefixes = []
-    for mesh in meshes:
-        stem = mesh.stem
-        n = used.get(stem, 0) + 1
-        used[stem] = n
-        prefixes.append(out / (stem if n == 1 else f"{stem}-{n}"))
-    return prefixes
-
-
-def run_one(mesh: str, prefix: str, options: dict[str, Any]) -> dict[str, Any]:
-    """One batch task (in a worker process): extract, save, render; a row of the summary."""
-    from .api import extract
-
-    start = time.perf_counter()
-    result = extract(mesh, kinds=options["kinds"], preset=options["preset"], **options["params"])
-    result.save(prefix)
-    if options["png"]:
-        result.render(prefix + ".png", **options["render"])
-    counts = result.counts()
-    row: dict[str, Any] = {"vertices": len(result.vertices)}
-    for kind in ("convex", "concave"):
-        c = counts.get(kind)
-        row[f"{kind}_regions"] = c["regions"] if c else None
-        row[f"{kind}_curves"] = c["curves"] if c else None
-    row["seconds"] = time.perf_counter() - start
-    return row
-
-
-def _worker(conn: Connection) -> None:
-    """A batch worker process: run tasks ``(index, mesh, prefix, options)`` until ``None``;
-    send back ``(index, row, None)`` or ``(index, None, error message)``."""
-    try:
-        from .plugin import load
-
-        load()
-        error = None
-    except Exception as e:  # reported with every task
-        error = _one_line(e)
-    while True:
-        try:
-            task = conn.recv()
-        except (EOFError, KeyboardInterrupt):
-            return
-        if task is None:
-            return
-        index, mesh, prefix, options = task
-        if error is not None:
-            conn.send((index, None, error))
-            continue
-        try:
-            conn.send((index, run_one(mesh, prefix, options), None))
-        except Exception as e:
-            conn.send((index, None, _one_line(e)))
-
-
-@dataclass
-class _Slot:
-    process: Any
-    conn: Connection
-    task: int | None = None
-    started: float = 0.0
-
-
-@dataclass
-class BatchOutcome:
-    """One mesh of a batch: its row of the summary (None if it failed) or the error."""
-
-    mesh: str
-    row: dict[str, Any] | None = None
-    error: str | None = None
-
-
-class Progress:
-    """A progress bar on ``stream``: redrawn in place on a terminal, one line per finished
-    mesh otherwise (logs)."""
-
-    def __init__(self, total: int, stream: TextIO, enabled: bool = True, width: int = 30):
-        self.total, self.stream, self.enabled, self.width = total, stream, enabled, width
-        self.done = self.failed = 0
-        self.tty = enabled and stream.isatty()
-        self.start = time.perf_counter()
-
-    def _bar(self) -> str:
-        filled = int(round(self.width * self.done / max(self.total, 1)))
-        failed = f", {self.failed} failed" if self.failed else ""
-        return (f"[{'#' * filled}{'.' * (self.width - filled)}] {self.done}/{self.total}"
-                f"{failed} {time.perf_counter() - self.start:.1f} s")
-
-    def begin(self) -> None:
-        """Draw the empty bar (on a terminal: workers take a moment to start)."""
-        if self.tty:
-            self.stream.write(f"\r\033[K{self._bar()} starting")
-            self.stream.flush()
-
-    def update(self, name: str, ok: bool) -> None:
-        self.done += 1
-        self.failed += 0 if ok else 1
-        if not self.enabled:
-            return
-        status = "ok" if ok else "FAILED"
-        if self.tty:
-            self.stream.write(f"\r\033[K{self._bar()} {name}: {status}")
-            if self.done == self.total:
-                self.stream.write("\n")
-        else:
-            self.stream.write(f"{self._bar()} {name}: {status}\n")
-        self.stream.flush()
-
-
-def run_batch(meshes: Sequence[Path], prefixes: Sequence[Path], options: dict[str, Any],
-              jobs: int, timeout: float | None, progress: Progress) -> list[BatchOutcome]:
-    """Run :func:`run_one` for every mesh in up to ``jobs`` worker processes. A worker that
-    dies (a crash) or exceeds ``timeout`` fails its mesh only: it is replaced by a new one."""
-    ctx = multiprocessing.get_context("spawn")  # no fork of a process that may hold Qt state
-    outcomes = [BatchOutcome(str(m)) for m in meshes]
-    pending = list(range(len(meshes)))[::-1]
-    slots: list[_Slot] = []
-
-    def finish(slot: _Slot, row: dict[str, Any] | None, error: str | None) -> None:
-        i = slot.task
-        assert i is not None
-        outcomes[i].row, outcomes[i].error = row, error
-        slot.task = None
-        progress.update(meshes[i].name, error is None)
-
-    def retire(slot: _Slot) -> None:
-        slot.conn.close()
-        slot.process.join(timeout=5)
-        slots.remove(slot)
-
-    try:
-        while pending or any(s.task is not None for s in slots):
-            while pending and len(slots) < min(jobs, len(meshes)):
-                parent, child = ctx.Pipe()
-                proc = ctx.Process(target=_worker, args=(child,), daemon=True)
-                proc.start()
-                child.close()
-                slots.append(_Slot(proc, parent))
-            for slot in slots:
-                if slot.task is None and pending:
-                    i = pending.pop()
-                    slot.task, slot.started = i, time.perf_counter()
-                    slot.conn.send((i, str(meshes[i]), str(prefixes[i]), options))
-            busy = [s for s in slots if s.task is not None]
-            ready = wait([s.conn for s in busy] + [s.process.sentinel for s in busy],
-                         timeout=min(1.0, max(0.05, timeout / 4)) if timeout else None)
-            for slot in busy:
-                if slot.conn in ready:
-                    try:
-                        _, row, error = slot.conn.recv()
-                        finish(slot, row, error)
-                        continue
-                    except (EOFError, OSError):
-                        pass  # the worker died before answering
-                if slot.conn in ready or slot.process.sentinel in ready:
-                    slot.process.join(timeout=5)
-                    code = slot.process.exitcode
-                    how = f"killed by signal {-code}" if code is not None and code < 0 \
-                        else f"exit status {code}"
-                    finish(slot, None, f"worker process died ({how})")
-                    retire(slot)
-                elif timeout and time.perf_counter() - slot.started > timeout:
-                    slot.process.kill()
-                    finish(slot, None, f"timed out after {timeout:g} s")
-                    retire(slot)
-    finally:
-        for slot in slots:
-            try:
-                slot.conn.send(None)
-            except OSError:
-                pass
-        for slot in slots:
-            slot.process.join(timeout=5)
-            if slot.process.is_alive():
-                slot.process.kill()
-    return outcomes
-
-
-COLUMNS = (("mesh", "mesh"), ("status", "status"), ("vertices", "vertices"),
-           ("convex_regions", "convex"), ("concave_regions", "concave"),
-           ("convex_curves", "ridges"), ("concave_curves", "ravines"), ("seconds", "seconds"))
-
-
-def summary_table(outcomes: Sequence[BatchOutcome]) -> list[list[str]]:
-    """Header and one row per mesh: name, ok/FAILED, vertices, convex and concave regions,
-    ridges, ravines, seconds (``-`` for a kind not extracted or a failed mesh)."""
-    rows = [[title for _, title in COLUMNS]]
-    for o in outcomes:
-        r = o.row or {}
-        cells = [Path(o.mesh).name, "ok" if o.error is None else "FAILED"]
-        for key, _ in COLUMNS[2:]:
-            v = r.get(key)
-            cells.append("-" if v is None else f"{v:.2f}" if key == "seconds" else str(v))
-        rows.append(cells)
-    return rows
-
-
-def cmd_batch(args: argparse.Namespace) -> int:
-    meshes, missing = expand_inputs(args.inputs)
-    if not meshes and not missing:
-        raise CommandError("no input mesh")
-    if args.timeout is not None and args.timeout <= 0:
-        raise CommandError(f"--timeout must be positive, got {args.timeout:g}")
-    args.output.mkdir(parents=True, exist_ok=True)
-    options = {"kinds": args.kinds, "preset": args.preset, "params": dict(args.param),
-               "png": args.png, "render": _render_options(args)}
-    from .api import resolve_parameters
-
-    try:  # bad parameter values fail here once, not once per mesh
-        resolve_parameters(args.preset, **options["params"])
-    except ValueError as e:
-        raise CommandError(str(e)) from None
-    progress = Progress(len(meshes), sys.stderr, enabled=not args.no_progress)
-    progress.begin()
-    outcomes = [BatchOutcome(item, error=reason) for item, reason in missing]
-    outcomes += run_batch(meshes, _unique_prefixes(meshes, args.output), options,
-                          args.jobs, args.timeout, progress)
-    rows = summary_table(outcomes)
+def print_table(rows: Sequence[Sequence[str]], stream: TextIO | None = None) -> None:
+    """The summary table: names and status left-aligned, numbers right-aligned."""
     widths = [max(len(r[c]) for r in rows) for c in range(len(rows[0]))]
     for r in rows:
         print("  ".join(cell.ljust(w) if c < 2 else cell.rjust(w)
-                        for c, (cell, w) in enumerate(zip(r, widths))).rstrip())
-    with open(args.output / "batch_summary.csv", "w", newline="", encoding="utf-8") as f:
-        writer = csv.writer(f)
-        writer.writerow(rows[0] + ["error"])
-        for r, o in zip(rows[1:], outcomes):
-            writer.writerow(r + [o.error or ""])
+                        for c, (cell, w) in enumerate(zip(r, widths))).rstrip(),
+              file=stream or sys.stdout)
+
+
+def cmd_batch(args: argparse.Namespace) -> int:
+    if args.timeout is not None and args.timeout <= 0:
+        raise CommandError(f"--timeout must be positive, got {args.timeout:g}")
+    if args.connect_timeout <= 0:
+        raise CommandError(f"--connect-timeout must be positive, got {args.connect_timeout:g}")
+    if args.scheduler and args.jobs is not None:
+        print(f"{PROG} batch: warning: --jobs has no effect with --scheduler (the cluster's "
+              "workers run the meshes)", file=sys.stderr)
+    try:
+        outcomes = _engine.batch(args.inputs, args.output, args.scheduler,
+                                 jobs=args.jobs,
+                                 timeout=args.timeout, kinds=args.kinds, preset=args.preset,
+                                 png=args.png, render=_render_options(args),
+                                 resume=args.resume, progress=not args.no_progress,
+                                 connect_timeout=args.connect_timeout, **dict(args.param))
+    except ValueError as e:  # e.g. a parameter value out of range: once, not once per mesh
+        raise CommandError(str(e).removeprefix("paths: ")) from None
+    print_table(summary_table(outcomes))
     failed = [o for o in outcomes if o.error is not None]
     for o in failed:
         print(f"{PROG} batch: failed: {o.mesh}: {o.error}", file=sys.stderr)
-    print(f"{len(outcomes)} meshes: {len(outcomes) - len(failed)} done, {len(failed)} failed; "
-          f"results in {args.output}")
+    skipped = sum(o.skipped for o in outcomes)
+    done = len(outcomes) - len(failed) - skipped
+    print(f"{len(outcomes)} meshes: {done} done, "
+          + (f"{skipped} skipped (complete, --resume), " if skipped else "")
+          + f"{len(failed)} failed; results in {args.output}")
     return 1 if failed else 0
 
 
@@ -659,7 +429,7 @@ def apply_script(ms: Any, path: Path, report: TextIO | None = None) -> float:
             try:
                 ms.apply_filter_script()
             except pymeshlab.PyMeshLabException as e:
-                from .api import recover_after_failure
+                from ..api import recover_after_failure
 
                 recover_after_failure(ms)
                 detail = _one_line(e)
@@ -678,8 +448,8 @@ def apply_script(ms: Any, path: Path, report: TextIO | None = None) -> float:
 def cmd_run_script(args: argparse.Namespace) -> int:
     import pymeshlab
 
-    from .api import load_mesh_file
-    from .plugin import load
+    from ..api import load_mesh_file
+    from ..plugin import load
 
     for what, path in (("FILE.mlx", args.script), ("IN", args.input)):
         if not path.is_file():
@@ -746,8 +516,8 @@ def _save_current(ms: Any, path: Path) -> Path:
 
 
 def cmd_parameters(args: argparse.Namespace) -> int:
-    from .api import STAGES, stage_parameters
-    from .presets import PRESET_DESCRIPTIONS, PRESET_ORDER, PRESETS
+    from ..api import STAGES, stage_parameters
+    from ..presets import PRESET_DESCRIPTIONS, PRESET_ORDER, PRESETS
 
     stage_of = {name: key for key, name in STAGES}
     rows = [("parameter", "stage", "default")]
