@@ -7,7 +7,7 @@ PY := $(VENV)/bin/python
 BUILD := build
 MESHLAB_SRC_DIR = $(shell $(PYTHON) scripts/fetch_meshlab_headers.py)
 
-.PHONY: setup system-deps venv headers meshes build install meshlab-plugin test test-core test-python gui-test demo bench clean
+.PHONY: setup system-deps venv headers meshes build install meshlab-plugin test test-core test-python gui-test demo bench bench-batch clean
 
 ## setup: everything the project needs, into .venv (Debian packages too when run as root)
 setup: system-deps venv headers meshes install
@@ -28,9 +28,11 @@ headers:
 meshes:
 	@bash sample_meshes/fetch_registry_meshes.sh
 
-## install: build the double (pymeshlab) plugin and install the package into .venv
+## install: build the double (pymeshlab) plugin and install the package into .venv; its
+## dependencies and those of the [cluster] extra (distributed) come from requirements-dev.txt
 install: venv headers
 	FEATREG_BUILD_DIR=$(CURDIR)/$(BUILD)/double $(PY) -m pip install -q --no-build-isolation --no-deps .
+	@$(PY) -c "import distributed" 2>/dev/null || { echo "distributed is missing from $(VENV): $(PY) -m pip install -r requirements-dev.txt"; exit 1; }
 
 ## build: core unit tests and both plugin variants
 build: install meshlab-plugin
@@ -66,6 +68,10 @@ demo: setup
 ## bench: stage timings as ratios to MeshLab's discrete curvature filter
 bench: setup
 	$(PY) benchmarks/bench_stages.py
+
+## bench-batch: meshes per minute of 'batch' locally and on a Dask cluster of 1 and 2 workers
+bench-batch: setup
+	$(PY) benchmarks/bench_batch.py
 
 clean:
 	rm -rf $(BUILD) dist out

@@ -39,6 +39,7 @@ class DaskCluster:
     def __init__(self, workers: int = 2, logs: Path | None = None, env: dict | None = None):
         self.workers = workers
         self.logs = Path(logs or tempfile.mkdtemp(prefix="dask-logs-"))
+        self.logs.mkdir(parents=True, exist_ok=True)
         self.env = {**os.environ, **(env or {})}
         self.address = f"tcp://127.0.0.1:{free_port()}"
         self.processes: list[subprocess.Popen] = []
@@ -57,8 +58,9 @@ class DaskCluster:
     def start(self, timeout: float = 90) -> "DaskCluster":
         """Start the scheduler and the workers; return when every worker is connected."""
         port = self.address.rsplit(":", 1)[1]
+        # The scheduler's HTTP server (health, metrics) on a free port too, not on 8787.
         self._start("scheduler", ["scheduler", "--host", "127.0.0.1", "--port", port,
-                                  "--no-dashboard", "--no-show"])
+                                  "--no-dashboard", "--dashboard-address", "127.0.0.1:0"])
         for i in range(self.workers):
             self._start(f"worker{i}", ["worker", self.address, "--nthreads", "1", "--nworkers",
                                        "1", "--host", "127.0.0.1", "--no-dashboard",

@@ -34,8 +34,8 @@ from . import batch as _engine  # the module stays meshlab_featreg.cli.batch
 from .batch import (CONNECT_TIMEOUT, MESH_SUFFIXES, BatchOutcome, Progress, default_jobs,
                     expand_inputs, summary_table, unique_prefixes)
 
-__all__ = ["BatchOutcome", "CommandError", "MESH_SUFFIXES", "Progress", "build_parser", "expand_inputs", "main", "summary_lines", "summary_table",
-           "unique_prefixes"]
+__all__ = ["BatchOutcome", "CommandError", "MESH_SUFFIXES", "Progress", "build_parser",
+           "expand_inputs", "main", "summary_lines", "summary_table", "unique_prefixes"]
 
 PROG = "meshlab-featreg"
 
@@ -158,31 +158,8 @@ def _add_pipeline_options(p: argparse.ArgumentParser) -> None:
                    help="flat shading in the picture (CAD parts)")
 
 
-def build_parser() -> argparse.ArgumentParser:
-    parser = _Parser(prog=PROG, description="Smooth feature regions and feature curves (ridges "
-                     "and ravines) of triangle meshes: the four stages of the meshlab-featreg "
-                     "MeshLab filters, on one mesh, on many, or as a MeshLab filter script.")
-    parser.add_argument("--version", action="version", version=f"%(prog)s {_version()}")
-    sub = parser.add_subparsers(dest="command", metavar="COMMAND", parser_class=_Parser)
-
-    ex = sub.add_parser("extract", help="the four stages on one mesh",
-                        description="Run the four stages (feature weights, raw regions, smooth "
-                        "regions, curves) for each kind on one mesh and write "
-                        "OUTPREFIX_features.ply (every per-vertex result as a property), "
-                        "OUTPREFIX_<kind>_boundaries.obj, OUTPREFIX_ridges.obj, "
-                        "OUTPREFIX_ravines.obj and OUTPREFIX_summary.json.")
-    ex.add_argument("input", type=Path, metavar="IN", help="mesh file (any format MeshLab reads)")
-    ex.add_argument("-o", "--output", metavar="OUTPREFIX",
-                    help="prefix of the files written (default: IN's name in the current "
-                         "folder; a folder: IN's name in it)")
-    _add_pipeline_options(ex)
-    ex.add_argument("--png", type=Path, metavar="FILE",
-                    help="also write a picture: regions red (convex) and blue (concave), "
-                         "curves drawn over them")
-    ex.add_argument("--save-script", type=Path, metavar="FILE.mlx",
-                    help="also write the filter chain that ran as a MeshLab filter script")
-    ex.add_argument("-q", "--quiet", action="store_true", help="print nothing but errors")
-
+def _add_batch_parser(sub: Any) -> None:
+    """The ``batch`` subcommand and its options (:mod:`meshlab_featreg.cli.batch` runs it)."""
     ba = sub.add_parser("batch", help="the four stages on many meshes, in parallel",
                         description="Run 'extract' on many meshes in parallel worker processes, "
                         "or as tasks on a Dask cluster (--scheduler). IN: mesh files, folders "
@@ -214,6 +191,34 @@ def build_parser() -> argparse.ArgumentParser:
     _add_pipeline_options(ba)
     ba.add_argument("--png", action="store_true", help="also write OUTDIR/<name>.png")
     ba.add_argument("--no-progress", action="store_true", help="no progress bar on stderr")
+
+
+def build_parser() -> argparse.ArgumentParser:
+    parser = _Parser(prog=PROG, description="Smooth feature regions and feature curves (ridges "
+                     "and ravines) of triangle meshes: the four stages of the meshlab-featreg "
+                     "MeshLab filters, on one mesh, on many, or as a MeshLab filter script.")
+    parser.add_argument("--version", action="version", version=f"%(prog)s {_version()}")
+    sub = parser.add_subparsers(dest="command", metavar="COMMAND", parser_class=_Parser)
+
+    ex = sub.add_parser("extract", help="the four stages on one mesh",
+                        description="Run the four stages (feature weights, raw regions, smooth "
+                        "regions, curves) for each kind on one mesh and write "
+                        "OUTPREFIX_features.ply (every per-vertex result as a property), "
+                        "OUTPREFIX_<kind>_boundaries.obj, OUTPREFIX_ridges.obj, "
+                        "OUTPREFIX_ravines.obj and OUTPREFIX_summary.json.")
+    ex.add_argument("input", type=Path, metavar="IN", help="mesh file (any format MeshLab reads)")
+    ex.add_argument("-o", "--output", metavar="OUTPREFIX",
+                    help="prefix of the files written (default: IN's name in the current "
+                         "folder; a folder: IN's name in it)")
+    _add_pipeline_options(ex)
+    ex.add_argument("--png", type=Path, metavar="FILE",
+                    help="also write a picture: regions red (convex) and blue (concave), "
+                         "curves drawn over them")
+    ex.add_argument("--save-script", type=Path, metavar="FILE.mlx",
+                    help="also write the filter chain that ran as a MeshLab filter script")
+    ex.add_argument("-q", "--quiet", action="store_true", help="print nothing but errors")
+
+    _add_batch_parser(sub)
 
     rs = sub.add_parser("run-script", help="replay a MeshLab filter script (.mlx) on a mesh",
                         description="Load IN, apply every filter of FILE.mlx (this plugin's and "
@@ -329,8 +334,7 @@ def cmd_batch(args: argparse.Namespace) -> int:
         print(f"{PROG} batch: warning: --jobs has no effect with --scheduler (the cluster's "
               "workers run the meshes)", file=sys.stderr)
     try:
-        outcomes = _engine.batch(args.inputs, args.output, args.scheduler,
-                                 jobs=args.jobs,
+        outcomes = _engine.batch(args.inputs, args.output, args.scheduler, jobs=args.jobs,
                                  timeout=args.timeout, kinds=args.kinds, preset=args.preset,
                                  png=args.png, render=_render_options(args),
                                  resume=args.resume, progress=not args.no_progress,

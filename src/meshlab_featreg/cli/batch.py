@@ -304,7 +304,7 @@ def _result_path(task: Task) -> Path:
     return Path(task.run_dir) / f"{task.name}.result.json"
 
 
-def read_result(task: Task) -> dict[str, Any] | None:
+def task_result(task: Task) -> dict[str, Any] | None:
     """The result that a run of ``task`` left in the run folder, if one ended."""
     try:
         data = json.loads(_result_path(task).read_text(encoding="utf-8"))
@@ -319,7 +319,7 @@ def run_task(task: Task) -> dict[str, Any]:
     also written to the run folder: run again (a Dask worker that held it died), the task
     returns it without extracting the mesh again."""
     with _PROCESS_LOCK:
-        result = read_result(task)
+        result = task_result(task)
         if result is None:
             result = _attempt(task)
             from ..io import write_text_atomic
@@ -501,7 +501,7 @@ def _dask_result(future: Any, task: Task, distributed: Any) -> Mapping[str, Any]
     that holds it, which may be dead by now) when it is there."""
     try:
         if future.status == "finished":
-            return read_result(task) or future.result()
+            return task_result(task) or future.result()
         future.result()  # raises the task's exception
         return {"row": None, "error": f"task {future.status}"}
     except distributed.KilledWorker as e:  # the scheduler's limit came before the task's own
