@@ -619,7 +619,7 @@ class FeatureResult:
 
         :func:`read_result` reads them back.
         """
-        from .io import write_obj_polylines, write_ply, write_ply_polylines
+        from .io import write_obj_polylines, write_ply, write_ply_polylines, write_text_atomic
 
         prefix = Path(path_prefix)
         if not prefix.name:
@@ -650,7 +650,7 @@ class FeatureResult:
             paths.append(path)
         if summary:
             path = named("_summary.json")
-            path.write_text(json.dumps(self.summary(), indent=2) + "\n", encoding="utf-8")
+            write_text_atomic(path, json.dumps(self.summary(), indent=2) + "\n")
             paths.append(path)
         return paths
 
@@ -661,8 +661,9 @@ class FeatureResult:
         did not run (a kind without any feature or region) are not in it."""
         path = Path(path)
         path.parent.mkdir(parents=True, exist_ok=True)
-        path.write_text(self.script, encoding="utf-8")
-        return path
+        from .io import write_text_atomic
+
+        return write_text_atomic(path, self.script)
 
     # ---------------------------------------------------------------------------- pictures
 
@@ -757,7 +758,10 @@ class FeatureResult:
         img = self.image(view=view, size=size, boundaries=boundaries, shading=shading,
                          line_width=line_width, caption=caption)
         path.parent.mkdir(parents=True, exist_ok=True)
-        img.save(path, format="PNG")
+        from .io import atomic_path
+
+        with atomic_path(path) as tmp:
+            img.save(tmp, format="PNG")
         return path
 
 
