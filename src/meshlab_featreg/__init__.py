@@ -20,10 +20,12 @@ or run the whole pipeline (both kinds, four stages) in one call and get numpy ar
 (:func:`extract` loads the plugin itself.) :func:`batch` runs it on many meshes, in local
 worker processes or on a Dask cluster.
 """
-from .api import FeatureResult, extract, parameter_names, read_result
 from .cli.batch import BatchOutcome, batch
+from .parameters import parameter_names
+from .pipeline import extract
 from .plugin import FILTERS, PLUGIN_ENV, PluginNotFoundError, load, plugin_path
 from .presets import PRESET_ORDER, PRESETS
+from .result import FeatureResult, read_result
 
 __all__ = ["FILTERS", "PLUGIN_ENV", "PRESETS", "PRESET_ORDER", "BatchOutcome", "FeatureResult",
            "PluginNotFoundError", "batch", "extract", "load", "parameter_names", "plugin_path", "read_result"]

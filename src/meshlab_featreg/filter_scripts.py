@@ -141,7 +141,7 @@ def check_script(path: str | Path) -> list[ScriptFilter]:
     the line, the filter and the parameter. Other filters (MeshLab's own) are left to MeshLab.
     Ranges are checked by the plugin when the filter runs (its message starts with the
     parameter's name). Returns the script's filters."""
-    from .api import filter_defaults
+    from .parameters import filter_defaults
 
     defaults = filter_defaults()
     filters = read_script(path)

@@ -25,3 +25,18 @@ MENU_TEXT = {
 }
 #: MeshLab menu text -> pymeshlab name.
 FILTER_OF_MENU_TEXT = {text: name for name, text in MENU_TEXT.items()}
+
+#: The stages in order: the key of each in :attr:`FeatureResult.timings` and its filter.
+STAGES = (("weights", STAGE1), ("raw_regions", STAGE2), ("smooth_regions", STAGE3),
+          ("curves", STAGE4))
+
+
+#: The feature kinds and stage 1's ``feature_kind`` value for each.
+KINDS = ("convex", "concave")
+
+
+KIND_CODES = {"convex": 0, "concave": 1}
+
+
+#: What stage 4 calls the curves of each kind.
+CURVE_NAMES = {"convex": "ridges", "concave": "ravines"}

@@ -66,7 +66,7 @@ SWITCH_VALUES = {"1": True, "true": True, "yes": True, "on": True,
 def _parse_param(text: str) -> tuple[str, bool | int | float]:
     """``NAME=VALUE`` with a number as the value (an integer where the parameter needs one, and
     1/0, true/false, yes/no or on/off for a switch such as ``cut_mesh``)."""
-    from ..api import CONTROLLED, parameter_names, stage_parameters
+    from ..parameters import CONTROLLED, parameter_names, stage_parameters
 
     name, sep, value = text.partition("=")
     name, value = name.strip(), value.strip()
@@ -94,7 +94,7 @@ def _parse_param(text: str) -> tuple[str, bool | int | float]:
 
 
 def _parse_kinds(text: str) -> tuple[str, ...]:
-    from ..api import _check_kinds
+    from ..parameters import _check_kinds
 
     try:
         return _check_kinds(text)
@@ -132,7 +132,7 @@ def _parse_view(text: str) -> Any:
 
 
 def _parse_size(text: str) -> tuple[int, int]:
-    from ..api import _size
+    from ..result import _size
 
     try:
         w, _, h = text.lower().partition("x")
@@ -287,7 +287,7 @@ def _render_options(args: argparse.Namespace) -> dict[str, Any]:
 
 def summary_lines(result: Any) -> list[str]:
     """The mesh, one line per kind (regions and curves) and the seconds per stage."""
-    from ..api import CURVE_NAMES
+    from ..names import CURVE_NAMES
 
     lines = [f"{result.name}: {len(result.vertices)} vertices, {len(result.faces)} faces"]
     for kind, c in result.counts().items():
@@ -302,7 +302,7 @@ def summary_lines(result: Any) -> list[str]:
 
 
 def cmd_extract(args: argparse.Namespace) -> int:
-    from ..api import extract
+    from ..pipeline import extract
 
     if args.png is not None and args.png.suffix.lower() != ".png":
         raise CommandError(f"--png: {args.png} must end with .png")
@@ -444,7 +444,7 @@ def apply_script(ms: Any, path: Path, report: TextIO | None = None) -> float:
             try:
                 ms.apply_filter_script()
             except pymeshlab.PyMeshLabException as e:
-                from ..api import recover_after_failure
+                from ..pipeline import recover_after_failure
 
                 recover_after_failure(ms)
                 detail = _one_line(e)
@@ -466,7 +466,7 @@ def apply_script(ms: Any, path: Path, report: TextIO | None = None) -> float:
 def cmd_run_script(args: argparse.Namespace) -> int:
     import pymeshlab
 
-    from ..api import load_mesh_file
+    from ..pipeline import load_mesh_file
     from ..plugin import load
 
     for what, path in (("FILE.mlx", args.script), ("IN", args.input)):
@@ -538,7 +538,8 @@ def _save_current(ms: Any, path: Path) -> Path:
 
 
 def cmd_parameters(args: argparse.Namespace) -> int:
-    from ..api import STAGES, stage_parameters
+    from ..names import STAGES
+    from ..parameters import stage_parameters
     from ..presets import PRESET_DESCRIPTIONS, PRESET_ORDER, PRESETS
 
     stage_of = {name: key for key, name in STAGES}

@@ -284,7 +284,7 @@ def summary_row(result: Any, seconds: float) -> dict[str, Any]:
 
 def produce(task: Task) -> dict[str, Any]:
     """Extract, save (and render) one mesh, then write its manifest; its summary row."""
-    from ..api import extract
+    from ..pipeline import extract
 
     with contextlib.suppress(FileNotFoundError):  # the old set is incomplete from now on
         manifest_path(task.prefix).unlink()
@@ -684,7 +684,7 @@ def batch(paths: str | os.PathLike[str] | Sequence[str | os.PathLike[str]],
     arguments, ``ImportError`` without ``distributed`` for a scheduler, ``ConnectionError``
     or ``RuntimeError`` when the cluster cannot run the batch, all before any mesh runs.
     """
-    from ..api import _check_kinds, resolve_parameters
+    from ..parameters import _check_kinds, resolve_parameters
 
     _check_arguments(jobs, timeout, connect_timeout)
     out = Path(os.path.abspath(out))
