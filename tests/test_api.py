@@ -234,14 +234,17 @@ def test_saved_script_replays_the_chain(small_mesh, tmp_path):
     r = meshlab_featreg.extract(small_mesh, alpha=0.3, omega=0.8)
     script = r.save_script(tmp_path / "chain.mlx")
     text = script.read_text()
-    assert text.count("Feature Regions 1: Feature Weights by Hinge Angle") == 2
-    assert text.count("Feature Regions 4: Feature Curves by Skeleton") == 2
+    assert text.count("<filter ") == 1 and "Feature Regions: All Stages, Convex and Concave" in text
+    import xml.etree.ElementTree as ET
+
+    values = {p.get("name"): p.get("value") for p in ET.fromstring(text.split("\n", 1)[1]).iter("Param")}
+    assert values["alpha"] == "0.3" and values["omega"] == "0.8" and values["feature_kinds"] == "0"
     replay = load(small_mesh)
     replay.load_filter_script(str(script))
     replay.apply_filter_script()
-    m = replay.current_mesh()  # the last kind's results are on the mesh
-    assert np.array_equal(m.vertex_custom_scalar_attribute_array("featreg_smooth_region"),
-                          r.regions["concave"])
+    m = replay.current_mesh()
+    for kind in r.kinds:
+        assert np.array_equal(m.vertex_custom_scalar_attribute_array(f"featreg_{kind}_region"), r.regions[kind])
     ravines = [replay.mesh(i) for i in range(replay.mesh_number()) if "ravines" in replay.mesh(i).label()]
     assert len(ravines) == 1
     assert_same_polylines(r.curves["concave"], boundary_polylines(ravines[0]))

@@ -128,13 +128,14 @@ def test_extract_writes_what_the_api_gives(meshes, tmp_path):
     with Image.open(out / "part.png") as im:
         assert im.format == "PNG" and im.size == (300, 200)
 
-    # The saved chain replays through run-script: the last kind's regions on the mesh, and the
-    # curve layers beside it.
+    # The saved chain replays through run-script: each kind's regions on the mesh, and the curve
+    # layers beside it.
     p = cli("run-script", "out/part.mlx", mesh, "-o", "replay/part.ply", "--layers",
             cwd=tmp_path)
     assert p.returncode == 0, p.stderr
     replay = read_ply_vertices(tmp_path / "replay" / "part.ply")
-    assert np.array_equal(replay["featreg_smooth_region"], r.regions["convex"])
+    assert np.array_equal(replay["featreg_convex_region"], r.regions["convex"])
+    assert np.array_equal(replay["featreg_concave_region"], r.regions["concave"])
     assert np.array_equal(replay["featreg_concave_weight"], r.weights["concave"])
     ravines = tmp_path / "replay" / "part_ravines.obj"
     assert ravines.is_file() and "replay/part_ravines.obj" in p.stdout

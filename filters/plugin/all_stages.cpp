@@ -96,13 +96,15 @@ struct KindResult {
     int raw_regions = 0, regions = 0, junctions = 0;
     double energy_before = 0, energy_after = 0;
     double seconds_raw = 0, seconds_smooth = 0, seconds_curves = 0;
+    // What the filters of stages 2, 3 and 4 return (empty for a stage that did not run).
+    FilterResult raw_stats, smooth_stats, curve_stats;
     std::vector<std::string> log;
 };
 
 // Stages 2, 3 and 4 on the weights of one kind, as the stage filters chain them: the weights at
 // the precision of vertex quality, and each stage's regions = the connected parts of the
 // previous stage's selection. Progress goes to `report` (0-100 over the three stages).
-KindResult run_kind(const Stages& s, const std::vector<double>& weights, const Progress& report)
+KindResult run_kind(const Stages& s, int kind, const std::vector<double>& weights, const Progress& report)
 {
     const int nv = static_cast<int>(s.a.vertex.size());
     auto part = [&report](double from, double to) -> Progress {
@@ -122,6 +124,7 @@ KindResult run_kind(const Stages& s, const std::vector<double>& weights, const P
     }
     auto t0 = std::chrono::steady_clock::now();
     const RawRegions raw = compute_raw_regions(s.a.V, s.a.F, s.graph, u0, s.o2, part(0, 30));
+    r.raw_stats = stage2::results(raw);
     std::vector<std::uint8_t> selected(nv);
     for (int i = 0; i < nv; ++i) {
         selected[i] = raw.region[i] >= 0;
@@ -141,6 +144,7 @@ KindResult run_kind(const Stages& s, const std::vector<double>& weights, const P
 
     t0 = std::chrono::steady_clock::now();
     const SmoothRegions smooth = compute_smooth_regions(s.a.V, s.a.F, s.topo, raw_regions, s.o3, part(30, 75));
+    r.smooth_stats = stage3::results(smooth);
     r.boundaries = stage3::loop_polylines(s.a, smooth.loops, s.normals);
     if (s.cut_mesh) r.cut = cut_mesh_along_contour(s.a.V, s.a.F, s.topo, smooth.region, smooth.loops);
     r.energy_before = smooth.energy_before;
@@ -156,6 +160,7 @@ KindResult run_kind(const Stages& s, const std::vector<double>& weights, const P
     if (r.regions > 0) {
         const FeatureCurves fc = compute_feature_curves(s.a.V, s.a.F, s.topo, regions, u0, s.o4, part(75, 100));
         r.curves = stage4::curve_polylines(fc.curves, s.normals);
+        r.curve_stats = stage4::results(fc, r.regions, kind);
         for (int i = 0; i < nv; ++i) r.curve_id[i] = fc.curve[i];
         r.junctions = fc.junctions;
     }
@@ -186,7 +191,9 @@ QString info()
            "\"&lt;mesh&gt; ridges\", \"&lt;mesh&gt; concave boundaries\" and \"&lt;mesh&gt; ravines\"; with "
            "<i>cut_mesh</i> also \"&lt;mesh&gt; convex regions (cut)\" and \"&lt;mesh&gt; concave regions "
            "(cut)\" (see the smooth-regions filter). The source mesh stays current. Returns per kind (prefix convex_ or concave_): raw_regions, "
-           "regions, loops, curves, junctions, energy_before, energy_after; the parameters used; and the "
+           "regions, loops, curves, junctions, energy_before, energy_after; per kind and stage what the stage "
+           "filter returns, as &lt;kind&gt;.&lt;stage&gt;.&lt;value&gt; (stages weights, raw_regions, "
+           "smooth_regions, curves) and &lt;kind&gt;.seconds.&lt;stage&gt;; the parameters used; and the "
            "seconds spent in each stage.";
 }
 
@@ -298,16 +305,16 @@ FilterResult apply(MeshDocument& md, MeshModel& mm, const RichParameterList& par
         return [cb, from, to](int pc, const char* what) { progress(cb, static_cast<int>(from + (to - from) * pc / 100.0), what); };
     };
     if (run.size() == 2) {
-        auto concave = std::async(std::launch::async, [&] { return run_kind(stages, w.concave, Progress{}); });
+        auto concave = std::async(std::launch::async, [&] { return run_kind(stages, 1, w.concave, Progress{}); });
         try {
-            result[0] = run_kind(stages, w.convex, report(5, 98));
+            result[0] = run_kind(stages, 0, w.convex, report(5, 98));
         } catch (...) {
             concave.wait();  // never leave the worker running on the arrays of this frame
             throw;
         }
         result[1] = concave.get();
     } else {
-        result[run[0]] = run_kind(stages, run[0] == 0 ? w.convex : w.concave, report(5, 98));
+        result[run[0]] = run_kind(stages, run[0], run[0] == 0 ? w.convex : w.concave, report(5, 98));
     }
 
     std::vector<std::uint8_t> in_region[2] = {std::vector<std::uint8_t>(nv, 0), std::vector<std::uint8_t>(nv, 0)};
@@ -342,6 +349,18 @@ FilterResult apply(MeshDocument& md, MeshModel& mm, const RichParameterList& par
         out[prefix + "junctions"] = QVariant(r.junctions);
         out[prefix + "energy_before"] = QVariant(r.energy_before);
         out[prefix + "energy_after"] = QVariant(r.energy_after);
+        // Everything each stage filter would have returned, as "<kind>.<stage>.<value>", and the
+        // seconds of each stage for this kind (stage 1 is computed once for both kinds: each gets
+        // its share, so that the kinds' seconds add up to the stage's).
+        const std::pair<const char*, FilterResult> stats[] = {
+            {"weights", stage1::results(w, kind == 0 ? w.convex : w.concave)},
+            {"raw_regions", r.raw_stats}, {"smooth_regions", r.smooth_stats}, {"curves", r.curve_stats}};
+        for (const auto& [stage, values] : stats)
+            for (const auto& [key, value] : values) out[std::string(name) + "." + stage + "." + key] = value;
+        out[std::string(name) + ".seconds.weights"] = QVariant(time_weights / static_cast<double>(run.size()));
+        out[std::string(name) + ".seconds.raw_regions"] = QVariant(r.seconds_raw);
+        out[std::string(name) + ".seconds.smooth_regions"] = QVariant(r.seconds_smooth);
+        out[std::string(name) + ".seconds.curves"] = QVariant(r.seconds_curves);
     }
 
     std::vector<std::uint8_t> union_selection(nv, 0);

@@ -123,24 +123,29 @@ FilterResult apply(MeshModel& mm, const RichParameterList& par, vcg::CallBackPos
     auto kindHandle = vcg::tri::Allocator<CMeshO>::GetPerMeshAttribute<int>(m, attr::kFeatureKind);
     kindHandle() = kind;
 
+    FilterResult r = results(w, u);
+    static const char* const kNormNames[] = {"radians", "robust scale", "typical bending"};
+    logger.log("Feature weights (%s, %s, scale %.3g = radius %.6g): min %.6g, max %.6g, mean %.6g; "
+               "weight 1 = %.6g rad; %d interior and %d border edges; %d vertices without hinge angle",
+               kind == 0 ? "convex" : "concave", kNormNames[norm], opt.scale, w.radius, r["min_weight"].toDouble(),
+               r["max_weight"].toDouble(), r["mean_weight"].toDouble(), w.scale, w.interior_edges, w.border_edges,
+               w.vertices_without_hinge);
+    progress(cb, 100, "Feature weights: done");
+    return r;
+}
+
+FilterResult results(const FeatureWeights& w, const std::vector<double>& u)
+{
     double lo = u.empty() ? 0 : u[0], hi = lo, sum = 0;
     for (double x : u) {
         lo = std::min(lo, x);
         hi = std::max(hi, x);
         sum += x;
     }
-    const double mean = u.empty() ? 0 : sum / u.size();
-    static const char* const kNormNames[] = {"radians", "robust scale", "typical bending"};
-    logger.log("Feature weights (%s, %s, scale %.3g = radius %.6g): min %.6g, max %.6g, mean %.6g; "
-               "weight 1 = %.6g rad; %d interior and %d border edges; %d vertices without hinge angle",
-               kind == 0 ? "convex" : "concave", kNormNames[norm], opt.scale, w.radius, lo, hi, mean,
-               w.scale, w.interior_edges, w.border_edges, w.vertices_without_hinge);
-    progress(cb, 100, "Feature weights: done");
-
     FilterResult r;
     r["min_weight"] = QVariant(lo);
     r["max_weight"] = QVariant(hi);
-    r["mean_weight"] = QVariant(mean);
+    r["mean_weight"] = QVariant(u.empty() ? 0 : sum / u.size());
     r["scale"] = QVariant(w.scale);
     r["radius"] = QVariant(w.radius);
     r["interior_edges"] = QVariant(w.interior_edges);

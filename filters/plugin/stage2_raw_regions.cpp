@@ -125,6 +125,11 @@ FilterResult apply(MeshModel& mm, const RichParameterList& par, vcg::CallBackPos
                r.converged ? "converged" : "NOT converged (raise the iteration cap)", r.c1, r.c2,
                r.energy_initial, r.energy_final);
 
+    return results(r);
+}
+
+FilterResult results(const RawRegions& r)
+{
     FilterResult out;
     out["regions"] = QVariant(r.regions);
     out["iterations"] = QVariant(r.iterations);

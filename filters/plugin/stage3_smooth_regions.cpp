@@ -135,9 +135,14 @@ FilterResult apply(MeshDocument& md, MeshModel& mm, const RichParameterList& par
                s.energy_before, s.energy_after, s.internal_before, s.internal_after, s.external_before,
                s.external_after);
 
+    return results(s);
+}
+
+FilterResult results(const SmoothRegions& s)
+{
     FilterResult out;
     out["regions"] = QVariant(s.regions);
-    out["loops"] = QVariant(loops);
+    out["loops"] = QVariant(static_cast<int>(s.loops.size()));
     out["energy_before"] = QVariant(s.energy_before);
     out["energy_after"] = QVariant(s.energy_after);
     out["internal_before"] = QVariant(s.internal_before);

@@ -136,6 +136,11 @@ FilterResult apply(MeshDocument& md, MeshModel& mm, const RichParameterList& par
                "%d curves shorter than %.3g edge lengths dropped",
                kind == 1 ? "ravines" : "ridges", regions, fc.curves.size(), fc.junctions, fc.total_length,
                fc.pruned_spurs, fc.dropped_curves, o.min_curve_length);
+    return results(fc, regions, kind);
+}
+
+FilterResult results(const FeatureCurves& fc, int regions, int kind)
+{
     FilterResult out;
     out["curves"] = QVariant(static_cast<int>(fc.curves.size()));
     out["junctions"] = QVariant(fc.junctions);

@@ -61,6 +61,8 @@ RichParameterList parameters();
 FeatureWeightsOptions options(const RichParameterList& par);
 FilterResult apply(MeshModel& mm, const RichParameterList& par, vcg::CallBackPos* cb,
                    const MeshLabPluginLogger& logger);
+// What the filter returns for the weights `u` of the chosen kind (also the all-stages filter's).
+FilterResult results(const FeatureWeights& w, const std::vector<double>& u);
 }  // namespace stage1
 
 namespace stage2 {
@@ -69,6 +71,7 @@ RichParameterList parameters();
 RawRegionOptions options(const RichParameterList& par);
 FilterResult apply(MeshModel& mm, const RichParameterList& par, vcg::CallBackPos* cb,
                    const MeshLabPluginLogger& logger);
+FilterResult results(const RawRegions& r);
 }  // namespace stage2
 
 namespace stage3 {
@@ -83,6 +86,7 @@ std::vector<Polyline> loop_polylines(const MeshArrays& a, const std::vector<Cont
                                      const std::vector<double>& normals);
 FilterResult apply(MeshDocument& md, MeshModel& mm, const RichParameterList& par, vcg::CallBackPos* cb,
                    const MeshLabPluginLogger& logger);
+FilterResult results(const SmoothRegions& s);
 }  // namespace stage3
 
 namespace stage4 {
@@ -94,6 +98,8 @@ FeatureCurveOptions options(const RichParameterList& par);
 std::vector<Polyline> curve_polylines(const std::vector<FeatureCurve>& curves, const std::vector<double>& normals);
 FilterResult apply(MeshDocument& md, MeshModel& mm, const RichParameterList& par, vcg::CallBackPos* cb,
                    const MeshLabPluginLogger& logger);
+// `regions`: how many regions were skeletonised; `kind` 0 ridges, 1 ravines.
+FilterResult results(const FeatureCurves& fc, int regions, int kind);
 }  // namespace stage4
 
 // The all-stages filter: stages 1-4 for convex and concave features with one parameter set and a

@@ -29,8 +29,17 @@ from typing import NoReturn, Sequence
 
 import numpy as np
 
-from .api import (CURVE_NAMES, Boundary, CurveResult, FeatureResult, SmoothResult,  # noqa: F401
-                  boundary_polylines, extract, feature_curves, smooth_feature_regions)
+from .api import (  # noqa: F401
+    CURVE_NAMES,
+    Boundary,
+    CurveResult,
+    FeatureResult,
+    SmoothResult,
+    boundary_polylines,
+    extract,
+    feature_curves,
+    smooth_feature_regions,
+)
 
 DEFAULT_MESH = Path("sample_meshes") / "registry" / "lion-head.off"
 KINDS = (("convex", 0), ("concave", 1))

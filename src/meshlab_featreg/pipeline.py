@@ -8,10 +8,10 @@ features of a mesh and returns a :class:`FeatureResult` of numpy arrays::
     r.save("out/lion-head")    # PLY + OBJ polylines + JSON summary
     r.render("lion-head.png")  # a picture as the paper's Fig. 8
 
-Each kind runs the four stage filters one at a time on one private ``pymeshlab.MeshSet``
-(stage 1 with ``feature_kind`` set by the kind, then stages 2, 3 and 4), so that every stage is
-timed on its own and the chain can be saved as a MeshLab filter script
-(:meth:`FeatureResult.save_script`). The caller's mesh or MeshSet is never modified.
+The all-stages filter runs on a private copy of the mesh in a ``pymeshlab.MeshSet`` of its own
+(the caller's mesh or MeshSet is never modified); its per-kind attributes, layers and returned
+values (each stage's values and seconds per kind) fill the result, and the filter with every
+value can be saved as a MeshLab filter script (:meth:`FeatureResult.save_script`).
 
 Reading the layers is :mod:`meshlab_featreg.layers`, the parameters :mod:`meshlab_featreg.parameters`,
 the result :mod:`meshlab_featreg.result`.
@@ -20,22 +20,15 @@ from __future__ import annotations
 
 import os
 import tempfile
-import time
 from pathlib import Path
 from typing import TYPE_CHECKING, Any, Iterable, Mapping, Sequence, Union
 
 import numpy as np
 
-from .layers import CutMesh, _int_attribute, _new_polylines
-from .names import KIND_CODES, KINDS, STAGE1, STAGE2, STAGE3, STAGE4, STAGES
-from .parameters import (
-    _check_kinds,
-    _preset_key,
-    parameter_stage,
-    resolve_parameters,
-    stage_parameters,
-)
-from .presets import preset_parameters
+from .layers import CutMesh, _int_attribute, boundary_polylines
+from .names import ALL_STAGES, CURVE_NAMES, KINDS, STAGES
+from .parameters import _check_kinds, _preset_key, parameter_names, resolve_parameters
+from .presets import PRESET_ORDER, preset_parameters
 from .result import FeatureResult, _as_arrays
 
 if TYPE_CHECKING:
@@ -147,24 +140,26 @@ def recover_after_failure(ms: "pymeshlab.MeshSet") -> None:
         pass
 
 
-def _filter_error(e: Exception, stage: str, given: Mapping[str, Any], name: str) -> ValueError:
-    """A stage filter's refusal as a ``ValueError`` that names the argument at fault: a
-    parameter given by the caller if the message names it, else the mesh."""
+def _filter_error(e: Exception, given: Mapping[str, Any], name: str) -> ValueError:
+    """A filter's refusal as a ``ValueError`` that names the argument at fault: a parameter
+    (given by the caller, or any stage parameter the message starts with) if the message names
+    it, else the mesh."""
     detail = _one_line(e)
     if "Details:" in detail:
         detail = detail.split("Details:", 1)[1].strip()
     # The filters' messages about a parameter start with its name ("alpha must be ...",
     # "max_iterations: the iteration cap ..."), after the filter's name that the plugin puts in
     # front of some: such a message is the parameter's.
+    names = set(parameter_names())
     starts = [0] + [i + 2 for i in range(len(detail)) if detail.startswith(": ", i)]
     for start in starts:
         rest = detail[start:]
         first = rest.replace(",", " ").replace(":", " ").split()[:1]
-        if first and first[0] in stage_parameters()[stage]:
+        if first and first[0] in names:
             return ValueError(rest)  # it starts with the parameter's name already
     words = set(detail.replace("(", " ").replace(")", " ").replace(":", " ").split())
     for p in given:
-        if p in words and parameter_stage(p) == stage:
+        if p in words:
             return ValueError(f"{p}: {detail}")
     return ValueError(f"mesh {name}: {detail}")
 
@@ -184,11 +179,12 @@ def extract(mesh: MeshInput, kinds: str | Iterable[str] = KINDS, preset: str | N
     row). params: any stage filter parameter by its name (:func:`parameter_names`); explicit
     params override the preset's values.
 
-    Per kind: stage 1 (feature weights), stage 2 (raw regions), stage 3 (smooth regions and
-    their boundaries), stage 4 (curves), each filter on its own and timed. A kind without any
-    feature (all its weights equal, e.g. no concave edge on a convex solid) skips stages 2-4,
-    and one whose stage 2 finds no region skips stages 3-4: its regions are all -1 and it has
-    no boundary and no curve.
+    The four stages run for the kinds through the all-stages filter
+    (``compute_feature_regions_and_curves``, which gives exactly what the four stage filters give
+    one after the other, computes stage 1 once for both kinds and runs the second kind in a
+    second thread). A kind without any feature (all its weights equal, e.g. no concave edge on a
+    convex solid) skips stages 2-4, and one whose stage 2 finds no region skips stages 3-4: its
+    regions are all -1 and it has no boundary and no curve.
 
     Raises ``ValueError`` naming the argument at fault: ``mesh`` (missing or unreadable file,
     no triangles, or a mesh the filters refuse, with the MeshLab filter that repairs it),
@@ -204,68 +200,60 @@ def extract(mesh: MeshInput, kinds: str | Iterable[str] = KINDS, preset: str | N
     given = dict(params)
     if _preset_key(preset) is not None:
         given.update(preset_parameters(preset))  # type: ignore[arg-type]
-    per_stage = {stage: {p: resolved[p] for p in values}
-                 for stage, values in stage_parameters().items()}
     ms, name, source = _load(mesh)
     m = ms.current_mesh()
     result = FeatureResult(name, np.array(m.vertex_matrix(), dtype=float),
                            np.array(m.face_matrix(), dtype=np.int64), kinds_, resolved,
                            _preset_key(preset), source)
-    result.timings = {key: 0.0 for key, _ in STAGES}
-    n = m.vertex_number()
     source_id = ms.current_mesh_id()
-
-    def run(kind: str, stage: str, **extra: Any) -> dict[str, Any]:
-        ms.set_current_mesh(source_id)
-        start = time.perf_counter()
-        try:
-            out = ms.apply_filter(stage, **per_stage[stage], **extra)
-        except pymeshlab.PyMeshLabException as e:
-            recover_after_failure(ms)
-            raise _filter_error(e, stage, given, name) from None
-        seconds = time.perf_counter() - start
-        key = next(k for k, s in STAGES if s == stage)
-        result.timings[key] += seconds
-        result.kind_timings[kind][key] = seconds
-        return dict(out or {})
-
-    for kind in kinds_:
-        result.kind_timings[kind] = {key: 0.0 for key, _ in STAGES}
-        stats: dict[str, dict[str, Any] | None] = {key: None for key, _ in STAGES}
-        result.stats[kind] = stats
-        none = np.full(n, -1, dtype=np.int64)
-        result.raw_regions[kind], result.regions[kind], result.curve_ids[kind] = \
-            none, none.copy(), none.copy()
-        result.boundaries[kind], result.boundary_regions[kind], result.curves[kind] = [], [], []
-
-        stats["weights"] = run(kind, STAGE1, feature_kind=KIND_CODES[kind])
-        weights = np.array(ms.current_mesh().vertex_scalar_array(), dtype=float)
-        result.weights[kind] = weights
-        if resolved.get("cut_mesh"):  # replaced below when the kind has regions
-            result.cut_meshes[kind] = CutMesh.uncut(result.vertices, result.faces)
-        if np.ptp(weights) == 0:  # nothing of this kind at all: stage 2 has nothing to separate
-            continue
-        stats["raw_regions"] = run(kind, STAGE2)
-        result.raw_regions[kind] = _int_attribute(ms.current_mesh(), "featreg_raw_region")
-        if not np.any(ms.current_mesh().vertex_selection_array()):
-            continue  # no region: stages 3 and 4 have nothing to work on
-        layers = ms.mesh_number()
-        stats["smooth_regions"] = run(kind, STAGE3)
-        if resolved.get("cut_mesh"):  # the cut layer comes first, the boundaries last
-            result.cut_meshes[kind] = CutMesh.from_layer(ms.mesh(ms.mesh_number() - 2))
-        boundaries = _new_polylines(ms, layers, source_id)
-        result.regions[kind] = _int_attribute(ms.current_mesh(), "featreg_smooth_region")
-        result.boundaries[kind] = _as_arrays(boundaries)
-        result.boundary_regions[kind] = [b.region for b in boundaries]
-        if not np.any(ms.current_mesh().vertex_selection_array()):
-            continue
-        layers = ms.mesh_number()
-        stats["curves"] = run(kind, STAGE4)
-        result.curves[kind] = _as_arrays(_new_polylines(ms, layers, source_id))
-        result.curve_ids[kind] = _int_attribute(ms.current_mesh(), "featreg_curve")
-
+    layers_before = ms.mesh_number()
+    feature_kinds = 0 if len(kinds_) == 2 else (1 if kinds_ == ("convex",) else 2)
+    try:  # preset Custom: every value given, as resolved here
+        out = dict(ms.apply_filter(ALL_STAGES, preset=len(PRESET_ORDER), feature_kinds=feature_kinds,
+                                   **{p: v for p, v in resolved.items()}) or {})
+    except pymeshlab.PyMeshLabException as e:
+        recover_after_failure(ms)
+        raise _filter_error(e, given, name) from None
+    ms.set_current_mesh(source_id)
+    _read_all_stages(ms, source_id, layers_before, out, result, bool(resolved.get("cut_mesh")))
     with tempfile.TemporaryDirectory() as tmp:
         script = Path(tmp) / "chain.mlx"
         ms.save_filter_script(str(script))
         result.script = script.read_text(encoding="utf-8")
     return result
+
+
+def _read_all_stages(ms: "pymeshlab.MeshSet", source_id: int, layers_before: int, out: dict[str, Any],
+                     result: FeatureResult, cut: bool) -> None:
+    """Fill ``result`` from what the all-stages filter wrote: the per-kind attributes of the
+    source mesh, the layers it added (told apart by their labels) and its returned values."""
+    m = ms.mesh(source_id)
+    n = m.vertex_number()
+    layers = {ms.mesh(i).label(): ms.mesh(i) for i in range(layers_before, ms.mesh_number())}
+
+    def layer(what: str) -> "pymeshlab.Mesh | None":
+        return next((mesh for label, mesh in layers.items() if label.endswith(" " + what)), None)
+
+    result.timings = {key: float(out.get(f"seconds_{key}", 0.0)) for key, _ in STAGES}
+    for kind in result.kinds:
+        result.kind_timings[kind] = {key: float(out.get(f"{kind}.seconds.{key}", 0.0)) for key, _ in STAGES}
+        stats: dict[str, dict[str, Any] | None] = {}
+        for key, _ in STAGES:
+            values = {k.split(".", 2)[2]: v for k, v in out.items() if k.startswith(f"{kind}.{key}.")}
+            stats[key] = values or None
+        result.stats[kind] = stats
+        result.weights[kind] = np.array(m.vertex_custom_scalar_attribute_array(f"featreg_{kind}_weight"), dtype=float)
+        none = np.full(n, -1, dtype=np.int64)
+        ran = stats["raw_regions"] is not None
+        result.raw_regions[kind] = _int_attribute(m, f"featreg_{kind}_raw_region") if ran else none
+        result.regions[kind] = _int_attribute(m, f"featreg_{kind}_region") if ran else none.copy()
+        result.curve_ids[kind] = _int_attribute(m, f"featreg_{kind}_curve") if ran else none.copy()
+        boundaries = boundary_polylines(layer(f"{kind} boundaries")) if stats["smooth_regions"] else []
+        result.boundaries[kind] = _as_arrays(boundaries)
+        result.boundary_regions[kind] = [b.region for b in boundaries]
+        curves = layer(CURVE_NAMES[kind])
+        result.curves[kind] = _as_arrays(boundary_polylines(curves)) if stats["curves"] else []
+        if cut:
+            cut_layer = layer(f"{kind} regions (cut)")
+            result.cut_meshes[kind] = CutMesh.from_layer(cut_layer) if cut_layer is not None and \
+                stats["smooth_regions"] else CutMesh.uncut(result.vertices, result.faces)

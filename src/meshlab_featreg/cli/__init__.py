@@ -32,8 +32,16 @@ from typing import Any, Iterator, NoReturn, Sequence, TextIO
 
 from ..filter_scripts import ScriptError, check_script, read_script
 from . import batch as _engine  # the module stays meshlab_featreg.cli.batch
-from .batch import (CONNECT_TIMEOUT, MESH_SUFFIXES, BatchOutcome, Progress, default_jobs,
-                    expand_inputs, summary_table, unique_prefixes)
+from .batch import (
+    CONNECT_TIMEOUT,
+    MESH_SUFFIXES,
+    BatchOutcome,
+    Progress,
+    default_jobs,
+    expand_inputs,
+    summary_table,
+    unique_prefixes,
+)
 
 __all__ = ["BatchOutcome", "CommandError", "MESH_SUFFIXES", "Progress", "build_parser",
            "expand_inputs", "main", "summary_lines", "summary_table", "unique_prefixes"]
