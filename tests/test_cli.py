@@ -288,17 +288,17 @@ BOGUS_SCRIPT = """<!DOCTYPE FilterScript>
     (("extract", "MESH", "--size", "5"), 2, "pixels"),
     (("extract", "MESH", "--view", "up"), 2, "AZIMUTH,ELEVATION"),
     (("extract", "missing.off"), 1, "does not exist"),
-    (("extract", "MESH", "--param", "dt=-1"), 1, "error: dt must be > 0"),
+    (("extract", "MESH", "--param", "dt=-1"), 2, "error: --param dt must be > 0"),
     (("extract", "NONMANIFOLD"), 1, "non-manifold"),
-    (("extract", "MESH", "--png", "picture.jpg"), 1, ".png"),
-    (("extract", "MESH", "--save-script", "chain.txt"), 1, ".mlx"),
+    (("extract", "MESH", "--png", "picture.jpg"), 2, ".png"),
+    (("extract", "MESH", "--save-script", "chain.txt"), 2, ".mlx"),
     (("batch", "MESH"), 2, "-o"),
     (("batch", "MESH", "-o", "out", "--jobs", "0"), 2, "positive"),
-    (("batch", "MESH", "-o", "out", "--timeout", "-1"), 1, "--timeout"),
+    (("batch", "MESH", "-o", "out", "--timeout", "-1"), 2, "--timeout"),
     (("run-script", "missing.mlx", "MESH", "-o", "x.ply"), 1, "does not exist"),
     (("run-script", "BAD_XML", "MESH", "-o", "x.ply"), 1, "not a MeshLab filter script"),
     (("run-script", "BOGUS", "MESH", "-o", "x.ply"), 1, "filter 1 of 1 ('No Such Filter')"),
-    (("run-script", "BOGUS", "MESH", "-o", "x"), 1, "extension"),
+    (("run-script", "BOGUS", "MESH", "-o", "x"), 2, "extension"),
 ])
 def test_bad_command_lines_give_one_line_errors(meshes, nonmanifold, tmp_path, args, status, words):
     (tmp_path / "bad.mlx").write_text("<FilterScript><filter")
@@ -343,3 +343,57 @@ def test_view_without_png_warns_and_a_closed_pipe_ends_quietly(meshes, tmp_path)
                            shell=True, cwd=tmp_path, capture_output=True, text=True, timeout=300)
     assert shell.stdout.count("\n") == 1
     assert "Traceback" not in shell.stderr and "error" not in shell.stderr.lower(), shell.stderr
+
+
+# ------------------------------------------------- every subcommand: --json, -q, exit status
+
+
+def test_every_subcommand_speaks_json_and_keeps_quiet(meshes, tmp_path):
+    mesh = meshes[0]
+    runs = {
+        "extract": ["extract", mesh, "-o", tmp_path / "ex" / "m"],
+        "batch": ["batch", mesh, "-o", tmp_path / "batch", "-j", "1"],
+        "run-script": ["run-script", "preset_venus", _both_kinds(meshes), "-o", tmp_path / "rs" / "m.ply"],
+        "parameters": ["parameters"],
+        "scripts": ["scripts"],
+    }
+    for name, args in runs.items():
+        p = cli(*args, "--json", cwd=tmp_path)
+        assert p.returncode == 0, (name, p.stderr)
+        data = json.loads(p.stdout)
+        assert data, name
+        q = cli(*args, "-q", cwd=tmp_path)
+        assert q.returncode == 0 and q.stdout == "", (name, q.stdout, q.stderr)
+    assert {r["name"] for r in json.loads(cli("scripts", "--json", cwd=tmp_path).stdout)} == \
+        {"default_chain", "preset_venus", "preset_female", "preset_male"}
+
+
+def _both_kinds(meshes: list[Path]) -> Path:
+    """A mesh with regions of both kinds (a shipped chain stops at a kind without any)."""
+    lion = REGISTRY / "lion-head.off"
+    return lion if lion.is_file() else meshes[0]
+
+
+def test_shipped_script_by_name(meshes, tmp_path):
+    p = cli("run-script", "default_chain", _both_kinds(meshes), "-o", tmp_path / "m.ply", cwd=tmp_path)
+    assert p.returncode == 0, p.stderr
+    assert "default_chain.mlx on" in p.stdout and (tmp_path / "m.ply").is_file()
+    p = cli("run-script", "no_such_script", meshes[0], "-o", tmp_path / "n.ply", cwd=tmp_path)
+    assert p.returncode == 1 and "no_such_script" in p.stderr
+
+
+def test_usage_errors_exit_2_before_any_work(meshes, tmp_path):
+    mesh = meshes[0]
+    cases = [
+        ["extract", mesh, "-o", tmp_path / "a" / "m", "--param", "alpha=-1"],   # refused by the filter
+        ["extract", mesh, "-o", tmp_path / "a" / "m", "--param", "window=2.5"],  # not an integer
+        ["batch", mesh, "-o", tmp_path / "b", "--param", "alpha=3"],
+        ["run-script", "default_chain", mesh, "-o", tmp_path / "c" / "m.nosuchformat"],
+        ["extract", mesh, "-o", tmp_path / "a" / "m", "--png", tmp_path / "a" / "m.jpg"],
+    ]
+    for args in cases:
+        p = cli(*args, cwd=tmp_path)
+        assert p.returncode == 2, (args, p.returncode, p.stderr)
+        assert p.stderr.count("\n") == 1 and "Traceback" not in p.stderr, p.stderr
+    for folder in ("a", "b", "c"):
+        assert not (tmp_path / folder).exists(), folder  # nothing was written

@@ -164,6 +164,28 @@ def _filter_error(e: Exception, given: Mapping[str, Any], name: str) -> ValueErr
     return ValueError(f"mesh {name}: {detail}")
 
 
+def check_parameters(preset: str | None = None, **params: Any) -> dict[str, Any]:
+    """Every stage parameter's value (:func:`resolve_parameters`), each also checked against the
+    range the filters accept, before any mesh is read: the all-stages filter runs on a small
+    sphere with them. Raises ``ValueError`` starting with the name of a parameter it refuses."""
+    import pymeshlab
+
+    from .plugin import load
+
+    load()
+    resolved = resolve_parameters(preset, **params)
+    ms = pymeshlab.MeshSet()
+    ms.create_sphere(subdiv=2)
+    try:
+        ms.apply_filter(ALL_STAGES, preset=len(PRESET_ORDER), **resolved)
+    except pymeshlab.PyMeshLabException as e:
+        recover_after_failure(ms)
+        error = _filter_error(e, params, "probe")
+        if not str(error).startswith("mesh probe:"):  # the probe sphere itself is never at fault
+            raise error from None
+    return resolved
+
+
 def extract(mesh: MeshInput, kinds: str | Iterable[str] = KINDS, preset: str | None = None,
             **params: Any) -> FeatureResult:
     """Run the four stages for each kind of feature on ``mesh`` and return the results.

@@ -21,6 +21,7 @@ from __future__ import annotations
 import argparse
 import contextlib
 import ctypes
+import json
 import os
 import re
 import sys
@@ -51,6 +52,21 @@ PROG = "meshlab-featreg"
 
 class CommandError(Exception):
     """A failure to report as one line, with exit status 1."""
+
+
+class UsageError(CommandError):
+    """A bad command line (a value out of its range, a bad output name), reported as one line
+    with exit status 2, as argparse reports the others."""
+
+
+def _status(quiet: bool, text: str) -> None:
+    """A progress line on stderr, only when stderr is a terminal (not in logs or pipes)."""
+    if not quiet and sys.stderr.isatty():
+        print(f"{PROG}: {text}", file=sys.stderr, flush=True)
+
+
+def _print_json(data: Any) -> None:
+    print(json.dumps(data, indent=2, default=str))
 
 
 class _Parser(argparse.ArgumentParser):
@@ -209,6 +225,10 @@ def _add_batch_parser(sub: Any) -> None:
     _add_pipeline_options(ba)
     ba.add_argument("--png", action="store_true", help="also write OUTDIR/<name>.png")
     ba.add_argument("--no-progress", action="store_true", help="no progress bar on stderr")
+    ba.add_argument("-q", "--quiet", action="store_true",
+                    help="print nothing but errors (no table, no progress bar)")
+    ba.add_argument("--json", action="store_true",
+                    help="print one JSON record per mesh (mesh, status, row or error) instead of the table")
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -235,6 +255,8 @@ def build_parser() -> argparse.ArgumentParser:
     ex.add_argument("--save-script", type=Path, metavar="FILE.mlx",
                     help="also write the filter chain that ran as a MeshLab filter script")
     ex.add_argument("-q", "--quiet", action="store_true", help="print nothing but errors")
+    ex.add_argument("--json", action="store_true",
+                    help="print a machine-readable summary (files, counts, seconds) as JSON instead")
 
     _add_batch_parser(sub)
 
@@ -245,7 +267,8 @@ def build_parser() -> argparse.ArgumentParser:
                         "save the current mesh to OUT, with its custom per-vertex attributes "
                         "when the format can hold them (PLY). With --layers the other layers "
                         "(e.g. the boundary and curve polylines) are saved beside OUT.")
-    rs.add_argument("script", type=Path, metavar="FILE.mlx", help="MeshLab filter script")
+    rs.add_argument("script", type=Path, metavar="FILE.mlx",
+                    help="MeshLab filter script, or the name of a shipped one (see 'scripts')")
     rs.add_argument("input", type=Path, metavar="IN", help="mesh file")
     rs.add_argument("-o", "--output", required=True, type=Path, metavar="OUT",
                     help="mesh file to write (format by its extension)")
@@ -253,10 +276,19 @@ def build_parser() -> argparse.ArgumentParser:
                     help="also save every other layer as OUT's name + _<layer name> (edge-only "
                          "layers as OBJ polylines)")
     rs.add_argument("-q", "--quiet", action="store_true", help="print nothing but errors")
+    rs.add_argument("--json", action="store_true",
+                    help="print a machine-readable summary (files, filters and their seconds) as JSON")
 
-    sub.add_parser("parameters", help="list the stage parameters, defaults and presets",
-                   description="List every stage parameter (name, stage filter, default) and "
-                   "the presets of the paper's Table 2.")
+    pa = sub.add_parser("parameters", help="list the stage parameters, defaults and presets",
+                        description="List every stage parameter (name, stage filter, default) and "
+                        "the presets of the paper's Table 2.")
+    sc = sub.add_parser("scripts", help="list the shipped MeshLab filter scripts",
+                        description="List the .mlx filter scripts shipped with the package (one per "
+                        "preset of the paper's Table 2) and where they are; 'run-script NAME IN' "
+                        "runs one by name.")
+    for p in (pa, sc):
+        p.add_argument("-q", "--quiet", action="store_true", help="print nothing (check only)")
+        p.add_argument("--json", action="store_true", help="print the list as JSON")
     return parser
 
 
@@ -313,21 +345,44 @@ def cmd_extract(args: argparse.Namespace) -> int:
     from ..pipeline import extract
 
     if args.png is not None and args.png.suffix.lower() != ".png":
-        raise CommandError(f"--png: {args.png} must end with .png")
+        raise UsageError(f"--png: {args.png} must end with .png")
     if args.save_script is not None and args.save_script.suffix.lower() != ".mlx":
-        raise CommandError(f"--save-script: {args.save_script} must end with .mlx")
+        raise UsageError(f"--save-script: {args.save_script} must end with .mlx")
     prefix = _output_prefix(args.input, args.output)
-    result = extract(args.input, kinds=args.kinds, preset=args.preset, **dict(args.param))
+    seconds: dict[str, float] = {}
+    start = time.perf_counter()
+    _status(args.quiet, f"reading {args.input} and running the four stages ({', '.join(args.kinds)})")
+    try:
+        result = extract(args.input, kinds=args.kinds, preset=args.preset, **dict(args.param))
+    except ValueError as e:
+        # A value the filters refuse is a bad command line (exit 2); a mesh they refuse is not.
+        head = str(e).split(":", 1)[0].split(" ", 1)[0]
+        if head in dict(args.param) or head in ("kinds", "preset"):
+            raise UsageError(f"--param {e}" if head in dict(args.param) else str(e)) from None
+        raise
+    seconds["extract"] = time.perf_counter() - start
+    seconds["filters"] = sum(result.timings.values())
+    _status(args.quiet, f"saving {prefix}_*")
+    start = time.perf_counter()
     paths = result.save(prefix)
-    if args.png is not None:
-        paths.append(result.render(args.png, **_render_options(args)))
     if args.save_script is not None:
         paths.append(result.save_script(args.save_script))
-    if not args.quiet:
+    seconds["save"] = time.perf_counter() - start
+    if args.png is not None:
+        _status(args.quiet, f"rendering {args.png}")
+        start = time.perf_counter()
+        paths.append(result.render(args.png, **_render_options(args)))
+        seconds["render"] = time.perf_counter() - start
+    if args.json:
+        _print_json({"mesh": str(args.input), "files": [str(p) for p in paths], "counts": result.counts(),
+                     "timings": result.timings, "seconds": seconds})
+    elif not args.quiet:
         for path in paths:
             print(path)
         for line in summary_lines(result):
             print(line)
+        print("wall seconds: " + ", ".join(f"{k} {v:.3f}" for k, v in seconds.items())
+              + " (extract = load + filters + reading the results)")
     return 0
 
 
@@ -345,9 +400,9 @@ def print_table(rows: Sequence[Sequence[str]], stream: TextIO | None = None) -> 
 
 def cmd_batch(args: argparse.Namespace) -> int:
     if args.timeout is not None and args.timeout <= 0:
-        raise CommandError(f"--timeout must be positive, got {args.timeout:g}")
+        raise UsageError(f"--timeout must be positive, got {args.timeout:g}")
     if args.connect_timeout <= 0:
-        raise CommandError(f"--connect-timeout must be positive, got {args.connect_timeout:g}")
+        raise UsageError(f"--connect-timeout must be positive, got {args.connect_timeout:g}")
     if args.scheduler and args.jobs is not None:
         print(f"{PROG} batch: warning: --jobs has no effect with --scheduler (the cluster's "
               "workers run the meshes)", file=sys.stderr)
@@ -355,19 +410,26 @@ def cmd_batch(args: argparse.Namespace) -> int:
         outcomes = _engine.batch(args.inputs, args.output, args.scheduler, jobs=args.jobs,
                                  timeout=args.timeout, kinds=args.kinds, preset=args.preset,
                                  png=args.png, render=_render_options(args),
-                                 resume=args.resume, progress=not args.no_progress,
+                                 resume=args.resume, progress=not (args.no_progress or args.quiet or args.json),
                                  connect_timeout=args.connect_timeout, **dict(args.param))
     except ValueError as e:  # e.g. a parameter value out of range: once, not once per mesh
-        raise CommandError(str(e).removeprefix("paths: ")) from None
-    print_table(summary_table(outcomes))
+        message = str(e).removeprefix("paths: ")
+        head = message.split(":", 1)[0].split(" ", 1)[0]
+        error = UsageError if head in dict(args.param) or head in ("kinds", "preset") else CommandError
+        raise error(message) from None
     failed = [o for o in outcomes if o.error is not None]
+    if args.json:
+        _print_json([{"mesh": o.mesh, "status": o.status, "row": o.row, "error": o.error} for o in outcomes])
+    elif not args.quiet:
+        print_table(summary_table(outcomes))
     for o in failed:
         print(f"{PROG} batch: failed: {o.mesh}: {o.error}", file=sys.stderr)
     skipped = sum(o.skipped for o in outcomes)
     done = len(outcomes) - len(failed) - skipped
-    print(f"{len(outcomes)} meshes: {done} done, "
-          + (f"{skipped} skipped (complete, --resume), " if skipped else "")
-          + f"{len(failed)} failed; results in {args.output}")
+    if not (args.quiet or args.json):
+        print(f"{len(outcomes)} meshes: {done} done, "
+              + (f"{skipped} skipped (complete, --resume), " if skipped else "")
+              + f"{len(failed)} failed; results in {args.output}")
     return 1 if failed else 0
 
 
@@ -477,12 +539,14 @@ def cmd_run_script(args: argparse.Namespace) -> int:
     from ..pipeline import load_mesh_file
     from ..plugin import load
 
+    args.script = _script_path(args.script)
     for what, path in (("FILE.mlx", args.script), ("IN", args.input)):
         if not path.is_file():
             raise CommandError(f"{what}: {path} does not exist" if not path.exists()
                                else f"{what}: {path} is not a file")
     if not args.output.suffix:
-        raise CommandError(f"-o: {args.output} needs a file extension (the format to write)")
+        raise UsageError(f"-o: {args.output} needs a file extension (the format to write)")
+    _check_output_format(args.output)
     script_filters(args.script)  # a bad script fails before the mesh is read
     try:
         check_script(args.script)  # so does a value that pymeshlab would replace by its default
@@ -495,7 +559,7 @@ def cmd_run_script(args: argparse.Namespace) -> int:
     except ValueError as e:
         raise CommandError(str(e)) from None
     source = ms.current_mesh().label()
-    seconds = apply_script(ms, args.script, None if args.quiet else sys.stdout)
+    seconds = apply_script(ms, args.script, None if args.quiet or args.json else sys.stdout)
     args.output.parent.mkdir(parents=True, exist_ok=True)
     written = [_save_current(ms, args.output)]
     if args.layers:
@@ -516,13 +580,43 @@ def cmd_run_script(args: argparse.Namespace) -> int:
             used.add(name)
             written.append(_save_current(ms, args.output.with_name(name + suffix)))
         ms.set_current_mesh(current)
-    if not args.quiet:
+    m = ms.current_mesh()
+    if args.json:
+        _print_json({"script": str(args.script), "mesh": str(args.input), "files": [str(p) for p in written],
+                     "vertices": m.vertex_number(), "faces": m.face_number(), "layers": ms.mesh_number(),
+                     "seconds": seconds})
+    elif not args.quiet:
         for path in written:
             print(path)
-        m = ms.current_mesh()
         print(f"{args.script.name} on {args.input.name}: {m.vertex_number()} vertices, "
               f"{m.face_number()} faces, {ms.mesh_number()} layers, {seconds:.3f} s")
     return 0
+
+
+def _script_path(script: Path) -> Path:
+    """FILE.mlx as given, or the shipped script of that name when no such file exists."""
+    from ..filter_scripts import SHIPPED_SCRIPTS, shipped_script
+
+    if script.exists() or script.parent != Path("."):
+        return script
+    name = script.name if script.name.endswith(".mlx") else f"{script.name}.mlx"
+    return shipped_script(name) if name in SHIPPED_SCRIPTS else script
+
+
+def _check_output_format(path: Path) -> None:
+    """UsageError when pymeshlab cannot write a mesh with ``path``'s extension (tried on one
+    triangle in a scratch folder, before any work)."""
+    import numpy as np
+    import pymeshlab
+
+    ms = pymeshlab.MeshSet()
+    ms.add_mesh(pymeshlab.Mesh(np.eye(3), np.array([[0, 1, 2]])))
+    with tempfile.TemporaryDirectory() as tmp, _quiet_output():
+        try:
+            ms.save_current_mesh(str(Path(tmp) / f"probe{path.suffix}"))
+        except pymeshlab.PyMeshLabException:
+            raise UsageError(f"-o: {path}: pymeshlab cannot write {path.suffix!r} files "
+                             "(use e.g. .ply, .obj, .off, .stl)") from None
 
 
 def _save_current(ms: Any, path: Path) -> Path:
@@ -545,12 +639,32 @@ def _save_current(ms: Any, path: Path) -> Path:
 # ----------------------------------------------------------------------------- parameters
 
 
+def cmd_scripts(args: argparse.Namespace) -> int:
+    from ..filter_scripts import SHIPPED_SCRIPTS, shipped_script
+
+    rows = [{"name": Path(f).stem, "preset": preset, "path": str(shipped_script(f))}
+            for f, preset in SHIPPED_SCRIPTS.items()]
+    if args.json:
+        _print_json(rows)
+    elif not args.quiet:
+        for r in rows:
+            print(f"{r['name']:<14} {r['preset']:<12} {r['path']}")
+    return 0
+
+
 def cmd_parameters(args: argparse.Namespace) -> int:
     from ..names import STAGES
     from ..parameters import stage_parameters
     from ..presets import PRESET_DESCRIPTIONS, PRESET_ORDER, PRESETS
 
     stage_of = {name: key for key, name in STAGES}
+    if args.json:
+        _print_json({"parameters": [{"name": p, "stage": stage_of[stage], "filter": stage, "default": v}
+                                    for stage, values in stage_parameters().items() for p, v in values.items()],
+                     "presets": {k: PRESETS[k] for k in PRESET_ORDER}})
+        return 0
+    if args.quiet:
+        return 0
     rows = [("parameter", "stage", "default")]
     for stage, values in stage_parameters().items():
         rows += [(p, f"{stage_of[stage]} ({stage})", str(v).lower() if isinstance(v, bool) else f"{v:g}")
@@ -573,7 +687,7 @@ def cmd_parameters(args: argparse.Namespace) -> int:
 
 
 COMMANDS = {"extract": cmd_extract, "batch": cmd_batch, "run-script": cmd_run_script,
-            "parameters": cmd_parameters}
+            "parameters": cmd_parameters, "scripts": cmd_scripts}
 
 
 def main(argv: Sequence[str] | None = None) -> int:
@@ -598,6 +712,9 @@ def main(argv: Sequence[str] | None = None) -> int:
         devnull = os.open(os.devnull, os.O_WRONLY)
         os.dup2(devnull, sys.stdout.fileno())  # so that the final flush at exit does not fail again
         return 141
+    except UsageError as e:
+        print(f"{prog}: error: {_one_line(e)}", file=sys.stderr)
+        return 2
     except Exception as e:  # any failure: one clear line, no traceback
         print(f"{prog}: error: {_one_line(e)}", file=sys.stderr)
         return 1

@@ -685,8 +685,10 @@ def batch(paths: str | os.PathLike[str] | Sequence[str | os.PathLike[str]],
     or ``RuntimeError`` when the cluster cannot run the batch, all before any mesh runs.
     """
     from ..parameters import _check_kinds, resolve_parameters
+    from ..pipeline import check_parameters
 
     _check_arguments(jobs, timeout, connect_timeout)
+    check_parameters(preset, **params)  # a value out of range: once, before any mesh
     out = Path(os.path.abspath(out))
     options = {"kinds": _check_kinds(kinds), "preset": preset, "params": dict(params),
                "png": bool(png), "render": dict(render or {})}
