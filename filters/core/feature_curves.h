@@ -10,7 +10,7 @@
 //   I(C) = sum_i |p_i - p_{i+1}|^2 + sum_i |p_{i+1} - 2 p_i + p_{i-1}|^2     (Eq. 17-19)
 // with the points kept on the surface.
 //
-// Deviations and decisions (README, "Design decisions"):
+// Deviations and decisions (docs/design.md):
 //  - u1, the distance to the region's boundary: multi-source fast marching inside the region
 //    (Dijkstra's order; each accepted vertex updates its neighbours along their edges and, in every
 //    triangle of the region, from the planar front through the triangle's two accepted corners,
@@ -28,7 +28,7 @@
 //    mesh, and k does not change under uniform scaling (u1 scales, its normalised value does not).
 //  - Peeling: a priority queue in ascending k (ties: smaller vertex index) with lazy re-insertion:
 //    a vertex is queued when it is removable, re-tested when popped, and offered again whenever a
-//    neighbour is removed. Removable ("simple", DESIGN.md): a manifold vertex whose one-ring
+//    neighbour is removed. Removable ("simple", docs/design.md#peeling-and-junctions): a manifold vertex whose one-ring
 //    (cyclic for an interior vertex; for a mesh-border vertex the open fan closed by one virtual
 //    outside neighbour, the outside of the mesh) has exactly one run of neighbours still in the
 //    same region's skeleton and one run of the others, and at least two inside neighbours: one

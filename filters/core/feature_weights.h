@@ -15,14 +15,14 @@
 // the bending at scale 3 (docs/robust_weights.md measures the choice), where noise averages out
 // and a crease keeps its angle. Scale 0 is Eq. 1.
 //
-// Deviations and decisions (README, "Design decisions"):
-//  - The concave weight is negated (DESIGN.md point 5) so that for both kinds a larger weight
+// Deviations and decisions (docs/design.md):
+//  - The concave weight is negated (docs/design.md#concave-weights-are-negated) so that for both kinds a larger weight
 //    means "more of this feature", and one threshold T and the later stages serve both kinds.
 //  - Border edges have one face and no hinge angle; they are skipped. A vertex with no interior
 //    edge (an isolated or unreferenced vertex, a corner touched by a single face) gets weight 0,
 //    the weight of a flat vertex. Non-manifold edges and inconsistent orientations are refused by
 //    check_triangle_mesh.
-//  - Normalisation (DESIGN.md point 6): Eq. 1 gives radians, and a hinge angle shrinks with the
+//  - Normalisation (docs/design.md#weights-at-a-scale-and-their-normalisation): Eq. 1 gives radians, and a hinge angle shrinks with the
 //    edge length (about curvature x edge length), so a fixed T in radians means different things
 //    on a coarse and a dense mesh. RobustScale divides both kinds by one robust scale, the given
 //    percentile of the per-vertex values max(|convex|, |concave|), and clamps to [-1, 1]; the

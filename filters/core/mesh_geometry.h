@@ -8,7 +8,7 @@
 namespace featreg {
 
 // Area of each vertex: one third of the area of each incident triangle (the barycentric cell),
-// so that integrals "dv" over vertices (DESIGN.md point 2) do not change when a mesh is refined
+// so that integrals "dv" over vertices (docs/design.md#integrals-over-vertices-are-area-weighted) do not change when a mesh is refined
 // unevenly. Unreferenced vertices have area 0.
 std::vector<double> vertex_areas(const std::vector<double>& V, const std::vector<int>& F);
 

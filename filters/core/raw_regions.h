@@ -1,17 +1,17 @@
 // Stage 2: raw feature regions by a level-set active contour (paper §4.2-4.4, Eq. 2-12), with
 // the noise removal of step 2 of the paper's overview (small regions dropped, small holes filled).
 //
-// Energy (Eq. 9, with the threshold term signed, DESIGN.md point 1):
+// Energy (Eq. 9, with the threshold term signed, docs/design.md#threshold-term-signed):
 //   F(phi) = l1 * sum_v a_v (u0_v - c1)^2 H(phi_v) + l2 * sum_v a_v (u0_v - c2)^2 (1 - H(phi_v))
 //          + nu * sum_v a_v (T - u0_v) H(phi_v),
-// a_v the vertex area (DESIGN.md point 2), c1 and c2 the area-weighted means of u0 inside and
+// a_v the vertex area (docs/design.md#integrals-over-vertices-are-area-weighted), c1 and c2 the area-weighted means of u0 inside and
 // outside (Eq. 7), H(x) = 1 for x > 0. Level-set evolution (Eq. 12 with the signs derived from
-// this energy, DESIGN.md point 3):
+// this energy, docs/design.md#threshold-term-signed):
 //   phi_v += dt * delta_eps(phi_v) * [ -l1 (u0_v - c1)^2 + l2 (u0_v - c2)^2 + nu (u0_v - T) ],
 // delta_eps(x) = eps / (pi (eps^2 + x^2)) with eps = 1 (Chan and Vese's regularised delta),
 // c1 and c2 recomputed at every iteration.
 //
-// Deviations and decisions (README, "Design decisions"):
+// Deviations and decisions (docs/design.md):
 //  - Threshold term signed: the printed nu |T - u0| is minimised by the empty region and cannot
 //    "mark the vertices whose weights are greater than T" as the paper says; nu (T - u0) can.
 //  - Only vertices with u0 > T are candidates: the others stay outside. This is the paper's

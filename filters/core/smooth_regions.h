@@ -23,8 +23,8 @@
 // of those t's (a lower bound of the relaxed energy, from one banded solve) is rejected before
 // the relaxation: the same decisions, and most trial moves end there.
 //
-// Deviations and decisions (README, "Design decisions"):
-//  - Units (DESIGN.md point 4): lengths in mean edge lengths and areas in units of 4 mean vertex
+// Deviations and decisions (docs/design.md):
+//  - Units (docs/design.md#units-of-stage-3): lengths in mean edge lengths and areas in units of 4 mean vertex
 //    areas, so that alpha means the same on every mesh and the result does not change under
 //    uniform scaling; the factor 4 calibrates Table 2's alphas (see kAreaUnit in the .cpp).
 //  - Moves keep the topology of each region: only "simple" vertices move (an interior manifold
