@@ -1,4 +1,4 @@
-"""Build and install meshlab-featreg.
+"""Build hook of meshlab-featreg (the metadata is in pyproject.toml).
 
 ``pip install .`` compiles the double-precision MeshLab plugin (the variant that pymeshlab 2025.7
 loads) with CMake and Ninja and ships it inside the ``meshlab_featreg`` package. The MeshLab
@@ -65,26 +65,8 @@ class BinaryDistribution(Distribution):
         return True
 
 
+# The project's metadata is in pyproject.toml; this file only adds the CMake build of the plugin.
 setup(
-    name="meshlab-featreg",
-    version="0.1.0",
-    description="MeshLab filters that extract smooth feature regions and feature curves from "
-                "triangle meshes (active contours on level sets and boundaries)",
-    long_description=(ROOT / "README.md").read_text(encoding="utf-8"),
-    long_description_content_type="text/markdown",
-    license="GPL-3.0-or-later",
-    classifiers=["License :: OSI Approved :: GNU General Public License v3 or later (GPLv3+)",
-                 "Programming Language :: C++", "Programming Language :: Python :: 3",
-                 "Topic :: Scientific/Engineering :: Visualization"],
-    python_requires=">=3.9",
-    package_dir={"": "src"},
-    packages=["meshlab_featreg", "meshlab_featreg.cli"],
-    package_data={"meshlab_featreg": ["scripts/*.mlx"]},
-    install_requires=["pymeshlab==2025.7.post1", "numpy", "pillow"],
-    # 'batch --scheduler': each mesh a task on a Dask cluster (pip install meshlab-featreg[cluster])
-    extras_require={"cluster": ["distributed>=2023.4"]},
-    entry_points={"console_scripts": ["meshlab-featreg = meshlab_featreg.cli:main"]},
     cmdclass={"build_py": BuildPyWithPlugin},
     distclass=BinaryDistribution,
-    zip_safe=False,
 )
