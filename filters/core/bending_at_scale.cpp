@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
+#include <limits>
 #include <numeric>
 #include <thread>
 
@@ -33,33 +34,61 @@ std::uint64_t spread_bits(std::uint64_t x)  // the 21 low bits of x, two zero bi
     return x;
 }
 
+// A strict weak order on coordinates that NaN cannot break: NaN after every number, NaNs equal.
+bool position_less(double a, double b)
+{
+    if (std::isnan(a) || std::isnan(b)) return !std::isnan(a) && std::isnan(b);
+    return a < b;
+}
+
 }  // namespace
 
 std::vector<int> morton_order(const std::vector<double>& V)
 {
+    // Any input, NaN and infinite coordinates included (the mesh checks that refuse them run on
+    // the canonical numbering): the box is that of the finite coordinates, the others and
+    // anything whose offset overflows get the cell at the box's end. Casting NaN or a value out of
+    // the range of uint64 to it would be undefined behaviour.
     const int nv = static_cast<int>(V.size() / 3);
+    constexpr double kCells = 2097151.0;  // 2^21 - 1, 21 bits per axis
     double lo[3], hi[3];
-    for (int k = 0; k < 3; ++k) lo[k] = hi[k] = nv ? V[k] : 0.0;
+    for (int k = 0; k < 3; ++k) {
+        lo[k] = std::numeric_limits<double>::infinity();
+        hi[k] = -std::numeric_limits<double>::infinity();
+    }
     for (int v = 0; v < nv; ++v)
-        for (int k = 0; k < 3; ++k) {
-            lo[k] = std::min(lo[k], V[3 * v + k]);
-            hi[k] = std::max(hi[k], V[3 * v + k]);
-        }
-    const double extent = std::max({hi[0] - lo[0], hi[1] - lo[1], hi[2] - lo[2]});
-    const double q = extent > 0 ? 2097151.0 / extent : 0.0;
+        for (int k = 0; k < 3; ++k)
+            if (std::isfinite(V[3 * v + k])) {
+                lo[k] = std::min(lo[k], V[3 * v + k]);
+                hi[k] = std::max(hi[k], V[3 * v + k]);
+            }
+    // Halves of the offsets, finite for any finite coordinates (a full offset may pass DBL_MAX);
+    // the same cells as (x - lo) * 2^21 / extent, halving being exact.
+    double half_extent = 0.0;
+    for (int k = 0; k < 3; ++k)
+        if (lo[k] <= hi[k]) half_extent = std::max(half_extent, hi[k] / 2 - lo[k] / 2);
+    const double q = half_extent > 0 ? kCells / half_extent : 0.0;  // cells per half unit
     std::vector<std::pair<std::uint64_t, int>> key(nv);
     for (int v = 0; v < nv; ++v) {
         std::uint64_t code = 0;
-        for (int k = 0; k < 3; ++k)
-            code |= spread_bits(static_cast<std::uint64_t>((V[3 * v + k] - lo[k]) * q)) << k;
+        for (int k = 0; k < 3; ++k) {
+            const double x = V[3 * v + k];
+            double t = (x / 2 - lo[k] / 2) * q;
+            if (!std::isfinite(x) || !(t < kCells)) t = kCells;  // NaN fails t < kCells too
+            if (!(t > 0)) t = 0;
+            code |= spread_bits(static_cast<std::uint64_t>(t)) << k;
+        }
         key[v] = {code, v};
     }
     // Ties by position, then by index (coincident vertices only): the order then depends on the
     // geometry, not on the input's numbering (canonical_mesh relies on it).
     std::sort(key.begin(), key.end(), [&V](const std::pair<std::uint64_t, int>& a, const std::pair<std::uint64_t, int>& b) {
         if (a.first != b.first) return a.first < b.first;
-        for (int k = 0; k < 3; ++k)
-            if (V[3 * a.second + k] != V[3 * b.second + k]) return V[3 * a.second + k] < V[3 * b.second + k];
+        for (int k = 0; k < 3; ++k) {
+            const double x = V[3 * a.second + k], y = V[3 * b.second + k];
+            if (position_less(x, y)) return true;
+            if (position_less(y, x)) return false;
+        }
         return a.second < b.second;
     });
     std::vector<int> order(nv);

@@ -3,6 +3,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
+#include <limits>
 #include <numeric>
 #include <random>
 #include <set>
@@ -176,4 +178,66 @@ TEST(BendingAtScale, MortonOrderIsAPermutation)
     std::vector<int> order = morton_order(m.V);
     std::sort(order.begin(), order.end());
     for (int i = 0; i < m.nv(); ++i) EXPECT_EQ(order[i], i);
+}
+
+// NaN, infinite and huge coordinates reach morton_order before the mesh checks refuse them: a
+// permutation still, with no float-to-integer conversion out of range (undefined behaviour that
+// the sanitizer build reports), and the same positions in the same order for any numbering.
+TEST(BendingAtScale, MortonOrderOfNonFiniteAndHugeCoordinates)
+{
+    const double inf = std::numeric_limits<double>::infinity();
+    const double nan = std::numeric_limits<double>::quiet_NaN();
+    const std::vector<std::vector<double>> cases = {
+        {0, 0, 0, 1, 0, 0, 0, nan, 0, 0, 0, 1},
+        {nan, 0, 0, 1, 0, 0, 0, 1, 0, 0, 0, 1},  // NaN on the first vertex, once the box's start
+        {0, 0, 0, inf, 0, 0, 0, 1, 0, 0, 0, -inf},
+        {-1e308, 0, 0, 1e308, 0, 0, 0, 1e308, 0, 0, 0, -1e308},  // offsets past DBL_MAX
+        {nan, nan, nan, inf, inf, inf, -inf, -inf, -inf, nan, nan, nan},
+        {1e-300, 0, 0, 0, 0, 0, 0, 2e-300, 0, 0, 0, 0},
+    };
+    for (const std::vector<double>& V : cases) {
+        const int nv = static_cast<int>(V.size() / 3);
+        std::vector<int> order = morton_order(V);
+        ASSERT_EQ(static_cast<int>(order.size()), nv);
+        std::vector<double> positions;
+        for (int v : order) positions.insert(positions.end(), V.begin() + 3 * v, V.begin() + 3 * v + 3);
+        std::sort(order.begin(), order.end());
+        for (int i = 0; i < nv; ++i) EXPECT_EQ(order[i], i);
+        // Reversed numbering: the same positions in the same order (NaN equal to NaN).
+        std::vector<double> R;
+        for (int v = nv - 1; v >= 0; --v) R.insert(R.end(), V.begin() + 3 * v, V.begin() + 3 * v + 3);
+        std::vector<double> reversed;
+        for (int v : morton_order(R)) reversed.insert(reversed.end(), R.begin() + 3 * v, R.begin() + 3 * v + 3);
+        for (size_t i = 0; i < positions.size(); ++i)
+            EXPECT_TRUE(positions[i] == reversed[i] || (std::isnan(positions[i]) && std::isnan(reversed[i])))
+                << i;
+    }
+}
+
+// The cells of ordinary meshes are those of the straightforward (x - lo) * (2^21 - 1) / extent.
+TEST(BendingAtScale, MortonOrderCellsOfOrdinaryMeshes)
+{
+    std::vector<int> perm;
+    const test::Mesh m = test::permuted(test::cube(6), perm, 3);
+    const int nv = m.nv();
+    double lo[3], hi[3];
+    for (int k = 0; k < 3; ++k) lo[k] = hi[k] = m.V[k];
+    for (int v = 0; v < nv; ++v)
+        for (int k = 0; k < 3; ++k) {
+            lo[k] = std::min(lo[k], m.V[3 * v + k]);
+            hi[k] = std::max(hi[k], m.V[3 * v + k]);
+        }
+    const double q = 2097151.0 / std::max({hi[0] - lo[0], hi[1] - lo[1], hi[2] - lo[2]});
+    auto cell = [&](int v, int k) { return static_cast<std::uint64_t>((m.V[3 * v + k] - lo[k]) * q); };
+    auto morton_less = [](std::uint64_t a, std::uint64_t b) {  // a's highest differing bit is b's
+        return a < b && a < (a ^ b);
+    };
+    const std::vector<int> order = morton_order(m.V);
+    for (int i = 0; i + 1 < nv; ++i) {
+        const int a = order[i], b = order[i + 1];
+        int top = 0;  // the axis with the highest differing bit decides, z before y before x
+        for (int k = 1; k < 3; ++k)
+            if (!morton_less(cell(a, k) ^ cell(b, k), cell(a, top) ^ cell(b, top))) top = k;
+        if (cell(a, top) != cell(b, top)) EXPECT_LT(cell(a, top), cell(b, top)) << i;
+    }
 }
