@@ -7,7 +7,7 @@ PY := $(VENV)/bin/python
 BUILD := build
 MESHLAB_SRC_DIR = $(shell $(PYTHON) scripts/fetch_meshlab_headers.py)
 
-.PHONY: setup system-deps venv headers meshes build install meshlab-plugin test test-core test-python gui-test demo bench clean
+.PHONY: setup system-deps venv headers meshes build install meshlab-plugin test test-core test-python test-sanitize gui-test demo bench clean
 
 ## setup: everything the project needs, into .venv (Debian packages too when run as root)
 setup: system-deps venv headers meshes install
@@ -43,8 +43,9 @@ meshlab-plugin: headers
 	cmake --build $(BUILD)/float
 	mkdir -p dist/meshlab-desktop && cp $(BUILD)/float/libfilter_featreg.so dist/meshlab-desktop/
 
-## test: set up everything, then run the C++ unit tests, the pytest suite and the GUI test
-test: setup build test-core test-python gui-test
+## test: set up everything, then run the C++ unit tests, the pytest suite, the GUI test and the
+## sanitizer run
+test: setup build test-core test-python gui-test test-sanitize
 	@if [ -f out/gui/SKIPPED ]; then cat out/gui/SKIPPED; fi
 
 test-core:
@@ -52,6 +53,37 @@ test-core:
 
 test-python:
 	FEATREG_FLOAT_PLUGIN=$(CURDIR)/dist/meshlab-desktop/libfilter_featreg.so $(VENV)/bin/pytest -q tests
+
+## test-sanitize: the core, its unit tests and the double plugin built with AddressSanitizer and
+## UndefinedBehaviorSanitizer in $(BUILD)/sanitize (not installed); runs the unit tests, then the
+## pymeshlab stage, bad-input and failure-loop tests with that plugin and the ASan runtime preloaded
+## into Python (and into the child processes the tests start). Any report fails the run.
+SAN_BUILD := $(BUILD)/sanitize
+SAN_PLUGIN := $(CURDIR)/$(SAN_BUILD)/libfilter_featreg.so
+PYMESHLAB_COMMON_LIB = $(shell $(PY) -c "import importlib.util as u, pathlib as p; \
+  print(p.Path(u.find_spec('pymeshlab').origin).parent / 'lib' / 'libmeshlab-common.so')")
+# --capture=sys: a report from the pytest process itself reaches the terminal before the abort
+# (fd-level capture would lose it); the child processes' reports come back in the failed tests.
+SAN_TESTS := tests/test_stage1_feature_weights.py tests/test_stage2_raw_regions.py \
+  tests/test_stage3_smooth_regions.py tests/test_stage4_feature_curves.py tests/test_all_stages.py \
+  tests/test_bad_input.py \
+  tests/test_api.py::test_bad_arguments_raise_value_errors_naming_them \
+  tests/test_api.py::test_a_failed_load_leaves_the_working_folder_and_later_relative_paths_work
+# Leak checks off: Qt and MeshLab keep their allocations until exit, which would swamp ours.
+SAN_ASAN_OPTIONS := detect_leaks=0:abort_on_error=1:halt_on_error=1
+SAN_UBSAN_OPTIONS := print_stacktrace=1:halt_on_error=1
+# The ASan runtime first in the process; libstdc++ with it, or ASan cannot intercept the C++
+# exceptions that pymeshlab throws (a CHECK failure on the first PyMeshLabException).
+SAN_PRELOAD = $(shell $(CXX) -print-file-name=libasan.so) \
+  $(realpath $(shell $(CXX) -print-file-name=libstdc++.so))
+SAN_ENV := ASAN_OPTIONS=$(SAN_ASAN_OPTIONS) UBSAN_OPTIONS=$(SAN_UBSAN_OPTIONS)
+test-sanitize: install headers
+	cmake -S filters -B $(SAN_BUILD) -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DFEATREG_SANITIZE=ON \
+	  -DFEATREG_PRECISION=double -DMESHLAB_SRC=$(MESHLAB_SRC_DIR) \
+	  -DMESHLAB_COMMON_LIB=$(PYMESHLAB_COMMON_LIB) >/dev/null
+	cmake --build $(SAN_BUILD)
+	cd $(SAN_BUILD) && $(SAN_ENV) ctest --output-on-failure --no-tests=error
+	LD_PRELOAD="$(SAN_PRELOAD)" $(SAN_ENV) MESHLAB_FEATREG_PLUGIN=$(SAN_PLUGIN) $(VENV)/bin/pytest -q --capture=sys -p no:cacheprovider $(SAN_TESTS)
 
 ## gui-test: the filters in the real MeshLab 2025.07 desktop program (Debian sid root in
 ## .cache/gui-root, Xvfb); screenshots in out/gui. GUI_DOCS=docs/images also refreshes the

@@ -7,6 +7,10 @@
 #   -DMESHLAB_COMMON_LIB=<libmeshlab-common.so>   linked by the double build (pymeshlab's copy);
 #                                                 the float build resolves it in the host MeshLab
 #   -DFEATREG_PLUGIN=OFF                          only the core and its tests (no MeshLab headers)
+#   -DFEATREG_SANITIZE=ON                         AddressSanitizer and UndefinedBehaviorSanitizer in
+#                                                 the core, its tests and the plugin (the plugin then
+#                                                 needs the ASan runtime preloaded into its host:
+#                                                 see 'make test-sanitize')
 cmake_minimum_required(VERSION 3.16)
 project(meshlab_featreg CXX)
 
@@ -22,6 +26,20 @@ option(FEATREG_TESTS "Build the core unit tests" ON)
 set(FEATREG_PRECISION "double" CACHE STRING "Scalar type of the MeshLab build: double or float")
 set(MESHLAB_SRC "" CACHE PATH "MeshLab 2025.07 source tree")
 set(MESHLAB_COMMON_LIB "" CACHE FILEPATH "libmeshlab-common.so to link against")
+option(FEATREG_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+
+if(FEATREG_SANITIZE)
+  # Every target below (core, unit tests, plugin). Any UB report is fatal, like an ASan one.
+  # float-cast-overflow (a double out of an integer's range converted to it) is UB that
+  # -fsanitize=undefined leaves out; _GLIBCXX_ASSERTIONS checks std::vector indices against the
+  # size, which ASan misses inside the capacity.
+  set(FEATREG_SANITIZE_FLAGS -fsanitize=address,undefined,float-cast-overflow
+                             -fno-sanitize-recover=undefined,float-cast-overflow
+                             -fno-omit-frame-pointer -g)
+  add_compile_options(${FEATREG_SANITIZE_FLAGS})
+  add_compile_definitions(_GLIBCXX_ASSERTIONS)
+  add_link_options(-fsanitize=address,undefined,float-cast-overflow)
+endif()
 
 # ---- core -----------------------------------------------------------------------------------
 add_library(featreg_core STATIC

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import json
 import os
+import re
 import subprocess
 import sys
 import tempfile
@@ -123,4 +124,12 @@ def run_isolated(mesh: Path | None, filter_name: str, timeout: float = 120,
                        cwd=tempfile.gettempdir(), env={**os.environ, "PYTHONFAULTHANDLER": "1"})
     out = p.stdout.strip().splitlines()
     data = json.loads(out[-1]) if p.returncode == 0 and out else {}
-    return IsolatedRun(p.returncode, data.get("error"), data.get("type"), data.get("result"), p.stderr)
+    return IsolatedRun(p.returncode, data.get("error"), data.get("type"), data.get("result"),
+                       with_sanitizer_headline(p.stderr))
+
+
+def with_sanitizer_headline(stderr: str) -> str:
+    """stderr, and at its end the first line of a sanitizer report if it has one ('make
+    test-sanitize'): the tests show the end of stderr, which a long stack trace would fill."""
+    m = re.search(r"^.*(runtime error:|ERROR: AddressSanitizer).*$", stderr, re.M)
+    return stderr + f"\nfirst sanitizer error: {m.group(0)}\n" if m else stderr
