@@ -62,8 +62,8 @@ SAN_BUILD := $(BUILD)/sanitize
 SAN_PLUGIN := $(CURDIR)/$(SAN_BUILD)/libfilter_featreg.so
 PYMESHLAB_COMMON_LIB = $(shell $(PY) -c "import importlib.util as u, pathlib as p; \
   print(p.Path(u.find_spec('pymeshlab').origin).parent / 'lib' / 'libmeshlab-common.so')")
-# --capture=sys: a report from the pytest process itself reaches the terminal before the abort
-# (fd-level capture would lose it); the child processes' reports come back in the failed tests.
+# The stage and bad-input tests, and the two that call failing filters and loads in a row in one
+# process. Override on the command line for others: make test-sanitize SAN_TESTS=tests/x.py
 SAN_TESTS := tests/test_stage1_feature_weights.py tests/test_stage2_raw_regions.py \
   tests/test_stage3_smooth_regions.py tests/test_stage4_feature_curves.py tests/test_all_stages.py \
   tests/test_bad_input.py \
@@ -77,6 +77,8 @@ SAN_UBSAN_OPTIONS := print_stacktrace=1:halt_on_error=1
 SAN_PRELOAD = $(shell $(CXX) -print-file-name=libasan.so) \
   $(realpath $(shell $(CXX) -print-file-name=libstdc++.so))
 SAN_ENV := ASAN_OPTIONS=$(SAN_ASAN_OPTIONS) UBSAN_OPTIONS=$(SAN_UBSAN_OPTIONS)
+# --capture=sys: a report from the pytest process itself reaches the terminal before the abort
+# (fd-level capture would lose it); the child processes' reports come back in the failed tests.
 test-sanitize: install headers
 	cmake -S filters -B $(SAN_BUILD) -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DFEATREG_SANITIZE=ON \
 	  -DFEATREG_PRECISION=double -DMESHLAB_SRC=$(MESHLAB_SRC_DIR) \
