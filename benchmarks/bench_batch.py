@@ -8,8 +8,9 @@ The meshes are copies of a Loop-subdivided bunny of each ``--sizes`` vertex coun
 benchmarks/bench_stages.py makes them, cached in benchmarks/.cache), ``--meshes`` per size. Each
 configuration runs :func:`meshlab_featreg.batch` on all of them into a fresh folder; the time
 is the call's wall time, the fastest of ``--repeat`` rounds (each round runs every
-configuration once, so that load from other programs hits them alike). Local mode starts its worker processes in
-every call (that is part of its cost); the cluster's workers are started once and warmed up
+configuration once, so that load from other programs hits them alike). Local mode starts its
+worker processes in every call (that is part of its cost); the cluster's workers are started
+once and warmed up
 with one small batch first (an existing cluster's workers have imported pymeshlab already).
 
 A "local Dask cluster" row is what local mode would cost if it ran on Dask: a
@@ -26,6 +27,7 @@ them, while ``extra / task`` stays comparable.
     python benchmarks/bench_batch.py [--sizes 50000,100000] [--meshes 8] [--repeat 3]
                                      [--png] [--json F]
 """
+
 from __future__ import annotations
 
 import argparse
@@ -43,6 +45,7 @@ HERE = Path(__file__).resolve().parent
 sys.path.insert(0, str(HERE))
 sys.path.insert(0, str(HERE.parent / "tests"))
 from bench_stages import make_mesh  # noqa: E402
+
 from dask_cluster import DaskCluster  # noqa: E402
 
 
@@ -57,8 +60,9 @@ def copies(mesh: Path, n: int, folder: Path) -> list[Path]:
     return paths
 
 
-def one_batch(meshes: list[Path], work: Path, png: bool, call=meshlab_featreg.batch,
-              **kw) -> tuple[float, list[float]]:
+def one_batch(
+    meshes: list[Path], work: Path, png: bool, call=meshlab_featreg.batch, **kw
+) -> tuple[float, list[float]]:
     """Wall time of one batch into a fresh folder, and the tasks' own seconds."""
     out = work / f"out-{time.monotonic_ns()}"
     t0 = time.perf_counter()
@@ -75,13 +79,20 @@ def local_dask_batch(meshes: list[Path], out: Path, png: bool, workers: int) -> 
     """What local mode would cost on Dask: a LocalCluster started and stopped by the call."""
     from distributed import LocalCluster
 
-    with LocalCluster(n_workers=workers, threads_per_worker=1, processes=True,
-                      dashboard_address="127.0.0.1:0") as cluster:
+    with LocalCluster(
+        n_workers=workers, threads_per_worker=1, processes=True, dashboard_address="127.0.0.1:0"
+    ) as cluster:
         return meshlab_featreg.batch(meshes, out, scheduler=cluster.scheduler_address, png=png)
 
 
-CONFIGS = [("local", 1), ("local", 2), ("local Dask cluster", 1), ("local Dask cluster", 2),
-           ("cluster", 1), ("cluster", 2)]
+CONFIGS = [
+    ("local", 1),
+    ("local", 2),
+    ("local Dask cluster", 1),
+    ("local Dask cluster", 2),
+    ("cluster", 1),
+    ("cluster", 2),
+]
 
 
 def run_size(size: int, n: int, args: argparse.Namespace, work: Path) -> list[dict]:
@@ -107,8 +118,9 @@ def run_size(size: int, n: int, args: argparse.Namespace, work: Path) -> list[di
     rows = []
     for (mode, workers), runs in times.items():
         wall, tasks = min(runs, key=lambda r: r[0])
-        rows.append({"vertices": size, "mode": mode, "workers": workers, "wall": wall,
-                     "task": statistics.mean(tasks)})
+        rows.append(
+            {"vertices": size, "mode": mode, "workers": workers, "wall": wall, "task": statistics.mean(tasks)}
+        )
     for row in rows:
         row["meshes_per_minute"] = 60 * n / row["wall"]
         local = next(r for r in rows if r["mode"] == "local" and r["workers"] == row["workers"])
@@ -120,23 +132,29 @@ def run_size(size: int, n: int, args: argparse.Namespace, work: Path) -> list[di
 
 def print_table(rows: list[dict], n: int) -> None:
     print(f"\n{n} meshes per size; wall time of the whole batch call (fastest round)\n")
-    print("| vertices | mode | workers | seconds | meshes/min | mean task s | extra s per mesh "
-          "| extra / task | time vs local |")
+    print(
+        "| vertices | mode | workers | seconds | meshes/min | mean task s | extra s per mesh "
+        "| extra / task | time vs local |"
+    )
     print("|---:|---|---:|---:|---:|---:|---:|---:|---:|")
     for r in rows:
         overhead = "-" if r["mode"] == "local" else f"{100 * r['overhead']:+.1f}%"
-        print(f"| {r['vertices']:,} | {r['mode']} | {r['workers']} | {r['wall']:.2f} | "
-              f"{r['meshes_per_minute']:.1f} | {r['task']:.2f} | {r['per_mesh_extra']:.2f} | "
-              f"{100 * r['per_mesh_extra'] / r['task']:.0f}% | {overhead} |")
+        print(
+            f"| {r['vertices']:,} | {r['mode']} | {r['workers']} | {r['wall']:.2f} | "
+            f"{r['meshes_per_minute']:.1f} | {r['task']:.2f} | {r['per_mesh_extra']:.2f} | "
+            f"{100 * r['per_mesh_extra'] / r['task']:.0f}% | {overhead} |"
+        )
 
 
 def main() -> int:
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
-    parser.add_argument("--sizes", default="50000,100000",
-                        help="vertex counts, comma-separated (default 50000,100000)")
+    parser.add_argument(
+        "--sizes", default="50000,100000", help="vertex counts, comma-separated (default 50000,100000)"
+    )
     parser.add_argument("--meshes", type=int, default=8, help="meshes per size (default 8)")
-    parser.add_argument("--repeat", type=int, default=3,
-                        help="rounds of all configurations (default 3); the fastest counts")
+    parser.add_argument(
+        "--repeat", type=int, default=3, help="rounds of all configurations (default 3); the fastest counts"
+    )
     parser.add_argument("--png", action="store_true", help="also render each mesh's picture")
     parser.add_argument("--json", type=Path, help="also write the rows as JSON")
     args = parser.parse_args()

@@ -11,6 +11,7 @@ most 1.15x its filters and 1.2x discrete curvature; peak memory at most 2x the l
 
     python benchmarks/bench_extract.py [--sizes 250000,655000] [--repeat 3]
 """
+
 from __future__ import annotations
 
 import argparse
@@ -20,8 +21,9 @@ import sys
 import time
 from pathlib import Path
 
-import meshlab_featreg
 import pymeshlab
+
+import meshlab_featreg
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 from bench_stages import REFERENCE, make_mesh  # noqa: E402
@@ -39,8 +41,9 @@ print(next(l.split()[1] for l in open("/proc/self/status") if l.startswith("VmHW
 
 def peak_kib(path: Path, what: str) -> int:
     """Peak resident memory (KiB) of a fresh process that loads or extracts ``path``."""
-    out = subprocess.run([sys.executable, "-c", PEAK, str(path), what], check=True,
-                         capture_output=True, text=True).stdout
+    out = subprocess.run(
+        [sys.executable, "-c", PEAK, str(path), what], check=True, capture_output=True, text=True
+    ).stdout
     return int(out.split()[-1])
 
 
@@ -50,8 +53,10 @@ def main() -> int:
     ap.add_argument("--repeat", type=int, default=3, help="runs per measurement (median is kept)")
     args = ap.parse_args()
     meshlab_featreg.load()
-    print(f"{'vertices':>9} {'curvature s':>12} {'extract s':>10} {'filters s':>10} "
-          f"{'x filters':>10} {'x curvature':>12} {'peak load MiB':>14} {'peak extract MiB':>17} {'x mem':>6}")
+    print(
+        f"{'vertices':>9} {'curvature s':>12} {'extract s':>10} {'filters s':>10} "
+        f"{'x filters':>10} {'x curvature':>12} {'peak load MiB':>14} {'peak extract MiB':>17} {'x mem':>6}"
+    )
     for target in (int(s) for s in args.sizes.split(",")):
         path = make_mesh(target)
         ms = pymeshlab.MeshSet()
@@ -68,8 +73,11 @@ def main() -> int:
             filters.append(sum(r.timings.values()))
         c, t, f = (statistics.median(x) for x in (curvature, total, filters))
         load_kib, extract_kib = peak_kib(path, "load"), peak_kib(path, "extract")
-        print(f"{nv:>9} {c:>12.3f} {t:>10.3f} {f:>10.3f} {t / f:>9.2f}x {t / c:>11.2f}x "
-              f"{load_kib / 1024:>14.0f} {extract_kib / 1024:>17.0f} {extract_kib / load_kib:>5.2f}x", flush=True)
+        print(
+            f"{nv:>9} {c:>12.3f} {t:>10.3f} {f:>10.3f} {t / f:>9.2f}x {t / c:>11.2f}x "
+            f"{load_kib / 1024:>14.0f} {extract_kib / 1024:>17.0f} {extract_kib / load_kib:>5.2f}x",
+            flush=True,
+        )
     return 0
 
 

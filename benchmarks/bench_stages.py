@@ -23,6 +23,7 @@ the 35,378-vertex Buddha head and 15.399 s for the 67,173-vertex Venus, one kind
 
 ``--stages`` times only the given stages; the earlier stages they read from still run once, untimed.
 """
+
 from __future__ import annotations
 
 import argparse
@@ -33,8 +34,9 @@ import sys
 import time
 from pathlib import Path
 
-import meshlab_featreg
 import pymeshlab
+
+import meshlab_featreg
 
 BASE = Path(pymeshlab.__file__).parent / "tests" / "sample_meshes" / "bunny.obj"
 CACHE = Path(__file__).resolve().parent / ".cache"
@@ -129,11 +131,15 @@ _ATTRIBUTE_NAMES = itertools.count()
 
 def main() -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
-    ap.add_argument("--sizes", default="35000,67000,250000,1000000",
-                    help="comma-separated target vertex counts")
+    ap.add_argument(
+        "--sizes", default="35000,67000,250000,1000000", help="comma-separated target vertex counts"
+    )
     ap.add_argument("--repeat", type=int, default=5, help="runs per measurement (median is kept)")
-    ap.add_argument("--stages", default=",".join(str(i + 1) for i in range(len(STAGES))),
-                    help="comma-separated stage numbers to time (earlier stages run once, untimed)")
+    ap.add_argument(
+        "--stages",
+        default=",".join(str(i + 1) for i in range(len(STAGES))),
+        help="comma-separated stage numbers to time (earlier stages run once, untimed)",
+    )
     ap.add_argument("--json", type=Path, help="also write the results to this JSON file")
     args = ap.parse_args()
     wanted = {int(s) for s in args.stages.split(",")}
@@ -165,8 +171,10 @@ def main() -> int:
             print(f"cut_mesh adds {extra:.3f}x discrete curvature to stage 3 at {nv} vertices")
     pipeline = [r for r in rows if r["stage"] == PIPELINE]
     for a, b in zip(pipeline, pipeline[1:]):
-        print(f"pipeline growth {a['vertices']} -> {b['vertices']} vertices: "
-              f"{b['vertices'] / a['vertices']:.2f}x vertices, {b['seconds'] / a['seconds']:.2f}x time")
+        print(
+            f"pipeline growth {a['vertices']} -> {b['vertices']} vertices: "
+            f"{b['vertices'] / a['vertices']:.2f}x vertices, {b['seconds'] / a['seconds']:.2f}x time"
+        )
     for nv, total in PAPER_TOTALS.items():
         print(f"paper's Table 1: {nv} vertices, {total:.3f} s for one kind (Pentium IV)")
     if args.json:

@@ -26,14 +26,16 @@ Prints one table per group and the targets of the issue "Robust features on real
 the measured values. The registry meshes come from ``make meshes`` (sample_meshes/registry);
 groups that need them are skipped with a note when they are missing.
 """
+
 from __future__ import annotations
 
 import argparse
 import json
 import sys
 import time
+from collections.abc import Iterator
 from pathlib import Path
-from typing import Any, Iterator
+from typing import Any
 
 import numpy as np
 import pymeshlab
@@ -64,8 +66,11 @@ def meshlab_creases(V: np.ndarray, F: np.ndarray, kind: str) -> list[np.ndarray]
     moved out of reach), as two-point polylines."""
     ms = pymeshlab.MeshSet()
     ms.add_mesh(pymeshlab.Mesh(V, F))
-    limits = {"angledegpos": 45.0, "angledegneg": -181.0} if kind == "convex" else \
-        {"angledegpos": 181.0, "angledegneg": -45.0}
+    limits = (
+        {"angledegpos": 45.0, "angledegneg": -181.0}
+        if kind == "convex"
+        else {"angledegpos": 181.0, "angledegneg": -45.0}
+    )
     ms.compute_selection_crease_per_edge(**limits)
     ms.generate_polyline_from_selected_edges()
     layer = ms.current_mesh()
@@ -77,10 +82,10 @@ def meshlab_creases(V: np.ndarray, F: np.ndarray, kind: str) -> list[np.ndarray]
 
 def crease_cases(quick: bool) -> Iterator[tuple[str, np.ndarray, np.ndarray, dict[str, np.ndarray]]]:
     """(name, coarse V, coarse F, remesh target in % of the diagonal) of the crease shapes."""
-    for name in (("L", "cross") if quick else tuple(synthetic.POLYGONS)):
+    for name in ("L", "cross") if quick else tuple(synthetic.POLYGONS):
         v, f = synthetic.extruded_polygon(name, cell=1, height=1)
         yield f"extruded {name}", v, f, 1.2
-    for name in (() if quick else CAD_PARTS):
+    for name in () if quick else CAD_PARTS:
         path = REGISTRY / f"{name}.off"
         if path.is_file():
             v, f = load(path)
@@ -91,8 +96,9 @@ ONLY = ""  # --only: a substring of the case names to run
 CANDIDATE = "plugin"  # --candidate: "plugin" (stage 1 as built) or "bilateral" (see bilateral_weights)
 
 
-def bilateral_weights(V: np.ndarray, F: np.ndarray, iterations: int = 10,
-                      sigma_r: float = 0.35) -> dict[str, np.ndarray]:
+def bilateral_weights(
+    V: np.ndarray, F: np.ndarray, iterations: int = 10, sigma_r: float = 0.35
+) -> dict[str, np.ndarray]:
     """The other candidate for stage 1 at a scale: bilateral filtering of the face normals (Zheng
     et al., "Bilateral normal filtering for mesh denoising", 2011, its local iterative scheme over
     the faces that share a vertex, spatial sigma the mean distance of adjacent face centroids),
@@ -101,8 +107,9 @@ def bilateral_weights(V: np.ndarray, F: np.ndarray, iterations: int = 10,
     from scipy import sparse
 
     V, F = np.asarray(V, dtype=float), np.asarray(F, dtype=np.int64)
-    incidence = sparse.csr_matrix((np.ones(F.size), (np.repeat(np.arange(len(F)), 3), F.ravel())),
-                                  shape=(len(F), len(V)))
+    incidence = sparse.csr_matrix(
+        (np.ones(F.size), (np.repeat(np.arange(len(F)), 3), F.ravel())), shape=(len(F), len(V))
+    )
     ff = (incidence @ incidence.T).tocoo()
     i, j = ff.row, ff.col
     raw = np.cross(V[F[:, 1]] - V[F[:, 0]], V[F[:, 2]] - V[F[:, 0]])
@@ -111,9 +118,9 @@ def bilateral_weights(V: np.ndarray, F: np.ndarray, iterations: int = 10,
     c = V[F].mean(axis=1)
     d = np.linalg.norm(c[i] - c[j], axis=1)
     sigma_s = d[i != j].mean()
-    ws = area[j] * np.exp(-d ** 2 / (2 * sigma_s ** 2))
+    ws = area[j] * np.exp(-(d**2) / (2 * sigma_s**2))
     for _ in range(iterations):
-        wr = np.exp(-np.sum((n[i] - n[j]) ** 2, axis=1) / (2 * sigma_r ** 2))
+        wr = np.exp(-np.sum((n[i] - n[j]) ** 2, axis=1) / (2 * sigma_r**2))
         acc = np.zeros_like(n)
         np.add.at(acc, i, (ws * wr)[:, None] * n[j])
         n = acc / np.linalg.norm(acc, axis=1, keepdims=True)
@@ -141,8 +148,9 @@ class CandidateResult:
         return {k: {"regions": int(self.regions[k].max() + 1)} for k in self.kinds}
 
 
-def stages_on_weights(V: np.ndarray, F: np.ndarray, weights: dict[str, np.ndarray],
-                      params: dict[str, Any]) -> CandidateResult:
+def stages_on_weights(
+    V: np.ndarray, F: np.ndarray, weights: dict[str, np.ndarray], params: dict[str, Any]
+) -> CandidateResult:
     """Stages 2-4 (the filters, with their defaults and ``params``) on given weights."""
     from meshlab_featreg import api
 
@@ -151,8 +159,9 @@ def stages_on_weights(V: np.ndarray, F: np.ndarray, weights: dict[str, np.ndarra
     for kind, u in weights.items():
         ms = pymeshlab.MeshSet()
         ms.add_mesh(pymeshlab.Mesh(V, F, v_scalar_array=u))
-        ms.apply_filter(api.STAGE2, **{k: v for k, v in params.items()
-                                       if api.parameter_stage(k) == api.STAGE2})
+        ms.apply_filter(
+            api.STAGE2, **{k: v for k, v in params.items() if api.parameter_stage(k) == api.STAGE2}
+        )
         regions[kind], curves[kind] = np.full(len(V), -1), []
         if ms.current_mesh().vertex_selection_array().any():
             regions[kind] = api.smooth_feature_regions(ms).region
@@ -185,9 +194,14 @@ def run_creases(params: dict[str, Any], quick: bool) -> list[dict[str, Any]]:
                     continue
                 p, rc = analysis.precision_recall(r.curves[kind], truth[kind], tol, e / 4)
                 mp, mr = analysis.precision_recall(meshlab_creases(V, F0, kind), truth[kind], tol, e / 4)
-                row[kind] = {"precision": p, "recall": rc, "curves": len(r.curves[kind]),
-                             "offset_e": analysis.median_offset(r.curves[kind], truth[kind], e / 4) / e,
-                             "meshlab_precision": mp, "meshlab_recall": mr}
+                row[kind] = {
+                    "precision": p,
+                    "recall": rc,
+                    "curves": len(r.curves[kind]),
+                    "offset_e": analysis.median_offset(r.curves[kind], truth[kind], e / 4) / e,
+                    "meshlab_precision": mp,
+                    "meshlab_recall": mr,
+                }
             rows.append(row)
             print(format_crease_row(row), flush=True)
     return rows
@@ -198,26 +212,36 @@ def format_crease_row(row: dict[str, Any]) -> str:
     for kind in ("convex", "concave"):
         if kind in row:
             k = row[kind]
-            out += (f"{CURVE_OF[kind]}: P {k['precision']:.3f} R {k['recall']:.3f} off {k['offset_e']:.2f}e "
-                    f"n {k['curves']:3d} (MeshLab P {k['meshlab_precision']:.3f} R {k['meshlab_recall']:.3f})  ")
+            out += (
+                f"{CURVE_OF[kind]}: P {k['precision']:.3f} R {k['recall']:.3f} off {k['offset_e']:.2f}e "
+                f"n {k['curves']:3d} (MeshLab P {k['meshlab_precision']:.3f} R {k['meshlab_recall']:.3f})  "
+            )
     return out
 
 
 def counts(r: meshlab_featreg.FeatureResult) -> dict[str, int]:
     c = r.counts()
-    return {"convex_regions": c["convex"]["regions"], "concave_regions": c["concave"]["regions"],
-            "ridges": len(r.curves["convex"]), "ravines": len(r.curves["concave"])}
+    return {
+        "convex_regions": c["convex"]["regions"],
+        "concave_regions": c["concave"]["regions"],
+        "ridges": len(r.curves["convex"]),
+        "ravines": len(r.curves["concave"]),
+    }
 
 
 def run_bumps(params: dict[str, Any], quick: bool) -> list[dict[str, Any]]:
     rows = []
-    for k in ((3, 6) if quick else (3, 6, 10)):
+    for k in (3, 6) if quick else (3, 6, 10):
         v, f = synthetic.bumpy_sphere(k, subdivisions=6)
         for noise in (0.0, 0.1, 0.2):
             r = run(analysis.add_normal_noise(v, f, noise, seed=2), f, params)
             row = {"k": k, "noise": noise, **counts(r)}
-            row["ok"] = (row["convex_regions"] == k and abs(row["concave_regions"] - k) <= 1
-                         and row["ridges"] <= k and row["ravines"] <= k + 1)
+            row["ok"] = (
+                row["convex_regions"] == k
+                and abs(row["concave_regions"] - k) <= 1
+                and row["ridges"] <= k
+                and row["ravines"] <= k + 1
+            )
             rows.append(row)
             print(f"bumps k={k:2d} noise {noise:.1f}: {row}", flush=True)
     return rows
@@ -234,8 +258,7 @@ def tori() -> Iterator[tuple[str, np.ndarray, np.ndarray]]:
 def run_tori(params: dict[str, Any], quick: bool) -> list[dict[str, Any]]:
     rows = []
     for name, v, f in tori():
-        row = {"triangulation": name, "vertices": len(v),
-               **counts(run(v, f, params))}
+        row = {"triangulation": name, "vertices": len(v), **counts(run(v, f, params))}
         rows.append(row)
         print(f"torus {name:14s}: {row}", flush=True)
     return rows
@@ -243,7 +266,7 @@ def run_tori(params: dict[str, Any], quick: bool) -> list[dict[str, Any]]:
 
 def run_organic(params: dict[str, Any], quick: bool) -> list[dict[str, Any]]:
     rows = []
-    for name in (ORGANIC[:2] if quick else ORGANIC):
+    for name in ORGANIC[:2] if quick else ORGANIC:
         path = REGISTRY / f"{name}.off"
         if not path.is_file():
             print(f"organic {name}: skipped, {path} is missing (make meshes)")
@@ -253,19 +276,31 @@ def run_organic(params: dict[str, Any], quick: bool) -> list[dict[str, Any]]:
         area = analysis.vertex_areas(v, f)
         clean = run(v, f, params)
         noisy = run(analysis.add_normal_noise(v, f, 0.3, seed=3), f, params)
-        lengths = [float(np.linalg.norm(np.diff(c, axis=0), axis=1).sum()) / e
-                   for kind in clean.kinds for c in clean.curves[kind]]
-        sizes = [int(np.sum(clean.regions[kind] == i)) for kind in clean.kinds
-                 for i in range(int(clean.regions[kind].max()) + 1)]
-        row: dict[str, Any] = {"mesh": name, "vertices": len(v), "curves": len(lengths),
-                               "short_curve_share": float(np.mean(np.array(lengths) < 5)) if lengths else 0.0,
-                               "smallest_region": min(sizes) if sizes else None}
+        lengths = [
+            float(np.linalg.norm(np.diff(c, axis=0), axis=1).sum()) / e
+            for kind in clean.kinds
+            for c in clean.curves[kind]
+        ]
+        sizes = [
+            int(np.sum(clean.regions[kind] == i))
+            for kind in clean.kinds
+            for i in range(int(clean.regions[kind].max()) + 1)
+        ]
+        row: dict[str, Any] = {
+            "mesh": name,
+            "vertices": len(v),
+            "curves": len(lengths),
+            "short_curve_share": float(np.mean(np.array(lengths) < 5)) if lengths else 0.0,
+            "smallest_region": min(sizes) if sizes else None,
+        }
         for kind in clean.kinds:
             a, b = clean.regions[kind] >= 0, noisy.regions[kind] >= 0
             union = area[a | b].sum()
-            row[kind] = {"selected_share": float(area[a].sum() / area.sum()),
-                         "noisy_area_ratio": float(area[b].sum() / area[a].sum()) if a.any() else None,
-                         "noisy_iou": float(area[a & b].sum() / union) if union > 0 else 1.0}
+            row[kind] = {
+                "selected_share": float(area[a].sum() / area.sum()),
+                "noisy_area_ratio": float(area[b].sum() / area[a].sum()) if a.any() else None,
+                "noisy_iou": float(area[a & b].sum() / union) if union > 0 else 1.0,
+            }
         rows.append(row)
         print(f"organic {name:16s}: {row}", flush=True)
     return rows
@@ -276,10 +311,17 @@ def run_triangulation(params: dict[str, Any], quick: bool) -> list[dict[str, Any
     v, f = synthetic.bumpy_sphere(6, subdivisions=6)
     pairs.append(("bumpy sphere: icosphere / isotropic", (v, f), synthetic.remeshed(v, f, 1.2)))
     pairs.append(("bumpy sphere: icosphere / random flips", (v, f), synthetic.random_flips(v, f, 0.3)))
-    pairs.append(("bumpy sphere: 40,962 / 10,242 vertices", (v, f), synthetic.bumpy_sphere(6, subdivisions=5)))
+    pairs.append(
+        ("bumpy sphere: 40,962 / 10,242 vertices", (v, f), synthetic.bumpy_sphere(6, subdivisions=5))
+    )
     cv, cf = synthetic.extruded_polygon("cross", cell=1, height=1)
-    pairs.append(("extruded cross: two isotropic remeshes",
-                  synthetic.remeshed(cv, cf, 1.2), synthetic.remeshed(cv, cf, 0.9)))
+    pairs.append(
+        (
+            "extruded cross: two isotropic remeshes",
+            synthetic.remeshed(cv, cf, 1.2),
+            synthetic.remeshed(cv, cf, 0.9),
+        )
+    )
     rows = []
     for name, (v1, f1), (v2, f2) in pairs:
         r1 = run(v1, f1, params)
@@ -294,8 +336,13 @@ def run_triangulation(params: dict[str, Any], quick: bool) -> list[dict[str, Any
     return rows
 
 
-GROUPS = {"creases": run_creases, "bumps": run_bumps, "tori": run_tori, "organic": run_organic,
-          "triangulation": run_triangulation}
+GROUPS = {
+    "creases": run_creases,
+    "bumps": run_bumps,
+    "tori": run_tori,
+    "organic": run_organic,
+    "triangulation": run_triangulation,
+}
 
 
 def parse_params(items: list[str]) -> dict[str, Any]:
@@ -312,8 +359,12 @@ def main() -> int:
     ap.add_argument("--param", action="append", default=[], help="name=value for extract()")
     ap.add_argument("--quick", action="store_true", help="fewer shapes (a smoke run)")
     ap.add_argument("--only", default="", help="only the cases whose name contains this")
-    ap.add_argument("--candidate", choices=("plugin", "bilateral"), default="plugin",
-                    help="stage 1 of the plugin, or bilateral normal filtering (bilateral_weights)")
+    ap.add_argument(
+        "--candidate",
+        choices=("plugin", "bilateral"),
+        default="plugin",
+        help="stage 1 of the plugin, or bilateral normal filtering (bilateral_weights)",
+    )
     ap.add_argument("--json", type=Path)
     args = ap.parse_args()
     params = parse_params(args.param)

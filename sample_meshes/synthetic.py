@@ -4,6 +4,7 @@ Each function returns ``(vertices, faces)``: (n, 3) float64 and (m, 3) int32, fa
 counter-clockwise seen from outside. ``python sample_meshes/synthetic.py`` writes them all as PLY
 files into ``sample_meshes/generated/``.
 """
+
 from __future__ import annotations
 
 import sys
@@ -56,18 +57,56 @@ def cube(n: int = 1) -> Mesh:
 def l_prism(n: int = 1) -> Mesh:
     """L-shaped prism of three n^3 blocks; its reflex vertical edge is at x = y = n."""
     blocks = [(0, 0), (1, 0), (0, 1)]
-    return voxel_surface({(bx * n + i, by * n + j, k) for bx, by in blocks
-                          for i in range(n) for j in range(n) for k in range(n)})
+    return voxel_surface(
+        {
+            (bx * n + i, by * n + j, k)
+            for bx, by in blocks
+            for i in range(n)
+            for j in range(n)
+            for k in range(n)
+        }
+    )
 
 
 def icosphere(subdivisions: int = 3) -> Mesh:
     """Unit sphere: an icosahedron subdivided ``subdivisions`` times, projected on the sphere."""
-    t = (1 + 5 ** 0.5) / 2
-    v = [(-1, t, 0), (1, t, 0), (-1, -t, 0), (1, -t, 0), (0, -1, t), (0, 1, t), (0, -1, -t),
-         (0, 1, -t), (t, 0, -1), (t, 0, 1), (-t, 0, -1), (-t, 0, 1)]
-    f = [(0, 11, 5), (0, 5, 1), (0, 1, 7), (0, 7, 10), (0, 10, 11), (1, 5, 9), (5, 11, 4),
-         (11, 10, 2), (10, 7, 6), (7, 1, 8), (3, 9, 4), (3, 4, 2), (3, 2, 6), (3, 6, 8),
-         (3, 8, 9), (4, 9, 5), (2, 4, 11), (6, 2, 10), (8, 6, 7), (9, 8, 1)]
+    t = (1 + 5**0.5) / 2
+    v = [
+        (-1, t, 0),
+        (1, t, 0),
+        (-1, -t, 0),
+        (1, -t, 0),
+        (0, -1, t),
+        (0, 1, t),
+        (0, -1, -t),
+        (0, 1, -t),
+        (t, 0, -1),
+        (t, 0, 1),
+        (-t, 0, -1),
+        (-t, 0, 1),
+    ]
+    f = [
+        (0, 11, 5),
+        (0, 5, 1),
+        (0, 1, 7),
+        (0, 7, 10),
+        (0, 10, 11),
+        (1, 5, 9),
+        (5, 11, 4),
+        (11, 10, 2),
+        (10, 7, 6),
+        (7, 1, 8),
+        (3, 9, 4),
+        (3, 4, 2),
+        (3, 2, 6),
+        (3, 6, 8),
+        (3, 8, 9),
+        (4, 9, 5),
+        (2, 4, 11),
+        (6, 2, 10),
+        (8, 6, 7),
+        (9, 8, 1),
+    ]
     verts = [np.array(p, float) / np.linalg.norm(p) for p in v]
     faces = f
     for _ in range(subdivisions):
@@ -101,7 +140,7 @@ def fibonacci_directions(k: int) -> np.ndarray:
     """k well separated unit vectors (a Fibonacci spiral), shape (k, 3)."""
     i = np.arange(k) + 0.5
     z = 1 - 2 * i / k
-    phi = np.pi * (1 + 5 ** 0.5) * i
+    phi = np.pi * (1 + 5**0.5) * i
     r = np.sqrt(1 - z * z)
     return np.column_stack([r * np.cos(phi), r * np.sin(phi), z])
 
@@ -112,7 +151,7 @@ def bumpy_sphere(k: int, height: float = 0.25, width: float = 0.18, subdivisions
     v, f = icosphere(subdivisions)
     centres = fibonacci_directions(k)
     angle = np.arccos(np.clip(v @ centres.T, -1, 1))  # (n, k)
-    r = 1 + height * np.exp(-(angle / width) ** 2).sum(axis=1)
+    r = 1 + height * np.exp(-((angle / width) ** 2)).sum(axis=1)
     return v * r[:, None], f
 
 
@@ -120,7 +159,7 @@ def grid(n: int, m: int | None = None) -> Mesh:
     """Flat grid of n x m unit squares in z = 0, two triangles per square; vertex (i, j) is at
     index j * (n + 1) + i, so a per-vertex array reshaped to (m + 1, n + 1) is an image."""
     m = n if m is None else m
-    j, i = np.mgrid[0:m + 1, 0:n + 1]
+    j, i = np.mgrid[0 : m + 1, 0 : n + 1]
     v = np.column_stack([i.ravel(), j.ravel(), np.zeros(i.size)]).astype(float)
     a = (np.arange(m)[:, None] * (n + 1) + np.arange(n)[None, :]).ravel()
     b, c, d = a + 1, a + n + 2, a + n + 1
@@ -136,8 +175,7 @@ def torus(nu: int = 120, nv: int = 40, major: float = 1.0, minor: float = 0.35) 
     w = np.linspace(0, 2 * np.pi, nv, endpoint=False)
     U, W = np.meshgrid(u, w, indexing="ij")
     ring = major + minor * np.cos(W)
-    v = np.column_stack([(ring * np.cos(U)).ravel(), (ring * np.sin(U)).ravel(),
-                         (minor * np.sin(W)).ravel()])
+    v = np.column_stack([(ring * np.cos(U)).ravel(), (ring * np.sin(U)).ravel(), (minor * np.sin(W)).ravel()])
     i, j = np.meshgrid(np.arange(nu), np.arange(nv), indexing="ij")
     a = (i * nv + j).ravel()
     b = (((i + 1) % nu) * nv + j).ravel()
@@ -161,8 +199,15 @@ def extruded_polygon(name: str, cell: int = 1, height: int = 1) -> Mesh:
     convex creases along its top and bottom rims and convex corners, concave ones at its reflex
     corners."""
     squares = POLYGONS[name]
-    return voxel_surface({(x * cell + i, y * cell + j, k) for x, y in squares
-                          for i in range(cell) for j in range(cell) for k in range(height * cell)})
+    return voxel_surface(
+        {
+            (x * cell + i, y * cell + j, k)
+            for x, y in squares
+            for i in range(cell)
+            for j in range(cell)
+            for k in range(height * cell)
+        }
+    )
 
 
 def random_flips(v: np.ndarray, f: np.ndarray, fraction: float = 0.3, seed: int = 0) -> Mesh:
@@ -210,8 +255,9 @@ def remeshed(v: np.ndarray, f: np.ndarray, edge_percent: float = 1.0, iterations
 
     ms = pymeshlab.MeshSet()
     ms.add_mesh(pymeshlab.Mesh(np.asarray(v, dtype=np.float64), np.asarray(f, dtype=np.int32)))
-    ms.meshing_isotropic_explicit_remeshing(iterations=iterations,
-                                            targetlen=pymeshlab.PercentageValue(edge_percent))
+    ms.meshing_isotropic_explicit_remeshing(
+        iterations=iterations, targetlen=pymeshlab.PercentageValue(edge_percent)
+    )
     m = ms.current_mesh()
     return np.array(m.vertex_matrix(), dtype=np.float64), np.array(m.face_matrix(), dtype=np.int32)
 
@@ -222,9 +268,15 @@ def write_all(folder: Path) -> list[Path]:
     from meshlab_featreg.io import write_ply
 
     folder.mkdir(parents=True, exist_ok=True)
-    samples = {"cube": cube(1), "cube_4x4": cube(4), "l_prism": l_prism(2),
-               "sphere": icosphere(4), "cut_sphere": cut_sphere(4),
-               "sphere_5_bumps": bumpy_sphere(5), "sphere_3_dents": bumpy_sphere(3, height=-0.25)}
+    samples = {
+        "cube": cube(1),
+        "cube_4x4": cube(4),
+        "l_prism": l_prism(2),
+        "sphere": icosphere(4),
+        "cut_sphere": cut_sphere(4),
+        "sphere_5_bumps": bumpy_sphere(5),
+        "sphere_3_dents": bumpy_sphere(3, height=-0.25),
+    }
     paths = []
     for name, (v, f) in samples.items():
         paths.append(folder / f"{name}.ply")

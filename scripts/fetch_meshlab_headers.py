@@ -15,6 +15,7 @@ Order of sources:
 4. A shallow clone of MeshLab's public repository at tag ``MeshLab-2025.07`` with
    its vcglib submodule.
 """
+
 from __future__ import annotations
 
 import hashlib
@@ -121,7 +122,9 @@ def extract(tarball: Path) -> None:
     staging = Path(tempfile.mkdtemp(dir=CACHE, prefix="extract-"))
     try:
         with tarfile.open(tarball) as tf:
-            tf.extractall(staging, filter="data") if hasattr(tarfile, "data_filter") else tf.extractall(staging)
+            tf.extractall(staging, filter="data") if hasattr(tarfile, "data_filter") else tf.extractall(
+                staging
+            )
         tops = [p for p in staging.iterdir() if p.is_dir()]
         if len(tops) != 1 or not is_meshlab_tree(tops[0]):
             raise tarfile.TarError("the archive does not hold a MeshLab source tree")
@@ -144,9 +147,21 @@ def from_git() -> bool:
     try:
         log(f"cloning MeshLab at tag {GIT_TAG}")
         subprocess.run(
-            ["git", "clone", "-q", "--depth", "1", "--branch", GIT_TAG, "--recurse-submodules",
-             "--shallow-submodules", GIT_URL, str(staging / "meshlab")],
-            check=True, stdout=sys.stderr,
+            [
+                "git",
+                "clone",
+                "-q",
+                "--depth",
+                "1",
+                "--branch",
+                GIT_TAG,
+                "--recurse-submodules",
+                "--shallow-submodules",
+                GIT_URL,
+                str(staging / "meshlab"),
+            ],
+            check=True,
+            stdout=sys.stderr,
         )
         if not is_meshlab_tree(staging / "meshlab"):
             return False
@@ -173,8 +188,10 @@ def main() -> int:
     if from_debian() or from_git():
         print(TREE)
         return 0
-    log("could not obtain the MeshLab 2025.07 headers: set MESHLAB_SRC to a MeshLab 2025.07 "
-        "source tree (with src/vcglib), or give this machine access to a Debian mirror or to git")
+    log(
+        "could not obtain the MeshLab 2025.07 headers: set MESHLAB_SRC to a MeshLab 2025.07 "
+        "source tree (with src/vcglib), or give this machine access to a Debian mirror or to git"
+    )
     return 1
 
 

@@ -6,6 +6,7 @@ parameter is written the way MeshLab itself writes it.
 Run from the repository with the package installed (``make setup``):
     .venv/bin/python scripts/make_filter_scripts.py
 """
+
 from __future__ import annotations
 
 import sys

@@ -11,6 +11,7 @@ Run from the repository after ``make setup``::
 ``--size N`` sets the picture size, ``--preset NAME`` a row of Table 2. It prints the seconds of
 each stage and of the picture per mesh.
 """
+
 from __future__ import annotations
 
 import argparse
@@ -19,9 +20,9 @@ import time
 from pathlib import Path
 
 from PIL import Image
+from render_stage2_gallery import VIEWS
 
 import meshlab_featreg
-from render_stage2_gallery import VIEWS
 
 REPO = Path(__file__).resolve().parent.parent
 REGISTRY = REPO / "sample_meshes" / "registry"
@@ -39,25 +40,34 @@ def render_mesh(name: str, out: Path, size: int, preset: str | None) -> tuple[Pa
     result = meshlab_featreg.extract(path, preset=preset, cut_mesh=True)  # exact region borders
     fw, fh = SHAPES.get(name, (1.0, 1.0))
     start = time.perf_counter()
-    png = result.render(out / f"gallery_{name}.png", view=VIEWS.get(name),
-                        size=(int(fw * size), int(fh * size)),
-                        shading="flat" if name in CAD_MESHES else "smooth", caption=True)
+    png = result.render(
+        out / f"gallery_{name}.png",
+        view=VIEWS.get(name),
+        size=(int(fw * size), int(fh * size)),
+        shading="flat" if name in CAD_MESHES else "smooth",
+        caption=True,
+    )
     seconds = time.perf_counter() - start
     with Image.open(png) as im:  # an adaptive palette: a third of the size, no visible loss
-        q = im.convert("RGB").quantize(colors=256, method=Image.Quantize.MEDIANCUT,
-                                       dither=Image.Dither.NONE)
+        q = im.convert("RGB").quantize(colors=256, method=Image.Quantize.MEDIANCUT, dither=Image.Dither.NONE)
     q.save(png, format="PNG", optimize=True)
     t = result.timings
-    line = (f"{name}: {len(result.vertices)} vertices; extract "
-            + ", ".join(f"{k} {v:.3f}" for k, v in t.items())
-            + f" (total {sum(t.values()):.3f} s); picture {seconds:.2f} s")
+    line = (
+        f"{name}: {len(result.vertices)} vertices; extract "
+        + ", ".join(f"{k} {v:.3f}" for k, v in t.items())
+        + f" (total {sum(t.values()):.3f} s); picture {seconds:.2f} s"
+    )
     return png, line
 
 
 def main() -> int:
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
-    parser.add_argument("--mesh", action="append", metavar="NAME",
-                        help=f"registry mesh (repeatable; default: {', '.join(MESHES)})")
+    parser.add_argument(
+        "--mesh",
+        action="append",
+        metavar="NAME",
+        help=f"registry mesh (repeatable; default: {', '.join(MESHES)})",
+    )
     parser.add_argument("--out", type=Path, default=REPO / "docs" / "images", metavar="DIR")
     parser.add_argument("--size", type=int, default=640, metavar="N")
     parser.add_argument("--preset", metavar="NAME", help="a row of Table 2 (default: defaults)")

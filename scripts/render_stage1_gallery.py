@@ -9,6 +9,7 @@
 Run from the repository after ``make setup``: ``.venv/bin/python scripts/render_stage1_gallery.py``
 (``--out DIR`` writes elsewhere, ``--size N`` sets the size of each picture).
 """
+
 from __future__ import annotations
 
 import argparse
@@ -55,17 +56,21 @@ def load_mesh(name: str, loop_iterations: int = 0) -> pymeshlab.MeshSet:
     ms.load_new_mesh(str(path))
     ms.current_mesh().compact()
     if loop_iterations:
-        ms.meshing_surface_subdivision_loop(iterations=loop_iterations,
-                                            threshold=pymeshlab.PercentageValue(0.0))
+        ms.meshing_surface_subdivision_loop(
+            iterations=loop_iterations, threshold=pymeshlab.PercentageValue(0.0)
+        )
     return ms
 
 
 def weights(ms: pymeshlab.MeshSet, kind: int, normalization: int = ROBUST) -> Weights:
-    result = ms.compute_scalar_feature_weights_by_hinge_angle(feature_kind=kind,
-                                                              normalization=normalization)
+    result = ms.compute_scalar_feature_weights_by_hinge_angle(feature_kind=kind, normalization=normalization)
     m = ms.current_mesh()
-    return Weights(m.vertex_matrix(), m.face_matrix(), m.vertex_scalar_array().copy(),
-                   float(result["scale"]) if normalization == ROBUST else 1.0)
+    return Weights(
+        m.vertex_matrix(),
+        m.face_matrix(),
+        m.vertex_scalar_array().copy(),
+        float(result["scale"]) if normalization == ROBUST else 1.0,
+    )
 
 
 def weights_figure(out: Path, size: int) -> Path:
@@ -77,12 +82,24 @@ def weights_figure(out: Path, size: int) -> Path:
         for row, (kind, title) in enumerate(((CONVEX, "convex"), (CONCAVE, "concave"))):
             w = weights(ms, kind)
             k = row * len(names) + col
-            pictures[k] = render_image(w.vertices, w.faces, scalar=w.values, view=VIEWS[name],
-                                       value_range=(-1.0, 1.0), size=(size, size), fit="tight")
+            pictures[k] = render_image(
+                w.vertices,
+                w.faces,
+                scalar=w.values,
+                view=VIEWS[name],
+                value_range=(-1.0, 1.0),
+                size=(size, size),
+                fit="tight",
+            )
             labels[k] = f"{name}: {title}\n{len(w.vertices)} vertices"
-    return render_grid(out / "stage1_weights.png", pictures, columns=len(names), labels=labels,
-                       title="Stage 1 feature weights, default normalization (robust scale): "
-                             "red +1 = feature of that kind, white 0, blue -1 = the opposite kind")
+    return render_grid(
+        out / "stage1_weights.png",
+        pictures,
+        columns=len(names),
+        labels=labels,
+        title="Stage 1 feature weights, default normalization (robust scale): "
+        "red +1 = feature of that kind, white 0, blue -1 = the opposite kind",
+    )
 
 
 def normalization_figure(out: Path, size: int) -> Path:
@@ -98,15 +115,29 @@ def normalization_figure(out: Path, size: int) -> Path:
         n = len(rad.vertices)
         mesh = f"{name}, {iterations} Loop iterations" if iterations else name
         for w, vrange, text in (
-                (rad, radians_range, f"in radians, colour scale \u00b1{radians_range:.2f} rad"),
-                (rob, 1.0, f"/ robust scale s = {rob.scale:.3f} rad, colour scale \u00b11")):
-            pictures.append(render_image(w.vertices, w.faces, scalar=w.values, view=VIEWS[name],
-                                         value_range=(-vrange, vrange), size=(size, size),
-                                         colorbar=True, fit="tight"))
+            (rad, radians_range, f"in radians, colour scale \u00b1{radians_range:.2f} rad"),
+            (rob, 1.0, f"/ robust scale s = {rob.scale:.3f} rad, colour scale \u00b11"),
+        ):
+            pictures.append(
+                render_image(
+                    w.vertices,
+                    w.faces,
+                    scalar=w.values,
+                    view=VIEWS[name],
+                    value_range=(-vrange, vrange),
+                    size=(size, size),
+                    colorbar=True,
+                    fit="tight",
+                )
+            )
             labels.append(f"{mesh} ({n} vertices)\nconvex hinge angle {text}")
-    return render_grid(out / "stage1_normalization.png", pictures, columns=2, labels=labels,
-                       title="Convex weights in radians (left, one colour scale) and with the "
-                             "robust scale (right)")
+    return render_grid(
+        out / "stage1_normalization.png",
+        pictures,
+        columns=2,
+        labels=labels,
+        title="Convex weights in radians (left, one colour scale) and with the robust scale (right)",
+    )
 
 
 def main() -> int:

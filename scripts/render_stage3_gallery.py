@@ -20,36 +20,39 @@ Run from the repository after ``make setup``: ``.venv/bin/python scripts/render_
 (``--out DIR`` writes the picture elsewhere, ``--table FILE`` the table, ``--size N`` sets the
 size of each picture).
 """
+
 from __future__ import annotations
 
 import argparse
 import sys
 import tempfile
 import time
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Mapping, Sequence
 
 import numpy as np
 import pymeshlab
 from PIL import Image
+from render_stage1_gallery import CONCAVE, CONVEX, REPO
+from render_stage2_gallery import VIEWS, load_mesh, stack
 
 import meshlab_featreg
 from meshlab_featreg.demo import Boundary, smooth_feature_regions
 from meshlab_featreg.render import View, render_grid, render_image, resolve_camera
-from render_stage1_gallery import CONCAVE, CONVEX, REPO
-from render_stage2_gallery import VIEWS, load_mesh, stack
 
 MESHES = ("lion-head", "mannequin-devil", "fandisk", "man")
 KINDS = ((CONVEX, "convex"), (CONCAVE, "concave"))
 
 GREY = np.array((208, 208, 212), dtype=np.uint8)
-REGION = {CONVEX: np.array((246, 170, 160), dtype=np.uint8),
-          CONCAVE: np.array((165, 195, 245), dtype=np.uint8)}
-LINE = (15, 15, 15)              # the boundary a picture is about
-SLID = (0, 105, 45)              # stage 3 with alpha = 0 (close-ups of the raw region)
-REFERENCE = (120, 120, 120)      # the raw midpoint contour over the smooth region (close-ups)
-WIRE = (170, 170, 176)           # mesh edges (close-ups)
+REGION = {
+    CONVEX: np.array((246, 170, 160), dtype=np.uint8),
+    CONCAVE: np.array((165, 195, 245), dtype=np.uint8),
+}
+LINE = (15, 15, 15)  # the boundary a picture is about
+SLID = (0, 105, 45)  # stage 3 with alpha = 0 (close-ups of the raw region)
+REFERENCE = (120, 120, 120)  # the raw midpoint contour over the smooth region (close-ups)
+WIRE = (170, 170, 176)  # mesh edges (close-ups)
 
 
 @dataclass(frozen=True)
@@ -72,8 +75,14 @@ _LION = VIEWS["lion-head"]
 CLOSE_UPS: tuple[CloseUp, ...] = (
     CloseUp("lion-head", CONVEX, "eye", (0.109, 0.375, 0.48), 0.04, _LION),
     CloseUp("lion-head", CONCAVE, "eye", (0.109, 0.375, 0.48), 0.04, _LION),
-    CloseUp("lion-head", CONVEX, "mouth", (0.165, 0.22, 0.635), 0.05,
-            {"direction": (-0.3, -0.1, 1.0), "up": (0, 1, 0)}),
+    CloseUp(
+        "lion-head",
+        CONVEX,
+        "mouth",
+        (0.165, 0.22, 0.635),
+        0.05,
+        {"direction": (-0.3, -0.1, 1.0), "up": (0, 1, 0)},
+    ),
     CloseUp("lion-head", CONCAVE, "jaw", (0.165, 0.206, 0.195), 0.06, _LION),
     CloseUp("man", CONCAVE, "chest", (0.15, 0.07, 0.655), 0.05, VIEWS["man"]),
     CloseUp("man", CONCAVE, "face", (0.16, 0.07, 0.80), 0.035, VIEWS["man"]),
@@ -182,8 +191,8 @@ def midpoint_contour(faces: np.ndarray, inside: np.ndarray) -> EdgeContour:
     each face with vertices on both sides, the segment joining the midpoints of its two edges
     that have one end inside and one outside."""
     e = face_edges(faces)
-    s = inside[e]                                   # (m, 3, 2)
-    mixed = s[..., 0] != s[..., 1]                  # (m, 3)
+    s = inside[e]  # (m, 3, 2)
+    mixed = s[..., 0] != s[..., 1]  # (m, 3)
     key = np.sort(e, axis=2)
     n = int(np.max(faces)) + 1
     code = key[..., 0] * n + key[..., 1]
@@ -194,13 +203,14 @@ def midpoint_contour(faces: np.ndarray, inside: np.ndarray) -> EdgeContour:
     point = np.full(mixed.shape, -1, dtype=np.int64)
     point[mixed] = index
     rows = np.flatnonzero(mixed.any(axis=1))
-    seg = np.sort(point[rows], axis=1)[:, 1:]       # the two mixed edges of each face
+    seg = np.sort(point[rows], axis=1)[:, 1:]  # the two mixed edges of each face
     chains, closed = chain_segments(len(unique), seg)
     return EdgeContour(inner, outer, np.full(len(unique), 0.5), chains, closed)
 
 
-def layer_contour(vertices: np.ndarray, faces: np.ndarray, region: np.ndarray,
-                  boundaries: Sequence[Boundary]) -> EdgeContour:
+def layer_contour(
+    vertices: np.ndarray, faces: np.ndarray, region: np.ndarray, boundaries: Sequence[Boundary]
+) -> EdgeContour:
     """The boundary polylines of a stage 3 layer as an :class:`EdgeContour` of the mesh: each
     point is matched to the edge it lies on among the edges leaving its region (``region``:
     the smooth region of each vertex, -1 outside)."""
@@ -227,13 +237,13 @@ def layer_contour(vertices: np.ndarray, faces: np.ndarray, region: np.ndarray,
         best = np.empty(len(b.points), dtype=np.int64)
         best_t = np.empty(len(b.points))
         for lo in range(0, len(b.points), 256):
-            p = b.points[lo:lo + 256]
+            p = b.points[lo : lo + 256]
             t = np.clip(np.einsum("pcj,cj->pc", p[:, None, :] - B[None], d) / dd, 0.0, 1.0)
             q = B[None] + t[..., None] * d[None]
             dist = ((p[:, None, :] - q) ** 2).sum(axis=2)
             k = np.argmin(dist, axis=1)
-            best[lo:lo + 256] = k
-            best_t[lo:lo + 256] = t[np.arange(len(p)), k]
+            best[lo : lo + 256] = k
+            best_t[lo : lo + 256] = t[np.arange(len(p)), k]
             worst = max(worst, float(np.sqrt(dist[np.arange(len(p)), k].max())))
         ins.append(inner[cand][best])
         outs.append(outer[cand][best])
@@ -246,8 +256,7 @@ def layer_contour(vertices: np.ndarray, faces: np.ndarray, region: np.ndarray,
     if not chains:
         z = np.zeros(0, dtype=np.int64)
         return EdgeContour(z, z, np.zeros(0))
-    return EdgeContour(np.concatenate(ins), np.concatenate(outs), np.concatenate(ts), chains,
-                       closed)
+    return EdgeContour(np.concatenate(ins), np.concatenate(outs), np.concatenate(ts), chains, closed)
 
 
 def squared_turning(polylines: Sequence[tuple[np.ndarray, bool]]) -> float:
@@ -266,8 +275,8 @@ def squared_turning(polylines: Sequence[tuple[np.ndarray, bool]]) -> float:
         if closed and len(p) > 1 and np.linalg.norm(p[0] - p[-1]) <= tol:
             p = p[:-1]
         if closed and len(p) >= 3:
-            u = np.roll(p, -1, axis=0) - p            # segment leaving each vertex
-            w = p - np.roll(p, 1, axis=0)             # segment arriving at it
+            u = np.roll(p, -1, axis=0) - p  # segment leaving each vertex
+            w = p - np.roll(p, 1, axis=0)  # segment arriving at it
         elif len(p) >= 3:
             u, w = p[2:] - p[1:-1], p[1:-1] - p[:-2]
         else:
@@ -277,8 +286,9 @@ def squared_turning(polylines: Sequence[tuple[np.ndarray, bool]]) -> float:
     return total
 
 
-def cut_along(vertices: np.ndarray, faces: np.ndarray, inside: np.ndarray,
-              contour: EdgeContour) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+def cut_along(
+    vertices: np.ndarray, faces: np.ndarray, inside: np.ndarray, contour: EdgeContour
+) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
     """The mesh cut along a contour of ``inside``, for pictures whose colours end exactly at
     the contour: every face with vertices on both sides is split at the contour's points on its
     two edges into a triangle and a quadrilateral (two triangles); the points get one copy per
@@ -290,7 +300,7 @@ def cut_along(vertices: np.ndarray, faces: np.ndarray, inside: np.ndarray,
     f = np.asarray(faces, dtype=np.int64)
     n = len(v)
     s = inside[f]
-    odd = (s != np.roll(s, -1, axis=1)) & (s != np.roll(s, 1, axis=1))   # (m, 3)
+    odd = (s != np.roll(s, -1, axis=1)) & (s != np.roll(s, 1, axis=1))  # (m, 3)
     mixed = np.flatnonzero(odd.any(axis=1))
     plain = np.flatnonzero(~odd.any(axis=1))
     k = np.argmax(odd[mixed], axis=1)
@@ -298,24 +308,29 @@ def cut_along(vertices: np.ndarray, faces: np.ndarray, inside: np.ndarray,
     a, b, c = rot.T
 
     t_of = {(int(i), int(o)): float(t) for i, o, t in zip(contour.inner, contour.outer, contour.t)}
-    codes = np.concatenate([np.minimum(a, b) * n + np.maximum(a, b),
-                            np.minimum(a, c) * n + np.maximum(a, c)])
+    codes = np.concatenate([np.minimum(a, b) * n + np.maximum(a, b), np.minimum(a, c) * n + np.maximum(a, c)])
     unique, index = np.unique(codes, return_inverse=True)
     e0, e1 = unique // n, unique % n
     inner = np.where(inside[e0], e0, e1)
     outer = np.where(inside[e0], e1, e0)
     t = np.array([t_of.get((int(i), int(o)), 0.5) for i, o in zip(inner, outer)])
     cut = t[:, None] * v[inner] + (1.0 - t)[:, None] * v[outer]
-    p_in = n + np.arange(len(unique))              # copy on the inside
+    p_in = n + np.arange(len(unique))  # copy on the inside
     p_out = n + len(unique) + np.arange(len(unique))
-    ab, ac = index[:len(mixed)], index[len(mixed):]
+    ab, ac = index[: len(mixed)], index[len(mixed) :]
     a_in = inside[a]
     pab_a = np.where(a_in, p_in[ab], p_out[ab])
     pac_a = np.where(a_in, p_in[ac], p_out[ac])
     pab_o = np.where(a_in, p_out[ab], p_in[ab])
     pac_o = np.where(a_in, p_out[ac], p_in[ac])
-    new_faces = np.vstack([f[plain], np.column_stack([a, pab_a, pac_a]),
-                           np.column_stack([pab_o, b, c]), np.column_stack([pab_o, c, pac_o])])
+    new_faces = np.vstack(
+        [
+            f[plain],
+            np.column_stack([a, pab_a, pac_a]),
+            np.column_stack([pab_o, b, c]),
+            np.column_stack([pab_o, c, pac_o]),
+        ]
+    )
     origin = np.concatenate([plain, mixed, mixed, mixed])
     side = np.concatenate([inside, np.ones(len(unique), bool), np.zeros(len(unique), bool)])
     return np.vstack([v, cut, cut]), new_faces, side, origin
@@ -337,13 +352,13 @@ def vertex_areas(vertices: np.ndarray, faces: np.ndarray) -> np.ndarray:
 class KindResult:
     """Stages 2 and 3 of one feature kind on one mesh."""
 
-    raw: np.ndarray                 # vertex in a raw region (stage 2)
-    smooth: np.ndarray              # vertex in a smooth region (stage 3)
-    raw_region: np.ndarray          # raw region id of each vertex (stage 3's numbering), -1
-    smooth_region: np.ndarray       # smooth region id of each vertex (the same ids), -1
-    raw_contour: EdgeContour        # midpoint contour of the raw regions
-    slid_contour: EdgeContour       # stage 3 with alpha = 0: raw regions, points slid
-    smooth_contour: EdgeContour     # stage 3 with default parameters
+    raw: np.ndarray  # vertex in a raw region (stage 2)
+    smooth: np.ndarray  # vertex in a smooth region (stage 3)
+    raw_region: np.ndarray  # raw region id of each vertex (stage 3's numbering), -1
+    smooth_region: np.ndarray  # smooth region id of each vertex (the same ids), -1
+    raw_contour: EdgeContour  # midpoint contour of the raw regions
+    slid_contour: EdgeContour  # stage 3 with alpha = 0: raw regions, points slid
+    smooth_contour: EdgeContour  # stage 3 with default parameters
     slid_stats: dict
     stats: dict
 
@@ -359,8 +374,7 @@ class MeshResult:
     kinds: dict[int, KindResult] = field(default_factory=dict)
 
 
-def run_kind(ms: pymeshlab.MeshSet, vertices: np.ndarray, faces: np.ndarray,
-             kind: int) -> KindResult:
+def run_kind(ms: pymeshlab.MeshSet, vertices: np.ndarray, faces: np.ndarray, kind: int) -> KindResult:
     """Stages 1 and 2 with default parameters, then stage 3 twice on the raw regions: with
     alpha = 0 (the raw regions kept, only the contour points slid) and with default
     parameters."""
@@ -372,10 +386,17 @@ def run_kind(ms: pymeshlab.MeshSet, vertices: np.ndarray, faces: np.ndarray,
         raise RuntimeError("stage 3 with alpha = 0 changed the raw regions")
     smooth = smooth_feature_regions(ms)
     inside = smooth.region >= 0
-    return KindResult(raw, inside, slid.region, smooth.region, midpoint_contour(faces, raw),
-                      layer_contour(vertices, faces, slid.region, slid.boundaries),
-                      layer_contour(vertices, faces, smooth.region, smooth.boundaries),
-                      slid.stats, smooth.stats)
+    return KindResult(
+        raw,
+        inside,
+        slid.region,
+        smooth.region,
+        midpoint_contour(faces, raw),
+        layer_contour(vertices, faces, slid.region, slid.boundaries),
+        layer_contour(vertices, faces, smooth.region, smooth.boundaries),
+        slid.stats,
+        smooth.stats,
+    )
 
 
 def run_mesh(name: str) -> MeshResult:
@@ -391,11 +412,19 @@ def run_mesh(name: str) -> MeshResult:
 # ---------------------------------------------------------------------------------- pictures
 
 
-def region_picture(r: MeshResult, kind: int, inside: np.ndarray, cut: EdgeContour,
-                   lines: Sequence[tuple[EdgeContour, tuple[int, int, int]]], view: View,
-                   size: tuple[int, int], faces_kept: np.ndarray | None = None,
-                   wireframe: bool = False, line_width: float = 2.0,
-                   margin: float = 0.04) -> Image.Image:
+def region_picture(
+    r: MeshResult,
+    kind: int,
+    inside: np.ndarray,
+    cut: EdgeContour,
+    lines: Sequence[tuple[EdgeContour, tuple[int, int, int]]],
+    view: View,
+    size: tuple[int, int],
+    faces_kept: np.ndarray | None = None,
+    wireframe: bool = False,
+    line_width: float = 2.0,
+    margin: float = 0.04,
+) -> Image.Image:
     """The region ``inside`` in its kind's colour, cut exactly along the contour ``cut``, with
     the contours ``lines`` drawn in their colours (later ones on top) and, if asked, the mesh
     edges in thin light grey lines under them; only the faces in ``faces_kept`` (a mask,
@@ -414,15 +443,17 @@ def region_picture(r: MeshResult, kind: int, inside: np.ndarray, cut: EdgeContou
         polylines += drawn
         polyline_colors += [color] * len(drawn)
     common = dict(view=view, size=size, fit="tight", margin=margin)
-    picture = render_image(v, f, colors, polylines=polylines, polyline_colors=polyline_colors,
-                           line_width=line_width, **common)
+    picture = render_image(
+        v, f, colors, polylines=polylines, polyline_colors=polyline_colors, line_width=line_width, **common
+    )
     if not wireframe:
         return picture
     # The mesh edges, thinner than the contours: a second picture with the edges only, used
     # wherever the first one shows no contour.
     e = np.unique(np.sort(face_edges(r.faces[kept]).reshape(-1, 2), axis=1), axis=0)
-    wire = render_image(v, f, colors, polylines=list(r.vertices[e]),
-                        polyline_colors=[WIRE] * len(e), line_width=0.9, **common)
+    wire = render_image(
+        v, f, colors, polylines=list(r.vertices[e]), polyline_colors=[WIRE] * len(e), line_width=0.9, **common
+    )
     plain = np.asarray(render_image(v, f, colors, **common), dtype=np.int16)
     a = np.asarray(picture)
     on_line = np.abs(a.astype(np.int16) - plain).max(axis=2) > 6
@@ -431,9 +462,15 @@ def region_picture(r: MeshResult, kind: int, inside: np.ndarray, cut: EdgeContou
     return Image.fromarray(out, "RGB")
 
 
-def close_up_picture(r: MeshResult, kind: int, inside: np.ndarray, cut: EdgeContour,
-                     lines: Sequence[tuple[EdgeContour, tuple[int, int, int]]],
-                     close_up: CloseUp, size: int) -> Image.Image:
+def close_up_picture(
+    r: MeshResult,
+    kind: int,
+    inside: np.ndarray,
+    cut: EdgeContour,
+    lines: Sequence[tuple[EdgeContour, tuple[int, int, int]]],
+    close_up: CloseUp,
+    size: int,
+) -> Image.Image:
     """A square close-up: the part of the picture of :func:`region_picture` inside the
     close-up's window, with the mesh edges, ``size`` pixels wide."""
     v, f = r.vertices, r.faces
@@ -448,8 +485,19 @@ def close_up_picture(r: MeshResult, kind: int, inside: np.ndarray, cut: EdgeCont
     faces_kept = np.any(window[f], axis=1)
     # Render the kept faces (a little larger than the window), then cut the window out.
     big = int(round(1.4 * size))
-    picture = region_picture(r, kind, inside, cut, lines, close_up.view, (big, big), faces_kept,
-                             wireframe=True, line_width=2.4, margin=0.0)
+    picture = region_picture(
+        r,
+        kind,
+        inside,
+        cut,
+        lines,
+        close_up.view,
+        (big, big),
+        faces_kept,
+        wireframe=True,
+        line_width=2.4,
+        margin=0.0,
+    )
     used = np.unique(f[faces_kept])
     fitted = resolve_camera(close_up.view, v[used], f).fitted(v[used], big, big)
     corners = center + half * np.array([-cam.right + cam.up, cam.right - cam.up])
@@ -474,41 +522,64 @@ def upper_faces(r: MeshResult) -> np.ndarray | None:
     return np.all(x[r.faces] >= cut, axis=1)
 
 
-def overview_cells(r: MeshResult, m: "Metrics", kind: int, size: int
-                   ) -> list[tuple[Image.Image, str]]:
+def overview_cells(r: MeshResult, m: Metrics, kind: int, size: int) -> list[tuple[Image.Image, str]]:
     """The raw and the smooth picture of one kind on a whole mesh, with their captions."""
     k = r.kinds[kind]
     view, kept = VIEWS[r.name], upper_faces(r)
     name = dict(KINDS)[kind]
-    raw = region_picture(r, kind, k.raw, k.raw_contour, [(k.raw_contour, LINE)], view,
-                         (size, size), kept, line_width=1.3)
-    smooth = region_picture(r, kind, k.smooth, k.smooth_contour, [(k.smooth_contour, LINE)],
-                            view, (size, size), kept, line_width=1.3)
+    raw = region_picture(
+        r, kind, k.raw, k.raw_contour, [(k.raw_contour, LINE)], view, (size, size), kept, line_width=1.3
+    )
+    smooth = region_picture(
+        r,
+        kind,
+        k.smooth,
+        k.smooth_contour,
+        [(k.smooth_contour, LINE)],
+        view,
+        (size, size),
+        kept,
+        line_width=1.3,
+    )
     part = f" (upper {100 * UPPER_PARTS[r.name][1]:g} %)" if r.name in UPPER_PARTS else ""
-    return [(raw, f"{r.name}{part}, {name}: raw\n{m.regions} regions, {m.raw_vertices} vertices\n"
-                  f"sum theta^2 = {m.turning_raw:.0f}"),
-            (smooth, f"smooth, alpha = {m.alpha:g}\n{m.smooth_vertices} vertices, "
-                     f"{m.symdiff_area:.1f} % area changed\n"
-                     f"sum theta^2 = {m.turning_smooth:.0f} ({m.reduction:.1f}x less)")]
+    return [
+        (
+            raw,
+            f"{r.name}{part}, {name}: raw\n{m.regions} regions, {m.raw_vertices} vertices\n"
+            f"sum theta^2 = {m.turning_raw:.0f}",
+        ),
+        (
+            smooth,
+            f"smooth, alpha = {m.alpha:g}\n{m.smooth_vertices} vertices, "
+            f"{m.symdiff_area:.1f} % area changed\n"
+            f"sum theta^2 = {m.turning_smooth:.0f} ({m.reduction:.1f}x less)",
+        ),
+    ]
 
 
-def close_up_cells(results: Mapping[str, MeshResult], size: int
-                   ) -> list[tuple[Image.Image, str]]:
+def close_up_cells(results: Mapping[str, MeshResult], size: int) -> list[tuple[Image.Image, str]]:
     """Raw and smooth pictures of every close-up, with their captions."""
     cells = []
     for c in CLOSE_UPS:
         r = results[c.mesh]
         k = r.kinds[c.kind]
         name = dict(KINDS)[c.kind]
-        raw = close_up_picture(r, c.kind, k.raw, k.raw_contour,
-                               [(k.raw_contour, LINE), (k.slid_contour, SLID)], c, size)
-        smooth = close_up_picture(r, c.kind, k.smooth, k.smooth_contour,
-                                  [(k.raw_contour, REFERENCE), (k.smooth_contour, LINE)], c,
-                                  size)
-        cells += [(raw, f"{c.mesh} {c.title}, {name}: raw region\n"
-                        "black: midpoint contour, green: alpha = 0"),
-                  (smooth, f"{c.mesh} {c.title}, {name}: smooth region\n"
-                           "black: smooth contour, grey: raw midpoint")]
+        raw = close_up_picture(
+            r, c.kind, k.raw, k.raw_contour, [(k.raw_contour, LINE), (k.slid_contour, SLID)], c, size
+        )
+        smooth = close_up_picture(
+            r,
+            c.kind,
+            k.smooth,
+            k.smooth_contour,
+            [(k.raw_contour, REFERENCE), (k.smooth_contour, LINE)],
+            c,
+            size,
+        )
+        cells += [
+            (raw, f"{c.mesh} {c.title}, {name}: raw region\nblack: midpoint contour, green: alpha = 0"),
+            (smooth, f"{c.mesh} {c.title}, {name}: smooth region\nblack: smooth contour, grey: raw midpoint"),
+        ]
     return cells
 
 
@@ -516,35 +587,53 @@ def quantized(path: Path) -> Path:
     """Rewrite a PNG with an adaptive 256-colour palette (a third of the size, no visible
     loss for these flat-shaded pictures)."""
     with Image.open(path) as im:
-        q = im.convert("RGB").quantize(colors=256, method=Image.Quantize.MEDIANCUT,
-                                       dither=Image.Dither.NONE)
+        q = im.convert("RGB").quantize(colors=256, method=Image.Quantize.MEDIANCUT, dither=Image.Dither.NONE)
     q.save(path, format="PNG", optimize=True)
     return path
 
 
-def figure(results: Sequence[MeshResult], metrics: Mapping[tuple[str, int], "Metrics"],
-           out: Path, size: int, close_up_size: int) -> Path:
+def figure(
+    results: Sequence[MeshResult],
+    metrics: Mapping[tuple[str, int], Metrics],
+    out: Path,
+    size: int,
+    close_up_size: int,
+) -> Path:
     """``stage3_raw_vs_smooth.png``: overviews of both kinds on every mesh, then close-ups."""
     alpha = next(iter(metrics.values())).alpha
-    overview = [cell for r in results for kind, _ in KINDS
-                for cell in overview_cells(r, metrics[(r.name, kind)], kind, size)]
+    overview = [
+        cell
+        for r in results
+        for kind, _ in KINDS
+        for cell in overview_cells(r, metrics[(r.name, kind)], kind, size)
+    ]
     close = close_up_cells({r.name: r for r in results}, close_up_size)
     path = out / "stage3_raw_vs_smooth.png"
     with tempfile.TemporaryDirectory() as tmp:
-        top = render_grid(Path(tmp) / "overview.png", [p for p, _ in overview], columns=4,
-                          labels=[c for _, c in overview], font_size=18,
-                          title="Stage 3: raw feature regions (stage 2, bounded by their midpoint "
-                                "contour) against smooth feature regions (stage 3, default "
-                                f"parameters, alpha = {alpha:g}, bounded by the optimised "
-                                "contour)\nlight red: convex, light blue: concave; sum theta^2: "
-                                "sum of squared turning angles of the boundaries (radians^2)")
-        bottom = render_grid(Path(tmp) / "close_ups.png", [p for p, _ in close], columns=4,
-                             labels=[c for _, c in close], font_size=18,
-                             title="Close-ups with the mesh edges. Raw: the midpoint contour "
-                                   "(black) and the contour of stage 3 with alpha = 0 (green: "
-                                   "the same region, points slid along their edges).\nSmooth: "
-                                   "the smooth contour (black) over the raw midpoint contour "
-                                   "(grey)")
+        top = render_grid(
+            Path(tmp) / "overview.png",
+            [p for p, _ in overview],
+            columns=4,
+            labels=[c for _, c in overview],
+            font_size=18,
+            title="Stage 3: raw feature regions (stage 2, bounded by their midpoint "
+            "contour) against smooth feature regions (stage 3, default "
+            f"parameters, alpha = {alpha:g}, bounded by the optimised "
+            "contour)\nlight red: convex, light blue: concave; sum theta^2: "
+            "sum of squared turning angles of the boundaries (radians^2)",
+        )
+        bottom = render_grid(
+            Path(tmp) / "close_ups.png",
+            [p for p, _ in close],
+            columns=4,
+            labels=[c for _, c in close],
+            font_size=18,
+            title="Close-ups with the mesh edges. Raw: the midpoint contour "
+            "(black) and the contour of stage 3 with alpha = 0 (green: "
+            "the same region, points slid along their edges).\nSmooth: "
+            "the smooth contour (black) over the raw midpoint contour "
+            "(grey)",
+        )
         stack(path, [top, bottom])
     return quantized(path)
 
@@ -561,12 +650,12 @@ class Metrics:
     loops: int
     raw_vertices: int
     smooth_vertices: int
-    symdiff_vertices: float   # % of the raw region vertices
-    symdiff_area: float       # % of the raw region area (vertex areas)
-    turning_raw: float        # sum of squared turning angles: midpoint contour of the raw regions
-    turning_slid: float       # stage 3 with alpha = 0
-    turning_smooth: float     # stage 3 with default parameters
-    area_kept: np.ndarray     # per region: area of the smooth region / area of the raw one
+    symdiff_vertices: float  # % of the raw region vertices
+    symdiff_area: float  # % of the raw region area (vertex areas)
+    turning_raw: float  # sum of squared turning angles: midpoint contour of the raw regions
+    turning_slid: float  # stage 3 with alpha = 0
+    turning_smooth: float  # stage 3 with default parameters
+    area_kept: np.ndarray  # per region: area of the smooth region / area of the raw one
     stats: dict
 
     @property
@@ -584,28 +673,33 @@ def measure(r: MeshResult, kind: int, alpha: float) -> Metrics:
     n_raw = int(np.count_nonzero(k.raw))
     ids = np.unique(k.raw_region[k.raw])
     raw_areas = np.bincount(k.raw_region[k.raw], weights=area[k.raw], minlength=len(ids) + 1)
-    smooth_areas = np.bincount(k.smooth_region[k.smooth], weights=area[k.smooth],
-                               minlength=len(raw_areas))
+    smooth_areas = np.bincount(k.smooth_region[k.smooth], weights=area[k.smooth], minlength=len(raw_areas))
     kept = smooth_areas[ids] / np.maximum(raw_areas[ids], 1e-300)
     return Metrics(
-        alpha=alpha, regions=int(k.stats["regions"]), loops=int(k.stats["loops"]),
-        raw_vertices=n_raw, smooth_vertices=int(np.count_nonzero(k.smooth)),
+        alpha=alpha,
+        regions=int(k.stats["regions"]),
+        loops=int(k.stats["loops"]),
+        raw_vertices=n_raw,
+        smooth_vertices=int(np.count_nonzero(k.smooth)),
         symdiff_vertices=100.0 * np.count_nonzero(changed) / max(n_raw, 1),
         symdiff_area=100.0 * float(area[changed].sum()) / raw_area if raw_area > 0 else 0.0,
         turning_raw=squared_turning(k.raw_contour.polylines(r.vertices)),
         turning_slid=squared_turning(k.slid_contour.polylines(r.vertices)),
         turning_smooth=squared_turning(k.smooth_contour.polylines(r.vertices)),
-        area_kept=kept, stats=k.stats)
+        area_kept=kept,
+        stats=k.stats,
+    )
 
 
-def smoothness_table(results: Sequence[MeshResult],
-                     metrics: Mapping[tuple[str, int], Metrics]) -> str:
+def smoothness_table(results: Sequence[MeshResult], metrics: Mapping[tuple[str, int], Metrics]) -> str:
     """Markdown table of :class:`Metrics`, one row per mesh and kind."""
-    rows = ["| mesh | kind | regions | loops | vertices raw → smooth | sym. diff. (% of raw "
-            "vertices) | sym. diff. (% of raw area) | Σθ² raw midpoint | Σθ² α = 0 | Σθ² smooth "
-            "| reduction (raw / smooth) | area kept per region, min / median / max | regions below "
-            "50 % | J before → after | I before → after |",
-            "|---|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|"]
+    rows = [
+        "| mesh | kind | regions | loops | vertices raw → smooth | sym. diff. (% of raw "
+        "vertices) | sym. diff. (% of raw area) | Σθ² raw midpoint | Σθ² α = 0 | Σθ² smooth "
+        "| reduction (raw / smooth) | area kept per region, min / median / max | regions below "
+        "50 % | J before → after | I before → after |",
+        "|---|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|",
+    ]
     for r in results:
         for kind, name in KINDS:
             m = metrics[(r.name, kind)]
@@ -618,20 +712,26 @@ def smoothness_table(results: Sequence[MeshResult],
                 f"{m.area_kept.max():.2f} | {np.count_nonzero(m.area_kept < 0.5)} | "
                 f"{float(s['energy_before']):.1f} → "
                 f"{float(s['energy_after']):.1f} | {float(s['internal_before']):.1f} → "
-                f"{float(s['internal_after']):.1f} |")
+                f"{float(s['internal_after']):.1f} |"
+            )
     return "\n".join(rows)
 
 
 def sliding_share(metrics: Mapping[tuple[str, int], Metrics]) -> str:
     """A sentence on how much of the reduction of the squared turning angles comes from sliding
     the points along their edges (alpha = 0) rather than from moving region vertices."""
-    shares = [(m.turning_raw - m.turning_slid) / (m.turning_raw - m.turning_smooth)
-              for m in metrics.values() if m.turning_raw > m.turning_smooth]
+    shares = [
+        (m.turning_raw - m.turning_slid) / (m.turning_raw - m.turning_smooth)
+        for m in metrics.values()
+        if m.turning_raw > m.turning_smooth
+    ]
     if not shares:
         return ""
-    return (f"Sliding the contour points along their edges (α = 0, raw regions unchanged) gives "
-            f"{100 * min(shares):.0f}–{100 * max(shares):.0f} % of the drop of Σθ² from the "
-            "midpoint contour to the smooth one; the vertex moves of stage 3 give the rest.\n")
+    return (
+        f"Sliding the contour points along their edges (α = 0, raw regions unchanged) gives "
+        f"{100 * min(shares):.0f}–{100 * max(shares):.0f} % of the drop of Σθ² from the "
+        "midpoint contour to the smooth one; the vertex moves of stage 3 give the rest.\n"
+    )
 
 
 TABLE_NOTES = """\
@@ -678,7 +778,12 @@ def main() -> int:
         f"then stage 3 on the raw regions with default parameters (α = {alpha:g}) and with "
         "α = 0, for each feature kind. The pictures are in "
         "[images/stage3_raw_vs_smooth.png](images/stage3_raw_vs_smooth.png).\n\n"
-        + table + "\n\n" + TABLE_NOTES + "\n" + sliding_share(metrics))
+        + table
+        + "\n\n"
+        + TABLE_NOTES
+        + "\n"
+        + sliding_share(metrics)
+    )
     print(f"\n{args.table} ({time.perf_counter() - start:.1f} s)")
 
     start = time.perf_counter()

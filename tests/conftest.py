@@ -1,5 +1,6 @@
 """Shared fixtures: the plugin loaded into real pymeshlab, mesh files written by the tests, and a
 runner that applies a filter in a child process so that a crash fails one test, not the run."""
+
 from __future__ import annotations
 
 import json
@@ -18,8 +19,9 @@ import pytest
 REPO = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(REPO / "sample_meshes"))
 
-import meshlab_featreg  # noqa: E402  (the installed package, not the source folder)
 import pymeshlab  # noqa: E402
+
+import meshlab_featreg  # noqa: E402  (the installed package, not the source folder)
 import synthetic  # noqa: E402,F401  (re-exported for the tests)
 from meshlab_featreg.io import write_ply  # noqa: E402
 
@@ -39,8 +41,7 @@ def mesh_file(tmp_path):
 
     def write(vertices, faces, name: str | None = None, **vertex_properties) -> Path:
         path = tmp_path / f"{name or 'mesh'}_{next(counter)}.ply"
-        write_ply(path, np.asarray(vertices), None if faces is None else np.asarray(faces),
-                  vertex_properties)
+        write_ply(path, np.asarray(vertices), None if faces is None else np.asarray(faces), vertex_properties)
         return path
 
     def write_arrays(vertices, faces, name: str | None = None, quality=None) -> Path:
@@ -81,8 +82,9 @@ class IsolatedRun:
     stderr: str
 
 
-def run_isolated(mesh: Path | None, filter_name: str, timeout: float = 120,
-                 before: list[tuple[str, dict]] = (), **params) -> IsolatedRun:
+def run_isolated(
+    mesh: Path | None, filter_name: str, timeout: float = 120, before: list[tuple[str, dict]] = (), **params
+) -> IsolatedRun:
     """Apply one filter in a child Python process; a segfault or abort shows as a negative return
     code instead of killing pytest.
 
@@ -120,12 +122,23 @@ def run_isolated(mesh: Path | None, filter_name: str, timeout: float = 120,
             print(json.dumps({{"error": str(e), "type": type(e).__name__}}))
     """)
     # cwd outside the source tree: the child's files (if any) land in a scratch folder.
-    p = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=timeout,
-                       cwd=tempfile.gettempdir(), env={**os.environ, "PYTHONFAULTHANDLER": "1"})
+    p = subprocess.run(
+        [sys.executable, "-c", code],
+        capture_output=True,
+        text=True,
+        timeout=timeout,
+        cwd=tempfile.gettempdir(),
+        env={**os.environ, "PYTHONFAULTHANDLER": "1"},
+    )
     out = p.stdout.strip().splitlines()
     data = json.loads(out[-1]) if p.returncode == 0 and out else {}
-    return IsolatedRun(p.returncode, data.get("error"), data.get("type"), data.get("result"),
-                       with_sanitizer_headline(p.stderr))
+    return IsolatedRun(
+        p.returncode,
+        data.get("error"),
+        data.get("type"),
+        data.get("result"),
+        with_sanitizer_headline(p.stderr),
+    )
 
 
 def with_sanitizer_headline(stderr: str) -> str:

@@ -2,6 +2,7 @@
 scheduler`` and N ``dask worker`` processes (one thread each, with a nanny that restarts a
 killed worker) on 127.0.0.1 and free ports, each started in a process group of its own so that
 :meth:`DaskCluster.stop` kills everything it started, restarted workers included."""
+
 from __future__ import annotations
 
 import os
@@ -49,23 +50,58 @@ class DaskCluster:
     def _start(self, name: str, args: list[str]) -> None:
         log = open(self.logs / f"{name}.log", "wb")
         try:
-            self.processes.append(subprocess.Popen(
-                self.command + args, stdout=log, stderr=subprocess.STDOUT,
-                stdin=subprocess.DEVNULL, env=self.env, cwd=self.logs, start_new_session=True))
+            self.processes.append(
+                subprocess.Popen(
+                    self.command + args,
+                    stdout=log,
+                    stderr=subprocess.STDOUT,
+                    stdin=subprocess.DEVNULL,
+                    env=self.env,
+                    cwd=self.logs,
+                    start_new_session=True,
+                )
+            )
         finally:
             log.close()
 
-    def start(self, timeout: float = 90) -> "DaskCluster":
+    def start(self, timeout: float = 90) -> DaskCluster:
         """Start the scheduler and the workers; return when every worker is connected."""
         port = self.address.rsplit(":", 1)[1]
         # The scheduler's HTTP server (health, metrics) on a free port too, not on 8787.
-        self._start("scheduler", ["scheduler", "--host", "127.0.0.1", "--port", port,
-                                  "--no-dashboard", "--dashboard-address", "127.0.0.1:0"])
+        self._start(
+            "scheduler",
+            [
+                "scheduler",
+                "--host",
+                "127.0.0.1",
+                "--port",
+                port,
+                "--no-dashboard",
+                "--dashboard-address",
+                "127.0.0.1:0",
+            ],
+        )
         for i in range(self.workers):
-            self._start(f"worker{i}", ["worker", self.address, "--nthreads", "1", "--nworkers",
-                                       "1", "--host", "127.0.0.1", "--no-dashboard",
-                                       "--death-timeout", "60", "--name", f"worker{i}",
-                                       "--local-directory", str(self.logs / f"worker{i}")])
+            self._start(
+                f"worker{i}",
+                [
+                    "worker",
+                    self.address,
+                    "--nthreads",
+                    "1",
+                    "--nworkers",
+                    "1",
+                    "--host",
+                    "127.0.0.1",
+                    "--no-dashboard",
+                    "--death-timeout",
+                    "60",
+                    "--name",
+                    f"worker{i}",
+                    "--local-directory",
+                    str(self.logs / f"worker{i}"),
+                ],
+            )
         self.wait_for_workers(self.workers, timeout)
         return self
 
@@ -83,8 +119,10 @@ class DaskCluster:
                         raise TimeoutError(f"fewer than {n} workers after {timeout:g} s")
                     time.sleep(0.1)
         except (OSError, TimeoutError) as e:
-            tails = "\n".join(f"--- {p.name}\n{p.read_text(errors='replace')[-1500:]}"
-                              for p in sorted(self.logs.glob("*.log")))
+            tails = "\n".join(
+                f"--- {p.name}\n{p.read_text(errors='replace')[-1500:]}"
+                for p in sorted(self.logs.glob("*.log"))
+            )
             raise RuntimeError(f"Dask cluster at {self.address}: {e}\n{tails}") from None
 
     def stop(self) -> None:
@@ -93,7 +131,7 @@ class DaskCluster:
             kill_group(process)
         self.processes.clear()
 
-    def __enter__(self) -> "DaskCluster":
+    def __enter__(self) -> DaskCluster:
         try:
             return self.start()
         except BaseException:

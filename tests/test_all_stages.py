@@ -1,16 +1,17 @@
 """The all-stages filter compute_feature_regions_and_curves: the same result as the chain of the
 four stage filters (as the shipped .mlx scripts run it), the presets of Table 2, known answers on
 bumps and dents, Fig. 8's colours, invariance, and bad input in child processes."""
+
 from __future__ import annotations
 
 import numpy as np
 import pymeshlab
 import pytest
-from conftest import load, registry_mesh, run_isolated
-from synthetic import bumpy_sphere, cube, extruded_polygon, fibonacci_directions
 
+from conftest import load, registry_mesh, run_isolated
 from meshlab_featreg.filter_scripts import SHIPPED_SCRIPTS, chain_steps, shipped_script
 from meshlab_featreg.presets import PRESET_ORDER, PRESETS
+from synthetic import bumpy_sphere, cube, extruded_polygon, fibonacci_directions
 
 ALL = "compute_feature_regions_and_curves"
 CUSTOM = len(PRESET_ORDER)
@@ -28,8 +29,10 @@ def _attr(ms: pymeshlab.MeshSet, name: str, mesh_id: int = 0) -> np.ndarray:
 
 
 def _layers(ms: pymeshlab.MeshSet) -> list[np.ndarray]:
-    return [ms.mesh(i).vertex_matrix().copy() if ms.mesh(i).vertex_number() else np.zeros((0, 3))
-            for i in range(1, ms.mesh_number())]
+    return [
+        ms.mesh(i).vertex_matrix().copy() if ms.mesh(i).vertex_number() else np.zeros((0, 3))
+        for i in range(1, ms.mesh_number())
+    ]
 
 
 @pytest.mark.parametrize("script", list(SHIPPED_SCRIPTS))
@@ -112,8 +115,10 @@ def test_dents_give_concave_regions():
     r = ms.apply_filter(ALL)
     assert r["concave_regions"] == k
     region = _attr(ms, "featreg_concave_region")
-    bottoms = [int(np.argmin(np.linalg.norm(v - d, axis=1) + 10 * (np.linalg.norm(v, axis=1))))
-               for d in fibonacci_directions(k)]
+    bottoms = [
+        int(np.argmin(np.linalg.norm(v - d, axis=1) + 10 * (np.linalg.norm(v, axis=1))))
+        for d in fibonacci_directions(k)
+    ]
     assert len({region[b] for b in bottoms} - {-1}) == k
 
 
@@ -126,23 +131,35 @@ def test_colours_selection_and_layers():
     concave = _attr(ms, "featreg_concave_region") >= 0
     assert convex.any() and concave.any()
     rgb = np.rint(m.vertex_color_matrix()[:, :3] * 255).astype(int)
-    expected = np.where((convex & concave)[:, None], PURPLE,
-                        np.where(convex[:, None], RED, np.where(concave[:, None], BLUE, GREY)))
+    expected = np.where(
+        (convex & concave)[:, None],
+        PURPLE,
+        np.where(convex[:, None], RED, np.where(concave[:, None], BLUE, GREY)),
+    )
     assert np.array_equal(rgb, expected)
     assert np.array_equal(m.vertex_selection_array(), convex | concave)
     labels = [ms.mesh(i).label() for i in range(1, ms.mesh_number())]
-    assert [s.split(" ", 1)[1] if " " in s else s for s in labels] == \
-        ["convex boundaries", "ridges", "concave boundaries", "ravines"]
+    assert [s.split(" ", 1)[1] if " " in s else s for s in labels] == [
+        "convex boundaries",
+        "ridges",
+        "concave boundaries",
+        "ravines",
+    ]
     # Named after the mesh without its extension (MeshLab's layer panel cuts a label at its
     # last dot), other dots made underscores.
     named = pymeshlab.MeshSet()
     named.add_mesh(pymeshlab.Mesh(*extruded_polygon("cross", cell=12)), "part.v2.off")
     named.apply_filter(ALL)
-    assert [named.mesh(i).label() for i in range(1, named.mesh_number())] == \
-        ["part_v2 convex boundaries", "part_v2 ridges", "part_v2 concave boundaries", "part_v2 ravines"]
+    assert [named.mesh(i).label() for i in range(1, named.mesh_number())] == [
+        "part_v2 convex boundaries",
+        "part_v2 ridges",
+        "part_v2 concave boundaries",
+        "part_v2 ravines",
+    ]
     # Quality = the convex weights, as stage 1 of the first kind leaves it.
     assert m.vertex_scalar_array() == pytest.approx(
-        m.vertex_custom_scalar_attribute_array("featreg_convex_weight"))
+        m.vertex_custom_scalar_attribute_array("featreg_convex_weight")
+    )
 
 
 def test_one_kind_only():
@@ -183,13 +200,16 @@ def test_invariant_under_scaling_rotation_and_reordering():
         assert _partition(labels) == base[k], k
 
 
-@pytest.mark.parametrize("params, expected", [
-    (dict(preset=1, alpha=0.3), 'preset "Venus" sets alpha = 0.25'),
-    (dict(preset=0, threshold=0.55), "threshold"),
-    (dict(alpha=1.5), "alpha must be in [0, 1]"),
-    (dict(omega=-0.1), "omega must be in [0, 1]"),
-    (dict(dt=0.0), "dt must be > 0"),
-])
+@pytest.mark.parametrize(
+    "params, expected",
+    [
+        (dict(preset=1, alpha=0.3), 'preset "Venus" sets alpha = 0.25'),
+        (dict(preset=0, threshold=0.55), "threshold"),
+        (dict(alpha=1.5), "alpha must be in [0, 1]"),
+        (dict(omega=-0.1), "omega must be in [0, 1]"),
+        (dict(dt=0.0), "dt must be > 0"),
+    ],
+)
 def test_bad_parameters_are_refused(mesh_file, params, expected):
     run = run_isolated(mesh_file(*bumpy_sphere(3, subdivisions=3)), ALL, **params)
     assert run.returncode == 0, run.stderr[-2000:]

@@ -2,6 +2,7 @@
 four stage filters one by one through pymeshlab, every kind of mesh input, presets and
 parameters, timings, the files of save(), the picture of render(), the saved filter chain,
 edge cases, bad arguments (in a child process), and the README's example."""
+
 from __future__ import annotations
 
 import json
@@ -14,17 +15,17 @@ import textwrap
 import xml.etree.ElementTree as ET
 from pathlib import Path
 
-import meshlab_featreg
 import numpy as np
 import pymeshlab
 import pytest
-from conftest import REGISTRY, REPO, load
 from PIL import Image
-from synthetic import bumpy_sphere, cube
-from test_render import read_obj_polylines, read_ply_vertices
 
+import meshlab_featreg
+from conftest import REGISTRY, REPO, load
 from meshlab_featreg.api import STAGES, boundary_polylines
 from meshlab_featreg.io import write_ply
+from synthetic import bumpy_sphere, cube
+from test_render import read_obj_polylines, read_ply_vertices
 
 STAGE1, STAGE2, STAGE3, STAGE4 = (name for _, name in STAGES)
 KIND_CODES = {"convex": 0, "concave": 1}
@@ -53,8 +54,10 @@ def expected_kind(mesh, kind: str, params: dict):
     region ids, boundary and curve layers (points and edges), curve ids."""
     ms = load(mesh) if not isinstance(mesh, tuple) else _arrays_meshset(*mesh)
     ms.current_mesh().compact()
-    by_stage = {name: {p: v for p, v in params.items() if p in ms.filter_parameter_values(name)}
-                for name in (STAGE1, STAGE2, STAGE3, STAGE4)}
+    by_stage = {
+        name: {p: v for p, v in params.items() if p in ms.filter_parameter_values(name)}
+        for name in (STAGE1, STAGE2, STAGE3, STAGE4)
+    }
     ms.apply_filter(STAGE1, feature_kind=KIND_CODES[kind], **by_stage[STAGE1])
     m = ms.current_mesh()
     out = {"weights": m.vertex_scalar_array().copy()}
@@ -161,8 +164,12 @@ def test_preset_gives_table_2_and_explicit_parameters_win(small_mesh):
         assert r.params[name] == (0.1 if name == "alpha" else value)
     # The filters got those values: they are in the saved chain.
     xml = ET.fromstring(r.script)
-    values = {p.get("name"): float(p.get("value")) for f in xml.iter("filter")
-              for p in f.iter("Param") if p.get("type") == "RichFloat"}
+    values = {
+        p.get("name"): float(p.get("value"))
+        for f in xml.iter("filter")
+        for p in f.iter("Param")
+        if p.get("type") == "RichFloat"
+    }
     assert values["threshold"] == pytest.approx(0.6) and values["nu"] == pytest.approx(4.5)
     assert values["alpha"] == pytest.approx(0.1)
     # And they matter: the defaults select more (T = 0.4 instead of 0.6).
@@ -196,9 +203,16 @@ def test_save_writes_ply_obj_and_json(small_mesh, tmp_path):
     r = meshlab_featreg.extract(small_mesh, threshold=0.5)
     paths = r.save(tmp_path / "out" / "part")
     names = sorted(p.name for p in paths)
-    assert names == sorted(["part_features.ply", "part_convex_boundaries.obj",
-                            "part_concave_boundaries.obj", "part_ridges.obj", "part_ravines.obj",
-                            "part_summary.json"])
+    assert names == sorted(
+        [
+            "part_features.ply",
+            "part_convex_boundaries.obj",
+            "part_concave_boundaries.obj",
+            "part_ridges.obj",
+            "part_ravines.obj",
+            "part_summary.json",
+        ]
+    )
     data = read_ply_vertices(tmp_path / "out" / "part_features.ply")
     assert np.array_equal(data["quality"], r.weights["convex"])
     for kind in r.kinds:
@@ -215,8 +229,9 @@ def test_save_writes_ply_obj_and_json(small_mesh, tmp_path):
     assert ms.current_mesh().face_number() == len(r.faces)
     assert ms.current_mesh().vertex_scalar_array() == pytest.approx(r.weights["convex"])
     # OBJ polylines: each boundary and curve, loops closed by their "l" line.
-    for kind, file_name, lines in [(k, f"part_{k}_boundaries.obj", r.boundaries) for k in r.kinds] + \
-            [(k, f"part_{n}.obj", r.curves) for k, n in (("convex", "ridges"), ("concave", "ravines"))]:
+    for kind, file_name, lines in [(k, f"part_{k}_boundaries.obj", r.boundaries) for k in r.kinds] + [
+        (k, f"part_{n}.obj", r.curves) for k, n in (("convex", "ridges"), ("concave", "ravines"))
+    ]:
         points, elements = read_obj_polylines(tmp_path / "out" / file_name)
         expected = [p for p in lines[kind] if len(p) > 1]
         assert len(elements) == len(expected) > 0
@@ -244,7 +259,9 @@ def test_saved_script_replays_the_chain(small_mesh, tmp_path):
     replay.apply_filter_script()
     m = replay.current_mesh()
     for kind in r.kinds:
-        assert np.array_equal(m.vertex_custom_scalar_attribute_array(f"featreg_{kind}_region"), r.regions[kind])
+        assert np.array_equal(
+            m.vertex_custom_scalar_attribute_array(f"featreg_{kind}_region"), r.regions[kind]
+        )
     ravines = [replay.mesh(i) for i in range(replay.mesh_number()) if "ravines" in replay.mesh(i).label()]
     assert len(ravines) == 1
     assert_same_polylines(r.curves["concave"], boundary_polylines(ravines[0]))
@@ -347,8 +364,9 @@ def test_bad_arguments_raise_value_errors_naming_them(small_mesh, mesh_file, tmp
                 out[expression] = str(e)
         print(json.dumps(out))
     """)
-    p = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=300,
-                       cwd=tmp_path)
+    p = subprocess.run(
+        [sys.executable, "-c", code], capture_output=True, text=True, timeout=300, cwd=tmp_path
+    )
     assert p.returncode == 0, p.stderr[-3000:]
     messages = json.loads(p.stdout.strip().splitlines()[-1])
     for expression, (argument, words) in BAD_CALLS.items():
@@ -363,7 +381,7 @@ def test_bad_arguments_raise_value_errors_naming_them(small_mesh, mesh_file, tmp
 
 def readme_block(heading: str, language: str) -> str:
     text = (REPO / "README.md").read_text()
-    section = text[text.index(heading):]
+    section = text[text.index(heading) :]
     return re.search(rf"```{language}\n(.*?)```", section, re.S).group(1)
 
 
@@ -372,8 +390,9 @@ def test_readme_python_api_example_runs(tmp_path):
         pytest.skip("registry meshes missing: run 'make meshes'")
     code = readme_block("## Using it from the Python API", "python")
     (tmp_path / "sample_meshes").symlink_to(REPO / "sample_meshes")  # the README's paths
-    p = subprocess.run([sys.executable, "-P", "-c", code], cwd=tmp_path, capture_output=True,
-                       text=True, timeout=300)
+    p = subprocess.run(
+        [sys.executable, "-P", "-c", code], cwd=tmp_path, capture_output=True, text=True, timeout=300
+    )
     assert p.returncode == 0, p.stderr[-3000:]
     written = sorted(q.relative_to(tmp_path).as_posix() for q in (tmp_path / "out").rglob("*"))
     assert "out/lion-head.png" in written and "out/lion-head_features.ply" in written, written
@@ -405,9 +424,11 @@ def test_a_failed_load_leaves_the_working_folder_and_later_relative_paths_work(t
 def test_repr_is_one_line_and_duck_typed_meshes_are_accepted():
     """repr(FeatureResult) is a one-line summary; an object with vertices and faces (as a
     trimesh.Trimesh) is a mesh."""
+
     class Duck:
         def __init__(self, v, f):
             self.vertices, self.faces = v, f
+
     v, f = cube(8)
     r = meshlab_featreg.extract(Duck(v, f), kinds="convex")
     text = repr(r)
@@ -429,7 +450,10 @@ def test_read_result_gives_back_what_save_wrote(small_mesh, tmp_path):
         for field in ("raw_regions", "regions", "curve_ids"):
             assert np.array_equal(getattr(back, field)[kind], getattr(r, field)[kind]), field
         assert back.boundary_regions[kind] == r.boundary_regions[kind]
-        for got, expected in ((back.boundaries[kind], r.boundaries[kind]), (back.curves[kind], r.curves[kind])):
+        for got, expected in (
+            (back.boundaries[kind], r.boundaries[kind]),
+            (back.curves[kind], r.curves[kind]),
+        ):
             assert len(got) == len(expected)
             assert all(np.array_equal(a, b) for a, b in zip(got, expected))
     assert back.counts() == r.counts()

@@ -1,9 +1,11 @@
 """Bad meshes and bad parameters give a PyMeshLabException that says what is wrong, never a
 crash. Each case runs in its own process (conftest.run_isolated)."""
+
 from __future__ import annotations
 
 import numpy as np
 import pytest
+
 from conftest import run_isolated
 from synthetic import cube, icosphere
 
@@ -11,8 +13,10 @@ STAGE1 = "compute_scalar_feature_weights_by_hinge_angle"
 
 
 def _tetra():
-    return (np.array([[0, 0, 0], [1, 0, 0], [0, 1, 0], [0, 0, 1]], float),
-            np.array([[0, 2, 1], [0, 1, 3], [0, 3, 2], [1, 2, 3]]))
+    return (
+        np.array([[0, 0, 0], [1, 0, 0], [0, 1, 0], [0, 0, 1]], float),
+        np.array([[0, 2, 1], [0, 1, 3], [0, 3, 2], [1, 2, 3]]),
+    )
 
 
 def _bad_meshes():
@@ -66,11 +70,14 @@ def test_empty_mesh_gives_clear_error():
     assert run.error and "empty" in run.error.lower()
 
 
-@pytest.mark.parametrize("params, expected", [
-    (dict(percentile=0.0), "percentile"),
-    (dict(percentile=150.0), "percentile"),
-    (dict(percentile=float("nan")), "percentile"),
-])
+@pytest.mark.parametrize(
+    "params, expected",
+    [
+        (dict(percentile=0.0), "percentile"),
+        (dict(percentile=150.0), "percentile"),
+        (dict(percentile=float("nan")), "percentile"),
+    ],
+)
 def test_bad_parameters_give_clear_error(mesh_file, params, expected):
     run = run_isolated(mesh_file(*icosphere(1)), STAGE1, **params)
     assert run.returncode == 0, run.stderr[-2000:]
@@ -95,10 +102,13 @@ def test_stage2_without_quality_says_run_stage1(mesh_file):
     assert run.error and "no vertex quality" in run.error and "Feature Weights" in run.error
 
 
-@pytest.mark.parametrize("quality, expected", [
-    ("constant", "same on every vertex"),
-    ("nan", "NaN or infinite quality"),
-])
+@pytest.mark.parametrize(
+    "quality, expected",
+    [
+        ("constant", "same on every vertex"),
+        ("nan", "NaN or infinite quality"),
+    ],
+)
 def test_stage2_bad_quality(mesh_file, quality, expected):
     v, f = icosphere(2)
     q = np.full(len(v), 0.5)
@@ -110,17 +120,20 @@ def test_stage2_bad_quality(mesh_file, quality, expected):
     assert run.error and expected in run.error, run.error
 
 
-@pytest.mark.parametrize("params, expected", [
-    (dict(lambda1=-1.0), "lambda1 and lambda2"),
-    (dict(lambda2=-0.5), "lambda1 and lambda2"),
-    (dict(nu=-2.0), "nu must be"),
-    (dict(dt=0.0), "dt must be > 0"),
-    (dict(dt=-0.1), "dt must be > 0"),
-    (dict(max_iterations=0), "max_iterations: the iteration cap"),
-    (dict(min_region_percent=-1.0), "percentages of the mesh area"),
-    (dict(max_hole_percent=150.0), "percentages of the mesh area"),
-    (dict(threshold=float("inf")), "threshold: T must be"),
-])
+@pytest.mark.parametrize(
+    "params, expected",
+    [
+        (dict(lambda1=-1.0), "lambda1 and lambda2"),
+        (dict(lambda2=-0.5), "lambda1 and lambda2"),
+        (dict(nu=-2.0), "nu must be"),
+        (dict(dt=0.0), "dt must be > 0"),
+        (dict(dt=-0.1), "dt must be > 0"),
+        (dict(max_iterations=0), "max_iterations: the iteration cap"),
+        (dict(min_region_percent=-1.0), "percentages of the mesh area"),
+        (dict(max_hole_percent=150.0), "percentages of the mesh area"),
+        (dict(threshold=float("inf")), "threshold: T must be"),
+    ],
+)
 def test_stage2_bad_parameters(mesh_file, params, expected):
     run = run_isolated(mesh_file(*icosphere(2)), STAGE2, before=WEIGHTS, **params)
     assert run.returncode == 0, run.stderr[-2000:]

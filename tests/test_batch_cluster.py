@@ -8,6 +8,7 @@ file's size in the manifest) and the ``seconds`` of the manifest's row, which ar
 
 The workers are found through the run folder's attempt markers (``<name>.start-<n>`` holding
 the host and the pid of the process that runs the mesh)."""
+
 from __future__ import annotations
 
 import json
@@ -19,13 +20,13 @@ import time
 from dataclasses import dataclass
 from pathlib import Path
 
-import meshlab_featreg
 import numpy as np
 import pytest
-from dask_cluster import DaskCluster, free_port, kill_group
-from synthetic import bumpy_sphere
 
+import meshlab_featreg
+from dask_cluster import DaskCluster, free_port, kill_group
 from meshlab_featreg.io import TMP_MARK, read_obj_polylines, read_ply, write_ply
+from synthetic import bumpy_sphere
 
 if not os.environ.get("CI"):
     pytest.importorskip("distributed", reason="pip install meshlab-featreg[cluster]")
@@ -50,8 +51,9 @@ def inputs(tmp_path_factory) -> Path:
     folder = tmp_path_factory.mktemp("inputs")
     for k in range(N_MESHES):
         name = f"m{k:02d}"
-        v, f = bumpy_sphere(3 + k % 5, height=0.25 if k % 2 else -0.2,
-                            subdivisions=6 if name in (ONCE, TWICE) else 5)
+        v, f = bumpy_sphere(
+            3 + k % 5, height=0.25 if k % 2 else -0.2, subdivisions=6 if name in (ONCE, TWICE) else 5
+        )
         write_ply(folder / f"{name}.ply", v, f)
     v = np.array([[0, 0, 0], [1, 0, 0], [0, 1, 0], [0, 0, 1]], float)
     f = np.array([[0, 2, 1], [0, 1, 3], [0, 3, 2], [1, 2, 3], [0, 1, 2]])  # edge (0, 1): 3 faces
@@ -73,8 +75,13 @@ def _marker_pid(out: Path, name: str, attempt: int) -> int | None:
     return None
 
 
-def run_batch(*args: object, out: Path, kills: dict[str, int] | None = None,
-              kill_batch_after: int | None = None, timeout: float = 150) -> Run:
+def run_batch(
+    *args: object,
+    out: Path,
+    kills: dict[str, int] | None = None,
+    kill_batch_after: int | None = None,
+    timeout: float = 150,
+) -> Run:
     """Run the command (a process group of its own, killed at the end whatever happens); kill
     the worker process running mesh ``name`` as soon as it starts, ``kills[name]`` times; with
     ``kill_batch_after``, SIGKILL the batch process once that many manifests are written."""
@@ -83,9 +90,13 @@ def run_batch(*args: object, out: Path, kills: dict[str, int] | None = None,
     logs = out.parent / f"{out.name}-logs"
     logs.mkdir(exist_ok=True)
     with open(logs / "stdout", "w+") as so, open(logs / "stderr", "w+") as se:
-        p = subprocess.Popen([str(COMMAND), "batch", *map(str, args), "-o", str(out)],
-                             stdout=so, stderr=se, stdin=subprocess.DEVNULL,
-                             start_new_session=True)
+        p = subprocess.Popen(
+            [str(COMMAND), "batch", *map(str, args), "-o", str(out)],
+            stdout=so,
+            stderr=se,
+            stdin=subprocess.DEVNULL,
+            start_new_session=True,
+        )
         try:
             deadline = time.monotonic() + timeout
             while p.poll() is None:
@@ -117,8 +128,7 @@ def statuses(stdout: str) -> dict[str, str]:
 
 
 def manifests(out: Path) -> dict[str, dict]:
-    return {p.name[:-len("_manifest.json")]: json.loads(p.read_text())
-            for p in out.glob("*_manifest.json")}
+    return {p.name[: -len("_manifest.json")]: json.loads(p.read_text()) for p in out.glob("*_manifest.json")}
 
 
 def assert_no_partial_files(out: Path) -> None:
@@ -138,7 +148,7 @@ def assert_no_partial_files(out: Path) -> None:
             assert text.endswith("\n"), path
             if path.suffix == ".json":
                 json.loads(text)
-    for name, m in manifests(out).items():
+    for _name, m in manifests(out).items():
         for output, size in m["outputs"].items():
             assert (out / output).stat().st_size == size, output
 
@@ -179,15 +189,13 @@ def test_local_mode_reruns_a_mesh_whose_worker_died_once(local_run):
     rows = statuses(run.stdout)
     assert rows.pop("broken.ply") == "FAILED" and rows.pop(f"{TWICE}.ply") == "FAILED"
     assert set(rows.values()) == {"ok"} and len(rows) == N_MESHES - 1
-    assert f"{TWICE}.ply: worker process died twice while running it (killed by signal 9)" \
-        in run.stderr
+    assert f"{TWICE}.ply: worker process died twice while running it (killed by signal 9)" in run.stderr
     assert "broken.ply: " in run.stderr and "non-manifold" in run.stderr
     assert set(manifests(out)) == {f"m{k:02d}" for k in range(N_MESHES)} - {TWICE}
     assert_no_partial_files(out)
 
 
-def test_cluster_survives_killed_workers_with_the_local_files(cluster, inputs, local_run,
-                                                              tmp_path):
+def test_cluster_survives_killed_workers_with_the_local_files(cluster, inputs, local_run, tmp_path):
     """Workers killed with SIGKILL mid-run: the mesh runs again on a worker (the nanny
     restarts the dead one), a mesh that kills its worker twice fails with that reason, the run
     completes, no partial file remains, and every file is the local mode's."""
@@ -199,8 +207,7 @@ def test_cluster_survives_killed_workers_with_the_local_files(cluster, inputs, l
     assert statuses(run.stdout) == statuses(local_run[1].stdout), run.stderr
     assert f"{TWICE}.ply: worker process died twice while running it" in run.stderr
     progress = [line for line in run.stderr.splitlines() if line.startswith("[")]
-    assert len(progress) == N_MESHES + 1 and f"{N_MESHES + 1}/{N_MESHES + 1}, 2 failed" \
-        in progress[-1]
+    assert len(progress) == N_MESHES + 1 and f"{N_MESHES + 1}/{N_MESHES + 1}, 2 failed" in progress[-1]
     assert_no_partial_files(out)
     done = {f"m{k:02d}" for k in range(N_MESHES)} - {TWICE}
     assert set(manifests(out)) == done
@@ -232,8 +239,9 @@ def test_resume_after_the_batch_process_is_killed(cluster, inputs, local_run, tm
     assert_no_partial_files(out)
     assert set(manifests(out)) == {f"m{k:02d}" for k in range(N_MESHES)}
     assert_same_outputs(local_run[0], out, set(manifests(local_run[0])))
-    third = run_batch(inputs, "--scheduler", cluster.address, "--resume", "--param",
-                      "alpha=0.3", out=out)  # other parameters: everything runs again
+    third = run_batch(
+        inputs, "--scheduler", cluster.address, "--resume", "--param", "alpha=0.3", out=out
+    )  # other parameters: everything runs again
     assert set(statuses(third.stdout).values()) == {"ok", "FAILED"}
 
 
@@ -242,8 +250,9 @@ def test_time_outs_on_the_cluster_through_the_python_api(cluster, inputs, tmp_pa
     again, and the cluster gets its worker back."""
     cluster.wait_for_workers()
     meshes = [inputs / "m00.ply", inputs / "m01.ply"]
-    outcomes = meshlab_featreg.batch(meshes, tmp_path / "out", scheduler=cluster.address,
-                                     timeout=0.05, png=True)
+    outcomes = meshlab_featreg.batch(
+        meshes, tmp_path / "out", scheduler=cluster.address, timeout=0.05, png=True
+    )
     assert [o.error for o in outcomes] == ["timed out after 0.05 s"] * 2
     assert [o.status for o in outcomes] == ["FAILED", "FAILED"]
     assert_no_partial_files(tmp_path / "out")
@@ -255,30 +264,49 @@ def test_time_outs_on_the_cluster_through_the_python_api(cluster, inputs, tmp_pa
 
 def test_an_unreachable_scheduler_fails_at_once_in_one_line(inputs, tmp_path):
     start = time.monotonic()
-    p = subprocess.run([str(COMMAND), "batch", str(inputs), "-o", str(tmp_path / "out"),
-                        "--scheduler", f"tcp://127.0.0.1:{free_port()}", "--connect-timeout",
-                        "1"], capture_output=True, text=True, timeout=60)
+    p = subprocess.run(
+        [
+            str(COMMAND),
+            "batch",
+            str(inputs),
+            "-o",
+            str(tmp_path / "out"),
+            "--scheduler",
+            f"tcp://127.0.0.1:{free_port()}",
+            "--connect-timeout",
+            "1",
+        ],
+        capture_output=True,
+        text=True,
+        timeout=60,
+    )
     assert p.returncode == 1 and time.monotonic() - start < 15
     assert p.stderr.count("\n") == 1 and "cannot reach the Dask scheduler" in p.stderr, p.stderr
     assert not (tmp_path / "out").exists()  # before any work
-    p = subprocess.run([str(COMMAND), "batch", str(inputs), "-o", str(tmp_path / "out"),
-                        "--scheduler", "tcp://127.0.0.1"], capture_output=True, text=True,
-                       timeout=60)
+    p = subprocess.run(
+        [str(COMMAND), "batch", str(inputs), "-o", str(tmp_path / "out"), "--scheduler", "tcp://127.0.0.1"],
+        capture_output=True,
+        text=True,
+        timeout=60,
+    )
     assert p.returncode == 1 and p.stderr.count("\n") == 1 and "scheduler:" in p.stderr
 
 
-def test_without_distributed_local_mode_works_and_scheduler_says_what_to_install(inputs,
-                                                                                  tmp_path):
-    code = ("import sys; sys.modules['distributed'] = None\n"
-            "from meshlab_featreg.cli import main\n"
-            f"assert main(['batch', {str(inputs / 'm00.ply')!r}, '-o', {str(tmp_path)!r}, "
-            "'--no-progress']) == 0\n"
-            f"sys.exit(main(['batch', {str(inputs / 'm00.ply')!r}, '-o', {str(tmp_path)!r}, "
-            "'--scheduler', 'tcp://127.0.0.1:8786']))\n")
-    p = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
-                       timeout=120, cwd=tmp_path)
+def test_without_distributed_local_mode_works_and_scheduler_says_what_to_install(inputs, tmp_path):
+    code = (
+        "import sys; sys.modules['distributed'] = None\n"
+        "from meshlab_featreg.cli import main\n"
+        f"assert main(['batch', {str(inputs / 'm00.ply')!r}, '-o', {str(tmp_path)!r}, "
+        "'--no-progress']) == 0\n"
+        f"sys.exit(main(['batch', {str(inputs / 'm00.ply')!r}, '-o', {str(tmp_path)!r}, "
+        "'--scheduler', 'tcp://127.0.0.1:8786']))\n"
+    )
+    p = subprocess.run(
+        [sys.executable, "-c", code], capture_output=True, text=True, timeout=120, cwd=tmp_path
+    )
     assert p.returncode == 1, p.stderr
     assert p.stderr.strip().splitlines() == [
         "meshlab-featreg batch: error: a Dask scheduler needs the distributed package: "
-        "pip install meshlab-featreg[cluster]"]
+        "pip install meshlab-featreg[cluster]"
+    ]
     assert (tmp_path / "m00_manifest.json").is_file()

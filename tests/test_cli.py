@@ -3,6 +3,7 @@ files: --help, extract (files like the Python API's, picture, saved filter chain
 (our filters mixed with MeshLab's), batch (folders, globs, parallel workers, a failing mesh
 reported and skipped, timeouts), one-line errors for bad command lines, and the README's
 example."""
+
 from __future__ import annotations
 
 import csv
@@ -14,16 +15,16 @@ import subprocess
 import sys
 from pathlib import Path
 
-import meshlab_featreg
 import numpy as np
 import pytest
-from conftest import REGISTRY, REPO, load
 from PIL import Image
 from scipy.spatial import cKDTree
+
+import meshlab_featreg
+from conftest import REGISTRY, REPO, load
+from meshlab_featreg.io import write_ply
 from synthetic import bumpy_sphere, l_prism
 from test_render import read_obj_polylines, read_ply_vertices
-
-from meshlab_featreg.io import write_ply
 
 COMMAND = Path(sys.executable).parent / "meshlab-featreg"
 STAGE1 = "compute_scalar_feature_weights_by_hinge_angle"
@@ -31,8 +32,9 @@ STAGE1 = "compute_scalar_feature_weights_by_hinge_angle"
 
 def cli(*args, cwd: Path, timeout: float = 300) -> subprocess.CompletedProcess:
     assert COMMAND.is_file(), f"{COMMAND} is missing: 'pip install .' installs it"
-    return subprocess.run([str(COMMAND), *map(str, args)], cwd=cwd, capture_output=True,
-                          text=True, timeout=timeout)
+    return subprocess.run(
+        [str(COMMAND), *map(str, args)], cwd=cwd, capture_output=True, text=True, timeout=timeout
+    )
 
 
 @pytest.fixture(scope="module")
@@ -42,8 +44,11 @@ def meshes(tmp_path_factory) -> list[Path]:
     if all((REGISTRY / f"{n}.off").is_file() for n in names):
         return [REGISTRY / f"{n}.off" for n in names]
     folder = tmp_path_factory.mktemp("synthetic")
-    samples = {"bumps": bumpy_sphere(5, subdivisions=3),
-               "dents": bumpy_sphere(3, height=-0.25, subdivisions=3), "l_prism": l_prism(3)}
+    samples = {
+        "bumps": bumpy_sphere(5, subdivisions=3),
+        "dents": bumpy_sphere(3, height=-0.25, subdivisions=3),
+        "l_prism": l_prism(3),
+    }
     paths = []
     for name, (v, f) in samples.items():
         paths.append(folder / f"{name}.ply")
@@ -70,13 +75,16 @@ def one_line_error(p: subprocess.CompletedProcess) -> str:
 # ------------------------------------------------------------------------------------- help
 
 
-@pytest.mark.parametrize("command, words", [
-    ((), ("extract", "batch", "run-script", "parameters")),
-    (("extract",), ("--kinds", "--preset", "--param", "--png", "--save-script", "OUTPREFIX")),
-    (("batch",), ("--jobs", "OUTDIR", "--timeout", "glob")),
-    (("run-script",), ("FILE.mlx", "OUT", "--layers")),
-    (("parameters",), ("presets",)),
-])
+@pytest.mark.parametrize(
+    "command, words",
+    [
+        ((), ("extract", "batch", "run-script", "parameters")),
+        (("extract",), ("--kinds", "--preset", "--param", "--png", "--save-script", "OUTPREFIX")),
+        (("batch",), ("--jobs", "OUTDIR", "--timeout", "glob")),
+        (("run-script",), ("FILE.mlx", "OUT", "--layers")),
+        (("parameters",), ("presets",)),
+    ],
+)
 def test_help_on_every_command(tmp_path, command, words):
     p = cli(*command, "--help", cwd=tmp_path)
     assert p.returncode == 0, p.stderr
@@ -86,8 +94,13 @@ def test_help_on_every_command(tmp_path, command, words):
 
 
 def test_module_entry_point_and_parameter_list(tmp_path):
-    p = subprocess.run([sys.executable, "-m", "meshlab_featreg", "parameters"], cwd=tmp_path,
-                       capture_output=True, text=True, timeout=120)
+    p = subprocess.run(
+        [sys.executable, "-m", "meshlab_featreg", "parameters"],
+        cwd=tmp_path,
+        capture_output=True,
+        text=True,
+        timeout=120,
+    )
     assert p.returncode == 0, p.stderr
     for name in meshlab_featreg.parameter_names():
         assert re.search(rf"^{name}\s", p.stdout, re.M), name
@@ -101,20 +114,44 @@ def test_module_entry_point_and_parameter_list(tmp_path):
 
 def test_extract_writes_what_the_api_gives(meshes, tmp_path):
     mesh = meshes[-1]
-    p = cli("extract", mesh, "-o", "out/part", "--kinds", "concave,convex", "--preset", "female",
-            "--param", "threshold=0.5", "--param", "omega=0.8", "--png", "out/part.png",
-            "--size", "300x200", "--save-script", "out/part.mlx", cwd=tmp_path)
+    p = cli(
+        "extract",
+        mesh,
+        "-o",
+        "out/part",
+        "--kinds",
+        "concave,convex",
+        "--preset",
+        "female",
+        "--param",
+        "threshold=0.5",
+        "--param",
+        "omega=0.8",
+        "--png",
+        "out/part.png",
+        "--size",
+        "300x200",
+        "--save-script",
+        "out/part.mlx",
+        cwd=tmp_path,
+    )
     assert p.returncode == 0, p.stderr
     out = tmp_path / "out"
-    for name in ("part_features.ply", "part_concave_boundaries.obj", "part_convex_boundaries.obj",
-                 "part_ridges.obj", "part_ravines.obj", "part_summary.json", "part.png",
-                 "part.mlx"):
+    for name in (
+        "part_features.ply",
+        "part_concave_boundaries.obj",
+        "part_convex_boundaries.obj",
+        "part_ridges.obj",
+        "part_ravines.obj",
+        "part_summary.json",
+        "part.png",
+        "part.mlx",
+    ):
         assert (out / name).is_file() and f"out/{name}" in p.stdout, name
     assert re.search(r"^concave: \d+ raw regions -> \d+ smooth regions", p.stdout, re.M)
     assert re.search(r"^seconds: weights [\d.]+, raw_regions", p.stdout, re.M)
 
-    r = meshlab_featreg.extract(mesh, kinds=("concave", "convex"), preset="female",
-                                threshold=0.5, omega=0.8)
+    r = meshlab_featreg.extract(mesh, kinds=("concave", "convex"), preset="female", threshold=0.5, omega=0.8)
     data = read_ply_vertices(out / "part_features.ply")
     assert np.array_equal(data["quality"], r.weights["concave"])  # the first kind's weight
     for kind in r.kinds:
@@ -130,8 +167,7 @@ def test_extract_writes_what_the_api_gives(meshes, tmp_path):
 
     # The saved chain replays through run-script: each kind's regions on the mesh, and the curve
     # layers beside it.
-    p = cli("run-script", "out/part.mlx", mesh, "-o", "replay/part.ply", "--layers",
-            cwd=tmp_path)
+    p = cli("run-script", "out/part.mlx", mesh, "-o", "replay/part.ply", "--layers", cwd=tmp_path)
     assert p.returncode == 0, p.stderr
     replay = read_ply_vertices(tmp_path / "replay" / "part.ply")
     assert np.array_equal(replay["featreg_convex_region"], r.regions["convex"])
@@ -140,8 +176,9 @@ def test_extract_writes_what_the_api_gives(meshes, tmp_path):
     ravines = tmp_path / "replay" / "part_ravines.obj"
     assert ravines.is_file() and "replay/part_ravines.obj" in p.stdout
     got, _ = read_obj_polylines(ravines)  # the layer's points (loops without the repeated one)
-    want = np.vstack([c[:-1] if len(c) > 2 and np.array_equal(c[0], c[-1]) else c
-                      for c in r.curves["concave"]])
+    want = np.vstack(
+        [c[:-1] if len(c) > 2 and np.array_equal(c[0], c[-1]) else c for c in r.curves["concave"]]
+    )
     assert got.shape == want.shape
     assert cKDTree(want).query(got)[0].max() < 1e-6 and cKDTree(got).query(want)[0].max() < 1e-6
 
@@ -165,11 +202,11 @@ def test_extract_default_and_folder_prefixes(meshes, tmp_path):
 def test_run_script_replays_meshlab_filters_mixed_with_ours(meshes, tmp_path):
     mesh = meshes[1]
     ms = load(mesh)
-    ms.meshing_surface_subdivision_midpoint(iterations=1)        # MeshLab's own
+    ms.meshing_surface_subdivision_midpoint(iterations=1)  # MeshLab's own
     ms.apply_filter(STAGE1, feature_kind=1)
     ms.apply_filter("compute_selection_raw_feature_regions", threshold=0.3)
     ms.apply_filter("compute_selection_smooth_feature_regions", alpha=0.25)
-    ms.compute_color_from_scalar_per_vertex()                    # MeshLab's own, after ours
+    ms.compute_color_from_scalar_per_vertex()  # MeshLab's own, after ours
     m = ms.current_mesh()
     expected = m.vertex_custom_scalar_attribute_array("featreg_smooth_region").copy()
     colors = m.vertex_color_matrix().copy()
@@ -212,8 +249,19 @@ def test_batch_of_a_folder_and_a_glob_in_parallel(meshes, tmp_path):
     other = tmp_path / "more"
     other.mkdir()
     shutil.copy(meshes[2], other / meshes[2].name)
-    p = cli("batch", "in", f"more/*{meshes[2].suffix}", "-o", "out", "--jobs", "2", "--png",
-            "--size", "200", cwd=tmp_path)
+    p = cli(
+        "batch",
+        "in",
+        f"more/*{meshes[2].suffix}",
+        "-o",
+        "out",
+        "--jobs",
+        "2",
+        "--png",
+        "--size",
+        "200",
+        cwd=tmp_path,
+    )
     assert p.returncode == 0, p.stderr
     rows = table_rows(p.stdout)
     assert set(rows) == {m.name for m in meshes} and all(r[0] == "ok" for r in rows.values())
@@ -229,17 +277,20 @@ def test_batch_of_a_folder_and_a_glob_in_parallel(meshes, tmp_path):
     data = read_ply_vertices(tmp_path / "out" / f"{meshes[0].stem}_features.ply")
     assert np.array_equal(data["concave_smooth_region"], r.regions["concave"])
     c = r.counts()
-    assert rows[meshes[0].name][1:6] == [str(len(r.vertices)), str(c["convex"]["regions"]),
-                                        str(c["concave"]["regions"]), str(c["convex"]["curves"]),
-                                        str(c["concave"]["curves"])]
+    assert rows[meshes[0].name][1:6] == [
+        str(len(r.vertices)),
+        str(c["convex"]["regions"]),
+        str(c["concave"]["regions"]),
+        str(c["convex"]["curves"]),
+        str(c["concave"]["curves"]),
+    ]
     with open(tmp_path / "out" / "batch_summary.csv", newline="") as f:
         assert len(list(csv.reader(f))) == 4
 
 
 def test_batch_reports_a_failed_mesh_and_goes_on(meshes, nonmanifold, tmp_path):
     # One worker: the failing mesh first, then a good one in the same process.
-    p = cli("batch", nonmanifold, "missing.off", meshes[0], "-o", "out", "--jobs", "1",
-            cwd=tmp_path)
+    p = cli("batch", nonmanifold, "missing.off", meshes[0], "-o", "out", "--jobs", "1", cwd=tmp_path)
     assert p.returncode == 1
     rows = table_rows(p.stdout)
     assert rows["nonmanifold.ply"][0] == "FAILED" and rows["missing.off"][0] == "FAILED"
@@ -255,8 +306,9 @@ def test_batch_reports_a_failed_mesh_and_goes_on(meshes, nonmanifold, tmp_path):
 
 def test_batch_gives_up_on_a_mesh_after_the_timeout(meshes, tmp_path):
     # A 900-pixel picture takes far longer than 50 ms: the worker is killed and replaced.
-    p = cli("batch", meshes[0], meshes[1], "-o", "out", "--png", "--timeout", "0.05",
-            "--jobs", "1", cwd=tmp_path)
+    p = cli(
+        "batch", meshes[0], meshes[1], "-o", "out", "--png", "--timeout", "0.05", "--jobs", "1", cwd=tmp_path
+    )
     assert p.returncode == 1
     rows = table_rows(p.stdout)
     assert [r[0] for r in rows.values()] == ["FAILED", "FAILED"]
@@ -275,36 +327,38 @@ BOGUS_SCRIPT = """<!DOCTYPE FilterScript>
 """
 
 
-@pytest.mark.parametrize("args, status, words", [
-    ((), 2, "choose a command"),
-    (("frobnicate",), 2, "invalid choice"),
-    (("extract",), 2, "required: IN"),
-    (("extract", "MESH", "--param", "thresh=1"), 2, "thresh: unknown parameter"),
-    (("extract", "MESH", "--param", "threshold"), 2, "NAME=VALUE"),
-    (("extract", "MESH", "--param", "max_iterations=2.5"), 2, "integer"),
-    (("extract", "MESH", "--param", "feature_kind=1"), 2, "--kinds"),
-    (("extract", "MESH", "--kinds", "ridges"), 2, "convex, concave"),
-    (("extract", "MESH", "--preset", "david"), 2, "buddha_head"),
-    (("extract", "MESH", "--size", "5"), 2, "pixels"),
-    (("extract", "MESH", "--view", "up"), 2, "AZIMUTH,ELEVATION"),
-    (("extract", "missing.off"), 1, "does not exist"),
-    (("extract", "MESH", "--param", "dt=-1"), 2, "error: --param dt must be > 0"),
-    (("extract", "NONMANIFOLD"), 1, "non-manifold"),
-    (("extract", "MESH", "--png", "picture.jpg"), 2, ".png"),
-    (("extract", "MESH", "--save-script", "chain.txt"), 2, ".mlx"),
-    (("batch", "MESH"), 2, "-o"),
-    (("batch", "MESH", "-o", "out", "--jobs", "0"), 2, "positive"),
-    (("batch", "MESH", "-o", "out", "--timeout", "-1"), 2, "--timeout"),
-    (("run-script", "missing.mlx", "MESH", "-o", "x.ply"), 1, "does not exist"),
-    (("run-script", "BAD_XML", "MESH", "-o", "x.ply"), 1, "not a MeshLab filter script"),
-    (("run-script", "BOGUS", "MESH", "-o", "x.ply"), 1, "filter 1 of 1 ('No Such Filter')"),
-    (("run-script", "BOGUS", "MESH", "-o", "x"), 2, "extension"),
-])
+@pytest.mark.parametrize(
+    "args, status, words",
+    [
+        ((), 2, "choose a command"),
+        (("frobnicate",), 2, "invalid choice"),
+        (("extract",), 2, "required: IN"),
+        (("extract", "MESH", "--param", "thresh=1"), 2, "thresh: unknown parameter"),
+        (("extract", "MESH", "--param", "threshold"), 2, "NAME=VALUE"),
+        (("extract", "MESH", "--param", "max_iterations=2.5"), 2, "integer"),
+        (("extract", "MESH", "--param", "feature_kind=1"), 2, "--kinds"),
+        (("extract", "MESH", "--kinds", "ridges"), 2, "convex, concave"),
+        (("extract", "MESH", "--preset", "david"), 2, "buddha_head"),
+        (("extract", "MESH", "--size", "5"), 2, "pixels"),
+        (("extract", "MESH", "--view", "up"), 2, "AZIMUTH,ELEVATION"),
+        (("extract", "missing.off"), 1, "does not exist"),
+        (("extract", "MESH", "--param", "dt=-1"), 2, "error: --param dt must be > 0"),
+        (("extract", "NONMANIFOLD"), 1, "non-manifold"),
+        (("extract", "MESH", "--png", "picture.jpg"), 2, ".png"),
+        (("extract", "MESH", "--save-script", "chain.txt"), 2, ".mlx"),
+        (("batch", "MESH"), 2, "-o"),
+        (("batch", "MESH", "-o", "out", "--jobs", "0"), 2, "positive"),
+        (("batch", "MESH", "-o", "out", "--timeout", "-1"), 2, "--timeout"),
+        (("run-script", "missing.mlx", "MESH", "-o", "x.ply"), 1, "does not exist"),
+        (("run-script", "BAD_XML", "MESH", "-o", "x.ply"), 1, "not a MeshLab filter script"),
+        (("run-script", "BOGUS", "MESH", "-o", "x.ply"), 1, "filter 1 of 1 ('No Such Filter')"),
+        (("run-script", "BOGUS", "MESH", "-o", "x"), 2, "extension"),
+    ],
+)
 def test_bad_command_lines_give_one_line_errors(meshes, nonmanifold, tmp_path, args, status, words):
     (tmp_path / "bad.mlx").write_text("<FilterScript><filter")
     (tmp_path / "bogus.mlx").write_text(BOGUS_SCRIPT)
-    names = {"MESH": meshes[0], "NONMANIFOLD": nonmanifold, "BAD_XML": "bad.mlx",
-             "BOGUS": "bogus.mlx"}
+    names = {"MESH": meshes[0], "NONMANIFOLD": nonmanifold, "BAD_XML": "bad.mlx", "BOGUS": "bogus.mlx"}
     p = cli(*[names.get(a, a) for a in args], cwd=tmp_path)
     assert p.returncode == status, (p.returncode, p.stderr)
     line = one_line_error(p)
@@ -318,12 +372,18 @@ def test_readme_command_line_example_runs(tmp_path):
     if not (REGISTRY / "lion-head.off").is_file():
         pytest.skip("registry meshes missing: run 'make meshes'")
     text = (REPO / "README.md").read_text()
-    section = text[text.index("## Using it from the command line"):]
+    section = text[text.index("## Using it from the command line") :]
     commands = re.search(r"```sh\n(.*?)```", section, re.S).group(1)
     (tmp_path / "sample_meshes").symlink_to(REPO / "sample_meshes")  # the README's paths
     env = {**os.environ, "PATH": f"{COMMAND.parent}{os.pathsep}{os.environ.get('PATH', '')}"}
-    p = subprocess.run(["bash", "-euo", "pipefail", "-c", commands], cwd=tmp_path, env=env,
-                       capture_output=True, text=True, timeout=600)
+    p = subprocess.run(
+        ["bash", "-euo", "pipefail", "-c", commands],
+        cwd=tmp_path,
+        env=env,
+        capture_output=True,
+        text=True,
+        timeout=600,
+    )
     assert p.returncode == 0, p.stdout[-2000:] + p.stderr[-3000:]
     out = tmp_path / "out"
     assert (out / "lion-head_features.ply").is_file() and (out / "lion-head.png").is_file()
@@ -339,8 +399,14 @@ def test_view_without_png_warns_and_a_closed_pipe_ends_quietly(meshes, tmp_path)
     p = cli("extract", meshes[0], "-o", tmp_path / "out", "--view", "30,20", cwd=tmp_path)
     assert p.returncode == 0, p.stderr
     assert "--view has no effect without --png" in p.stderr
-    shell = subprocess.run(f"'{COMMAND}' batch '{meshes[0]}' '{meshes[1]}' -o '{tmp_path / 'b'}' | head -1",
-                           shell=True, cwd=tmp_path, capture_output=True, text=True, timeout=300)
+    shell = subprocess.run(
+        f"'{COMMAND}' batch '{meshes[0]}' '{meshes[1]}' -o '{tmp_path / 'b'}' | head -1",
+        shell=True,
+        cwd=tmp_path,
+        capture_output=True,
+        text=True,
+        timeout=300,
+    )
     assert shell.stdout.count("\n") == 1
     assert "Traceback" not in shell.stderr and "error" not in shell.stderr.lower(), shell.stderr
 
@@ -364,8 +430,12 @@ def test_every_subcommand_speaks_json_and_keeps_quiet(meshes, tmp_path):
         assert data, name
         q = cli(*args, "-q", cwd=tmp_path)
         assert q.returncode == 0 and q.stdout == "", (name, q.stdout, q.stderr)
-    assert {r["name"] for r in json.loads(cli("scripts", "--json", cwd=tmp_path).stdout)} == \
-        {"default_chain", "preset_venus", "preset_female", "preset_male"}
+    assert {r["name"] for r in json.loads(cli("scripts", "--json", cwd=tmp_path).stdout)} == {
+        "default_chain",
+        "preset_venus",
+        "preset_female",
+        "preset_male",
+    }
 
 
 def _both_kinds(meshes: list[Path]) -> Path:
@@ -385,7 +455,7 @@ def test_shipped_script_by_name(meshes, tmp_path):
 def test_usage_errors_exit_2_before_any_work(meshes, tmp_path):
     mesh = meshes[0]
     cases = [
-        ["extract", mesh, "-o", tmp_path / "a" / "m", "--param", "alpha=-1"],   # refused by the filter
+        ["extract", mesh, "-o", tmp_path / "a" / "m", "--param", "alpha=-1"],  # refused by the filter
         ["extract", mesh, "-o", tmp_path / "a" / "m", "--param", "window=2.5"],  # not an integer
         ["batch", mesh, "-o", tmp_path / "b", "--param", "alpha=3"],
         ["run-script", "default_chain", mesh, "-o", tmp_path / "c" / "m.nosuchformat"],

@@ -1,15 +1,16 @@
 """Stage 3's cut_mesh: the mesh cut along the smooth boundaries, whose faces are exactly the
 smooth regions (issue "What users see"): invariants on registry meshes and on jagged selections
 of spheres, the all-stages filter, a .mlx round trip, extract() and the files it saves."""
+
 from __future__ import annotations
 
 import numpy as np
 import pymeshlab
 import pytest
-from conftest import REGISTRY, synthetic
 from scipy.spatial import cKDTree
 
 import meshlab_featreg
+from conftest import REGISTRY, synthetic
 from meshlab_featreg.io import read_ply_elements
 
 STAGE1 = "compute_scalar_feature_weights_by_hinge_angle"
@@ -49,7 +50,7 @@ def check_cut_layer(ms: pymeshlab.MeshSet, source_id: int, cut_id: int, boundary
     v, f = cut.vertex_matrix(), cut.face_matrix()
     diag = src.bounding_box().diagonal()
     # The source's vertices first, unchanged.
-    assert np.array_equal(v[:src.vertex_number()], src.vertex_matrix())
+    assert np.array_equal(v[: src.vertex_number()], src.vertex_matrix())
     # Area (relative 1e-9) and no face of zero area.
     a_src, a_cut = _face_areas(src.vertex_matrix(), src.face_matrix()), _face_areas(v, f)
     assert abs(a_cut.sum() - a_src.sum()) <= 1e-9 * a_src.sum()
@@ -124,8 +125,14 @@ def test_all_stages_cut_layers_equal_the_chain():
     whole = _registry("lion-head")
     whole.apply_filter(ALL, cut_mesh=True)
     labels = [whole.mesh(i).label() for i in range(whole.mesh_number())]
-    assert labels[1:] == ["lion-head convex regions (cut)", "lion-head convex boundaries", "lion-head ridges",
-                          "lion-head concave regions (cut)", "lion-head concave boundaries", "lion-head ravines"]
+    assert labels[1:] == [
+        "lion-head convex regions (cut)",
+        "lion-head convex boundaries",
+        "lion-head ridges",
+        "lion-head concave regions (cut)",
+        "lion-head concave boundaries",
+        "lion-head ravines",
+    ]
     for kind, cut_id in ((0, 1), (1, 4)):
         chain = _registry("lion-head")
         chain.apply_filter(STAGE1, feature_kind=kind)
@@ -134,8 +141,10 @@ def test_all_stages_cut_layers_equal_the_chain():
         a, b = whole.mesh(cut_id), chain.mesh(1)
         assert np.array_equal(a.vertex_matrix(), b.vertex_matrix())
         assert np.array_equal(a.face_matrix(), b.face_matrix())
-        assert np.array_equal(a.face_custom_scalar_attribute_array("featreg_smooth_region"),
-                              b.face_custom_scalar_attribute_array("featreg_smooth_region"))
+        assert np.array_equal(
+            a.face_custom_scalar_attribute_array("featreg_smooth_region"),
+            b.face_custom_scalar_attribute_array("featreg_smooth_region"),
+        )
     # Without cut_mesh, no cut layer.
     plain = _registry("lion-head")
     plain.apply_filter(ALL)
@@ -168,7 +177,7 @@ def test_extract_returns_and_saves_the_cut_meshes(tmp_path):
     for kind in r.kinds:
         assert np.array_equal(r.regions[kind], plain.regions[kind])
         cut = r.cut_meshes[kind]
-        assert np.array_equal(cut.vertices[:len(r.vertices)], r.vertices)
+        assert np.array_equal(cut.vertices[: len(r.vertices)], r.vertices)
         assert set(np.unique(cut.face_region)) == set(np.unique(r.regions[kind])) | {-1}
         area = _face_areas(r.vertices, r.faces).sum()
         assert abs(_face_areas(cut.vertices, cut.faces).sum() - area) <= 1e-9 * area
@@ -216,10 +225,38 @@ def test_command_line_takes_cut_mesh_as_a_switch(tmp_path):
     path = REGISTRY / "fandisk.off"
     if not path.is_file():
         pytest.skip("registry meshes missing: run 'make meshes'")
-    p = subprocess.run([sys.executable, "-m", "meshlab_featreg", "extract", str(path), "-o", str(tmp_path / "f"),
-                        "--param", "cut_mesh=true"], capture_output=True, text=True, timeout=120)
+    p = subprocess.run(
+        [
+            sys.executable,
+            "-m",
+            "meshlab_featreg",
+            "extract",
+            str(path),
+            "-o",
+            str(tmp_path / "f"),
+            "--param",
+            "cut_mesh=true",
+        ],
+        capture_output=True,
+        text=True,
+        timeout=120,
+    )
     assert p.returncode == 0, p.stderr
     assert (tmp_path / "f_convex_regions_cut.ply").is_file()
-    p = subprocess.run([sys.executable, "-m", "meshlab_featreg", "extract", str(path), "-o", str(tmp_path / "g"),
-                        "--param", "cut_mesh=maybe"], capture_output=True, text=True, timeout=120)
+    p = subprocess.run(
+        [
+            sys.executable,
+            "-m",
+            "meshlab_featreg",
+            "extract",
+            str(path),
+            "-o",
+            str(tmp_path / "g"),
+            "--param",
+            "cut_mesh=maybe",
+        ],
+        capture_output=True,
+        text=True,
+        timeout=120,
+    )
     assert p.returncode == 2 and "cut_mesh must be 1 or 0" in p.stderr, p.stderr

@@ -1,14 +1,15 @@
 """What save() writes is read by the other programs the README names: pymeshlab (as MeshLab
 reads it) and trimesh. Each README claim about a reader is checked here (MeshLab desktop itself
 in the GUI test)."""
+
 from __future__ import annotations
 
 import numpy as np
 import pymeshlab
 import pytest
-from conftest import REGISTRY
 
 import meshlab_featreg
+from conftest import REGISTRY
 
 trimesh = pytest.importorskip("trimesh")
 
@@ -34,16 +35,22 @@ def _pymeshlab_read(path) -> dict[str, np.ndarray]:
     ms = pymeshlab.MeshSet()
     ms.load_new_mesh(str(path))
     m = ms.current_mesh()
-    return {"vertices": m.vertex_matrix(), "faces": m.face_matrix(), "edges": m.edge_matrix(),
-            "quality": m.vertex_scalar_array() if m.has_vertex_scalar() else None}
+    return {
+        "vertices": m.vertex_matrix(),
+        "faces": m.face_matrix(),
+        "edges": m.edge_matrix(),
+        "quality": m.vertex_scalar_array() if m.has_vertex_scalar() else None,
+    }
 
 
 @pytest.mark.parametrize("fmt", ["obj", "ply"])
 def test_pymeshlab_reads_every_polyline_segment(lion, fmt):
     r, out = lion
     for kind in r.kinds:
-        for stem, lines in ((f"{kind}_boundaries", r.boundaries[kind]),
-                            ({"convex": "ridges", "concave": "ravines"}[kind], r.curves[kind])):
+        for stem, lines in (
+            (f"{kind}_boundaries", r.boundaries[kind]),
+            ({"convex": "ridges", "concave": "ravines"}[kind], r.curves[kind]),
+        ):
             m = _pymeshlab_read(out / fmt / f"lion_{stem}.{fmt}")
             assert len(m["edges"]) == _segments(lines) > 0, stem
             assert len(m["vertices"]) == sum(len(p) - np.allclose(p[0], p[-1]) for p in lines)
@@ -81,7 +88,10 @@ def test_read_result_reads_the_ply_polylines(lion):
     back = meshlab_featreg.read_result(out / "ply" / "lion")
     for kind in r.kinds:
         assert back.boundary_regions[kind] == r.boundary_regions[kind]
-        for got, expected in ((back.boundaries[kind], r.boundaries[kind]), (back.curves[kind], r.curves[kind])):
+        for got, expected in (
+            (back.boundaries[kind], r.boundaries[kind]),
+            (back.curves[kind], r.curves[kind]),
+        ):
             assert len(got) == len(expected)
             assert all(np.array_equal(a, b) for a, b in zip(got, expected))
     with pytest.raises(ValueError, match="polylines"):

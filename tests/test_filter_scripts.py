@@ -1,5 +1,6 @@
 """.mlx filter scripts: saved through pymeshlab with non-default parameters, replayed on a fresh
 MeshSet from the saved file, same results."""
+
 from __future__ import annotations
 
 import subprocess
@@ -9,8 +10,8 @@ import xml.etree.ElementTree as ET
 import numpy as np
 import pymeshlab
 import pytest
-from conftest import PYMESHLAB_SAMPLES, REGISTRY, load
 
+from conftest import PYMESHLAB_SAMPLES, REGISTRY, load
 from meshlab_featreg.filter_scripts import shipped_script
 
 STAGE1 = "compute_scalar_feature_weights_by_hinge_angle"
@@ -123,8 +124,10 @@ def test_four_stage_chain_round_trip(tmp_path):
 
 def _script_values(path) -> list[tuple[str, list[tuple[str, str]]]]:
     root = ET.parse(path).getroot()
-    return [(f.get("name"), [(p.get("name"), p.get("value")) for p in f.iter("Param")])
-            for f in root.iter("filter")]
+    return [
+        (f.get("name"), [(p.get("name"), p.get("value")) for p in f.iter("Param")])
+        for f in root.iter("filter")
+    ]
 
 
 def test_shipped_scripts_are_up_to_date(tmp_path):
@@ -142,8 +145,9 @@ def test_shipped_scripts_are_up_to_date(tmp_path):
     for file, preset in SHIPPED_SCRIPTS.items():
         fresh = tmp_path / file
         write_script(fresh, preset)
-        assert _script_values(shipped_script(file)) == _script_values(fresh), \
+        assert _script_values(shipped_script(file)) == _script_values(fresh), (
             f"{file} is out of date: run .venv/bin/python scripts/make_filter_scripts.py"
+        )
 
 
 # ------------------------------------------------------------------ values a script may hold
@@ -153,9 +157,21 @@ BAD_VALUES = [  # (what is replaced in default_chain.mlx, by what, the message)
     ('name="alpha" value="0.2"', 'name="alpha" value=""', "parameter 'alpha' must be a number"),
     ('name="alpha" value="0.2"', 'name="alpha" value="1e999"', "parameter 'alpha' must be a finite number"),
     ('name="alpha" value="0.2"', 'name="alpha" value="0,4"', "with a point as the decimal separator"),
-    ('enum_cardinality="3" value="2"', 'enum_cardinality="3" value="1.5"', "parameter 'normalization' must be an integer"),
-    ('enum_cardinality="3" value="2"', 'enum_cardinality="3" value="3"', "parameter 'normalization' must be one of 0 to 2"),
-    ('name="cut_mesh" value="false"', 'name="cut_mesh" value="yes"', "parameter 'cut_mesh' must be true or false"),
+    (
+        'enum_cardinality="3" value="2"',
+        'enum_cardinality="3" value="1.5"',
+        "parameter 'normalization' must be an integer",
+    ),
+    (
+        'enum_cardinality="3" value="2"',
+        'enum_cardinality="3" value="3"',
+        "parameter 'normalization' must be one of 0 to 2",
+    ),
+    (
+        'name="cut_mesh" value="false"',
+        'name="cut_mesh" value="yes"',
+        "parameter 'cut_mesh' must be true or false",
+    ),
     ('name="alpha" value="0.2"', 'name="alpha"', "parameter 'alpha' has no value"),
     ('name="alpha" value="0.2"', 'value="0.2"', "a parameter without a name"),
     ('name="alpha" value="0.2"', 'name="alfa" value="0.2"', "unknown parameter 'alfa'"),
@@ -163,7 +179,7 @@ BAD_VALUES = [  # (what is replaced in default_chain.mlx, by what, the message)
 
 
 def _line_of(text: str, needle: str) -> int:
-    return text[:text.index(needle)].count("\n") + 1
+    return text[: text.index(needle)].count("\n") + 1
 
 
 @pytest.mark.parametrize("old, new, message", BAD_VALUES)
@@ -172,9 +188,21 @@ def test_run_script_refuses_an_unreadable_value_naming_filter_parameter_and_line
     assert old in text
     bad = tmp_path / "bad.mlx"
     bad.write_text(text.replace(old, new, 1))
-    p = subprocess.run([sys.executable, "-m", "meshlab_featreg", "run-script", str(bad),
-                        str(REGISTRY / "fandisk.off"), "-o", str(tmp_path / "out.ply")],
-                       capture_output=True, text=True, timeout=120)
+    p = subprocess.run(
+        [
+            sys.executable,
+            "-m",
+            "meshlab_featreg",
+            "run-script",
+            str(bad),
+            str(REGISTRY / "fandisk.off"),
+            "-o",
+            str(tmp_path / "out.ply"),
+        ],
+        capture_output=True,
+        text=True,
+        timeout=120,
+    )
     assert p.returncode == 1, p.stderr
     assert message in p.stderr and f"bad.mlx:{_line_of(text, old)}:" in p.stderr, p.stderr
     assert "Feature Regions" in p.stderr
@@ -185,9 +213,21 @@ def test_run_script_names_the_line_of_a_value_out_of_range(tmp_path):
     text = shipped_script("default_chain").read_text()
     bad = tmp_path / "range.mlx"
     bad.write_text(text.replace('name="alpha" value="0.2"', 'name="alpha" value="7"', 1))
-    p = subprocess.run([sys.executable, "-m", "meshlab_featreg", "run-script", str(bad),
-                        str(REGISTRY / "fandisk.off"), "-o", str(tmp_path / "out.ply")],
-                       capture_output=True, text=True, timeout=120)
+    p = subprocess.run(
+        [
+            sys.executable,
+            "-m",
+            "meshlab_featreg",
+            "run-script",
+            str(bad),
+            str(REGISTRY / "fandisk.off"),
+            "-o",
+            str(tmp_path / "out.ply"),
+        ],
+        capture_output=True,
+        text=True,
+        timeout=120,
+    )
     assert p.returncode == 1
     line = _line_of(text, 'name="alpha"')
     assert f"range.mlx:{line}:" in p.stderr and "alpha must be in [0, 1]" in p.stderr, p.stderr

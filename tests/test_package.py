@@ -1,6 +1,7 @@
 """The Python package: loading is idempotent, filters are bound as MeshSet methods, a missing
 plugin gives build instructions, importing never disturbs plain pymeshlab, and the float build
 (for MeshLab desktop) really is the float variant."""
+
 from __future__ import annotations
 
 import os
@@ -11,14 +12,21 @@ import tempfile
 import textwrap
 from pathlib import Path
 
-import meshlab_featreg
 import pymeshlab
 import pytest
 
+import meshlab_featreg
+
 
 def _python(code: str, **env: str) -> subprocess.CompletedProcess:
-    return subprocess.run([sys.executable, "-c", textwrap.dedent(code)], capture_output=True, text=True,
-                          cwd=tempfile.gettempdir(), env={**os.environ, **env}, timeout=120)
+    return subprocess.run(
+        [sys.executable, "-c", textwrap.dedent(code)],
+        capture_output=True,
+        text=True,
+        cwd=tempfile.gettempdir(),
+        env={**os.environ, **env},
+        timeout=120,
+    )
 
 
 def test_load_is_idempotent_and_binds_methods():
@@ -47,25 +55,31 @@ def test_missing_plugin_says_how_to_build(tmp_path):
     # A copy of the package without its lib/ folder: what a source checkout without a build has.
     pkg = Path(meshlab_featreg.__file__).parent
     shutil.copytree(pkg, tmp_path / "meshlab_featreg", ignore=shutil.ignore_patterns("lib", "__pycache__"))
-    p = _python("""
+    p = _python(
+        """
         import meshlab_featreg
         try:
             meshlab_featreg.load()
         except meshlab_featreg.PluginNotFoundError as e:
             print(e)
-    """, PYTHONPATH=str(tmp_path))
+    """,
+        PYTHONPATH=str(tmp_path),
+    )
     assert p.returncode == 0, p.stderr
     assert "pip install ." in p.stdout and "libfilter_featreg.so" in p.stdout
 
 
 def test_plugin_env_variable_must_name_a_file():
-    p = _python("""
+    p = _python(
+        """
         import meshlab_featreg
         try:
             meshlab_featreg.load()
         except meshlab_featreg.PluginNotFoundError as e:
             print(e)
-    """, MESHLAB_FEATREG_PLUGIN="/nonexistent/libfilter_featreg.so")
+    """,
+        MESHLAB_FEATREG_PLUGIN="/nonexistent/libfilter_featreg.so",
+    )
     assert p.returncode == 0 and "MESHLAB_FEATREG_PLUGIN" in p.stdout, p.stderr
 
 

@@ -1,5 +1,6 @@
 """The headless renderer: visibility (z-buffer), colours, polylines with depth test, framing,
 the picture grid; the OBJ polyline writer; and the demo (stages 1, 2 and 3) run as a command."""
+
 from __future__ import annotations
 
 import subprocess
@@ -9,11 +10,11 @@ import numpy as np
 import pymeshlab
 import pytest
 from PIL import Image
-from conftest import load
-from synthetic import bumpy_sphere, cube, extruded_polygon, icosphere
 
+from conftest import load
 from meshlab_featreg import render
 from meshlab_featreg.io import write_obj_polylines
+from synthetic import cube, extruded_polygon, icosphere
 
 FRONT = {"azimuth": 0.0, "elevation": 0.0}  # looking from +z towards -z, +y up
 WHITE = (255, 255, 255)
@@ -83,8 +84,9 @@ def test_nearer_triangle_wins_whatever_the_face_order(near_first):
 def test_scalar_colormap_is_diverging_and_centred_at_zero():
     rgb = render.apply_colormap(np.array([-2.0, 0.0, 2.0]), "featreg", (-2.0, 2.0))
     assert dominant(rgb[0]) == 2 and dominant(rgb[2]) == 0 and rgb[1].min() > 240
-    assert render.scalar_range(np.array([-0.1, 0.3, 5.0] + [0.2] * 100)) == \
-        pytest.approx((-0.3, 0.3), abs=0.2)  # a robust, symmetric range
+    assert render.scalar_range(np.array([-0.1, 0.3, 5.0] + [0.2] * 100)) == pytest.approx(
+        (-0.3, 0.3), abs=0.2
+    )  # a robust, symmetric range
     v, f = icosphere(2)
     a = np.asarray(render.render_image(v, f, scalar=v[:, 0], view=FRONT, size=(100, 100)))
     assert dominant(a[50, 90]) == 0 and dominant(a[50, 10]) == 2  # +x red, -x blue
@@ -99,7 +101,7 @@ def circle(z: float, radius: float, n: int = 200) -> np.ndarray:
 
 def test_polylines_on_the_visible_side_show_and_behind_the_sphere_hide():
     v, f = icosphere(4)
-    r = np.sqrt(1 - 0.6 ** 2)
+    r = np.sqrt(1 - 0.6**2)
     front, back = circle(0.6, r), circle(-0.6, r)  # both on the sphere, same projection
     green, magenta = (0, 255, 0), (255, 0, 255)
     common = dict(view=FRONT, size=(160, 160))
@@ -167,8 +169,7 @@ def test_tight_fit_fills_the_picture():
     v, f, c = face_colored_cube()
     v = v + [3.0, -1.0, 0.0]
     sphere = np.asarray(render.render_image(v, f, c, view=FRONT, size=(100, 100), margin=0.0))
-    tight = np.asarray(render.render_image(v, f, c, view=FRONT, size=(100, 100), margin=0.0,
-                                           fit="tight"))
+    tight = np.asarray(render.render_image(v, f, c, view=FRONT, size=(100, 100), margin=0.0, fit="tight"))
     # The square side of a cube fills sqrt(1/3) of the bounding sphere's diameter, or all.
     side = np.sqrt(np.any(sphere != 255, axis=2).sum())
     assert side == pytest.approx(100 / np.sqrt(3), abs=2)
@@ -179,8 +180,9 @@ def test_render_grid_tiles_pictures_with_labels(tmp_path):
     red = Image.new("RGB", (50, 40), (255, 0, 0))
     path = tmp_path / "blue.png"
     Image.new("RGB", (30, 40), (0, 0, 255)).save(path)
-    out = render.render_grid(tmp_path / "grid.png", [red, path, red], columns=2,
-                             labels=["a", "b\nsecond line"], title="title")
+    out = render.render_grid(
+        tmp_path / "grid.png", [red, path, red], columns=2, labels=["a", "b\nsecond line"], title="title"
+    )
     with Image.open(out) as im:
         w, h = im.size
         a = np.asarray(im.convert("RGB"))
@@ -220,8 +222,13 @@ def read_ply_vertices(path) -> np.ndarray:
 
 def run_demo(tmp_path, *args):
     # cwd outside the repository: the source folder would shadow the installed package.
-    return subprocess.run([sys.executable, "-m", "meshlab_featreg.demo", *args],
-                          capture_output=True, text=True, cwd=tmp_path, timeout=120)
+    return subprocess.run(
+        [sys.executable, "-m", "meshlab_featreg.demo", *args],
+        capture_output=True,
+        text=True,
+        cwd=tmp_path,
+        timeout=120,
+    )
 
 
 def read_obj_polylines(path) -> tuple[np.ndarray, list[list[int]]]:
@@ -287,15 +294,20 @@ def test_demo_writes_ply_obj_and_png_of_all_four_stages(tmp_path, mesh_file):
     ply = out / f"{mesh.stem}_features.ply"
     png = out / f"{mesh.stem}_features.png"
     objs = {kind: out / f"{mesh.stem}_{kind}_boundaries.obj" for kind in ("convex", "concave")}
-    curve_objs = {kind: out / f"{mesh.stem}_{name}.obj" for kind, name in (("convex", "ridges"), ("concave", "ravines"))}
+    curve_objs = {
+        kind: out / f"{mesh.stem}_{name}.obj" for kind, name in (("convex", "ridges"), ("concave", "ravines"))
+    }
     for path in (ply, png, *objs.values(), *curve_objs.values()):
         assert path.is_file() and path.name in p.stdout
     summary = [line for line in p.stdout.splitlines() if line.startswith(("convex:", "concave:"))]
     assert len(summary) == 2 and all("raw region" in s and "J " in s for s in summary)
 
     data = read_ply_vertices(ply)
-    names = {f"{kind}_{what}" for kind in ("convex", "concave")
-             for what in ("weight", "raw_region", "smooth_region", "curve")}
+    names = {
+        f"{kind}_{what}"
+        for kind in ("convex", "concave")
+        for what in ("weight", "raw_region", "smooth_region", "curve")
+    }
     assert names | {"quality"} <= set(data.dtype.names)
     assert np.array_equal(data["quality"], data["convex_weight"])
     for code, kind in ((0, "convex"), (1, "concave")):

@@ -1,9 +1,11 @@
 """Stage 1 (feature weights, Eq. 1) through the real plugin in pymeshlab: exact answers on boxes
 and prisms, open meshes, invariance under similarity transforms and vertex reordering."""
+
 from __future__ import annotations
 
 import numpy as np
 import pytest
+
 from conftest import PYMESHLAB_SAMPLES, load, registry_mesh
 from synthetic import cube, cut_sphere, icosphere, l_prism
 
@@ -15,10 +17,12 @@ CONVEX, CONCAVE = 0, 1
 def weights(ms, **params):
     result = ms.apply_filter(FILTER, **params)
     m = ms.current_mesh()
-    return (m.vertex_scalar_array().copy(),
-            m.vertex_custom_scalar_attribute_array("featreg_convex_weight").copy(),
-            m.vertex_custom_scalar_attribute_array("featreg_concave_weight").copy(),
-            result)
+    return (
+        m.vertex_scalar_array().copy(),
+        m.vertex_custom_scalar_attribute_array("featreg_convex_weight").copy(),
+        m.vertex_custom_scalar_attribute_array("featreg_concave_weight").copy(),
+        result,
+    )
 
 
 def test_every_cube_vertex_has_convex_weight_half_pi(mesh_file):
@@ -56,7 +60,9 @@ def test_reflex_edge_of_l_prism_has_concave_weight_half_pi(mesh_file):
     assert q == pytest.approx(concave, abs=0)
     assert q[reflex] == pytest.approx(np.full(3, np.pi / 2), abs=1e-12)
     assert q[~reflex].max() <= 1e-12
-    assert ms.current_mesh().vertex_custom_scalar_attribute_array("featreg_convex_weight").max() == pytest.approx(np.pi / 2)
+    assert ms.current_mesh().vertex_custom_scalar_attribute_array(
+        "featreg_convex_weight"
+    ).max() == pytest.approx(np.pi / 2)
 
 
 def test_open_mesh_cut_sphere(mesh_file):
@@ -110,8 +116,9 @@ def test_invariant_under_scaling_rotation_and_reordering(mesh_file, normalizatio
     _, c0, k0, _ = weights(load(mesh_file(v, f)), normalization=normalization)
 
     for scale in (1e-3, 1e3):
-        _, c1, k1, _ = weights(load(mesh_file(v * scale @ _rotation(scale > 1).T + 7.0, f)),
-                               normalization=normalization)
+        _, c1, k1, _ = weights(
+            load(mesh_file(v * scale @ _rotation(scale > 1).T + 7.0, f)), normalization=normalization
+        )
         assert c1 == pytest.approx(c0, abs=1e-7) and k1 == pytest.approx(k0, abs=1e-7)
 
     perm = np.random.default_rng(3).permutation(len(v))  # new index of old vertex i is perm[i]

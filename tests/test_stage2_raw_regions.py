@@ -1,11 +1,13 @@
 """Stage 2 (raw feature regions, Eq. 2-12) through the real plugin in pymeshlab: k bumps give k
 regions, the energy of Eq. 9 never increases, each term pushes the right way, noise removal,
 monotonicity in T, invariance, and agreement with an independent 2D Chan-Vese reference."""
+
 from __future__ import annotations
 
 import numpy as np
 import pymeshlab
 import pytest
+
 from conftest import load, registry_mesh
 from synthetic import bumpy_sphere, fibonacci_directions, grid
 
@@ -26,17 +28,21 @@ def energy(u, area, inside, T, lambda1=1.0, lambda2=1.0, nu=2.0) -> float:
     """Eq. 9 with the signed threshold term, evaluated by brute force."""
     c1 = (area * u)[inside].sum() / area[inside].sum() if inside.any() else T
     c2 = (area * u)[~inside].sum() / area[~inside].sum() if (~inside).any() else T
-    return float((area * np.where(inside, lambda1 * (u - c1) ** 2 + nu * (T - u),
-                                  lambda2 * (u - c2) ** 2)).sum())
+    return float(
+        (area * np.where(inside, lambda1 * (u - c1) ** 2 + nu * (T - u), lambda2 * (u - c2) ** 2)).sum()
+    )
 
 
 def regions(ms: pymeshlab.MeshSet, **params):
     """Apply stage 2; return (selection, region ids, level set, returned values)."""
     r = ms.apply_filter(STAGE2, **params)
     m = ms.current_mesh()
-    return (m.vertex_selection_array().copy(),
-            m.vertex_custom_scalar_attribute_array("featreg_raw_region").astype(int),
-            m.vertex_custom_scalar_attribute_array("featreg_level_set").copy(), r)
+    return (
+        m.vertex_selection_array().copy(),
+        m.vertex_custom_scalar_attribute_array("featreg_raw_region").astype(int),
+        m.vertex_custom_scalar_attribute_array("featreg_level_set").copy(),
+        r,
+    )
 
 
 def mesh_set(v, f, quality=None) -> pymeshlab.MeshSet:
@@ -138,12 +144,12 @@ def test_specks_removed_small_holes_filled_large_kept(mesh_file):
     v, f = grid(n)
     x, y = v[:, 0], v[:, 1]
     q = np.zeros(len(v))
-    q[np.hypot(x - 25, y - 30) <= 16] = 1.0              # a large region ...
-    q[np.hypot(x - 25, y - 30) <= 1e-9] = 0.0            # ... with a one-vertex hole ...
-    q[np.hypot(x - 18, y - 24) <= 4.5] = 0.0             # ... and a large hole
-    q[np.hypot(x - 52, y - 52) <= 4] = 1.0               # a medium region
+    q[np.hypot(x - 25, y - 30) <= 16] = 1.0  # a large region ...
+    q[np.hypot(x - 25, y - 30) <= 1e-9] = 0.0  # ... with a one-vertex hole ...
+    q[np.hypot(x - 18, y - 24) <= 4.5] = 0.0  # ... and a large hole
+    q[np.hypot(x - 52, y - 52) <= 4] = 1.0  # a medium region
     speck = int(np.argmin(np.hypot(x - 52, y - 8)))
-    q[speck] = 1.0                                       # a one-vertex speck
+    q[speck] = 1.0  # a one-vertex speck
     ms = load(mesh_file(v, f, quality=q))
     sel, region, _, r = regions(ms, min_region_percent=0.5, max_hole_percent=0.5)
     centre = int(np.argmin(np.hypot(x - 25, y - 30)))
@@ -193,8 +199,15 @@ def test_same_regions_after_scaling_rotation_and_reordering(lion):
     assert (regions(ms)[0][perm] == ref).all()
 
 
-def chan_vese_reference(img: np.ndarray, T: float, lambda1: float, lambda2: float, nu: float,
-                        dt: float, max_iterations: int = 200_000) -> np.ndarray:
+def chan_vese_reference(
+    img: np.ndarray,
+    T: float,
+    lambda1: float,
+    lambda2: float,
+    nu: float,
+    dt: float,
+    max_iterations: int = 200_000,
+) -> np.ndarray:
     """Independent 2D Chan-Vese on pixels (unit areas) for the same energy: no length term,
     signed threshold term, only pixels above T may be inside, phi_0 = img - T, Eq. 12 with
     eps = 1, run until the partition is stationary."""
@@ -205,7 +218,7 @@ def chan_vese_reference(img: np.ndarray, T: float, lambda1: float, lambda2: floa
         c1 = img[inside].mean() if inside.any() else T
         c2 = img[~inside].mean() if (~inside).any() else T
         force = -lambda1 * (img - c1) ** 2 + lambda2 * (img - c2) ** 2 + nu * (img - T)
-        phi = np.where(cand, phi + dt * force / (np.pi * (1 + phi ** 2)), phi)
+        phi = np.where(cand, phi + dt * force / (np.pi * (1 + phi**2)), phi)
         now = phi > 0
         pending = cand & (((force > 0) & ~now) | ((force < 0) & now))
         if (now == inside).all() and not pending.any():
@@ -216,16 +229,19 @@ def chan_vese_reference(img: np.ndarray, T: float, lambda1: float, lambda2: floa
 def test_agrees_with_a_2d_chan_vese_reference_on_an_image(mesh_file):
     n = 80
     v, f = grid(n)
-    j, i = np.mgrid[0:n + 1, 0:n + 1]
+    j, i = np.mgrid[0 : n + 1, 0 : n + 1]
     rng = np.random.default_rng(7)
-    img = (0.9 * np.exp(-((i - 25) ** 2 + (j - 30) ** 2) / 120.0)
-           + 0.7 * np.exp(-((i - 58) ** 2 + (j - 55) ** 2) / 60.0)
-           + 0.08 * rng.normal(size=i.shape))
+    img = (
+        0.9 * np.exp(-((i - 25) ** 2 + (j - 30) ** 2) / 120.0)
+        + 0.7 * np.exp(-((i - 58) ** 2 + (j - 55) ** 2) / 60.0)
+        + 0.08 * rng.normal(size=i.shape)
+    )
     params = dict(threshold=0.25, lambda1=1.0, lambda2=1.0, nu=0.3, dt=0.1)
     ms = load(mesh_file(v, f, quality=img.ravel()))
     sel, _, _, r = regions(ms, **params, **NO_NOISE_REMOVAL, max_iterations=200_000)
-    ref = chan_vese_reference(img, params["threshold"], params["lambda1"], params["lambda2"],
-                              params["nu"], params["dt"])
+    ref = chan_vese_reference(
+        img, params["threshold"], params["lambda1"], params["lambda2"], params["nu"], params["dt"]
+    )
     agreement = (sel.reshape(img.shape) == ref).mean()
     assert r["converged"] and agreement >= 0.99, agreement
     assert ref.sum() < (img > params["threshold"]).sum()  # the Chan-Vese terms did change the result

@@ -2,13 +2,15 @@
 selections are smoothed and stay close, alpha = 0 keeps the raw region, the t-optimisation
 reaches the exact box-constrained minimum, borders, holes, single vertices, whole and empty
 selections, and invariance."""
+
 from __future__ import annotations
 
 import numpy as np
 import pymeshlab
 import pytest
-from conftest import load, run_isolated
 from scipy.optimize import lsq_linear
+
+from conftest import load, run_isolated
 from synthetic import grid
 
 STAGE3 = "compute_selection_smooth_feature_regions"
@@ -39,8 +41,12 @@ def smooth(ms: pymeshlab.MeshSet, **params):
     assert ms.current_mesh_id() == source  # the source mesh stays current
     m = ms.current_mesh()
     layer = ms.mesh(ms.mesh_number() - 1)
-    return (m.vertex_selection_array().copy(), m.vertex_custom_scalar_attribute_array("featreg_smooth_region").astype(int),
-            polylines(layer.vertex_matrix(), layer.edge_matrix()) if layer.edge_number() else [], r)
+    return (
+        m.vertex_selection_array().copy(),
+        m.vertex_custom_scalar_attribute_array("featreg_smooth_region").astype(int),
+        polylines(layer.vertex_matrix(), layer.edge_matrix()) if layer.edge_number() else [],
+        r,
+    )
 
 
 def polylines(points: np.ndarray, edges: np.ndarray) -> list[tuple[np.ndarray, bool]]:
@@ -104,7 +110,7 @@ def turning(points: np.ndarray, closed: bool) -> float:
         a, b, c = p[:-2], p[1:-1], p[2:]
     u, w = b - a, c - b
     ang = np.arctan2(u[:, 0] * w[:, 1] - u[:, 1] * w[:, 0], (u * w).sum(axis=1))
-    return float((ang ** 2).sum())
+    return float((ang**2).sum())
 
 
 def jagged_disc(v, centre, radius, seed, amplitude=0.6):
@@ -120,8 +126,9 @@ def mean_edge_length(v, f) -> float:
     return float(np.linalg.norm(v[e[:, 0]] - v[e[:, 1]], axis=1).mean())
 
 
-@pytest.mark.parametrize("seed, amplitude, factor", [(1, 0.6, 5.0), (2, 0.6, 5.0), (3, 0.6, 5.0),
-                                                     (1, 1.2, 3.0), (2, 1.2, 3.0)])
+@pytest.mark.parametrize(
+    "seed, amplitude, factor", [(1, 0.6, 5.0), (2, 0.6, 5.0), (3, 0.6, 5.0), (1, 1.2, 3.0), (2, 1.2, 3.0)]
+)
 def test_jagged_disc_is_smoothed_and_stays_close(seed, amplitude, factor):
     """Default parameters (alpha = 0.2). The sliding of the points along their edges does most of
     the smoothing; boundary moves remove the spikes that pay for themselves."""
@@ -140,14 +147,15 @@ def test_jagged_disc_is_smoothed_and_stays_close(seed, amplitude, factor):
     tri = np.linalg.norm(np.cross(v[f[:, 1]] - v[f[:, 0]], v[f[:, 2]] - v[f[:, 0]]), axis=1) / 6
     np.add.at(area, f.ravel(), np.repeat(tri, 3))
     symdiff = area[sel != raw].sum() / area[raw].sum()
-    print(f"seed {seed}, noise {amplitude}: squared turning angles {before:.1f} -> {after:.1f} "
-          f"({before / after:.1f}x), symmetric difference {100 * symdiff:.2f}% of the region's area, "
-          f"{r['removed']} removed, {r['added']} added")
+    print(
+        f"seed {seed}, noise {amplitude}: squared turning angles {before:.1f} -> {after:.1f} "
+        f"({before / after:.1f}x), symmetric difference {100 * symdiff:.2f}% of the region's area, "
+        f"{r['removed']} removed, {r['added']} added"
+    )
     assert before / after >= factor
     assert symdiff < 0.05
     assert r["energy_after"] <= r["energy_before"] and r["converged"]
     assert r["loops"] == len(lines) == len(candidate_loops(f, sel))
-
 
 
 def test_larger_alpha_moves_boundary_vertices():
@@ -184,7 +192,10 @@ def test_t_optimisation_reaches_the_exact_box_constrained_minimum():
         d = np.array([v[a] - v[b] for a, b in chain]) / L
         rows, rhs = [], []
         terms = [((i, 1.0), ((i + 1) % n, -1.0)) for i in range(n if closed else n - 1)]
-        terms += [(((i - 1) % n, 1.0), (i, -2.0), ((i + 1) % n, 1.0)) for i in (range(n) if closed else range(1, n - 1))]
+        terms += [
+            (((i - 1) % n, 1.0), (i, -2.0), ((i + 1) % n, 1.0))
+            for i in (range(n) if closed else range(1, n - 1))
+        ]
         for term in terms:
             for axis in range(3):
                 row = np.zeros(n)
@@ -263,12 +274,15 @@ def test_empty_selection_says_what_to_do(mesh_file):
     assert run.error and "No vertex is selected" in run.error
 
 
-@pytest.mark.parametrize("params, expected", [
-    (dict(alpha=-0.1), "alpha must be in [0, 1]"),
-    (dict(alpha=1.5), "alpha must be in [0, 1]"),
-    (dict(max_rounds=-1), "max_rounds: the round cap"),
-    (dict(window=65), "window"),
-])
+@pytest.mark.parametrize(
+    "params, expected",
+    [
+        (dict(alpha=-0.1), "alpha must be in [0, 1]"),
+        (dict(alpha=1.5), "alpha must be in [0, 1]"),
+        (dict(max_rounds=-1), "max_rounds: the round cap"),
+        (dict(window=65), "window"),
+    ],
+)
 def test_bad_parameters(mesh_file, params, expected):
     v, f = grid(6)
     run = run_isolated(mesh_file(v, f), STAGE3, before=[("set_selection_all", {})], **params)
@@ -289,6 +303,7 @@ def test_bad_meshes_give_clear_errors(mesh_file):
 
 def test_real_mesh_after_stage2(tmp_path):
     from conftest import registry_mesh
+
     ms = load(registry_mesh("lion-head"))
     ms.compute_scalar_feature_weights_by_hinge_angle(feature_kind=0)
     r2 = ms.compute_selection_raw_feature_regions()

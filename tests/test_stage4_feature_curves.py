@@ -1,11 +1,13 @@
 """Stage 4 (feature curves, Eq. 20) through the real plugin in pymeshlab: a ridge gives one curve
 on its crest, a Y three branches at one junction, a box's edges 12 curves at 8 junctions, an
 annulus a loop, spur pruning, invariance, and bad input."""
+
 from __future__ import annotations
 
 import numpy as np
 import pymeshlab
 import pytest
+
 from conftest import run_isolated
 from synthetic import cube, grid
 
@@ -39,8 +41,12 @@ def curves(ms: pymeshlab.MeshSet, **params):
         inner = {(int(a), int(b)) for a, b in edges if ids[a] == c}
         closed = len(idx) > 2 and len(inner) == len(idx)
         lines.append((pts[idx], closed))
-    return (m.vertex_selection_array().copy(), m.vertex_custom_scalar_attribute_array("featreg_curve").astype(int),
-            lines, r)
+    return (
+        m.vertex_selection_array().copy(),
+        m.vertex_custom_scalar_attribute_array("featreg_curve").astype(int),
+        lines,
+        r,
+    )
 
 
 def length(points: np.ndarray, closed: bool) -> float:
@@ -115,10 +121,13 @@ def test_spur_pruning_removes_short_branches_only(min_spur, n_curves, n_junction
     v, f = grid(60, 40)
     x, y = v[:, 0], v[:, 1]
     region = (np.abs(y - 10) <= 1) & (x >= 5) & (x <= 55)
-    region |= (np.abs(x - 20) <= 1) & (y >= 10) & (y <= 15)   # short branch
-    region |= (np.abs(x - 40) <= 1) & (y >= 10) & (y <= 23)   # long branch
-    _, _, lines, r = curves(with_selection_and_quality(v, f, region, np.ones(len(v))), min_spur_length=min_spur,
-                            min_curve_aspect=0.0)  # what is left after pruning is judged by the spur rule only
+    region |= (np.abs(x - 20) <= 1) & (y >= 10) & (y <= 15)  # short branch
+    region |= (np.abs(x - 40) <= 1) & (y >= 10) & (y <= 23)  # long branch
+    _, _, lines, r = curves(
+        with_selection_and_quality(v, f, region, np.ones(len(v))),
+        min_spur_length=min_spur,
+        min_curve_aspect=0.0,
+    )  # what is left after pruning is judged by the spur rule only
     assert (r["curves"], r["junctions"]) == (n_curves, n_junctions), r
     assert len(lines) == r["curves"]
 
@@ -150,8 +159,9 @@ def test_points_lie_on_the_surface_and_skeleton_is_selected():
     v[:, 2] = 0.3 * np.sin(v[:, 0] / 4) * np.cos(v[:, 1] / 5)
     region = np.hypot(v[:, 0] - 15, v[:, 1] - 15) <= 7
     # A disc's skeleton is short: keep it (min_curve_length 0) to look at its points.
-    sel, curve_id, lines, r = curves(with_selection_and_quality(v, f, region, np.ones(len(v))),
-                                     min_curve_length=0.0, min_curve_aspect=0.0)
+    sel, curve_id, lines, r = curves(
+        with_selection_and_quality(v, f, region, np.ones(len(v))), min_curve_length=0.0, min_curve_aspect=0.0
+    )
     assert sel.any() and (sel <= region).all() and (curve_id[sel] >= 0).all() and (curve_id[~sel] == -1).all()
     # Each point lies on the surface: the height function's value there, within the mesh's own
     # piecewise-linear approximation (0.05 is far below the 0.3 amplitude).
@@ -170,21 +180,29 @@ def test_no_selection_and_no_quality_give_clear_errors(mesh_file):
     assert run.error and "No vertex is selected" in run.error
 
 
-@pytest.mark.parametrize("params, expected", [
-    (dict(omega=1.5), "omega"),
-    (dict(min_spur_length=-1.0), "spur"),
-    (dict(smoothing_iterations=-1), "smoothing"),
-])
+@pytest.mark.parametrize(
+    "params, expected",
+    [
+        (dict(omega=1.5), "omega"),
+        (dict(min_spur_length=-1.0), "spur"),
+        (dict(smoothing_iterations=-1), "smoothing"),
+    ],
+)
 def test_bad_parameters(mesh_file, params, expected):
     v, f = grid(8)
-    run = run_isolated(mesh_file(v, f, quality=np.linspace(0, 1, len(v))), STAGE4,
-                       before=[("set_selection_all", {})], **params)
+    run = run_isolated(
+        mesh_file(v, f, quality=np.linspace(0, 1, len(v))),
+        STAGE4,
+        before=[("set_selection_all", {})],
+        **params,
+    )
     assert run.returncode == 0, run.stderr[-2000:]
     assert run.error_type == "PyMeshLabException" and expected in run.error.lower(), run.error
 
 
 def test_kind_comes_from_stage1_ridges_red_ravines_blue():
     from synthetic import l_prism
+
     v, f = l_prism(6)
     near_reflex = np.hypot(v[:, 0] - 6, v[:, 1] - 6) <= 1.01  # the reflex vertical edge x = y = 6
     for kind, colour_axis, name in ((1, 2, "ravines"), (0, 0, "ridges")):

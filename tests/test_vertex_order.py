@@ -1,13 +1,14 @@
 """Results do not depend on the numbering of the mesh: permuting the vertices and the faces and
 rotating each face's corners gives the same results, up to relabelling, on every registry mesh
 (the filters run on a canonical numbering, filters/core/canonical_order.h)."""
+
 from __future__ import annotations
 
 import numpy as np
 import pytest
-from conftest import REGISTRY
 
 import meshlab_featreg
+from conftest import REGISTRY
 
 REGISTRY_MESHES = sorted(p.stem for p in REGISTRY.glob("*.off")) if REGISTRY.is_dir() else []
 

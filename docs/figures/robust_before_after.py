@@ -4,6 +4,7 @@ vertex floor, no minimum curve length) against today's defaults.
 
     .venv/bin/python docs/figures/robust_before_after.py [--out docs/images/robust_before_after.png]
 """
+
 from __future__ import annotations
 
 import argparse
@@ -20,8 +21,7 @@ sys.path.insert(0, str(ROOT / "sample_meshes"))
 import synthetic  # noqa: E402
 
 #: The defaults of the release before the weights at a scale.
-BEFORE = dict(scale=0.0, normalization=1, min_region_vertices=0, min_curve_length=0.0,
-              spur_width_factor=1.0)
+BEFORE = dict(scale=0.0, normalization=1, min_region_vertices=0, min_curve_length=0.0, spur_width_factor=1.0)
 
 
 def cases() -> list[tuple[str, tuple]]:
@@ -31,6 +31,7 @@ def cases() -> list[tuple[str, tuple]]:
     out.append(("6 bumps, noise 0.1 e", (analysis.add_normal_noise(v, f, 0.1, seed=2), f)))
     if fandisk.is_file():
         import pymeshlab
+
         ms = pymeshlab.MeshSet()
         ms.load_new_mesh(str(fandisk))
         v, f = synthetic.remeshed(ms.current_mesh().vertex_matrix(), ms.current_mesh().face_matrix(), 0.8)
@@ -51,8 +52,10 @@ def main() -> int:
         for label, params in (("before", BEFORE), ("now", {})):
             r = meshlab_featreg.extract(mesh, **params)
             c = r.counts()
-            caption = (f"{title}, {label}: {c['convex']['regions']}/{c['concave']['regions']} regions, "
-                       f"{len(r.curves['convex'])}/{len(r.curves['concave'])} ridges/ravines")
+            caption = (
+                f"{title}, {label}: {c['convex']['regions']}/{c['concave']['regions']} regions, "
+                f"{len(r.curves['convex'])}/{len(r.curves['concave'])} ridges/ravines"
+            )
             im = r.image(size=args.size)
             canvas = Image.new("RGB", (im.width, im.height + 22), "white")
             canvas.paste(im, (0, 22))

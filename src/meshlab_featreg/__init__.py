@@ -20,6 +20,7 @@ or run the whole pipeline (both kinds, four stages) in one call and get numpy ar
 (:func:`extract` loads the plugin itself.) :func:`batch` runs it on many meshes, in local
 worker processes or on a Dask cluster.
 """
+
 from .cli.batch import BatchOutcome, batch
 from .parameters import parameter_names
 from .pipeline import extract
@@ -27,6 +28,19 @@ from .plugin import FILTERS, PLUGIN_ENV, PluginNotFoundError, load, plugin_path
 from .presets import PRESET_ORDER, PRESETS
 from .result import FeatureResult, read_result
 
-__all__ = ["FILTERS", "PLUGIN_ENV", "PRESETS", "PRESET_ORDER", "BatchOutcome", "FeatureResult",
-           "PluginNotFoundError", "batch", "extract", "load", "parameter_names", "plugin_path", "read_result"]
+__all__ = [
+    "FILTERS",
+    "PLUGIN_ENV",
+    "PRESETS",
+    "PRESET_ORDER",
+    "BatchOutcome",
+    "FeatureResult",
+    "PluginNotFoundError",
+    "batch",
+    "extract",
+    "load",
+    "parameter_names",
+    "plugin_path",
+    "read_result",
+]
 __version__ = "0.1.0"

@@ -1,4 +1,5 @@
 """``python -m meshlab_featreg``: the ``meshlab-featreg`` command (see :mod:`meshlab_featreg.cli`)."""
+
 import sys
 
 from .cli import main

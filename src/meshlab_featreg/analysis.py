@@ -6,9 +6,10 @@ edge length, precision and recall of curves against creases, and the overlap of 
 two triangulations of one surface. Every length is in the units of the mesh's vertices unless a
 name says "edges" (a multiple of the mean edge length ``mean_edge_length(V, F)``).
 """
+
 from __future__ import annotations
 
-from typing import Sequence
+from collections.abc import Sequence
 
 import numpy as np
 from scipy.spatial import cKDTree
@@ -120,8 +121,9 @@ def polyline_segments(polylines: Sequence[np.ndarray]) -> np.ndarray:
     return np.concatenate(parts) if parts else np.zeros((0, 2, 3))
 
 
-def precision_recall(curves: Sequence[np.ndarray], creases: np.ndarray, tolerance: float,
-                     spacing: float) -> tuple[float, float]:
+def precision_recall(
+    curves: Sequence[np.ndarray], creases: np.ndarray, tolerance: float, spacing: float
+) -> tuple[float, float]:
     """Precision (the share of the curves' length within ``tolerance`` of a crease) and recall
     (the share of the creases' length within ``tolerance`` of a curve), both sampled every
     ``spacing``. No curve gives precision 1 (nothing wrong was drawn); no crease gives recall 1."""
@@ -153,11 +155,13 @@ def vertex_areas(V: np.ndarray, F: np.ndarray) -> np.ndarray:
     return out
 
 
-def transferred_iou(V1: np.ndarray, F1: np.ndarray, inside1: np.ndarray,
-                    V2: np.ndarray, F2: np.ndarray, inside2: np.ndarray) -> float:
+def transferred_iou(
+    V1: np.ndarray, F1: np.ndarray, inside1: np.ndarray, V2: np.ndarray, F2: np.ndarray, inside2: np.ndarray
+) -> float:
     """Intersection over union of two selections of one surface given on two meshes, as areas:
     each vertex of one mesh takes the selection of the nearest vertex of the other, and the
     area-weighted IoU is averaged over both directions."""
+
     def one_way(Va, Fa, ia, Vb, ib):
         nearest = cKDTree(np.asarray(Vb, dtype=float)).query(np.asarray(Va, dtype=float))[1]
         a = vertex_areas(Va, Fa)
@@ -165,4 +169,5 @@ def transferred_iou(V1: np.ndarray, F1: np.ndarray, inside1: np.ndarray,
         mine = np.asarray(ia, dtype=bool)
         union = a[mine | other].sum()
         return 1.0 if union == 0 else float(a[mine & other].sum() / union)
+
     return 0.5 * (one_way(V1, F1, inside1, V2, inside2) + one_way(V2, F2, inside2, V1, inside1))

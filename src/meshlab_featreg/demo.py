@@ -20,12 +20,14 @@ PLY and OBJ files are :meth:`FeatureResult.save`'s). The helpers :func:`smooth_f
 and :func:`boundary_polylines` (from :mod:`meshlab_featreg.api`, importable from here as well)
 read what stages 3 and 4 write and are used by the scripts that render the documentation figures.
 """
+
 from __future__ import annotations
 
 import argparse
 import sys
+from collections.abc import Sequence
 from pathlib import Path
-from typing import NoReturn, Sequence
+from typing import NoReturn
 
 import numpy as np
 
@@ -98,23 +100,42 @@ def write_outputs(result: FeatureResult, out: Path, size: int = 600) -> list[Pat
     paths = result.save(out / result.name, summary=False)
     view = auto_view(result.vertices, result.faces)
     common = dict(view=view, size=(size, size), fit="tight")
-    pictures = [render_image(result.vertices, result.faces, scalar=result.weights[kind],
-                             value_range=(-1.0, 1.0), colorbar=True, **common)
-                for kind, _ in KINDS]
+    pictures = [
+        render_image(
+            result.vertices,
+            result.faces,
+            scalar=result.weights[kind],
+            value_range=(-1.0, 1.0),
+            colorbar=True,
+            **common,
+        )
+        for kind, _ in KINDS
+    ]
     colors = region_colors(result.regions["convex"] >= 0, result.regions["concave"] >= 0)
     for polylines, width in ((result.boundaries, 1.5), (result.curves, 2.0)):
         lines = [(p, DARK[kind]) for kind, _ in KINDS for p in polylines[kind]]
-        pictures.append(render_image(result.vertices, result.faces, colors,
-                                     polylines=[p for p, _ in lines],
-                                     polyline_colors=[c for _, c in lines], line_width=width,
-                                     **common))
+        pictures.append(
+            render_image(
+                result.vertices,
+                result.faces,
+                colors,
+                polylines=[p for p, _ in lines],
+                polyline_colors=[c for _, c in lines],
+                line_width=width,
+                **common,
+            )
+        )
     counts = result.counts()
     labels = [f"{result.name}: {kind} weight (stage 1)" for kind, _ in KINDS]
-    labels.append(f"smooth regions (stage 3) and their boundaries:\n"
-                  f"{counts['convex']['regions']} convex (red), "
-                  f"{counts['concave']['regions']} concave (blue)")
-    labels.append(f"feature curves (stage 4):\n{counts['convex']['curves']} ridges (red), "
-                  f"{counts['concave']['curves']} ravines (blue)")
+    labels.append(
+        f"smooth regions (stage 3) and their boundaries:\n"
+        f"{counts['convex']['regions']} convex (red), "
+        f"{counts['concave']['regions']} concave (blue)"
+    )
+    labels.append(
+        f"feature curves (stage 4):\n{counts['convex']['curves']} ridges (red), "
+        f"{counts['concave']['curves']} ravines (blue)"
+    )
     png = render_grid(out / f"{result.name}_features.png", pictures, columns=2, labels=labels)
     paths.append(png)
     return paths
@@ -123,6 +144,7 @@ def write_outputs(result: FeatureResult, out: Path, size: int = 600) -> list[Pat
 def summary(result: FeatureResult) -> list[str]:
     """A line on the mesh, then one line per kind: regions raw / smooth, selected vertices and
     the stage 3 energy J before and after."""
+
     def count(n: int, word: str, plural: str | None = None) -> str:
         return f"{n} {word if n == 1 else plural or word + 's'}"
 
@@ -136,21 +158,29 @@ def summary(result: FeatureResult) -> list[str]:
             f"({count(c['region_vertices'], 'vertex', 'vertices')}, "
             f"{count(c['boundaries'], 'boundary curve')}); "
             f"J {float(s['energy_before']):.4g} -> {float(s['energy_after']):.4g}; "
-            f"{count(c['curves'], CURVE_NAMES[kind][:-1])}")
+            f"{count(c['curves'], CURVE_NAMES[kind][:-1])}"
+        )
     return lines
 
 
 def main(argv: Sequence[str] | None = None) -> int:
-    parser = _Parser(prog="python -m meshlab_featreg.demo",
-                     description="Run the four stages (feature weights, raw feature regions, "
-                                 "smooth feature regions, feature curves) for convex and concave "
-                                 "features of a mesh; write a PLY file, the boundaries and curves "
-                                 "as OBJ files and a PNG picture.")
-    parser.add_argument("--out", required=True, type=Path, metavar="DIR",
-                        help="output folder (created if missing)")
-    parser.add_argument("--mesh", type=Path, metavar="FILE",
-                        help="input mesh (default: sample_meshes/registry/lion-head.off of the "
-                             "repository, else pymeshlab's bunny sample)")
+    parser = _Parser(
+        prog="python -m meshlab_featreg.demo",
+        description="Run the four stages (feature weights, raw feature regions, "
+        "smooth feature regions, feature curves) for convex and concave "
+        "features of a mesh; write a PLY file, the boundaries and curves "
+        "as OBJ files and a PNG picture.",
+    )
+    parser.add_argument(
+        "--out", required=True, type=Path, metavar="DIR", help="output folder (created if missing)"
+    )
+    parser.add_argument(
+        "--mesh",
+        type=Path,
+        metavar="FILE",
+        help="input mesh (default: sample_meshes/registry/lion-head.off of the "
+        "repository, else pymeshlab's bunny sample)",
+    )
     args = parser.parse_args(argv)
     try:
         mesh = args.mesh if args.mesh is not None else default_mesh()

@@ -14,12 +14,13 @@ The files are written by ``scripts/make_filter_scripts.py`` in the source tree.
 
 :func:`check_script` checks the values of this suite's filters in any script before it runs.
 """
+
 from __future__ import annotations
 
 import math
+from collections.abc import Mapping
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Mapping
 from xml.parsers import expat
 
 from .names import FILTER_OF_MENU_TEXT, STAGE_FILTERS
@@ -28,8 +29,10 @@ from .presets import PARAMETER_STAGE, PRESET_ORDER, preset_parameters
 SCRIPT_DIR = Path(__file__).resolve().parent / "scripts"
 
 #: Shipped script file name -> the preset whose Table 2 row it holds.
-SHIPPED_SCRIPTS = {"default_chain.mlx": "buddha_head",
-                   **{f"preset_{name}.mlx": name for name in PRESET_ORDER if name != "buddha_head"}}
+SHIPPED_SCRIPTS = {
+    "default_chain.mlx": "buddha_head",
+    **{f"preset_{name}.mlx": name for name in PRESET_ORDER if name != "buddha_head"},
+}
 
 
 def chain_steps(preset: str = "buddha_head") -> list[tuple[str, dict[str, float | int]]]:
@@ -89,8 +92,10 @@ def read_script(path: str | Path) -> list[ScriptFilter]:
         depth += 1
         line = parser.CurrentLineNumber
         if depth == 1 and tag != "FilterScript":
-            raise ScriptError(f"{path}:{line}: not a MeshLab filter script (its root element is <{tag}>, "
-                              "not <FilterScript>)")
+            raise ScriptError(
+                f"{path}:{line}: not a MeshLab filter script (its root element is <{tag}>, "
+                "not <FilterScript>)"
+            )
         if depth == 2 and tag in ("filter", "xmlfilter"):
             filters.append(ScriptFilter(attrs.get("name", ""), line, []))
         elif depth == 3 and tag in ("Param", "xmlparam") and filters:
@@ -104,7 +109,9 @@ def read_script(path: str | Path) -> list[ScriptFilter]:
     try:
         parser.Parse(path.read_bytes(), True)
     except expat.ExpatError as e:
-        raise ScriptError(f"{path}:{e.lineno}: not a MeshLab filter script: {expat.errors.messages[e.code]}") from None
+        raise ScriptError(
+            f"{path}:{e.lineno}: not a MeshLab filter script: {expat.errors.messages[e.code]}"
+        ) from None
     except OSError as e:
         raise ScriptError(f"{path}: cannot be read: {e.strerror}") from None
     if not filters:
@@ -155,8 +162,9 @@ def check_script(path: str | Path) -> list[ScriptFilter]:
             if not param:
                 raise ScriptError(f"{where}: a parameter without a name")
             if param not in defaults[name]:
-                raise ScriptError(f"{where}: unknown parameter {param!r}; its parameters are "
-                                  f"{', '.join(defaults[name])}")
+                raise ScriptError(
+                    f"{where}: unknown parameter {param!r}; its parameters are {', '.join(defaults[name])}"
+                )
             if "value" not in attrs:
                 raise ScriptError(f"{where}: parameter {param!r} has no value")
             problem = _parse_value(attrs["value"], defaults[name][param], attrs)

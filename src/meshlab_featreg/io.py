@@ -7,13 +7,15 @@ folder, then renamed over the final name with ``os.replace``, so that a reader (
 killed while writing) never sees a truncated file: the final name holds the old file or the
 complete new one.
 """
+
 from __future__ import annotations
 
 import contextlib
 import os
 import secrets
+from collections.abc import Iterator, Mapping, Sequence
 from pathlib import Path
-from typing import IO, Iterator, Mapping, Sequence
+from typing import IO
 
 import numpy as np
 
@@ -56,8 +58,7 @@ def atomic_path(path: str | os.PathLike[str], fsync: bool = True) -> Iterator[Pa
 
 
 @contextlib.contextmanager
-def atomic_write(path: str | os.PathLike[str], mode: str = "w",
-                 **open_args: object) -> Iterator[IO]:
+def atomic_write(path: str | os.PathLike[str], mode: str = "w", **open_args: object) -> Iterator[IO]:
     """``open(path, mode)`` for writing, atomically (:func:`atomic_path`): the file appears
     under its name complete, or not at all. ``mode``: ``"w"`` or ``"wb"``; ``open_args`` go to
     :func:`open` (``encoding``, ``newline``)."""
@@ -87,11 +88,15 @@ def remove_temporaries(folder: str | os.PathLike[str]) -> list[Path]:
     return removed
 
 
-def write_ply(path: str | Path, vertices: np.ndarray, faces: np.ndarray | None = None,
-              vertex_properties: Mapping[str, np.ndarray] | None = None,
-              vertex_colors: np.ndarray | None = None,
-              face_properties: Mapping[str, np.ndarray] | None = None,
-              face_colors: np.ndarray | None = None) -> None:
+def write_ply(
+    path: str | Path,
+    vertices: np.ndarray,
+    faces: np.ndarray | None = None,
+    vertex_properties: Mapping[str, np.ndarray] | None = None,
+    vertex_colors: np.ndarray | None = None,
+    face_properties: Mapping[str, np.ndarray] | None = None,
+    face_colors: np.ndarray | None = None,
+) -> None:
     """Write a binary little-endian PLY that MeshLab and pymeshlab read.
 
     vertices: (n, 3) float, written as double; faces: (m, 3) int or None (a point cloud);
@@ -104,18 +109,31 @@ def write_ply(path: str | Path, vertices: np.ndarray, faces: np.ndarray | None =
     if v.ndim != 2 or v.shape[1] != 3:
         raise ValueError(f"vertices must have shape (n, 3), got {v.shape}")
     n = len(v)
-    rec = _records([("x", "<f8"), ("y", "<f8"), ("z", "<f8")], n, "vertex",
-                   {"x": v[:, 0], "y": v[:, 1], "z": v[:, 2], **dict(vertex_properties or {})},
-                   vertex_colors)
+    rec = _records(
+        [("x", "<f8"), ("y", "<f8"), ("z", "<f8")],
+        n,
+        "vertex",
+        {"x": v[:, 0], "y": v[:, 1], "z": v[:, 2], **dict(vertex_properties or {})},
+        vertex_colors,
+    )
     f = np.zeros((0, 3), dtype="<i4") if faces is None else np.ascontiguousarray(faces, dtype="<i4")
     if f.ndim != 2 or f.shape[1] != 3:
         raise ValueError(f"faces must have shape (m, 3), got {f.shape}")
-    frec = _records([("n", "u1"), ("i", "<i4", (3,))], len(f), "face",
-                    {"n": np.full(len(f), 3), "i": f, **dict(face_properties or {})}, face_colors)
+    frec = _records(
+        [("n", "u1"), ("i", "<i4", (3,))],
+        len(f),
+        "face",
+        {"n": np.full(len(f), 3), "i": f, **dict(face_properties or {})},
+        face_colors,
+    )
 
     kinds = {"<f8": "double", "<i4": "int", "|u1": "uchar"}
-    header = ["ply", "format binary_little_endian 1.0", "comment written by meshlab-featreg",
-              f"element vertex {n}"]
+    header = [
+        "ply",
+        "format binary_little_endian 1.0",
+        "comment written by meshlab-featreg",
+        f"element vertex {n}",
+    ]
     header += [f"property {kinds[field[1]]} {field[0]}" for field in rec.dtype.descr]
     header += [f"element face {len(f)}", "property list uchar int vertex_indices"]
     header += [f"property {kinds[field[1]]} {field[0]}" for field in frec.dtype.descr[2:]]
@@ -126,9 +144,9 @@ def write_ply(path: str | Path, vertices: np.ndarray, faces: np.ndarray | None =
         out.write(frec.tobytes())
 
 
-
-def _records(fields: list, n: int, element: str, values: Mapping[str, np.ndarray],
-             colors: np.ndarray | None) -> np.ndarray:
+def _records(
+    fields: list, n: int, element: str, values: Mapping[str, np.ndarray], colors: np.ndarray | None
+) -> np.ndarray:
     """One PLY element as a record array: the given fields, then one property per other entry of
     ``values`` (int for integer arrays, double otherwise), then the colour channels."""
     fields = list(fields)
@@ -155,8 +173,12 @@ def _records(fields: list, n: int, element: str, values: Mapping[str, np.ndarray
     return rec
 
 
-def write_obj_polylines(path: str | Path, polylines: Sequence[np.ndarray],
-                        closed: Sequence[bool], ids: Sequence[int] | None = None) -> None:
+def write_obj_polylines(
+    path: str | Path,
+    polylines: Sequence[np.ndarray],
+    closed: Sequence[bool],
+    ids: Sequence[int] | None = None,
+) -> None:
     """Write polylines as a Wavefront OBJ file of ``v`` lines and one ``l a b`` line per segment.
 
     One line per segment because MeshLab's OBJ reader (and so pymeshlab's) takes only the first
@@ -197,8 +219,12 @@ def write_obj_polylines(path: str | Path, polylines: Sequence[np.ndarray],
         f.write("\n".join(out + elements) + "\n")
 
 
-def write_ply_polylines(path: str | Path, polylines: Sequence[np.ndarray],
-                        closed: Sequence[bool], ids: Sequence[int] | None = None) -> None:
+def write_ply_polylines(
+    path: str | Path,
+    polylines: Sequence[np.ndarray],
+    closed: Sequence[bool],
+    ids: Sequence[int] | None = None,
+) -> None:
     """Write polylines as a binary PLY edge mesh: the points as vertices (with the int properties
     ``polyline``, the polyline's index in the file, ``id``, its region or curve id, and the uchar
     ``closed``), one ``edge`` element (``vertex1``, ``vertex2``) per segment, a closed polyline's
@@ -219,14 +245,26 @@ def write_ply_polylines(path: str | Path, polylines: Sequence[np.ndarray],
             index = np.append(index, start)
         edges.append(np.column_stack([index[:-1], index[1:]]))
     e = np.vstack(edges).astype("<i4") if edges else np.zeros((0, 2), dtype="<i4")
-    rec = _records([("x", "<f8"), ("y", "<f8"), ("z", "<f8")], int(sizes.sum()), "vertex",
-                   {**dict(zip("xyz", (np.vstack(lines) if lines else np.zeros((0, 3))).T)),
-                    "polyline": np.repeat(np.arange(len(lines)), sizes).astype(np.int32),
-                    "id": np.repeat(np.array(tags, dtype=np.int32), sizes),
-                    "closed": np.repeat(np.array(flags, dtype=np.uint8), sizes)}, None)
+    rec = _records(
+        [("x", "<f8"), ("y", "<f8"), ("z", "<f8")],
+        int(sizes.sum()),
+        "vertex",
+        {
+            **dict(zip("xyz", (np.vstack(lines) if lines else np.zeros((0, 3))).T)),
+            "polyline": np.repeat(np.arange(len(lines)), sizes).astype(np.int32),
+            "id": np.repeat(np.array(tags, dtype=np.int32), sizes),
+            "closed": np.repeat(np.array(flags, dtype=np.uint8), sizes),
+        },
+        None,
+    )
     kinds = {"<f8": "double", "<i4": "int", "|u1": "uchar"}
-    header = ["ply", "format binary_little_endian 1.0", "comment written by meshlab-featreg",
-              f"comment {len(lines)} polylines", f"element vertex {len(rec)}"]
+    header = [
+        "ply",
+        "format binary_little_endian 1.0",
+        "comment written by meshlab-featreg",
+        f"comment {len(lines)} polylines",
+        f"element vertex {len(rec)}",
+    ]
     header += [f"property {kinds[field[1]]} {field[0]}" for field in rec.dtype.descr]
     header += [f"element edge {len(e)}", "property int vertex1", "property int vertex2", "end_header"]
     with atomic_write(path, "wb") as out:
@@ -271,8 +309,9 @@ def read_ply(path: str | Path) -> tuple[np.ndarray, np.ndarray, dict[str, np.nda
     return vertices, faces, props
 
 
-def read_ply_elements(path: str | Path) -> tuple[np.ndarray, np.ndarray, dict[str, np.ndarray],
-                                                 dict[str, np.ndarray]]:
+def read_ply_elements(
+    path: str | Path,
+) -> tuple[np.ndarray, np.ndarray, dict[str, np.ndarray], dict[str, np.ndarray]]:
     """As :func:`read_ply`, and the scalar face properties (colour channels included) too."""
     raw = Path(path).read_bytes()
     head, sep, body = raw.partition(b"end_header\n")

@@ -1,6 +1,7 @@
 """Reading what the stage filters write into a ``pymeshlab.MeshSet``: the boundary and curve
 layers (polylines), the cut mesh, and stages 3 and 4 applied with their results read back (the
 demo and the gallery scripts use these)."""
+
 from __future__ import annotations
 
 from dataclasses import dataclass
@@ -14,7 +15,6 @@ if TYPE_CHECKING:
     import pymeshlab
 
 
-
 @dataclass
 class Boundary:
     """One polyline of a stage 3 boundary layer or a stage 4 curve layer: its points in order,
@@ -25,7 +25,7 @@ class Boundary:
     region: int
 
 
-def boundary_polylines(layer: "pymeshlab.Mesh") -> list[Boundary]:
+def boundary_polylines(layer: pymeshlab.Mesh) -> list[Boundary]:
     """The polylines of a stage 3 boundary layer or a stage 4 curve layer (an edge mesh: one
     vertex per point, one edge per consecutive pair, region or curve id in vertex quality), in
     the layer's order.
@@ -37,10 +37,14 @@ def boundary_polylines(layer: "pymeshlab.Mesh") -> list[Boundary]:
     if n == 0:
         return []
     points = np.array(layer.vertex_matrix(), dtype=float)
-    quality = np.array(layer.vertex_scalar_array(), dtype=float) if layer.has_vertex_scalar() \
-        else np.full(n, -1.0)
-    edges = np.array(layer.edge_matrix(), dtype=np.int64).reshape(-1, 2) \
-        if layer.edge_number() else np.zeros((0, 2), dtype=np.int64)
+    quality = (
+        np.array(layer.vertex_scalar_array(), dtype=float) if layer.has_vertex_scalar() else np.full(n, -1.0)
+    )
+    edges = (
+        np.array(layer.edge_matrix(), dtype=np.int64).reshape(-1, 2)
+        if layer.edge_number()
+        else np.zeros((0, 2), dtype=np.int64)
+    )
     succ = np.full(n, -1, dtype=np.int64)
     pred = np.full(n, -1, dtype=np.int64)
     for a, b in edges:
@@ -94,39 +98,50 @@ class CutMesh:
     face_region: np.ndarray
 
     @classmethod
-    def from_layer(cls, layer: "pymeshlab.Mesh") -> "CutMesh":
+    def from_layer(cls, layer: pymeshlab.Mesh) -> CutMesh:
         region = np.rint(layer.face_custom_scalar_attribute_array("featreg_smooth_region"))
-        return cls(np.array(layer.vertex_matrix(), dtype=float),
-                   np.array(layer.face_matrix(), dtype=np.int64), region.astype(np.int64))
+        return cls(
+            np.array(layer.vertex_matrix(), dtype=float),
+            np.array(layer.face_matrix(), dtype=np.int64),
+            region.astype(np.int64),
+        )
 
     @classmethod
-    def uncut(cls, vertices: np.ndarray, faces: np.ndarray) -> "CutMesh":
+    def uncut(cls, vertices: np.ndarray, faces: np.ndarray) -> CutMesh:
         """The cut mesh of a kind without regions: the mesh itself, every face outside."""
         return cls(vertices.copy(), faces.copy(), np.full(len(faces), -1, dtype=np.int64))
 
 
-NO_SMOOTH_STATS = {"regions": 0, "loops": 0, "energy_before": 0.0, "energy_after": 0.0,
-                   "internal_before": 0.0, "internal_after": 0.0, "external_after": 0.0,
-                   "removed": 0, "added": 0, "rounds": 0, "converged": True}
+NO_SMOOTH_STATS = {
+    "regions": 0,
+    "loops": 0,
+    "energy_before": 0.0,
+    "energy_after": 0.0,
+    "internal_before": 0.0,
+    "internal_after": 0.0,
+    "external_after": 0.0,
+    "removed": 0,
+    "added": 0,
+    "rounds": 0,
+    "converged": True,
+}
 
 
-NO_CURVE_STATS = {"curves": 0, "junctions": 0, "total_length": 0.0, "regions": 0,
-                  "pruned_spurs": 0}
+NO_CURVE_STATS = {"curves": 0, "junctions": 0, "total_length": 0.0, "regions": 0, "pruned_spurs": 0}
 
 
-def _int_attribute(mesh: "pymeshlab.Mesh", name: str) -> np.ndarray:
+def _int_attribute(mesh: pymeshlab.Mesh, name: str) -> np.ndarray:
     return np.rint(np.array(mesh.vertex_custom_scalar_attribute_array(name))).astype(np.int64)
 
 
-def _last_layer(ms: "pymeshlab.MeshSet", source: int) -> "pymeshlab.Mesh":
+def _last_layer(ms: pymeshlab.MeshSet, source: int) -> pymeshlab.Mesh:
     """The layer a stage 3 or 4 filter has just added, and make ``source`` current again."""
     layer = ms.mesh(ms.mesh_number() - 1)
     ms.set_current_mesh(source)
     return layer
 
 
-def _new_polylines(ms: "pymeshlab.MeshSet", layers_before: int,
-                   source: int) -> list[Boundary]:
+def _new_polylines(ms: pymeshlab.MeshSet, layers_before: int, source: int) -> list[Boundary]:
     """The polylines of the layer a stage 3 or 4 filter has just added (none if it added no
     layer); ``source`` is current again."""
     if ms.mesh_number() == layers_before:
@@ -135,7 +150,7 @@ def _new_polylines(ms: "pymeshlab.MeshSet", layers_before: int,
     return boundary_polylines(_last_layer(ms, source))
 
 
-def smooth_feature_regions(ms: "pymeshlab.MeshSet", **params: float) -> SmoothResult:
+def smooth_feature_regions(ms: pymeshlab.MeshSet, **params: float) -> SmoothResult:
     """Apply stage 3 to the current mesh of ``ms`` (its vertex selection = the raw regions) with
     ``params`` (defaults for the others) and read the result: the smooth region of each vertex,
     the boundary polylines of the new layer and the returned values. The current mesh stays the
@@ -145,8 +160,7 @@ def smooth_feature_regions(ms: "pymeshlab.MeshSet", **params: float) -> SmoothRe
     region and no boundary."""
     m = ms.current_mesh()
     if not np.any(m.vertex_selection_array()):
-        return SmoothResult(np.full(m.vertex_number(), -1, dtype=np.int64), [],
-                            dict(NO_SMOOTH_STATS))
+        return SmoothResult(np.full(m.vertex_number(), -1, dtype=np.int64), [], dict(NO_SMOOTH_STATS))
     source = ms.current_mesh_id()
     stats = dict(ms.apply_filter(STAGE3, **params) or {})
     boundaries = boundary_polylines(_last_layer(ms, source))
@@ -154,14 +168,13 @@ def smooth_feature_regions(ms: "pymeshlab.MeshSet", **params: float) -> SmoothRe
     return SmoothResult(region, boundaries, stats)
 
 
-def feature_curves(ms: "pymeshlab.MeshSet", **params: float) -> CurveResult:
+def feature_curves(ms: pymeshlab.MeshSet, **params: float) -> CurveResult:
     """Apply stage 4 to the current mesh of ``ms`` (its vertex selection = the regions) with
     ``params`` (defaults for the others) and read the result; nothing selected gives no curve.
     The current mesh stays the source mesh; the curve layer stays in ``ms``."""
     m = ms.current_mesh()
     if not np.any(m.vertex_selection_array()):
-        return CurveResult(np.full(m.vertex_number(), -1, dtype=np.int64), [],
-                           dict(NO_CURVE_STATS))
+        return CurveResult(np.full(m.vertex_number(), -1, dtype=np.int64), [], dict(NO_CURVE_STATS))
     source = ms.current_mesh_id()
     stats = dict(ms.apply_filter(STAGE4, **params) or {})
     curves = boundary_polylines(_last_layer(ms, source))  # the same layer format as stage 3

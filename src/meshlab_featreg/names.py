@@ -2,6 +2,7 @@
 each filter (``ms.apply_filter(name)``, ``ms.<name>()``) and its MeshLab menu text, which ``.mlx``
 filter scripts store as the filter's ``name``. The plugin defines both (filters/plugin); a test
 checks that these are the plugin's."""
+
 from __future__ import annotations
 
 STAGE1 = "compute_scalar_feature_weights_by_hinge_angle"
@@ -27,8 +28,7 @@ MENU_TEXT = {
 FILTER_OF_MENU_TEXT = {text: name for name, text in MENU_TEXT.items()}
 
 #: The stages in order: the key of each in :attr:`FeatureResult.timings` and its filter.
-STAGES = (("weights", STAGE1), ("raw_regions", STAGE2), ("smooth_regions", STAGE3),
-          ("curves", STAGE4))
+STAGES = (("weights", STAGE1), ("raw_regions", STAGE2), ("smooth_regions", STAGE3), ("curves", STAGE4))
 
 
 #: The feature kinds and stage 1's ``feature_kind`` value for each.

@@ -1,10 +1,12 @@
 """The stage filters' parameters as extract() takes them: their defaults, read from the plugin,
 the checks of a value given from Python, the presets applied, the kinds."""
+
 from __future__ import annotations
 
 import math
 import numbers
-from typing import TYPE_CHECKING, Any, Iterable
+from collections.abc import Iterable
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
@@ -12,7 +14,6 @@ from .names import FILTERS, KIND_CODES, STAGES
 from .presets import PRESET_ORDER, preset_parameters
 
 if TYPE_CHECKING:
-
     pass
 
 
@@ -21,8 +22,13 @@ CONTROLLED = ("feature_kind",)
 
 
 #: Enumerated parameters and their values.
-ENUMS = {"normalization": {0: "radians (Eq. 1 as printed)", 1: "robust scale, clamped to [-1, 1]",
-                           2: "typical bending, tanh to [0, 1)"}}
+ENUMS = {
+    "normalization": {
+        0: "radians (Eq. 1 as printed)",
+        1: "robust scale, clamped to [-1, 1]",
+        2: "typical bending, tanh to [0, 1)",
+    }
+}
 
 
 _defaults: dict[str, dict[str, bool | int | float]] | None = None
@@ -50,8 +56,9 @@ def filter_defaults() -> dict[str, dict[str, bool | int | float]]:
         load()
         ms = pymeshlab.MeshSet()  # defaults may depend on the mesh: none of ours do
         ms.add_mesh(pymeshlab.Mesh(np.eye(3), np.array([[0, 1, 2]])))
-        _defaults = {name: {p: _clean(v) for p, v in ms.filter_parameter_values(name).items()}
-                     for name in FILTERS}
+        _defaults = {
+            name: {p: _clean(v) for p, v in ms.filter_parameter_values(name).items()} for name in FILTERS
+        }
     return {name: dict(values) for name, values in _defaults.items()}
 
 
@@ -79,8 +86,7 @@ def parameter_stage(name: str) -> str:
 def _unknown_parameter(name: str) -> ValueError:
     if name in CONTROLLED:
         return ValueError(f"{name}: set by the 'kinds' argument, not as a parameter")
-    return ValueError(f"{name}: unknown parameter; valid parameters: "
-                      f"{', '.join(parameter_names())}")
+    return ValueError(f"{name}: unknown parameter; valid parameters: {', '.join(parameter_names())}")
 
 
 def _check_value(name: str, value: Any, default: int | float) -> int | float:
@@ -96,8 +102,8 @@ def _check_value(name: str, value: Any, default: int | float) -> int | float:
         if float(value) != int(value):
             raise ValueError(f"{name} must be an integer, got {value!r}")
         value = int(value)
-        if not -2**31 <= value < 2**31:  # the filters' integers are 32 bits
-            raise ValueError(f"{name} must be between {-2**31} and {2**31 - 1}, got {value!r}")
+        if not -(2**31) <= value < 2**31:  # the filters' integers are 32 bits
+            raise ValueError(f"{name} must be between {-(2**31)} and {2**31 - 1}, got {value!r}")
         if name in ENUMS and value not in ENUMS[name]:
             choices = ", ".join(f"{k} ({v})" for k, v in ENUMS[name].items())
             raise ValueError(f"{name} must be one of {choices}, got {value!r}")

@@ -16,12 +16,14 @@ value can be saved as a MeshLab filter script (:meth:`FeatureResult.save_script`
 Reading the layers is :mod:`meshlab_featreg.layers`, the parameters :mod:`meshlab_featreg.parameters`,
 the result :mod:`meshlab_featreg.result`.
 """
+
 from __future__ import annotations
 
 import os
 import tempfile
+from collections.abc import Iterable, Mapping, Sequence
 from pathlib import Path
-from typing import TYPE_CHECKING, Any, Iterable, Mapping, Sequence, Union
+from typing import TYPE_CHECKING, Any, Union
 
 import numpy as np
 
@@ -35,9 +37,7 @@ if TYPE_CHECKING:
     import pymeshlab
 
 
-
-MeshInput = Union[str, "os.PathLike[str]", "pymeshlab.MeshSet", "pymeshlab.Mesh",
-                  Sequence[np.ndarray]]
+MeshInput = Union[str, "os.PathLike[str]", "pymeshlab.MeshSet", "pymeshlab.Mesh", Sequence[np.ndarray]]
 
 
 def _mesh_arrays(mesh: Sequence[Any]) -> tuple[np.ndarray, np.ndarray]:
@@ -54,8 +54,10 @@ def _mesh_arrays(mesh: Sequence[Any]) -> tuple[np.ndarray, np.ndarray]:
         raise ValueError("mesh: vertices must be finite (no NaN or infinity)")
     if f_raw.ndim != 2 or f_raw.shape[1] != 3 or len(f_raw) == 0:
         raise ValueError(f"mesh: faces must have shape (m, 3) with m > 0, got {f_raw.shape}")
-    if not (np.issubdtype(f_raw.dtype, np.integer)
-            or (np.issubdtype(f_raw.dtype, np.floating) and np.all(f_raw == np.rint(f_raw)))):
+    if not (
+        np.issubdtype(f_raw.dtype, np.integer)
+        or (np.issubdtype(f_raw.dtype, np.floating) and np.all(f_raw == np.rint(f_raw)))
+    ):
         raise ValueError(f"mesh: faces must hold integer vertex indices, got {f_raw.dtype}")
     f = f_raw.astype(np.int64)
     if f.min() < 0 or f.max() >= len(v):
@@ -63,7 +65,7 @@ def _mesh_arrays(mesh: Sequence[Any]) -> tuple[np.ndarray, np.ndarray]:
     return v, f.astype(np.int32)
 
 
-def load_mesh_file(ms: "pymeshlab.MeshSet", path: str | os.PathLike[str], what: str) -> None:
+def load_mesh_file(ms: pymeshlab.MeshSet, path: str | os.PathLike[str], what: str) -> None:
     """``ms.load_new_mesh`` on the absolute path of ``path``, with the process's working folder
     restored afterwards: pymeshlab leaves it in the mesh's folder when a load fails, which would
     move every later relative path. Raises ValueError starting with ``what`` when the file cannot
@@ -79,7 +81,7 @@ def load_mesh_file(ms: "pymeshlab.MeshSet", path: str | os.PathLike[str], what: 
         os.chdir(here)
 
 
-def _load(mesh: MeshInput) -> tuple["pymeshlab.MeshSet", str, str | None]:
+def _load(mesh: MeshInput) -> tuple[pymeshlab.MeshSet, str, str | None]:
     """A private MeshSet holding a copy of ``mesh`` (compacted) as its only mesh, the mesh's
     name and the source file (None for a MeshSet or arrays)."""
     import pymeshlab
@@ -89,8 +91,9 @@ def _load(mesh: MeshInput) -> tuple["pymeshlab.MeshSet", str, str | None]:
     if isinstance(mesh, (str, os.PathLike)):
         path = Path(mesh)
         if not path.is_file():
-            raise ValueError(f"mesh: file {path} does not exist" if not path.exists()
-                             else f"mesh: {path} is not a file")
+            raise ValueError(
+                f"mesh: file {path} does not exist" if not path.exists() else f"mesh: {path} is not a file"
+            )
         load_mesh_file(ms, path, f"mesh: cannot read {path}")
         name, source = path.stem, str(path)
     elif isinstance(mesh, pymeshlab.MeshSet):
@@ -112,9 +115,11 @@ def _load(mesh: MeshInput) -> tuple["pymeshlab.MeshSet", str, str | None]:
         name = Path(name).stem or "mesh"
         ms.add_mesh(pymeshlab.Mesh(v, f), name)
     else:
-        raise TypeError("mesh must be a file path, a pymeshlab.MeshSet, a pymeshlab.Mesh, an object "
-                        "with vertices and faces (a trimesh.Trimesh) or a (vertices, faces) pair of "
-                        f"arrays, got {type(mesh).__name__}")
+        raise TypeError(
+            "mesh must be a file path, a pymeshlab.MeshSet, a pymeshlab.Mesh, an object "
+            "with vertices and faces (a trimesh.Trimesh) or a (vertices, faces) pair of "
+            f"arrays, got {type(mesh).__name__}"
+        )
     m = ms.current_mesh()
     m.compact()
     if m.vertex_number() == 0 or m.face_number() == 0:
@@ -127,7 +132,7 @@ def _one_line(e: BaseException) -> str:
     return " ".join(str(e).split()) or type(e).__name__
 
 
-def recover_after_failure(ms: "pymeshlab.MeshSet") -> None:
+def recover_after_failure(ms: pymeshlab.MeshSet) -> None:
     """Apply a harmless filter (Select None) after a filter of ``ms`` has failed.
 
     pymeshlab 2025.7 leaves its log connected to a MeshSet whose filter raised; once that
@@ -186,8 +191,9 @@ def check_parameters(preset: str | None = None, **params: Any) -> dict[str, Any]
     return resolved
 
 
-def extract(mesh: MeshInput, kinds: str | Iterable[str] = KINDS, preset: str | None = None,
-            **params: Any) -> FeatureResult:
+def extract(
+    mesh: MeshInput, kinds: str | Iterable[str] = KINDS, preset: str | None = None, **params: Any
+) -> FeatureResult:
     """Run the four stages for each kind of feature on ``mesh`` and return the results.
 
     mesh: a mesh file (any format MeshLab reads), a ``pymeshlab.MeshSet`` (its current mesh; a
@@ -224,15 +230,28 @@ def extract(mesh: MeshInput, kinds: str | Iterable[str] = KINDS, preset: str | N
         given.update(preset_parameters(preset))  # type: ignore[arg-type]
     ms, name, source = _load(mesh)
     m = ms.current_mesh()
-    result = FeatureResult(name, np.array(m.vertex_matrix(), dtype=float),
-                           np.array(m.face_matrix(), dtype=np.int64), kinds_, resolved,
-                           _preset_key(preset), source)
+    result = FeatureResult(
+        name,
+        np.array(m.vertex_matrix(), dtype=float),
+        np.array(m.face_matrix(), dtype=np.int64),
+        kinds_,
+        resolved,
+        _preset_key(preset),
+        source,
+    )
     source_id = ms.current_mesh_id()
     layers_before = ms.mesh_number()
     feature_kinds = 0 if len(kinds_) == 2 else (1 if kinds_ == ("convex",) else 2)
     try:  # preset Custom: every value given, as resolved here
-        out = dict(ms.apply_filter(ALL_STAGES, preset=len(PRESET_ORDER), feature_kinds=feature_kinds,
-                                   **{p: v for p, v in resolved.items()}) or {})
+        out = dict(
+            ms.apply_filter(
+                ALL_STAGES,
+                preset=len(PRESET_ORDER),
+                feature_kinds=feature_kinds,
+                **{p: v for p, v in resolved.items()},
+            )
+            or {}
+        )
     except pymeshlab.PyMeshLabException as e:
         recover_after_failure(ms)
         raise _filter_error(e, given, name) from None
@@ -245,15 +264,21 @@ def extract(mesh: MeshInput, kinds: str | Iterable[str] = KINDS, preset: str | N
     return result
 
 
-def _read_all_stages(ms: "pymeshlab.MeshSet", source_id: int, layers_before: int, out: dict[str, Any],
-                     result: FeatureResult, cut: bool) -> None:
+def _read_all_stages(
+    ms: pymeshlab.MeshSet,
+    source_id: int,
+    layers_before: int,
+    out: dict[str, Any],
+    result: FeatureResult,
+    cut: bool,
+) -> None:
     """Fill ``result`` from what the all-stages filter wrote: the per-kind attributes of the
     source mesh, the layers it added (told apart by their labels) and its returned values."""
     m = ms.mesh(source_id)
     n = m.vertex_number()
     layers = {ms.mesh(i).label(): ms.mesh(i) for i in range(layers_before, ms.mesh_number())}
 
-    def layer(what: str) -> "pymeshlab.Mesh | None":
+    def layer(what: str) -> pymeshlab.Mesh | None:
         return next((mesh for label, mesh in layers.items() if label.endswith(" " + what)), None)
 
     result.timings = {key: float(out.get(f"seconds_{key}", 0.0)) for key, _ in STAGES}
@@ -264,7 +289,9 @@ def _read_all_stages(ms: "pymeshlab.MeshSet", source_id: int, layers_before: int
             values = {k.split(".", 2)[2]: v for k, v in out.items() if k.startswith(f"{kind}.{key}.")}
             stats[key] = values or None
         result.stats[kind] = stats
-        result.weights[kind] = np.array(m.vertex_custom_scalar_attribute_array(f"featreg_{kind}_weight"), dtype=float)
+        result.weights[kind] = np.array(
+            m.vertex_custom_scalar_attribute_array(f"featreg_{kind}_weight"), dtype=float
+        )
         none = np.full(n, -1, dtype=np.int64)
         ran = stats["raw_regions"] is not None
         result.raw_regions[kind] = _int_attribute(m, f"featreg_{kind}_raw_region") if ran else none
@@ -277,5 +304,8 @@ def _read_all_stages(ms: "pymeshlab.MeshSet", source_id: int, layers_before: int
         result.curves[kind] = _as_arrays(boundary_polylines(curves)) if stats["curves"] else []
         if cut:
             cut_layer = layer(f"{kind} regions (cut)")
-            result.cut_meshes[kind] = CutMesh.from_layer(cut_layer) if cut_layer is not None and \
-                stats["smooth_regions"] else CutMesh.uncut(result.vertices, result.faces)
+            result.cut_meshes[kind] = (
+                CutMesh.from_layer(cut_layer)
+                if cut_layer is not None and stats["smooth_regions"]
+                else CutMesh.uncut(result.vertices, result.faces)
+            )

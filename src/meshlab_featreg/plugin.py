@@ -1,4 +1,5 @@
 """Finding the compiled MeshLab plugin and loading it into pymeshlab."""
+
 from __future__ import annotations
 
 import os
@@ -46,7 +47,9 @@ def _bind(name: str):
         return result if result else None
 
     filter_method.__name__ = name
-    filter_method.__doc__ = f"Apply the meshlab-featreg filter '{name}' (see pymeshlab.print_filter_parameter_list)."
+    filter_method.__doc__ = (
+        f"Apply the meshlab-featreg filter '{name}' (see pymeshlab.print_filter_parameter_list)."
+    )
     return filter_method
 
 

@@ -12,11 +12,13 @@ supersampled and downscaled for anti-aliasing.
 Main entry points: :func:`render_image` (a ``PIL.Image``), :func:`render_mesh` (a PNG file) and
 :func:`render_grid` (several pictures tiled with captions).
 """
+
 from __future__ import annotations
 
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Mapping, Sequence, Union
+from typing import Union
 
 import numpy as np
 from PIL import Image, ImageDraw, ImageFont
@@ -31,17 +33,42 @@ View = Union[None, Sequence[float], Mapping[str, object]]
 Color = Sequence[int]
 
 _DEFAULT_SURFACE = (205, 205, 210)
-_EDGE_EPS = 1e-6          # barycentric tolerance: pixels on a shared edge go to both triangles
-_BATCH_PIXELS = 1 << 21   # candidate pixels tested per batch
+_EDGE_EPS = 1e-6  # barycentric tolerance: pixels on a shared edge go to both triangles
+_BATCH_PIXELS = 1 << 21  # candidate pixels tested per batch
 
 # Diverging blue-white-red (ColorBrewer RdBu, reversed) and a viridis approximation.
 _CMAPS = {
-    "featreg": np.array([(5, 48, 97), (33, 102, 172), (67, 147, 195), (146, 197, 222),
-                         (209, 229, 240), (247, 247, 247), (253, 219, 199), (244, 165, 130),
-                         (214, 96, 77), (178, 24, 43), (103, 0, 31)], dtype=float),
-    "viridis": np.array([(68, 1, 84), (72, 40, 120), (62, 74, 137), (49, 104, 142),
-                         (38, 130, 142), (31, 158, 137), (53, 183, 121), (109, 205, 89),
-                         (180, 222, 44), (253, 231, 37)], dtype=float),
+    "featreg": np.array(
+        [
+            (5, 48, 97),
+            (33, 102, 172),
+            (67, 147, 195),
+            (146, 197, 222),
+            (209, 229, 240),
+            (247, 247, 247),
+            (253, 219, 199),
+            (244, 165, 130),
+            (214, 96, 77),
+            (178, 24, 43),
+            (103, 0, 31),
+        ],
+        dtype=float,
+    ),
+    "viridis": np.array(
+        [
+            (68, 1, 84),
+            (72, 40, 120),
+            (62, 74, 137),
+            (49, 104, 142),
+            (38, 130, 142),
+            (31, 158, 137),
+            (53, 183, 121),
+            (109, 205, 89),
+            (180, 222, 44),
+            (253, 231, 37),
+        ],
+        dtype=float,
+    ),
 }
 _DIVERGING = {"featreg"}
 
@@ -54,8 +81,7 @@ def colormap_names() -> list[str]:
     return sorted(_CMAPS)
 
 
-def scalar_range(scalar: np.ndarray, cmap: str = "featreg",
-                 percentile: float = 98.0) -> tuple[float, float]:
+def scalar_range(scalar: np.ndarray, cmap: str = "featreg", percentile: float = 98.0) -> tuple[float, float]:
     """The value range a colormap spans for ``scalar`` unless one is given.
 
     Diverging maps (``featreg``) get a range symmetric about 0, ``[-r, r]`` with ``r`` the given
@@ -82,8 +108,9 @@ def scalar_range(scalar: np.ndarray, cmap: str = "featreg",
     return lo, hi
 
 
-def apply_colormap(values: np.ndarray, cmap: str = "featreg",
-                   value_range: tuple[float, float] | None = None) -> np.ndarray:
+def apply_colormap(
+    values: np.ndarray, cmap: str = "featreg", value_range: tuple[float, float] | None = None
+) -> np.ndarray:
     """Map scalar values to uint8 RGB, shape ``values.shape + (3,)``.
 
     Values outside ``value_range`` (default :func:`scalar_range`) are clamped; NaN maps to grey.
@@ -130,22 +157,21 @@ class Camera:
     back: np.ndarray
     radius: float
 
-    def project(self, points: np.ndarray, width: int, height: int,
-                margin: float) -> np.ndarray:
+    def project(self, points: np.ndarray, width: int, height: int, margin: float) -> np.ndarray:
         """Screen coordinates ``(x, y, depth)``: x to the right and y downwards in pixels (pixel
         ``(i, j)`` spans ``[i, i+1) x [j, j+1)``), depth growing away from the viewer."""
         p = np.asarray(points, dtype=float) - self.center
         s = self.pixels_per_unit(width, height, margin)
-        return np.column_stack([width / 2.0 + s * (p @ self.right),
-                                height / 2.0 - s * (p @ self.up),
-                                -(p @ self.back)])
+        return np.column_stack(
+            [width / 2.0 + s * (p @ self.right), height / 2.0 - s * (p @ self.up), -(p @ self.back)]
+        )
 
     def pixels_per_unit(self, width: int, height: int, margin: float) -> float:
         """Scale of the projection: ``radius`` maps to half the picture's smaller side, less
         the margin."""
         return 0.5 * min(width, height) * (1.0 - margin) / self.radius
 
-    def fitted(self, points: np.ndarray, width: int, height: int) -> "Camera":
+    def fitted(self, points: np.ndarray, width: int, height: int) -> Camera:
         """The same view, centred on and scaled to the projected bounding box of ``points``
         instead of their bounding sphere (tighter framing, varies with the view)."""
         p = np.asarray(points, dtype=float) - self.center
@@ -153,10 +179,8 @@ class Camera:
         hx, hy = 0.5 * float(np.ptp(x)), 0.5 * float(np.ptp(y))
         if hx <= 0 and hy <= 0:
             return self
-        center = self.center + self.right * 0.5 * (x.max() + x.min()) + \
-            self.up * 0.5 * (y.max() + y.min())
-        radius = min(width, height) / min(width / hx if hx > 0 else np.inf,
-                                          height / hy if hy > 0 else np.inf)
+        center = self.center + self.right * 0.5 * (x.max() + x.min()) + self.up * 0.5 * (y.max() + y.min())
+        radius = min(width, height) / min(width / hx if hx > 0 else np.inf, height / hy if hy > 0 else np.inf)
         return Camera(center, self.right, self.up, self.back, float(radius))
 
 
@@ -179,12 +203,15 @@ def angles_from_direction(direction: Sequence[float]) -> tuple[float, float]:
     """Inverse of :func:`direction_from_angles`: ``(azimuth, elevation)`` in degrees."""
     d = np.asarray(direction, dtype=float)
     d = d / np.linalg.norm(d)
-    return (float(np.degrees(np.arctan2(d[0], d[2]))) + 0.0,  # + 0.0: no -0.0
-            float(np.degrees(np.arcsin(np.clip(d[1], -1.0, 1.0)))) + 0.0)
+    return (
+        float(np.degrees(np.arctan2(d[0], d[2]))) + 0.0,  # + 0.0: no -0.0
+        float(np.degrees(np.arcsin(np.clip(d[1], -1.0, 1.0)))) + 0.0,
+    )
 
 
-def make_camera(vertices: np.ndarray, direction: Sequence[float],
-                up: Sequence[float] = (0.0, 1.0, 0.0)) -> Camera:
+def make_camera(
+    vertices: np.ndarray, direction: Sequence[float], up: Sequence[float] = (0.0, 1.0, 0.0)
+) -> Camera:
     """Camera looking at the bounding sphere of ``vertices`` from ``direction`` (towards the
     viewer); ``up`` is kept as upright as possible in the picture."""
     center, radius = bounding_sphere(vertices)
@@ -193,8 +220,9 @@ def make_camera(vertices: np.ndarray, direction: Sequence[float],
     up_w = np.asarray(up, dtype=float)
     up_w = up_w / np.linalg.norm(up_w)
     if abs(float(up_w @ back)) > 0.999:  # looking along the up vector: keep -z (or +y) upright
-        up_w = np.array([0.0, 0.0, -np.sign(up_w @ back)]) if abs(up_w[2]) < 0.9 \
-            else np.array([0.0, 1.0, 0.0])
+        up_w = (
+            np.array([0.0, 0.0, -np.sign(up_w @ back)]) if abs(up_w[2]) < 0.9 else np.array([0.0, 1.0, 0.0])
+        )
     right = np.cross(up_w, back)
     right /= np.linalg.norm(right)
     return Camera(center, right, np.cross(back, right), back, radius)
@@ -234,9 +262,14 @@ def _guess_up(vertices: np.ndarray) -> np.ndarray:
     return up
 
 
-def auto_view(vertices: np.ndarray, faces: np.ndarray, up: Sequence[float] | None = None,
-              resolution: int = 96, feature_faces: np.ndarray | None = None,
-              feature_weight: float = 3.0) -> dict[str, object]:
+def auto_view(
+    vertices: np.ndarray,
+    faces: np.ndarray,
+    up: Sequence[float] | None = None,
+    resolution: int = 96,
+    feature_faces: np.ndarray | None = None,
+    feature_weight: float = 3.0,
+) -> dict[str, object]:
     """The view that shows most of the mesh and of its features, as a mapping for the ``view``
     arguments.
 
@@ -254,8 +287,12 @@ def auto_view(vertices: np.ndarray, faces: np.ndarray, up: Sequence[float] | Non
     f = np.asarray(faces, dtype=np.int64).reshape(-1, 3)
     up_w = np.asarray(up if up is not None else _guess_up(v), dtype=float)
     if len(f) == 0:
-        return {"azimuth": 0.0, "elevation": 0.0, "direction": (0.0, 0.0, 1.0),
-                "up": tuple(float(x) for x in up_w)}
+        return {
+            "azimuth": 0.0,
+            "elevation": 0.0,
+            "direction": (0.0, 0.0, 1.0),
+            "up": tuple(float(x) for x in up_w),
+        }
     normals = _face_normals(v, f) * _outward(v, f)
     feature = np.zeros(len(f), dtype=bool) if feature_faces is None else np.asarray(feature_faces, dtype=bool)
     n_pix = resolution * resolution
@@ -265,13 +302,16 @@ def auto_view(vertices: np.ndarray, faces: np.ndarray, up: Sequence[float] | Non
         dirs = _candidate_directions(frame)
         for d in dirs[: len(dirs) // 2]:  # the other half are the opposite views of the same pass
             cam = make_camera(v, d, up_w)
-            pix, depth, face, _ = _fragments(cam.project(v, resolution, resolution, 0.05), f,
-                                             resolution, resolution)
+            pix, depth, face, _ = _fragments(
+                cam.project(v, resolution, resolution, 0.05), f, resolution, resolution
+            )
             for sign in (1.0, -1.0):  # looking from -d is the mirror image with depth reversed
                 fid, _ = _resolve(pix, sign * depth, face, n_pix)
                 hit = fid[fid >= 0]
                 front = normals[hit] @ (sign * cam.back) > 0
-                area = float(np.count_nonzero(front) + feature_weight * np.count_nonzero(front & feature[hit]))
+                area = float(
+                    np.count_nonzero(front) + feature_weight * np.count_nonzero(front & feature[hit])
+                )
                 height = float(sign * d @ up_unit)
                 area *= (1.0 + 0.02 * float(height > 1e-9)) * (0.85 if height < -0.3 else 1.0)
                 if area > best_area:
@@ -279,8 +319,12 @@ def auto_view(vertices: np.ndarray, faces: np.ndarray, up: Sequence[float] | Non
     if best is None:
         best = np.array([0.0, 0.0, 1.0])
     az, el = angles_from_direction(best)
-    return {"azimuth": az, "elevation": el, "direction": tuple(float(x) for x in best),
-            "up": tuple(float(x) for x in up_w)}
+    return {
+        "azimuth": az,
+        "elevation": el,
+        "direction": tuple(float(x) for x in best),
+        "up": tuple(float(x) for x in up_w),
+    }
 
 
 def resolve_camera(view: View, vertices: np.ndarray, faces: np.ndarray) -> Camera:
@@ -293,8 +337,10 @@ def resolve_camera(view: View, vertices: np.ndarray, faces: np.ndarray) -> Camer
         if "direction" in view:
             direction = np.asarray(view["direction"], dtype=float)
         else:
-            direction = direction_from_angles(float(view.get("azimuth", 0.0)),  # type: ignore[arg-type]
-                                              float(view.get("elevation", 0.0)))  # type: ignore[arg-type]
+            direction = direction_from_angles(
+                float(view.get("azimuth", 0.0)),  # type: ignore[arg-type]
+                float(view.get("elevation", 0.0)),
+            )  # type: ignore[arg-type]
     else:
         az, el = view
         direction = direction_from_angles(float(az), float(el))
@@ -356,15 +402,45 @@ def _edge_coefficients(tri: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     return coef, valid
 
 
-_BUCKETS = np.array([1, 2, 3, 4, 6, 8, 12, 16, 24, 32, 48, 64, 96, 128, 192, 256, 384, 512,
-                     768, 1024, 1536, 2048, 3072, 4096, 6144, 8192])
+_BUCKETS = np.array(
+    [
+        1,
+        2,
+        3,
+        4,
+        6,
+        8,
+        12,
+        16,
+        24,
+        32,
+        48,
+        64,
+        96,
+        128,
+        192,
+        256,
+        384,
+        512,
+        768,
+        1024,
+        1536,
+        2048,
+        3072,
+        4096,
+        6144,
+        8192,
+    ]
+)
 
 
-def _fragments(screen: np.ndarray, faces: np.ndarray, width: int, height: int
-               ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+def _fragments(
+    screen: np.ndarray, faces: np.ndarray, width: int, height: int
+) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
     """Every (pixel, depth, face) whose pixel centre lies in the face's projection, and the
-    faces' :func:`_edge_coefficients` (zero for faces that cover no pixel centre). Triangles are grouped by the size of their pixel bounding
-    box and each batch is tested against all pixel centres of its boxes at once."""
+    faces' :func:`_edge_coefficients` (zero for faces that cover no pixel centre). Triangles
+    are grouped by the size of their pixel bounding box and each batch is tested against all
+    pixel centres of its boxes at once."""
     empty = (np.zeros(0, np.int64), np.zeros(0), np.zeros(0, np.int64))
     coef = np.zeros((len(faces), 4, 3))
     if len(faces) == 0:
@@ -403,7 +479,7 @@ def _fragments(screen: np.ndarray, faces: np.ndarray, width: int, height: int
         u = np.arange(gw, dtype=np.float32)
         v = np.arange(gh, dtype=np.float32)[:, None]
         for start in range(0, len(group), per_batch):
-            g = group[start:start + per_batch]
+            g = group[start : start + per_batch]
             cg = c32[g, :, :, None, None]
             l0 = cg[:, 0, 0] * u + (cg[:, 0, 1] * v + cg[:, 0, 2])
             l1 = cg[:, 1, 0] * u + (cg[:, 1, 1] * v + cg[:, 1, 2])
@@ -424,8 +500,9 @@ def _fragments(screen: np.ndarray, faces: np.ndarray, width: int, height: int
     return np.concatenate(out_pix), np.concatenate(out_depth), np.concatenate(out_face), coef
 
 
-def _resolve(pix: np.ndarray, depth: np.ndarray, face: np.ndarray,
-             n_pix: int) -> tuple[np.ndarray, np.ndarray]:
+def _resolve(
+    pix: np.ndarray, depth: np.ndarray, face: np.ndarray, n_pix: int
+) -> tuple[np.ndarray, np.ndarray]:
     """Z-buffer: per pixel the nearest fragment's face (-1 if none) and depth (inf if none)."""
     zbuf = np.full(n_pix, np.inf)
     fid = np.full(n_pix, -1, dtype=np.int64)
@@ -436,15 +513,17 @@ def _resolve(pix: np.ndarray, depth: np.ndarray, face: np.ndarray,
     return fid, zbuf
 
 
-def rasterize(screen: np.ndarray, faces: np.ndarray, width: int, height: int
-              ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+def rasterize(
+    screen: np.ndarray, faces: np.ndarray, width: int, height: int
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Z-buffered visibility of triangles given in screen coordinates ``(x, y, depth)`` (see
     :meth:`Camera.project`; smaller depth is nearer). Returns ``(face_id, depth, coef)``:
     images of shape (height, width) with the visible face per pixel centre (-1 where none)
     and its depth (inf where none), and the per-face affine coefficients of barycentric
     coordinates and depth over the image (see :func:`_edge_coefficients`)."""
-    pix, depth, face, coef = _fragments(screen, np.asarray(faces, dtype=np.int64).reshape(-1, 3),
-                                        width, height)
+    pix, depth, face, coef = _fragments(
+        screen, np.asarray(faces, dtype=np.int64).reshape(-1, 3), width, height
+    )
     fid, zbuf = _resolve(pix, depth, face, width * height)
     return fid.reshape(height, width), zbuf.reshape(height, width), coef
 
@@ -454,13 +533,20 @@ def rasterize(screen: np.ndarray, faces: np.ndarray, width: int, height: int
 
 def _disk_offsets(radius: float) -> tuple[np.ndarray, np.ndarray]:
     r = int(np.ceil(radius))
-    dy, dx = np.mgrid[-r:r + 1, -r:r + 1]
-    keep = dx ** 2 + dy ** 2 <= radius ** 2 + 1e-9
+    dy, dx = np.mgrid[-r : r + 1, -r : r + 1]
+    keep = dx**2 + dy**2 <= radius**2 + 1e-9
     return dx[keep], dy[keep]
 
 
-def _draw_polylines(rgb: np.ndarray, depth: np.ndarray, polylines: Sequence[np.ndarray],
-                    colors: Sequence[Color], project, radius_px: float, tolerance: float) -> None:
+def _draw_polylines(
+    rgb: np.ndarray,
+    depth: np.ndarray,
+    polylines: Sequence[np.ndarray],
+    colors: Sequence[Color],
+    project,
+    radius_px: float,
+    tolerance: float,
+) -> None:
     """Draw 3D polylines into ``rgb`` (h, w, 3 float) where they are not behind the surface by
     more than ``tolerance`` (depth units) at the pixel under each sample. Segments of all lines
     are sampled every half pixel at once."""
@@ -500,16 +586,29 @@ def _draw_polylines(rgb: np.ndarray, depth: np.ndarray, polylines: Sequence[np.n
 # ----------------------------------------------------------------------------------- drawing
 
 
-def render_image(vertices: np.ndarray, faces: np.ndarray, vertex_colors: np.ndarray | None = None,
-                 *, scalar: np.ndarray | None = None, cmap: str = "featreg",
-                 value_range: tuple[float, float] | None = None,
-                 polylines: Sequence[np.ndarray] | None = None,
-                 polyline_colors: Sequence[Color] | None = None, view: View = None,
-                 size: tuple[int, int] = (900, 900), background: Color = (255, 255, 255),
-                 supersample: int = 2, shading: str = "smooth", margin: float = 0.04,
-                 line_width: float = 2.0, line_tolerance: float = 0.01,
-                 ambient: float = 0.3, colorbar: bool = False, fit: str = "sphere",
-                 overlays: Sequence["Overlay"] = ()) -> Image.Image:
+def render_image(
+    vertices: np.ndarray,
+    faces: np.ndarray,
+    vertex_colors: np.ndarray | None = None,
+    *,
+    scalar: np.ndarray | None = None,
+    cmap: str = "featreg",
+    value_range: tuple[float, float] | None = None,
+    polylines: Sequence[np.ndarray] | None = None,
+    polyline_colors: Sequence[Color] | None = None,
+    view: View = None,
+    size: tuple[int, int] = (900, 900),
+    background: Color = (255, 255, 255),
+    supersample: int = 2,
+    shading: str = "smooth",
+    margin: float = 0.04,
+    line_width: float = 2.0,
+    line_tolerance: float = 0.01,
+    ambient: float = 0.3,
+    colorbar: bool = False,
+    fit: str = "sphere",
+    overlays: Sequence[Overlay] = (),
+) -> Image.Image:
     """Render a triangle mesh to an RGB ``PIL.Image`` of ``size = (width, height)`` pixels.
 
     vertices: (n, 3) float; faces: (m, 3) int. Colours: ``vertex_colors`` (n, 3) uint8, else
@@ -560,16 +659,24 @@ def render_image(vertices: np.ndarray, faces: np.ndarray, vertex_colors: np.ndar
         rgb[pix], lit = _shade(pix, fid.ravel()[pix], W, f, coef, light, colors, values, cmap, rng)
         if overlays:
             tol = 1e-3 * 2.0 * cam.radius + 2.0 / cam.pixels_per_unit(W, H, margin)
-            _paint_overlays(rgb, pix, lit, depth.ravel(), overlays, lambda p: cam.project(p, W, H, margin),
-                            W, H, tol)
+            _paint_overlays(
+                rgb, pix, lit, depth.ravel(), overlays, lambda p: cam.project(p, W, H, margin), W, H, tol
+            )
     rgb = rgb.reshape(H, W, 3)
     if polylines:
         line_colors = list(polyline_colors) if polyline_colors is not None else []
         line_colors += [(0, 0, 0)] * (len(polylines) - len(line_colors))
         # Depth is in mesh units; allow for the depth slope across a pixel or two as well.
         tol = line_tolerance * 2.0 * cam.radius + 2.0 / cam.pixels_per_unit(W, H, margin)
-        _draw_polylines(rgb, depth, polylines, line_colors,
-                        lambda p: cam.project(p, W, H, margin), 0.5 * line_width * ss, tol)
+        _draw_polylines(
+            rgb,
+            depth,
+            polylines,
+            line_colors,
+            lambda p: cam.project(p, W, H, margin),
+            0.5 * line_width * ss,
+            tol,
+        )
     if ss > 1:
         rgb = sum(rgb[i::ss, j::ss] for i in range(ss) for j in range(ss)) / np.float32(ss * ss)
     img = Image.fromarray(np.clip(np.rint(rgb), 0, 255).astype(np.uint8), "RGB")
@@ -581,19 +688,38 @@ def render_image(vertices: np.ndarray, faces: np.ndarray, vertex_colors: np.ndar
     return img
 
 
-def render_mesh(path: str | Path, vertices: np.ndarray, faces: np.ndarray,
-                vertex_colors: np.ndarray | None = None, *, scalar: np.ndarray | None = None,
-                cmap: str = "featreg", polylines: Sequence[np.ndarray] | None = None,
-                polyline_colors: Sequence[Color] | None = None, view: View = None,
-                size: tuple[int, int] = (900, 900), background: Color = (255, 255, 255),
-                **options) -> Path:
+def render_mesh(
+    path: str | Path,
+    vertices: np.ndarray,
+    faces: np.ndarray,
+    vertex_colors: np.ndarray | None = None,
+    *,
+    scalar: np.ndarray | None = None,
+    cmap: str = "featreg",
+    polylines: Sequence[np.ndarray] | None = None,
+    polyline_colors: Sequence[Color] | None = None,
+    view: View = None,
+    size: tuple[int, int] = (900, 900),
+    background: Color = (255, 255, 255),
+    **options,
+) -> Path:
     """Render a triangle mesh to the PNG file ``path`` and return its path.
 
     Same arguments as :func:`render_image` (further keyword options are passed on to it).
     """
-    img = render_image(vertices, faces, vertex_colors, scalar=scalar, cmap=cmap,
-                       polylines=polylines, polyline_colors=polyline_colors, view=view,
-                       size=size, background=background, **options)
+    img = render_image(
+        vertices,
+        faces,
+        vertex_colors,
+        scalar=scalar,
+        cmap=cmap,
+        polylines=polylines,
+        polyline_colors=polyline_colors,
+        view=view,
+        size=size,
+        background=background,
+        **options,
+    )
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
     with atomic_path(path) as tmp:
@@ -601,8 +727,9 @@ def render_mesh(path: str | Path, vertices: np.ndarray, faces: np.ndarray,
     return path
 
 
-def _surface_colors(n: int, vertex_colors, scalar, cmap: str, value_range
-                    ) -> tuple[np.ndarray | None, np.ndarray | None, tuple[float, float] | None]:
+def _surface_colors(
+    n: int, vertex_colors, scalar, cmap: str, value_range
+) -> tuple[np.ndarray | None, np.ndarray | None, tuple[float, float] | None]:
     """``(rgb, values, value_range)``: per-vertex RGB floats to interpolate, or per-vertex
     scalar values to interpolate and map through ``cmap`` over ``value_range``."""
     if vertex_colors is not None:
@@ -614,15 +741,15 @@ def _surface_colors(n: int, vertex_colors, scalar, cmap: str, value_range
         s = np.asarray(scalar, dtype=float)
         if s.shape != (n,):
             raise ValueError(f"scalar must have shape ({n},), got {s.shape}")
-        rng = tuple(float(x) for x in value_range) if value_range is not None \
-            else scalar_range(s, cmap)
+        rng = tuple(float(x) for x in value_range) if value_range is not None else scalar_range(s, cmap)
         _check_cmap(cmap)
         return None, s.astype(np.float32), rng  # type: ignore[return-value]
     return np.broadcast_to(np.asarray(_DEFAULT_SURFACE, dtype=np.float32), (n, 3)), None, None
 
 
-def _lighting(v: np.ndarray, f: np.ndarray, cam: Camera, shading: str, ambient: float,
-              crease_degrees: float = 40.0) -> tuple[np.ndarray, np.ndarray]:
+def _lighting(
+    v: np.ndarray, f: np.ndarray, cam: Camera, shading: str, ambient: float, crease_degrees: float = 40.0
+) -> tuple[np.ndarray, np.ndarray]:
     """``(intensity, back)``: light intensity per face corner, shape (m, 3, 2) (columns: seen
     from the front, seen from the back), and per face whether its back faces the viewer.
 
@@ -643,15 +770,23 @@ def _lighting(v: np.ndarray, f: np.ndarray, cam: Camera, shading: str, ambient: 
         n[smooth] = vn[smooth]
 
     def intensity(normals: np.ndarray) -> np.ndarray:
-        return ambient + 0.6 * np.maximum(normals @ key, 0.0) + \
-            0.25 * np.maximum(normals @ cam.back, 0.0)
+        return ambient + 0.6 * np.maximum(normals @ key, 0.0) + 0.25 * np.maximum(normals @ cam.back, 0.0)
 
     return np.stack([intensity(n), 0.85 * intensity(-n)], axis=-1).astype(np.float32), back
 
 
-def _shade(pix: np.ndarray, face: np.ndarray, width: int, f: np.ndarray, coef: np.ndarray,
-           light: tuple[np.ndarray, np.ndarray], colors: np.ndarray | None,
-           values: np.ndarray | None, cmap: str, rng) -> np.ndarray:
+def _shade(
+    pix: np.ndarray,
+    face: np.ndarray,
+    width: int,
+    f: np.ndarray,
+    coef: np.ndarray,
+    light: tuple[np.ndarray, np.ndarray],
+    colors: np.ndarray | None,
+    values: np.ndarray | None,
+    cmap: str,
+    rng,
+) -> np.ndarray:
     """``(rgb, lit)``: RGB floats of the covered pixels ``pix`` whose visible face is ``face``
     (colours or scalar values interpolated with the pixel centre's barycentric coordinates,
     times the light) and the light intensity of each."""
@@ -688,8 +823,17 @@ class Overlay:
     both: Color | None = None
 
 
-def _paint_overlays(rgb: np.ndarray, pix: np.ndarray, lit: np.ndarray, zbuf: np.ndarray,
-                    overlays: Sequence[Overlay], project, width: int, height: int, tol: float) -> None:
+def _paint_overlays(
+    rgb: np.ndarray,
+    pix: np.ndarray,
+    lit: np.ndarray,
+    zbuf: np.ndarray,
+    overlays: Sequence[Overlay],
+    project,
+    width: int,
+    height: int,
+    tol: float,
+) -> None:
     """Paints the covered pixels ``pix`` (lit by ``lit``) where an overlay's triangles are at
     the surface's depth (within ``tol``: the same surface, not one seen through it)."""
     covered = np.zeros(width * height, dtype=np.int8)  # how many overlays cover each pixel
@@ -723,8 +867,7 @@ def _colorbar_height(width: int, height: int) -> int:
     return max(int(0.12 * min(width, height)), 30)
 
 
-def _draw_colorbar(img: Image.Image, cmap: str, value_range: tuple[float, float],
-                   top: int) -> None:
+def _draw_colorbar(img: Image.Image, cmap: str, value_range: tuple[float, float], top: int) -> None:
     """A horizontal colour bar with its end and middle values, in ``img`` below row ``top``."""
     w, h = img.size
     size = min(w, h)
@@ -736,17 +879,23 @@ def _draw_colorbar(img: Image.Image, cmap: str, value_range: tuple[float, float]
     draw = ImageDraw.Draw(img)
     draw.rectangle([x0 - 1, y0 - 1, x0 + bar_w, y0 + bar_h], outline=(60, 60, 60))
     font = _font(max(int(0.032 * size), 10))
-    labels = [(x0, f"{lo:.3g}"), (x0 + bar_w // 2, f"{0.5 * (lo + hi):.3g}"),
-              (x0 + bar_w, f"{hi:.3g}")]
+    labels = [(x0, f"{lo:.3g}"), (x0 + bar_w // 2, f"{0.5 * (lo + hi):.3g}"), (x0 + bar_w, f"{hi:.3g}")]
     for x, text in labels:
         tw = draw.textlength(text, font=font)
         draw.text((x - tw / 2, y0 + bar_h + 3), text, fill=(30, 30, 30), font=font)
 
 
-def render_grid(path: str | Path, images: Sequence[Union[Image.Image, str, Path]],
-                columns: int, labels: Sequence[str] | None = None, *, padding: int = 12,
-                font_size: int = 22, background: Color = (255, 255, 255),
-                title: str | None = None) -> Path:
+def render_grid(
+    path: str | Path,
+    images: Sequence[Union[Image.Image, str, Path]],
+    columns: int,
+    labels: Sequence[str] | None = None,
+    *,
+    padding: int = 12,
+    font_size: int = 22,
+    background: Color = (255, 255, 255),
+    title: str | None = None,
+) -> Path:
     """Tile pictures (``PIL.Image`` objects or image files) into one PNG, ``columns`` per row,
     each with its caption below it (``labels``, may contain line breaks), under an optional
     ``title``; return the path.
@@ -754,8 +903,9 @@ def render_grid(path: str | Path, images: Sequence[Union[Image.Image, str, Path]
     Cells take the size of the largest picture (wider if a caption needs it); pictures and
     captions are centred in their cell.
     """
-    pics = [im.convert("RGB") if isinstance(im, Image.Image) else Image.open(im).convert("RGB")
-            for im in images]
+    pics = [
+        im.convert("RGB") if isinstance(im, Image.Image) else Image.open(im).convert("RGB") for im in images
+    ]
     if not pics:
         raise ValueError("render_grid needs at least one picture")
     if columns < 1:
@@ -770,13 +920,21 @@ def render_grid(path: str | Path, images: Sequence[Union[Image.Image, str, Path]
     def box(text: str) -> tuple[int, int, int, int]:
         if not text:
             return (0, 0, 0, 0)
-        return tuple(int(round(b)) for b in  # type: ignore[return-value]
-                     measure.multiline_textbbox((0, 0), text, font=font, spacing=4))
+        return tuple(
+            int(round(b))
+            for b in measure.multiline_textbbox((0, 0), text, font=font, spacing=4)  # type: ignore[return-value]
+        )
 
     def draw_centered(draw: ImageDraw.ImageDraw, text: str, x: int, width: int, y: int) -> None:
         b = box(text)
-        draw.multiline_text((x + (width - (b[2] - b[0])) // 2 - b[0], y - b[1]), text,
-                            fill=(20, 20, 20), font=font, spacing=4, align="center")
+        draw.multiline_text(
+            (x + (width - (b[2] - b[0])) // 2 - b[0], y - b[1]),
+            text,
+            fill=(20, 20, 20),
+            font=font,
+            spacing=4,
+            align="center",
+        )
 
     cw = max(max(p.width for p in pics), max(box(t)[2] - box(t)[0] for t in texts))
     ch = max(p.height for p in pics)
@@ -786,8 +944,9 @@ def render_grid(path: str | Path, images: Sequence[Union[Image.Image, str, Path]
     rows = -(-len(pics) // cols)
     width = max(cols * cw + (cols + 1) * padding, (box(title)[2] + 2 * padding) if title else 0)
     left = (width - (cols * cw + (cols + 1) * padding)) // 2
-    out = Image.new("RGB", (width, th + rows * (ch + lh) + (rows + 1) * padding),
-                    tuple(int(c) for c in background[:3]))
+    out = Image.new(
+        "RGB", (width, th + rows * (ch + lh) + (rows + 1) * padding), tuple(int(c) for c in background[:3])
+    )
     draw = ImageDraw.Draw(out)
     if title:
         draw_centered(draw, title, 0, width, padding)

@@ -1,6 +1,7 @@
 """The result of :func:`meshlab_featreg.extract` on one mesh (:class:`FeatureResult`): its arrays
 per kind, counts and summary, the files it saves and reads back (:func:`read_result`), and its
 pictures."""
+
 from __future__ import annotations
 
 import json
@@ -98,11 +99,14 @@ class FeatureResult:
 
     def __repr__(self) -> str:
         """One line: the mesh, its size and per kind the regions and curves."""
-        kinds = ", ".join(f"{kind}: {int(self.regions[kind].max()) + 1 if kind in self.regions else 0} "
-                          f"regions, {len(self.curves.get(kind, []))} {CURVE_NAMES[kind]}"
-                          for kind in self.kinds)
-        return (f"<FeatureResult {self.name!r}: {len(self.vertices)} vertices, {len(self.faces)} faces; "
-                f"{kinds}>")
+        kinds = ", ".join(
+            f"{kind}: {int(self.regions[kind].max()) + 1 if kind in self.regions else 0} "
+            f"regions, {len(self.curves.get(kind, []))} {CURVE_NAMES[kind]}"
+            for kind in self.kinds
+        )
+        return (
+            f"<FeatureResult {self.name!r}: {len(self.vertices)} vertices, {len(self.faces)} faces; {kinds}>"
+        )
 
     def counts(self) -> dict[str, dict[str, int | float]]:
         """Per kind: raw and smooth regions, vertices in them, boundary polylines, curves,
@@ -125,6 +129,7 @@ class FeatureResult:
     def summary(self) -> dict[str, Any]:
         """What :meth:`save` writes as JSON: mesh, kinds, preset, parameters, counts, timings
         and every stage filter's returned values."""
+
         def plain(x: Any) -> Any:
             if isinstance(x, dict):
                 return {str(k): plain(v) for k, v in x.items()}
@@ -136,11 +141,19 @@ class FeatureResult:
                 return float(x)
             return x if x is None or isinstance(x, str) else str(x)
 
-        return {"mesh": self.name, "source": self.source, "vertices": int(len(self.vertices)),
-                "faces": int(len(self.faces)), "kinds": list(self.kinds), "preset": self.preset,
-                "params": plain(self.params), "counts": self.counts(),
-                "timings": plain(self.timings), "kind_timings": plain(self.kind_timings),
-                "stats": plain(self.stats)}
+        return {
+            "mesh": self.name,
+            "source": self.source,
+            "vertices": int(len(self.vertices)),
+            "faces": int(len(self.faces)),
+            "kinds": list(self.kinds),
+            "preset": self.preset,
+            "params": plain(self.params),
+            "counts": self.counts(),
+            "timings": plain(self.timings),
+            "kind_timings": plain(self.kind_timings),
+            "stats": plain(self.stats),
+        }
 
     # ------------------------------------------------------------------------------ files
 
@@ -159,8 +172,9 @@ class FeatureResult:
             props[f"{kind}_curve"] = self.curve_ids[kind].astype(np.int32)
         return props
 
-    def save(self, path_prefix: str | os.PathLike[str], summary: bool = True,
-             polylines: str = "obj") -> list[Path]:
+    def save(
+        self, path_prefix: str | os.PathLike[str], summary: bool = True, polylines: str = "obj"
+    ) -> list[Path]:
         """Write the results next to ``path_prefix`` (its folder is created) and return the
         paths written:
 
@@ -200,8 +214,12 @@ class FeatureResult:
         ply = named("_features.ply")
         write_ply(ply, self.vertices, self.faces, self.vertex_properties())
         paths = [ply]
-        files = [(f"_{k}_boundaries.{polylines}", self.boundaries[k], self.boundary_regions[k]) for k in self.kinds]
-        files += [(f"_{CURVE_NAMES[k]}.{polylines}", self.curves[k], range(len(self.curves[k]))) for k in self.kinds]
+        files = [
+            (f"_{k}_boundaries.{polylines}", self.boundaries[k], self.boundary_regions[k]) for k in self.kinds
+        ]
+        files += [
+            (f"_{CURVE_NAMES[k]}.{polylines}", self.curves[k], range(len(self.curves[k]))) for k in self.kinds
+        ]
         for suffix, lines, ids in files:
             closed = [_closed(p) for p in lines]
             path = named(suffix)
@@ -210,8 +228,13 @@ class FeatureResult:
         for kind, cut in self.cut_meshes.items():
             path = named(f"_{kind}_regions_cut.ply")
             colors = np.where((cut.face_region >= 0)[:, None], REGION_COLORS[kind], SURFACE)
-            write_ply(path, cut.vertices, cut.faces, face_properties={"smooth_region": cut.face_region.astype(np.int32)},
-                      face_colors=colors.astype(np.uint8))
+            write_ply(
+                path,
+                cut.vertices,
+                cut.faces,
+                face_properties={"smooth_region": cut.face_region.astype(np.int32)},
+                face_colors=colors.astype(np.uint8),
+            )
             paths.append(path)
         if summary:
             path = named("_summary.json")
@@ -236,16 +259,24 @@ class FeatureResult:
         """Per-vertex RGB (uint8, (n, 3)): the regions red (convex) and blue (concave) as the
         paper's Fig. 8, purple where both overlap, grey elsewhere."""
         rgb = np.tile(np.array(SURFACE, dtype=np.uint8), (len(self.vertices), 1))
-        inside = {k: self.regions[k] >= 0 if k in self.regions else
-                  np.zeros(len(self.vertices), dtype=bool) for k in KINDS}
+        inside = {
+            k: self.regions[k] >= 0 if k in self.regions else np.zeros(len(self.vertices), dtype=bool)
+            for k in KINDS
+        }
         for kind in KINDS:
             rgb[inside[kind]] = REGION_COLORS[kind]
         rgb[inside["convex"] & inside["concave"]] = BOTH_COLOR
         return rgb
 
-    def image(self, view: "View" = None, size: int | tuple[int, int] = 900,
-              boundaries: bool = False, shading: str = "smooth",
-              line_width: float | None = None, caption: bool | str = False) -> "Image.Image":
+    def image(
+        self,
+        view: View = None,
+        size: int | tuple[int, int] = 900,
+        boundaries: bool = False,
+        shading: str = "smooth",
+        line_width: float | None = None,
+        caption: bool | str = False,
+    ) -> Image.Image:
         """The picture :meth:`render` writes, as a ``PIL.Image``."""
         from .render import Overlay, auto_view, render_grid, render_image
 
@@ -267,16 +298,31 @@ class FeatureResult:
                 marked |= (self.regions[kind] >= 0) | (self.curve_ids[kind] >= 0)
             view = auto_view(self.vertices, self.faces, feature_faces=marked[self.faces].any(axis=1))
         # With the cut meshes, the regions with their exact smooth borders; else per vertex.
-        overlays = [Overlay(cut.vertices, cut.faces[cut.face_region >= 0], REGION_COLORS[kind],
-                            BOTH_COLOR if i else None)
-                    for i, (kind, cut) in enumerate(self.cut_meshes.items())]
-        surface = np.tile(np.array(SURFACE, dtype=np.uint8), (len(self.vertices), 1)) if overlays \
+        overlays = [
+            Overlay(
+                cut.vertices, cut.faces[cut.face_region >= 0], REGION_COLORS[kind], BOTH_COLOR if i else None
+            )
+            for i, (kind, cut) in enumerate(self.cut_meshes.items())
+        ]
+        surface = (
+            np.tile(np.array(SURFACE, dtype=np.uint8), (len(self.vertices), 1))
+            if overlays
             else self.vertex_colors()
+        )
         try:
-            picture = render_image(self.vertices, self.faces, surface, overlays=overlays,
-                                   polylines=lines, polyline_colors=colors, view=view,
-                                   size=(width, height), shading=shading, fit="tight",
-                                   line_width=line_width)
+            picture = render_image(
+                self.vertices,
+                self.faces,
+                surface,
+                overlays=overlays,
+                polylines=lines,
+                polyline_colors=colors,
+                view=view,
+                size=(width, height),
+                shading=shading,
+                fit="tight",
+                line_width=line_width,
+            )
         except (TypeError, ValueError) as e:
             if "shading" in str(e):
                 raise ValueError(str(e)) from None
@@ -285,8 +331,13 @@ class FeatureResult:
             return picture
         text = caption if isinstance(caption, str) else self.caption()
         with tempfile.TemporaryDirectory() as tmp:
-            path = render_grid(Path(tmp) / "picture.png", [picture], columns=1, labels=[text],
-                               font_size=max(12, round(max(width, height) / 36)))
+            path = render_grid(
+                Path(tmp) / "picture.png",
+                [picture],
+                columns=1,
+                labels=[text],
+                font_size=max(12, round(max(width, height) / 36)),
+            )
             from PIL import Image
 
             with Image.open(path) as im:
@@ -295,14 +346,19 @@ class FeatureResult:
     def caption(self) -> str:
         """Two lines: the mesh and the region and curve counts per kind."""
         c = self.counts()
-        parts = [f"{c[k]['regions']} {k} regions, {c[k]['curves']} {CURVE_NAMES[k]}"
-                 for k in self.kinds]
+        parts = [f"{c[k]['regions']} {k} regions, {c[k]['curves']} {CURVE_NAMES[k]}" for k in self.kinds]
         return f"{self.name}: {len(self.vertices)} vertices\n" + "; ".join(parts)
 
-    def render(self, path: str | os.PathLike[str], view: "View" = None,
-               size: int | tuple[int, int] = 900, boundaries: bool = False,
-               shading: str = "smooth", line_width: float | None = None,
-               caption: bool | str = False) -> Path:
+    def render(
+        self,
+        path: str | os.PathLike[str],
+        view: View = None,
+        size: int | tuple[int, int] = 900,
+        boundaries: bool = False,
+        shading: str = "smooth",
+        line_width: float | None = None,
+        caption: bool | str = False,
+    ) -> Path:
         """Write a PNG picture of the shaded mesh, its regions coloured as the paper's Fig. 8
         (convex red, concave blue, both purple, the rest grey) and the curves drawn over it
         (ridges dark red, ravines dark blue; with ``boundaries`` the regions' boundaries as well,
@@ -320,8 +376,14 @@ class FeatureResult:
         path = Path(path)
         if path.suffix.lower() != ".png":
             raise ValueError(f"path must end with .png, got {str(path)!r}")
-        img = self.image(view=view, size=size, boundaries=boundaries, shading=shading,
-                         line_width=line_width, caption=caption)
+        img = self.image(
+            view=view,
+            size=size,
+            boundaries=boundaries,
+            shading=shading,
+            line_width=line_width,
+            caption=caption,
+        )
         path.parent.mkdir(parents=True, exist_ok=True)
         from .io import atomic_path
 
@@ -350,24 +412,26 @@ def read_result(path_prefix: str | os.PathLike[str]) -> FeatureResult:
     summary = json.loads(named("_summary.json").read_text(encoding="utf-8"))
     vertices, faces, props = read_ply(named("_features.ply"))
     kinds = tuple(summary["kinds"])
-    result = FeatureResult(summary["mesh"], vertices, faces, kinds, summary["params"],
-                           summary["preset"], summary["source"])
+    result = FeatureResult(
+        summary["mesh"], vertices, faces, kinds, summary["params"], summary["preset"], summary["source"]
+    )
     result.timings, result.kind_timings = summary["timings"], summary["kind_timings"]
     result.stats = summary["stats"]
 
     def polylines(stem: str) -> tuple[list[np.ndarray], list[int]]:
         ply = prefix.with_name(prefix.name + stem + ".ply")  # save(polylines="ply")
         read = read_ply_polylines(ply) if ply.is_file() else read_obj_polylines(named(stem + ".obj"))
-        return ([np.vstack([p, p[:1]]) if closed else p for p, closed, _ in read],
-                [tag for _, _, tag in read])
+        return (
+            [np.vstack([p, p[:1]]) if closed else p for p, closed, _ in read],
+            [tag for _, _, tag in read],
+        )
 
     for kind in kinds:
         result.weights[kind] = props[f"{kind}_weight"]
         result.raw_regions[kind] = props[f"{kind}_raw_region"].astype(np.int64)
         result.regions[kind] = props[f"{kind}_smooth_region"].astype(np.int64)
         result.curve_ids[kind] = props[f"{kind}_curve"].astype(np.int64)
-        result.boundaries[kind], result.boundary_regions[kind] = \
-            polylines(f"_{kind}_boundaries")
+        result.boundaries[kind], result.boundary_regions[kind] = polylines(f"_{kind}_boundaries")
         result.curves[kind], _ = polylines(f"_{CURVE_NAMES[kind]}")
         if summary["params"].get("cut_mesh"):
             cut_v, cut_f, _, face_props = read_ply_elements(named(f"_{kind}_regions_cut.ply"))
@@ -382,8 +446,7 @@ def _size(size: int | tuple[int, int]) -> tuple[int, int]:
         try:
             w, h = (int(x) for x in size)  # type: ignore[union-attr]
         except (TypeError, ValueError):
-            raise ValueError(f"size must be a number of pixels or (width, height), "
-                             f"got {size!r}") from None
+            raise ValueError(f"size must be a number of pixels or (width, height), got {size!r}") from None
     if not (16 <= w <= 16384 and 16 <= h <= 16384):
         raise ValueError(f"size must be 16 to 16384 pixels, got {size!r}")
     return w, h

@@ -27,6 +27,7 @@ What it checks, each part in a MeshLab session of its own:
 
 Screenshots, MeshLab's logs and the exported meshes go to --out (default out/gui).
 """
+
 from __future__ import annotations
 
 import argparse
@@ -54,13 +55,12 @@ sys.path.insert(0, str(HERE))
 # pymeshlab's Qt debug messages ("Reading filter with name ...") would drown the test's output.
 os.environ.setdefault("QT_LOGGING_RULES", "*.debug=false")
 import pymeshlab  # noqa: E402
-
-import meshlab_featreg  # noqa: E402
-from meshlab_featreg.io import write_ply  # noqa: E402
 from meshlab_gui import FILTERS_MENU, MeshLab, MeshLabError  # noqa: E402
 from ply import read_vertices, selection  # noqa: E402
 from screen import RUN_DIR, Chroot, Processes, Screen, find_text, normalise, similarity, wait_for  # noqa: E402
 
+import meshlab_featreg  # noqa: E402
+from meshlab_featreg.io import write_ply  # noqa: E402
 
 QUALITY = "Quality Measure and Computations"
 COLOR = "Color Creation and Processing"
@@ -75,11 +75,23 @@ class Filter:
 
 #: The filters this suite registers: the one list the test checks MeshLab's menus against.
 FILTERS = [
-    Filter("Feature Regions 1: Feature Weights by Hinge Angle", "compute_scalar_feature_weights_by_hinge_angle"),
-    Filter("Feature Regions 2: Raw Feature Regions (Level-Set Active Contour)", "compute_selection_raw_feature_regions"),
-    Filter("Feature Regions 3: Smooth Feature Regions (Boundary Active Contour)", "compute_selection_smooth_feature_regions"),
+    Filter(
+        "Feature Regions 1: Feature Weights by Hinge Angle", "compute_scalar_feature_weights_by_hinge_angle"
+    ),
+    Filter(
+        "Feature Regions 2: Raw Feature Regions (Level-Set Active Contour)",
+        "compute_selection_raw_feature_regions",
+    ),
+    Filter(
+        "Feature Regions 3: Smooth Feature Regions (Boundary Active Contour)",
+        "compute_selection_smooth_feature_regions",
+    ),
     Filter("Feature Regions 4: Feature Curves by Skeleton", "generate_feature_curves_by_skeleton"),
-    Filter("Feature Regions: All Stages, Convex and Concave", "compute_feature_regions_and_curves", (QUALITY, COLOR)),
+    Filter(
+        "Feature Regions: All Stages, Convex and Concave",
+        "compute_feature_regions_and_curves",
+        (QUALITY, COLOR),
+    ),
 ]
 STAGE1, STAGE2, STAGE3, STAGE4, ALL_STAGES = FILTERS
 #: Stages 1-4 in pipeline order, applied one by one.
@@ -104,8 +116,14 @@ SHIPPED_SCRIPTS = REPO / "src" / "meshlab_featreg" / "scripts"
 #: Parameters added after the first release (the filters' glue reads them with a default).
 ADDED_PARAMETERS = ("scale", "min_region_vertices", "cut_mesh", "min_curve_length", "min_curve_aspect")
 #: Screenshots worth showing in the README (copied by --docs).
-DOC_SHOTS = ["gui_menu.png", "gui_dialog.png", "gui_result.png", "gui_all_stages.png", "gui_script.png",
-             "gui_error.png"]
+DOC_SHOTS = [
+    "gui_menu.png",
+    "gui_dialog.png",
+    "gui_result.png",
+    "gui_all_stages.png",
+    "gui_script.png",
+    "gui_error.png",
+]
 
 ZOOM_STEPS = 2
 QUALITY_TOL = dict(rtol=1e-6, atol=1e-6)  # float precision of values of order 1
@@ -113,6 +131,7 @@ ATTRIBUTE_TOL = dict(rtol=1e-5, atol=1e-5)
 
 
 # -- the expected results: pymeshlab with the double plugin -----------------------------------
+
 
 class Reference:
     """The same steps in pymeshlab, on the same file."""
@@ -138,9 +157,13 @@ class Reference:
 def expected_errors(mesh: Path, steps: list[Filter]) -> list[str | None]:
     """The plugin's error message (None: success) for each step applied in turn to one mesh in
     pymeshlab. In a child process: a failed filter may leave pymeshlab's heap damaged."""
-    p = subprocess.run([sys.executable, "-P", __file__, "--expected-errors", str(mesh),
-                        *[f.name for f in steps]], capture_output=True, text=True, timeout=300,
-                       cwd=tempfile.gettempdir())
+    p = subprocess.run(
+        [sys.executable, "-P", __file__, "--expected-errors", str(mesh), *[f.name for f in steps]],
+        capture_output=True,
+        text=True,
+        timeout=300,
+        cwd=tempfile.gettempdir(),
+    )
     lines = [ln for ln in p.stdout.splitlines() if ln.startswith("{")]
     if not lines:
         raise RuntimeError(f"the pymeshlab reference run failed ({p.returncode}): {p.stderr[-2000:]}")
@@ -156,8 +179,11 @@ def _print_expected_errors(mesh: str, names: list[str]) -> int:
 
 
 def snapshot_of(m: pymeshlab.Mesh, attributes: list[str]) -> dict[str, np.ndarray]:
-    snap = {"positions": m.vertex_matrix().copy(), "quality": m.vertex_scalar_array().copy(),
-            "selection": m.vertex_selection_array().copy()}
+    snap = {
+        "positions": m.vertex_matrix().copy(),
+        "quality": m.vertex_scalar_array().copy(),
+        "selection": m.vertex_selection_array().copy(),
+    }
     for a in attributes:
         snap[a] = m.vertex_custom_scalar_attribute_array(a).copy()
     if m.has_vertex_color():
@@ -181,15 +207,17 @@ def compare_export(ply: Path, ref: dict[str, np.ndarray], attributes: list[str],
     sel = selection(v)
     if not np.array_equal(sel, ref["selection"]):
         n = int((sel != ref["selection"]).sum())
-        raise AssertionError(f"{what}: the selection differs from pymeshlab's at {n} vertices "
-                             f"({int(sel.sum())} selected in MeshLab, {int(ref['selection'].sum())} in pymeshlab)")
+        raise AssertionError(
+            f"{what}: the selection differs from pymeshlab's at {n} vertices "
+            f"({int(sel.sum())} selected in MeshLab, {int(ref['selection'].sum())} in pymeshlab)"
+        )
     colours = ""
     if "red" in v:
         got = np.stack([v[c] for c in ("red", "green", "blue", "alpha") if c in v], axis=1)
         if "colour" not in ref:
             raise AssertionError(f"{what}: MeshLab exported vertex colours, pymeshlab's mesh has none")
-        if not np.array_equal(got, ref["colour"][:, :got.shape[1]]):
-            n = int((got != ref["colour"][:, :got.shape[1]]).any(axis=1).sum())
+        if not np.array_equal(got, ref["colour"][:, : got.shape[1]]):
+            n = int((got != ref["colour"][:, : got.shape[1]]).any(axis=1).sum())
             raise AssertionError(f"{what}: vertex colours differ from pymeshlab's at {n} vertices")
         colours = ", the same vertex colours"
     worst = []
@@ -197,11 +225,14 @@ def compare_export(ply: Path, ref: dict[str, np.ndarray], attributes: list[str],
         if a not in v:
             raise AssertionError(f"{what}: attribute {a} ticked but not exported")
         if not np.allclose(v[a], ref[a], **ATTRIBUTE_TOL):
-            raise AssertionError(f"{what}: attribute {a} differs from pymeshlab's by up to "
-                                 f"{np.abs(v[a] - ref[a]).max():.3g}")
+            raise AssertionError(
+                f"{what}: attribute {a} differs from pymeshlab's by up to {np.abs(v[a] - ref[a]).max():.3g}"
+            )
         worst.append(float(np.abs(v[a] - ref[a]).max()))
-    return (f"{len(pos)} vertices, {int(sel.sum())} selected, quality max |diff| {dq.max():.2g}, "
-            f"{len(attributes)} attributes max |diff| {max(worst, default=0):.2g}{colours}")
+    return (
+        f"{len(pos)} vertices, {int(sel.sum())} selected, quality max |diff| {dq.max():.2g}, "
+        f"{len(attributes)} attributes max |diff| {max(worst, default=0):.2g}{colours}"
+    )
 
 
 def coverage(expected: str, shown: str) -> float:
@@ -212,6 +243,7 @@ def coverage(expected: str, shown: str) -> float:
 
 
 # -- the run ------------------------------------------------------------------------------
+
 
 @dataclass
 class Part:
@@ -320,11 +352,16 @@ class GuiTest:
             ours = [ln.text for ln in lines if normalise(ln.text).startswith(normalise(PREFIX))]
             unknown = [t for t in ours if max(similarity(t, e) for e in expected) < 0.95]
             if missing:
-                raise AssertionError(f"not in Filters > {submenu}: {missing} (read: {[ln.text for ln in lines]})")
+                raise AssertionError(
+                    f"not in Filters > {submenu}: {missing} (read: {[ln.text for ln in lines]})"
+                )
             if unknown:
-                raise AssertionError(f"Filters > {submenu} shows filters that the test does not list there: {unknown}")
-            p.notes.append(f"Filters > {submenu} lists the {len(expected)} expected filters "
-                           f"({len(lines)} entries read)")
+                raise AssertionError(
+                    f"Filters > {submenu} shows filters that the test does not list there: {unknown}"
+                )
+            p.notes.append(
+                f"Filters > {submenu} lists the {len(expected)} expected filters ({len(lines)} entries read)"
+            )
 
         ref = Reference(self.mesh)
         for i, f in enumerate(CHAIN, 1):
@@ -344,15 +381,18 @@ class GuiTest:
                 raise AssertionError(f"{f.name} failed in pymeshlab: {error}")
             ply = self.run_dir / f"chain_stage{i}.ply"
             attributes = ml.export(self.in_root(ply))
-            summary = compare_export(ply, snapshot_of(ref.ms.current_mesh(), attributes), attributes,
-                                     f"after stage {i}")
+            summary = compare_export(
+                ply, snapshot_of(ref.ms.current_mesh(), attributes), attributes, f"after stage {i}"
+            )
             shutil.copy2(ply, self.out / ply.name)
             p.notes.append(f"stage {i} = pymeshlab: {summary}")
             if f is STAGE3:
                 self.shot("gui_result.png")  # the smooth regions: selected faces in red
         self.shot("gui_curves.png")
         p.notes.append(self.check_layers(ml, ref))
-        p.notes.append(self.check_labels(ml, [f"{self.mesh.stem} convex boundaries", f"{self.mesh.stem} ridges"]))
+        p.notes.append(
+            self.check_labels(ml, [f"{self.mesh.stem} convex boundaries", f"{self.mesh.stem} ridges"])
+        )
 
     def all_stages(self, p: Part) -> None:
         """The all-stages filter with its defaults on a fresh mesh: vertex colours, selection,
@@ -364,8 +404,9 @@ class GuiTest:
             raise AssertionError(f"the dialog of {ALL_STAGES.menu!r} does not name {ALL_STAGES.name}")
         outcome, box = ml.apply_dialog(dialog, ALL_STAGES.menu)
         if outcome != "applied":
-            raise AssertionError(f"{ALL_STAGES.menu} failed in MeshLab: "
-                                 + " ".join(w.text for w in ml.read(box, lines=True)))
+            raise AssertionError(
+                f"{ALL_STAGES.menu} failed in MeshLab: " + " ".join(w.text for w in ml.read(box, lines=True))
+            )
         ml.close_dialog(dialog)
         ref = Reference(self.mesh)
         error = ref.apply(ALL_STAGES)
@@ -379,8 +420,15 @@ class GuiTest:
         shutil.copy2(ply, self.out / ply.name)
         p.notes.append(f"{ALL_STAGES.name} = pymeshlab: {summary}")
         p.notes.append(self.check_layers(ml, ref))
-        p.notes.append(self.check_labels(ml, [f"{self.mesh.stem} {what}" for what in
-                                              ("convex boundaries", "ridges", "concave boundaries", "ravines")]))
+        p.notes.append(
+            self.check_labels(
+                ml,
+                [
+                    f"{self.mesh.stem} {what}"
+                    for what in ("convex boundaries", "ridges", "concave boundaries", "ravines")
+                ],
+            )
+        )
 
     def check_layers(self, ml: MeshLab, ref: Reference) -> str:
         """The layers that the filters added: MeshLab's info bar gives the current layer's vertex
@@ -389,8 +437,10 @@ class GuiTest:
         current = ref.ms.current_mesh().vertex_number()
         shown = ml.vertex_counts()
         if shown != (current, total):
-            raise AssertionError(f"MeshLab's info bar shows {shown} vertices (current layer, all layers); "
-                                 f"pymeshlab has {(current, total)} in {ref.ms.mesh_number()} layers")
+            raise AssertionError(
+                f"MeshLab's info bar shows {shown} vertices (current layer, all layers); "
+                f"pymeshlab has {(current, total)} in {ref.ms.mesh_number()} layers"
+            )
         return f"{ref.ms.mesh_number()} layers with {total} vertices in all, as in pymeshlab"
 
     def saved_files(self, p: Part) -> None:
@@ -406,22 +456,28 @@ class GuiTest:
         attributes = ml.export(self.in_root(ply))
         ref = pymeshlab.MeshSet()
         ref.load_new_mesh(str(features))
-        if not np.allclose(ref.current_mesh().vertex_scalar_array(), result.weights[result.kinds[0]], **QUALITY_TOL):
+        if not np.allclose(
+            ref.current_mesh().vertex_scalar_array(), result.weights[result.kinds[0]], **QUALITY_TOL
+        ):
             raise AssertionError("pymeshlab does not read the saved PLY's quality as the first kind's weight")
-        p.notes.append("MeshLab reads mesh_features.ply: "
-                       + compare_export(ply, snapshot_of(ref.current_mesh(), attributes), attributes, "the saved PLY"))
+        p.notes.append(
+            "MeshLab reads mesh_features.ply: "
+            + compare_export(ply, snapshot_of(ref.current_mesh(), attributes), attributes, "the saved PLY")
+        )
         self.stop()
         ml = self.start("saved_cut", out / "mesh_convex_regions_cut.ply")
         ml.zoom(ZOOM_STEPS)
         shot = np.asarray(Image.open(self.shot("gui_cut_mesh.png")).convert("RGB")).astype(int)
         m = ml.main
-        view = shot[m.y + int(0.07 * m.h):m.y + int(0.86 * m.h), m.x:m.x + int(0.72 * m.w)]
+        view = shot[m.y + int(0.07 * m.h) : m.y + int(0.86 * m.h), m.x : m.x + int(0.72 * m.w)]
         r, g, b = view[..., 0], view[..., 1], view[..., 2]
         red = int(((r > 120) & (r > 2 * g + 20) & (r > 2 * b + 20)).sum())
         inside = int((result.cut_meshes["convex"].face_region >= 0).sum())
         if red < 500:
-            raise AssertionError(f"the cut mesh shows {red} pixels in the region colour: MeshLab did not "
-                                 f"draw its {inside} region faces' colours")
+            raise AssertionError(
+                f"the cut mesh shows {red} pixels in the region colour: MeshLab did not "
+                f"draw its {inside} region faces' colours"
+            )
         p.notes.append(f"MeshLab draws the cut mesh's {inside} region faces in their colour ({red} pixels)")
 
     def check_labels(self, ml: MeshLab, expected: list[str]) -> str:
@@ -432,7 +488,9 @@ class GuiTest:
         # A row reads "<arrow> <eye> <id> <label> <icons>": the label is a part of the line.
         missing = [t for t in expected if not any(normalise(t) in normalise(ln.text) for ln in lines)]
         if missing:
-            raise AssertionError(f"the layer panel does not show {missing} (read: {[ln.text for ln in lines]})")
+            raise AssertionError(
+                f"the layer panel does not show {missing} (read: {[ln.text for ln in lines]})"
+            )
         return f"the layer panel shows {expected}"
 
     def precision_mismatch(self, p: Part) -> None:
@@ -443,19 +501,35 @@ class GuiTest:
         plugins.mkdir(parents=True)
         shutil.copy2(meshlab_featreg.plugin_path(), plugins / PLUGIN.name)
         log = open(self.out / "precision_mismatch.log", "wb")
-        proc = self.procs.start(self.chroot.argv(["meshlab", self.in_root(self.mesh)], {
-            "DISPLAY": self.screen.display, "HOME": home, "XDG_RUNTIME_DIR": f"{RUN_DIR}/xdg",
-            "LIBGL_ALWAYS_SOFTWARE": "1"}), stdout=log, stderr=subprocess.STDOUT)
+        proc = self.procs.start(
+            self.chroot.argv(
+                ["meshlab", self.in_root(self.mesh)],
+                {
+                    "DISPLAY": self.screen.display,
+                    "HOME": home,
+                    "XDG_RUNTIME_DIR": f"{RUN_DIR}/xdg",
+                    "LIBGL_ALWAYS_SOFTWARE": "1",
+                },
+            ),
+            stdout=log,
+            stderr=subprocess.STDOUT,
+        )
         try:
             title = "Error while loading plugins."
-            box = wait_for(lambda: next((w for w in self.screen.windows("meshlab") if w.name == title), None),
-                           60, f"the window {title!r}")
+            box = wait_for(
+                lambda: next((w for w in self.screen.windows("meshlab") if w.name == title), None),
+                60,
+                f"the window {title!r}",
+            )
             text = " ".join(ln.text for ln in self.screen.read(box.box, lines=True))
-            expected = f"{PLUGIN.name} has different floating point precision from the running MeshLab version"
+            expected = (
+                f"{PLUGIN.name} has different floating point precision from the running MeshLab version"
+            )
             if coverage(expected, text) < 0.9:
                 raise AssertionError(f"MeshLab's plugin error reads {text!r}, not {expected!r}")
             self.screen.screenshot(self.screen.clip(_union([box.box], 8, self.screen.size))).save(
-                self.out / "gui_precision_mismatch.png")
+                self.out / "gui_precision_mismatch.png"
+            )
             p.notes.append(f"the double build is refused: {text!r}")
         finally:
             self.procs.stop(proc)
@@ -505,8 +579,10 @@ class GuiTest:
         absent = [n for n in dict.fromkeys(names) if find_text(listed, n, 0.9) is None]
         ours = [ln for ln in listed if normalise(ln.text).startswith(normalise(PREFIX))]
         if absent or len(ours) != len(names):
-            raise AssertionError(f"the script dialog does not list the {len(names)} filters of {mlx.name} "
-                                 f"(missing: {absent}; read: {[ln.text for ln in listed]})")
+            raise AssertionError(
+                f"the script dialog does not list the {len(names)} filters of {mlx.name} "
+                f"(missing: {absent}; read: {[ln.text for ln in listed]})"
+            )
         self.shot(f"gui_script_{mlx.stem}.png", _union([dialog.box], 8, self.screen.size))
         since = len(ml.log())
         ml.screen.click(ml.button(dialog, "Apply").center)
@@ -516,10 +592,12 @@ class GuiTest:
                 raise MeshLabError(f"MeshLab exited (code {ml.proc.returncode}) running {mlx.name}")
             box = ml.window_named("Filter Failure")
             if box:
-                raise AssertionError(f"{mlx.name} failed in MeshLab: "
-                                     + " ".join(w.text for w in ml.read(box, lines=True)))
+                raise AssertionError(
+                    f"{mlx.name} failed in MeshLab: " + " ".join(w.text for w in ml.read(box, lines=True))
+                )
             ran = [ln for ln in ml.log()[since:] if ln.startswith("Re-Applied filter")]
             return len(ran) >= len(names)
+
         wait_for(done, 600, f"the {len(names)} filters of {mlx.name}")
         ml.wait_gone(dialog)
         ref = Reference(self.mesh)
@@ -527,12 +605,17 @@ class GuiTest:
         ref.ms.apply_filter_script()
         ply = self.run_dir / f"script_{mlx.stem}.ply"
         attributes = ml.export(self.in_root(ply))
-        summary = compare_export(ply, snapshot_of(ref.ms.current_mesh(), attributes), attributes,
-                                 f"after {mlx.name}")
+        summary = compare_export(
+            ply, snapshot_of(ref.ms.current_mesh(), attributes), attributes, f"after {mlx.name}"
+        )
         shutil.copy2(ply, self.out / ply.name)
-        origin = ("shipped" if mlx.parent == SHIPPED_SCRIPTS else
-                  "without the parameters added since the first release" if mlx.stem == "legacy_chain" else
-                  "saved by pymeshlab")
+        origin = (
+            "shipped"
+            if mlx.parent == SHIPPED_SCRIPTS
+            else "without the parameters added since the first release"
+            if mlx.stem == "legacy_chain"
+            else "saved by pymeshlab"
+        )
         p.notes.append(f"{mlx.name} ({len(names)} filters, {origin}) = pymeshlab: {summary}")
 
     def bad_input(self, p: Part, name: str, mesh: Path, steps: list[tuple[Filter, str | None]]) -> None:
@@ -542,8 +625,10 @@ class GuiTest:
         expected_all = expected_errors(mesh, [f for f, _ in steps])
         for (f, why), expected in zip(steps, expected_all):
             if (expected is None) != (why is None):
-                raise AssertionError(f"{f.name} on {name} ({why}): pymeshlab "
-                                     + ("succeeded" if expected is None else f"failed: {expected}"))
+                raise AssertionError(
+                    f"{f.name} on {name} ({why}): pymeshlab "
+                    + ("succeeded" if expected is None else f"failed: {expected}")
+                )
             dialog = ml.filter_dialog(MENU_PATH, f.menu)
             outcome, box = ml.apply_dialog(dialog, f.menu)
             if expected is None:
@@ -556,15 +641,20 @@ class GuiTest:
             shown = " ".join(w.text for w in ml.read(box, lines=True))
             c = coverage(expected, shown)
             if c < 0.9:
-                raise AssertionError(f"{f.menu} on {name}: the failure dialog shows {shown!r}, "
-                                     f"not the plugin's message {expected!r} ({c:.0%} of it)")
+                raise AssertionError(
+                    f"{f.menu} on {name}: the failure dialog shows {shown!r}, "
+                    f"not the plugin's message {expected!r} ({c:.0%} of it)"
+                )
             if not self.out.joinpath("gui_error.png").exists():
                 self.shot("gui_error.png", _union([box.box, dialog.box], 8, self.screen.size))
             ml.dismiss(box)
             ml.close_dialog(dialog)
             ml.check_responsive()
-            p.notes.append(f"{f.menu.split(':')[0] if f in CHAIN else f.menu} ({why}): failure dialog with the plugin's message "
-                           f"({c:.0%} read), MeshLab responsive")
+            p.notes.append(
+                f"{f.menu.split(':')[0] if f in CHAIN else f.menu} ({why}): "
+                "failure dialog with the plugin's message "
+                f"({c:.0%} read), MeshLab responsive"
+            )
 
     # driver ---------------------------------------------------------------------------------
 
@@ -577,10 +667,14 @@ class GuiTest:
             self.part("all stages", self.all_stages)
             for mlx in self.scripts():
                 self.part(f"script {mlx.name}", lambda p, m=mlx: self.script(p, m))
-            self.part("point cloud", lambda p: self.bad_input(
-                p, "point_cloud", self.cloud, [(f, "point cloud") for f in FILTERS]))
-            self.part("missing inputs", lambda p: self.bad_input(
-                p, "missing_inputs", self.mesh, MISSING_INPUT_STEPS))
+            self.part(
+                "point cloud",
+                lambda p: self.bad_input(p, "point_cloud", self.cloud, [(f, "point cloud") for f in FILTERS]),
+            )
+            self.part(
+                "missing inputs",
+                lambda p: self.bad_input(p, "missing_inputs", self.mesh, MISSING_INPUT_STEPS),
+            )
             self.part("saved files", self.saved_files)
             self.part("precision mismatch", self.precision_mismatch)
         finally:
@@ -596,8 +690,11 @@ class GuiTest:
                 if p.error:
                     rep.write(f"  {p.error}\n")
             rep.write(f"total {total:.1f} s (OCR {self.screen.ocr_seconds:.1f} s)\n")
-        print(f"[gui test] {'passed' if ok else 'FAILED'}: {sum(p.ok for p in self.parts)}/{len(self.parts)} "
-              f"parts in {total:.0f} s (OCR {self.screen.ocr_seconds:.0f} s); screenshots and report in {self.out}")
+        print(
+            f"[gui test] {'passed' if ok else 'FAILED'}: {sum(p.ok for p in self.parts)}/{len(self.parts)} "
+            f"parts in {total:.0f} s (OCR {self.screen.ocr_seconds:.0f} s); "
+            f"screenshots and report in {self.out}"
+        )
         return ok
 
 
@@ -629,8 +726,11 @@ def main() -> int:
         return 2
     names = {f.name for f in FILTERS}
     if names != set(meshlab_featreg.FILTERS):
-        print(f"the test's FILTERS {sorted(names)} differ from meshlab_featreg.FILTERS "
-              f"{sorted(meshlab_featreg.FILTERS)}: extend the test", file=sys.stderr)
+        print(
+            f"the test's FILTERS {sorted(names)} differ from meshlab_featreg.FILTERS "
+            f"{sorted(meshlab_featreg.FILTERS)}: extend the test",
+            file=sys.stderr,
+        )
         return 1
     test = GuiTest(Path(root), args.out.resolve(), args.mesh)
     ok = test.run()

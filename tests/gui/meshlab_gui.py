@@ -1,6 +1,7 @@
 """One MeshLab desktop session on the virtual display, driven the way a user drives it: menus
 are read off the screen and clicked by their text, dialogs are recognised by their titles, and
 buttons are found by their labels."""
+
 from __future__ import annotations
 
 import re
@@ -9,7 +10,6 @@ import time
 from pathlib import Path
 
 from PIL import Image
-
 from screen import RUN_DIR, Processes, Screen, Window, Word, find_text, normalise, wait_for
 
 APP_CLASS = "meshlab"
@@ -30,9 +30,16 @@ class MeshLab:
         self.name = name
         self.log_path = screen.chroot.host(f"{RUN_DIR}/{name}.log")
         self._log = open(self.log_path, "wb")
-        argv = screen.chroot.argv(["meshlab", mesh_in_root], {
-            "DISPLAY": screen.display, "HOME": home, "XDG_RUNTIME_DIR": f"{RUN_DIR}/xdg",
-            "LIBGL_ALWAYS_SOFTWARE": "1", "QT_QPA_PLATFORM": "xcb"})
+        argv = screen.chroot.argv(
+            ["meshlab", mesh_in_root],
+            {
+                "DISPLAY": screen.display,
+                "HOME": home,
+                "XDG_RUNTIME_DIR": f"{RUN_DIR}/xdg",
+                "LIBGL_ALWAYS_SOFTWARE": "1",
+                "QT_QPA_PLATFORM": "xcb",
+            },
+        )
         self._popups: list[Window] = []
         self.proc = procs.start(argv, stdout=self._log, stderr=subprocess.STDOUT)
         wait_for(self._main_window, 60, "MeshLab's main window")
@@ -67,12 +74,15 @@ class MeshLab:
     def wait_log(self, pattern: str, since: int, timeout: float = 120) -> str:
         def found():
             if not self.alive():
-                raise MeshLabError(f"MeshLab exited (code {self.proc.returncode}) while waiting for "
-                                   f"a log line matching {pattern!r}")
+                raise MeshLabError(
+                    f"MeshLab exited (code {self.proc.returncode}) while waiting for "
+                    f"a log line matching {pattern!r}"
+                )
             for line in self.log()[since:]:
                 if re.search(pattern, line):
                     return line
             return None
+
         return wait_for(found, timeout, f"a MeshLab log line matching {pattern!r}")
 
     def windows(self) -> list[Window]:
@@ -87,9 +97,11 @@ class MeshLab:
     def wait_window(self, name: str, exact: bool = True, timeout: float = 20) -> Window:
         def found():
             if not self.alive():
-                raise MeshLabError(f"MeshLab exited (code {self.proc.returncode}) while waiting for "
-                                   f"the window {name!r}")
+                raise MeshLabError(
+                    f"MeshLab exited (code {self.proc.returncode}) while waiting for the window {name!r}"
+                )
             return self.window_named(name, exact)
+
         return wait_for(found, timeout, f"the window {name!r}")
 
     def wait_gone(self, win: Window, timeout: float = 20) -> None:
@@ -106,9 +118,11 @@ class MeshLab:
 
     def new_popup(self, before: set[int], timeout: float = 10) -> Window:
         """A window that appeared after `before` was taken (menus are unnamed top-level popups)."""
+
         def found():
             new = [w for w in self.windows() if w.id not in before and w.w > 10 and w.h > 10]
             return max(new, key=lambda w: w.id) if new else None
+
         return wait_for(found, timeout, "a menu to open")
 
     # -- menus --------------------------------------------------------------------------------
@@ -180,7 +194,9 @@ class MeshLab:
         self.click_menu_item(menu_path, filter_name)
         return self.wait_window(filter_name)
 
-    def apply_dialog(self, dialog: Window, filter_name: str, timeout: float = 300) -> tuple[str, Window | None]:
+    def apply_dialog(
+        self, dialog: Window, filter_name: str, timeout: float = 300
+    ) -> tuple[str, Window | None]:
         """Clicks Apply in a filter's dialog; returns ("applied", None) when MeshLab logs that it
         applied the filter, or ("failed", message box) when it shows its failure dialog."""
         since = len(self.log())
@@ -194,6 +210,7 @@ class MeshLab:
                 return ("applied", None)
             box = self.window_named("Filter Failure")
             return ("failed", box) if box else None
+
         return wait_for(outcome, timeout, f"{filter_name!r} to finish")
 
     def dismiss(self, box: Window) -> None:
@@ -229,8 +246,9 @@ class MeshLab:
         """(current layer, all layers) from the info bar at the bottom of the 3D view, which reads
         "Vertices: 8,356 (11,675)" once there are several layers."""
         m = self.main = self._main_window() or self.main
-        bar = self.screen.read((m.x + m.w // 4, m.y + int(m.h * 0.86), m.x + int(m.w * 0.72), m.y + int(m.h * 0.97)),
-                               lines=True)
+        bar = self.screen.read(
+            (m.x + m.w // 4, m.y + int(m.h * 0.86), m.x + int(m.w * 0.72), m.y + int(m.h * 0.97)), lines=True
+        )
         for line in bar:
             hit = re.search(r"Vertices\s*[:;]?\s*([\d,.]+)\s*\(([\d,.]+)\)", line.text)
             if hit:

@@ -1,14 +1,30 @@
 """Reading the vertex element of a binary little-endian PLY file (what MeshLab exports) into
 numpy arrays, one per property, with no third-party PLY library."""
+
 from __future__ import annotations
 
 from pathlib import Path
 
 import numpy as np
 
-_TYPES = {"char": "i1", "int8": "i1", "uchar": "u1", "uint8": "u1", "short": "<i2", "int16": "<i2",
-          "ushort": "<u2", "uint16": "<u2", "int": "<i4", "int32": "<i4", "uint": "<u4",
-          "uint32": "<u4", "float": "<f4", "float32": "<f4", "double": "<f8", "float64": "<f8"}
+_TYPES = {
+    "char": "i1",
+    "int8": "i1",
+    "uchar": "u1",
+    "uint8": "u1",
+    "short": "<i2",
+    "int16": "<i2",
+    "ushort": "<u2",
+    "uint16": "<u2",
+    "int": "<i4",
+    "int32": "<i4",
+    "uint": "<u4",
+    "uint32": "<u4",
+    "float": "<f4",
+    "float32": "<f4",
+    "double": "<f8",
+    "float64": "<f8",
+}
 
 #: vcg's per-vertex flag bit for "selected" (vcg/simplex/vertex/base.h, SELECTED = 0x0020).
 VCG_SELECTED = 0x0020
@@ -22,7 +38,7 @@ def read_vertices(path: str | Path) -> dict[str, np.ndarray]:
     if not data.startswith(b"ply") or end < 0:
         raise ValueError(f"{path}: not a PLY file")
     header = data[:end].decode("ascii", errors="replace").splitlines()
-    body = data[data.index(b"\n", end) + 1:]
+    body = data[data.index(b"\n", end) + 1 :]
     if "format binary_little_endian 1.0" not in header:
         raise ValueError(f"{path}: only binary little-endian PLY is read here")
     fields, count, in_vertex, seen_element = [], 0, False, False

@@ -1,6 +1,7 @@
 """Driving X programs that run inside a chroot: a virtual X server (Xvfb), windows found and
 moved with xdotool, screenshots with ImageMagick's import, and text read off the screen with
 tesseract. Everything runs inside the root; this module runs on the host."""
+
 from __future__ import annotations
 
 import csv
@@ -38,6 +39,7 @@ class Window:
 @dataclass(frozen=True)
 class Word:
     """A word or a line read off the screen, in screen pixels."""
+
     text: str
     x: int
     y: int
@@ -72,8 +74,9 @@ class Chroot:
         e = {**self.env, **(env or {})}
         return ["chroot", str(self.root), "/usr/bin/env", "-i", *[f"{k}={v}" for k, v in e.items()], *args]
 
-    def run(self, args: list[str], env: dict[str, str] | None = None, timeout: float = 60,
-            check: bool = True) -> str:
+    def run(
+        self, args: list[str], env: dict[str, str] | None = None, timeout: float = 60, check: bool = True
+    ) -> str:
         p = subprocess.run(self.argv(args, env), capture_output=True, text=True, timeout=timeout)
         if check and p.returncode != 0:
             raise RuntimeError(f"{' '.join(args)} failed ({p.returncode}): {p.stderr.strip()}")
@@ -128,8 +131,19 @@ class Screen:
 
     def _start_xvfb(self) -> str:
         r, w = os.pipe()
-        argv = self.chroot.argv(["Xvfb", "-displayfd", str(w), "-screen", "0",
-                                 f"{self.size[0]}x{self.size[1]}x24", "-nolisten", "tcp", "-noreset"])
+        argv = self.chroot.argv(
+            [
+                "Xvfb",
+                "-displayfd",
+                str(w),
+                "-screen",
+                "0",
+                f"{self.size[0]}x{self.size[1]}x24",
+                "-nolisten",
+                "tcp",
+                "-noreset",
+            ]
+        )
         self.xvfb = self.procs.start(argv, pass_fds=[w], stdout=subprocess.DEVNULL, stderr=subprocess.PIPE)
         os.close(w)
         number = b""
@@ -155,9 +169,11 @@ class Screen:
 
     def windows(self, cls: str) -> list[Window]:
         """The visible top-level windows of an X class, with their names and screen geometry."""
-        script = ('for w in $(xdotool search --onlyvisible --class "$1"); do '
-                  'n=$(xdotool getwindowname "$w"); eval "$(xdotool getwindowgeometry --shell "$w")"; '
-                  'printf "%s\\t%s\\t%s\\t%s\\t%s\\t%s\\n" "$w" "$X" "$Y" "$WIDTH" "$HEIGHT" "$n"; done')
+        script = (
+            'for w in $(xdotool search --onlyvisible --class "$1"); do '
+            'n=$(xdotool getwindowname "$w"); eval "$(xdotool getwindowgeometry --shell "$w")"; '
+            'printf "%s\\t%s\\t%s\\t%s\\t%s\\t%s\\n" "$w" "$X" "$Y" "$WIDTH" "$HEIGHT" "$n"; done'
+        )
         out = self.x("sh", "-c", script, "sh", cls, check=False)
         wins = []
         for line in out.splitlines():
@@ -189,8 +205,13 @@ class Screen:
             x0, y0, x1, y1 = self.clip(box)
             crop = ["-crop", f"{x1 - x0}x{y1 - y0}+{x0}+{y0}", "+repage"]
         # 8 bits per channel: PIL decodes 16-bit PPM (ImageMagick's default here) in pure Python
-        p = subprocess.run(self.chroot.argv(["import", "-window", "root", *crop, "-depth", "8", "ppm:-"],
-                                            {"DISPLAY": self.display}), capture_output=True, timeout=30)
+        p = subprocess.run(
+            self.chroot.argv(
+                ["import", "-window", "root", *crop, "-depth", "8", "ppm:-"], {"DISPLAY": self.display}
+            ),
+            capture_output=True,
+            timeout=30,
+        )
         if p.returncode != 0:
             raise RuntimeError(f"screenshot failed: {p.stderr.decode(errors='replace')}")
         img = Image.open(io.BytesIO(p.stdout))
@@ -217,10 +238,18 @@ class Screen:
         big = img.convert("RGB").resize((img.width * scale, img.height * scale), Image.LANCZOS)
         name = f"ocr_{os.getpid()}"
         big.save(self.chroot.host(f"{RUN_DIR}/{name}.png"))
-        self.chroot.run(["tesseract", f"{RUN_DIR}/{name}.png", f"{RUN_DIR}/{name}", "tsv"],
-                        env={"OMP_THREAD_LIMIT": "1"}, timeout=120)
-        rows = list(csv.DictReader(self.chroot.host(f"{RUN_DIR}/{name}.tsv").read_text().splitlines(),
-                                   delimiter="\t", quoting=csv.QUOTE_NONE))
+        self.chroot.run(
+            ["tesseract", f"{RUN_DIR}/{name}.png", f"{RUN_DIR}/{name}", "tsv"],
+            env={"OMP_THREAD_LIMIT": "1"},
+            timeout=120,
+        )
+        rows = list(
+            csv.DictReader(
+                self.chroot.host(f"{RUN_DIR}/{name}.tsv").read_text().splitlines(),
+                delimiter="\t",
+                quoting=csv.QUOTE_NONE,
+            )
+        )
         words: list[Word] = []
         groups: dict[tuple, list[dict]] = {}
         for r in rows:

@@ -16,6 +16,7 @@ Subcommands:
 Errors are reported as one line on stderr (no traceback): exit status 2 for a bad command line,
 1 for a failure.
 """
+
 from __future__ import annotations
 
 import argparse
@@ -28,8 +29,9 @@ import sys
 import tempfile
 import time
 import xml.etree.ElementTree as ET
+from collections.abc import Iterator, Sequence
 from pathlib import Path
-from typing import Any, Iterator, NoReturn, Sequence, TextIO
+from typing import Any, NoReturn, TextIO
 
 from ..filter_scripts import ScriptError, check_script, read_script
 from . import batch as _engine  # the module stays meshlab_featreg.cli.batch
@@ -44,8 +46,18 @@ from .batch import (
     unique_prefixes,
 )
 
-__all__ = ["BatchOutcome", "CommandError", "MESH_SUFFIXES", "Progress", "build_parser",
-           "expand_inputs", "main", "summary_lines", "summary_table", "unique_prefixes"]
+__all__ = [
+    "BatchOutcome",
+    "CommandError",
+    "MESH_SUFFIXES",
+    "Progress",
+    "build_parser",
+    "expand_inputs",
+    "main",
+    "summary_lines",
+    "summary_table",
+    "unique_prefixes",
+]
 
 PROG = "meshlab-featreg"
 
@@ -83,8 +95,16 @@ def _one_line(e: BaseException) -> str:
 # ------------------------------------------------------------------------------ arguments
 
 
-SWITCH_VALUES = {"1": True, "true": True, "yes": True, "on": True,
-                 "0": False, "false": False, "no": False, "off": False}
+SWITCH_VALUES = {
+    "1": True,
+    "true": True,
+    "yes": True,
+    "on": True,
+    "0": False,
+    "false": False,
+    "no": False,
+    "off": False,
+}
 
 
 def _parse_param(text: str) -> tuple[str, bool | int | float]:
@@ -104,7 +124,8 @@ def _parse_param(text: str) -> tuple[str, bool | int | float]:
         raise argparse.ArgumentTypeError(_one_line(e)) from None
     if name not in defaults:
         raise argparse.ArgumentTypeError(
-            f"{name}: unknown parameter; valid parameters: {', '.join(parameter_names())}")
+            f"{name}: unknown parameter; valid parameters: {', '.join(parameter_names())}"
+        )
     if isinstance(defaults[name], bool):
         if value.lower() not in SWITCH_VALUES:
             raise argparse.ArgumentTypeError(f"{name} must be 1 or 0 (true or false), got {value!r}")
@@ -151,8 +172,7 @@ def _parse_view(text: str) -> Any:
         return tuple(values)
     if len(values) == 3 and any(values):
         return {"direction": tuple(values)}
-    raise argparse.ArgumentTypeError(
-        f"{text!r} is not 'auto', AZIMUTH,ELEVATION or a direction X,Y,Z")
+    raise argparse.ArgumentTypeError(f"{text!r} is not 'auto', AZIMUTH,ELEVATION or a direction X,Y,Z")
 
 
 def _parse_size(text: str) -> tuple[int, int]:
@@ -162,130 +182,233 @@ def _parse_size(text: str) -> tuple[int, int]:
         w, _, h = text.lower().partition("x")
         return _size((int(w), int(h or w)))
     except ValueError as e:
-        raise argparse.ArgumentTypeError(_one_line(e) if "pixels" in str(e) else
-                                         f"{text!r} is not N or WxH pixels") from None
+        raise argparse.ArgumentTypeError(
+            _one_line(e) if "pixels" in str(e) else f"{text!r} is not N or WxH pixels"
+        ) from None
 
 
 def _add_pipeline_options(p: argparse.ArgumentParser) -> None:
     from ..presets import PRESET_ORDER
 
-    p.add_argument("--kinds", type=_parse_kinds, default=("convex", "concave"),
-                   metavar="KINDS", help="convex (ridges), concave (ravines) or convex,concave "
-                                         "(default), in the order they run")
-    p.add_argument("--preset", type=_parse_preset, metavar="NAME",
-                   help="a row of the paper's Table 2 for threshold, lambda1, lambda2, nu, dt, "
-                        f"alpha and omega: {', '.join(PRESET_ORDER)} (default: the filters' "
-                        "defaults, the buddha_head row); --param overrides its values")
-    p.add_argument("--param", type=_parse_param, action="append", default=[],
-                   metavar="NAME=VALUE",
-                   help="a stage parameter by its filter parameter name, e.g. --param "
-                        "threshold=0.5 --param alpha=0.3 (repeat for several; "
-                        "'meshlab-featreg parameters' lists them)")
-    p.add_argument("--size", type=_parse_size, default=(900, 900), metavar="N|WxH",
-                   help="picture size in pixels (default 900)")
-    p.add_argument("--view", type=_parse_view, default=None, metavar="VIEW",
-                   help="picture view: auto (default), AZIMUTH,ELEVATION in degrees or a "
-                        "direction X,Y,Z towards the viewer")
-    p.add_argument("--boundaries", action="store_true",
-                   help="draw the regions' boundaries in the picture as well as the curves")
-    p.add_argument("--flat", action="store_true",
-                   help="flat shading in the picture (CAD parts)")
+    p.add_argument(
+        "--kinds",
+        type=_parse_kinds,
+        default=("convex", "concave"),
+        metavar="KINDS",
+        help="convex (ridges), concave (ravines) or convex,concave (default), in the order they run",
+    )
+    p.add_argument(
+        "--preset",
+        type=_parse_preset,
+        metavar="NAME",
+        help="a row of the paper's Table 2 for threshold, lambda1, lambda2, nu, dt, "
+        f"alpha and omega: {', '.join(PRESET_ORDER)} (default: the filters' "
+        "defaults, the buddha_head row); --param overrides its values",
+    )
+    p.add_argument(
+        "--param",
+        type=_parse_param,
+        action="append",
+        default=[],
+        metavar="NAME=VALUE",
+        help="a stage parameter by its filter parameter name, e.g. --param "
+        "threshold=0.5 --param alpha=0.3 (repeat for several; "
+        "'meshlab-featreg parameters' lists them)",
+    )
+    p.add_argument(
+        "--size",
+        type=_parse_size,
+        default=(900, 900),
+        metavar="N|WxH",
+        help="picture size in pixels (default 900)",
+    )
+    p.add_argument(
+        "--view",
+        type=_parse_view,
+        default=None,
+        metavar="VIEW",
+        help="picture view: auto (default), AZIMUTH,ELEVATION in degrees or a "
+        "direction X,Y,Z towards the viewer",
+    )
+    p.add_argument(
+        "--boundaries",
+        action="store_true",
+        help="draw the regions' boundaries in the picture as well as the curves",
+    )
+    p.add_argument("--flat", action="store_true", help="flat shading in the picture (CAD parts)")
 
 
 def _add_batch_parser(sub: Any) -> None:
     """The ``batch`` subcommand and its options (:mod:`meshlab_featreg.cli.batch` runs it)."""
-    ba = sub.add_parser("batch", help="the four stages on many meshes, in parallel",
-                        description="Run 'extract' on many meshes in parallel worker processes, "
-                        "or as tasks on a Dask cluster (--scheduler). IN: mesh files, folders "
-                        "(their mesh files, not recursive) or glob patterns ('**' recurses). Per "
-                        "mesh the files of 'extract' go into OUTDIR (and a picture with --png), "
-                        "each written atomically, then OUTDIR/<name>_manifest.json, which marks "
-                        "the set complete; OUTDIR/batch_summary.csv gets the table printed at "
-                        "the end. A mesh that fails is reported and skipped; the exit status is "
-                        "1 if any failed.")
+    ba = sub.add_parser(
+        "batch",
+        help="the four stages on many meshes, in parallel",
+        description="Run 'extract' on many meshes in parallel worker processes, "
+        "or as tasks on a Dask cluster (--scheduler). IN: mesh files, folders "
+        "(their mesh files, not recursive) or glob patterns ('**' recurses). Per "
+        "mesh the files of 'extract' go into OUTDIR (and a picture with --png), "
+        "each written atomically, then OUTDIR/<name>_manifest.json, which marks "
+        "the set complete; OUTDIR/batch_summary.csv gets the table printed at "
+        "the end. A mesh that fails is reported and skipped; the exit status is "
+        "1 if any failed.",
+    )
     ba.add_argument("inputs", nargs="+", metavar="IN", help="mesh files, folders or globs")
-    ba.add_argument("-o", "--output", required=True, type=Path, metavar="OUTDIR",
-                    help="output folder (created if missing)")
-    ba.add_argument("-j", "--jobs", type=_positive_int, default=None, metavar="N",
-                    help=f"local worker processes (default: the number of cores, "
-                         f"{default_jobs()})")
-    ba.add_argument("--scheduler", metavar="ADDRESS",
-                    help="run each mesh as a task on the Dask cluster of this scheduler (e.g. "
-                         "tcp://host:8786); its workers need meshlab-featreg installed and the "
-                         "files on a shared filesystem at the same paths (needs "
-                         "'pip install meshlab-featreg[cluster]')")
-    ba.add_argument("--connect-timeout", type=float, default=CONNECT_TIMEOUT, metavar="SECONDS",
-                    help=f"give up on reaching the scheduler after this long (default "
-                         f"{CONNECT_TIMEOUT:g})")
-    ba.add_argument("--resume", action="store_true",
-                    help="skip the meshes whose outputs in OUTDIR are complete and were made "
-                         "from the same input file, options and package version")
-    ba.add_argument("--timeout", type=float, default=None, metavar="SECONDS",
-                    help="give up on a mesh after this long (default: no limit)")
+    ba.add_argument(
+        "-o",
+        "--output",
+        required=True,
+        type=Path,
+        metavar="OUTDIR",
+        help="output folder (created if missing)",
+    )
+    ba.add_argument(
+        "-j",
+        "--jobs",
+        type=_positive_int,
+        default=None,
+        metavar="N",
+        help=f"local worker processes (default: the number of cores, {default_jobs()})",
+    )
+    ba.add_argument(
+        "--scheduler",
+        metavar="ADDRESS",
+        help="run each mesh as a task on the Dask cluster of this scheduler (e.g. "
+        "tcp://host:8786); its workers need meshlab-featreg installed and the "
+        "files on a shared filesystem at the same paths (needs "
+        "'pip install meshlab-featreg[cluster]')",
+    )
+    ba.add_argument(
+        "--connect-timeout",
+        type=float,
+        default=CONNECT_TIMEOUT,
+        metavar="SECONDS",
+        help=f"give up on reaching the scheduler after this long (default {CONNECT_TIMEOUT:g})",
+    )
+    ba.add_argument(
+        "--resume",
+        action="store_true",
+        help="skip the meshes whose outputs in OUTDIR are complete and were made "
+        "from the same input file, options and package version",
+    )
+    ba.add_argument(
+        "--timeout",
+        type=float,
+        default=None,
+        metavar="SECONDS",
+        help="give up on a mesh after this long (default: no limit)",
+    )
     _add_pipeline_options(ba)
     ba.add_argument("--png", action="store_true", help="also write OUTDIR/<name>.png")
     ba.add_argument("--no-progress", action="store_true", help="no progress bar on stderr")
-    ba.add_argument("-q", "--quiet", action="store_true",
-                    help="print nothing but errors (no table, no progress bar)")
-    ba.add_argument("--json", action="store_true",
-                    help="print one JSON record per mesh (mesh, status, row or error) instead of the table")
+    ba.add_argument(
+        "-q", "--quiet", action="store_true", help="print nothing but errors (no table, no progress bar)"
+    )
+    ba.add_argument(
+        "--json",
+        action="store_true",
+        help="print one JSON record per mesh (mesh, status, row or error) instead of the table",
+    )
 
 
 def build_parser() -> argparse.ArgumentParser:
-    parser = _Parser(prog=PROG, description="Smooth feature regions and feature curves (ridges "
-                     "and ravines) of triangle meshes: the four stages of the meshlab-featreg "
-                     "MeshLab filters, on one mesh, on many, or as a MeshLab filter script.")
+    parser = _Parser(
+        prog=PROG,
+        description="Smooth feature regions and feature curves (ridges "
+        "and ravines) of triangle meshes: the four stages of the meshlab-featreg "
+        "MeshLab filters, on one mesh, on many, or as a MeshLab filter script.",
+    )
     parser.add_argument("--version", action="version", version=f"%(prog)s {_version()}")
     sub = parser.add_subparsers(dest="command", metavar="COMMAND", parser_class=_Parser)
 
-    ex = sub.add_parser("extract", help="the four stages on one mesh",
-                        description="Run the four stages (feature weights, raw regions, smooth "
-                        "regions, curves) for each kind on one mesh and write "
-                        "OUTPREFIX_features.ply (every per-vertex result as a property), "
-                        "OUTPREFIX_<kind>_boundaries.obj, OUTPREFIX_ridges.obj, "
-                        "OUTPREFIX_ravines.obj and OUTPREFIX_summary.json.")
+    ex = sub.add_parser(
+        "extract",
+        help="the four stages on one mesh",
+        description="Run the four stages (feature weights, raw regions, smooth "
+        "regions, curves) for each kind on one mesh and write "
+        "OUTPREFIX_features.ply (every per-vertex result as a property), "
+        "OUTPREFIX_<kind>_boundaries.obj, OUTPREFIX_ridges.obj, "
+        "OUTPREFIX_ravines.obj and OUTPREFIX_summary.json.",
+    )
     ex.add_argument("input", type=Path, metavar="IN", help="mesh file (any format MeshLab reads)")
-    ex.add_argument("-o", "--output", metavar="OUTPREFIX",
-                    help="prefix of the files written (default: IN's name in the current "
-                         "folder; a folder: IN's name in it)")
+    ex.add_argument(
+        "-o",
+        "--output",
+        metavar="OUTPREFIX",
+        help="prefix of the files written (default: IN's name in the current "
+        "folder; a folder: IN's name in it)",
+    )
     _add_pipeline_options(ex)
-    ex.add_argument("--png", type=Path, metavar="FILE",
-                    help="also write a picture: regions red (convex) and blue (concave), "
-                         "curves drawn over them")
-    ex.add_argument("--save-script", type=Path, metavar="FILE.mlx",
-                    help="also write the filter chain that ran as a MeshLab filter script")
+    ex.add_argument(
+        "--png",
+        type=Path,
+        metavar="FILE",
+        help="also write a picture: regions red (convex) and blue (concave), curves drawn over them",
+    )
+    ex.add_argument(
+        "--save-script",
+        type=Path,
+        metavar="FILE.mlx",
+        help="also write the filter chain that ran as a MeshLab filter script",
+    )
     ex.add_argument("-q", "--quiet", action="store_true", help="print nothing but errors")
-    ex.add_argument("--json", action="store_true",
-                    help="print a machine-readable summary (files, counts, seconds) as JSON instead")
+    ex.add_argument(
+        "--json",
+        action="store_true",
+        help="print a machine-readable summary (files, counts, seconds) as JSON instead",
+    )
 
     _add_batch_parser(sub)
 
-    rs = sub.add_parser("run-script", help="replay a MeshLab filter script (.mlx) on a mesh",
-                        description="Load IN, apply every filter of FILE.mlx (this plugin's and "
-                        "MeshLab's own, as saved by MeshLab's Filters > Show current filter "
-                        "script, pymeshlab's save_filter_script or 'extract --save-script') and "
-                        "save the current mesh to OUT, with its custom per-vertex attributes "
-                        "when the format can hold them (PLY). With --layers the other layers "
-                        "(e.g. the boundary and curve polylines) are saved beside OUT.")
-    rs.add_argument("script", type=Path, metavar="FILE.mlx",
-                    help="MeshLab filter script, or the name of a shipped one (see 'scripts')")
+    rs = sub.add_parser(
+        "run-script",
+        help="replay a MeshLab filter script (.mlx) on a mesh",
+        description="Load IN, apply every filter of FILE.mlx (this plugin's and "
+        "MeshLab's own, as saved by MeshLab's Filters > Show current filter "
+        "script, pymeshlab's save_filter_script or 'extract --save-script') and "
+        "save the current mesh to OUT, with its custom per-vertex attributes "
+        "when the format can hold them (PLY). With --layers the other layers "
+        "(e.g. the boundary and curve polylines) are saved beside OUT.",
+    )
+    rs.add_argument(
+        "script",
+        type=Path,
+        metavar="FILE.mlx",
+        help="MeshLab filter script, or the name of a shipped one (see 'scripts')",
+    )
     rs.add_argument("input", type=Path, metavar="IN", help="mesh file")
-    rs.add_argument("-o", "--output", required=True, type=Path, metavar="OUT",
-                    help="mesh file to write (format by its extension)")
-    rs.add_argument("--layers", action="store_true",
-                    help="also save every other layer as OUT's name + _<layer name> (edge-only "
-                         "layers as OBJ polylines)")
+    rs.add_argument(
+        "-o",
+        "--output",
+        required=True,
+        type=Path,
+        metavar="OUT",
+        help="mesh file to write (format by its extension)",
+    )
+    rs.add_argument(
+        "--layers",
+        action="store_true",
+        help="also save every other layer as OUT's name + _<layer name> (edge-only layers as OBJ polylines)",
+    )
     rs.add_argument("-q", "--quiet", action="store_true", help="print nothing but errors")
-    rs.add_argument("--json", action="store_true",
-                    help="print a machine-readable summary (files, filters and their seconds) as JSON")
+    rs.add_argument(
+        "--json",
+        action="store_true",
+        help="print a machine-readable summary (files, filters and their seconds) as JSON",
+    )
 
-    pa = sub.add_parser("parameters", help="list the stage parameters, defaults and presets",
-                        description="List every stage parameter (name, stage filter, default) and "
-                        "the presets of the paper's Table 2.")
-    sc = sub.add_parser("scripts", help="list the shipped MeshLab filter scripts",
-                        description="List the .mlx filter scripts shipped with the package (one per "
-                        "preset of the paper's Table 2) and where they are; 'run-script NAME IN' "
-                        "runs one by name.")
+    pa = sub.add_parser(
+        "parameters",
+        help="list the stage parameters, defaults and presets",
+        description="List every stage parameter (name, stage filter, default) and "
+        "the presets of the paper's Table 2.",
+    )
+    sc = sub.add_parser(
+        "scripts",
+        help="list the shipped MeshLab filter scripts",
+        description="List the .mlx filter scripts shipped with the package (one per "
+        "preset of the paper's Table 2) and where they are; 'run-script NAME IN' "
+        "runs one by name.",
+    )
     for p in (pa, sc):
         p.add_argument("-q", "--quiet", action="store_true", help="print nothing (check only)")
         p.add_argument("--json", action="store_true", help="print the list as JSON")
@@ -321,8 +444,12 @@ def _output_prefix(mesh: Path, output: str | None) -> Path:
 
 
 def _render_options(args: argparse.Namespace) -> dict[str, Any]:
-    return {"view": args.view, "size": args.size, "boundaries": args.boundaries,
-            "shading": "flat" if args.flat else "smooth"}
+    return {
+        "view": args.view,
+        "size": args.size,
+        "boundaries": args.boundaries,
+        "shading": "flat" if args.flat else "smooth",
+    }
 
 
 def summary_lines(result: Any) -> list[str]:
@@ -331,13 +458,16 @@ def summary_lines(result: Any) -> list[str]:
 
     lines = [f"{result.name}: {len(result.vertices)} vertices, {len(result.faces)} faces"]
     for kind, c in result.counts().items():
-        lines.append(f"{kind}: {c['raw_regions']} raw regions -> {c['regions']} smooth regions "
-                     f"({c['region_vertices']} vertices, {c['boundaries']} boundaries), "
-                     f"{c['curves']} {CURVE_NAMES[kind]} ({c['junctions']} junctions, "
-                     f"length {c['curve_length']:.4g})")
+        lines.append(
+            f"{kind}: {c['raw_regions']} raw regions -> {c['regions']} smooth regions "
+            f"({c['region_vertices']} vertices, {c['boundaries']} boundaries), "
+            f"{c['curves']} {CURVE_NAMES[kind]} ({c['junctions']} junctions, "
+            f"length {c['curve_length']:.4g})"
+        )
     t = result.timings
-    lines.append("seconds: " + ", ".join(f"{k} {v:.3f}" for k, v in t.items())
-                 + f", total {sum(t.values()):.3f}")
+    lines.append(
+        "seconds: " + ", ".join(f"{k} {v:.3f}" for k, v in t.items()) + f", total {sum(t.values()):.3f}"
+    )
     return lines
 
 
@@ -374,15 +504,25 @@ def cmd_extract(args: argparse.Namespace) -> int:
         paths.append(result.render(args.png, **_render_options(args)))
         seconds["render"] = time.perf_counter() - start
     if args.json:
-        _print_json({"mesh": str(args.input), "files": [str(p) for p in paths], "counts": result.counts(),
-                     "timings": result.timings, "seconds": seconds})
+        _print_json(
+            {
+                "mesh": str(args.input),
+                "files": [str(p) for p in paths],
+                "counts": result.counts(),
+                "timings": result.timings,
+                "seconds": seconds,
+            }
+        )
     elif not args.quiet:
         for path in paths:
             print(path)
         for line in summary_lines(result):
             print(line)
-        print("wall seconds: " + ", ".join(f"{k} {v:.3f}" for k, v in seconds.items())
-              + " (extract = load + filters + reading the results)")
+        print(
+            "wall seconds: "
+            + ", ".join(f"{k} {v:.3f}" for k, v in seconds.items())
+            + " (extract = load + filters + reading the results)"
+        )
     return 0
 
 
@@ -393,9 +533,12 @@ def print_table(rows: Sequence[Sequence[str]], stream: TextIO | None = None) -> 
     """The summary table: names and status left-aligned, numbers right-aligned."""
     widths = [max(len(r[c]) for r in rows) for c in range(len(rows[0]))]
     for r in rows:
-        print("  ".join(cell.ljust(w) if c < 2 else cell.rjust(w)
-                        for c, (cell, w) in enumerate(zip(r, widths))).rstrip(),
-              file=stream or sys.stdout)
+        print(
+            "  ".join(
+                cell.ljust(w) if c < 2 else cell.rjust(w) for c, (cell, w) in enumerate(zip(r, widths))
+            ).rstrip(),
+            file=stream or sys.stdout,
+        )
 
 
 def cmd_batch(args: argparse.Namespace) -> int:
@@ -404,14 +547,27 @@ def cmd_batch(args: argparse.Namespace) -> int:
     if args.connect_timeout <= 0:
         raise UsageError(f"--connect-timeout must be positive, got {args.connect_timeout:g}")
     if args.scheduler and args.jobs is not None:
-        print(f"{PROG} batch: warning: --jobs has no effect with --scheduler (the cluster's "
-              "workers run the meshes)", file=sys.stderr)
+        print(
+            f"{PROG} batch: warning: --jobs has no effect with --scheduler (the cluster's "
+            "workers run the meshes)",
+            file=sys.stderr,
+        )
     try:
-        outcomes = _engine.batch(args.inputs, args.output, args.scheduler, jobs=args.jobs,
-                                 timeout=args.timeout, kinds=args.kinds, preset=args.preset,
-                                 png=args.png, render=_render_options(args),
-                                 resume=args.resume, progress=not (args.no_progress or args.quiet or args.json),
-                                 connect_timeout=args.connect_timeout, **dict(args.param))
+        outcomes = _engine.batch(
+            args.inputs,
+            args.output,
+            args.scheduler,
+            jobs=args.jobs,
+            timeout=args.timeout,
+            kinds=args.kinds,
+            preset=args.preset,
+            png=args.png,
+            render=_render_options(args),
+            resume=args.resume,
+            progress=not (args.no_progress or args.quiet or args.json),
+            connect_timeout=args.connect_timeout,
+            **dict(args.param),
+        )
     except ValueError as e:  # e.g. a parameter value out of range: once, not once per mesh
         message = str(e).removeprefix("paths: ")
         head = message.split(":", 1)[0].split(" ", 1)[0]
@@ -427,9 +583,11 @@ def cmd_batch(args: argparse.Namespace) -> int:
     skipped = sum(o.skipped for o in outcomes)
     done = len(outcomes) - len(failed) - skipped
     if not (args.quiet or args.json):
-        print(f"{len(outcomes)} meshes: {done} done, "
-              + (f"{skipped} skipped (complete, --resume), " if skipped else "")
-              + f"{len(failed)} failed; results in {args.output}")
+        print(
+            f"{len(outcomes)} meshes: {done} done, "
+            + (f"{skipped} skipped (complete, --resume), " if skipped else "")
+            + f"{len(failed)} failed; results in {args.output}"
+        )
     return 1 if failed else 0
 
 
@@ -441,8 +599,16 @@ def _layer_name(label: str, source: str) -> str:
     ("lion-head ridges" -> "ridges", "lion-head convex boundaries(1)" -> "convex_boundaries-1";
     the filters name a layer after the mesh without its extension, older ones with it)."""
     stem, suffix = os.path.splitext(source)
-    m = re.match("(?:" + re.escape(stem) + "|" + re.escape(stem.replace(".", "_")) + r")(\(\d+\))?(?:"
-                 + re.escape(suffix) + r")?\s+(.*)", label)
+    m = re.match(
+        "(?:"
+        + re.escape(stem)
+        + "|"
+        + re.escape(stem.replace(".", "_"))
+        + r")(\(\d+\))?(?:"
+        + re.escape(suffix)
+        + r")?\s+(.*)",
+        label,
+    )
     if source and m:
         label = m.group(2)
     label = re.sub(r"\((\d+)\)", r"-\1", label.strip())
@@ -484,8 +650,9 @@ def script_filters(path: Path) -> list[ET.Element]:
     except (ET.ParseError, OSError) as e:
         raise CommandError(f"{path} is not a MeshLab filter script: {_one_line(e)}") from None
     if root.tag != "FilterScript":
-        raise CommandError(f"{path} is not a MeshLab filter script (its root element is "
-                           f"<{root.tag}>, not <FilterScript>)")
+        raise CommandError(
+            f"{path} is not a MeshLab filter script (its root element is <{root.tag}>, not <FilterScript>)"
+        )
     filters = [e for e in root if e.tag in ("filter", "xmlfilter")]
     if not filters:
         raise CommandError(f"{path} holds no filter")
@@ -505,9 +672,12 @@ def apply_script(ms: Any, path: Path, report: TextIO | None = None) -> float:
         one = Path(tmp) / "filter.mlx"
         for i, element in enumerate(filters, 1):
             name = element.get("name", "?")
-            one.write_text("<!DOCTYPE FilterScript>\n<FilterScript>\n"
-                           + ET.tostring(element, encoding="unicode") + "</FilterScript>\n",
-                           encoding="utf-8")
+            one.write_text(
+                "<!DOCTYPE FilterScript>\n<FilterScript>\n"
+                + ET.tostring(element, encoding="unicode")
+                + "</FilterScript>\n",
+                encoding="utf-8",
+            )
             with _quiet_output():
                 ms.load_filter_script(str(one))
             start = time.perf_counter()
@@ -519,13 +689,17 @@ def apply_script(ms: Any, path: Path, report: TextIO | None = None) -> float:
                 recover_after_failure(ms)
                 detail = _one_line(e)
                 if "Something really bad happened" in detail:
-                    detail = "pymeshlab cannot apply it (unknown filter, or a parameter it " \
-                             "does not know)"
+                    detail = "pymeshlab cannot apply it (unknown filter, or a parameter it does not know)"
                 # the line of the parameter the message names (the plugin's start with it)
-                lines = [int(a["__line__"]) for a in checked[i - 1].params
-                         if a.get("name") and re.search(rf"\b{re.escape(a['name'])}\b", detail)]
-                raise CommandError(f"{path}:{(lines or [checked[i - 1].line])[0]}: filter {i} of "
-                                   f"{len(filters)} ({name!r}) failed: {detail}") from None
+                lines = [
+                    int(a["__line__"])
+                    for a in checked[i - 1].params
+                    if a.get("name") and re.search(rf"\b{re.escape(a['name'])}\b", detail)
+                ]
+                raise CommandError(
+                    f"{path}:{(lines or [checked[i - 1].line])[0]}: filter {i} of "
+                    f"{len(filters)} ({name!r}) failed: {detail}"
+                ) from None
             seconds = time.perf_counter() - start
             total += seconds
             if report is not None:
@@ -542,8 +716,9 @@ def cmd_run_script(args: argparse.Namespace) -> int:
     args.script = _script_path(args.script)
     for what, path in (("FILE.mlx", args.script), ("IN", args.input)):
         if not path.is_file():
-            raise CommandError(f"{what}: {path} does not exist" if not path.exists()
-                               else f"{what}: {path} is not a file")
+            raise CommandError(
+                f"{what}: {path} does not exist" if not path.exists() else f"{what}: {path} is not a file"
+            )
     if not args.output.suffix:
         raise UsageError(f"-o: {args.output} needs a file extension (the format to write)")
     _check_output_format(args.output)
@@ -570,8 +745,7 @@ def cmd_run_script(args: argparse.Namespace) -> int:
                 continue
             ms.set_current_mesh(i)
             m = ms.current_mesh()
-            suffix = ".obj" if m.face_number() == 0 and m.edge_number() > 0 \
-                else args.output.suffix
+            suffix = ".obj" if m.face_number() == 0 and m.edge_number() > 0 else args.output.suffix
             name = base = f"{args.output.stem}_{_layer_name(m.label(), source)}"
             k = 1
             while name in used:
@@ -582,14 +756,24 @@ def cmd_run_script(args: argparse.Namespace) -> int:
         ms.set_current_mesh(current)
     m = ms.current_mesh()
     if args.json:
-        _print_json({"script": str(args.script), "mesh": str(args.input), "files": [str(p) for p in written],
-                     "vertices": m.vertex_number(), "faces": m.face_number(), "layers": ms.mesh_number(),
-                     "seconds": seconds})
+        _print_json(
+            {
+                "script": str(args.script),
+                "mesh": str(args.input),
+                "files": [str(p) for p in written],
+                "vertices": m.vertex_number(),
+                "faces": m.face_number(),
+                "layers": ms.mesh_number(),
+                "seconds": seconds,
+            }
+        )
     elif not args.quiet:
         for path in written:
             print(path)
-        print(f"{args.script.name} on {args.input.name}: {m.vertex_number()} vertices, "
-              f"{m.face_number()} faces, {ms.mesh_number()} layers, {seconds:.3f} s")
+        print(
+            f"{args.script.name} on {args.input.name}: {m.vertex_number()} vertices, "
+            f"{m.face_number()} faces, {ms.mesh_number()} layers, {seconds:.3f} s"
+        )
     return 0
 
 
@@ -615,8 +799,9 @@ def _check_output_format(path: Path) -> None:
         try:
             ms.save_current_mesh(str(Path(tmp) / f"probe{path.suffix}"))
         except pymeshlab.PyMeshLabException:
-            raise UsageError(f"-o: {path}: pymeshlab cannot write {path.suffix!r} files "
-                             "(use e.g. .ply, .obj, .off, .stl)") from None
+            raise UsageError(
+                f"-o: {path}: pymeshlab cannot write {path.suffix!r} files (use e.g. .ply, .obj, .off, .stl)"
+            ) from None
 
 
 def _save_current(ms: Any, path: Path) -> Path:
@@ -625,8 +810,11 @@ def _save_current(ms: Any, path: Path) -> Path:
     import pymeshlab
 
     try:
-        flags = {k: True for k in ms.filter_parameter_values(path.suffix.lower().lstrip("."))
-                 if k.startswith("__ca_vs__")}
+        flags = {
+            k: True
+            for k in ms.filter_parameter_values(path.suffix.lower().lstrip("."))
+            if k.startswith("__ca_vs__")
+        }
     except pymeshlab.PyMeshLabException:
         flags = {}
     try:
@@ -642,8 +830,10 @@ def _save_current(ms: Any, path: Path) -> Path:
 def cmd_scripts(args: argparse.Namespace) -> int:
     from ..filter_scripts import SHIPPED_SCRIPTS, shipped_script
 
-    rows = [{"name": Path(f).stem, "preset": preset, "path": str(shipped_script(f))}
-            for f, preset in SHIPPED_SCRIPTS.items()]
+    rows = [
+        {"name": Path(f).stem, "preset": preset, "path": str(shipped_script(f))}
+        for f, preset in SHIPPED_SCRIPTS.items()
+    ]
     if args.json:
         _print_json(rows)
     elif not args.quiet:
@@ -659,16 +849,25 @@ def cmd_parameters(args: argparse.Namespace) -> int:
 
     stage_of = {name: key for key, name in STAGES}
     if args.json:
-        _print_json({"parameters": [{"name": p, "stage": stage_of[stage], "filter": stage, "default": v}
-                                    for stage, values in stage_parameters().items() for p, v in values.items()],
-                     "presets": {k: PRESETS[k] for k in PRESET_ORDER}})
+        _print_json(
+            {
+                "parameters": [
+                    {"name": p, "stage": stage_of[stage], "filter": stage, "default": v}
+                    for stage, values in stage_parameters().items()
+                    for p, v in values.items()
+                ],
+                "presets": {k: PRESETS[k] for k in PRESET_ORDER},
+            }
+        )
         return 0
     if args.quiet:
         return 0
     rows = [("parameter", "stage", "default")]
     for stage, values in stage_parameters().items():
-        rows += [(p, f"{stage_of[stage]} ({stage})", str(v).lower() if isinstance(v, bool) else f"{v:g}")
-                 for p, v in values.items()]
+        rows += [
+            (p, f"{stage_of[stage]} ({stage})", str(v).lower() if isinstance(v, bool) else f"{v:g}")
+            for p, v in values.items()
+        ]
     widths = [max(len(r[c]) for r in rows) for c in range(3)]
     for r in rows:
         print("  ".join(c.ljust(w) for c, w in zip(r, widths)).rstrip())
@@ -676,8 +875,7 @@ def cmd_parameters(args: argparse.Namespace) -> int:
     names = list(PRESETS[PRESET_ORDER[0]])
     print("  " + "name".ljust(12) + "".join(n.rjust(10) for n in names))
     for preset in PRESET_ORDER:
-        print("  " + preset.ljust(12) + "".join(f"{PRESETS[preset][n]:g}".rjust(10)
-                                                 for n in names))
+        print("  " + preset.ljust(12) + "".join(f"{PRESETS[preset][n]:g}".rjust(10) for n in names))
     for preset in PRESET_ORDER:
         print(f"  {preset}: {PRESET_DESCRIPTIONS[preset]}")
     return 0
@@ -686,8 +884,13 @@ def cmd_parameters(args: argparse.Namespace) -> int:
 # ----------------------------------------------------------------------------------- main
 
 
-COMMANDS = {"extract": cmd_extract, "batch": cmd_batch, "run-script": cmd_run_script,
-            "parameters": cmd_parameters, "scripts": cmd_scripts}
+COMMANDS = {
+    "extract": cmd_extract,
+    "batch": cmd_batch,
+    "run-script": cmd_run_script,
+    "parameters": cmd_parameters,
+    "scripts": cmd_scripts,
+}
 
 
 def main(argv: Sequence[str] | None = None) -> int:
@@ -697,8 +900,9 @@ def main(argv: Sequence[str] | None = None) -> int:
     except KeyboardInterrupt:
         return 130
     if args.command is None:
-        print(f"{PROG}: error: choose a command: {', '.join(COMMANDS)} "
-              f"(see '{PROG} --help')", file=sys.stderr)
+        print(
+            f"{PROG}: error: choose a command: {', '.join(COMMANDS)} (see '{PROG} --help')", file=sys.stderr
+        )
         return 2
     prog = f"{PROG} {args.command}"
     if getattr(args, "view", None) is not None and not getattr(args, "png", None):

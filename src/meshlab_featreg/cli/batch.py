@@ -24,6 +24,7 @@ on many meshes, each mesh a task in a process of its own.
 Every path handed to a task is absolute: on a cluster the workers must see the inputs and the
 output folder at the same paths (a shared filesystem).
 """
+
 from __future__ import annotations
 
 import collections
@@ -42,13 +43,27 @@ import socket
 import sys
 import threading
 import time
+from collections.abc import Iterable, Mapping, Sequence
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any, Callable, Iterable, Mapping, Sequence, TextIO
+from typing import Any, Callable, TextIO
 
 #: File name endings that ``batch`` picks up inside folders (formats MeshLab reads).
-MESH_SUFFIXES = (".off", ".ply", ".obj", ".stl", ".wrl", ".3ds", ".dae", ".ptx", ".vmi",
-                 ".gltf", ".glb", ".x3d", ".xyz")
+MESH_SUFFIXES = (
+    ".off",
+    ".ply",
+    ".obj",
+    ".stl",
+    ".wrl",
+    ".3ds",
+    ".dae",
+    ".ptx",
+    ".vmi",
+    ".gltf",
+    ".glb",
+    ".x3d",
+    ".xyz",
+)
 #: ``<prefix>`` + this: the manifest written after a mesh's other outputs.
 MANIFEST_SUFFIX = "_manifest.json"
 MANIFEST_FORMAT = 1
@@ -94,8 +109,7 @@ def expand_inputs(items: Sequence[str]) -> tuple[list[Path], list[tuple[str, str
     for item in items:
         path = Path(item)
         if path.is_dir():
-            meshes = sorted(p for p in path.iterdir()
-                            if p.is_file() and p.suffix.lower() in MESH_SUFFIXES)
+            meshes = sorted(p for p in path.iterdir() if p.is_file() and p.suffix.lower() in MESH_SUFFIXES)
             if not meshes:
                 missing.append((item, "folder without mesh files"))
             for p in meshes:
@@ -103,8 +117,7 @@ def expand_inputs(items: Sequence[str]) -> tuple[list[Path], list[tuple[str, str
         elif path.is_file():
             add(path)
         elif glob.has_magic(item):
-            files = [p for p in sorted(Path(p) for p in glob.glob(item, recursive=True))
-                     if p.is_file()]
+            files = [p for p in sorted(Path(p) for p in glob.glob(item, recursive=True)) if p.is_file()]
             if not files:
                 missing.append((item, "no file matches"))
             for p in files:
@@ -157,9 +170,13 @@ def manifest_path(prefix: str | os.PathLike[str]) -> Path:
 def options_key(options: Mapping[str, Any], resolved: Mapping[str, Any]) -> dict[str, Any]:
     """The options as the manifest records them: kinds, preset, every stage parameter's
     resolved value, and the picture options when a picture is written (as JSON values)."""
-    key = {"kinds": list(options["kinds"]), "preset": options["preset"],
-           "params": dict(resolved), "png": bool(options["png"]),
-           "render": options["render"] if options["png"] else None}
+    key = {
+        "kinds": list(options["kinds"]),
+        "preset": options["preset"],
+        "params": dict(resolved),
+        "png": bool(options["png"]),
+        "render": options["render"] if options["png"] else None,
+    }
     return json.loads(json.dumps(key))
 
 
@@ -169,16 +186,22 @@ def input_stamp(mesh: str) -> dict[str, Any]:
     return {"path": mesh, "size": st.st_size, "mtime_ns": st.st_mtime_ns}
 
 
-def write_manifest(task: Task, stamp: Mapping[str, Any], outputs: Iterable[Path],
-                   row: Mapping[str, Any]) -> Path:
+def write_manifest(
+    task: Task, stamp: Mapping[str, Any], outputs: Iterable[Path], row: Mapping[str, Any]
+) -> Path:
     """Write the manifest of a finished mesh (last: it marks its set of files complete)."""
     from ..io import write_text_atomic
 
-    data = {"format": MANIFEST_FORMAT, "package": "meshlab-featreg",
-            "version": package_version(), "input": dict(stamp), "options": dict(task.key),
-            "outputs": {p.name: p.stat().st_size for p in outputs}, "row": dict(row)}
-    return write_text_atomic(manifest_path(task.prefix),
-                             json.dumps(data, indent=2, sort_keys=True) + "\n")
+    data = {
+        "format": MANIFEST_FORMAT,
+        "package": "meshlab-featreg",
+        "version": package_version(),
+        "input": dict(stamp),
+        "options": dict(task.key),
+        "outputs": {p.name: p.stat().st_size for p in outputs},
+        "row": dict(row),
+    }
+    return write_text_atomic(manifest_path(task.prefix), json.dumps(data, indent=2, sort_keys=True) + "\n")
 
 
 def completed_row(task: Task) -> dict[str, Any] | None:
@@ -189,9 +212,13 @@ def completed_row(task: Task) -> dict[str, Any] | None:
         stamp = input_stamp(task.mesh)
     except (OSError, ValueError):
         return None
-    if not isinstance(data, dict) or data.get("format") != MANIFEST_FORMAT \
-            or data.get("version") != package_version() or data.get("input") != stamp \
-            or data.get("options") != task.key:
+    if (
+        not isinstance(data, dict)
+        or data.get("format") != MANIFEST_FORMAT
+        or data.get("version") != package_version()
+        or data.get("input") != stamp
+        or data.get("options") != task.key
+    ):
         return None
     outputs = data.get("outputs")
     if not isinstance(outputs, dict) or not outputs:
@@ -232,8 +259,11 @@ def _start_attempt(task: Task) -> str | None:
         return timed_out(task.timeout)
     for attempt in range(1, MAX_ATTEMPTS + 1):
         try:
-            fd = os.open(Path(task.run_dir) / f"{task.name}.start-{attempt}",
-                         os.O_CREAT | os.O_EXCL | os.O_WRONLY, 0o644)
+            fd = os.open(
+                Path(task.run_dir) / f"{task.name}.start-{attempt}",
+                os.O_CREAT | os.O_EXCL | os.O_WRONLY,
+                0o644,
+            )
         except FileExistsError:
             continue
         except OSError:  # no run folder (e.g. removed): run without the count
@@ -439,8 +469,7 @@ def _distributed() -> Any:
     try:
         import distributed
     except ImportError:
-        raise ImportError(f"a Dask scheduler needs the distributed package: {CLUSTER_INSTALL}") \
-            from None
+        raise ImportError(f"a Dask scheduler needs the distributed package: {CLUSTER_INSTALL}") from None
     return distributed
 
 
@@ -456,14 +485,16 @@ def connect(address: str, timeout: float = CONNECT_TIMEOUT) -> Any:
         scheme, location = parse_address(address)
         get_backend(scheme).get_address_host_port(location)
     except (ValueError, TypeError) as e:
-        raise ValueError(f"scheduler: {address!r} is not a Dask scheduler address such as "
-                         f"tcp://host:8786 ({one_line(e)})") from None
+        raise ValueError(
+            f"scheduler: {address!r} is not a Dask scheduler address such as tcp://host:8786 ({one_line(e)})"
+        ) from None
     try:
         client = distributed.Client(address, timeout=timeout, set_as_default=False)
     except (OSError, TimeoutError, ValueError, TypeError) as e:
         detail = "" if "Timed out" in str(e) else f": {one_line(e)}"
-        raise ConnectionError(f"cannot reach the Dask scheduler at {address} within "
-                              f"{timeout:g} s{detail}") from None
+        raise ConnectionError(
+            f"cannot reach the Dask scheduler at {address} within {timeout:g} s{detail}"
+        ) from None
     try:
         _check_workers(client, address, timeout)
     except BaseException:
@@ -476,13 +507,16 @@ def _check_workers(client: Any, address: str, timeout: float) -> None:
     try:
         client.wait_for_workers(1, timeout=timeout)
     except (TimeoutError, OSError):
-        raise ConnectionError(f"no worker is connected to the Dask scheduler at {address} "
-                              f"(waited {timeout:g} s)") from None
+        raise ConnectionError(
+            f"no worker is connected to the Dask scheduler at {address} (waited {timeout:g} s)"
+        ) from None
     mine = package_version()
     for worker, version in client.run(package_version, on_error="return").items():
         if isinstance(version, BaseException):
-            raise RuntimeError(f"worker {worker} cannot run meshlab-featreg "
-                               f"({one_line(version)}): install it on every worker")
+            raise RuntimeError(
+                f"worker {worker} cannot run meshlab-featreg "
+                f"({one_line(version)}): install it on every worker"
+            )
         if version != mine:
             raise RuntimeError(f"worker {worker} has meshlab-featreg {version}, this is {mine}")
 
@@ -491,9 +525,11 @@ def check_shared(client: Any, out: Path) -> None:
     """``RuntimeError`` unless every worker sees the folder ``out``."""
     for worker, seen in client.run(os.path.isdir, str(out), on_error="return").items():
         if seen is not True:
-            raise RuntimeError(f"worker {worker} does not see the output folder {out}: the "
-                               "workers need the inputs and outputs on a shared filesystem, "
-                               "at the same paths")
+            raise RuntimeError(
+                f"worker {worker} does not see the output folder {out}: the "
+                "workers need the inputs and outputs on a shared filesystem, "
+                "at the same paths"
+            )
 
 
 def _dask_result(future: Any, task: Task, distributed: Any) -> Mapping[str, Any]:
@@ -521,8 +557,9 @@ def run_dask(client: Any, tasks: Sequence[Task], done: Done) -> None:
     by_key = {}
     futures = []
     for task in tasks:
-        future = client.submit(run_task, task, key=f"featreg-batch-{token}-{task.index}",
-                               pure=False, priority=-task.index)
+        future = client.submit(
+            run_task, task, key=f"featreg-batch-{token}-{task.index}", pure=False, priority=-task.index
+        )
         by_key[future.key] = task
         futures.append(future)
     try:
@@ -567,8 +604,10 @@ class Progress:
     def _bar(self) -> str:
         filled = int(round(self.width * self.done / max(self.total, 1)))
         failed = f", {self.failed} failed" if self.failed else ""
-        return (f"[{'#' * filled}{'.' * (self.width - filled)}] {self.done}/{self.total}"
-                f"{failed} {time.perf_counter() - self.start:.1f} s")
+        return (
+            f"[{'#' * filled}{'.' * (self.width - filled)}] {self.done}/{self.total}"
+            f"{failed} {time.perf_counter() - self.start:.1f} s"
+        )
 
     def begin(self) -> None:
         """Draw the empty bar (on a terminal: workers take a moment to start)."""
@@ -591,9 +630,16 @@ class Progress:
         self.stream.flush()
 
 
-COLUMNS = (("mesh", "mesh"), ("status", "status"), ("vertices", "vertices"),
-           ("convex_regions", "convex"), ("concave_regions", "concave"),
-           ("convex_curves", "ridges"), ("concave_curves", "ravines"), ("seconds", "seconds"))
+COLUMNS = (
+    ("mesh", "mesh"),
+    ("status", "status"),
+    ("vertices", "vertices"),
+    ("convex_regions", "convex"),
+    ("concave_regions", "concave"),
+    ("convex_curves", "ridges"),
+    ("concave_curves", "ravines"),
+    ("seconds", "seconds"),
+)
 
 
 def summary_table(outcomes: Sequence[BatchOutcome]) -> list[list[str]]:
@@ -634,17 +680,23 @@ def _check_arguments(jobs: int | None, timeout: float | None, connect_timeout: f
             raise ValueError(f"{name} must be positive, got {value!r}")
 
 
-def _plan(paths: str | os.PathLike[str] | Sequence[str | os.PathLike[str]], out: Path,
-          options: dict[str, Any], key: dict[str, Any], run_dir: Path,
-          timeout: float | None) -> tuple[list[BatchOutcome], list[Task]]:
+def _plan(
+    paths: str | os.PathLike[str] | Sequence[str | os.PathLike[str]],
+    out: Path,
+    options: dict[str, Any],
+    key: dict[str, Any],
+    run_dir: Path,
+    timeout: float | None,
+) -> tuple[list[BatchOutcome], list[Task]]:
     """The outcomes of the inputs that name no mesh, and a task per mesh."""
-    items = [os.fspath(paths)] if isinstance(paths, (str, os.PathLike)) else \
-        [os.fspath(p) for p in paths]
+    items = [os.fspath(paths)] if isinstance(paths, (str, os.PathLike)) else [os.fspath(p) for p in paths]
     meshes, missing = expand_inputs(items)
     if not meshes and not missing:
         raise ValueError("paths: no input mesh")
-    tasks = [Task(i, os.path.abspath(m), os.path.abspath(p), options, key, str(run_dir), timeout)
-             for i, (m, p) in enumerate(zip(meshes, unique_prefixes(meshes, out)))]
+    tasks = [
+        Task(i, os.path.abspath(m), os.path.abspath(p), options, key, str(run_dir), timeout)
+        for i, (m, p) in enumerate(zip(meshes, unique_prefixes(meshes, out)))
+    ]
     return [BatchOutcome(item, error=reason) for item, reason in missing], tasks
 
 
@@ -658,13 +710,22 @@ def _clean_leftovers(out: Path) -> None:
         shutil.rmtree(folder, ignore_errors=True)
 
 
-def batch(paths: str | os.PathLike[str] | Sequence[str | os.PathLike[str]],
-          out: str | os.PathLike[str], scheduler: str | None = None, *,
-          jobs: int | None = None, timeout: float | None = None,
-          kinds: str | Iterable[str] = ("convex", "concave"), preset: str | None = None,
-          png: bool = False, render: Mapping[str, Any] | None = None, resume: bool = False,
-          progress: bool | TextIO = False, connect_timeout: float = CONNECT_TIMEOUT,
-          **params: Any) -> list[BatchOutcome]:
+def batch(
+    paths: str | os.PathLike[str] | Sequence[str | os.PathLike[str]],
+    out: str | os.PathLike[str],
+    scheduler: str | None = None,
+    *,
+    jobs: int | None = None,
+    timeout: float | None = None,
+    kinds: str | Iterable[str] = ("convex", "concave"),
+    preset: str | None = None,
+    png: bool = False,
+    render: Mapping[str, Any] | None = None,
+    resume: bool = False,
+    progress: bool | TextIO = False,
+    connect_timeout: float = CONNECT_TIMEOUT,
+    **params: Any,
+) -> list[BatchOutcome]:
     """Run :func:`meshlab_featreg.extract` on many meshes and write each one's files into
     ``out`` (``<stem>_features.ply``, the OBJ polylines, ``<stem>_summary.json``, with ``png``
     ``<stem>.png``, and ``<stem>_manifest.json`` last), and ``out/batch_summary.csv``.
@@ -690,8 +751,13 @@ def batch(paths: str | os.PathLike[str] | Sequence[str | os.PathLike[str]],
     _check_arguments(jobs, timeout, connect_timeout)
     check_parameters(preset, **params)  # a value out of range: once, before any mesh
     out = Path(os.path.abspath(out))
-    options = {"kinds": _check_kinds(kinds), "preset": preset, "params": dict(params),
-               "png": bool(png), "render": dict(render or {})}
+    options = {
+        "kinds": _check_kinds(kinds),
+        "preset": preset,
+        "params": dict(params),
+        "png": bool(png),
+        "render": dict(render or {}),
+    }
     key = options_key(options, resolve_parameters(preset, **params))
     run_dir = out / f"{RUN_DIR_PREFIX}{secrets.token_hex(4)}"
     outcomes, tasks = _plan(paths, out, options, key, run_dir, timeout)
@@ -712,8 +778,9 @@ def batch(paths: str | os.PathLike[str] | Sequence[str | os.PathLike[str]],
     return outcomes
 
 
-def _run(tasks: Sequence[Task], client: Any, jobs: int | None, resume: bool,
-         progress: bool | TextIO) -> list[BatchOutcome]:
+def _run(
+    tasks: Sequence[Task], client: Any, jobs: int | None, resume: bool, progress: bool | TextIO
+) -> list[BatchOutcome]:
     """Skip the complete meshes (``resume``), run the others, and return every outcome."""
     stream = sys.stderr if progress is True else progress or sys.stderr
     bar = Progress(len(tasks), stream, enabled=bool(progress))
