@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
+#include <limits>
 #include <numeric>
 #include <thread>
 
@@ -87,30 +88,72 @@ LocalMesh local_mesh(const std::vector<double>& V, std::vector<int> order, const
     return L;
 }
 
-// The kernel sums of the (new) vertices [begin, end), a cluster at a time. A cluster is a run of
-// up to kCluster consecutive vertices (close in space, thanks to the Morton order) within the
-// radius r of its first vertex c. One search, from all its vertices at once, gathers the vertices
-// within r + rho of c (rho: the cluster's largest distance from c) that are connected to the
-// cluster through such vertices, into compact arrays with their own adjacency, as bit sets: they
-// hold the ball of every vertex of the cluster. Each vertex then searches its ball in those
-// arrays (the vertices within r connected to it within r, the rule of the header, whatever the
-// clusters), a front of bits at a time. One search per vertex through the whole mesh's arrays
-// costs about 3x more (it misses the cache on most neighbours), and one over the compact arrays
-// by a queue 1.4x more.
+// Clusters of up to kCluster vertices close to each other, in compressed rows: cluster k is
+// members[starts[k], starts[k + 1]), its first member c its seed. Seeds are taken in the (Morton)
+// order of the vertices not yet in a cluster; each cluster grows from its seed breadth first,
+// through free vertices within r of c, until it is full. Consecutive vertices of the Morton
+// order make poor clusters (the curve leaves a cell of the octree every few vertices: 5.5
+// vertices per cluster on average), so each cluster's search would serve few balls; growing
+// them along the mesh fills most of them. A function of the mesh alone (not of the threads).
+struct Clusters {
+    std::vector<int> starts, members;
+};
+
+constexpr int kCluster = 16;
+
+Clusters make_clusters(const LocalMesh& L, double r)
+{
+    const int nv = static_cast<int>(L.offsets.size() - 1);
+    const double r2 = r * r;
+    Clusters C;
+    C.members.reserve(nv);
+    C.starts.reserve(nv / 4 + 2);
+    std::vector<std::uint8_t> taken(nv, 0);
+    const double* X = L.xyzm.data();
+    for (int c = 0; c < nv; ++c) {
+        if (taken[c]) continue;
+        const size_t first = C.members.size();
+        C.starts.push_back(static_cast<int>(first));
+        C.members.push_back(c);
+        taken[c] = 1;
+        const double* pc = X + 4 * c;
+        for (size_t head = first; head < C.members.size() && C.members.size() - first < kCluster; ++head) {
+            const int u = C.members[head];
+            for (int k = L.offsets[u]; k < L.offsets[u + 1] && C.members.size() - first < kCluster; ++k) {
+                const int w = L.adj[k];
+                if (taken[w]) continue;
+                const double* p = X + 4 * w;
+                const double dx = p[0] - pc[0], dy = p[1] - pc[1], dz = p[2] - pc[2];
+                if (dx * dx + dy * dy + dz * dz >= r2) continue;
+                taken[w] = 1;
+                C.members.push_back(w);
+            }
+        }
+    }
+    C.starts.push_back(static_cast<int>(C.members.size()));
+    return C;
+}
+
+// The kernel sums of the vertices of clusters [begin, end) (make_clusters). One search, from
+// all the vertices of a cluster at once, gathers the vertices within r + rho of its seed c (rho:
+// the cluster's largest distance from c) that are connected to the cluster through such
+// vertices, into compact arrays with their own adjacency, as bit sets: they hold the ball of
+// every vertex of the cluster. Each vertex then searches its ball in those arrays (the vertices
+// within r connected to it within r, the rule of the header, whatever the clusters), a front of
+// bits at a time. One search per vertex through the whole mesh's arrays costs about 3x more (it
+// misses the cache on most neighbours), and one over the compact arrays by a queue 1.4x more.
 class ClusterSums {
 public:
-    static constexpr int kCluster = 16;
-
-    ClusterSums(const LocalMesh& L, double r)
-        : L_(L), r_(r), mark_(L.offsets.size() - 1, -1), slot_(L.offsets.size() - 1, -1) {}
+    ClusterSums(const LocalMesh& L, const Clusters& C, double r)
+        : L_(L), C_(C), r_(r), mark_(L.offsets.size() - 1, Mark{-1, -1}) {}
 
     void run(int begin, int end, std::vector<double>& out)
     {
-        for (int c = begin; c < end;) {
-            const int stop = cluster_end(c, end);
-            gather(c, stop);
-            for (int v = c; v < stop; ++v) out[v] = ball_sum(v - c);
-            c = stop;
+        for (int k = begin; k < end; ++k) {
+            const int* m = C_.members.data() + C_.starts[k];
+            const int size = C_.starts[k + 1] - C_.starts[k];
+            gather(m, size);
+            for (int i = 0; i < size; ++i) out[m[i]] = ball_sum(i);
         }
     }
 
@@ -123,101 +166,128 @@ private:
         return dx * dx + dy * dy + dz * dz;
     }
 
-    // The end of the cluster that starts at c (at most kCluster vertices, all within r of c), and
-    // its radius rho.
-    int cluster_end(int c, int end)
+    // The points within r + rho of the seed connected to the cluster m[0, size) (the cluster's
+    // vertices first, in order), as x_, y_, z_, m_, their adjacency in compressed rows
+    // (adj_offsets_, adj_) and as bit sets (bits_), in one pass: a point's compact index is
+    // decided when it is first met, so the neighbours of each point are known when it leaves the
+    // queue. mark_ holds per vertex the seed of the last cluster that met it (unique per
+    // cluster) and its compact index (-1 for a point met but outside), side by side so that a
+    // neighbour costs one cache miss. The loop over the neighbours has no branch but its own:
+    // whether a neighbour is new and whether it is inside are as likely as not, and mispredicted
+    // branches on them cost more than the stores done in vain.
+    void gather(const int* m, int size)
     {
-        int stop = c + 1;
-        rho2_ = 0;
-        const double r2 = r_ * r_;
-        for (; stop < end && stop - c < kCluster; ++stop) {
-            const double d2 = dist2(at(stop), at(c));
-            if (d2 >= r2) break;
-            rho2_ = std::max(rho2_, d2);
-        }
-        return stop;
-    }
-
-    // The points within r + rho of c connected to the cluster [c, stop) (the cluster's vertices
-    // first, in order), as xyzm_ and the compact adjacency adj_offsets_ / adj_. The marks of the
-    // search are the cluster's first vertex, unique per cluster; slot_ holds each gathered
-    // point's compact index (-1 for a point met but outside).
-    void gather(int c, int stop)
-    {
-        const double R = r_ + std::sqrt(rho2_), R2 = R * R;
+        const int c = m[0];
         const double* pc = at(c);
-        queue_.clear();
-        for (int v = c; v < stop; ++v) {
-            mark_[v] = c;
-            slot_[v] = static_cast<int>(queue_.size());
-            queue_.push_back(v);
+        double rho2 = 0;
+        for (int i = 1; i < size; ++i) rho2 = std::max(rho2, dist2(at(m[i]), pc));
+        const double R = r_ + std::sqrt(rho2), R2 = R * R;
+        size_t n = 0, na = 0;
+        adj_offsets_.resize(1);
+        reserve(size, 0);
+        for (int i = 0; i < size; ++i) {
+            mark_[m[i]] = Mark{c, i};
+            place(n++, m[i]);
         }
-        for (size_t head = 0; head < queue_.size(); ++head) {
+        for (size_t head = 0; head < n; ++head) {
             const int u = queue_[head];
-            for (int k = L_.offsets[u]; k < L_.offsets[u + 1]; ++k) {
-                const int w = L_.adj[k];
-                if (mark_[w] == c) continue;
-                mark_[w] = c;
-                slot_[w] = -1;
-                if (dist2(at(w), pc) < R2) {
-                    slot_[w] = static_cast<int>(queue_.size());
-                    queue_.push_back(w);
-                }
+            const int* nb = L_.adj.data() + L_.offsets[u];
+            const int degree = L_.offsets[u + 1] - L_.offsets[u];
+            reserve(n + degree, na + degree);
+            std::uint64_t* row = &bits_[kRowWords * head];
+            std::fill(row, row + kRowWords, 0);
+            for (int k = 0; k < degree; ++k) {
+                const int w = nb[k];
+                Mark& mw = mark_[w];
+                const int fresh = mw.cluster != c;
+                const int inside = dist2(at(w), pc) < R2;
+                // slot = fresh ? (inside ? n : -1) : mw.slot, in arithmetic (compilers turn the
+                // conditional expression into a branch)
+                const int slot = (((static_cast<int>(n) + 1) * inside - 1) & -fresh) | (mw.slot & (fresh - 1));
+                mw = Mark{c, slot};
+                place(n, w);  // kept only if new and inside
+                n += fresh & inside;
+                adj_[na] = slot;
+                na += slot >= 0;
+                row[(slot >> 6) & (kRowWords - 1)] |= std::uint64_t(slot >= 0) << (slot & 63);
             }
+            adj_offsets_.push_back(static_cast<int>(na));
         }
-        const size_t n = queue_.size();
-        xyzm_.resize(4 * n);
-        adj_offsets_.assign(n + 1, 0);
-        adj_.clear();
-        for (size_t i = 0; i < n; ++i) {
-            const int u = queue_[i];
-            std::copy(at(u), at(u) + 4, xyzm_.begin() + 4 * i);
-            for (int k = L_.offsets[u]; k < L_.offsets[u + 1]; ++k) {
-                const int w = L_.adj[k];
-                if (mark_[w] == c && slot_[w] >= 0) adj_.push_back(slot_[w]);
-            }
-            adj_offsets_[i + 1] = static_cast<int>(adj_.size());
+        n_ = n;
+        // Padded to pairs with points at infinity (outside every ball), for the loop over pairs of
+        // points of ball_sum_bits.
+        for (size_t j = n; j < n + 2; ++j) {
+            x_[j] = std::numeric_limits<double>::infinity();
+            y_[j] = z_[j] = m_[j] = 0.0;
         }
-        // The gathered points' adjacency as bit sets, for the searches of ball_sum (words_ words
-        // per point; 0 when the cluster gathered too many points, which then use the plain search
-        // and its stamps).
+        // The bit sets serve the searches of ball_sum when they fit (words_ words per point; 0
+        // when the cluster gathered too many points, which then use the plain search and its
+        // stamps).
         words_ = n <= kMaxBitPoints ? (n + 63) / 64 : 0;
         if (!words_) {
             seen_.assign(n, 0);
             stamp_ = 0;
         }
-        bits_.assign(words_ * n, 0);
-        for (size_t i = 0; i < n && words_; ++i)
-            for (int k = adj_offsets_[i]; k < adj_offsets_[i + 1]; ++k)
-                bits_[i * words_ + adj_[k] / 64] |= std::uint64_t(1) << (adj_[k] % 64);
+    }
+
+    // Room for `points` gathered points (and the padding of gather) and `links` adjacency entries.
+    void reserve(size_t points, size_t links)
+    {
+        if (points + 2 > queue_.size()) {
+            const size_t grown = std::max(2 * queue_.size(), points + 2);
+            queue_.resize(grown);
+            x_.resize(grown);
+            y_.resize(grown);
+            z_.resize(grown);
+            m_.resize(grown);
+            q_.resize(grown);
+            bits_.resize(kRowWords * grown);
+        }
+        if (links > adj_.size()) adj_.resize(std::max(2 * adj_.size(), links));
+    }
+
+    // Vertex v as gathered point j.
+    void place(size_t j, int v)
+    {
+        const double* p = at(v);
+        queue_[j] = v;
+        x_[j] = p[0];
+        y_[j] = p[1];
+        z_[j] = p[2];
+        m_[j] = p[3];
     }
 
     // sum over the points of the ball of the gathered point i (those within r connected to it
     // within r) of k(|p - x_i| / r) m(p), k(t) = (1 - t^2)^2.
     double ball_sum(int i) { return words_ ? ball_sum_bits(i) : ball_sum_search(i); }
 
-    // ball_sum with the search on bit sets: the points within r (a mask, with their kernel
-    // terms), then fronts grown by OR-ing the neighbour sets of the front, kept within the mask.
-    // The same points as ball_sum_search, summed in increasing gathered order.
+    // ball_sum with the search on bit sets: the points within r (a mask; 1 - t^2 of every point
+    // in q_, one loop over the compact coordinates), then fronts grown by OR-ing the neighbour
+    // sets of the front, kept within the mask. The same points as ball_sum_search, summed in
+    // increasing gathered order.
     double ball_sum_bits(int i)
     {
-        const size_t n = xyzm_.size() / 4, W = words_;
-        const double* pv = &xyzm_[4 * i];
+        const size_t W = words_, n = n_;
+        const double xv = x_[i], yv = y_[i], zv = z_[i];
         const double inv = 1.0 / (r_ * r_);
-        term_.resize(n);
-        std::uint64_t inside[kMaxBitPoints / 64] = {}, reached[kMaxBitPoints / 64] = {},
-                      front[kMaxBitPoints / 64] = {}, next[kMaxBitPoints / 64];
-        for (size_t j = 0; j < n; ++j) {
-            const double q = 1.0 - dist2(&xyzm_[4 * j], pv) * inv;
-            term_[j] = q * q * xyzm_[4 * j + 3];
-            if (q > 0) inside[j / 64] |= std::uint64_t(1) << (j % 64);
+        std::uint64_t inside[kRowWords] = {}, reached[kRowWords] = {}, front[kRowWords] = {}, next[kRowWords];
+        const double *X = x_.data(), *Y = y_.data(), *Z = z_.data();
+        double* Q = q_.data();
+        for (size_t j = 0; j < n; j += 2) {
+            const double dx0 = X[j] - xv, dy0 = Y[j] - yv, dz0 = Z[j] - zv;
+            const double dx1 = X[j + 1] - xv, dy1 = Y[j + 1] - yv, dz1 = Z[j + 1] - zv;
+            const double q0 = 1.0 - (dx0 * dx0 + dy0 * dy0 + dz0 * dz0) * inv;
+            const double q1 = 1.0 - (dx1 * dx1 + dy1 * dy1 + dz1 * dz1) * inv;
+            Q[j] = q0;
+            Q[j + 1] = q1;
+            inside[j / 64] |= (std::uint64_t(q0 > 0) | std::uint64_t(q1 > 0) << 1) << (j % 64);
         }
         reached[i / 64] = front[i / 64] = std::uint64_t(1) << (i % 64);
         for (bool any = true; any;) {
             std::fill(next, next + W, 0);
             for (size_t w = 0; w < W; ++w)
                 for (std::uint64_t f = front[w]; f; f &= f - 1) {
-                    const std::uint64_t* a = &bits_[(64 * w + __builtin_ctzll(f)) * W];
+                    const std::uint64_t* a = &bits_[(64 * w + __builtin_ctzll(f)) * kRowWords];
                     for (size_t k = 0; k < W; ++k) next[k] |= a[k];
                 }
             any = false;
@@ -229,19 +299,22 @@ private:
         }
         double sum = 0;
         for (size_t w = 0; w < W; ++w)
-            for (std::uint64_t b = reached[w]; b; b &= b - 1) sum += term_[64 * w + __builtin_ctzll(b)];
+            for (std::uint64_t b = reached[w]; b; b &= b - 1) {
+                const size_t j = 64 * w + __builtin_ctzll(b);
+                sum += Q[j] * Q[j] * m_[j];
+            }
         return sum;
     }
 
     double ball_sum_search(int i)
     {
-        const double* pv = &xyzm_[4 * i];
+        const double xv = x_[i], yv = y_[i], zv = z_[i];
         const double inv = 1.0 / (r_ * r_);
         if (++stamp_ == 0) {  // the stamps wrapped: clear them
             std::fill(seen_.begin(), seen_.end(), 0);
             stamp_ = 1;
         }
-        double sum = pv[3];
+        double sum = m_[i];
         local_.clear();
         local_.push_back(i);
         seen_[i] = stamp_;
@@ -251,28 +324,32 @@ private:
                 const int w = adj_[k];
                 if (seen_[w] == stamp_) continue;
                 seen_[w] = stamp_;
-                const double* p = &xyzm_[4 * w];
-                const double q = 1.0 - dist2(p, pv) * inv;
+                const double dx = x_[w] - xv, dy = y_[w] - yv, dz = z_[w] - zv;
+                const double q = 1.0 - (dx * dx + dy * dy + dz * dz) * inv;
                 if (q <= 0) continue;
-                sum += q * q * p[3];
+                sum += q * q * m_[w];
                 local_.push_back(w);
             }
         }
         return sum;
     }
 
+    struct Mark {
+        int cluster, slot;
+    };
     const LocalMesh& L_;
+    const Clusters& C_;
     const double r_;
-    double rho2_ = 0;
-    std::vector<int> mark_, slot_, queue_;
-    std::vector<double> xyzm_;
+    std::vector<Mark> mark_;
+    std::vector<int> queue_;
+    std::vector<double> x_, y_, z_, m_, q_;
     std::vector<int> adj_offsets_, adj_, local_;
     std::vector<std::uint32_t> seen_;
     std::uint32_t stamp_ = 0;
-    static constexpr size_t kMaxBitPoints = 512;
-    size_t words_ = 0;
+    // Bit sets of up to kMaxBitPoints points, kRowWords words a row (a cache line).
+    static constexpr size_t kMaxBitPoints = 512, kRowWords = kMaxBitPoints / 64;
+    size_t n_ = 0, words_ = 0;
     std::vector<std::uint64_t> bits_;
-    std::vector<double> term_;
 };
 
 }  // namespace
@@ -284,13 +361,16 @@ std::vector<double> bending_at_scale(const std::vector<double>& V, const std::ve
     const int nv = static_cast<int>(V.size() / 3);
     if (order.size() != static_cast<size_t>(nv)) order = morton_order(V);
     const LocalMesh L = local_mesh(V, std::move(order), edge_vertices, measure);
+    const Clusters C = make_clusters(L, radius);
+    const int nc = static_cast<int>(C.starts.size() - 1);
     std::vector<double> sums(nv, 0.0);
-    threads = std::max(1, std::min(threads, nv / 4096 + 1));
-    // Blocks taken in turn, so that each thread gets dense and sparse parts of the mesh alike.
-    constexpr int kBlock = 4096;
+    // Blocks of clusters taken in turn, so that each thread gets dense and sparse parts of the
+    // mesh alike.
+    constexpr int kBlock = 256;
+    threads = std::max(1, std::min(threads, nc / kBlock + 1));
     auto run = [&](int t) {
-        ClusterSums sums_of(L, radius);
-        for (int b = t * kBlock; b < nv; b += threads * kBlock) sums_of.run(b, std::min(nv, b + kBlock), sums);
+        ClusterSums sums_of(L, C, radius);
+        for (int b = t * kBlock; b < nc; b += threads * kBlock) sums_of.run(b, std::min(nc, b + kBlock), sums);
     };
     std::vector<std::thread> pool;
     for (int t = 1; t < threads; ++t) pool.emplace_back(run, t);
