@@ -147,35 +147,70 @@ void bending_weights(const std::vector<double>& V, const std::vector<int>& F, co
     std::vector<int> order;  // the renumbering of bending_at_scale, sorted while the edges are read
     std::thread sorter([&]() { order = morton_order(V); });
     std::vector<int> edges;
-    std::vector<double> measure(nv, 0.0), rough(nv, 0.0);
+    // Per vertex: its share of the measure and its largest |hinge angle| side by side (one cache
+    // miss per edge end), and whether it has an interior edge.
+    std::vector<double> measure_rough(2 * static_cast<size_t>(nv), 0.0);
     std::vector<std::uint8_t> hinge(nv, 0);
     edges.reserve(3 * F.size() / 2 + 64);
     double length = 0;
     long count = 0;
     const double* Vp = V.data();
+    double* mr = measure_rough.data();
+    // The edges are taken in batches, so that the vertices of an edge a few places ahead can be
+    // prefetched while one is computed (as in eq1_weights: the larger and the opposite vertices
+    // of consecutive edges are scattered in memory). The sums run in the order of the edges, as
+    // they would one edge at a time.
+    constexpr int kBatch = 256, kAhead = 8;
+    int quad[4 * (kBatch + kAhead)] = {};  // a, b, c0, c1 per edge (c0 = -1: a border edge); zeros past the end
+    int pending = 0;
+    auto flush = [&]() {
+        std::fill(quad + 4 * pending, quad + 4 * (pending + kAhead), 0);
+        for (int i = 0; i < pending; ++i) {
+            const int* q = quad + 4 * i;
+            const int* ahead = q + 4 * kAhead;
+            __builtin_prefetch(Vp + 3 * ahead[1]);
+            __builtin_prefetch(Vp + 3 * std::max(ahead[2], 0));
+            __builtin_prefetch(Vp + 3 * std::max(ahead[3], 0));
+            __builtin_prefetch(mr + 2 * ahead[1]);
+            __builtin_prefetch(hinge.data() + ahead[1]);
+            const int a = q[0], b = q[1];
+            const double len = norm(at(Vp, b) - at(Vp, a));
+            length += len;
+            if (q[2] < 0) continue;
+            const double angle = hinge_angle(Vp, a, b, q[2], q[3]);
+            const double half = 0.5 * len * angle;
+            mr[2 * a] += half;
+            mr[2 * b] += half;
+            mr[2 * a + 1] = std::max(mr[2 * a + 1], std::abs(angle));
+            mr[2 * b + 1] = std::max(mr[2 * b + 1], std::abs(angle));
+            hinge[a] = hinge[b] = 1;
+        }
+        pending = 0;
+    };
     for_each_edge(nv, F, [&](const EdgeRecord& e) {
         check.add(e);
         if (e.count > 2) return;  // refused by check_edges below
         edges.push_back(e.a);
         edges.push_back(e.b);
-        const double len = norm(at(Vp, e.b) - at(Vp, e.a));
-        length += len;
         ++count;
-        if (e.count != 2 || e.flipped) return;
-        const double angle = hinge_angle(Vp, e.a, e.b, e.opposite[0], e.opposite[1]);
-        const double half = 0.5 * len * angle;
-        measure[e.a] += half;
-        measure[e.b] += half;
-        rough[e.a] = std::max(rough[e.a], std::abs(angle));
-        rough[e.b] = std::max(rough[e.b], std::abs(angle));
-        hinge[e.a] = hinge[e.b] = 1;
+        const bool interior = e.count == 2 && !e.flipped;
+        int* q = quad + 4 * pending;
+        q[0] = e.a;
+        q[1] = e.b;
+        q[2] = interior ? e.opposite[0] : -1;
+        q[3] = interior ? e.opposite[1] : -1;
+        if (++pending == kBatch) flush();
     });
+    flush();
     sorter.join();
     check_edges(V, check);  // before the search, which assumes a valid mesh
     w.radius = opt.scale * length / static_cast<double>(count);
-    std::vector<double> with_hinge;  // the Eq. 1 magnitudes, for the noise level of normalize
-    for (int v = 0; v < nv; ++v)
-        if (hinge[v]) with_hinge.push_back(rough[v]);
+    std::vector<double> with_hinge, measure(nv);  // the Eq. 1 magnitudes, for the noise level of normalize
+    with_hinge.reserve(nv);
+    for (int v = 0; v < nv; ++v) {
+        measure[v] = mr[2 * v];
+        if (hinge[v]) with_hinge.push_back(mr[2 * v + 1]);
+    }
     if (!with_hinge.empty()) w.roughness = percentile_of(with_hinge, 50.0);
     const std::vector<double> b = bending_at_scale(V, edges, measure, w.radius, opt.threads, std::move(order));
     const double lowest = -std::numeric_limits<double>::infinity();
