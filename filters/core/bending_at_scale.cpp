@@ -9,6 +9,10 @@
 
 #include "mesh_topology.h"
 
+#if defined(__SSE2__)
+#include <emmintrin.h>
+#endif
+
 namespace featreg {
 namespace {
 
@@ -135,13 +139,14 @@ Clusters make_clusters(const LocalMesh& L, double r)
 }
 
 // The kernel sums of the vertices of clusters [begin, end) (make_clusters). One search, from
-// all the vertices of a cluster at once, gathers the vertices within r + rho of its seed c (rho:
-// the cluster's largest distance from c) that are connected to the cluster through such
-// vertices, into compact arrays with their own adjacency, as bit sets: they hold the ball of
-// every vertex of the cluster. Each vertex then searches its ball in those arrays (the vertices
-// within r connected to it within r, the rule of the header, whatever the clusters), a front of
-// bits at a time. One search per vertex through the whole mesh's arrays costs about 3x more (it
-// misses the cache on most neighbours), and one over the compact arrays by a queue 1.4x more.
+// all the vertices of a cluster at once, gathers the vertices within r + rho of its centre c (the
+// middle of its bounding box; rho: the cluster's largest distance from c) that are connected to
+// the cluster through such vertices, into compact arrays with their own adjacency, as bit sets:
+// they hold the ball of every vertex of the cluster. Each vertex then searches its ball in those
+// arrays (the vertices within r connected to it within r, the rule of the header, whatever the
+// clusters), a front of bits at a time. One search per vertex through the whole mesh's arrays
+// costs about 3x more (it misses the cache on most neighbours), and one over the compact arrays
+// by a queue 1.4x more.
 class ClusterSums {
 public:
     ClusterSums(const LocalMesh& L, const Clusters& C, double r)
@@ -166,95 +171,116 @@ private:
         return dx * dx + dy * dy + dz * dz;
     }
 
-    // The points within r + rho of the seed connected to the cluster m[0, size) (the cluster's
-    // vertices first, in order), as x_, y_, z_, m_, their adjacency in compressed rows
-    // (adj_offsets_, adj_) and as bit sets (bits_), in one pass: a point's compact index is
-    // decided when it is first met, so the neighbours of each point are known when it leaves the
-    // queue. mark_ holds per vertex the seed of the last cluster that met it (unique per
-    // cluster) and its compact index (-1 for a point met but outside), side by side so that a
-    // neighbour costs one cache miss. The loop over the neighbours has no branch but its own:
-    // whether a neighbour is new and whether it is inside are as likely as not, and mispredicted
-    // branches on them cost more than the stores done in vain.
+    // The points within r + rho of the centre connected to the cluster m[0, size) (the cluster's
+    // vertices first, in order), as x_, y_, z_, m_ and their adjacency as bit sets (bits_), in
+    // one pass: a point's compact index is decided when it is first met, so the neighbours of
+    // each point are known when it leaves the queue. mark_ holds per vertex the seed of the last
+    // cluster that met it (unique per cluster) and its compact index (-1 for a point met but
+    // outside), side by side so that a neighbour costs one cache miss. The loop over the
+    // neighbours has no branch but its own: whether a neighbour is new and whether it is inside
+    // are as likely as not, and mispredicted branches on them cost more than the stores done in
+    // vain. A cluster that gathers more than kMaxBitPoints points gets the compressed rows of
+    // the plain search instead (compact_rows).
     void gather(const int* m, int size)
     {
         const int c = m[0];
-        const double* pc = at(c);
+        // The centre: the middle of the cluster's bounding box, which is nearer to its farthest
+        // vertex than the seed (the clusters are not round): fewer points in the ball.
+        double lo[3], hi[3];
+        for (int k = 0; k < 3; ++k) lo[k] = hi[k] = at(c)[k];
+        for (int i = 1; i < size; ++i)
+            for (int k = 0; k < 3; ++k) {
+                lo[k] = std::min(lo[k], at(m[i])[k]);
+                hi[k] = std::max(hi[k], at(m[i])[k]);
+            }
+        const double pc[3] = {0.5 * (lo[0] + hi[0]), 0.5 * (lo[1] + hi[1]), 0.5 * (lo[2] + hi[2])};
         double rho2 = 0;
-        for (int i = 1; i < size; ++i) rho2 = std::max(rho2, dist2(at(m[i]), pc));
+        for (int i = 0; i < size; ++i) rho2 = std::max(rho2, dist2(at(m[i]), pc));
         const double R = r_ + std::sqrt(rho2), R2 = R * R;
-        size_t n = 0, na = 0;
-        adj_offsets_.resize(1);
-        reserve(size, 0);
+        const double cx = pc[0], cy = pc[1], cz = pc[2];
+        reserve(size);
+        int n = 0;
         for (int i = 0; i < size; ++i) {
             mark_[m[i]] = Mark{c, i};
-            place(n++, m[i]);
+            queue_[n++] = m[i];
         }
-        for (size_t head = 0; head < n; ++head) {
+        const int* offsets = L_.offsets.data();
+        const int* adj = L_.adj.data();
+        const double* X = L_.xyzm.data();
+        Mark* mark = mark_.data();
+        for (int head = 0; head < n; ++head) {
             const int u = queue_[head];
-            const int* nb = L_.adj.data() + L_.offsets[u];
-            const int degree = L_.offsets[u + 1] - L_.offsets[u];
-            reserve(n + degree, na + degree);
-            std::uint64_t* row = &bits_[kRowWords * head];
+            const int* nb = adj + offsets[u];
+            const int degree = offsets[u + 1] - offsets[u];
+            if (n + degree > capacity_) reserve(n + degree);
+            int* queue = queue_.data();
+            std::uint64_t* row = bits_.data() + kRowWords * head;
             std::fill(row, row + kRowWords, 0);
             for (int k = 0; k < degree; ++k) {
                 const int w = nb[k];
-                Mark& mw = mark_[w];
+                const Mark mw = mark[w];
+                const double* p = X + 4 * w;
+                const double dx = p[0] - cx, dy = p[1] - cy, dz = p[2] - cz;
                 const int fresh = mw.cluster != c;
-                const int inside = dist2(at(w), pc) < R2;
+                const int inside = dx * dx + dy * dy + dz * dz < R2;
                 // slot = fresh ? (inside ? n : -1) : mw.slot, in arithmetic (compilers turn the
                 // conditional expression into a branch)
-                const int slot = (((static_cast<int>(n) + 1) * inside - 1) & -fresh) | (mw.slot & (fresh - 1));
-                mw = Mark{c, slot};
-                place(n, w);  // kept only if new and inside
+                const int slot = (((n + 1) * inside - 1) & -fresh) | (mw.slot & (fresh - 1));
+                mark[w] = Mark{c, slot};
+                queue[n] = w;  // kept only if new and inside
                 n += fresh & inside;
-                adj_[na] = slot;
-                na += slot >= 0;
                 row[(slot >> 6) & (kRowWords - 1)] |= std::uint64_t(slot >= 0) << (slot & 63);
             }
-            adj_offsets_.push_back(static_cast<int>(na));
         }
         n_ = n;
-        // Padded to pairs with points at infinity (outside every ball), for the loop over pairs of
-        // points of ball_sum_bits.
-        for (size_t j = n; j < n + 2; ++j) {
-            x_[j] = std::numeric_limits<double>::infinity();
-            y_[j] = z_[j] = m_[j] = 0.0;
+        // The gathered points' coordinates and measures, padded to pairs with a point at infinity
+        // (outside every ball) for the loop over pairs of points of ball_sum_bits.
+        for (int j = 0; j < n; ++j) {
+            const double* p = X + 4 * queue_[j];
+            x_[j] = p[0];
+            y_[j] = p[1];
+            z_[j] = p[2];
+            m_[j] = p[3];
         }
+        x_[n] = std::numeric_limits<double>::infinity();
+        y_[n] = z_[n] = m_[n] = 0.0;
         // The bit sets serve the searches of ball_sum when they fit (words_ words per point; 0
-        // when the cluster gathered too many points, which then use the plain search and its
-        // stamps).
-        words_ = n <= kMaxBitPoints ? (n + 63) / 64 : 0;
-        if (!words_) {
-            seen_.assign(n, 0);
-            stamp_ = 0;
-        }
+        // when the cluster gathered too many points, which then use the plain search).
+        words_ = static_cast<size_t>(n) <= kMaxBitPoints ? (n + 63) / 64 : 0;
+        if (!words_) compact_rows();
     }
 
-    // Room for `points` gathered points (and the padding of gather) and `links` adjacency entries.
-    void reserve(size_t points, size_t links)
+    // The gathered points' adjacency in compressed rows (adj_offsets_, adj_), for the plain
+    // search, and its stamps reset.
+    void compact_rows()
     {
-        if (points + 2 > queue_.size()) {
-            const size_t grown = std::max(2 * queue_.size(), points + 2);
-            queue_.resize(grown);
-            x_.resize(grown);
-            y_.resize(grown);
-            z_.resize(grown);
-            m_.resize(grown);
-            q_.resize(grown);
-            bits_.resize(kRowWords * grown);
+        adj_offsets_.assign(1, 0);
+        adj_.clear();
+        for (size_t i = 0; i < n_; ++i) {
+            const int u = queue_[i];
+            for (int k = L_.offsets[u]; k < L_.offsets[u + 1]; ++k) {
+                const int slot = mark_[L_.adj[k]].slot;  // the marks are this cluster's
+                if (slot >= 0) adj_.push_back(slot);
+            }
+            adj_offsets_.push_back(static_cast<int>(adj_.size()));
         }
-        if (links > adj_.size()) adj_.resize(std::max(2 * adj_.size(), links));
+        seen_.assign(n_, 0);
+        stamp_ = 0;
     }
 
-    // Vertex v as gathered point j.
-    void place(size_t j, int v)
+    // Room for `points` gathered points, and the padding of gather.
+    void reserve(int points)
     {
-        const double* p = at(v);
-        queue_[j] = v;
-        x_[j] = p[0];
-        y_[j] = p[1];
-        z_[j] = p[2];
-        m_[j] = p[3];
+        if (points <= capacity_) return;
+        capacity_ = std::max(2 * capacity_, points);
+        const size_t room = static_cast<size_t>(capacity_) + 2;
+        queue_.resize(room);
+        x_.resize(room);
+        y_.resize(room);
+        z_.resize(room);
+        m_.resize(room);
+        q_.resize(room);
+        bits_.resize(kRowWords * room);
     }
 
     // sum over the points of the ball of the gathered point i (those within r connected to it
@@ -273,6 +299,21 @@ private:
         std::uint64_t inside[kRowWords] = {}, reached[kRowWords] = {}, front[kRowWords] = {}, next[kRowWords];
         const double *X = x_.data(), *Y = y_.data(), *Z = z_.data();
         double* Q = q_.data();
+#if defined(__SSE2__)
+        // Two points at a time with SSE2 (part of every x86-64): the compilers leave this loop
+        // scalar, because of the mask. The same operations in the same order as the scalar loop.
+        const __m128d vx = _mm_set1_pd(xv), vy = _mm_set1_pd(yv), vz = _mm_set1_pd(zv);
+        const __m128d vinv = _mm_set1_pd(inv), one = _mm_set1_pd(1.0), zero = _mm_setzero_pd();
+        for (size_t j = 0; j < n; j += 2) {
+            const __m128d dx = _mm_sub_pd(_mm_loadu_pd(X + j), vx);
+            const __m128d dy = _mm_sub_pd(_mm_loadu_pd(Y + j), vy);
+            const __m128d dz = _mm_sub_pd(_mm_loadu_pd(Z + j), vz);
+            const __m128d d2 = _mm_add_pd(_mm_add_pd(_mm_mul_pd(dx, dx), _mm_mul_pd(dy, dy)), _mm_mul_pd(dz, dz));
+            const __m128d q = _mm_sub_pd(one, _mm_mul_pd(d2, vinv));
+            _mm_storeu_pd(Q + j, q);
+            inside[j / 64] |= static_cast<std::uint64_t>(_mm_movemask_pd(_mm_cmpgt_pd(q, zero))) << (j % 64);
+        }
+#else
         for (size_t j = 0; j < n; j += 2) {
             const double dx0 = X[j] - xv, dy0 = Y[j] - yv, dz0 = Z[j] - zv;
             const double dx1 = X[j + 1] - xv, dy1 = Y[j + 1] - yv, dz1 = Z[j + 1] - zv;
@@ -282,6 +323,7 @@ private:
             Q[j + 1] = q1;
             inside[j / 64] |= (std::uint64_t(q0 > 0) | std::uint64_t(q1 > 0) << 1) << (j % 64);
         }
+#endif
         reached[i / 64] = front[i / 64] = std::uint64_t(1) << (i % 64);
         for (bool any = true; any;) {
             std::fill(next, next + W, 0);
@@ -349,6 +391,7 @@ private:
     // Bit sets of up to kMaxBitPoints points, kRowWords words a row (a cache line).
     static constexpr size_t kMaxBitPoints = 512, kRowWords = kMaxBitPoints / 64;
     size_t n_ = 0, words_ = 0;
+    int capacity_ = 0;
     std::vector<std::uint64_t> bits_;
 };
 
