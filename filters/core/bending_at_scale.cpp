@@ -84,11 +84,18 @@ LocalMesh local_mesh(const std::vector<double>& V, std::vector<int> order, const
         L.xyzm[4 * i + 2] = V[3 * v + 2];
         L.xyzm[4 * i + 3] = measure[v];
     }
-    std::vector<int> R(2 * ne);
-    for (size_t k = 0; k < 2 * ne; ++k) R[k] = rank[E[k]];
-    VertexAdjacency adjacency = adjacency_from_edges(nv, R);
-    L.offsets = std::move(adjacency.offsets);
-    L.adj = std::move(adjacency.adj);
+    // adjacency_from_edges of the renumbered edges, without storing them renumbered: the same
+    // rows, in the same order.
+    L.offsets.assign(static_cast<size_t>(nv) + 1, 0);
+    for (size_t k = 0; k < 2 * ne; ++k) ++L.offsets[rank[E[k]] + 1];
+    for (int v = 0; v < nv; ++v) L.offsets[v + 1] += L.offsets[v];
+    L.adj.resize(2 * ne);
+    std::vector<int> fill(L.offsets.begin(), L.offsets.end() - 1);
+    for (size_t e = 0; e < ne; ++e) {
+        const int u = rank[E[2 * e]], w = rank[E[2 * e + 1]];
+        L.adj[fill[u]++] = w;
+        L.adj[fill[w]++] = u;
+    }
     return L;
 }
 

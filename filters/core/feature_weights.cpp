@@ -79,6 +79,18 @@ double percentile_of(std::vector<double>& x, double p)
     return x[k];
 }
 
+// percentile_of(x, p) for p >= q on the x that percentile_of(x, q) left: only the part above the
+// q-th rank is searched (it holds the p-th rank, at the same place).
+double percentile_of_above(std::vector<double>& x, double q, double p)
+{
+    auto rank = [&](double t) {
+        return std::min(x.size() - 1, static_cast<size_t>(std::ceil(t / 100.0 * x.size())) - 1);
+    };
+    const size_t from = rank(q), k = rank(p);
+    std::nth_element(x.begin() + static_cast<long>(from), x.begin() + static_cast<long>(k), x.end());
+    return x[k];
+}
+
 // Eq. 1: the largest and minus the smallest hinge angle at each vertex (-infinity for a vertex
 // without interior edge), checking the edges on the way.
 void eq1_weights(const std::vector<double>& V, const std::vector<int>& F, FeatureWeights& w, EdgeCheck& check)
@@ -244,7 +256,7 @@ void normalize(const FeatureWeightsOptions& options, FeatureWeights& w)
         // A flat mesh (every hinge angle 0) has no feature scale: keep radians (all zeros anyway).
         if (!(s > 0)) s = 1.0;
     } else {
-        const double median = percentile_of(mag, 50.0), p99 = percentile_of(mag, 99.0);
+        const double median = percentile_of(mag, 50.0), p99 = percentile_of_above(mag, 50.0, 99.0);
         // The noise of the bending at scale s: about the roughness (the median Eq. 1 magnitude,
         // the noise's own hinge angles on a rough surface) over s^2 (bending_at_scale.h).
         const double noise = options.scale > 0 ? kNoiseFactor * w.roughness / (options.scale * options.scale) : 0.0;
@@ -259,9 +271,10 @@ void normalize(const FeatureWeightsOptions& options, FeatureWeights& w)
     } else {
         // tanh rather than a clamp: a clamp makes the weight flat across the middle of a strong
         // crease, where stage 4 needs its crest to follow.
+        // One of the two is 0 at most vertices, and tanh(0 / s) is that 0 (its sign too).
         for (int v = 0; v < nv; ++v) {
-            w.convex[v] = std::tanh(w.convex[v] / s);
-            w.concave[v] = std::tanh(w.concave[v] / s);
+            if (w.convex[v] != 0) w.convex[v] = std::tanh(w.convex[v] / s);
+            if (w.concave[v] != 0) w.concave[v] = std::tanh(w.concave[v] / s);
         }
     }
 }
