@@ -292,15 +292,30 @@ private:
 
     // sum over the points of the ball of the gathered point i (those within r connected to it
     // within r) of k(|p - x_i| / r) m(p), k(t) = (1 - t^2)^2.
-    double ball_sum(int i) { return words_ ? ball_sum_bits(i) : ball_sum_search(i); }
+    double ball_sum(int i)
+    {
+        switch (words_) {  // the word count as a constant, so that the loops over words unroll
+            case 1: return ball_sum_bits<1>(i);
+            case 2: return ball_sum_bits<2>(i);
+            case 3: return ball_sum_bits<3>(i);
+            case 4: return ball_sum_bits<4>(i);
+            case 5: return ball_sum_bits<5>(i);
+            case 6: return ball_sum_bits<6>(i);
+            case 7: return ball_sum_bits<7>(i);
+            case 8: return ball_sum_bits<8>(i);
+            default: return ball_sum_search(i);
+        }
+    }
 
     // ball_sum with the search on bit sets: the points within r (a mask; 1 - t^2 of every point
     // in q_, one loop over the compact coordinates), then fronts grown by OR-ing the neighbour
     // sets of the front, kept within the mask. The same points as ball_sum_search, summed in
     // increasing gathered order.
+    template <size_t W>
     double ball_sum_bits(int i)
     {
-        const size_t W = words_, n = n_;
+        static_assert(W >= 1 && W <= kRowWords);
+        const size_t n = n_;
         const double xv = x_[i], yv = y_[i], zv = z_[i];
         const double inv = 1.0 / (r_ * r_);
         std::uint64_t inside[kRowWords] = {}, reached[kRowWords] = {}, front[kRowWords] = {}, next[kRowWords];
