@@ -99,50 +99,43 @@ LocalMesh local_mesh(const std::vector<double>& V, std::vector<int> order, const
     return L;
 }
 
-// Clusters of up to kCluster vertices close to each other, in compressed rows: cluster k is
-// members[starts[k], starts[k + 1]), its first member c its seed. Seeds are taken in the (Morton)
-// order of the vertices not yet in a cluster; each cluster grows from its seed breadth first,
-// through free vertices within r of c, until it is full. Consecutive vertices of the Morton
-// order make poor clusters (the curve leaves a cell of the octree every few vertices: 5.5
-// vertices per cluster on average), so each cluster's search would serve few balls; growing
-// them along the mesh fills most of them. A function of the mesh alone (not of the threads).
-struct Clusters {
-    std::vector<int> starts, members;
-};
+// The clusters: runs of consecutive (Morton) vertices, cluster k the vertices
+// [starts[k], starts[k + 1]), each as long as its bounding box's diagonal stays within
+// kClusterDiagonal r, of at most kCluster vertices. A larger cluster shares its search among more
+// balls but gathers more points for each of them; 3 r (22 vertices and 120 points gathered per
+// cluster on average at the default scale) measured best, against 2 r, 2.5 r and 3.5 r, and
+// against clusters grown breadth first along the mesh (10 vertices, with 75 points gathered,
+// at the cost of a search over the mesh that took a tenth of the bending). A function of the
+// mesh alone (not of the threads).
+constexpr int kCluster = 48;
+constexpr double kClusterDiagonal = 3.0;
 
-constexpr int kCluster = 16;
-
-Clusters make_clusters(const LocalMesh& L, double r)
+std::vector<int> make_clusters(const LocalMesh& L, double r)
 {
     const int nv = static_cast<int>(L.offsets.size() - 1);
-    const double r2 = r * r;
-    Clusters C;
-    C.members.reserve(nv);
-    C.starts.reserve(nv / 4 + 2);
-    std::vector<std::uint8_t> taken(nv, 0);
+    const double D2 = kClusterDiagonal * r * kClusterDiagonal * r;
     const double* X = L.xyzm.data();
-    for (int c = 0; c < nv; ++c) {
-        if (taken[c]) continue;
-        const size_t first = C.members.size();
-        C.starts.push_back(static_cast<int>(first));
-        C.members.push_back(c);
-        taken[c] = 1;
-        const double* pc = X + 4 * c;
-        for (size_t head = first; head < C.members.size() && C.members.size() - first < kCluster; ++head) {
-            const int u = C.members[head];
-            for (int k = L.offsets[u]; k < L.offsets[u + 1] && C.members.size() - first < kCluster; ++k) {
-                const int w = L.adj[k];
-                if (taken[w]) continue;
-                const double* p = X + 4 * w;
-                const double dx = p[0] - pc[0], dy = p[1] - pc[1], dz = p[2] - pc[2];
-                if (dx * dx + dy * dy + dz * dz >= r2) continue;
-                taken[w] = 1;
-                C.members.push_back(w);
+    std::vector<int> starts;
+    starts.reserve(nv / 8 + 2);
+    for (int c = 0; c < nv;) {
+        starts.push_back(c);
+        double lo[3] = {X[4 * c], X[4 * c + 1], X[4 * c + 2]}, hi[3] = {lo[0], lo[1], lo[2]};
+        int e = c + 1;
+        for (; e < nv && e - c < kCluster; ++e) {
+            double l[3], h[3], d2 = 0;
+            for (int k = 0; k < 3; ++k) {
+                l[k] = std::min(lo[k], X[4 * e + k]);
+                h[k] = std::max(hi[k], X[4 * e + k]);
+                d2 += (h[k] - l[k]) * (h[k] - l[k]);
             }
+            if (d2 > D2) break;
+            std::copy(l, l + 3, lo);
+            std::copy(h, h + 3, hi);
         }
+        c = e;
     }
-    C.starts.push_back(static_cast<int>(C.members.size()));
-    return C;
+    starts.push_back(nv);
+    return starts;
 }
 
 // The kernel sums of the vertices of clusters [begin, end) (make_clusters). One search, from
@@ -156,16 +149,15 @@ Clusters make_clusters(const LocalMesh& L, double r)
 // by a queue 1.4x more.
 class ClusterSums {
 public:
-    ClusterSums(const LocalMesh& L, const Clusters& C, double r)
-        : L_(L), C_(C), r_(r), mark_(L.offsets.size() - 1, Mark{-1, -1}) {}
+    ClusterSums(const LocalMesh& L, const std::vector<int>& starts, double r)
+        : L_(L), starts_(starts), r_(r), mark_(L.offsets.size() - 1, Mark{-1, -1}) {}
 
     void run(int begin, int end, std::vector<double>& out)
     {
         for (int k = begin; k < end; ++k) {
-            const int* m = C_.members.data() + C_.starts[k];
-            const int size = C_.starts[k + 1] - C_.starts[k];
-            gather(m, size);
-            for (int i = 0; i < size; ++i) out[m[i]] = ball_sum(i);
+            const int c = starts_[k], size = starts_[k + 1] - c;
+            gather(c, size);
+            for (int i = 0; i < size; ++i) out[c + i] = ball_sum(i);
         }
     }
 
@@ -178,38 +170,37 @@ private:
         return dx * dx + dy * dy + dz * dz;
     }
 
-    // The points within r + rho of the centre connected to the cluster m[0, size) (the cluster's
-    // vertices first, in order), as x_, y_, z_, m_ and their adjacency as bit sets (bits_), in
-    // one pass: a point's compact index is decided when it is first met, so the neighbours of
-    // each point are known when it leaves the queue. mark_ holds per vertex the seed of the last
-    // cluster that met it (unique per cluster) and its compact index (-1 for a point met but
+    // The points within r + rho of the centre connected to the cluster [c, c + size) (the
+    // cluster's vertices first, in order), as x_, y_, z_, m_ and their adjacency as bit sets
+    // (bits_), in one pass: a point's compact index is decided when it is first met, so the
+    // neighbours of each point are known when it leaves the queue. mark_ holds per vertex the
+    // first vertex c of the last cluster that met it and its compact index (-1 for a point met but
     // outside), side by side so that a neighbour costs one cache miss. The loop over the
     // neighbours has no branch but its own: whether a neighbour is new and whether it is inside
     // are as likely as not, and mispredicted branches on them cost more than the stores done in
     // vain. A cluster that gathers more than kMaxBitPoints points gets the compressed rows of
     // the plain search instead (compact_rows).
-    void gather(const int* m, int size)
+    void gather(int c, int size)
     {
-        const int c = m[0];
-        // The centre: the middle of the cluster's bounding box, which is nearer to its farthest
-        // vertex than the seed (the clusters are not round): fewer points in the ball.
+        // The centre: the middle of the cluster's bounding box, nearer to its farthest vertex than
+        // any of its vertices (the clusters are not round): fewer points in the ball.
         double lo[3], hi[3];
         for (int k = 0; k < 3; ++k) lo[k] = hi[k] = at(c)[k];
-        for (int i = 1; i < size; ++i)
+        for (int v = c + 1; v < c + size; ++v)
             for (int k = 0; k < 3; ++k) {
-                lo[k] = std::min(lo[k], at(m[i])[k]);
-                hi[k] = std::max(hi[k], at(m[i])[k]);
+                lo[k] = std::min(lo[k], at(v)[k]);
+                hi[k] = std::max(hi[k], at(v)[k]);
             }
         const double pc[3] = {0.5 * (lo[0] + hi[0]), 0.5 * (lo[1] + hi[1]), 0.5 * (lo[2] + hi[2])};
         double rho2 = 0;
-        for (int i = 0; i < size; ++i) rho2 = std::max(rho2, dist2(at(m[i]), pc));
+        for (int v = c; v < c + size; ++v) rho2 = std::max(rho2, dist2(at(v), pc));
         const double R = r_ + std::sqrt(rho2), R2 = R * R;
         const double cx = pc[0], cy = pc[1], cz = pc[2];
         reserve(size);
         int n = 0;
         for (int i = 0; i < size; ++i) {
-            mark_[m[i]] = Mark{c, i};
-            queue_[n++] = m[i];
+            mark_[c + i] = Mark{c, i};
+            queue_[n++] = c + i;
         }
         const int* offsets = L_.offsets.data();
         const int* adj = L_.adj.data();
@@ -402,7 +393,7 @@ private:
         int cluster, slot;
     };
     const LocalMesh& L_;
-    const Clusters& C_;
+    const std::vector<int>& starts_;
     const double r_;
     std::vector<Mark> mark_;
     std::vector<int> queue_;
@@ -426,15 +417,15 @@ std::vector<double> bending_at_scale(const std::vector<double>& V, const std::ve
     const int nv = static_cast<int>(V.size() / 3);
     if (order.size() != static_cast<size_t>(nv)) order = morton_order(V);
     const LocalMesh L = local_mesh(V, std::move(order), edge_vertices, measure);
-    const Clusters C = make_clusters(L, radius);
-    const int nc = static_cast<int>(C.starts.size() - 1);
+    const std::vector<int> starts = make_clusters(L, radius);
+    const int nc = static_cast<int>(starts.size() - 1);
     std::vector<double> sums(nv, 0.0);
     // Blocks of clusters taken in turn, so that each thread gets dense and sparse parts of the
     // mesh alike.
     constexpr int kBlock = 256;
     threads = std::max(1, std::min(threads, nc / kBlock + 1));
     auto run = [&](int t) {
-        ClusterSums sums_of(L, C, radius);
+        ClusterSums sums_of(L, starts, radius);
         for (int b = t * kBlock; b < nc; b += threads * kBlock) sums_of.run(b, std::min(nc, b + kBlock), sums);
     };
     std::vector<std::thread> pool;
