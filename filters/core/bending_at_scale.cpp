@@ -8,6 +8,7 @@
 #include <thread>
 
 #include "mesh_topology.h"
+#include "scratch.h"
 
 #if defined(__SSE2__)
 #include <emmintrin.h>
@@ -20,11 +21,15 @@ namespace {
 // vertices of a ball are close in memory: the searches then run from the cache instead of missing
 // it on nearly every neighbour (3x faster on a 1M-vertex mesh whose order is that of a
 // subdivision). Points and per-vertex measures are stored in that order; the adjacency is in
-// compressed rows of the new indices.
+// compressed rows of the new indices. Its arrays are scratch arrays (scratch.h): a run reuses
+// the pages of the previous one instead of faulting them in again.
 struct LocalMesh {
-    std::vector<int> order;        // new index -> old index
-    std::vector<double> xyzm;      // per new vertex: x, y, z, its share of the measure
-    std::vector<int> offsets, adj;  // neighbours of new vertex v: adj[offsets[v], offsets[v + 1])
+    LocalMesh(const std::vector<double>& V, std::vector<int> order, const std::vector<int>& E,
+              const std::vector<double>& measure);
+    int nv;
+    std::vector<int> order;         // new index -> old index
+    ScratchArray<double> xyzm;      // per new vertex: x, y, z, its share of the measure
+    ScratchArray<int> offsets, adj;  // neighbours of new vertex v: adj[offsets[v], offsets[v + 1])
 };
 
 std::uint64_t spread_bits(std::uint64_t x)  // the 21 low bits of x, two zero bits between each
@@ -52,51 +57,56 @@ std::vector<int> morton_order(const std::vector<double>& V)
         }
     const double extent = std::max({hi[0] - lo[0], hi[1] - lo[1], hi[2] - lo[2]});
     const double q = extent > 0 ? 2097151.0 / extent : 0.0;
-    std::vector<std::pair<std::uint64_t, int>> key(nv);
+    struct Key {
+        std::uint64_t code;
+        int v;
+        bool operator<(const Key& o) const { return code < o.code || (code == o.code && v < o.v); }
+    };
+    ScratchArray<Key> key(nv);
     for (int v = 0; v < nv; ++v) {
         std::uint64_t code = 0;
         for (int k = 0; k < 3; ++k)
             code |= spread_bits(static_cast<std::uint64_t>((V[3 * v + k] - lo[k]) * q)) << k;
         key[v] = {code, v};  // ties broken by index: the order is a function of the input alone
     }
-    std::sort(key.begin(), key.end());
+    std::sort(key.data(), key.data() + nv);
     std::vector<int> order(nv);
-    for (int i = 0; i < nv; ++i) order[i] = key[i].second;
+    for (int i = 0; i < nv; ++i) order[i] = key[i].v;
     return order;
 }
 
 namespace {
 
-LocalMesh local_mesh(const std::vector<double>& V, std::vector<int> order, const std::vector<int>& E,
+LocalMesh::LocalMesh(const std::vector<double>& V, std::vector<int> order_, const std::vector<int>& E,
                      const std::vector<double>& measure)
+    : nv(static_cast<int>(V.size() / 3)),
+      order(std::move(order_)),
+      xyzm(4 * static_cast<size_t>(nv)),
+      offsets(static_cast<size_t>(nv) + 1),
+      adj(E.size())
 {
-    const int nv = static_cast<int>(V.size() / 3);
     const size_t ne = E.size() / 2;
-    LocalMesh L;
-    L.order = std::move(order);
-    std::vector<int> rank(nv);
-    for (int i = 0; i < nv; ++i) rank[L.order[i]] = i;
-    L.xyzm.resize(4 * static_cast<size_t>(nv));
+    ScratchArray<int> rank(nv);
+    for (int i = 0; i < nv; ++i) rank[order[i]] = i;
     for (int i = 0; i < nv; ++i) {
-        const int v = L.order[i];
-        L.xyzm[4 * i] = V[3 * v];
-        L.xyzm[4 * i + 1] = V[3 * v + 1];
-        L.xyzm[4 * i + 2] = V[3 * v + 2];
-        L.xyzm[4 * i + 3] = measure[v];
+        const int v = order[i];
+        xyzm[4 * i] = V[3 * v];
+        xyzm[4 * i + 1] = V[3 * v + 1];
+        xyzm[4 * i + 2] = V[3 * v + 2];
+        xyzm[4 * i + 3] = measure[v];
     }
     // adjacency_from_edges of the renumbered edges, without storing them renumbered: the same
     // rows, in the same order.
-    L.offsets.assign(static_cast<size_t>(nv) + 1, 0);
-    for (size_t k = 0; k < 2 * ne; ++k) ++L.offsets[rank[E[k]] + 1];
-    for (int v = 0; v < nv; ++v) L.offsets[v + 1] += L.offsets[v];
-    L.adj.resize(2 * ne);
-    std::vector<int> fill(L.offsets.begin(), L.offsets.end() - 1);
+    std::fill(offsets.data(), offsets.data() + nv + 1, 0);
+    for (size_t k = 0; k < 2 * ne; ++k) ++offsets[rank[E[k]] + 1];
+    for (int v = 0; v < nv; ++v) offsets[v + 1] += offsets[v];
+    ScratchArray<int> fill(nv);
+    std::copy(offsets.data(), offsets.data() + nv, fill.data());
     for (size_t e = 0; e < ne; ++e) {
         const int u = rank[E[2 * e]], w = rank[E[2 * e + 1]];
-        L.adj[fill[u]++] = w;
-        L.adj[fill[w]++] = u;
+        adj[fill[u]++] = w;
+        adj[fill[w]++] = u;
     }
-    return L;
 }
 
 // The clusters: runs of consecutive (Morton) vertices, cluster k the vertices
@@ -112,7 +122,7 @@ constexpr double kClusterDiagonal = 3.0;
 
 std::vector<int> make_clusters(const LocalMesh& L, double r)
 {
-    const int nv = static_cast<int>(L.offsets.size() - 1);
+    const int nv = L.nv;
     const double D2 = kClusterDiagonal * r * kClusterDiagonal * r;
     const double* X = L.xyzm.data();
     std::vector<int> starts;
@@ -150,9 +160,12 @@ std::vector<int> make_clusters(const LocalMesh& L, double r)
 class ClusterSums {
 public:
     ClusterSums(const LocalMesh& L, const std::vector<int>& starts, double r)
-        : L_(L), starts_(starts), r_(r), mark_(L.offsets.size() - 1, Mark{-1, -1}) {}
+        : L_(L), starts_(starts), r_(r), mark_(L.nv)
+    {
+        std::fill(mark_.data(), mark_.data() + L.nv, Mark{-1, -1});
+    }
 
-    void run(int begin, int end, std::vector<double>& out)
+    void run(int begin, int end, double* out)
     {
         for (int k = begin; k < end; ++k) {
             const int c = starts_[k], size = starts_[k + 1] - c;
@@ -395,7 +408,7 @@ private:
     const LocalMesh& L_;
     const std::vector<int>& starts_;
     const double r_;
-    std::vector<Mark> mark_;
+    ScratchArray<Mark> mark_;
     std::vector<int> queue_;
     std::vector<double> x_, y_, z_, m_, q_;
     std::vector<int> adj_offsets_, adj_, local_;
@@ -416,17 +429,17 @@ std::vector<double> bending_at_scale(const std::vector<double>& V, const std::ve
 {
     const int nv = static_cast<int>(V.size() / 3);
     if (order.size() != static_cast<size_t>(nv)) order = morton_order(V);
-    const LocalMesh L = local_mesh(V, std::move(order), edge_vertices, measure);
+    const LocalMesh L(V, std::move(order), edge_vertices, measure);
     const std::vector<int> starts = make_clusters(L, radius);
     const int nc = static_cast<int>(starts.size() - 1);
-    std::vector<double> sums(nv, 0.0);
+    ScratchArray<double> sums(nv);  // every vertex's written by its cluster
     // Blocks of clusters taken in turn, so that each thread gets dense and sparse parts of the
     // mesh alike.
     constexpr int kBlock = 256;
     threads = std::max(1, std::min(threads, nc / kBlock + 1));
     auto run = [&](int t) {
         ClusterSums sums_of(L, starts, radius);
-        for (int b = t * kBlock; b < nc; b += threads * kBlock) sums_of.run(b, std::min(nc, b + kBlock), sums);
+        for (int b = t * kBlock; b < nc; b += threads * kBlock) sums_of.run(b, std::min(nc, b + kBlock), sums.data());
     };
     std::vector<std::thread> pool;
     for (int t = 1; t < threads; ++t) pool.emplace_back(run, t);

@@ -9,6 +9,7 @@
 #include "bending_at_scale.h"
 #include "fast_atan2.h"
 #include "mesh_checks.h"
+#include "scratch.h"
 #include "vec3.h"
 
 namespace featreg {
@@ -161,7 +162,8 @@ void bending_weights(const std::vector<double>& V, const std::vector<int>& F, co
     std::vector<int> edges;
     // Per vertex: its share of the measure and its largest |hinge angle| side by side (one cache
     // miss per edge end), and whether it has an interior edge.
-    std::vector<double> measure_rough(2 * static_cast<size_t>(nv), 0.0);
+    ScratchArray<double> measure_rough(2 * static_cast<size_t>(nv));
+    std::fill(measure_rough.data(), measure_rough.data() + 2 * static_cast<size_t>(nv), 0.0);
     std::vector<std::uint8_t> hinge(nv, 0);
     edges.reserve(3 * F.size() / 2 + 64);
     double length = 0;

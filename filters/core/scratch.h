@@ -3,7 +3,7 @@
 // (about 0.4 ms per MB with 4 KiB pages on the machines we measured, 3x less with huge pages),
 // and a std::vector would also zero the memory before it is overwritten.
 //
-// Released mappings are kept for the next arrays (a few, up to 512 MB in all), their pages
+// Released mappings are kept for the next arrays (up to 16, 512 MB in all), their pages
 // marked free (MADV_FREE): the kernel takes them back when it needs memory, and until then the
 // next filter run, or the next pass of the same run, reuses them without faulting them in again.
 #pragma once
@@ -68,7 +68,7 @@ public:
     }
 
 private:
-    static constexpr int kSlots = 4;
+    static constexpr int kSlots = 16;
     static constexpr std::size_t kMaxBytes = std::size_t(512) << 20;
     struct Kept {
         void* p = nullptr;
