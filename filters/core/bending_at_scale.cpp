@@ -13,6 +13,9 @@
 #if defined(__SSE2__)
 #include <emmintrin.h>
 #endif
+#if defined(__GNUC__) && defined(__x86_64__)
+#include <immintrin.h>
+#endif
 
 namespace featreg {
 namespace {
@@ -148,6 +151,78 @@ std::vector<int> make_clusters(const LocalMesh& L, double r)
     return starts;
 }
 
+// Q[j] = 1 - |p_j - v|^2 / r^2 (inv = 1 / r^2) for the points p_j = (X[j], Y[j], Z[j]), j < n
+// (the arrays padded to a multiple of 4 with points at infinity), and bit j of `inside` set where
+// Q[j] > 0. The compilers leave this loop scalar, because of the mask, so it is written with
+// SSE2 (two points at a time, part of every x86-64) and with AVX2 (four, where the processor
+// has it); the same operations in the same order in every version, without fused multiply-adds,
+// so the same results to the bit.
+#if !defined(__SSE2__)
+void kernel_terms_scalar(const double* X, const double* Y, const double* Z, size_t n, double xv, double yv,
+                         double zv, double inv, double* Q, std::uint64_t* inside)
+{
+    for (size_t j = 0; j < n; ++j) {
+        const double dx = X[j] - xv, dy = Y[j] - yv, dz = Z[j] - zv;
+        Q[j] = 1.0 - (dx * dx + dy * dy + dz * dz) * inv;
+        inside[j / 64] |= std::uint64_t(Q[j] > 0) << (j % 64);
+    }
+}
+#else
+void kernel_terms_sse2(const double* X, const double* Y, const double* Z, size_t n, double xv, double yv,
+                       double zv, double inv, double* Q, std::uint64_t* inside)
+{
+    const __m128d vx = _mm_set1_pd(xv), vy = _mm_set1_pd(yv), vz = _mm_set1_pd(zv);
+    const __m128d vinv = _mm_set1_pd(inv), one = _mm_set1_pd(1.0), zero = _mm_setzero_pd();
+    for (size_t j = 0; j < n; j += 2) {
+        const __m128d dx = _mm_sub_pd(_mm_loadu_pd(X + j), vx);
+        const __m128d dy = _mm_sub_pd(_mm_loadu_pd(Y + j), vy);
+        const __m128d dz = _mm_sub_pd(_mm_loadu_pd(Z + j), vz);
+        const __m128d d2 = _mm_add_pd(_mm_add_pd(_mm_mul_pd(dx, dx), _mm_mul_pd(dy, dy)), _mm_mul_pd(dz, dz));
+        const __m128d q = _mm_sub_pd(one, _mm_mul_pd(d2, vinv));
+        _mm_storeu_pd(Q + j, q);
+        inside[j / 64] |= static_cast<std::uint64_t>(_mm_movemask_pd(_mm_cmpgt_pd(q, zero))) << (j % 64);
+    }
+}
+#endif
+
+#if defined(__GNUC__) && defined(__x86_64__)
+#define FEATREG_KERNEL_TERMS_AVX2 1
+__attribute__((target("avx2"))) void kernel_terms_avx2(const double* X, const double* Y, const double* Z, size_t n,
+                                                       double xv, double yv, double zv, double inv, double* Q,
+                                                       std::uint64_t* inside)
+{
+    const __m256d vx = _mm256_set1_pd(xv), vy = _mm256_set1_pd(yv), vz = _mm256_set1_pd(zv);
+    const __m256d vinv = _mm256_set1_pd(inv), one = _mm256_set1_pd(1.0), zero = _mm256_setzero_pd();
+    for (size_t j = 0; j < n; j += 4) {
+        const __m256d dx = _mm256_sub_pd(_mm256_loadu_pd(X + j), vx);
+        const __m256d dy = _mm256_sub_pd(_mm256_loadu_pd(Y + j), vy);
+        const __m256d dz = _mm256_sub_pd(_mm256_loadu_pd(Z + j), vz);
+        const __m256d d2 =
+            _mm256_add_pd(_mm256_add_pd(_mm256_mul_pd(dx, dx), _mm256_mul_pd(dy, dy)), _mm256_mul_pd(dz, dz));
+        const __m256d q = _mm256_sub_pd(one, _mm256_mul_pd(d2, vinv));
+        _mm256_storeu_pd(Q + j, q);
+        const int mask = _mm256_movemask_pd(_mm256_cmp_pd(q, zero, _CMP_GT_OQ));
+        inside[j / 64] |= static_cast<std::uint64_t>(mask) << (j % 64);
+    }
+}
+#endif
+
+using KernelTerms = void (*)(const double*, const double*, const double*, size_t, double, double, double, double,
+                             double*, std::uint64_t*);
+
+KernelTerms pick_kernel_terms()
+{
+#if defined(FEATREG_KERNEL_TERMS_AVX2)
+    __builtin_cpu_init();
+    if (__builtin_cpu_supports("avx2")) return kernel_terms_avx2;
+#endif
+#if defined(__SSE2__)
+    return kernel_terms_sse2;
+#else
+    return kernel_terms_scalar;
+#endif
+}
+
 // The kernel sums of the vertices of clusters [begin, end) (make_clusters). One search, from
 // all the vertices of a cluster at once, gathers the vertices within r + rho of its centre c (the
 // middle of its bounding box; rho: the cluster's largest distance from c) that are connected to
@@ -160,7 +235,7 @@ std::vector<int> make_clusters(const LocalMesh& L, double r)
 class ClusterSums {
 public:
     ClusterSums(const LocalMesh& L, const std::vector<int>& starts, double r)
-        : L_(L), starts_(starts), r_(r), mark_(L.nv)
+        : L_(L), starts_(starts), r_(r), mark_(L.nv), kernel_terms_(pick_kernel_terms())
     {
         std::fill(mark_.data(), mark_.data() + L.nv, Mark{-1, -1});
     }
@@ -244,8 +319,8 @@ private:
             }
         }
         n_ = n;
-        // The gathered points' coordinates and measures, padded to pairs with a point at infinity
-        // (outside every ball) for the loop over pairs of points of ball_sum_bits.
+        // The gathered points' coordinates and measures, padded to fours with points at infinity
+        // (outside every ball) for the loop over groups of points of kernel_terms.
         for (int j = 0; j < n; ++j) {
             const double* p = X + 4 * queue_[j];
             x_[j] = p[0];
@@ -253,8 +328,10 @@ private:
             z_[j] = p[2];
             m_[j] = p[3];
         }
-        x_[n] = std::numeric_limits<double>::infinity();
-        y_[n] = z_[n] = m_[n] = 0.0;
+        for (int j = n; j < n + 3; ++j) {
+            x_[j] = std::numeric_limits<double>::infinity();
+            y_[j] = z_[j] = m_[j] = 0.0;
+        }
         // The bit sets serve the searches of ball_sum when they fit (words_ words per point; 0
         // when the cluster gathered too many points, which then use the plain search).
         words_ = static_cast<size_t>(n) <= kMaxBitPoints ? (n + 63) / 64 : 0;
@@ -284,7 +361,7 @@ private:
     {
         if (points <= capacity_) return;
         capacity_ = std::max(2 * capacity_, points);
-        const size_t room = static_cast<size_t>(capacity_) + 2;
+        const size_t room = static_cast<size_t>(capacity_) + 4;
         queue_.resize(room);
         x_.resize(room);
         y_.resize(room);
@@ -325,31 +402,7 @@ private:
         std::uint64_t inside[kRowWords] = {}, reached[kRowWords] = {}, front[kRowWords] = {}, next[kRowWords];
         const double *X = x_.data(), *Y = y_.data(), *Z = z_.data();
         double* Q = q_.data();
-#if defined(__SSE2__)
-        // Two points at a time with SSE2 (part of every x86-64): the compilers leave this loop
-        // scalar, because of the mask. The same operations in the same order as the scalar loop.
-        const __m128d vx = _mm_set1_pd(xv), vy = _mm_set1_pd(yv), vz = _mm_set1_pd(zv);
-        const __m128d vinv = _mm_set1_pd(inv), one = _mm_set1_pd(1.0), zero = _mm_setzero_pd();
-        for (size_t j = 0; j < n; j += 2) {
-            const __m128d dx = _mm_sub_pd(_mm_loadu_pd(X + j), vx);
-            const __m128d dy = _mm_sub_pd(_mm_loadu_pd(Y + j), vy);
-            const __m128d dz = _mm_sub_pd(_mm_loadu_pd(Z + j), vz);
-            const __m128d d2 = _mm_add_pd(_mm_add_pd(_mm_mul_pd(dx, dx), _mm_mul_pd(dy, dy)), _mm_mul_pd(dz, dz));
-            const __m128d q = _mm_sub_pd(one, _mm_mul_pd(d2, vinv));
-            _mm_storeu_pd(Q + j, q);
-            inside[j / 64] |= static_cast<std::uint64_t>(_mm_movemask_pd(_mm_cmpgt_pd(q, zero))) << (j % 64);
-        }
-#else
-        for (size_t j = 0; j < n; j += 2) {
-            const double dx0 = X[j] - xv, dy0 = Y[j] - yv, dz0 = Z[j] - zv;
-            const double dx1 = X[j + 1] - xv, dy1 = Y[j + 1] - yv, dz1 = Z[j + 1] - zv;
-            const double q0 = 1.0 - (dx0 * dx0 + dy0 * dy0 + dz0 * dz0) * inv;
-            const double q1 = 1.0 - (dx1 * dx1 + dy1 * dy1 + dz1 * dz1) * inv;
-            Q[j] = q0;
-            Q[j + 1] = q1;
-            inside[j / 64] |= (std::uint64_t(q0 > 0) | std::uint64_t(q1 > 0) << 1) << (j % 64);
-        }
-#endif
+        kernel_terms_(X, Y, Z, n, xv, yv, zv, inv, Q, inside);
         reached[i / 64] = front[i / 64] = std::uint64_t(1) << (i % 64);
         for (bool any = true; any;) {
             std::fill(next, next + W, 0);
@@ -409,6 +462,7 @@ private:
     const std::vector<int>& starts_;
     const double r_;
     ScratchArray<Mark> mark_;
+    const KernelTerms kernel_terms_;
     std::vector<int> queue_;
     std::vector<double> x_, y_, z_, m_, q_;
     std::vector<int> adj_offsets_, adj_, local_;
