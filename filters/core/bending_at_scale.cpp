@@ -270,8 +270,8 @@ private:
     // the plain search instead (compact_rows).
     void gather(int c, int size)
     {
-        // The centre: the middle of the cluster's bounding box, nearer to its farthest vertex than
-        // any of its vertices (the clusters are not round): fewer points in the ball.
+        // The centre: the middle of the cluster's bounding box, so that rho is at most half its
+        // diagonal (from its first vertex, up to the whole diagonal): fewer points gathered.
         double lo[3], hi[3];
         for (int k = 0; k < 3; ++k) lo[k] = hi[k] = at(c)[k];
         for (int v = c + 1; v < c + size; ++v)
