@@ -8,6 +8,14 @@
 #include <thread>
 
 #include "mesh_topology.h"
+#include "scratch.h"
+
+#if defined(__SSE2__)
+#include <emmintrin.h>
+#endif
+#if defined(__GNUC__) && defined(__x86_64__)
+#include <immintrin.h>
+#endif
 
 namespace featreg {
 namespace {
@@ -16,11 +24,15 @@ namespace {
 // vertices of a ball are close in memory: the searches then run from the cache instead of missing
 // it on nearly every neighbour (3x faster on a 1M-vertex mesh whose order is that of a
 // subdivision). Points and per-vertex measures are stored in that order; the adjacency is in
-// compressed rows of the new indices.
+// compressed rows of the new indices. Its arrays are scratch arrays (scratch.h): a run reuses
+// the pages of the previous one instead of faulting them in again.
 struct LocalMesh {
-    std::vector<int> order;        // new index -> old index
-    std::vector<double> xyzm;      // per new vertex: x, y, z, its share of the measure
-    std::vector<int> offsets, adj;  // neighbours of new vertex v: adj[offsets[v], offsets[v + 1])
+    LocalMesh(const std::vector<double>& V, std::vector<int> order, const std::vector<int>& E,
+              const std::vector<double>& measure);
+    int nv;
+    std::vector<int> order;         // new index -> old index
+    ScratchArray<double> xyzm;      // per new vertex: x, y, z, its share of the measure
+    ScratchArray<int> offsets, adj;  // neighbours of new vertex v: adj[offsets[v], offsets[v + 1])
 };
 
 std::uint64_t spread_bits(std::uint64_t x)  // the 21 low bits of x, two zero bits between each
@@ -68,7 +80,11 @@ std::vector<int> morton_order(const std::vector<double>& V)
     for (int k = 0; k < 3; ++k)
         if (lo[k] <= hi[k]) half_extent = std::max(half_extent, hi[k] / 2 - lo[k] / 2);
     const double q = half_extent > 0 ? kCells / half_extent : 0.0;  // cells per half unit
-    std::vector<std::pair<std::uint64_t, int>> key(nv);
+    struct Key {
+        std::uint64_t code;
+        int v;
+    };
+    ScratchArray<Key> key(nv);
     for (int v = 0; v < nv; ++v) {
         std::uint64_t code = 0;
         for (int k = 0; k < 3; ++k) {
@@ -82,71 +98,188 @@ std::vector<int> morton_order(const std::vector<double>& V)
     }
     // Ties by position, then by index (coincident vertices only): the order then depends on the
     // geometry, not on the input's numbering (canonical_mesh relies on it).
-    std::sort(key.begin(), key.end(), [&V](const std::pair<std::uint64_t, int>& a, const std::pair<std::uint64_t, int>& b) {
-        if (a.first != b.first) return a.first < b.first;
+    std::sort(key.data(), key.data() + nv, [&V](const Key& a, const Key& b) {
+        if (a.code != b.code) return a.code < b.code;
         for (int k = 0; k < 3; ++k) {
-            const double x = V[3 * a.second + k], y = V[3 * b.second + k];
+            const double x = V[3 * a.v + k], y = V[3 * b.v + k];
             if (position_less(x, y)) return true;
             if (position_less(y, x)) return false;
         }
-        return a.second < b.second;
+        return a.v < b.v;
     });
     std::vector<int> order(nv);
-    for (int i = 0; i < nv; ++i) order[i] = key[i].second;
+    for (int i = 0; i < nv; ++i) order[i] = key[i].v;
     return order;
 }
 
 namespace {
 
-LocalMesh local_mesh(const std::vector<double>& V, std::vector<int> order, const std::vector<int>& E,
+LocalMesh::LocalMesh(const std::vector<double>& V, std::vector<int> order_, const std::vector<int>& E,
                      const std::vector<double>& measure)
+    : nv(static_cast<int>(V.size() / 3)),
+      order(std::move(order_)),
+      xyzm(4 * static_cast<size_t>(nv)),
+      offsets(static_cast<size_t>(nv) + 1),
+      adj(E.size())
 {
-    const int nv = static_cast<int>(V.size() / 3);
     const size_t ne = E.size() / 2;
-    LocalMesh L;
-    L.order = std::move(order);
-    std::vector<int> rank(nv);
-    for (int i = 0; i < nv; ++i) rank[L.order[i]] = i;
-    L.xyzm.resize(4 * static_cast<size_t>(nv));
+    ScratchArray<int> rank(nv);
+    for (int i = 0; i < nv; ++i) rank[order[i]] = i;
     for (int i = 0; i < nv; ++i) {
-        const int v = L.order[i];
-        L.xyzm[4 * i] = V[3 * v];
-        L.xyzm[4 * i + 1] = V[3 * v + 1];
-        L.xyzm[4 * i + 2] = V[3 * v + 2];
-        L.xyzm[4 * i + 3] = measure[v];
+        const int v = order[i];
+        xyzm[4 * i] = V[3 * v];
+        xyzm[4 * i + 1] = V[3 * v + 1];
+        xyzm[4 * i + 2] = V[3 * v + 2];
+        xyzm[4 * i + 3] = measure[v];
     }
-    std::vector<int> R(2 * ne);
-    for (size_t k = 0; k < 2 * ne; ++k) R[k] = rank[E[k]];
-    VertexAdjacency adjacency = adjacency_from_edges(nv, R);
-    L.offsets = std::move(adjacency.offsets);
-    L.adj = std::move(adjacency.adj);
-    return L;
+    // adjacency_from_edges of the renumbered edges, without storing them renumbered: the same
+    // rows, in the same order.
+    std::fill(offsets.data(), offsets.data() + nv + 1, 0);
+    for (size_t k = 0; k < 2 * ne; ++k) ++offsets[rank[E[k]] + 1];
+    for (int v = 0; v < nv; ++v) offsets[v + 1] += offsets[v];
+    ScratchArray<int> fill(nv);
+    std::copy(offsets.data(), offsets.data() + nv, fill.data());
+    for (size_t e = 0; e < ne; ++e) {
+        const int u = rank[E[2 * e]], w = rank[E[2 * e + 1]];
+        adj[fill[u]++] = w;
+        adj[fill[w]++] = u;
+    }
 }
 
-// The kernel sums of the (new) vertices [begin, end), a cluster at a time. A cluster is a run of
-// up to kCluster consecutive vertices (close in space, thanks to the Morton order) within the
-// radius r of its first vertex c. One search, from all its vertices at once, gathers the vertices
-// within r + rho of c (rho: the cluster's largest distance from c) that are connected to the
-// cluster through such vertices, into compact arrays with their own adjacency, as bit sets: they
-// hold the ball of every vertex of the cluster. Each vertex then searches its ball in those
+// The clusters: runs of consecutive (Morton) vertices, cluster k the vertices
+// [starts[k], starts[k + 1]), each as long as its bounding box's diagonal stays within
+// kClusterDiagonal r, of at most kCluster vertices. A larger cluster shares its search among more
+// balls but gathers more points for each of them; 3 r (22 vertices and 120 points gathered per
+// cluster on average at the default scale) measured best, against 2 r, 2.5 r and 3.5 r, and
+// against clusters grown breadth first along the mesh (10 vertices, with 75 points gathered,
+// at the cost of a search over the mesh that took a tenth of the bending). A function of the
+// mesh alone (not of the threads).
+constexpr int kCluster = 48;
+constexpr double kClusterDiagonal = 3.0;
+
+std::vector<int> make_clusters(const LocalMesh& L, double r)
+{
+    const int nv = L.nv;
+    const double D2 = kClusterDiagonal * r * kClusterDiagonal * r;
+    const double* X = L.xyzm.data();
+    std::vector<int> starts;
+    starts.reserve(nv / 8 + 2);
+    for (int c = 0; c < nv;) {
+        starts.push_back(c);
+        double lo[3] = {X[4 * c], X[4 * c + 1], X[4 * c + 2]}, hi[3] = {lo[0], lo[1], lo[2]};
+        int e = c + 1;
+        for (; e < nv && e - c < kCluster; ++e) {
+            double l[3], h[3], d2 = 0;
+            for (int k = 0; k < 3; ++k) {
+                l[k] = std::min(lo[k], X[4 * e + k]);
+                h[k] = std::max(hi[k], X[4 * e + k]);
+                d2 += (h[k] - l[k]) * (h[k] - l[k]);
+            }
+            if (d2 > D2) break;
+            std::copy(l, l + 3, lo);
+            std::copy(h, h + 3, hi);
+        }
+        c = e;
+    }
+    starts.push_back(nv);
+    return starts;
+}
+
+// Q[j] = 1 - |p_j - v|^2 / r^2 (inv = 1 / r^2) for the points p_j = (X[j], Y[j], Z[j]), j < n
+// (the arrays padded to a multiple of 4 with points at infinity), and bit j of `inside` set where
+// Q[j] > 0. The compilers leave this loop scalar, because of the mask, so it is written with
+// SSE2 (two points at a time, part of every x86-64) and with AVX2 (four, where the processor
+// has it); the same operations in the same order in every version, without fused multiply-adds,
+// so the same results to the bit.
+#if !defined(__SSE2__)
+void kernel_terms_scalar(const double* X, const double* Y, const double* Z, size_t n, double xv, double yv,
+                         double zv, double inv, double* Q, std::uint64_t* inside)
+{
+    for (size_t j = 0; j < n; ++j) {
+        const double dx = X[j] - xv, dy = Y[j] - yv, dz = Z[j] - zv;
+        Q[j] = 1.0 - (dx * dx + dy * dy + dz * dz) * inv;
+        inside[j / 64] |= std::uint64_t(Q[j] > 0) << (j % 64);
+    }
+}
+#else
+void kernel_terms_sse2(const double* X, const double* Y, const double* Z, size_t n, double xv, double yv,
+                       double zv, double inv, double* Q, std::uint64_t* inside)
+{
+    const __m128d vx = _mm_set1_pd(xv), vy = _mm_set1_pd(yv), vz = _mm_set1_pd(zv);
+    const __m128d vinv = _mm_set1_pd(inv), one = _mm_set1_pd(1.0), zero = _mm_setzero_pd();
+    for (size_t j = 0; j < n; j += 2) {
+        const __m128d dx = _mm_sub_pd(_mm_loadu_pd(X + j), vx);
+        const __m128d dy = _mm_sub_pd(_mm_loadu_pd(Y + j), vy);
+        const __m128d dz = _mm_sub_pd(_mm_loadu_pd(Z + j), vz);
+        const __m128d d2 = _mm_add_pd(_mm_add_pd(_mm_mul_pd(dx, dx), _mm_mul_pd(dy, dy)), _mm_mul_pd(dz, dz));
+        const __m128d q = _mm_sub_pd(one, _mm_mul_pd(d2, vinv));
+        _mm_storeu_pd(Q + j, q);
+        inside[j / 64] |= static_cast<std::uint64_t>(_mm_movemask_pd(_mm_cmpgt_pd(q, zero))) << (j % 64);
+    }
+}
+#endif
+
+#if defined(__GNUC__) && defined(__x86_64__)
+#define FEATREG_KERNEL_TERMS_AVX2 1
+__attribute__((target("avx2"))) void kernel_terms_avx2(const double* X, const double* Y, const double* Z, size_t n,
+                                                       double xv, double yv, double zv, double inv, double* Q,
+                                                       std::uint64_t* inside)
+{
+    const __m256d vx = _mm256_set1_pd(xv), vy = _mm256_set1_pd(yv), vz = _mm256_set1_pd(zv);
+    const __m256d vinv = _mm256_set1_pd(inv), one = _mm256_set1_pd(1.0), zero = _mm256_setzero_pd();
+    for (size_t j = 0; j < n; j += 4) {
+        const __m256d dx = _mm256_sub_pd(_mm256_loadu_pd(X + j), vx);
+        const __m256d dy = _mm256_sub_pd(_mm256_loadu_pd(Y + j), vy);
+        const __m256d dz = _mm256_sub_pd(_mm256_loadu_pd(Z + j), vz);
+        const __m256d d2 =
+            _mm256_add_pd(_mm256_add_pd(_mm256_mul_pd(dx, dx), _mm256_mul_pd(dy, dy)), _mm256_mul_pd(dz, dz));
+        const __m256d q = _mm256_sub_pd(one, _mm256_mul_pd(d2, vinv));
+        _mm256_storeu_pd(Q + j, q);
+        const int mask = _mm256_movemask_pd(_mm256_cmp_pd(q, zero, _CMP_GT_OQ));
+        inside[j / 64] |= static_cast<std::uint64_t>(mask) << (j % 64);
+    }
+}
+#endif
+
+using KernelTerms = void (*)(const double*, const double*, const double*, size_t, double, double, double, double,
+                             double*, std::uint64_t*);
+
+KernelTerms pick_kernel_terms()
+{
+#if defined(FEATREG_KERNEL_TERMS_AVX2)
+    __builtin_cpu_init();
+    if (__builtin_cpu_supports("avx2")) return kernel_terms_avx2;
+#endif
+#if defined(__SSE2__)
+    return kernel_terms_sse2;
+#else
+    return kernel_terms_scalar;
+#endif
+}
+
+// The kernel sums of the vertices of clusters [begin, end) (make_clusters). One search, from
+// all the vertices of a cluster at once, gathers the vertices within r + rho of its centre c (the
+// middle of its bounding box; rho: the cluster's largest distance from c) that are connected to
+// the cluster through such vertices, into compact arrays with their own adjacency, as bit sets:
+// they hold the ball of every vertex of the cluster. Each vertex then searches its ball in those
 // arrays (the vertices within r connected to it within r, the rule of the header, whatever the
 // clusters), a front of bits at a time. One search per vertex through the whole mesh's arrays
 // costs about 3x more (it misses the cache on most neighbours), and one over the compact arrays
 // by a queue 1.4x more.
 class ClusterSums {
 public:
-    static constexpr int kCluster = 16;
-
-    ClusterSums(const LocalMesh& L, double r)
-        : L_(L), r_(r), mark_(L.offsets.size() - 1, -1), slot_(L.offsets.size() - 1, -1) {}
-
-    void run(int begin, int end, std::vector<double>& out)
+    ClusterSums(const LocalMesh& L, const std::vector<int>& starts, double r)
+        : L_(L), starts_(starts), r_(r), mark_(L.nv), kernel_terms_(pick_kernel_terms())
     {
-        for (int c = begin; c < end;) {
-            const int stop = cluster_end(c, end);
-            gather(c, stop);
-            for (int v = c; v < stop; ++v) out[v] = ball_sum(v - c);
-            c = stop;
+        std::fill(mark_.data(), mark_.data() + L.nv, Mark{-1, -1});
+    }
+
+    void run(int begin, int end, double* out)
+    {
+        for (int k = begin; k < end; ++k) {
+            const int c = starts_[k], size = starts_[k + 1] - c;
+            gather(c, size);
+            for (int i = 0; i < size; ++i) out[c + i] = ball_sum(i);
         }
     }
 
@@ -159,101 +292,157 @@ private:
         return dx * dx + dy * dy + dz * dz;
     }
 
-    // The end of the cluster that starts at c (at most kCluster vertices, all within r of c), and
-    // its radius rho.
-    int cluster_end(int c, int end)
+    // The points within r + rho of the centre connected to the cluster [c, c + size) (the
+    // cluster's vertices first, in order), as x_, y_, z_, m_ and their adjacency as bit sets
+    // (bits_), in one pass: a point's compact index is decided when it is first met, so the
+    // neighbours of each point are known when it leaves the queue. mark_ holds per vertex the
+    // first vertex c of the last cluster that met it and its compact index (-1 for a point met but
+    // outside), side by side so that a neighbour costs one cache miss. The loop over the
+    // neighbours has no branch but its own: whether a neighbour is new and whether it is inside
+    // are as likely as not, and mispredicted branches on them cost more than the stores done in
+    // vain. A cluster that gathers more than kMaxBitPoints points gets the compressed rows of
+    // the plain search instead (compact_rows).
+    void gather(int c, int size)
     {
-        int stop = c + 1;
-        rho2_ = 0;
-        const double r2 = r_ * r_;
-        for (; stop < end && stop - c < kCluster; ++stop) {
-            const double d2 = dist2(at(stop), at(c));
-            if (d2 >= r2) break;
-            rho2_ = std::max(rho2_, d2);
+        // The centre: the middle of the cluster's bounding box, so that rho is at most half its
+        // diagonal (from its first vertex, up to the whole diagonal): fewer points gathered.
+        double lo[3], hi[3];
+        for (int k = 0; k < 3; ++k) lo[k] = hi[k] = at(c)[k];
+        for (int v = c + 1; v < c + size; ++v)
+            for (int k = 0; k < 3; ++k) {
+                lo[k] = std::min(lo[k], at(v)[k]);
+                hi[k] = std::max(hi[k], at(v)[k]);
+            }
+        const double pc[3] = {0.5 * (lo[0] + hi[0]), 0.5 * (lo[1] + hi[1]), 0.5 * (lo[2] + hi[2])};
+        double rho2 = 0;
+        for (int v = c; v < c + size; ++v) rho2 = std::max(rho2, dist2(at(v), pc));
+        const double R = r_ + std::sqrt(rho2), R2 = R * R;
+        const double cx = pc[0], cy = pc[1], cz = pc[2];
+        reserve(size);
+        int n = 0;
+        for (int i = 0; i < size; ++i) {
+            mark_[c + i] = Mark{c, i};
+            queue_[n++] = c + i;
         }
-        return stop;
+        const int* offsets = L_.offsets.data();
+        const int* adj = L_.adj.data();
+        const double* X = L_.xyzm.data();
+        Mark* mark = mark_.data();
+        for (int head = 0; head < n; ++head) {
+            const int u = queue_[head];
+            const int* nb = adj + offsets[u];
+            const int degree = offsets[u + 1] - offsets[u];
+            if (n + degree > capacity_) reserve(n + degree);
+            int* queue = queue_.data();
+            std::uint64_t* row = bits_.data() + kRowWords * head;
+            std::fill(row, row + kRowWords, 0);
+            for (int k = 0; k < degree; ++k) {
+                const int w = nb[k];
+                const Mark mw = mark[w];
+                const double* p = X + 4 * w;
+                const double dx = p[0] - cx, dy = p[1] - cy, dz = p[2] - cz;
+                const int fresh = mw.cluster != c;
+                const int inside = dx * dx + dy * dy + dz * dz < R2;
+                // slot = fresh ? (inside ? n : -1) : mw.slot, in arithmetic (compilers turn the
+                // conditional expression into a branch)
+                const int slot = (((n + 1) * inside - 1) & -fresh) | (mw.slot & (fresh - 1));
+                mark[w] = Mark{c, slot};
+                queue[n] = w;  // kept only if new and inside
+                n += fresh & inside;
+                row[(slot >> 6) & (kRowWords - 1)] |= std::uint64_t(slot >= 0) << (slot & 63);
+            }
+        }
+        n_ = n;
+        // The gathered points' coordinates and measures, padded to fours with points at infinity
+        // (outside every ball) for the loop over groups of points of kernel_terms.
+        for (int j = 0; j < n; ++j) {
+            const double* p = X + 4 * queue_[j];
+            x_[j] = p[0];
+            y_[j] = p[1];
+            z_[j] = p[2];
+            m_[j] = p[3];
+        }
+        for (int j = n; j < n + 3; ++j) {
+            x_[j] = std::numeric_limits<double>::infinity();
+            y_[j] = z_[j] = m_[j] = 0.0;
+        }
+        // The bit sets serve the searches of ball_sum when they fit (words_ words per point; 0
+        // when the cluster gathered too many points, which then use the plain search).
+        words_ = static_cast<size_t>(n) <= kMaxBitPoints ? (n + 63) / 64 : 0;
+        if (!words_) compact_rows();
     }
 
-    // The points within r + rho of c connected to the cluster [c, stop) (the cluster's vertices
-    // first, in order), as xyzm_ and the compact adjacency adj_offsets_ / adj_. The marks of the
-    // search are the cluster's first vertex, unique per cluster; slot_ holds each gathered
-    // point's compact index (-1 for a point met but outside).
-    void gather(int c, int stop)
+    // The gathered points' adjacency in compressed rows (adj_offsets_, adj_), for the plain
+    // search, and its stamps reset.
+    void compact_rows()
     {
-        const double R = r_ + std::sqrt(rho2_), R2 = R * R;
-        const double* pc = at(c);
-        queue_.clear();
-        for (int v = c; v < stop; ++v) {
-            mark_[v] = c;
-            slot_[v] = static_cast<int>(queue_.size());
-            queue_.push_back(v);
-        }
-        for (size_t head = 0; head < queue_.size(); ++head) {
-            const int u = queue_[head];
-            for (int k = L_.offsets[u]; k < L_.offsets[u + 1]; ++k) {
-                const int w = L_.adj[k];
-                if (mark_[w] == c) continue;
-                mark_[w] = c;
-                slot_[w] = -1;
-                if (dist2(at(w), pc) < R2) {
-                    slot_[w] = static_cast<int>(queue_.size());
-                    queue_.push_back(w);
-                }
-            }
-        }
-        const size_t n = queue_.size();
-        xyzm_.resize(4 * n);
-        adj_offsets_.assign(n + 1, 0);
+        adj_offsets_.assign(1, 0);
         adj_.clear();
-        for (size_t i = 0; i < n; ++i) {
+        for (size_t i = 0; i < n_; ++i) {
             const int u = queue_[i];
-            std::copy(at(u), at(u) + 4, xyzm_.begin() + 4 * i);
             for (int k = L_.offsets[u]; k < L_.offsets[u + 1]; ++k) {
-                const int w = L_.adj[k];
-                if (mark_[w] == c && slot_[w] >= 0) adj_.push_back(slot_[w]);
+                const int slot = mark_[L_.adj[k]].slot;  // the marks are this cluster's
+                if (slot >= 0) adj_.push_back(slot);
             }
-            adj_offsets_[i + 1] = static_cast<int>(adj_.size());
+            adj_offsets_.push_back(static_cast<int>(adj_.size()));
         }
-        // The gathered points' adjacency as bit sets, for the searches of ball_sum (words_ words
-        // per point; 0 when the cluster gathered too many points, which then use the plain search
-        // and its stamps).
-        words_ = n <= kMaxBitPoints ? (n + 63) / 64 : 0;
-        if (!words_) {
-            seen_.assign(n, 0);
-            stamp_ = 0;
-        }
-        bits_.assign(words_ * n, 0);
-        for (size_t i = 0; i < n && words_; ++i)
-            for (int k = adj_offsets_[i]; k < adj_offsets_[i + 1]; ++k)
-                bits_[i * words_ + adj_[k] / 64] |= std::uint64_t(1) << (adj_[k] % 64);
+        seen_.assign(n_, 0);
+        stamp_ = 0;
+    }
+
+    // Room for `points` gathered points, and the padding of gather.
+    void reserve(int points)
+    {
+        if (points <= capacity_) return;
+        capacity_ = std::max(2 * capacity_, points);
+        const size_t room = static_cast<size_t>(capacity_) + 4;
+        queue_.resize(room);
+        x_.resize(room);
+        y_.resize(room);
+        z_.resize(room);
+        m_.resize(room);
+        q_.resize(room);
+        bits_.resize(kRowWords * room);
     }
 
     // sum over the points of the ball of the gathered point i (those within r connected to it
     // within r) of k(|p - x_i| / r) m(p), k(t) = (1 - t^2)^2.
-    double ball_sum(int i) { return words_ ? ball_sum_bits(i) : ball_sum_search(i); }
+    double ball_sum(int i)
+    {
+        switch (words_) {  // the word count as a constant, so that the loops over words unroll
+            case 1: return ball_sum_bits<1>(i);
+            case 2: return ball_sum_bits<2>(i);
+            case 3: return ball_sum_bits<3>(i);
+            case 4: return ball_sum_bits<4>(i);
+            case 5: return ball_sum_bits<5>(i);
+            case 6: return ball_sum_bits<6>(i);
+            case 7: return ball_sum_bits<7>(i);
+            case 8: return ball_sum_bits<8>(i);
+            default: return ball_sum_search(i);
+        }
+    }
 
-    // ball_sum with the search on bit sets: the points within r (a mask, with their kernel
-    // terms), then fronts grown by OR-ing the neighbour sets of the front, kept within the mask.
-    // The same points as ball_sum_search, summed in increasing gathered order.
+    // ball_sum with the search on bit sets: the points within r (a mask; 1 - t^2 of every point
+    // in q_, one loop over the compact coordinates), then fronts grown by OR-ing the neighbour
+    // sets of the front, kept within the mask. The same points as ball_sum_search, summed in
+    // increasing gathered order.
+    template <size_t W>
     double ball_sum_bits(int i)
     {
-        const size_t n = xyzm_.size() / 4, W = words_;
-        const double* pv = &xyzm_[4 * i];
+        static_assert(W >= 1 && W <= kRowWords);
+        const size_t n = n_;
+        const double xv = x_[i], yv = y_[i], zv = z_[i];
         const double inv = 1.0 / (r_ * r_);
-        term_.resize(n);
-        std::uint64_t inside[kMaxBitPoints / 64] = {}, reached[kMaxBitPoints / 64] = {},
-                      front[kMaxBitPoints / 64] = {}, next[kMaxBitPoints / 64];
-        for (size_t j = 0; j < n; ++j) {
-            const double q = 1.0 - dist2(&xyzm_[4 * j], pv) * inv;
-            term_[j] = q * q * xyzm_[4 * j + 3];
-            if (q > 0) inside[j / 64] |= std::uint64_t(1) << (j % 64);
-        }
+        std::uint64_t inside[kRowWords] = {}, reached[kRowWords] = {}, front[kRowWords] = {}, next[kRowWords];
+        const double *X = x_.data(), *Y = y_.data(), *Z = z_.data();
+        double* Q = q_.data();
+        kernel_terms_(X, Y, Z, n, xv, yv, zv, inv, Q, inside);
         reached[i / 64] = front[i / 64] = std::uint64_t(1) << (i % 64);
         for (bool any = true; any;) {
             std::fill(next, next + W, 0);
             for (size_t w = 0; w < W; ++w)
                 for (std::uint64_t f = front[w]; f; f &= f - 1) {
-                    const std::uint64_t* a = &bits_[(64 * w + __builtin_ctzll(f)) * W];
+                    const std::uint64_t* a = &bits_[(64 * w + __builtin_ctzll(f)) * kRowWords];
                     for (size_t k = 0; k < W; ++k) next[k] |= a[k];
                 }
             any = false;
@@ -265,19 +454,22 @@ private:
         }
         double sum = 0;
         for (size_t w = 0; w < W; ++w)
-            for (std::uint64_t b = reached[w]; b; b &= b - 1) sum += term_[64 * w + __builtin_ctzll(b)];
+            for (std::uint64_t b = reached[w]; b; b &= b - 1) {
+                const size_t j = 64 * w + __builtin_ctzll(b);
+                sum += Q[j] * Q[j] * m_[j];
+            }
         return sum;
     }
 
     double ball_sum_search(int i)
     {
-        const double* pv = &xyzm_[4 * i];
+        const double xv = x_[i], yv = y_[i], zv = z_[i];
         const double inv = 1.0 / (r_ * r_);
         if (++stamp_ == 0) {  // the stamps wrapped: clear them
             std::fill(seen_.begin(), seen_.end(), 0);
             stamp_ = 1;
         }
-        double sum = pv[3];
+        double sum = m_[i];
         local_.clear();
         local_.push_back(i);
         seen_[i] = stamp_;
@@ -287,28 +479,34 @@ private:
                 const int w = adj_[k];
                 if (seen_[w] == stamp_) continue;
                 seen_[w] = stamp_;
-                const double* p = &xyzm_[4 * w];
-                const double q = 1.0 - dist2(p, pv) * inv;
+                const double dx = x_[w] - xv, dy = y_[w] - yv, dz = z_[w] - zv;
+                const double q = 1.0 - (dx * dx + dy * dy + dz * dz) * inv;
                 if (q <= 0) continue;
-                sum += q * q * p[3];
+                sum += q * q * m_[w];
                 local_.push_back(w);
             }
         }
         return sum;
     }
 
+    struct Mark {
+        int cluster, slot;
+    };
     const LocalMesh& L_;
+    const std::vector<int>& starts_;
     const double r_;
-    double rho2_ = 0;
-    std::vector<int> mark_, slot_, queue_;
-    std::vector<double> xyzm_;
+    ScratchArray<Mark> mark_;
+    const KernelTerms kernel_terms_;
+    std::vector<int> queue_;
+    std::vector<double> x_, y_, z_, m_, q_;
     std::vector<int> adj_offsets_, adj_, local_;
     std::vector<std::uint32_t> seen_;
     std::uint32_t stamp_ = 0;
-    static constexpr size_t kMaxBitPoints = 512;
-    size_t words_ = 0;
+    // Bit sets of up to kMaxBitPoints points, kRowWords words a row (a cache line).
+    static constexpr size_t kMaxBitPoints = 512, kRowWords = kMaxBitPoints / 64;
+    size_t n_ = 0, words_ = 0;
+    int capacity_ = 0;
     std::vector<std::uint64_t> bits_;
-    std::vector<double> term_;
 };
 
 }  // namespace
@@ -319,14 +517,17 @@ std::vector<double> bending_at_scale(const std::vector<double>& V, const std::ve
 {
     const int nv = static_cast<int>(V.size() / 3);
     if (order.size() != static_cast<size_t>(nv)) order = morton_order(V);
-    const LocalMesh L = local_mesh(V, std::move(order), edge_vertices, measure);
-    std::vector<double> sums(nv, 0.0);
-    threads = std::max(1, std::min(threads, nv / 4096 + 1));
-    // Blocks taken in turn, so that each thread gets dense and sparse parts of the mesh alike.
-    constexpr int kBlock = 4096;
+    const LocalMesh L(V, std::move(order), edge_vertices, measure);
+    const std::vector<int> starts = make_clusters(L, radius);
+    const int nc = static_cast<int>(starts.size() - 1);
+    ScratchArray<double> sums(nv);  // every vertex's written by its cluster
+    // Blocks of clusters taken in turn, so that each thread gets dense and sparse parts of the
+    // mesh alike.
+    constexpr int kBlock = 256;
+    threads = std::max(1, std::min(threads, nc / kBlock + 1));
     auto run = [&](int t) {
-        ClusterSums sums_of(L, radius);
-        for (int b = t * kBlock; b < nv; b += threads * kBlock) sums_of.run(b, std::min(nv, b + kBlock), sums);
+        ClusterSums sums_of(L, starts, radius);
+        for (int b = t * kBlock; b < nc; b += threads * kBlock) sums_of.run(b, std::min(nc, b + kBlock), sums.data());
     };
     std::vector<std::thread> pool;
     for (int t = 1; t < threads; ++t) pool.emplace_back(run, t);
