@@ -172,29 +172,19 @@ KindResult run_kind(const Stages& s, int kind, const std::vector<double>& weight
 
 QString info()
 {
-    return "The whole feature-region pipeline in one filter (paper §4-6): feature weights from hinge "
-           "angles (stage 1), raw feature regions by a level-set active contour (stage 2), smooth feature "
-           "regions by a boundary active contour (stage 3) and feature curves by skeletons (stage 4), for "
-           "<b>convex</b> and <b>concave</b> features with one parameter set. The result for each kind is "
-           "the one the four stage filters give when applied one after the other with the same values."
-           "<br>The <b>preset</b> chooses a row of the paper's Table 2 (T, lambda1, lambda2, nu, dt, alpha, "
-           "omega): Buddha head (the defaults), Venus, Female or Male; with \"Custom\" the values below are "
-           "used. With a preset, a Table 2 value changed from its default is refused (choose Custom)."
-           "<br>Writes: vertex <b>colour</b> as the paper's Fig. 8 (red convex regions, blue concave, purple "
-           "in both, light grey elsewhere); vertex and face <b>selection</b> = the smooth regions of both "
-           "kinds; vertex <b>quality</b> = the feature weight of the first kind computed; custom vertex "
-           "attributes <i>featreg_convex_weight</i>, <i>featreg_concave_weight</i>, "
-           "<i>featreg_convex_raw_region</i>, <i>featreg_concave_raw_region</i>, <i>featreg_convex_region</i>, "
-           "<i>featreg_concave_region</i> (region ids, -1 outside), <i>featreg_convex_curve</i> and "
-           "<i>featreg_concave_curve</i> (curve ids of the skeleton vertices, -1 elsewhere); two new "
-           "layers per kind: \"&lt;mesh&gt; convex boundaries\" (smooth region boundaries) and "
-           "\"&lt;mesh&gt; ridges\", \"&lt;mesh&gt; concave boundaries\" and \"&lt;mesh&gt; ravines\"; with "
-           "<i>cut_mesh</i> also \"&lt;mesh&gt; convex regions (cut)\" and \"&lt;mesh&gt; concave regions "
-           "(cut)\" (see the smooth-regions filter). The source mesh stays current. Returns per kind (prefix convex_ or concave_): raw_regions, "
-           "regions, loops, curves, junctions, energy_before, energy_after; per kind and stage what the stage "
-           "filter returns, as &lt;kind&gt;.&lt;stage&gt;.&lt;value&gt; (stages weights, raw_regions, "
-           "smooth_regions, curves) and &lt;kind&gt;.seconds.&lt;stage&gt;; the parameters used; and the "
-           "seconds spent in each stage.";
+    // Kept short: MeshLab's filter dialog grows with this text, and the Apply button must stay on
+    // a 1200-pixel screen (the README has the details).
+    return "Stages 1-4 (paper §4-6) for <b>convex</b> and <b>concave</b> features with one parameter set: "
+           "each kind gives what the four stage filters give one after the other. <b>Preset</b>: a row of "
+           "the paper's Table 2 (Buddha head = the defaults, Venus, Female, Male), or Custom for the values "
+           "below."
+           "<br>Writes: vertex <b>colour</b> as Fig. 8 (red convex, blue concave, purple both), "
+           "<b>selection</b> = the smooth regions, <b>quality</b> = the first kind's weight, attributes "
+           "<i>featreg_&lt;kind&gt;_weight</i>, <i>_raw_region</i>, <i>_region</i>, <i>_curve</i>; per kind "
+           "the layers \"&lt;mesh&gt; &lt;kind&gt; boundaries\" and \"&lt;mesh&gt; ridges\" or "
+           "\"ravines\" (with <i>cut_mesh</i> also \"&lt;mesh&gt; &lt;kind&gt; regions (cut)\"). The source "
+           "mesh stays current. Returns per kind the counts (convex_regions, ...), every stage filter's "
+           "values as &lt;kind&gt;.&lt;stage&gt;.&lt;value&gt;, the seconds, and the parameters used.";
 }
 
 RichParameterList parameters()
