@@ -9,13 +9,15 @@ import pymeshlab
 import pytest
 
 from conftest import load, registry_mesh, run_isolated
+from meshlab_featreg import palette
 from meshlab_featreg.filter_scripts import SHIPPED_SCRIPTS, chain_steps, shipped_script
 from meshlab_featreg.presets import PRESET_ORDER, PRESETS
 from synthetic import bumpy_sphere, cube, extruded_polygon, fibonacci_directions
 
 ALL = "compute_feature_regions_and_curves"
 CUSTOM = len(PRESET_ORDER)
-RED, BLUE, PURPLE, GREY = (220, 45, 40), (50, 95, 220), (150, 60, 175), (200, 200, 200)
+# The package's palette: the test checks that the plugin paints these.
+RED, BLUE, PURPLE, GREY = palette.REGION["convex"], palette.REGION["concave"], palette.BOTH, palette.SURFACE
 
 
 def _mesh_set(vertices, faces) -> pymeshlab.MeshSet:
@@ -231,3 +233,16 @@ def test_point_cloud_and_empty_mesh_are_refused(mesh_file):
     empty = run_isolated(None, ALL)
     assert empty.returncode == 0, empty.stderr[-2000:]
     assert empty.error and "empty" in empty.error.lower()
+
+
+def test_layer_colours_are_the_palettes():
+    """The plugin paints the boundary and curve layers in the package's palette."""
+    ms = load(registry_mesh("lion-head"))
+    ms.apply_filter(ALL)
+    for i in range(1, ms.mesh_number()):
+        layer = ms.mesh(i)
+        label = layer.label()
+        kind = "convex" if ("convex" in label or label.endswith("ridges")) else "concave"
+        want = palette.DARK[kind] if "boundaries" in label else palette.CURVE[kind]
+        colours = np.unique(np.rint(layer.vertex_color_matrix()[:, :3] * 255).astype(int), axis=0)
+        assert colours.tolist() == [list(want)], label

@@ -31,6 +31,7 @@ from typing import NoReturn
 
 import numpy as np
 
+from . import palette
 from .api import (  # noqa: F401
     CURVE_NAMES,
     Boundary,
@@ -46,11 +47,8 @@ from .api import (  # noqa: F401
 DEFAULT_MESH = Path("sample_meshes") / "registry" / "lion-head.off"
 KINDS = (("convex", 0), ("concave", 1))
 
-GREY = (205, 205, 210)
-RED = (225, 60, 50)
-BLUE = (55, 105, 225)
-PURPLE = (155, 60, 180)
-DARK = {"convex": (110, 0, 0), "concave": (0, 15, 100)}
+GREY, RED, BLUE, PURPLE = palette.SURFACE, palette.REGION["convex"], palette.REGION["concave"], palette.BOTH
+DARK = palette.DARK
 
 
 class _Parser(argparse.ArgumentParser):

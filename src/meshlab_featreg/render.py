@@ -24,6 +24,7 @@ import numpy as np
 from PIL import Image, ImageDraw, ImageFont
 
 from .io import atomic_path
+from .palette import SURFACE
 
 #: A view: None (automatic, :func:`auto_view`), ``(azimuth, elevation)`` in degrees, or a
 #: mapping with ``direction`` (a vector from the mesh towards the viewer; wins if given) or
@@ -32,7 +33,7 @@ from .io import atomic_path
 View = Union[None, Sequence[float], Mapping[str, object]]
 Color = Sequence[int]
 
-_DEFAULT_SURFACE = (205, 205, 210)
+_DEFAULT_SURFACE = SURFACE  # the suite's palette (meshlab_featreg.palette)
 _EDGE_EPS = 1e-6  # barycentric tolerance: pixels on a shared edge go to both triangles
 _BATCH_PIXELS = 1 << 21  # candidate pixels tested per batch
 

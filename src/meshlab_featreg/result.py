@@ -14,6 +14,7 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
+from . import palette
 from .layers import Boundary, CutMesh
 from .names import CURVE_NAMES, KINDS
 
@@ -23,20 +24,13 @@ if TYPE_CHECKING:
     from .render import View
 
 
-#: Colours of :meth:`FeatureResult.render` (as the paper's Fig. 8: red convex, blue concave).
-SURFACE = (205, 205, 210)
-
-
-REGION_COLORS = {"convex": (225, 60, 50), "concave": (55, 105, 225)}
-
-
-BOTH_COLOR = (155, 60, 180)  # a vertex in a convex and a concave region
-
-
-CURVE_COLORS = {"convex": (110, 0, 0), "concave": (0, 15, 100)}
-
-
-BOUNDARY_COLORS = {"convex": (255, 200, 40), "concave": (40, 220, 220)}
+#: Colours of :meth:`FeatureResult.render` (:mod:`meshlab_featreg.palette`): the regions as the
+#: paper's Fig. 8 (red convex, blue concave, purple both), the curves dark over them.
+SURFACE = palette.SURFACE
+REGION_COLORS = palette.REGION
+BOTH_COLOR = palette.BOTH
+CURVE_COLORS = palette.DARK
+BOUNDARY_COLORS = palette.BOUNDARY_PICTURE
 
 
 def _distinct(ids: np.ndarray) -> int:
