@@ -460,3 +460,20 @@ def test_read_result_gives_back_what_save_wrote(small_mesh, tmp_path):
     assert back.stats == json.loads(json.dumps(r.summary()))["stats"]
     with pytest.raises(ValueError, match="path_prefix: .*missing"):
         meshlab_featreg.read_result(tmp_path / "out" / "nothing")
+
+
+@pytest.mark.parametrize("shuffled", [False, True])
+def test_boundary_polylines_of_any_edge_order(shuffled):
+    """Open chains first, then loops, each from its first vertex: the plugin's layout (runs of
+    consecutive vertices) and any other edge order give the same polylines."""
+    from meshlab_featreg.layers import boundary_polylines
+
+    v = np.array([[i, i * i, 0.0] for i in range(7)])
+    edges = np.array([[0, 1], [1, 2], [2, 3], [3, 0], [4, 5], [5, 6]], dtype=np.int32)  # a loop, a chain
+    if shuffled:
+        edges = edges[[2, 4, 0, 3, 5, 1]]
+    lines = boundary_polylines(
+        pymeshlab.Mesh(v, edge_matrix=edges, v_scalar_array=np.array([3.0] * 4 + [7.0] * 3))
+    )
+    assert [(len(b.points), b.closed, b.region) for b in lines] == [(3, False, 7), (4, True, 3)]
+    assert np.array_equal(lines[0].points, v[4:]) and np.array_equal(lines[1].points, v[:4])

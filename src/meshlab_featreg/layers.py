@@ -45,6 +45,9 @@ def boundary_polylines(layer: pymeshlab.Mesh) -> list[Boundary]:
         if layer.edge_number()
         else np.zeros((0, 2), dtype=np.int64)
     )
+    runs = _consecutive_runs(n, edges)
+    if runs is not None:  # the plugin's layout: each polyline a run of consecutive vertices
+        return [Boundary(points[a:b], closed, int(round(quality[a]))) for a, b, closed in runs]
     succ = np.full(n, -1, dtype=np.int64)
     pred = np.full(n, -1, dtype=np.int64)
     for a, b in edges:
@@ -64,6 +67,36 @@ def boundary_polylines(layer: pymeshlab.Mesh) -> list[Boundary]:
         closed = len(chain) > 1 and succ[chain[-1]] == s
         out.append(Boundary(points[chain], bool(closed), int(round(quality[s]))))
     return out
+
+
+def _consecutive_runs(n: int, edges: np.ndarray) -> list[tuple[int, int, bool]] | None:
+    """``(start, end, closed)`` of each polyline, in the order :func:`boundary_polylines` gives
+    them (open chains, then loops, each by its first vertex), when the edges join runs of
+    consecutive vertices, each run at most closed by one edge from its last vertex to its first
+    (what the plugin writes); None otherwise. Vectorised: layers have up to millions of points."""
+    a, b = edges[:, 0], edges[:, 1]
+    forward = b == a + 1
+    closing = ~forward
+    succ = np.full(n, -1, dtype=np.int64)
+    succ[a] = b
+    if len(np.unique(a)) != len(a) or len(np.unique(b)) != len(b) or np.any(a == b):
+        return None
+    # A run ends where the next vertex is not its successor.
+    end = np.flatnonzero(succ != np.arange(1, n + 1)) + 1  # exclusive ends
+    start = np.concatenate([[0], end[:-1]])
+    run_of = np.repeat(np.arange(len(start)), end - start)
+    # Every closing edge goes from a run's last vertex to its first.
+    if not np.all(
+        (run_of[a[closing]] == run_of[b[closing]])
+        & (a[closing] + 1 == end[run_of[a[closing]]])
+        & (b[closing] == start[run_of[a[closing]]])
+    ):
+        return None
+    closed = np.zeros(len(start), dtype=bool)
+    closed[run_of[a[closing]]] = True
+    closed &= end - start > 1
+    order = sorted(range(len(start)), key=lambda r: (bool(closed[r]), int(start[r])))
+    return [(int(start[r]), int(end[r]), bool(closed[r])) for r in order]
 
 
 @dataclass
