@@ -30,8 +30,8 @@ struct LocalMesh {
     LocalMesh(const std::vector<double>& V, std::vector<int> order, const std::vector<int>& E,
               const std::vector<double>& measure);
     int nv;
-    std::vector<int> order;         // new index -> old index
-    ScratchArray<double> xyzm;      // per new vertex: x, y, z, its share of the measure
+    std::vector<int> order;          // new index -> old index
+    ScratchArray<double> xyzm;       // per new vertex: x, y, z, its share of the measure
     ScratchArray<int> offsets, adj;  // neighbours of new vertex v: adj[offsets[v], offsets[v + 1])
 };
 
@@ -192,8 +192,8 @@ std::vector<int> make_clusters(const LocalMesh& L, double r)
 // has it); the same operations in the same order in every version, without fused multiply-adds,
 // so the same results to the bit.
 #if !defined(__SSE2__)
-void kernel_terms_scalar(const double* X, const double* Y, const double* Z, size_t n, double xv, double yv,
-                         double zv, double inv, double* Q, std::uint64_t* inside)
+void kernel_terms_scalar(const double* X, const double* Y, const double* Z, size_t n, double xv, double yv, double zv,
+                         double inv, double* Q, std::uint64_t* inside)
 {
     for (size_t j = 0; j < n; ++j) {
         const double dx = X[j] - xv, dy = Y[j] - yv, dz = Z[j] - zv;
@@ -202,8 +202,8 @@ void kernel_terms_scalar(const double* X, const double* Y, const double* Z, size
     }
 }
 #else
-void kernel_terms_sse2(const double* X, const double* Y, const double* Z, size_t n, double xv, double yv,
-                       double zv, double inv, double* Q, std::uint64_t* inside)
+void kernel_terms_sse2(const double* X, const double* Y, const double* Z, size_t n, double xv, double yv, double zv,
+                       double inv, double* Q, std::uint64_t* inside)
 {
     const __m128d vx = _mm_set1_pd(xv), vy = _mm_set1_pd(yv), vz = _mm_set1_pd(zv);
     const __m128d vinv = _mm_set1_pd(inv), one = _mm_set1_pd(1.0), zero = _mm_setzero_pd();
@@ -266,7 +266,8 @@ KernelTerms pick_kernel_terms()
 // clusters), a front of bits at a time. One search per vertex through the whole mesh's arrays
 // costs about 3x more (it misses the cache on most neighbours), and one over the compact arrays
 // by a queue 1.4x more.
-class ClusterSums {
+class ClusterSums
+{
 public:
     ClusterSums(const LocalMesh& L, const std::vector<int>& starts, double r)
         : L_(L), starts_(starts), r_(r), mark_(L.nv), kernel_terms_(pick_kernel_terms())
@@ -410,15 +411,24 @@ private:
     double ball_sum(int i)
     {
         switch (words_) {  // the word count as a constant, so that the loops over words unroll
-            case 1: return ball_sum_bits<1>(i);
-            case 2: return ball_sum_bits<2>(i);
-            case 3: return ball_sum_bits<3>(i);
-            case 4: return ball_sum_bits<4>(i);
-            case 5: return ball_sum_bits<5>(i);
-            case 6: return ball_sum_bits<6>(i);
-            case 7: return ball_sum_bits<7>(i);
-            case 8: return ball_sum_bits<8>(i);
-            default: return ball_sum_search(i);
+            case 1:
+                return ball_sum_bits<1>(i);
+            case 2:
+                return ball_sum_bits<2>(i);
+            case 3:
+                return ball_sum_bits<3>(i);
+            case 4:
+                return ball_sum_bits<4>(i);
+            case 5:
+                return ball_sum_bits<5>(i);
+            case 6:
+                return ball_sum_bits<6>(i);
+            case 7:
+                return ball_sum_bits<7>(i);
+            case 8:
+                return ball_sum_bits<8>(i);
+            default:
+                return ball_sum_search(i);
         }
     }
 

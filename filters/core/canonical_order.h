@@ -16,10 +16,10 @@
 namespace featreg {
 
 struct CanonicalMesh {
-    std::vector<double> V;     // 3 per vertex, in the canonical order
-    std::vector<int> F;        // 3 per face, canonical indices, canonical order
-    std::vector<int> vertex;   // canonical vertex i is input vertex vertex[i]
-    std::vector<int> face;     // canonical face f is input face face[f]
+    std::vector<double> V;    // 3 per vertex, in the canonical order
+    std::vector<int> F;       // 3 per face, canonical indices, canonical order
+    std::vector<int> vertex;  // canonical vertex i is input vertex vertex[i]
+    std::vector<int> face;    // canonical face f is input face face[f]
 };
 
 // The canonical numbering of the triangles F over the vertices V (faces must reference vertices

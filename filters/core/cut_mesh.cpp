@@ -42,7 +42,8 @@ double triangle_area(const std::vector<double>& V, int a, int b, int c)
     return 0.5 * norm(cross(at(V, b) - pa, at(V, c) - pa));
 }
 
-class FaceCutter {
+class FaceCutter
+{
 public:
     FaceCutter(CutMesh& out) : out_(out) {}
 
@@ -61,8 +62,10 @@ public:
         }
         // Of the two diagonals, the one whose smaller triangle is larger.
         const auto& V = out_.V;
-        const double a02 = std::min(triangle_area(V, poly[0], poly[1], poly[2]), triangle_area(V, poly[0], poly[2], poly[3]));
-        const double a13 = std::min(triangle_area(V, poly[0], poly[1], poly[3]), triangle_area(V, poly[1], poly[2], poly[3]));
+        const double a02 =
+            std::min(triangle_area(V, poly[0], poly[1], poly[2]), triangle_area(V, poly[0], poly[2], poly[3]));
+        const double a13 =
+            std::min(triangle_area(V, poly[0], poly[1], poly[3]), triangle_area(V, poly[1], poly[2], poly[3]));
         if (a02 >= a13) {
             add_triangle(poly[0], poly[1], poly[2], region, source);
             add_triangle(poly[0], poly[2], poly[3], region, source);
@@ -85,14 +88,13 @@ private:
 
 }  // namespace
 
-CutMesh cut_mesh_along_contour(const std::vector<double>& V, const std::vector<int>& F,
-                               const EdgeTopology& topo, const std::vector<int>& region,
-                               const std::vector<ContourLoop>& loops)
+CutMesh cut_mesh_along_contour(const std::vector<double>& V, const std::vector<int>& F, const EdgeTopology& topo,
+                               const std::vector<int>& region, const std::vector<ContourLoop>& loops)
 {
     const int nv = static_cast<int>(V.size() / 3), nf = static_cast<int>(F.size() / 3);
     if (static_cast<int>(region.size()) != nv)
-        throw InputError("cut mesh: one region label per vertex is needed, got " +
-                         std::to_string(region.size()) + " for " + std::to_string(nv) + " vertices");
+        throw InputError("cut mesh: one region label per vertex is needed, got " + std::to_string(region.size()) +
+                         " for " + std::to_string(nv) + " vertices");
     CutMesh out;
     out.source_vertices = nv;
     out.V = V;
@@ -116,8 +118,9 @@ CutMesh cut_mesh_along_contour(const std::vector<double>& V, const std::vector<i
         const int p_next = point[face_edges[3 * f + k]];   // on edge (k, k+1)
         const int p_prev = point[face_edges[3 * f + k2]];  // on edge (k+2, k)
         if (p_next < 0 || p_prev < 0)
-            throw InputError("cut mesh: an edge between a region and the outside has no contour point "
-                             "(the loops do not belong to these region labels)");
+            throw InputError(
+                "cut mesh: an edge between a region and the outside has no contour point "
+                "(the loops do not belong to these region labels)");
         const int lone_region = in[k] ? region[c[k]] : -1;
         const int other_region = in[k] ? -1 : region[in[k1] ? c[k1] : c[k2]];
         cutter.add_polygon({c[k], p_next, p_prev, -1}, 3, lone_region, f);

@@ -31,17 +31,17 @@ namespace featreg {
 inline constexpr double kCutSnap = 1e-9;
 
 struct CutMesh {
-    std::vector<double> V;            // 3 per vertex: the source's vertices, then the cut points
-    std::vector<int> F;               // 3 per face, oriented as the source face it lies in
-    std::vector<int> face_region;     // per face: the smooth region it belongs to, -1 outside
-    std::vector<int> source_face;     // per face: the source face it lies in
+    std::vector<double> V;         // 3 per vertex: the source's vertices, then the cut points
+    std::vector<int> F;            // 3 per face, oriented as the source face it lies in
+    std::vector<int> face_region;  // per face: the smooth region it belongs to, -1 outside
+    std::vector<int> source_face;  // per face: the source face it lies in
     // Per cut point (vertex source_vertices + i): the edge's inside and outside vertex and t, the
     // point being t * inside + (1 - t) * outside (for interpolating per-vertex values).
     std::vector<int> point_inside, point_outside;
     std::vector<double> point_t;
     int source_vertices = 0;
-    int cut_faces = 0;                // source faces that the contour crosses
-    int snapped = 0;                  // contour points that are a source vertex (t in {0, 1})
+    int cut_faces = 0;  // source faces that the contour crosses
+    int snapped = 0;    // contour points that are a source vertex (t in {0, 1})
 };
 
 // Cuts the mesh (V, F) with edge topology `topo` along `loops` (stage 3's contour of the vertex
@@ -49,8 +49,7 @@ struct CutMesh {
 // Every edge with one end inside a region and the other outside must carry a point of a loop;
 // throws InputError when one does not (labels and loops that do not belong together).
 // O(V + F).
-CutMesh cut_mesh_along_contour(const std::vector<double>& V, const std::vector<int>& F,
-                               const EdgeTopology& topo, const std::vector<int>& region,
-                               const std::vector<ContourLoop>& loops);
+CutMesh cut_mesh_along_contour(const std::vector<double>& V, const std::vector<int>& F, const EdgeTopology& topo,
+                               const std::vector<int>& region, const std::vector<ContourLoop>& loops);
 
 }  // namespace featreg

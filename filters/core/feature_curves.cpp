@@ -16,7 +16,6 @@
 namespace featreg {
 namespace {
 
-
 // Distance from p to the segment [a, b].
 double segment_distance(P3 p, P3 a, P3 b)
 {
@@ -88,7 +87,8 @@ double front_update(P3 w, P3 a, P3 b, double da, double db)
 
 // A min-heap of vertices ordered by (key, vertex index), each vertex in it at most once, with
 // decrease-key. Four children per node: fewer levels, and the children share a cache line.
-class VertexHeap {
+class VertexHeap
+{
 public:
     explicit VertexHeap(int n) : at_(n, -1) {}
     bool empty() const { return heap_.empty(); }
@@ -159,9 +159,9 @@ private:
 // vertex index is broken as on the mesh. Everything after one pass over the faces is then
 // proportional to the size of the regions and runs on small arrays.
 struct RegionMesh {
-    std::vector<int> global;   // per local vertex: its mesh vertex
-    std::vector<int> region;   // per local vertex: its region
-    std::vector<P3> pos;       // per local vertex: its position
+    std::vector<int> global;  // per local vertex: its mesh vertex
+    std::vector<int> region;  // per local vertex: its region
+    std::vector<P3> pos;      // per local vertex: its position
     // The one-ring of each vertex exactly as build_vertex_rings gives it (same start, order and
     // kind), with the neighbours as local indices and -1 for a neighbour outside the vertex's
     // region: ring[ring_offsets[v] .. ring_offsets[v+1]), ring_face the mesh face (v, ring[j],
@@ -318,9 +318,12 @@ RegionMesh build_region_mesh(const std::vector<double>& V, const std::vector<int
             const P3 py = at(V, first[j].a), pz = at(V, first[j].b);
             auto mid = [](P3 a, P3 b) { return 0.5 * (a + b); };
             double dd;
-            if (!iy && !iz) dd = segment_distance(px, mid(px, py), mid(px, pz));
-            else if (iy) dd = segment_distance(px, mid(px, pz), mid(py, pz));
-            else dd = segment_distance(px, mid(px, py), mid(pz, py));
+            if (!iy && !iz)
+                dd = segment_distance(px, mid(px, py), mid(px, pz));
+            else if (iy)
+                dd = segment_distance(px, mid(px, pz), mid(py, pz));
+            else
+                dd = segment_distance(px, mid(px, py), mid(pz, py));
             s = std::min(s, dd);
         }
     }
@@ -377,7 +380,8 @@ std::vector<double> boundary_distance(const RegionMesh& g)
 }
 
 // The peeling process: removes simple vertices in ascending k (see the header).
-class Peeler {
+class Peeler
+{
 public:
     Peeler(const RegionMesh& g, const std::vector<double>& k, std::vector<std::uint8_t>& alive)
         : g_(g), k_(k), alive_(alive), heap_(g.size())
@@ -436,15 +440,16 @@ private:
 
 // A maximal chain of the skeleton graph between junction clusters and end points.
 struct Branch {
-    std::vector<int> path;            // skeleton vertices; a branch that touches a cluster starts in it
-    int cluster[2] = {-1, -1};        // cluster at path.front() and at path.back(), -1: none
-    bool loop = false;                // a closed loop without junction
-    double length = 0;                // along the path, in the units of V
+    std::vector<int> path;      // skeleton vertices; a branch that touches a cluster starts in it
+    int cluster[2] = {-1, -1};  // cluster at path.front() and at path.back(), -1: none
+    bool loop = false;          // a closed loop without junction
+    double length = 0;          // along the path, in the units of V
     bool spur() const { return !loop && cluster[0] >= 0 && cluster[1] < 0; }
 };
 
 // The skeleton graph: vertices of the same region, alive, joined by mesh edges.
-class Tracer {
+class Tracer
+{
 public:
     Tracer(const RegionMesh& g, const std::vector<std::uint8_t>& alive)
         : g_(g), alive_(alive), visited_(alive.size(), 0)
@@ -512,8 +517,10 @@ public:
                 Branch b;
                 b.path.push_back(v);
                 visited_[v] = 1;
-                if (deg[v] == 1) walk(v, first_neighbour(v, -1), b.path);
-                else if (deg[v] == 2) b.loop = walk(v, first_neighbour(v, -1), b.path) == -2;
+                if (deg[v] == 1)
+                    walk(v, first_neighbour(v, -1), b.path);
+                else if (deg[v] == 2)
+                    b.loop = walk(v, first_neighbour(v, -1), b.path) == -2;
                 finish(b);
             }
     }
@@ -630,7 +637,8 @@ struct Centres {
 
 // Projected block Gauss-Seidel on I(C) (Eq. 17-19), see the header. The buffers are kept from
 // curve to curve.
-class CurveSmoother {
+class CurveSmoother
+{
 public:
     CurveSmoother(const std::vector<double>& V, const std::vector<int>& F, const RegionMesh& g) : V_(V), F_(F), g_(g) {}
 
@@ -700,11 +708,11 @@ public:
                     A += c * c;
                     B = B + c * r;
                 };
-                if (has(i - 1)) add(-1, P(i - 1));                                      // l_{i-1}
-                if (has(i + 1)) add(1, -1.0 * P(i + 1));                                // l_i
-                if (has(i - 2) && has(i - 1)) add(1, P(i - 2) - 2.0 * P(i - 1));        // kappa_{i-1}
-                if (has(i - 1) && has(i + 1)) add(-2, P(i - 1) + P(i + 1));             // kappa_i
-                if (has(i + 1) && has(i + 2)) add(1, P(i + 2) - 2.0 * P(i + 1));        // kappa_{i+1}
+                if (has(i - 1)) add(-1, P(i - 1));                                // l_{i-1}
+                if (has(i + 1)) add(1, -1.0 * P(i + 1));                          // l_i
+                if (has(i - 2) && has(i - 1)) add(1, P(i - 2) - 2.0 * P(i - 1));  // kappa_{i-1}
+                if (has(i - 1) && has(i + 1)) add(-2, P(i - 1) + P(i + 1));       // kappa_i
+                if (has(i + 1) && has(i + 2)) add(1, P(i + 2) - 2.0 * P(i + 1));  // kappa_{i+1}
                 if (A <= 0) continue;
                 const P3 target = (-1.0 / A) * B;
                 // The nearest point of the star of the skeleton vertex: the first triangle in ring
@@ -747,8 +755,8 @@ public:
 private:
     struct Triangle {
         P3 a, b, c;
-        P3 ab, ac;  // b - a, c - a
-        P3 n;       // unit normal
+        P3 ab, ac;     // b - a, c - a
+        P3 n;          // unit normal
         double slack;  // 1 + |ab| |ac| / |ab x ac|: how much the rounding of n is amplified
     };
     const std::vector<double>& V_;
@@ -756,7 +764,7 @@ private:
     const RegionMesh& g_;
     std::vector<int> star_offsets_;
     std::vector<Triangle> star_;
-    std::vector<int> nearest_;  // per point: the star triangle nearest at its last update, -1 none
+    std::vector<int> nearest_;             // per point: the star triangle nearest at its last update, -1 none
     std::vector<long> changed_, updated_;  // per point: when it last moved, when it was last updated
 };
 
@@ -778,10 +786,9 @@ void check_feature_curve_options(const FeatureCurveOptions& o)
     non_negative(o.min_curve_length, "min_curve_length: the minimum curve length");
 }
 
-FeatureCurves compute_feature_curves(const std::vector<double>& V, const std::vector<int>& F,
-                                     const EdgeTopology& topo, const std::vector<int>& region,
-                                     const std::vector<double>& u0, const FeatureCurveOptions& o,
-                                     const Progress& progress)
+FeatureCurves compute_feature_curves(const std::vector<double>& V, const std::vector<int>& F, const EdgeTopology& topo,
+                                     const std::vector<int>& region, const std::vector<double>& u0,
+                                     const FeatureCurveOptions& o, const Progress& progress)
 {
     check_feature_curve_options(o);
     if (V.size() % 3 != 0 || F.size() % 3 != 0)
@@ -963,8 +970,8 @@ FeatureCurves compute_feature_curves(const std::vector<double>& V, const std::ve
         const int n = static_cast<int>(seq.size());
         if (n < 2) return;
         if (!closed) {
-            const bool flip = cl[0] < 0 ? (cl[1] >= 0 || above(seq[n - 1], seq[0]))
-                                        : (cl[1] >= 0 && above(seq[n - 1], seq[0]));
+            const bool flip =
+                cl[0] < 0 ? (cl[1] >= 0 || above(seq[n - 1], seq[0])) : (cl[1] >= 0 && above(seq[n - 1], seq[0]));
             if (flip) {
                 std::reverse(seq.begin(), seq.end());
                 std::swap(cl[0], cl[1]);
@@ -1032,7 +1039,8 @@ FeatureCurves compute_feature_curves(const std::vector<double>& V, const std::ve
         } else if (r.cluster[0] >= 0) {
             fixed[0] = 1;
         }
-        smoother.run(pts, c.vertices, fixed, c.closed, o.smoothing_iterations, 1e-4 * L);  // stop when no point moves 1e-4 edge lengths
+        smoother.run(pts, c.vertices, fixed, c.closed, o.smoothing_iterations,
+                     1e-4 * L);  // stop when no point moves 1e-4 edge lengths
         c.points.resize(3 * static_cast<size_t>(n));
         r.length = 0;
         for (int i = 0; i < n; ++i) {
@@ -1089,8 +1097,7 @@ FeatureCurves compute_feature_curves(const std::vector<double>& V, const std::ve
     return out;
 }
 
-void drop_short_curves(FeatureCurves& out, double min_length, const std::vector<double>& region_area,
-                       double aspect)
+void drop_short_curves(FeatureCurves& out, double min_length, const std::vector<double>& region_area, double aspect)
 {
     const int nc = static_cast<int>(out.curves.size());
     if (nc == 0 || !(min_length > 0 || aspect > 0)) return;
@@ -1114,8 +1121,10 @@ void drop_short_curves(FeatureCurves& out, double min_length, const std::vector<
         }
         for (int j : {fc.start_junction, fc.end_junction}) {
             if (j < 0) continue;
-            if (first_at[j] < 0) first_at[j] = c;
-            else parent[find(c)] = find(first_at[j]);
+            if (first_at[j] < 0)
+                first_at[j] = c;
+            else
+                parent[find(c)] = find(first_at[j]);
         }
     }
     // Per group: its length, the largest area of its regions, and its bounding box (whose

@@ -76,9 +76,9 @@
 //    line through a disc of radius R: e l = 4 R^2 < 2.5 pi R^2; k arms: e l <= 2.83 k R^2, so
 //    stars of up to two arms go), while a band of length l and width w keeps its axis when
 //    l > 2.5 w (4, measured, dropped the short ravines at the reflex corners of extruded parts),
-//    and a network of thin bands around a part (a cube's edges) is far longer than wide. The area rather than the distance to the boundary:
-//    the boundary of a region on a scan is ragged, and its largest distance to the boundary is
-//    then far below its half-width.
+//    and a network of thin bands around a part (a cube's edges) is far longer than wide. The area rather than the
+//    distance to the boundary: the boundary of a region on a scan is ragged, and its largest distance to the boundary
+//    is then far below its half-width.
 //  - Smoothing: each curve's points start at their skeleton vertices; end points, junction points
 //    (and the first point of a loop through a junction) and points at non-manifold vertices stay
 //    put; each other point moves within the star of its skeleton vertex (the union of its incident
@@ -110,19 +110,19 @@
 namespace featreg {
 
 struct FeatureCurveOptions {
-    double omega = 0.9;            // weight of u0 against u1 in Eq. 20 (paper: 0.9), in [0, 1]
-    double min_spur_length = 3.0;  // spurs that stick out less than this are removed, in mean edge
-                                   // lengths (>= 0); see spur_width_factor
+    double omega = 0.9;              // weight of u0 against u1 in Eq. 20 (paper: 0.9), in [0, 1]
+    double min_spur_length = 3.0;    // spurs that stick out less than this are removed, in mean edge
+                                     // lengths (>= 0); see spur_width_factor
     double spur_width_factor = 2.0;  // >= 0; a spur sticks out by its length minus this factor times
                                      // u1(junction) - u1(end point), the part of it inside the region's
                                      // width at the junction (0: a spur is judged by its length alone)
-    int smoothing_iterations = 30;  // cap on the sweeps of the smoothing (0: no smoothing)
-    double min_curve_length = 5.0;  // a group of curves joined at junctions, shorter in all than
-                                    // this many mean edge lengths, is dropped (>= 0; 0 keeps all)
-    double min_curve_aspect = 2.5;  // and so is a group whose extent e (its bounding box diagonal)
-                                    // is below this many times its region's mean width (area A
-                                    // over the group's length l): e l < aspect A. A round region
-                                    // gives no curve, a band longer than 2.5 widths its axis (>= 0)
+    int smoothing_iterations = 30;   // cap on the sweeps of the smoothing (0: no smoothing)
+    double min_curve_length = 5.0;   // a group of curves joined at junctions, shorter in all than
+                                     // this many mean edge lengths, is dropped (>= 0; 0 keeps all)
+    double min_curve_aspect = 2.5;   // and so is a group whose extent e (its bounding box diagonal)
+                                     // is below this many times its region's mean width (area A
+                                     // over the group's length l): e l < aspect A. A round region
+                                     // gives no curve, a band longer than 2.5 widths its axis (>= 0)
 };
 
 // One feature curve.
@@ -143,11 +143,11 @@ struct FeatureCurves {
                                           // cluster vertices: the smallest id meeting there), else -1
     std::vector<double> skeleton_weight;  // per vertex: k of Eq. 20 (0 outside the regions)
     std::vector<FeatureCurve> curves;
-    int junctions = 0;                    // number of junctions (clusters with at least one branch)
-    double total_length = 0;              // sum of the smoothed curve lengths, in the units of V
-    int pruned_spurs = 0;                 // spurs removed
-    int pruning_rounds = 0;               // rounds of spur removal that removed something
-    int dropped_curves = 0;               // curves of the groups shorter than min_curve_length
+    int junctions = 0;        // number of junctions (clusters with at least one branch)
+    double total_length = 0;  // sum of the smoothed curve lengths, in the units of V
+    int pruned_spurs = 0;     // spurs removed
+    int pruning_rounds = 0;   // rounds of spur removal that removed something
+    int dropped_curves = 0;   // curves of the groups shorter than min_curve_length
 };
 
 // Throws InputError for options that compute_feature_curves refuses (checked there too).
@@ -156,8 +156,8 @@ void check_feature_curve_options(const FeatureCurveOptions& options);
 // Drops every group of curves (curves joined at junctions) whose total length is below
 // `min_length` (in the units of V), or whose extent e (the diagonal of the bounding box of its
 // points) and length l have e l < aspect x region_area[r] for the largest region r of the group
-// (e below aspect times the region's mean width A / l): their curves, junctions and skeleton vertices go, the other curves and junctions are
-// renumbered in their order, and total_length and dropped_curves are updated. This is the last
+// (e below aspect times the region's mean width A / l): their curves, junctions and skeleton vertices go, the other
+// curves and junctions are renumbered in their order, and total_length and dropped_curves are updated. This is the last
 // step of compute_feature_curves (its min_curve_length and min_curve_aspect, with the regions'
 // areas as sums of vertex areas).
 void drop_short_curves(FeatureCurves& curves, double min_length, const std::vector<double>& region_area = {},
@@ -167,9 +167,8 @@ void drop_short_curves(FeatureCurves& curves, double min_length, const std::vect
 // with u0 the feature weight of each vertex (only the regions' values are used). `topo` is the
 // edge topology of (V, F) (check_triangle_mesh). Throws InputError for invalid options, sizes,
 // labels or non-finite weights in a region. O(n log n).
-FeatureCurves compute_feature_curves(const std::vector<double>& V, const std::vector<int>& F,
-                                     const EdgeTopology& topo, const std::vector<int>& region,
-                                     const std::vector<double>& u0, const FeatureCurveOptions& options,
-                                     const Progress& progress = {});
+FeatureCurves compute_feature_curves(const std::vector<double>& V, const std::vector<int>& F, const EdgeTopology& topo,
+                                     const std::vector<int>& region, const std::vector<double>& u0,
+                                     const FeatureCurveOptions& options, const Progress& progress = {});
 
 }  // namespace featreg

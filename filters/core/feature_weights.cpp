@@ -58,8 +58,7 @@ inline double hinge_half_tangent(const double* V, int a, int b, int c0, int c1)
 
 }  // namespace
 
-std::vector<double> hinge_angles(const std::vector<double>& V, const std::vector<int>&,
-                                 const EdgeTopology& topo)
+std::vector<double> hinge_angles(const std::vector<double>& V, const std::vector<int>&, const EdgeTopology& topo)
 {
     const int ne = topo.num_edges();
     std::vector<double> d(ne, std::numeric_limits<double>::quiet_NaN());

@@ -22,7 +22,8 @@
 //    edge (an isolated or unreferenced vertex, a corner touched by a single face) gets weight 0,
 //    the weight of a flat vertex. Non-manifold edges and inconsistent orientations are refused by
 //    check_triangle_mesh.
-//  - Normalisation (docs/design.md#weights-at-a-scale-and-their-normalisation): Eq. 1 gives radians, and a hinge angle shrinks with the
+//  - Normalisation (docs/design.md#weights-at-a-scale-and-their-normalisation): Eq. 1 gives radians, and a hinge angle
+//  shrinks with the
 //    edge length (about curvature x edge length), so a fixed T in radians means different things
 //    on a coarse and a dense mesh. RobustScale divides both kinds by one robust scale, the given
 //    percentile of the per-vertex values max(|convex|, |concave|), and clamps to [-1, 1]; the
@@ -84,8 +85,7 @@ struct FeatureWeights {
 
 // Signed hinge angle of every edge of `topo` over the triangles F of the vertices V, NaN for
 // border edges. Requires a mesh accepted by check_triangle_mesh.
-std::vector<double> hinge_angles(const std::vector<double>& V, const std::vector<int>& F,
-                                 const EdgeTopology& topo);
+std::vector<double> hinge_angles(const std::vector<double>& V, const std::vector<int>& F, const EdgeTopology& topo);
 
 // Per-vertex convex and concave feature weights (Eq. 1 with the decisions above) of the mesh
 // (V, F). Checks the mesh as check_triangle_mesh does and throws InputError for the same bad

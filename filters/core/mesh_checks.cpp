@@ -101,7 +101,6 @@ void check_vertices_and_faces(const std::vector<double>& V, const std::vector<in
                          std::to_string(first) +
                          "): their normals and hinge angles are undefined. Run Filters > Cleaning and "
                          "Repairing > Remove Zero Area Faces (pymeshlab: meshing_remove_null_faces).");
-
 }
 
 void check_edges(const std::vector<double>& V, EdgeCheck& check)
@@ -136,16 +135,17 @@ void check_edges(const std::vector<double>& V, EdgeCheck& check)
                              "(pymeshlab: meshing_remove_duplicate_vertices).");
     }
     if (interior == 0)
-        throw InputError("The mesh has no interior edge (no two faces share an edge), so it has no hinge "
-                         "angles: this filter needs a connected triangle surface, not isolated triangles.");
+        throw InputError(
+            "The mesh has no interior edge (no two faces share an edge), so it has no hinge "
+            "angles: this filter needs a connected triangle surface, not isolated triangles.");
 }
 
 EdgeTopology check_triangle_mesh(const std::vector<double>& V, const std::vector<int>& F)
 {
     check_vertices_and_faces(V, F);
     EdgeCheck check;
-    EdgeTopology topo = build_edge_topology(static_cast<int>(V.size() / 3), F,
-                                            [&](const EdgeRecord& e) { check.add(e); });
+    EdgeTopology topo =
+        build_edge_topology(static_cast<int>(V.size() / 3), F, [&](const EdgeRecord& e) { check.add(e); });
     check_edges(V, check);
     return topo;
 }

@@ -13,7 +13,8 @@ namespace featreg {
 
 // Thrown by the core for input it cannot process. The MeshLab glue rethrows it as MLException,
 // so the message is what the user reads in MeshLab's dialog or in PyMeshLabException.
-class InputError : public std::runtime_error {
+class InputError : public std::runtime_error
+{
 public:
     using std::runtime_error::runtime_error;
 };

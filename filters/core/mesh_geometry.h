@@ -8,8 +8,8 @@
 namespace featreg {
 
 // Area of each vertex: one third of the area of each incident triangle (the barycentric cell),
-// so that integrals "dv" over vertices (docs/design.md#integrals-over-vertices-are-area-weighted) do not change when a mesh is refined
-// unevenly. Unreferenced vertices have area 0.
+// so that integrals "dv" over vertices (docs/design.md#integrals-over-vertices-are-area-weighted) do not change when a
+// mesh is refined unevenly. Unreferenced vertices have area 0.
 std::vector<double> vertex_areas(const std::vector<double>& V, const std::vector<int>& F);
 
 // Unit normal of each vertex: the sum of its triangles' area-weighted normals, normalised (0 for

@@ -2,7 +2,6 @@
 
 #include <algorithm>
 
-
 namespace featreg {
 
 EdgeTopology build_edge_topology(int nv, const std::vector<int>& F)
@@ -234,7 +233,8 @@ void VertexRingCache::compute(int v)
         ring_.clear();
         tag_.clear();
         kind = order_ring(
-            d, [&](int i) { return a_[i]; }, [&](int i) { return b_[i]; }, [&](int i) { return c[i]; }, used_, ring_, tag_);
+            d, [&](int i) { return a_[i]; }, [&](int i) { return b_[i]; }, [&](int i) { return c[i]; }, used_, ring_,
+            tag_);
         n = static_cast<int>(ring_.size());
         std::copy(ring_.begin(), ring_.end(), p + 2);
         std::copy(tag_.begin(), tag_.end(), p + 2 + n);

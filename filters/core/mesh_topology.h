@@ -100,7 +100,8 @@ VertexRings build_vertex_rings(int nv, const std::vector<int>& F);
 // time when first asked for and then kept: for algorithms that visit a small part of a large
 // mesh. Construction stores only the corners of each vertex (one pass over F); each ring then
 // costs O(degree^2) once.
-class VertexRingCache {
+class VertexRingCache
+{
 public:
     VertexRingCache(int nv, const std::vector<int>& F);
     struct Ring {

@@ -35,7 +35,8 @@ void check_options(const RawRegionOptions& o, size_t nv, const std::vector<doubl
     size_t nonfinite = 0;
     for (double x : u0) nonfinite += !std::isfinite(x);
     if (nonfinite)
-        bad(std::to_string(nonfinite) + " vertices have a NaN or infinite quality. Recompute the weights "
+        bad(std::to_string(nonfinite) +
+            " vertices have a NaN or infinite quality. Recompute the weights "
             "(stage 1) or repair the quality before extracting regions.");
     const auto [lo, hi] = std::minmax_element(u0.begin(), u0.end());
     if (u0.empty() || *lo == *hi)
@@ -84,7 +85,7 @@ double raw_region_energy(const std::vector<double>& u0, const std::vector<double
 }
 
 void evolve_level_set(const std::vector<double>& u0, const std::vector<double>& area, const RawRegionOptions& o,
-                       RawRegions& r, std::vector<std::uint8_t>& inside, const Progress& progress)
+                      RawRegions& r, std::vector<std::uint8_t>& inside, const Progress& progress)
 {
     const size_t nv = u0.size();
     double total_au = 0, total_a = 0;
@@ -146,8 +147,8 @@ void evolve_level_set(const std::vector<double>& u0, const std::vector<double>& 
         int changes = 0, pending = 0;
         for (int v : cand) {
             const double u = u0[v];
-            const double f = -o.lambda1 * (u - m.c1) * (u - m.c1) + o.lambda2 * (u - m.c2) * (u - m.c2) +
-                             o.nu * (u - o.T);
+            const double f =
+                -o.lambda1 * (u - m.c1) * (u - m.c1) + o.lambda2 * (u - m.c2) * (u - m.c2) + o.nu * (u - o.T);
             force[v] = f;
             double& p = r.phi[v];
             p += o.dt * (eps / (kPi * (eps * eps + p * p))) * f;
@@ -217,15 +218,15 @@ void evolve_level_set(const std::vector<double>& u0, const std::vector<double>& 
                 }
             }
         }
-        if (it % 16 == 0) report(progress, 10 + 70 * std::min(it, o.max_iterations) / o.max_iterations,
-                                 "Raw regions: level-set evolution");
+        if (it % 16 == 0)
+            report(progress, 10 + 70 * std::min(it, o.max_iterations) / o.max_iterations,
+                   "Raw regions: level-set evolution");
     }
     if (cand.empty()) r.converged = true;  // nothing can be inside: the empty region is final
     r.energy_final = raw_region_energy(u0, area, inside, o);
     const Means m = current_means();
     r.c1 = m.c1;
     r.c2 = m.c2;
-
 }
 
 void remove_noise(const VertexGraph& graph, const std::vector<double>& area, std::vector<std::uint8_t>& inside,
@@ -276,15 +277,16 @@ void remove_noise(const VertexGraph& graph, const std::vector<double>& area, std
             const int v = flood[head];
             partial += area[v];
             // (1 + 1e-9): the exact sum is larger still
-            reject = border[v] || (partial > hole_limit * (1 + 1e-9) &&
-                                   static_cast<int>(flood.size()) >= o.min_region_vertices);
+            reject = border[v] ||
+                     (partial > hole_limit * (1 + 1e-9) && static_cast<int>(flood.size()) >= o.min_region_vertices);
             for (int k = adj.offsets[v]; k < adj.offsets[v + 1] && !reject; ++k) {
                 const int w = adj.adj[k];
                 if (label[w] >= 0) {
                     around = around == -1 || around == label[w] ? label[w] : -2;
                     reject = around == -2;
                 } else if (!inside[w]) {
-                    if (mark[w] == kRejected) reject = true;
+                    if (mark[w] == kRejected)
+                        reject = true;
                     else if (mark[w] == kUnseen) {
                         mark[w] = kSeen;
                         flood.push_back(w);

@@ -4,9 +4,9 @@
 // Energy (Eq. 9, with the threshold term signed, docs/design.md#threshold-term-signed):
 //   F(phi) = l1 * sum_v a_v (u0_v - c1)^2 H(phi_v) + l2 * sum_v a_v (u0_v - c2)^2 (1 - H(phi_v))
 //          + nu * sum_v a_v (T - u0_v) H(phi_v),
-// a_v the vertex area (docs/design.md#integrals-over-vertices-are-area-weighted), c1 and c2 the area-weighted means of u0 inside and
-// outside (Eq. 7), H(x) = 1 for x > 0. Level-set evolution (Eq. 12 with the signs derived from
-// this energy, docs/design.md#threshold-term-signed):
+// a_v the vertex area (docs/design.md#integrals-over-vertices-are-area-weighted), c1 and c2 the area-weighted means of
+// u0 inside and outside (Eq. 7), H(x) = 1 for x > 0. Level-set evolution (Eq. 12 with the signs derived from this
+// energy, docs/design.md#threshold-term-signed):
 //   phi_v += dt * delta_eps(phi_v) * [ -l1 (u0_v - c1)^2 + l2 (u0_v - c2)^2 + nu (u0_v - T) ],
 // delta_eps(x) = eps / (pi (eps^2 + x^2)) with eps = 1 (Chan and Vese's regularised delta),
 // c1 and c2 recomputed at every iteration.
@@ -37,12 +37,12 @@
 namespace featreg {
 
 struct RawRegionOptions {
-    double T = 0.4;         // threshold (Table 2, Buddha row)
-    double lambda1 = 1.0;   // weight of the inside homogeneity term
-    double lambda2 = 1.0;   // weight of the outside homogeneity term
-    double nu = 2.0;        // weight of the threshold term
-    double dt = 0.1;        // time step of Eq. 12
-    int max_iterations = 10000;  // time steps of Eq. 12 (quiet phases are skipped, see the .cpp)
+    double T = 0.4;                 // threshold (Table 2, Buddha row)
+    double lambda1 = 1.0;           // weight of the inside homogeneity term
+    double lambda2 = 1.0;           // weight of the outside homogeneity term
+    double nu = 2.0;                // weight of the threshold term
+    double dt = 0.1;                // time step of Eq. 12
+    int max_iterations = 10000;     // time steps of Eq. 12 (quiet phases are skipped, see the .cpp)
     double min_region_area = 3e-4;  // regions smaller than this fraction of the mesh area are dropped
     double max_hole_area = 5e-4;    // holes smaller than this fraction of the mesh area are filled
     int min_region_vertices = 10;   // and regions with fewer vertices are dropped, holes with fewer
@@ -51,18 +51,18 @@ struct RawRegionOptions {
 };
 
 struct RawRegions {
-    std::vector<double> phi;   // final level set (before noise removal): inside where phi > 0
-    std::vector<int> region;   // region of each vertex after noise removal, -1 outside; regions
-                               // are numbered by decreasing area
+    std::vector<double> phi;  // final level set (before noise removal): inside where phi > 0
+    std::vector<int> region;  // region of each vertex after noise removal, -1 outside; regions
+                              // are numbered by decreasing area
     int regions = 0;
     int iterations = 0;
     bool converged = false;
-    double c1 = 0, c2 = 0;       // final means inside and outside (Eq. 7)
-    double energy_initial = 0;   // F of the initial level set
-    double energy_final = 0;     // F of the final level set (before noise removal)
-    int removed_regions = 0;     // small regions dropped
-    int filled_holes = 0;        // small holes filled
-    int candidates = 0;          // vertices with u0 > T
+    double c1 = 0, c2 = 0;      // final means inside and outside (Eq. 7)
+    double energy_initial = 0;  // F of the initial level set
+    double energy_final = 0;    // F of the final level set (before noise removal)
+    int removed_regions = 0;    // small regions dropped
+    int filled_holes = 0;       // small holes filled
+    int candidates = 0;         // vertices with u0 > T
 };
 
 // Eq. 9 for the partition `inside` (one flag per vertex), with c1 and c2 its area-weighted means
@@ -88,8 +88,8 @@ void remove_noise(const VertexGraph& graph, const std::vector<double>& area, std
 // Raw feature regions of the mesh (V, F) with vertex graph `graph` (from
 // check_triangle_mesh_graph) for the per-vertex weights u0. Throws InputError for invalid
 // options or weights (non-finite, all equal, wrong length).
-RawRegions compute_raw_regions(const std::vector<double>& V, const std::vector<int>& F,
-                               const VertexGraph& graph, const std::vector<double>& u0,
-                               const RawRegionOptions& options, const Progress& progress = {});
+RawRegions compute_raw_regions(const std::vector<double>& V, const std::vector<int>& F, const VertexGraph& graph,
+                               const std::vector<double>& u0, const RawRegionOptions& options,
+                               const Progress& progress = {});
 
 }  // namespace featreg

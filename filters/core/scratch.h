@@ -23,7 +23,8 @@ namespace scratch_detail {
 
 #if defined(__linux__) && defined(MADV_FREE)
 // The released mappings kept for reuse.
-class MappingCache {
+class MappingCache
+{
 public:
     // A kept mapping of at least `bytes` (the smallest one), its size in `size`; nullptr if none.
     void* take(std::size_t bytes, std::size_t& size)
@@ -89,7 +90,8 @@ inline MappingCache& mapping_cache()
 }  // namespace scratch_detail
 
 template <class T>
-class ScratchArray {
+class ScratchArray
+{
     static_assert(std::is_trivially_copyable_v<T> && std::is_trivially_destructible_v<T>);
 
 public:
@@ -116,15 +118,33 @@ public:
 #endif
         data_ = static_cast<T*>(::operator new(bytes_));
     }
-    ~ScratchArray() { release(); }
+    ~ScratchArray()
+    {
+        release();
+    }
     ScratchArray(const ScratchArray&) = delete;
     ScratchArray& operator=(const ScratchArray&) = delete;
 
-    T* data() { return data_; }
-    const T* data() const { return data_; }
-    T& operator[](std::size_t i) { return data_[i]; }
-    const T& operator[](std::size_t i) const { return data_[i]; }
-    std::size_t size() const { return n_; }
+    T* data()
+    {
+        return data_;
+    }
+    const T* data() const
+    {
+        return data_;
+    }
+    T& operator[](std::size_t i)
+    {
+        return data_[i];
+    }
+    const T& operator[](std::size_t i) const
+    {
+        return data_[i];
+    }
+    std::size_t size() const
+    {
+        return n_;
+    }
     // Frees the memory now rather than at the end of the scope.
     void release()
     {

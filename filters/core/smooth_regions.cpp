@@ -33,7 +33,6 @@ constexpr double kAreaUnit = 4.0;
 // No region is left with less than this share of its raw area (see label / region_area below).
 constexpr double kMinKeptArea = 0.75;
 
-
 // ---- The box-constrained quadratic programme of one loop ----------------------------------------
 //
 // Point i is p_i = o_i + t_i d_i (o = outside vertex, d = inside - outside). Every term of I is
@@ -236,8 +235,10 @@ void solve_free(const Bands& b, const std::vector<std::uint8_t>& is_free, std::v
             r[a] = -b.g[i];
             for (int k = -2; k <= 2; ++k) {  // bound neighbours move to the right-hand side
                 int j = i + k;
-                if (b.closed) j = j < 0 ? j + n : (j >= n ? j - n : j);
-                else if (j < 0 || j >= n) continue;
+                if (b.closed)
+                    j = j < 0 ? j + n : (j >= n ? j - n : j);
+                else if (j < 0 || j >= n)
+                    continue;
                 if (k != 0 && !is_free[j]) r[a] -= b.at(i, j) * x[j];
             }
         }
@@ -463,15 +464,15 @@ LoopQP loop_qp(const std::vector<double>& V, const ContourLoop& loop)
 struct Point {
     int edge, in, out;  // the candidate edge, its inside and its outside vertex
     double t;
-    P3 o, d;            // the outside vertex and inside - outside (scaled coordinates)
+    P3 o, d;  // the outside vertex and inside - outside (scaled coordinates)
     P3 pos() const { return o + t * d; }
 };
 
 struct Loop {
     std::vector<Point> pts;
     bool closed = true;
-    bool changed = true;   // since its t's were last optimised
-    double internal = 0;   // its I(C) after that optimisation
+    bool changed = true;  // since its t's were last optimised
+    double internal = 0;  // its I(C) after that optimisation
     int succ(int i) const { return i + 1 < static_cast<int>(pts.size()) ? i + 1 : (closed ? 0 : -1); }
     int pred(int i) const { return i > 0 ? i - 1 : (closed ? static_cast<int>(pts.size()) - 1 : -1); }
     // Squared length term of point i and its successor; curvature term centred at i (Eq. 18-19).
@@ -705,7 +706,8 @@ double stretch_bound(const P3* p, const P3* d, int n, int lo, int hi, double e, 
     y = w.g;
     for (int i = 0; i < m; ++i) y[i] -= (i >= 1 ? e1[i] * y[i - 1] : 0.0) + (i >= 2 ? e2[i] * y[i - 2] : 0.0);
     for (int i = 0; i < m; ++i) y[i] /= D[i];
-    for (int i = m - 1; i >= 0; --i) y[i] -= (i + 1 < m ? e1[i + 1] * y[i + 1] : 0.0) + (i + 2 < m ? e2[i + 2] * y[i + 2] : 0.0);
+    for (int i = m - 1; i >= 0; --i)
+        y[i] -= (i + 1 < m ? e1[i + 1] * y[i + 1] : 0.0) + (i + 2 < m ? e2[i + 2] * y[i + 2] : 0.0);
     double gy = 0;
     for (int i = 0; i < m; ++i) gy += w.g[i] * y[i];
     return e - 0.5 * gy;
@@ -810,14 +812,15 @@ double optimize_contour(const std::vector<double>& V, ContourLoop& loop)
 
 void check_smooth_region_options(const SmoothRegionOptions& o)
 {
-    if (!(o.alpha >= 0 && o.alpha <= 1)) throw InputError("alpha must be in [0, 1] (got " + std::to_string(o.alpha) + ").");
+    if (!(o.alpha >= 0 && o.alpha <= 1))
+        throw InputError("alpha must be in [0, 1] (got " + std::to_string(o.alpha) + ").");
     if (o.max_rounds < 0) throw InputError("max_rounds: the round cap must be >= 0.");
     if (o.window < 0 || o.window > 64) throw InputError("window: the window must be in [0, 64].");
 }
 
-SmoothRegions compute_smooth_regions(const std::vector<double>& V, const std::vector<int>& F,
-                                     const EdgeTopology& topo, const std::vector<int>& raw_region,
-                                     const SmoothRegionOptions& o, const Progress& progress)
+SmoothRegions compute_smooth_regions(const std::vector<double>& V, const std::vector<int>& F, const EdgeTopology& topo,
+                                     const std::vector<int>& raw_region, const SmoothRegionOptions& o,
+                                     const Progress& progress)
 {
     const int nv = static_cast<int>(V.size() / 3);
     check_smooth_region_options(o);
@@ -1037,7 +1040,9 @@ SmoothRegions compute_smooth_regions(const std::vector<double>& V, const std::ve
         }
         // Spoke k's position in the piece (1 .. m - 2) before and after the move.
         auto old_pos = [&](int k) { return other(k) ? 1 + (was ? (b - k + d) % d : (k - a + d) % d) : -1; };
-        auto new_pos = [&](int k) { return other(k) ? -1 : 1 + (was ? (k - b - 1 + 2 * d) % d : (before_a - k + d) % d); };
+        auto new_pos = [&](int k) {
+            return other(k) ? -1 : 1 + (was ? (k - b - 1 + 2 * d) % d : (before_a - k + d) % d);
+        };
         auto gather = [&](LocalContour& lc, bool moved_side) {
             lc.p.clear();
             auto push = [&](int pos) {
@@ -1080,9 +1085,9 @@ SmoothRegions compute_smooth_regions(const std::vector<double>& V, const std::ve
                 const int c = r.corner[k] % 3;
                 for (int j = 0; j < 3; ++j) {
                     const int which = (j - c + 3) % 3;  // 0: spoke k, 1: link k, 2: spoke k + 1
-                    const int i = which == 0   ? spoke(k)
-                                  : which == 2 ? spoke((k + 1) % d)
-                                  : k == link_in ? base
+                    const int i = which == 0      ? spoke(k)
+                                  : which == 2    ? spoke((k + 1) % d)
+                                  : k == link_in  ? base
                                   : k == link_out ? base + m - 1
                                                   : -1;
                     if (i >= 0) core.push_back(i);
@@ -1195,7 +1200,8 @@ SmoothRegions compute_smooth_regions(const std::vector<double>& V, const std::ve
                 const VertexRingCache::Ring r = rings.get(v);
                 bool boundary = false;
                 for (int k = 0; k < r.size && !boundary; ++k) boundary = inside[r.ring[k]] != inside[v];
-                if (boundary && simple(r)) order.emplace_back(pass == 0 ? -local_internal(v, r) : local_internal(v, r), v);
+                if (boundary && simple(r))
+                    order.emplace_back(pass == 0 ? -local_internal(v, r) : local_internal(v, r), v);
             }
             std::sort(order.begin(), order.end());
             for (const auto& [key, v] : order) {

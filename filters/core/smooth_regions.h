@@ -33,10 +33,10 @@
 //    separately as the paper asks. Vertices on the mesh border never move; the contour's open
 //    chains still end on border edges and their points are optimised. The end vertex of a band
 //    one or two vertices wide (at most two inside neighbours, with a path of four thin inside
-//    vertices behind it) is never removed, so that such bands keep their length, and no removal may leave a region with less than 75% of its raw area
-//    (kMinKeptArea) or fewer vertices than stage 2's floor (RawRegionOptions::min_region_vertices;
-//    or than its raw count, if smaller): J favours short boundaries, and a band two vertices wide
-//    is mostly boundary, so without the floors such bands shrink to dots.
+//    vertices behind it) is never removed, so that such bands keep their length, and no removal may leave a region with
+//    less than 75% of its raw area (kMinKeptArea) or fewer vertices than stage 2's floor
+//    (RawRegionOptions::min_region_vertices; or than its raw count, if smaller): J favours short boundaries, and a band
+//    two vertices wide is mostly boundary, so without the floors such bands shrink to dots.
 //  - Minimising the squared lengths pulls the contour points of a thin region towards its inside
 //    vertices (a shrink bias of Eq. 18 itself); the region's vertices do not change because of it.
 //  - The local internal energy of Eq. 16 is taken with the squared terms of Eq. 18-19, so that it
@@ -52,9 +52,9 @@
 namespace featreg {
 
 struct SmoothRegionOptions {
-    double alpha = 0.2;     // weight of the internal energy (Table 2, Buddha row)
-    int max_rounds = 100;   // cap on the rounds of greedy moves
-    int window = 4;         // contour points re-optimised on either side of a trial move
+    double alpha = 0.2;    // weight of the internal energy (Table 2, Buddha row)
+    int max_rounds = 100;  // cap on the rounds of greedy moves
+    int window = 4;        // contour points re-optimised on either side of a trial move
 };
 
 // One boundary curve: the candidate edge of each point in order, the point's parameter t (the
@@ -69,8 +69,8 @@ struct ContourLoop {
 };
 
 struct SmoothRegions {
-    std::vector<int> region;          // smooth region of each vertex (the raw region's id), -1 outside
-    std::vector<ContourLoop> loops;   // the optimised boundaries of the smooth regions
+    std::vector<int> region;         // smooth region of each vertex (the raw region's id), -1 outside
+    std::vector<ContourLoop> loops;  // the optimised boundaries of the smooth regions
     int regions = 0;
     // Energies in the scale-free units: before = the raw region with its optimal contour.
     double internal_before = 0, external_before = 0, energy_before = 0;
@@ -95,8 +95,8 @@ void check_smooth_region_options(const SmoothRegionOptions& options);
 
 // Smooth regions for the raw regions given as one label per vertex (-1 outside, labels 0..k-1).
 // Throws InputError for invalid options or labels.
-SmoothRegions compute_smooth_regions(const std::vector<double>& V, const std::vector<int>& F,
-                                     const EdgeTopology& topo, const std::vector<int>& raw_region,
-                                     const SmoothRegionOptions& options, const Progress& progress = {});
+SmoothRegions compute_smooth_regions(const std::vector<double>& V, const std::vector<int>& F, const EdgeTopology& topo,
+                                     const std::vector<int>& raw_region, const SmoothRegionOptions& options,
+                                     const Progress& progress = {});
 
 }  // namespace featreg

@@ -41,7 +41,6 @@ constexpr int kCustom = static_cast<int>(kPresets.size());
 
 enum Kinds { kBoth = 0, kConvexOnly = 1, kConcaveOnly = 2 };
 
-
 // A Table 2 value that the user set differs from both the field's default and the preset's value:
 // the preset would silently override the user's choice, so this is refused.
 void check_not_overridden(const char* name, double given, double field_default, double preset_value,
@@ -66,7 +65,8 @@ VertexGraph vertex_graph(int nv, const EdgeTopology& topo)
     g.adjacency = build_vertex_adjacency(nv, topo);
     g.border.assign(nv, 0);
     for (size_t e = 0; e < topo.edge_face_count.size(); ++e)
-        if (topo.edge_face_count[e] == 1) g.border[topo.edge_vertices[2 * e]] = g.border[topo.edge_vertices[2 * e + 1]] = 1;
+        if (topo.edge_face_count[e] == 1)
+            g.border[topo.edge_vertices[2 * e]] = g.border[topo.edge_vertices[2 * e + 1]] = 1;
     return g;
 }
 
@@ -80,7 +80,7 @@ struct Stages {
     const MeshArrays& a;
     const EdgeTopology& topo;
     const VertexGraph& graph;
-    const std::vector<double>& areas;  // vertex areas, the weights that number the regions
+    const std::vector<double>& areas;    // vertex areas, the weights that number the regions
     const std::vector<double>& normals;  // vertex normals, for the layers' points
     const RawRegionOptions& o2;
     const SmoothRegionOptions& o3;
@@ -109,7 +109,9 @@ KindResult run_kind(const Stages& s, int kind, const std::vector<double>& weight
     const int nv = static_cast<int>(s.a.vertex.size());
     auto part = [&report](double from, double to) -> Progress {
         if (!report) return {};
-        return [&report, from, to](int pc, const char* what) { report(static_cast<int>(from + (to - from) * pc / 100.0), what); };
+        return [&report, from, to](int pc, const char* what) {
+            report(static_cast<int>(from + (to - from) * pc / 100.0), what);
+        };
     };
     KindResult r;
     r.raw_id.assign(nv, -1);
@@ -137,8 +139,8 @@ KindResult run_kind(const Stages& s, int kind, const std::vector<double>& weight
         r.log.push_back("the level set did NOT converge in " + std::to_string(raw.iterations) +
                         " iterations (raise the iteration cap).");
     if (r.raw_regions == 0) {
-        r.log.push_back("no raw region (" + std::to_string(raw.candidates) + " vertices have a weight above T = " +
-                        std::to_string(s.o2.T) + ").");
+        r.log.push_back("no raw region (" + std::to_string(raw.candidates) +
+                        " vertices have a weight above T = " + std::to_string(s.o2.T) + ").");
         return r;
     }
 
@@ -200,8 +202,8 @@ RichParameterList parameters()
                         "Male: smaller alpha, boundaries closer to the raw regions). Custom (default) uses "
                         "the values below."));
     p.addParam(RichEnum("feature_kinds", kBoth,
-                        {"Convex and concave", "Convex only (ridges)", "Concave only (ravines)"},
-                        "Feature kinds", "Which kinds of features to extract."));
+                        {"Convex and concave", "Convex only (ridges)", "Concave only (ravines)"}, "Feature kinds",
+                        "Which kinds of features to extract."));
     for (const RichParameter& r : stage1::parameters())
         if (r.name() != "feature_kind") p.addParam(r);
     p.join(stage2::parameters());
@@ -292,7 +294,9 @@ FilterResult apply(MeshDocument& md, MeshModel& mm, const RichParameterList& par
     const Stages stages{a, topo, graph, areas, normals, o2, o3, o4, stage3::cut_mesh(par)};
     KindResult result[2];
     auto report = [cb](double from, double to) {
-        return [cb, from, to](int pc, const char* what) { progress(cb, static_cast<int>(from + (to - from) * pc / 100.0), what); };
+        return [cb, from, to](int pc, const char* what) {
+            progress(cb, static_cast<int>(from + (to - from) * pc / 100.0), what);
+        };
     };
     if (run.size() == 2) {
         auto concave = std::async(std::launch::async, [&] { return run_kind(stages, 1, w.concave, Progress{}); });
@@ -321,16 +325,17 @@ FilterResult apply(MeshDocument& md, MeshModel& mm, const RichParameterList& par
         write_vertex_attribute(m, a, kind == 0 ? attr::kConvexRegion : attr::kConcaveRegion, r.smooth_id);
         write_vertex_attribute(m, a, kind == 0 ? attr::kConvexCurve : attr::kConcaveCurve, r.curve_id);
         if (r.cut)
-            add_cut_layer(md, layer_label(mm, QString(name) + " regions (cut)"), a, *r.cut, kind == 0 ? w.convex : w.concave,
-                          attr::kSmoothRegion, palette::kRegion[kind]);
+            add_cut_layer(md, layer_label(mm, QString(name) + " regions (cut)"), a, *r.cut,
+                          kind == 0 ? w.convex : w.concave, attr::kSmoothRegion, palette::kRegion[kind]);
         add_polyline_layer(md, layer_label(mm, QString(name) + " boundaries"), r.boundaries, attr::kRegion,
                            palette::kBoundary[kind]);
         add_polyline_layer(md, layer_label(mm, kind == 0 ? "ridges" : "ravines"), r.curves, attr::kCurve,
                            palette::kCurve[kind]);
-        logger.log("Feature regions (%s): %d raw regions -> %d smooth regions (%zu boundaries, J %.6g -> %.6g), "
-                   "%d %s",
-                   name, r.raw_regions, r.regions, r.boundaries.size(), r.energy_before, r.energy_after,
-                   static_cast<int>(r.curves.size()), kind == 0 ? "ridges" : "ravines");
+        logger.log(
+            "Feature regions (%s): %d raw regions -> %d smooth regions (%zu boundaries, J %.6g -> %.6g), "
+            "%d %s",
+            name, r.raw_regions, r.regions, r.boundaries.size(), r.energy_before, r.energy_after,
+            static_cast<int>(r.curves.size()), kind == 0 ? "ridges" : "ravines");
         const std::string prefix = std::string(name) + "_";
         out[prefix + "raw_regions"] = QVariant(r.raw_regions);
         out[prefix + "regions"] = QVariant(r.regions);
@@ -344,7 +349,9 @@ FilterResult apply(MeshDocument& md, MeshModel& mm, const RichParameterList& par
         // its share, so that the kinds' seconds add up to the stage's).
         const std::pair<const char*, FilterResult> stats[] = {
             {"weights", stage1::results(w, kind == 0 ? w.convex : w.concave)},
-            {"raw_regions", r.raw_stats}, {"smooth_regions", r.smooth_stats}, {"curves", r.curve_stats}};
+            {"raw_regions", r.raw_stats},
+            {"smooth_regions", r.smooth_stats},
+            {"curves", r.curve_stats}};
         for (const auto& [stage, values] : stats)
             for (const auto& [key, value] : values) out[std::string(name) + "." + stage + "." + key] = value;
         out[std::string(name) + ".seconds.weights"] = QVariant(time_weights / static_cast<double>(run.size()));
@@ -364,7 +371,10 @@ FilterResult apply(MeshDocument& md, MeshModel& mm, const RichParameterList& par
     vcg::tri::Allocator<CMeshO>::GetPerMeshAttribute<int>(m, attr::kFeatureKind)() = run[0];
     for (int i = 0; i < nv; ++i) {
         const bool cx = in_region[0][i], cc = in_region[1][i];
-        m.vert[a.vertex[i]].C() = cx && cc ? palette::kBoth : cx ? palette::kRegion[0] : cc ? palette::kRegion[1] : palette::kSurface;
+        m.vert[a.vertex[i]].C() = cx && cc ? palette::kBoth
+                                  : cx     ? palette::kRegion[0]
+                                  : cc     ? palette::kRegion[1]
+                                           : palette::kSurface;
         union_selection[i] = cx || cc;
     }
     write_vertex_and_face_selection(m, a, union_selection);
@@ -381,8 +391,7 @@ FilterResult apply(MeshDocument& md, MeshModel& mm, const RichParameterList& par
     out["seconds_smooth_regions"] = QVariant(time_smooth);
     out["seconds_curves"] = QVariant(time_curves);
     logger.log("Feature regions: %.3f s (weights %.3f, raw regions %.3f, smooth regions %.3f, curves %.3f)",
-               time_weights + time_raw + time_smooth + time_curves, time_weights, time_raw, time_smooth,
-               time_curves);
+               time_weights + time_raw + time_smooth + time_curves, time_weights, time_raw, time_smooth, time_curves);
     progress(cb, 100, "Feature regions: done");
     return out;
 }

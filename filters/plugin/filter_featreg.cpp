@@ -14,13 +14,25 @@ FilterFeatRegPlugin::FilterFeatRegPlugin()
     for (ActionIDType t : types()) actionList.push_back(new QAction(filterName(t), this));
 }
 
-QString FilterFeatRegPlugin::pluginName() const { return "FilterFeatReg"; }
+QString FilterFeatRegPlugin::pluginName() const
+{
+    return "FilterFeatReg";
+}
 
-QString FilterFeatRegPlugin::filterName(ActionIDType f) const { return filter_spec(f).menu; }
+QString FilterFeatRegPlugin::filterName(ActionIDType f) const
+{
+    return filter_spec(f).menu;
+}
 
-QString FilterFeatRegPlugin::pythonFilterName(ActionIDType f) const { return filter_spec(f).python; }
+QString FilterFeatRegPlugin::pythonFilterName(ActionIDType f) const
+{
+    return filter_spec(f).python;
+}
 
-QString FilterFeatRegPlugin::filterInfo(ActionIDType f) const { return filter_spec(f).info(); }
+QString FilterFeatRegPlugin::filterInfo(ActionIDType f) const
+{
+    return filter_spec(f).info();
+}
 
 FilterPlugin::FilterClass FilterFeatRegPlugin::getClass(const QAction* a) const
 {
@@ -31,22 +43,33 @@ FilterPlugin::FilterClass FilterFeatRegPlugin::getClass(const QAction* a) const
                                       : FilterPlugin::Quality;
 }
 
-FilterPlugin::FilterArity FilterFeatRegPlugin::filterArity(const QAction*) const { return SINGLE_MESH; }
+FilterPlugin::FilterArity FilterFeatRegPlugin::filterArity(const QAction*) const
+{
+    return SINGLE_MESH;
+}
 
-int FilterFeatRegPlugin::getPreConditions(const QAction*) const { return MeshModel::MM_NONE; }
+int FilterFeatRegPlugin::getPreConditions(const QAction*) const
+{
+    return MeshModel::MM_NONE;
+}
 
-int FilterFeatRegPlugin::getRequirements(const QAction*) { return MeshModel::MM_NONE; }
+int FilterFeatRegPlugin::getRequirements(const QAction*)
+{
+    return MeshModel::MM_NONE;
+}
 
-int FilterFeatRegPlugin::postCondition(const QAction* a) const { return filter_spec(ID(a)).post_condition; }
+int FilterFeatRegPlugin::postCondition(const QAction* a) const
+{
+    return filter_spec(ID(a)).post_condition;
+}
 
 RichParameterList FilterFeatRegPlugin::initParameterList(const QAction* a, const MeshModel&)
 {
     return filter_spec(ID(a)).parameters();
 }
 
-std::map<std::string, QVariant> FilterFeatRegPlugin::applyFilter(
-    const QAction* action, const RichParameterList& par, MeshDocument& md, unsigned int&,
-    vcg::CallBackPos* cb)
+std::map<std::string, QVariant> FilterFeatRegPlugin::applyFilter(const QAction* action, const RichParameterList& par,
+                                                                 MeshDocument& md, unsigned int&, vcg::CallBackPos* cb)
 {
     MeshModel* mm = md.mm();
     if (mm == nullptr) throw MLException("No current mesh: load a mesh first.");

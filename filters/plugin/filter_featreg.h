@@ -29,10 +29,7 @@ public:
     int getRequirements(const QAction*) override;
     int postCondition(const QAction*) const override;
     RichParameterList initParameterList(const QAction*, const MeshModel& m) override;
-    std::map<std::string, QVariant> applyFilter(
-        const QAction* action,
-        const RichParameterList& parameters,
-        MeshDocument& md,
-        unsigned int& postConditionMask,
-        vcg::CallBackPos* cb) override;
+    std::map<std::string, QVariant> applyFilter(const QAction* action, const RichParameterList& parameters,
+                                                MeshDocument& md, unsigned int& postConditionMask,
+                                                vcg::CallBackPos* cb) override;
 };

@@ -27,10 +27,10 @@ const std::array<FilterSpec, kFilterCount> kFilters = {{
      apply_stage2},
     {"Feature Regions 3: Smooth Feature Regions (Boundary Active Contour)", "compute_selection_smooth_feature_regions",
      false, MeshModel::MM_NONE, stage3::info, stage3::parameters, stage3::apply},
-    {"Feature Regions 4: Feature Curves by Skeleton", "generate_feature_curves_by_skeleton", false,
-     MeshModel::MM_NONE, stage4::info, stage4::parameters, stage4::apply},
-    {"Feature Regions: All Stages, Convex and Concave", "compute_feature_regions_and_curves", true,
-     MeshModel::MM_NONE, all_stages::info, all_stages::parameters, all_stages::apply},
+    {"Feature Regions 4: Feature Curves by Skeleton", "generate_feature_curves_by_skeleton", false, MeshModel::MM_NONE,
+     stage4::info, stage4::parameters, stage4::apply},
+    {"Feature Regions: All Stages, Convex and Concave", "compute_feature_regions_and_curves", true, MeshModel::MM_NONE,
+     all_stages::info, all_stages::parameters, all_stages::apply},
 }};
 
 }  // namespace

@@ -37,9 +37,10 @@ MeshArrays read_mesh_arrays(const CMeshO& m)
             const CVertexO* v = f.cV(k);
             const std::ptrdiff_t i = v - base;
             if (v == nullptr || i < 0 || i >= static_cast<std::ptrdiff_t>(m.vert.size()) || compact[i] < 0)
-                throw MLException("The mesh is broken: a face references a deleted or missing vertex. "
-                                  "Save and reload the mesh, or run Filters > Cleaning and Repairing > "
-                                  "Remove Unreferenced Vertices.");
+                throw MLException(
+                    "The mesh is broken: a face references a deleted or missing vertex. "
+                    "Save and reload the mesh, or run Filters > Cleaning and Repairing > "
+                    "Remove Unreferenced Vertices.");
             a.F.push_back(compact[i]);
         }
     }
@@ -79,8 +80,8 @@ QString stored_kind_prefix(const CMeshO& m)
     return h() == 1 ? "concave " : "convex ";
 }
 
-std::vector<int> selected_regions(const CMeshO& m, const MeshArrays& a, const EdgeTopology& topo,
-                                  const char* what_for, int& regions, const MeshLabPluginLogger& logger)
+std::vector<int> selected_regions(const CMeshO& m, const MeshArrays& a, const EdgeTopology& topo, const char* what_for,
+                                  int& regions, const MeshLabPluginLogger& logger)
 {
     // A selected vertex that belongs to no face (an unreferenced point) has no surface around it:
     // it is no region, and it is said in the log.
@@ -94,8 +95,7 @@ std::vector<int> selected_regions(const CMeshO& m, const MeshArrays& a, const Ed
         count += selected[i];
         ignored += s && !on_face[i];
     }
-    if (ignored)
-        logger.log("%zu selected vertices belong to no face and were ignored", ignored);
+    if (ignored) logger.log("%zu selected vertices belong to no face and were ignored", ignored);
     if (count == 0)
         throw MLException(QString(ignored ? "No vertex of a face is selected (only vertices that belong to no "
                                             "face): "
@@ -167,8 +167,10 @@ void add_cut_layer(MeshDocument& md, const QString& label, const MeshArrays& a, 
         out.P() = Point3m(cut.V[3 * i], cut.V[3 * i + 1], cut.V[3 * i + 2]);
         if (quality.empty()) continue;
         const size_t p = i - cut.source_vertices;
-        out.Q() = static_cast<Scalarm>(i < static_cast<size_t>(cut.source_vertices) ? quality[i]
-                  : cut.point_t[p] * quality[cut.point_inside[p]] + (1 - cut.point_t[p]) * quality[cut.point_outside[p]]);
+        out.Q() = static_cast<Scalarm>(i < static_cast<size_t>(cut.source_vertices)
+                                           ? quality[i]
+                                           : cut.point_t[p] * quality[cut.point_inside[p]] +
+                                                 (1 - cut.point_t[p]) * quality[cut.point_outside[p]]);
     }
     auto region = vcg::tri::Allocator<CMeshO>::GetPerFaceAttribute<Scalarm>(m, region_attribute);
     CFaceO* f = &*fi;

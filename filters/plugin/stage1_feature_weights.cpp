@@ -36,24 +36,24 @@ RichParameterList parameters()
                         "Which weight goes to vertex quality: convex = largest hinge angle at the "
                         "vertex, concave = minus the smallest. Both are always stored as attributes."));
     const FeatureWeightsOptions defaults;
-    p.addParam(RichEnum("normalization", static_cast<int>(defaults.normalization),
-                        {"Radians (Eq. 1 as printed)", "Robust scale, clamped to [-1, 1]",
-                         "Typical bending, tanh to [0, 1)"},
-                        "Normalization",
-                        QString("Radians: the angles themselves. Robust scale: both kinds divided by the "
-                                "chosen percentile of max(|convex|, |concave|) over the vertices (the top "
-                                "few percent of any surface reach 1), clamped to [-1, 1]. Typical bending "
-                                "(default): tanh(weight / U), with U the largest of %1 times the median of "
-                                "max(|convex|, |concave|), %2 times its 99th percentile and the noise level "
-                                "(%3 times the median hinge angle / scale^2), kept within [%4, %5] rad, so "
-                                "that a surface bent alike everywhere (a torus) has no feature, the fillets "
-                                "of a CAD part stay below its creases, noise stays out, and the paper's "
-                                "thresholds (T = 0.4) mean the same on coarse and dense meshes.")
-                            .arg(kTypicalFactor)
-                            .arg(kCreaseShare)
-                            .arg(kNoiseFactor)
-                            .arg(kMinimumUnit)
-                            .arg(kMaximumUnit)));
+    p.addParam(
+        RichEnum("normalization", static_cast<int>(defaults.normalization),
+                 {"Radians (Eq. 1 as printed)", "Robust scale, clamped to [-1, 1]", "Typical bending, tanh to [0, 1)"},
+                 "Normalization",
+                 QString("Radians: the angles themselves. Robust scale: both kinds divided by the "
+                         "chosen percentile of max(|convex|, |concave|) over the vertices (the top "
+                         "few percent of any surface reach 1), clamped to [-1, 1]. Typical bending "
+                         "(default): tanh(weight / U), with U the largest of %1 times the median of "
+                         "max(|convex|, |concave|), %2 times its 99th percentile and the noise level "
+                         "(%3 times the median hinge angle / scale^2), kept within [%4, %5] rad, so "
+                         "that a surface bent alike everywhere (a torus) has no feature, the fillets "
+                         "of a CAD part stay below its creases, noise stays out, and the paper's "
+                         "thresholds (T = 0.4) mean the same on coarse and dense meshes.")
+                     .arg(kTypicalFactor)
+                     .arg(kCreaseShare)
+                     .arg(kNoiseFactor)
+                     .arg(kMinimumUnit)
+                     .arg(kMaximumUnit)));
     p.addParam(RichFloat("percentile", 95.0, "Robust scale percentile",
                          "Percentile (0, 100] of the per-vertex weight magnitudes that becomes weight 1 "
                          "with the robust scale. Used only by the robust scale."));
@@ -93,8 +93,10 @@ FeatureWeightsOptions options(const RichParameterList& par)
 {
     const int norm = par.getEnum("normalization");
     if (norm < 0 || norm > 2)
-        throw MLException("normalization: must be 0 (radians), 1 (robust scale) or 2 (typical bending); "
-                          "got " + QString::number(norm) + ".");
+        throw MLException(
+            "normalization: must be 0 (radians), 1 (robust scale) or 2 (typical bending); "
+            "got " +
+            QString::number(norm) + ".");
     FeatureWeightsOptions opt;
     opt.normalization = static_cast<WeightNormalization>(norm);
     opt.percentile = par.getFloat("percentile");
@@ -102,8 +104,7 @@ FeatureWeightsOptions options(const RichParameterList& par)
     return opt;
 }
 
-FilterResult apply(MeshModel& mm, const RichParameterList& par, vcg::CallBackPos* cb,
-                   const MeshLabPluginLogger& logger)
+FilterResult apply(MeshModel& mm, const RichParameterList& par, vcg::CallBackPos* cb, const MeshLabPluginLogger& logger)
 {
     const int kind = par.getEnum("feature_kind");
     if (kind < 0 || kind > 1) throw MLException("feature_kind must be 0 (convex) or 1 (concave).");
@@ -125,11 +126,12 @@ FilterResult apply(MeshModel& mm, const RichParameterList& par, vcg::CallBackPos
 
     FilterResult r = results(w, u);
     static const char* const kNormNames[] = {"radians", "robust scale", "typical bending"};
-    logger.log("Feature weights (%s, %s, scale %.3g = radius %.6g): min %.6g, max %.6g, mean %.6g; "
-               "weight 1 = %.6g rad; %d interior and %d border edges; %d vertices without hinge angle",
-               kind == 0 ? "convex" : "concave", kNormNames[norm], opt.scale, w.radius, r["min_weight"].toDouble(),
-               r["max_weight"].toDouble(), r["mean_weight"].toDouble(), w.scale, w.interior_edges, w.border_edges,
-               w.vertices_without_hinge);
+    logger.log(
+        "Feature weights (%s, %s, scale %.3g = radius %.6g): min %.6g, max %.6g, mean %.6g; "
+        "weight 1 = %.6g rad; %d interior and %d border edges; %d vertices without hinge angle",
+        kind == 0 ? "convex" : "concave", kNormNames[norm], opt.scale, w.radius, r["min_weight"].toDouble(),
+        r["max_weight"].toDouble(), r["mean_weight"].toDouble(), w.scale, w.interior_edges, w.border_edges,
+        w.vertices_without_hinge);
     progress(cb, 100, "Feature weights: done");
     return r;
 }

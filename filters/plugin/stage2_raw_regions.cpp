@@ -88,8 +88,7 @@ RawRegionOptions options(const RichParameterList& par)
     return o;
 }
 
-FilterResult apply(MeshModel& mm, const RichParameterList& par, vcg::CallBackPos* cb,
-                   const MeshLabPluginLogger& logger)
+FilterResult apply(MeshModel& mm, const RichParameterList& par, vcg::CallBackPos* cb, const MeshLabPluginLogger& logger)
 {
     const RawRegionOptions o = options(par);
     CMeshO& m = mm.cm;
@@ -103,8 +102,8 @@ FilterResult apply(MeshModel& mm, const RichParameterList& par, vcg::CallBackPos
     std::vector<double> u0(a.vertex.size());
     for (size_t i = 0; i < a.vertex.size(); ++i) u0[i] = m.vert[a.vertex[i]].cQ();
 
-    const RawRegions r = compute_raw_regions(a.V, a.F, graph, u0, o,
-                                             [cb](int pc, const char* what) { progress(cb, pc, what); });
+    const RawRegions r =
+        compute_raw_regions(a.V, a.F, graph, u0, o, [cb](int pc, const char* what) { progress(cb, pc, what); });
 
     std::vector<std::uint8_t> selected(r.region.size());
     std::vector<double> region(r.region.size());
@@ -117,13 +116,16 @@ FilterResult apply(MeshModel& mm, const RichParameterList& par, vcg::CallBackPos
     write_vertex_attribute(m, a, attr::kLevelSet, r.phi);
 
     if (r.candidates == 0)
-        logger.log("Raw regions: no vertex has a quality above T = %g, so there is no region. Lower T "
-                   "(the quality ranges up to the maximum of the weights).", o.T);
-    logger.log("Raw regions: %d regions (%d small regions dropped, %d holes filled); %d iterations, %s; "
-               "c1 = %.6g, c2 = %.6g; energy %.6g -> %.6g",
-               r.regions, r.removed_regions, r.filled_holes, r.iterations,
-               r.converged ? "converged" : "NOT converged (raise the iteration cap)", r.c1, r.c2,
-               r.energy_initial, r.energy_final);
+        logger.log(
+            "Raw regions: no vertex has a quality above T = %g, so there is no region. Lower T "
+            "(the quality ranges up to the maximum of the weights).",
+            o.T);
+    logger.log(
+        "Raw regions: %d regions (%d small regions dropped, %d holes filled); %d iterations, %s; "
+        "c1 = %.6g, c2 = %.6g; energy %.6g -> %.6g",
+        r.regions, r.removed_regions, r.filled_holes, r.iterations,
+        r.converged ? "converged" : "NOT converged (raise the iteration cap)", r.c1, r.c2, r.energy_initial,
+        r.energy_final);
 
     return results(r);
 }

@@ -102,8 +102,8 @@ FilterResult apply(MeshDocument& md, MeshModel& mm, const RichParameterList& par
     const std::string what_for = "this stage smooths the selected regions. Run " + filter_reference(kRawRegions) +
                                  " first, or select the regions to smooth.";
     const std::vector<int> raw = selected_regions(m, a, topo, what_for.c_str(), regions, logger);
-    const SmoothRegions s = compute_smooth_regions(a.V, a.F, topo, raw, o,
-                                                   [cb](int pc, const char* what) { progress(cb, pc, what); });
+    const SmoothRegions s =
+        compute_smooth_regions(a.V, a.F, topo, raw, o, [cb](int pc, const char* what) { progress(cb, pc, what); });
 
     std::vector<std::uint8_t> smooth(s.region.size());
     std::vector<double> region(s.region.size());
@@ -127,13 +127,14 @@ FilterResult apply(MeshDocument& md, MeshModel& mm, const RichParameterList& par
     const int loops = static_cast<int>(s.loops.size());
 
     if (loops == 0)
-        logger.log("Smooth regions: the selection has no boundary (the whole mesh is selected), so there "
-                   "is nothing to smooth.");
-    logger.log("Smooth regions: %d regions, %d boundary loops; %d vertices removed, %d added in %d rounds%s; "
-               "J %.6g -> %.6g (I %.6g -> %.6g, E %.6g -> %.6g)",
-               s.regions, loops, s.removed, s.added, s.rounds, s.converged ? "" : " (round cap reached)",
-               s.energy_before, s.energy_after, s.internal_before, s.internal_after, s.external_before,
-               s.external_after);
+        logger.log(
+            "Smooth regions: the selection has no boundary (the whole mesh is selected), so there "
+            "is nothing to smooth.");
+    logger.log(
+        "Smooth regions: %d regions, %d boundary loops; %d vertices removed, %d added in %d rounds%s; "
+        "J %.6g -> %.6g (I %.6g -> %.6g, E %.6g -> %.6g)",
+        s.regions, loops, s.removed, s.added, s.rounds, s.converged ? "" : " (round cap reached)", s.energy_before,
+        s.energy_after, s.internal_before, s.internal_after, s.external_before, s.external_after);
 
     return results(s);
 }

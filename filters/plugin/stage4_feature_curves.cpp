@@ -111,8 +111,7 @@ FilterResult apply(MeshDocument& md, MeshModel& mm, const RichParameterList& par
     auto kind_handle = vcg::tri::Allocator<CMeshO>::FindPerMeshAttribute<int>(m, attr::kFeatureKind);
     const bool known_kind = vcg::tri::Allocator<CMeshO>::IsValidHandle(m, kind_handle);
     const int kind = known_kind ? kind_handle() : 0;
-    if (!known_kind)
-        logger.log("Feature curves: stage 1 has not run on this mesh, so the curves are taken as ridges.");
+    if (!known_kind) logger.log("Feature curves: stage 1 has not run on this mesh, so the curves are taken as ridges.");
 
     const FeatureCurves fc = compute_feature_curves(a.V, a.F, topo, region, u0, o,
                                                     [cb](int pc, const char* what) { progress(cb, pc, what); });
@@ -132,10 +131,11 @@ FilterResult apply(MeshDocument& md, MeshModel& mm, const RichParameterList& par
     add_polyline_layer(md, layer_label(mm, kind == 1 ? "ravines" : "ridges"),
                        curve_polylines(fc.curves, vertex_normals(a.V, a.F)), attr::kCurve, palette::kCurve[kind == 1]);
 
-    logger.log("Feature curves (%s): %d regions, %zu curves, %d junctions, total length %.6g; %d spurs removed, "
-               "%d curves shorter than %.3g edge lengths dropped",
-               kind == 1 ? "ravines" : "ridges", regions, fc.curves.size(), fc.junctions, fc.total_length,
-               fc.pruned_spurs, fc.dropped_curves, o.min_curve_length);
+    logger.log(
+        "Feature curves (%s): %d regions, %zu curves, %d junctions, total length %.6g; %d spurs removed, "
+        "%d curves shorter than %.3g edge lengths dropped",
+        kind == 1 ? "ravines" : "ridges", regions, fc.curves.size(), fc.junctions, fc.total_length, fc.pruned_spurs,
+        fc.dropped_curves, o.min_curve_length);
     return results(fc, regions, kind);
 }
 

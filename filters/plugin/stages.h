@@ -31,12 +31,12 @@ using FilterResult = std::map<std::string, QVariant>;
 namespace attr {
 inline constexpr const char* kConvexWeight = "featreg_convex_weight";
 inline constexpr const char* kConcaveWeight = "featreg_concave_weight";
-inline constexpr const char* kFeatureKind = "featreg_feature_kind";  // per mesh: 0 convex, 1 concave
-inline constexpr const char* kRawRegion = "featreg_raw_region";      // region id, -1 outside
-inline constexpr const char* kLevelSet = "featreg_level_set";        // stage 2's final phi
-inline constexpr const char* kSmoothRegion = "featreg_smooth_region";  // region id, -1 outside
-inline constexpr const char* kRegion = "featreg_region";               // on polyline layers
-inline constexpr const char* kCurve = "featreg_curve";                 // curve id, -1 off the skeleton
+inline constexpr const char* kFeatureKind = "featreg_feature_kind";        // per mesh: 0 convex, 1 concave
+inline constexpr const char* kRawRegion = "featreg_raw_region";            // region id, -1 outside
+inline constexpr const char* kLevelSet = "featreg_level_set";              // stage 2's final phi
+inline constexpr const char* kSmoothRegion = "featreg_smooth_region";      // region id, -1 outside
+inline constexpr const char* kRegion = "featreg_region";                   // on polyline layers
+inline constexpr const char* kCurve = "featreg_curve";                     // curve id, -1 off the skeleton
 inline constexpr const char* kSkeletonWeight = "featreg_skeleton_weight";  // k of Eq. 20
 // Written by the all-stages filter, one per kind (the stage filters write the names above).
 inline constexpr const char* kConvexRawRegion = "featreg_convex_raw_region";
@@ -135,8 +135,8 @@ inline int int_or_default(const RichParameterList& par, const char* name, int fa
 // The selected regions: the connected parts of the vertex selection, numbered by decreasing area
 // (-1 outside). Selected vertices that belong to no face are ignored, and their number logged.
 // Throws MLException naming `what_for` when nothing (on a face) is selected.
-std::vector<int> selected_regions(const CMeshO& m, const MeshArrays& a, const EdgeTopology& topo,
-                                  const char* what_for, int& regions, const MeshLabPluginLogger& logger);
+std::vector<int> selected_regions(const CMeshO& m, const MeshArrays& a, const EdgeTopology& topo, const char* what_for,
+                                  int& regions, const MeshLabPluginLogger& logger);
 
 // Selection helpers shared by the stages that output regions: vertex selection = `selected`
 // (one flag per compact vertex), faces selected when their three vertices are.

@@ -209,8 +209,7 @@ TEST(BendingAtScale, MortonOrderOfNonFiniteAndHugeCoordinates)
         std::vector<double> reversed;
         for (int v : morton_order(R)) reversed.insert(reversed.end(), R.begin() + 3 * v, R.begin() + 3 * v + 3);
         for (size_t i = 0; i < positions.size(); ++i)
-            EXPECT_TRUE(positions[i] == reversed[i] || (std::isnan(positions[i]) && std::isnan(reversed[i])))
-                << i;
+            EXPECT_TRUE(positions[i] == reversed[i] || (std::isnan(positions[i]) && std::isnan(reversed[i]))) << i;
     }
 }
 

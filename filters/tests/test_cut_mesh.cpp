@@ -69,7 +69,9 @@ void expect_valid_cut(const test::Mesh& g, const std::vector<int>& region, const
     // The boundary of the inside faces (away from the mesh border) is the contour, point for point.
     std::set<std::array<long long, 3>> contour, boundary;
     const double q = 1e9 / 60;  // positions rounded to 1e-9 of the grid's size
-    auto key = [&](P3 p) { return std::array<long long, 3>{std::llround(p.x * q), std::llround(p.y * q), std::llround(p.z * q)}; };
+    auto key = [&](P3 p) {
+        return std::array<long long, 3>{std::llround(p.x * q), std::llround(p.y * q), std::llround(p.z * q)};
+    };
     for (const ContourLoop& l : loops)
         for (size_t i = 0; i < l.edges.size(); ++i)
             contour.insert(key(l.t[i] * at(g.V, l.inside_vertex[i]) + (1 - l.t[i]) * at(g.V, l.outside_vertex[i])));

@@ -1,9 +1,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
-#include <chrono>
 #include <cmath>
-#include <cstdio>
 #include <numeric>
 #include <random>
 #include <set>
@@ -20,13 +18,34 @@ namespace {
 struct Vec {
     double x, y, z;
 };
-Vec operator-(Vec a, Vec b) { return {a.x - b.x, a.y - b.y, a.z - b.z}; }
-Vec operator+(Vec a, Vec b) { return {a.x + b.x, a.y + b.y, a.z + b.z}; }
-Vec operator*(double s, Vec a) { return {s * a.x, s * a.y, s * a.z}; }
-double dot(Vec a, Vec b) { return a.x * b.x + a.y * b.y + a.z * b.z; }
-double len(Vec a) { return std::sqrt(dot(a, a)); }
-Vec vtx(const std::vector<double>& V, int i) { return {V[3 * i], V[3 * i + 1], V[3 * i + 2]}; }
-Vec pt(const FeatureCurve& c, int i) { return {c.points[3 * i], c.points[3 * i + 1], c.points[3 * i + 2]}; }
+Vec operator-(Vec a, Vec b)
+{
+    return {a.x - b.x, a.y - b.y, a.z - b.z};
+}
+Vec operator+(Vec a, Vec b)
+{
+    return {a.x + b.x, a.y + b.y, a.z + b.z};
+}
+Vec operator*(double s, Vec a)
+{
+    return {s * a.x, s * a.y, s * a.z};
+}
+double dot(Vec a, Vec b)
+{
+    return a.x * b.x + a.y * b.y + a.z * b.z;
+}
+double len(Vec a)
+{
+    return std::sqrt(dot(a, a));
+}
+Vec vtx(const std::vector<double>& V, int i)
+{
+    return {V[3 * i], V[3 * i + 1], V[3 * i + 2]};
+}
+Vec pt(const FeatureCurve& c, int i)
+{
+    return {c.points[3 * i], c.points[3 * i + 1], c.points[3 * i + 2]};
+}
 
 // Distance from p to triangle (a, b, c), by the plane and the three edges.
 double triangle_distance(Vec p, Vec a, Vec b, Vec c)
@@ -146,7 +165,9 @@ void check_invariants(const test::Mesh& m, const std::vector<int>& region, const
         } else {
             EXPECT_EQ(r.curve[v], -1) << v;
         }
-        if (region[v] < 0) { EXPECT_EQ(r.skeleton_weight[v], 0.0); }
+        if (region[v] < 0) {
+            EXPECT_EQ(r.skeleton_weight[v], 0.0);
+        }
     }
     EXPECT_EQ(regions, skeleton_regions);
     auto in = [&](int v, int w) { return r.skeleton[w] && region[w] == region[v]; };
@@ -180,14 +201,18 @@ void check_invariants(const test::Mesh& m, const std::vector<int>& region, const
         for (int i = 0; i < n; ++i) {
             EXPECT_TRUE(r.skeleton[c.vertices[i]]);
             EXPECT_EQ(region[c.vertices[i]], c.region);
-            if (i + 1 < n) { EXPECT_GE(t.find_edge(c.vertices[i], c.vertices[i + 1]), 0); }
+            if (i + 1 < n) {
+                EXPECT_GE(t.find_edge(c.vertices[i], c.vertices[i + 1]), 0);
+            }
             if (rings.offsets[c.vertices[i]] < rings.offsets[c.vertices[i] + 1]) {  // not unreferenced
                 EXPECT_LE(surface_distance(m, pt(c, i)), 1e-9 * L) << "point off the surface";
             }
             EXPECT_LE(len(pt(c, i) - vtx(m.V, c.vertices[i])), reach[c.vertices[i]] * (1 + 1e-12))
                 << "point outside the star of its vertex";
         }
-        if (c.closed && n > 2) { EXPECT_GE(t.find_edge(c.vertices[n - 1], c.vertices[0]), 0); }
+        if (c.closed && n > 2) {
+            EXPECT_GE(t.find_edge(c.vertices[n - 1], c.vertices[0]), 0);
+        }
         auto at_vertex = [&](int i) { EXPECT_LE(len(pt(c, i) - vtx(m.V, c.vertices[i])), 1e-12 * L); };
         if (!c.closed) {
             at_vertex(0);
@@ -203,7 +228,10 @@ void check_invariants(const test::Mesh& m, const std::vector<int>& region, const
     EXPECT_NEAR(total, r.total_length, 1e-9 * std::max(1.0, total));
 }
 
-std::vector<double> constant(int n, double value) { return std::vector<double>(n, value); }
+std::vector<double> constant(int n, double value)
+{
+    return std::vector<double>(n, value);
+}
 
 }  // namespace
 
@@ -521,7 +549,9 @@ TEST(FeatureCurves, JunctionTrianglesAreOneJunctionAndThinOutWithTheirBranch)
     EXPECT_EQ(p.junctions, 0);
     EXPECT_EQ(p.pruned_spurs, 1);
     for (int v = 0; v < g.nv(); ++v)
-        if (p.skeleton[v]) { EXPECT_LE(g.V[3 * v + 1], 21.0); }
+        if (p.skeleton[v]) {
+            EXPECT_LE(g.V[3 * v + 1], 21.0);
+        }
 }
 
 TEST(FeatureCurves, LoopThroughAJunction)
@@ -572,8 +602,8 @@ TEST(FeatureCurves, NonManifoldAndUnreferencedVertices)
     keep_all.min_curve_aspect = 0;
     const FeatureCurves r = compute_feature_curves(a.V, a.F, t, region, constant(a.nv(), 1.0), keep_all);
     check_invariants(a, region, r);
-    EXPECT_EQ(r.skeleton[shared], 1);          // never removed
-    EXPECT_EQ(r.skeleton[a.nv() - 1], 1);      // a region of its own component: kept
+    EXPECT_EQ(r.skeleton[shared], 1);      // never removed
+    EXPECT_EQ(r.skeleton[a.nv() - 1], 1);  // a region of its own component: kept
     bool single = false;
     for (const FeatureCurve& c : r.curves) single |= c.vertices == std::vector<int>{a.nv() - 1};
     EXPECT_TRUE(single);
@@ -690,8 +720,8 @@ TEST(FeatureCurves, TinyRegionsKeepTheirVertices)
     const test::Mesh g = test::grid(10, 10);
     const EdgeTopology t = check_triangle_mesh(g.V, g.F);
     std::vector<int> region(g.nv(), -1);
-    region[3 * 11 + 3] = 0;                        // one vertex
-    region[6 * 11 + 6] = region[6 * 11 + 7] = 1;   // two vertices
+    region[3 * 11 + 3] = 0;                                            // one vertex
+    region[6 * 11 + 6] = region[6 * 11 + 7] = 1;                       // two vertices
     region[8 * 11 + 2] = region[8 * 11 + 3] = region[9 * 11 + 3] = 2;  // a triangle
     FeatureCurveOptions keep_all;
     keep_all.min_curve_length = 0;
@@ -930,7 +960,7 @@ TEST(FeatureCurves, RejectsBadInput)
     EXPECT_THROW(run({}), InputError);
 }
 
-TEST(FeatureCurves, PerformanceOnA400By400Grid)
+TEST(FeatureCurves, FourRegionsOnA400By400Grid)
 {
     const test::Mesh g = test::grid(400, 400);
     const EdgeTopology t = check_triangle_mesh(g.V, g.F);
@@ -941,22 +971,24 @@ TEST(FeatureCurves, PerformanceOnA400By400Grid)
     for (int v = 0; v < g.nv(); ++v) {
         const double x = g.V[3 * v], y = g.V[3 * v + 1];
         const double disc = std::hypot(x - 100, y - 100), ring = std::fabs(std::hypot(x - 300, y - 100) - 70);
-        if (disc < 80) region[v] = 0;                                    // a big disc
-        else if (ring < 12) region[v] = 1;                               // a thick ring
-        else if (y > 200 && y < 380 && std::fabs(x - 100) < 40) region[v] = 2;  // a thick bar
-        else if (y > 220 && x > 220 && x + y < 700) region[v] = 3;      // a triangle
+        if (disc < 80)
+            region[v] = 0;  // a big disc
+        else if (ring < 12)
+            region[v] = 1;  // a thick ring
+        else if (y > 200 && y < 380 && std::fabs(x - 100) < 40)
+            region[v] = 2;  // a thick bar
+        else if (y > 220 && x > 220 && x + y < 700)
+            region[v] = 3;  // a triangle
         u0[v] = 0.5 + 0.3 * std::sin(0.05 * x) * std::cos(0.07 * y) + noise(rng);
     }
-    const auto t0 = std::chrono::steady_clock::now();
+    // Its time is measured by benchmarks/bench_stages.py (stage 4), not here.
     const FeatureCurves r = compute_feature_curves(g.V, g.F, t, region, u0, {});
-    const double ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
     int skeleton = 0, in = 0;
     for (int v = 0; v < g.nv(); ++v) {
         skeleton += r.skeleton[v];
         in += region[v] >= 0;
     }
-    std::printf("[ perf     ] compute_feature_curves on grid(400, 400) (%d vertices, %d in 4 regions): "
-                "%.1f ms, %d skeleton vertices, %zu curves, %d junctions, %d spurs pruned in %d rounds\n",
-                g.nv(), in, ms, skeleton, r.curves.size(), r.junctions, r.pruned_spurs, r.pruning_rounds);
+    EXPECT_GT(skeleton, 0);
+    EXPECT_LT(skeleton, in);
     EXPECT_GT(r.curves.size(), 3u);
 }

@@ -72,7 +72,10 @@ inline Mesh cube(int n)
 }
 
 // An L-shaped prism: three voxels, with one reflex (concave) vertical edge at x = y = 1.
-inline Mesh l_prism() { return voxel_surface({{0, 0, 0}, {1, 0, 0}, {0, 1, 0}}); }
+inline Mesh l_prism()
+{
+    return voxel_surface({{0, 0, 0}, {1, 0, 0}, {0, 1, 0}});
+}
 
 // A flat n x m grid of unit squares in the plane z = 0, two triangles per square, vertex (i, j)
 // at index j * (n + 1) + i.

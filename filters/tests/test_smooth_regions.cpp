@@ -14,8 +14,7 @@ namespace {
 
 // A jagged disc on a grid: the vertices within R + noise of the centre, the noise uniform in
 // [-amplitude, amplitude] edge lengths per vertex, so that the boundary has one-vertex spikes and notches.
-std::vector<int> jagged_disc(const test::Mesh& g, double cx, double cy, double R, unsigned seed,
-                             double amplitude = 0.6)
+std::vector<int> jagged_disc(const test::Mesh& g, double cx, double cy, double R, unsigned seed, double amplitude = 0.6)
 {
     std::mt19937 rng(seed);
     std::uniform_real_distribution<double> noise(-amplitude, amplitude);
@@ -48,8 +47,9 @@ double turning(const std::vector<double>& V, const ContourLoop& l)
 
 const ContourLoop& longest(const std::vector<ContourLoop>& loops)
 {
-    return *std::max_element(loops.begin(), loops.end(),
-                             [](const ContourLoop& a, const ContourLoop& b) { return a.edges.size() < b.edges.size(); });
+    return *std::max_element(loops.begin(), loops.end(), [](const ContourLoop& a, const ContourLoop& b) {
+        return a.edges.size() < b.edges.size();
+    });
 }
 
 TEST(SmoothRegions, JaggedDiscIsSmoothedAndStaysClose)
@@ -154,11 +154,11 @@ TEST(SmoothRegions, ThinBandsKeepTheirLengthAndMostOfTheirArea)
     const EdgeTopology t = check_triangle_mesh(g.V, g.F);
     std::vector<int> raw(g.nv(), -1);
     auto at = [](int x, int y) { return y * 51 + x; };
-    for (int x = 5; x <= 40; ++x) raw[at(x, 10)] = 0;                      // one vertex wide
-    for (int x = 5; x <= 40; ++x) raw[at(x, 20)] = raw[at(x, 21)] = 1;     // two wide
+    for (int x = 5; x <= 40; ++x) raw[at(x, 10)] = 0;                                   // one vertex wide
+    for (int x = 5; x <= 40; ++x) raw[at(x, 20)] = raw[at(x, 21)] = 1;                  // two wide
     for (int x = 5; x <= 35; ++x) raw[at(x, x / 3 + 30)] = raw[at(x, x / 3 + 31)] = 2;  // stepped
     for (int y = 44; y <= 46; ++y)
-        for (int x = 20; x <= 23; ++x) raw[at(x, y)] = 3;                  // 12 vertices
+        for (int x = 20; x <= 23; ++x) raw[at(x, y)] = 3;  // 12 vertices
     SmoothRegionOptions o;
     o.alpha = 1.0;  // all smoothness, no fidelity: the strongest pull to shrink
     const SmoothRegions s = compute_smooth_regions(g.V, g.F, t, raw, o);
