@@ -17,9 +17,11 @@ declare -A probe=(
   [xz-utils]=/usr/bin/xz
 )
 # Only for the GUI test (make gui-test), which builds a Debian sid root with MeshLab desktop and
-# so runs as root anyway: installed when this script runs as root, not required otherwise.
+# so runs as root anyway, and for the C++ style check (tests/test_style.py): installed when this
+# script runs as root, not required otherwise.
 declare -A optional=(
   [debootstrap]=/usr/sbin/debootstrap
+  [clang-format]=/usr/bin/clang-format
 )
 missing=()
 for pkg in "${!probe[@]}"; do
