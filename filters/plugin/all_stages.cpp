@@ -212,55 +212,72 @@ RichParameterList parameters()
     return p;
 }
 
-FilterResult apply(MeshDocument& md, MeshModel& mm, const RichParameterList& par, vcg::CallBackPos* cb,
-                   const MeshLabPluginLogger& logger)
+namespace {
+
+const char* const kKindName[2] = {"convex", "concave"};
+
+// The options of the four stages from the parameters, with the preset's Table 2 row applied, and
+// the kinds to run (0 convex, 1 concave). Every value is checked here, before any work: a kind
+// without regions would never reach the checks of stages 3 and 4.
+struct AllOptions {
+    FeatureWeightsOptions o1;
+    RawRegionOptions o2;
+    SmoothRegionOptions o3;
+    FeatureCurveOptions o4;
+    int preset = kCustom;
+    std::vector<int> run;
+};
+
+AllOptions read_options(const RichParameterList& par)
 {
-    const int preset = par.getEnum("preset");
+    AllOptions o;
+    o.preset = par.getEnum("preset");
     const int kinds = par.getEnum("feature_kinds");
-    if (preset < 0 || preset > kCustom)
+    if (o.preset < 0 || o.preset > kCustom)
         throw MLException(QString("preset must be 0-%1 (Buddha head, Venus, Female, Male, Custom).").arg(kCustom));
     if (kinds < 0 || kinds > 2)
         throw MLException("feature_kinds must be 0 (convex and concave), 1 (convex only) or 2 (concave only).");
-    const FeatureWeightsOptions o1 = stage1::options(par);
-    RawRegionOptions o2 = stage2::options(par);
-    SmoothRegionOptions o3 = stage3::options(par);
-    FeatureCurveOptions o4 = stage4::options(par);
-    if (preset != kCustom) {
-        const Preset& row = kPresets[preset];
+    o.o1 = stage1::options(par);
+    o.o2 = stage2::options(par);
+    o.o3 = stage3::options(par);
+    o.o4 = stage4::options(par);
+    if (o.preset != kCustom) {
+        const Preset& row = kPresets[o.preset];
         const RawRegionOptions d2;
         const SmoothRegionOptions d3;
         const FeatureCurveOptions d4;
-        check_not_overridden("threshold", o2.T, d2.T, row.T, row);
-        check_not_overridden("lambda1", o2.lambda1, d2.lambda1, row.lambda1, row);
-        check_not_overridden("lambda2", o2.lambda2, d2.lambda2, row.lambda2, row);
-        check_not_overridden("nu", o2.nu, d2.nu, row.nu, row);
-        check_not_overridden("dt", o2.dt, d2.dt, row.dt, row);
-        check_not_overridden("alpha", o3.alpha, d3.alpha, row.alpha, row);
-        check_not_overridden("omega", o4.omega, d4.omega, row.omega, row);
-        o2.T = row.T;
-        o2.lambda1 = row.lambda1;
-        o2.lambda2 = row.lambda2;
-        o2.nu = row.nu;
-        o2.dt = row.dt;
-        o3.alpha = row.alpha;
-        o4.omega = row.omega;
+        check_not_overridden("threshold", o.o2.T, d2.T, row.T, row);
+        check_not_overridden("lambda1", o.o2.lambda1, d2.lambda1, row.lambda1, row);
+        check_not_overridden("lambda2", o.o2.lambda2, d2.lambda2, row.lambda2, row);
+        check_not_overridden("nu", o.o2.nu, d2.nu, row.nu, row);
+        check_not_overridden("dt", o.o2.dt, d2.dt, row.dt, row);
+        check_not_overridden("alpha", o.o3.alpha, d3.alpha, row.alpha, row);
+        check_not_overridden("omega", o.o4.omega, d4.omega, row.omega, row);
+        o.o2.T = row.T;
+        o.o2.lambda1 = row.lambda1;
+        o.o2.lambda2 = row.lambda2;
+        o.o2.nu = row.nu;
+        o.o2.dt = row.dt;
+        o.o3.alpha = row.alpha;
+        o.o4.omega = row.omega;
     }
-    // Every value is checked before any work starts: a kind without regions never reaches the
-    // checks of stages 3 and 4.
-    check_smooth_region_options(o3);
-    check_feature_curve_options(o4);
-    std::vector<int> run;
-    if (kinds != kConcaveOnly) run.push_back(0);
-    if (kinds != kConvexOnly) run.push_back(1);
-    static const char* kKindName[2] = {"convex", "concave"};
+    check_smooth_region_options(o.o3);
+    check_feature_curve_options(o.o4);
+    if (kinds != kConcaveOnly) o.run.push_back(0);
+    if (kinds != kConvexOnly) o.run.push_back(1);
+    return o;
+}
 
-    CMeshO& m = mm.cm;
-    FilterResult out;
-    progress(cb, 0, "Feature regions: reading and checking the mesh");
-    const MeshArrays a = read_mesh_arrays(m);
-    const int nv = static_cast<int>(a.vertex.size());
-    // Stage 1 checks the mesh (InputError) while a second thread builds the edge topology that
-    // stages 2-4 share; a mesh stage 1 refuses is reported by stage 1's check.
+// Stage 1 (which checks the mesh, InputError) while a second thread builds the edge topology
+// that stages 2-4 share; a mesh stage 1 refuses is reported by stage 1's check.
+struct Weighted {
+    FeatureWeights w;
+    EdgeTopology topo;
+    double seconds = 0;
+};
+
+Weighted weights_and_topology(const MeshArrays& a, const FeatureWeightsOptions& o1)
+{
     const auto t0 = std::chrono::steady_clock::now();
     auto topology = std::async(std::launch::async, [&a] {
         try {
@@ -269,35 +286,32 @@ FilterResult apply(MeshDocument& md, MeshModel& mm, const RichParameterList& par
             return std::optional<EdgeTopology>();
         }
     });
-    FeatureWeights w;
+    Weighted out;
     try {
-        w = compute_feature_weights(a.V, a.F, o1);
+        out.w = compute_feature_weights(a.V, a.F, o1);
     } catch (...) {
         topology.wait();
         throw;
     }
     std::optional<EdgeTopology> checked = topology.get();
     if (!checked) checked = check_triangle_mesh(a.V, a.F);  // stage 1 accepted what this refused: rethrow
-    const EdgeTopology& topo = *checked;
-    const VertexGraph graph = vertex_graph(nv, topo);
-    const double time_weights = seconds_since(t0);
+    out.topo = std::move(*checked);
+    out.seconds = seconds_since(t0);
+    return out;
+}
 
-    logger.log("Feature regions: preset %s; T %g, lambda1 %g, lambda2 %g, nu %g, dt %g, alpha %g, omega %g",
-               preset == kCustom ? "Custom" : kPresets[preset].name, o2.T, o2.lambda1, o2.lambda2, o2.nu, o2.dt,
-               o3.alpha, o4.omega);
-
-    // The kinds are independent: with both, the concave one runs in a second thread (without
-    // progress reports, which MeshLab only accepts from its own thread) while this thread runs the
-    // convex one. Each writes only its own KindResult; the mesh is written afterwards, here.
-    const std::vector<double> areas = vertex_areas(a.V, a.F);
-    const std::vector<double> normals = vertex_normals(a.V, a.F);
-    const Stages stages{a, topo, graph, areas, normals, o2, o3, o4, stage3::cut_mesh(par)};
-    KindResult result[2];
+// Stages 2-4 of the kinds in `run`. The kinds are independent: with both, the concave one runs in
+// a second thread (without progress reports, which MeshLab only accepts from its own thread)
+// while this thread runs the convex one. Each writes only its own KindResult.
+std::array<KindResult, 2> run_kinds(const Stages& stages, const FeatureWeights& w, const std::vector<int>& run,
+                                    vcg::CallBackPos* cb)
+{
     auto report = [cb](double from, double to) {
         return [cb, from, to](int pc, const char* what) {
             progress(cb, static_cast<int>(from + (to - from) * pc / 100.0), what);
         };
     };
+    std::array<KindResult, 2> result;
     if (run.size() == 2) {
         auto concave = std::async(std::launch::async, [&] { return run_kind(stages, 1, w.concave, Progress{}); });
         try {
@@ -310,67 +324,73 @@ FilterResult apply(MeshDocument& md, MeshModel& mm, const RichParameterList& par
     } else {
         result[run[0]] = run_kind(stages, run[0], run[0] == 0 ? w.convex : w.concave, report(5, 98));
     }
+    return result;
+}
 
-    std::vector<std::uint8_t> in_region[2] = {std::vector<std::uint8_t>(nv, 0), std::vector<std::uint8_t>(nv, 0)};
-    double time_raw = 0, time_smooth = 0, time_curves = 0;
-    for (const int kind : run) {
-        const KindResult& r = result[kind];
-        const char* name = kKindName[kind];
-        for (const std::string& line : r.log) logger.log("Feature regions (%s): %s", name, line.c_str());
-        for (int i = 0; i < nv; ++i) in_region[kind][i] = r.smooth_id[i] >= 0;
-        time_raw += r.seconds_raw;
-        time_smooth += r.seconds_smooth;
-        time_curves += r.seconds_curves;
-        write_vertex_attribute(m, a, kind == 0 ? attr::kConvexRawRegion : attr::kConcaveRawRegion, r.raw_id);
-        write_vertex_attribute(m, a, kind == 0 ? attr::kConvexRegion : attr::kConcaveRegion, r.smooth_id);
-        write_vertex_attribute(m, a, kind == 0 ? attr::kConvexCurve : attr::kConcaveCurve, r.curve_id);
-        if (r.cut)
-            add_cut_layer(md, layer_label(mm, QString(name) + " regions (cut)"), a, *r.cut,
-                          kind == 0 ? w.convex : w.concave, attr::kSmoothRegion, palette::kRegion[kind]);
-        add_polyline_layer(md, layer_label(mm, QString(name) + " boundaries"), r.boundaries, attr::kRegion,
-                           palette::kBoundary[kind]);
-        add_polyline_layer(md, layer_label(mm, kind == 0 ? "ridges" : "ravines"), r.curves, attr::kCurve,
-                           palette::kCurve[kind]);
-        logger.log(
-            "Feature regions (%s): %d raw regions -> %d smooth regions (%zu boundaries, J %.6g -> %.6g), "
-            "%d %s",
-            name, r.raw_regions, r.regions, r.boundaries.size(), r.energy_before, r.energy_after,
-            static_cast<int>(r.curves.size()), kind == 0 ? "ridges" : "ravines");
-        const std::string prefix = std::string(name) + "_";
-        out[prefix + "raw_regions"] = QVariant(r.raw_regions);
-        out[prefix + "regions"] = QVariant(r.regions);
-        out[prefix + "loops"] = QVariant(static_cast<int>(r.boundaries.size()));
-        out[prefix + "curves"] = QVariant(static_cast<int>(r.curves.size()));
-        out[prefix + "junctions"] = QVariant(r.junctions);
-        out[prefix + "energy_before"] = QVariant(r.energy_before);
-        out[prefix + "energy_after"] = QVariant(r.energy_after);
-        // Everything each stage filter would have returned, as "<kind>.<stage>.<value>", and the
-        // seconds of each stage for this kind (stage 1 is computed once for both kinds: each gets
-        // its share, so that the kinds' seconds add up to the stage's).
-        const std::pair<const char*, FilterResult> stats[] = {
-            {"weights", stage1::results(w, kind == 0 ? w.convex : w.concave)},
-            {"raw_regions", r.raw_stats},
-            {"smooth_regions", r.smooth_stats},
-            {"curves", r.curve_stats}};
-        for (const auto& [stage, values] : stats)
-            for (const auto& [key, value] : values) out[std::string(name) + "." + stage + "." + key] = value;
-        out[std::string(name) + ".seconds.weights"] = QVariant(time_weights / static_cast<double>(run.size()));
-        out[std::string(name) + ".seconds.raw_regions"] = QVariant(r.seconds_raw);
-        out[std::string(name) + ".seconds.smooth_regions"] = QVariant(r.seconds_smooth);
-        out[std::string(name) + ".seconds.curves"] = QVariant(r.seconds_curves);
-    }
+// One kind's attributes on the mesh, its layers and its returned values (`kinds`: how many ran,
+// to share stage 1's time).
+void write_kind(MeshDocument& md, MeshModel& mm, const MeshArrays& a, const Weighted& weighted, int kind, int kinds,
+                const KindResult& r, const MeshLabPluginLogger& logger, FilterResult& out)
+{
+    CMeshO& m = mm.cm;
+    const char* name = kKindName[kind];
+    const std::vector<double>& u = kind == 0 ? weighted.w.convex : weighted.w.concave;
+    for (const std::string& line : r.log) logger.log("Feature regions (%s): %s", name, line.c_str());
+    write_vertex_attribute(m, a, kind == 0 ? attr::kConvexRawRegion : attr::kConcaveRawRegion, r.raw_id);
+    write_vertex_attribute(m, a, kind == 0 ? attr::kConvexRegion : attr::kConcaveRegion, r.smooth_id);
+    write_vertex_attribute(m, a, kind == 0 ? attr::kConvexCurve : attr::kConcaveCurve, r.curve_id);
+    if (r.cut)
+        add_cut_layer(md, layer_label(mm, QString(name) + " regions (cut)"), a, *r.cut, u, attr::kSmoothRegion,
+                      palette::kRegion[kind]);
+    add_polyline_layer(md, layer_label(mm, QString(name) + " boundaries"), r.boundaries, attr::kRegion,
+                       palette::kBoundary[kind]);
+    add_polyline_layer(md, layer_label(mm, kind == 0 ? "ridges" : "ravines"), r.curves, attr::kCurve,
+                       palette::kCurve[kind]);
+    logger.log("Feature regions (%s): %d raw regions -> %d smooth regions (%zu boundaries, J %.6g -> %.6g), %d %s",
+               name, r.raw_regions, r.regions, r.boundaries.size(), r.energy_before, r.energy_after,
+               static_cast<int>(r.curves.size()), kind == 0 ? "ridges" : "ravines");
+    const std::string prefix = std::string(name) + "_";
+    out[prefix + "raw_regions"] = QVariant(r.raw_regions);
+    out[prefix + "regions"] = QVariant(r.regions);
+    out[prefix + "loops"] = QVariant(static_cast<int>(r.boundaries.size()));
+    out[prefix + "curves"] = QVariant(static_cast<int>(r.curves.size()));
+    out[prefix + "junctions"] = QVariant(r.junctions);
+    out[prefix + "energy_before"] = QVariant(r.energy_before);
+    out[prefix + "energy_after"] = QVariant(r.energy_after);
+    // Everything each stage filter would have returned, as "<kind>.<stage>.<value>", and the
+    // seconds of each stage for this kind (stage 1 is computed once for both kinds: each gets its
+    // share, so that the kinds' seconds add up to the stage's).
+    const std::pair<const char*, FilterResult> stats[] = {{"weights", stage1::results(weighted.w, u)},
+                                                          {"raw_regions", r.raw_stats},
+                                                          {"smooth_regions", r.smooth_stats},
+                                                          {"curves", r.curve_stats}};
+    for (const auto& [stage, values] : stats)
+        for (const auto& [key, value] : values) out[std::string(name) + "." + stage + "." + key] = value;
+    out[std::string(name) + ".seconds.weights"] = QVariant(weighted.seconds / static_cast<double>(kinds));
+    out[std::string(name) + ".seconds.raw_regions"] = QVariant(r.seconds_raw);
+    out[std::string(name) + ".seconds.smooth_regions"] = QVariant(r.seconds_smooth);
+    out[std::string(name) + ".seconds.curves"] = QVariant(r.seconds_curves);
+}
 
-    std::vector<std::uint8_t> union_selection(nv, 0);
-    // Quality, the stage-1 attributes and the kind marker as stage 1 of the first kind leaves them,
-    // so that running a single stage filter afterwards works on this kind.
-    progress(cb, 99, "Feature regions: writing colours, selection and attributes");
+// The source mesh as stage 1 of the first kind leaves it (quality, the weight attributes, the kind
+// marker), so that a single stage filter afterwards works on this kind, plus the Fig. 8 colours
+// and the selection of both kinds' regions.
+void write_mesh(MeshModel& mm, const MeshArrays& a, const FeatureWeights& w, const std::vector<int>& run,
+                const std::array<KindResult, 2>& result)
+{
+    CMeshO& m = mm.cm;
+    const size_t nv = a.vertex.size();
     mm.updateDataMask(MeshModel::MM_VERTQUALITY | MeshModel::MM_VERTCOLOR);
     write_vertex_quality(m, a, run[0] == 0 ? w.convex : w.concave);
     write_vertex_attribute(m, a, attr::kConvexWeight, w.convex);
     write_vertex_attribute(m, a, attr::kConcaveWeight, w.concave);
     vcg::tri::Allocator<CMeshO>::GetPerMeshAttribute<int>(m, attr::kFeatureKind)() = run[0];
-    for (int i = 0; i < nv; ++i) {
-        const bool cx = in_region[0][i], cc = in_region[1][i];
+    auto in = [&](int kind, size_t i) {
+        return std::find(run.begin(), run.end(), kind) != run.end() && result[kind].smooth_id[i] >= 0;
+    };
+    std::vector<std::uint8_t> union_selection(nv, 0);
+    for (size_t i = 0; i < nv; ++i) {
+        const bool cx = in(0, i), cc = in(1, i);
         m.vert[a.vertex[i]].C() = cx && cc ? palette::kBoth
                                   : cx     ? palette::kRegion[0]
                                   : cc     ? palette::kRegion[1]
@@ -378,20 +398,53 @@ FilterResult apply(MeshDocument& md, MeshModel& mm, const RichParameterList& par
         union_selection[i] = cx || cc;
     }
     write_vertex_and_face_selection(m, a, union_selection);
+}
 
-    out["threshold"] = QVariant(o2.T);
-    out["lambda1"] = QVariant(o2.lambda1);
-    out["lambda2"] = QVariant(o2.lambda2);
-    out["nu"] = QVariant(o2.nu);
-    out["dt"] = QVariant(o2.dt);
-    out["alpha"] = QVariant(o3.alpha);
-    out["omega"] = QVariant(o4.omega);
-    out["seconds_weights"] = QVariant(time_weights);
+}  // namespace
+
+FilterResult apply(MeshDocument& md, MeshModel& mm, const RichParameterList& par, vcg::CallBackPos* cb,
+                   const MeshLabPluginLogger& logger)
+{
+    const AllOptions o = read_options(par);
+    progress(cb, 0, "Feature regions: reading and checking the mesh");
+    const MeshArrays a = read_mesh_arrays(mm.cm);
+    const Weighted weighted = weights_and_topology(a, o.o1);
+    const VertexGraph graph = vertex_graph(static_cast<int>(a.vertex.size()), weighted.topo);
+    logger.log("Feature regions: preset %s; T %g, lambda1 %g, lambda2 %g, nu %g, dt %g, alpha %g, omega %g",
+               o.preset == kCustom ? "Custom" : kPresets[o.preset].name, o.o2.T, o.o2.lambda1, o.o2.lambda2, o.o2.nu,
+               o.o2.dt, o.o3.alpha, o.o4.omega);
+
+    const std::vector<double> areas = vertex_areas(a.V, a.F);
+    const std::vector<double> normals = vertex_normals(a.V, a.F);
+    const Stages stages{a, weighted.topo, graph, areas, normals, o.o2, o.o3, o.o4, stage3::cut_mesh(par)};
+    const std::array<KindResult, 2> result = run_kinds(stages, weighted.w, o.run, cb);
+
+    FilterResult out;
+    double time_raw = 0, time_smooth = 0, time_curves = 0;
+    for (const int kind : o.run) {
+        const KindResult& r = result[kind];
+        write_kind(md, mm, a, weighted, kind, static_cast<int>(o.run.size()), r, logger, out);
+        time_raw += r.seconds_raw;
+        time_smooth += r.seconds_smooth;
+        time_curves += r.seconds_curves;
+    }
+    progress(cb, 99, "Feature regions: writing colours, selection and attributes");
+    write_mesh(mm, a, weighted.w, o.run, result);
+
+    out["threshold"] = QVariant(o.o2.T);
+    out["lambda1"] = QVariant(o.o2.lambda1);
+    out["lambda2"] = QVariant(o.o2.lambda2);
+    out["nu"] = QVariant(o.o2.nu);
+    out["dt"] = QVariant(o.o2.dt);
+    out["alpha"] = QVariant(o.o3.alpha);
+    out["omega"] = QVariant(o.o4.omega);
+    out["seconds_weights"] = QVariant(weighted.seconds);
     out["seconds_raw_regions"] = QVariant(time_raw);
     out["seconds_smooth_regions"] = QVariant(time_smooth);
     out["seconds_curves"] = QVariant(time_curves);
     logger.log("Feature regions: %.3f s (weights %.3f, raw regions %.3f, smooth regions %.3f, curves %.3f)",
-               time_weights + time_raw + time_smooth + time_curves, time_weights, time_raw, time_smooth, time_curves);
+               weighted.seconds + time_raw + time_smooth + time_curves, weighted.seconds, time_raw, time_smooth,
+               time_curves);
     progress(cb, 100, "Feature regions: done");
     return out;
 }

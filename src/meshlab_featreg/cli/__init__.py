@@ -320,6 +320,14 @@ def build_parser() -> argparse.ArgumentParser:
     parser.add_argument("--version", action="version", version=f"%(prog)s {_version()}")
     sub = parser.add_subparsers(dest="command", metavar="COMMAND", parser_class=_Parser)
 
+    _add_extract_parser(sub)
+    _add_batch_parser(sub)
+    _add_run_script_parser(sub)
+    _add_listing_parsers(sub)
+    return parser
+
+
+def _add_extract_parser(sub: Any) -> None:
     ex = sub.add_parser(
         "extract",
         help="the four stages on one mesh",
@@ -357,8 +365,8 @@ def build_parser() -> argparse.ArgumentParser:
         help="print a machine-readable summary (files, counts, seconds) as JSON instead",
     )
 
-    _add_batch_parser(sub)
 
+def _add_run_script_parser(sub: Any) -> None:
     rs = sub.add_parser(
         "run-script",
         help="replay a MeshLab filter script (.mlx) on a mesh",
@@ -396,6 +404,8 @@ def build_parser() -> argparse.ArgumentParser:
         help="print a machine-readable summary (files, filters and their seconds) as JSON",
     )
 
+
+def _add_listing_parsers(sub: Any) -> None:
     pa = sub.add_parser(
         "parameters",
         help="list the stage parameters, defaults and presets",
@@ -412,7 +422,6 @@ def build_parser() -> argparse.ArgumentParser:
     for p in (pa, sc):
         p.add_argument("-q", "--quiet", action="store_true", help="print nothing (check only)")
         p.add_argument("--json", action="store_true", help="print the list as JSON")
-    return parser
 
 
 def _version() -> str:
