@@ -29,6 +29,17 @@ REGISTRY = REPO / "sample_meshes" / "registry"
 PYMESHLAB_SAMPLES = Path(pymeshlab.__file__).parent / "tests" / "sample_meshes"
 
 
+def run_module(*args: object, cwd: Path | None = None, timeout: float = 120) -> subprocess.CompletedProcess:
+    """``python -m meshlab_featreg ARGS`` in a child process (the command line as users run it)."""
+    return subprocess.run(
+        [sys.executable, "-m", "meshlab_featreg", *map(str, args)],
+        cwd=cwd,
+        capture_output=True,
+        text=True,
+        timeout=timeout,
+    )
+
+
 @pytest.fixture(scope="session", autouse=True)
 def loaded_plugin() -> Path:
     return meshlab_featreg.load()

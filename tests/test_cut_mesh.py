@@ -10,7 +10,7 @@ import pytest
 from scipy.spatial import cKDTree
 
 import meshlab_featreg
-from conftest import REGISTRY, synthetic
+from conftest import REGISTRY, run_module, synthetic
 from meshlab_featreg.io import read_ply_elements
 
 STAGE1 = "compute_scalar_feature_weights_by_hinge_angle"
@@ -219,44 +219,11 @@ def test_cut_ply_reads_in_trimesh(tmp_path):
 
 
 def test_command_line_takes_cut_mesh_as_a_switch(tmp_path):
-    import subprocess
-    import sys
-
     path = REGISTRY / "fandisk.off"
     if not path.is_file():
         pytest.skip("registry meshes missing: run 'make meshes'")
-    p = subprocess.run(
-        [
-            sys.executable,
-            "-m",
-            "meshlab_featreg",
-            "extract",
-            str(path),
-            "-o",
-            str(tmp_path / "f"),
-            "--param",
-            "cut_mesh=true",
-        ],
-        capture_output=True,
-        text=True,
-        timeout=120,
-    )
+    p = run_module("extract", str(path), "-o", str(tmp_path / "f"), "--param", "cut_mesh=true")
     assert p.returncode == 0, p.stderr
     assert (tmp_path / "f_convex_regions_cut.ply").is_file()
-    p = subprocess.run(
-        [
-            sys.executable,
-            "-m",
-            "meshlab_featreg",
-            "extract",
-            str(path),
-            "-o",
-            str(tmp_path / "g"),
-            "--param",
-            "cut_mesh=maybe",
-        ],
-        capture_output=True,
-        text=True,
-        timeout=120,
-    )
+    p = run_module("extract", str(path), "-o", str(tmp_path / "g"), "--param", "cut_mesh=maybe")
     assert p.returncode == 2 and "cut_mesh must be 1 or 0" in p.stderr, p.stderr

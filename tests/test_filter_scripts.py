@@ -3,7 +3,6 @@ MeshSet from the saved file, same results."""
 
 from __future__ import annotations
 
-import subprocess
 import sys
 import xml.etree.ElementTree as ET
 
@@ -11,7 +10,7 @@ import numpy as np
 import pymeshlab
 import pytest
 
-from conftest import PYMESHLAB_SAMPLES, REGISTRY, load
+from conftest import PYMESHLAB_SAMPLES, REGISTRY, load, run_module
 from meshlab_featreg.filter_scripts import shipped_script
 
 STAGE1 = "compute_scalar_feature_weights_by_hinge_angle"
@@ -134,7 +133,6 @@ def test_shipped_scripts_are_up_to_date(tmp_path):
     """Each shipped .mlx is what scripts/make_filter_scripts.py writes today: every parameter of
     every filter, with today's values (MeshLab desktop refuses a script that lacks a parameter the
     glue does not default)."""
-    import sys
     from pathlib import Path
 
     sys.path.insert(0, str(Path(__file__).resolve().parent.parent / "scripts"))
@@ -188,21 +186,7 @@ def test_run_script_refuses_an_unreadable_value_naming_filter_parameter_and_line
     assert old in text
     bad = tmp_path / "bad.mlx"
     bad.write_text(text.replace(old, new, 1))
-    p = subprocess.run(
-        [
-            sys.executable,
-            "-m",
-            "meshlab_featreg",
-            "run-script",
-            str(bad),
-            str(REGISTRY / "fandisk.off"),
-            "-o",
-            str(tmp_path / "out.ply"),
-        ],
-        capture_output=True,
-        text=True,
-        timeout=120,
-    )
+    p = run_module("run-script", str(bad), str(REGISTRY / "fandisk.off"), "-o", str(tmp_path / "out.ply"))
     assert p.returncode == 1, p.stderr
     assert message in p.stderr and f"bad.mlx:{_line_of(text, old)}:" in p.stderr, p.stderr
     assert "Feature Regions" in p.stderr
@@ -213,21 +197,7 @@ def test_run_script_names_the_line_of_a_value_out_of_range(tmp_path):
     text = shipped_script("default_chain").read_text()
     bad = tmp_path / "range.mlx"
     bad.write_text(text.replace('name="alpha" value="0.2"', 'name="alpha" value="7"', 1))
-    p = subprocess.run(
-        [
-            sys.executable,
-            "-m",
-            "meshlab_featreg",
-            "run-script",
-            str(bad),
-            str(REGISTRY / "fandisk.off"),
-            "-o",
-            str(tmp_path / "out.ply"),
-        ],
-        capture_output=True,
-        text=True,
-        timeout=120,
-    )
+    p = run_module("run-script", str(bad), str(REGISTRY / "fandisk.off"), "-o", str(tmp_path / "out.ply"))
     assert p.returncode == 1
     line = _line_of(text, 'name="alpha"')
     assert f"range.mlx:{line}:" in p.stderr and "alpha must be in [0, 1]" in p.stderr, p.stderr

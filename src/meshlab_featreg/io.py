@@ -127,21 +127,32 @@ def write_ply(
         face_colors,
     )
 
-    kinds = {"<f8": "double", "<i4": "int", "|u1": "uchar"}
-    header = [
-        "ply",
-        "format binary_little_endian 1.0",
-        "comment written by meshlab-featreg",
-        f"element vertex {n}",
-    ]
-    header += [f"property {kinds[field[1]]} {field[0]}" for field in rec.dtype.descr]
-    header += [f"element face {len(f)}", "property list uchar int vertex_indices"]
-    header += [f"property {kinds[field[1]]} {field[0]}" for field in frec.dtype.descr[2:]]
-    header += ["end_header"]
+    _write_binary_ply(path, [], [("vertex", rec), ("face", frec)])
+
+
+_PLY_TYPES = {"<f8": "double", "<i4": "int", "|u1": "uchar"}
+
+
+def _write_binary_ply(
+    path: str | Path, comments: Sequence[str], elements: Sequence[tuple[str, np.ndarray]]
+) -> None:
+    """Write the record arrays ``elements`` (``(name, records)``, in order) as a binary
+    little-endian PLY, atomically; a ``face`` element's first two fields (count and indices) are
+    its vertex list."""
+    header = ["ply", "format binary_little_endian 1.0", "comment written by meshlab-featreg"]
+    header += [f"comment {c}" for c in comments]
+    for name, rec in elements:
+        header.append(f"element {name} {len(rec)}")
+        fields = rec.dtype.descr
+        if name == "face":
+            header.append("property list uchar int vertex_indices")
+            fields = fields[2:]
+        header += [f"property {_PLY_TYPES[field[1]]} {field[0]}" for field in fields]
+    header.append("end_header")
     with atomic_write(path, "wb") as out:
         out.write(("\n".join(header) + "\n").encode("ascii"))
-        out.write(rec.tobytes())
-        out.write(frec.tobytes())
+        for _, rec in elements:
+            out.write(rec.tobytes())
 
 
 def _records(
@@ -257,20 +268,9 @@ def write_ply_polylines(
         },
         None,
     )
-    kinds = {"<f8": "double", "<i4": "int", "|u1": "uchar"}
-    header = [
-        "ply",
-        "format binary_little_endian 1.0",
-        "comment written by meshlab-featreg",
-        f"comment {len(lines)} polylines",
-        f"element vertex {len(rec)}",
-    ]
-    header += [f"property {kinds[field[1]]} {field[0]}" for field in rec.dtype.descr]
-    header += [f"element edge {len(e)}", "property int vertex1", "property int vertex2", "end_header"]
-    with atomic_write(path, "wb") as out:
-        out.write(("\n".join(header) + "\n").encode("ascii"))
-        out.write(rec.tobytes())
-        out.write(e.tobytes())
+    edges = np.empty(len(e), dtype=[("vertex1", "<i4"), ("vertex2", "<i4")])
+    edges["vertex1"], edges["vertex2"] = e[:, 0], e[:, 1]
+    _write_binary_ply(path, [f"{len(lines)} polylines"], [("vertex", rec), ("edge", edges)])
 
 
 def read_ply_polylines(path: str | Path) -> list[tuple[np.ndarray, bool, int]]:

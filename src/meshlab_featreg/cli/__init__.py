@@ -300,13 +300,10 @@ def _add_batch_parser(sub: Any) -> None:
     _add_pipeline_options(ba)
     ba.add_argument("--png", action="store_true", help="also write OUTDIR/<name>.png")
     ba.add_argument("--no-progress", action="store_true", help="no progress bar on stderr")
-    ba.add_argument(
-        "-q", "--quiet", action="store_true", help="print nothing but errors (no table, no progress bar)"
-    )
-    ba.add_argument(
-        "--json",
-        action="store_true",
-        help="print one JSON record per mesh (mesh, status, row or error) instead of the table",
+    _add_output_options(
+        ba,
+        quiet="print nothing but errors (no table, no progress bar)",
+        json="print one JSON record per mesh (mesh, status, row or error) instead of the table",
     )
 
 
@@ -325,6 +322,12 @@ def build_parser() -> argparse.ArgumentParser:
     _add_run_script_parser(sub)
     _add_listing_parsers(sub)
     return parser
+
+
+def _add_output_options(p: argparse.ArgumentParser, quiet: str, json: str) -> None:
+    """-q and --json, which every subcommand has."""
+    p.add_argument("-q", "--quiet", action="store_true", help=quiet)
+    p.add_argument("--json", action="store_true", help=json)
 
 
 def _add_extract_parser(sub: Any) -> None:
@@ -358,11 +361,10 @@ def _add_extract_parser(sub: Any) -> None:
         metavar="FILE.mlx",
         help="also write the filter chain that ran as a MeshLab filter script",
     )
-    ex.add_argument("-q", "--quiet", action="store_true", help="print nothing but errors")
-    ex.add_argument(
-        "--json",
-        action="store_true",
-        help="print a machine-readable summary (files, counts, seconds) as JSON instead",
+    _add_output_options(
+        ex,
+        quiet="print nothing but errors",
+        json="print a machine-readable summary (files, counts, seconds) as JSON instead",
     )
 
 
@@ -397,11 +399,10 @@ def _add_run_script_parser(sub: Any) -> None:
         action="store_true",
         help="also save every other layer as OUT's name + _<layer name> (edge-only layers as OBJ polylines)",
     )
-    rs.add_argument("-q", "--quiet", action="store_true", help="print nothing but errors")
-    rs.add_argument(
-        "--json",
-        action="store_true",
-        help="print a machine-readable summary (files, filters and their seconds) as JSON",
+    _add_output_options(
+        rs,
+        quiet="print nothing but errors",
+        json="print a machine-readable summary (files, filters and their seconds) as JSON",
     )
 
 
@@ -420,8 +421,7 @@ def _add_listing_parsers(sub: Any) -> None:
         "runs one by name.",
     )
     for p in (pa, sc):
-        p.add_argument("-q", "--quiet", action="store_true", help="print nothing (check only)")
-        p.add_argument("--json", action="store_true", help="print the list as JSON")
+        _add_output_options(p, quiet="print nothing (check only)", json="print the list as JSON")
 
 
 def _version() -> str:
