@@ -98,7 +98,7 @@ std::vector<int> morton_order(const std::vector<double>& V)
     }
     // Ties by position, then by index (coincident vertices only): the order then depends on the
     // geometry, not on the input's numbering (canonical_mesh relies on it).
-    std::sort(key.data(), key.data() + nv, [&V](const Key& a, const Key& b) {
+    const auto less = [&V](const Key& a, const Key& b) {
         if (a.code != b.code) return a.code < b.code;
         for (int k = 0; k < 3; ++k) {
             const double x = V[3 * a.v + k], y = V[3 * b.v + k];
@@ -106,7 +106,10 @@ std::vector<int> morton_order(const std::vector<double>& V)
             if (position_less(y, x)) return false;
         }
         return a.v < b.v;
-    });
+    };
+    // Every stage runs on the canonical numbering (canonical_order.h), which is this order: one
+    // linear check then spares stage 1 a sort of the whole mesh.
+    if (!std::is_sorted(key.data(), key.data() + nv, less)) std::sort(key.data(), key.data() + nv, less);
     std::vector<int> order(nv);
     for (int i = 0; i < nv; ++i) order[i] = key[i].v;
     return order;
