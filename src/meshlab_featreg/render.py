@@ -627,56 +627,19 @@ def render_image(
     refinement of the same surface, e.g. a mesh cut along a region's boundary), lit as the
     surface; where two overlap, the later one's ``both`` colour (if set) wins.
     """
-    v = np.asarray(vertices, dtype=float)
-    if v.ndim != 2 or v.shape[1] != 3 or len(v) == 0:
-        raise ValueError(f"vertices must have shape (n, 3) with n > 0, got {v.shape}")
-    f = np.asarray(faces, dtype=np.int64).reshape(-1, 3)
-    if f.size and (f.min() < 0 or f.max() >= len(v)):
-        raise ValueError("faces refer to vertices that do not exist")
-    if shading not in ("smooth", "flat"):
-        raise ValueError(f"shading must be 'smooth' or 'flat', got {shading!r}")
-    width, height = (int(x) for x in size)
-    if width < 1 or height < 1:
-        raise ValueError(f"size must be positive, got {size}")
-    if fit not in ("sphere", "tight"):
-        raise ValueError(f"fit must be 'sphere' or 'tight', got {fit!r}")
+    v, f = _checked_mesh(vertices, faces)
+    width, height = _checked_options(shading, size, fit)
     colors, values, rng = _surface_colors(len(v), vertex_colors, scalar, cmap, value_range)
     full_height = height
     if colorbar and rng is not None:  # keep a strip below the mesh for the colour bar
         height = max(1, height - _colorbar_height(width, full_height))
     ss = max(1, int(supersample))
-    W, H = width * ss, height * ss
-
-    cam = resolve_camera(view, v, f)
-    if fit == "tight":
-        cam = cam.fitted(v, W, H)
-    screen = cam.project(v, W, H, margin)
-    fid, depth, coef = rasterize(screen, f, W, H)
-    rgb = np.empty((H * W, 3), dtype=np.float32)
-    rgb[:] = np.asarray(background, dtype=np.float32)[:3]
-    pix = np.flatnonzero(fid.ravel() >= 0)
-    if pix.size:
-        light = _lighting(v, f, cam, shading, ambient)
-        rgb[pix], lit = _shade(pix, fid.ravel()[pix], W, f, coef, light, colors, values, cmap, rng)
-        if overlays:
-            tol = 1e-3 * 2.0 * cam.radius + 2.0 / cam.pixels_per_unit(W, H, margin)
-            _paint_overlays(
-                rgb, pix, lit, depth.ravel(), overlays, lambda p: cam.project(p, W, H, margin), W, H, tol
-            )
-    rgb = rgb.reshape(H, W, 3)
+    frame = _Frame.of(resolve_camera(view, v, f), v, width * ss, height * ss, margin, fit)
+    surface = (colors, values, cmap, rng)
+    rgb, depth = _shaded_surface(v, f, frame, background, (shading, ambient), surface, overlays)
     if polylines:
-        line_colors = list(polyline_colors) if polyline_colors is not None else []
-        line_colors += [(0, 0, 0)] * (len(polylines) - len(line_colors))
-        # Depth is in mesh units; allow for the depth slope across a pixel or two as well.
-        tol = line_tolerance * 2.0 * cam.radius + 2.0 / cam.pixels_per_unit(W, H, margin)
-        _draw_polylines(
-            rgb,
-            depth,
-            polylines,
-            line_colors,
-            lambda p: cam.project(p, W, H, margin),
-            0.5 * line_width * ss,
-            tol,
+        _draw_polylines_over(
+            rgb, depth, frame, polylines, polyline_colors, 0.5 * line_width * ss, line_tolerance
         )
     if ss > 1:
         rgb = sum(rgb[i::ss, j::ss] for i in range(ss) for j in range(ss)) / np.float32(ss * ss)
@@ -687,6 +650,109 @@ def render_image(
         _draw_colorbar(canvas, cmap, rng, top=height)  # type: ignore[arg-type]
         img = canvas
     return img
+
+
+def _checked_mesh(vertices: np.ndarray, faces: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """``(vertices, faces)`` as float (n, 3) and int64 (m, 3) arrays; ValueError for no vertex
+    or a face index out of range."""
+    v = np.asarray(vertices, dtype=float)
+    if v.ndim != 2 or v.shape[1] != 3 or len(v) == 0:
+        raise ValueError(f"vertices must have shape (n, 3) with n > 0, got {v.shape}")
+    f = np.asarray(faces, dtype=np.int64).reshape(-1, 3)
+    if f.size and (f.min() < 0 or f.max() >= len(v)):
+        raise ValueError("faces refer to vertices that do not exist")
+    return v, f
+
+
+def _checked_options(shading: str, size: tuple[int, int], fit: str) -> tuple[int, int]:
+    """``size`` as ``(width, height)`` integers; ValueError naming ``shading``, ``size`` or
+    ``fit`` for a value :func:`render_image` does not take."""
+    if shading not in ("smooth", "flat"):
+        raise ValueError(f"shading must be 'smooth' or 'flat', got {shading!r}")
+    width, height = (int(x) for x in size)
+    if width < 1 or height < 1:
+        raise ValueError(f"size must be positive, got {size}")
+    if fit not in ("sphere", "tight"):
+        raise ValueError(f"fit must be 'sphere' or 'tight', got {fit!r}")
+    return width, height
+
+
+@dataclass(frozen=True)
+class _Frame:
+    """The camera of a picture and its supersampled size: ``width`` x ``height`` pixels with
+    ``margin`` left around the mesh."""
+
+    camera: Camera
+    width: int
+    height: int
+    margin: float
+
+    @classmethod
+    def of(
+        cls, camera: Camera, vertices: np.ndarray, width: int, height: int, margin: float, fit: str
+    ) -> _Frame:
+        """The frame of ``camera``, fitted to the projected bounding box of ``vertices`` when
+        ``fit`` is ``"tight"``."""
+        return cls(
+            camera.fitted(vertices, width, height) if fit == "tight" else camera, width, height, margin
+        )
+
+    def project(self, points: np.ndarray) -> np.ndarray:
+        """Screen coordinates of ``points`` (:meth:`Camera.project`)."""
+        return self.camera.project(points, self.width, self.height, self.margin)
+
+    def depth_tolerance(self, fraction: float) -> float:
+        """``fraction`` of the bounding diameter plus two pixels' worth of depth (mesh units):
+        how far behind the surface a drawing at its depth may lie."""
+        return fraction * 2.0 * self.camera.radius + 2.0 / self.camera.pixels_per_unit(
+            self.width, self.height, self.margin
+        )
+
+
+def _shaded_surface(
+    v: np.ndarray,
+    f: np.ndarray,
+    frame: _Frame,
+    background: Color,
+    light: tuple[str, float],
+    surface: tuple[np.ndarray | None, np.ndarray | None, str, tuple[float, float] | None],
+    overlays: Sequence[Overlay],
+) -> tuple[np.ndarray, np.ndarray]:
+    """``(rgb, depth)``: the lit surface over ``background`` as (H, W, 3) float32, with the
+    overlays painted on it, and the z-buffer (H, W) (inf where no face is seen). ``light`` is
+    ``(shading, ambient)``, ``surface`` :func:`_surface_colors`' ``(colors, values, cmap,
+    value_range)``."""
+    W, H = frame.width, frame.height
+    fid, depth, coef = rasterize(frame.project(v), f, W, H)
+    rgb = np.empty((H * W, 3), dtype=np.float32)
+    rgb[:] = np.asarray(background, dtype=np.float32)[:3]
+    pix = np.flatnonzero(fid.ravel() >= 0)
+    if pix.size:
+        lighting = _lighting(v, f, frame.camera, *light)
+        rgb[pix], lit = _shade(pix, fid.ravel()[pix], W, f, coef, lighting, *surface)
+        if overlays:
+            tol = frame.depth_tolerance(1e-3)
+            _paint_overlays(rgb, pix, lit, depth.ravel(), overlays, frame.project, W, H, tol)
+    return rgb.reshape(H, W, 3), depth
+
+
+def _draw_polylines_over(
+    rgb: np.ndarray,
+    depth: np.ndarray,
+    frame: _Frame,
+    polylines: Sequence[np.ndarray],
+    polyline_colors: Sequence[Color] | None,
+    radius_px: float,
+    line_tolerance: float,
+) -> None:
+    """Draw ``polylines`` into ``rgb`` ``2 * radius_px`` (supersampled) pixels wide, in their
+    colours (black for those without one), hidden where they lie behind the surface by more than
+    ``line_tolerance`` times the bounding diameter."""
+    line_colors = list(polyline_colors) if polyline_colors is not None else []
+    line_colors += [(0, 0, 0)] * (len(polylines) - len(line_colors))
+    # Depth is in mesh units; allow for the depth slope across a pixel or two as well.
+    tol = frame.depth_tolerance(line_tolerance)
+    _draw_polylines(rgb, depth, polylines, line_colors, frame.project, radius_px, tol)
 
 
 def render_mesh(
