@@ -29,6 +29,7 @@ from test_render import read_obj_polylines, read_ply_vertices
 
 STAGE1, STAGE2, STAGE3, STAGE4 = (name for _, name in STAGES)
 KIND_CODES = {"convex": 0, "concave": 1}
+CURVES = {"convex": "ridges", "concave": "ravines"}
 
 
 @pytest.fixture(scope="module")
@@ -460,6 +461,41 @@ def test_read_result_gives_back_what_save_wrote(small_mesh, tmp_path):
     assert back.stats == json.loads(json.dumps(r.summary()))["stats"]
     with pytest.raises(ValueError, match="path_prefix: .*missing"):
         meshlab_featreg.read_result(tmp_path / "out" / "nothing")
+
+
+def test_per_kind_results_and_the_dictionaries_built_from_them(small_mesh, tmp_path):
+    """Each kind's results are one KindResult; the dictionaries by kind (result.regions["convex"]
+    and the like) are read-only views of them, and read_result gives them back per kind."""
+    r = meshlab_featreg.extract(small_mesh, cut_mesh=True)
+    assert list(r.by_kind) == list(r.kinds) == ["convex", "concave"]
+    fields = ("weights", "raw_regions", "regions", "boundaries", "boundary_regions", "curves", "curve_ids")
+    for kind, k in r.by_kind.items():
+        assert isinstance(k, meshlab_featreg.KindResult) and k.kind == kind
+        for name in fields:
+            assert getattr(r, name)[kind] is getattr(k, name), name
+        assert r.stats[kind] is k.stats and r.kind_timings[kind] is k.timings
+        assert r.cut_meshes[kind] is k.cut_mesh and r.counts()[kind] == k.counts()
+        assert (
+            repr(k) == f"<KindResult {kind}: {k.counts()['regions']} regions, {len(k.curves)} {CURVES[kind]}>"
+        )
+        # as Boundary objects: a loop without its repeated point, the region or curve id
+        polylines = k.boundary_polylines()
+        assert [b.region for b in polylines] == k.boundary_regions
+        for b, p in zip(polylines, k.boundaries):
+            assert np.array_equal(np.vstack([b.points, b.points[:1]]) if b.closed else b.points, p)
+        assert [b.region for b in k.curve_polylines()] == list(range(len(k.curves)))
+    for name in (*fields, "stats", "kind_timings", "cut_meshes"):
+        with pytest.raises(AttributeError):
+            setattr(r, name, {})
+    back = meshlab_featreg.read_result(r.save(tmp_path / "part")[0].with_name("part"))
+    for kind, k in back.by_kind.items():
+        assert np.array_equal(k.regions, r.by_kind[kind].regions)
+        assert np.array_equal(k.cut_mesh.face_region, r.by_kind[kind].cut_mesh.face_region)
+        assert k.timings == pytest.approx(r.by_kind[kind].timings)
+    concave = meshlab_featreg.extract(small_mesh, kinds="concave")
+    assert (
+        list(concave.by_kind) == ["concave"] and concave.cut_meshes == {} and "convex" not in concave.regions
+    )
 
 
 @pytest.mark.parametrize("shuffled", [False, True])

@@ -13,7 +13,7 @@ into pymeshlab and bind its filters as ``pymeshlab.MeshSet`` methods::
 or run the whole pipeline (both kinds, four stages) in one call and get numpy arrays::
 
     result = meshlab_featreg.extract("lion-head.off", preset="venus")
-    result.regions["convex"], result.curves["concave"]
+    result.regions["convex"], result.curves["concave"]  # or result.by_kind["convex"].regions
     result.save("out/lion-head")
     result.render("out/lion-head.png")
 
@@ -26,7 +26,7 @@ from .parameters import parameter_names
 from .pipeline import extract
 from .plugin import FILTERS, PLUGIN_ENV, PluginNotFoundError, load, plugin_path
 from .presets import PRESET_ORDER, PRESETS
-from .result import FeatureResult, read_result
+from .result import FeatureResult, KindResult, read_result
 
 __all__ = [
     "FILTERS",
@@ -35,6 +35,7 @@ __all__ = [
     "PRESET_ORDER",
     "BatchOutcome",
     "FeatureResult",
+    "KindResult",
     "PluginNotFoundError",
     "batch",
     "extract",

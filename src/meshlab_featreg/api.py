@@ -45,6 +45,7 @@ from .result import (
     REGION_COLORS,
     SURFACE,
     FeatureResult,
+    KindResult,
     read_result,
 )
 
@@ -70,6 +71,7 @@ __all__ = [
     "CurveResult",
     "CutMesh",
     "FeatureResult",
+    "KindResult",
     "MeshInput",
     "SmoothResult",
     "boundary_polylines",

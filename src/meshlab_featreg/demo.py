@@ -29,8 +29,6 @@ from collections.abc import Sequence
 from pathlib import Path
 from typing import NoReturn
 
-import numpy as np
-
 from . import palette
 from .api import (  # noqa: F401
     CURVE_NAMES,
@@ -80,14 +78,8 @@ def run_pipeline(mesh: Path) -> FeatureResult:
     return extract(mesh)
 
 
-def region_colors(convex: np.ndarray, concave: np.ndarray) -> np.ndarray:
-    """Per-vertex RGB: red in a convex region, blue in a concave one, purple in both, grey
-    elsewhere."""
-    rgb = np.tile(np.array(GREY, dtype=np.uint8), (len(convex), 1))
-    rgb[convex & ~concave] = RED
-    rgb[concave & ~convex] = BLUE
-    rgb[convex & concave] = PURPLE
-    return rgb
+#: Per-vertex RGB of the regions (:func:`meshlab_featreg.palette.region_colors`).
+region_colors = palette.region_colors
 
 
 def write_outputs(result: FeatureResult, out: Path, size: int = 600) -> list[Path]:

@@ -5,13 +5,15 @@ features of a mesh and returns a :class:`FeatureResult` of numpy arrays::
     r = meshlab_featreg.extract("lion-head.off", preset="venus", alpha=0.3)
     r.regions["convex"]        # (n,) smooth region id per vertex, -1 outside every region
     r.curves["concave"]        # the ravines, a list of (k, 3) point arrays
+    r.by_kind["concave"]       # everything of one kind (a KindResult)
     r.save("out/lion-head")    # PLY + OBJ polylines + JSON summary
     r.render("lion-head.png")  # a picture as the paper's Fig. 8
 
 The all-stages filter runs on a private copy of the mesh in a ``pymeshlab.MeshSet`` of its own
 (the caller's mesh or MeshSet is never modified); its per-kind attributes, layers and returned
-values (each stage's values and seconds per kind) fill the result, and the filter with every
-value can be saved as a MeshLab filter script (:meth:`FeatureResult.save_script`).
+values (each stage's values and seconds per kind) fill a :class:`KindResult` per kind, and the
+filter with every value can be saved as a MeshLab filter script
+(:meth:`FeatureResult.save_script`).
 
 Reading the layers is :mod:`meshlab_featreg.layers`, the parameters :mod:`meshlab_featreg.parameters`,
 the result :mod:`meshlab_featreg.result`.
@@ -21,7 +23,7 @@ from __future__ import annotations
 
 import os
 import tempfile
-from collections.abc import Iterable, Mapping, Sequence
+from collections.abc import Callable, Iterable, Mapping, Sequence
 from pathlib import Path
 from typing import TYPE_CHECKING, Any, Union
 
@@ -31,7 +33,7 @@ from .layers import CutMesh, _int_attribute, boundary_polylines
 from .names import ALL_STAGES, CURVE_NAMES, KINDS, STAGES
 from .parameters import _check_kinds, _preset_key, parameter_names, resolve_parameters
 from .presets import PRESET_ORDER, preset_parameters
-from .result import FeatureResult, _as_arrays
+from .result import FeatureResult, KindResult, _as_arrays
 
 if TYPE_CHECKING:
     import pymeshlab
@@ -274,8 +276,6 @@ def _read_all_stages(
 ) -> None:
     """Fill ``result`` from what the all-stages filter wrote: the per-kind attributes of the
     source mesh, the layers it added (told apart by their labels) and its returned values."""
-    m = ms.mesh(source_id)
-    n = m.vertex_number()
     layers = {ms.mesh(i).label(): ms.mesh(i) for i in range(layers_before, ms.mesh_number())}
 
     def layer(what: str) -> pymeshlab.Mesh | None:
@@ -283,29 +283,54 @@ def _read_all_stages(
 
     result.timings = {key: float(out.get(f"seconds_{key}", 0.0)) for key, _ in STAGES}
     for kind in result.kinds:
-        result.kind_timings[kind] = {key: float(out.get(f"{kind}.seconds.{key}", 0.0)) for key, _ in STAGES}
-        stats: dict[str, dict[str, Any] | None] = {}
-        for key, _ in STAGES:
-            values = {k.split(".", 2)[2]: v for k, v in out.items() if k.startswith(f"{kind}.{key}.")}
-            stats[key] = values or None
-        result.stats[kind] = stats
-        result.weights[kind] = np.array(
-            m.vertex_custom_scalar_attribute_array(f"featreg_{kind}_weight"), dtype=float
-        )
-        none = np.full(n, -1, dtype=np.int64)
-        ran = stats["raw_regions"] is not None
-        result.raw_regions[kind] = _int_attribute(m, f"featreg_{kind}_raw_region") if ran else none
-        result.regions[kind] = _int_attribute(m, f"featreg_{kind}_region") if ran else none.copy()
-        result.curve_ids[kind] = _int_attribute(m, f"featreg_{kind}_curve") if ran else none.copy()
-        boundaries = boundary_polylines(layer(f"{kind} boundaries")) if stats["smooth_regions"] else []
-        result.boundaries[kind] = _as_arrays(boundaries)
-        result.boundary_regions[kind] = [b.region for b in boundaries]
-        curves = layer(CURVE_NAMES[kind])
-        result.curves[kind] = _as_arrays(boundary_polylines(curves)) if stats["curves"] else []
+        result.by_kind[kind] = _read_kind(ms.mesh(source_id), kind, out, layer, result)
         if cut:
-            cut_layer = layer(f"{kind} regions (cut)")
-            result.cut_meshes[kind] = (
-                CutMesh.from_layer(cut_layer)
-                if cut_layer is not None and stats["smooth_regions"]
-                else CutMesh.uncut(result.vertices, result.faces)
+            result.by_kind[kind].cut_mesh = _cut_mesh(
+                layer(f"{kind} regions (cut)"), result.by_kind[kind], result
             )
+
+
+def _stage_values(out: dict[str, Any], kind: str) -> dict[str, dict[str, Any] | None]:
+    """The values the all-stages filter returned for ``kind`` (``<kind>.<stage>.<value>``), by
+    stage; None for a stage that did not run."""
+    stats: dict[str, dict[str, Any] | None] = {}
+    for key, _ in STAGES:
+        values = {k.split(".", 2)[2]: v for k, v in out.items() if k.startswith(f"{kind}.{key}.")}
+        stats[key] = values or None
+    return stats
+
+
+def _read_kind(
+    m: pymeshlab.Mesh,
+    kind: str,
+    out: dict[str, Any],
+    layer: Callable[[str], pymeshlab.Mesh | None],
+    result: FeatureResult,
+) -> KindResult:
+    """One kind of :func:`_read_all_stages`: its attributes of the source mesh ``m``, its
+    boundary and curve layers (``layer(what)`` finds one by its label) and returned values."""
+    stats = _stage_values(out, kind)
+    ran = stats["raw_regions"] is not None
+    none = np.full(m.vertex_number(), -1, dtype=np.int64)
+    boundaries = boundary_polylines(layer(f"{kind} boundaries")) if stats["smooth_regions"] else []
+    curves = _as_arrays(boundary_polylines(layer(CURVE_NAMES[kind]))) if stats["curves"] else []
+    return KindResult(
+        kind,
+        weights=np.array(m.vertex_custom_scalar_attribute_array(f"featreg_{kind}_weight"), dtype=float),
+        raw_regions=_int_attribute(m, f"featreg_{kind}_raw_region") if ran else none,
+        regions=_int_attribute(m, f"featreg_{kind}_region") if ran else none.copy(),
+        curve_ids=_int_attribute(m, f"featreg_{kind}_curve") if ran else none.copy(),
+        boundaries=_as_arrays(boundaries),
+        boundary_regions=[b.region for b in boundaries],
+        curves=curves,
+        stats=stats,
+        timings={key: float(out.get(f"{kind}.seconds.{key}", 0.0)) for key, _ in STAGES},
+    )
+
+
+def _cut_mesh(cut_layer: pymeshlab.Mesh | None, kind: KindResult, result: FeatureResult) -> CutMesh:
+    """A kind's cut mesh: its ``regions (cut)`` layer, or the mesh itself, every face outside,
+    for a kind without smooth regions."""
+    if cut_layer is not None and kind.stats["smooth_regions"]:
+        return CutMesh.from_layer(cut_layer)
+    return CutMesh.uncut(result.vertices, result.faces)

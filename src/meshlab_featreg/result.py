@@ -1,6 +1,6 @@
 """The result of :func:`meshlab_featreg.extract` on one mesh (:class:`FeatureResult`): its arrays
-per kind, counts and summary, the files it saves and reads back (:func:`read_result`), and its
-pictures."""
+per kind (a :class:`KindResult` each), counts and summary, the files it saves and reads back
+(:func:`read_result`), and its pictures."""
 
 from __future__ import annotations
 
@@ -8,6 +8,7 @@ import json
 import numbers
 import os
 import tempfile
+from collections.abc import Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
@@ -21,7 +22,7 @@ from .names import CURVE_NAMES, KINDS
 if TYPE_CHECKING:
     from PIL import Image
 
-    from .render import View
+    from .render import Overlay, View
 
 
 #: Colours of :meth:`FeatureResult.render` (:mod:`meshlab_featreg.palette`): the regions as the
@@ -39,6 +40,7 @@ def _distinct(ids: np.ndarray) -> int:
 
 
 def _closed(points: np.ndarray) -> bool:
+    """Whether a point array is a closed loop as :func:`_as_arrays` writes one."""
     return len(points) > 2 and bool(np.array_equal(points[0], points[-1]))
 
 
@@ -47,26 +49,93 @@ def _as_arrays(polylines: list[Boundary]) -> list[np.ndarray]:
     return [np.vstack([b.points, b.points[:1]]) if b.closed else b.points for b in polylines]
 
 
+def _as_boundaries(polylines: list[np.ndarray], ids: Sequence[int]) -> list[Boundary]:
+    """The inverse of :func:`_as_arrays`: a :class:`Boundary` per point array (a closed loop
+    without its repeated last point) with its id."""
+    return [Boundary(p[:-1] if _closed(p) else p, _closed(p), int(i)) for p, i in zip(polylines, ids)]
+
+
+@dataclass(repr=False)
+class KindResult:
+    """The results of :func:`extract` for one kind of feature (``kind``: ``"convex"`` or
+    ``"concave"``) on the mesh of its :class:`FeatureResult`.
+
+    ``weights`` (n,) float, stage 1; ``raw_regions`` (n,) int, stage 2 region id or -1;
+    ``regions`` (n,) int, stage 3 smooth region id or -1; ``curve_ids`` (n,) int, the curve id
+    of stage 4's skeleton vertices or -1; ``boundaries`` list of (k, 3) arrays, the smooth
+    regions' boundary polylines in the order of stage 3's layer (a closed loop ends with its
+    first point repeated, an open chain ends on the mesh border), with ``boundary_regions`` the
+    region id of each; ``curves`` list of (k, 3) arrays, stage 4's ridges (convex) or ravines
+    (concave), likewise; ``stats`` the values each stage filter returned, by stage (``weights``,
+    ``raw_regions``, ``smooth_regions``, ``curves``; None for a stage that did not run: no
+    feature of the kind at all, or no region); ``timings`` seconds per stage for this kind
+    (stage 1's time shared between the kinds split between them); ``cut_mesh`` (only with
+    ``cut_mesh=True``, else None) the mesh cut along the smooth boundaries (:class:`CutMesh`).
+    """
+
+    kind: str
+    weights: np.ndarray
+    raw_regions: np.ndarray
+    regions: np.ndarray
+    curve_ids: np.ndarray
+    boundaries: list[np.ndarray] = field(default_factory=list)
+    boundary_regions: list[int] = field(default_factory=list)
+    curves: list[np.ndarray] = field(default_factory=list)
+    stats: dict[str, dict[str, Any] | None] = field(default_factory=dict)
+    timings: dict[str, float] = field(default_factory=dict)
+    cut_mesh: CutMesh | None = None
+
+    def __repr__(self) -> str:
+        """One line: the kind, its regions and curves."""
+        return (
+            f"<KindResult {self.kind}: {_distinct(self.regions)} regions, {len(self.curves)} "
+            f"{CURVE_NAMES[self.kind]}>"
+        )
+
+    def counts(self) -> dict[str, int | float]:
+        """Raw and smooth regions, vertices in them, boundary polylines, curves, junctions and
+        the curves' total length (mesh units)."""
+        curves = self.stats.get("curves") or {}
+        return {
+            "raw_regions": _distinct(self.raw_regions),
+            "raw_region_vertices": int(np.count_nonzero(self.raw_regions >= 0)),
+            "regions": _distinct(self.regions),
+            "region_vertices": int(np.count_nonzero(self.regions >= 0)),
+            "boundaries": len(self.boundaries),
+            "curves": len(self.curves),
+            "junctions": int(curves.get("junctions", 0)),
+            "curve_length": float(curves.get("total_length", 0.0)),
+        }
+
+    def boundary_polylines(self) -> list[Boundary]:
+        """The boundaries as :class:`Boundary` objects: points without the repeated first point
+        of a loop, whether it is closed, and the region id."""
+        return _as_boundaries(self.boundaries, self.boundary_regions)
+
+    def curve_polylines(self) -> list[Boundary]:
+        """The curves as :class:`Boundary` objects, like :meth:`boundary_polylines`; the id is
+        the curve's index (as in :attr:`curve_ids`)."""
+        return _as_boundaries(self.curves, range(len(self.curves)))
+
+
 @dataclass
 class FeatureResult:
     """The result of :func:`extract` on one mesh.
 
-    Per kind (the keys are the kinds extracted, ``"convex"`` and/or ``"concave"``):
-    ``weights`` (n,) float, stage 1; ``raw_regions`` (n,) int, stage 2 region id or -1;
-    ``regions`` (n,) int, stage 3 smooth region id or -1; ``boundaries`` list of (k, 3) arrays,
-    the smooth regions' boundary polylines in the order of stage 3's layer (a closed loop ends
-    with its first point repeated, an open chain ends on the mesh border), with
-    ``boundary_regions`` the region id of each; ``curves`` list of (k, 3) arrays, stage 4's
-    ridges (convex) or ravines (concave), likewise; ``curve_ids`` (n,) int, the curve id of the
-    skeleton vertices or -1; ``cut_meshes`` (only with ``cut_mesh=True``) the mesh cut along the
-    smooth boundaries (:class:`CutMesh`); ``stats`` the values each stage filter returned (None for a stage
-    that did not run: no feature of the kind at all, or no region).
+    ``by_kind`` holds a :class:`KindResult` per kind extracted (``kinds``: ``"convex"`` and/or
+    ``"concave"``, in the order they ran): its weights, raw and smooth regions, boundaries,
+    curves, stage values, timings and cut mesh. ``vertices`` (n, 3) and ``faces`` (m, 3) are
+    the mesh the arrays index (the input, compacted); ``params`` every stage parameter's value;
+    ``timings`` seconds per stage (``weights``, ``raw_regions``, ``smooth_regions``, ``curves``:
+    the filter's run time summed over the kinds); ``script`` the chain run, as a MeshLab filter
+    script (.mlx text).
 
-    ``vertices`` (n, 3) and ``faces`` (m, 3) are the mesh the arrays index (the input, compacted);
-    ``params`` every stage parameter's value; ``timings`` seconds per stage (``weights``,
-    ``raw_regions``, ``smooth_regions``, ``curves``: the filter's run time summed over the kinds)
-    and ``kind_timings`` the same per kind; ``script`` the chain run, as a MeshLab filter script
-    (.mlx text).
+    The per-kind values are also read as dictionaries keyed by kind, built from ``by_kind`` on
+    each access (read-only: change ``by_kind`` instead): ``weights``, ``raw_regions``,
+    ``regions``, ``boundaries``, ``boundary_regions``, ``curves``, ``curve_ids``, ``stats``,
+    ``kind_timings`` (each kind's :attr:`KindResult.timings`) and ``cut_meshes`` (the kinds
+    with a cut mesh), so that ``result.regions["convex"]`` is
+    ``result.by_kind["convex"].regions``.
     """
 
     name: str
@@ -76,65 +145,87 @@ class FeatureResult:
     params: dict[str, int | float]
     preset: str | None = None
     source: str | None = None
-    weights: dict[str, np.ndarray] = field(default_factory=dict)
-    raw_regions: dict[str, np.ndarray] = field(default_factory=dict)
-    regions: dict[str, np.ndarray] = field(default_factory=dict)
-    boundaries: dict[str, list[np.ndarray]] = field(default_factory=dict)
-    boundary_regions: dict[str, list[int]] = field(default_factory=dict)
-    curves: dict[str, list[np.ndarray]] = field(default_factory=dict)
-    curve_ids: dict[str, np.ndarray] = field(default_factory=dict)
-    cut_meshes: dict[str, CutMesh] = field(default_factory=dict)
-    stats: dict[str, dict[str, dict[str, Any] | None]] = field(default_factory=dict)
+    by_kind: dict[str, KindResult] = field(default_factory=dict)
     timings: dict[str, float] = field(default_factory=dict)
-    kind_timings: dict[str, dict[str, float]] = field(default_factory=dict)
     script: str = ""
+
+    # ------------------------------------------------------------------- per-kind dictionaries
+
+    def _per_kind(self, attribute: str) -> dict[str, Any]:
+        """``attribute`` of each :class:`KindResult`, by kind."""
+        return {kind: getattr(r, attribute) for kind, r in self.by_kind.items()}
+
+    @property
+    def weights(self) -> dict[str, np.ndarray]:
+        """Stage 1's weights per kind, (n,) float."""
+        return self._per_kind("weights")
+
+    @property
+    def raw_regions(self) -> dict[str, np.ndarray]:
+        """Stage 2's region id per kind, (n,) int, -1 for none."""
+        return self._per_kind("raw_regions")
+
+    @property
+    def regions(self) -> dict[str, np.ndarray]:
+        """Stage 3's smooth region id per kind, (n,) int, -1 for none."""
+        return self._per_kind("regions")
+
+    @property
+    def boundaries(self) -> dict[str, list[np.ndarray]]:
+        """The smooth regions' boundary polylines per kind, (k, 3) arrays."""
+        return self._per_kind("boundaries")
+
+    @property
+    def boundary_regions(self) -> dict[str, list[int]]:
+        """The region id of each boundary polyline, per kind."""
+        return self._per_kind("boundary_regions")
+
+    @property
+    def curves(self) -> dict[str, list[np.ndarray]]:
+        """Stage 4's ridges (convex) or ravines (concave) per kind, (k, 3) arrays."""
+        return self._per_kind("curves")
+
+    @property
+    def curve_ids(self) -> dict[str, np.ndarray]:
+        """The curve id of stage 4's skeleton vertices per kind, (n,) int, -1 elsewhere."""
+        return self._per_kind("curve_ids")
+
+    @property
+    def stats(self) -> dict[str, dict[str, dict[str, Any] | None]]:
+        """What each stage filter returned, per kind and stage (None: the stage did not run)."""
+        return self._per_kind("stats")
+
+    @property
+    def kind_timings(self) -> dict[str, dict[str, float]]:
+        """Seconds per stage, per kind."""
+        return self._per_kind("timings")
+
+    @property
+    def cut_meshes(self) -> dict[str, CutMesh]:
+        """The mesh cut along the smooth boundaries, per kind (``cut_mesh=True`` only)."""
+        return {kind: r.cut_mesh for kind, r in self.by_kind.items() if r.cut_mesh is not None}
 
     # --------------------------------------------------------------------------- summaries
 
     def __repr__(self) -> str:
         """One line: the mesh, its size and per kind the regions and curves."""
         kinds = ", ".join(
-            f"{kind}: {int(self.regions[kind].max()) + 1 if kind in self.regions else 0} "
-            f"regions, {len(self.curves.get(kind, []))} {CURVE_NAMES[kind]}"
-            for kind in self.kinds
+            f"{kind}: {int(r.regions.max()) + 1 if r is not None else 0} "
+            f"regions, {len(r.curves) if r is not None else 0} {CURVE_NAMES[kind]}"
+            for kind, r in ((kind, self.by_kind.get(kind)) for kind in self.kinds)
         )
         return (
             f"<FeatureResult {self.name!r}: {len(self.vertices)} vertices, {len(self.faces)} faces; {kinds}>"
         )
 
     def counts(self) -> dict[str, dict[str, int | float]]:
-        """Per kind: raw and smooth regions, vertices in them, boundary polylines, curves,
-        junctions and the curves' total length (mesh units)."""
-        out: dict[str, dict[str, int | float]] = {}
-        for kind in self.kinds:
-            curves = self.stats[kind].get("curves") or {}
-            out[kind] = {
-                "raw_regions": _distinct(self.raw_regions[kind]),
-                "raw_region_vertices": int(np.count_nonzero(self.raw_regions[kind] >= 0)),
-                "regions": _distinct(self.regions[kind]),
-                "region_vertices": int(np.count_nonzero(self.regions[kind] >= 0)),
-                "boundaries": len(self.boundaries[kind]),
-                "curves": len(self.curves[kind]),
-                "junctions": int(curves.get("junctions", 0)),
-                "curve_length": float(curves.get("total_length", 0.0)),
-            }
-        return out
+        """Per kind: :meth:`KindResult.counts` (raw and smooth regions, vertices in them,
+        boundary polylines, curves, junctions and the curves' total length)."""
+        return {kind: self.by_kind[kind].counts() for kind in self.kinds}
 
     def summary(self) -> dict[str, Any]:
         """What :meth:`save` writes as JSON: mesh, kinds, preset, parameters, counts, timings
         and every stage filter's returned values."""
-
-        def plain(x: Any) -> Any:
-            if isinstance(x, dict):
-                return {str(k): plain(v) for k, v in x.items()}
-            if isinstance(x, (bool, np.bool_)):
-                return bool(x)
-            if isinstance(x, numbers.Integral):
-                return int(x)
-            if isinstance(x, numbers.Real):
-                return float(x)
-            return x if x is None or isinstance(x, str) else str(x)
-
         return {
             "mesh": self.name,
             "source": self.source,
@@ -142,11 +233,11 @@ class FeatureResult:
             "faces": int(len(self.faces)),
             "kinds": list(self.kinds),
             "preset": self.preset,
-            "params": plain(self.params),
+            "params": _plain(self.params),
             "counts": self.counts(),
-            "timings": plain(self.timings),
-            "kind_timings": plain(self.kind_timings),
-            "stats": plain(self.stats),
+            "timings": _plain(self.timings),
+            "kind_timings": _plain(self.kind_timings),
+            "stats": _plain(self.stats),
         }
 
     # ------------------------------------------------------------------------------ files
@@ -156,14 +247,12 @@ class FeatureResult:
         (the first kind's weight, which MeshLab shows as vertex quality), then per kind
         ``<kind>_weight``, ``<kind>_raw_region``, ``<kind>_smooth_region`` and ``<kind>_curve``
         (region and curve ids, -1 for none, as int32: the PLY gets int properties for them)."""
-        props = {"quality": self.weights[self.kinds[0]]}
-        for kind in self.kinds:
-            props[f"{kind}_weight"] = self.weights[kind]
-        for what, field_ in (("raw_region", self.raw_regions), ("smooth_region", self.regions)):
-            for kind in self.kinds:
-                props[f"{kind}_{what}"] = field_[kind].astype(np.int32)
-        for kind in self.kinds:
-            props[f"{kind}_curve"] = self.curve_ids[kind].astype(np.int32)
+        ks = [self.by_kind[kind] for kind in self.kinds]
+        props = {"quality": ks[0].weights}
+        props.update({f"{r.kind}_weight": r.weights for r in ks})
+        props.update({f"{r.kind}_raw_region": r.raw_regions.astype(np.int32) for r in ks})
+        props.update({f"{r.kind}_smooth_region": r.regions.astype(np.int32) for r in ks})
+        props.update({f"{r.kind}_curve": r.curve_ids.astype(np.int32) for r in ks})
         return props
 
     def save(
@@ -187,12 +276,7 @@ class FeatureResult:
 
         :func:`read_result` reads them back.
         """
-        from .io import (
-            write_obj_polylines,
-            write_ply,
-            write_ply_polylines,
-            write_text_atomic,
-        )
+        from .io import write_obj_polylines, write_ply, write_ply_polylines, write_text_atomic
 
         prefix = Path(path_prefix)
         if not prefix.name:
@@ -208,33 +292,25 @@ class FeatureResult:
         ply = named("_features.ply")
         write_ply(ply, self.vertices, self.faces, self.vertex_properties())
         paths = [ply]
-        files = [
-            (f"_{k}_boundaries.{polylines}", self.boundaries[k], self.boundary_regions[k]) for k in self.kinds
-        ]
-        files += [
-            (f"_{CURVE_NAMES[k]}.{polylines}", self.curves[k], range(len(self.curves[k]))) for k in self.kinds
-        ]
-        for suffix, lines, ids in files:
-            closed = [_closed(p) for p in lines]
-            path = named(suffix)
-            writers[polylines](path, [p[:-1] if c else p for p, c in zip(lines, closed)], closed, list(ids))
-            paths.append(path)
-        for kind, cut in self.cut_meshes.items():
-            path = named(f"_{kind}_regions_cut.ply")
-            colors = np.where((cut.face_region >= 0)[:, None], REGION_COLORS[kind], SURFACE)
-            write_ply(
-                path,
-                cut.vertices,
-                cut.faces,
-                face_properties={"smooth_region": cut.face_region.astype(np.int32)},
-                face_colors=colors.astype(np.uint8),
+        for suffix, lines in self._polyline_files(polylines):
+            paths.append(named(suffix))
+            writers[polylines](
+                paths[-1], [b.points for b in lines], [b.closed for b in lines], [b.region for b in lines]
             )
-            paths.append(path)
+        for kind, cut in self.cut_meshes.items():
+            paths.append(named(f"_{kind}_regions_cut.ply"))
+            _write_cut_mesh(paths[-1], kind, cut)
         if summary:
-            path = named("_summary.json")
-            write_text_atomic(path, json.dumps(self.summary(), indent=2) + "\n")
-            paths.append(path)
+            paths.append(named("_summary.json"))
+            write_text_atomic(paths[-1], json.dumps(self.summary(), indent=2) + "\n")
         return paths
+
+    def _polyline_files(self, polylines: str) -> list[tuple[str, list[Boundary]]]:
+        """The polyline files of :meth:`save` in the order it writes them: each kind's
+        boundaries, then each kind's curves, as ``(file name suffix, polylines)``."""
+        ks = [self.by_kind[kind] for kind in self.kinds]
+        files = [(f"_{r.kind}_boundaries.{polylines}", r.boundary_polylines()) for r in ks]
+        return files + [(f"_{CURVE_NAMES[r.kind]}.{polylines}", r.curve_polylines()) for r in ks]
 
     def save_script(self, path: str | os.PathLike[str]) -> Path:
         """Write the filter chain that ran (:attr:`script`) as a MeshLab ``.mlx`` filter script;
@@ -252,15 +328,9 @@ class FeatureResult:
     def vertex_colors(self) -> np.ndarray:
         """Per-vertex RGB (uint8, (n, 3)): the regions red (convex) and blue (concave) as the
         paper's Fig. 8, purple where both overlap, grey elsewhere."""
-        rgb = np.tile(np.array(SURFACE, dtype=np.uint8), (len(self.vertices), 1))
-        inside = {
-            k: self.regions[k] >= 0 if k in self.regions else np.zeros(len(self.vertices), dtype=bool)
-            for k in KINDS
-        }
-        for kind in KINDS:
-            rgb[inside[kind]] = REGION_COLORS[kind]
-        rgb[inside["convex"] & inside["concave"]] = BOTH_COLOR
-        return rgb
+        none = np.zeros(len(self.vertices), dtype=bool)
+        inside = {k: self.by_kind[k].regions >= 0 if k in self.by_kind else none for k in KINDS}
+        return palette.region_colors(inside["convex"], inside["concave"])
 
     def image(
         self,
@@ -272,32 +342,13 @@ class FeatureResult:
         caption: bool | str = False,
     ) -> Image.Image:
         """The picture :meth:`render` writes, as a ``PIL.Image``."""
-        from .render import Overlay, auto_view, render_grid, render_image
+        from .render import render_image
 
         width, height = _size(size)
-        lines: list[np.ndarray] = []
-        colors: list[tuple[int, int, int]] = []
-        if boundaries:
-            for kind in self.kinds:
-                lines += self.boundaries[kind]
-                colors += [BOUNDARY_COLORS[kind]] * len(self.boundaries[kind])
-        for kind in self.kinds:
-            lines += self.curves[kind]
-            colors += [CURVE_COLORS[kind]] * len(self.curves[kind])
+        lines, colors = self._drawn_polylines(boundaries)
         if line_width is None:
             line_width = max(1.5, 2.4 * min(width, height) / 700.0)
-        if view is None:  # the side that shows the features: faces touching a region or a curve
-            marked = np.zeros(len(self.vertices), dtype=bool)
-            for kind in self.kinds:
-                marked |= (self.regions[kind] >= 0) | (self.curve_ids[kind] >= 0)
-            view = auto_view(self.vertices, self.faces, feature_faces=marked[self.faces].any(axis=1))
-        # With the cut meshes, the regions with their exact smooth borders; else per vertex.
-        overlays = [
-            Overlay(
-                cut.vertices, cut.faces[cut.face_region >= 0], REGION_COLORS[kind], BOTH_COLOR if i else None
-            )
-            for i, (kind, cut) in enumerate(self.cut_meshes.items())
-        ]
+        overlays = self._overlays()
         surface = (
             np.tile(np.array(SURFACE, dtype=np.uint8), (len(self.vertices), 1))
             if overlays
@@ -311,7 +362,7 @@ class FeatureResult:
                 overlays=overlays,
                 polylines=lines,
                 polyline_colors=colors,
-                view=view,
+                view=self._feature_view() if view is None else view,
                 size=(width, height),
                 shading=shading,
                 fit="tight",
@@ -323,19 +374,39 @@ class FeatureResult:
             raise ValueError(f"view: {e}") from None
         if not caption:
             return picture
-        text = caption if isinstance(caption, str) else self.caption()
-        with tempfile.TemporaryDirectory() as tmp:
-            path = render_grid(
-                Path(tmp) / "picture.png",
-                [picture],
-                columns=1,
-                labels=[text],
-                font_size=max(12, round(max(width, height) / 36)),
-            )
-            from PIL import Image
+        return _captioned(picture, caption if isinstance(caption, str) else self.caption())
 
-            with Image.open(path) as im:
-                return im.convert("RGB")
+    def _drawn_polylines(self, boundaries: bool) -> tuple[list[np.ndarray], list[tuple[int, int, int]]]:
+        """The polylines of :meth:`image` and their colours: each kind's boundaries (if asked),
+        then each kind's curves."""
+        ks = [self.by_kind[kind] for kind in self.kinds]
+        pairs = [(r.boundaries, BOUNDARY_COLORS[r.kind]) for r in ks] if boundaries else []
+        pairs += [(r.curves, CURVE_COLORS[r.kind]) for r in ks]
+        return [p for lines, _ in pairs for p in lines], [c for lines, c in pairs for _ in lines]
+
+    def _feature_view(self) -> dict[str, object]:
+        """The automatic view of :meth:`image`: the side that shows the features (the faces
+        touching a region or a curve), :func:`meshlab_featreg.render.auto_view`."""
+        from .render import auto_view
+
+        marked = np.zeros(len(self.vertices), dtype=bool)
+        for kind in self.kinds:
+            r = self.by_kind[kind]
+            marked |= (r.regions >= 0) | (r.curve_ids >= 0)
+        return auto_view(self.vertices, self.faces, feature_faces=marked[self.faces].any(axis=1))
+
+    def _overlays(self) -> list[Overlay]:
+        """With the cut meshes, the regions with their exact smooth borders (the second kind's
+        overlap with the first in :data:`BOTH_COLOR`); none without them (the picture then
+        colours the vertices)."""
+        from .render import Overlay
+
+        return [
+            Overlay(
+                cut.vertices, cut.faces[cut.face_region >= 0], REGION_COLORS[kind], BOTH_COLOR if i else None
+            )
+            for i, (kind, cut) in enumerate(self.cut_meshes.items())
+        ]
 
     def caption(self) -> str:
         """Two lines: the mesh and the region and curve counts per kind."""
@@ -393,44 +464,116 @@ def read_result(path_prefix: str | os.PathLike[str]) -> FeatureResult:
     ``save(polylines="ply")``), and the parameters, counts, timings
     and stage values from ``<prefix>_summary.json``. ``script`` is empty (save the chain with
     :meth:`FeatureResult.save_script`). Raises ValueError naming a missing file."""
-    from .io import read_obj_polylines, read_ply, read_ply_elements, read_ply_polylines
+    from .io import read_ply
 
     prefix = Path(path_prefix)
-
-    def named(suffix: str) -> Path:
-        path = prefix.with_name(prefix.name + suffix)
-        if not path.is_file():
-            raise ValueError(f"path_prefix: {path} is missing (FeatureResult.save writes it)")
-        return path
-
-    summary = json.loads(named("_summary.json").read_text(encoding="utf-8"))
-    vertices, faces, props = read_ply(named("_features.ply"))
-    kinds = tuple(summary["kinds"])
+    summary = json.loads(_saved_file(prefix, "_summary.json").read_text(encoding="utf-8"))
+    vertices, faces, props = read_ply(_saved_file(prefix, "_features.ply"))
     result = FeatureResult(
-        summary["mesh"], vertices, faces, kinds, summary["params"], summary["preset"], summary["source"]
+        summary["mesh"],
+        vertices,
+        faces,
+        tuple(summary["kinds"]),
+        summary["params"],
+        summary["preset"],
+        summary["source"],
+        timings=summary["timings"],
     )
-    result.timings, result.kind_timings = summary["timings"], summary["kind_timings"]
-    result.stats = summary["stats"]
-
-    def polylines(stem: str) -> tuple[list[np.ndarray], list[int]]:
-        ply = prefix.with_name(prefix.name + stem + ".ply")  # save(polylines="ply")
-        read = read_ply_polylines(ply) if ply.is_file() else read_obj_polylines(named(stem + ".obj"))
-        return (
-            [np.vstack([p, p[:1]]) if closed else p for p, closed, _ in read],
-            [tag for _, _, tag in read],
-        )
-
-    for kind in kinds:
-        result.weights[kind] = props[f"{kind}_weight"]
-        result.raw_regions[kind] = props[f"{kind}_raw_region"].astype(np.int64)
-        result.regions[kind] = props[f"{kind}_smooth_region"].astype(np.int64)
-        result.curve_ids[kind] = props[f"{kind}_curve"].astype(np.int64)
-        result.boundaries[kind], result.boundary_regions[kind] = polylines(f"_{kind}_boundaries")
-        result.curves[kind], _ = polylines(f"_{CURVE_NAMES[kind]}")
-        if summary["params"].get("cut_mesh"):
-            cut_v, cut_f, _, face_props = read_ply_elements(named(f"_{kind}_regions_cut.ply"))
-            result.cut_meshes[kind] = CutMesh(cut_v, cut_f, face_props["smooth_region"].astype(np.int64))
+    for kind in result.kinds:
+        result.by_kind[kind] = _read_kind(prefix, kind, props, summary)
     return result
+
+
+def _saved_file(prefix: Path, suffix: str) -> Path:
+    """The file ``<prefix><suffix>``; ValueError if it is missing."""
+    path = prefix.with_name(prefix.name + suffix)
+    if not path.is_file():
+        raise ValueError(f"path_prefix: {path} is missing (FeatureResult.save writes it)")
+    return path
+
+
+def _read_polylines(prefix: Path, stem: str) -> tuple[list[np.ndarray], list[int]]:
+    """The polylines of ``<prefix><stem>.ply`` (``save(polylines="ply")``) or else ``.obj``, as
+    :class:`KindResult` holds them (a loop's first point repeated), and their ids."""
+    from .io import read_obj_polylines, read_ply_polylines
+
+    ply = prefix.with_name(prefix.name + stem + ".ply")
+    read = (
+        read_ply_polylines(ply) if ply.is_file() else read_obj_polylines(_saved_file(prefix, stem + ".obj"))
+    )
+    return [np.vstack([p, p[:1]]) if closed else p for p, closed, _ in read], [tag for _, _, tag in read]
+
+
+def _read_kind(prefix: Path, kind: str, props: dict[str, np.ndarray], summary: dict[str, Any]) -> KindResult:
+    """One kind of :func:`read_result`: its per-vertex results from the PLY properties
+    ``props``, its polyline files and cut mesh, its stage values and timings from ``summary``."""
+    from .io import read_ply_elements
+
+    boundaries, boundary_regions = _read_polylines(prefix, f"_{kind}_boundaries")
+    curves, _ = _read_polylines(prefix, f"_{CURVE_NAMES[kind]}")
+    cut = None
+    if summary["params"].get("cut_mesh"):
+        cut_v, cut_f, _, face_props = read_ply_elements(_saved_file(prefix, f"_{kind}_regions_cut.ply"))
+        cut = CutMesh(cut_v, cut_f, face_props["smooth_region"].astype(np.int64))
+    return KindResult(
+        kind,
+        weights=props[f"{kind}_weight"],
+        raw_regions=props[f"{kind}_raw_region"].astype(np.int64),
+        regions=props[f"{kind}_smooth_region"].astype(np.int64),
+        curve_ids=props[f"{kind}_curve"].astype(np.int64),
+        boundaries=boundaries,
+        boundary_regions=boundary_regions,
+        curves=curves,
+        stats=summary["stats"][kind],
+        timings=summary["kind_timings"][kind],
+        cut_mesh=cut,
+    )
+
+
+def _plain(x: Any) -> Any:
+    """``x`` with numpy scalars as Python numbers and every dictionary key a string, for JSON."""
+    if isinstance(x, dict):
+        return {str(k): _plain(v) for k, v in x.items()}
+    if isinstance(x, (bool, np.bool_)):
+        return bool(x)
+    if isinstance(x, numbers.Integral):
+        return int(x)
+    if isinstance(x, numbers.Real):
+        return float(x)
+    return x if x is None or isinstance(x, str) else str(x)
+
+
+def _write_cut_mesh(path: Path, kind: str, cut: CutMesh) -> None:
+    """A kind's cut mesh as :meth:`FeatureResult.save` writes it: the face's region as the int
+    face property ``smooth_region``, the faces in the region's colour or the surface's."""
+    from .io import write_ply
+
+    colors = np.where((cut.face_region >= 0)[:, None], REGION_COLORS[kind], SURFACE)
+    write_ply(
+        path,
+        cut.vertices,
+        cut.faces,
+        face_properties={"smooth_region": cut.face_region.astype(np.int32)},
+        face_colors=colors.astype(np.uint8),
+    )
+
+
+def _captioned(picture: Image.Image, text: str) -> Image.Image:
+    """``picture`` with ``text`` below it (:func:`meshlab_featreg.render.render_grid`)."""
+    from PIL import Image
+
+    from .render import render_grid
+
+    with tempfile.TemporaryDirectory() as tmp:
+        path = render_grid(
+            Path(tmp) / "picture.png",
+            [picture],
+            columns=1,
+            labels=[text],
+            font_size=max(12, round(max(picture.width, picture.height) / 36)),
+        )
+        with Image.open(path) as im:
+            return im.convert("RGB")
 
 
 def _size(size: int | tuple[int, int]) -> tuple[int, int]:

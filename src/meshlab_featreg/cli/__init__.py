@@ -466,7 +466,8 @@ def summary_lines(result: Any) -> list[str]:
     from ..names import CURVE_NAMES
 
     lines = [f"{result.name}: {len(result.vertices)} vertices, {len(result.faces)} faces"]
-    for kind, c in result.counts().items():
+    for kind in result.kinds:
+        c = result.by_kind[kind].counts()
         lines.append(
             f"{kind}: {c['raw_regions']} raw regions -> {c['regions']} smooth regions "
             f"({c['region_vertices']} vertices, {c['boundaries']} boundaries), "

@@ -302,10 +302,9 @@ class _Watchdog:
 
 def summary_row(result: Any, seconds: float) -> dict[str, Any]:
     """A mesh's row of the summary: vertices, regions and curves per kind, seconds."""
-    counts = result.counts()
     row: dict[str, Any] = {"vertices": len(result.vertices)}
     for kind in ("convex", "concave"):
-        c = counts.get(kind)
+        c = result.by_kind[kind].counts() if kind in result.by_kind else None
         row[f"{kind}_regions"] = c["regions"] if c else None
         row[f"{kind}_curves"] = c["curves"] if c else None
     row["seconds"] = seconds
