@@ -193,6 +193,41 @@ def test_render_grid_tiles_pictures_with_labels(tmp_path):
         render.render_grid(tmp_path / "x.png", [red], columns=1, labels=["a", "b"])
 
 
+def test_stacked_pictures_and_a_quantized_png(tmp_path):
+    red = Image.new("RGB", (50, 40), (255, 0, 0))
+    path = tmp_path / "blue.png"
+    Image.new("RGB", (30, 20), (0, 0, 255)).save(path)
+    out = render.stack_pictures(tmp_path / "sub" / "stack.png", [red, path])
+    with Image.open(out) as im:
+        a = np.asarray(im.convert("RGB"))
+    assert a.shape == (60, 50, 3) and np.all(a[:40] == (255, 0, 0))
+    assert np.all(a[40:, 10:40] == (0, 0, 255)) and np.all(a[40:, :10] == 255)  # centred on white
+    with pytest.raises(ValueError):
+        render.stack_pictures(tmp_path / "none.png", [])
+    v, f = icosphere(2)
+    shaded = render.render_mesh(tmp_path / "shaded.png", v, f, scalar=v[:, 0], size=(80, 60))
+    before = np.asarray(Image.open(shaded).convert("RGB"), dtype=int)
+    assert render.quantize_png(shaded, colors=16) == shaded
+    with Image.open(shaded) as im:
+        assert im.mode == "P" and im.size == (80, 60)
+        after = np.asarray(im.convert("RGB"), dtype=int)
+    assert len(np.unique(after.reshape(-1, 3), axis=0)) <= 16 and np.abs(after - before).mean() < 8
+
+
+def test_region_colors_paint_each_kind_and_their_overlap():
+    from meshlab_featreg import palette
+
+    convex = np.array([True, True, False, False])
+    concave = np.array([False, True, True, False])
+    rgb = palette.region_colors(convex, concave)
+    expected = [palette.REGION["convex"], palette.BOTH, palette.REGION["concave"], palette.SURFACE]
+    assert rgb.dtype == np.uint8 and rgb.tolist() == [list(c) for c in expected]
+    own = palette.region_colors(
+        convex, concave, (1, 2, 3), {"convex": (4, 5, 6), "concave": (7, 8, 9)}, (0, 0, 0)
+    )
+    assert own.tolist() == [[4, 5, 6], [0, 0, 0], [7, 8, 9], [1, 2, 3]]
+
+
 def test_invalid_input_is_rejected():
     v, f = icosphere(1)
     with pytest.raises(ValueError):

@@ -9,7 +9,7 @@ import pymeshlab
 import pytest
 
 from conftest import load, registry_mesh
-from synthetic import bumpy_sphere, fibonacci_directions, grid
+from synthetic import bumpy_sphere, cube, fibonacci_directions, grid
 
 STAGE1 = "compute_scalar_feature_weights_by_hinge_angle"
 STAGE2 = "compute_selection_raw_feature_regions"
@@ -60,6 +60,26 @@ def lion():
     ms.apply_filter(STAGE1, feature_kind=0, scale=0.0, normalization=1)
     m = ms.current_mesh()
     return m.vertex_matrix().copy(), m.face_matrix().copy(), m.vertex_scalar_array().copy()
+
+
+def test_raw_feature_regions_reads_the_filter_and_skips_a_kind_without_features():
+    """layers.raw_feature_regions: the filter's regions, level set and values for the convex
+    edges of a cube; its concave weights are all equal (the filter refuses them), so no region."""
+    from meshlab_featreg.layers import NO_RAW_STATS, raw_feature_regions
+
+    v, f = cube(4)
+    ms = mesh_set(v, f)
+    ms.apply_filter(STAGE1, feature_kind=0)
+    r = raw_feature_regions(ms, threshold=0.3)
+    selection, region, level_set, stats = regions(
+        mesh_set(v, f, ms.current_mesh().vertex_scalar_array()), threshold=0.3
+    )
+    assert np.array_equal(r.region, region) and np.array_equal(r.level_set, level_set)
+    assert r.stats == dict(stats) and r.stats["regions"] >= 1 and np.array_equal(r.region >= 0, selection)
+    ms.apply_filter(STAGE1, feature_kind=1)
+    assert np.ptp(ms.current_mesh().vertex_scalar_array()) == 0
+    none = raw_feature_regions(ms)
+    assert none.stats == NO_RAW_STATS and np.all(none.region == -1) and np.all(none.level_set < 0)
 
 
 @pytest.mark.parametrize("k", [2, 3, 5, 8])

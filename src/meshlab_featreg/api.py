@@ -9,13 +9,16 @@ from __future__ import annotations
 
 from .layers import (
     NO_CURVE_STATS,
+    NO_RAW_STATS,
     NO_SMOOTH_STATS,
     Boundary,
     CurveResult,
     CutMesh,
+    RawResult,
     SmoothResult,
     boundary_polylines,
     feature_curves,
+    raw_feature_regions,
     smooth_feature_regions,
 )
 from .names import (
@@ -59,6 +62,7 @@ __all__ = [
     "KINDS",
     "KIND_CODES",
     "NO_CURVE_STATS",
+    "NO_RAW_STATS",
     "NO_SMOOTH_STATS",
     "REGION_COLORS",
     "STAGE1",
@@ -73,6 +77,7 @@ __all__ = [
     "FeatureResult",
     "KindResult",
     "MeshInput",
+    "RawResult",
     "SmoothResult",
     "boundary_polylines",
     "extract",
@@ -81,6 +86,7 @@ __all__ = [
     "load_mesh_file",
     "parameter_names",
     "parameter_stage",
+    "raw_feature_regions",
     "read_result",
     "recover_after_failure",
     "resolve_parameters",

@@ -1,6 +1,7 @@
 """Reading what the stage filters write into a ``pymeshlab.MeshSet``: the boundary and curve
-layers (polylines), the cut mesh, and stages 3 and 4 applied with their results read back (the
-demo and the gallery scripts use these)."""
+layers (polylines), the cut mesh, and stages 2, 3 and 4 applied with their results read back
+(the demo and the figure scripts use these). Like the all-stages filter, they skip a stage with
+nothing to work on: stage 2 on a kind without any feature, stages 3 and 4 without a region."""
 
 from __future__ import annotations
 
@@ -9,7 +10,7 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-from .names import STAGE3, STAGE4
+from .names import STAGE2, STAGE3, STAGE4
 
 if TYPE_CHECKING:
     import pymeshlab
@@ -100,6 +101,17 @@ def _consecutive_runs(n: int, edges: np.ndarray) -> list[tuple[int, int, bool]] 
 
 
 @dataclass
+class RawResult:
+    """What stage 2 wrote: the raw region of each vertex (-1 outside), the final level set
+    before noise removal (a vertex is inside where it is > 0) and the values the filter
+    returned."""
+
+    region: np.ndarray
+    level_set: np.ndarray
+    stats: dict[str, object]
+
+
+@dataclass
 class SmoothResult:
     """What stage 3 wrote: the smooth region of each vertex (-1 outside), the boundary curves and
     the values the filter returned."""
@@ -145,6 +157,20 @@ class CutMesh:
         return cls(vertices.copy(), faces.copy(), np.full(len(faces), -1, dtype=np.int64))
 
 
+NO_RAW_STATS = {
+    "regions": 0,
+    "iterations": 0,
+    "converged": True,
+    "removed_regions": 0,
+    "filled_holes": 0,
+    "candidates": 0,
+    "c1": 0.0,
+    "c2": 0.0,
+    "energy_initial": 0.0,
+    "energy_final": 0.0,
+}
+
+
 NO_SMOOTH_STATS = {
     "regions": 0,
     "loops": 0,
@@ -181,6 +207,24 @@ def _new_polylines(ms: pymeshlab.MeshSet, layers_before: int, source: int) -> li
         ms.set_current_mesh(source)
         return []
     return boundary_polylines(_last_layer(ms, source))
+
+
+def raw_feature_regions(ms: pymeshlab.MeshSet, **params: float) -> RawResult:
+    """Apply stage 2 to the current mesh of ``ms`` (its vertex quality = stage 1's weights of
+    one kind) with ``params`` (defaults for the others) and read the result: the raw region of
+    each vertex, the level set and the returned values.
+
+    Weights equal on every vertex have no feature to separate (the filter refuses them, the
+    all-stages filter skips the kind): the result then has no region, a level set of -1
+    everywhere and :data:`NO_RAW_STATS`."""
+    m = ms.current_mesh()
+    if np.ptp(np.asarray(m.vertex_scalar_array())) == 0:
+        n = m.vertex_number()
+        return RawResult(np.full(n, -1, dtype=np.int64), np.full(n, -1.0), dict(NO_RAW_STATS))
+    stats = dict(ms.apply_filter(STAGE2, **params) or {})
+    m = ms.current_mesh()
+    level_set = np.array(m.vertex_custom_scalar_attribute_array("featreg_level_set"), dtype=float)
+    return RawResult(_int_attribute(m, "featreg_raw_region"), level_set, stats)
 
 
 def smooth_feature_regions(ms: pymeshlab.MeshSet, **params: float) -> SmoothResult:
