@@ -18,7 +18,7 @@ Run ``python -m meshlab_featreg.demo --out DIR [--mesh FILE]``. It writes
 All stages run with their default parameters, through :func:`meshlab_featreg.extract` (the
 PLY and OBJ files are :meth:`FeatureResult.save`'s). The helpers :func:`smooth_feature_regions`
 and :func:`boundary_polylines` (from :mod:`meshlab_featreg.api`, importable from here as well)
-read what stages 3 and 4 write and are used by the scripts that render the documentation figures.
+read what stages 3 and 4 write.
 """
 
 from __future__ import annotations

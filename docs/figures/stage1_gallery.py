@@ -6,7 +6,7 @@
   lion-head, the fandisk and a Loop-subdivided lion-head (edges 4x shorter), with one colour
   scale for all radian pictures: radians shrink with refinement, the robust scale does not.
 
-Run from the repository after ``make setup``: ``.venv/bin/python scripts/render_stage1_gallery.py``
+Run from the repository after ``make setup``: ``.venv/bin/python docs/figures/stage1_gallery.py``
 (``--out DIR`` writes elsewhere, ``--size N`` sets the size of each picture).
 """
 
@@ -20,50 +20,33 @@ from pathlib import Path
 
 import numpy as np
 import pymeshlab
+from common import IMAGES, VIEWS, load_registry_mesh
 
 import meshlab_featreg
-from meshlab_featreg.render import View, render_grid, render_image
+from meshlab_featreg.names import KIND_CODES, KINDS
+from meshlab_featreg.render import render_grid, render_image
 
-REPO = Path(__file__).resolve().parent.parent
-REGISTRY = REPO / "sample_meshes" / "registry"
-CONVEX, CONCAVE = 0, 1
-RADIANS, ROBUST = 0, 1
+MESHES = ("lion-head", "mannequin-devil", "fandisk", "rotor", "bunny00")
+RADIANS, ROBUST = 0, 1  # stage 1's normalization
 LOOP_ITERATIONS = 2  # each halves the edge length: 4x shorter edges, 16x more faces
-
-#: Hand-picked views (direction towards the viewer, and the axis kept upright).
-VIEWS: dict[str, View] = {
-    "lion-head": {"direction": (-0.5, 0.3, 1.0), "up": (0, 1, 0)},
-    "mannequin-devil": {"direction": (0.5, -1.0, 0.25), "up": (0, 0, 1)},
-    "fandisk": {"direction": (1.0, -1.0, 0.9), "up": (0, 0, 1)},
-    "rotor": {"direction": (-1.0, -1.0, 1.0), "up": (0, 0, 1)},
-    "bunny00": {"direction": (0.35, 0.3, 1.0), "up": (0, 1, 0)},
-}
 
 
 @dataclass
 class Weights:
+    """Stage 1's weights of one kind on a mesh, and the radians per weight unit (1 for
+    radians)."""
+
     vertices: np.ndarray
     faces: np.ndarray
     values: np.ndarray
-    scale: float  # radians per weight unit (1 for radians)
+    scale: float
 
 
-def load_mesh(name: str, loop_iterations: int = 0) -> pymeshlab.MeshSet:
-    path = REGISTRY / f"{name}.off"
-    if not path.is_file():
-        sys.exit(f"error: {path} is missing: run 'make meshes'")
-    ms = pymeshlab.MeshSet()
-    ms.load_new_mesh(str(path))
-    ms.current_mesh().compact()
-    if loop_iterations:
-        ms.meshing_surface_subdivision_loop(
-            iterations=loop_iterations, threshold=pymeshlab.PercentageValue(0.0)
-        )
-    return ms
-
-
-def weights(ms: pymeshlab.MeshSet, kind: int, normalization: int = ROBUST) -> Weights:
-    result = ms.compute_scalar_feature_weights_by_hinge_angle(feature_kind=kind, normalization=normalization)
+def weights(ms: pymeshlab.MeshSet, kind: str, normalization: int = ROBUST) -> Weights:
+    """Stage 1 for ``kind`` on the current mesh of ``ms``, with the given normalization."""
+    result = ms.compute_scalar_feature_weights_by_hinge_angle(
+        feature_kind=KIND_CODES[kind], normalization=normalization
+    )
     m = ms.current_mesh()
     return Weights(
         m.vertex_matrix(),
@@ -74,12 +57,13 @@ def weights(ms: pymeshlab.MeshSet, kind: int, normalization: int = ROBUST) -> We
 
 
 def weights_figure(out: Path, size: int) -> Path:
-    names = list(VIEWS)
+    """``stage1_weights.png``: both kinds' weights (robust scale) on every mesh of ``MESHES``."""
+    names = list(MESHES)
     pictures: list = [None] * (2 * len(names))
     labels = [""] * (2 * len(names))
     for col, name in enumerate(names):
-        ms = load_mesh(name)
-        for row, (kind, title) in enumerate(((CONVEX, "convex"), (CONCAVE, "concave"))):
+        ms = load_registry_mesh(name)
+        for row, kind in enumerate(KINDS):
             w = weights(ms, kind)
             k = row * len(names) + col
             pictures[k] = render_image(
@@ -91,7 +75,7 @@ def weights_figure(out: Path, size: int) -> Path:
                 size=(size, size),
                 fit="tight",
             )
-            labels[k] = f"{name}: {title}\n{len(w.vertices)} vertices"
+            labels[k] = f"{name}: {kind}\n{len(w.vertices)} vertices"
     return render_grid(
         out / "stage1_weights.png",
         pictures,
@@ -103,13 +87,15 @@ def weights_figure(out: Path, size: int) -> Path:
 
 
 def normalization_figure(out: Path, size: int) -> Path:
+    """``stage1_normalization.png``: convex weights in radians (one colour scale) and with the
+    robust scale, on the lion-head, the fandisk and a Loop-subdivided lion-head."""
     rows = [("lion-head", 0), ("fandisk", 0), ("lion-head", LOOP_ITERATIONS)]
     radians_range = None
     pictures, labels = [], []
     for name, iterations in rows:
-        ms = load_mesh(name, iterations)
-        rad = weights(ms, CONVEX, RADIANS)
-        rob = weights(ms, CONVEX, ROBUST)
+        ms = load_registry_mesh(name, iterations)
+        rad = weights(ms, "convex", RADIANS)
+        rob = weights(ms, "convex", ROBUST)
         if radians_range is None:  # one colour scale for every radian picture
             radians_range = rob.scale
         n = len(rad.vertices)
@@ -141,8 +127,9 @@ def normalization_figure(out: Path, size: int) -> Path:
 
 
 def main() -> int:
+    """Render both figures; print their paths and seconds."""
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
-    parser.add_argument("--out", type=Path, default=REPO / "docs" / "images")
+    parser.add_argument("--out", type=Path, default=IMAGES)
     parser.add_argument("--size", type=int, default=480, help="pixels per picture")
     args = parser.parse_args()
     meshlab_featreg.load()

@@ -5,7 +5,7 @@ them, the counts below) into ``docs/images/gallery_<mesh>.png``.
 
 Run from the repository after ``make setup``::
 
-    .venv/bin/python scripts/render_gallery.py
+    .venv/bin/python docs/figures/gallery.py
 
 ``--mesh NAME`` (repeatable) picks other registry meshes, ``--out DIR`` writes elsewhere,
 ``--size N`` sets the picture size, ``--preset NAME`` a row of Table 2. It prints the seconds of
@@ -19,38 +19,30 @@ import sys
 import time
 from pathlib import Path
 
-from PIL import Image
-from render_stage2_gallery import VIEWS
+from common import IMAGES, VIEWS, registry_path, shading
 
 import meshlab_featreg
+from meshlab_featreg.render import quantize_png
 
-REPO = Path(__file__).resolve().parent.parent
-REGISTRY = REPO / "sample_meshes" / "registry"
 MESHES = ("lion-head", "mannequin-devil", "man", "fandisk", "rotor", "bunny00")
-CAD_MESHES = ("fandisk", "rotor", "blade", "anchor_dense", "couplingdown", "fandisk_large")
 #: Picture size per mesh as (width, height) factors of --size (the man is tall).
 SHAPES = {"man": (0.75, 1.0)}
 
 
 def render_mesh(name: str, out: Path, size: int, preset: str | None) -> tuple[Path, str]:
     """Extract and render one registry mesh; return the picture's path and a line of timings."""
-    path = REGISTRY / f"{name}.off"
-    if not path.is_file():
-        sys.exit(f"error: {path} is missing: run 'make meshes'")
-    result = meshlab_featreg.extract(path, preset=preset, cut_mesh=True)  # exact region borders
+    result = meshlab_featreg.extract(registry_path(name), preset=preset, cut_mesh=True)  # exact borders
     fw, fh = SHAPES.get(name, (1.0, 1.0))
     start = time.perf_counter()
     png = result.render(
         out / f"gallery_{name}.png",
         view=VIEWS.get(name),
         size=(int(fw * size), int(fh * size)),
-        shading="flat" if name in CAD_MESHES else "smooth",
+        shading=shading(name),
         caption=True,
     )
     seconds = time.perf_counter() - start
-    with Image.open(png) as im:  # an adaptive palette: a third of the size, no visible loss
-        q = im.convert("RGB").quantize(colors=256, method=Image.Quantize.MEDIANCUT, dither=Image.Dither.NONE)
-    q.save(png, format="PNG", optimize=True)
+    quantize_png(png)  # an adaptive palette: a third of the size, no visible loss
     t = result.timings
     line = (
         f"{name}: {len(result.vertices)} vertices; extract "
@@ -61,6 +53,7 @@ def render_mesh(name: str, out: Path, size: int, preset: str | None) -> tuple[Pa
 
 
 def main() -> int:
+    """Render the gallery pictures; print their paths and timings."""
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     parser.add_argument(
         "--mesh",
@@ -68,7 +61,7 @@ def main() -> int:
         metavar="NAME",
         help=f"registry mesh (repeatable; default: {', '.join(MESHES)})",
     )
-    parser.add_argument("--out", type=Path, default=REPO / "docs" / "images", metavar="DIR")
+    parser.add_argument("--out", type=Path, default=IMAGES, metavar="DIR")
     parser.add_argument("--size", type=int, default=640, metavar="N")
     parser.add_argument("--preset", metavar="NAME", help="a row of Table 2 (default: defaults)")
     args = parser.parse_args()

@@ -12,7 +12,7 @@ It also prints a Markdown table of the regions found with default parameters and
 ``docs/stage2_region_counts.md``; ``--sweep`` prints region counts for a grid of thresholds and
 noise-removal sizes as well.
 
-Run from the repository after ``make setup``: ``.venv/bin/python scripts/render_stage2_gallery.py``
+Run from the repository after ``make setup``: ``.venv/bin/python docs/figures/stage2_gallery.py``
 (``--out DIR`` writes the pictures elsewhere, ``--table FILE`` the table, ``--size N`` sets the
 size of each picture).
 """
@@ -21,42 +21,45 @@ from __future__ import annotations
 
 import argparse
 import sys
-import tempfile
 import time
-from collections.abc import Iterable, Mapping, Sequence
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
 import pymeshlab
+from common import (
+    IMAGES,
+    REPO,
+    UPPER_PARTS,
+    VIEWS,
+    grid_with_strips,
+    load_registry_mesh,
+    markdown_table,
+    plural,
+    tile_size,
+    upper_faces,
+)
 from PIL import Image
-from render_stage1_gallery import CONCAVE, CONVEX, REPO, load_mesh
-from render_stage1_gallery import VIEWS as STAGE1_VIEWS
 
 import meshlab_featreg
+from meshlab_featreg.analysis import subdivide_midpoints, submesh
+from meshlab_featreg.layers import raw_feature_regions
+from meshlab_featreg.names import KIND_CODES, KINDS
+from meshlab_featreg.palette import region_colors
 from meshlab_featreg.render import View, render_grid, render_image
 
 MESHES = ("lion-head", "mannequin-devil", "fandisk", "man", "bunny00", "rotor", "blade")
-WIDE_MESHES = ("blade",)  # long and thin: drawn as a strip across the whole figure
 
-#: Views of stage 1 plus the meshes it does not show.
-VIEWS: dict[str, View] = {
-    **STAGE1_VIEWS,
-    "man": {"direction": (0.3, -1.0, 0.1), "up": (0, 0, 1)},
-    "blade": {"direction": (0.0, 0.15, 1.0), "up": (-1, 0, 0)},
-}
+#: The colours of these pictures: the surface, the regions of each kind and both.
+GREY = (205, 205, 210)
+COLORS = {"convex": (215, 38, 38), "concave": (40, 90, 215)}
+PURPLE = (150, 50, 175)
 
-KINDS = ((CONVEX, "convex"), (CONCAVE, "concave"))
-GREY = np.array((205, 205, 210), dtype=np.uint8)
-RED = np.array((215, 38, 38), dtype=np.uint8)
-BLUE = np.array((40, 90, 215), dtype=np.uint8)
-PURPLE = np.array((150, 50, 175), dtype=np.uint8)
-
-#: Noise-removal sizes (percent of the mesh area) compared in ``stage2_noise_removal.png``,
-#: the meshes, and the part of a mesh shown there (axis, fraction of its extent from the top).
+#: Noise-removal sizes (percent of the mesh area) compared in ``stage2_noise_removal.png``, and
+#: the meshes (the tall ones in part, ``UPPER_PARTS``).
 NOISE_SETTINGS = (0.0, 0.02, 0.03, 0.05, 0.2)
 NOISE_MESHES = ("lion-head", "man", "bunny00")
-CLOSE_UPS: dict[str, tuple[int, float]] = {"man": (2, 0.5)}
 DISPLAY_FACES = 15000  # coarser meshes are refined for display
 MAX_WIDTH = 2400  # pixels, of a figure with one picture per noise-removal setting
 
@@ -65,7 +68,7 @@ SWEEP_SIZES = (0.0, 0.02, 0.03, 0.05, 0.1, 0.2)
 
 
 @dataclass
-class KindResult:
+class RawKind:
     """Stage 1 and stage 2 of one feature kind on one mesh."""
 
     weights: np.ndarray  # u0: stage 1 weight per vertex
@@ -80,26 +83,23 @@ class KindResult:
 
 
 @dataclass
-class MeshResult:
+class RawMesh:
     """Both feature kinds on one mesh; the MeshSet is kept alive with its mesh."""
 
     name: str
     meshset: pymeshlab.MeshSet
     vertices: np.ndarray
     faces: np.ndarray
-    kinds: dict[int, KindResult] = field(default_factory=dict)
+    kinds: dict[str, RawKind] = field(default_factory=dict)
 
 
-def raw_regions(ms: pymeshlab.MeshSet, kind: int, **params: float) -> KindResult:
+def raw_regions(ms: pymeshlab.MeshSet, kind: str, **params: float) -> RawKind:
     """Stage 1 (default normalization) for ``kind``, then stage 2 with ``params`` (defaults for
-    the others)."""
-    ms.compute_scalar_feature_weights_by_hinge_angle(feature_kind=kind)
+    the others; a kind without any feature has no region)."""
+    ms.compute_scalar_feature_weights_by_hinge_angle(feature_kind=KIND_CODES[kind])
     u0 = ms.current_mesh().vertex_scalar_array().copy()
-    stats = dict(ms.compute_selection_raw_feature_regions(**params))
-    m = ms.current_mesh()
-    region = np.rint(m.vertex_custom_scalar_attribute_array("featreg_raw_region")).astype(int)
-    level_set = m.vertex_custom_scalar_attribute_array("featreg_level_set").copy()
-    return KindResult(u0, region, level_set, stats)
+    r = raw_feature_regions(ms, **params)
+    return RawKind(u0, r.region, r.level_set, r.stats)
 
 
 def stage2_defaults(ms: pymeshlab.MeshSet) -> dict[str, float]:
@@ -117,42 +117,14 @@ def defaults_text(d: Mapping[str, float]) -> str:
     )
 
 
-def run_mesh(name: str, **params: float) -> MeshResult:
+def run_mesh(name: str, **params: float) -> RawMesh:
     """Both kinds of raw regions on the registry mesh ``name``."""
-    ms = load_mesh(name)
+    ms = load_registry_mesh(name)
     m = ms.current_mesh()
-    result = MeshResult(name, ms, m.vertex_matrix().copy(), m.face_matrix().copy())
-    for kind, _ in KINDS:
+    result = RawMesh(name, ms, m.vertex_matrix().copy(), m.face_matrix().copy())
+    for kind in KINDS:
         result.kinds[kind] = raw_regions(ms, kind, **params)
     return result
-
-
-def region_colors(convex: np.ndarray, concave: np.ndarray) -> np.ndarray:
-    """Per-vertex RGB: red in a convex region, blue in a concave one, purple in both, grey
-    elsewhere."""
-    rgb = np.tile(GREY, (len(convex), 1))
-    rgb[convex & ~concave] = RED
-    rgb[concave & ~convex] = BLUE
-    rgb[convex & concave] = PURPLE
-    return rgb
-
-
-def refine(
-    vertices: np.ndarray, faces: np.ndarray, masks: Sequence[np.ndarray]
-) -> tuple[np.ndarray, np.ndarray, list[np.ndarray]]:
-    """Midpoint subdivision for display (each triangle into four, the surface unchanged); a new
-    vertex is in a mask if both ends of its edge are, so that region boundaries get sharper
-    while one-vertex-wide strips stay visible."""
-    f = np.asarray(faces, dtype=np.int64)
-    edges = np.sort(np.vstack([f[:, [0, 1]], f[:, [1, 2]], f[:, [2, 0]]]), axis=1)
-    unique, index = np.unique(edges, axis=0, return_inverse=True)
-    mid = len(vertices) + index.ravel().reshape(3, -1).T  # midpoints of edges 01, 12, 20
-    v = np.vstack([vertices, 0.5 * (vertices[unique[:, 0]] + vertices[unique[:, 1]])])
-    out = [np.concatenate([m, m[unique[:, 0]] & m[unique[:, 1]]]) for m in masks]
-    a, b, c = f.T
-    ab, bc, ca = mid.T
-    f4 = np.vstack([np.column_stack(t) for t in ((a, ab, ca), (ab, b, bc), (ca, bc, c), (ab, bc, ca))])
-    return v, f4, out
 
 
 def render_regions(
@@ -163,15 +135,16 @@ def render_regions(
     view: View,
     size: tuple[int, int],
 ) -> Image.Image:
-    """Picture of the regions (see :func:`region_colors`); coarse meshes are refined for display
-    (:func:`refine`, until they have ``DISPLAY_FACES`` faces) since colours are interpolated
-    across each triangle."""
+    """Picture of the regions (red convex, blue concave, purple both); coarse meshes are refined
+    for display (:func:`~meshlab_featreg.analysis.subdivide_midpoints`, until they have
+    ``DISPLAY_FACES`` faces) since colours are interpolated across each triangle."""
     n = len(vertices)
     masks = [m if m is not None else np.zeros(n, bool) for m in (convex, concave)]
     v, f = vertices, faces
     while len(f) < DISPLAY_FACES:
-        v, f, masks = refine(v, f, masks)
-    return render_image(v, f, region_colors(masks[0], masks[1]), view=view, size=size, fit="tight")
+        v, f, masks = subdivide_midpoints(v, f, masks)
+    colors = region_colors(masks[0], masks[1], GREY, COLORS, PURPLE)
+    return render_image(v, f, colors, view=view, size=size, fit="tight")
 
 
 def percent(mask: np.ndarray) -> float:
@@ -179,58 +152,14 @@ def percent(mask: np.ndarray) -> float:
     return 100.0 * float(np.count_nonzero(mask)) / max(len(mask), 1)
 
 
-def tile_size(name: str, size: int, columns: int) -> tuple[int, int]:
-    """Picture size of a mesh: square, or a strip as wide as ``columns`` squares for the long
-    thin meshes."""
-    if name in WIDE_MESHES:
-        return columns * size, max(size // 3, 120)
-    return size, size
-
-
-def stack(path: Path, pictures: Sequence[Path]) -> Path:
-    """The pictures one above the other, centred, into the PNG ``path``."""
-    images = [Image.open(p).convert("RGB") for p in pictures]
-    width = max(im.width for im in images)
-    out = Image.new("RGB", (width, sum(im.height for im in images)), (255, 255, 255))
-    y = 0
-    for im in images:
-        out.paste(im, ((width - im.width) // 2, y))
-        y += im.height
-    out.save(path, format="PNG", optimize=True)
-    return path
-
-
-def grid_with_strips(
-    path: Path, cells: Iterable[tuple[str, Image.Image, str]], columns: int, title: str
-) -> Path:
-    """A grid of square pictures with ``title`` above and any wide strips below it, each with
-    its caption. ``cells``: ``(mesh name, picture, caption)``."""
-    cells = list(cells)
-    squares = [(p, c) for n, p, c in cells if n not in WIDE_MESHES]
-    strips = [(p, c) for n, p, c in cells if n in WIDE_MESHES]
-    with tempfile.TemporaryDirectory() as tmp:
-        parts = [
-            render_grid(
-                Path(tmp) / "grid.png",
-                [p for p, _ in squares],
-                columns=columns,
-                labels=[c for _, c in squares],
-                title=title,
-            )
-        ]
-        for k, (picture, caption) in enumerate(strips):
-            parts.append(render_grid(Path(tmp) / f"strip{k}.png", [picture], columns=1, labels=[caption]))
-        return stack(path, parts)
-
-
 def raw_regions_figure(
-    results: Sequence[MeshResult], defaults: Mapping[str, float], out: Path, size: int
+    results: Sequence[RawMesh], defaults: Mapping[str, float], out: Path, size: int
 ) -> Path:
     """``stage2_raw_regions.png``: both kinds of raw regions on every mesh."""
     columns = 3
     cells = []
     for r in results:
-        cx, cc = r.kinds[CONVEX], r.kinds[CONCAVE]
+        cx, cc = r.kinds["convex"], r.kinds["concave"]
         picture = render_regions(
             r.vertices, r.faces, cx.selected, cc.selected, VIEWS[r.name], tile_size(r.name, size, columns)
         )
@@ -249,20 +178,15 @@ def raw_regions_figure(
     )
 
 
-def plural(n: int, word: str) -> str:
-    """``n`` and ``word``, with an s unless n is 1."""
-    return f"{n} {word}{'' if n == 1 else 's'}"
-
-
 def weights_vs_regions_figure(
-    results: Sequence[MeshResult], defaults: Mapping[str, float], out: Path, size: int
+    results: Sequence[RawMesh], defaults: Mapping[str, float], out: Path, size: int
 ) -> Path:
     """``stage2_weights_vs_regions.png``: convex weight, inside of the level set and raw
     regions of the lion-head and the fandisk."""
     t = defaults["threshold"]
     pictures, labels = [], []
     for r in results:
-        k = r.kinds[CONVEX]
+        k = r.kinds["convex"]
         inside = k.level_set > 0
         pictures.append(
             render_image(
@@ -303,31 +227,20 @@ def weights_vs_regions_figure(
     return path
 
 
-def upper_part(
-    vertices: np.ndarray, faces: np.ndarray, axis: int, fraction: float
-) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """The part of a mesh whose faces lie in the upper ``fraction`` of its extent along
-    ``axis``: ``(vertices, faces, index)``, ``index`` the original number of each vertex kept."""
-    x = vertices[:, axis]
-    cut = x.max() - fraction * (x.max() - x.min())
-    f = faces[np.all(x[faces] >= cut, axis=1)]
-    index, f = np.unique(f, return_inverse=True)
-    return vertices[index], f.reshape(-1, 3), index
-
-
 def noise_removal_figure(defaults: Mapping[str, float], out: Path, size: int) -> Path:
     """``stage2_noise_removal.png``: raw regions for several noise-removal sizes."""
     size = min(size, MAX_WIDTH // len(NOISE_SETTINGS) - 16)
     pictures, labels = [], []
     for name in NOISE_MESHES:
-        ms = load_mesh(name)
+        ms = load_registry_mesh(name)
         m = ms.current_mesh()
         v, f = m.vertex_matrix().copy(), m.face_matrix().copy()
         index = np.arange(len(v))
-        if name in CLOSE_UPS:
-            v, f, index = upper_part(v, f, *CLOSE_UPS[name])
+        shown = upper_faces(name, v, f)
+        if shown is not None:
+            v, f, index = submesh(v, f, shown)
         for p in NOISE_SETTINGS:
-            cx, cc = (raw_regions(ms, kind, min_region_percent=p, max_hole_percent=p) for kind, _ in KINDS)
+            cx, cc = (raw_regions(ms, kind, min_region_percent=p, max_hole_percent=p) for kind in KINDS)
             pictures.append(
                 render_regions(v, f, cx.selected[index], cc.selected[index], VIEWS[name], (size, size))
             )
@@ -336,7 +249,7 @@ def noise_removal_figure(defaults: Mapping[str, float], out: Path, size: int) ->
                 setting += " (default)"
             labels.append(f"{name}: {setting}\n{cx.stats['regions']} convex / {cc.stats['regions']} concave")
     path = out / "stage2_noise_removal.png"
-    close_ups = ", ".join(f"{n}: upper {100 * c[1]:g} % shown" for n, c in CLOSE_UPS.items())
+    close_ups = ", ".join(f"{n}: upper {100 * c[1]:g} % shown" for n, c in UPPER_PARTS.items())
     render_grid(
         path,
         pictures,
@@ -351,56 +264,68 @@ def noise_removal_figure(defaults: Mapping[str, float], out: Path, size: int) ->
     return path
 
 
-def region_table(results: Sequence[MeshResult]) -> str:
+def region_table(results: Sequence[RawMesh]) -> str:
     """Markdown table of the raw regions with default parameters (convex / concave pairs)."""
-    rows = [
-        "| mesh | vertices | convex regions | concave regions | iterations (convex / concave) "
-        "| converged | % vertices selected (convex / concave) | removed small regions "
-        "(convex / concave) | filled holes (convex / concave) |",
-        "|---|---:|---:|---:|---:|---|---:|---:|---:|",
-    ]
+    header = (
+        "mesh",
+        "vertices",
+        "convex regions",
+        "concave regions",
+        "iterations (convex / concave)",
+        "converged",
+        "% vertices selected (convex / concave)",
+        "removed small regions (convex / concave)",
+        "filled holes (convex / concave)",
+    )
+    rows = []
     for r in results:
-        cx, cc = r.kinds[CONVEX], r.kinds[CONCAVE]
+        cx, cc = r.kinds["convex"], r.kinds["concave"]
 
         def pair(key: str) -> str:
+            """The convex and the concave value of ``key``."""
             return f"{cx.stats[key]} / {cc.stats[key]}"
 
         flags = ["yes" if k.stats["converged"] else "no" for k in (cx, cc)]
-        converged = "yes" if flags == ["yes", "yes"] else " / ".join(flags)
         rows.append(
-            f"| {r.name} | {len(r.vertices)} | {cx.stats['regions']} | "
-            f"{cc.stats['regions']} | {pair('iterations')} | {converged} | "
-            f"{percent(cx.selected):.1f} / {percent(cc.selected):.1f} | "
-            f"{pair('removed_regions')} | {pair('filled_holes')} |"
+            (
+                r.name,
+                len(r.vertices),
+                cx.stats["regions"],
+                cc.stats["regions"],
+                pair("iterations"),
+                "yes" if flags == ["yes", "yes"] else " / ".join(flags),
+                f"{percent(cx.selected):.1f} / {percent(cc.selected):.1f}",
+                pair("removed_regions"),
+                pair("filled_holes"),
+            )
         )
-    return "\n".join(rows)
+    return markdown_table(header, "lrrrrlrrr", rows)
 
 
 def sweep_table(names: Sequence[str]) -> str:
     """Markdown table of the region counts (convex / concave) for every threshold in
     ``SWEEP_THRESHOLDS`` and noise-removal size in ``SWEEP_SIZES``
     (``min_region_percent`` = ``max_hole_percent``)."""
-    header = "| mesh | T | " + " | ".join(f"{p:g} %" for p in SWEEP_SIZES) + " |"
-    rows = [header, "|---|---:|" + "---:|" * len(SWEEP_SIZES)]
+    rows = []
     for name in names:
-        ms = load_mesh(name)
+        ms = load_registry_mesh(name)
         for t in SWEEP_THRESHOLDS:
             cells = []
             for p in SWEEP_SIZES:
-                counts = [
-                    raw_regions(ms, kind, threshold=t, min_region_percent=p, max_hole_percent=p).stats[
-                        "regions"
-                    ]
-                    for kind, _ in KINDS
+                r = [
+                    raw_regions(ms, kind, threshold=t, min_region_percent=p, max_hole_percent=p)
+                    for kind in KINDS
                 ]
-                cells.append(f"{counts[0]} / {counts[1]}")
-            rows.append(f"| {name} | {t:g} | " + " | ".join(cells) + " |")
-    return "\n".join(rows)
+                cells.append(f"{r[0].stats['regions']} / {r[1].stats['regions']}")
+            rows.append((name, f"{t:g}", *cells))
+    header = ("mesh", "T", *(f"{p:g} %" for p in SWEEP_SIZES))
+    return markdown_table(header, "lr" + "r" * len(SWEEP_SIZES), rows)
 
 
 def main() -> int:
+    """Write the table, render the figures (and print the sweep); print paths and seconds."""
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
-    parser.add_argument("--out", type=Path, default=REPO / "docs" / "images")
+    parser.add_argument("--out", type=Path, default=IMAGES)
     parser.add_argument("--table", type=Path, default=REPO / "docs" / "stage2_region_counts.md")
     parser.add_argument("--size", type=int, default=560, help="pixels per picture")
     parser.add_argument(
@@ -420,7 +345,7 @@ def main() -> int:
     args.table.parent.mkdir(parents=True, exist_ok=True)
     args.table.write_text(
         "# Stage 2 raw feature regions with default parameters\n\n"
-        "Written by `scripts/render_stage2_gallery.py`: stage 1 (default normalization, robust "
+        "Written by `docs/figures/stage2_gallery.py`: stage 1 (default normalization, robust "
         "scale) and stage 2 with default parameters "
         f"({defaults_text(defaults)}, dt = {defaults['dt']:g}) for each feature kind.\n\n" + table + "\n"
     )

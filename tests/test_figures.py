@@ -1,0 +1,39 @@
+"""The figure scripts of docs/figures start (their imports of the package and of common.py hold)
+and describe their options; running them for real renders the documentation's pictures (minutes,
+not part of the tests)."""
+
+from __future__ import annotations
+
+import subprocess
+import sys
+
+import pytest
+
+from conftest import REPO
+
+FIGURES = REPO / "docs" / "figures"
+SCRIPTS = sorted(p.name for p in FIGURES.glob("*.py") if p.name != "common.py")
+
+
+def test_every_figure_script_is_listed():
+    assert SCRIPTS == [
+        "gallery.py",
+        "robust_before_after.py",
+        "stage1_gallery.py",
+        "stage2_gallery.py",
+        "stage3_gallery.py",
+        "stage4_gallery.py",
+    ]
+
+
+@pytest.mark.parametrize("script", SCRIPTS)
+def test_figure_script_starts(script):
+    p = subprocess.run(
+        [sys.executable, str(FIGURES / script), "--help"],
+        cwd=REPO,
+        capture_output=True,
+        text=True,
+        timeout=120,
+    )
+    assert p.returncode == 0, p.stderr[-2000:]
+    assert "--out" in p.stdout
