@@ -9,13 +9,16 @@ from __future__ import annotations
 
 from .layers import (
     NO_CURVE_STATS,
+    NO_RAW_STATS,
     NO_SMOOTH_STATS,
     Boundary,
     CurveResult,
     CutMesh,
+    RawResult,
     SmoothResult,
     boundary_polylines,
     feature_curves,
+    raw_feature_regions,
     smooth_feature_regions,
 )
 from .names import (
@@ -45,6 +48,7 @@ from .result import (
     REGION_COLORS,
     SURFACE,
     FeatureResult,
+    KindResult,
     read_result,
 )
 
@@ -58,6 +62,7 @@ __all__ = [
     "KINDS",
     "KIND_CODES",
     "NO_CURVE_STATS",
+    "NO_RAW_STATS",
     "NO_SMOOTH_STATS",
     "REGION_COLORS",
     "STAGE1",
@@ -70,7 +75,9 @@ __all__ = [
     "CurveResult",
     "CutMesh",
     "FeatureResult",
+    "KindResult",
     "MeshInput",
+    "RawResult",
     "SmoothResult",
     "boundary_polylines",
     "extract",
@@ -79,6 +86,7 @@ __all__ = [
     "load_mesh_file",
     "parameter_names",
     "parameter_stage",
+    "raw_feature_regions",
     "read_result",
     "recover_after_failure",
     "resolve_parameters",

@@ -18,7 +18,7 @@ Run ``python -m meshlab_featreg.demo --out DIR [--mesh FILE]``. It writes
 All stages run with their default parameters, through :func:`meshlab_featreg.extract` (the
 PLY and OBJ files are :meth:`FeatureResult.save`'s). The helpers :func:`smooth_feature_regions`
 and :func:`boundary_polylines` (from :mod:`meshlab_featreg.api`, importable from here as well)
-read what stages 3 and 4 write and are used by the scripts that render the documentation figures.
+read what stages 3 and 4 write.
 """
 
 from __future__ import annotations
@@ -28,8 +28,6 @@ import sys
 from collections.abc import Sequence
 from pathlib import Path
 from typing import NoReturn
-
-import numpy as np
 
 from . import palette
 from .api import (  # noqa: F401
@@ -80,14 +78,8 @@ def run_pipeline(mesh: Path) -> FeatureResult:
     return extract(mesh)
 
 
-def region_colors(convex: np.ndarray, concave: np.ndarray) -> np.ndarray:
-    """Per-vertex RGB: red in a convex region, blue in a concave one, purple in both, grey
-    elsewhere."""
-    rgb = np.tile(np.array(GREY, dtype=np.uint8), (len(convex), 1))
-    rgb[convex & ~concave] = RED
-    rgb[concave & ~convex] = BLUE
-    rgb[convex & concave] = PURPLE
-    return rgb
+#: Per-vertex RGB of the regions (:func:`meshlab_featreg.palette.region_colors`).
+region_colors = palette.region_colors
 
 
 def write_outputs(result: FeatureResult, out: Path, size: int = 600) -> list[Path]:
