@@ -487,6 +487,8 @@ def test_per_kind_results_and_the_dictionaries_built_from_them(small_mesh, tmp_p
     for name in (*fields, "stats", "kind_timings", "cut_meshes"):
         with pytest.raises(AttributeError):
             setattr(r, name, {})
+        with pytest.raises(TypeError):  # not lost in a dictionary built for the read
+            getattr(r, name)["convex"] = None
     back = meshlab_featreg.read_result(r.save(tmp_path / "part")[0].with_name("part"))
     for kind, k in back.by_kind.items():
         assert np.array_equal(k.regions, r.by_kind[kind].regions)

@@ -8,9 +8,10 @@ import json
 import numbers
 import os
 import tempfile
-from collections.abc import Sequence
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
+from types import MappingProxyType
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
@@ -131,7 +132,8 @@ class FeatureResult:
     script (.mlx text).
 
     The per-kind values are also read as dictionaries keyed by kind, built from ``by_kind`` on
-    each access (read-only: change ``by_kind`` instead): ``weights``, ``raw_regions``,
+    each access (read-only mappings: an assignment into one raises TypeError; change ``by_kind``
+    instead): ``weights``, ``raw_regions``,
     ``regions``, ``boundaries``, ``boundary_regions``, ``curves``, ``curve_ids``, ``stats``,
     ``kind_timings`` (each kind's :attr:`KindResult.timings`) and ``cut_meshes`` (the kinds
     with a cut mesh), so that ``result.regions["convex"]`` is
@@ -151,59 +153,60 @@ class FeatureResult:
 
     # ------------------------------------------------------------------- per-kind dictionaries
 
-    def _per_kind(self, attribute: str) -> dict[str, Any]:
-        """``attribute`` of each :class:`KindResult`, by kind."""
-        return {kind: getattr(r, attribute) for kind, r in self.by_kind.items()}
+    def _per_kind(self, attribute: str) -> Mapping[str, Any]:
+        """``attribute`` of each :class:`KindResult`, by kind, as a read-only mapping: an
+        assignment into it raises TypeError instead of being lost."""
+        return MappingProxyType({kind: getattr(r, attribute) for kind, r in self.by_kind.items()})
 
     @property
-    def weights(self) -> dict[str, np.ndarray]:
+    def weights(self) -> Mapping[str, np.ndarray]:
         """Stage 1's weights per kind, (n,) float."""
         return self._per_kind("weights")
 
     @property
-    def raw_regions(self) -> dict[str, np.ndarray]:
+    def raw_regions(self) -> Mapping[str, np.ndarray]:
         """Stage 2's region id per kind, (n,) int, -1 for none."""
         return self._per_kind("raw_regions")
 
     @property
-    def regions(self) -> dict[str, np.ndarray]:
+    def regions(self) -> Mapping[str, np.ndarray]:
         """Stage 3's smooth region id per kind, (n,) int, -1 for none."""
         return self._per_kind("regions")
 
     @property
-    def boundaries(self) -> dict[str, list[np.ndarray]]:
+    def boundaries(self) -> Mapping[str, list[np.ndarray]]:
         """The smooth regions' boundary polylines per kind, (k, 3) arrays."""
         return self._per_kind("boundaries")
 
     @property
-    def boundary_regions(self) -> dict[str, list[int]]:
+    def boundary_regions(self) -> Mapping[str, list[int]]:
         """The region id of each boundary polyline, per kind."""
         return self._per_kind("boundary_regions")
 
     @property
-    def curves(self) -> dict[str, list[np.ndarray]]:
+    def curves(self) -> Mapping[str, list[np.ndarray]]:
         """Stage 4's ridges (convex) or ravines (concave) per kind, (k, 3) arrays."""
         return self._per_kind("curves")
 
     @property
-    def curve_ids(self) -> dict[str, np.ndarray]:
+    def curve_ids(self) -> Mapping[str, np.ndarray]:
         """The curve id of stage 4's skeleton vertices per kind, (n,) int, -1 elsewhere."""
         return self._per_kind("curve_ids")
 
     @property
-    def stats(self) -> dict[str, dict[str, dict[str, Any] | None]]:
+    def stats(self) -> Mapping[str, dict[str, dict[str, Any] | None]]:
         """What each stage filter returned, per kind and stage (None: the stage did not run)."""
         return self._per_kind("stats")
 
     @property
-    def kind_timings(self) -> dict[str, dict[str, float]]:
+    def kind_timings(self) -> Mapping[str, dict[str, float]]:
         """Seconds per stage, per kind."""
         return self._per_kind("timings")
 
     @property
-    def cut_meshes(self) -> dict[str, CutMesh]:
+    def cut_meshes(self) -> Mapping[str, CutMesh]:
         """The mesh cut along the smooth boundaries, per kind (``cut_mesh=True`` only)."""
-        return {kind: r.cut_mesh for kind, r in self.by_kind.items() if r.cut_mesh is not None}
+        return MappingProxyType({k: r.cut_mesh for k, r in self.by_kind.items() if r.cut_mesh is not None})
 
     # --------------------------------------------------------------------------- summaries
 
@@ -532,7 +535,7 @@ def _read_kind(prefix: Path, kind: str, props: dict[str, np.ndarray], summary: d
 
 def _plain(x: Any) -> Any:
     """``x`` with numpy scalars as Python numbers and every dictionary key a string, for JSON."""
-    if isinstance(x, dict):
+    if isinstance(x, Mapping):
         return {str(k): _plain(v) for k, v in x.items()}
     if isinstance(x, (bool, np.bool_)):
         return bool(x)
