@@ -51,6 +51,7 @@ add_library(featreg_core STATIC
   core/bending_at_scale.cpp
   core/feature_weights.cpp
   core/raw_regions.cpp
+  core/banded_qp.cpp
   core/smooth_regions.cpp
   core/cut_mesh.cpp
   core/feature_curves.cpp
@@ -73,6 +74,7 @@ elseif(FEATREG_TESTS)
     tests/test_bending_at_scale.cpp
     tests/test_fast_atan2.cpp
     tests/test_raw_regions.cpp
+    tests/test_banded_qp.cpp
     tests/test_smooth_regions.cpp
     tests/test_cut_mesh.cpp
     tests/test_canonical_order.cpp

@@ -4,14 +4,13 @@
 
 #include <Eigen/Dense>
 
-#include <array>
-
 #include <algorithm>
 #include <cmath>
 #include <limits>
 #include <numeric>
 #include <string>
 
+#include "banded_qp.h"
 #include "mesh_checks.h"
 #include "mesh_geometry.h"
 #include "scratch.h"
@@ -73,41 +72,11 @@ double qp_energy(const LoopQP& q, const std::vector<double>& t)
     return e;
 }
 
-using Band = std::array<double, 3>;
-
-// The Hessian of a loop's I in band form: h[i][k] = H(i, i + k) for k = 0, 1, 2 (indices cyclic
-// for a closed loop; only the upper half is stored, H is symmetric), and the linear term g.
-struct Bands {
-    int n = 0;
-    bool closed = true;
-    std::vector<Band> h;
-    std::vector<double> g;
-    double at(int i, int j) const  // H(i, j) for 0 <= i, j < n, 0 beyond cyclic distance 2
-    {
-        int k = j - i;
-        if (closed && k < 0) k += n;
-        if (k >= 0 && k <= 2) return h[i][k];
-        k = i - j;
-        if (closed && k < 0) k += n;
-        if (k >= 0 && k <= 2) return h[j][k];
-        return 0.0;
-    }
-};
-
-// Scratch arrays of the QP solver, kept across loops so that a solve allocates nothing.
-struct QPWork {
-    Bands b;
-    std::vector<std::uint8_t> state, is_free;
-    std::vector<double> x, y;
-    std::vector<int> fr;
-    std::vector<Band> M, A;
-    std::vector<double> r, D, e1, e2, c0, c1, X0, X1, z;
-};
-
-void loop_bands(const LoopQP& q, Bands& b)
+// The Hessian and linear term of a loop's I in band form (banded_qp.h; closed loops are cyclic).
+void loop_bands(const LoopQP& q, BandedQP& b)
 {
     b.n = q.n;
-    b.closed = q.closed;
+    b.cyclic = q.closed;
     b.h.assign(q.n, {0.0, 0.0, 0.0});
     b.g.assign(q.n, 0.0);
     for_each_term(q, [&](int m, const int* a, const double* w) {
@@ -125,154 +94,8 @@ void loop_bands(const LoopQP& q, Bands& b)
     });
 }
 
-// Banded LDL^T of a symmetric positive definite pentadiagonal M of order n given by its bands
-// (m[i] = {M(i,i), M(i,i+1), M(i,i+2)}) into w.D, w.e1, w.e2, O(n); then solve_factored solves
-// M x = r for one right-hand side (x holds r on entry).
-void factor_pentadiagonal(const Band* m, int n, QPWork& w)
-{
-    w.D.resize(n);
-    w.e1.assign(n, 0.0);
-    w.e2.assign(n, 0.0);
-    double* D = w.D.data();
-    double* e1 = w.e1.data();
-    double* e2 = w.e2.data();
-    for (int i = 0; i < n; ++i) {
-        if (i >= 2) e2[i] = m[i - 2][2] / D[i - 2];
-        if (i >= 1) e1[i] = (m[i - 1][1] - (i >= 2 ? e2[i] * e1[i - 1] * D[i - 2] : 0.0)) / D[i - 1];
-        D[i] = m[i][0] - (i >= 2 ? e2[i] * e2[i] * D[i - 2] : 0.0) - (i >= 1 ? e1[i] * e1[i] * D[i - 1] : 0.0);
-    }
-}
-
-void solve_factored(int n, double* x, const QPWork& w)
-{
-    const double* D = w.D.data();
-    const double* e1 = w.e1.data();
-    const double* e2 = w.e2.data();
-    for (int i = 0; i < n; ++i) x[i] -= (i >= 1 ? e1[i] * x[i - 1] : 0.0) + (i >= 2 ? e2[i] * x[i - 2] : 0.0);
-    for (int i = 0; i < n; ++i) x[i] /= D[i];
-    for (int i = n - 1; i >= 0; --i)
-        x[i] -= (i + 1 < n ? e1[i + 1] * x[i + 1] : 0.0) + (i + 2 < n ? e2[i + 2] * x[i + 2] : 0.0);
-}
-
-void solve_pentadiagonal(const Band* m, int n, double* x, QPWork& w)
-{
-    factor_pentadiagonal(m, n, w);
-    solve_factored(n, x, w);
-}
-
-// Solves M x = r for a symmetric positive definite cyclic pentadiagonal M (bands as above, with
-// M(i, i+k) = m[i][k] and indices mod n, n >= 5): the last two variables are eliminated by their
-// Schur complement, which leaves an ordinary pentadiagonal system for the others.
-void solve_cyclic_pentadiagonal(const Band* m, int n, double* x, QPWork& w)
-{
-    const int k = n - 2;
-    w.A.resize(k);
-    for (int i = 0; i < k; ++i) w.A[i] = {m[i][0], i + 1 < k ? m[i][1] : 0.0, i + 2 < k ? m[i][2] : 0.0};
-    // Columns of the coupling B between the first k variables and the last two.
-    std::vector<double>&c0 = w.c0, &c1 = w.c1, &X0 = w.X0, &X1 = w.X1, &y = w.z;
-    c0.assign(k, 0.0);
-    c1.assign(k, 0.0);
-    c0[k - 2] = m[k - 2][2];  // (n-4, n-2)
-    c0[k - 1] = m[k - 1][1];  // (n-3, n-2)
-    c1[k - 1] = m[k - 1][2];  // (n-3, n-1)
-    c0[0] += m[n - 2][2];     // (n-2, 0)
-    c1[0] += m[n - 1][1];     // (n-1, 0)
-    c1[1] += m[n - 1][2];     // (n-1, 1)
-    y.assign(x, x + k);
-    X0 = c0;
-    X1 = c1;
-    factor_pentadiagonal(w.A.data(), k, w);
-    solve_factored(k, y.data(), w);
-    solve_factored(k, X0.data(), w);
-    solve_factored(k, X1.data(), w);
-    double S00 = m[n - 2][0], S01 = m[n - 2][1], S11 = m[n - 1][0], t0 = x[n - 2], t1 = x[n - 1];
-    for (int i = 0; i < k; ++i) {
-        S00 -= c0[i] * X0[i];
-        S01 -= c0[i] * X1[i];
-        S11 -= c1[i] * X1[i];
-        t0 -= c0[i] * y[i];
-        t1 -= c1[i] * y[i];
-    }
-    const double det = S00 * S11 - S01 * S01;
-    const double z0 = (S11 * t0 - S01 * t1) / det, z1 = (S00 * t1 - S01 * t0) / det;
-    for (int i = 0; i < k; ++i) x[i] = y[i] - X0[i] * z0 - X1[i] * z1;
-    x[n - 2] = z0;
-    x[n - 1] = z1;
-}
-
-// Solves H_FF x_F = -(g_F + H_FB x_B) for the free variables (is_free), writing x_F into x.
-// In the order of the loop, the free variables restricted to H form pentadiagonal systems: the
-// restriction only shortens distances. Two free variables are coupled when at most one bound
-// variable lies between them, so the free variables split into independent groups at every gap of
-// two or more bound variables; a closed loop without such a gap is one cyclic system.
-void solve_free(const Bands& b, const std::vector<std::uint8_t>& is_free, std::vector<double>& x, QPWork& w)
-{
-    const int n = b.n;
-    std::vector<int>& fr = w.fr;
-    fr.clear();
-    int start = 0;
-    if (b.closed) {  // start the walk just after a gap of two bound variables, if there is one
-        for (int i = 0; i < n; ++i)
-            if (!is_free[i] && !is_free[i + 1 < n ? i + 1 : 0]) {
-                start = i + 2 < n ? i + 2 : i + 2 - n;
-                break;
-            }
-    }
-    bool cyclic = b.closed;
-    for (int i = 0; i < n && cyclic; ++i) cyclic = is_free[i] || is_free[i + 1 < n ? i + 1 : 0];
-    auto solve_group = [&](bool closed_group) {
-        const int m = static_cast<int>(fr.size());
-        if (m == 0) return;
-        w.M.resize(m);
-        w.r.resize(m);
-        Band* M = w.M.data();
-        double* r = w.r.data();
-        for (int a = 0; a < m; ++a) {
-            const int i = fr[a];
-            M[a] = {b.at(i, i), 0.0, 0.0};
-            for (int k = 1; k <= 2; ++k)
-                if (a + k < m || (closed_group && m >= 5)) M[a][k] = b.at(i, fr[a + k < m ? a + k : a + k - m]);
-            r[a] = -b.g[i];
-            for (int k = -2; k <= 2; ++k) {  // bound neighbours move to the right-hand side
-                int j = i + k;
-                if (b.closed)
-                    j = j < 0 ? j + n : (j >= n ? j - n : j);
-                else if (j < 0 || j >= n)
-                    continue;
-                if (k != 0 && !is_free[j]) r[a] -= b.at(i, j) * x[j];
-            }
-        }
-        if (closed_group && m >= 5) {
-            solve_cyclic_pentadiagonal(M, m, r, w);
-        } else if (closed_group) {  // a handful of free variables around a loop: dense
-            Eigen::MatrixXd D = Eigen::MatrixXd::Zero(m, m);
-            Eigen::VectorXd rr(m);
-            for (int a = 0; a < m; ++a) {
-                rr[a] = r[a];
-                for (int c2 = 0; c2 < m; ++c2) D(a, c2) = b.at(fr[a], fr[c2]);
-            }
-            const Eigen::VectorXd y = D.ldlt().solve(rr);
-            for (int a = 0; a < m; ++a) r[a] = y[a];
-        } else {
-            solve_pentadiagonal(M, m, r, w);
-        }
-        for (int a = 0; a < m; ++a) x[fr[a]] = r[a];
-        fr.clear();
-    };
-    int gap = 0;
-    for (int s = 0, i = start; s < n; ++s, i = i + 1 < n ? i + 1 : 0) {
-        if (is_free[i]) {
-            fr.push_back(i);
-            gap = 0;
-        } else if (++gap == 2) {
-            solve_group(false);
-        }
-    }
-    solve_group(cyclic);
-}
-
-// Loops of fewer than five points: enumerate the faces of the box (at most 3^4 sign patterns) and
-// keep the best stationary point of each.
+// Loops of fewer than five points: the dense Hessian, and every face of the box (at most 3^4
+// sign patterns) ranked by the loop's I.
 void solve_qp_dense(const LoopQP& q, std::vector<double>& t)
 {
     const int n = q.n;
@@ -286,152 +109,29 @@ void solve_qp_dense(const LoopQP& q, std::vector<double>& t)
             for (int j = 0; j < m; ++j) H(a[i], a[j]) += 2 * w[i] * w[j] * dot(q.d[a[i]], q.d[a[j]]);
         }
     });
-    H.diagonal().array() += 1e-10 * std::max(H.diagonal().mean(), 1e-300);
-    int patterns = 1;
-    for (int i = 0; i < n; ++i) patterns *= 3;
-    std::vector<double> best(n, 0.5), x(n);
-    double best_e = qp_energy(q, best);
-    for (int p = 0; p < patterns; ++p) {
-        std::vector<int> fr;
-        int code = p;
-        for (int i = 0; i < n; ++i, code /= 3) {
-            const int s = code % 3;  // 0 free, 1 at 0, 2 at 1
-            x[i] = s == 1 ? 0.0 : 1.0;
-            if (s == 0) fr.push_back(i);
-        }
-        if (!fr.empty()) {
-            Eigen::MatrixXd M(fr.size(), fr.size());
-            Eigen::VectorXd r(fr.size());
-            for (size_t a = 0; a < fr.size(); ++a) {
-                r[a] = -g[fr[a]];
-                for (int j = 0; j < n; ++j)
-                    if (std::find(fr.begin(), fr.end(), j) == fr.end()) r[a] -= H(fr[a], j) * x[j];
-                for (size_t b2 = 0; b2 < fr.size(); ++b2) M(a, b2) = H(fr[a], fr[b2]);
-            }
-            const Eigen::VectorXd y = M.ldlt().solve(r);
-            bool inside_box = true;
-            for (size_t a = 0; a < fr.size(); ++a) {
-                inside_box &= y[a] >= 0 && y[a] <= 1;
-                x[fr[a]] = y[a];
-            }
-            if (!inside_box) continue;
-        }
-        const double e = qp_energy(q, x);
-        if (e < best_e) {
-            best_e = e;
-            best = x;
-        }
-    }
-    t = best;
+    solve_dense_box_qp(
+        std::move(H), g, [&](const std::vector<double>& x) { return qp_energy(q, x); }, t);
 }
 
-// Exact minimiser of the loop's I over [0, 1]^n: a primal active-set method whose equality
-// subproblems are banded solves (solve_free), polished by projected Gauss-Seidel. A ridge of
-// 1e-10 times the mean diagonal towards t = 0.5 makes the Hessian definite where I is flat in
-// some direction; it changes I by less than 1e-9 relative. The method starts from t = 0.5 with
-// no bound active, or with `warm` from the given t's, the bounds they touch active (the same
+// Scratch arrays of solve_qp, kept across loops so that a solve allocates nothing.
+struct QPWork {
+    BandedQP bands;
+    BandedQPWork banded;
+};
+
+// Exact minimiser of the loop's I over [0, 1]^n (banded_qp.h: an active-set method on banded
+// solves; the ridge there changes I by less than 1e-9 relative). The method starts from t = 0.5
+// with no bound active, or with `warm` from the given t's, the bounds they touch active (the same
 // minimiser, in fewer steps when the t's are close to it).
 void solve_qp(const LoopQP& q, std::vector<double>& t, QPWork& w, bool warm = false)
 {
-    const int n = q.n;
-    if (n == 0) return;
-    if (n < 5) {  // the band form needs n >= 5 (each pair of points at most once within 2 steps)
+    if (q.n == 0) return;
+    if (q.n < 5) {  // the band form needs n >= 5 (each pair of points at most once within 2 steps)
         solve_qp_dense(q, t);
         return;
     }
-    Bands& b = w.b;
-    loop_bands(q, b);
-    double mean_diag = 0;
-    for (int i = 0; i < n; ++i) mean_diag += b.h[i][0];
-    mean_diag = std::max(mean_diag / n, 1e-300);
-    const double ridge = 1e-10 * mean_diag;
-    for (int i = 0; i < n; ++i) {
-        b.h[i][0] += ridge;
-        b.g[i] -= ridge * 0.5;
-    }
-    auto grad = [&](const std::vector<double>& x, int i) {  // (H x + g)_i, n >= 5
-        double r = b.g[i];
-        if (b.closed) {
-            const int a2 = i >= 2 ? i - 2 : i - 2 + n, a1 = i >= 1 ? i - 1 : n - 1;
-            const int c1 = i + 1 < n ? i + 1 : i + 1 - n, c2 = i + 2 < n ? i + 2 : i + 2 - n;
-            r += b.h[a2][2] * x[a2];
-            r += b.h[a1][1] * x[a1];
-            r += b.h[i][0] * x[i];
-            r += b.h[i][1] * x[c1];
-            r += b.h[i][2] * x[c2];
-        } else {
-            if (i >= 2) r += b.h[i - 2][2] * x[i - 2];
-            if (i >= 1) r += b.h[i - 1][1] * x[i - 1];
-            r += b.h[i][0] * x[i];
-            if (i + 1 < n) r += b.h[i][1] * x[i + 1];
-            if (i + 2 < n) r += b.h[i][2] * x[i + 2];
-        }
-        return r;
-    };
-
-    enum : std::uint8_t { Free, Lower, Upper };
-    std::vector<std::uint8_t>&state = w.state, &is_free = w.is_free;
-    std::vector<double>&x = w.x, &y = w.y;
-    state.assign(n, Free);
-    is_free.assign(n, 1);
-    x.assign(n, 0.5);
-    y.resize(n);
-    if (warm)
-        for (int i = 0; i < n; ++i) {
-            x[i] = std::clamp(t[i], 0.0, 1.0);
-            if (x[i] == 0.0) state[i] = Lower;
-            if (x[i] == 1.0) state[i] = Upper;
-        }
-    for (int iteration = 0; iteration < 4 * n + 20; ++iteration) {
-        for (int i = 0; i < n; ++i) {
-            is_free[i] = state[i] == Free;
-            if (!is_free[i]) x[i] = state[i] == Lower ? 0.0 : 1.0;
-        }
-        y = x;
-        solve_free(b, is_free, y, w);
-        // Step from the current (feasible) point towards y as far as the box allows, and fix the
-        // variable that blocks the step.
-        double step = 1.0;
-        int blocking = -1;
-        for (int i = 0; i < n; ++i) {
-            if (!is_free[i]) continue;
-            const double dir = y[i] - x[i];
-            if (dir < 0 && x[i] + step * dir < 0) {
-                step = x[i] / -dir;
-                blocking = i;
-            } else if (dir > 0 && x[i] + step * dir > 1) {
-                step = (1 - x[i]) / dir;
-                blocking = i;
-            }
-        }
-        for (int i = 0; i < n; ++i)
-            if (is_free[i]) x[i] = std::clamp(x[i] + step * (y[i] - x[i]), 0.0, 1.0);
-        if (blocking >= 0) {
-            state[blocking] = x[blocking] < 0.5 ? Lower : Upper;
-            continue;
-        }
-        // All free variables optimal: release the bound variable with the most wrong multiplier.
-        int release = -1;
-        double worst = 1e-14 * mean_diag;
-        for (int i = 0; i < n; ++i) {
-            if (state[i] == Free) continue;
-            const double gi = grad(x, i);
-            const double wrong = state[i] == Lower ? -gi : gi;
-            if (wrong > worst) {
-                worst = wrong;
-                release = i;
-            }
-        }
-        if (release < 0) break;
-        state[release] = Free;
-    }
-    t = x;
-    // Projected Gauss-Seidel polish.
-    for (int sweep = 0; sweep < 3; ++sweep)
-        for (int i = 0; i < n; ++i) {
-            const double diag = b.h[i][0];
-            if (diag > 0) t[i] = std::clamp(t[i] - grad(t, i) / diag, 0.0, 1.0);
-        }
+    loop_bands(q, w.bands);
+    solve_banded_box_qp(w.bands, t, w.banded, warm);
 }
 
 void solve_qp(const LoopQP& q, std::vector<double>& t)
@@ -649,7 +349,8 @@ double stretch_energy(const P3* p, int n, int lo, int hi)
 // along the stretch. -infinity where a pivot of H is not clearly positive.
 struct BoundScratch {
     std::vector<Band> h;
-    std::vector<double> g, D, e1, e2, y;
+    std::vector<double> g, y;
+    PentadiagonalLDLT ldlt;
 };
 double stretch_bound(const P3* p, const P3* d, int n, int lo, int hi, double e, BoundScratch& w)
 {
@@ -658,9 +359,6 @@ double stretch_bound(const P3* p, const P3* d, int n, int lo, int hi, double e, 
     if (m <= 0) return e;
     w.h.resize(m);
     w.g.resize(m);
-    w.D.resize(m);
-    w.e1.resize(m);
-    w.e2.resize(m);
     for (int i = 0; i < m; ++i) {
         const int a = lo + i;
         const bool q = a > 0, nx = a + 1 < n, qq = a > 1, nn = a + 2 < n;
@@ -693,21 +391,10 @@ double stretch_bound(const P3* p, const P3* d, int n, int lo, int hi, double e, 
         if (i + 1 < m) w.h[i][1] = 2 * (-1.0 - (q ? 2.0 : 0.0) - (nn ? 2.0 : 0.0)) * dot(d[a], d[a + 1]);
         if (i + 2 < m) w.h[i][2] = 2 * dot(d[a], d[a + 2]);
     }
-    double* D = w.D.data();
-    double* e1 = w.e1.data();
-    double* e2 = w.e2.data();
-    for (int i = 0; i < m; ++i) {  // banded LDL^T
-        e2[i] = i >= 2 ? w.h[i - 2][2] / D[i - 2] : 0.0;
-        e1[i] = i >= 1 ? (w.h[i - 1][1] - (i >= 2 ? e2[i] * e1[i - 1] * D[i - 2] : 0.0)) / D[i - 1] : 0.0;
-        D[i] = w.h[i][0] - (i >= 2 ? e2[i] * e2[i] * D[i - 2] : 0.0) - (i >= 1 ? e1[i] * e1[i] * D[i - 1] : 0.0);
-        if (!(D[i] > 1e-9 * w.h[i][0])) return none;
-    }
+    if (!factor_pentadiagonal(w.h.data(), m, w.ldlt, 1e-9)) return none;
     std::vector<double>& y = w.y;
     y = w.g;
-    for (int i = 0; i < m; ++i) y[i] -= (i >= 1 ? e1[i] * y[i - 1] : 0.0) + (i >= 2 ? e2[i] * y[i - 2] : 0.0);
-    for (int i = 0; i < m; ++i) y[i] /= D[i];
-    for (int i = m - 1; i >= 0; --i)
-        y[i] -= (i + 1 < m ? e1[i + 1] * y[i + 1] : 0.0) + (i + 2 < m ? e2[i + 2] * y[i + 2] : 0.0);
+    solve_factored(w.ldlt, m, y.data());
     double gy = 0;
     for (int i = 0; i < m; ++i) gy += w.g[i] * y[i];
     return e - 0.5 * gy;

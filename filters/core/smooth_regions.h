@@ -11,7 +11,7 @@
 // of S and R, and J = alpha I + (1 - alpha) E (Eq. 14).
 //
 // Algorithm: S starts as R (step a). For a fixed S, the t's minimising I are found exactly (a
-// box-constrained quadratic programme: active set on banded factorisations; step b).
+// box-constrained quadratic programme: active set on banded factorisations, banded_qp.h; step b).
 // Then the greedy moves of steps (c)-(e): boundary vertices of S are tried for removal in
 // decreasing order of their local internal energy (Eq. 16: the terms of the contour points on
 // their edges), outside neighbours for addition in increasing order, and a move is kept when it
