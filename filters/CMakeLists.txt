@@ -52,6 +52,7 @@ add_library(featreg_core STATIC
   core/feature_weights.cpp
   core/raw_regions.cpp
   core/banded_qp.cpp
+  core/active_contour.cpp
   core/smooth_regions.cpp
   core/cut_mesh.cpp
   core/feature_curves.cpp
