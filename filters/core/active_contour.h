@@ -41,14 +41,14 @@ void solve_qp(const LoopQP& q, std::vector<double>& t, QPWork& w, bool warm = fa
 // The same, with scratch arrays of its own.
 void solve_qp(const LoopQP& q, std::vector<double>& t);
 
-// ---- The live contour of compute_smooth_regions ---------------------------------------------------
+// ---- The live contour of the greedy moves -------------------------------------------------------
 //
 // During the greedy moves the contour is kept as one array of points per loop, in the order of the
 // loop, so that a trial move reads a short contiguous stretch of memory. Moving a simple vertex v
-// (see compute_smooth_regions) changes one piece of one loop: the points on the spokes of v between
-// the two edges of v's link that the contour crosses, which stay. A trial move copies the piece and
-// `window + 2` points on either side into a LocalContour, evaluates the energies there, and writes
-// back only when the move is kept.
+// (BoundaryOptimiser in smooth_regions.cpp) changes one piece of one loop: the points on the
+// spokes of v between the two edges of v's link that the contour crosses, which stay. A trial
+// move copies the piece and `window + 2` points on either side into a LocalContour, evaluates the
+// energies there, and writes back only when the move is kept.
 
 struct Point {
     int edge, in, out;  // the candidate edge, its inside and its outside vertex

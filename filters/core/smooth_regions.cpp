@@ -27,7 +27,7 @@ using namespace contour;
 // region's vertices change; 8 smooths more (a disc with stronger noise also drops 7-8x) but
 // reshapes thin regions: 25-30% of their vertices change and V-shaped regions become blobs.
 constexpr double kAreaUnit = 4.0;
-// No region is left with less than this share of its raw area (see label / region_area below).
+// No region is left with less than this share of its raw area (see BoundaryOptimiser::region_area_).
 constexpr double kMinKeptArea = 0.75;
 
 LoopQP loop_qp(const std::vector<double>& V, const ContourLoop& loop)
@@ -143,6 +143,604 @@ void check_smooth_region_options(const SmoothRegionOptions& o)
     if (o.window < 0 || o.window > 64) throw InputError("window: the window must be in [0, 64].");
 }
 
+namespace {
+
+// The greedy moves of steps (c)-(e) (see the header) on the live contour (active_contour.h),
+// with the t-optimisation of step (b) for whole loops. One trial move (try_move) of a simple
+// vertex v: find_run finds the run of v's neighbours on the other side and the piece of the
+// contour that the move replaces; screen rejects the move when even the lower bound of the new
+// internal energy cannot lower J; relax re-optimises the t's of the stretch around the piece
+// before and after the move; commit writes a kept move into the contour and the regions.
+// Coordinates in mean edge lengths and areas in kAreaUnit mean vertex areas
+// (docs/design.md#units-of-stage-3).
+class BoundaryOptimiser
+{
+public:
+    BoundaryOptimiser(const std::vector<double>& V, const std::vector<int>& F, const EdgeTopology& topo,
+                      const std::vector<int>& raw_region, int regions, const SmoothRegionOptions& o);
+
+    // Exact t's of every loop (in the order of trace_loops); returns I(C). A loop that no kept move
+    // has touched has the same optimum as before: it is not solved again.
+    double optimize_all(bool warm);
+    // Round 0 tries every boundary vertex: the vertices of the candidate edges.
+    void mark_boundary();
+    // One round: (c) removals, then (d) additions, over the vertices near the moves of the
+    // previous round; counts the moves into `out`. Returns how many moves were kept.
+    int round(SmoothRegions& out);
+    // The loops in the order and with the starts of trace_loops.
+    void restore_trace_order();
+    // The loops, the external energy and the regions into `out`; the last call.
+    void take_result(SmoothRegions& out);
+
+private:
+    struct Where {
+        int loop, idx;
+    };
+    // A trial move of v. With the one run r_a .. r_b of neighbours on the other side of v (ring
+    // indices mod d), the contour crosses the star of v from the link edge l_b = (r_b, r_b+1) to
+    // l_a-1 along the spokes r_b, ..., r_a when v is inside, and from l_a-1 to l_b along r_a, ...,
+    // r_b when v is outside; after the move it runs between the same link edges along the other
+    // spokes. The piece that the move replaces is points i_in .. i_out (unwrapped) of loop `loop`
+    // (n points); the stretch around it holds nb points before and na after it, or the whole
+    // loop (`cyclic`) when those would meet.
+    struct Move {
+        int v = -1;
+        VertexRingCache::Ring r{};
+        const std::uint8_t* inside = nullptr;
+        int d = 0, a = -1, b = -1, run = 0, rest = 0, before_a = 0, link_in = 0, link_out = 0;
+        bool was = false, now = false;
+        int loop = -1, n = 0, i_in = 0, i_out = 0, m_old = 0;
+        bool closed = true, cyclic = false;
+        int nb = 0, na = 0;
+        bool other(int k) const { return inside[r.ring[k]] != was; }
+        int wrap(int i) const { return closed ? ((i % n) + n) % n : i; }
+        // Spoke k's position in the piece (1 .. m - 2) before and after the move.
+        int old_pos(int k) const { return other(k) ? 1 + (was ? (b - k + d) % d : (k - a + d) % d) : -1; }
+        int new_pos(int k) const
+        {
+            return other(k) ? -1 : 1 + (was ? (k - b - 1 + 2 * d) % d : (before_a - k + d) % d);
+        }
+    };
+
+    P3 scaled(int v) const { return P3{V_[3 * v] / L_, V_[3 * v + 1] / L_, V_[3 * v + 2] / L_}; }
+    void trace_raw_contour(const std::vector<int>& F);
+    Point make_point(int e, int in, int out, double t) const;
+    void index_loop(int li, int from);
+    void mark(int v);
+    bool simple(const VertexRingCache::Ring& r) const;
+    int inside_neighbours(int v);
+    bool strip_end(int v);
+    double local_internal(int v, const VertexRingCache::Ring& r) const;
+    bool movable(int v, const VertexRingCache::Ring& r);
+    bool find_run(Move& m) const;
+    bool screen(const Move& m, double de);
+    void push_point(LocalContour& lc, const Move& m, int pos) const;
+    int gather(LocalContour& lc, const Move& m, bool moved_side);
+    void select_star(LocalContour& lc, const Move& m, bool moved_side, int base);
+    double relax(const Move& m, int& base);
+    void commit(const Move& m, int base);
+    bool try_move(int v);
+
+    const std::vector<double>& V_;
+    const EdgeTopology& topo_;
+    const SmoothRegionOptions& o_;
+    const int regions_, window_;
+    double L_ = 1;                            // the mean edge length
+    std::vector<double> area_;                // vertex areas in kAreaUnit mean vertex areas
+    std::vector<std::uint8_t> raw_, inside_;  // in the raw region; in the current one
+    ScratchArray<Where> where_;               // where each candidate edge's point is
+    std::vector<Loop> loops_;
+    VertexRingCache rings_;
+    // The region of each inside vertex: a vertex that joins takes the region of its inside
+    // neighbours (one run of them, so one region: moves never merge regions).
+    std::vector<int> label_;
+    // The area of each region, raw and now: a removal that would leave a region less than
+    // kMinKeptArea of its raw area is refused (thin regions would otherwise be eaten: J favours
+    // short boundaries, and a band two vertices wide is mostly boundary).
+    // Likewise for the vertex count: no removal below stage 2's floor (or below the raw count of
+    // a region that the user made smaller than that), so that stage 3 never makes a speck.
+    std::vector<double> raw_area_, region_area_;
+    std::vector<int> region_size_, min_size_;
+    // The vertices to try in this round and in the next (queued_: in next_dirty_), and every
+    // vertex that a kept move moved (for E).
+    std::vector<int> dirty_, next_dirty_, moved_;
+    std::vector<std::uint8_t> queued_;
+    // Scratch arrays, kept from one trial move to the next: the order of a pass, strip_end's
+    // search, the stretch before and after a move (relax), the screened stretch after and before
+    // it (ap_, ad_: points and directions; bp_), the star's points and a kept move's new points.
+    std::vector<std::pair<double, int>> order_;
+    std::vector<int> band_path_, band_depth_;
+    LocalContour before_, after_;
+    std::vector<P3> ap_, ad_, bp_;
+    BoundScratch bound_scratch_;
+    std::vector<int> core_;
+    std::vector<Point> fresh_;
+};
+
+BoundaryOptimiser::BoundaryOptimiser(const std::vector<double>& V, const std::vector<int>& F, const EdgeTopology& topo,
+                                     const std::vector<int>& raw_region, int regions, const SmoothRegionOptions& o)
+    : V_(V),
+      topo_(topo),
+      o_(o),
+      regions_(regions),
+      window_(o.window),
+      where_(topo.num_edges()),
+      rings_(static_cast<int>(V.size() / 3), F),
+      label_(raw_region)
+{
+    const int nv = static_cast<int>(V.size() / 3);
+    // Scale-free units: lengths in mean edge lengths, areas in mean vertex areas.
+    L_ = mean_edge_length(V, topo);
+    area_ = vertex_areas(V, F);
+    double total = 0;
+    int with_area = 0;
+    for (double a : area_) {
+        total += a;
+        with_area += a > 0;
+    }
+    const double area_unit = kAreaUnit * total / std::max(with_area, 1);
+    for (double& a : area_) a /= area_unit;
+
+    raw_.resize(nv);
+    for (int v = 0; v < nv; ++v) raw_[v] = raw_region[v] >= 0;
+    inside_ = raw_;
+    trace_raw_contour(F);
+    raw_area_.assign(std::max(regions, 0), 0.0);
+    region_size_.assign(std::max(regions, 0), 0);
+    for (int v = 0; v < nv; ++v)
+        if (label_[v] >= 0 && label_[v] < regions) raw_area_[label_[v]] += area_[v], ++region_size_[label_[v]];
+    region_area_ = raw_area_;
+    const int size_floor = RawRegionOptions{}.min_region_vertices;
+    min_size_ = region_size_;
+    for (int& n : min_size_) n = std::min(n, size_floor);
+    queued_.assign(nv, 0);
+}
+
+// Step (a): the contour of the raw regions, every t = 0.5.
+void BoundaryOptimiser::trace_raw_contour(const std::vector<int>& F)
+{
+    const std::vector<int>& ev = topo_.edge_vertices;
+    for (TracedLoop& tl : trace_loops(F, topo_, inside_)) {
+        Loop l;
+        l.closed = tl.closed;
+        l.pts.reserve(tl.edges.size());
+        for (int e : tl.edges) {
+            const int a = ev[2 * e], b = ev[2 * e + 1];
+            l.pts.push_back(make_point(e, inside_[a] ? a : b, inside_[a] ? b : a, 0.5));
+        }
+        loops_.push_back(std::move(l));
+        index_loop(static_cast<int>(loops_.size()) - 1, 0);
+    }
+}
+
+Point BoundaryOptimiser::make_point(int e, int in, int out, double t) const
+{
+    Point p;
+    p.edge = e;
+    p.in = in;
+    p.out = out;
+    p.t = t;
+    p.o = scaled(out);
+    p.d = scaled(in) - p.o;
+    return p;
+}
+
+void BoundaryOptimiser::index_loop(int li, int from)
+{
+    const std::vector<Point>& pts = loops_[li].pts;
+    for (int i = from; i < static_cast<int>(pts.size()); ++i) where_[pts[i].edge] = {li, i};
+}
+
+void BoundaryOptimiser::mark(int v)
+{
+    if (!queued_[v]) {
+        queued_[v] = 1;
+        next_dirty_.push_back(v);
+    }
+}
+
+double BoundaryOptimiser::optimize_all(bool warm)
+{
+    double internal = 0;
+    std::vector<double> t;
+    QPWork work;
+    for (Loop& l : loops_) {
+        if (l.changed) {
+            const LoopQP q = loop_qp(l);
+            t.resize(q.n);
+            for (int i = 0; i < q.n; ++i) t[i] = l.pts[i].t;
+            solve_qp(q, t, work, warm);
+            l.internal = qp_energy(q, t);
+            for (int i = 0; i < q.n; ++i) l.pts[i].t = t[i];
+            l.changed = false;
+        }
+        internal += l.internal;
+    }
+    return internal;
+}
+
+// A vertex may move when it is an interior manifold vertex whose ring has exactly one run of
+// inside neighbours and one run of outside neighbours (removing or adding it keeps the topology).
+bool BoundaryOptimiser::simple(const VertexRingCache::Ring& r) const
+{
+    if (r.kind != VertexRings::Closed) return false;
+    int changes = 0;
+    for (int k = 0; k < r.size; ++k) changes += inside_[r.ring[k]] != inside_[r.ring[(k + 1) % r.size]];
+    return changes == 2;
+}
+
+int BoundaryOptimiser::inside_neighbours(int v)
+{
+    const VertexRingCache::Ring r = rings_.get(v);
+    int n = 0;
+    for (int k = 0; k < r.size; ++k) n += inside_[r.ring[k]];
+    return n;
+}
+
+// The end of a band one or two vertices wide is kept: a vertex with at most two inside
+// neighbours from which a path of kBandLength thin inside vertices (at most four inside
+// neighbours each; inside a thick region a vertex has six) runs into the region. Locally such
+// an end is the same as a one-vertex spike, and removing it would pay in the same way, so
+// without this rule such bands (the creases of CAD parts, the eyelids of a scan) would be
+// eaten from their ends one vertex at a time; a spike of a thick region's jagged boundary
+// reaches thick vertices within a step or two and stays removable.
+bool BoundaryOptimiser::strip_end(int v)
+{
+    constexpr int kBandLength = 4;
+    const int n = inside_neighbours(v);
+    if (n == 0 || n > 2) return false;
+    band_path_.assign(1, v);
+    band_depth_.assign(1, 0);
+    for (size_t head = 0; head < band_path_.size(); ++head) {
+        if (band_depth_[head] == kBandLength) return true;
+        const VertexRingCache::Ring r = rings_.get(band_path_[head]);
+        for (int k = 0; k < r.size; ++k) {
+            const int u = r.ring[k];
+            if (!inside_[u] || std::find(band_path_.begin(), band_path_.end(), u) != band_path_.end()) continue;
+            if (inside_neighbours(u) > 4) continue;
+            band_path_.push_back(u);
+            band_depth_.push_back(band_depth_[head] + 1);
+            if (band_path_.size() > 64) return true;  // a thin part this large is a band
+        }
+    }
+    return false;
+}
+
+// Local internal energy (Eq. 16): the terms of the contour points on the edges of v.
+double BoundaryOptimiser::local_internal(int v, const VertexRingCache::Ring& r) const
+{
+    double s = 0;
+    for (int k = 0; k < r.size; ++k)
+        if (inside_[r.ring[k]] != inside_[v]) {
+            const Where w = where_[topo_.find_edge(v, r.ring[k])];
+            s += loops_[w.loop].l_term(w.idx) + loops_[w.loop].k_term(w.idx);
+        }
+    return s;
+}
+
+// A simple vertex that is not the end of a band, and whose removal leaves its region above the
+// floors of area and vertex count.
+bool BoundaryOptimiser::movable(int v, const VertexRingCache::Ring& r)
+{
+    if (!simple(r) || (inside_[v] && strip_end(v))) return false;
+    const int l = label_[v];
+    return !(inside_[v] && l >= 0 && l < regions_ &&
+             (region_area_[l] - area_[v] < kMinKeptArea * raw_area_[l] || region_size_[l] - 1 < min_size_[l]));
+}
+
+// The run of m.v's neighbours on the other side, the link edges and the piece of the contour
+// between them (see Move), and the stretch around it. False when the contour does not cross the
+// star as expected.
+bool BoundaryOptimiser::find_run(Move& m) const
+{
+    const VertexRingCache::Ring& r = m.r;
+    const int d = m.d = r.size;
+    m.inside = inside_.data();
+    m.was = inside_[m.v];
+    m.now = !m.was;
+    for (int k = 0; k < d; ++k) {
+        if (m.other(k) && !m.other((k + d - 1) % d)) m.a = k;
+        if (m.other(k) && !m.other((k + 1) % d)) m.b = k;
+    }
+    m.run = (m.b - m.a + d) % d + 1;
+    m.rest = d - m.run;
+    m.before_a = (m.a + d - 1) % d;
+    m.link_in = m.was ? m.b : m.before_a;
+    m.link_out = m.was ? m.before_a : m.b;
+    auto link_edge = [&](int k) { return topo_.find_edge(r.ring[k], r.ring[(k + 1) % d]); };
+    const int e_in = link_edge(m.link_in);
+    const Where w_in = where_[e_in];
+    if (w_in.loop < 0 || w_in.loop >= static_cast<int>(loops_.size())) return false;
+    const Loop& lp = loops_[w_in.loop];
+    m.loop = w_in.loop;
+    m.n = static_cast<int>(lp.pts.size());
+    m.closed = lp.closed;
+    m.i_in = w_in.idx;
+    if (m.i_in < 0 || m.i_in >= m.n || lp.pts[m.i_in].edge != e_in) return false;
+    m.m_old = m.run + 2;
+    m.i_out = m.i_in + m.m_old - 1;  // unwrapped
+    if ((!lp.closed && m.i_out >= m.n) || lp.pts[m.wrap(m.i_out)].edge != link_edge(m.link_out)) return false;
+    // The stretch: `window` + 2 points before and after the piece, or the whole loop when those
+    // would meet.
+    const int g = window_ + 2;
+    if (lp.closed) {
+        m.cyclic = m.n - m.m_old < 2 * g;
+        if (!m.cyclic) m.nb = m.na = g;
+    } else {
+        m.nb = std::min(g, m.i_in);
+        m.na = std::min(g, m.n - 1 - m.i_out);
+    }
+    return true;
+}
+
+// Screening on plain arrays of points: the stretch after the move with the new points at
+// t = 0.5, and a lower bound of the change of I over all t's of the stretch. When even the bound
+// (less a margin for rounding) does not lower J, the relaxation could not either, and most trial
+// moves end here (returns false). Only the terms that involve a point of the piece differ
+// between the two stretches (the others cancel), so the change of I at the current t's is taken
+// on those. de: the change of E.
+bool BoundaryOptimiser::screen(const Move& m, double de)
+{
+    const Loop& lp = loops_[m.loop];
+    const int n = m.n, nb = m.nb, na = m.na, rest = m.rest, d = m.d;
+    const int back = std::min(window_, nb), fwd = std::min(window_, na);
+    const int la = nb + rest + 2 + na, hi = nb + rest + 1 + fwd;
+    ap_.resize(la);
+    ad_.resize(la);
+    for (int j = 0, i = m.wrap(m.i_in - nb); j <= nb; ++j, i = i + 1 < n ? i + 1 : 0) {
+        ap_[j] = lp.pts[i].pos();
+        ad_[j] = lp.pts[i].d;
+    }
+    for (int pos = 1; pos <= rest; ++pos) {
+        const int u = m.r.ring[m.was ? (m.b + pos) % d : (m.before_a - pos + 1 + d) % d];
+        const P3 q = scaled(m.now ? u : m.v);
+        ad_[nb + pos] = scaled(m.now ? m.v : u) - q;
+        ap_[nb + pos] = q + 0.5 * ad_[nb + pos];
+    }
+    for (int j = nb + rest + 1, i = m.wrap(m.i_out); j < la; ++j, i = i + 1 < n ? i + 1 : 0) {
+        ap_[j] = lp.pts[i].pos();
+        ad_[j] = lp.pts[i].d;
+    }
+    const int k0 = std::min(2, nb), k1 = std::min(2, na), lb = k0 + m.m_old + k1;
+    bp_.resize(lb);
+    for (int j = 0, i = m.wrap(m.i_in - k0); j < lb; ++j, i = i + 1 < n ? i + 1 : 0) bp_[j] = lp.pts[i].pos();
+    const double e_old = stretch_energy(bp_.data(), lb, k0, k0 + m.m_old - 1);
+    const double e_new = stretch_energy(ap_.data(), la, nb, nb + rest + 1);
+    const double drop = stretch_bound(ap_.data(), ad_.data(), la, nb - back, hi, 0.0, bound_scratch_);
+    const double change = e_new - e_old + drop - 1e-9 * (1 + e_new + e_old - drop);
+    return o_.alpha * change + (1 - o_.alpha) * de < -1e-9;
+}
+
+void BoundaryOptimiser::push_point(LocalContour& lc, const Move& m, int pos) const
+{
+    const Point& q = loops_[m.loop].pts[pos];
+    lc.p.push_back({q.pos(), q.o, q.d, q.t, -1, -1, pos, q.in, q.out});
+}
+
+// The stretch of the move into lc, before the move (moved_side false) or after it with the new
+// points at t = 0.5, and its selection (select_star). Returns the index of the piece's first
+// point (on the link edge l_in) in lc.
+int BoundaryOptimiser::gather(LocalContour& lc, const Move& m, bool moved_side)
+{
+    const VertexRingCache::Ring& r = m.r;
+    const int d = m.d;
+    lc.p.clear();
+    for (int j = m.nb; j > 0; --j) push_point(lc, m, m.wrap(m.i_in - j));
+    const int base = static_cast<int>(lc.p.size());
+    push_point(lc, m, m.i_in);
+    if (!moved_side) {
+        for (int j = 1; j <= m.run; ++j) push_point(lc, m, m.wrap(m.i_in + j));
+    } else {
+        lc.p.resize(base + 1 + m.rest);
+        for (int k = 0; k < d; ++k) {
+            const int pos = m.new_pos(k);
+            if (pos < 0) continue;
+            const int u = r.ring[k], in = m.now ? m.v : u, outv = m.now ? u : m.v;
+            LocalContour::LP& q = lc.p[base + pos];
+            q.o = scaled(outv);
+            q.d = scaled(in) - q.o;
+            q.t = 0.5;
+            q.pos = q.o + 0.5 * q.d;
+            q.src = -1 - k;
+            q.in = in;
+            q.out = outv;
+        }
+    }
+    push_point(lc, m, m.wrap(m.i_out));
+    const int tail = m.cyclic ? m.n - m.m_old : m.na;
+    for (int j = 1; j <= tail; ++j) push_point(lc, m, m.wrap(m.i_out + j));
+    lc.link(m.cyclic);
+    select_star(lc, m, moved_side, base);
+    return base;
+}
+
+// The selection of the stretch lc (gather): the candidate edges of the star of v in the order of
+// its faces and their corners, and `window` points on either side.
+void BoundaryOptimiser::select_star(LocalContour& lc, const Move& m, bool moved_side, int base)
+{
+    const VertexRingCache::Ring& r = m.r;
+    const int d = m.d;
+    const int piece = moved_side ? m.rest + 2 : m.m_old;
+    auto spoke = [&](int k) {
+        const int pos = moved_side ? m.new_pos(k) : m.old_pos(k);
+        return pos < 0 ? -1 : base + pos;
+    };
+    core_.clear();
+    for (int k = 0; k < d; ++k) {
+        const int c = r.corner[k] % 3;
+        for (int j = 0; j < 3; ++j) {
+            const int which = (j - c + 3) % 3;  // 0: spoke k, 1: link k, 2: spoke k + 1
+            const int i = which == 0        ? spoke(k)
+                          : which == 2      ? spoke((k + 1) % d)
+                          : k == m.link_in  ? base
+                          : k == m.link_out ? base + piece - 1
+                                            : -1;
+            if (i >= 0) core_.push_back(i);
+        }
+    }
+    lc.select(core_.data(), static_cast<int>(core_.size()), window_);
+}
+
+// The change of I by the move with the t's of the stretch re-optimised (two projected
+// Gauss-Seidel sweeps, the others fixed): before_ and after_ hold the stretch before and after
+// the move, base the piece's first point in after_.
+double BoundaryOptimiser::relax(const Move& m, int& base)
+{
+    gather(before_, m, false);
+    const double i_before = before_.energy();
+    base = gather(after_, m, true);
+    after_.relax(2);
+    const double i_after = after_.energy();
+    return i_after - i_before;
+}
+
+// Keeps the move: the new t's, then the new piece in place of the old one; v changes side and
+// region, and the vertices of the re-optimised points are tried again in the next round.
+void BoundaryOptimiser::commit(const Move& m, int base)
+{
+    Loop& lp = loops_[m.loop];
+    lp.changed = true;
+    for (const LocalContour::LP& q : after_.p)
+        if (q.src >= 0) lp.pts[q.src].t = q.t;
+    fresh_.clear();
+    for (int j = 0; j < m.rest; ++j) {
+        const LocalContour::LP& q = after_.p[base + 1 + j];
+        const int k = -1 - q.src;
+        Point p;
+        p.edge = topo_.find_edge(m.v, m.r.ring[k]);
+        p.in = q.in;
+        p.out = q.out;
+        p.t = q.t;
+        p.o = q.o;
+        p.d = q.d;
+        fresh_.push_back(p);
+    }
+    int i_in = m.i_in;
+    if (i_in + m.m_old > m.n) {  // the piece wraps around the end of a closed loop's array
+        std::rotate(lp.pts.begin(), lp.pts.begin() + i_in, lp.pts.end());
+        i_in = 0;
+        index_loop(m.loop, 0);
+    }
+    lp.pts.erase(lp.pts.begin() + i_in + 1, lp.pts.begin() + i_in + 1 + m.run);
+    lp.pts.insert(lp.pts.begin() + i_in + 1, fresh_.begin(), fresh_.end());
+    index_loop(m.loop, i_in + 1);
+    const int v = m.v;
+    inside_[v] = m.now;
+    if (m.now) {
+        for (int k = 0; k < m.d; ++k)
+            if (inside_[m.r.ring[k]]) label_[v] = label_[m.r.ring[k]];
+        if (label_[v] >= 0 && label_[v] < regions_) region_area_[label_[v]] += area_[v], ++region_size_[label_[v]];
+    } else {
+        if (label_[v] >= 0 && label_[v] < regions_) region_area_[label_[v]] -= area_[v], --region_size_[label_[v]];
+        label_[v] = -1;
+    }
+    for (int i : after_.items) {
+        mark(after_.p[i].in);
+        mark(after_.p[i].out);
+    }
+    moved_.push_back(v);
+}
+
+// Tries moving v to the other side; keeps the move when J drops. Returns whether kept.
+bool BoundaryOptimiser::try_move(int v)
+{
+    Move m;
+    m.v = v;
+    m.r = rings_.get(v);
+    if (!movable(v, m.r) || !find_run(m)) return false;
+    const double de = (m.now == raw_[v] ? -1.0 : 1.0) * area_[v];
+    if (!m.cyclic && !screen(m, de)) return false;
+    int base = 0;
+    const double dj = o_.alpha * relax(m, base) + (1 - o_.alpha) * de;
+    if (!(dj < -1e-9)) return false;  // a margin, so that rounding never decides a move
+    commit(m, base);
+    return true;
+}
+
+void BoundaryOptimiser::mark_boundary()
+{
+    for (const Loop& l : loops_)
+        for (const Point& p : l.pts) {
+            mark(p.in);
+            mark(p.out);
+        }
+}
+
+int BoundaryOptimiser::round(SmoothRegions& out)
+{
+    dirty_.swap(next_dirty_);
+    next_dirty_.clear();
+    for (int v : dirty_) queued_[v] = 0;
+    int moves = 0;
+    for (int pass = 0; pass < 2; ++pass) {  // (c) removals, then (d) additions
+        // Boundary vertices in decreasing (removals) or increasing (additions) local internal
+        // energy (Eq. 16).
+        order_.clear();
+        for (int v : dirty_) {
+            if (inside_[v] != (pass == 0)) continue;
+            const VertexRingCache::Ring r = rings_.get(v);
+            bool boundary = false;
+            for (int k = 0; k < r.size && !boundary; ++k) boundary = inside_[r.ring[k]] != inside_[v];
+            if (boundary && simple(r)) order_.emplace_back(pass == 0 ? -local_internal(v, r) : local_internal(v, r), v);
+        }
+        std::sort(order_.begin(), order_.end());
+        for (const auto& [key, v] : order_) {
+            (void)key;
+            if (inside_[v] != (pass == 0)) continue;
+            if (try_move(v)) {
+                ++moves;
+                ++(pass == 0 ? out.removed : out.added);
+            }
+        }
+    }
+    return moves;
+}
+
+void BoundaryOptimiser::restore_trace_order()
+{
+    std::vector<std::pair<int, int>> first;  // (first edge, loop)
+    for (int li = 0; li < static_cast<int>(loops_.size()); ++li) {
+        std::vector<Point>& pts = loops_[li].pts;
+        int m = 0;
+        for (int i = 1; i < static_cast<int>(pts.size()); ++i)
+            if (pts[i].edge < pts[m].edge) m = i;
+        first.emplace_back(pts[m].edge, li);
+        if (loops_[li].closed) std::rotate(pts.begin(), pts.begin() + (m + 1) % pts.size(), pts.end());
+    }
+    std::sort(first.begin(), first.end());
+    std::vector<Loop> sorted;
+    sorted.reserve(loops_.size());
+    for (const auto& [e, li] : first) {
+        (void)e;
+        sorted.push_back(std::move(loops_[li]));
+    }
+    loops_.swap(sorted);
+}
+
+void BoundaryOptimiser::take_result(SmoothRegions& out)
+{
+    for (const Loop& l : loops_) {
+        ContourLoop c;
+        c.closed = l.closed;
+        for (const Point& p : l.pts) {
+            c.edges.push_back(p.edge);
+            c.inside_vertex.push_back(p.in);
+            c.outside_vertex.push_back(p.out);
+            c.t.push_back(p.t);
+        }
+        c.region = label_[c.inside_vertex.front()];
+        out.loops.push_back(std::move(c));
+    }
+    std::sort(moved_.begin(), moved_.end());
+    moved_.erase(std::unique(moved_.begin(), moved_.end()), moved_.end());
+    double ext = 0;
+    for (int v : moved_) ext += inside_[v] != raw_[v] ? area_[v] : 0.0;
+    out.external_after = ext;
+    out.region = std::move(label_);
+}
+
+}  // namespace
+
 SmoothRegions compute_smooth_regions(const std::vector<double>& V, const std::vector<int>& F, const EdgeTopology& topo,
                                      const std::vector<int>& raw_region, const SmoothRegionOptions& o,
                                      const Progress& progress)
@@ -153,391 +751,17 @@ SmoothRegions compute_smooth_regions(const std::vector<double>& V, const std::ve
     int regions = 0;
     for (int r : raw_region) regions = std::max(regions, r + 1);
 
-    // Scale-free units: lengths in mean edge lengths, areas in mean vertex areas.
-    const double L = mean_edge_length(V, topo);
-    auto scaled = [&](int v) { return P3{V[3 * v] / L, V[3 * v + 1] / L, V[3 * v + 2] / L}; };
-    std::vector<double> area = vertex_areas(V, F);
-    double total = 0;
-    int with_area = 0;
-    for (double a : area) {
-        total += a;
-        with_area += a > 0;
-    }
-    const double area_unit = kAreaUnit * total / std::max(with_area, 1);
-    for (double& a : area) a /= area_unit;
-
-    std::vector<std::uint8_t> raw(nv);
-    for (int v = 0; v < nv; ++v) raw[v] = raw_region[v] >= 0;
-    std::vector<std::uint8_t> inside = raw;
-    const std::vector<int>& ev = topo.edge_vertices;
-
-    // The contour: loops of points, and where each candidate edge's point is.
-    struct Where {
-        int loop, idx;
-    };
-    ScratchArray<Where> where(topo.num_edges());  // read only at candidate edges
-    std::vector<Loop> loops;
-    auto make_point = [&](int e, int in, int out, double t) {
-        Point p;
-        p.edge = e;
-        p.in = in;
-        p.out = out;
-        p.t = t;
-        p.o = scaled(out);
-        p.d = scaled(in) - p.o;
-        return p;
-    };
-    auto index_loop = [&](int li, int from) {
-        const std::vector<Point>& pts = loops[li].pts;
-        for (int i = from; i < static_cast<int>(pts.size()); ++i) where[pts[i].edge] = {li, i};
-    };
-    for (TracedLoop& tl : trace_loops(F, topo, inside)) {
-        Loop l;
-        l.closed = tl.closed;
-        l.pts.reserve(tl.edges.size());
-        for (int e : tl.edges) {
-            const int a = ev[2 * e], b = ev[2 * e + 1];
-            l.pts.push_back(make_point(e, inside[a] ? a : b, inside[a] ? b : a, 0.5));
-        }
-        loops.push_back(std::move(l));
-        index_loop(static_cast<int>(loops.size()) - 1, 0);
-    }
-    // Exact t's of every loop (in the order of trace_loops); returns I(C).
-    // A loop that no kept move has touched has the same optimum as before: it is not solved again.
-    auto optimize_all = [&](bool warm) {
-        double internal = 0;
-        std::vector<double> t;
-        QPWork work;
-        for (Loop& l : loops) {
-            if (l.changed) {
-                const LoopQP q = loop_qp(l);
-                t.resize(q.n);
-                for (int i = 0; i < q.n; ++i) t[i] = l.pts[i].t;
-                solve_qp(q, t, work, warm);
-                l.internal = qp_energy(q, t);
-                for (int i = 0; i < q.n; ++i) l.pts[i].t = t[i];
-                l.changed = false;
-            }
-            internal += l.internal;
-        }
-        return internal;
-    };
-
+    BoundaryOptimiser optimiser(V, F, topo, raw_region, regions, o);  // step (a): S = R
     SmoothRegions out;
     out.regions = regions;
     report(progress, 5, "Smooth regions: optimising the initial contour");
-    out.internal_before = optimize_all(false);
+    out.internal_before = optimiser.optimize_all(false);  // step (b)
     out.external_before = 0;
     out.energy_before = o.alpha * out.internal_before;
 
-    VertexRingCache rings(nv, F);
-    // A vertex may move when it is an interior manifold vertex whose ring has exactly one run of
-    // inside neighbours and one run of outside neighbours (removing or adding it keeps the topology).
-    auto simple = [&](const VertexRingCache::Ring& r) {
-        if (r.kind != VertexRings::Closed) return false;
-        int changes = 0;
-        for (int k = 0; k < r.size; ++k) changes += inside[r.ring[k]] != inside[r.ring[(k + 1) % r.size]];
-        return changes == 2;
-    };
-    // The end of a band one or two vertices wide is kept: a vertex with at most two inside
-    // neighbours from which a path of kBandLength thin inside vertices (at most four inside
-    // neighbours each; inside a thick region a vertex has six) runs into the region. Locally such
-    // an end is the same as a one-vertex spike, and removing it would pay in the same way, so
-    // without this rule such bands (the creases of CAD parts, the eyelids of a scan) would be
-    // eaten from their ends one vertex at a time; a spike of a thick region's jagged boundary
-    // reaches thick vertices within a step or two and stays removable.
-    constexpr int kBandLength = 4;
-    auto inside_neighbours = [&](int v) {
-        const VertexRingCache::Ring r = rings.get(v);
-        int n = 0;
-        for (int k = 0; k < r.size; ++k) n += inside[r.ring[k]];
-        return n;
-    };
-    std::vector<int> band_path, band_depth;
-    auto strip_end = [&](int v) {
-        const int n = inside_neighbours(v);
-        if (n == 0 || n > 2) return false;
-        band_path.assign(1, v);
-        band_depth.assign(1, 0);
-        for (size_t head = 0; head < band_path.size(); ++head) {
-            if (band_depth[head] == kBandLength) return true;
-            const VertexRingCache::Ring r = rings.get(band_path[head]);
-            for (int k = 0; k < r.size; ++k) {
-                const int u = r.ring[k];
-                if (!inside[u] || std::find(band_path.begin(), band_path.end(), u) != band_path.end()) continue;
-                if (inside_neighbours(u) > 4) continue;
-                band_path.push_back(u);
-                band_depth.push_back(band_depth[head] + 1);
-                if (band_path.size() > 64) return true;  // a thin part this large is a band
-            }
-        }
-        return false;
-    };
-    // Local internal energy (Eq. 16): the terms of the contour points on the edges of v.
-    auto local_internal = [&](int v, const VertexRingCache::Ring& r) {
-        double s = 0;
-        for (int k = 0; k < r.size; ++k)
-            if (inside[r.ring[k]] != inside[v]) {
-                const Where w = where[topo.find_edge(v, r.ring[k])];
-                s += loops[w.loop].l_term(w.idx) + loops[w.loop].k_term(w.idx);
-            }
-        return s;
-    };
-
-    // The region of each inside vertex: a vertex that joins takes the region of its inside
-    // neighbours (one run of them, so one region: moves never merge regions).
-    std::vector<int> label(raw_region);
-    // The area of each region, raw and now: a removal that would leave a region less than
-    // kMinKeptArea of its raw area is refused (thin regions would otherwise be eaten: J favours
-    // short boundaries, and a band two vertices wide is mostly boundary).
-    // Likewise for the vertex count: no removal below stage 2's floor (or below the raw count of
-    // a region that the user made smaller than that), so that stage 3 never makes a speck.
-    std::vector<double> raw_area(std::max(regions, 0), 0.0);
-    std::vector<int> region_size(std::max(regions, 0), 0);
-    for (int v = 0; v < nv; ++v)
-        if (label[v] >= 0 && label[v] < regions) raw_area[label[v]] += area[v], ++region_size[label[v]];
-    std::vector<double> region_area(raw_area);
-    const int size_floor = RawRegionOptions{}.min_region_vertices;
-    std::vector<int> min_size(region_size);
-    for (int& n : min_size) n = std::min(n, size_floor);
-    std::vector<int> dirty, next_dirty, moved;
-    std::vector<std::uint8_t> queued(nv, 0);
-    auto mark = [&](int v) {
-        if (!queued[v]) {
-            queued[v] = 1;
-            next_dirty.push_back(v);
-        }
-    };
-    LocalContour before, after;
-    std::vector<P3> ap_, ad_, bp_;
-    BoundScratch bound_scratch;
-    std::vector<int> core;
-    std::vector<Point> fresh;
-    const int window = o.window;
-
-    // Tries moving v to the other side; keeps the move when J drops. Returns whether kept.
-    // With the one run r_a .. r_b of neighbours on the other side of v (ring indices mod d), the
-    // contour crosses the star of v from the link edge l_b = (r_b, r_b+1) to l_a-1 along the spokes
-    // r_b, ..., r_a when v is inside, and from l_a-1 to l_b along r_a, ..., r_b when v is outside;
-    // after the move it runs between the same link edges along the other spokes.
-    auto try_move = [&](int v) {
-        const VertexRingCache::Ring r = rings.get(v);
-        if (!simple(r) || (inside[v] && strip_end(v))) return false;
-        if (inside[v] && label[v] >= 0 && label[v] < regions &&
-            (region_area[label[v]] - area[v] < kMinKeptArea * raw_area[label[v]] ||
-             region_size[label[v]] - 1 < min_size[label[v]]))
-            return false;
-        const int d = r.size;
-        const bool was = inside[v], now = !was;
-        auto other = [&](int k) { return inside[r.ring[k]] != was; };
-        int a = -1, b = -1;
-        for (int k = 0; k < d; ++k) {
-            if (other(k) && !other((k + d - 1) % d)) a = k;
-            if (other(k) && !other((k + 1) % d)) b = k;
-        }
-        const int run = (b - a + d) % d + 1, rest = d - run;
-        const int before_a = (a + d - 1) % d;
-        const int link_in = was ? b : before_a, link_out = was ? before_a : b;
-        auto link_edge = [&](int k) { return topo.find_edge(r.ring[k], r.ring[(k + 1) % d]); };
-        const int e_in = link_edge(link_in);
-        const Where w_in = where[e_in];
-        if (w_in.loop < 0 || w_in.loop >= static_cast<int>(loops.size())) return false;
-        Loop& lp = loops[w_in.loop];
-        const int n = static_cast<int>(lp.pts.size());
-        int i_in = w_in.idx;
-        if (i_in < 0 || i_in >= n || lp.pts[i_in].edge != e_in) return false;
-        const int m_old = run + 2;
-        auto wrap = [&](int i) { return lp.closed ? ((i % n) + n) % n : i; };
-        const int i_out = i_in + m_old - 1;  // unwrapped
-        if ((!lp.closed && i_out >= n) || lp.pts[wrap(i_out)].edge != link_edge(link_out)) return false;
-
-        // The stretch: `window` + 2 points before and after the piece, or the whole loop when
-        // those would meet.
-        const int g = window + 2;
-        bool cyclic = false;
-        int nb = 0, na = 0;
-        if (lp.closed) {
-            cyclic = n - m_old < 2 * g;
-            if (!cyclic) nb = na = g;
-        } else {
-            nb = std::min(g, i_in);
-            na = std::min(g, n - 1 - i_out);
-        }
-        // Spoke k's position in the piece (1 .. m - 2) before and after the move.
-        auto old_pos = [&](int k) { return other(k) ? 1 + (was ? (b - k + d) % d : (k - a + d) % d) : -1; };
-        auto new_pos = [&](int k) {
-            return other(k) ? -1 : 1 + (was ? (k - b - 1 + 2 * d) % d : (before_a - k + d) % d);
-        };
-        auto gather = [&](LocalContour& lc, bool moved_side) {
-            lc.p.clear();
-            auto push = [&](int pos) {
-                const Point& q = lp.pts[pos];
-                lc.p.push_back({q.pos(), q.o, q.d, q.t, -1, -1, pos, q.in, q.out});
-            };
-            for (int j = nb; j > 0; --j) push(wrap(i_in - j));
-            const int base = static_cast<int>(lc.p.size());
-            push(i_in);
-            if (!moved_side) {
-                for (int j = 1; j <= run; ++j) push(wrap(i_in + j));
-            } else {
-                lc.p.resize(base + 1 + rest);
-                for (int k = 0; k < d; ++k) {
-                    const int pos = new_pos(k);
-                    if (pos < 0) continue;
-                    const int u = r.ring[k], in = now ? v : u, outv = now ? u : v;
-                    LocalContour::LP& q = lc.p[base + pos];
-                    q.o = scaled(outv);
-                    q.d = scaled(in) - q.o;
-                    q.t = 0.5;
-                    q.pos = q.o + 0.5 * q.d;
-                    q.src = -1 - k;
-                    q.in = in;
-                    q.out = outv;
-                }
-            }
-            push(wrap(i_out));
-            const int tail = cyclic ? n - m_old : na;
-            for (int j = 1; j <= tail; ++j) push(wrap(i_out + j));
-            lc.link(cyclic);
-            // The candidate edges of the star of v in the order of its faces and their corners.
-            const int m = moved_side ? rest + 2 : m_old;
-            auto spoke = [&](int k) {
-                const int pos = moved_side ? new_pos(k) : old_pos(k);
-                return pos < 0 ? -1 : base + pos;
-            };
-            core.clear();
-            for (int k = 0; k < d; ++k) {
-                const int c = r.corner[k] % 3;
-                for (int j = 0; j < 3; ++j) {
-                    const int which = (j - c + 3) % 3;  // 0: spoke k, 1: link k, 2: spoke k + 1
-                    const int i = which == 0      ? spoke(k)
-                                  : which == 2    ? spoke((k + 1) % d)
-                                  : k == link_in  ? base
-                                  : k == link_out ? base + m - 1
-                                                  : -1;
-                    if (i >= 0) core.push_back(i);
-                }
-            }
-            lc.select(core.data(), static_cast<int>(core.size()), window);
-            return base;
-        };
-        const double de = (now == raw[v] ? -1.0 : 1.0) * area[v];
-        if (!cyclic) {
-            // Screening on plain arrays of points: the stretch after the move with the new points
-            // at t = 0.5, and a lower bound of the change of I over all t's of the stretch. When
-            // even the bound (less a margin for rounding) does not lower J, the relaxation below
-            // could not either, and most trial moves end here.
-            // Only the terms that involve a point of the piece differ between the two stretches
-            // (the others cancel), so the change of I at the current t's is taken on those.
-            const int back = std::min(window, nb), fwd = std::min(window, na);
-            const int la = nb + rest + 2 + na, hi = nb + rest + 1 + fwd;
-            ap_.resize(la);
-            ad_.resize(la);
-            for (int j = 0, i = wrap(i_in - nb); j <= nb; ++j, i = i + 1 < n ? i + 1 : 0) {
-                ap_[j] = lp.pts[i].pos();
-                ad_[j] = lp.pts[i].d;
-            }
-            for (int pos = 1; pos <= rest; ++pos) {
-                const int u = r.ring[was ? (b + pos) % d : (before_a - pos + 1 + d) % d];
-                const P3 q = scaled(now ? u : v);
-                ad_[nb + pos] = scaled(now ? v : u) - q;
-                ap_[nb + pos] = q + 0.5 * ad_[nb + pos];
-            }
-            for (int j = nb + rest + 1, i = wrap(i_out); j < la; ++j, i = i + 1 < n ? i + 1 : 0) {
-                ap_[j] = lp.pts[i].pos();
-                ad_[j] = lp.pts[i].d;
-            }
-            const int k0 = std::min(2, nb), k1 = std::min(2, na), lb = k0 + m_old + k1;
-            bp_.resize(lb);
-            for (int j = 0, i = wrap(i_in - k0); j < lb; ++j, i = i + 1 < n ? i + 1 : 0) bp_[j] = lp.pts[i].pos();
-            const double e_old = stretch_energy(bp_.data(), lb, k0, k0 + m_old - 1);
-            const double e_new = stretch_energy(ap_.data(), la, nb, nb + rest + 1);
-            const double drop = stretch_bound(ap_.data(), ad_.data(), la, nb - back, hi, 0.0, bound_scratch);
-            const double change = e_new - e_old + drop - 1e-9 * (1 + e_new + e_old - drop);
-            if (!(o.alpha * change + (1 - o.alpha) * de < -1e-9)) return false;
-        }
-        gather(before, false);
-        const double i_before = before.energy();
-        const int base = gather(after, true);
-        after.relax(2);
-        const double i_after = after.energy();
-        const double dj = o.alpha * (i_after - i_before) + (1 - o.alpha) * de;
-        if (!(dj < -1e-9)) return false;  // a margin, so that rounding never decides a move
-
-        // Keep the move: the new t's, then the new piece in place of the old one.
-        lp.changed = true;
-        for (const LocalContour::LP& q : after.p)
-            if (q.src >= 0) lp.pts[q.src].t = q.t;
-        fresh.clear();
-        for (int j = 0; j < rest; ++j) {
-            const LocalContour::LP& q = after.p[base + 1 + j];
-            const int k = -1 - q.src;
-            Point p;
-            p.edge = topo.find_edge(v, r.ring[k]);
-            p.in = q.in;
-            p.out = q.out;
-            p.t = q.t;
-            p.o = q.o;
-            p.d = q.d;
-            fresh.push_back(p);
-        }
-        if (i_in + m_old > n) {  // the piece wraps around the end of a closed loop's array
-            std::rotate(lp.pts.begin(), lp.pts.begin() + i_in, lp.pts.end());
-            i_in = 0;
-            index_loop(w_in.loop, 0);
-        }
-        lp.pts.erase(lp.pts.begin() + i_in + 1, lp.pts.begin() + i_in + 1 + run);
-        lp.pts.insert(lp.pts.begin() + i_in + 1, fresh.begin(), fresh.end());
-        index_loop(w_in.loop, i_in + 1);
-        inside[v] = now;
-        if (now) {
-            for (int k = 0; k < d; ++k)
-                if (inside[r.ring[k]]) label[v] = label[r.ring[k]];
-            if (label[v] >= 0 && label[v] < regions) region_area[label[v]] += area[v], ++region_size[label[v]];
-        } else {
-            if (label[v] >= 0 && label[v] < regions) region_area[label[v]] -= area[v], --region_size[label[v]];
-            label[v] = -1;
-        }
-        for (int i : after.items) {
-            mark(after.p[i].in);
-            mark(after.p[i].out);
-        }
-        moved.push_back(v);
-        return true;
-    };
-
-    // Round 0 tries every boundary vertex: the vertices of the candidate edges.
-    for (const Loop& l : loops)
-        for (const Point& p : l.pts) {
-            mark(p.in);
-            mark(p.out);
-        }
-    std::vector<std::pair<double, int>> order;
+    optimiser.mark_boundary();  // steps (c)-(e)
     for (out.rounds = 0; out.rounds < o.max_rounds && o.alpha > 0; ++out.rounds) {
-        dirty.swap(next_dirty);
-        next_dirty.clear();
-        for (int v : dirty) queued[v] = 0;
-        int moves = 0;
-        for (int pass = 0; pass < 2; ++pass) {  // (c) removals, then (d) additions
-            order.clear();
-            for (int v : dirty) {
-                if (inside[v] != (pass == 0)) continue;
-                const VertexRingCache::Ring r = rings.get(v);
-                bool boundary = false;
-                for (int k = 0; k < r.size && !boundary; ++k) boundary = inside[r.ring[k]] != inside[v];
-                if (boundary && simple(r))
-                    order.emplace_back(pass == 0 ? -local_internal(v, r) : local_internal(v, r), v);
-            }
-            std::sort(order.begin(), order.end());
-            for (const auto& [key, v] : order) {
-                (void)key;
-                if (inside[v] != (pass == 0)) continue;
-                if (try_move(v)) {
-                    ++moves;
-                    ++(pass == 0 ? out.removed : out.added);
-                }
-            }
-        }
+        const int moves = optimiser.round(out);
         report(progress, 10 + std::min(80, 8 * out.rounds), "Smooth regions: moving the boundary");
         if (moves == 0) {
             out.converged = true;
@@ -547,46 +771,10 @@ SmoothRegions compute_smooth_regions(const std::vector<double>& V, const std::ve
     if (o.alpha == 0) out.converged = true;
 
     report(progress, 92, "Smooth regions: optimising the final contour");
-    // The loops in the order and with the starts of trace_loops.
-    std::vector<std::pair<int, int>> first;  // (first edge, loop)
-    for (int li = 0; li < static_cast<int>(loops.size()); ++li) {
-        std::vector<Point>& pts = loops[li].pts;
-        int m = 0;
-        for (int i = 1; i < static_cast<int>(pts.size()); ++i)
-            if (pts[i].edge < pts[m].edge) m = i;
-        first.emplace_back(pts[m].edge, li);
-        if (loops[li].closed) std::rotate(pts.begin(), pts.begin() + (m + 1) % pts.size(), pts.end());
-    }
-    std::sort(first.begin(), first.end());
-    {
-        std::vector<Loop> sorted;
-        sorted.reserve(loops.size());
-        for (const auto& [e, li] : first) {
-            (void)e;
-            sorted.push_back(std::move(loops[li]));
-        }
-        loops.swap(sorted);
-    }
-    out.internal_after = optimize_all(true);  // from the t's of the moves: near the optimum
-    for (const Loop& l : loops) {
-        ContourLoop c;
-        c.closed = l.closed;
-        for (const Point& p : l.pts) {
-            c.edges.push_back(p.edge);
-            c.inside_vertex.push_back(p.in);
-            c.outside_vertex.push_back(p.out);
-            c.t.push_back(p.t);
-        }
-        c.region = label[c.inside_vertex.front()];
-        out.loops.push_back(std::move(c));
-    }
-    std::sort(moved.begin(), moved.end());
-    moved.erase(std::unique(moved.begin(), moved.end()), moved.end());
-    double ext = 0;
-    for (int v : moved) ext += inside[v] != raw[v] ? area[v] : 0.0;
-    out.external_after = ext;
+    optimiser.restore_trace_order();
+    out.internal_after = optimiser.optimize_all(true);  // from the t's of the moves: near the optimum
+    optimiser.take_result(out);
     out.energy_after = o.alpha * out.internal_after + (1 - o.alpha) * out.external_after;
-    out.region = std::move(label);
     report(progress, 100, "Smooth regions: done");
     return out;
 }
