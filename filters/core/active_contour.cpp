@@ -27,6 +27,21 @@ void for_each_term(const LoopQP& q, F&& f)
         }
 }
 
+// The coefficients of I(t) = const + g^T t + 1/2 t^T H t, term by term: add_g(i, value) for g
+// and add_h(i, j, value) for H (every ordered pair of the term's points).
+template <class G, class H>
+void for_each_coefficient(const LoopQP& q, G&& add_g, H&& add_h)
+{
+    for_each_term(q, [&](int m, const int* a, const double* w) {
+        P3 c;
+        for (int k = 0; k < m; ++k) c = c + w[k] * q.o[a[k]];
+        for (int i = 0; i < m; ++i) {
+            add_g(a[i], 2 * w[i] * dot(c, q.d[a[i]]));
+            for (int j = 0; j < m; ++j) add_h(a[i], a[j], 2 * w[i] * w[j] * dot(q.d[a[i]], q.d[a[j]]));
+        }
+    });
+}
+
 // The Hessian and linear term of a loop's I in band form (banded_qp.h; closed loops are cyclic).
 void loop_bands(const LoopQP& q, BandedQP& b)
 {
@@ -34,19 +49,14 @@ void loop_bands(const LoopQP& q, BandedQP& b)
     b.cyclic = q.closed;
     b.h.assign(q.n, {0.0, 0.0, 0.0});
     b.g.assign(q.n, 0.0);
-    for_each_term(q, [&](int m, const int* a, const double* w) {
-        P3 c;
-        for (int k = 0; k < m; ++k) c = c + w[k] * q.o[a[k]];
-        for (int i = 0; i < m; ++i) {
-            b.g[a[i]] += 2 * w[i] * dot(c, q.d[a[i]]);
-            for (int j = 0; j < m; ++j) {
-                // Store H(a_i, a_j) at the row from which a_j is 0..2 steps ahead (n >= 5: once).
-                int k = a[j] - a[i];
-                if (q.closed && k < 0) k += q.n;
-                if (k >= 0 && k <= 2) b.h[a[i]][k] += 2 * w[i] * w[j] * dot(q.d[a[i]], q.d[a[j]]);
-            }
-        }
-    });
+    for_each_coefficient(
+        q, [&](int i, double v) { b.g[i] += v; },
+        [&](int i, int j, double v) {
+            // Store H(i, j) at the row from which j is 0..2 steps ahead (n >= 5: once).
+            int k = j - i;
+            if (q.closed && k < 0) k += q.n;
+            if (k >= 0 && k <= 2) b.h[i][k] += v;
+        });
 }
 
 // Loops of fewer than five points: the dense Hessian, and every face of the box (at most 3^4
@@ -56,14 +66,8 @@ void solve_qp_dense(const LoopQP& q, std::vector<double>& t)
     const int n = q.n;
     Eigen::MatrixXd H = Eigen::MatrixXd::Zero(n, n);
     Eigen::VectorXd g = Eigen::VectorXd::Zero(n);
-    for_each_term(q, [&](int m, const int* a, const double* w) {
-        P3 c;
-        for (int k = 0; k < m; ++k) c = c + w[k] * q.o[a[k]];
-        for (int i = 0; i < m; ++i) {
-            g[a[i]] += 2 * w[i] * dot(c, q.d[a[i]]);
-            for (int j = 0; j < m; ++j) H(a[i], a[j]) += 2 * w[i] * w[j] * dot(q.d[a[i]], q.d[a[j]]);
-        }
-    });
+    for_each_coefficient(
+        q, [&](int i, double v) { g[i] += v; }, [&](int i, int j, double v) { H(i, j) += v; });
     solve_dense_box_qp(
         std::move(H), g, [&](const std::vector<double>& x) { return qp_energy(q, x); }, t);
 }

@@ -11,6 +11,17 @@ using namespace featreg;
 
 namespace {
 
+// The problem of order n whose every row of H is `row` (g = 0).
+BandedQP constant_band(int n, bool cyclic, const Band& row)
+{
+    BandedQP qp;
+    qp.n = n;
+    qp.cyclic = cyclic;
+    qp.h.assign(n, row);
+    qp.g.assign(n, 0.0);
+    return qp;
+}
+
 // A random banded problem shaped like stage 3's: H = B^T B (+ shift I) with every row of B
 // coupling three consecutive variables (mod n when cyclic), so that H is pentadiagonal and
 // positive semidefinite; g uniform in [-scale, scale].
@@ -25,11 +36,7 @@ BandedQP random_problem(int n, bool cyclic, std::mt19937& rng, double shift = 0.
         for (int i = 0; i < 3; ++i)
             for (int j = 0; j < 3; ++j) H(c[i], c[j]) += b[i] * b[j];
     }
-    BandedQP qp;
-    qp.n = n;
-    qp.cyclic = cyclic;
-    qp.h.assign(n, {0.0, 0.0, 0.0});
-    qp.g.resize(n);
+    BandedQP qp = constant_band(n, cyclic, {0.0, 0.0, 0.0});
     for (int i = 0; i < n; ++i) {
         for (int k = 0; k <= 2; ++k)
             if (cyclic || i + k < n) qp.h[i][k] = H(i, (i + k) % n);
@@ -259,12 +266,9 @@ TEST(BandedQP, ActiveBoundsAreTheClampedMinimiserOfADiagonalProblem)
 {
     // H = 2 I: the minimiser over the box is the unconstrained one, -g / 2, clamped.
     const int n = 9;
-    BandedQP qp;
-    qp.n = n;
-    qp.cyclic = true;
-    qp.h.assign(n, {2.0, 0.0, 0.0});
+    BandedQP qp = constant_band(n, true, {2.0, 0.0, 0.0});
     const std::vector<double> target = {-0.5, 0.25, 1.5, 0.0, 1.0, 0.75, 3.0, -2.0, 0.5};
-    for (double t : target) qp.g.push_back(-2 * t);
+    for (int i = 0; i < n; ++i) qp.g[i] = -2 * target[i];
     BandedQPWork w;
     for (bool warm : {false, true}) {
         std::vector<double> x(n, 0.0);
@@ -319,23 +323,13 @@ TEST(BandedQP, FlatDirectionsGoToTheCentreOfTheBox)
     BandedQPWork w;
     // H = 0, g = 0: every point is optimal; the ridge picks the centre. (Not cyclic: there the
     // ridge alone, 1e-310, underflows in the Schur complement; see banded_qp.h.)
-    BandedQP zero;
-    zero.n = n;
-    zero.cyclic = false;
-    zero.h.assign(n, {0.0, 0.0, 0.0});
-    zero.g.assign(n, 0.0);
     std::vector<double> x;
-    solve_banded_box_qp(zero, x, w);
+    solve_banded_box_qp(constant_band(n, false, {0.0, 0.0, 0.0}), x, w);
     for (double t : x) EXPECT_NEAR(t, 0.5, 1e-12);  // the ridge is a denormal number here
     // The cyclic second difference (the curvature terms of a closed loop along one direction):
     // constants are its null space, so with g = 0 the minimisers are all constant vectors, and
     // the ridge picks 0.5.
-    BandedQP lap;
-    lap.n = n;
-    lap.cyclic = true;
-    lap.h.assign(n, {12.0, -8.0, 2.0});
-    lap.g.assign(n, 0.0);
-    solve_banded_box_qp(lap, x, w);
+    solve_banded_box_qp(constant_band(n, true, {12.0, -8.0, 2.0}), x, w);
     for (double t : x) EXPECT_NEAR(t, 0.5, 1e-6);  // the ridge: an eigenvalue of 1e-9
 }
 
