@@ -21,7 +21,9 @@
 // re-optimised with the others fixed (two projected Gauss-Seidel sweeps), and only the terms that
 // involve them are recomputed. A move that could not lower J even with the unconstrained optimum
 // of those t's (a lower bound of the relaxed energy, from one banded solve) is rejected before
-// the relaxation: the same decisions, and most trial moves end there.
+// the relaxation: the same decisions, and most trial moves end there. (The moves: the class
+// BoundaryOptimiser in smooth_regions.cpp; the contour, its energies, the stretch of a trial move
+// and the bound: active_contour.h.)
 //
 // Deviations and decisions (docs/design.md):
 //  - Units (docs/design.md#units-of-stage-3): lengths in mean edge lengths and areas in units of 4 mean vertex
