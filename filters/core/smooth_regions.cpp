@@ -2,16 +2,11 @@
 
 #include "raw_regions.h"
 
-#include <Eigen/Dense>
-
-#include <array>
-
 #include <algorithm>
 #include <cmath>
-#include <limits>
-#include <numeric>
 #include <string>
 
+#include "active_contour.h"
 #include "mesh_checks.h"
 #include "mesh_geometry.h"
 #include "scratch.h"
@@ -19,6 +14,8 @@
 
 namespace featreg {
 namespace {
+
+using namespace contour;
 
 // E is measured in units of kAreaUnit mean vertex areas (and I in mean edge lengths squared).
 // The paper gives no units; with one vertex area per unit, Table 2's alpha = 0.15-0.25 would
@@ -30,415 +27,8 @@ namespace {
 // region's vertices change; 8 smooths more (a disc with stronger noise also drops 7-8x) but
 // reshapes thin regions: 25-30% of their vertices change and V-shaped regions become blobs.
 constexpr double kAreaUnit = 4.0;
-// No region is left with less than this share of its raw area (see label / region_area below).
+// No region is left with less than this share of its raw area (see BoundaryOptimiser::region_area_).
 constexpr double kMinKeptArea = 0.75;
-
-// ---- The box-constrained quadratic programme of one loop ----------------------------------------
-//
-// Point i is p_i = o_i + t_i d_i (o = outside vertex, d = inside - outside). Every term of I is
-// |c + sum_j a_j t_j d_j|^2 over two (length) or three (curvature) consecutive points.
-struct LoopQP {
-    int n = 0;
-    bool closed = true;
-    std::vector<P3> o, d;
-};
-
-template <class F>
-void for_each_term(const LoopQP& q, F&& f)
-{
-    const int n = q.n;
-    const int nl = q.closed ? n : n - 1;
-    for (int i = 0; i < nl; ++i) {  // l_i = p_i - p_{i+1}
-        const int a[2] = {i, i + 1 < n ? i + 1 : 0};
-        const double w[2] = {1.0, -1.0};
-        f(2, a, w);
-    }
-    const int k0 = q.closed ? 0 : 1, k1 = q.closed ? n : n - 1;
-    if (n >= 3)
-        for (int i = k0; i < k1; ++i) {  // kappa_i = p_{i+1} - 2 p_i + p_{i-1}
-            const int a[3] = {i > 0 ? i - 1 : n - 1, i, i + 1 < n ? i + 1 : 0};
-            const double w[3] = {1.0, -2.0, 1.0};
-            f(3, a, w);
-        }
-}
-
-double qp_energy(const LoopQP& q, const std::vector<double>& t)
-{
-    double e = 0;
-    for_each_term(q, [&](int m, const int* a, const double* w) {
-        P3 r;
-        for (int k = 0; k < m; ++k) r = r + w[k] * (q.o[a[k]] + t[a[k]] * q.d[a[k]]);
-        e += dot(r, r);
-    });
-    return e;
-}
-
-using Band = std::array<double, 3>;
-
-// The Hessian of a loop's I in band form: h[i][k] = H(i, i + k) for k = 0, 1, 2 (indices cyclic
-// for a closed loop; only the upper half is stored, H is symmetric), and the linear term g.
-struct Bands {
-    int n = 0;
-    bool closed = true;
-    std::vector<Band> h;
-    std::vector<double> g;
-    double at(int i, int j) const  // H(i, j) for 0 <= i, j < n, 0 beyond cyclic distance 2
-    {
-        int k = j - i;
-        if (closed && k < 0) k += n;
-        if (k >= 0 && k <= 2) return h[i][k];
-        k = i - j;
-        if (closed && k < 0) k += n;
-        if (k >= 0 && k <= 2) return h[j][k];
-        return 0.0;
-    }
-};
-
-// Scratch arrays of the QP solver, kept across loops so that a solve allocates nothing.
-struct QPWork {
-    Bands b;
-    std::vector<std::uint8_t> state, is_free;
-    std::vector<double> x, y;
-    std::vector<int> fr;
-    std::vector<Band> M, A;
-    std::vector<double> r, D, e1, e2, c0, c1, X0, X1, z;
-};
-
-void loop_bands(const LoopQP& q, Bands& b)
-{
-    b.n = q.n;
-    b.closed = q.closed;
-    b.h.assign(q.n, {0.0, 0.0, 0.0});
-    b.g.assign(q.n, 0.0);
-    for_each_term(q, [&](int m, const int* a, const double* w) {
-        P3 c;
-        for (int k = 0; k < m; ++k) c = c + w[k] * q.o[a[k]];
-        for (int i = 0; i < m; ++i) {
-            b.g[a[i]] += 2 * w[i] * dot(c, q.d[a[i]]);
-            for (int j = 0; j < m; ++j) {
-                // Store H(a_i, a_j) at the row from which a_j is 0..2 steps ahead (n >= 5: once).
-                int k = a[j] - a[i];
-                if (q.closed && k < 0) k += q.n;
-                if (k >= 0 && k <= 2) b.h[a[i]][k] += 2 * w[i] * w[j] * dot(q.d[a[i]], q.d[a[j]]);
-            }
-        }
-    });
-}
-
-// Banded LDL^T of a symmetric positive definite pentadiagonal M of order n given by its bands
-// (m[i] = {M(i,i), M(i,i+1), M(i,i+2)}) into w.D, w.e1, w.e2, O(n); then solve_factored solves
-// M x = r for one right-hand side (x holds r on entry).
-void factor_pentadiagonal(const Band* m, int n, QPWork& w)
-{
-    w.D.resize(n);
-    w.e1.assign(n, 0.0);
-    w.e2.assign(n, 0.0);
-    double* D = w.D.data();
-    double* e1 = w.e1.data();
-    double* e2 = w.e2.data();
-    for (int i = 0; i < n; ++i) {
-        if (i >= 2) e2[i] = m[i - 2][2] / D[i - 2];
-        if (i >= 1) e1[i] = (m[i - 1][1] - (i >= 2 ? e2[i] * e1[i - 1] * D[i - 2] : 0.0)) / D[i - 1];
-        D[i] = m[i][0] - (i >= 2 ? e2[i] * e2[i] * D[i - 2] : 0.0) - (i >= 1 ? e1[i] * e1[i] * D[i - 1] : 0.0);
-    }
-}
-
-void solve_factored(int n, double* x, const QPWork& w)
-{
-    const double* D = w.D.data();
-    const double* e1 = w.e1.data();
-    const double* e2 = w.e2.data();
-    for (int i = 0; i < n; ++i) x[i] -= (i >= 1 ? e1[i] * x[i - 1] : 0.0) + (i >= 2 ? e2[i] * x[i - 2] : 0.0);
-    for (int i = 0; i < n; ++i) x[i] /= D[i];
-    for (int i = n - 1; i >= 0; --i)
-        x[i] -= (i + 1 < n ? e1[i + 1] * x[i + 1] : 0.0) + (i + 2 < n ? e2[i + 2] * x[i + 2] : 0.0);
-}
-
-void solve_pentadiagonal(const Band* m, int n, double* x, QPWork& w)
-{
-    factor_pentadiagonal(m, n, w);
-    solve_factored(n, x, w);
-}
-
-// Solves M x = r for a symmetric positive definite cyclic pentadiagonal M (bands as above, with
-// M(i, i+k) = m[i][k] and indices mod n, n >= 5): the last two variables are eliminated by their
-// Schur complement, which leaves an ordinary pentadiagonal system for the others.
-void solve_cyclic_pentadiagonal(const Band* m, int n, double* x, QPWork& w)
-{
-    const int k = n - 2;
-    w.A.resize(k);
-    for (int i = 0; i < k; ++i) w.A[i] = {m[i][0], i + 1 < k ? m[i][1] : 0.0, i + 2 < k ? m[i][2] : 0.0};
-    // Columns of the coupling B between the first k variables and the last two.
-    std::vector<double>&c0 = w.c0, &c1 = w.c1, &X0 = w.X0, &X1 = w.X1, &y = w.z;
-    c0.assign(k, 0.0);
-    c1.assign(k, 0.0);
-    c0[k - 2] = m[k - 2][2];  // (n-4, n-2)
-    c0[k - 1] = m[k - 1][1];  // (n-3, n-2)
-    c1[k - 1] = m[k - 1][2];  // (n-3, n-1)
-    c0[0] += m[n - 2][2];     // (n-2, 0)
-    c1[0] += m[n - 1][1];     // (n-1, 0)
-    c1[1] += m[n - 1][2];     // (n-1, 1)
-    y.assign(x, x + k);
-    X0 = c0;
-    X1 = c1;
-    factor_pentadiagonal(w.A.data(), k, w);
-    solve_factored(k, y.data(), w);
-    solve_factored(k, X0.data(), w);
-    solve_factored(k, X1.data(), w);
-    double S00 = m[n - 2][0], S01 = m[n - 2][1], S11 = m[n - 1][0], t0 = x[n - 2], t1 = x[n - 1];
-    for (int i = 0; i < k; ++i) {
-        S00 -= c0[i] * X0[i];
-        S01 -= c0[i] * X1[i];
-        S11 -= c1[i] * X1[i];
-        t0 -= c0[i] * y[i];
-        t1 -= c1[i] * y[i];
-    }
-    const double det = S00 * S11 - S01 * S01;
-    const double z0 = (S11 * t0 - S01 * t1) / det, z1 = (S00 * t1 - S01 * t0) / det;
-    for (int i = 0; i < k; ++i) x[i] = y[i] - X0[i] * z0 - X1[i] * z1;
-    x[n - 2] = z0;
-    x[n - 1] = z1;
-}
-
-// Solves H_FF x_F = -(g_F + H_FB x_B) for the free variables (is_free), writing x_F into x.
-// In the order of the loop, the free variables restricted to H form pentadiagonal systems: the
-// restriction only shortens distances. Two free variables are coupled when at most one bound
-// variable lies between them, so the free variables split into independent groups at every gap of
-// two or more bound variables; a closed loop without such a gap is one cyclic system.
-void solve_free(const Bands& b, const std::vector<std::uint8_t>& is_free, std::vector<double>& x, QPWork& w)
-{
-    const int n = b.n;
-    std::vector<int>& fr = w.fr;
-    fr.clear();
-    int start = 0;
-    if (b.closed) {  // start the walk just after a gap of two bound variables, if there is one
-        for (int i = 0; i < n; ++i)
-            if (!is_free[i] && !is_free[i + 1 < n ? i + 1 : 0]) {
-                start = i + 2 < n ? i + 2 : i + 2 - n;
-                break;
-            }
-    }
-    bool cyclic = b.closed;
-    for (int i = 0; i < n && cyclic; ++i) cyclic = is_free[i] || is_free[i + 1 < n ? i + 1 : 0];
-    auto solve_group = [&](bool closed_group) {
-        const int m = static_cast<int>(fr.size());
-        if (m == 0) return;
-        w.M.resize(m);
-        w.r.resize(m);
-        Band* M = w.M.data();
-        double* r = w.r.data();
-        for (int a = 0; a < m; ++a) {
-            const int i = fr[a];
-            M[a] = {b.at(i, i), 0.0, 0.0};
-            for (int k = 1; k <= 2; ++k)
-                if (a + k < m || (closed_group && m >= 5)) M[a][k] = b.at(i, fr[a + k < m ? a + k : a + k - m]);
-            r[a] = -b.g[i];
-            for (int k = -2; k <= 2; ++k) {  // bound neighbours move to the right-hand side
-                int j = i + k;
-                if (b.closed)
-                    j = j < 0 ? j + n : (j >= n ? j - n : j);
-                else if (j < 0 || j >= n)
-                    continue;
-                if (k != 0 && !is_free[j]) r[a] -= b.at(i, j) * x[j];
-            }
-        }
-        if (closed_group && m >= 5) {
-            solve_cyclic_pentadiagonal(M, m, r, w);
-        } else if (closed_group) {  // a handful of free variables around a loop: dense
-            Eigen::MatrixXd D = Eigen::MatrixXd::Zero(m, m);
-            Eigen::VectorXd rr(m);
-            for (int a = 0; a < m; ++a) {
-                rr[a] = r[a];
-                for (int c2 = 0; c2 < m; ++c2) D(a, c2) = b.at(fr[a], fr[c2]);
-            }
-            const Eigen::VectorXd y = D.ldlt().solve(rr);
-            for (int a = 0; a < m; ++a) r[a] = y[a];
-        } else {
-            solve_pentadiagonal(M, m, r, w);
-        }
-        for (int a = 0; a < m; ++a) x[fr[a]] = r[a];
-        fr.clear();
-    };
-    int gap = 0;
-    for (int s = 0, i = start; s < n; ++s, i = i + 1 < n ? i + 1 : 0) {
-        if (is_free[i]) {
-            fr.push_back(i);
-            gap = 0;
-        } else if (++gap == 2) {
-            solve_group(false);
-        }
-    }
-    solve_group(cyclic);
-}
-
-// Loops of fewer than five points: enumerate the faces of the box (at most 3^4 sign patterns) and
-// keep the best stationary point of each.
-void solve_qp_dense(const LoopQP& q, std::vector<double>& t)
-{
-    const int n = q.n;
-    Eigen::MatrixXd H = Eigen::MatrixXd::Zero(n, n);
-    Eigen::VectorXd g = Eigen::VectorXd::Zero(n);
-    for_each_term(q, [&](int m, const int* a, const double* w) {
-        P3 c;
-        for (int k = 0; k < m; ++k) c = c + w[k] * q.o[a[k]];
-        for (int i = 0; i < m; ++i) {
-            g[a[i]] += 2 * w[i] * dot(c, q.d[a[i]]);
-            for (int j = 0; j < m; ++j) H(a[i], a[j]) += 2 * w[i] * w[j] * dot(q.d[a[i]], q.d[a[j]]);
-        }
-    });
-    H.diagonal().array() += 1e-10 * std::max(H.diagonal().mean(), 1e-300);
-    int patterns = 1;
-    for (int i = 0; i < n; ++i) patterns *= 3;
-    std::vector<double> best(n, 0.5), x(n);
-    double best_e = qp_energy(q, best);
-    for (int p = 0; p < patterns; ++p) {
-        std::vector<int> fr;
-        int code = p;
-        for (int i = 0; i < n; ++i, code /= 3) {
-            const int s = code % 3;  // 0 free, 1 at 0, 2 at 1
-            x[i] = s == 1 ? 0.0 : 1.0;
-            if (s == 0) fr.push_back(i);
-        }
-        if (!fr.empty()) {
-            Eigen::MatrixXd M(fr.size(), fr.size());
-            Eigen::VectorXd r(fr.size());
-            for (size_t a = 0; a < fr.size(); ++a) {
-                r[a] = -g[fr[a]];
-                for (int j = 0; j < n; ++j)
-                    if (std::find(fr.begin(), fr.end(), j) == fr.end()) r[a] -= H(fr[a], j) * x[j];
-                for (size_t b2 = 0; b2 < fr.size(); ++b2) M(a, b2) = H(fr[a], fr[b2]);
-            }
-            const Eigen::VectorXd y = M.ldlt().solve(r);
-            bool inside_box = true;
-            for (size_t a = 0; a < fr.size(); ++a) {
-                inside_box &= y[a] >= 0 && y[a] <= 1;
-                x[fr[a]] = y[a];
-            }
-            if (!inside_box) continue;
-        }
-        const double e = qp_energy(q, x);
-        if (e < best_e) {
-            best_e = e;
-            best = x;
-        }
-    }
-    t = best;
-}
-
-// Exact minimiser of the loop's I over [0, 1]^n: a primal active-set method whose equality
-// subproblems are banded solves (solve_free), polished by projected Gauss-Seidel. A ridge of
-// 1e-10 times the mean diagonal towards t = 0.5 makes the Hessian definite where I is flat in
-// some direction; it changes I by less than 1e-9 relative. The method starts from t = 0.5 with
-// no bound active, or with `warm` from the given t's, the bounds they touch active (the same
-// minimiser, in fewer steps when the t's are close to it).
-void solve_qp(const LoopQP& q, std::vector<double>& t, QPWork& w, bool warm = false)
-{
-    const int n = q.n;
-    if (n == 0) return;
-    if (n < 5) {  // the band form needs n >= 5 (each pair of points at most once within 2 steps)
-        solve_qp_dense(q, t);
-        return;
-    }
-    Bands& b = w.b;
-    loop_bands(q, b);
-    double mean_diag = 0;
-    for (int i = 0; i < n; ++i) mean_diag += b.h[i][0];
-    mean_diag = std::max(mean_diag / n, 1e-300);
-    const double ridge = 1e-10 * mean_diag;
-    for (int i = 0; i < n; ++i) {
-        b.h[i][0] += ridge;
-        b.g[i] -= ridge * 0.5;
-    }
-    auto grad = [&](const std::vector<double>& x, int i) {  // (H x + g)_i, n >= 5
-        double r = b.g[i];
-        if (b.closed) {
-            const int a2 = i >= 2 ? i - 2 : i - 2 + n, a1 = i >= 1 ? i - 1 : n - 1;
-            const int c1 = i + 1 < n ? i + 1 : i + 1 - n, c2 = i + 2 < n ? i + 2 : i + 2 - n;
-            r += b.h[a2][2] * x[a2];
-            r += b.h[a1][1] * x[a1];
-            r += b.h[i][0] * x[i];
-            r += b.h[i][1] * x[c1];
-            r += b.h[i][2] * x[c2];
-        } else {
-            if (i >= 2) r += b.h[i - 2][2] * x[i - 2];
-            if (i >= 1) r += b.h[i - 1][1] * x[i - 1];
-            r += b.h[i][0] * x[i];
-            if (i + 1 < n) r += b.h[i][1] * x[i + 1];
-            if (i + 2 < n) r += b.h[i][2] * x[i + 2];
-        }
-        return r;
-    };
-
-    enum : std::uint8_t { Free, Lower, Upper };
-    std::vector<std::uint8_t>&state = w.state, &is_free = w.is_free;
-    std::vector<double>&x = w.x, &y = w.y;
-    state.assign(n, Free);
-    is_free.assign(n, 1);
-    x.assign(n, 0.5);
-    y.resize(n);
-    if (warm)
-        for (int i = 0; i < n; ++i) {
-            x[i] = std::clamp(t[i], 0.0, 1.0);
-            if (x[i] == 0.0) state[i] = Lower;
-            if (x[i] == 1.0) state[i] = Upper;
-        }
-    for (int iteration = 0; iteration < 4 * n + 20; ++iteration) {
-        for (int i = 0; i < n; ++i) {
-            is_free[i] = state[i] == Free;
-            if (!is_free[i]) x[i] = state[i] == Lower ? 0.0 : 1.0;
-        }
-        y = x;
-        solve_free(b, is_free, y, w);
-        // Step from the current (feasible) point towards y as far as the box allows, and fix the
-        // variable that blocks the step.
-        double step = 1.0;
-        int blocking = -1;
-        for (int i = 0; i < n; ++i) {
-            if (!is_free[i]) continue;
-            const double dir = y[i] - x[i];
-            if (dir < 0 && x[i] + step * dir < 0) {
-                step = x[i] / -dir;
-                blocking = i;
-            } else if (dir > 0 && x[i] + step * dir > 1) {
-                step = (1 - x[i]) / dir;
-                blocking = i;
-            }
-        }
-        for (int i = 0; i < n; ++i)
-            if (is_free[i]) x[i] = std::clamp(x[i] + step * (y[i] - x[i]), 0.0, 1.0);
-        if (blocking >= 0) {
-            state[blocking] = x[blocking] < 0.5 ? Lower : Upper;
-            continue;
-        }
-        // All free variables optimal: release the bound variable with the most wrong multiplier.
-        int release = -1;
-        double worst = 1e-14 * mean_diag;
-        for (int i = 0; i < n; ++i) {
-            if (state[i] == Free) continue;
-            const double gi = grad(x, i);
-            const double wrong = state[i] == Lower ? -gi : gi;
-            if (wrong > worst) {
-                worst = wrong;
-                release = i;
-            }
-        }
-        if (release < 0) break;
-        state[release] = Free;
-    }
-    t = x;
-    // Projected Gauss-Seidel polish.
-    for (int sweep = 0; sweep < 3; ++sweep)
-        for (int i = 0; i < n; ++i) {
-            const double diag = b.h[i][0];
-            if (diag > 0) t[i] = std::clamp(t[i] - grad(t, i) / diag, 0.0, 1.0);
-        }
-}
-
-void solve_qp(const LoopQP& q, std::vector<double>& t)
-{
-    QPWork w;
-    solve_qp(q, t, w);
-}
 
 LoopQP loop_qp(const std::vector<double>& V, const ContourLoop& loop)
 {
@@ -451,271 +41,6 @@ LoopQP loop_qp(const std::vector<double>& V, const ContourLoop& loop)
     }
     return q;
 }
-
-// ---- The live contour of compute_smooth_regions ---------------------------------------------------
-//
-// During the greedy moves the contour is kept as one array of points per loop, in the order of the
-// loop, so that a trial move reads a short contiguous stretch of memory. Moving a simple vertex v
-// (see compute_smooth_regions) changes one piece of one loop: the points on the spokes of v between
-// the two edges of v's link that the contour crosses, which stay. A trial move copies the piece and
-// `window + 2` points on either side into a LocalContour, evaluates the energies there, and writes
-// back only when the move is kept.
-
-struct Point {
-    int edge, in, out;  // the candidate edge, its inside and its outside vertex
-    double t;
-    P3 o, d;  // the outside vertex and inside - outside (scaled coordinates)
-    P3 pos() const { return o + t * d; }
-};
-
-struct Loop {
-    std::vector<Point> pts;
-    bool closed = true;
-    bool changed = true;  // since its t's were last optimised
-    double internal = 0;  // its I(C) after that optimisation
-    int succ(int i) const { return i + 1 < static_cast<int>(pts.size()) ? i + 1 : (closed ? 0 : -1); }
-    int pred(int i) const { return i > 0 ? i - 1 : (closed ? static_cast<int>(pts.size()) - 1 : -1); }
-    // Squared length term of point i and its successor; curvature term centred at i (Eq. 18-19).
-    double l_term(int i) const
-    {
-        const int s = succ(i);
-        if (s < 0) return 0;
-        const P3 r = pts[i].pos() - pts[s].pos();
-        return dot(r, r);
-    }
-    double k_term(int i) const
-    {
-        const int s = succ(i), p = pred(i);
-        if (s < 0 || p < 0) return 0;
-        const P3 r = pts[s].pos() - 2.0 * pts[i].pos() + pts[p].pos();
-        return dot(r, r);
-    }
-};
-
-LoopQP loop_qp(const Loop& loop)
-{
-    LoopQP q;
-    q.n = static_cast<int>(loop.pts.size());
-    q.closed = loop.closed;
-    q.o.reserve(q.n);
-    q.d.reserve(q.n);
-    for (const Point& p : loop.pts) {
-        q.o.push_back(p.o);
-        q.d.push_back(p.d);
-    }
-    return q;
-}
-
-// A stretch of contour for one trial move: its points with links between them (-1 where the chain
-// or the stretch ends), the set of points whose t's are re-optimised (`items`, in the order in
-// which they are relaxed) and the terms of I that involve them.
-struct LocalContour {
-    struct LP {
-        P3 pos, o, d;
-        double t;
-        int pred, succ;
-        int src;      // position in the loop, -1 for a point that the move creates
-        int in, out;  // its vertices
-    };
-    std::vector<LP> p;
-    std::vector<int> items;
-    std::vector<unsigned> in_set;
-
-    unsigned stamp = 0;
-
-    void set_t(int i, double value)
-    {
-        p[i].t = value;
-        p[i].pos = p[i].o + value * p[i].d;
-    }
-    void link(bool cyclic)
-    {
-        const int n = static_cast<int>(p.size());
-        for (int i = 0; i < n; ++i) {
-            p[i].pred = i > 0 ? i - 1 : (cyclic ? n - 1 : -1);
-            p[i].succ = i + 1 < n ? i + 1 : (cyclic ? 0 : -1);
-        }
-        if (in_set.size() < p.size()) in_set.resize(p.size(), 0);
-    }
-    bool contains(int i) const { return i >= 0 && in_set[i] == stamp; }
-    void insert(int i)
-    {
-        if (i < 0 || in_set[i] == stamp) return;
-        in_set[i] = stamp;
-        items.push_back(i);
-    }
-    // The points of `core` (in order) and `window` points on either side of the pieces they form.
-    void select(const int* core, int ncore, int window)
-    {
-        ++stamp;
-        items.clear();
-        for (int k = 0; k < ncore; ++k) insert(core[k]);
-        const size_t n = items.size();
-        for (size_t k = 0; k < n; ++k) {
-            const int e = items[k];
-            if (p[e].pred >= 0 && !contains(p[e].pred))
-                for (int a = p[e].pred, w = 0; a >= 0 && w < window; a = p[a].pred, ++w) insert(a);
-            if (p[e].succ >= 0 && !contains(p[e].succ))
-                for (int b = p[e].succ, w = 0; b >= 0 && w < window; b = p[b].succ, ++w) insert(b);
-        }
-    }
-    double l_term(int i) const
-    {
-        const int s = p[i].succ;
-        if (s < 0) return 0;
-        const P3 r = p[i].pos - p[s].pos;
-        return dot(r, r);
-    }
-    double k_term(int i) const
-    {
-        const int s = p[i].succ, q = p[i].pred;
-        if (s < 0 || q < 0) return 0;
-        const P3 r = p[s].pos - 2.0 * p[i].pos + p[q].pos;
-        return dot(r, r);
-    }
-    // The terms of I that involve at least one selected point. (The stretch holds two points
-    // beyond the selected ones wherever the chain goes on, so every such term is complete.)
-    double energy() const
-    {
-        double s = 0;
-        for (int e = 0; e < static_cast<int>(p.size()); ++e) {
-            // l(e) couples e and succ(e); kappa(e) couples pred(e), e, succ(e).
-            const bool l = contains(e) || contains(p[e].succ);
-            if (l) s += l_term(e);
-            if (l || contains(p[e].pred)) s += k_term(e);
-        }
-        return s;
-    }
-    // Projected Gauss-Seidel on the t's of the selected points, the others fixed. Each term
-    // involving t_e is r = r0 + w t_e d (d = inside - outside of e), so the best t_e is
-    // t_e - (sum_w w r) . d / (sum_w w^2 |d|^2), clamped to [0, 1].
-    void relax(int sweeps)
-    {
-        for (int s = 0; s < sweeps; ++s)
-            for (int pass = 0; pass < 2; ++pass)
-                for (size_t k = 0; k < items.size(); ++k) {
-                    const int e = items[pass == 0 ? k : items.size() - 1 - k];
-                    const P3 d = p[e].d;
-                    const double dd = dot(d, d);
-                    if (dd <= 0) continue;
-                    const int q = p[e].pred, n = p[e].succ;
-                    const P3 pe = p[e].pos;
-                    P3 S;
-                    double w2 = 0;
-                    if (n >= 0) {  // l(e), w = 1
-                        S = S + (pe - p[n].pos);
-                        w2 += 1;
-                        if (p[n].succ >= 0) {  // kappa(succ e), w = 1
-                            S = S + (p[p[n].succ].pos - 2.0 * p[n].pos + pe);
-                            w2 += 1;
-                        }
-                    }
-                    if (q >= 0) {  // l(pred e), w = -1
-                        S = S + (pe - p[q].pos);
-                        w2 += 1;
-                        if (p[q].pred >= 0) {  // kappa(pred e), w = 1
-                            S = S + (pe - 2.0 * p[q].pos + p[p[q].pred].pos);
-                            w2 += 1;
-                        }
-                        if (n >= 0) {  // kappa(e), w = -2
-                            S = S - 2.0 * (p[n].pos - 2.0 * pe + p[q].pos);
-                            w2 += 4;
-                        }
-                    }
-                    if (w2 > 0) set_t(e, std::clamp(p[e].t - dot(S, d) / (w2 * dd), 0.0, 1.0));
-                }
-    }
-};
-
-// The terms of I that involve a point of [lo, hi] on a stretch of n points p that is not linked
-// beyond its ends (the stretch holds two points beyond [lo, hi] wherever the chain goes on).
-double stretch_energy(const P3* p, int n, int lo, int hi)
-{
-    double s = 0;
-    for (int j = std::max(lo - 1, 0); j <= std::min(hi, n - 2); ++j) {
-        const P3 r = p[j] - p[j + 1];
-        s += dot(r, r);
-    }
-    for (int j = std::max(lo - 1, 1); j <= std::min(hi + 1, n - 2); ++j) {
-        const P3 r = p[j + 1] - 2.0 * p[j] + p[j - 1];
-        s += dot(r, r);
-    }
-    return s;
-}
-
-// A lower bound of stretch_energy over all t's of the points [lo, hi] (d: inside - outside of
-// each point), given its value e at the current t's: the minimum of that quadratic without the
-// box [0, 1], e - g H^-1 g / 2 with the gradient g and the Hessian H, which is pentadiagonal
-// along the stretch. -infinity where a pivot of H is not clearly positive.
-struct BoundScratch {
-    std::vector<Band> h;
-    std::vector<double> g, D, e1, e2, y;
-};
-double stretch_bound(const P3* p, const P3* d, int n, int lo, int hi, double e, BoundScratch& w)
-{
-    constexpr double none = -std::numeric_limits<double>::infinity();
-    const int m = hi - lo + 1;
-    if (m <= 0) return e;
-    w.h.resize(m);
-    w.g.resize(m);
-    w.D.resize(m);
-    w.e1.resize(m);
-    w.e2.resize(m);
-    for (int i = 0; i < m; ++i) {
-        const int a = lo + i;
-        const bool q = a > 0, nx = a + 1 < n, qq = a > 1, nn = a + 2 < n;
-        const P3 pa = p[a];
-        P3 S;  // the terms r with t_a in them, weighted by their coefficient w of t_a d_a
-        double w2 = 0;
-        if (nx) {  // l(a), w = 1
-            S = S + (pa - p[a + 1]);
-            w2 += 1;
-            if (nn) {  // kappa(a + 1), w = 1
-                S = S + (p[a + 2] - 2.0 * p[a + 1] + pa);
-                w2 += 1;
-            }
-        }
-        if (q) {  // l(a - 1), w = -1
-            S = S + (pa - p[a - 1]);
-            w2 += 1;
-            if (qq) {  // kappa(a - 1), w = 1
-                S = S + (pa - 2.0 * p[a - 1] + p[a - 2]);
-                w2 += 1;
-            }
-            if (nx) {  // kappa(a), w = -2
-                S = S - 2.0 * (p[a + 1] - 2.0 * pa + p[a - 1]);
-                w2 += 4;
-            }
-        }
-        w.g[i] = 2 * dot(S, d[a]);
-        w.h[i] = {2 * w2 * dot(d[a], d[a]), 0.0, 0.0};
-        // H(a, a+1): l(a) -1, kappa(a) -2, kappa(a+1) -2; H(a, a+2): kappa(a+1) 1.
-        if (i + 1 < m) w.h[i][1] = 2 * (-1.0 - (q ? 2.0 : 0.0) - (nn ? 2.0 : 0.0)) * dot(d[a], d[a + 1]);
-        if (i + 2 < m) w.h[i][2] = 2 * dot(d[a], d[a + 2]);
-    }
-    double* D = w.D.data();
-    double* e1 = w.e1.data();
-    double* e2 = w.e2.data();
-    for (int i = 0; i < m; ++i) {  // banded LDL^T
-        e2[i] = i >= 2 ? w.h[i - 2][2] / D[i - 2] : 0.0;
-        e1[i] = i >= 1 ? (w.h[i - 1][1] - (i >= 2 ? e2[i] * e1[i - 1] * D[i - 2] : 0.0)) / D[i - 1] : 0.0;
-        D[i] = w.h[i][0] - (i >= 2 ? e2[i] * e2[i] * D[i - 2] : 0.0) - (i >= 1 ? e1[i] * e1[i] * D[i - 1] : 0.0);
-        if (!(D[i] > 1e-9 * w.h[i][0])) return none;
-    }
-    std::vector<double>& y = w.y;
-    y = w.g;
-    for (int i = 0; i < m; ++i) y[i] -= (i >= 1 ? e1[i] * y[i - 1] : 0.0) + (i >= 2 ? e2[i] * y[i - 2] : 0.0);
-    for (int i = 0; i < m; ++i) y[i] /= D[i];
-    for (int i = m - 1; i >= 0; --i)
-        y[i] -= (i + 1 < m ? e1[i + 1] * y[i + 1] : 0.0) + (i + 2 < m ? e2[i + 2] * y[i + 2] : 0.0);
-    double gy = 0;
-    for (int i = 0; i < m; ++i) gy += w.g[i] * y[i];
-    return e - 0.5 * gy;
-}
-
-}  // namespace
-
-namespace {
 
 // The loops of the contour of `inside`: each walked from the start of its chain, or for a closed
 // loop from the successor of its first edge in edge order; the loops in the order of their first
@@ -818,6 +143,604 @@ void check_smooth_region_options(const SmoothRegionOptions& o)
     if (o.window < 0 || o.window > 64) throw InputError("window: the window must be in [0, 64].");
 }
 
+namespace {
+
+// The greedy moves of steps (c)-(e) (see the header) on the live contour (active_contour.h),
+// with the t-optimisation of step (b) for whole loops. One trial move (try_move) of a simple
+// vertex v: find_run finds the run of v's neighbours on the other side and the piece of the
+// contour that the move replaces; screen rejects the move when even the lower bound of the new
+// internal energy cannot lower J; relax re-optimises the t's of the stretch around the piece
+// before and after the move; commit writes a kept move into the contour and the regions.
+// Coordinates in mean edge lengths and areas in kAreaUnit mean vertex areas
+// (docs/design.md#units-of-stage-3).
+class BoundaryOptimiser
+{
+public:
+    BoundaryOptimiser(const std::vector<double>& V, const std::vector<int>& F, const EdgeTopology& topo,
+                      const std::vector<int>& raw_region, int regions, const SmoothRegionOptions& o);
+
+    // Exact t's of every loop (in the order of trace_loops); returns I(C). A loop that no kept move
+    // has touched has the same optimum as before: it is not solved again.
+    double optimize_all(bool warm);
+    // Round 0 tries every boundary vertex: the vertices of the candidate edges.
+    void mark_boundary();
+    // One round: (c) removals, then (d) additions, over the vertices near the moves of the
+    // previous round; counts the moves into `out`. Returns how many moves were kept.
+    int round(SmoothRegions& out);
+    // The loops in the order and with the starts of trace_loops.
+    void restore_trace_order();
+    // The loops, the external energy and the regions into `out`; the last call.
+    void take_result(SmoothRegions& out);
+
+private:
+    struct Where {
+        int loop, idx;
+    };
+    // A trial move of v. With the one run r_a .. r_b of neighbours on the other side of v (ring
+    // indices mod d), the contour crosses the star of v from the link edge l_b = (r_b, r_b+1) to
+    // l_a-1 along the spokes r_b, ..., r_a when v is inside, and from l_a-1 to l_b along r_a, ...,
+    // r_b when v is outside; after the move it runs between the same link edges along the other
+    // spokes. The piece that the move replaces is points i_in .. i_out (unwrapped) of loop `loop`
+    // (n points); the stretch around it holds nb points before and na after it, or the whole
+    // loop (`cyclic`) when those would meet.
+    struct Move {
+        int v = -1;
+        VertexRingCache::Ring r{};
+        const std::uint8_t* inside = nullptr;
+        int d = 0, a = -1, b = -1, run = 0, rest = 0, before_a = 0, link_in = 0, link_out = 0;
+        bool was = false, now = false;
+        int loop = -1, n = 0, i_in = 0, i_out = 0, m_old = 0;
+        bool closed = true, cyclic = false;
+        int nb = 0, na = 0;
+        bool other(int k) const { return inside[r.ring[k]] != was; }
+        int wrap(int i) const { return closed ? ((i % n) + n) % n : i; }
+        // Spoke k's position in the piece (1 .. m - 2) before and after the move.
+        int old_pos(int k) const { return other(k) ? 1 + (was ? (b - k + d) % d : (k - a + d) % d) : -1; }
+        int new_pos(int k) const
+        {
+            return other(k) ? -1 : 1 + (was ? (k - b - 1 + 2 * d) % d : (before_a - k + d) % d);
+        }
+    };
+
+    P3 scaled(int v) const { return P3{V_[3 * v] / L_, V_[3 * v + 1] / L_, V_[3 * v + 2] / L_}; }
+    void trace_raw_contour(const std::vector<int>& F);
+    Point make_point(int e, int in, int out, double t) const;
+    void index_loop(int li, int from);
+    void mark(int v);
+    bool simple(const VertexRingCache::Ring& r) const;
+    int inside_neighbours(int v);
+    bool strip_end(int v);
+    double local_internal(int v, const VertexRingCache::Ring& r) const;
+    bool movable(int v, const VertexRingCache::Ring& r);
+    bool find_run(Move& m) const;
+    bool screen(const Move& m, double de);
+    void push_point(LocalContour& lc, const Move& m, int pos) const;
+    int gather(LocalContour& lc, const Move& m, bool moved_side);
+    void select_star(LocalContour& lc, const Move& m, bool moved_side, int base);
+    double relax(const Move& m, int& base);
+    void commit(const Move& m, int base);
+    bool try_move(int v);
+
+    const std::vector<double>& V_;
+    const EdgeTopology& topo_;
+    const SmoothRegionOptions& o_;
+    const int regions_, window_;
+    double L_ = 1;                            // the mean edge length
+    std::vector<double> area_;                // vertex areas in kAreaUnit mean vertex areas
+    std::vector<std::uint8_t> raw_, inside_;  // in the raw region; in the current one
+    ScratchArray<Where> where_;               // where each candidate edge's point is
+    std::vector<Loop> loops_;
+    VertexRingCache rings_;
+    // The region of each inside vertex: a vertex that joins takes the region of its inside
+    // neighbours (one run of them, so one region: moves never merge regions).
+    std::vector<int> label_;
+    // The area of each region, raw and now: a removal that would leave a region less than
+    // kMinKeptArea of its raw area is refused (thin regions would otherwise be eaten: J favours
+    // short boundaries, and a band two vertices wide is mostly boundary).
+    // Likewise for the vertex count: no removal below stage 2's floor (or below the raw count of
+    // a region that the user made smaller than that), so that stage 3 never makes a speck.
+    std::vector<double> raw_area_, region_area_;
+    std::vector<int> region_size_, min_size_;
+    // The vertices to try in this round and in the next (queued_: in next_dirty_), and every
+    // vertex that a kept move moved (for E).
+    std::vector<int> dirty_, next_dirty_, moved_;
+    std::vector<std::uint8_t> queued_;
+    // Scratch arrays, kept from one trial move to the next: the order of a pass, strip_end's
+    // search, the stretch before and after a move (relax), the screened stretch after and before
+    // it (ap_, ad_: points and directions; bp_), the star's points and a kept move's new points.
+    std::vector<std::pair<double, int>> order_;
+    std::vector<int> band_path_, band_depth_;
+    LocalContour before_, after_;
+    std::vector<P3> ap_, ad_, bp_;
+    BoundScratch bound_scratch_;
+    std::vector<int> core_;
+    std::vector<Point> fresh_;
+};
+
+BoundaryOptimiser::BoundaryOptimiser(const std::vector<double>& V, const std::vector<int>& F, const EdgeTopology& topo,
+                                     const std::vector<int>& raw_region, int regions, const SmoothRegionOptions& o)
+    : V_(V),
+      topo_(topo),
+      o_(o),
+      regions_(regions),
+      window_(o.window),
+      where_(topo.num_edges()),
+      rings_(static_cast<int>(V.size() / 3), F),
+      label_(raw_region)
+{
+    const int nv = static_cast<int>(V.size() / 3);
+    // Scale-free units: lengths in mean edge lengths, areas in mean vertex areas.
+    L_ = mean_edge_length(V, topo);
+    area_ = vertex_areas(V, F);
+    double total = 0;
+    int with_area = 0;
+    for (double a : area_) {
+        total += a;
+        with_area += a > 0;
+    }
+    const double area_unit = kAreaUnit * total / std::max(with_area, 1);
+    for (double& a : area_) a /= area_unit;
+
+    raw_.resize(nv);
+    for (int v = 0; v < nv; ++v) raw_[v] = raw_region[v] >= 0;
+    inside_ = raw_;
+    trace_raw_contour(F);
+    raw_area_.assign(std::max(regions, 0), 0.0);
+    region_size_.assign(std::max(regions, 0), 0);
+    for (int v = 0; v < nv; ++v)
+        if (label_[v] >= 0 && label_[v] < regions) raw_area_[label_[v]] += area_[v], ++region_size_[label_[v]];
+    region_area_ = raw_area_;
+    const int size_floor = RawRegionOptions{}.min_region_vertices;
+    min_size_ = region_size_;
+    for (int& n : min_size_) n = std::min(n, size_floor);
+    queued_.assign(nv, 0);
+}
+
+// Step (a): the contour of the raw regions, every t = 0.5.
+void BoundaryOptimiser::trace_raw_contour(const std::vector<int>& F)
+{
+    const std::vector<int>& ev = topo_.edge_vertices;
+    for (TracedLoop& tl : trace_loops(F, topo_, inside_)) {
+        Loop l;
+        l.closed = tl.closed;
+        l.pts.reserve(tl.edges.size());
+        for (int e : tl.edges) {
+            const int a = ev[2 * e], b = ev[2 * e + 1];
+            l.pts.push_back(make_point(e, inside_[a] ? a : b, inside_[a] ? b : a, 0.5));
+        }
+        loops_.push_back(std::move(l));
+        index_loop(static_cast<int>(loops_.size()) - 1, 0);
+    }
+}
+
+Point BoundaryOptimiser::make_point(int e, int in, int out, double t) const
+{
+    Point p;
+    p.edge = e;
+    p.in = in;
+    p.out = out;
+    p.t = t;
+    p.o = scaled(out);
+    p.d = scaled(in) - p.o;
+    return p;
+}
+
+void BoundaryOptimiser::index_loop(int li, int from)
+{
+    const std::vector<Point>& pts = loops_[li].pts;
+    for (int i = from; i < static_cast<int>(pts.size()); ++i) where_[pts[i].edge] = {li, i};
+}
+
+void BoundaryOptimiser::mark(int v)
+{
+    if (!queued_[v]) {
+        queued_[v] = 1;
+        next_dirty_.push_back(v);
+    }
+}
+
+double BoundaryOptimiser::optimize_all(bool warm)
+{
+    double internal = 0;
+    std::vector<double> t;
+    QPWork work;
+    for (Loop& l : loops_) {
+        if (l.changed) {
+            const LoopQP q = loop_qp(l);
+            t.resize(q.n);
+            for (int i = 0; i < q.n; ++i) t[i] = l.pts[i].t;
+            solve_qp(q, t, work, warm);
+            l.internal = qp_energy(q, t);
+            for (int i = 0; i < q.n; ++i) l.pts[i].t = t[i];
+            l.changed = false;
+        }
+        internal += l.internal;
+    }
+    return internal;
+}
+
+// A vertex may move when it is an interior manifold vertex whose ring has exactly one run of
+// inside neighbours and one run of outside neighbours (removing or adding it keeps the topology).
+bool BoundaryOptimiser::simple(const VertexRingCache::Ring& r) const
+{
+    if (r.kind != VertexRings::Closed) return false;
+    int changes = 0;
+    for (int k = 0; k < r.size; ++k) changes += inside_[r.ring[k]] != inside_[r.ring[(k + 1) % r.size]];
+    return changes == 2;
+}
+
+int BoundaryOptimiser::inside_neighbours(int v)
+{
+    const VertexRingCache::Ring r = rings_.get(v);
+    int n = 0;
+    for (int k = 0; k < r.size; ++k) n += inside_[r.ring[k]];
+    return n;
+}
+
+// The end of a band one or two vertices wide is kept: a vertex with at most two inside
+// neighbours from which a path of kBandLength thin inside vertices (at most four inside
+// neighbours each; inside a thick region a vertex has six) runs into the region. Locally such
+// an end is the same as a one-vertex spike, and removing it would pay in the same way, so
+// without this rule such bands (the creases of CAD parts, the eyelids of a scan) would be
+// eaten from their ends one vertex at a time; a spike of a thick region's jagged boundary
+// reaches thick vertices within a step or two and stays removable.
+bool BoundaryOptimiser::strip_end(int v)
+{
+    constexpr int kBandLength = 4;
+    const int n = inside_neighbours(v);
+    if (n == 0 || n > 2) return false;
+    band_path_.assign(1, v);
+    band_depth_.assign(1, 0);
+    for (size_t head = 0; head < band_path_.size(); ++head) {
+        if (band_depth_[head] == kBandLength) return true;
+        const VertexRingCache::Ring r = rings_.get(band_path_[head]);
+        for (int k = 0; k < r.size; ++k) {
+            const int u = r.ring[k];
+            if (!inside_[u] || std::find(band_path_.begin(), band_path_.end(), u) != band_path_.end()) continue;
+            if (inside_neighbours(u) > 4) continue;
+            band_path_.push_back(u);
+            band_depth_.push_back(band_depth_[head] + 1);
+            if (band_path_.size() > 64) return true;  // a thin part this large is a band
+        }
+    }
+    return false;
+}
+
+// Local internal energy (Eq. 16): the terms of the contour points on the edges of v.
+double BoundaryOptimiser::local_internal(int v, const VertexRingCache::Ring& r) const
+{
+    double s = 0;
+    for (int k = 0; k < r.size; ++k)
+        if (inside_[r.ring[k]] != inside_[v]) {
+            const Where w = where_[topo_.find_edge(v, r.ring[k])];
+            s += loops_[w.loop].l_term(w.idx) + loops_[w.loop].k_term(w.idx);
+        }
+    return s;
+}
+
+// A simple vertex that is not the end of a band, and whose removal leaves its region above the
+// floors of area and vertex count.
+bool BoundaryOptimiser::movable(int v, const VertexRingCache::Ring& r)
+{
+    if (!simple(r) || (inside_[v] && strip_end(v))) return false;
+    const int l = label_[v];
+    return !(inside_[v] && l >= 0 && l < regions_ &&
+             (region_area_[l] - area_[v] < kMinKeptArea * raw_area_[l] || region_size_[l] - 1 < min_size_[l]));
+}
+
+// The run of m.v's neighbours on the other side, the link edges and the piece of the contour
+// between them (see Move), and the stretch around it. False when the contour does not cross the
+// star as expected.
+bool BoundaryOptimiser::find_run(Move& m) const
+{
+    const VertexRingCache::Ring& r = m.r;
+    const int d = m.d = r.size;
+    m.inside = inside_.data();
+    m.was = inside_[m.v];
+    m.now = !m.was;
+    for (int k = 0; k < d; ++k) {
+        if (m.other(k) && !m.other((k + d - 1) % d)) m.a = k;
+        if (m.other(k) && !m.other((k + 1) % d)) m.b = k;
+    }
+    m.run = (m.b - m.a + d) % d + 1;
+    m.rest = d - m.run;
+    m.before_a = (m.a + d - 1) % d;
+    m.link_in = m.was ? m.b : m.before_a;
+    m.link_out = m.was ? m.before_a : m.b;
+    auto link_edge = [&](int k) { return topo_.find_edge(r.ring[k], r.ring[(k + 1) % d]); };
+    const int e_in = link_edge(m.link_in);
+    const Where w_in = where_[e_in];
+    if (w_in.loop < 0 || w_in.loop >= static_cast<int>(loops_.size())) return false;
+    const Loop& lp = loops_[w_in.loop];
+    m.loop = w_in.loop;
+    m.n = static_cast<int>(lp.pts.size());
+    m.closed = lp.closed;
+    m.i_in = w_in.idx;
+    if (m.i_in < 0 || m.i_in >= m.n || lp.pts[m.i_in].edge != e_in) return false;
+    m.m_old = m.run + 2;
+    m.i_out = m.i_in + m.m_old - 1;  // unwrapped
+    if ((!lp.closed && m.i_out >= m.n) || lp.pts[m.wrap(m.i_out)].edge != link_edge(m.link_out)) return false;
+    // The stretch: `window` + 2 points before and after the piece, or the whole loop when those
+    // would meet.
+    const int g = window_ + 2;
+    if (lp.closed) {
+        m.cyclic = m.n - m.m_old < 2 * g;
+        if (!m.cyclic) m.nb = m.na = g;
+    } else {
+        m.nb = std::min(g, m.i_in);
+        m.na = std::min(g, m.n - 1 - m.i_out);
+    }
+    return true;
+}
+
+// Screening on plain arrays of points: the stretch after the move with the new points at
+// t = 0.5, and a lower bound of the change of I over all t's of the stretch. When even the bound
+// (less a margin for rounding) does not lower J, the relaxation could not either, and most trial
+// moves end here (returns false). Only the terms that involve a point of the piece differ
+// between the two stretches (the others cancel), so the change of I at the current t's is taken
+// on those. de: the change of E.
+bool BoundaryOptimiser::screen(const Move& m, double de)
+{
+    const Loop& lp = loops_[m.loop];
+    const int n = m.n, nb = m.nb, na = m.na, rest = m.rest, d = m.d;
+    const int back = std::min(window_, nb), fwd = std::min(window_, na);
+    const int la = nb + rest + 2 + na, hi = nb + rest + 1 + fwd;
+    ap_.resize(la);
+    ad_.resize(la);
+    for (int j = 0, i = m.wrap(m.i_in - nb); j <= nb; ++j, i = i + 1 < n ? i + 1 : 0) {
+        ap_[j] = lp.pts[i].pos();
+        ad_[j] = lp.pts[i].d;
+    }
+    for (int pos = 1; pos <= rest; ++pos) {
+        const int u = m.r.ring[m.was ? (m.b + pos) % d : (m.before_a - pos + 1 + d) % d];
+        const P3 q = scaled(m.now ? u : m.v);
+        ad_[nb + pos] = scaled(m.now ? m.v : u) - q;
+        ap_[nb + pos] = q + 0.5 * ad_[nb + pos];
+    }
+    for (int j = nb + rest + 1, i = m.wrap(m.i_out); j < la; ++j, i = i + 1 < n ? i + 1 : 0) {
+        ap_[j] = lp.pts[i].pos();
+        ad_[j] = lp.pts[i].d;
+    }
+    const int k0 = std::min(2, nb), k1 = std::min(2, na), lb = k0 + m.m_old + k1;
+    bp_.resize(lb);
+    for (int j = 0, i = m.wrap(m.i_in - k0); j < lb; ++j, i = i + 1 < n ? i + 1 : 0) bp_[j] = lp.pts[i].pos();
+    const double e_old = stretch_energy(bp_.data(), lb, k0, k0 + m.m_old - 1);
+    const double e_new = stretch_energy(ap_.data(), la, nb, nb + rest + 1);
+    const double drop = stretch_bound(ap_.data(), ad_.data(), la, nb - back, hi, 0.0, bound_scratch_);
+    const double change = e_new - e_old + drop - 1e-9 * (1 + e_new + e_old - drop);
+    return o_.alpha * change + (1 - o_.alpha) * de < -1e-9;
+}
+
+void BoundaryOptimiser::push_point(LocalContour& lc, const Move& m, int pos) const
+{
+    const Point& q = loops_[m.loop].pts[pos];
+    lc.p.push_back({q.pos(), q.o, q.d, q.t, -1, -1, pos, q.in, q.out});
+}
+
+// The stretch of the move into lc, before the move (moved_side false) or after it with the new
+// points at t = 0.5, and its selection (select_star). Returns the index of the piece's first
+// point (on the link edge l_in) in lc.
+int BoundaryOptimiser::gather(LocalContour& lc, const Move& m, bool moved_side)
+{
+    const VertexRingCache::Ring& r = m.r;
+    const int d = m.d;
+    lc.p.clear();
+    for (int j = m.nb; j > 0; --j) push_point(lc, m, m.wrap(m.i_in - j));
+    const int base = static_cast<int>(lc.p.size());
+    push_point(lc, m, m.i_in);
+    if (!moved_side) {
+        for (int j = 1; j <= m.run; ++j) push_point(lc, m, m.wrap(m.i_in + j));
+    } else {
+        lc.p.resize(base + 1 + m.rest);
+        for (int k = 0; k < d; ++k) {
+            const int pos = m.new_pos(k);
+            if (pos < 0) continue;
+            const int u = r.ring[k], in = m.now ? m.v : u, outv = m.now ? u : m.v;
+            LocalContour::LP& q = lc.p[base + pos];
+            q.o = scaled(outv);
+            q.d = scaled(in) - q.o;
+            q.t = 0.5;
+            q.pos = q.o + 0.5 * q.d;
+            q.src = -1 - k;
+            q.in = in;
+            q.out = outv;
+        }
+    }
+    push_point(lc, m, m.wrap(m.i_out));
+    const int tail = m.cyclic ? m.n - m.m_old : m.na;
+    for (int j = 1; j <= tail; ++j) push_point(lc, m, m.wrap(m.i_out + j));
+    lc.link(m.cyclic);
+    select_star(lc, m, moved_side, base);
+    return base;
+}
+
+// The selection of the stretch lc (gather): the candidate edges of the star of v in the order of
+// its faces and their corners, and `window` points on either side.
+void BoundaryOptimiser::select_star(LocalContour& lc, const Move& m, bool moved_side, int base)
+{
+    const VertexRingCache::Ring& r = m.r;
+    const int d = m.d;
+    const int piece = moved_side ? m.rest + 2 : m.m_old;
+    auto spoke = [&](int k) {
+        const int pos = moved_side ? m.new_pos(k) : m.old_pos(k);
+        return pos < 0 ? -1 : base + pos;
+    };
+    core_.clear();
+    for (int k = 0; k < d; ++k) {
+        const int c = r.corner[k] % 3;
+        for (int j = 0; j < 3; ++j) {
+            const int which = (j - c + 3) % 3;  // 0: spoke k, 1: link k, 2: spoke k + 1
+            const int i = which == 0        ? spoke(k)
+                          : which == 2      ? spoke((k + 1) % d)
+                          : k == m.link_in  ? base
+                          : k == m.link_out ? base + piece - 1
+                                            : -1;
+            if (i >= 0) core_.push_back(i);
+        }
+    }
+    lc.select(core_.data(), static_cast<int>(core_.size()), window_);
+}
+
+// The change of I by the move with the t's of the stretch re-optimised (two projected
+// Gauss-Seidel sweeps, the others fixed): before_ and after_ hold the stretch before and after
+// the move, base the piece's first point in after_.
+double BoundaryOptimiser::relax(const Move& m, int& base)
+{
+    gather(before_, m, false);
+    const double i_before = before_.energy();
+    base = gather(after_, m, true);
+    after_.relax(2);
+    const double i_after = after_.energy();
+    return i_after - i_before;
+}
+
+// Keeps the move: the new t's, then the new piece in place of the old one; v changes side and
+// region, and the vertices of the re-optimised points are tried again in the next round.
+void BoundaryOptimiser::commit(const Move& m, int base)
+{
+    Loop& lp = loops_[m.loop];
+    lp.changed = true;
+    for (const LocalContour::LP& q : after_.p)
+        if (q.src >= 0) lp.pts[q.src].t = q.t;
+    fresh_.clear();
+    for (int j = 0; j < m.rest; ++j) {
+        const LocalContour::LP& q = after_.p[base + 1 + j];
+        const int k = -1 - q.src;
+        Point p;
+        p.edge = topo_.find_edge(m.v, m.r.ring[k]);
+        p.in = q.in;
+        p.out = q.out;
+        p.t = q.t;
+        p.o = q.o;
+        p.d = q.d;
+        fresh_.push_back(p);
+    }
+    int i_in = m.i_in;
+    if (i_in + m.m_old > m.n) {  // the piece wraps around the end of a closed loop's array
+        std::rotate(lp.pts.begin(), lp.pts.begin() + i_in, lp.pts.end());
+        i_in = 0;
+        index_loop(m.loop, 0);
+    }
+    lp.pts.erase(lp.pts.begin() + i_in + 1, lp.pts.begin() + i_in + 1 + m.run);
+    lp.pts.insert(lp.pts.begin() + i_in + 1, fresh_.begin(), fresh_.end());
+    index_loop(m.loop, i_in + 1);
+    const int v = m.v;
+    inside_[v] = m.now;
+    if (m.now) {
+        for (int k = 0; k < m.d; ++k)
+            if (inside_[m.r.ring[k]]) label_[v] = label_[m.r.ring[k]];
+        if (label_[v] >= 0 && label_[v] < regions_) region_area_[label_[v]] += area_[v], ++region_size_[label_[v]];
+    } else {
+        if (label_[v] >= 0 && label_[v] < regions_) region_area_[label_[v]] -= area_[v], --region_size_[label_[v]];
+        label_[v] = -1;
+    }
+    for (int i : after_.items) {
+        mark(after_.p[i].in);
+        mark(after_.p[i].out);
+    }
+    moved_.push_back(v);
+}
+
+// Tries moving v to the other side; keeps the move when J drops. Returns whether kept.
+bool BoundaryOptimiser::try_move(int v)
+{
+    Move m;
+    m.v = v;
+    m.r = rings_.get(v);
+    if (!movable(v, m.r) || !find_run(m)) return false;
+    const double de = (m.now == raw_[v] ? -1.0 : 1.0) * area_[v];
+    if (!m.cyclic && !screen(m, de)) return false;
+    int base = 0;
+    const double dj = o_.alpha * relax(m, base) + (1 - o_.alpha) * de;
+    if (!(dj < -1e-9)) return false;  // a margin, so that rounding never decides a move
+    commit(m, base);
+    return true;
+}
+
+void BoundaryOptimiser::mark_boundary()
+{
+    for (const Loop& l : loops_)
+        for (const Point& p : l.pts) {
+            mark(p.in);
+            mark(p.out);
+        }
+}
+
+int BoundaryOptimiser::round(SmoothRegions& out)
+{
+    dirty_.swap(next_dirty_);
+    next_dirty_.clear();
+    for (int v : dirty_) queued_[v] = 0;
+    int moves = 0;
+    for (int pass = 0; pass < 2; ++pass) {  // (c) removals, then (d) additions
+        // Boundary vertices in decreasing (removals) or increasing (additions) local internal
+        // energy (Eq. 16).
+        order_.clear();
+        for (int v : dirty_) {
+            if (inside_[v] != (pass == 0)) continue;
+            const VertexRingCache::Ring r = rings_.get(v);
+            bool boundary = false;
+            for (int k = 0; k < r.size && !boundary; ++k) boundary = inside_[r.ring[k]] != inside_[v];
+            if (boundary && simple(r)) order_.emplace_back(pass == 0 ? -local_internal(v, r) : local_internal(v, r), v);
+        }
+        std::sort(order_.begin(), order_.end());
+        for (const auto& [key, v] : order_) {
+            (void)key;
+            if (inside_[v] != (pass == 0)) continue;
+            if (try_move(v)) {
+                ++moves;
+                ++(pass == 0 ? out.removed : out.added);
+            }
+        }
+    }
+    return moves;
+}
+
+void BoundaryOptimiser::restore_trace_order()
+{
+    std::vector<std::pair<int, int>> first;  // (first edge, loop)
+    for (int li = 0; li < static_cast<int>(loops_.size()); ++li) {
+        std::vector<Point>& pts = loops_[li].pts;
+        int m = 0;
+        for (int i = 1; i < static_cast<int>(pts.size()); ++i)
+            if (pts[i].edge < pts[m].edge) m = i;
+        first.emplace_back(pts[m].edge, li);
+        if (loops_[li].closed) std::rotate(pts.begin(), pts.begin() + (m + 1) % pts.size(), pts.end());
+    }
+    std::sort(first.begin(), first.end());
+    std::vector<Loop> sorted;
+    sorted.reserve(loops_.size());
+    for (const auto& [e, li] : first) {
+        (void)e;
+        sorted.push_back(std::move(loops_[li]));
+    }
+    loops_.swap(sorted);
+}
+
+void BoundaryOptimiser::take_result(SmoothRegions& out)
+{
+    for (const Loop& l : loops_) {
+        ContourLoop c;
+        c.closed = l.closed;
+        for (const Point& p : l.pts) {
+            c.edges.push_back(p.edge);
+            c.inside_vertex.push_back(p.in);
+            c.outside_vertex.push_back(p.out);
+            c.t.push_back(p.t);
+        }
+        c.region = label_[c.inside_vertex.front()];
+        out.loops.push_back(std::move(c));
+    }
+    std::sort(moved_.begin(), moved_.end());
+    moved_.erase(std::unique(moved_.begin(), moved_.end()), moved_.end());
+    double ext = 0;
+    for (int v : moved_) ext += inside_[v] != raw_[v] ? area_[v] : 0.0;
+    out.external_after = ext;
+    out.region = std::move(label_);
+}
+
+}  // namespace
+
 SmoothRegions compute_smooth_regions(const std::vector<double>& V, const std::vector<int>& F, const EdgeTopology& topo,
                                      const std::vector<int>& raw_region, const SmoothRegionOptions& o,
                                      const Progress& progress)
@@ -828,391 +751,17 @@ SmoothRegions compute_smooth_regions(const std::vector<double>& V, const std::ve
     int regions = 0;
     for (int r : raw_region) regions = std::max(regions, r + 1);
 
-    // Scale-free units: lengths in mean edge lengths, areas in mean vertex areas.
-    const double L = mean_edge_length(V, topo);
-    auto scaled = [&](int v) { return P3{V[3 * v] / L, V[3 * v + 1] / L, V[3 * v + 2] / L}; };
-    std::vector<double> area = vertex_areas(V, F);
-    double total = 0;
-    int with_area = 0;
-    for (double a : area) {
-        total += a;
-        with_area += a > 0;
-    }
-    const double area_unit = kAreaUnit * total / std::max(with_area, 1);
-    for (double& a : area) a /= area_unit;
-
-    std::vector<std::uint8_t> raw(nv);
-    for (int v = 0; v < nv; ++v) raw[v] = raw_region[v] >= 0;
-    std::vector<std::uint8_t> inside = raw;
-    const std::vector<int>& ev = topo.edge_vertices;
-
-    // The contour: loops of points, and where each candidate edge's point is.
-    struct Where {
-        int loop, idx;
-    };
-    ScratchArray<Where> where(topo.num_edges());  // read only at candidate edges
-    std::vector<Loop> loops;
-    auto make_point = [&](int e, int in, int out, double t) {
-        Point p;
-        p.edge = e;
-        p.in = in;
-        p.out = out;
-        p.t = t;
-        p.o = scaled(out);
-        p.d = scaled(in) - p.o;
-        return p;
-    };
-    auto index_loop = [&](int li, int from) {
-        const std::vector<Point>& pts = loops[li].pts;
-        for (int i = from; i < static_cast<int>(pts.size()); ++i) where[pts[i].edge] = {li, i};
-    };
-    for (TracedLoop& tl : trace_loops(F, topo, inside)) {
-        Loop l;
-        l.closed = tl.closed;
-        l.pts.reserve(tl.edges.size());
-        for (int e : tl.edges) {
-            const int a = ev[2 * e], b = ev[2 * e + 1];
-            l.pts.push_back(make_point(e, inside[a] ? a : b, inside[a] ? b : a, 0.5));
-        }
-        loops.push_back(std::move(l));
-        index_loop(static_cast<int>(loops.size()) - 1, 0);
-    }
-    // Exact t's of every loop (in the order of trace_loops); returns I(C).
-    // A loop that no kept move has touched has the same optimum as before: it is not solved again.
-    auto optimize_all = [&](bool warm) {
-        double internal = 0;
-        std::vector<double> t;
-        QPWork work;
-        for (Loop& l : loops) {
-            if (l.changed) {
-                const LoopQP q = loop_qp(l);
-                t.resize(q.n);
-                for (int i = 0; i < q.n; ++i) t[i] = l.pts[i].t;
-                solve_qp(q, t, work, warm);
-                l.internal = qp_energy(q, t);
-                for (int i = 0; i < q.n; ++i) l.pts[i].t = t[i];
-                l.changed = false;
-            }
-            internal += l.internal;
-        }
-        return internal;
-    };
-
+    BoundaryOptimiser optimiser(V, F, topo, raw_region, regions, o);  // step (a): S = R
     SmoothRegions out;
     out.regions = regions;
     report(progress, 5, "Smooth regions: optimising the initial contour");
-    out.internal_before = optimize_all(false);
+    out.internal_before = optimiser.optimize_all(false);  // step (b)
     out.external_before = 0;
     out.energy_before = o.alpha * out.internal_before;
 
-    VertexRingCache rings(nv, F);
-    // A vertex may move when it is an interior manifold vertex whose ring has exactly one run of
-    // inside neighbours and one run of outside neighbours (removing or adding it keeps the topology).
-    auto simple = [&](const VertexRingCache::Ring& r) {
-        if (r.kind != VertexRings::Closed) return false;
-        int changes = 0;
-        for (int k = 0; k < r.size; ++k) changes += inside[r.ring[k]] != inside[r.ring[(k + 1) % r.size]];
-        return changes == 2;
-    };
-    // The end of a band one or two vertices wide is kept: a vertex with at most two inside
-    // neighbours from which a path of kBandLength thin inside vertices (at most four inside
-    // neighbours each; inside a thick region a vertex has six) runs into the region. Locally such
-    // an end is the same as a one-vertex spike, and removing it would pay in the same way, so
-    // without this rule such bands (the creases of CAD parts, the eyelids of a scan) would be
-    // eaten from their ends one vertex at a time; a spike of a thick region's jagged boundary
-    // reaches thick vertices within a step or two and stays removable.
-    constexpr int kBandLength = 4;
-    auto inside_neighbours = [&](int v) {
-        const VertexRingCache::Ring r = rings.get(v);
-        int n = 0;
-        for (int k = 0; k < r.size; ++k) n += inside[r.ring[k]];
-        return n;
-    };
-    std::vector<int> band_path, band_depth;
-    auto strip_end = [&](int v) {
-        const int n = inside_neighbours(v);
-        if (n == 0 || n > 2) return false;
-        band_path.assign(1, v);
-        band_depth.assign(1, 0);
-        for (size_t head = 0; head < band_path.size(); ++head) {
-            if (band_depth[head] == kBandLength) return true;
-            const VertexRingCache::Ring r = rings.get(band_path[head]);
-            for (int k = 0; k < r.size; ++k) {
-                const int u = r.ring[k];
-                if (!inside[u] || std::find(band_path.begin(), band_path.end(), u) != band_path.end()) continue;
-                if (inside_neighbours(u) > 4) continue;
-                band_path.push_back(u);
-                band_depth.push_back(band_depth[head] + 1);
-                if (band_path.size() > 64) return true;  // a thin part this large is a band
-            }
-        }
-        return false;
-    };
-    // Local internal energy (Eq. 16): the terms of the contour points on the edges of v.
-    auto local_internal = [&](int v, const VertexRingCache::Ring& r) {
-        double s = 0;
-        for (int k = 0; k < r.size; ++k)
-            if (inside[r.ring[k]] != inside[v]) {
-                const Where w = where[topo.find_edge(v, r.ring[k])];
-                s += loops[w.loop].l_term(w.idx) + loops[w.loop].k_term(w.idx);
-            }
-        return s;
-    };
-
-    // The region of each inside vertex: a vertex that joins takes the region of its inside
-    // neighbours (one run of them, so one region: moves never merge regions).
-    std::vector<int> label(raw_region);
-    // The area of each region, raw and now: a removal that would leave a region less than
-    // kMinKeptArea of its raw area is refused (thin regions would otherwise be eaten: J favours
-    // short boundaries, and a band two vertices wide is mostly boundary).
-    // Likewise for the vertex count: no removal below stage 2's floor (or below the raw count of
-    // a region that the user made smaller than that), so that stage 3 never makes a speck.
-    std::vector<double> raw_area(std::max(regions, 0), 0.0);
-    std::vector<int> region_size(std::max(regions, 0), 0);
-    for (int v = 0; v < nv; ++v)
-        if (label[v] >= 0 && label[v] < regions) raw_area[label[v]] += area[v], ++region_size[label[v]];
-    std::vector<double> region_area(raw_area);
-    const int size_floor = RawRegionOptions{}.min_region_vertices;
-    std::vector<int> min_size(region_size);
-    for (int& n : min_size) n = std::min(n, size_floor);
-    std::vector<int> dirty, next_dirty, moved;
-    std::vector<std::uint8_t> queued(nv, 0);
-    auto mark = [&](int v) {
-        if (!queued[v]) {
-            queued[v] = 1;
-            next_dirty.push_back(v);
-        }
-    };
-    LocalContour before, after;
-    std::vector<P3> ap_, ad_, bp_;
-    BoundScratch bound_scratch;
-    std::vector<int> core;
-    std::vector<Point> fresh;
-    const int window = o.window;
-
-    // Tries moving v to the other side; keeps the move when J drops. Returns whether kept.
-    // With the one run r_a .. r_b of neighbours on the other side of v (ring indices mod d), the
-    // contour crosses the star of v from the link edge l_b = (r_b, r_b+1) to l_a-1 along the spokes
-    // r_b, ..., r_a when v is inside, and from l_a-1 to l_b along r_a, ..., r_b when v is outside;
-    // after the move it runs between the same link edges along the other spokes.
-    auto try_move = [&](int v) {
-        const VertexRingCache::Ring r = rings.get(v);
-        if (!simple(r) || (inside[v] && strip_end(v))) return false;
-        if (inside[v] && label[v] >= 0 && label[v] < regions &&
-            (region_area[label[v]] - area[v] < kMinKeptArea * raw_area[label[v]] ||
-             region_size[label[v]] - 1 < min_size[label[v]]))
-            return false;
-        const int d = r.size;
-        const bool was = inside[v], now = !was;
-        auto other = [&](int k) { return inside[r.ring[k]] != was; };
-        int a = -1, b = -1;
-        for (int k = 0; k < d; ++k) {
-            if (other(k) && !other((k + d - 1) % d)) a = k;
-            if (other(k) && !other((k + 1) % d)) b = k;
-        }
-        const int run = (b - a + d) % d + 1, rest = d - run;
-        const int before_a = (a + d - 1) % d;
-        const int link_in = was ? b : before_a, link_out = was ? before_a : b;
-        auto link_edge = [&](int k) { return topo.find_edge(r.ring[k], r.ring[(k + 1) % d]); };
-        const int e_in = link_edge(link_in);
-        const Where w_in = where[e_in];
-        if (w_in.loop < 0 || w_in.loop >= static_cast<int>(loops.size())) return false;
-        Loop& lp = loops[w_in.loop];
-        const int n = static_cast<int>(lp.pts.size());
-        int i_in = w_in.idx;
-        if (i_in < 0 || i_in >= n || lp.pts[i_in].edge != e_in) return false;
-        const int m_old = run + 2;
-        auto wrap = [&](int i) { return lp.closed ? ((i % n) + n) % n : i; };
-        const int i_out = i_in + m_old - 1;  // unwrapped
-        if ((!lp.closed && i_out >= n) || lp.pts[wrap(i_out)].edge != link_edge(link_out)) return false;
-
-        // The stretch: `window` + 2 points before and after the piece, or the whole loop when
-        // those would meet.
-        const int g = window + 2;
-        bool cyclic = false;
-        int nb = 0, na = 0;
-        if (lp.closed) {
-            cyclic = n - m_old < 2 * g;
-            if (!cyclic) nb = na = g;
-        } else {
-            nb = std::min(g, i_in);
-            na = std::min(g, n - 1 - i_out);
-        }
-        // Spoke k's position in the piece (1 .. m - 2) before and after the move.
-        auto old_pos = [&](int k) { return other(k) ? 1 + (was ? (b - k + d) % d : (k - a + d) % d) : -1; };
-        auto new_pos = [&](int k) {
-            return other(k) ? -1 : 1 + (was ? (k - b - 1 + 2 * d) % d : (before_a - k + d) % d);
-        };
-        auto gather = [&](LocalContour& lc, bool moved_side) {
-            lc.p.clear();
-            auto push = [&](int pos) {
-                const Point& q = lp.pts[pos];
-                lc.p.push_back({q.pos(), q.o, q.d, q.t, -1, -1, pos, q.in, q.out});
-            };
-            for (int j = nb; j > 0; --j) push(wrap(i_in - j));
-            const int base = static_cast<int>(lc.p.size());
-            push(i_in);
-            if (!moved_side) {
-                for (int j = 1; j <= run; ++j) push(wrap(i_in + j));
-            } else {
-                lc.p.resize(base + 1 + rest);
-                for (int k = 0; k < d; ++k) {
-                    const int pos = new_pos(k);
-                    if (pos < 0) continue;
-                    const int u = r.ring[k], in = now ? v : u, outv = now ? u : v;
-                    LocalContour::LP& q = lc.p[base + pos];
-                    q.o = scaled(outv);
-                    q.d = scaled(in) - q.o;
-                    q.t = 0.5;
-                    q.pos = q.o + 0.5 * q.d;
-                    q.src = -1 - k;
-                    q.in = in;
-                    q.out = outv;
-                }
-            }
-            push(wrap(i_out));
-            const int tail = cyclic ? n - m_old : na;
-            for (int j = 1; j <= tail; ++j) push(wrap(i_out + j));
-            lc.link(cyclic);
-            // The candidate edges of the star of v in the order of its faces and their corners.
-            const int m = moved_side ? rest + 2 : m_old;
-            auto spoke = [&](int k) {
-                const int pos = moved_side ? new_pos(k) : old_pos(k);
-                return pos < 0 ? -1 : base + pos;
-            };
-            core.clear();
-            for (int k = 0; k < d; ++k) {
-                const int c = r.corner[k] % 3;
-                for (int j = 0; j < 3; ++j) {
-                    const int which = (j - c + 3) % 3;  // 0: spoke k, 1: link k, 2: spoke k + 1
-                    const int i = which == 0      ? spoke(k)
-                                  : which == 2    ? spoke((k + 1) % d)
-                                  : k == link_in  ? base
-                                  : k == link_out ? base + m - 1
-                                                  : -1;
-                    if (i >= 0) core.push_back(i);
-                }
-            }
-            lc.select(core.data(), static_cast<int>(core.size()), window);
-            return base;
-        };
-        const double de = (now == raw[v] ? -1.0 : 1.0) * area[v];
-        if (!cyclic) {
-            // Screening on plain arrays of points: the stretch after the move with the new points
-            // at t = 0.5, and a lower bound of the change of I over all t's of the stretch. When
-            // even the bound (less a margin for rounding) does not lower J, the relaxation below
-            // could not either, and most trial moves end here.
-            // Only the terms that involve a point of the piece differ between the two stretches
-            // (the others cancel), so the change of I at the current t's is taken on those.
-            const int back = std::min(window, nb), fwd = std::min(window, na);
-            const int la = nb + rest + 2 + na, hi = nb + rest + 1 + fwd;
-            ap_.resize(la);
-            ad_.resize(la);
-            for (int j = 0, i = wrap(i_in - nb); j <= nb; ++j, i = i + 1 < n ? i + 1 : 0) {
-                ap_[j] = lp.pts[i].pos();
-                ad_[j] = lp.pts[i].d;
-            }
-            for (int pos = 1; pos <= rest; ++pos) {
-                const int u = r.ring[was ? (b + pos) % d : (before_a - pos + 1 + d) % d];
-                const P3 q = scaled(now ? u : v);
-                ad_[nb + pos] = scaled(now ? v : u) - q;
-                ap_[nb + pos] = q + 0.5 * ad_[nb + pos];
-            }
-            for (int j = nb + rest + 1, i = wrap(i_out); j < la; ++j, i = i + 1 < n ? i + 1 : 0) {
-                ap_[j] = lp.pts[i].pos();
-                ad_[j] = lp.pts[i].d;
-            }
-            const int k0 = std::min(2, nb), k1 = std::min(2, na), lb = k0 + m_old + k1;
-            bp_.resize(lb);
-            for (int j = 0, i = wrap(i_in - k0); j < lb; ++j, i = i + 1 < n ? i + 1 : 0) bp_[j] = lp.pts[i].pos();
-            const double e_old = stretch_energy(bp_.data(), lb, k0, k0 + m_old - 1);
-            const double e_new = stretch_energy(ap_.data(), la, nb, nb + rest + 1);
-            const double drop = stretch_bound(ap_.data(), ad_.data(), la, nb - back, hi, 0.0, bound_scratch);
-            const double change = e_new - e_old + drop - 1e-9 * (1 + e_new + e_old - drop);
-            if (!(o.alpha * change + (1 - o.alpha) * de < -1e-9)) return false;
-        }
-        gather(before, false);
-        const double i_before = before.energy();
-        const int base = gather(after, true);
-        after.relax(2);
-        const double i_after = after.energy();
-        const double dj = o.alpha * (i_after - i_before) + (1 - o.alpha) * de;
-        if (!(dj < -1e-9)) return false;  // a margin, so that rounding never decides a move
-
-        // Keep the move: the new t's, then the new piece in place of the old one.
-        lp.changed = true;
-        for (const LocalContour::LP& q : after.p)
-            if (q.src >= 0) lp.pts[q.src].t = q.t;
-        fresh.clear();
-        for (int j = 0; j < rest; ++j) {
-            const LocalContour::LP& q = after.p[base + 1 + j];
-            const int k = -1 - q.src;
-            Point p;
-            p.edge = topo.find_edge(v, r.ring[k]);
-            p.in = q.in;
-            p.out = q.out;
-            p.t = q.t;
-            p.o = q.o;
-            p.d = q.d;
-            fresh.push_back(p);
-        }
-        if (i_in + m_old > n) {  // the piece wraps around the end of a closed loop's array
-            std::rotate(lp.pts.begin(), lp.pts.begin() + i_in, lp.pts.end());
-            i_in = 0;
-            index_loop(w_in.loop, 0);
-        }
-        lp.pts.erase(lp.pts.begin() + i_in + 1, lp.pts.begin() + i_in + 1 + run);
-        lp.pts.insert(lp.pts.begin() + i_in + 1, fresh.begin(), fresh.end());
-        index_loop(w_in.loop, i_in + 1);
-        inside[v] = now;
-        if (now) {
-            for (int k = 0; k < d; ++k)
-                if (inside[r.ring[k]]) label[v] = label[r.ring[k]];
-            if (label[v] >= 0 && label[v] < regions) region_area[label[v]] += area[v], ++region_size[label[v]];
-        } else {
-            if (label[v] >= 0 && label[v] < regions) region_area[label[v]] -= area[v], --region_size[label[v]];
-            label[v] = -1;
-        }
-        for (int i : after.items) {
-            mark(after.p[i].in);
-            mark(after.p[i].out);
-        }
-        moved.push_back(v);
-        return true;
-    };
-
-    // Round 0 tries every boundary vertex: the vertices of the candidate edges.
-    for (const Loop& l : loops)
-        for (const Point& p : l.pts) {
-            mark(p.in);
-            mark(p.out);
-        }
-    std::vector<std::pair<double, int>> order;
+    optimiser.mark_boundary();  // steps (c)-(e)
     for (out.rounds = 0; out.rounds < o.max_rounds && o.alpha > 0; ++out.rounds) {
-        dirty.swap(next_dirty);
-        next_dirty.clear();
-        for (int v : dirty) queued[v] = 0;
-        int moves = 0;
-        for (int pass = 0; pass < 2; ++pass) {  // (c) removals, then (d) additions
-            order.clear();
-            for (int v : dirty) {
-                if (inside[v] != (pass == 0)) continue;
-                const VertexRingCache::Ring r = rings.get(v);
-                bool boundary = false;
-                for (int k = 0; k < r.size && !boundary; ++k) boundary = inside[r.ring[k]] != inside[v];
-                if (boundary && simple(r))
-                    order.emplace_back(pass == 0 ? -local_internal(v, r) : local_internal(v, r), v);
-            }
-            std::sort(order.begin(), order.end());
-            for (const auto& [key, v] : order) {
-                (void)key;
-                if (inside[v] != (pass == 0)) continue;
-                if (try_move(v)) {
-                    ++moves;
-                    ++(pass == 0 ? out.removed : out.added);
-                }
-            }
-        }
+        const int moves = optimiser.round(out);
         report(progress, 10 + std::min(80, 8 * out.rounds), "Smooth regions: moving the boundary");
         if (moves == 0) {
             out.converged = true;
@@ -1222,46 +771,10 @@ SmoothRegions compute_smooth_regions(const std::vector<double>& V, const std::ve
     if (o.alpha == 0) out.converged = true;
 
     report(progress, 92, "Smooth regions: optimising the final contour");
-    // The loops in the order and with the starts of trace_loops.
-    std::vector<std::pair<int, int>> first;  // (first edge, loop)
-    for (int li = 0; li < static_cast<int>(loops.size()); ++li) {
-        std::vector<Point>& pts = loops[li].pts;
-        int m = 0;
-        for (int i = 1; i < static_cast<int>(pts.size()); ++i)
-            if (pts[i].edge < pts[m].edge) m = i;
-        first.emplace_back(pts[m].edge, li);
-        if (loops[li].closed) std::rotate(pts.begin(), pts.begin() + (m + 1) % pts.size(), pts.end());
-    }
-    std::sort(first.begin(), first.end());
-    {
-        std::vector<Loop> sorted;
-        sorted.reserve(loops.size());
-        for (const auto& [e, li] : first) {
-            (void)e;
-            sorted.push_back(std::move(loops[li]));
-        }
-        loops.swap(sorted);
-    }
-    out.internal_after = optimize_all(true);  // from the t's of the moves: near the optimum
-    for (const Loop& l : loops) {
-        ContourLoop c;
-        c.closed = l.closed;
-        for (const Point& p : l.pts) {
-            c.edges.push_back(p.edge);
-            c.inside_vertex.push_back(p.in);
-            c.outside_vertex.push_back(p.out);
-            c.t.push_back(p.t);
-        }
-        c.region = label[c.inside_vertex.front()];
-        out.loops.push_back(std::move(c));
-    }
-    std::sort(moved.begin(), moved.end());
-    moved.erase(std::unique(moved.begin(), moved.end()), moved.end());
-    double ext = 0;
-    for (int v : moved) ext += inside[v] != raw[v] ? area[v] : 0.0;
-    out.external_after = ext;
+    optimiser.restore_trace_order();
+    out.internal_after = optimiser.optimize_all(true);  // from the t's of the moves: near the optimum
+    optimiser.take_result(out);
     out.energy_after = o.alpha * out.internal_after + (1 - o.alpha) * out.external_after;
-    out.region = std::move(label);
     report(progress, 100, "Smooth regions: done");
     return out;
 }

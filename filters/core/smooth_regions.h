@@ -11,7 +11,7 @@
 // of S and R, and J = alpha I + (1 - alpha) E (Eq. 14).
 //
 // Algorithm: S starts as R (step a). For a fixed S, the t's minimising I are found exactly (a
-// box-constrained quadratic programme: active set on banded factorisations; step b).
+// box-constrained quadratic programme: active set on banded factorisations, banded_qp.h; step b).
 // Then the greedy moves of steps (c)-(e): boundary vertices of S are tried for removal in
 // decreasing order of their local internal energy (Eq. 16: the terms of the contour points on
 // their edges), outside neighbours for addition in increasing order, and a move is kept when it
@@ -21,7 +21,9 @@
 // re-optimised with the others fixed (two projected Gauss-Seidel sweeps), and only the terms that
 // involve them are recomputed. A move that could not lower J even with the unconstrained optimum
 // of those t's (a lower bound of the relaxed energy, from one banded solve) is rejected before
-// the relaxation: the same decisions, and most trial moves end there.
+// the relaxation: the same decisions, and most trial moves end there. (The moves: the class
+// BoundaryOptimiser in smooth_regions.cpp; the contour, its energies, the stretch of a trial move
+// and the bound: active_contour.h.)
 //
 // Deviations and decisions (docs/design.md):
 //  - Units (docs/design.md#units-of-stage-3): lengths in mean edge lengths and areas in units of 4 mean vertex
