@@ -56,6 +56,7 @@ sys.path.insert(0, str(HERE))
 os.environ.setdefault("QT_LOGGING_RULES", "*.debug=false")
 import pymeshlab  # noqa: E402
 from meshlab_gui import FILTERS_MENU, MeshLab, MeshLabError  # noqa: E402
+from pixels import Colours  # noqa: E402
 from ply import read_vertices, selection  # noqa: E402
 from screen import RUN_DIR, Chroot, Processes, Screen, find_text, normalise, similarity, wait_for  # noqa: E402
 
@@ -467,11 +468,9 @@ class GuiTest:
         self.stop()
         ml = self.start("saved_cut", out / "mesh_convex_regions_cut.ply")
         ml.zoom(ZOOM_STEPS)
-        shot = np.asarray(Image.open(self.shot("gui_cut_mesh.png")).convert("RGB")).astype(int)
-        m = ml.main
-        view = shot[m.y + int(0.07 * m.h) : m.y + int(0.86 * m.h), m.x : m.x + int(0.72 * m.w)]
-        r, g, b = view[..., 0], view[..., 1], view[..., 2]
-        red = int(((r > 120) & (r > 2 * g + 20) & (r > 2 * b + 20)).sum())
+        view = Colours(Image.open(self.shot("gui_cut_mesh.png")).crop(ml.view_box()))
+        r, g, b = view.rgb.T
+        red = view.count((r > 120) & (r > 2 * g + 20) & (r > 2 * b + 20))
         inside = int((result.cut_meshes["convex"].face_region >= 0).sum())
         if red < 500:
             raise AssertionError(
@@ -482,9 +481,7 @@ class GuiTest:
 
     def check_labels(self, ml: MeshLab, expected: list[str]) -> str:
         """The new layers' labels as MeshLab's layer panel (right of the 3D view) shows them."""
-        m = ml.main
-        panel = (m.x + int(m.w * 0.73), m.y + int(m.h * 0.05), m.x + m.w, m.y + int(m.h * 0.40))
-        lines = self.screen.read(panel, lines=True)
+        lines = ml.layer_rows()
         # A row reads "<arrow> <eye> <id> <label> <icons>": the label is a part of the line.
         missing = [t for t in expected if not any(normalise(t) in normalise(ln.text) for ln in lines)]
         if missing:

@@ -9,12 +9,15 @@ import subprocess
 import time
 from pathlib import Path
 
+import numpy as np
 from PIL import Image
-from screen import RUN_DIR, Processes, Screen, Window, Word, find_text, normalise, wait_for
+from screen import RUN_DIR, Processes, Screen, Window, Word, find_text, icon_row, normalise, runs, wait_for
 
 APP_CLASS = "meshlab"
 MAIN_TITLE = "MeshLab 2025.07"
 FILTERS_MENU = "Filters"
+#: The tabs of a layer's rendering options, in their order under the layer list.
+RENDERING_TABS = ("bounding box", "points", "wireframe", "solid", "selection", "edge decorators")
 
 
 class MeshLabError(AssertionError):
@@ -232,6 +235,90 @@ class MeshLab:
         if find_text(lines, "Show current filter script", 0.85) is None:
             raise MeshLabError("the Filters menu did not open as expected")
         self.close_menus()
+
+    # -- the 3D view and the layer panel ----------------------------------------------------
+    # Boxes as parts of the main window, which fills the screen.
+
+    def view_box(self) -> tuple[int, int, int, int]:
+        """The 3D view, without the info bar at its bottom."""
+        m = self.main
+        return (m.x, m.y + int(0.07 * m.h), m.x + int(0.72 * m.w), m.y + int(0.86 * m.h))
+
+    def layer_panel(self) -> tuple[int, int, int, int]:
+        """The layer list right of the 3D view; a row reads "<arrow> <eye> <id> <label> <icons>"."""
+        m = self.main
+        return (m.x + int(m.w * 0.73), m.y + int(m.h * 0.05), m.x + m.w, m.y + int(m.h * 0.40))
+
+    def options_panel(self) -> tuple[int, int, int, int]:
+        """The current layer's rendering options under the layer list: its label, a bar of tabs
+        (RENDERING_TABS, icons only), the tab's settings and "apply to all visible layers"."""
+        m = self.main
+        return (m.x + int(m.w * 0.73), m.y + int(m.h * 0.40), m.x + m.w, m.y + int(m.h * 0.75))
+
+    def layer_rows(self) -> list[Word]:
+        """The layer panel's rows as read (the current layer's, white on blue, may not read)."""
+        return self.screen.read(self.layer_panel(), lines=True)
+
+    def layer_eyes(self) -> list[tuple[int, int]]:
+        """The centres of the visible layers' eye icons, top to bottom: the green blobs in the left
+        fifth of the layer panel (a hidden layer's eye is grey)."""
+        x0, y0, x1, y1 = self.layer_panel()
+        a = np.asarray(self.screen.screenshot((x0, y0, x0 + (x1 - x0) // 5, y1)).convert("RGB")).astype(int)
+        r, g, b = a[..., 0], a[..., 1], a[..., 2]
+        green = (g > r + 40) & (g > b + 40)
+        eyes = []
+        for top, bottom in runs(np.nonzero(green.any(axis=1))[0], 3):
+            xs = np.nonzero(green[top : bottom + 1].any(axis=0))[0]
+            eyes.append((x0 + int(xs.mean()), y0 + (top + bottom) // 2))
+        return eyes
+
+    def hide_layer(self, index: int, layers: int) -> None:
+        """Clicks the eye of layer `index` (0 the top row) while all `layers` layers are shown, and
+        waits for that eye to close."""
+        eyes = self.layer_eyes()
+        if len(eyes) != layers:
+            raise MeshLabError(
+                f"the layer panel shows {len(eyes)} open eyes, not one for each of {layers} layers"
+            )
+        self.screen.click(eyes[index])
+        wait_for(lambda: len(self.layer_eyes()) == layers - 1, 10, f"the eye of layer {index} to close")
+
+    def select_layer(self, label: str) -> None:
+        """Makes a layer the current one by clicking the end of its row's text, in its label."""
+        row = next((ln for ln in self.layer_rows() if normalise(label) in normalise(ln.text)), None)
+        if row is None:
+            raise MeshLabError(f"no layer {label!r} in the layer panel")
+        self.screen.click((row.x + row.w - 6, row.center[1]))
+
+    def rendering_tab(self, name: str, shows: str) -> list[Word]:
+        """Opens a tab of the current layer's rendering options (found as the row of tab icons)
+        and waits for the word `shows` of that tab; returns the words of the options panel."""
+        box = self.options_panel()
+        tabs = icon_row(self.screen.screenshot(box), len(RENDERING_TABS))
+        if tabs is None:
+            raise MeshLabError(f"no row of {len(RENDERING_TABS)} tab icons in the rendering options")
+        x, y = tabs[RENDERING_TABS.index(name)]
+        self.screen.click((box[0] + x, box[1] + y))
+
+        def opened():
+            words = self.screen.read(box)
+            return words if find_text(words, shows, 0.8) else None
+
+        return wait_for(opened, 10, f"the {name} tab of the rendering options to show {shows!r}")
+
+    @staticmethod
+    def word_on_row(words: list[Word], row_label: str, text: str) -> Word:
+        """The word `text` right of the word `row_label` on its row (a button of a settings row)."""
+        label = find_text(words, row_label, 0.8)
+        if label is None:
+            raise MeshLabError(f"no {row_label!r} in {[w.text for w in words]}")
+        on_row = [
+            w for w in words if abs(w.center[1] - label.center[1]) <= label.h and w.x > label.x + label.w
+        ]
+        found = find_text(on_row, text, 0.75)
+        if found is None:
+            raise MeshLabError(f"no {text!r} right of {row_label!r} (read there: {[w.text for w in on_row]})")
+        return found
 
     def zoom(self, steps: int) -> None:
         """Mouse-wheel steps over the 3D view (positive: closer)."""

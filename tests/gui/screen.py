@@ -16,6 +16,7 @@ import time
 from dataclasses import dataclass
 from pathlib import Path
 
+import numpy as np
 from PIL import Image
 
 #: Folder inside the root where one run keeps its files (a fresh one per run).
@@ -282,6 +283,33 @@ def find_text(items: list[Word], text: str, min_similarity: float = 0.9) -> Word
         if s > score:
             best, score = it, s
     return best if score >= min_similarity else None
+
+
+def runs(indices, gap: int) -> list[tuple[int, int]]:
+    """The first and last of each run of sorted indices whose steps are at most `gap`."""
+    out: list[list[int]] = []
+    for i in indices:
+        if out and i - out[-1][1] <= gap:
+            out[-1][1] = int(i)
+        else:
+            out.append([int(i), int(i)])
+    return [(a, b) for a, b in out]
+
+
+def icon_row(img: Image.Image, n: int) -> list[tuple[int, int]] | None:
+    """The centres (in the image) of a row of n evenly spaced icons, such as a tab bar of icons:
+    the first band of rows with dark or coloured pixels that holds exactly n narrow groups of them
+    at an even pitch (text reads as fewer, wider groups). None when there is no such row."""
+    a = np.asarray(img.convert("RGB")).astype(int)
+    ink = (a.mean(axis=2) < 150) | (a.max(axis=2) - a.min(axis=2) > 50)
+    for y0, y1 in runs(np.nonzero(ink.any(axis=1))[0], 2):
+        groups = runs(np.nonzero(ink[y0 : y1 + 1].any(axis=0))[0], 12)
+        if len(groups) != n or any(x1 - x0 > 24 for x0, x1 in groups):
+            continue
+        centres = [(x0 + x1) // 2 for x0, x1 in groups]
+        if np.ptp(np.diff(centres)) <= 6:
+            return [(x, (y0 + y1) // 2) for x in centres]
+    return None
 
 
 def wait_for(predicate, timeout: float, what: str, interval: float = 0.2):
