@@ -12,8 +12,12 @@ What it checks, each part in a MeshLab session of its own:
    filter's dialog names its pymeshlab filter; stages 1-4 applied one by one with their default
    parameters, the mesh exported after each (PLY: quality, vertex flags, custom attributes)
    equals the same chain in pymeshlab (quality within float precision, the same selection), and
-   the layers that stages 3 and 4 add hold as many vertices as pymeshlab's.
-2. all stages: the all-stages filter on a fresh mesh, compared in the same way (and its colours).
+   the layers that stages 3 and 4 add hold as many vertices as pymeshlab's; with the mesh hidden,
+   the 3D view shows the points of the ridges and boundaries layers in their colours.
+2. all stages: the all-stages filter on a fresh mesh, compared in the same way (and its colours);
+   with the mesh hidden, the points of its four curve layers in their colours and their lines in
+   MeshLab's grey, then, after the README's one click (wireframe tab, apply to all visible
+   layers, Color Mesh), their lines in their colours.
 3. script: each .mlx filter script shipped in src/meshlab_featreg/scripts (or, without any, one
    saved by pymeshlab), run through Filters > Show current filter script > Open Script and
    Apply Script, gives what pymeshlab's replay of the same file gives.
@@ -62,6 +66,7 @@ from screen import RUN_DIR, Chroot, Processes, Screen, find_text, normalise, sim
 
 import meshlab_featreg  # noqa: E402
 from meshlab_featreg.io import write_ply  # noqa: E402
+from meshlab_featreg.palette import CURVE, DARK  # noqa: E402
 
 QUALITY = "Quality Measure and Computations"
 COLOR = "Color Creation and Processing"
@@ -125,6 +130,21 @@ DOC_SHOTS = [
     "gui_script.png",
     "gui_error.png",
 ]
+
+#: The curve layers that stages 3 and 4 add (labelled "<mesh> <kind>", in the order the all-stages
+#: filter adds them) and the colour the plugin gives each, as its vertices' and as its own.
+CURVE_LAYERS = {
+    "convex boundaries": DARK["convex"],
+    "ridges": CURVE["convex"],
+    "concave boundaries": DARK["concave"],
+    "ravines": CURVE["concave"],
+}
+#: MeshLab's colour for the lines of a new edge-only layer (vcg::Color4b::DarkGray).
+WIRE_GREY = (64, 64, 64)
+WHITE = (255, 255, 255)
+#: The 3D view shows at least this many pixels of each curve layer's colour, and at most a tenth
+#: of that of the colour of a layer that is not there.
+MIN_PIXELS = 100
 
 ZOOM_STEPS = 2
 QUALITY_TOL = dict(rtol=1e-6, atol=1e-6)  # float precision of values of order 1
@@ -391,9 +411,9 @@ class GuiTest:
                 self.shot("gui_result.png")  # the smooth regions: selected faces in red
         self.shot("gui_curves.png")
         p.notes.append(self.check_layers(ml, ref))
-        p.notes.append(
-            self.check_labels(ml, [f"{self.mesh.stem} convex boundaries", f"{self.mesh.stem} ridges"])
-        )
+        curves = list(CURVE_LAYERS)[:2]  # a convex stage 1
+        p.notes.append(self.check_labels(ml, [f"{self.mesh.stem} {c}" for c in curves]))
+        p.notes.append(self.check_points(ml, ref.ms.mesh_number(), curves)[0])
 
     def all_stages(self, p: Part) -> None:
         """The all-stages filter with its defaults on a fresh mesh: vertex colours, selection,
@@ -421,15 +441,12 @@ class GuiTest:
         shutil.copy2(ply, self.out / ply.name)
         p.notes.append(f"{ALL_STAGES.name} = pymeshlab: {summary}")
         p.notes.append(self.check_layers(ml, ref))
-        p.notes.append(
-            self.check_labels(
-                ml,
-                [
-                    f"{self.mesh.stem} {what}"
-                    for what in ("convex boundaries", "ridges", "concave boundaries", "ravines")
-                ],
-            )
+        p.notes.append(self.check_labels(ml, [f"{self.mesh.stem} {c}" for c in CURVE_LAYERS]))
+        note, points = self.check_points(
+            ml, ref.ms.mesh_number(), list(CURVE_LAYERS), "gui_curves_default.png"
         )
+        p.notes.append(note)
+        p.notes.append(self.check_coloured_lines(ml, points))
 
     def check_layers(self, ml: MeshLab, ref: Reference) -> str:
         """The layers that the filters added: MeshLab's info bar gives the current layer's vertex
@@ -489,6 +506,99 @@ class GuiTest:
                 f"the layer panel does not show {missing} (read: {[ln.text for ln in lines]})"
             )
         return f"the layer panel shows {expected}"
+
+    def curve_pixels(self, ml: MeshLab) -> dict[str, int]:
+        """Pixels of the 3D view in each curve layer's colour, lit (its points) and flat ("<layer>
+        lines": its lines, drawn without lighting), and in MeshLab's grey and in white (lines)."""
+        view = Colours(self.screen.screenshot(ml.view_box()))
+        counts = {layer: view.lit(c) for layer, c in CURVE_LAYERS.items()}
+        counts.update({f"{layer} lines": view.flat(c) for layer, c in CURVE_LAYERS.items()})
+        counts.update(grey=view.flat(WIRE_GREY), white=view.flat(WHITE))
+        return counts
+
+    def check_points(
+        self, ml: MeshLab, layers: int, shown: list[str], name: str | None = None
+    ) -> tuple[str, dict[str, int]]:
+        """The curve layers as MeshLab draws them by default, with the mesh (layer 0) hidden, since
+        the curves lie on its surface and it hides many of them: their points in the layer's
+        colour (lit), their lines in MeshLab's grey, and no layer's colour that is not there.
+        Returns a note and the pixel counts."""
+        ml.hide_layer(0, layers)
+
+        def faults(counts: dict[str, int]) -> str:
+            few = [c for c in shown if counts[c] < MIN_PIXELS]
+            stray = [c for c in CURVE_LAYERS if c not in shown and counts[c] > MIN_PIXELS // 10]
+            if not (few or stray or counts["grey"] < 10 * MIN_PIXELS):
+                return ""
+            return (
+                f"with the mesh hidden, the 3D view shows {counts} pixels: fewer than {MIN_PIXELS} "
+                f"in the colour of {few}, more than {MIN_PIXELS // 10} in that of absent {stray}, "
+                f"or fewer than {10 * MIN_PIXELS} in MeshLab's line grey {WIRE_GREY}"
+            )
+
+        counts = self.settled(ml, lambda c: not faults(c))
+        if faults(counts):
+            raise AssertionError(faults(counts))
+        if name:
+            self.shot(name)
+        lits = ", ".join(f"{c} {counts[c]}" for c in shown)
+        absent = ", ".join(f"{c} {counts[c]}" for c in CURVE_LAYERS if c not in shown)
+        return (
+            f"mesh hidden: the curve layers' points in their colours (lit pixels: {lits}"
+            + (f"; of absent layers: {absent}" if absent else "")
+            + f"), their lines in MeshLab's grey ({counts['grey']} pixels)",
+            counts,
+        )
+
+    def check_coloured_lines(self, ml: MeshLab, before: dict[str, int]) -> str:
+        """The README's one click: the ridges layer selected, the wireframe tab of its rendering
+        options, "apply to all visible layers" ticked, Color Mesh: every curve layer's lines
+        then show in its colour, and none in MeshLab's grey. Vert first, which draws them white
+        (that button sets the vertex colour of the triangle wireframe, which these layers lack)."""
+        ml.select_layer(f"{self.mesh.stem} ridges")
+        words = ml.rendering_tab("wireframe", "Width")  # its Edge Width
+        if find_text(words, "ridges", 0.8) is None:
+            raise AssertionError(
+                f"the rendering options are not the ridges layer's (read: {[w.text for w in words]})"
+            )
+        apply_all = find_text(words, "layers", 0.8)  # "apply to all visible layers"
+        if apply_all is None:
+            raise AssertionError(f"no 'apply to all visible layers' (read: {[w.text for w in words]})")
+        ml.toggle(ml.check_box_right_of(apply_all))
+        lines = [f"{c} lines" for c in CURVE_LAYERS]
+        ml.screen.click(ml.word_on_row(words, "Color", "Vert").center)
+        vert = self.settled(ml, lambda c: c["grey"] <= before["grey"] // 20)
+        coloured = [c for c in lines if vert[c] > 1.2 * before[c] + MIN_PIXELS // 10]
+        if vert["white"] < 0.8 * before["grey"] or coloured:
+            raise AssertionError(
+                f"after Color Vert the 3D view shows {vert} pixels, not white lines where the grey "
+                f"ones were ({before['grey']} pixels)"
+            )
+        ml.screen.click(ml.word_on_row(words, "Color", "Mesh").center)
+        after = self.settled(ml, lambda c: c["white"] <= vert["white"] // 20)
+        self.shot("gui_curves_coloured.png")
+        few = [c for c in lines if after[c] < max(2 * before[c], before[c] + MIN_PIXELS)]
+        if few or after["grey"] > before["grey"] // 20:
+            raise AssertionError(
+                f"after Color Mesh the 3D view shows {after} pixels (before: {before}): the lines of "
+                f"{few} are not in their colour, or grey lines are left"
+            )
+        changes = ", ".join(f"{c} {before[c + ' lines']} -> {after[c + ' lines']}" for c in CURVE_LAYERS)
+        return (
+            "wireframe tab, apply to all visible layers, Color Mesh: the lines in the layers' colours "
+            f"(pixels of each colour, before -> after: {changes}; grey {before['grey']} -> "
+            f"{after['grey']}); Color Vert draws them white ({vert['white']} pixels)"
+        )
+
+    def settled(self, ml: MeshLab, done, timeout: float = 10) -> dict[str, int]:
+        """The curve pixel counts once done(counts) holds (MeshLab has redrawn the 3D view after a
+        click), or the last ones after `timeout` seconds."""
+        deadline = time.time() + timeout
+        while True:
+            counts = self.curve_pixels(ml)
+            if done(counts) or time.time() > deadline:
+                return counts
+            time.sleep(0.2)
 
     def precision_mismatch(self, p: Part) -> None:
         """The double (pymeshlab) build of the plugin in this float MeshLab's plugin folder:
