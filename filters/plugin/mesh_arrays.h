@@ -46,7 +46,8 @@ struct Polyline {
 // in vertex quality and in the Scalarm attribute `id_attribute`, the normals as vertex normals,
 // and `colour` on every vertex and as the layer's colour. MeshLab desktop draws a new edge layer
 // as points (in their vertex colour, lit by their normals) and lines in its fixed wire colour:
-// the lines take the layer's colour only when the user picks "Vert" or "Mesh" as the wire colour
+// the lines take the layer's colour only when the user picks "Mesh" as the wire colour ("Vert"
+// there acts on the triangle wireframe and leaves the edges white)
 // (MLPoliciesStandAloneFunctions::suggestedDefaultPerViewRenderingData gives a new edge layer's
 // wire no colour attribute, whatever the layer holds; README, "Using it in MeshLab desktop").
 void add_polyline_layer(MeshDocument& md, const QString& label, const std::vector<Polyline>& lines,

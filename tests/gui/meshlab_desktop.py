@@ -129,6 +129,7 @@ DOC_SHOTS = [
     "gui_all_stages.png",
     "gui_script.png",
     "gui_error.png",
+    "gui_curves_coloured.png",
 ]
 
 #: The curve layers that stages 3 and 4 add (labelled "<mesh> <kind>", in the order the all-stages
