@@ -54,6 +54,7 @@ add_library(featreg_core STATIC
   core/smooth_regions.cpp
   core/cut_mesh.cpp
   core/feature_curves.cpp
+  core/fast_marching.cpp
 )
 target_include_directories(featreg_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/core)
 target_compile_options(featreg_core PRIVATE -Wall -Wextra)
@@ -77,6 +78,9 @@ elseif(FEATREG_TESTS)
     tests/test_cut_mesh.cpp
     tests/test_canonical_order.cpp
     tests/test_feature_curves.cpp
+    tests/test_vertex_heap.cpp
+    tests/test_closest_point.cpp
+    tests/test_fast_marching.cpp
   )
   target_link_libraries(featreg_core_tests PRIVATE featreg_core GTest::gtest GTest::gtest_main)
   enable_testing()

@@ -9,150 +9,15 @@
 #include <string>
 #include <utility>
 
+#include "closest_point.h"
+#include "fast_marching.h"
 #include "mesh_checks.h"
 #include "mesh_geometry.h"
 #include "vec3.h"
+#include "vertex_heap.h"
 
 namespace featreg {
 namespace {
-
-// Distance from p to the segment [a, b].
-double segment_distance(P3 p, P3 a, P3 b)
-{
-    const P3 d = b - a;
-    const double dd = dot(d, d);
-    const double s = dd > 0 ? std::clamp(dot(p - a, d) / dd, 0.0, 1.0) : 0.0;
-    return norm(p - (a + s * d));
-}
-
-// The point of triangle (a, b, c) nearest to p (Ericson, Real-Time Collision Detection, 5.1.5),
-// returned as a barycentric combination of the corners so that it lies on the triangle; ab, ac
-// and ap are b - a, c - a and p - a.
-P3 closest_on_triangle(P3 p, P3 a, P3 b, P3 c, P3 ab, P3 ac, P3 ap)
-{
-    const double d1 = dot(ab, ap), d2 = dot(ac, ap);
-    if (d1 <= 0 && d2 <= 0) return a;
-    const P3 bp = p - b;
-    const double d3 = dot(ab, bp), d4 = dot(ac, bp);
-    if (d3 >= 0 && d4 <= d3) return b;
-    const double vc = d1 * d4 - d3 * d2;
-    if (vc <= 0 && d1 >= 0 && d3 <= 0) {
-        const double s = d1 / (d1 - d3);
-        return (1 - s) * a + s * b;
-    }
-    const P3 cp = p - c;
-    const double d5 = dot(ab, cp), d6 = dot(ac, cp);
-    if (d6 >= 0 && d5 <= d6) return c;
-    const double vb = d5 * d2 - d1 * d6;
-    if (vb <= 0 && d2 >= 0 && d6 <= 0) {
-        const double s = d2 / (d2 - d6);
-        return (1 - s) * a + s * c;
-    }
-    const double va = d3 * d6 - d5 * d4;
-    if (va <= 0 && (d4 - d3) >= 0 && (d5 - d6) >= 0) {
-        const double s = (d4 - d3) / ((d4 - d3) + (d5 - d6));
-        return (1 - s) * b + s * c;
-    }
-    const double denom = 1 / (va + vb + vc);
-    const double v = vb * denom, w = vc * denom;
-    return (1 - v - w) * a + v * b + w * c;
-}
-
-// The distance at w from a planar front that reaches a at time da and b at time db (the fast
-// marching update of Kimmel and Sethian), or +infinity when the front does not reach w through the
-// inside of the triangle (then the edge updates apply).
-double front_update(P3 w, P3 a, P3 b, double da, double db)
-{
-    const double inf = std::numeric_limits<double>::infinity();
-    const P3 ea = a - w, eb = b - w;
-    const double g11 = dot(ea, ea), g12 = dot(ea, eb), g22 = dot(eb, eb);
-    const double det = g11 * g22 - g12 * g12;
-    if (!(det > 1e-12 * g11 * g22)) return inf;
-    // With t = (da - d, db - d) and Q the inverse Gram matrix, the gradient n = (ea eb) Q t has
-    // unit length: a quadratic in d.
-    const double q11 = g22 / det, q12 = -g12 / det, q22 = g11 / det;
-    const double A = q11 + 2 * q12 + q22;
-    const double B = q11 * da + q12 * (da + db) + q22 * db;
-    const double C = q11 * da * da + 2 * q12 * da * db + q22 * db * db - 1;
-    const double disc = B * B - A * C;
-    if (!(A > 0) || disc < 0) return inf;
-    const double d = (B + std::sqrt(disc)) / A;
-    const double ta = da - d, tb = db - d;
-    // Causal when the front arrives from the segment [a, b]: -n in the cone of ea and eb.
-    const double ca = q11 * ta + q12 * tb, cb = q12 * ta + q22 * tb;
-    const double tol = 1e-12 * (std::fabs(ca) + std::fabs(cb));
-    if (ca > tol || cb > tol || d < std::max(da, db)) return inf;
-    return d;
-}
-
-// A min-heap of vertices ordered by (key, vertex index), each vertex in it at most once, with
-// decrease-key. Four children per node: fewer levels, and the children share a cache line.
-class VertexHeap
-{
-public:
-    explicit VertexHeap(int n) : at_(n, -1) {}
-    bool empty() const { return heap_.empty(); }
-    bool contains(int v) const { return at_[v] >= 0; }
-    // Inserts v with `key`, or lowers its key to `key` if it is in the heap already.
-    void push(int v, double key)
-    {
-        int i = at_[v];
-        if (i < 0) {
-            i = static_cast<int>(heap_.size());
-            heap_.push_back({key, v});
-        }
-        up(i, {key, v});
-    }
-    // Removes and returns the vertex of smallest (key, index).
-    int pop()
-    {
-        const int top = heap_[0].v;
-        at_[top] = -1;
-        const Node last = heap_.back();
-        heap_.pop_back();
-        if (!heap_.empty()) down(0, last);
-        return top;
-    }
-
-private:
-    struct Node {
-        double key;
-        int v;
-    };
-    static bool less(const Node& a, const Node& b) { return a.key < b.key || (a.key == b.key && a.v < b.v); }
-    void place(int i, const Node& x)
-    {
-        heap_[i] = x;
-        at_[x.v] = i;
-    }
-    void up(int i, const Node& x)
-    {
-        while (i > 0) {
-            const int p = (i - 1) / 4;
-            if (!less(x, heap_[p])) break;
-            place(i, heap_[p]);
-            i = p;
-        }
-        place(i, x);
-    }
-    void down(int i, const Node& x)
-    {
-        const int n = static_cast<int>(heap_.size());
-        for (;;) {
-            const int c = 4 * i + 1;
-            if (c >= n) break;
-            int best = c;
-            for (int d = c + 1; d < std::min(c + 4, n); ++d)
-                if (less(heap_[d], heap_[best])) best = d;
-            if (!less(heap_[best], x)) break;
-            place(i, heap_[best]);
-            i = best;
-        }
-        place(i, x);
-    }
-    std::vector<Node> heap_;
-    std::vector<int> at_;
-};
 
 // The region vertices in a compact numbering, with what the stage needs of their neighbourhoods.
 // Local indices follow the mesh's vertex indices in increasing order, so every tie broken by
@@ -162,15 +27,15 @@ struct RegionMesh {
     std::vector<int> global;  // per local vertex: its mesh vertex
     std::vector<int> region;  // per local vertex: its region
     std::vector<P3> pos;      // per local vertex: its position
-    // The one-ring of each vertex exactly as build_vertex_rings gives it (same start, order and
-    // kind), with the neighbours as local indices and -1 for a neighbour outside the vertex's
-    // region: ring[ring_offsets[v] .. ring_offsets[v+1]), ring_face the mesh face (v, ring[j],
-    // ring[j+1]) (-1 after the last neighbour of an open fan and at non-manifold vertices).
-    std::vector<int> ring_offsets, ring, ring_face;
-    std::vector<std::uint8_t> kind;  // VertexRings::Kind
+    // The one-ring of each vertex exactly as build_vertex_rings gives it (same start, order, faces
+    // and kind), with the neighbours as local indices and -1 for a neighbour outside the vertex's
+    // region: rings.ring[rings.offsets[v] .. rings.offsets[v+1]), rings.ring_face the mesh face
+    // (v, ring[j], ring[j+1]) (-1 after the last neighbour of an open fan and at non-manifold
+    // vertices).
+    VertexRings rings;
     // The neighbours of each vertex in its own region, in increasing order (the order of
     // build_vertex_adjacency).
-    std::vector<int> adj_offsets, adj;
+    VertexAdjacency adjacency;
     // The seeds of u1: the distance from the vertex to its region's midpoint contour in the
     // triangles around it (+infinity where none crosses them), 0 on the mesh border and at
     // non-manifold vertices.
@@ -220,11 +85,11 @@ RegionMesh build_region_mesh(const std::vector<double>& V, const std::vector<int
         }
     }
 
-    g.ring_offsets.assign(static_cast<size_t>(m) + 1, 0);
-    g.kind.assign(m, VertexRings::Irregular);
+    g.rings.offsets.assign(static_cast<size_t>(m) + 1, 0);
+    g.rings.kind.assign(m, VertexRings::Irregular);
     g.seed.assign(m, std::numeric_limits<double>::infinity());
-    g.ring.reserve(links.size() + m);
-    g.ring_face.reserve(links.size() + m);
+    g.rings.ring.reserve(links.size() + m);
+    g.rings.ring_face.reserve(links.size() + m);
     std::vector<int> chain, chain_face;  // local indices (-1 outside the region) and faces
     std::vector<int> A, B, order;
     std::vector<int> nbr, nbr_offsets(static_cast<size_t>(m) + 1, 0), stamp(m, -1);
@@ -281,10 +146,10 @@ RegionMesh build_region_mesh(const std::vector<double>& V, const std::vector<int
             }
             if (closed) {
                 chain.pop_back();
-                g.kind[v] = VertexRings::Closed;
+                g.rings.kind[v] = VertexRings::Closed;
             } else if (open) {
                 chain_face.push_back(-1);
-                g.kind[v] = VertexRings::Open;
+                g.rings.kind[v] = VertexRings::Open;
             } else {
                 for (int j = 0; j < d; ++j) {
                     chain.push_back(same(first[j].la));
@@ -292,9 +157,9 @@ RegionMesh build_region_mesh(const std::vector<double>& V, const std::vector<int
                 }
             }
         }
-        g.ring.insert(g.ring.end(), chain.begin(), chain.end());
-        g.ring_face.insert(g.ring_face.end(), chain_face.begin(), chain_face.end());
-        g.ring_offsets[v + 1] = static_cast<int>(g.ring.size());
+        g.rings.ring.insert(g.rings.ring.end(), chain.begin(), chain.end());
+        g.rings.ring_face.insert(g.rings.ring_face.end(), chain_face.begin(), chain_face.end());
+        g.rings.offsets[v + 1] = static_cast<int>(g.rings.ring.size());
 
         // Neighbours in the region: the other corners of the faces around v, once each (in no
         // particular order; sorted below).
@@ -310,7 +175,7 @@ RegionMesh build_region_mesh(const std::vector<double>& V, const std::vector<int
         // segment joining the midpoints of the crossing edges of each triangle (v, a, b) that
         // leaves the region (the contour with t = 0.5).
         double& s = g.seed[v];
-        if (g.kind[v] != VertexRings::Closed) s = 0;
+        if (g.rings.kind[v] != VertexRings::Closed) s = 0;
         const P3 px = g.pos[v];
         for (int j = 0; j < d; ++j) {
             const bool iy = same(first[j].la) >= 0, iz = same(first[j].lb) >= 0;
@@ -329,54 +194,13 @@ RegionMesh build_region_mesh(const std::vector<double>& V, const std::vector<int
     }
     // The adjacency in increasing order: the relation is symmetric, so appending each u, in
     // increasing order, to the rows of its neighbours sorts every row.
-    g.adj_offsets = nbr_offsets;  // the same row sizes
-    g.adj.resize(nbr.size());
+    g.adjacency.offsets = nbr_offsets;  // the same row sizes
+    g.adjacency.adj.resize(nbr.size());
     std::vector<int>& fill = stamp;
     std::copy(nbr_offsets.begin(), nbr_offsets.end() - 1, fill.begin());
     for (int u = 0; u < m; ++u)
-        for (int j = nbr_offsets[u]; j < nbr_offsets[u + 1]; ++j) g.adj[fill[nbr[j]]++] = u;
+        for (int j = nbr_offsets[u]; j < nbr_offsets[u + 1]; ++j) g.adjacency.adj[fill[nbr[j]]++] = u;
     return g;
-}
-
-// u1 of Eq. 20 before normalisation (see the header), by fast marching from the seeds. Vertices
-// of a region component without any boundary are left at +infinity.
-std::vector<double> boundary_distance(const RegionMesh& g)
-{
-    const int m = g.size();
-    const double inf = std::numeric_limits<double>::infinity();
-    std::vector<double> dist = g.seed;
-    // Fast marching: vertices are accepted in increasing distance (Dijkstra's order; ties: smaller
-    // index); an accepted vertex v updates each neighbour along their edge and, in each triangle
-    // (v, a, w) of its ring with a accepted too, from the planar front through v and a.
-    std::vector<std::uint8_t> accepted(m, 0);
-    VertexHeap heap(m);
-    for (int v = 0; v < m; ++v)
-        if (dist[v] < inf) heap.push(v, dist[v]);
-    auto relax = [&](int w, double d) {
-        if (d < dist[w]) {
-            dist[w] = d;
-            heap.push(w, d);
-        }
-    };
-    while (!heap.empty()) {
-        const int v = heap.pop();
-        const double d = dist[v];
-        accepted[v] = 1;
-        const P3 pv = g.pos[v];
-        for (int j = g.adj_offsets[v]; j < g.adj_offsets[v + 1]; ++j) {
-            const int w = g.adj[j];
-            if (!accepted[w]) relax(w, d + norm(g.pos[w] - pv));
-        }
-        const int b = g.ring_offsets[v], e = g.ring_offsets[v + 1];
-        for (int j = b; j < e; ++j) {
-            if (g.ring_face[j] < 0) continue;
-            const int x = g.ring[j], y = g.ring[j + 1 < e ? j + 1 : b];  // face (v, x, y)
-            if (x < 0 || y < 0 || accepted[x] == accepted[y]) continue;
-            const int a = accepted[x] ? x : y, w = accepted[x] ? y : x;
-            relax(w, front_update(g.pos[w], pv, g.pos[a], d, dist[a]));
-        }
-    }
-    return dist;
 }
 
 // The peeling process: removes simple vertices in ascending k (see the header).
@@ -392,15 +216,15 @@ public:
     // fan), and at least two inside neighbours.
     bool removable(int v) const
     {
-        const std::uint8_t kind = g_.kind[v];
+        const std::uint8_t kind = g_.rings.kind[v];
         if (kind == VertexRings::Irregular) return false;
-        const int b = g_.ring_offsets[v], e = g_.ring_offsets[v + 1];
+        const int b = g_.rings.offsets[v], e = g_.rings.offsets[v + 1];
         if (b == e) return false;
         auto inside = [&](int w) { return w >= 0 && alive_[w]; };
-        bool prev = kind == VertexRings::Closed ? inside(g_.ring[e - 1]) : false;
+        bool prev = kind == VertexRings::Closed ? inside(g_.rings.ring[e - 1]) : false;
         int n_in = 0, changes = 0;
         for (int j = b; j < e; ++j) {
-            const bool cur = inside(g_.ring[j]);
+            const bool cur = inside(g_.rings.ring[j]);
             n_in += cur;
             changes += cur != prev;
             prev = cur;
@@ -415,7 +239,7 @@ public:
     }
     void offer_neighbours(int v)
     {
-        for (int j = g_.adj_offsets[v]; j < g_.adj_offsets[v + 1]; ++j) offer(g_.adj[j]);
+        for (int j = g_.adjacency.offsets[v]; j < g_.adjacency.offsets[v + 1]; ++j) offer(g_.adjacency.adj[j]);
     }
     // Removes removable vertices in ascending k until none is left; returns how many.
     long run()
@@ -470,7 +294,8 @@ public:
     {
         for (int v : verts) {
             int d = 0;
-            for (int j = g_.adj_offsets[v]; j < g_.adj_offsets[v + 1]; ++j) d += linked(g_.adj[j]);
+            for (int j = g_.adjacency.offsets[v]; j < g_.adjacency.offsets[v + 1]; ++j)
+                d += linked(g_.adjacency.adj[j]);
             deg[v] = d;
             cluster_of[v] = -1;
             visited_[v] = 0;
@@ -486,8 +311,8 @@ public:
             cluster_members.push_back(s);
             while (head < cluster_members.size()) {
                 const int v = cluster_members[head++];
-                for (int j = g_.adj_offsets[v]; j < g_.adj_offsets[v + 1]; ++j) {
-                    const int w = g_.adj[j];
+                for (int j = g_.adjacency.offsets[v]; j < g_.adjacency.offsets[v + 1]; ++j) {
+                    const int w = g_.adjacency.adj[j];
                     if (linked(w) && deg[w] >= 3 && cluster_of[w] < 0) {
                         cluster_of[w] = c;
                         cluster_members.push_back(w);
@@ -500,8 +325,8 @@ public:
         // Branches leaving the clusters.
         for (int m = 0; m < static_cast<int>(cluster_members.size()); ++m) {
             const int j0 = cluster_members[m];
-            for (int j = g_.adj_offsets[j0]; j < g_.adj_offsets[j0 + 1]; ++j) {
-                const int n = g_.adj[j];
+            for (int j = g_.adjacency.offsets[j0]; j < g_.adjacency.offsets[j0 + 1]; ++j) {
+                const int n = g_.adjacency.adj[j];
                 if (!linked(n) || deg[n] >= 3 || visited_[n]) continue;
                 Branch b;
                 b.path.push_back(j0);
@@ -544,8 +369,8 @@ public:
 private:
     int first_neighbour(int v, int not_this) const
     {
-        for (int j = g_.adj_offsets[v]; j < g_.adj_offsets[v + 1]; ++j) {
-            const int w = g_.adj[j];
+        for (int j = g_.adjacency.offsets[v]; j < g_.adjacency.offsets[v + 1]; ++j) {
+            const int w = g_.adjacency.adj[j];
             if (w != not_this && linked(w)) return w;
         }
         return -1;
@@ -622,8 +447,8 @@ struct Centres {
             depth[best] = 0;
             for (size_t h = 0; h < queue.size(); ++h) {
                 const int v = queue[h];
-                for (int j = g.adj_offsets[v]; j < g.adj_offsets[v + 1]; ++j) {
-                    const int w = g.adj[j];
+                for (int j = g.adjacency.offsets[v]; j < g.adjacency.offsets[v + 1]; ++j) {
+                    const int w = g.adjacency.adj[j];
                     if (t.linked(w) && t.cluster_of[w] == c && parent[w] < 0) {
                         parent[w] = v;
                         depth[w] = depth[v] + norm(g.pos[w] - g.pos[v]);
@@ -656,10 +481,11 @@ public:
         double extent = 0;  // the largest coordinate magnitude of the stars
         for (int i = 0; i < n; ++i) {
             const int v = vertices[i];
-            if (g_.kind[v] == VertexRings::Irregular || g_.ring_offsets[v] == g_.ring_offsets[v + 1]) fixed[i] = 1;
+            if (g_.rings.kind[v] == VertexRings::Irregular || g_.rings.offsets[v] == g_.rings.offsets[v + 1])
+                fixed[i] = 1;
             if (!fixed[i])
-                for (int j = g_.ring_offsets[v]; j < g_.ring_offsets[v + 1]; ++j) {
-                    const int f = g_.ring_face[j];
+                for (int j = g_.rings.offsets[v]; j < g_.rings.offsets[v + 1]; ++j) {
+                    const int f = g_.rings.ring_face[j];
                     if (f < 0) continue;
                     Triangle t;
                     t.a = at(V_, F_[3 * f]);
@@ -825,12 +651,12 @@ FeatureCurves compute_feature_curves(const std::vector<double>& V, const std::ve
     if (!(L > 0)) L = 1;
     const RegionMesh g = build_region_mesh(V, F, region, local, std::move(global));
     const int m = g.size();
-    const std::vector<int>& adj_offsets = g.adj_offsets;
-    const std::vector<int>& adj = g.adj;
+    const std::vector<int>& adj_offsets = g.adjacency.offsets;
+    const std::vector<int>& adj = g.adjacency.adj;
 
     // ---- Skeleton weight (Eq. 20) ----
     report(progress, 10, "Feature curves: distance to the region boundaries");
-    std::vector<double> u1 = boundary_distance(g);
+    std::vector<double> u1 = fast_marching(g.pos, g.adjacency, g.rings, g.seed);  // u1 before normalisation
     // Components with no boundary: u1 = 0, punched at their lowest k below.
     std::vector<std::vector<int>> closed_components;
     {

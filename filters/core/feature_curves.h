@@ -12,7 +12,7 @@
 //
 // Deviations and decisions (docs/design.md):
 //  - u1, the distance to the region's boundary: multi-source fast marching inside the region
-//    (Dijkstra's order; each accepted vertex updates its neighbours along their edges and, in every
+//    (fast_marching.h; Dijkstra's order; each accepted vertex updates its neighbours along their edges and, in every
 //    triangle of the region, from the planar front through the triangle's two accepted corners,
 //    Kimmel and Sethian's update, used where the front arrives through the triangle), seeded with
 //    the exact distance from each boundary vertex to the region's contour (stage 3's contour with
