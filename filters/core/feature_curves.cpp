@@ -43,144 +43,178 @@ struct RegionMesh {
     int size() const { return static_cast<int>(global.size()); }
 };
 
-// Builds the RegionMesh of the vertices with local[v] >= 0 (global: the inverse of local).
-RegionMesh build_region_mesh(const std::vector<double>& V, const std::vector<int>& F, const std::vector<int>& region,
-                             const std::vector<int>& local, std::vector<int> global)
+// Builds the RegionMesh of the vertices with local[v] >= 0 in one pass over the faces, then one
+// pass over the region vertices.
+class RegionMeshBuilder
 {
-    RegionMesh g;
-    const int m = static_cast<int>(global.size());
-    g.global = std::move(global);
-    g.region.resize(m);
-    g.pos.resize(m);
-    for (int i = 0; i < m; ++i) {
-        g.region[i] = region[g.global[i]];
-        g.pos[i] = at(V, g.global[i]);
+public:
+    // region: the label of each mesh vertex; local: the local index of each mesh vertex (-1
+    // outside the regions).
+    RegionMeshBuilder(const std::vector<double>& V, const std::vector<int>& F, const std::vector<int>& region,
+                      const std::vector<int>& local)
+        : V_(V), F_(F), region_(region), local_(local)
+    {
     }
-    // The link of each region vertex v: the edge (a, b) opposite to it in each face (v, a, b), in
-    // the order of the faces (as build_vertex_rings has them).
+
+    // The RegionMesh, with `global` the inverse of local (once per builder).
+    RegionMesh build(std::vector<int> global)
+    {
+        const int m = static_cast<int>(global.size());
+        g_.global = std::move(global);
+        g_.region.resize(m);
+        g_.pos.resize(m);
+        for (int i = 0; i < m; ++i) {
+            g_.region[i] = region_[g_.global[i]];
+            g_.pos[i] = at(V_, g_.global[i]);
+        }
+        collect_links(m);
+        g_.rings.offsets.assign(static_cast<size_t>(m) + 1, 0);
+        g_.rings.kind.assign(m, VertexRings::Irregular);
+        g_.seed.assign(m, std::numeric_limits<double>::infinity());
+        g_.rings.ring.reserve(links_.size() + m);
+        g_.rings.ring_face.reserve(links_.size() + m);
+        nbr_offsets_.assign(static_cast<size_t>(m) + 1, 0);
+        stamp_.assign(m, -1);
+        nbr_.reserve(links_.size());
+        for (int v = 0; v < m; ++v) {
+            const Link* first = links_.data() + start_[v];
+            const int d = start_[v + 1] - start_[v];
+            add_ring(v, first, d);
+            add_neighbours(v, first, d);
+            g_.seed[v] = seed(v, first, d);
+        }
+        sort_adjacency(m);
+        return std::move(g_);
+    }
+
+private:
+    // The edge (a, b) opposite to a region vertex v in a face (v, a, b).
     struct Link {
         int a, b;    // mesh vertices
         int la, lb;  // their local indices, -1 outside every region
         int face;
     };
-    const int nf = static_cast<int>(F.size() / 3);
-    std::vector<int> start(static_cast<size_t>(m) + 1, 0);
-    for (size_t h = 0; h < 3 * static_cast<size_t>(nf); ++h) {
-        const int l = local[F[h]];
-        if (l >= 0) ++start[l + 1];
-    }
-    for (int v = 0; v < m; ++v) start[v + 1] += start[v];
-    std::vector<Link> links(start[m]);
+
+    // The local index l when it is a vertex of region r, else -1.
+    int same(int l, int r) const { return l >= 0 && g_.region[l] == r ? l : -1; }
+
+    // The link of each region vertex: its Links in the order of the faces (as build_vertex_rings
+    // has them), those of local vertex v in links_[start_[v] .. start_[v+1]).
+    void collect_links(int m)
     {
-        std::vector<int> fill(start.begin(), start.end() - 1);
+        const int nf = static_cast<int>(F_.size() / 3);
+        start_.assign(static_cast<size_t>(m) + 1, 0);
+        for (size_t h = 0; h < 3 * static_cast<size_t>(nf); ++h) {
+            const int l = local_[F_[h]];
+            if (l >= 0) ++start_[l + 1];
+        }
+        for (int v = 0; v < m; ++v) start_[v + 1] += start_[v];
+        links_.resize(start_[m]);
+        std::vector<int> fill(start_.begin(), start_.end() - 1);
         for (int f = 0; f < nf; ++f) {
-            const int c[3] = {F[3 * f], F[3 * f + 1], F[3 * f + 2]};
-            const int l[3] = {local[c[0]], local[c[1]], local[c[2]]};
+            const int c[3] = {F_[3 * f], F_[3 * f + 1], F_[3 * f + 2]};
+            const int l[3] = {local_[c[0]], local_[c[1]], local_[c[2]]};
             if (l[0] < 0 && l[1] < 0 && l[2] < 0) continue;
             for (int k = 0; k < 3; ++k)
                 if (l[k] >= 0) {
                     const int k1 = (k + 1) % 3, k2 = (k + 2) % 3;
-                    links[fill[l[k]]++] = {c[k1], c[k2], l[k1], l[k2], f};
+                    links_[fill[l[k]]++] = {c[k1], c[k2], l[k1], l[k2], f};
                 }
         }
     }
 
-    g.rings.offsets.assign(static_cast<size_t>(m) + 1, 0);
-    g.rings.kind.assign(m, VertexRings::Irregular);
-    g.seed.assign(m, std::numeric_limits<double>::infinity());
-    g.rings.ring.reserve(links.size() + m);
-    g.rings.ring_face.reserve(links.size() + m);
-    std::vector<int> chain, chain_face;  // local indices (-1 outside the region) and faces
-    std::vector<int> A, B, order;
-    std::vector<int> nbr, nbr_offsets(static_cast<size_t>(m) + 1, 0), stamp(m, -1);
-    nbr.reserve(links.size());
-    for (int v = 0; v < m; ++v) {
-        const Link* first = links.data() + start[v];
-        const int d = start[v + 1] - start[v];
-        const int r = g.region[v];
-        auto same = [&](int l) { return l >= 0 && g.region[l] == r ? l : -1; };
-        chain.clear();
-        chain_face.clear();
-        if (d > 0) {
-            // As build_vertex_rings: start at a link whose start is no link's end (a border fan),
-            // else at the first; follow the links; closed, open or non-manifold. The searches run
-            // over small contiguous copies of the link ends, without branches.
-            A.resize(d);
-            B.resize(d);
+    // As build_vertex_rings: the order of the d > 0 links at `first` from a link whose start is no
+    // link's end (a border fan), else from the first, following the links (into order_), and the
+    // kind of ring they make (closed, open or non-manifold). The searches run over small
+    // contiguous copies of the link ends, without branches.
+    VertexRings::Kind follow_links(const Link* first, int d)
+    {
+        A_.resize(d);
+        B_.resize(d);
+        for (int j = 0; j < d; ++j) {
+            A_[j] = first[j].a;
+            B_[j] = first[j].b;
+        }
+        int s0 = 0, starts = 0;
+        for (int i = 0; i < d; ++i) {
+            bool is_end = false;
+            for (int j = 0; j < d; ++j) is_end |= B_[j] == A_[i];
+            s0 = is_end ? s0 : i;
+            starts += !is_end;
+        }
+        // The next link after cur is the unused one starting where cur ends; build_vertex_rings
+        // takes, of k such links, the last when k is odd and none (-2) when k is even.
+        order_.clear();
+        int cur = s0;
+        while (cur >= 0) {
+            order_.push_back(cur);
+            A_[cur] = -1;  // used (vertex indices are >= 0)
+            const int end = B_[cur];
+            int hits = 0, last = -1;
             for (int j = 0; j < d; ++j) {
-                A[j] = first[j].a;
-                B[j] = first[j].b;
+                const bool hit = A_[j] == end;
+                hits += hit;
+                last = hit ? j : last;
             }
-            int s0 = 0, starts = 0;
-            for (int i = 0; i < d; ++i) {
-                bool is_end = false;
-                for (int j = 0; j < d; ++j) is_end |= B[j] == A[i];
-                s0 = is_end ? s0 : i;
-                starts += !is_end;
+            cur = hits == 0 ? -1 : (hits & 1) ? last : -2;
+        }
+        if (static_cast<int>(order_.size()) != d) return VertexRings::Irregular;
+        if (starts == 0 && first[order_.front()].a == first[order_.back()].b) return VertexRings::Closed;
+        return starts == 1 ? VertexRings::Open : VertexRings::Irregular;
+    }
+
+    // Appends the ring of v (its d links at `first`) to g_.rings, with its kind.
+    void add_ring(int v, const Link* first, int d)
+    {
+        VertexRings& rings = g_.rings;
+        const int r = g_.region[v];
+        const VertexRings::Kind kind = d > 0 ? follow_links(first, d) : VertexRings::Irregular;
+        rings.kind[v] = kind;
+        if (kind != VertexRings::Irregular) {
+            rings.ring.push_back(same(first[order_.front()].la, r));
+            for (int i : order_) {
+                rings.ring.push_back(same(first[i].lb, r));
+                rings.ring_face.push_back(first[i].face);
             }
-            // The next link after cur is the unused one starting where cur ends; build_vertex_rings
-            // takes, of k such links, the last when k is odd and none (-2) when k is even.
-            order.clear();
-            int cur = s0;
-            while (cur >= 0) {
-                order.push_back(cur);
-                A[cur] = -1;  // used (vertex indices are >= 0)
-                const int end = B[cur];
-                int hits = 0, last = -1;
-                for (int j = 0; j < d; ++j) {
-                    const bool hit = A[j] == end;
-                    hits += hit;
-                    last = hit ? j : last;
-                }
-                cur = hits == 0 ? -1 : (hits & 1) ? last : -2;
-            }
-            const int count = static_cast<int>(order.size());
-            const bool closed = starts == 0 && count == d && first[order.front()].a == first[order.back()].b;
-            const bool open = starts == 1 && count == d;
-            if (closed || open) {
-                chain.push_back(same(first[order.front()].la));
-                for (int i : order) {
-                    chain.push_back(same(first[i].lb));
-                    chain_face.push_back(first[i].face);
-                }
-            }
-            if (closed) {
-                chain.pop_back();
-                g.rings.kind[v] = VertexRings::Closed;
-            } else if (open) {
-                chain_face.push_back(-1);
-                g.rings.kind[v] = VertexRings::Open;
-            } else {
-                for (int j = 0; j < d; ++j) {
-                    chain.push_back(same(first[j].la));
-                    chain_face.push_back(-1);
-                }
+            if (kind == VertexRings::Closed)
+                rings.ring.pop_back();
+            else
+                rings.ring_face.push_back(-1);
+        } else {
+            for (int j = 0; j < d; ++j) {
+                rings.ring.push_back(same(first[j].la, r));
+                rings.ring_face.push_back(-1);
             }
         }
-        g.rings.ring.insert(g.rings.ring.end(), chain.begin(), chain.end());
-        g.rings.ring_face.insert(g.rings.ring_face.end(), chain_face.begin(), chain_face.end());
-        g.rings.offsets[v + 1] = static_cast<int>(g.rings.ring.size());
+        rings.offsets[v + 1] = static_cast<int>(rings.ring.size());
+    }
 
-        // Neighbours in the region: the other corners of the faces around v, once each (in no
-        // particular order; sorted below).
+    // The neighbours of v in its region: the other corners of the faces around v, once each (in
+    // no particular order; sorted by sort_adjacency).
+    void add_neighbours(int v, const Link* first, int d)
+    {
+        const int r = g_.region[v];
         for (int j = 0; j < d; ++j)
             for (int l : {first[j].la, first[j].lb})
-                if (same(l) >= 0 && l != v && stamp[l] != v) {
-                    stamp[l] = v;
-                    nbr.push_back(l);
+                if (same(l, r) >= 0 && l != v && stamp_[l] != v) {
+                    stamp_[l] = v;
+                    nbr_.push_back(l);
                 }
-        nbr_offsets[v + 1] = static_cast<int>(nbr.size());
+        nbr_offsets_[v + 1] = static_cast<int>(nbr_.size());
+    }
 
-        // Seed of u1: 0 on the border and at non-manifold vertices; else the distance to the
-        // segment joining the midpoints of the crossing edges of each triangle (v, a, b) that
-        // leaves the region (the contour with t = 0.5).
-        double& s = g.seed[v];
-        if (g.rings.kind[v] != VertexRings::Closed) s = 0;
-        const P3 px = g.pos[v];
+    // The seed of u1 at v: 0 on the border and at non-manifold vertices; else the distance to the
+    // segment joining the midpoints of the crossing edges of each triangle (v, a, b) that leaves
+    // the region (the contour with t = 0.5), +infinity when none does.
+    double seed(int v, const Link* first, int d) const
+    {
+        const int r = g_.region[v];
+        double s = g_.rings.kind[v] != VertexRings::Closed ? 0 : std::numeric_limits<double>::infinity();
+        const P3 px = g_.pos[v];
         for (int j = 0; j < d; ++j) {
-            const bool iy = same(first[j].la) >= 0, iz = same(first[j].lb) >= 0;
+            const bool iy = same(first[j].la, r) >= 0, iz = same(first[j].lb, r) >= 0;
             if (iy && iz) continue;
-            const P3 py = at(V, first[j].a), pz = at(V, first[j].b);
+            const P3 py = at(V_, first[j].a), pz = at(V_, first[j].b);
             auto mid = [](P3 a, P3 b) { return 0.5 * (a + b); };
             double dd;
             if (!iy && !iz)
@@ -191,22 +225,37 @@ RegionMesh build_region_mesh(const std::vector<double>& V, const std::vector<int
                 dd = segment_distance(px, mid(px, py), mid(pz, py));
             s = std::min(s, dd);
         }
+        return s;
     }
+
     // The adjacency in increasing order: the relation is symmetric, so appending each u, in
     // increasing order, to the rows of its neighbours sorts every row.
-    g.adjacency.offsets = nbr_offsets;  // the same row sizes
-    g.adjacency.adj.resize(nbr.size());
-    std::vector<int>& fill = stamp;
-    std::copy(nbr_offsets.begin(), nbr_offsets.end() - 1, fill.begin());
-    for (int u = 0; u < m; ++u)
-        for (int j = nbr_offsets[u]; j < nbr_offsets[u + 1]; ++j) g.adjacency.adj[fill[nbr[j]]++] = u;
-    return g;
-}
+    void sort_adjacency(int m)
+    {
+        g_.adjacency.offsets = nbr_offsets_;  // the same row sizes
+        g_.adjacency.adj.resize(nbr_.size());
+        std::vector<int>& fill = stamp_;
+        std::copy(nbr_offsets_.begin(), nbr_offsets_.end() - 1, fill.begin());
+        for (int u = 0; u < m; ++u)
+            for (int j = nbr_offsets_[u]; j < nbr_offsets_[u + 1]; ++j) g_.adjacency.adj[fill[nbr_[j]]++] = u;
+    }
+
+    const std::vector<double>& V_;
+    const std::vector<int>& F_;
+    const std::vector<int>& region_;
+    const std::vector<int>& local_;
+    RegionMesh g_;
+    std::vector<int> start_;
+    std::vector<Link> links_;
+    std::vector<int> A_, B_, order_;              // follow_links
+    std::vector<int> nbr_, nbr_offsets_, stamp_;  // add_neighbours
+};
 
 // The peeling process: removes simple vertices in ascending k (see the header).
 class Peeler
 {
 public:
+    // Peels the vertices with alive[v] = 1 (set to 0 as they go) in ascending k.
     Peeler(const RegionMesh& g, const std::vector<double>& k, std::vector<std::uint8_t>& alive)
         : g_(g), k_(k), alive_(alive), heap_(g.size())
     {
@@ -233,13 +282,31 @@ public:
         return n_in >= 2 && changes == 2;
     }
 
+    // Queues v when it is alive, not queued yet and removable.
     void offer(int v)
     {
         if (alive_[v] && !heap_.contains(v) && removable(v)) heap_.push(v, k_[v]);
     }
+    // Offers the neighbours of v (after v has gone).
     void offer_neighbours(int v)
     {
         for (int j = g_.adjacency.offsets[v]; j < g_.adjacency.offsets[v + 1]; ++j) offer(g_.adjacency.adj[j]);
+    }
+    // The first peeling: every component without boundary (of three vertices or more) loses its
+    // vertex of lowest k (ties: smaller index), so that peeling can start there, then every
+    // vertex is offered and the removable ones go (run).
+    void peel(const std::vector<std::vector<int>>& closed_components)
+    {
+        for (const std::vector<int>& comp : closed_components) {
+            if (comp.size() < 3) continue;
+            int punch = comp.front();
+            for (int v : comp)
+                if (k_[v] < k_[punch] || (k_[v] == k_[punch] && v < punch)) punch = v;
+            alive_[punch] = 0;
+        }
+        for (int v = 0; v < g_.size(); ++v)
+            if (alive_[v]) offer(v);
+        run();
     }
     // Removes removable vertices in ascending k until none is left; returns how many.
     long run()
@@ -275,6 +342,7 @@ struct Branch {
 class Tracer
 {
 public:
+    // The skeleton is the vertices with alive[v] = 1, read at each trace.
     Tracer(const RegionMesh& g, const std::vector<std::uint8_t>& alive)
         : g_(g), alive_(alive), visited_(alive.size(), 0)
     {
@@ -290,6 +358,8 @@ public:
     bool linked(int w) const { return alive_[w]; }
     int clusters() const { return static_cast<int>(cluster_offsets.size()) - 1; }
 
+    // Traces the skeleton vertices `verts` (alive, in increasing order): their clusters and the
+    // branches between clusters and end points.
     void trace(const std::vector<int>& verts)
     {
         for (int v : verts) {
@@ -300,7 +370,32 @@ public:
             cluster_of[v] = -1;
             visited_[v] = 0;
         }
-        // Clusters: connected components of the vertices with >= 3 skeleton neighbours.
+        find_clusters(verts);
+        branches.clear();
+        trace_cluster_branches();
+        trace_free_components(verts);
+    }
+
+    // The attachments of each cluster: (branch, side) pairs in compressed rows.
+    void attachments(std::vector<int>& offsets, std::vector<std::pair<int, int>>& items) const
+    {
+        const int nc = clusters();
+        offsets.assign(nc + 1, 0);
+        for (const Branch& b : branches)
+            for (int s = 0; s < 2; ++s)
+                if (b.cluster[s] >= 0) ++offsets[b.cluster[s] + 1];
+        for (int c = 0; c < nc; ++c) offsets[c + 1] += offsets[c];
+        items.resize(offsets[nc]);
+        std::vector<int> fill(offsets.begin(), offsets.end() - 1);
+        for (int i = 0; i < static_cast<int>(branches.size()); ++i)
+            for (int s = 0; s < 2; ++s)
+                if (branches[i].cluster[s] >= 0) items[fill[branches[i].cluster[s]]++] = {i, s};
+    }
+
+private:
+    // Clusters: connected components of the vertices with >= 3 skeleton neighbours.
+    void find_clusters(const std::vector<int>& verts)
+    {
         cluster_offsets.assign(1, 0);
         cluster_members.clear();
         for (int s : verts) {
@@ -321,8 +416,10 @@ public:
             }
             cluster_offsets.push_back(static_cast<int>(cluster_members.size()));
         }
-        branches.clear();
-        // Branches leaving the clusters.
+    }
+    // Branches leaving the clusters.
+    void trace_cluster_branches()
+    {
         for (int m = 0; m < static_cast<int>(cluster_members.size()); ++m) {
             const int j0 = cluster_members[m];
             for (int j = g_.adjacency.offsets[j0]; j < g_.adjacency.offsets[j0 + 1]; ++j) {
@@ -335,7 +432,10 @@ public:
                 finish(b);
             }
         }
-        // Components without junction: paths and single vertices, then loops (what is left).
+    }
+    // Components without junction: paths and single vertices, then loops (what is left).
+    void trace_free_components(const std::vector<int>& verts)
+    {
         for (int pass = 0; pass < 2; ++pass)
             for (int v : verts) {
                 if (visited_[v] || deg[v] >= 3 || (pass == 0) != (deg[v] <= 1)) continue;
@@ -349,24 +449,6 @@ public:
                 finish(b);
             }
     }
-
-    // The attachments of each cluster: (branch, side) pairs in compressed rows.
-    void attachments(std::vector<int>& offsets, std::vector<std::pair<int, int>>& items) const
-    {
-        const int nc = clusters();
-        offsets.assign(nc + 1, 0);
-        for (const Branch& b : branches)
-            for (int s = 0; s < 2; ++s)
-                if (b.cluster[s] >= 0) ++offsets[b.cluster[s] + 1];
-        for (int c = 0; c < nc; ++c) offsets[c + 1] += offsets[c];
-        items.resize(offsets[nc]);
-        std::vector<int> fill(offsets.begin(), offsets.end() - 1);
-        for (int i = 0; i < static_cast<int>(branches.size()); ++i)
-            for (int s = 0; s < 2; ++s)
-                if (branches[i].cluster[s] >= 0) items[fill[branches[i].cluster[s]]++] = {i, s};
-    }
-
-private:
     int first_neighbour(int v, int not_this) const
     {
         for (int j = g_.adjacency.offsets[v]; j < g_.adjacency.offsets[v + 1]; ++j) {
@@ -412,8 +494,9 @@ struct Centres {
     std::vector<int> centre;
     std::vector<int> parent;    // per vertex (valid for cluster members): next vertex towards the centre
     std::vector<double> depth;  // per vertex (valid for cluster members): tree path length to the centre
-    std::vector<int> queue;
+    std::vector<int> queue;     // scratch
 
+    // The centres and trees of the clusters of t's last trace.
     void compute(const Tracer& t, const RegionMesh& g, const std::vector<double>& k)
     {
         const int nc = t.clusters();
@@ -468,56 +551,20 @@ public:
     CurveSmoother(const std::vector<double>& V, const std::vector<int>& F, const RegionMesh& g) : V_(V), F_(F), g_(g) {}
 
     // Smooths the points p of the curve through the local vertices `vertices`; fixed points and
-    // points at vertices without a manifold star stay put.
+    // points at vertices without a manifold star stay put. Sweeps alternate direction and stop
+    // after `iterations` or when no point moves more than `tolerance`.
     void run(std::vector<P3>& p, const std::vector<int>& vertices, std::vector<std::uint8_t>& fixed, bool closed,
              int iterations, double tolerance)
     {
         const int n = static_cast<int>(p.size());
         if (n < 3 || iterations <= 0) return;
-        // The triangles of the star of each free point's vertex, their corners copied in ring order.
-        star_offsets_.assign(static_cast<size_t>(n) + 1, 0);
-        star_.clear();
-        nearest_.assign(n, -1);
-        double extent = 0;  // the largest coordinate magnitude of the stars
-        for (int i = 0; i < n; ++i) {
-            const int v = vertices[i];
-            if (g_.rings.kind[v] == VertexRings::Irregular || g_.rings.offsets[v] == g_.rings.offsets[v + 1])
-                fixed[i] = 1;
-            if (!fixed[i])
-                for (int j = g_.rings.offsets[v]; j < g_.rings.offsets[v + 1]; ++j) {
-                    const int f = g_.rings.ring_face[j];
-                    if (f < 0) continue;
-                    Triangle t;
-                    t.a = at(V_, F_[3 * f]);
-                    t.b = at(V_, F_[3 * f + 1]);
-                    t.c = at(V_, F_[3 * f + 2]);
-                    t.ab = t.b - t.a;
-                    t.ac = t.c - t.a;
-                    const P3 c = cross(t.ab, t.ac);
-                    const double area2 = norm(c);
-                    t.n = (1 / area2) * c;  // NaN for a degenerate triangle: never skipped
-                    // The normal's direction is as accurate as the cross product is well
-                    // conditioned: its rounding error, relative to |c|, grows as |ab| |ac| / |c|.
-                    t.slack = 1 + std::sqrt(dot(t.ab, t.ab) * dot(t.ac, t.ac)) / area2;
-                    for (const P3& x : {t.a, t.b, t.c})
-                        extent = std::max({extent, std::fabs(x.x), std::fabs(x.y), std::fabs(x.z)});
-                    star_.push_back(t);
-                }
-            star_offsets_[i + 1] = static_cast<int>(star_.size());
-        }
-        // Rounding errors of the distances are a few units in the last place of the coordinates
-        // (times the conditioning of the normal for the plane distance; the targets are affine
-        // combinations of points of the stars with weights of magnitude at most 12/8), so this
-        // margin exceeds them by orders of magnitude.
-        const double margin = 1e-12 * extent;
-        auto has = [&](int j) { return closed || (j >= 0 && j < n); };
-        auto P = [&](int j) -> const P3& { return p[j < 0 ? j + n : j >= n ? j - n : j]; };  // |j - i| <= 2 < n
+        n_ = n;
+        closed_ = closed;
+        const double margin = build_stars(vertices, fixed);
         // A point whose four neighbours have not moved since it was last updated has the same
         // target, hence the same nearest point: it is skipped (it would not move).
         changed_.assign(n, 0);
         updated_.assign(n, -1);
-        auto idx = [&](int j) { return j < 0 ? j + n : j >= n ? j - n : j; };
-        auto changed = [&](int j) { return has(j) ? changed_[idx(j)] : 0; };
         long clock = 0;
         for (int sweep = 0; sweep < iterations; ++sweep) {
             double moved = 0;
@@ -527,49 +574,9 @@ public:
                 ++clock;
                 if (updated_[i] > std::max({changed(i - 2), changed(i - 1), changed(i + 1), changed(i + 2)})) continue;
                 updated_[i] = clock;
-                // Every term containing p_i is c p_i + r; the sum of their squares is minimal at -B/A.
-                double A = 0;
-                P3 B;
-                auto add = [&](double c, P3 r) {
-                    A += c * c;
-                    B = B + c * r;
-                };
-                if (has(i - 1)) add(-1, P(i - 1));                                // l_{i-1}
-                if (has(i + 1)) add(1, -1.0 * P(i + 1));                          // l_i
-                if (has(i - 2) && has(i - 1)) add(1, P(i - 2) - 2.0 * P(i - 1));  // kappa_{i-1}
-                if (has(i - 1) && has(i + 1)) add(-2, P(i - 1) + P(i + 1));       // kappa_i
-                if (has(i + 1) && has(i + 2)) add(1, P(i + 2) - 2.0 * P(i + 1));  // kappa_{i+1}
-                if (A <= 0) continue;
-                const P3 target = (-1.0 / A) * B;
-                // The nearest point of the star of the skeleton vertex: the first triangle in ring
-                // order at the smallest distance. The triangle that was nearest last time is tried
-                // first; a triangle whose plane is farther than the nearest point so far is skipped
-                // (its own nearest point is farther still), with a margin far above rounding, so
-                // that the result is the one of trying every triangle in ring order.
-                const int t0 = star_offsets_[i], t1 = star_offsets_[i + 1];
-                P3 best = p[i];
-                double best_d = std::numeric_limits<double>::infinity(), bound = best_d;
-                int best_t = -1;
-                auto consider = [&](int t) {
-                    const Triangle& tr = star_[t];
-                    const P3 ap = target - tr.a;
-                    const double h = std::fabs(dot(tr.n, ap)) - margin * tr.slack;
-                    if (h > 0 && h * h > bound) return;
-                    const P3 q = closest_on_triangle(target, tr.a, tr.b, tr.c, tr.ab, tr.ac, ap);
-                    const P3 d = q - target;
-                    const double dd = dot(d, d);
-                    if (dd < best_d || (dd == best_d && t < best_t)) {
-                        best_d = dd;
-                        best = q;
-                        best_t = t;
-                        bound = dd * (1 + 1e-8);
-                    }
-                };
-                const int hint = nearest_[i];
-                if (hint >= 0) consider(hint);
-                for (int t = t0; t < t1; ++t)
-                    if (t != hint) consider(t);
-                nearest_[i] = best_t;
+                P3 target;
+                if (!minimiser(p, i, target)) continue;
+                const P3 best = nearest_on_star(i, target, p[i], margin);
                 moved = std::max(moved, norm(best - p[i]));
                 if (best.x != p[i].x || best.y != p[i].y || best.z != p[i].z) changed_[i] = clock;
                 p[i] = best;
@@ -585,14 +592,489 @@ private:
         P3 n;          // unit normal
         double slack;  // 1 + |ab| |ac| / |ab x ac|: how much the rounding of n is amplified
     };
+
+    // The triangles of the star of each free point's vertex, their corners copied in ring order
+    // (points at vertices without a manifold star become fixed); returns the margin of the plane
+    // test of nearest_on_star.
+    double build_stars(const std::vector<int>& vertices, std::vector<std::uint8_t>& fixed)
+    {
+        const int n = n_;
+        star_offsets_.assign(static_cast<size_t>(n) + 1, 0);
+        star_.clear();
+        nearest_.assign(n, -1);
+        double extent = 0;  // the largest coordinate magnitude of the stars
+        for (int i = 0; i < n; ++i) {
+            const int v = vertices[i];
+            const int b = g_.rings.offsets[v], e = g_.rings.offsets[v + 1];
+            if (g_.rings.kind[v] == VertexRings::Irregular || b == e) fixed[i] = 1;
+            if (!fixed[i])
+                for (int j = b; j < e; ++j) {
+                    const int f = g_.rings.ring_face[j];
+                    if (f < 0) continue;
+                    star_.push_back(triangle(f));
+                    for (const P3& x : {star_.back().a, star_.back().b, star_.back().c})
+                        extent = std::max({extent, std::fabs(x.x), std::fabs(x.y), std::fabs(x.z)});
+                }
+            star_offsets_[i + 1] = static_cast<int>(star_.size());
+        }
+        // Rounding errors of the distances are a few units in the last place of the coordinates
+        // (times the conditioning of the normal for the plane distance; the targets are affine
+        // combinations of points of the stars with weights of magnitude at most 12/8), so this
+        // margin exceeds them by orders of magnitude.
+        return 1e-12 * extent;
+    }
+
+    // Mesh face f with what the projection needs of it.
+    Triangle triangle(int f) const
+    {
+        Triangle t;
+        t.a = at(V_, F_[3 * f]);
+        t.b = at(V_, F_[3 * f + 1]);
+        t.c = at(V_, F_[3 * f + 2]);
+        t.ab = t.b - t.a;
+        t.ac = t.c - t.a;
+        const P3 c = cross(t.ab, t.ac);
+        const double area2 = norm(c);
+        t.n = (1 / area2) * c;  // NaN for a degenerate triangle: never skipped
+        // The normal's direction is as accurate as the cross product is well conditioned: its
+        // rounding error, relative to |c|, grows as |ab| |ac| / |c|.
+        t.slack = 1 + std::sqrt(dot(t.ab, t.ab) * dot(t.ac, t.ac)) / area2;
+        return t;
+    }
+
+    // Point j of the curve (|j - i| <= 2 < n for the point i being updated): whether it exists,
+    // its index, when it last moved.
+    bool has(int j) const { return closed_ || (j >= 0 && j < n_); }
+    int idx(int j) const { return j < 0 ? j + n_ : j >= n_ ? j - n_ : j; }
+    long changed(int j) const { return has(j) ? changed_[idx(j)] : 0; }
+
+    // The minimiser of I over p_i with the other points fixed (false when no term contains p_i):
+    // every term containing p_i is c p_i + r; the sum of their squares is minimal at -B/A.
+    bool minimiser(const std::vector<P3>& p, int i, P3& target) const
+    {
+        auto P = [&](int j) -> const P3& { return p[idx(j)]; };
+        double A = 0;
+        P3 B;
+        auto add = [&](double c, P3 r) {
+            A += c * c;
+            B = B + c * r;
+        };
+        if (has(i - 1)) add(-1, P(i - 1));                                // l_{i-1}
+        if (has(i + 1)) add(1, -1.0 * P(i + 1));                          // l_i
+        if (has(i - 2) && has(i - 1)) add(1, P(i - 2) - 2.0 * P(i - 1));  // kappa_{i-1}
+        if (has(i - 1) && has(i + 1)) add(-2, P(i - 1) + P(i + 1));       // kappa_i
+        if (has(i + 1) && has(i + 2)) add(1, P(i + 2) - 2.0 * P(i + 1));  // kappa_{i+1}
+        if (A <= 0) return false;
+        target = (-1.0 / A) * B;
+        return true;
+    }
+
+    // The nearest point to `target` of the star of point i's skeleton vertex (`current` when the
+    // star is empty): the first triangle in ring order at the smallest distance. The triangle
+    // that was nearest last time is tried first; a triangle whose plane is farther than the
+    // nearest point so far is skipped (its own nearest point is farther still), with a margin far
+    // above rounding, so that the result is the one of trying every triangle in ring order.
+    P3 nearest_on_star(int i, P3 target, P3 current, double margin)
+    {
+        const int t0 = star_offsets_[i], t1 = star_offsets_[i + 1];
+        P3 best = current;
+        double best_d = std::numeric_limits<double>::infinity(), bound = best_d;
+        int best_t = -1;
+        const int hint = nearest_[i];
+        for (int j = hint >= 0 ? t0 - 1 : t0; j < t1; ++j) {  // j = t0 - 1: the hint
+            const int t = j < t0 ? hint : j;
+            if (j >= t0 && t == hint) continue;
+            const Triangle& tr = star_[t];
+            const P3 ap = target - tr.a;
+            const double h = std::fabs(dot(tr.n, ap)) - margin * tr.slack;
+            if (h > 0 && h * h > bound) continue;
+            const P3 q = closest_on_triangle(target, tr.a, tr.b, tr.c, tr.ab, tr.ac, ap);
+            const P3 d = q - target;
+            const double dd = dot(d, d);
+            if (dd < best_d || (dd == best_d && t < best_t)) {
+                best_d = dd;
+                best = q;
+                best_t = t;
+                bound = dd * (1 + 1e-8);
+            }
+        }
+        nearest_[i] = best_t;
+        return best;
+    }
+
     const std::vector<double>& V_;
     const std::vector<int>& F_;
     const RegionMesh& g_;
+    int n_ = 0;            // the points of the curve being smoothed
+    bool closed_ = false;  // whether it is closed
     std::vector<int> star_offsets_;
     std::vector<Triangle> star_;
     std::vector<int> nearest_;             // per point: the star triangle nearest at its last update, -1 none
     std::vector<long> changed_, updated_;  // per point: when it last moved, when it was last updated
 };
+
+// The skeleton of the regions (see the header): the vertices that the peeling and the spur pruning
+// leave alive, and the last trace of them (its branches and junction clusters, with their centres).
+class Skeleton
+{
+public:
+    Skeleton(const RegionMesh& g, const std::vector<double>& k, const std::vector<double>& u1)
+        : alive(g.size(), 1), tracer(g, alive), g_(g), k_(k), u1_(u1), peeler_(g, k, alive)
+    {
+    }
+    Skeleton(const Skeleton&) = delete;  // the tracer and the peeler refer to `alive`
+    Skeleton& operator=(const Skeleton&) = delete;
+
+    std::vector<std::uint8_t> alive;  // per local vertex: 1 on the skeleton
+    Tracer tracer;
+    Centres centres;
+
+    // The first peeling (Peeler::peel).
+    void peel(const std::vector<std::vector<int>>& closed_components) { peeler_.peel(closed_components); }
+
+    // Traces the skeleton and removes its short spurs in rounds: after a round that removed some,
+    // the peeling resumes around them and the skeleton is traced again, until a round removes
+    // none (no round with min_spur_length and spur_width_factor 0). Counts the spurs and the
+    // rounds in `out`.
+    void trace_and_prune(const FeatureCurveOptions& o, double L, FeatureCurves& out)
+    {
+        std::vector<int> verts;
+        for (int v = 0; v < g_.size(); ++v)
+            if (alive[v]) verts.push_back(v);
+        for (;;) {
+            tracer.trace(verts);
+            if (o.min_spur_length <= 0 && o.spur_width_factor <= 0) break;
+            centres.compute(tracer, g_, k_);
+            tracer.attachments(att_offsets_, att_);
+            removed_.clear();
+            for (int c = 0; c < tracer.clusters(); ++c)
+                out.pruned_spurs += prune_at(c, o.spur_width_factor, o.min_spur_length * L);
+            if (removed_.empty()) break;
+            ++out.pruning_rounds;
+            for (int v : removed_) peeler_.offer_neighbours(v);
+            peeler_.run();
+            verts.erase(std::remove_if(verts.begin(), verts.end(), [&](int v) { return !alive[v]; }), verts.end());
+        }
+    }
+
+private:
+    // A spur's length runs from its junction point (the cluster centre) to its end point, as its
+    // curve will.
+    double spur_length(const Branch& b) const { return b.length + centres.depth[b.path.front()]; }
+
+    // How far a spur sticks out of the region's width: its length minus width_factor times the
+    // part of it that lies within the inscribed disc at its junction, u1(junction) - u1(end point).
+    double protrusion(const Branch& b, double width_factor) const
+    {
+        const double inside = u1_[centres.centre[b.cluster[0]]] - u1_[b.path.back()];
+        return spur_length(b) - width_factor * std::max(0.0, inside);
+    }
+
+    // Removes the spurs at cluster c that stick out by less than `limit` (their vertices but the
+    // first, which is in the cluster, go to removed_); when every branch of the cluster is such a
+    // spur (the component is this star), its two longest stay. Returns how many went.
+    int prune_at(int c, double width_factor, double limit)
+    {
+        shorts_.clear();
+        const int total = att_offsets_[c + 1] - att_offsets_[c];
+        for (int a = att_offsets_[c]; a < att_offsets_[c + 1]; ++a) {
+            const Branch& b = tracer.branches[att_[a].first];
+            if (b.spur() && protrusion(b, width_factor) < limit) shorts_.push_back(att_[a].first);
+        }
+        if (shorts_.empty()) return 0;
+        size_t keep = 0;
+        if (total - static_cast<int>(shorts_.size()) < 1) {
+            keep = std::min<size_t>(2, shorts_.size());
+            std::sort(shorts_.begin(), shorts_.end(), [&](int x, int y) {
+                const Branch &bx = tracer.branches[x], &by = tracer.branches[y];
+                if (spur_length(bx) != spur_length(by)) return spur_length(bx) > spur_length(by);
+                return bx.path.back() < by.path.back();
+            });
+        }
+        for (size_t s = keep; s < shorts_.size(); ++s) {
+            const Branch& b = tracer.branches[shorts_[s]];
+            for (size_t i = 1; i < b.path.size(); ++i) {
+                alive[b.path[i]] = 0;
+                removed_.push_back(b.path[i]);
+            }
+        }
+        return static_cast<int>(shorts_.size() - keep);
+    }
+
+    const RegionMesh& g_;
+    const std::vector<double>& k_;
+    const std::vector<double>& u1_;
+    Peeler peeler_;
+    std::vector<int> att_offsets_;  // the attachments of each cluster (Tracer::attachments)
+    std::vector<std::pair<int, int>> att_;
+    std::vector<int> removed_;  // the vertices removed in the current round
+    std::vector<int> shorts_;   // prune_at
+};
+
+// A curve before the numbering.
+struct RawCurve {
+    FeatureCurve curve;         // vertices: local indices until the numbering
+    int cluster[2] = {-1, -1};  // the junction clusters at its first and last point, -1: none
+    double length = 0;          // smoothed
+};
+
+// A canonical start and direction for a curve through the local vertices `seq`, independent of the
+// vertex numbering (the smoothing sweeps follow it): a junction before an end point, else the end
+// (junction centre) of larger k; a loop without junction starts at its vertex of largest k; a loop
+// goes towards its neighbour of larger k. Ties: smaller vertex index. `cl` are the clusters at
+// the two ends, swapped when the curve is reversed.
+void orient(std::vector<int>& seq, bool closed, int* cl, const std::vector<double>& k)
+{
+    auto above = [&](int a, int b) { return k[a] > k[b] || (k[a] == k[b] && a < b); };
+    const int n = static_cast<int>(seq.size());
+    if (n < 2) return;
+    if (!closed) {
+        const bool flip =
+            cl[0] < 0 ? (cl[1] >= 0 || above(seq[n - 1], seq[0])) : (cl[1] >= 0 && above(seq[n - 1], seq[0]));
+        if (flip) {
+            std::reverse(seq.begin(), seq.end());
+            std::swap(cl[0], cl[1]);
+        }
+        return;
+    }
+    if (cl[0] < 0) {
+        int best = 0;
+        for (int i = 1; i < n; ++i)
+            if (above(seq[i], seq[best])) best = i;
+        std::rotate(seq.begin(), seq.begin() + best, seq.end());
+    }
+    if (n > 2 && above(seq[n - 1], seq[1])) std::reverse(seq.begin() + 1, seq.end());
+}
+
+// The curve of a branch: its path, extended through the cluster at each end to the cluster's
+// centre, oriented. `chain` is scratch.
+RawCurve branch_curve(const Branch& b, const Centres& centres, const RegionMesh& g, const std::vector<double>& k,
+                      std::vector<int>& chain)
+{
+    const std::vector<int>& centre = centres.centre;
+    const std::vector<int>& parent = centres.parent;
+    RawCurve r;
+    r.cluster[0] = b.cluster[0];
+    r.cluster[1] = b.cluster[1] >= 0 ? b.cluster[1] : -1;
+    FeatureCurve& c = r.curve;
+    c.region = g.region[b.path.front()];
+    std::vector<int>& seq = c.vertices;
+    if (b.cluster[0] >= 0) {  // centre -> path.front() through the cluster
+        chain.clear();
+        for (int v = b.path.front(); v != centre[b.cluster[0]]; v = parent[v]) chain.push_back(parent[v]);
+        seq.assign(chain.rbegin(), chain.rend());
+    }
+    seq.insert(seq.end(), b.path.begin(), b.path.end());
+    if (b.cluster[1] >= 0)  // path.back() -> centre through the cluster
+        for (int v = b.path.back(); v != centre[b.cluster[1]]; v = parent[v]) seq.push_back(parent[v]);
+    c.closed = b.loop;
+    if (b.cluster[0] >= 0 && b.cluster[0] == b.cluster[1]) {  // a loop through a junction
+        seq.pop_back();
+        c.closed = true;
+    }
+    orient(seq, c.closed, r.cluster, k);
+    return r;
+}
+
+// The curves of the skeleton's trace (its centres computed): one per branch, then a one-point
+// curve at the centre of each clump with no branch.
+std::vector<RawCurve> skeleton_curves(const Skeleton& s, const RegionMesh& g, const std::vector<double>& k)
+{
+    const int nc = s.tracer.clusters();
+    std::vector<RawCurve> raw;
+    std::vector<int> branch_count(nc, 0);
+    std::vector<int> chain;
+    for (const Branch& b : s.tracer.branches) {
+        raw.push_back(branch_curve(b, s.centres, g, k, chain));
+        for (int side = 0; side < 2; ++side)
+            if (b.cluster[side] >= 0) ++branch_count[b.cluster[side]];
+    }
+    for (int c = 0; c < nc; ++c)
+        if (branch_count[c] == 0) {
+            RawCurve r;
+            r.curve.region = g.region[s.centres.centre[c]];
+            r.curve.vertices.push_back(s.centres.centre[c]);
+            raw.push_back(std::move(r));
+        }
+    return raw;
+}
+
+// Smooths each curve from its skeleton vertices (CurveSmoother) and sets its points and smoothed
+// length. End points and the first point of a loop through a junction stay put.
+void smooth_curves(const std::vector<double>& V, const std::vector<int>& F, const RegionMesh& g, int iterations,
+                   double tolerance, std::vector<RawCurve>& raw)
+{
+    std::vector<P3> pts;
+    std::vector<std::uint8_t> fixed;
+    CurveSmoother smoother(V, F, g);
+    for (RawCurve& r : raw) {
+        FeatureCurve& c = r.curve;
+        const int n = static_cast<int>(c.vertices.size());
+        pts.resize(n);
+        for (int i = 0; i < n; ++i) pts[i] = g.pos[c.vertices[i]];
+        fixed.assign(n, 0);
+        if (!c.closed) {
+            fixed[0] = fixed[n - 1] = 1;
+        } else if (r.cluster[0] >= 0) {
+            fixed[0] = 1;
+        }
+        smoother.run(pts, c.vertices, fixed, c.closed, iterations, tolerance);
+        c.points.resize(3 * static_cast<size_t>(n));
+        r.length = 0;
+        for (int i = 0; i < n; ++i) {
+            c.points[3 * i] = pts[i].x;
+            c.points[3 * i + 1] = pts[i].y;
+            c.points[3 * i + 2] = pts[i].z;
+            if (i + 1 < n) r.length += norm(pts[i + 1] - pts[i]);
+        }
+        if (c.closed && n > 2) r.length += norm(pts[0] - pts[n - 1]);
+    }
+}
+
+// Numbers the curves by region, then by decreasing length, and the junctions in the order in which
+// the curves reach them, and moves them into `out` with their vertices as mesh indices; sets the
+// curve id of every skeleton vertex (the vertices of a cluster: the smallest id meeting there),
+// the skeleton, the number of junctions and the total length.
+void number_curves(const RegionMesh& g, const Skeleton& s, std::vector<RawCurve>& raw, FeatureCurves& out)
+{
+    const int nc = s.tracer.clusters();
+    std::vector<int> order(raw.size());
+    std::iota(order.begin(), order.end(), 0);
+    std::stable_sort(order.begin(), order.end(), [&](int a, int b) {
+        if (raw[a].curve.region != raw[b].curve.region) return raw[a].curve.region < raw[b].curve.region;
+        return raw[a].length > raw[b].length;
+    });
+    std::vector<int> junction_id(nc, -1), cluster_curve(nc, -1);
+    for (int id = 0; id < static_cast<int>(order.size()); ++id) {
+        RawCurve& r = raw[order[id]];
+        for (int side = 0; side < 2; ++side) {
+            const int c = r.cluster[side];
+            if (c < 0) continue;
+            if (junction_id[c] < 0) junction_id[c] = out.junctions++;
+            if (cluster_curve[c] < 0) cluster_curve[c] = id;
+        }
+        r.curve.start_junction = r.cluster[0] >= 0 ? junction_id[r.cluster[0]] : -1;
+        r.curve.end_junction = r.cluster[1] >= 0 ? junction_id[r.cluster[1]] : -1;
+        for (int& v : r.curve.vertices) {
+            if (out.curve[g.global[v]] < 0) out.curve[g.global[v]] = id;
+        }
+        if (r.curve.vertices.size() == 1 && r.cluster[0] < 0) {  // a branchless clump's point
+            const int v = r.curve.vertices[0];
+            if (s.tracer.cluster_of[v] >= 0 && s.alive[v]) cluster_curve[s.tracer.cluster_of[v]] = id;
+        }
+        for (int& v : r.curve.vertices) v = g.global[v];
+        out.total_length += r.length;
+    }
+    for (int c = 0; c < nc; ++c)
+        for (int i = s.tracer.cluster_offsets[c]; i < s.tracer.cluster_offsets[c + 1]; ++i)
+            out.curve[g.global[s.tracer.cluster_members[i]]] = cluster_curve[c];
+    out.curves.reserve(raw.size());
+    for (int id : order) out.curves.push_back(std::move(raw[id].curve));
+    for (int v = 0; v < g.size(); ++v) out.skeleton[g.global[v]] = s.alive[v];
+}
+
+// Throws InputError for arrays of the wrong sizes, faces out of range or a topology of another mesh.
+void check_curve_inputs(const std::vector<double>& V, const std::vector<int>& F, const EdgeTopology& topo,
+                        const std::vector<int>& region, const std::vector<double>& u0)
+{
+    if (V.size() % 3 != 0 || F.size() % 3 != 0)
+        throw InputError("V and F must hold 3 numbers per vertex and per face.");
+    const int nv = static_cast<int>(V.size() / 3);
+    if (static_cast<int>(topo.vertex_edge_start.size()) != nv + 1)
+        throw InputError("The edge topology does not belong to this mesh.");
+    for (int x : F)
+        if (x < 0 || x >= nv) throw InputError("A face references a vertex out of range.");
+    if (static_cast<int>(region.size()) != nv) throw InputError("There must be one region label per vertex.");
+    if (static_cast<int>(u0.size()) != nv) throw InputError("There must be one feature weight per vertex.");
+}
+
+// The region vertices in a compact numbering (RegionMesh): local[v] for a mesh vertex v (-1
+// outside the regions) and its inverse `global`. Throws InputError for a label out of range or a
+// non-finite weight in a region. Returns the number of regions (the largest label + 1).
+int number_region_vertices(const std::vector<int>& region, const std::vector<double>& u0, std::vector<int>& local,
+                           std::vector<int>& global)
+{
+    const int nv = static_cast<int>(region.size());
+    int regions = 0;
+    local.assign(nv, -1);
+    global.clear();
+    for (int v = 0; v < nv; ++v) {
+        if (region[v] < -1 || region[v] >= nv)
+            throw InputError("Region labels must be -1 (outside) or in [0, number of vertices).");
+        if (region[v] < 0) continue;
+        if (!std::isfinite(u0[v]))
+            throw InputError("The feature weight of vertex " + std::to_string(v) + " in a region is not finite.");
+        regions = std::max(regions, region[v] + 1);
+        local[v] = static_cast<int>(global.size());
+        global.push_back(v);
+    }
+    return regions;
+}
+
+// The components of the regions that have no boundary (u1 = +infinity after the fast marching):
+// their u1 becomes 0 and their vertices are returned, for the peeling to punch.
+std::vector<std::vector<int>> unbounded_components(const RegionMesh& g, std::vector<double>& u1)
+{
+    std::vector<std::vector<int>> closed_components;
+    std::vector<int> stack;
+    for (int s = 0; s < g.size(); ++s) {
+        if (std::isfinite(u1[s])) continue;
+        closed_components.emplace_back();
+        u1[s] = 0;
+        stack.push_back(s);
+        while (!stack.empty()) {
+            const int v = stack.back();
+            stack.pop_back();
+            closed_components.back().push_back(v);
+            for (int j = g.adjacency.offsets[v]; j < g.adjacency.offsets[v + 1]; ++j) {
+                const int w = g.adjacency.adj[j];
+                if (!std::isfinite(u1[w])) {
+                    u1[w] = 0;
+                    stack.push_back(w);
+                }
+            }
+        }
+    }
+    return closed_components;
+}
+
+// The skeleton weight k of Eq. 20 at each local vertex: omega u0n + (1 - omega) u1n, with u0 and u1
+// mapped affinely to [0, 1] over the vertices of each region (a constant gives 0).
+std::vector<double> skeleton_weights(const RegionMesh& g, const std::vector<double>& u0, const std::vector<double>& u1,
+                                     int regions, double omega)
+{
+    const int m = g.size();
+    const double inf = std::numeric_limits<double>::infinity();
+    std::vector<double> lo0(regions, inf), hi0(regions, -inf), lo1(regions, inf), hi1(regions, -inf);
+    for (int v = 0; v < m; ++v) {
+        const int r = g.region[v];
+        const double w = u0[g.global[v]];
+        lo0[r] = std::min(lo0[r], w);
+        hi0[r] = std::max(hi0[r], w);
+        lo1[r] = std::min(lo1[r], u1[v]);
+        hi1[r] = std::max(hi1[r], u1[v]);
+    }
+    std::vector<double> k(m);
+    for (int v = 0; v < m; ++v) {
+        const int r = g.region[v];
+        const double w = u0[g.global[v]];
+        const double a = hi0[r] > lo0[r] ? (w - lo0[r]) / (hi0[r] - lo0[r]) : 0.0;
+        const double b = hi1[r] > lo1[r] ? (u1[v] - lo1[r]) / (hi1[r] - lo1[r]) : 0.0;
+        k[v] = omega * a + (1 - omega) * b;
+    }
+    return k;
+}
+
+// The area of each region, the sum of its vertices' areas (for the aspect rule of
+// drop_short_curves).
+std::vector<double> region_areas(const std::vector<double>& V, const std::vector<int>& F, const RegionMesh& g,
+                                 int regions)
+{
+    std::vector<double> region_area(regions, 0.0);
+    const std::vector<double> area = vertex_areas(V, F);
+    for (int v = 0; v < g.size(); ++v) region_area[g.region[v]] += area[g.global[v]];
+    return region_area;
+}
 
 }  // namespace
 
@@ -617,29 +1099,10 @@ FeatureCurves compute_feature_curves(const std::vector<double>& V, const std::ve
                                      const FeatureCurveOptions& o, const Progress& progress)
 {
     check_feature_curve_options(o);
-    if (V.size() % 3 != 0 || F.size() % 3 != 0)
-        throw InputError("V and F must hold 3 numbers per vertex and per face.");
+    check_curve_inputs(V, F, topo, region, u0);
     const int nv = static_cast<int>(V.size() / 3);
-    if (static_cast<int>(topo.vertex_edge_start.size()) != nv + 1)
-        throw InputError("The edge topology does not belong to this mesh.");
-    for (int x : F)
-        if (x < 0 || x >= nv) throw InputError("A face references a vertex out of range.");
-    if (static_cast<int>(region.size()) != nv) throw InputError("There must be one region label per vertex.");
-    if (static_cast<int>(u0.size()) != nv) throw InputError("There must be one feature weight per vertex.");
-    int regions = 0;
-    // The region vertices in a compact numbering (RegionMesh): local[v] for a mesh vertex v.
-    std::vector<int> local(nv, -1), global;
-    for (int v = 0; v < nv; ++v) {
-        if (region[v] < -1 || region[v] >= nv)
-            throw InputError("Region labels must be -1 (outside) or in [0, number of vertices).");
-        if (region[v] < 0) continue;
-        if (!std::isfinite(u0[v]))
-            throw InputError("The feature weight of vertex " + std::to_string(v) + " in a region is not finite.");
-        regions = std::max(regions, region[v] + 1);
-        local[v] = static_cast<int>(global.size());
-        global.push_back(v);
-    }
-
+    std::vector<int> local, global;
+    const int regions = number_region_vertices(region, u0, local, global);
     FeatureCurves out;
     out.skeleton.assign(nv, 0);
     out.curve.assign(nv, -1);
@@ -649,340 +1112,129 @@ FeatureCurves compute_feature_curves(const std::vector<double>& V, const std::ve
     report(progress, 2, "Feature curves: topology");
     double L = mean_edge_length(V, topo);
     if (!(L > 0)) L = 1;
-    const RegionMesh g = build_region_mesh(V, F, region, local, std::move(global));
-    const int m = g.size();
-    const std::vector<int>& adj_offsets = g.adjacency.offsets;
-    const std::vector<int>& adj = g.adjacency.adj;
+    const RegionMesh g = RegionMeshBuilder(V, F, region, local).build(std::move(global));
 
-    // ---- Skeleton weight (Eq. 20) ----
     report(progress, 10, "Feature curves: distance to the region boundaries");
     std::vector<double> u1 = fast_marching(g.pos, g.adjacency, g.rings, g.seed);  // u1 before normalisation
-    // Components with no boundary: u1 = 0, punched at their lowest k below.
-    std::vector<std::vector<int>> closed_components;
-    {
-        std::vector<int> stack;
-        for (int s = 0; s < m; ++s) {
-            if (std::isfinite(u1[s])) continue;
-            closed_components.emplace_back();
-            u1[s] = 0;
-            stack.push_back(s);
-            while (!stack.empty()) {
-                const int v = stack.back();
-                stack.pop_back();
-                closed_components.back().push_back(v);
-                for (int j = adj_offsets[v]; j < adj_offsets[v + 1]; ++j) {
-                    const int w = adj[j];
-                    if (!std::isfinite(u1[w])) {
-                        u1[w] = 0;
-                        stack.push_back(w);
-                    }
-                }
-            }
-        }
-    }
-    const double inf = std::numeric_limits<double>::infinity();
-    std::vector<double> lo0(regions, inf), hi0(regions, -inf), lo1(regions, inf), hi1(regions, -inf);
-    for (int v = 0; v < m; ++v) {
-        const int r = g.region[v];
-        const double w = u0[g.global[v]];
-        lo0[r] = std::min(lo0[r], w);
-        hi0[r] = std::max(hi0[r], w);
-        lo1[r] = std::min(lo1[r], u1[v]);
-        hi1[r] = std::max(hi1[r], u1[v]);
-    }
-    std::vector<double> k(m);
-    for (int v = 0; v < m; ++v) {
-        const int r = g.region[v];
-        const double w = u0[g.global[v]];
-        const double a = hi0[r] > lo0[r] ? (w - lo0[r]) / (hi0[r] - lo0[r]) : 0.0;
-        const double b = hi1[r] > lo1[r] ? (u1[v] - lo1[r]) / (hi1[r] - lo1[r]) : 0.0;
-        k[v] = o.omega * a + (1 - o.omega) * b;
-        out.skeleton_weight[g.global[v]] = k[v];
-    }
+    const std::vector<std::vector<int>> closed_components = unbounded_components(g, u1);
+    const std::vector<double> k = skeleton_weights(g, u0, u1, regions, o.omega);
+    for (int v = 0; v < g.size(); ++v) out.skeleton_weight[g.global[v]] = k[v];
 
-    // ---- Peeling ----
     report(progress, 30, "Feature curves: peeling the regions");
-    std::vector<std::uint8_t> alive(m, 1);
-    Peeler peeler(g, k, alive);
-    for (const std::vector<int>& comp : closed_components) {
-        if (comp.size() < 3) continue;
-        int punch = comp.front();
-        for (int v : comp)
-            if (k[v] < k[punch] || (k[v] == k[punch] && v < punch)) punch = v;
-        alive[punch] = 0;
-    }
-    for (int v = 0; v < m; ++v)
-        if (alive[v]) peeler.offer(v);
-    peeler.run();
+    Skeleton skeleton(g, k, u1);
+    skeleton.peel(closed_components);
 
-    // ---- Tracing and spur pruning ----
     report(progress, 60, "Feature curves: tracing and pruning");
-    std::vector<int> verts;
-    for (int v = 0; v < m; ++v)
-        if (alive[v]) verts.push_back(v);
-    Tracer tracer(g, alive);
-    std::vector<int> att_offsets;
-    std::vector<std::pair<int, int>> att;
-    std::vector<int> removed;
-    std::vector<int> shorts;
-    Centres centres;
-    // A spur's length runs from its junction point (the cluster centre) to its end point, as
-    // its curve will.
-    auto spur_length = [&](const Branch& b) { return b.length + centres.depth[b.path.front()]; };
-    // How far a spur sticks out of the region's width: its length minus width_factor times the part
-    // of it that lies within the inscribed disc at its junction, u1(junction) - u1(end point).
-    auto protrusion = [&](const Branch& b) {
-        const double inside = u1[centres.centre[b.cluster[0]]] - u1[b.path.back()];
-        return spur_length(b) - o.spur_width_factor * std::max(0.0, inside);
-    };
-    for (;;) {
-        tracer.trace(verts);
-        if (o.min_spur_length <= 0 && o.spur_width_factor <= 0) break;
-        centres.compute(tracer, g, k);
-        tracer.attachments(att_offsets, att);
-        removed.clear();
-        for (int c = 0; c < tracer.clusters(); ++c) {
-            shorts.clear();
-            const int total = att_offsets[c + 1] - att_offsets[c];
-            for (int a = att_offsets[c]; a < att_offsets[c + 1]; ++a) {
-                const Branch& b = tracer.branches[att[a].first];
-                if (b.spur() && protrusion(b) < o.min_spur_length * L) shorts.push_back(att[a].first);
-            }
-            if (shorts.empty()) continue;
-            size_t keep = 0;
-            if (total - static_cast<int>(shorts.size()) < 1) {
-                // Every branch is a short spur: the component is this star; keep its two longest.
-                keep = std::min<size_t>(2, shorts.size());
-                std::sort(shorts.begin(), shorts.end(), [&](int x, int y) {
-                    const Branch &bx = tracer.branches[x], &by = tracer.branches[y];
-                    if (spur_length(bx) != spur_length(by)) return spur_length(bx) > spur_length(by);
-                    return bx.path.back() < by.path.back();
-                });
-            }
-            for (size_t s = keep; s < shorts.size(); ++s) {
-                const Branch& b = tracer.branches[shorts[s]];
-                for (size_t i = 1; i < b.path.size(); ++i) {
-                    alive[b.path[i]] = 0;
-                    removed.push_back(b.path[i]);
-                }
-                ++out.pruned_spurs;
-            }
-        }
-        if (removed.empty()) break;
-        ++out.pruning_rounds;
-        for (int v : removed) peeler.offer_neighbours(v);
-        peeler.run();
-        verts.erase(std::remove_if(verts.begin(), verts.end(), [&](int v) { return !alive[v]; }), verts.end());
-    }
+    skeleton.trace_and_prune(o, L, out);
 
-    // ---- Curves ----
     report(progress, 75, "Feature curves: building the curves");
-    const int nc = tracer.clusters();
-    centres.compute(tracer, g, k);
-    const std::vector<int>& centre = centres.centre;
-    const std::vector<int>& parent = centres.parent;
-    struct Raw {
-        FeatureCurve curve;  // vertices: local indices until the numbering
-        int cluster[2];
-        double length;
-    };
-    std::vector<Raw> raw;
-    // A canonical start and direction for each curve, independent of the vertex numbering (the
-    // smoothing sweeps follow it): a junction before an end point, else the end (junction
-    // centre) of larger k; a loop without junction starts at its vertex of largest k; a loop goes
-    // towards its neighbour of larger k. Ties: smaller vertex index.
-    auto above = [&](int a, int b) { return k[a] > k[b] || (k[a] == k[b] && a < b); };
-    auto orient = [&](std::vector<int>& seq, bool closed, int* cl) {
-        const int n = static_cast<int>(seq.size());
-        if (n < 2) return;
-        if (!closed) {
-            const bool flip =
-                cl[0] < 0 ? (cl[1] >= 0 || above(seq[n - 1], seq[0])) : (cl[1] >= 0 && above(seq[n - 1], seq[0]));
-            if (flip) {
-                std::reverse(seq.begin(), seq.end());
-                std::swap(cl[0], cl[1]);
-            }
-            return;
-        }
-        if (cl[0] < 0) {
-            int best = 0;
-            for (int i = 1; i < n; ++i)
-                if (above(seq[i], seq[best])) best = i;
-            std::rotate(seq.begin(), seq.begin() + best, seq.end());
-        }
-        if (n > 2 && above(seq[n - 1], seq[1])) std::reverse(seq.begin() + 1, seq.end());
-    };
-    std::vector<int> branch_count(nc, 0);
-    std::vector<int> chain;
-    for (const Branch& b : tracer.branches) {
-        Raw r;
-        r.cluster[0] = b.cluster[0];
-        r.cluster[1] = b.cluster[1] >= 0 ? b.cluster[1] : -1;
-        FeatureCurve& c = r.curve;
-        c.region = g.region[b.path.front()];
-        std::vector<int>& seq = c.vertices;
-        if (b.cluster[0] >= 0) {  // centre -> path.front() through the cluster
-            chain.clear();
-            for (int v = b.path.front(); v != centre[b.cluster[0]]; v = parent[v]) chain.push_back(parent[v]);
-            seq.assign(chain.rbegin(), chain.rend());
-            ++branch_count[b.cluster[0]];
-        }
-        seq.insert(seq.end(), b.path.begin(), b.path.end());
-        if (b.cluster[1] >= 0) {  // path.back() -> centre through the cluster
-            for (int v = b.path.back(); v != centre[b.cluster[1]]; v = parent[v]) seq.push_back(parent[v]);
-            ++branch_count[b.cluster[1]];
-        }
-        c.closed = b.loop;
-        if (b.cluster[0] >= 0 && b.cluster[0] == b.cluster[1]) {  // a loop through a junction
-            seq.pop_back();
-            c.closed = true;
-        }
-        orient(seq, c.closed, r.cluster);
-        raw.push_back(std::move(r));
-    }
-    for (int c = 0; c < nc; ++c)
-        if (branch_count[c] == 0) {  // a clump with no branch: one point at its centre
-            Raw r;
-            r.cluster[0] = r.cluster[1] = -1;
-            r.curve.region = g.region[centre[c]];
-            r.curve.vertices.push_back(centre[c]);
-            raw.push_back(std::move(r));
-        }
+    skeleton.centres.compute(skeleton.tracer, g, k);
+    std::vector<RawCurve> raw = skeleton_curves(skeleton, g, k);
 
-    // ---- Smoothing ----
     report(progress, 85, "Feature curves: smoothing");
-    std::vector<P3> pts;
-    std::vector<std::uint8_t> fixed;
-    CurveSmoother smoother(V, F, g);
-    for (Raw& r : raw) {
-        FeatureCurve& c = r.curve;
-        const int n = static_cast<int>(c.vertices.size());
-        pts.resize(n);
-        for (int i = 0; i < n; ++i) pts[i] = g.pos[c.vertices[i]];
-        fixed.assign(n, 0);
-        if (!c.closed) {
-            fixed[0] = fixed[n - 1] = 1;
-        } else if (r.cluster[0] >= 0) {
-            fixed[0] = 1;
-        }
-        smoother.run(pts, c.vertices, fixed, c.closed, o.smoothing_iterations,
-                     1e-4 * L);  // stop when no point moves 1e-4 edge lengths
-        c.points.resize(3 * static_cast<size_t>(n));
-        r.length = 0;
-        for (int i = 0; i < n; ++i) {
-            c.points[3 * i] = pts[i].x;
-            c.points[3 * i + 1] = pts[i].y;
-            c.points[3 * i + 2] = pts[i].z;
-            if (i + 1 < n) r.length += norm(pts[i + 1] - pts[i]);
-        }
-        if (c.closed && n > 2) r.length += norm(pts[0] - pts[n - 1]);
-    }
+    smooth_curves(V, F, g, o.smoothing_iterations, 1e-4 * L, raw);  // stop when no point moves 1e-4 edge lengths
 
-    // ---- Numbering ----
     report(progress, 95, "Feature curves: numbering");
-    std::vector<int> order(raw.size());
-    std::iota(order.begin(), order.end(), 0);
-    std::stable_sort(order.begin(), order.end(), [&](int a, int b) {
-        if (raw[a].curve.region != raw[b].curve.region) return raw[a].curve.region < raw[b].curve.region;
-        return raw[a].length > raw[b].length;
-    });
-    std::vector<int> junction_id(nc, -1), cluster_curve(nc, -1);
-    for (int id = 0; id < static_cast<int>(order.size()); ++id) {
-        Raw& r = raw[order[id]];
-        for (int s = 0; s < 2; ++s) {
-            const int c = r.cluster[s];
-            if (c < 0) continue;
-            if (junction_id[c] < 0) junction_id[c] = out.junctions++;
-            if (cluster_curve[c] < 0) cluster_curve[c] = id;
-        }
-        r.curve.start_junction = r.cluster[0] >= 0 ? junction_id[r.cluster[0]] : -1;
-        r.curve.end_junction = r.cluster[1] >= 0 ? junction_id[r.cluster[1]] : -1;
-        for (int& v : r.curve.vertices) {
-            if (out.curve[g.global[v]] < 0) out.curve[g.global[v]] = id;
-        }
-        if (r.curve.vertices.size() == 1 && r.cluster[0] < 0) {  // a branchless clump's point
-            const int v = r.curve.vertices[0];
-            if (tracer.cluster_of[v] >= 0 && alive[v]) cluster_curve[tracer.cluster_of[v]] = id;
-        }
-        for (int& v : r.curve.vertices) v = g.global[v];
-        out.total_length += r.length;
-    }
-    for (int c = 0; c < nc; ++c)
-        for (int i = tracer.cluster_offsets[c]; i < tracer.cluster_offsets[c + 1]; ++i)
-            out.curve[g.global[tracer.cluster_members[i]]] = cluster_curve[c];
-    out.curves.reserve(raw.size());
-    for (int id : order) out.curves.push_back(std::move(raw[id].curve));
-    for (int v = 0; v < m; ++v) out.skeleton[g.global[v]] = alive[v];
-    std::vector<double> region_area(regions, 0.0);  // for the aspect rule of drop_short_curves
-    {
-        const std::vector<double> area = vertex_areas(V, F);
-        for (int v = 0; v < m; ++v) region_area[g.region[v]] += area[g.global[v]];
-    }
-    drop_short_curves(out, o.min_curve_length * L, region_area, o.min_curve_aspect);
+    number_curves(g, skeleton, raw, out);
+    drop_short_curves(out, o.min_curve_length * L, region_areas(V, F, g, regions), o.min_curve_aspect);
     report(progress, 100, "Feature curves: done");
     return out;
 }
 
-void drop_short_curves(FeatureCurves& out, double min_length, const std::vector<double>& region_area, double aspect)
-{
-    const int nc = static_cast<int>(out.curves.size());
-    if (nc == 0 || !(min_length > 0 || aspect > 0)) return;
-    // Groups: curves that share a junction, by union-find over the junction ids.
-    std::vector<int> parent(nc);
-    std::iota(parent.begin(), parent.end(), 0);
-    auto find = [&](int x) {
+namespace {
+
+// The groups of curves joined at junctions (union-find over the junction ids) with, per group, its
+// length, the largest area of its regions and its bounding box (whose diagonal is its extent).
+struct CurveGroups {
+    std::vector<int> parent;                 // union-find forest over the curves
+    std::vector<double> length;              // per curve: its length
+    std::vector<double> group, area;         // per group root: total length, largest region area
+    std::vector<std::array<double, 6>> box;  // per group root: min x, y, z, max x, y, z
+
+    // The groups of out's curves, with region_area the area of each region.
+    CurveGroups(const FeatureCurves& out, const std::vector<double>& region_area)
+    {
+        const int nc = static_cast<int>(out.curves.size());
+        parent.resize(nc);
+        std::iota(parent.begin(), parent.end(), 0);
+        length.assign(nc, 0.0);
+        std::vector<int> first_at(out.junctions, -1);
+        for (int c = 0; c < nc; ++c) {
+            const FeatureCurve& fc = out.curves[c];
+            length[c] = curve_length(fc);
+            for (int j : {fc.start_junction, fc.end_junction}) {
+                if (j < 0) continue;
+                if (first_at[j] < 0)
+                    first_at[j] = c;
+                else
+                    parent[find(c)] = find(first_at[j]);
+            }
+        }
+        group.assign(nc, 0.0);
+        area.assign(nc, 0.0);
+        box.assign(nc, {1e300, 1e300, 1e300, -1e300, -1e300, -1e300});
+        for (int c = 0; c < nc; ++c) {
+            const int g = find(c);
+            group[g] += length[c];
+            const int r = out.curves[c].region;
+            if (r >= 0 && r < static_cast<int>(region_area.size())) area[g] = std::max(area[g], region_area[r]);
+            const std::vector<double>& p = out.curves[c].points;
+            for (size_t i = 0; i < p.size(); ++i) {
+                box[g][i % 3] = std::min(box[g][i % 3], p[i]);
+                box[g][3 + i % 3] = std::max(box[g][3 + i % 3], p[i]);
+            }
+        }
+    }
+
+    // The root of curve x's group (with path halving).
+    int find(int x)
+    {
         while (parent[x] != x) x = parent[x] = parent[parent[x]];
         return x;
-    };
-    std::vector<int> first_at(out.junctions, -1);
-    std::vector<double> length(nc, 0.0);
-    for (int c = 0; c < nc; ++c) {
-        const FeatureCurve& fc = out.curves[c];
+    }
+
+    // Whether the group of curve c is dropped: shorter than min_length, or e l < aspect A.
+    bool dropped(int c, double min_length, double aspect)
+    {
+        const int g = find(c);
+        const double dx = box[g][3] - box[g][0], dy = box[g][4] - box[g][1], dz = box[g][5] - box[g][2];
+        const double extent = box[g][3] >= box[g][0] ? std::sqrt(dx * dx + dy * dy + dz * dz) : 0.0;
+        return group[g] < min_length || extent * group[g] < aspect * area[g];
+    }
+
+    // The length of the polyline of a curve's points (closed: with the closing segment).
+    static double curve_length(const FeatureCurve& fc)
+    {
+        double length = 0;
         const size_t n = fc.points.size() / 3;
         for (size_t i = 0; i + 1 < n + (fc.closed && n > 2 ? 1 : 0); ++i) {
             const size_t j = (i + 1) % n;
             const P3 a{fc.points[3 * i], fc.points[3 * i + 1], fc.points[3 * i + 2]};
             const P3 b{fc.points[3 * j], fc.points[3 * j + 1], fc.points[3 * j + 2]};
-            length[c] += norm(b - a);
+            length += norm(b - a);
         }
-        for (int j : {fc.start_junction, fc.end_junction}) {
-            if (j < 0) continue;
-            if (first_at[j] < 0)
-                first_at[j] = c;
-            else
-                parent[find(c)] = find(first_at[j]);
-        }
+        return length;
     }
-    // Per group: its length, the largest area of its regions, and its bounding box (whose
-    // diagonal is the group's extent).
-    std::vector<double> group(nc, 0.0), area(nc, 0.0);
-    std::vector<std::array<double, 6>> box(nc, {1e300, 1e300, 1e300, -1e300, -1e300, -1e300});
-    for (int c = 0; c < nc; ++c) {
-        const int g = find(c);
-        group[g] += length[c];
-        const int r = out.curves[c].region;
-        if (r >= 0 && r < static_cast<int>(region_area.size())) area[g] = std::max(area[g], region_area[r]);
-        const std::vector<double>& p = out.curves[c].points;
-        for (size_t i = 0; i < p.size(); ++i) {
-            box[g][i % 3] = std::min(box[g][i % 3], p[i]);
-            box[g][3 + i % 3] = std::max(box[g][3 + i % 3], p[i]);
-        }
-    }
-    auto dropped = [&](int c) {
-        const int g = find(c);
-        const double dx = box[g][3] - box[g][0], dy = box[g][4] - box[g][1], dz = box[g][5] - box[g][2];
-        const double extent = box[g][3] >= box[g][0] ? std::sqrt(dx * dx + dy * dy + dz * dz) : 0.0;
-        return group[g] < min_length || extent * group[g] < aspect * area[g];
-    };
+};
+
+}  // namespace
+
+void drop_short_curves(FeatureCurves& out, double min_length, const std::vector<double>& region_area, double aspect)
+{
+    const int nc = static_cast<int>(out.curves.size());
+    if (nc == 0 || !(min_length > 0 || aspect > 0)) return;
+    CurveGroups groups(out, region_area);
     bool any = false;
-    for (int c = 0; c < nc; ++c) any = any || dropped(c);
+    for (int c = 0; c < nc; ++c) any = any || groups.dropped(c, min_length, aspect);
     if (!any) return;
+    // The kept curves and their junctions, renumbered in their order; the skeleton vertices of
+    // the dropped ones leave the skeleton.
     std::vector<int> new_id(nc, -1), new_junction(out.junctions, -1);
     std::vector<FeatureCurve> kept;
     int junctions = 0;
     double total = 0;
     for (int c = 0; c < nc; ++c) {
-        if (dropped(c)) {
+        if (groups.dropped(c, min_length, aspect)) {
             ++out.dropped_curves;
             continue;
         }
@@ -993,7 +1245,7 @@ void drop_short_curves(FeatureCurves& out, double min_length, const std::vector<
             if (new_junction[*j] < 0) new_junction[*j] = junctions++;
             *j = new_junction[*j];
         }
-        total += length[c];
+        total += groups.length[c];
         kept.push_back(std::move(fc));
     }
     for (size_t v = 0; v < out.curve.size(); ++v) {
