@@ -64,6 +64,200 @@ Means means(const std::vector<double>& u0, const std::vector<double>& area, cons
     return {a > 0 ? au / a : T, out_a > 1e-300 ? (total_au - au) / out_a : T};
 }
 
+// The initial level set phi_0 = u0 - T (into phi) and its inside (phi > 0); returns the
+// candidates (u0 > T), in increasing order.
+std::vector<int> initial_level_set(const std::vector<double>& u0, double T, std::vector<double>& phi,
+                                   std::vector<std::uint8_t>& inside)
+{
+    const size_t nv = u0.size();
+    phi.resize(nv);
+    inside.assign(nv, 0);
+    std::vector<int> cand;
+    for (size_t v = 0; v < nv; ++v) {
+        phi[v] = u0[v] - T;
+        if (phi[v] > 0) {
+            inside[v] = 1;
+            cand.push_back(static_cast<int>(v));
+        }
+    }
+    return cand;
+}
+
+// The area and the area-weighted sum of u0 over the vertices inside, kept up to date as vertices
+// change side. Used as a local copy during a pass over the candidates, so that the sums stay in
+// registers while `inside` is written.
+struct InsideSums {
+    const std::vector<double>& u0;
+    const std::vector<double>& area;
+    std::vector<std::uint8_t>& inside;
+    double au, a;
+    // Moves v to the side `now` (1 inside).
+    void set_side(int v, std::uint8_t now)
+    {
+        const double sgn = now ? 1.0 : -1.0;
+        au += sgn * area[v] * u0[v];
+        a += sgn * area[v];
+        inside[v] = now;
+    }
+};
+
+// The level-set evolution (Eq. 11, time-stepped as Eq. 12; see the header) over the
+// candidates (u0 > T; the other vertices stay outside), with the area and area-weighted sums of
+// u0 inside kept up to date as vertices change side (outside = total - inside).
+class LevelSet
+{
+public:
+    static constexpr double kEps = 1.0;  // eps of delta_eps
+
+    // The initial level set (initial_level_set): fills r.phi, r.candidates and `inside`.
+    LevelSet(const std::vector<double>& u0, const std::vector<double>& area, const RawRegionOptions& o, RawRegions& r,
+             std::vector<std::uint8_t>& inside)
+        : u0_(u0),
+          area_(area),
+          o_(o),
+          phi_(r.phi),
+          inside_(inside),
+          cand_(initial_level_set(u0, o.T, r.phi, inside)),
+          force_(u0.size(), 0.0)
+    {
+        const size_t nv = u0.size();
+        double total_au = 0, total_a = 0;
+        for (size_t v = 0; v < nv; ++v) {
+            total_au += area[v] * u0[v];
+            total_a += area[v];
+        }
+        total_au_ = total_au;
+        total_a_ = total_a;
+        r.candidates = static_cast<int>(cand_.size());
+        double in_au = 0, in_a = 0;
+        for (int v : cand_) {
+            in_au += area[v] * u0[v];
+            in_a += area[v];
+        }
+        in_au_ = in_au;
+        in_a_ = in_a;
+    }
+
+    int candidates() const { return static_cast<int>(cand_.size()); }
+
+    // c1 and c2 of the current partition; an empty side gets T (see means()).
+    Means current_means() const
+    {
+        const double out_a = total_a_ - in_a_;
+        return {in_a_ > 0 ? in_au_ / in_a_ : o_.T, out_a > 1e-300 * total_a_ ? (total_au_ - in_au_) / out_a : o_.T};
+    }
+
+    // One explicit Euler step (Eq. 12) at the current c1 and c2 (kept as they are during the
+    // step, each vertex moving to its side at once). Returns how many vertices changed side, and
+    // in `pending` how many candidates' forces point away from the side they are on.
+    int step(int& pending)
+    {
+        const Means m = current_means();
+        const std::vector<double>& u0 = u0_;
+        const RawRegionOptions& o = o_;
+        std::vector<double>&phi = phi_, &force = force_;
+        InsideSums in{u0_, area_, inside_, in_au_, in_a_};
+        int changes = 0;
+        pending = 0;
+        for (int v : cand_) {
+            const double u = u0[v];
+            const double f =
+                -o.lambda1 * (u - m.c1) * (u - m.c1) + o.lambda2 * (u - m.c2) * (u - m.c2) + o.nu * (u - o.T);
+            force[v] = f;
+            double& p = phi[v];
+            p += o.dt * (kEps / (kPi * (kEps * kEps + p * p))) * f;
+            const std::uint8_t now = p > 0;
+            if (now != in.inside[v]) {
+                ++changes;
+                in.set_side(v, now);
+            }
+            pending += (f > 0 && !now) || (f < 0 && now);
+        }
+        in_au_ = in.au;
+        in_a_ = in.a;
+        return changes;
+    }
+
+    // The iterations of a quiet phase in one step, at the forces of the last step: the number of
+    // iterations n (at most `left`) before `quiet` pending vertices would reach zero, integrated
+    // exactly with c1 and c2 frozen (see evolve_level_set). Returns n (0: none).
+    int leap(int quiet, int left)
+    {
+        crossing_.clear();
+        for (int v : cand_) {
+            const double rate = o_.dt * kEps / kPi * force_[v];  // dG per iteration
+            if ((rate < 0 && inside_[v]) || (rate > 0 && !inside_[v])) crossing_.push_back(-G(phi_[v]) / rate);
+        }
+        if (crossing_.empty()) return 0;
+        const size_t k = std::min(crossing_.size(), static_cast<size_t>(quiet)) - 1;
+        std::nth_element(crossing_.begin(), crossing_.begin() + static_cast<long>(k), crossing_.end());
+        const double steps = std::ceil(crossing_[k]) - 1;  // the next Euler step crosses
+        const int n = static_cast<int>(std::min<double>(steps, left));
+        if (n <= 0) return 0;
+        integrate(n);
+        InsideSums in{u0_, area_, inside_, in_au_, in_a_};
+        for (int v : cand_) {
+            const std::uint8_t now = phi_[v] > 0;
+            if (now != in.inside[v]) in.set_side(v, now);
+        }
+        in_au_ = in.au;
+        in_a_ = in.a;
+        return n;
+    }
+
+private:
+    // G(phi) = eps^2 phi + phi^3 / 3, the integral of 1 / delta_eps up to the factor eps / pi.
+    static double G(double p) { return kEps * kEps * p + p * p * p / 3.0; }
+
+    // The inverse of G at g, the real root of phi^3 + 3 eps^2 phi - 3 g = 0, by Cardano's formula.
+    static double cardano(double g)
+    {
+        const double q = -3.0 * g, h = std::sqrt(q * q / 4.0 + kEps * kEps * kEps * kEps * kEps * kEps);
+        return std::cbrt(-q / 2.0 + h) + std::cbrt(-q / 2.0 - h);
+    }
+
+    // phi = G^-1(G(phi) + n rate) for every candidate, rate = dt eps / pi force. The inverse is
+    // found by Newton's method from the previous phi (G is increasing and convex on each side of 0,
+    // so this converges in a few steps), with Cardano's formula when six steps have not
+    // converged; on blocks of candidates: the same steps for each, but the independent chains of
+    // a block overlap in the CPU instead of waiting on each other's divisions.
+    void integrate(int n)
+    {
+        constexpr size_t kBlock = 8;
+        const size_t nc = cand_.size();
+        for (size_t b0 = 0; b0 < nc; b0 += kBlock) {
+            const size_t nb = std::min(kBlock, nc - b0);
+            double p[kBlock], g[kBlock];
+            bool done[kBlock];
+            for (size_t l = 0; l < kBlock; ++l) {
+                const int v = cand_[b0 + std::min(l, nb - 1)];
+                p[l] = phi_[v];
+                g[l] = G(phi_[v]) + n * o_.dt * kEps / kPi * force_[v];
+                done[l] = false;
+            }
+            for (int k = 0; k < 6; ++k)
+                for (size_t l = 0; l < kBlock; ++l) {
+                    const double step = (G(p[l]) - g[l]) / (kEps * kEps + p[l] * p[l]);
+                    const double next = p[l] - step;
+                    const bool converged = std::abs(step) <= 1e-15 * (1.0 + std::abs(next));
+                    p[l] = done[l] ? p[l] : next;
+                    done[l] = done[l] || converged;
+                }
+            for (size_t l = 0; l < nb; ++l) phi_[cand_[b0 + l]] = done[l] ? p[l] : cardano(g[l]);
+        }
+    }
+
+    const std::vector<double>& u0_;
+    const std::vector<double>& area_;
+    const RawRegionOptions& o_;
+    std::vector<double>& phi_;
+    std::vector<std::uint8_t>& inside_;
+    std::vector<int> cand_;                 // the candidates, in increasing order
+    std::vector<double> force_, crossing_;  // per vertex: the force of the last step; leap's scratch
+    double total_au_ = 0, total_a_ = 0;     // over all vertices
+    double in_au_ = 0, in_a_ = 0;           // over the vertices inside
+};
+
 }  // namespace
 
 double raw_region_energy(const std::vector<double>& u0, const std::vector<double>& area,
@@ -87,35 +281,7 @@ double raw_region_energy(const std::vector<double>& u0, const std::vector<double
 void evolve_level_set(const std::vector<double>& u0, const std::vector<double>& area, const RawRegionOptions& o,
                       RawRegions& r, std::vector<std::uint8_t>& inside, const Progress& progress)
 {
-    const size_t nv = u0.size();
-    double total_au = 0, total_a = 0;
-    for (size_t v = 0; v < nv; ++v) {
-        total_au += area[v] * u0[v];
-        total_a += area[v];
-    }
-    // Level set: phi_0 = u0 - T. Only the candidates (u0 > T) evolve; the others stay outside.
-    r.phi.resize(nv);
-    inside.assign(nv, 0);
-    std::vector<int> cand;
-    for (size_t v = 0; v < nv; ++v) {
-        r.phi[v] = u0[v] - o.T;
-        if (r.phi[v] > 0) {
-            inside[v] = 1;
-            cand.push_back(static_cast<int>(v));
-        }
-    }
-    r.candidates = static_cast<int>(cand.size());
-
-    // Inside sums are kept up to date from the side changes; outside = total - inside.
-    double in_au = 0, in_a = 0;
-    for (int v : cand) {
-        in_au += area[v] * u0[v];
-        in_a += area[v];
-    }
-    auto current_means = [&]() -> Means {
-        const double out_a = total_a - in_a;
-        return {in_a > 0 ? in_au / in_a : o.T, out_a > 1e-300 * total_a ? (total_au - in_au) / out_a : o.T};
-    };
+    LevelSet level_set(u0, area, o, r, inside);
     r.energy_initial = raw_region_energy(u0, area, inside, o);
 
     // Stationary when no vertex changed side in an iteration and every candidate's force points
@@ -130,114 +296,39 @@ void evolve_level_set(const std::vector<double>& u0, const std::vector<double>& 
     // iterations). This is exact when K = 1 and otherwise freezes c1 and c2 while 0.1% of the
     // candidates move; it turns thousands of iterations near a tie into a few, and keeps the
     // number of passes over the candidates independent of the mesh size.
-    const double eps = 1.0;
-    auto G = [eps](double p) { return eps * eps * p + p * p * p / 3.0; };
-    // The inverse of G at g, the real root of phi^3 + 3 eps^2 phi - 3 g = 0, is found by Newton's
-    // method from the previous phi (G is increasing and convex on each side of 0, so this
-    // converges in a few steps), with Cardano's formula when six steps have not converged.
-    auto cardano = [eps](double g) {
-        const double q = -3.0 * g, h = std::sqrt(q * q / 4.0 + eps * eps * eps * eps * eps * eps);
-        return std::cbrt(-q / 2.0 + h) + std::cbrt(-q / 2.0 - h);
-    };
-    constexpr size_t kBlock = 8;
-    std::vector<double> force(nv, 0.0), crossing;
-    const int quiet = std::max(1, static_cast<int>(cand.size() / 1000));
-    for (int it = 1; it <= o.max_iterations && !cand.empty(); ++it) {
-        const Means m = current_means();
-        int changes = 0, pending = 0;
-        for (int v : cand) {
-            const double u = u0[v];
-            const double f =
-                -o.lambda1 * (u - m.c1) * (u - m.c1) + o.lambda2 * (u - m.c2) * (u - m.c2) + o.nu * (u - o.T);
-            force[v] = f;
-            double& p = r.phi[v];
-            p += o.dt * (eps / (kPi * (eps * eps + p * p))) * f;
-            const std::uint8_t now = p > 0;
-            if (now != inside[v]) {
-                ++changes;
-                const double sgn = now ? 1.0 : -1.0;
-                in_au += sgn * area[v] * u;
-                in_a += sgn * area[v];
-                inside[v] = now;
-            }
-            pending += (f > 0 && !now) || (f < 0 && now);
-        }
+    const int quiet = std::max(1, level_set.candidates() / 1000);
+    for (int it = 1; it <= o.max_iterations && level_set.candidates() > 0; ++it) {
+        int pending = 0;
+        const int changes = level_set.step(pending);
         r.iterations = it;
         if (changes == 0 && pending == 0) {
             r.converged = true;
             break;
         }
         if (changes <= quiet) {
-            // Iterations until `quiet` pending vertices reach zero, at the current forces.
-            crossing.clear();
-            for (int v : cand) {
-                const double rate = o.dt * eps / kPi * force[v];  // dG per iteration
-                if ((rate < 0 && inside[v]) || (rate > 0 && !inside[v])) crossing.push_back(-G(r.phi[v]) / rate);
-            }
-            if (!crossing.empty()) {
-                const size_t k = std::min(crossing.size(), static_cast<size_t>(quiet)) - 1;
-                std::nth_element(crossing.begin(), crossing.begin() + static_cast<long>(k), crossing.end());
-                const double steps = std::ceil(crossing[k]) - 1;  // the next Euler step crosses
-                const int n = static_cast<int>(std::min<double>(steps, o.max_iterations - it));
-                if (n > 0) {
-                    // phi = G^-1(G(phi) + n rate), on blocks of candidates: the same Newton steps
-                    // and Cardano fallback for each, but the independent chains of a block
-                    // overlap in the CPU instead of waiting on each other's divisions.
-                    const size_t nc = cand.size();
-                    for (size_t b0 = 0; b0 < nc; b0 += kBlock) {
-                        const size_t nb = std::min(kBlock, nc - b0);
-                        double p[kBlock], g[kBlock];
-                        bool done[kBlock];
-                        for (size_t l = 0; l < kBlock; ++l) {
-                            const int v = cand[b0 + std::min(l, nb - 1)];
-                            p[l] = r.phi[v];
-                            g[l] = G(r.phi[v]) + n * o.dt * eps / kPi * force[v];
-                            done[l] = false;
-                        }
-                        for (int k = 0; k < 6; ++k)
-                            for (size_t l = 0; l < kBlock; ++l) {
-                                const double step = (G(p[l]) - g[l]) / (eps * eps + p[l] * p[l]);
-                                const double next = p[l] - step;
-                                const bool converged = std::abs(step) <= 1e-15 * (1.0 + std::abs(next));
-                                p[l] = done[l] ? p[l] : next;
-                                done[l] = done[l] || converged;
-                            }
-                        for (size_t l = 0; l < nb; ++l) r.phi[cand[b0 + l]] = done[l] ? p[l] : cardano(g[l]);
-                    }
-                    for (int v : cand) {
-                        const std::uint8_t now = r.phi[v] > 0;
-                        if (now != inside[v]) {
-                            const double sgn = now ? 1.0 : -1.0;
-                            in_au += sgn * area[v] * u0[v];
-                            in_a += sgn * area[v];
-                            inside[v] = now;
-                        }
-                    }
-                    it += n;
-                    r.iterations = it;
-                }
-            }
+            it += level_set.leap(quiet, o.max_iterations - it);
+            r.iterations = it;
         }
         if (it % 16 == 0)
             report(progress, 10 + 70 * std::min(it, o.max_iterations) / o.max_iterations,
                    "Raw regions: level-set evolution");
     }
-    if (cand.empty()) r.converged = true;  // nothing can be inside: the empty region is final
+    if (level_set.candidates() == 0) r.converged = true;  // nothing can be inside: the empty region is final
     r.energy_final = raw_region_energy(u0, area, inside, o);
-    const Means m = current_means();
+    const Means m = level_set.current_means();
     r.c1 = m.c1;
     r.c2 = m.c2;
 }
 
-void remove_noise(const VertexGraph& graph, const std::vector<double>& area, std::vector<std::uint8_t>& inside,
-                  const RawRegionOptions& o, RawRegions& r)
+namespace {
+
+// The components of `inside` (labels, -1 outside) without those smaller than min_region_area of the
+// total area `total_a` or with fewer than min_region_vertices vertices, which leave `inside`;
+// counts them in r.removed_regions.
+std::vector<int> drop_small_regions(const VertexAdjacency& adj, const std::vector<double>& area, double total_a,
+                                    std::vector<std::uint8_t>& inside, const RawRegionOptions& o, RawRegions& r)
 {
     const size_t nv = inside.size();
-    double total_a = 0;
-    for (size_t v = 0; v < nv; ++v) total_a += area[v];
-    const VertexAdjacency& adj = graph.adjacency;
-    const std::vector<std::uint8_t>& border = graph.border;
-
     int count = 0;
     std::vector<int> label = label_components(adj, inside, count);
     std::vector<double> comp_area(count, 0.0);
@@ -254,6 +345,20 @@ void remove_noise(const VertexGraph& graph, const std::vector<double>& area, std
             inside[v] = 0;
             label[v] = -1;
         }
+    return label;
+}
+
+}  // namespace
+
+void remove_noise(const VertexGraph& graph, const std::vector<double>& area, std::vector<std::uint8_t>& inside,
+                  const RawRegionOptions& o, RawRegions& r)
+{
+    const size_t nv = inside.size();
+    double total_a = 0;
+    for (size_t v = 0; v < nv; ++v) total_a += area[v];
+    const VertexAdjacency& adj = graph.adjacency;
+    const std::vector<std::uint8_t>& border = graph.border;
+    std::vector<int> label = drop_small_regions(adj, area, total_a, inside, o, r);
 
     // Holes: the components of the outside that touch exactly one region, do not reach the mesh
     // border and have less than max_hole_area of the area or fewer than min_region_vertices
