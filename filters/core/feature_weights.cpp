@@ -15,27 +15,30 @@
 namespace featreg {
 namespace {
 
-// The hinge angle of the interior edge a -> b between the faces (a, b, c0) and (b, a, c1) as
-// atan2(sin, cos) of the angle between the face normals: `sin` is |n0 x n1|, negative when the
-// normals turn towards each other around a -> b (a concave edge), `cos` is n0 . n1. (atan2 keeps
-// full precision near 0 and pi where acos of a dot product would not.)
-inline void hinge_sin_cos(const double* V, int a, int b, int c0, int c1, double& sin, double& cos)
+// The vectors of the interior edge a -> b between the faces (a, b, c0) and (b, a, c1): ab = b - a,
+// the faces' normals n0 = ab x (c0 - a) and n1 = (c1 - a) x ab (of length twice the faces'
+// areas), and x = n0 x n1, along ab when the normals turn away from each other around a -> b (a
+// convex edge), against it when they turn towards each other (a concave one).
+struct HingeVectors {
+    P3 ab, n0, n1, x;
+};
+inline HingeVectors hinge_vectors(const double* V, int a, int b, int c0, int c1)
 {
     const P3 pa = at(V, a);
     const P3 ab = at(V, b) - pa;
     const P3 n0 = cross(ab, at(V, c0) - pa);
     const P3 n1 = cross(at(V, c1) - pa, ab);
-    const P3 x = cross(n0, n1);
-    const double s = std::sqrt(dot(x, x));
-    sin = dot(x, ab) >= 0 ? s : -s;
-    cos = dot(n0, n1);
+    return {ab, n0, n1, cross(n0, n1)};
 }
 
+// The hinge angle of that edge as atan2(sin, cos) of the angle between the face normals: `sin` is
+// |n0 x n1|, negative for a concave edge, `cos` is n0 . n1. (atan2 keeps full precision near 0
+// and pi where acos of a dot product would not.)
 inline double hinge_angle(const double* V, int a, int b, int c0, int c1)
 {
-    double s, c;
-    hinge_sin_cos(V, a, b, c0, c1, s, c);
-    return fast_atan2(s, c);
+    const HingeVectors h = hinge_vectors(V, a, b, c0, c1);
+    const double s = std::sqrt(dot(h.x, h.x));
+    return fast_atan2(dot(h.x, h.ab) >= 0 ? s : -s, dot(h.n0, h.n1));
 }
 
 // tan(d / 2) of the hinge angle d of that edge: increasing in d, so the largest hinge angle at a
@@ -45,14 +48,10 @@ inline double hinge_angle(const double* V, int a, int b, int c0, int c1)
 // (cos = 0 gives r = |sin| to the last bit, so the ratio is 1); +infinity at d = pi.
 inline double hinge_half_tangent(const double* V, int a, int b, int c0, int c1)
 {
-    const P3 pa = at(V, a);
-    const P3 ab = at(V, b) - pa;
-    const P3 n0 = cross(ab, at(V, c0) - pa);
-    const P3 n1 = cross(at(V, c1) - pa, ab);
-    const P3 x = cross(n0, n1);
-    const double xx = dot(x, x), cos = dot(n0, n1);
+    const HingeVectors h = hinge_vectors(V, a, b, c0, c1);
+    const double xx = dot(h.x, h.x), cos = dot(h.n0, h.n1);
     const double s = std::sqrt(xx), r = std::sqrt(xx + cos * cos);
-    const double sin = dot(x, ab) >= 0 ? s : -s;
+    const double sin = dot(h.x, h.ab) >= 0 ? s : -s;
     return cos >= 0 ? sin / (r + cos) : (r - cos) / sin;
 }
 
@@ -91,6 +90,44 @@ double percentile_of_above(std::vector<double>& x, double q, double p)
     return x[k];
 }
 
+// Edges (a, b, c0, c1: the vertices and the opposite corners, c0 < 0 for a border edge) computed
+// in batches, so that the vertices of an edge a few places ahead can be prefetched while one is
+// computed (the larger and the opposite vertices of consecutive edges, as for_each_edge gives
+// them, are scattered in memory). A for_each_edge visitor fills next() and calls push() for each
+// edge to compute, and flush() runs after the last: compute(q) then sees the edges pushed, in
+// their order, each after prefetch(ahead) for the edge kAhead places later (zeros past the end).
+template <class Prefetch, class Compute>
+class EdgeBatch
+{
+public:
+    EdgeBatch(Prefetch prefetch, Compute compute) : prefetch_(prefetch), compute_(compute) {}
+    // The slot of the next edge: a, b, c0, c1.
+    int* next() { return quad_ + 4 * pending_; }
+    // Takes the edge written to next(); a full batch is computed.
+    void push()
+    {
+        if (++pending_ == kBatch) flush();
+    }
+    // Computes the edges taken and not computed yet.
+    void flush()
+    {
+        std::fill(quad_ + 4 * pending_, quad_ + 4 * (pending_ + kAhead), 0);
+        for (int i = 0; i < pending_; ++i) {
+            const int* q = quad_ + 4 * i;
+            prefetch_(q + 4 * kAhead);
+            compute_(q);
+        }
+        pending_ = 0;
+    }
+
+private:
+    static constexpr int kBatch = 256, kAhead = 8;
+    Prefetch prefetch_;
+    Compute compute_;
+    int quad_[4 * (kBatch + kAhead)] = {};  // a, b, c0, c1 per edge; zeros past the end
+    int pending_ = 0;
+};
+
 // Eq. 1: the largest and minus the smallest hinge angle at each vertex (-infinity for a vertex
 // without interior edge), checking the edges on the way.
 void eq1_weights(const std::vector<double>& V, const std::vector<int>& F, FeatureWeights& w, EdgeCheck& check)
@@ -101,44 +138,36 @@ void eq1_weights(const std::vector<double>& V, const std::vector<int>& F, Featur
     // One pass over the edges checks them and folds every hinge angle d into its two vertices,
     // as max(tan(d / 2)) and max(tan(-d / 2)) side by side so that each end of an edge costs one
     // cache miss; the angles come after the pass, one atan per vertex and kind. The edge
-    // topology is never stored (stage 1 is a single pass; see for_each_edge).
-    // The interior edges are taken in batches, so that the vertices of an edge a few places
-    // ahead can be prefetched while one is computed (the larger and the opposite vertices of
-    // consecutive edges are scattered in memory).
+    // topology is never stored (stage 1 is a single pass; see for_each_edge). The interior edges
+    // are taken in batches (EdgeBatch).
     std::vector<double> best(2 * static_cast<size_t>(nv), lowest);
-    constexpr int kBatch = 256, kAhead = 8;
-    int quad[4 * (kBatch + kAhead)] = {};  // a, b, c0, c1 per edge; zeros past the end
-    int pending = 0;
     const double* Vp = V.data();
-    auto flush = [&]() {
-        std::fill(quad + 4 * pending, quad + 4 * (pending + kAhead), 0);
-        for (int i = 0; i < pending; ++i) {
-            const int* q = quad + 4 * i;
-            const int* ahead = q + 4 * kAhead;
-            __builtin_prefetch(Vp + 3 * ahead[1]);
-            __builtin_prefetch(Vp + 3 * ahead[2]);
-            __builtin_prefetch(Vp + 3 * ahead[3]);
-            __builtin_prefetch(best.data() + 2 * ahead[1]);
-            const double h = hinge_half_tangent(Vp, q[0], q[1], q[2], q[3]);
-            const int a = q[0], b = q[1];
-            best[2 * a] = std::max(best[2 * a], h);
-            best[2 * a + 1] = std::max(best[2 * a + 1], 0.0 - h);  // 0.0 - h: no negative zero
-            best[2 * b] = std::max(best[2 * b], h);
-            best[2 * b + 1] = std::max(best[2 * b + 1], 0.0 - h);
-        }
-        pending = 0;
+    auto prefetch = [&](const int* ahead) {
+        __builtin_prefetch(Vp + 3 * ahead[1]);
+        __builtin_prefetch(Vp + 3 * ahead[2]);
+        __builtin_prefetch(Vp + 3 * ahead[3]);
+        __builtin_prefetch(best.data() + 2 * ahead[1]);
     };
+    auto fold = [&](const int* q) {
+        const double h = hinge_half_tangent(Vp, q[0], q[1], q[2], q[3]);
+        const int a = q[0], b = q[1];
+        best[2 * a] = std::max(best[2 * a], h);
+        best[2 * a + 1] = std::max(best[2 * a + 1], 0.0 - h);  // 0.0 - h: no negative zero
+        best[2 * b] = std::max(best[2 * b], h);
+        best[2 * b + 1] = std::max(best[2 * b + 1], 0.0 - h);
+    };
+    EdgeBatch batch(prefetch, fold);
     for_each_edge(nv, F, [&](const EdgeRecord& e) {
         check.add(e);
         if (e.count != 2 || e.flipped) return;
-        int* q = quad + 4 * pending;
+        int* q = batch.next();
         q[0] = e.a;
         q[1] = e.b;
         q[2] = e.opposite[0];
         q[3] = e.opposite[1];
-        if (++pending == kBatch) flush();
+        batch.push();
     });
-    flush();
+    batch.flush();
     w.convex.resize(nv);
     w.concave.resize(nv);
     for (int v = 0; v < nv; ++v) {  // d = 2 atan(tan(d / 2))
@@ -169,37 +198,29 @@ void bending_weights(const std::vector<double>& V, const std::vector<int>& F, co
     long count = 0;
     const double* Vp = V.data();
     double* mr = measure_rough.data();
-    // The edges are taken in batches, so that the vertices of an edge a few places ahead can be
-    // prefetched while one is computed (as in eq1_weights: the larger and the opposite vertices
-    // of consecutive edges are scattered in memory). The sums run in the order of the edges, as
-    // they would one edge at a time.
-    constexpr int kBatch = 256, kAhead = 8;
-    int quad[4 * (kBatch + kAhead)] = {};  // a, b, c0, c1 per edge (c0 = -1: a border edge); zeros past the end
-    int pending = 0;
-    auto flush = [&]() {
-        std::fill(quad + 4 * pending, quad + 4 * (pending + kAhead), 0);
-        for (int i = 0; i < pending; ++i) {
-            const int* q = quad + 4 * i;
-            const int* ahead = q + 4 * kAhead;
-            __builtin_prefetch(Vp + 3 * ahead[1]);
-            __builtin_prefetch(Vp + 3 * std::max(ahead[2], 0));
-            __builtin_prefetch(Vp + 3 * std::max(ahead[3], 0));
-            __builtin_prefetch(mr + 2 * ahead[1]);
-            __builtin_prefetch(hinge.data() + ahead[1]);
-            const int a = q[0], b = q[1];
-            const double len = norm(at(Vp, b) - at(Vp, a));
-            length += len;
-            if (q[2] < 0) continue;
-            const double angle = hinge_angle(Vp, a, b, q[2], q[3]);
-            const double half = 0.5 * len * angle;
-            mr[2 * a] += half;
-            mr[2 * b] += half;
-            mr[2 * a + 1] = std::max(mr[2 * a + 1], std::abs(angle));
-            mr[2 * b + 1] = std::max(mr[2 * b + 1], std::abs(angle));
-            hinge[a] = hinge[b] = 1;
-        }
-        pending = 0;
+    // The edges are taken in batches (EdgeBatch); the sums run in the order of the
+    // edges, as they would one edge at a time.
+    auto prefetch = [&](const int* ahead) {
+        __builtin_prefetch(Vp + 3 * ahead[1]);
+        __builtin_prefetch(Vp + 3 * std::max(ahead[2], 0));
+        __builtin_prefetch(Vp + 3 * std::max(ahead[3], 0));
+        __builtin_prefetch(mr + 2 * ahead[1]);
+        __builtin_prefetch(hinge.data() + ahead[1]);
     };
+    auto add = [&](const int* q) {
+        const int a = q[0], b = q[1];
+        const double len = norm(at(Vp, b) - at(Vp, a));
+        length += len;
+        if (q[2] < 0) return;
+        const double angle = hinge_angle(Vp, a, b, q[2], q[3]);
+        const double half = 0.5 * len * angle;
+        mr[2 * a] += half;
+        mr[2 * b] += half;
+        mr[2 * a + 1] = std::max(mr[2 * a + 1], std::abs(angle));
+        mr[2 * b + 1] = std::max(mr[2 * b + 1], std::abs(angle));
+        hinge[a] = hinge[b] = 1;
+    };
+    EdgeBatch batch(prefetch, add);
     for_each_edge(nv, F, [&](const EdgeRecord& e) {
         check.add(e);
         if (e.count > 2) return;  // refused by check_edges below
@@ -207,14 +228,14 @@ void bending_weights(const std::vector<double>& V, const std::vector<int>& F, co
         edges.push_back(e.b);
         ++count;
         const bool interior = e.count == 2 && !e.flipped;
-        int* q = quad + 4 * pending;
+        int* q = batch.next();
         q[0] = e.a;
         q[1] = e.b;
         q[2] = interior ? e.opposite[0] : -1;
         q[3] = interior ? e.opposite[1] : -1;
-        if (++pending == kBatch) flush();
+        batch.push();
     });
-    flush();
+    batch.flush();
     sorter.join();
     check_edges(V, check);  // before the search, which assumes a valid mesh
     w.radius = opt.scale * length / static_cast<double>(count);
