@@ -1,0 +1,161 @@
+// The sort behind for_each_edge (mesh_topology.h): the half-edges of a triangle mesh grouped by
+// their smaller vertex and, within a vertex, ordered by (larger vertex, corner), so that the
+// half-edges of each undirected edge are adjacent and the edges come in increasing order of
+// (smaller vertex, larger vertex).
+//
+// The half-edges are sorted by their smaller vertex with a cache-conscious two-level counting sort:
+// first partitioned into blocks of 4096 vertices (a few hundred sequential write streams), then
+// each block, small enough for the L2 cache, is counting-sorted by vertex (with the counts per
+// vertex taken in the first pass over the faces). A direct scatter into per-vertex buckets misses
+// the cache on every half-edge and is several times slower on meshes with a million vertices;
+// while the half-edges fit in the last-level cache (8 MB: some 80K vertices) that direct scatter
+// is the cheaper one and is used (-5% of stage 1 at 35K and 67K). The half-edges of one vertex are
+// then sorted by (larger vertex, corner): by rank (each key counts the smaller keys, no branches
+// to mispredict) for the usual handful of them, by insertion above 16 (sort_by_key).
+#pragma once
+
+#include <algorithm>
+#include <cstddef>
+#include <cstdint>
+#include <vector>
+
+#include "scratch.h"
+
+#if defined(__unix__)
+#include <unistd.h>
+#endif
+
+namespace featreg::edge_sort {
+
+// The size of the last-level (L3) cache as the C library reports it, 4 MB where it does not.
+inline std::size_t last_level_cache_bytes()
+{
+    static const std::size_t bytes = [] {
+        long l3 = -1;
+#if defined(_SC_LEVEL3_CACHE_SIZE)
+        l3 = sysconf(_SC_LEVEL3_CACHE_SIZE);
+#endif
+        return l3 > 0 ? static_cast<std::size_t>(l3) : std::size_t(4) << 20;
+    }();
+    return bytes;
+}
+
+// The half-edge from corner k to corner k + 1 of face f.
+struct HalfEdge {
+    int small;          // the smaller vertex
+    int opposite;       // 2 * (vertex at corner k + 2) + (1 if the face walks small -> other)
+    std::uint64_t key;  // (larger vertex << 32) | corner, where corner = 3 * face + k
+    int other() const { return static_cast<int>(key >> 32); }
+    int face() const { return static_cast<int>(key & 0xffffffffu) / 3; }
+};
+
+// The half-edge of corner k of face f of the triangles F.
+inline HalfEdge half_edge(const std::vector<int>& F, int f, int k)
+{
+    const int a = F[3 * f + k], b = F[3 * f + (k + 1) % 3];
+    return HalfEdge{std::min(a, b), 2 * F[3 * f + (k + 2) % 3] + (a < b),
+                    (static_cast<std::uint64_t>(std::max(a, b)) << 32) | static_cast<std::uint32_t>(3 * f + k)};
+}
+
+// The half-edges [lo, hi) sorted by key (the keys are distinct): up to 16 by rank into `out`
+// (room for 16), without branches; more by insertion in place. Returns where the sorted run starts
+// (`out` or lo), of the same length.
+inline HalfEdge* sort_by_key(HalfEdge* lo, HalfEdge* hi, HalfEdge* out)
+{
+    const long k = hi - lo;
+    if (k <= 16) {
+        for (long i = 0; i < k; ++i) {
+            int rank = 0;
+            for (long j = 0; j < k; ++j) rank += lo[j].key < lo[i].key;
+            out[rank] = lo[i];
+        }
+        return out;
+    }
+    for (HalfEdge* x = lo + 1; x < hi; ++x) {
+        const HalfEdge h = *x;
+        HalfEdge* q = x;
+        for (; q > lo && q[-1].key > h.key; --q) *q = q[-1];
+        *q = h;
+    }
+    return lo;
+}
+
+// Calls group(v, first, last) for every vertex v in [0, nv) in increasing order, [first, last)
+// its half-edges (those whose smaller vertex is v) sorted by key. Faces must reference vertices in
+// [0, nv). The half-edges are scattered by vertex in one pass when they take at most
+// `one_level_bytes` (the last-level cache), else by the two-level sort (see above). O(nv + nf).
+template <class Group>
+void sort_half_edges(int nv, const std::vector<int>& F, Group&& group,
+                     std::size_t one_level_bytes = last_level_cache_bytes())
+{
+    constexpr int kBlockBits = 12;
+    const int nf = static_cast<int>(F.size() / 3);
+    const size_t nh = 3 * static_cast<size_t>(nf);
+    const long parts = (static_cast<long>(nv) >> kBlockBits) + 1;
+    std::vector<size_t> part_start(parts + 1, 0);
+    std::vector<int> vcount(static_cast<size_t>(nv), 0);  // half-edges per smaller vertex
+    for (int f = 0; f < nf; ++f)
+        for (int k = 0; k < 3; ++k) {
+            const int m = std::min(F[3 * f + k], F[3 * f + (k + 1) % 3]);
+            ++part_start[(m >> kBlockBits) + 1];
+            ++vcount[m];
+        }
+    for (long p = 0; p < parts; ++p) part_start[p + 1] += part_start[p];
+    // The vertices [vlo, vhi), whose half-edges are in `data` grouped by vertex, vertex v's ending
+    // at end[v - vlo].
+    HalfEdge sorted[16];
+    auto group_vertices = [&](HalfEdge* data, int vlo, int vhi, const size_t* end) {
+        size_t first = 0;
+        for (int v = vlo; v < vhi; ++v) {
+            HalfEdge* lo = data + first;
+            HalfEdge* hi = data + end[v - vlo];
+            first = end[v - vlo];
+            const HalfEdge* s = sort_by_key(lo, hi, sorted);
+            group(v, s, s + (hi - lo));
+        }
+    };
+    ScratchArray<HalfEdge> staged(nh);
+    if (nh * sizeof(HalfEdge) <= one_level_bytes) {
+        // Few enough half-edges for the cache: scattered by vertex straight away.
+        std::vector<size_t> fill(nv), end(nv);
+        size_t at = 0;
+        for (int v = 0; v < nv; ++v) {
+            fill[v] = at;
+            at += vcount[v];
+            end[v] = at;
+        }
+        for (int f = 0; f < nf; ++f)
+            for (int k = 0; k < 3; ++k) {
+                const HalfEdge h = half_edge(F, f, k);
+                staged[fill[h.small]++] = h;
+            }
+        group_vertices(staged.data(), 0, nv, end.data());
+        return;
+    }
+    {
+        std::vector<size_t> fill(part_start.begin(), part_start.end() - 1);
+        for (int f = 0; f < nf; ++f)
+            for (int k = 0; k < 3; ++k) {
+                const HalfEdge h = half_edge(F, f, k);
+                staged[fill[h.small >> kBlockBits]++] = h;
+            }
+    }
+    std::vector<HalfEdge> block;
+    std::vector<size_t> pos(static_cast<size_t>(1) << kBlockBits), end(static_cast<size_t>(1) << kBlockBits);
+    for (long p = 0; p < parts; ++p) {
+        const int vlo = static_cast<int>(p << kBlockBits);
+        const int vhi = std::min<long>(nv, vlo + (1L << kBlockBits));
+        const size_t base = part_start[p], count = part_start[p + 1] - base;
+        block.resize(count);
+        size_t at = 0;
+        for (int v = vlo; v < vhi; ++v) {
+            pos[v - vlo] = at;
+            at += vcount[v];
+            end[v - vlo] = at;
+        }
+        for (size_t i = 0; i < count; ++i) block[pos[staged[base + i].small - vlo]++] = staged[base + i];
+        group_vertices(block.data(), vlo, vhi, end.data());
+    }
+}
+
+}  // namespace featreg::edge_sort
