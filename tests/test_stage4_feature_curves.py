@@ -126,8 +126,9 @@ def test_spur_pruning_removes_short_branches_only(min_spur, n_curves, n_junction
     _, _, lines, r = curves(
         with_selection_and_quality(v, f, region, np.ones(len(v))),
         min_spur_length=min_spur,
+        min_curve_length=0.0,
         min_curve_aspect=0.0,
-    )  # what is left after pruning is judged by the spur rule only
+    )  # what is left after pruning is judged by the spur rule only (no twig, no aspect rule)
     assert (r["curves"], r["junctions"]) == (n_curves, n_junctions), r
     assert len(lines) == r["curves"]
 

@@ -376,6 +376,68 @@ public:
         trace_free_components(verts);
     }
 
+    // Junctions joined by a branch shorter than `limit` become one junction: the branch goes and
+    // its vertices join the merged cluster, so that a crossing traced as two junctions and a short
+    // link between them is one crossing, and the curves meet at one point instead of leaving a
+    // curve of a few edges between them. A short loop through one junction goes the same way.
+    // The clusters are renumbered in the order of their smallest old number.
+    bool absorb_short_links(double limit)
+    {
+        if (!(limit > 0)) return false;
+        const int nc = clusters();
+        std::vector<int> root(nc);
+        std::iota(root.begin(), root.end(), 0);
+        auto find = [&](int c) {
+            while (root[c] != c) c = root[c] = root[root[c]];
+            return c;
+        };
+        std::vector<std::uint8_t> absorbed(branches.size(), 0);
+        bool any = false;
+        for (size_t i = 0; i < branches.size(); ++i) {
+            const Branch& b = branches[i];
+            if (b.loop || b.cluster[0] < 0 || b.cluster[1] < 0 || !(b.length < limit)) continue;
+            const int x = find(b.cluster[0]), y = find(b.cluster[1]);
+            root[std::max(x, y)] = std::min(x, y);
+            absorbed[i] = 1;
+            any = true;
+        }
+        if (!any) return false;
+        std::vector<int> renumber(nc, -1);
+        int merged = 0;
+        for (int c = 0; c < nc; ++c)
+            if (find(c) == c) renumber[c] = merged++;
+        std::vector<std::vector<int>> members(merged);
+        for (int c = 0; c < nc; ++c)
+            for (int m = cluster_offsets[c]; m < cluster_offsets[c + 1]; ++m)
+                members[renumber[find(c)]].push_back(cluster_members[m]);
+        for (size_t i = 0; i < branches.size(); ++i)
+            if (absorbed[i]) {
+                const std::vector<int>& path = branches[i].path;  // its ends are cluster members
+                auto& into = members[renumber[find(branches[i].cluster[0])]];
+                into.insert(into.end(), path.begin() + 1, path.end() - 1);
+            }
+        cluster_offsets.assign(1, 0);
+        cluster_members.clear();
+        for (int c = 0; c < merged; ++c) {
+            for (int v : members[c]) {
+                cluster_of[v] = c;
+                cluster_members.push_back(v);
+            }
+            cluster_offsets.push_back(static_cast<int>(cluster_members.size()));
+        }
+        size_t kept = 0;
+        for (size_t i = 0; i < branches.size(); ++i) {
+            if (absorbed[i]) continue;
+            Branch& b = branches[i];
+            for (int& c : b.cluster)
+                if (c >= 0) c = renumber[find(c)];
+            if (kept != i) branches[kept] = std::move(b);
+            ++kept;
+        }
+        branches.resize(kept);
+        return true;
+    }
+
     // The attachments of each cluster: (branch, side) pairs in compressed rows.
     void attachments(std::vector<int>& offsets, std::vector<std::pair<int, int>>& items) const
     {
@@ -741,15 +803,18 @@ public:
         std::vector<int> verts;
         for (int v = 0; v < g_.size(); ++v)
             if (alive[v]) verts.push_back(v);
+        const double twig = o.min_curve_length * L;
         for (;;) {
             tracer.trace(verts);
-            if (o.min_spur_length <= 0 && o.spur_width_factor <= 0) break;
-            centres.compute(tracer, g_, k_);
-            tracer.attachments(att_offsets_, att_);
-            removed_.clear();
-            for (int c = 0; c < tracer.clusters(); ++c)
-                out.pruned_spurs += prune_at(c, o.spur_width_factor, o.min_spur_length * L);
-            if (removed_.empty()) break;
+            if (o.min_spur_length <= 0 && o.spur_width_factor <= 0) {
+                tracer.absorb_short_links(twig);
+                break;
+            }
+            prune(o.spur_width_factor, o.min_spur_length * L, twig, out);
+            // Once no spur goes, the junctions joined by short links merge (absorb_short_links),
+            // and the twigs of the merged junctions go too; the next round traces the skeleton
+            // afresh.
+            if (removed_.empty() && (!tracer.absorb_short_links(twig) || prune(0, 0, twig, out) == 0)) break;
             ++out.pruning_rounds;
             for (int v : removed_) peeler_.offer_neighbours(v);
             peeler_.run();
@@ -758,9 +823,24 @@ public:
     }
 
 private:
+    // One pass of prune_at over the clusters of the current trace; returns how many spurs went.
+    int prune(double width_factor, double limit, double twig_limit, FeatureCurves& out)
+    {
+        centres.compute(tracer, g_, k_);
+        tracer.attachments(att_offsets_, att_);
+        removed_.clear();
+        int pruned = 0;
+        for (int c = 0; c < tracer.clusters(); ++c) pruned += prune_at(c, width_factor, limit, twig_limit);
+        out.pruned_spurs += pruned;
+        return pruned;
+    }
+
     // A spur's length runs from its junction point (the cluster centre) to its end point, as its
     // curve will.
     double spur_length(const Branch& b) const { return b.length + centres.depth[b.path.front()]; }
+
+    // The length of a branch as its junctions see it: a spur's spur_length, another branch's path.
+    double attached_length(const Branch& b) const { return b.spur() ? spur_length(b) : b.length; }
 
     // How far a spur sticks out of the region's width: its length minus width_factor times the
     // part of it that lies within the inscribed disc at its junction, u1(junction) - u1(end point).
@@ -770,16 +850,25 @@ private:
         return spur_length(b) - width_factor * std::max(0.0, inside);
     }
 
-    // Removes the spurs at cluster c that stick out by less than `limit` (their vertices but the
-    // first, which is in the cluster, go to removed_); when every branch of the cluster is such a
-    // spur (the component is this star), its two longest stay. Returns how many went.
-    int prune_at(int c, double width_factor, double limit)
+    // Removes the spurs at cluster c that stick out by less than `limit`, and the twigs: where at
+    // least two other branches of at least `twig_limit` meet, the spurs that stick out by less
+    // than `twig_limit` (their vertices but the first, which is in the cluster, go to removed_).
+    // When every branch of the cluster is such a spur (the component is this star), its two
+    // longest stay. Returns how many went.
+    int prune_at(int c, double width_factor, double limit, double twig_limit)
     {
         shorts_.clear();
         const int total = att_offsets_[c + 1] - att_offsets_[c];
+        int long_branches = 0;  // attachments of branches of at least twig_limit
+        for (int a = att_offsets_[c]; a < att_offsets_[c + 1]; ++a)
+            long_branches += attached_length(tracer.branches[att_[a].first]) >= twig_limit;
         for (int a = att_offsets_[c]; a < att_offsets_[c + 1]; ++a) {
             const Branch& b = tracer.branches[att_[a].first];
-            if (b.spur() && protrusion(b, width_factor) < limit) shorts_.push_back(att_[a].first);
+            if (!b.spur()) continue;
+            const double out_by = protrusion(b, width_factor);
+            const bool twig =
+                twig_limit > 0 && out_by < twig_limit && long_branches - (attached_length(b) >= twig_limit) >= 2;
+            if (out_by < limit || twig) shorts_.push_back(att_[a].first);
         }
         if (shorts_.empty()) return 0;
         size_t keep = 0;

@@ -66,6 +66,15 @@
 //    two curves merge, and a branch that becomes a spur is judged by its new length; rounds repeat
 //    until no spur is removed. When every branch of a junction is a short spur (the whole component
 //    is a small star), the two longest stay, so a component never disappears.
+//  - Twigs and short links (min_curve_length, the length below which no curve is drawn): where two
+//    branches of at least min_curve_length meet, a spur that sticks out by less than it is a twig
+//    and goes as a spur does (on scans, the dense parts of a mesh grow side branches a few edges
+//    long that pass min_spur_length, and each left a curve of a few edges and split the curve it
+//    hangs on in two). Once no spur goes, two junctions joined by a branch shorter than
+//    min_curve_length become one (Tracer::absorb_short_links: the branch's vertices join the
+//    junction's cluster), so that a crossing traced as two junctions and a short link is one
+//    crossing where its curves meet; the twigs of the merged junctions then go too, and the rounds
+//    go on until neither removes anything. min_curve_length 0 turns both off.
 //  - Short curves: a group of curves joined at junctions (an isolated curve, or a small web) whose
 //    smoothed length is below min_curve_length mean edge lengths is dropped at the end, with its
 //    skeleton vertices (default 5: on scans, the regions of noise that survive stages 2 and 3 are
@@ -118,7 +127,8 @@ struct FeatureCurveOptions {
                                      // width at the junction (0: a spur is judged by its length alone)
     int smoothing_iterations = 30;   // cap on the sweeps of the smoothing (0: no smoothing)
     double min_curve_length = 5.0;   // a group of curves joined at junctions, shorter in all than
-                                     // this many mean edge lengths, is dropped (>= 0; 0 keeps all)
+                                     // this many mean edge lengths, is dropped, and so are twigs
+                                     // and links shorter than it (see above; >= 0; 0 keeps all)
     double min_curve_aspect = 2.5;   // and so is a group whose extent e (its bounding box diagonal)
                                      // is below this many times its region's mean width (area A
                                      // over the group's length l): e l < aspect A. A round region

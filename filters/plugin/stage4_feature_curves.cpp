@@ -54,7 +54,9 @@ RichParameterList parameters()
     p.addParam(RichFloat("min_curve_length", d.min_curve_length, "Minimum curve length (edge lengths)",
                          "Curves joined at junctions that are shorter in all than this, in mean edge "
                          "lengths, are dropped with their skeleton vertices: on scans, the small regions "
-                         "that noise leaves give curves of a few edges. 0 keeps every curve. >= 0."));
+                         "that noise leaves give curves of a few edges. So are side branches shorter "
+                         "than this off two longer curves, and two junctions this close become one. 0 "
+                         "keeps every curve. >= 0."));
     p.addParam(RichFloat("min_curve_aspect", d.min_curve_aspect, "Minimum curve aspect",
                          "Curves joined at junctions whose extent (the diagonal of their bounding box) is "
                          "below this many times their region's mean width (its area over their length) "

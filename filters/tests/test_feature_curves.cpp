@@ -475,6 +475,62 @@ TEST(FeatureCurves, SpurPruningRemovesShortBranchesAndNothingLonger)
     }
 }
 
+TEST(FeatureCurves, TwigsOfALongCurveGoBelowTheMinimumCurveLength)
+{
+    // A long strip along y = 20 with side branches of 5 and 8 edge lengths (4.4 and 7.0 mean edge
+    // lengths): both stick out by more than min_spur_length (3), but the first is a twig of two
+    // long curves, shorter than min_curve_length (5), so it goes and its junction's two curves
+    // become one; min_curve_length 0 keeps it.
+    const test::Mesh g = test::grid(60, 40);
+    const EdgeTopology t = check_triangle_mesh(g.V, g.F);
+    std::vector<int> region;
+    std::vector<double> u0;
+    strips(g, {{3, 20, 57, 20}, {20, 20, 20, 25}, {40, 20, 40, 28}}, 2.0, region, u0);
+    FeatureCurveOptions o;
+    o.spur_width_factor = 0;  // the plain length test
+    for (const double min_length : {5.0, 0.0}) {
+        o.min_curve_length = min_length;
+        const FeatureCurves r = compute_feature_curves(g.V, g.F, t, region, u0, o);
+        check_invariants(g, region, r);
+        const bool twigs_go = min_length > 0;
+        EXPECT_EQ(r.skeleton[25 * 61 + 20] != 0, !twigs_go) << "min " << min_length;
+        EXPECT_TRUE(r.skeleton[28 * 61 + 40]);
+        EXPECT_EQ(r.curves.size(), twigs_go ? 3u : 5u) << "min " << min_length;
+        EXPECT_EQ(r.junctions, twigs_go ? 1 : 2) << "min " << min_length;
+    }
+}
+
+TEST(FeatureCurves, JunctionsJoinedByAShortLinkAreOneCrossing)
+{
+    // Branches up at x = 30 and down at x = 32 off a strip along y = 20: two junctions two edges
+    // apart. Below min_curve_length the link between them goes into one junction, where the
+    // four curves meet; min_curve_length 0 keeps the link as a fifth curve.
+    const test::Mesh g = test::grid(60, 40);
+    const EdgeTopology t = check_triangle_mesh(g.V, g.F);
+    const double L = mean_edge_length(g.V, t);
+    std::vector<int> region;
+    std::vector<double> u0;
+    strips(g, {{3, 20, 57, 20}, {30, 20, 30, 34}, {32, 20, 32, 6}}, 2.0, region, u0);
+    FeatureCurveOptions o;
+    for (const double min_length : {5.0, 0.0}) {
+        o.min_curve_length = min_length;
+        const FeatureCurves r = compute_feature_curves(g.V, g.F, t, region, u0, o);
+        check_invariants(g, region, r);
+        if (min_length > 0) {
+            ASSERT_EQ(r.curves.size(), 4u);
+            EXPECT_EQ(r.junctions, 1);
+            for (const FeatureCurve& c : r.curves) {
+                EXPECT_GE(curve_length(c), 5 * L);
+                EXPECT_EQ(c.start_junction, 0);  // each curve leaves the crossing
+                EXPECT_EQ(c.end_junction, -1);
+            }
+        } else {
+            EXPECT_EQ(r.curves.size(), 5u);
+            EXPECT_EQ(r.junctions, 2);
+        }
+    }
+}
+
 TEST(FeatureCurves, WidthTermRemovesSpursInsideAWideRegion)
 {
     // A wide disc with a linear u0 and omega = 0.5: the peeling front sweeps across the disc, and
