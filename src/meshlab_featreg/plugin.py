@@ -42,15 +42,13 @@ def plugin_path() -> Path:
 
 
 def _bind(name: str):
-    def filter_method(self, **kwargs):
-        result = self.apply_filter(name, **kwargs)
-        return result if result else None
+    """The filter ``name`` as a method, as pymeshlab binds its own (``pymeshlab.bind_function``),
+    with a docstring."""
+    import pymeshlab
 
-    filter_method.__name__ = name
-    filter_method.__doc__ = (
-        f"Apply the meshlab-featreg filter '{name}' (see pymeshlab.print_filter_parameter_list)."
-    )
-    return filter_method
+    method = pymeshlab.bind_function(name)
+    method.__doc__ = f"Apply the meshlab-featreg filter '{name}' (see pymeshlab.print_filter_parameter_list)."
+    return method
 
 
 def load() -> Path:

@@ -591,28 +591,23 @@ class BatchOutcome:
 
 
 class Progress:
-    """A progress bar on ``stream``: redrawn in place on a terminal, one line per finished
-    mesh otherwise (logs)."""
+    """Progress on ``stream``: tqdm's bar on a terminal, one line per finished mesh otherwise
+    (logs), with the count of failures."""
 
-    def __init__(self, total: int, stream: TextIO, enabled: bool = True, width: int = 30):
-        self.total, self.stream, self.enabled, self.width = total, stream, enabled, width
+    def __init__(self, total: int, stream: TextIO, enabled: bool = True):
+        self.total, self.stream, self.enabled = total, stream, enabled
         self.done = self.failed = 0
-        self.tty = enabled and stream.isatty()
         self.start = time.perf_counter()
+        self.bar = None
+        if enabled and stream.isatty():
+            from tqdm import tqdm
 
-    def _bar(self) -> str:
-        filled = int(round(self.width * self.done / max(self.total, 1)))
-        failed = f", {self.failed} failed" if self.failed else ""
-        return (
-            f"[{'#' * filled}{'.' * (self.width - filled)}] {self.done}/{self.total}"
-            f"{failed} {time.perf_counter() - self.start:.1f} s"
-        )
+            self.bar = tqdm(total=total, file=stream, unit="mesh", dynamic_ncols=True)
 
     def begin(self) -> None:
-        """Draw the empty bar (on a terminal: workers take a moment to start)."""
-        if self.tty:
-            self.stream.write(f"\r\033[K{self._bar()} starting")
-            self.stream.flush()
+        """Show the empty bar (on a terminal: workers take a moment to start)."""
+        if self.bar is not None:
+            self.bar.set_postfix_str("starting")
 
     def update(self, name: str, status: str) -> None:
         """One more mesh done: ``status`` ok, FAILED or skipped."""
@@ -620,12 +615,17 @@ class Progress:
         self.failed += status == "FAILED"
         if not self.enabled:
             return
-        if self.tty:
-            self.stream.write(f"\r\033[K{self._bar()} {name}: {status}")
+        failed = f", {self.failed} failed" if self.failed else ""
+        if self.bar is not None:
+            self.bar.set_postfix_str(f"{name}: {status}{failed}", refresh=False)
+            self.bar.update(1)
             if self.done == self.total:
-                self.stream.write("\n")
-        else:
-            self.stream.write(f"{self._bar()} {name}: {status}\n")
+                self.bar.close()
+            return
+        filled = int(round(30 * self.done / max(self.total, 1)))
+        elapsed = time.perf_counter() - self.start
+        bar = f"[{'#' * filled}{'.' * (30 - filled)}] {self.done}/{self.total}{failed} {elapsed:.1f} s"
+        self.stream.write(f"{bar} {name}: {status}\n")
         self.stream.flush()
 
 
