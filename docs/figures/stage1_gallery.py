@@ -1,7 +1,8 @@
 """Render the stage 1 README figures into docs/images/.
 
-- ``stage1_weights.png``: convex and concave feature weights (default normalization, robust
-  scale) on five registry meshes.
+- ``stage1_weights.png``: convex and concave feature weights at the default scale with the
+  robust scale (normalization 1; the default normalization is 2, typical bending) on five
+  registry meshes.
 - ``stage1_normalization.png``: convex weights in radians next to the robust scale, on the
   lion-head, the fandisk and a Loop-subdivided lion-head (edges 4x shorter), with one colour
   scale for all radian pictures: radians shrink with refinement, the robust scale does not.
@@ -81,7 +82,7 @@ def weights_figure(out: Path, size: int) -> Path:
         pictures,
         columns=len(names),
         labels=labels,
-        title="Stage 1 feature weights, default normalization (robust scale): "
+        title="Stage 1 feature weights, robust scale (normalization = 1): "
         "red +1 = feature of that kind, white 0, blue -1 = the opposite kind",
     )
 

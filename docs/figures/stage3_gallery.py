@@ -510,7 +510,13 @@ def sliding_share(metrics: Mapping[tuple[str, str], Metrics]) -> str:
     return (
         f"Sliding the contour points along their edges (α = 0, raw regions unchanged) gives "
         f"{100 * min(shares):.0f}–{100 * max(shares):.0f} % of the drop of Σθ² from the "
-        "midpoint contour to the smooth one; the vertex moves of stage 3 give the rest.\n"
+        "midpoint contour to the smooth one; "
+        + (
+            "the vertex moves of stage 3 give the rest.\n"
+            if max(shares) <= 1
+            else "the vertex moves of stage 3 give the rest where it is below 100 %, and add a "
+            "little turning where it is above (they lower J, not Σθ²).\n"
+        )
     )
 
 

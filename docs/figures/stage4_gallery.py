@@ -306,9 +306,9 @@ def figure(results: Sequence[MeshCurves], out: Path, size: int, columns: int = 3
     ]
     title = (
         "Stage 4 feature curves, default parameters (omega = 0.9, "
-        "min_spur_length = 3, spur_width_factor = 1, 30 smoothing "
-        "sweeps) on the smooth regions of stage 3\nlight red: convex "
-        "regions, light blue: concave regions; red curves: ridges, "
+        "min_spur_length = 3, spur_width_factor = 2, min_curve_length = 5, "
+        "min_curve_aspect = 2.5, 30 smoothing sweeps)\non the smooth regions of stage 3; "
+        "light red: convex regions, light blue: concave regions; red curves: ridges, "
         "blue curves: ravines"
     )
     return quantize_png(grid_with_strips(out / "stage4_curves.png", cells, columns, title, font_size=18))
@@ -535,20 +535,21 @@ at 2 h the first share says little there. A curve that follows a crease stays wi
 an edge length of it; the shares at 0.5 h and the mean distances separate the curves that
 follow the creases from those that run beside or across them.
 
-What the numbers and the pictures show. On the fandisk and the anchor_dense (regular
-triangulations, h close to the median edge) the curves lie on the creases (mean distance below
-0.2 h, 86-95 % within 0.5 h) and cover nearly all of them. On the anchor_dense, what is not
-within 0.5 h are ridges that run inside a rounded edge, parallel to the creases that bound it
-(the rim of the lug, the outer edge of the right plate), and ridges that cut the rounded corners
-of the plates, from the corner to the nearest hole (a corner region's skeleton), across flat
-faces. The blade's curves are longer than its creases because each rounded long edge is a
-strip of narrow facets that stage 2 splits into several regions, each with its own ridge a
-fraction of h from the next one. On the coarse parts the convex regions cover a large share of the
-surface (the area column), and their skeletons cut across flat faces and cylinders: that is what the shares
-at 0.5 h and the mean distances of the rotor and the couplingdown show, and what the 2 h shares
+What the numbers and the pictures show. On the fandisk (a regular triangulation, h close to the
+median edge) the curves lie on the creases (89 % within 0.5 h, 95 % within 2 h) and cover nearly
+all of them (97 % within 2 h); the 5 % of the curves that are not within 2 h run inside its one
+wide convex region, off the creases. On the anchor_dense the curves that there are lie on
+creases (75 % within 0.5 h, all within 2 h), but they cover only 77 % of the creases: the rims
+of the holes have no ridge, and the concave creases only half their length in ravines (the
+vertical concave crease beside the lug has a region but no ravine). The blade's two regions, one
+per long edge, give one ridge each, on its crease (mean distance 0.01 h). On the coarse parts
+the convex regions cover a large share of the surface (the area column): the rotor's single
+ridge lies on a crease but leaves half of the crease length uncovered (mean distance crease →
+curve 2 h) and it has no ravine; on the couplingdown the skeletons cut across flat faces and
+cylinders, which is what its shares at 0.5 h and its mean distances show and what the 2 h shares
 hide. On the fandisk_large (a noisy remeshing) most concave "creases" are the zigzag of the
-triangulation beside convex ones (last column): they count against the concave coverage, and
-they give short spurious ravines beside the ridges."""
+triangulation beside convex ones (last column): they count against the concave coverage (54 %),
+while its 4 ravines are those of the fandisk, all on concave creases."""
 
 
 # ---------------------------------------------------------------------------------- main
