@@ -1,8 +1,7 @@
 """Render the stage 1 README figures into docs/images/.
 
-- ``stage1_weights.png``: convex and concave feature weights at the default scale with the
-  robust scale (normalization 1; the default normalization is 2, typical bending) on five
-  registry meshes.
+- ``stage1_weights.png``: convex and concave feature weights with the defaults (scale 2.5,
+  typical bending) on five registry meshes.
 - ``stage1_normalization.png``: convex weights in radians next to the robust scale, on the
   lion-head, the fandisk and a Loop-subdivided lion-head (edges 4x shorter), with one colour
   scale for all radian pictures: radians shrink with refinement, the robust scale does not.
@@ -28,7 +27,7 @@ from meshlab_featreg.names import KIND_CODES, KINDS
 from meshlab_featreg.render import render_grid, render_image
 
 MESHES = ("lion-head", "mannequin-devil", "fandisk", "rotor", "bunny00")
-RADIANS, ROBUST = 0, 1  # stage 1's normalization
+RADIANS, ROBUST, TYPICAL = 0, 1, 2  # stage 1's normalization (TYPICAL: the default)
 LOOP_ITERATIONS = 2  # each halves the edge length: 4x shorter edges, 16x more faces
 
 
@@ -58,14 +57,14 @@ def weights(ms: pymeshlab.MeshSet, kind: str, normalization: int = ROBUST) -> We
 
 
 def weights_figure(out: Path, size: int) -> Path:
-    """``stage1_weights.png``: both kinds' weights (robust scale) on every mesh of ``MESHES``."""
+    """``stage1_weights.png``: both kinds' weights (the defaults) on every mesh of ``MESHES``."""
     names = list(MESHES)
     pictures: list = [None] * (2 * len(names))
     labels = [""] * (2 * len(names))
     for col, name in enumerate(names):
         ms = load_registry_mesh(name)
         for row, kind in enumerate(KINDS):
-            w = weights(ms, kind)
+            w = weights(ms, kind, TYPICAL)
             k = row * len(names) + col
             pictures[k] = render_image(
                 w.vertices,
@@ -82,8 +81,8 @@ def weights_figure(out: Path, size: int) -> Path:
         pictures,
         columns=len(names),
         labels=labels,
-        title="Stage 1 feature weights, robust scale (normalization = 1): "
-        "red +1 = feature of that kind, white 0, blue -1 = the opposite kind",
+        title="Stage 1 feature weights with the defaults (scale 2.5, typical bending): "
+        "red 1 = strongest feature of that kind, white 0",
     )
 
 

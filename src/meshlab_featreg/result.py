@@ -414,7 +414,10 @@ class FeatureResult:
     def caption(self) -> str:
         """Two lines: the mesh and the region and curve counts per kind."""
         c = self.counts()
-        parts = [f"{c[k]['regions']} {k} regions, {c[k]['curves']} {CURVE_NAMES[k]}" for k in self.kinds]
+        parts = [
+            f"{_counted(c[k]['regions'], f'{k} regions')}, {_counted(c[k]['curves'], CURVE_NAMES[k])}"
+            for k in self.kinds
+        ]
         return f"{self.name}: {len(self.vertices)} vertices\n" + "; ".join(parts)
 
     def render(
@@ -531,6 +534,11 @@ def _read_kind(prefix: Path, kind: str, props: dict[str, np.ndarray], summary: d
         timings=summary["kind_timings"][kind],
         cut_mesh=cut,
     )
+
+
+def _counted(n: int, plural: str) -> str:
+    """``n`` and the noun, singular for 1: "1 convex region", "3 ridges"."""
+    return f"{n} {plural[:-1] if n == 1 else plural}"
 
 
 def _plain(x: Any) -> Any:
