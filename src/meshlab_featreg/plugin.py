@@ -54,9 +54,8 @@ def _bind(name: str):
 def load() -> Path:
     """Load the plugin into pymeshlab once and bind its filters as ``pymeshlab.MeshSet`` methods.
 
-    Safe to call any number of times; returns the path of the loaded plugin. After it,
-    ``ms.compute_scalar_feature_weights_by_hinge_angle(...)`` and
-    ``ms.apply_filter("compute_scalar_feature_weights_by_hinge_angle", ...)`` both work.
+    Safe to call any number of times; returns the path of the loaded plugin. After it, each
+    filter of :data:`FILTERS` runs as ``ms.<name>(...)`` as well as ``ms.apply_filter(name, ...)``.
     """
     global _loaded
     import pymeshlab
