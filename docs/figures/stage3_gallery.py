@@ -7,10 +7,10 @@ paper's Fig. 4 and Fig. 6) into docs/images/ and tabulate how much smoother the 
   a level-set method draws); "smooth" pictures show the region of stage 3 with default
   parameters bounded by its optimised contour (the boundary layer the filter adds); the
   colours end exactly at the drawn contour (faces are cut along it). Close-ups (``CLOSE_UPS``:
-  the lion's eyes, mouth and jaw, the man's chest and face) add the mesh edges and show, on
-  top of the raw region, the contour of stage 3 with alpha = 0 as well (the same region, the
-  points slid along their edges to minimise the internal energy) and, under the smooth
-  contour, the raw midpoint contour for reference.
+  the lion's eyes and mouth, a groove of the fandisk, the mannequin's eye and the man's face)
+  add the mesh edges and show, on top of the raw region, the contour of stage 3 with alpha = 0
+  as well (the same region, the points slid along their edges to minimise the internal energy)
+  and, under the smooth contour, the raw midpoint contour for reference.
 
 It prints a Markdown table per mesh and kind (regions, loops, vertices raw -> smooth, symmetric
 difference, sum of squared turning angles of the boundaries, J and I before and after) and
@@ -97,8 +97,8 @@ CLOSE_UPS: tuple[CloseUp, ...] = (
         0.05,
         {"direction": (-0.3, -0.1, 1.0), "up": (0, 1, 0)},
     ),
-    CloseUp("lion-head", "concave", "jaw", (0.165, 0.206, 0.195), 0.06, _LION),
-    CloseUp("man", "concave", "chest", (0.15, 0.07, 0.655), 0.05, VIEWS["man"]),
+    CloseUp("fandisk", "concave", "groove", (0.457, 0.204, 0.468), 0.07, VIEWS["fandisk"]),
+    CloseUp("mannequin-devil", "concave", "eye", (0.185, 0.094, 0.417), 0.04, VIEWS["mannequin-devil"]),
     CloseUp("man", "concave", "face", (0.16, 0.07, 0.80), 0.035, VIEWS["man"]),
 )
 
