@@ -74,7 +74,8 @@
 //    min_curve_length become one (Tracer::absorb_short_links: the branch's vertices join the
 //    junction's cluster), so that a crossing traced as two junctions and a short link is one
 //    crossing where its curves meet; the twigs of the merged junctions then go too, and the rounds
-//    go on until neither removes anything. min_curve_length 0 turns both off.
+//    go on until neither removes anything. min_curve_length 0 turns both off; with min_spur_length
+//    and spur_width_factor 0 (no pruning) the junctions still merge, and no twig goes.
 //  - Short curves: a group of curves joined at junctions (an isolated curve, or a small web) whose
 //    smoothed length is below min_curve_length mean edge lengths is dropped at the end, with its
 //    skeleton vertices (default 5: on scans, the regions of noise that survive stages 2 and 3 are
