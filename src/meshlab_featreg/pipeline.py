@@ -283,7 +283,7 @@ def _read_all_stages(
 
     result.timings = {key: float(out.get(f"seconds_{key}", 0.0)) for key, _ in STAGES}
     for kind in result.kinds:
-        result.by_kind[kind] = _read_kind(ms.mesh(source_id), kind, out, layer, result)
+        result.by_kind[kind] = _read_kind(ms.mesh(source_id), kind, out, layer)
         if cut:
             result.by_kind[kind].cut_mesh = _cut_mesh(
                 layer(f"{kind} regions (cut)"), result.by_kind[kind], result
@@ -305,7 +305,6 @@ def _read_kind(
     kind: str,
     out: dict[str, Any],
     layer: Callable[[str], pymeshlab.Mesh | None],
-    result: FeatureResult,
 ) -> KindResult:
     """One kind of :func:`_read_all_stages`: its attributes of the source mesh ``m``, its
     boundary and curve layers (``layer(what)`` finds one by its label) and returned values."""
