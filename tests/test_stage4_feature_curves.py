@@ -213,7 +213,8 @@ def test_kind_comes_from_stage1_ridges_red_ravines_blue():
         m = ms.current_mesh()
         m.add_vertex_custom_scalar_attribute(near_reflex.astype(float), "test_selection")
         ms.compute_selection_by_condition_per_vertex(condselect="test_selection > 0.5")
-        _, _, lines, r = curves(ms, min_curve_aspect=0.0)  # the band is short: keep its curve
+        # a short band: keep its curve
+        _, _, lines, r = curves(ms, min_curve_aspect=0.0, min_curve_length=0.0)
         layer = ms.mesh(ms.mesh_number() - 1)
         rgba = layer.vertex_color_matrix()
         assert r["feature_kind"] == kind and r["curves"] >= 1

@@ -7,6 +7,8 @@
 #include <numeric>
 #include <thread>
 
+#include <Eigen/Eigenvalues>
+
 #include "mesh_topology.h"
 #include "scratch.h"
 
@@ -26,12 +28,16 @@ namespace {
 // subdivision). Points and per-vertex measures are stored in that order; the adjacency is in
 // compressed rows of the new indices. Its arrays are scratch arrays (scratch.h): a run reuses
 // the pages of the previous one instead of faulting them in again.
+// The measure is apart from the positions, which the searches read alone: at 1M vertices,
+// positions and tensors side by side (9 doubles a vertex) made stage 1 a quarter slower.
 struct LocalMesh {
-    LocalMesh(const std::vector<double>& V, std::vector<int> order, const std::vector<int>& E,
-              const std::vector<double>& measure);
+    LocalMesh(const std::vector<double>& V, std::vector<int> order, const std::vector<int>& E, const double* measure,
+              int measure_stride, int components);
     int nv;
+    int components;                  // values of the measure per vertex
     std::vector<int> order;          // new index -> old index
-    ScratchArray<double> xyzm;       // per new vertex: x, y, z, its share of the measure
+    ScratchArray<double> xyz;        // per new vertex: x, y, z, 0 (a vertex in 32 bytes)
+    ScratchArray<double> m;          // per new vertex: its share of the measure, `components` values
     ScratchArray<int> offsets, adj;  // neighbours of new vertex v: adj[offsets[v], offsets[v + 1])
 };
 
@@ -118,10 +124,12 @@ std::vector<int> morton_order(const std::vector<double>& V)
 namespace {
 
 LocalMesh::LocalMesh(const std::vector<double>& V, std::vector<int> order_, const std::vector<int>& E,
-                     const std::vector<double>& measure)
+                     const double* measure, int measure_stride, int components_)
     : nv(static_cast<int>(V.size() / 3)),
+      components(components_),
       order(std::move(order_)),
-      xyzm(4 * static_cast<size_t>(nv)),
+      xyz(4 * static_cast<size_t>(nv)),
+      m(static_cast<size_t>(components) * nv),
       offsets(static_cast<size_t>(nv) + 1),
       adj(E.size())
 {
@@ -130,10 +138,12 @@ LocalMesh::LocalMesh(const std::vector<double>& V, std::vector<int> order_, cons
     for (int i = 0; i < nv; ++i) rank[order[i]] = i;
     for (int i = 0; i < nv; ++i) {
         const int v = order[i];
-        xyzm[4 * i] = V[3 * v];
-        xyzm[4 * i + 1] = V[3 * v + 1];
-        xyzm[4 * i + 2] = V[3 * v + 2];
-        xyzm[4 * i + 3] = measure[v];
+        xyz[4 * i] = V[3 * v];
+        xyz[4 * i + 1] = V[3 * v + 1];
+        xyz[4 * i + 2] = V[3 * v + 2];
+        xyz[4 * i + 3] = 0.0;
+        const double* from = measure + static_cast<size_t>(measure_stride) * v;
+        std::copy(from, from + components, m.data() + static_cast<size_t>(components) * i);
     }
     // adjacency_from_edges of the renumbered edges, without storing them renumbered: the same
     // rows, in the same order.
@@ -164,18 +174,19 @@ std::vector<int> make_clusters(const LocalMesh& L, double r)
 {
     const int nv = L.nv;
     const double D2 = kClusterDiagonal * r * kClusterDiagonal * r;
-    const double* X = L.xyzm.data();
+    const double* X = L.xyz.data();
+    constexpr int S = 4;
     std::vector<int> starts;
     starts.reserve(nv / 8 + 2);
     for (int c = 0; c < nv;) {
         starts.push_back(c);
-        double lo[3] = {X[4 * c], X[4 * c + 1], X[4 * c + 2]}, hi[3] = {lo[0], lo[1], lo[2]};
+        double lo[3] = {X[S * c], X[S * c + 1], X[S * c + 2]}, hi[3] = {lo[0], lo[1], lo[2]};
         int e = c + 1;
         for (; e < nv && e - c < kCluster; ++e) {
             double l[3], h[3], d2 = 0;
             for (int k = 0; k < 3; ++k) {
-                l[k] = std::min(lo[k], X[4 * e + k]);
-                h[k] = std::max(hi[k], X[4 * e + k]);
+                l[k] = std::min(lo[k], X[S * e + k]);
+                h[k] = std::max(hi[k], X[S * e + k]);
                 d2 += (h[k] - l[k]) * (h[k] - l[k]);
             }
             if (d2 > D2) break;
@@ -269,6 +280,7 @@ KernelTerms pick_kernel_terms()
 // clusters), a front of bits at a time. One search per vertex through the whole mesh's arrays
 // costs about 3x more (it misses the cache on most neighbours), and one over the compact arrays
 // by a queue 1.4x more.
+template <int K>
 class ClusterSums
 {
 public:
@@ -283,12 +295,12 @@ public:
         for (int k = begin; k < end; ++k) {
             const int c = starts_[k], size = starts_[k + 1] - c;
             gather(c, size);
-            for (int i = 0; i < size; ++i) out[c + i] = ball_sum(i);
+            for (int i = 0; i < size; ++i) ball_sum(i, out + static_cast<size_t>(K) * (c + i));
         }
     }
 
 private:
-    const double* at(int v) const { return L_.xyzm.data() + 4 * v; }
+    const double* at(int v) const { return L_.xyz.data() + 4 * v; }
 
     static double dist2(const double* a, const double* b)
     {
@@ -330,7 +342,7 @@ private:
         }
         const int* offsets = L_.offsets.data();
         const int* adj = L_.adj.data();
-        const double* X = L_.xyzm.data();
+        const double* X = L_.xyz.data();
         Mark* mark = mark_.data();
         for (int head = 0; head < n; ++head) {
             const int u = queue_[head];
@@ -364,11 +376,13 @@ private:
             x_[j] = p[0];
             y_[j] = p[1];
             z_[j] = p[2];
-            m_[j] = p[3];
+            const double* mp = L_.m.data() + static_cast<size_t>(K) * queue_[j];
+            std::copy(mp, mp + K, m_.data() + static_cast<size_t>(K) * j);
         }
         for (int j = n; j < n + 3; ++j) {
             x_[j] = std::numeric_limits<double>::infinity();
-            y_[j] = z_[j] = m_[j] = 0.0;
+            y_[j] = z_[j] = 0.0;
+            std::fill(m_.data() + static_cast<size_t>(K) * j, m_.data() + static_cast<size_t>(K) * (j + 1), 0.0);
         }
         // The bit sets serve the searches of ball_sum when they fit (words_ words per point; 0
         // when the cluster gathered too many points, which then use the plain search).
@@ -404,34 +418,34 @@ private:
         x_.resize(room);
         y_.resize(room);
         z_.resize(room);
-        m_.resize(room);
+        m_.resize(K * room);
         q_.resize(room);
         bits_.resize(kRowWords * room);
     }
 
-    // sum over the points of the ball of the gathered point i (those within r connected to it
-    // within r) of k(|p - x_i| / r) m(p), k(t) = (1 - t^2)^2.
-    double ball_sum(int i)
+    // out[0, K) = sum over the points p of the ball of the gathered point i (those within r
+    // connected to it within r) of k(|p - x_i| / r) m(p), k(t) = (1 - t^2)^2.
+    void ball_sum(int i, double* out)
     {
         switch (words_) {  // the word count as a constant, so that the loops over words unroll
             case 1:
-                return ball_sum_bits<1>(i);
+                return ball_sum_bits<1>(i, out);
             case 2:
-                return ball_sum_bits<2>(i);
+                return ball_sum_bits<2>(i, out);
             case 3:
-                return ball_sum_bits<3>(i);
+                return ball_sum_bits<3>(i, out);
             case 4:
-                return ball_sum_bits<4>(i);
+                return ball_sum_bits<4>(i, out);
             case 5:
-                return ball_sum_bits<5>(i);
+                return ball_sum_bits<5>(i, out);
             case 6:
-                return ball_sum_bits<6>(i);
+                return ball_sum_bits<6>(i, out);
             case 7:
-                return ball_sum_bits<7>(i);
+                return ball_sum_bits<7>(i, out);
             case 8:
-                return ball_sum_bits<8>(i);
+                return ball_sum_bits<8>(i, out);
             default:
-                return ball_sum_search(i);
+                return ball_sum_search(i, out);
         }
     }
 
@@ -440,7 +454,7 @@ private:
     // sets of the front, kept within the mask. The same points as ball_sum_search, summed in
     // increasing gathered order.
     template <size_t W>
-    double ball_sum_bits(int i)
+    void ball_sum_bits(int i, double* out)
     {
         static_assert(W >= 1 && W <= kRowWords);
         const size_t n = n_;
@@ -465,16 +479,18 @@ private:
                 any = any || front[k];
             }
         }
-        double sum = 0;
+        double sum[K] = {};
+        const double* M = m_.data();
         for (size_t w = 0; w < W; ++w)
             for (std::uint64_t b = reached[w]; b; b &= b - 1) {
                 const size_t j = 64 * w + __builtin_ctzll(b);
-                sum += Q[j] * Q[j] * m_[j];
+                const double k = Q[j] * Q[j];
+                for (int c = 0; c < K; ++c) sum[c] += k * M[K * j + c];
             }
-        return sum;
+        std::copy(sum, sum + K, out);
     }
 
-    double ball_sum_search(int i)
+    void ball_sum_search(int i, double* out)
     {
         const double xv = x_[i], yv = y_[i], zv = z_[i];
         const double inv = 1.0 / (r_ * r_);
@@ -482,7 +498,8 @@ private:
             std::fill(seen_.begin(), seen_.end(), 0);
             stamp_ = 1;
         }
-        double sum = m_[i];
+        double sum[K];
+        for (int c = 0; c < K; ++c) sum[c] = m_[K * i + c];
         local_.clear();
         local_.push_back(i);
         seen_[i] = stamp_;
@@ -495,11 +512,11 @@ private:
                 const double dx = x_[w] - xv, dy = y_[w] - yv, dz = z_[w] - zv;
                 const double q = 1.0 - (dx * dx + dy * dy + dz * dz) * inv;
                 if (q <= 0) continue;
-                sum += q * q * m_[w];
+                for (int c = 0; c < K; ++c) sum[c] += q * q * m_[K * w + c];
                 local_.push_back(w);
             }
         }
-        return sum;
+        std::copy(sum, sum + K, out);
     }
 
     struct Mark {
@@ -524,32 +541,67 @@ private:
 
 }  // namespace
 
-std::vector<double> bending_at_scale(const std::vector<double>& V, const std::vector<int>& edge_vertices,
-                                     const std::vector<double>& measure, double radius, int threads,
-                                     std::vector<int> order)
+namespace {
+
+// The kernel sums of a measure of K values per vertex over every vertex's ball, divided by the
+// kernel's diameter (bending_at_scale and curvature_tensor_at_scale).
+template <int K>
+std::vector<double> ball_sums(const std::vector<double>& V, const std::vector<int>& edge_vertices,
+                              const double* measure, int measure_stride, double radius, int threads,
+                              std::vector<int> order)
 {
     const int nv = static_cast<int>(V.size() / 3);
     if (order.size() != static_cast<size_t>(nv)) order = morton_order(V);
-    const LocalMesh L(V, std::move(order), edge_vertices, measure);
+    const LocalMesh L(V, std::move(order), edge_vertices, measure, measure_stride, K);
     const std::vector<int> starts = make_clusters(L, radius);
     const int nc = static_cast<int>(starts.size() - 1);
-    ScratchArray<double> sums(nv);  // every vertex's written by its cluster
+    ScratchArray<double> sums(static_cast<size_t>(K) * nv);  // every vertex's written by its cluster
     // Blocks of clusters taken in turn, so that each thread gets dense and sparse parts of the
     // mesh alike.
     constexpr int kBlock = 256;
     threads = std::max(1, std::min(threads, nc / kBlock + 1));
     auto run = [&](int t) {
-        ClusterSums sums_of(L, starts, radius);
+        ClusterSums<K> sums_of(L, starts, radius);
         for (int b = t * kBlock; b < nc; b += threads * kBlock) sums_of.run(b, std::min(nc, b + kBlock), sums.data());
     };
     std::vector<std::thread> pool;
     for (int t = 1; t < threads; ++t) pool.emplace_back(run, t);
     run(0);
     for (auto& th : pool) th.join();
-    std::vector<double> out(nv);
+    std::vector<double> out(static_cast<size_t>(K) * nv);
     const double norm = 15.0 / (16.0 * radius);
-    for (int i = 0; i < nv; ++i) out[L.order[i]] = sums[i] * norm;
+    for (int i = 0; i < nv; ++i)
+        for (int c = 0; c < K; ++c)
+            out[static_cast<size_t>(K) * L.order[i] + c] = sums[static_cast<size_t>(K) * i + c] * norm;
     return out;
+}
+
+}  // namespace
+
+void tensor_parts(const double* t, double& positive, double& negative)
+{
+    Eigen::Matrix3d A;
+    A << t[0], t[3], t[4], t[3], t[1], t[5], t[4], t[5], t[2];
+    // The iterative solver (accurate to round-off of the largest eigenvalue), not the closed
+    // form, whose error near repeated eigenvalues would break the invariance under rotations.
+    const Eigen::Vector3d lambda =
+        Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d>(A, Eigen::EigenvaluesOnly).eigenvalues();
+    positive = negative = 0;
+    for (int k = 0; k < 3; ++k) (lambda[k] > 0 ? positive : negative) += std::abs(lambda[k]);
+}
+
+std::vector<double> bending_at_scale(const std::vector<double>& V, const std::vector<int>& edge_vertices,
+                                     const std::vector<double>& measure, double radius, int threads,
+                                     std::vector<int> order)
+{
+    return ball_sums<1>(V, edge_vertices, measure.data(), 1, radius, threads, std::move(order));
+}
+
+std::vector<double> curvature_tensor_at_scale(const std::vector<double>& V, const std::vector<int>& edge_vertices,
+                                              const double* measure, int measure_stride, double radius, int threads,
+                                              std::vector<int> order)
+{
+    return ball_sums<kTensorComponents>(V, edge_vertices, measure, measure_stride, radius, threads, std::move(order));
 }
 
 }  // namespace featreg

@@ -26,6 +26,18 @@
 // does not depend on the vertex order or on a rotation). The measure of an edge is located at
 // its ends, half at each (so the kernel is read at vertices, not at midpoints: one search over
 // vertices per ball instead of one over edges, and the same sums to second order in |e| / r).
+//
+// The anisotropic curvature measure of the normal cycle (the same paper, its Theorem 3) over the
+// same ball with the same kernel,
+//
+//     T_B(v) = sum over edges e of  beta(e) * |e| * (u(e) u(e)^T) * k(|m(e) - x_v| / r),
+//
+// u(e) the unit direction of e, is a symmetric 3 x 3 tensor whose trace is H_B(v). A crease is a
+// rank-one term along its direction, so where a concave crease meets convex ones (the reflex
+// corner of an L, where a groove ends at a rim) the tensor keeps both, as eigenvalues of both
+// signs, while their sum H_B cancels within a ball's radius of the corner. tensor_parts gives the
+// sums of its positive and of its negative eigenvalues; stage 1 (feature_weights.h) uses them
+// only where both stand above the noise and the mesh's typical bending.
 #pragma once
 
 #include <vector>
@@ -41,6 +53,21 @@ namespace featreg {
 std::vector<double> bending_at_scale(const std::vector<double>& V, const std::vector<int>& edge_vertices,
                                      const std::vector<double>& measure, double radius, int threads = 1,
                                      std::vector<int> order = {});
+
+// The values per vertex of the tensor measures: xx, yy, zz, xy, xz, yz.
+constexpr int kTensorComponents = 6;
+
+// T_B(v) / (16 r / 15) for every vertex, kTensorComponents values each; measure +
+// measure_stride * v holds the vertex's share of the edges' tensor measure (half of
+// beta(e) |e| u u^T summed over its edges), likewise. The same balls, kernel, threads and order
+// as bending_at_scale, whose result is the trace of this one (up to round-off).
+std::vector<double> curvature_tensor_at_scale(const std::vector<double>& V, const std::vector<int>& edge_vertices,
+                                              const double* measure, int measure_stride, double radius, int threads = 1,
+                                              std::vector<int> order = {});
+
+// The sums of the positive and of the negative eigenvalues (the latter as a magnitude, >= 0) of
+// the symmetric tensor t (kTensorComponents values as above); positive - negative is its trace.
+void tensor_parts(const double* t, double& positive, double& negative);
 
 // The vertices in the order of a Morton (Z-order) curve through their positions (ties by
 // position, then by index), the renumbering under which bending_at_scale searches its balls.

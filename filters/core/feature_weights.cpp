@@ -177,6 +177,55 @@ void eq1_weights(const std::vector<double>& V, const std::vector<int>& F, Featur
     }
 }
 
+// The convex and concave weights from the tensors T at scale `scale` (bending_at_scale.h), and
+// w.opposite_floor: the bending b is the trace, P and N the sums of the positive and negative
+// eigenvalues (P - N = b), and
+//     convex = max(b, P - floor, 0),  concave = max(-b, N - floor, 0),
+// floor = max(kOppositeNoiseFactor x roughness / scale, min(kTypicalFactor x the median |b|,
+// kOppositeTypicalCap)). So a
+// kind's part cancels the other's (as in b) up to the floor only: where both stand above it,
+// as at a reflex corner where a concave crease meets convex rims, each keeps its own strength
+// instead of their difference. The floor keeps noise (whose opposite parts fall only as
+// 1 / scale, against 1 / scale^2 for b) and the saddles of smooth surfaces (which bend a little
+// both ways) out, so that there the weights are those of b alone. Only vertices whose tensor is
+// large enough for both parts to pass the floor need its eigenvalues (min(P, N) is at most
+// sqrt(3) / 2 times its Frobenius norm). -infinity for a vertex without interior edge.
+void split_bending(const std::vector<double>& T, const std::vector<std::uint8_t>& hinge, double scale,
+                   FeatureWeights& w)
+{
+    const int nv = static_cast<int>(hinge.size());
+    std::vector<double> b(nv), magnitude;
+    magnitude.reserve(nv);
+    for (int v = 0; v < nv; ++v) {
+        const double* t = T.data() + kTensorComponents * static_cast<size_t>(v);
+        b[v] = t[0] + t[1] + t[2];
+        if (hinge[v]) magnitude.push_back(std::abs(b[v]));
+    }
+    const double median = magnitude.empty() ? 0.0 : percentile_of(magnitude, 50.0);
+    const double floor =
+        std::max(kOppositeNoiseFactor * w.roughness / scale, std::min(kTypicalFactor * median, kOppositeTypicalCap));
+    w.opposite_floor = floor;
+    const double lowest = -std::numeric_limits<double>::infinity();
+    w.convex.resize(nv);
+    w.concave.resize(nv);
+    for (int v = 0; v < nv; ++v) {
+        if (!hinge[v]) {
+            w.convex[v] = w.concave[v] = lowest;
+            continue;
+        }
+        w.convex[v] = std::max(b[v], 0.0);
+        w.concave[v] = std::max(-b[v], 0.0);
+        const double* t = T.data() + kTensorComponents * static_cast<size_t>(v);
+        const double frobenius2 =
+            t[0] * t[0] + t[1] * t[1] + t[2] * t[2] + 2 * (t[3] * t[3] + t[4] * t[4] + t[5] * t[5]);
+        if (0.75 * frobenius2 <= floor * floor) continue;
+        double positive, negative;
+        tensor_parts(t, positive, negative);
+        w.convex[v] = std::max(w.convex[v], positive - floor);
+        w.concave[v] = std::max(w.concave[v], negative - floor);
+    }
+}
+
 // The bending at scale (bending_at_scale.h) split into its convex and concave parts, checking
 // the edges on the way; -infinity for a vertex without interior edge, as in eq1_weights, so that
 // it is counted alike (its weight is then the bending around it, not 0). Throws InputError for a
@@ -188,10 +237,13 @@ void bending_weights(const std::vector<double>& V, const std::vector<int>& F, co
     std::vector<int> order;  // the renumbering of bending_at_scale, sorted while the edges are read
     std::thread sorter([&]() { order = morton_order(V); });
     std::vector<int> edges;
-    // Per vertex: its share of the measure and its largest |hinge angle| side by side (one cache
-    // miss per edge end), and whether it has an interior edge.
-    ScratchArray<double> measure_rough(2 * static_cast<size_t>(nv));
-    std::fill(measure_rough.data(), measure_rough.data() + 2 * static_cast<size_t>(nv), 0.0);
+    // Per vertex: its share of the tensor measure (kTensorComponents values) and its largest
+    // |hinge angle| side by side in a row of a cache line (one cache miss per edge end), and
+    // whether it has an interior edge.
+    constexpr int kRow = 8;
+    static_assert(kRow >= kTensorComponents + 1);
+    ScratchArray<double> measure_rough(kRow * static_cast<size_t>(nv));
+    std::fill(measure_rough.data(), measure_rough.data() + kRow * static_cast<size_t>(nv), 0.0);
     std::vector<std::uint8_t> hinge(nv, 0);
     edges.reserve(3 * F.size() / 2 + 64);
     double length = 0;
@@ -204,20 +256,26 @@ void bending_weights(const std::vector<double>& V, const std::vector<int>& F, co
         __builtin_prefetch(Vp + 3 * ahead[1]);
         __builtin_prefetch(Vp + 3 * std::max(ahead[2], 0));
         __builtin_prefetch(Vp + 3 * std::max(ahead[3], 0));
-        __builtin_prefetch(mr + 2 * ahead[1]);
+        __builtin_prefetch(mr + kRow * ahead[1]);
         __builtin_prefetch(hinge.data() + ahead[1]);
     };
     auto add = [&](const int* q) {
         const int a = q[0], b = q[1];
-        const double len = norm(at(Vp, b) - at(Vp, a));
+        const P3 d = at(Vp, b) - at(Vp, a);
+        const double len = norm(d);
         length += len;
         if (q[2] < 0) return;
         const double angle = hinge_angle(Vp, a, b, q[2], q[3]);
-        const double half = 0.5 * len * angle;
-        mr[2 * a] += half;
-        mr[2 * b] += half;
-        mr[2 * a + 1] = std::max(mr[2 * a + 1], std::abs(angle));
-        mr[2 * b + 1] = std::max(mr[2 * b + 1], std::abs(angle));
+        // half of angle |e| u u^T, u = d / |d|
+        const double c = 0.5 * angle / len;
+        const double t[kTensorComponents] = {c * d.x * d.x, c * d.y * d.y, c * d.z * d.z,
+                                             c * d.x * d.y, c * d.x * d.z, c * d.y * d.z};
+        for (int k = 0; k < kTensorComponents; ++k) {
+            mr[kRow * a + k] += t[k];
+            mr[kRow * b + k] += t[k];
+        }
+        mr[kRow * a + kTensorComponents] = std::max(mr[kRow * a + kTensorComponents], std::abs(angle));
+        mr[kRow * b + kTensorComponents] = std::max(mr[kRow * b + kTensorComponents], std::abs(angle));
         hinge[a] = hinge[b] = 1;
     };
     EdgeBatch batch(prefetch, add);
@@ -239,21 +297,14 @@ void bending_weights(const std::vector<double>& V, const std::vector<int>& F, co
     sorter.join();
     check_edges(V, check);  // before the search, which assumes a valid mesh
     w.radius = opt.scale * length / static_cast<double>(count);
-    std::vector<double> with_hinge, measure(nv);  // the Eq. 1 magnitudes, for the noise level of normalize
+    std::vector<double> with_hinge;  // the Eq. 1 magnitudes, for the noise levels here and in normalize
     with_hinge.reserve(nv);
-    for (int v = 0; v < nv; ++v) {
-        measure[v] = mr[2 * v];
-        if (hinge[v]) with_hinge.push_back(mr[2 * v + 1]);
-    }
+    for (int v = 0; v < nv; ++v)
+        if (hinge[v]) with_hinge.push_back(mr[kRow * v + kTensorComponents]);
     if (!with_hinge.empty()) w.roughness = percentile_of(with_hinge, 50.0);
-    const std::vector<double> b = bending_at_scale(V, edges, measure, w.radius, opt.threads, std::move(order));
-    const double lowest = -std::numeric_limits<double>::infinity();
-    w.convex.resize(nv);
-    w.concave.resize(nv);
-    for (int v = 0; v < nv; ++v) {
-        w.convex[v] = hinge[v] ? std::max(b[v], 0.0) : lowest;
-        w.concave[v] = hinge[v] ? std::max(-b[v], 0.0) : lowest;
-    }
+    const std::vector<double> T =
+        curvature_tensor_at_scale(V, edges, mr, kRow, w.radius, opt.threads, std::move(order));
+    split_bending(T, hinge, opt.scale, w);
 }
 
 // Vertices without hinge get 0; then the normalisation of the options (see the header).

@@ -7,13 +7,17 @@
 //   scale s>0: b(v) = the signed bending across the ball of radius r = s mean edge lengths around
 //              v (bending_at_scale.h: the hinge angles integrated along the edges with a smooth
 //              kernel, divided by the kernel's diameter, so that a crease through v gives its
-//              full angle); convex(v) = max(b(v), 0), concave(v) = max(-b(v), 0).
+//              full angle), the trace of the curvature tensor T(v) over the same ball, whose
+//              positive and negative eigenvalues sum to P(v) and N(v) (P - N = b);
+//              convex(v) = max(b(v), P(v) - f, 0), concave(v) = max(-b(v), N(v) - f, 0), f the
+//              floor of the opposite parts (kOppositeNoiseFactor, kTypicalFactor): where a
+//              concave crease meets convex ones within the ball, b cancels them and T keeps both.
 //
 // Deviation from the paper: Eq. 1 reads one edge, so on a scan its weights are the noise (a normal
 // displacement of 0.1 edge lengths already gives hinge angles of 0.3 rad) and they follow the
 // triangulation (long thin triangles have large hinge angles on a smooth surface). The default is
-// the bending at scale 3 (docs/robust_weights.md measures the choice), where noise averages out
-// and a crease keeps its angle. Scale 0 is Eq. 1.
+// scale 2.5 (docs/robust_weights.md measures the choice), where noise averages out and a crease
+// keeps its angle. Scale 0 is Eq. 1.
 //
 // Deviations and decisions (docs/design.md):
 //  - The concave weight is negated (docs/design.md#concave-weights-are-negated) so that for both kinds a larger weight
@@ -62,6 +66,13 @@ constexpr double kCreaseShare = 0.8;
 constexpr double kNoiseFactor = 11.0;
 constexpr double kMinimumUnit = 0.1;
 constexpr double kMaximumUnit = 2.4;
+// The floor of the opposite parts of the curvature tensor: the largest of kOppositeNoiseFactor x
+// roughness / scale (their noise, which falls as 1 / scale) and kTypicalFactor x the median
+// bending (the saddles of smooth surfaces), the latter at most kOppositeTypicalCap radians (on a
+// small CAD part creases are everywhere and its median bending is a crease's);
+// docs/robust_weights.md measures them.
+constexpr double kOppositeNoiseFactor = 2.0;
+constexpr double kOppositeTypicalCap = 0.5;
 // The largest scale accepted, in mean edge lengths (the ball then holds about 2,000 vertices).
 constexpr double kMaximumScale = 25.0;
 
@@ -78,6 +89,7 @@ struct FeatureWeights {
     double scale = 1.0;           // weights = radians / scale (then clamped unless Radians)
     double radius = 0.0;          // the ball radius of the bending at scale (0: Eq. 1)
     double roughness = 0.0;       // the median Eq. 1 magnitude (computed at scale > 0 only)
+    double opposite_floor = 0.0;  // the floor of the tensor's opposite parts, radians (scale > 0)
     int interior_edges = 0;
     int border_edges = 0;
     int vertices_without_hinge = 0;  // vertices with no interior edge (weight 0)

@@ -69,6 +69,65 @@ TEST(BendingAtScale, CreaseKeepsItsAngleAndFlatPartsHaveNone)
     EXPECT_NEAR(w.concave[far], 0.0, 1e-12);  // farther than the radius
 }
 
+TEST(BendingAtScale, ConcaveCreaseKeepsItsWeightWhereItMeetsConvexRims)
+{
+    // The reflex edge of an L-prism ends at the top face, whose two convex rims meet it there:
+    // within a ball's radius of the corner the bending b (the trace) cancels the crease against
+    // the rims, while the curvature tensor keeps the crease as its negative part.
+    const test::Mesh l = test::voxel_surface([] {
+        std::set<std::array<int, 3>> cells;
+        for (int i = 0; i < 12; ++i)
+            for (int j = 0; j < 12; ++j)
+                for (int k = 0; k < 12; ++k)
+                    if (i < 6 || j < 6) cells.insert({i, j, k});
+        return cells;
+    }());
+    const FeatureWeights w = bending(l, 2.5);
+    // A small part, creases everywhere: the floor is the cap of its typical term.
+    EXPECT_EQ(w.opposite_floor, kOppositeTypicalCap);
+    // One edge below the corner b alone gives 0.11 rad; two edges below, 1.23.
+    const int below = vertex_at(l, 6, 6, 11), lower = vertex_at(l, 6, 6, 10);
+    EXPECT_GT(w.concave[below], 0.4 * kPi / 2);
+    EXPECT_GT(w.convex[below], 0.0);  // the rims, which b cancelled too
+    EXPECT_GT(w.concave[lower], 0.75 * kPi / 2);
+    const int middle = vertex_at(l, 6, 6, 6);
+    EXPECT_NEAR(w.concave[middle], kPi / 2, 0.02 * kPi / 2);
+    EXPECT_EQ(w.convex[middle], 0.0);
+}
+
+TEST(BendingAtScale, NoiseDoesNotSplitIntoBothKinds)
+{
+    // On a noisy flat grid the opposite parts of the tensor stay under the floor: a vertex has a
+    // convex or a concave weight, as with b alone, almost never both.
+    test::Mesh m = test::grid(60, 60);
+    std::mt19937 rng(7);
+    std::normal_distribution<double> noise(0.0, 0.2);
+    for (int v = 0; v < m.nv(); ++v) m.V[3 * v + 2] = noise(rng);
+    const FeatureWeights w = bending(m, 2.5);
+    EXPECT_GT(w.opposite_floor, 0.0);
+    int both = 0;
+    for (int v = 0; v < m.nv(); ++v) both += w.convex[v] > 0 && w.concave[v] > 0;
+    EXPECT_LT(both, m.nv() / 100);
+}
+
+TEST(BendingAtScale, TensorPartsOfKnownTensors)
+{
+    double P, N;
+    // diag(1, -2, 0.5) rotated by 0.3 rad about z
+    const double c = std::cos(0.3), s = std::sin(0.3);
+    const double xx = c * c * 1 + s * s * -2, yy = s * s * 1 + c * c * -2, xy = c * s * (1 - -2);
+    const double t[kTensorComponents] = {xx, yy, 0.5, xy, 0, 0};
+    tensor_parts(t, P, N);
+    EXPECT_NEAR(P, 1.5, 1e-14);
+    EXPECT_NEAR(N, 2.0, 1e-14);
+    // a crease of angle 0.7 along u: 0.7 u u^T
+    const double u[3] = {0.6, 0.0, 0.8};
+    const double r[kTensorComponents] = {0.7 * u[0] * u[0], 0.0, 0.7 * u[2] * u[2], 0.0, 0.7 * u[0] * u[2], 0.0};
+    tensor_parts(r, P, N);
+    EXPECT_NEAR(P, 0.7, 1e-14);
+    EXPECT_NEAR(N, 0.0, 1e-14);
+}
+
 TEST(BendingAtScale, SphereBendsInProportionToTheRadius)
 {
     // A sphere of radius R gives about 1.96 r / R (the kernel's share of the mean curvature),
