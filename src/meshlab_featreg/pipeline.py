@@ -231,16 +231,6 @@ def extract(
     if _preset_key(preset) is not None:
         given.update(preset_parameters(preset))  # type: ignore[arg-type]
     ms, name, source = _load(mesh)
-    m = ms.current_mesh()
-    result = FeatureResult(
-        name,
-        np.array(m.vertex_matrix(), dtype=float),
-        np.array(m.face_matrix(), dtype=np.int64),
-        kinds_,
-        resolved,
-        _preset_key(preset),
-        source,
-    )
     source_id = ms.current_mesh_id()
     layers_before = ms.mesh_number()
     feature_kinds = 0 if len(kinds_) == 2 else (1 if kinds_ == ("convex",) else 2)
@@ -258,6 +248,18 @@ def extract(
         recover_after_failure(ms)
         raise _filter_error(e, given, name) from None
     ms.set_current_mesh(source_id)
+    m = ms.current_mesh()
+    # The result's copies of the mesh are made after the filter, so that they do not add to its
+    # peak memory.
+    result = FeatureResult(
+        name,
+        np.array(m.vertex_matrix(), dtype=float),
+        np.array(m.face_matrix(), dtype=np.int64),
+        kinds_,
+        resolved,
+        _preset_key(preset),
+        source,
+    )
     _read_all_stages(ms, source_id, layers_before, out, result, bool(resolved.get("cut_mesh")))
     with tempfile.TemporaryDirectory() as tmp:
         script = Path(tmp) / "chain.mlx"
