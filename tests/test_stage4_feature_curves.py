@@ -72,6 +72,27 @@ def test_ridge_gives_one_curve_on_its_crest():
     assert pts[:, 0].min() <= 5 and pts[:, 0].max() >= n - 5  # along the whole strip
 
 
+def test_band_curves_run_on_to_the_ends_of_their_regions():
+    # A tent's crest band whose weights fade towards its two ends (as at a crease's ends): the
+    # skeleton stops short of the band's tips, extend_curve_ends carries the curve on to them.
+    n = 40
+    v, f = grid(n, 20)
+    y0 = 10.0
+    v[:, 2] = 3.0 * np.maximum(0, 1 - np.abs(v[:, 1] - y0) / 6)
+    fade = np.clip(np.minimum(v[:, 0] - 3, n - 3 - v[:, 0]) / 8, 0, 1)
+    crest = (1 - np.abs(v[:, 1] - y0) / 6) * fade
+    strip = (np.abs(v[:, 1] - y0) <= 2.5) & (v[:, 0] >= 3) & (v[:, 0] <= n - 3)
+    spans = {}
+    for extend in (False, True):
+        _, _, lines, r = curves(with_selection_and_quality(v, f, strip, crest), extend_curve_ends=extend)
+        assert r["curves"] == 1
+        pts = lines[0][0]
+        assert np.abs(pts[:, 1] - y0).max() <= 0.6  # on the crest
+        spans[extend] = (pts[:, 0].min(), pts[:, 0].max())
+    assert spans[True][0] <= spans[False][0] - 1 and spans[True][1] >= spans[False][1] + 1, spans
+    assert spans[True][0] <= 5 and spans[True][1] >= n - 5, spans
+
+
 def test_y_shaped_region_gives_three_branches_at_one_junction():
     v, f = grid(60, 60)
     x, y = v[:, 0] - 30, v[:, 1] - 30

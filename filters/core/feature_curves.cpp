@@ -902,9 +902,10 @@ private:
 
 // A curve before the numbering.
 struct RawCurve {
-    FeatureCurve curve;         // vertices: local indices until the numbering
-    int cluster[2] = {-1, -1};  // the junction clusters at its first and last point, -1: none
-    double length = 0;          // smoothed
+    FeatureCurve curve;          // vertices: local indices until the numbering
+    int cluster[2] = {-1, -1};   // the junction clusters at its first and last point, -1: none
+    double length = 0;           // smoothed
+    double skeleton_length = 0;  // along its skeleton vertices (set by skeleton_curves)
 };
 
 // A canonical start and direction for a curve through the local vertices `seq`, independent of the
@@ -975,6 +976,8 @@ std::vector<RawCurve> skeleton_curves(const Skeleton& s, const RegionMesh& g, co
     std::vector<int> chain;
     for (const Branch& b : s.tracer.branches) {
         raw.push_back(branch_curve(b, s.centres, g, k, chain));
+        const std::vector<int>& seq = raw.back().curve.vertices;
+        for (size_t i = 1; i < seq.size(); ++i) raw.back().skeleton_length += norm(g.pos[seq[i]] - g.pos[seq[i - 1]]);
         for (int side = 0; side < 2; ++side)
             if (b.cluster[side] >= 0) ++branch_count[b.cluster[side]];
     }
@@ -986,6 +989,85 @@ std::vector<RawCurve> skeleton_curves(const Skeleton& s, const RegionMesh& g, co
             raw.push_back(std::move(r));
         }
     return raw;
+}
+
+// Extends each open end of a curve that is an end point (not a junction) through its region,
+// straight on, to the region's boundary: the peeling eats a band's tip back to about the band's
+// half-width, so without this a ridge stops that far short of the end of its crease. The ray
+// starts at the centroid of the curve's last kBack + 1 vertices, along their chord (a staircase
+// skeleton's end alternates between two directions: a short chord points off the band); each step goes forward (at most
+// kMaxTurn off the ray's direction) to the neighbour in the region, not on the skeleton, nearest the ray (ties: larger
+// k, then smaller index) and without another skeleton neighbour, until none is left or the extension passes kReach u1 +
+// L of the end point (about the distance to the tip). The extension then ends at its last vertex within L / 2 of the
+// ray. Only the ends of bands grow: a curve no longer than kMinAspect times the end's u1 (a round region's) keeps its
+// end. The new vertices join the skeleton.
+void extend_open_ends(const RegionMesh& g, const std::vector<double>& u1, const std::vector<double>& k, double L,
+                      std::vector<std::uint8_t>& alive, std::vector<RawCurve>& raw)
+{
+    constexpr int kBack = 8;
+    constexpr double kReach = 1.5, kMinAspect = 3.0;
+    const double min_cos = 0.5;  // kMaxTurn: 60 degrees
+    // w has a skeleton neighbour other than u: a step there would make a triangle or touch
+    // another curve (the skeleton stays one vertex wide)
+    auto touches_skeleton = [&](int w, int u) {
+        for (int j = g.adjacency.offsets[w]; j < g.adjacency.offsets[w + 1]; ++j)
+            if (g.adjacency.adj[j] != u && alive[g.adjacency.adj[j]]) return true;
+        return false;
+    };
+    std::vector<int> tail;
+    for (RawCurve& r : raw) {
+        std::vector<int>& seq = r.curve.vertices;
+        if (r.curve.closed || seq.size() < 2) continue;
+        for (int side = 0; side < 2; ++side) {
+            if (r.cluster[side] >= 0) continue;
+            if (side == 0) std::reverse(seq.begin(), seq.end());  // extend at the back
+            const int n = static_cast<int>(seq.size()), first = std::max(0, n - 1 - kBack);
+            int u = seq.back();
+            P3 c{0, 0, 0};
+            for (int i = first; i < n; ++i) c = c + g.pos[seq[i]];
+            c = (1.0 / (n - first)) * c;
+            P3 d = g.pos[u] - g.pos[seq[first]];
+            const double budget = kReach * u1[u] + L;
+            // Only a band's end: its curve is longer than kMinAspect times the end's u1 (the
+            // half-width there); the end of a curve in a round region (its centre) stays.
+            const double dl = r.skeleton_length >= kMinAspect * u1[u] ? norm(d) : 0.0;
+            if (dl > 0) d = (1.0 / dl) * d;
+            auto off = [&](int w) {  // distance of vertex w from the ray
+                const P3 a = g.pos[w] - c;
+                return norm(a - dot(a, d) * d);
+            };
+            double walked = 0;
+            tail.clear();
+            while (dl > 0) {
+                int best = -1;
+                double best_off = 0;
+                for (int j = g.adjacency.offsets[u]; j < g.adjacency.offsets[u + 1]; ++j) {
+                    const int w = g.adjacency.adj[j];
+                    const P3 step = g.pos[w] - g.pos[u];
+                    const double sl = norm(step);
+                    if (alive[w] || !(sl > 0) || dot(step, d) < min_cos * sl || touches_skeleton(w, u)) continue;
+                    const double o = off(w);
+                    const bool better = best < 0 || o < best_off ||
+                                        (o == best_off && (k[w] > k[best] || (k[w] == k[best] && w < best)));
+                    if (better) {
+                        best = w;
+                        best_off = o;
+                    }
+                }
+                if (best < 0) break;
+                walked += norm(g.pos[best] - g.pos[u]);
+                if (walked > budget) break;
+                alive[best] = 1;  // not taken again while this end walks
+                tail.push_back(best);
+                u = best;
+            }
+            size_t keep = tail.size();
+            while (keep > 0 && off(tail[keep - 1]) > 0.5 * L) --keep;
+            for (size_t i = keep; i < tail.size(); ++i) alive[tail[i]] = 0;
+            seq.insert(seq.end(), tail.begin(), tail.begin() + keep);
+            if (side == 0) std::reverse(seq.begin(), seq.end());
+        }
+    }
 }
 
 // Smooths each curve from its skeleton vertices (CurveSmoother) and sets its points and smoothed
@@ -1219,6 +1301,7 @@ FeatureCurves compute_feature_curves(const std::vector<double>& V, const std::ve
     report(progress, 75, "Feature curves: building the curves");
     skeleton.centres.compute(skeleton.tracer, g, k);
     std::vector<RawCurve> raw = skeleton_curves(skeleton, g, k);
+    if (o.extend_curve_ends) extend_open_ends(g, u1, k, L, skeleton.alive, raw);
 
     report(progress, 85, "Feature curves: smoothing");
     smooth_curves(V, F, g, o.smoothing_iterations, 1e-4 * L, raw);  // stop when no point moves 1e-4 edge lengths

@@ -89,6 +89,13 @@
 //    and a network of thin bands around a part (a cube's edges) is far longer than wide. The area rather than the
 //    distance to the boundary: the boundary of a region on a scan is ragged, and its largest distance to the boundary
 //    is then far below its half-width.
+//  - Ends (extend_curve_ends): the peeling eats a band's tip back to about its half-width, so a
+//    ridge stopped that far short of the end of its crease (the ravines of clean extruded parts
+//    covered 0.95-0.97 of their creases within one edge length, 1.00 with the extension). Each end
+//    point of a curve longer than 3 times the end's u1 (a band's, not a round region's) is
+//    extended straight on through the region, vertex by vertex, nearest the ray along its last 8
+//    skeleton vertices, to the region's boundary or 1.5 u1 + one edge length, whichever comes
+//    first, without touching the skeleton elsewhere (extend_open_ends in feature_curves.cpp).
 //  - Smoothing: each curve's points start at their skeleton vertices; end points, junction points
 //    (and the first point of a loop through a junction) and points at non-manifold vertices stay
 //    put; each other point moves within the star of its skeleton vertex (the union of its incident
@@ -134,6 +141,8 @@ struct FeatureCurveOptions {
                                      // is below this many times its region's mean width (area A
                                      // over the group's length l): e l < aspect A. A round region
                                      // gives no curve, a band longer than 2.5 widths its axis (>= 0)
+    bool extend_curve_ends = true;   // curves of bands run on to their region's end (see above);
+                                     // false: the skeleton's ends, as the paper's peeling leaves them
 };
 
 // One feature curve.

@@ -62,6 +62,11 @@ RichParameterList parameters()
                          "below this many times their region's mean width (its area over their length) "
                          "are dropped: a round region gives no curve, a band longer than this many "
                          "widths its axis. 0 keeps them. >= 0."));
+    p.addParam(RichBool("extend_curve_ends", d.extend_curve_ends, "Extend curves to their region's end",
+                        "The peeling of the skeleton eats a band's tips back to about its half-width; with "
+                        "this on, each end of a band's curve runs on straight through the region to its "
+                        "end, so that a ridge reaches the end of its crease. Off: the skeleton's ends, as "
+                        "in the paper."));
     return p;
 }
 
@@ -86,6 +91,8 @@ FeatureCurveOptions options(const RichParameterList& par)
     o.smoothing_iterations = par.getInt("smoothing_iterations");
     o.min_curve_length = float_or_default(par, "min_curve_length", FeatureCurveOptions{}.min_curve_length);
     o.min_curve_aspect = float_or_default(par, "min_curve_aspect", FeatureCurveOptions{}.min_curve_aspect);
+    // absent in scripts saved before it
+    if (par.hasParameter("extend_curve_ends")) o.extend_curve_ends = par.getBool("extend_curve_ends");
     return o;
 }
 

@@ -304,6 +304,49 @@ TEST(FeatureCurves, DiagonalStripAgainstTheTriangulationIsSmoothed)
     EXPECT_LT(internal_energy(smooth, false), 0.8 * internal_energy(raw, false));
 }
 
+TEST(FeatureCurves, BandCurvesRunOnToTheEndsOfTheirRegions)
+{
+    // Bands 5 wide, along an axis and against the triangulation's diagonals, skeletonised by the
+    // distance to the boundary alone (omega 0; as where the weights fade at a crease's end): the
+    // peeling stops the skeleton about a half-width short of each tip, at the centre of the
+    // capsule's round end; extended, each end reaches within an edge or two of the tip, still on
+    // the band's axis.
+    const test::Mesh g = test::grid(40, 40);
+    const EdgeTopology t = check_triangle_mesh(g.V, g.F);
+    struct Case {
+        Segment2 s;
+        double tip;  // the region's extent from the segment's middle along it: half its length + 2.5
+    };
+    for (const Case& c : {Case{{8, 20, 32, 20}, 14.5}, Case{{10, 30, 30, 10}, 14.142 + 2.5}}) {
+        std::vector<int> region;
+        std::vector<double> u0;
+        strips(g, {c.s}, 2.5, region, u0);
+        const double mx = (c.s.ax + c.s.bx) / 2, my = (c.s.ay + c.s.by) / 2;
+        const double len = std::hypot(c.s.bx - c.s.ax, c.s.by - c.s.ay);
+        const double dx = (c.s.bx - c.s.ax) / len, dy = (c.s.by - c.s.ay) / len;
+        double reach[2] = {0, 0};
+        for (bool extend : {false, true}) {
+            FeatureCurveOptions o;
+            o.omega = 0;
+            o.extend_curve_ends = extend;
+            const FeatureCurves r = compute_feature_curves(g.V, g.F, t, region, u0, o);
+            check_invariants(g, region, r);
+            ASSERT_EQ(r.curves.size(), 1u);
+            double far = 0;
+            for (size_t i = 0; i < r.curves[0].points.size() / 3; ++i) {
+                const Vec p = pt(r.curves[0], static_cast<int>(i));
+                far = std::max(far, std::fabs((p.x - mx) * dx + (p.y - my) * dy));
+                EXPECT_LE(std::fabs(-(p.x - mx) * dy + (p.y - my) * dx), 0.75) << "on the axis";
+            }
+            reach[extend] = far;
+        }
+        // 13 -> 14 along the axis, 14.8 -> 16.3 against the diagonals
+        EXPECT_GE(reach[1], reach[0] + 0.9);
+        EXPECT_GT(reach[1], c.tip - 1.0);
+        EXPECT_LE(reach[1], c.tip);
+    }
+}
+
 TEST(FeatureCurves, YShapeGivesThreeCurvesAtOneJunction)
 {
     const test::Mesh g = test::grid(60, 60);

@@ -120,7 +120,14 @@ PLUGIN = REPO / "dist" / "meshlab-desktop" / "libfilter_featreg.so"
 PLUGIN_FOLDER = ".local/share/VCG/MeshLab_64bit_fp/MeshLabExtraPlugins/2025.07"
 SHIPPED_SCRIPTS = REPO / "src" / "meshlab_featreg" / "scripts"
 #: Parameters added after the first release (the filters' glue reads them with a default).
-ADDED_PARAMETERS = ("scale", "min_region_vertices", "cut_mesh", "min_curve_length", "min_curve_aspect")
+ADDED_PARAMETERS = (
+    "scale",
+    "min_region_vertices",
+    "cut_mesh",
+    "min_curve_length",
+    "min_curve_aspect",
+    "extend_curve_ends",
+)
 #: Screenshots worth showing in the README (copied by --docs).
 DOC_SHOTS = [
     "gui_menu.png",
