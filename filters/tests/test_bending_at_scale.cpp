@@ -30,6 +30,17 @@ FeatureWeights bending(const test::Mesh& m, double scale, int threads = 1)
     return compute_feature_weights(m.V, m.F, o);
 }
 
+// An L-prism 12 voxels high whose arms are 6 x 12: its reflex edge runs along x = y = 6.
+test::Mesh big_l_prism()
+{
+    std::set<std::array<int, 3>> cells;
+    for (int i = 0; i < 12; ++i)
+        for (int j = 0; j < 12; ++j)
+            for (int k = 0; k < 12; ++k)
+                if (i < 6 || j < 6) cells.insert({i, j, k});
+    return test::voxel_surface(cells);
+}
+
 int vertex_at(const test::Mesh& m, double x, double y, double z)
 {
     for (int v = 0; v < m.nv(); ++v)
@@ -53,14 +64,7 @@ TEST(BendingAtScale, CreaseKeepsItsAngleAndFlatPartsHaveNone)
         EXPECT_GT(w.radius, 0.0);
     }
     // The reflex edge of the L-prism is concave; at a distance from it the weight falls off.
-    const test::Mesh l = test::voxel_surface([] {
-        std::set<std::array<int, 3>> cells;
-        for (int i = 0; i < 12; ++i)
-            for (int j = 0; j < 12; ++j)
-                for (int k = 0; k < 12; ++k)
-                    if (i < 6 || j < 6) cells.insert({i, j, k});
-        return cells;
-    }());
+    const test::Mesh l = big_l_prism();
     const FeatureWeights w = bending(l, 2.5);
     const int reflex = vertex_at(l, 6, 6, 6), near = vertex_at(l, 7, 6, 6), far = vertex_at(l, 9, 6, 6);
     EXPECT_NEAR(w.concave[reflex], kPi / 2, 0.02 * kPi / 2);
@@ -74,14 +78,7 @@ TEST(BendingAtScale, ConcaveCreaseKeepsItsWeightWhereItMeetsConvexRims)
     // The reflex edge of an L-prism ends at the top face, whose two convex rims meet it there:
     // within a ball's radius of the corner the bending b (the trace) cancels the crease against
     // the rims, while the curvature tensor keeps the crease as its negative part.
-    const test::Mesh l = test::voxel_surface([] {
-        std::set<std::array<int, 3>> cells;
-        for (int i = 0; i < 12; ++i)
-            for (int j = 0; j < 12; ++j)
-                for (int k = 0; k < 12; ++k)
-                    if (i < 6 || j < 6) cells.insert({i, j, k});
-        return cells;
-    }());
+    const test::Mesh l = big_l_prism();
     const FeatureWeights w = bending(l, 2.5);
     // A small part, creases everywhere: the floor is the cap of its typical term.
     EXPECT_EQ(w.opposite_floor, kOppositeTypicalCap);
