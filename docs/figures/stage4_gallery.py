@@ -539,9 +539,9 @@ What the numbers and the pictures show. On the fandisk (a regular triangulation,
 median edge) the curves lie on the creases (89 % within 0.5 h, 95 % within 2 h) and cover nearly
 all of them (97 % within 2 h); the 5 % of the curves that are not within 2 h run inside its one
 wide convex region, off the creases. On the anchor_dense the curves that there are lie on
-creases (75 % within 0.5 h, all within 2 h), but they cover only 77 % of the creases: the rims
-of the holes have no ridge, and the concave creases only half their length in ravines (the
-vertical concave crease beside the lug has a region but no ravine). The blade's two regions, one
+creases (75 % within 0.5 h, all within 2 h), and they cover 88 % of the creases: the ridges 96 %
+of the convex ones, the ravines only half of the concave ones (the vertical concave crease
+beside the lug has a region but no ravine). The blade's two regions, one
 per long edge, give one ridge each, on its crease (mean distance 0.01 h). On the coarse parts
 the convex regions cover a large share of the surface (the area column): the rotor's single
 ridge lies on a crease but leaves half of the crease length uncovered (mean distance crease →
