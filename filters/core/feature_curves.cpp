@@ -1321,6 +1321,7 @@ struct CurveGroups {
     std::vector<int> parent;                 // union-find forest over the curves
     std::vector<double> length;              // per curve: its length
     std::vector<double> group, area;         // per group root: total length, largest region area
+    std::vector<double> span;                // per group root: its longest path if a tree, else group
     std::vector<std::array<double, 6>> box;  // per group root: min x, y, z, max x, y, z
 
     // The groups of out's curves, with region_area the area of each region.
@@ -1356,6 +1357,64 @@ struct CurveGroups {
                 box[g][3 + i % 3] = std::max(box[g][3 + i % 3], p[i]);
             }
         }
+        longest_paths(out);
+    }
+
+    // span: for a group whose curves form a tree (its junctions and free ends the nodes, its
+    // curves the edges), the length of its longest path, found by two passes from a node to the
+    // farthest one; for a group with a loop, its total length.
+    void longest_paths(const FeatureCurves& out)
+    {
+        const int nc = static_cast<int>(out.curves.size()), nj = out.junctions;
+        auto node = [&](int c, int side) {
+            const int j = side == 0 ? out.curves[c].start_junction : out.curves[c].end_junction;
+            return j >= 0 ? j : nj + 2 * c + side;
+        };
+        std::vector<std::vector<std::pair<int, double>>> adj(nj + 2 * static_cast<size_t>(nc));
+        std::vector<int> edges(nc, 0), nodes(nc, 0), seen_junction(nj, -1);
+        for (int c = 0; c < nc; ++c) {
+            const int g = find(c);
+            ++edges[g];
+            const bool loop = out.curves[c].closed && out.curves[c].start_junction < 0;
+            for (int side = 0; side < (loop ? 1 : 2); ++side) {
+                const int j = side == 0 ? out.curves[c].start_junction : out.curves[c].end_junction;
+                if (j < 0 || seen_junction[j] < 0) ++nodes[g];
+                if (j >= 0) seen_junction[j] = c;
+            }
+            if (loop) continue;
+            adj[node(c, 0)].push_back({node(c, 1), length[c]});
+            adj[node(c, 1)].push_back({node(c, 0), length[c]});
+        }
+        span = group;
+        std::vector<double> dist(adj.size(), -1.0);
+        std::vector<int> stack;
+        auto farthest = [&](int from, double& best) {  // over the tree of `from`
+            int far = from;
+            best = 0;
+            dist[from] = 0;
+            stack.assign(1, from);
+            std::vector<int> visited(1, from);
+            while (!stack.empty()) {
+                const int u = stack.back();
+                stack.pop_back();
+                if (dist[u] > best) best = dist[u], far = u;
+                for (const auto& [w, l] : adj[u])
+                    if (dist[w] < 0) {
+                        dist[w] = dist[u] + l;
+                        stack.push_back(w);
+                        visited.push_back(w);
+                    }
+            }
+            for (int v : visited) dist[v] = -1.0;
+            return far;
+        };
+        for (int c = 0; c < nc; ++c) {
+            const int g = find(c);
+            if (g != c || nodes[g] != edges[g] + 1) continue;  // one pass per group, trees only
+            double d = 0;
+            farthest(farthest(node(c, 0), d), d);
+            span[g] = d;
+        }
     }
 
     // The root of curve x's group (with path halving).
@@ -1365,13 +1424,15 @@ struct CurveGroups {
         return x;
     }
 
-    // Whether the group of curve c is dropped: shorter than min_length, or e l < aspect A.
+    // Whether the group of curve c is dropped: shorter than min_length, or e l < aspect A, l its
+    // span (the longest path of a tree: a star of k arms in a round region counts as a diameter,
+    // not as k radii).
     bool dropped(int c, double min_length, double aspect)
     {
         const int g = find(c);
         const double dx = box[g][3] - box[g][0], dy = box[g][4] - box[g][1], dz = box[g][5] - box[g][2];
         const double extent = box[g][3] >= box[g][0] ? std::sqrt(dx * dx + dy * dy + dz * dz) : 0.0;
-        return group[g] < min_length || extent * group[g] < aspect * area[g];
+        return group[g] < min_length || extent * span[g] < aspect * area[g];
     }
 
     // The length of the polyline of a curve's points (closed: with the closing segment).

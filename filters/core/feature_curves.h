@@ -83,8 +83,12 @@
 //    group whose extent e (its bounding box's diagonal) is below min_curve_aspect (default 2.5)
 //    times its region's mean width, the region's area A over the group's length l: the skeleton
 //    of a round region (a bump's top, an eye socket) is a short line or a star of no meaning (a
-//    line through a disc of radius R: e l = 4 R^2 < 2.5 pi R^2; k arms: e l <= 2.83 k R^2, so
-//    stars of up to two arms go), while a band of length l and width w keeps its axis when
+//    line through a disc of radius R: e l = 4 R^2 < 2.5 pi R^2). For a group whose curves form a
+//    tree, l is its longest path, not its total length: a star or a web of any number of arms in
+//    a disc spans at most a diameter and goes (with the total length a star of k arms has
+//    e l <= 2.83 k R^2, so the noisy, ragged tops of bumps kept webs of three arms and more),
+//    while a Y of three bands keeps its arms (its longest path is two of them). A band of length
+//    l and width w keeps its axis when
 //    l > 2.5 w (4, measured, dropped the short ravines at the reflex corners of extruded parts),
 //    and a network of thin bands around a part (a cube's edges) is far longer than wide. The area rather than the
 //    distance to the boundary: the boundary of a region on a scan is ragged, and its largest distance to the boundary
@@ -175,7 +179,8 @@ void check_feature_curve_options(const FeatureCurveOptions& options);
 
 // Drops every group of curves (curves joined at junctions) whose total length is below
 // `min_length` (in the units of V), or whose extent e (the diagonal of the bounding box of its
-// points) and length l have e l < aspect x region_area[r] for the largest region r of the group
+// points) and length l (of a tree of curves: its longest path) have e l < aspect x
+// region_area[r] for the largest region r of the group
 // (e below aspect times the region's mean width A / l): their curves, junctions and skeleton vertices go, the other
 // curves and junctions are renumbered in their order, and total_length and dropped_curves are updated. This is the last
 // step of compute_feature_curves (its min_curve_length and min_curve_aspect, with the regions'

@@ -59,7 +59,8 @@ RichParameterList parameters()
                          "keeps every curve. >= 0."));
     p.addParam(RichFloat("min_curve_aspect", d.min_curve_aspect, "Minimum curve aspect",
                          "Curves joined at junctions whose extent (the diagonal of their bounding box) is "
-                         "below this many times their region's mean width (its area over their length) "
+                         "below this many times their region's mean width (its area over their length, "
+                         "for curves that form a tree their longest path) "
                          "are dropped: a round region gives no curve, a band longer than this many "
                          "widths its axis. 0 keeps them. >= 0."));
     p.addParam(RichBool("extend_curve_ends", d.extend_curve_ends, "Extend curves to their region's end",

@@ -609,6 +609,36 @@ TEST(FeatureCurves, WidthTermRemovesSpursInsideAWideRegion)
         }
 }
 
+TEST(FeatureCurves, AWebInARoundRegionSpansADiameterAndGoes)
+{
+    // The disc of the test above without the width term grows a web of spurs (a tree): judged by
+    // its longest path rather than its total length, it is as long as the disc is wide, and the
+    // default min_curve_aspect drops it.
+    const test::Mesh g = test::grid(60, 60);
+    const EdgeTopology t = check_triangle_mesh(g.V, g.F);
+    std::vector<int> region(g.nv(), -1);
+    std::vector<double> u0(g.nv());
+    for (int v = 0; v < g.nv(); ++v) {
+        if (std::hypot(g.V[3 * v] - 30.2, g.V[3 * v + 1] - 29.7) < 25) region[v] = 0;
+        u0[v] = g.V[3 * v] / 60;
+    }
+    FeatureCurveOptions o;
+    o.omega = 0.5;
+    o.spur_width_factor = 0;
+    o.min_curve_aspect = 0;
+    const FeatureCurves web = compute_feature_curves(g.V, g.F, t, region, u0, o);
+    ASSERT_GE(web.curves.size(), 5u);
+    double total = 0;
+    for (const FeatureCurve& c : web.curves) total += curve_length(c);
+    const double area = std::acos(-1.0) * 25 * 25;
+    EXPECT_GT(2 * 25 * total, 2.5 * area) << "by its total length the web would stay";
+    o.min_curve_aspect = FeatureCurveOptions{}.min_curve_aspect;
+    const FeatureCurves r = compute_feature_curves(g.V, g.F, t, region, u0, o);
+    EXPECT_EQ(r.curves.size(), 0u);
+    EXPECT_EQ(std::count(r.skeleton.begin(), r.skeleton.end(), 1), 0);
+    EXPECT_EQ(r.dropped_curves, static_cast<int>(web.curves.size()));
+}
+
 TEST(FeatureCurves, JunctionTrianglesAreOneJunctionAndThinOutWithTheirBranch)
 {
     // A T on the grid: the branch x = 30 leaves the strip y = 20 where the grid's diagonal
