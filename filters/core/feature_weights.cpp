@@ -266,10 +266,13 @@ void bending_weights(const std::vector<double>& V, const std::vector<int>& F, co
         length += len;
         if (q[2] < 0) return;
         const double angle = hinge_angle(Vp, a, b, q[2], q[3]);
-        // half of angle |e| u u^T, u = d / |d|
-        const double c = 0.5 * angle / len;
-        const double t[kTensorComponents] = {c * d.x * d.x, c * d.y * d.y, c * d.z * d.z,
-                                             c * d.x * d.y, c * d.x * d.z, c * d.y * d.z};
+        // half of angle |e| u u^T, u = d / |d| (through u, so that no quotient overflows on an
+        // edge of subnormal length; an edge of length 0, which the mesh checks refuse with its
+        // faces, would give 0)
+        const double half = 0.5 * angle * len;
+        const P3 u = len > 0 ? P3{d.x / len, d.y / len, d.z / len} : P3{};
+        const double t[kTensorComponents] = {half * u.x * u.x, half * u.y * u.y, half * u.z * u.z,
+                                             half * u.x * u.y, half * u.x * u.z, half * u.y * u.z};
         for (int k = 0; k < kTensorComponents; ++k) {
             mr[kRow * a + k] += t[k];
             mr[kRow * b + k] += t[k];
