@@ -32,12 +32,11 @@ namespace {
 // positions and tensors side by side (9 doubles a vertex) made stage 1 a quarter slower.
 struct LocalMesh {
     LocalMesh(const std::vector<double>& V, std::vector<int> order, const std::vector<int>& E, const double* measure,
-              int measure_stride, int components);
+              int measure_stride);
     int nv;
-    int components;                  // values of the measure per vertex
     std::vector<int> order;          // new index -> old index
     ScratchArray<double> xyz;        // per new vertex: x, y, z, 0 (a vertex in 32 bytes)
-    ScratchArray<double> m;          // per new vertex: its share of the measure, `components` values
+    ScratchArray<double> m;          // per new vertex: its share of the measure, kTensorComponents values
     ScratchArray<int> offsets, adj;  // neighbours of new vertex v: adj[offsets[v], offsets[v + 1])
 };
 
@@ -124,12 +123,11 @@ std::vector<int> morton_order(const std::vector<double>& V)
 namespace {
 
 LocalMesh::LocalMesh(const std::vector<double>& V, std::vector<int> order_, const std::vector<int>& E,
-                     const double* measure, int measure_stride, int components_)
+                     const double* measure, int measure_stride)
     : nv(static_cast<int>(V.size() / 3)),
-      components(components_),
       order(std::move(order_)),
       xyz(4 * static_cast<size_t>(nv)),
-      m(static_cast<size_t>(components) * nv),
+      m(static_cast<size_t>(kTensorComponents) * nv),
       offsets(static_cast<size_t>(nv) + 1),
       adj(E.size())
 {
@@ -143,7 +141,7 @@ LocalMesh::LocalMesh(const std::vector<double>& V, std::vector<int> order_, cons
         xyz[4 * i + 2] = V[3 * v + 2];
         xyz[4 * i + 3] = 0.0;
         const double* from = measure + static_cast<size_t>(measure_stride) * v;
-        std::copy(from, from + components, m.data() + static_cast<size_t>(components) * i);
+        std::copy(from, from + kTensorComponents, m.data() + static_cast<size_t>(kTensorComponents) * i);
     }
     // adjacency_from_edges of the renumbered edges, without storing them renumbered: the same
     // rows, in the same order.
@@ -175,18 +173,17 @@ std::vector<int> make_clusters(const LocalMesh& L, double r)
     const int nv = L.nv;
     const double D2 = kClusterDiagonal * r * kClusterDiagonal * r;
     const double* X = L.xyz.data();
-    constexpr int S = 4;
     std::vector<int> starts;
     starts.reserve(nv / 8 + 2);
     for (int c = 0; c < nv;) {
         starts.push_back(c);
-        double lo[3] = {X[S * c], X[S * c + 1], X[S * c + 2]}, hi[3] = {lo[0], lo[1], lo[2]};
+        double lo[3] = {X[4 * c], X[4 * c + 1], X[4 * c + 2]}, hi[3] = {lo[0], lo[1], lo[2]};
         int e = c + 1;
         for (; e < nv && e - c < kCluster; ++e) {
             double l[3], h[3], d2 = 0;
             for (int k = 0; k < 3; ++k) {
-                l[k] = std::min(lo[k], X[S * e + k]);
-                h[k] = std::max(hi[k], X[S * e + k]);
+                l[k] = std::min(lo[k], X[4 * e + k]);
+                h[k] = std::max(hi[k], X[4 * e + k]);
                 d2 += (h[k] - l[k]) * (h[k] - l[k]);
             }
             if (d2 > D2) break;
@@ -280,9 +277,10 @@ KernelTerms pick_kernel_terms()
 // clusters), a front of bits at a time. One search per vertex through the whole mesh's arrays
 // costs about 3x more (it misses the cache on most neighbours), and one over the compact arrays
 // by a queue 1.4x more.
-template <int K>
 class ClusterSums
 {
+    static constexpr int K = kTensorComponents;  // values per vertex
+
 public:
     ClusterSums(const LocalMesh& L, const std::vector<int>& starts, double r)
         : L_(L), starts_(starts), r_(r), mark_(L.nv), kernel_terms_(pick_kernel_terms())
@@ -541,18 +539,14 @@ private:
 
 }  // namespace
 
-namespace {
-
-// The kernel sums of a measure of K values per vertex over every vertex's ball, divided by the
-// kernel's diameter (bending_at_scale and curvature_tensor_at_scale).
-template <int K>
-std::vector<double> ball_sums(const std::vector<double>& V, const std::vector<int>& edge_vertices,
-                              const double* measure, int measure_stride, double radius, int threads,
-                              std::vector<int> order)
+std::vector<double> curvature_tensor_at_scale(const std::vector<double>& V, const std::vector<int>& edge_vertices,
+                                              const double* measure, int measure_stride, double radius, int threads,
+                                              std::vector<int> order)
 {
+    constexpr int K = kTensorComponents;
     const int nv = static_cast<int>(V.size() / 3);
     if (order.size() != static_cast<size_t>(nv)) order = morton_order(V);
-    const LocalMesh L(V, std::move(order), edge_vertices, measure, measure_stride, K);
+    const LocalMesh L(V, std::move(order), edge_vertices, measure, measure_stride);
     const std::vector<int> starts = make_clusters(L, radius);
     const int nc = static_cast<int>(starts.size() - 1);
     ScratchArray<double> sums(static_cast<size_t>(K) * nv);  // every vertex's written by its cluster
@@ -561,7 +555,7 @@ std::vector<double> ball_sums(const std::vector<double>& V, const std::vector<in
     constexpr int kBlock = 256;
     threads = std::max(1, std::min(threads, nc / kBlock + 1));
     auto run = [&](int t) {
-        ClusterSums<K> sums_of(L, starts, radius);
+        ClusterSums sums_of(L, starts, radius);
         for (int b = t * kBlock; b < nc; b += threads * kBlock) sums_of.run(b, std::min(nc, b + kBlock), sums.data());
     };
     std::vector<std::thread> pool;
@@ -576,8 +570,6 @@ std::vector<double> ball_sums(const std::vector<double>& V, const std::vector<in
     return out;
 }
 
-}  // namespace
-
 void tensor_parts(const double* t, double& positive, double& negative)
 {
     Eigen::Matrix3d A;
@@ -588,20 +580,6 @@ void tensor_parts(const double* t, double& positive, double& negative)
         Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d>(A, Eigen::EigenvaluesOnly).eigenvalues();
     positive = negative = 0;
     for (int k = 0; k < 3; ++k) (lambda[k] > 0 ? positive : negative) += std::abs(lambda[k]);
-}
-
-std::vector<double> bending_at_scale(const std::vector<double>& V, const std::vector<int>& edge_vertices,
-                                     const std::vector<double>& measure, double radius, int threads,
-                                     std::vector<int> order)
-{
-    return ball_sums<1>(V, edge_vertices, measure.data(), 1, radius, threads, std::move(order));
-}
-
-std::vector<double> curvature_tensor_at_scale(const std::vector<double>& V, const std::vector<int>& edge_vertices,
-                                              const double* measure, int measure_stride, double radius, int threads,
-                                              std::vector<int> order)
-{
-    return ball_sums<kTensorComponents>(V, edge_vertices, measure, measure_stride, radius, threads, std::move(order));
 }
 
 }  // namespace featreg

@@ -44,23 +44,16 @@
 
 namespace featreg {
 
-// H_B(v) / (16 r / 15) for every vertex of a mesh with vertices V (3 doubles each) and the edges
-// edge_vertices (2 indices per edge; border edges too, which connect the ball), where measure[v]
-// is the vertex's share of the edges' measure: half of beta(e) |e| summed over its edges
-// (vertex_bending_measure). radius > 0. `threads` > 1 splits the work (the result does not depend
-// on it). `order` may pass morton_order(V), computed beforehand (e.g. while the edges are
-// enumerated); otherwise it is computed here. O(sum over v of the edges in its ball).
-std::vector<double> bending_at_scale(const std::vector<double>& V, const std::vector<int>& edge_vertices,
-                                     const std::vector<double>& measure, double radius, int threads = 1,
-                                     std::vector<int> order = {});
-
 // The values per vertex of the tensor measures: xx, yy, zz, xy, xz, yz.
 constexpr int kTensorComponents = 6;
 
-// T_B(v) / (16 r / 15) for every vertex, kTensorComponents values each; measure +
-// measure_stride * v holds the vertex's share of the edges' tensor measure (half of
-// beta(e) |e| u u^T summed over its edges), likewise. The same balls, kernel, threads and order
-// as bending_at_scale, whose result is the trace of this one (up to round-off).
+// T_B(v) / (16 r / 15) for every vertex of a mesh with vertices V (3 doubles each) and the edges
+// edge_vertices (2 indices per edge; border edges too, which connect the ball), kTensorComponents
+// values each; measure + measure_stride * v holds the vertex's share of the edges' tensor
+// measure (half of beta(e) |e| u u^T summed over its edges), likewise. Its trace is H_B(v) /
+// (16 r / 15), the bending at scale. radius > 0. `threads` > 1 splits the work (the result does
+// not depend on it). `order` may pass morton_order(V), computed beforehand (e.g. while the edges
+// are enumerated); otherwise it is computed here. O(sum over v of the edges in its ball).
 std::vector<double> curvature_tensor_at_scale(const std::vector<double>& V, const std::vector<int>& edge_vertices,
                                               const double* measure, int measure_stride, double radius, int threads = 1,
                                               std::vector<int> order = {});
@@ -70,7 +63,8 @@ std::vector<double> curvature_tensor_at_scale(const std::vector<double>& V, cons
 void tensor_parts(const double* t, double& positive, double& negative);
 
 // The vertices in the order of a Morton (Z-order) curve through their positions (ties by
-// position, then by index), the renumbering under which bending_at_scale searches its balls.
+// position, then by index), the renumbering under which curvature_tensor_at_scale searches its
+// balls.
 std::vector<int> morton_order(const std::vector<double>& V);
 
 }  // namespace featreg

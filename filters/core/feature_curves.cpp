@@ -902,10 +902,9 @@ private:
 
 // A curve before the numbering.
 struct RawCurve {
-    FeatureCurve curve;          // vertices: local indices until the numbering
-    int cluster[2] = {-1, -1};   // the junction clusters at its first and last point, -1: none
-    double length = 0;           // smoothed
-    double skeleton_length = 0;  // along its skeleton vertices (set by skeleton_curves)
+    FeatureCurve curve;         // vertices: local indices until the numbering
+    int cluster[2] = {-1, -1};  // the junction clusters at its first and last point, -1: none
+    double length = 0;          // smoothed
 };
 
 // A canonical start and direction for a curve through the local vertices `seq`, independent of the
@@ -976,8 +975,6 @@ std::vector<RawCurve> skeleton_curves(const Skeleton& s, const RegionMesh& g, co
     std::vector<int> chain;
     for (const Branch& b : s.tracer.branches) {
         raw.push_back(branch_curve(b, s.centres, g, k, chain));
-        const std::vector<int>& seq = raw.back().curve.vertices;
-        for (size_t i = 1; i < seq.size(); ++i) raw.back().skeleton_length += norm(g.pos[seq[i]] - g.pos[seq[i - 1]]);
         for (int side = 0; side < 2; ++side)
             if (b.cluster[side] >= 0) ++branch_count[b.cluster[side]];
     }
@@ -1018,8 +1015,13 @@ void extend_open_ends(const RegionMesh& g, const std::vector<double>& u1, const 
     for (RawCurve& r : raw) {
         std::vector<int>& seq = r.curve.vertices;
         if (r.curve.closed || seq.size() < 2) continue;
+        double length = 0;  // along the skeleton vertices, before either end grows
+        for (size_t i = 1; i < seq.size(); ++i) length += norm(g.pos[seq[i]] - g.pos[seq[i - 1]]);
         for (int side = 0; side < 2; ++side) {
-            if (r.cluster[side] >= 0) continue;
+            // Only a band's end: its curve is longer than kMinAspect times the end's u1 (the
+            // half-width there); the end of a curve in a round region (its centre) stays.
+            const int end = side == 0 ? seq.front() : seq.back();
+            if (r.cluster[side] >= 0 || length < kMinAspect * u1[end]) continue;
             if (side == 0) std::reverse(seq.begin(), seq.end());  // extend at the back
             const int n = static_cast<int>(seq.size()), first = std::max(0, n - 1 - kBack);
             int u = seq.back();
@@ -1027,10 +1029,7 @@ void extend_open_ends(const RegionMesh& g, const std::vector<double>& u1, const 
             for (int i = first; i < n; ++i) c = c + g.pos[seq[i]];
             c = (1.0 / (n - first)) * c;
             P3 d = g.pos[u] - g.pos[seq[first]];
-            const double budget = kReach * u1[u] + L;
-            // Only a band's end: its curve is longer than kMinAspect times the end's u1 (the
-            // half-width there); the end of a curve in a round region (its centre) stays.
-            const double dl = r.skeleton_length >= kMinAspect * u1[u] ? norm(d) : 0.0;
+            const double budget = kReach * u1[u] + L, dl = norm(d);
             if (dl > 0) d = (1.0 / dl) * d;
             auto off = [&](int w) {  // distance of vertex w from the ray
                 const P3 a = g.pos[w] - c;

@@ -234,7 +234,7 @@ void bending_weights(const std::vector<double>& V, const std::vector<int>& F, co
                      FeatureWeights& w, EdgeCheck& check)
 {
     const int nv = static_cast<int>(V.size() / 3);
-    std::vector<int> order;  // the renumbering of bending_at_scale, sorted while the edges are read
+    std::vector<int> order;  // the renumbering of curvature_tensor_at_scale, sorted while the edges are read
     std::thread sorter([&]() { order = morton_order(V); });
     std::vector<int> edges;
     // Per vertex: its share of the tensor measure (kTensorComponents values) and its largest

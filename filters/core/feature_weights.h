@@ -103,7 +103,7 @@ std::vector<double> hinge_angles(const std::vector<double>& V, const std::vector
 // (V, F). Checks the mesh as check_triangle_mesh does and throws InputError for the same bad
 // meshes, for a percentile outside (0, 100] and for a scale outside [0, kMaximumScale]. At scale 0,
 // one pass over the edges and no stored topology; at scale s, that pass stores the edges and
-// bending_at_scale runs on them.
+// curvature_tensor_at_scale runs on them.
 FeatureWeights compute_feature_weights(const std::vector<double>& V, const std::vector<int>& F,
                                        const FeatureWeightsOptions& options);
 
