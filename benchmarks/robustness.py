@@ -11,6 +11,8 @@ Runs ``meshlab_featreg.extract`` with default parameters (or ``--param name=valu
   length within 2 e of a crease; 1 e on clean meshes), recall (share of crease length within that
   of a curve) and the curves' median offset from the crease. The same is measured for MeshLab's
   own ``compute_selection_crease_per_edge`` at its default 45 degrees, each kind on its own.
+- **modelled**: the registry's CAD parts as modelled (their own triangulation, long thin
+  triangles included), noise-free: the same measures within 1 e.
 - **bumps**: spheres with k Gaussian bumps, noise up to 0.2 e: counts of regions and curves.
 - **tori**: a smooth torus in four triangulations (regular grid, 10:1 thin triangles, random
   edge flips, isotropic remesh): counts (no region and no curve is right).
@@ -19,7 +21,7 @@ Runs ``meshlab_featreg.extract`` with default parameters (or ``--param name=valu
 - **triangulation**: one surface in two triangulations or at two resolutions: IoU of the regions
   of each kind.
 
-    python benchmarks/robustness.py [--groups creases,bumps,tori,organic,triangulation]
+    python benchmarks/robustness.py [--groups creases,modelled,bumps,tori,organic,triangulation]
                                     [--param scale=4] [--json out.json] [--quick]
 
 Prints one table per group and the targets of the issue "Robust features on real scans" next to
@@ -176,6 +178,37 @@ def run(V: np.ndarray, F: np.ndarray, params: dict[str, Any]):
     return meshlab_featreg.extract((V, F), **params)
 
 
+def crease_row(
+    name: str,
+    noise: float,
+    V: np.ndarray,
+    F: np.ndarray,
+    e: float,
+    truth: dict[str, np.ndarray],
+    params: dict[str, Any],
+) -> dict[str, Any]:
+    """The crease measures of one mesh (V, F) against the creases ``truth`` of its model: within
+    1 e when noise-free, 2 e otherwise (e: the mean edge length of the noise-free mesh)."""
+    r = run(V, F, params)
+    tol = (1.0 if noise == 0 else 2.0) * e
+    row: dict[str, Any] = {"case": name, "noise": noise, "vertices": len(V), "tolerance_e": tol / e}
+    for kind in ("convex", "concave"):
+        if len(truth[kind]) == 0:
+            continue
+        p, rc = analysis.precision_recall(r.curves[kind], truth[kind], tol, e / 4)
+        mp, mr = analysis.precision_recall(meshlab_creases(V, F, kind), truth[kind], tol, e / 4)
+        row[kind] = {
+            "precision": p,
+            "recall": rc,
+            "curves": len(r.curves[kind]),
+            "offset_e": analysis.median_offset(r.curves[kind], truth[kind], e / 4) / e,
+            "meshlab_precision": mp,
+            "meshlab_recall": mr,
+        }
+    print(format_crease_row(row), flush=True)
+    return row
+
+
 def run_creases(params: dict[str, Any], quick: bool) -> list[dict[str, Any]]:
     rows = []
     for name, v, f, target in crease_cases(quick):
@@ -186,24 +219,19 @@ def run_creases(params: dict[str, Any], quick: bool) -> list[dict[str, Any]]:
         e = analysis.mean_edge_length(V0, F0)
         for noise in NOISE:
             V = analysis.add_normal_noise(V0, F0, noise, seed=1)
-            r = run(V, F0, params)
-            tol = (1.0 if noise == 0 else 2.0) * e
-            row: dict[str, Any] = {"case": name, "noise": noise, "vertices": len(V), "tolerance_e": tol / e}
-            for kind in ("convex", "concave"):
-                if len(truth[kind]) == 0:
-                    continue
-                p, rc = analysis.precision_recall(r.curves[kind], truth[kind], tol, e / 4)
-                mp, mr = analysis.precision_recall(meshlab_creases(V, F0, kind), truth[kind], tol, e / 4)
-                row[kind] = {
-                    "precision": p,
-                    "recall": rc,
-                    "curves": len(r.curves[kind]),
-                    "offset_e": analysis.median_offset(r.curves[kind], truth[kind], e / 4) / e,
-                    "meshlab_precision": mp,
-                    "meshlab_recall": mr,
-                }
-            rows.append(row)
-            print(format_crease_row(row), flush=True)
+            rows.append(crease_row(name, noise, V, F0, e, truth, params))
+    return rows
+
+
+def run_modelled(params: dict[str, Any], quick: bool) -> list[dict[str, Any]]:
+    rows = []
+    for name in CAD_PARTS[:2] if quick else CAD_PARTS + ("blade", "fandisk_large"):
+        path = REGISTRY / f"{name}.off"
+        if ONLY not in name or not path.is_file():
+            continue
+        v, f = load(path)
+        e, truth = analysis.mean_edge_length(v, f), analysis.crease_segments(v, f, 45.0)
+        rows.append(crease_row(f"{name} (modelled)", 0.0, v, f, e, truth, params))
     return rows
 
 
@@ -338,6 +366,7 @@ def run_triangulation(params: dict[str, Any], quick: bool) -> list[dict[str, Any
 
 GROUPS = {
     "creases": run_creases,
+    "modelled": run_modelled,
     "bumps": run_bumps,
     "tori": run_tori,
     "organic": run_organic,

@@ -148,3 +148,45 @@ def test_after_deleting_vertices_in_meshlab(mesh_file):
     _, c, _, r = weights(ms, **RADIANS)
     assert ms.current_mesh().vertex_number() == len(kept) == len(c)
     assert r["border_edges"] > 0 and c.min() > 0
+
+
+def test_noise_free_cad_mesh_gets_eq1_at_the_default_scale(mesh_file):
+    # 150 of the 218 vertices of a 6 x 6 x 6 cube lie inside its flat faces: a noise-free CAD
+    # mesh, so the default scale gives way to Eq. 1 (eq1_on_clean_cad).
+    v, f = cube(6)
+    ms = load(mesh_file(v, f))
+    q, convex, concave, r = weights(ms)
+    assert r["scale_used"] == 0 and r["radius"] == 0
+    assert r["flat_share"] == pytest.approx(150 / 218)
+    q0, convex0, concave0, _ = weights(ms, scale=0.0)
+    assert np.array_equal(q, q0) and np.array_equal(convex, convex0) and np.array_equal(concave, concave0)
+    # Off, the ball applies and spreads the rims' weight into the faces.
+    qb, *_, rb = weights(ms, eq1_on_clean_cad=False)
+    assert rb["scale_used"] == 2.5 and rb["radius"] > 0
+    assert np.count_nonzero(qb > 0.1) > np.count_nonzero(q > 0.1)
+    # Noise of a thousandth of an edge bends every edge: the ball again.
+    rng = np.random.default_rng(5)
+    noisy = load(mesh_file(v + rng.normal(0, 1e-3, v.shape), f))
+    *_, rn = weights(noisy)
+    assert rn["scale_used"] == 2.5 and rn["flat_share"] < 0.2
+
+
+def test_the_rims_of_a_thin_wall_stay_apart():
+    # A wall 2 cells thick: its two rims along each long side are 1.7 mean edge lengths apart,
+    # closer than the ball's radius. Eq. 1 (the default on this noise-free mesh) keeps a ridge on
+    # each rim; the ball merges the rims into one band whose curve runs between them.
+    import meshlab_featreg
+    from meshlab_featreg import analysis
+    from synthetic import voxel_surface
+
+    v, f = voxel_surface({(i, j, k) for i in range(24) for j in range(2) for k in range(12)})
+    e = analysis.mean_edge_length(v, f)
+    truth = analysis.crease_segments(v, f, 45.0)["convex"]
+    offsets = {}
+    for eq1 in (True, False):
+        r = meshlab_featreg.extract((v, f), eq1_on_clean_cad=eq1)
+        precision, recall = analysis.precision_recall(r.curves["convex"], truth, e, e / 4)
+        offsets[eq1] = analysis.median_offset(r.curves["convex"], truth, e / 4) / e
+        if eq1:
+            assert precision >= 0.98 and recall >= 0.9
+    assert offsets[True] < 0.1 < 0.5 < offsets[False]

@@ -229,8 +229,10 @@ void split_bending(const std::vector<double>& T, const std::vector<std::uint8_t>
 // The bending at scale (bending_at_scale.h) split into its convex and concave parts, checking
 // the edges on the way; -infinity for a vertex without interior edge, as in eq1_weights, so that
 // it is counted alike (its weight is then the bending around it, not 0). Throws InputError for a
-// mesh that check_edges refuses.
-void bending_weights(const std::vector<double>& V, const std::vector<int>& F, const FeatureWeightsOptions& opt,
+// mesh that check_edges refuses. Sets w.flat_share; returns false, without weights, when
+// opt.eq1_on_clean_cad finds a noise-free CAD mesh (at least kFlatShare of the vertices with
+// hinge angles all below kFlatAngle), whose weights are then Eq. 1's.
+bool bending_weights(const std::vector<double>& V, const std::vector<int>& F, const FeatureWeightsOptions& opt,
                      FeatureWeights& w, EdgeCheck& check)
 {
     const int nv = static_cast<int>(V.size() / 3);
@@ -304,13 +306,19 @@ void bending_weights(const std::vector<double>& V, const std::vector<int>& F, co
     with_hinge.reserve(nv);
     for (int v = 0; v < nv; ++v)
         if (hinge[v]) with_hinge.push_back(mr[kRow * v + kTensorComponents]);
+    const size_t flat = static_cast<size_t>(
+        std::count_if(with_hinge.begin(), with_hinge.end(), [](double a) { return a < kFlatAngle; }));
+    w.flat_share = nv > 0 ? static_cast<double>(flat) / nv : 0.0;
+    if (opt.eq1_on_clean_cad && w.flat_share >= kFlatShare) return false;
     if (!with_hinge.empty()) w.roughness = percentile_of(with_hinge, 50.0);
     const std::vector<double> T =
         curvature_tensor_at_scale(V, edges, mr, kRow, w.radius, opt.threads, std::move(order));
     split_bending(T, hinge, opt.scale, w);
+    return true;
 }
 
-// Vertices without hinge get 0; then the normalisation of the options (see the header).
+// Vertices without hinge get 0; then the normalisation of the options (see the header), for the
+// weights of w.scale_used.
 void normalize(const FeatureWeightsOptions& options, FeatureWeights& w)
 {
     const int nv = static_cast<int>(w.convex.size());
@@ -335,7 +343,8 @@ void normalize(const FeatureWeightsOptions& options, FeatureWeights& w)
         const double median = percentile_of(mag, 50.0), p99 = percentile_of_above(mag, 50.0, 99.0);
         // The noise of the bending at scale s: about the roughness (the median Eq. 1 magnitude,
         // the noise's own hinge angles on a rough surface) over s^2 (bending_at_scale.h).
-        const double noise = options.scale > 0 ? kNoiseFactor * w.roughness / (options.scale * options.scale) : 0.0;
+        const double scale = w.scale_used;
+        const double noise = scale > 0 ? kNoiseFactor * w.roughness / (scale * scale) : 0.0;
         s = std::clamp(std::max({kTypicalFactor * median, kCreaseShare * p99, noise}), kMinimumUnit, kMaximumUnit);
     }
     w.scale = s;
@@ -370,9 +379,13 @@ FeatureWeights compute_feature_weights(const std::vector<double>& V, const std::
     check_vertices_and_faces(V, F);
     FeatureWeights w;
     EdgeCheck check;
-    if (options.scale > 0) {
-        bending_weights(V, F, options, w, check);
-    } else {
+    w.scale_used = options.scale;
+    if (options.scale > 0 && !bending_weights(V, F, options, w, check)) {
+        // A noise-free CAD mesh: Eq. 1, from a pass of its own (the mesh is checked already).
+        EdgeCheck again;
+        eq1_weights(V, F, w, again);
+        w.radius = w.scale_used = 0.0;
+    } else if (options.scale == 0) {
         eq1_weights(V, F, w, check);
         check_edges(V, check);
     }

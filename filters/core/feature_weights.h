@@ -19,6 +19,13 @@
 // scale 2.5 (docs/robust_weights.md measures the choice), where noise averages out and a crease
 // keeps its angle. Scale 0 is Eq. 1.
 //
+// Noise-free CAD meshes (eq1_on_clean_cad, on by default): when at least kFlatShare of the vertices
+// lie inside exactly flat faces (every hinge angle of their edges below kFlatAngle: a CAD model as
+// modelled or remeshed, which no scan or sculpt has: their noise and curvature bend every edge),
+// the weights are Eq. 1 whatever the scale. There is no noise to average out there, and the ball
+// would blur creases closer than its radius (the two rims of a thin wall) into one band and widen
+// every band in proportion to the edge length (docs/robust_weights.md#noise-free-cad-meshes).
+//
 // Deviations and decisions (docs/design.md):
 //  - The concave weight is negated (docs/design.md#concave-weights-are-negated) so that for both kinds a larger weight
 //    means "more of this feature", and one threshold T and the later stages serve both kinds.
@@ -73,14 +80,19 @@ constexpr double kMaximumUnit = 2.4;
 // docs/robust_weights.md measures them.
 constexpr double kOppositeNoiseFactor = 2.0;
 constexpr double kOppositeTypicalCap = 0.5;
+// eq1_on_clean_cad: a vertex lies inside a flat face when all its hinge angles are below
+// kFlatAngle radians; Eq. 1 replaces the ball when at least kFlatShare of the vertices do.
+constexpr double kFlatAngle = 1e-3;
+constexpr double kFlatShare = 0.2;
 // The largest scale accepted, in mean edge lengths (the ball then holds about 2,000 vertices).
 constexpr double kMaximumScale = 25.0;
 
 struct FeatureWeightsOptions {
     WeightNormalization normalization = WeightNormalization::TypicalBending;
-    double percentile = 95.0;  // in (0, 100], used by RobustScale
-    double scale = 2.5;        // ball radius in mean edge lengths; 0 = Eq. 1 (one edge)
-    int threads = 2;           // for the bending at scale
+    double percentile = 95.0;      // in (0, 100], used by RobustScale
+    double scale = 2.5;            // ball radius in mean edge lengths; 0 = Eq. 1 (one edge)
+    bool eq1_on_clean_cad = true;  // Eq. 1 instead of the ball on noise-free CAD meshes (see above)
+    int threads = 2;               // for the bending at scale
 };
 
 struct FeatureWeights {
@@ -88,6 +100,8 @@ struct FeatureWeights {
     std::vector<double> concave;  // per vertex
     double scale = 1.0;           // weights = radians / scale (then clamped unless Radians)
     double radius = 0.0;          // the ball radius of the bending at scale (0: Eq. 1)
+    double scale_used = 0.0;      // the scale applied: options.scale, or 0 where Eq. 1 replaced it
+    double flat_share = 0.0;      // share of the vertices inside flat faces (computed at scale > 0)
     double roughness = 0.0;       // the median Eq. 1 magnitude (computed at scale > 0 only)
     double opposite_floor = 0.0;  // the floor of the tensor's opposite parts, radians (scale > 0)
     int interior_edges = 0;
@@ -103,7 +117,8 @@ std::vector<double> hinge_angles(const std::vector<double>& V, const std::vector
 // (V, F). Checks the mesh as check_triangle_mesh does and throws InputError for the same bad
 // meshes, for a percentile outside (0, 100] and for a scale outside [0, kMaximumScale]. At scale 0,
 // one pass over the edges and no stored topology; at scale s, that pass stores the edges and
-// curvature_tensor_at_scale runs on them.
+// curvature_tensor_at_scale runs on them, unless eq1_on_clean_cad finds a noise-free CAD mesh,
+// which then gets the pass of scale 0 instead.
 FeatureWeights compute_feature_weights(const std::vector<double>& V, const std::vector<int>& F,
                                        const FeatureWeightsOptions& options);
 

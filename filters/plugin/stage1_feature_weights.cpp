@@ -66,6 +66,14 @@ RichParameterList parameters()
                                  "triangulation average out. Raise it on noisier scans; a feature narrower "
                                  "than the scale is blurred into its neighbours.")
                              .arg(kMaximumScale)));
+    p.addParam(RichBool("eq1_on_clean_cad", defaults.eq1_on_clean_cad, "Eq. 1 on noise-free CAD meshes",
+                        QString("When at least %1% of the vertices lie inside exactly flat faces (all their "
+                                "hinge angles below %2 rad: a CAD model as modelled or remeshed; no scan or "
+                                "sculpt has them), use Eq. 1 (scale 0) whatever the scale: there is no noise "
+                                "to average out, and the ball would blur creases closer than its radius "
+                                "into one band. Off: the scale always applies.")
+                            .arg(100 * kFlatShare)
+                            .arg(kFlatAngle)));
     return p;
 }
 
@@ -101,6 +109,7 @@ FeatureWeightsOptions options(const RichParameterList& par)
     opt.normalization = static_cast<WeightNormalization>(norm);
     opt.percentile = par.getFloat("percentile");
     opt.scale = float_or_default(par, "scale", FeatureWeightsOptions{}.scale);  // range checked by the core
+    if (par.hasParameter("eq1_on_clean_cad")) opt.eq1_on_clean_cad = par.getBool("eq1_on_clean_cad");
     return opt;
 }
 
@@ -126,10 +135,15 @@ FilterResult apply(MeshModel& mm, const RichParameterList& par, vcg::CallBackPos
 
     FilterResult r = results(w, u);
     static const char* const kNormNames[] = {"radians", "robust scale", "typical bending"};
+    if (w.scale_used != opt.scale)
+        logger.log(
+            "Feature weights: a noise-free CAD mesh (%.1f%% of the vertices inside flat faces), so Eq. 1 "
+            "instead of scale %.3g (eq1_on_clean_cad)",
+            100 * w.flat_share, opt.scale);
     logger.log(
         "Feature weights (%s, %s, scale %.3g = radius %.6g): min %.6g, max %.6g, mean %.6g; "
         "weight 1 = %.6g rad; %d interior and %d border edges; %d vertices without hinge angle",
-        kind == 0 ? "convex" : "concave", kNormNames[norm], opt.scale, w.radius, r["min_weight"].toDouble(),
+        kind == 0 ? "convex" : "concave", kNormNames[norm], w.scale_used, w.radius, r["min_weight"].toDouble(),
         r["max_weight"].toDouble(), r["mean_weight"].toDouble(), w.scale, w.interior_edges, w.border_edges,
         w.vertices_without_hinge);
     progress(cb, 100, "Feature weights: done");
@@ -150,6 +164,8 @@ FilterResult results(const FeatureWeights& w, const std::vector<double>& u)
     r["mean_weight"] = QVariant(u.empty() ? 0 : sum / u.size());
     r["scale"] = QVariant(w.scale);
     r["radius"] = QVariant(w.radius);
+    r["scale_used"] = QVariant(w.scale_used);
+    r["flat_share"] = QVariant(w.flat_share);
     r["interior_edges"] = QVariant(w.interior_edges);
     r["border_edges"] = QVariant(w.border_edges);
     r["vertices_without_hinge"] = QVariant(w.vertices_without_hinge);

@@ -21,12 +21,15 @@ namespace {
 
 const double kPi = std::acos(-1.0);
 
+// The bending at the scale, in radians; the ball on noise-free CAD meshes too (these tests are
+// about the ball: test_feature_weights.cpp tests eq1_on_clean_cad).
 FeatureWeights bending(const test::Mesh& m, double scale, int threads = 1)
 {
     FeatureWeightsOptions o;
     o.normalization = WeightNormalization::Radians;
     o.scale = scale;
     o.threads = threads;
+    o.eq1_on_clean_cad = false;
     return compute_feature_weights(m.V, m.F, o);
 }
 
@@ -216,7 +219,9 @@ TEST(BendingAtScale, TypicalBendingNormalisation)
         const double expected = std::clamp(
             std::max({kTypicalFactor * rank(mb, 50), kCreaseShare * rank(mb, 99), kNoiseFactor * rank(me, 50) / 6.25}),
             kMinimumUnit, kMaximumUnit);
-        const FeatureWeights w = compute_feature_weights(m.V, m.F, {});
+        FeatureWeightsOptions ball;  // the defaults, with the ball on these noise-free boxes too
+        ball.eq1_on_clean_cad = false;
+        const FeatureWeights w = compute_feature_weights(m.V, m.F, ball);
         EXPECT_NEAR(w.scale, expected, 1e-12);
         for (size_t i = 0; i < w.convex.size(); ++i) EXPECT_NEAR(w.convex[i], std::tanh(b.convex[i] / w.scale), 1e-12);
     }

@@ -143,3 +143,41 @@ TEST(FeatureWeights, UnreferencedVertexGetsZero)
     EXPECT_EQ(w.convex[4], 0.0);
     EXPECT_EQ(w.concave[4], 0.0);
 }
+
+TEST(FeatureWeights, NoiseFreeCadMeshesGetEq1AtAnyScale)
+{
+    // A cube of 6 x 6 cells a face: the 150 of its 218 vertices inside the faces have hinge
+    // angles of 0, far above kFlatShare.
+    const test::Mesh m = test::cube(6);
+    FeatureWeightsOptions o;  // the defaults: scale 2.5, typical bending, eq1_on_clean_cad
+    ASSERT_TRUE(o.eq1_on_clean_cad);
+    ASSERT_GT(o.scale, 0.0);
+    const FeatureWeights w = compute_feature_weights(m.V, m.F, o);
+    FeatureWeightsOptions eq1 = o;
+    eq1.scale = 0;
+    const FeatureWeights e = compute_feature_weights(m.V, m.F, eq1);
+    EXPECT_EQ(w.scale_used, 0.0);
+    EXPECT_EQ(w.radius, 0.0);
+    EXPECT_NEAR(w.flat_share, 150.0 / 218.0, 1e-12);
+    EXPECT_EQ(w.convex, e.convex);  // Eq. 1 exactly, normalised alike
+    EXPECT_EQ(w.concave, e.concave);
+    EXPECT_EQ(w.scale, e.scale);
+
+    // Off, the ball applies.
+    FeatureWeightsOptions ball = o;
+    ball.eq1_on_clean_cad = false;
+    const FeatureWeights b = compute_feature_weights(m.V, m.F, ball);
+    EXPECT_EQ(b.scale_used, o.scale);
+    EXPECT_GT(b.radius, 0.0);
+    EXPECT_NE(b.convex, e.convex);
+
+    // Noise of a thousandth of an edge bends every edge: not a noise-free CAD mesh.
+    test::Mesh noisy = m;
+    std::mt19937 rng(3);
+    std::normal_distribution<double> noise(0.0, 1e-3);
+    for (double& x : noisy.V) x += noise(rng);
+    const FeatureWeights n = compute_feature_weights(noisy.V, noisy.F, o);
+    EXPECT_EQ(n.scale_used, o.scale);
+    EXPECT_GT(n.radius, 0.0);
+    EXPECT_LT(n.flat_share, kFlatShare);
+}

@@ -127,6 +127,7 @@ ADDED_PARAMETERS = (
     "min_curve_length",
     "min_curve_aspect",
     "extend_curve_ends",
+    "eq1_on_clean_cad",
 )
 #: Screenshots worth showing in the README (copied by --docs).
 DOC_SHOTS = [
