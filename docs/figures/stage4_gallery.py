@@ -535,21 +535,21 @@ at 2 h the first share says little there. A curve that follows a crease stays wi
 an edge length of it; the shares at 0.5 h and the mean distances separate the curves that
 follow the creases from those that run beside or across them.
 
-What the numbers and the pictures show. On the fandisk (a regular triangulation, h close to the
-median edge) the curves lie on the creases (89 % within 0.5 h, 95 % within 2 h) and cover nearly
-all of them (97 % within 2 h); the 5 % of the curves that are not within 2 h run inside its one
-wide convex region, off the creases. On the anchor_dense the curves that there are lie on
-creases (75 % within 0.5 h, all within 2 h), and they cover 88 % of the creases: the ridges 96 %
-of the convex ones, the ravines only half of the concave ones (the vertical concave crease
-beside the lug has a region but no ravine). The blade's two regions, one
-per long edge, give one ridge each, on its crease (mean distance 0.01 h). On the coarse parts
-the convex regions cover a large share of the surface (the area column): the rotor's single
-ridge lies on a crease but leaves half of the crease length uncovered (mean distance crease →
-curve 2 h) and it has no ravine; on the couplingdown the skeletons cut across flat faces and
-cylinders, which is what its shares at 0.5 h and its mean distances show and what the 2 h shares
-hide. On the fandisk_large (a noisy remeshing) most concave "creases" are the zigzag of the
-triangulation beside convex ones (last column): they count against the concave coverage (54 %),
-while its 4 ravines are those of the fandisk, all on concave creases."""
+What the numbers and the pictures show. The fandisk, anchor_dense, blade and fandisk_large have
+exactly flat faces, so stage 1 measures them with Eq. 1 (eq1_on_clean_cad). On the fandisk (a
+regular triangulation, h close to the median edge) the curves lie on the creases (94 % within
+0.5 h, all within 1 h) and cover all of them within 2 h. On the anchor_dense the curves lie on
+creases (85 % within 0.5 h, all within 2 h) and cover all of the convex ones and 96 % of the
+concave ones. The blade's four regions, one per long edge, give one ridge each, on its creases
+(mean distance 0.03 h). On the coarse parts, whose faceted cylinders leave no vertex inside a
+flat face and keep the ball, the convex regions cover a large share of the surface (the area
+column): the rotor's single ridge lies on a crease but leaves half of the crease length
+uncovered (mean distance crease → curve 2 h) and it has no ravine; on the couplingdown the
+skeletons cut across flat faces and cylinders, which is what its shares at 0.5 h and its mean
+distances show and what the 2 h shares hide. On the fandisk_large (a remeshing with a zigzag
+triangulation) most concave "creases" are the zigzag of the triangulation beside convex ones
+(last column): they count against the concave coverage (57 %), while its 4 ravines are those of
+the fandisk, all on concave creases."""
 
 
 # ---------------------------------------------------------------------------------- main
