@@ -1314,6 +1314,17 @@ FeatureCurves compute_feature_curves(const std::vector<double>& V, const std::ve
 
 namespace {
 
+// The compactness rule of drop_short_curves: a tree of curves whose points' diameter D has
+// D^2 < kCompact x aspect x A (1.6 A at the default aspect 2.5) lies in a compact region and goes.
+// A disc has D^2 = 1.27 A whatever its skeleton; on noisy scans the skeleton of a bump's top
+// wanders between the lobes of its ragged border (a star of arms whose longest path was twice
+// the region's diameter, which e l counts), while D stays the region's size (the noisy bumps of
+// benchmarks/robustness.py had D^2 / A of 1.16-1.39). A band of length l and width w has D^2 / A
+// = l / w, which the e l rule judges already; a band bent into a semicircle of radius R keeps
+// its curve from R = 1.26 w, a three-quarter ring from R = 1.9 w. Loops are never compact (a
+// ring around an eye socket is drawn).
+constexpr double kCompact = 1.0;
+
 // The groups of curves joined at junctions (union-find over the junction ids) with, per group, its
 // length, the largest area of its regions and its bounding box (whose diagonal is its extent).
 struct CurveGroups {
@@ -1321,10 +1332,13 @@ struct CurveGroups {
     std::vector<double> length;              // per curve: its length
     std::vector<double> group, area;         // per group root: total length, largest region area
     std::vector<double> span;                // per group root: its longest path if a tree, else group
+    std::vector<std::uint8_t> tree;          // per group root: whether it is a tree of 2 curves or more
+    std::vector<double> diameter2;           // per group root: squared diameter of its points, or
+                                             // +infinity where it cannot make the group compact
     std::vector<std::array<double, 6>> box;  // per group root: min x, y, z, max x, y, z
 
     // The groups of out's curves, with region_area the area of each region.
-    CurveGroups(const FeatureCurves& out, const std::vector<double>& region_area)
+    CurveGroups(const FeatureCurves& out, const std::vector<double>& region_area, double aspect)
     {
         const int nc = static_cast<int>(out.curves.size());
         parent.resize(nc);
@@ -1357,6 +1371,48 @@ struct CurveGroups {
             }
         }
         longest_paths(out);
+        diameters(out, aspect);
+    }
+
+    // diameter2 of the trees that the compactness rule of `dropped` may drop: the largest
+    // distance between two of a group's points (all pairs, of at most kSamples points spread
+    // along its curves: a sparser sample moves it by a fraction of the point spacing). The box
+    // diagonal e is at most sqrt(3) times the diameter, so a group with e^2 >= 3 kCompact x
+    // aspect x A is not compact and keeps +infinity without the pairs.
+    void diameters(const FeatureCurves& out, double aspect)
+    {
+        constexpr size_t kSamples = 2048;
+        const int nc = static_cast<int>(out.curves.size());
+        diameter2.assign(nc, std::numeric_limits<double>::infinity());
+        std::vector<std::vector<int>> members(nc);
+        for (int c = 0; c < nc; ++c) members[find(c)].push_back(c);
+        std::vector<double> p;
+        for (int g = 0; g < nc; ++g) {
+            if (members[g].empty() || !tree[g] || !(extent2(g) < 3 * kCompact * aspect * area[g])) continue;
+            size_t points = 0;
+            for (int c : members[g]) points += out.curves[c].points.size() / 3;
+            const size_t stride = (points + kSamples - 1) / kSamples;
+            p.clear();
+            size_t i = 0;
+            for (int c : members[g])
+                for (size_t q = 0; q + 2 < out.curves[c].points.size(); q += 3, ++i)
+                    if (i % stride == 0)
+                        p.insert(p.end(), out.curves[c].points.begin() + q, out.curves[c].points.begin() + q + 3);
+            double d2 = 0;
+            for (size_t a = 0; a < p.size(); a += 3)
+                for (size_t b = a + 3; b < p.size(); b += 3) {
+                    const double dx = p[a] - p[b], dy = p[a + 1] - p[b + 1], dz = p[a + 2] - p[b + 2];
+                    d2 = std::max(d2, dx * dx + dy * dy + dz * dz);
+                }
+            diameter2[g] = d2;
+        }
+    }
+
+    // The squared diagonal of group root g's bounding box (0 without points).
+    double extent2(int g) const
+    {
+        const double dx = box[g][3] - box[g][0], dy = box[g][4] - box[g][1], dz = box[g][5] - box[g][2];
+        return box[g][3] >= box[g][0] ? dx * dx + dy * dy + dz * dz : 0.0;
     }
 
     // span: for a group whose curves form a tree (its junctions and free ends the nodes, its
@@ -1385,6 +1441,7 @@ struct CurveGroups {
             adj[node(c, 1)].push_back({node(c, 0), length[c]});
         }
         span = group;
+        tree.assign(nc, 0);
         std::vector<double> dist(adj.size(), -1.0);
         std::vector<int> stack;
         auto farthest = [&](int from, double& best) {  // over the tree of `from`
@@ -1413,6 +1470,7 @@ struct CurveGroups {
             double d = 0;
             farthest(farthest(node(c, 0), d), d);
             span[g] = d;
+            tree[g] = edges[g] > 1;  // a single curve is judged by its length
         }
     }
 
@@ -1425,13 +1483,12 @@ struct CurveGroups {
 
     // Whether the group of curve c is dropped: shorter than min_length, or e l < aspect A, l its
     // span (the longest path of a tree: a star of k arms in a round region counts as a diameter,
-    // not as k radii).
+    // not as k radii), or a compact tree: D^2 < kCompact aspect A, D its diameter.
     bool dropped(int c, double min_length, double aspect)
     {
         const int g = find(c);
-        const double dx = box[g][3] - box[g][0], dy = box[g][4] - box[g][1], dz = box[g][5] - box[g][2];
-        const double extent = box[g][3] >= box[g][0] ? std::sqrt(dx * dx + dy * dy + dz * dz) : 0.0;
-        return group[g] < min_length || extent * span[g] < aspect * area[g];
+        return group[g] < min_length || std::sqrt(extent2(g)) * span[g] < aspect * area[g] ||
+               diameter2[g] < kCompact * aspect * area[g];
     }
 
     // The length of the polyline of a curve's points (closed: with the closing segment).
@@ -1455,7 +1512,7 @@ void drop_short_curves(FeatureCurves& out, double min_length, const std::vector<
 {
     const int nc = static_cast<int>(out.curves.size());
     if (nc == 0 || !(min_length > 0 || aspect > 0)) return;
-    CurveGroups groups(out, region_area);
+    CurveGroups groups(out, region_area, aspect);
     bool any = false;
     for (int c = 0; c < nc; ++c) any = any || groups.dropped(c, min_length, aspect);
     if (!any) return;

@@ -87,7 +87,11 @@
 //    tree, l is its longest path, not its total length: a star or a web of any number of arms in
 //    a disc spans at most a diameter and goes (with the total length a star of k arms has
 //    e l <= 2.83 k R^2, so the noisy, ragged tops of bumps kept webs of three arms and more),
-//    while a Y of three bands keeps its arms (its longest path is two of them). A band of length
+//    while a Y of three bands keeps its arms (its longest path is two of them). A tree of two
+//    curves or more also goes when the diameter D of its points has D^2 < min_curve_aspect x A:
+//    on noisy scans the skeleton of a bump's ragged top winds between the lobes of its border, a
+//    star whose longest path was twice the region's diameter (kCompact in feature_curves.cpp;
+//    it took the ridges of noisy bumpy spheres from 9-13 to 0). A band of length
 //    l and width w keeps its axis when
 //    l > 2.5 w (4, measured, dropped the short ravines at the reflex corners of extruded parts),
 //    and a network of thin bands around a part (a cube's edges) is far longer than wide. The area rather than the
@@ -143,7 +147,8 @@ struct FeatureCurveOptions {
                                      // and links shorter than it (see above; >= 0; 0 keeps all)
     double min_curve_aspect = 2.5;   // and so is a group whose extent e (its bounding box diagonal)
                                      // is below this many times its region's mean width (area A
-                                     // over the group's length l): e l < aspect A. A round region
+                                     // over the group's length l): e l < aspect A, or a tree of
+                                     // curves whose diameter D has D^2 < aspect A. A round region
                                      // gives no curve, a band longer than 2.5 widths its axis (>= 0)
     bool extend_curve_ends = true;   // curves of bands run on to their region's end (see above);
                                      // false: the skeleton's ends, as the paper's peeling leaves them
@@ -181,10 +186,11 @@ void check_feature_curve_options(const FeatureCurveOptions& options);
 // `min_length` (in the units of V), or whose extent e (the diagonal of the bounding box of its
 // points) and length l (of a tree of curves: its longest path) have e l < aspect x
 // region_area[r] for the largest region r of the group
-// (e below aspect times the region's mean width A / l): their curves, junctions and skeleton vertices go, the other
-// curves and junctions are renumbered in their order, and total_length and dropped_curves are updated. This is the last
-// step of compute_feature_curves (its min_curve_length and min_curve_aspect, with the regions'
-// areas as sums of vertex areas).
+// (e below aspect times the region's mean width A / l), or that is a tree of two curves or more
+// whose points' diameter D has D^2 < aspect x region_area[r]: their curves, junctions and skeleton vertices go, the
+// other curves and junctions are renumbered in their order, and total_length and dropped_curves are updated. This is
+// the last step of compute_feature_curves (its min_curve_length and min_curve_aspect, with the regions' areas as sums
+// of vertex areas).
 void drop_short_curves(FeatureCurves& curves, double min_length, const std::vector<double>& region_area = {},
                        double aspect = 0.0);
 

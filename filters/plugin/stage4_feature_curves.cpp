@@ -61,8 +61,10 @@ RichParameterList parameters()
                          "Curves joined at junctions whose extent (the diagonal of their bounding box) is "
                          "below this many times their region's mean width (its area over their length, "
                          "for curves that form a tree their longest path) "
-                         "are dropped: a round region gives no curve, a band longer than this many "
-                         "widths its axis. 0 keeps them. >= 0."));
+                         "are dropped, and so is a tree of curves whose diameter squared is below this "
+                         "many times its region's area: a round region gives no curve, even with a "
+                         "ragged border, a band longer than this many widths its axis. 0 keeps them. "
+                         ">= 0."));
     p.addParam(RichBool("extend_curve_ends", d.extend_curve_ends, "Extend curves to their region's end",
                         "The peeling of the skeleton eats a band's tips back to about its half-width; with "
                         "this on, each end of a band's curve runs on straight through the region to its "

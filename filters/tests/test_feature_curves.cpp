@@ -1,6 +1,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <numeric>
 #include <random>
@@ -1019,6 +1020,65 @@ TEST(FeatureCurves, ShortCurveGroupsAreDroppedAndTheRestRenumbered)
     EXPECT_NEAR(r.total_length, all.total_length - 2.0, 1e-9);
     o.min_curve_length = -1;
     EXPECT_THROW(compute_feature_curves(g.V, g.F, t, region, constant(g.nv(), 1.0), o), InputError);
+}
+
+// A curve of `n` points from `from` to `to`, zigzagging `amplitude` to either side (0: straight).
+FeatureCurve zigzag_curve(std::array<double, 2> from, std::array<double, 2> to, int n, double amplitude, int start,
+                          int end)
+{
+    FeatureCurve c;
+    c.region = 0;
+    c.start_junction = start;
+    c.end_junction = end;
+    const double dx = to[0] - from[0], dy = to[1] - from[1], l = std::hypot(dx, dy);
+    c.vertices.assign(n, 0);  // no mesh: the points alone matter here
+    for (int i = 0; i < n; ++i) {
+        const double t = static_cast<double>(i) / (n - 1), side = (i % 2 ? 1.0 : -1.0) * (i > 0 && i + 1 < n);
+        c.points.insert(c.points.end(), {from[0] + t * dx - side * amplitude * dy / l,
+                                         from[1] + t * dy + side * amplitude * dx / l, 0});
+    }
+    return c;
+}
+
+TEST(FeatureCurves, AStarThatWindsThroughACompactRegionGoesByItsDiameter)
+{
+    // On a noisy bump the skeleton of the round top winds between the lobes of its ragged border:
+    // a star of zigzag arms whose longest path is twice the region's diameter. Region area A = 100,
+    // three arms of chord 7 from the centre, zigzagging 2.5 to either side: e l >= 2.5 A (kept by
+    // that rule alone), but its points' diameter D has D^2 < 2.5 A, so the star goes. The same
+    // arms 20 long (a Y of three bands) stay, and so does one zigzag curve without junction.
+    const double pi = std::acos(-1.0), area = 100;
+    auto star = [&](double arm, double amplitude) {
+        FeatureCurves out;
+        out.junctions = 1;
+        for (int a = 0; a < 3; ++a) {
+            const double t = 2 * pi * a / 3;
+            out.curves.push_back(zigzag_curve({0, 0}, {arm * std::cos(t), arm * std::sin(t)}, 12, amplitude, 0, -1));
+        }
+        return out;
+    };
+    FeatureCurves wound = star(7, 2.5);
+    double longest = 0;
+    for (const FeatureCurve& c : wound.curves) longest = std::max(longest, curve_length(c));
+    const double extent = 2 * 7 * std::sin(pi / 3) + 1;  // at least the box of two arm tips
+    ASSERT_GT(extent * 2 * longest, 2.5 * area) << "the e l rule alone would keep the wound star";
+    drop_short_curves(wound, 5, {area}, 2.5);
+    EXPECT_EQ(wound.curves.size(), 0u);
+    EXPECT_EQ(wound.dropped_curves, 3);
+    EXPECT_EQ(wound.junctions, 0);
+
+    FeatureCurves y = star(20, 0);
+    drop_short_curves(y, 5, {3 * 20 * 2.0}, 2.5);
+    EXPECT_EQ(y.curves.size(), 3u);
+    EXPECT_EQ(y.junctions, 1);
+
+    FeatureCurves single;
+    single.curves.push_back(zigzag_curve({0, 0}, {14, 0}, 24, 2.5, -1, -1));
+    ASSERT_GT(14 * curve_length(single.curves[0]), 2.5 * area);
+    drop_short_curves(single, 5, {area}, 2.5);
+    EXPECT_EQ(single.curves.size(), 1u) << "a single curve is judged by its length";
+    drop_short_curves(wound = star(7, 2.5), 5, {area}, 0);
+    EXPECT_EQ(wound.curves.size(), 3u) << "aspect 0 turns the compactness rule off too";
 }
 
 TEST(FeatureCurves, RoundRegionsGiveNoCurveAndBandsTheirAxis)
