@@ -6,8 +6,9 @@ Runs ``meshlab_featreg.extract`` with default parameters (or ``--param name=valu
 - **creases**: CAD-like shapes whose creases are known: extruded orthogonal polygons and the
   registry's CAD parts (fandisk, rotor, couplingdown, anchor_dense), remeshed isotropically by
   MeshLab, with noise of 0, 0.1, 0.2 and 0.3 mean edge lengths (e) along the unit normals. The
-  ground truth is the creases of the coarse model that turn at least 45 degrees. Ridges are
-  judged against convex creases and ravines against concave ones: precision (share of curve
+  ground truth is the creases of the coarse model that turn at least 45 degrees
+  (``--truth-degrees``). Ridges are judged against convex creases and ravines against concave
+  ones: precision (share of curve
   length within 2 e of a crease; 1 e on clean meshes), recall (share of crease length within that
   of a curve) and the curves' median offset from the crease. The same is measured for MeshLab's
   own ``compute_selection_crease_per_edge`` at its default 45 degrees, each kind on its own.
@@ -96,6 +97,7 @@ def crease_cases(quick: bool) -> Iterator[tuple[str, np.ndarray, np.ndarray, dic
 
 ONLY = ""  # --only: a substring of the case names to run
 CANDIDATE = "plugin"  # --candidate: "plugin" (stage 1 as built) or "bilateral" (see bilateral_weights)
+TRUTH_DEGREES = 45.0  # --truth-degrees: the smallest turn of a crease of the ground truth
 
 
 def bilateral_weights(
@@ -214,7 +216,7 @@ def run_creases(params: dict[str, Any], quick: bool) -> list[dict[str, Any]]:
     for name, v, f, target in crease_cases(quick):
         if ONLY not in name:
             continue
-        truth = analysis.crease_segments(v, f, 45.0)
+        truth = analysis.crease_segments(v, f, TRUTH_DEGREES)
         V0, F0 = synthetic.remeshed(v, f, target)
         e = analysis.mean_edge_length(V0, F0)
         for noise in NOISE:
@@ -230,7 +232,7 @@ def run_modelled(params: dict[str, Any], quick: bool) -> list[dict[str, Any]]:
         if ONLY not in name or not path.is_file():
             continue
         v, f = load(path)
-        e, truth = analysis.mean_edge_length(v, f), analysis.crease_segments(v, f, 45.0)
+        e, truth = analysis.mean_edge_length(v, f), analysis.crease_segments(v, f, TRUTH_DEGREES)
         rows.append(crease_row(f"{name} (modelled)", 0.0, v, f, e, truth, params))
     return rows
 
@@ -394,11 +396,18 @@ def main() -> int:
         default="plugin",
         help="stage 1 of the plugin, or bilateral normal filtering (bilateral_weights)",
     )
+    ap.add_argument(
+        "--truth-degrees",
+        type=float,
+        default=TRUTH_DEGREES,
+        help="the smallest turn of a ground-truth crease (the issue's 45; e.g. 20 also counts the "
+        "gentler creases of couplingdown; MeshLab's crease selection stays at its 45)",
+    )
     ap.add_argument("--json", type=Path)
     args = ap.parse_args()
     params = parse_params(args.param)
-    global ONLY, CANDIDATE
-    ONLY, CANDIDATE = args.only, args.candidate
+    global ONLY, CANDIDATE, TRUTH_DEGREES
+    ONLY, CANDIDATE, TRUTH_DEGREES = args.only, args.candidate, args.truth_degrees
     results: dict[str, Any] = {"params": params}
     for group in args.groups.split(","):
         start = time.perf_counter()
