@@ -385,6 +385,7 @@ def parse_params(items: list[str]) -> dict[str, Any]:
 
 
 def main() -> int:
+    global ONLY, CANDIDATE, TRUTH_DEGREES
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("--groups", default=",".join(GROUPS))
     ap.add_argument("--param", action="append", default=[], help="name=value for extract()")
@@ -406,7 +407,6 @@ def main() -> int:
     ap.add_argument("--json", type=Path)
     args = ap.parse_args()
     params = parse_params(args.param)
-    global ONLY, CANDIDATE, TRUTH_DEGREES
     ONLY, CANDIDATE, TRUTH_DEGREES = args.only, args.candidate, args.truth_degrees
     results: dict[str, Any] = {"params": params}
     for group in args.groups.split(","):

@@ -80,81 +80,102 @@ inline HalfEdge* sort_by_key(HalfEdge* lo, HalfEdge* hi, HalfEdge* out)
     return lo;
 }
 
-// Calls group(v, first, last) for every vertex v in [0, nv) in increasing order, [first, last)
-// its half-edges (those whose smaller vertex is v) sorted by key. Faces must reference vertices in
-// [0, nv). The half-edges are scattered by vertex in one pass when they take at most
-// `one_level_bytes` (the last-level cache), else by the two-level sort (see above). O(nv + nf).
+// Which half-edges sort_half_edges takes: those whose smaller vertex is in [small_lo, small_hi)
+// and whose larger vertex is at least large_lo (all of them by default). A range of the smaller
+// vertex splits the edges into parts that can be enumerated in parallel, in order within each.
+struct HalfEdgeRange {
+    int small_lo = 0, small_hi = -1;  // small_hi -1: nv
+    int large_lo = 0;
+};
+
+// Calls group(v, first, last) for every vertex v in [range.small_lo, range.small_hi) in
+// increasing order, [first, last) its half-edges of the range (those whose smaller vertex is v)
+// sorted by key. Faces must reference vertices in [0, nv). The half-edges are scattered by vertex
+// in one pass when they take at most `one_level_bytes` (the last-level cache), else by the
+// two-level sort (see above). O(nv + nf).
 template <class Group>
 void sort_half_edges(int nv, const std::vector<int>& F, Group&& group,
-                     std::size_t one_level_bytes = last_level_cache_bytes())
+                     std::size_t one_level_bytes = last_level_cache_bytes(), HalfEdgeRange range = {})
 {
     constexpr int kBlockBits = 12;
     const int nf = static_cast<int>(F.size() / 3);
-    const size_t nh = 3 * static_cast<size_t>(nf);
-    const long parts = (static_cast<long>(nv) >> kBlockBits) + 1;
+    const int vlo = std::max(range.small_lo, 0);
+    const int vn = std::max((range.small_hi < 0 ? nv : std::min(range.small_hi, nv)) - vlo, 0);
+    const long parts = (static_cast<long>(vn) >> kBlockBits) + 1;
     std::vector<size_t> part_start(parts + 1, 0);
-    std::vector<int> vcount(static_cast<size_t>(nv), 0);  // half-edges per smaller vertex
+    std::vector<int> vcount(static_cast<size_t>(vn), 0);  // half-edges per smaller vertex - vlo
+    // Whether the half-edge between a and b is in the range; m becomes its smaller vertex - vlo
+    // (one unsigned comparison for the smaller vertex).
+    auto taken = [&](int a, int b, int& m) {
+        m = std::min(a, b) - vlo;
+        return static_cast<unsigned>(m) < static_cast<unsigned>(vn) && std::max(a, b) >= range.large_lo;
+    };
     for (int f = 0; f < nf; ++f)
         for (int k = 0; k < 3; ++k) {
-            const int m = std::min(F[3 * f + k], F[3 * f + (k + 1) % 3]);
+            int m;
+            if (!taken(F[3 * f + k], F[3 * f + (k + 1) % 3], m)) continue;
             ++part_start[(m >> kBlockBits) + 1];
             ++vcount[m];
         }
     for (long p = 0; p < parts; ++p) part_start[p + 1] += part_start[p];
+    const size_t nh = part_start[parts];
     // The vertices [vlo, vhi), whose half-edges are in `data` grouped by vertex, vertex v's ending
     // at end[v - vlo].
     HalfEdge sorted[16];
-    auto group_vertices = [&](HalfEdge* data, int vlo, int vhi, const size_t* end) {
+    // The vertices [lo, hi) (relative to vlo), whose half-edges are in `data` grouped by vertex,
+    // vertex v's ending at end[v - lo].
+    auto group_vertices = [&](HalfEdge* data, int lo, int hi, const size_t* end) {
         size_t first = 0;
-        for (int v = vlo; v < vhi; ++v) {
-            HalfEdge* lo = data + first;
-            HalfEdge* hi = data + end[v - vlo];
-            first = end[v - vlo];
-            const HalfEdge* s = sort_by_key(lo, hi, sorted);
-            group(v, s, s + (hi - lo));
+        for (int v = lo; v < hi; ++v) {
+            HalfEdge* from = data + first;
+            HalfEdge* to = data + end[v - lo];
+            first = end[v - lo];
+            const HalfEdge* s = sort_by_key(from, to, sorted);
+            group(vlo + v, s, s + (to - from));
         }
     };
     ScratchArray<HalfEdge> staged(nh);
     if (nh * sizeof(HalfEdge) <= one_level_bytes) {
         // Few enough half-edges for the cache: scattered by vertex straight away.
-        std::vector<size_t> fill(nv), end(nv);
+        std::vector<size_t> fill(vn), end(vn);
         size_t at = 0;
-        for (int v = 0; v < nv; ++v) {
+        for (int v = 0; v < vn; ++v) {
             fill[v] = at;
             at += vcount[v];
             end[v] = at;
         }
         for (int f = 0; f < nf; ++f)
             for (int k = 0; k < 3; ++k) {
-                const HalfEdge h = half_edge(F, f, k);
-                staged[fill[h.small]++] = h;
+                int m;
+                if (taken(F[3 * f + k], F[3 * f + (k + 1) % 3], m)) staged[fill[m]++] = half_edge(F, f, k);
             }
-        group_vertices(staged.data(), 0, nv, end.data());
+        group_vertices(staged.data(), 0, vn, end.data());
         return;
     }
     {
         std::vector<size_t> fill(part_start.begin(), part_start.end() - 1);
         for (int f = 0; f < nf; ++f)
             for (int k = 0; k < 3; ++k) {
-                const HalfEdge h = half_edge(F, f, k);
-                staged[fill[h.small >> kBlockBits]++] = h;
+                int m;
+                if (taken(F[3 * f + k], F[3 * f + (k + 1) % 3], m))
+                    staged[fill[m >> kBlockBits]++] = half_edge(F, f, k);
             }
     }
     std::vector<HalfEdge> block;
     std::vector<size_t> pos(static_cast<size_t>(1) << kBlockBits), end(static_cast<size_t>(1) << kBlockBits);
     for (long p = 0; p < parts; ++p) {
-        const int vlo = static_cast<int>(p << kBlockBits);
-        const int vhi = std::min<long>(nv, vlo + (1L << kBlockBits));
+        const int lo = static_cast<int>(p << kBlockBits);
+        const int hi = std::min<long>(vn, lo + (1L << kBlockBits));
         const size_t base = part_start[p], count = part_start[p + 1] - base;
         block.resize(count);
         size_t at = 0;
-        for (int v = vlo; v < vhi; ++v) {
-            pos[v - vlo] = at;
+        for (int v = lo; v < hi; ++v) {
+            pos[v - lo] = at;
             at += vcount[v];
-            end[v - vlo] = at;
+            end[v - lo] = at;
         }
-        for (size_t i = 0; i < count; ++i) block[pos[staged[base + i].small - vlo]++] = staged[base + i];
-        group_vertices(block.data(), vlo, vhi, end.data());
+        for (size_t i = 0; i < count; ++i) block[pos[staged[base + i].small - vlo - lo]++] = staged[base + i];
+        group_vertices(block.data(), lo, hi, end.data());
     }
 }
 

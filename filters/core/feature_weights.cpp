@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
+#include <exception>
 #include <limits>
 #include <thread>
 
@@ -238,7 +239,6 @@ bool bending_weights(const std::vector<double>& V, const std::vector<int>& F, co
     const int nv = static_cast<int>(V.size() / 3);
     std::vector<int> order;  // the renumbering of curvature_tensor_at_scale, sorted while the edges are read
     std::thread sorter([&]() { order = morton_order(V); });
-    std::vector<int> edges;
     // Per vertex: its share of the tensor measure (kTensorComponents values) and its largest
     // |hinge angle| side by side in a row of a cache line (one cache miss per edge end), and
     // whether it has an interior edge.
@@ -247,58 +247,113 @@ bool bending_weights(const std::vector<double>& V, const std::vector<int>& F, co
     ScratchArray<double> measure_rough(kRow * static_cast<size_t>(nv));
     std::fill(measure_rough.data(), measure_rough.data() + kRow * static_cast<size_t>(nv), 0.0);
     std::vector<std::uint8_t> hinge(nv, 0);
-    edges.reserve(3 * F.size() / 2 + 64);
-    double length = 0;
-    long count = 0;
     const double* Vp = V.data();
     double* mr = measure_rough.data();
-    // The edges are taken in batches (EdgeBatch); the sums run in the order of the
-    // edges, as they would one edge at a time.
-    auto prefetch = [&](const int* ahead) {
-        __builtin_prefetch(Vp + 3 * ahead[1]);
-        __builtin_prefetch(Vp + 3 * std::max(ahead[2], 0));
-        __builtin_prefetch(Vp + 3 * std::max(ahead[3], 0));
-        __builtin_prefetch(mr + kRow * ahead[1]);
-        __builtin_prefetch(hinge.data() + ahead[1]);
+
+    // The pass over the edges in two parts, the edges whose smaller vertex is below `mid` and the
+    // others, run in parallel (one thread each when opt.threads > 1). Each part writes only the
+    // rows of its own vertices: the second one first takes the edges that cross from the first
+    // part's vertices into its own (their larger vertex's row), in the order of the edges, then
+    // its own, so that every row sums its edges in the order of a single pass, whatever the
+    // number of threads. The edge list, lengths and checks come from the part that owns the edge.
+    struct Part {
+        std::vector<int> edges;
+        double length = 0;
+        long count = 0;
+        EdgeCheck check;
     };
-    auto add = [&](const int* q) {
-        const int a = q[0], b = q[1];
-        const P3 d = at(Vp, b) - at(Vp, a);
-        const double len = norm(d);
-        length += len;
-        if (q[2] < 0) return;
-        const double angle = hinge_angle(Vp, a, b, q[2], q[3]);
-        // half of angle |e| u u^T, u = d / |d| (through u, so that no quotient overflows on an
-        // edge of subnormal length; an edge of length 0, which the mesh checks refuse with its
-        // faces, would give 0)
-        const double half = 0.5 * angle * len;
-        const P3 u = len > 0 ? P3{d.x / len, d.y / len, d.z / len} : P3{};
-        const double t[kTensorComponents] = {half * u.x * u.x, half * u.y * u.y, half * u.z * u.z,
-                                             half * u.x * u.y, half * u.x * u.z, half * u.y * u.z};
-        for (int k = 0; k < kTensorComponents; ++k) {
-            mr[kRow * a + k] += t[k];
-            mr[kRow * b + k] += t[k];
+    const int mid = nv / 2;
+    auto pass = [&](edge_sort::HalfEdgeRange range, int write_lo, int write_hi, Part* owner) {
+        auto mine = [&](int v) { return v >= write_lo && v < write_hi; };
+        // The edges are taken in batches (EdgeBatch); the sums run in the order of the
+        // edges, as they would one edge at a time.
+        auto prefetch = [&](const int* ahead) {
+            __builtin_prefetch(Vp + 3 * ahead[1]);
+            __builtin_prefetch(Vp + 3 * std::max(ahead[2], 0));
+            __builtin_prefetch(Vp + 3 * std::max(ahead[3], 0));
+            __builtin_prefetch(mr + kRow * ahead[1]);
+            __builtin_prefetch(hinge.data() + ahead[1]);
+        };
+        auto add = [&](const int* q) {
+            const int a = q[0], b = q[1];
+            const P3 d = at(Vp, b) - at(Vp, a);
+            const double len = norm(d);
+            if (owner) owner->length += len;
+            if (q[2] < 0) return;
+            const double angle = hinge_angle(Vp, a, b, q[2], q[3]);
+            // half of angle |e| u u^T, u = d / |d| (through u, so that no quotient overflows on an
+            // edge of subnormal length; an edge of length 0, which the mesh checks refuse with its
+            // faces, would give 0)
+            const double half = 0.5 * angle * len;
+            const P3 u = len > 0 ? P3{d.x / len, d.y / len, d.z / len} : P3{};
+            const double t[kTensorComponents] = {half * u.x * u.x, half * u.y * u.y, half * u.z * u.z,
+                                                 half * u.x * u.y, half * u.x * u.z, half * u.y * u.z};
+            for (const int v : {a, b}) {
+                if (!mine(v)) continue;
+                for (int k = 0; k < kTensorComponents; ++k) mr[kRow * v + k] += t[k];
+                mr[kRow * v + kTensorComponents] = std::max(mr[kRow * v + kTensorComponents], std::abs(angle));
+                hinge[v] = 1;
+            }
+        };
+        EdgeBatch batch(prefetch, add);
+        for_each_edge(nv, F, range, [&](const EdgeRecord& e) {
+            if (owner) owner->check.add(e);
+            if (e.count > 2) return;  // refused by check_edges below
+            const bool interior = e.count == 2 && !e.flipped;
+            if (owner) {
+                owner->edges.push_back(e.a);
+                owner->edges.push_back(e.b);
+                ++owner->count;
+            } else if (!interior) {
+                return;  // a crossing edge without hinge angle adds nothing to the other part's rows
+            }
+            int* q = batch.next();
+            q[0] = e.a;
+            q[1] = e.b;
+            q[2] = interior ? e.opposite[0] : -1;
+            q[3] = interior ? e.opposite[1] : -1;
+            batch.push();
+        });
+        batch.flush();
+    };
+    Part low, high;
+    low.edges.reserve(3 * F.size() / 4 + 64);
+    high.edges.reserve(3 * F.size() / 4 + 64);
+    auto second = [&]() {
+        pass({0, mid, mid}, mid, nv, nullptr);
+        pass({mid, nv, 0}, mid, nv, &high);
+    };
+    if (opt.threads > 1) {
+        std::exception_ptr failed;  // e.g. bad_alloc, rethrown here rather than ending the process
+        std::thread worker([&]() {
+            try {
+                second();
+            } catch (...) {
+                failed = std::current_exception();
+            }
+        });
+        try {
+            pass({0, mid, 0}, 0, mid, &low);
+        } catch (...) {
+            worker.join();
+            sorter.join();
+            throw;
         }
-        mr[kRow * a + kTensorComponents] = std::max(mr[kRow * a + kTensorComponents], std::abs(angle));
-        mr[kRow * b + kTensorComponents] = std::max(mr[kRow * b + kTensorComponents], std::abs(angle));
-        hinge[a] = hinge[b] = 1;
-    };
-    EdgeBatch batch(prefetch, add);
-    for_each_edge(nv, F, [&](const EdgeRecord& e) {
-        check.add(e);
-        if (e.count > 2) return;  // refused by check_edges below
-        edges.push_back(e.a);
-        edges.push_back(e.b);
-        ++count;
-        const bool interior = e.count == 2 && !e.flipped;
-        int* q = batch.next();
-        q[0] = e.a;
-        q[1] = e.b;
-        q[2] = interior ? e.opposite[0] : -1;
-        q[3] = interior ? e.opposite[1] : -1;
-        batch.push();
-    });
-    batch.flush();
+        worker.join();
+        if (failed) {
+            sorter.join();
+            std::rethrow_exception(failed);
+        }
+    } else {
+        pass({0, mid, 0}, 0, mid, &low);
+        second();
+    }
+    check.add(low.check);
+    check.add(high.check);
+    std::vector<int> edges = std::move(low.edges);
+    edges.insert(edges.end(), high.edges.begin(), high.edges.end());
+    const double length = low.length + high.length;
+    const long count = low.count + high.count;
     sorter.join();
     check_edges(V, check);  // before the search, which assumes a valid mesh
     w.radius = opt.scale * length / static_cast<double>(count);

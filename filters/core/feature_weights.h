@@ -92,7 +92,8 @@ struct FeatureWeightsOptions {
     double percentile = 95.0;      // in (0, 100], used by RobustScale
     double scale = 2.5;            // ball radius in mean edge lengths; 0 = Eq. 1 (one edge)
     bool eq1_on_clean_cad = true;  // Eq. 1 instead of the ball on noise-free CAD meshes (see above)
-    int threads = 2;               // for the bending at scale
+    int threads = 2;               // for the bending at scale: its pass over the edges (in two
+                                   // parts) and its ball sums; the result does not depend on it
 };
 
 struct FeatureWeights {

@@ -51,6 +51,14 @@ struct EdgeCheck {
             ++interior;
         }
     }
+    void add(const EdgeCheck& other)  // the edges of another part of the same mesh, after these
+    {
+        nonmanifold += other.nonmanifold;
+        flipped += other.flipped;
+        border += other.border;
+        interior += other.interior;
+        border_vertices.insert(border_vertices.end(), other.border_vertices.begin(), other.border_vertices.end());
+    }
 };
 void check_edges(const std::vector<double>& V, EdgeCheck& check);
 

@@ -14,6 +14,7 @@
 #include <cstddef>
 #include <cstdint>
 #include <memory>
+#include <utility>
 #include <vector>
 
 #include "edge_sort.h"
@@ -57,6 +58,10 @@ struct EdgeRecord {
 // needs only a pass over the edges (stage 1) never materialises the topology.
 template <class Visit>
 void for_each_edge(int nv, const std::vector<int>& F, Visit&& visit);
+// The same for the edges of a range (edge_sort.h: smaller vertex in [small_lo, small_hi), larger
+// at least large_lo), in the same order; disjoint ranges can run in parallel.
+template <class Visit>
+void for_each_edge(int nv, const std::vector<int>& F, edge_sort::HalfEdgeRange range, Visit&& visit);
 
 // Builds the edge topology of the triangles F over nv vertices. Faces must reference vertices in
 // [0, nv) and have three distinct corners (check_triangle_mesh enforces both).
@@ -136,8 +141,14 @@ private:
 template <class Visit>
 void for_each_edge(int nv, const std::vector<int>& F, Visit&& visit)
 {
+    for_each_edge(nv, F, edge_sort::HalfEdgeRange{}, std::forward<Visit>(visit));
+}
+
+template <class Visit>
+void for_each_edge(int nv, const std::vector<int>& F, edge_sort::HalfEdgeRange range, Visit&& visit)
+{
     using edge_sort::HalfEdge;
-    edge_sort::sort_half_edges(nv, F, [&](int v, const HalfEdge* lo, const HalfEdge* hi) {
+    const auto group = [&](int v, const HalfEdge* lo, const HalfEdge* hi) {
         for (const HalfEdge* h = lo; h != hi;) {
             EdgeRecord e{v, h->other(), {-1, -1}, {-1, -1}, 0, false};
             bool forward[2] = {false, false};
@@ -154,7 +165,8 @@ void for_each_edge(int nv, const std::vector<int>& F, Visit&& visit)
             e.flipped = e.count >= 2 && forward[0] == forward[1];
             visit(static_cast<const EdgeRecord&>(e));
         }
-    });
+    };
+    edge_sort::sort_half_edges(nv, F, group, edge_sort::last_level_cache_bytes(), range);
 }
 
 template <class Also>

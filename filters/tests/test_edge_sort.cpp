@@ -23,7 +23,8 @@ bool same(const HalfEdge& a, const HalfEdge& b)
 
 // What sort_half_edges gives, as (vertex, its sorted half-edges) in call order.
 std::vector<std::pair<int, std::vector<HalfEdge>>> sorted_groups(int nv, const std::vector<int>& F,
-                                                                 std::size_t one_level_bytes)
+                                                                 std::size_t one_level_bytes,
+                                                                 edge_sort::HalfEdgeRange range = {})
 {
     std::vector<std::pair<int, std::vector<HalfEdge>>> groups;
     edge_sort::sort_half_edges(
@@ -31,7 +32,7 @@ std::vector<std::pair<int, std::vector<HalfEdge>>> sorted_groups(int nv, const s
         [&](int v, const HalfEdge* lo, const HalfEdge* hi) {
             groups.push_back({v, {lo, hi}});
         },
-        one_level_bytes);
+        one_level_bytes, range);
     return groups;
 }
 
@@ -91,4 +92,37 @@ TEST(EdgeSort, BothScattersGroupTheHalfEdgesByVertexInKeyOrder)
     EXPECT_EQ(h.other(), 4);
     EXPECT_EQ(h.face(), 0);
     EXPECT_EQ(h.opposite, 2 * 7 + 0);  // the face walks 4 -> 2, from the larger vertex
+}
+
+TEST(EdgeSort, ARangeGivesItsHalfEdgesInTheOrderOfTheWholeSort)
+{
+    // Stage 1 enumerates the edges in two parts in parallel: the smaller vertex below the middle,
+    // the rest, and the edges that cross from the first part into the second. Each range gives
+    // exactly its half-edges of the whole sort, in the same order, with either scatter.
+    std::vector<int> perm;
+    const test::Mesh m = test::permuted(test::grid(100, 100), perm, 11);
+    const int nv = m.nv(), mid = nv / 2 + 7;
+    const auto whole = sorted_groups(nv, m.F, std::numeric_limits<std::size_t>::max());
+    const edge_sort::HalfEdgeRange ranges[] = {{0, mid, 0}, {mid, nv, 0}, {0, mid, mid}, {mid, -1, 0}};
+    for (const edge_sort::HalfEdgeRange& range : ranges)
+        for (std::size_t one_level_bytes : {std::numeric_limits<std::size_t>::max(), std::size_t(0)}) {
+            std::vector<HalfEdge> expected, got;
+            for (const auto& [v, hs] : whole)
+                for (const HalfEdge& h : hs)
+                    if (v >= range.small_lo && (range.small_hi < 0 || v < range.small_hi) &&
+                        h.other() >= range.large_lo)
+                        expected.push_back(h);
+            int last = -1;
+            for (const auto& [v, hs] : sorted_groups(nv, m.F, one_level_bytes, range)) {
+                EXPECT_GT(v, last);
+                last = v;
+                EXPECT_GE(v, range.small_lo);
+                got.insert(got.end(), hs.begin(), hs.end());
+            }
+            ASSERT_EQ(got.size(), expected.size()) << range.small_lo << " " << range.large_lo;
+            for (std::size_t i = 0; i < got.size(); ++i) ASSERT_TRUE(same(got[i], expected[i])) << i;
+        }
+    // The two parts call every vertex once.
+    EXPECT_EQ(sorted_groups(nv, m.F, 0, ranges[0]).size() + sorted_groups(nv, m.F, 0, ranges[1]).size(),
+              static_cast<std::size_t>(nv));
 }
