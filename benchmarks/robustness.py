@@ -18,12 +18,14 @@ Runs ``meshlab_featreg.extract`` with default parameters (or ``--param name=valu
 - **tori**: a smooth torus in four triangulations (regular grid, 10:1 thin triangles, random
   edge flips, isotropic remesh): counts (no region and no curve is right).
 - **organic**: the registry's organic meshes: the share of curves shorter than 5 e, the smallest
-  region; with noise of 0.3 e, the selected area against the clean mesh's and their IoU.
+  region; with noise of 0.3 e, the selected area against the clean mesh's and their IoU
+  (``--organic-noise 0.1,0.2,0.3`` adds other levels, under ``by_noise``).
 - **triangulation**: one surface in two triangulations or at two resolutions: IoU of the regions
   of each kind.
 
     python benchmarks/robustness.py [--groups creases,modelled,bumps,tori,organic,triangulation]
                                     [--param scale=4] [--json out.json] [--quick]
+                                    [--truth-degrees 45] [--organic-noise 0.3]
 
 Prints one table per group and the targets of the issue "Robust features on real scans" next to
 the measured values. The registry meshes come from ``make meshes`` (sample_meshes/registry);
@@ -98,6 +100,7 @@ def crease_cases(quick: bool) -> Iterator[tuple[str, np.ndarray, np.ndarray, dic
 ONLY = ""  # --only: a substring of the case names to run
 CANDIDATE = "plugin"  # --candidate: "plugin" (stage 1 as built) or "bilateral" (see bilateral_weights)
 TRUTH_DEGREES = 45.0  # --truth-degrees: the smallest turn of a crease of the ground truth
+ORGANIC_NOISE: tuple[float, ...] = (0.3,)  # --organic-noise: the noise levels of the organic group
 
 
 def bilateral_weights(
@@ -305,7 +308,10 @@ def run_organic(params: dict[str, Any], quick: bool) -> list[dict[str, Any]]:
         e = analysis.mean_edge_length(v, f)
         area = analysis.vertex_areas(v, f)
         clean = run(v, f, params)
-        noisy = run(analysis.add_normal_noise(v, f, 0.3, seed=3), f, params)
+        noisy = {
+            level: run(analysis.add_normal_noise(v, f, level, seed=3), f, params)
+            for level in sorted({0.3, *ORGANIC_NOISE})
+        }
         lengths = [
             float(np.linalg.norm(np.diff(c, axis=0), axis=1).sum()) / e
             for kind in clean.kinds
@@ -324,13 +330,25 @@ def run_organic(params: dict[str, Any], quick: bool) -> list[dict[str, Any]]:
             "smallest_region": min(sizes) if sizes else None,
         }
         for kind in clean.kinds:
-            a, b = clean.regions[kind] >= 0, noisy.regions[kind] >= 0
-            union = area[a | b].sum()
+            a = clean.regions[kind] >= 0
+
+            def against_clean(r: meshlab_featreg.FeatureResult) -> tuple[float | None, float]:
+                b = r.regions[kind] >= 0
+                union = area[a | b].sum()
+                ratio = float(area[b].sum() / area[a].sum()) if a.any() else None
+                return ratio, float(area[a & b].sum() / union) if union > 0 else 1.0
+
+            ratio, iou = against_clean(noisy[0.3])
             row[kind] = {
                 "selected_share": float(area[a].sum() / area.sum()),
-                "noisy_area_ratio": float(area[b].sum() / area[a].sum()) if a.any() else None,
-                "noisy_iou": float(area[a & b].sum() / union) if union > 0 else 1.0,
+                "noisy_area_ratio": ratio,
+                "noisy_iou": iou,
             }
+            if ORGANIC_NOISE != (0.3,):
+                row[kind]["by_noise"] = {
+                    level: dict(zip(("area_ratio", "iou"), against_clean(noisy[level])))
+                    for level in ORGANIC_NOISE
+                }
         rows.append(row)
         print(f"organic {name:16s}: {row}", flush=True)
     return rows
@@ -385,7 +403,7 @@ def parse_params(items: list[str]) -> dict[str, Any]:
 
 
 def main() -> int:
-    global ONLY, CANDIDATE, TRUTH_DEGREES
+    global ONLY, CANDIDATE, TRUTH_DEGREES, ORGANIC_NOISE
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("--groups", default=",".join(GROUPS))
     ap.add_argument("--param", action="append", default=[], help="name=value for extract()")
@@ -404,10 +422,17 @@ def main() -> int:
         help="the smallest turn of a ground-truth crease (the issue's 45; e.g. 20 also counts the "
         "gentler creases of couplingdown; MeshLab's crease selection stays at its 45)",
     )
+    ap.add_argument(
+        "--organic-noise",
+        default="0.3",
+        help="comma-separated noise levels (in e) of the organic group, each against the clean mesh "
+        "(the issue's target is at 0.3; the others are reported under by_noise)",
+    )
     ap.add_argument("--json", type=Path)
     args = ap.parse_args()
     params = parse_params(args.param)
     ONLY, CANDIDATE, TRUTH_DEGREES = args.only, args.candidate, args.truth_degrees
+    ORGANIC_NOISE = tuple(float(x) for x in args.organic_noise.split(","))
     results: dict[str, Any] = {"params": params}
     for group in args.groups.split(","):
         start = time.perf_counter()

@@ -1,0 +1,37 @@
+"""The benchmark scripts of benchmarks/ start (their imports hold and their options parse) and
+describe their options; running them for real takes minutes and is not part of the tests."""
+
+from __future__ import annotations
+
+import subprocess
+import sys
+
+import pytest
+
+from conftest import REPO
+
+BENCHMARKS = REPO / "benchmarks"
+# script -> an option its --help must describe
+OPTIONS = {
+    "bench_batch.py": "--sizes",
+    "bench_extract.py": "--sizes",
+    "bench_stages.py": "--sizes",
+    "robustness.py": "--truth-degrees",
+}
+
+
+def test_every_benchmark_is_listed():
+    assert sorted(p.name for p in BENCHMARKS.glob("*.py")) == sorted(OPTIONS)
+
+
+@pytest.mark.parametrize("script", sorted(OPTIONS))
+def test_benchmark_script_starts(script):
+    p = subprocess.run(
+        [sys.executable, str(BENCHMARKS / script), "--help"],
+        cwd=REPO,
+        capture_output=True,
+        text=True,
+        timeout=120,
+    )
+    assert p.returncode == 0, p.stderr[-2000:]
+    assert OPTIONS[script] in p.stdout
