@@ -40,6 +40,16 @@ def run_module(*args: object, cwd: Path | None = None, timeout: float = 120) -> 
     )
 
 
+def script_help(script: Path) -> str:
+    """The ``--help`` text of a Python script of the repository, run from the repository root as
+    its users run it; fails the test unless the script exits 0."""
+    p = subprocess.run(
+        [sys.executable, str(script), "--help"], cwd=REPO, capture_output=True, text=True, timeout=120
+    )
+    assert p.returncode == 0, p.stderr[-2000:]
+    return p.stdout
+
+
 @pytest.fixture(scope="session", autouse=True)
 def loaded_plugin() -> Path:
     return meshlab_featreg.load()

@@ -3,12 +3,9 @@ describe their options; running them for real takes minutes and is not part of t
 
 from __future__ import annotations
 
-import subprocess
-import sys
-
 import pytest
 
-from conftest import REPO
+from conftest import REPO, script_help
 
 BENCHMARKS = REPO / "benchmarks"
 # script -> an option its --help must describe
@@ -26,12 +23,4 @@ def test_every_benchmark_is_listed():
 
 @pytest.mark.parametrize("script", sorted(OPTIONS))
 def test_benchmark_script_starts(script):
-    p = subprocess.run(
-        [sys.executable, str(BENCHMARKS / script), "--help"],
-        cwd=REPO,
-        capture_output=True,
-        text=True,
-        timeout=120,
-    )
-    assert p.returncode == 0, p.stderr[-2000:]
-    assert OPTIONS[script] in p.stdout
+    assert OPTIONS[script] in script_help(BENCHMARKS / script)

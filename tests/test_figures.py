@@ -4,12 +4,9 @@ not part of the tests)."""
 
 from __future__ import annotations
 
-import subprocess
-import sys
-
 import pytest
 
-from conftest import REPO
+from conftest import REPO, script_help
 
 FIGURES = REPO / "docs" / "figures"
 SCRIPTS = sorted(p.name for p in FIGURES.glob("*.py") if p.name != "common.py")
@@ -28,12 +25,4 @@ def test_every_figure_script_is_listed():
 
 @pytest.mark.parametrize("script", SCRIPTS)
 def test_figure_script_starts(script):
-    p = subprocess.run(
-        [sys.executable, str(FIGURES / script), "--help"],
-        cwd=REPO,
-        capture_output=True,
-        text=True,
-        timeout=120,
-    )
-    assert p.returncode == 0, p.stderr[-2000:]
-    assert "--out" in p.stdout
+    assert "--out" in script_help(FIGURES / script)

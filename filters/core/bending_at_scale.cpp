@@ -26,12 +26,12 @@ namespace {
 // vertices of a ball are close in memory: the searches then run from the cache instead of missing
 // it on nearly every neighbour (3x faster on a 1M-vertex mesh whose order is that of a
 // subdivision). Points and per-vertex measures are stored in that order; the adjacency is in
-// compressed rows of the new indices. Its arrays are scratch arrays (scratch.h): a run reuses
-// the pages of the previous one instead of faulting them in again.
+// compressed rows of the new indices. Its arrays are scratch arrays (scratch.h): uninitialised,
+// on huge pages.
 // The measure is apart from the positions, which the searches read alone: at 1M vertices,
 // positions and tensors side by side (9 doubles a vertex) made stage 1 a quarter slower.
 struct LocalMesh {
-    LocalMesh(const std::vector<double>& V, std::vector<int> order, const std::vector<int>& E, const double* measure,
+    LocalMesh(const std::vector<double>& V, std::vector<int> order, const ScratchArray<int>& E, const double* measure,
               int measure_stride);
     int nv;
     std::vector<int> order;          // new index -> old index
@@ -136,7 +136,7 @@ std::vector<int> morton_order(const std::vector<double>& V)
 
 namespace {
 
-LocalMesh::LocalMesh(const std::vector<double>& V, std::vector<int> order_, const std::vector<int>& E,
+LocalMesh::LocalMesh(const std::vector<double>& V, std::vector<int> order_, const ScratchArray<int>& E,
                      const double* measure, int measure_stride)
     : nv(static_cast<int>(V.size() / 3)),
       order(std::move(order_)),
@@ -296,18 +296,20 @@ class ClusterSums
     static constexpr int K = kTensorComponents;  // values per vertex
 
 public:
-    ClusterSums(const LocalMesh& L, const std::vector<int>& starts, double r)
-        : L_(L), starts_(starts), r_(r), mark_(L.nv), kernel_terms_(pick_kernel_terms())
+    ClusterSums(const LocalMesh& L, const std::vector<int>& starts, double r, double scale)
+        : L_(L), starts_(starts), r_(r), scale_(scale), mark_(L.nv), kernel_terms_(pick_kernel_terms())
     {
         std::fill(mark_.data(), mark_.data() + L.nv, Mark{-1, -1});
     }
 
+    // The sums of the clusters [begin, end), times `scale`, into out: K values per vertex in the
+    // input's numbering (each vertex written by its cluster only).
     void run(int begin, int end, double* out)
     {
         for (int k = begin; k < end; ++k) {
             const int c = starts_[k], size = starts_[k + 1] - c;
             gather(c, size);
-            for (int i = 0; i < size; ++i) ball_sum(i, out + static_cast<size_t>(K) * (c + i));
+            for (int i = 0; i < size; ++i) ball_sum(i, out + static_cast<size_t>(K) * L_.order[c + i]);
         }
     }
 
@@ -435,8 +437,8 @@ private:
         bits_.resize(kRowWords * room);
     }
 
-    // out[0, K) = sum over the points p of the ball of the gathered point i (those within r
-    // connected to it within r) of k(|p - x_i| / r) m(p), k(t) = (1 - t^2)^2.
+    // out[0, K) = scale_ times the sum over the points p of the ball of the gathered point i
+    // (those within r connected to it within r) of k(|p - x_i| / r) m(p), k(t) = (1 - t^2)^2.
     void ball_sum(int i, double* out)
     {
         switch (words_) {  // the word count as a constant, so that the loops over words unroll
@@ -499,7 +501,7 @@ private:
                 const double k = Q[j] * Q[j];
                 for (int c = 0; c < K; ++c) sum[c] += k * M[K * j + c];
             }
-        std::copy(sum, sum + K, out);
+        for (int k = 0; k < K; ++k) out[k] = sum[k] * scale_;
     }
 
     void ball_sum_search(int i, double* out)
@@ -528,7 +530,7 @@ private:
                 local_.push_back(w);
             }
         }
-        std::copy(sum, sum + K, out);
+        for (int k = 0; k < K; ++k) out[k] = sum[k] * scale_;
     }
 
     struct Mark {
@@ -536,7 +538,7 @@ private:
     };
     const LocalMesh& L_;
     const std::vector<int>& starts_;
-    const double r_;
+    const double r_, scale_;
     ScratchArray<Mark> mark_;
     const KernelTerms kernel_terms_;
     std::vector<int> queue_;
@@ -553,34 +555,33 @@ private:
 
 }  // namespace
 
-std::vector<double> curvature_tensor_at_scale(const std::vector<double>& V, const std::vector<int>& edge_vertices,
-                                              const double* measure, int measure_stride, double radius, int threads,
-                                              std::vector<int> order)
+ScratchArray<double> curvature_tensor_at_scale(const std::vector<double>& V, ScratchArray<int> edge_vertices,
+                                               ScratchArray<double> measure, int measure_stride, double radius,
+                                               int threads, std::vector<int> order)
 {
     constexpr int K = kTensorComponents;
     const int nv = static_cast<int>(V.size() / 3);
     if (order.size() != static_cast<size_t>(nv)) order = morton_order(V);
-    const LocalMesh L(V, std::move(order), edge_vertices, measure, measure_stride);
+    const LocalMesh L(V, std::move(order), edge_vertices, measure.data(), measure_stride);
+    // L holds its own copies: the inputs' memory goes before the search's (on a large mesh the
+    // peak of stage 1 is here).
+    edge_vertices.release();
+    measure.release();
     const std::vector<int> starts = make_clusters(L, radius);
     const int nc = static_cast<int>(starts.size() - 1);
-    ScratchArray<double> sums(static_cast<size_t>(K) * nv);  // every vertex's written by its cluster
+    ScratchArray<double> out(static_cast<size_t>(K) * nv);  // every value written by its vertex's cluster
     // Blocks of clusters taken in turn, so that each thread gets dense and sparse parts of the
     // mesh alike.
     constexpr int kBlock = 256;
     threads = std::max(1, std::min(threads, nc / kBlock + 1));
     auto run = [&](int t) {
-        ClusterSums sums_of(L, starts, radius);
-        for (int b = t * kBlock; b < nc; b += threads * kBlock) sums_of.run(b, std::min(nc, b + kBlock), sums.data());
+        ClusterSums sums_of(L, starts, radius, 15.0 / (16.0 * radius));
+        for (int b = t * kBlock; b < nc; b += threads * kBlock) sums_of.run(b, std::min(nc, b + kBlock), out.data());
     };
     std::vector<std::thread> pool;
     for (int t = 1; t < threads; ++t) pool.emplace_back(run, t);
     run(0);
     for (auto& th : pool) th.join();
-    std::vector<double> out(static_cast<size_t>(K) * nv);
-    const double norm = 15.0 / (16.0 * radius);
-    for (int i = 0; i < nv; ++i)
-        for (int c = 0; c < K; ++c)
-            out[static_cast<size_t>(K) * L.order[i] + c] = sums[static_cast<size_t>(K) * i + c] * norm;
     return out;
 }
 

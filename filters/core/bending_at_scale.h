@@ -42,21 +42,25 @@
 
 #include <vector>
 
+#include "scratch.h"
+
 namespace featreg {
 
 // The values per vertex of the tensor measures: xx, yy, zz, xy, xz, yz.
 constexpr int kTensorComponents = 6;
 
 // T_B(v) / (16 r / 15) for every vertex of a mesh with vertices V (3 doubles each) and the edges
-// edge_vertices (2 indices per edge; border edges too, which connect the ball), kTensorComponents
-// values each; measure + measure_stride * v holds the vertex's share of the edges' tensor
-// measure (half of beta(e) |e| u u^T summed over its edges), likewise. Its trace is H_B(v) /
-// (16 r / 15), the bending at scale. radius > 0. `threads` > 1 splits the work (the result does
-// not depend on it). `order` may pass morton_order(V), computed beforehand (e.g. while the edges
-// are enumerated); otherwise it is computed here. O(sum over v of the edges in its ball).
-std::vector<double> curvature_tensor_at_scale(const std::vector<double>& V, const std::vector<int>& edge_vertices,
-                                              const double* measure, int measure_stride, double radius, int threads = 1,
-                                              std::vector<int> order = {});
+// edge_vertices (2 indices per edge, the whole array; border edges too, which connect the ball),
+// kTensorComponents values each; measure[measure_stride * v, + kTensorComponents) holds the
+// vertex's share of the edges' tensor measure (half of beta(e) |e| u u^T summed over its edges),
+// likewise. Its trace is H_B(v) / (16 r / 15), the bending at scale. radius > 0. `threads` > 1
+// splits the work (the result does not depend on it). `order` may pass morton_order(V), computed
+// beforehand (e.g. while the edges are enumerated); otherwise it is computed here. The edges and
+// the measure are taken over and freed once copied into the search's own layout, before the
+// search's memory. O(sum over v of the edges in its ball).
+ScratchArray<double> curvature_tensor_at_scale(const std::vector<double>& V, ScratchArray<int> edge_vertices,
+                                               ScratchArray<double> measure, int measure_stride, double radius,
+                                               int threads = 1, std::vector<int> order = {});
 
 // The sums of the positive and of the negative eigenvalues (the latter as a magnitude, >= 0) of
 // the symmetric tensor t (kTensorComponents values as above); positive - negative is its trace.

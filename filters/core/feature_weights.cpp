@@ -58,14 +58,20 @@ inline double hinge_half_tangent(const double* V, int a, int b, int c0, int c1)
 
 }  // namespace
 
-std::vector<double> hinge_angles(const std::vector<double>& V, const std::vector<int>&, const EdgeTopology& topo)
+std::vector<double> hinge_angles(const std::vector<double>& V, const std::vector<int>& F, const EdgeTopology& topo)
 {
     const int ne = topo.num_edges();
     std::vector<double> d(ne, std::numeric_limits<double>::quiet_NaN());
-    for (int e = 0; e < ne; ++e)
-        if (topo.edge_face_count[e] == 2 && !topo.edge_flipped[e])
-            d[e] = hinge_angle(V.data(), topo.edge_vertices[2 * e], topo.edge_vertices[2 * e + 1],
-                               topo.edge_opposite[2 * e], topo.edge_opposite[2 * e + 1]);
+    for (int e = 0; e < ne; ++e) {
+        if (topo.edge_face_count[e] != 2 || topo.edge_flipped[e]) continue;
+        const int a = topo.edge_vertices[2 * e], b = topo.edge_vertices[2 * e + 1];
+        int opposite[2];
+        for (int s = 0; s < 2; ++s) {
+            const int* f = F.data() + 3 * topo.edge_faces[2 * e + s];
+            opposite[s] = f[0] != a && f[0] != b ? f[0] : f[1] != a && f[1] != b ? f[1] : f[2];
+        }
+        d[e] = hinge_angle(V.data(), a, b, opposite[0], opposite[1]);
+    }
     return d;
 }
 
@@ -191,7 +197,7 @@ void eq1_weights(const std::vector<double>& V, const std::vector<int>& F, Featur
 // both ways) out, so that there the weights are those of b alone. Only vertices whose tensor is
 // large enough for both parts to pass the floor need its eigenvalues (min(P, N) is at most
 // sqrt(3) / 2 times its Frobenius norm). -infinity for a vertex without interior edge.
-void split_bending(const std::vector<double>& T, const std::vector<std::uint8_t>& hinge, double scale,
+void split_bending(const ScratchArray<double>& T, const std::vector<std::uint8_t>& hinge, double scale,
                    FeatureWeights& w)
 {
     const int nv = static_cast<int>(hinge.size());
@@ -257,7 +263,8 @@ bool bending_weights(const std::vector<double>& V, const std::vector<int>& F, co
     // its own, so that every row sums its edges in the order of a single pass, whatever the
     // number of threads. The edge list, lengths and checks come from the part that owns the edge.
     struct Part {
-        std::vector<int> edges;
+        explicit Part(size_t capacity) : edges(capacity) {}
+        ScratchArray<int> edges;  // 2 vertices per edge, edges[0, 2 * count)
         double length = 0;
         long count = 0;
         EdgeCheck check;
@@ -301,8 +308,8 @@ bool bending_weights(const std::vector<double>& V, const std::vector<int>& F, co
             if (e.count > 2) return;  // refused by check_edges below
             const bool interior = e.count == 2 && !e.flipped;
             if (owner) {
-                owner->edges.push_back(e.a);
-                owner->edges.push_back(e.b);
+                owner->edges[2 * owner->count] = e.a;
+                owner->edges[2 * owner->count + 1] = e.b;
                 ++owner->count;
             } else if (!interior) {
                 return;  // a crossing edge without hinge angle adds nothing to the other part's rows
@@ -316,9 +323,9 @@ bool bending_weights(const std::vector<double>& V, const std::vector<int>& F, co
         });
         batch.flush();
     };
-    Part low, high;
-    low.edges.reserve(3 * F.size() / 4 + 64);
-    high.edges.reserve(3 * F.size() / 4 + 64);
+    // Room for every edge in each part (at most 3 per face); the pages a part does not fill are
+    // never touched.
+    Part low(2 * F.size()), high(2 * F.size());
     auto second = [&]() {
         pass({0, mid, mid}, mid, nv, nullptr);
         pass({mid, nv, 0}, mid, nv, &high);
@@ -350,10 +357,13 @@ bool bending_weights(const std::vector<double>& V, const std::vector<int>& F, co
     }
     check.add(low.check);
     check.add(high.check);
-    std::vector<int> edges = std::move(low.edges);
-    edges.insert(edges.end(), high.edges.begin(), high.edges.end());
     const double length = low.length + high.length;
     const long count = low.count + high.count;
+    ScratchArray<int> edges(2 * static_cast<size_t>(count));
+    std::copy(low.edges.data(), low.edges.data() + 2 * low.count, edges.data());
+    std::copy(high.edges.data(), high.edges.data() + 2 * high.count, edges.data() + 2 * low.count);
+    low.edges.release();
+    high.edges.release();
     sorter.join();
     check_edges(V, check);  // before the search, which assumes a valid mesh
     w.radius = opt.scale * length / static_cast<double>(count);
@@ -366,8 +376,8 @@ bool bending_weights(const std::vector<double>& V, const std::vector<int>& F, co
     w.flat_share = nv > 0 ? static_cast<double>(flat) / nv : 0.0;
     if (opt.eq1_on_clean_cad && w.flat_share >= kFlatShare) return false;
     if (!with_hinge.empty()) w.roughness = percentile_of(with_hinge, 50.0);
-    const std::vector<double> T =
-        curvature_tensor_at_scale(V, edges, mr, kRow, w.radius, opt.threads, std::move(order));
+    const ScratchArray<double> T = curvature_tensor_at_scale(V, std::move(edges), std::move(measure_rough), kRow,
+                                                             w.radius, opt.threads, std::move(order));
     split_bending(T, hinge, opt.scale, w);
     return true;
 }

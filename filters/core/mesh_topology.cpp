@@ -152,21 +152,28 @@ VertexRings build_vertex_rings(int nv, const std::vector<int>& F)
     return r;
 }
 
-VertexRingCache::VertexRingCache(int nv, const std::vector<int>& F) : F_(F), first_(nv, -1)
+VertexCorners vertex_corners(int nv, const std::vector<int>& F)
 {
+    VertexCorners c;
     const size_t nh = F.size() - F.size() % 3;
-    corner_start_.assign(static_cast<size_t>(nv) + 1, 0);
-    for (size_t h = 0; h < nh; ++h) ++corner_start_[F[h] + 1];
-    for (int v = 0; v < nv; ++v) corner_start_[v + 1] += corner_start_[v];
-    corners_.resize(nh);
-    std::vector<int> fill(corner_start_.begin(), corner_start_.end() - 1);
-    for (size_t h = 0; h < nh; ++h) corners_[fill[F[h]]++] = static_cast<int>(h);
+    c.start.assign(static_cast<size_t>(nv) + 1, 0);
+    for (size_t h = 0; h < nh; ++h) ++c.start[F[h] + 1];
+    for (int v = 0; v < nv; ++v) c.start[v + 1] += c.start[v];
+    c.corners.resize(nh);
+    std::vector<int> fill(c.start.begin(), c.start.end() - 1);
+    for (size_t h = 0; h < nh; ++h) c.corners[fill[F[h]]++] = static_cast<int>(h);
+    return c;
+}
+
+VertexRingCache::VertexRingCache(const VertexCorners& corners, const std::vector<int>& F)
+    : F_(F), c_(corners), first_(corners.start.empty() ? 0 : corners.start.size() - 1, -1)
+{
 }
 
 void VertexRingCache::compute(int v)
 {
-    const int* c = corners_.data() + corner_start_[v];
-    const int d = corner_start_[v + 1] - corner_start_[v];
+    const int* c = c_.corners.data() + c_.start[v];
+    const int d = c_.start[v + 1] - c_.start[v];
     // Room for the ring in the pool: kind, size, up to d + 1 neighbours and as many corners.
     const int need = 2 + 2 * (d + 1);
     if (chunk_used_ + need > chunk_capacity_) {

@@ -28,8 +28,6 @@ struct EdgeTopology {
     // When a face walks the edge from edge_vertices[2e] to edge_vertices[2e+1], it is
     // edge_faces[2e] (so on a consistently oriented edge the second face walks it backwards).
     std::vector<int> edge_faces;
-    // The corner opposite the edge in edge_faces[2e] and edge_faces[2e+1]; -1 where no face.
-    std::vector<int> edge_opposite;
     // How many faces use each edge: 1 border, 2 interior, more than 2 non-manifold.
     std::vector<int> edge_face_count;
     // Per edge: true when the two faces traverse it in the same direction (inconsistent orientation).
@@ -101,10 +99,19 @@ VertexRings build_vertex_rings(int nv, const std::vector<int>& F);
 // time when first asked for and then kept: for algorithms that visit a small part of a large
 // mesh. Construction stores only the corners of each vertex (one pass over F); each ring then
 // costs O(degree^2) once.
+// The corners of each vertex of the triangles F over nv vertices: vertex v's are
+// corners[start[v] .. start[v + 1]), each 3 * face + (corner of v in it), by increasing face. One
+// pass over F; the table VertexRingCache reads, which several caches can share.
+struct VertexCorners {
+    std::vector<int> start, corners;
+};
+VertexCorners vertex_corners(int nv, const std::vector<int>& F);
+
 class VertexRingCache
 {
 public:
-    VertexRingCache(int nv, const std::vector<int>& F);
+    // `corners` = vertex_corners(nv, F), which must outlive the cache.
+    VertexRingCache(const VertexCorners& corners, const std::vector<int>& F);
     struct Ring {
         const int* ring;    // the neighbours, as VertexRings::ring
         const int* corner;  // 3 * face + (corner of the vertex in it) for each ring_face; -1 for none
@@ -119,14 +126,14 @@ public:
         return {p + 2, p + 2 + p[1], p[1], static_cast<VertexRings::Kind>(p[0])};
     }
     // The number of faces that use v.
-    int faces(int v) const { return corner_start_[v + 1] - corner_start_[v]; }
+    int faces(int v) const { return c_.start[v + 1] - c_.start[v]; }
 
 private:
     void compute(int v);
     static constexpr int kChunk = 1 << 16;
     const std::vector<int>& F_;
-    std::vector<int> corner_start_, corners_;  // the corners of each vertex, by increasing face
-    std::vector<int> first_;                   // per vertex: its entry in ptr_, -1 not computed yet
+    const VertexCorners& c_;
+    std::vector<int> first_;  // per vertex: its entry in ptr_, -1 not computed yet
     std::vector<const int*> ptr_;
     std::vector<std::unique_ptr<int[]>> chunks_;  // never moved, so that the pointers stay valid
     int chunk_used_ = 0, chunk_capacity_ = 0;
@@ -176,7 +183,6 @@ EdgeTopology build_edge_topology(int nv, const std::vector<int>& F, Also&& also)
     const size_t guess = 3 * (F.size() / 3) / 2 + 16;
     t.edge_vertices.reserve(2 * guess);
     t.edge_faces.reserve(2 * guess);
-    t.edge_opposite.reserve(2 * guess);
     t.edge_face_count.reserve(guess);
     t.edge_flipped.reserve(guess);
     t.vertex_edge_start.assign(static_cast<size_t>(nv) + 1, 0);
@@ -187,8 +193,6 @@ EdgeTopology build_edge_topology(int nv, const std::vector<int>& F, Also&& also)
         t.edge_vertices.push_back(e.b);
         t.edge_faces.push_back(e.face[0]);
         t.edge_faces.push_back(e.face[1]);
-        t.edge_opposite.push_back(e.opposite[0]);
-        t.edge_opposite.push_back(e.opposite[1]);
         t.edge_face_count.push_back(e.count);
         t.edge_flipped.push_back(e.flipped ? 1 : 0);
     });

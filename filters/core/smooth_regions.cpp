@@ -157,7 +157,8 @@ class BoundaryOptimiser
 {
 public:
     BoundaryOptimiser(const std::vector<double>& V, const std::vector<int>& F, const EdgeTopology& topo,
-                      const std::vector<int>& raw_region, int regions, const SmoothRegionOptions& o);
+                      const std::vector<int>& raw_region, int regions, const SmoothRegionOptions& o,
+                      const VertexCorners* corners);
 
     // Exact t's of every loop (in the order of trace_loops); returns I(C). A loop that no kept move
     // has touched has the same optimum as before: it is not solved again.
@@ -230,6 +231,7 @@ private:
     std::vector<std::uint8_t> raw_, inside_;  // in the raw region; in the current one
     ScratchArray<Where> where_;               // where each candidate edge's point is
     std::vector<Loop> loops_;
+    VertexCorners own_corners_;  // when the caller gave none
     VertexRingCache rings_;
     // The region of each inside vertex: a vertex that joins takes the region of its inside
     // neighbours (one run of them, so one region: moves never merge regions).
@@ -258,14 +260,16 @@ private:
 };
 
 BoundaryOptimiser::BoundaryOptimiser(const std::vector<double>& V, const std::vector<int>& F, const EdgeTopology& topo,
-                                     const std::vector<int>& raw_region, int regions, const SmoothRegionOptions& o)
+                                     const std::vector<int>& raw_region, int regions, const SmoothRegionOptions& o,
+                                     const VertexCorners* corners)
     : V_(V),
       topo_(topo),
       o_(o),
       regions_(regions),
       window_(o.window),
       where_(topo.num_edges()),
-      rings_(static_cast<int>(V.size() / 3), F),
+      own_corners_(corners ? VertexCorners{} : vertex_corners(static_cast<int>(V.size() / 3), F)),
+      rings_(corners ? *corners : own_corners_, F),
       label_(raw_region)
 {
     const int nv = static_cast<int>(V.size() / 3);
@@ -743,7 +747,7 @@ void BoundaryOptimiser::take_result(SmoothRegions& out)
 
 SmoothRegions compute_smooth_regions(const std::vector<double>& V, const std::vector<int>& F, const EdgeTopology& topo,
                                      const std::vector<int>& raw_region, const SmoothRegionOptions& o,
-                                     const Progress& progress)
+                                     const Progress& progress, const VertexCorners* corners)
 {
     const int nv = static_cast<int>(V.size() / 3);
     check_smooth_region_options(o);
@@ -751,7 +755,7 @@ SmoothRegions compute_smooth_regions(const std::vector<double>& V, const std::ve
     int regions = 0;
     for (int r : raw_region) regions = std::max(regions, r + 1);
 
-    BoundaryOptimiser optimiser(V, F, topo, raw_region, regions, o);  // step (a): S = R
+    BoundaryOptimiser optimiser(V, F, topo, raw_region, regions, o, corners);  // step (a): S = R
     SmoothRegions out;
     out.regions = regions;
     report(progress, 5, "Smooth regions: optimising the initial contour");

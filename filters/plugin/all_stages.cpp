@@ -80,8 +80,8 @@ struct Stages {
     const MeshArrays& a;
     const EdgeTopology& topo;
     const VertexGraph& graph;
-    const std::vector<double>& areas;    // vertex areas, the weights that number the regions
-    const std::vector<double>& normals;  // vertex normals, for the layers' points
+    const std::vector<double>& areas;  // vertex areas, the weights that number the regions
+    const VertexCorners& corners;      // of the faces, for stage 3's vertex rings
     const RawRegionOptions& o2;
     const SmoothRegionOptions& o3;
     const FeatureCurveOptions& o4;
@@ -90,8 +90,9 @@ struct Stages {
 
 // Stages 2-4 of one kind; the log lines are kept for the caller to write.
 struct KindResult {
-    std::vector<double> raw_id, smooth_id, curve_id;  // per vertex, -1 outside
-    std::vector<Polyline> boundaries, curves;
+    std::vector<int> raw_id, smooth_id, curve_id;  // per vertex, -1 outside
+    std::vector<ContourLoop> loops;                // the smooth regions' boundaries
+    std::vector<FeatureCurve> curves;              // the feature curves
     std::optional<CutMesh> cut;
     int raw_regions = 0, regions = 0, junctions = 0;
     double energy_before = 0, energy_after = 0;
@@ -145,9 +146,10 @@ KindResult run_kind(const Stages& s, int kind, const std::vector<double>& weight
     }
 
     t0 = std::chrono::steady_clock::now();
-    const SmoothRegions smooth = compute_smooth_regions(s.a.V, s.a.F, s.topo, raw_regions, s.o3, part(30, 75));
+    const SmoothRegions smooth =
+        compute_smooth_regions(s.a.V, s.a.F, s.topo, raw_regions, s.o3, part(30, 75), &s.corners);
     r.smooth_stats = stage3::results(smooth);
-    r.boundaries = stage3::loop_polylines(s.a, smooth.loops, s.normals);
+    r.loops = smooth.loops;
     if (s.cut_mesh) r.cut = cut_mesh_along_contour(s.a.V, s.a.F, s.topo, smooth.region, smooth.loops);
     r.energy_before = smooth.energy_before;
     r.energy_after = smooth.energy_after;
@@ -161,7 +163,7 @@ KindResult run_kind(const Stages& s, int kind, const std::vector<double>& weight
     t0 = std::chrono::steady_clock::now();
     if (r.regions > 0) {
         const FeatureCurves fc = compute_feature_curves(s.a.V, s.a.F, s.topo, regions, u0, s.o4, part(75, 100));
-        r.curves = stage4::curve_polylines(fc.curves, s.normals);
+        r.curves = fc.curves;
         r.curve_stats = stage4::results(fc, r.regions, kind);
         for (int i = 0; i < nv; ++i) r.curve_id[i] = fc.curve[i];
         r.junctions = fc.junctions;
@@ -268,34 +270,22 @@ AllOptions read_options(const RichParameterList& par)
     return o;
 }
 
-// Stage 1 (which checks the mesh, InputError) while a second thread builds the edge topology
-// that stages 2-4 share; a mesh stage 1 refuses is reported by stage 1's check.
+// Stage 1 (which checks the mesh, InputError), then the edge topology that stages 2-4 share. The
+// topology is built after stage 1 rather than beside it: at 662K vertices the two side by side
+// raised the filter's peak memory by 85 MB (a third of the mesh's own), for a few percent of
+// its time.
 struct Weighted {
     FeatureWeights w;
     EdgeTopology topo;
-    double seconds = 0;
+    double seconds = 0;  // stage 1 and the topology
 };
 
 Weighted weights_and_topology(const MeshArrays& a, const FeatureWeightsOptions& o1)
 {
     const auto t0 = std::chrono::steady_clock::now();
-    auto topology = std::async(std::launch::async, [&a] {
-        try {
-            return std::optional<EdgeTopology>(check_triangle_mesh(a.V, a.F));
-        } catch (const InputError&) {
-            return std::optional<EdgeTopology>();
-        }
-    });
     Weighted out;
-    try {
-        out.w = compute_feature_weights(a.V, a.F, o1);
-    } catch (...) {
-        topology.wait();
-        throw;
-    }
-    std::optional<EdgeTopology> checked = topology.get();
-    if (!checked) checked = check_triangle_mesh(a.V, a.F);  // stage 1 accepted what this refused: rethrow
-    out.topo = std::move(*checked);
+    out.w = compute_feature_weights(a.V, a.F, o1);
+    out.topo = check_triangle_mesh(a.V, a.F);
     out.seconds = seconds_since(t0);
     return out;
 }
@@ -322,19 +312,21 @@ std::array<KindResult, 2> run_kinds(const Stages& stages, const FeatureWeights& 
         }
         result[1] = concave.get();
     } else {
-        result[run[0]] = run_kind(stages, run[0], run[0] == 0 ? w.convex : w.concave, report(5, 98));
+        for (const int kind : run)
+            result[kind] = run_kind(stages, kind, kind == 0 ? w.convex : w.concave, report(5, 98));
     }
     return result;
 }
 
 // One kind's attributes on the mesh, its layers and its returned values (`kinds`: how many ran,
 // to share stage 1's time).
-void write_kind(MeshDocument& md, MeshModel& mm, const MeshArrays& a, const Weighted& weighted, int kind, int kinds,
-                const KindResult& r, const MeshLabPluginLogger& logger, FilterResult& out)
+void write_kind(MeshDocument& md, MeshModel& mm, const MeshArrays& a, const FeatureWeights& w, double seconds1,
+                int kind, int kinds, const KindResult& r, const std::vector<double>& normals,
+                const MeshLabPluginLogger& logger, FilterResult& out)
 {
     CMeshO& m = mm.cm;
     const char* name = kKindName[kind];
-    const std::vector<double>& u = kind == 0 ? weighted.w.convex : weighted.w.concave;
+    const std::vector<double>& u = kind == 0 ? w.convex : w.concave;
     for (const std::string& line : r.log) logger.log("Feature regions (%s): %s", name, line.c_str());
     write_vertex_attribute(m, a, kind == 0 ? attr::kConvexRawRegion : attr::kConcaveRawRegion, r.raw_id);
     write_vertex_attribute(m, a, kind == 0 ? attr::kConvexRegion : attr::kConcaveRegion, r.smooth_id);
@@ -342,17 +334,17 @@ void write_kind(MeshDocument& md, MeshModel& mm, const MeshArrays& a, const Weig
     if (r.cut)
         add_cut_layer(md, layer_label(mm, QString(name) + " regions (cut)"), a, *r.cut, u, attr::kSmoothRegion,
                       palette::kRegion[kind]);
-    add_polyline_layer(md, layer_label(mm, QString(name) + " boundaries"), r.boundaries, attr::kRegion,
-                       palette::kBoundary[kind]);
-    add_polyline_layer(md, layer_label(mm, kind == 0 ? "ridges" : "ravines"), r.curves, attr::kCurve,
-                       palette::kCurve[kind]);
+    add_polyline_layer(md, layer_label(mm, QString(name) + " boundaries"), stage3::loop_polylines(a, r.loops, normals),
+                       attr::kRegion, palette::kBoundary[kind]);
+    add_polyline_layer(md, layer_label(mm, kind == 0 ? "ridges" : "ravines"),
+                       stage4::curve_polylines(r.curves, normals), attr::kCurve, palette::kCurve[kind]);
     logger.log("Feature regions (%s): %d raw regions -> %d smooth regions (%zu boundaries, J %.6g -> %.6g), %d %s",
-               name, r.raw_regions, r.regions, r.boundaries.size(), r.energy_before, r.energy_after,
+               name, r.raw_regions, r.regions, r.loops.size(), r.energy_before, r.energy_after,
                static_cast<int>(r.curves.size()), kind == 0 ? "ridges" : "ravines");
     const std::string prefix = std::string(name) + "_";
     out[prefix + "raw_regions"] = QVariant(r.raw_regions);
     out[prefix + "regions"] = QVariant(r.regions);
-    out[prefix + "loops"] = QVariant(static_cast<int>(r.boundaries.size()));
+    out[prefix + "loops"] = QVariant(static_cast<int>(r.loops.size()));
     out[prefix + "curves"] = QVariant(static_cast<int>(r.curves.size()));
     out[prefix + "junctions"] = QVariant(r.junctions);
     out[prefix + "energy_before"] = QVariant(r.energy_before);
@@ -360,13 +352,13 @@ void write_kind(MeshDocument& md, MeshModel& mm, const MeshArrays& a, const Weig
     // Everything each stage filter would have returned, as "<kind>.<stage>.<value>", and the
     // seconds of each stage for this kind (stage 1 is computed once for both kinds: each gets its
     // share, so that the kinds' seconds add up to the stage's).
-    const std::pair<const char*, FilterResult> stats[] = {{"weights", stage1::results(weighted.w, u)},
+    const std::pair<const char*, FilterResult> stats[] = {{"weights", stage1::results(w, u)},
                                                           {"raw_regions", r.raw_stats},
                                                           {"smooth_regions", r.smooth_stats},
                                                           {"curves", r.curve_stats}};
     for (const auto& [stage, values] : stats)
         for (const auto& [key, value] : values) out[std::string(name) + "." + stage + "." + key] = value;
-    out[std::string(name) + ".seconds.weights"] = QVariant(weighted.seconds / static_cast<double>(kinds));
+    out[std::string(name) + ".seconds.weights"] = QVariant(seconds1 / static_cast<double>(kinds));
     out[std::string(name) + ".seconds.raw_regions"] = QVariant(r.seconds_raw);
     out[std::string(name) + ".seconds.smooth_regions"] = QVariant(r.seconds_smooth);
     out[std::string(name) + ".seconds.curves"] = QVariant(r.seconds_curves);
@@ -408,22 +400,30 @@ FilterResult apply(MeshDocument& md, MeshModel& mm, const RichParameterList& par
     const AllOptions o = read_options(par);
     progress(cb, 0, "Feature regions: reading and checking the mesh");
     const MeshArrays a = read_mesh_arrays(mm.cm);
-    const Weighted weighted = weights_and_topology(a, o.o1);
-    const VertexGraph graph = vertex_graph(static_cast<int>(a.vertex.size()), weighted.topo);
+    Weighted weighted = weights_and_topology(a, o.o1);
     logger.log("Feature regions: preset %s; T %g, lambda1 %g, lambda2 %g, nu %g, dt %g, alpha %g, omega %g",
                o.preset == kCustom ? "Custom" : kPresets[o.preset].name, o.o2.T, o.o2.lambda1, o.o2.lambda2, o.o2.nu,
                o.o2.dt, o.o3.alpha, o.o4.omega);
 
-    const std::vector<double> areas = vertex_areas(a.V, a.F);
-    const std::vector<double> normals = vertex_normals(a.V, a.F);
-    const Stages stages{a, weighted.topo, graph, areas, normals, o.o2, o.o3, o.o4, stage3::cut_mesh(par)};
-    const std::array<KindResult, 2> result = run_kinds(stages, weighted.w, o.run, cb);
+    std::array<KindResult, 2> result;
+    {
+        // What only stages 2-4 use goes before the layers and attributes are written (the peak
+        // memory of a large mesh is in stages 2-4).
+        const EdgeTopology topo = std::move(weighted.topo);
+        const VertexGraph graph = vertex_graph(static_cast<int>(a.vertex.size()), topo);
+        const std::vector<double> areas = vertex_areas(a.V, a.F);
+        const VertexCorners corners = vertex_corners(static_cast<int>(a.vertex.size()), a.F);
+        const Stages stages{a, topo, graph, areas, corners, o.o2, o.o3, o.o4, stage3::cut_mesh(par)};
+        result = run_kinds(stages, weighted.w, o.run, cb);
+    }
 
+    const std::vector<double> normals = vertex_normals(a.V, a.F);  // for the layers' points
     FilterResult out;
     double time_raw = 0, time_smooth = 0, time_curves = 0;
     for (const int kind : o.run) {
         const KindResult& r = result[kind];
-        write_kind(md, mm, a, weighted, kind, static_cast<int>(o.run.size()), r, logger, out);
+        write_kind(md, mm, a, weighted.w, weighted.seconds, kind, static_cast<int>(o.run.size()), r, normals, logger,
+                   out);
         time_raw += r.seconds_raw;
         time_smooth += r.seconds_smooth;
         time_curves += r.seconds_curves;

@@ -54,11 +54,24 @@ MeshArrays read_mesh_arrays(const CMeshO& m)
     return a;
 }
 
-void write_vertex_attribute(CMeshO& m, const MeshArrays& a, const char* name, const std::vector<double>& values)
+namespace {
+template <class T>
+void write_attribute(CMeshO& m, const MeshArrays& a, const char* name, const std::vector<T>& values)
 {
     auto h = vcg::tri::Allocator<CMeshO>::GetPerVertexAttribute<Scalarm>(m, name);
     for (auto& v : m.vert) h[v] = 0;
     for (size_t i = 0; i < a.vertex.size(); ++i) h[a.vertex[i]] = static_cast<Scalarm>(values[i]);
+}
+}  // namespace
+
+void write_vertex_attribute(CMeshO& m, const MeshArrays& a, const char* name, const std::vector<double>& values)
+{
+    write_attribute(m, a, name, values);
+}
+
+void write_vertex_attribute(CMeshO& m, const MeshArrays& a, const char* name, const std::vector<int>& values)
+{
+    write_attribute(m, a, name, values);
 }
 
 void write_vertex_quality(CMeshO& m, const MeshArrays& a, const std::vector<double>& values)

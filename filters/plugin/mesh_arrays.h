@@ -27,6 +27,7 @@ MeshArrays read_mesh_arrays(const CMeshO& m);
 // Per-vertex scalar attribute `name` of type Scalarm, created when missing, set from `values`
 // (one per compact vertex); deleted vertices get 0.
 void write_vertex_attribute(CMeshO& m, const MeshArrays& a, const char* name, const std::vector<double>& values);
+void write_vertex_attribute(CMeshO& m, const MeshArrays& a, const char* name, const std::vector<int>& values);
 
 // Per-vertex quality set from `values` (one per compact vertex), quality enabled in the mesh.
 void write_vertex_quality(CMeshO& m, const MeshArrays& a, const std::vector<double>& values);

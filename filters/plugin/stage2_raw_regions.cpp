@@ -106,13 +106,9 @@ FilterResult apply(MeshModel& mm, const RichParameterList& par, vcg::CallBackPos
         compute_raw_regions(a.V, a.F, graph, u0, o, [cb](int pc, const char* what) { progress(cb, pc, what); });
 
     std::vector<std::uint8_t> selected(r.region.size());
-    std::vector<double> region(r.region.size());
-    for (size_t i = 0; i < r.region.size(); ++i) {
-        selected[i] = r.region[i] >= 0;
-        region[i] = r.region[i];
-    }
+    for (size_t i = 0; i < r.region.size(); ++i) selected[i] = r.region[i] >= 0;
     write_vertex_and_face_selection(m, a, selected);
-    write_vertex_attribute(m, a, attr::kRawRegion, region);
+    write_vertex_attribute(m, a, attr::kRawRegion, r.region);
     write_vertex_attribute(m, a, attr::kLevelSet, r.phi);
 
     if (r.candidates == 0)

@@ -106,13 +106,9 @@ FilterResult apply(MeshDocument& md, MeshModel& mm, const RichParameterList& par
         compute_smooth_regions(a.V, a.F, topo, raw, o, [cb](int pc, const char* what) { progress(cb, pc, what); });
 
     std::vector<std::uint8_t> smooth(s.region.size());
-    std::vector<double> region(s.region.size());
-    for (size_t i = 0; i < s.region.size(); ++i) {
-        smooth[i] = s.region[i] >= 0;
-        region[i] = s.region[i];
-    }
+    for (size_t i = 0; i < s.region.size(); ++i) smooth[i] = s.region[i] >= 0;
     write_vertex_and_face_selection(m, a, smooth);
-    write_vertex_attribute(m, a, attr::kSmoothRegion, region);
+    write_vertex_attribute(m, a, attr::kSmoothRegion, s.region);
     const int kind = stored_kind_prefix(m).startsWith("concave") ? 1 : 0;
     if (cut_mesh(par)) {
         progress(cb, 98, "Smooth regions: cutting the mesh along the boundaries");

@@ -128,17 +128,11 @@ FilterResult apply(MeshDocument& md, MeshModel& mm, const RichParameterList& par
     const FeatureCurves fc = compute_feature_curves(a.V, a.F, topo, region, u0, o,
                                                     [cb](int pc, const char* what) { progress(cb, pc, what); });
 
-    std::vector<std::uint8_t> skeleton(a.vertex.size());
-    std::vector<double> curve(a.vertex.size());
-    for (size_t i = 0; i < a.vertex.size(); ++i) {
-        skeleton[i] = fc.skeleton[i] != 0;
-        curve[i] = fc.curve[i];
-    }
     vcg::tri::UpdateSelection<CMeshO>::VertexClear(m);
     vcg::tri::UpdateSelection<CMeshO>::FaceClear(m);
     for (size_t i = 0; i < a.vertex.size(); ++i)
-        if (skeleton[i]) m.vert[a.vertex[i]].SetS();
-    write_vertex_attribute(m, a, attr::kCurve, curve);
+        if (fc.skeleton[i] != 0) m.vert[a.vertex[i]].SetS();
+    write_vertex_attribute(m, a, attr::kCurve, fc.curve);
     write_vertex_attribute(m, a, attr::kSkeletonWeight, fc.skeleton_weight);
     add_polyline_layer(md, layer_label(mm, kind == 1 ? "ravines" : "ridges"),
                        curve_polylines(fc.curves, vertex_normals(a.V, a.F)), attr::kCurve, palette::kCurve[kind == 1]);

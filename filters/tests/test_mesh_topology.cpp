@@ -137,7 +137,8 @@ TEST(VertexRingCache, SameRingsAsBuildVertexRings)
     const VertexRings rings = build_vertex_rings(a.nv(), a.F);
     ASSERT_EQ(rings.kind[shared], VertexRings::Irregular);
     ASSERT_EQ(rings.kind[hub], VertexRings::Closed);
-    VertexRingCache cache(a.nv(), a.F);
+    const VertexCorners corners = vertex_corners(a.nv(), a.F);
+    VertexRingCache cache(corners, a.F);
     for (int v = a.nv() - 1; v >= 0; --v) {  // out of order, and each vertex twice
         for (int again = 0; again < 2; ++again) {
             const VertexRingCache::Ring r = cache.get(v);
