@@ -4,10 +4,13 @@ discrete curvature filter, and of its peak memory against the loaded mesh's.
 
 For each size (a Loop-subdivided bunny, as ``bench_stages.py`` makes it), in the same process:
 the median time of ``compute_scalar_by_discrete_curvature_per_vertex``, of ``extract(path)``
-(both kinds, default parameters) and of the filters inside it (the sum of
-``FeatureResult.timings``). Then, each in a fresh process, the peak resident memory after loading
-the mesh into pymeshlab and after ``extract(path)``. The targets (field report): ``extract()`` at
-most 1.15x its filters and 1.2x discrete curvature; peak memory at most 2x the loaded mesh's.
+(both kinds, default parameters), of the filters inside it (the sum of
+``FeatureResult.timings``) and of the same work done with pymeshlab directly (``load_new_mesh``
+of the file into a new MeshSet, then the all-stages filter): ``x direct`` is what ``extract()``
+costs beyond pymeshlab's own calls. Then, each in a fresh process, the peak resident memory
+after loading the mesh into pymeshlab and after ``extract(path)``. The targets (field report):
+``extract()`` at most 1.15x its filters and 1.2x discrete curvature; peak memory at most 2x the
+loaded mesh's.
 
     python benchmarks/bench_extract.py [--sizes 250000,655000] [--repeat 3]
 """
@@ -24,6 +27,7 @@ from pathlib import Path
 import pymeshlab
 
 import meshlab_featreg
+from meshlab_featreg.names import ALL_STAGES
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 from bench_stages import REFERENCE, make_mesh  # noqa: E402
@@ -54,15 +58,16 @@ def main() -> int:
     args = ap.parse_args()
     meshlab_featreg.load()
     print(
-        f"{'vertices':>9} {'curvature s':>12} {'extract s':>10} {'filters s':>10} "
-        f"{'x filters':>10} {'x curvature':>12} {'peak load MiB':>14} {'peak extract MiB':>17} {'x mem':>6}"
+        f"{'vertices':>9} {'curvature s':>12} {'extract s':>10} {'filters s':>10} {'direct s':>9} "
+        f"{'x filters':>10} {'x curvature':>12} {'x direct':>9} {'peak load MiB':>14} "
+        f"{'peak extract MiB':>17} {'x mem':>6}"
     )
     for target in (int(s) for s in args.sizes.split(",")):
         path = make_mesh(target)
         ms = pymeshlab.MeshSet()
         ms.load_new_mesh(str(path))
         nv = ms.current_mesh().vertex_number()
-        curvature, total, filters = [], [], []
+        curvature, total, filters, direct = [], [], [], []
         for _ in range(args.repeat):
             t0 = time.perf_counter()
             ms.apply_filter(REFERENCE)
@@ -71,11 +76,18 @@ def main() -> int:
             r = meshlab_featreg.extract(path)
             total.append(time.perf_counter() - t0)
             filters.append(sum(r.timings.values()))
-        c, t, f = (statistics.median(x) for x in (curvature, total, filters))
+            t0 = time.perf_counter()
+            by_hand = pymeshlab.MeshSet()
+            by_hand.load_new_mesh(str(path))
+            by_hand.apply_filter(ALL_STAGES)
+            direct.append(time.perf_counter() - t0)
+            del by_hand
+        c, t, f, d = (statistics.median(x) for x in (curvature, total, filters, direct))
         load_kib, extract_kib = peak_kib(path, "load"), peak_kib(path, "extract")
         print(
-            f"{nv:>9} {c:>12.3f} {t:>10.3f} {f:>10.3f} {t / f:>9.2f}x {t / c:>11.2f}x "
-            f"{load_kib / 1024:>14.0f} {extract_kib / 1024:>17.0f} {extract_kib / load_kib:>5.2f}x",
+            f"{nv:>9} {c:>12.3f} {t:>10.3f} {f:>10.3f} {d:>9.3f} "
+            f"{t / f:>9.2f}x {t / c:>11.2f}x {t / d:>8.2f}x {load_kib / 1024:>14.0f} "
+            f"{extract_kib / 1024:>17.0f} {extract_kib / load_kib:>5.2f}x",
             flush=True,
         )
     return 0
