@@ -6,8 +6,8 @@ For each size (a Loop-subdivided bunny, as ``bench_stages.py`` makes it), in the
 the median time of ``compute_scalar_by_discrete_curvature_per_vertex``, of ``extract(path)``
 (both kinds, default parameters), of the filters inside it (the sum of
 ``FeatureResult.timings``) and of the same work done with pymeshlab directly (``load_new_mesh``
-of the file into a new MeshSet, then the all-stages filter): ``x direct`` is what ``extract()``
-costs beyond pymeshlab's own calls. Then, each in a fresh process, the peak resident memory
+of the file into a new MeshSet, the all-stages filter, and the MeshSet freed): ``x direct`` is
+what ``extract()`` costs beyond pymeshlab's own calls. Then, each in a fresh process, the peak resident memory
 after loading the mesh into pymeshlab and after ``extract(path)``. The targets (field report):
 ``extract()`` at most 1.15x its filters and 1.2x discrete curvature; peak memory at most 2x the
 loaded mesh's.
@@ -80,8 +80,8 @@ def main() -> int:
             by_hand = pymeshlab.MeshSet()
             by_hand.load_new_mesh(str(path))
             by_hand.apply_filter(ALL_STAGES)
+            del by_hand  # as extract() frees its own MeshSet before it returns
             direct.append(time.perf_counter() - t0)
-            del by_hand
         c, t, f, d = (statistics.median(x) for x in (curvature, total, filters, direct))
         load_kib, extract_kib = peak_kib(path, "load"), peak_kib(path, "extract")
         print(
