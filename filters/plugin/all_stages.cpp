@@ -17,6 +17,7 @@
 #include <future>
 #include <optional>
 #include <string>
+#include <type_traits>
 
 #include "../core/components.h"
 #include "../core/mesh_checks.h"
@@ -102,10 +103,8 @@ struct KindResult {
     std::vector<std::string> log;
 };
 
-// Stages 2, 3 and 4 on the weights of one kind, as the stage filters chain them: the weights at
-// the precision of vertex quality, and each stage's regions = the connected parts of the
-// previous stage's selection. Progress goes to `report` (0-100 over the three stages).
-KindResult run_kind(const Stages& s, int kind, const std::vector<double>& weights, const Progress& report)
+// run_kind without the id arrays of the stages that did not run.
+KindResult run_stages(const Stages& s, int kind, const std::vector<double>& weights, const Progress& report)
 {
     const int nv = static_cast<int>(s.a.vertex.size());
     auto part = [&report](double from, double to) -> Progress {
@@ -115,60 +114,78 @@ KindResult run_kind(const Stages& s, int kind, const std::vector<double>& weight
         };
     };
     KindResult r;
-    r.raw_id.assign(nv, -1);
-    r.smooth_id.assign(nv, -1);
-    r.curve_id.assign(nv, -1);
-    std::vector<double> u0(nv);
-    for (int i = 0; i < nv; ++i) u0[i] = static_cast<Scalarm>(weights[i]);
+    // The weights as vertex quality holds them (where Scalarm is double, the weights themselves).
+    std::vector<double> rounded;
+    if constexpr (!std::is_same_v<Scalarm, double>) {
+        rounded.resize(nv);
+        for (int i = 0; i < nv; ++i) rounded[i] = static_cast<Scalarm>(weights[i]);
+    }
+    const std::vector<double>& u0 = std::is_same_v<Scalarm, double> ? weights : rounded;
     const auto [lo, hi] = std::minmax_element(u0.begin(), u0.end());
     if (*lo == *hi) {
         r.log.push_back("every weight is " + std::to_string(*lo) + ", so there is no feature of this kind.");
         return r;
     }
-    auto t0 = std::chrono::steady_clock::now();
-    const RawRegions raw = compute_raw_regions(s.a.V, s.a.F, s.graph, u0, s.o2, part(0, 30));
-    r.raw_stats = stage2::results(raw);
+    // Each stage's arrays go once the next stage's input is made: at the filter's peak (stage 3
+    // of both kinds at once) a kind holds its stage 3 and nothing of its stage 2.
+    std::vector<int> raw_regions;  // stage 3's input
     std::vector<std::uint8_t> selected(nv);
-    for (int i = 0; i < nv; ++i) {
-        selected[i] = raw.region[i] >= 0;
-        r.raw_id[i] = raw.region[i];
-    }
-    const std::vector<int> raw_regions =
-        label_components_by_weight(s.graph.adjacency, selected, s.areas, r.raw_regions);
-    r.seconds_raw = seconds_since(t0);
-    if (!raw.converged)
-        r.log.push_back("the level set did NOT converge in " + std::to_string(raw.iterations) +
-                        " iterations (raise the iteration cap).");
-    if (r.raw_regions == 0) {
-        r.log.push_back("no raw region (" + std::to_string(raw.candidates) +
-                        " vertices have a weight above T = " + std::to_string(s.o2.T) + ").");
-        return r;
+    auto t0 = std::chrono::steady_clock::now();
+    {
+        RawRegions raw = compute_raw_regions(s.a.V, s.a.F, s.graph, u0, s.o2, part(0, 30));
+        r.raw_stats = stage2::results(raw);
+        for (int i = 0; i < nv; ++i) selected[i] = raw.region[i] >= 0;
+        r.raw_id = std::move(raw.region);
+        raw_regions = label_components_by_weight(s.graph.adjacency, selected, s.areas, r.raw_regions);
+        r.seconds_raw = seconds_since(t0);
+        if (!raw.converged)
+            r.log.push_back("the level set did NOT converge in " + std::to_string(raw.iterations) +
+                            " iterations (raise the iteration cap).");
+        if (r.raw_regions == 0) {
+            r.log.push_back("no raw region (" + std::to_string(raw.candidates) +
+                            " vertices have a weight above T = " + std::to_string(s.o2.T) + ").");
+            return r;
+        }
     }
 
+    std::vector<int> regions;  // stage 4's input
     t0 = std::chrono::steady_clock::now();
-    const SmoothRegions smooth =
-        compute_smooth_regions(s.a.V, s.a.F, s.topo, raw_regions, s.o3, part(30, 75), &s.corners);
-    r.smooth_stats = stage3::results(smooth);
-    r.loops = smooth.loops;
-    if (s.cut_mesh) r.cut = cut_mesh_along_contour(s.a.V, s.a.F, s.topo, smooth.region, smooth.loops);
-    r.energy_before = smooth.energy_before;
-    r.energy_after = smooth.energy_after;
-    for (int i = 0; i < nv; ++i) {
-        selected[i] = smooth.region[i] >= 0;
-        r.smooth_id[i] = smooth.region[i];
+    {
+        SmoothRegions smooth =
+            compute_smooth_regions(s.a.V, s.a.F, s.topo, raw_regions, s.o3, part(30, 75), &s.corners);
+        std::vector<int>().swap(raw_regions);
+        r.smooth_stats = stage3::results(smooth);
+        if (s.cut_mesh) r.cut = cut_mesh_along_contour(s.a.V, s.a.F, s.topo, smooth.region, smooth.loops);
+        r.energy_before = smooth.energy_before;
+        r.energy_after = smooth.energy_after;
+        for (int i = 0; i < nv; ++i) selected[i] = smooth.region[i] >= 0;
+        regions = label_components_by_weight(s.graph.adjacency, selected, s.areas, r.regions);
+        r.smooth_id = std::move(smooth.region);
+        r.loops = std::move(smooth.loops);
+        r.seconds_smooth = seconds_since(t0);
     }
-    const std::vector<int> regions = label_components_by_weight(s.graph.adjacency, selected, s.areas, r.regions);
-    r.seconds_smooth = seconds_since(t0);
+    std::vector<std::uint8_t>().swap(selected);
 
     t0 = std::chrono::steady_clock::now();
     if (r.regions > 0) {
-        const FeatureCurves fc = compute_feature_curves(s.a.V, s.a.F, s.topo, regions, u0, s.o4, part(75, 100));
-        r.curves = fc.curves;
+        FeatureCurves fc = compute_feature_curves(s.a.V, s.a.F, s.topo, regions, u0, s.o4, part(75, 100));
         r.curve_stats = stage4::results(fc, r.regions, kind);
-        for (int i = 0; i < nv; ++i) r.curve_id[i] = fc.curve[i];
         r.junctions = fc.junctions;
+        r.curve_id = std::move(fc.curve);
+        r.curves = std::move(fc.curves);
     }
     r.seconds_curves = seconds_since(t0);
+    return r;
+}
+
+// Stages 2, 3 and 4 on the weights of one kind, as the stage filters chain them: the weights at
+// the precision of vertex quality, and each stage's regions = the connected parts of the
+// previous stage's selection. Progress goes to `report` (0-100 over the three stages).
+KindResult run_kind(const Stages& s, int kind, const std::vector<double>& weights, const Progress& report)
+{
+    KindResult r = run_stages(s, kind, weights, report);
+    for (std::vector<int>* ids : {&r.raw_id, &r.smooth_id, &r.curve_id})
+        if (ids->empty()) ids->assign(s.a.vertex.size(), -1);
     return r;
 }
 
