@@ -120,6 +120,24 @@ TEST(MeshChecks, DuplicatedBorderVerticesAreReported)
     }
 }
 
+TEST(VertexCorners, EachVertexHasItsCornersInFaceOrder)
+{
+    int shared = -1;
+    test::Mesh a = test::bowtie_grids(shared);
+    a.V.insert(a.V.end(), {-5.0, -5.0, 0.0});  // unreferenced
+    const VertexCorners c = vertex_corners(a.nv(), a.F);
+    ASSERT_EQ(c.start.size(), static_cast<size_t>(a.nv()) + 1);
+    ASSERT_EQ(c.corners.size(), a.F.size());
+    EXPECT_EQ(c.start[a.nv()] - c.start[a.nv() - 1], 0);
+    for (int v = 0; v < a.nv(); ++v) {
+        std::vector<int> expected;
+        for (size_t h = 0; h < a.F.size(); ++h)
+            if (a.F[h] == v) expected.push_back(static_cast<int>(h));
+        const std::vector<int> got(c.corners.begin() + c.start[v], c.corners.begin() + c.start[v + 1]);
+        EXPECT_EQ(got, expected) << "vertex " << v;
+    }
+}
+
 TEST(VertexRingCache, SameRingsAsBuildVertexRings)
 {
     // A grid (closed and open fans) joined at one corner to a second grid (a bowtie: a
@@ -158,8 +176,9 @@ TEST(VertexRingCache, SameRingsAsBuildVertexRings)
 
 TEST(ScratchArray, LargeArraysAreDistinctAndReusable)
 {
-    // Arrays of 4 MB and more are mappings, kept for reuse when released: every live array must
-    // be its own memory, whatever was released before. (Sizes in 8-byte elements.)
+    // Arrays of 4 MB and more are mappings of their own, smaller ones come from the heap: every
+    // live array must be its own memory, whatever was released before. (Sizes in 8-byte
+    // elements.)
     const size_t sizes[] = {1 << 20, 3 << 20, 1 << 19, 5 << 20, 1 << 20, 2 << 20, 7 << 20, 1 << 21};
     for (int round = 0; round < 3; ++round) {
         std::vector<std::pair<size_t, std::unique_ptr<ScratchArray<std::uint64_t>>>> live;
@@ -173,5 +192,23 @@ TEST(ScratchArray, LargeArraysAreDistinctAndReusable)
         for (const auto& [k, a] : live)
             for (size_t i = 0; i < a->size(); i += 509)
                 ASSERT_EQ((*a)[i], (static_cast<std::uint64_t>(k) << 40) | i) << "array " << k << " at " << i;
+    }
+}
+
+TEST(ScratchArray, MovingHandsTheMemoryOver)
+{
+    for (const size_t n : {size_t(1000), size_t(1) << 20}) {  // from the heap; a mapping of its own
+        ScratchArray<std::uint64_t> a(n);
+        for (size_t i = 0; i < n; ++i) a[i] = i * 7;
+        const std::uint64_t* data = a.data();
+        ScratchArray<std::uint64_t> b(std::move(a));
+        EXPECT_EQ(a.data(), nullptr);
+        EXPECT_EQ(a.size(), 0u);
+        ASSERT_EQ(b.data(), data);
+        ASSERT_EQ(b.size(), n);
+        for (size_t i = 0; i < n; i += 97) ASSERT_EQ(b[i], i * 7);
+        a.release();  // a moved-from array frees nothing
+        b.release();
+        EXPECT_EQ(b.data(), nullptr);
     }
 }
