@@ -49,6 +49,7 @@ add_library(featreg_core STATIC
   core/canonical_order.cpp
   core/components.cpp
   core/bending_at_scale.cpp
+  core/normal_filtering.cpp
   core/feature_weights.cpp
   core/raw_regions.cpp
   core/banded_qp.cpp
@@ -74,6 +75,7 @@ elseif(FEATREG_TESTS)
     tests/test_mesh_topology.cpp
     tests/test_feature_weights.cpp
     tests/test_bending_at_scale.cpp
+    tests/test_normal_filtering.cpp
     tests/test_fast_atan2.cpp
     tests/test_raw_regions.cpp
     tests/test_banded_qp.cpp

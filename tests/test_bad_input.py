@@ -76,6 +76,8 @@ def test_empty_mesh_gives_clear_error():
         (dict(percentile=0.0), "percentile"),
         (dict(percentile=150.0), "percentile"),
         (dict(percentile=float("nan")), "percentile"),
+        (dict(denoise_iterations=-1), "denoise_iterations"),
+        (dict(denoise_iterations=101), "denoise_iterations"),
     ],
 )
 def test_bad_parameters_give_clear_error(mesh_file, params, expected):

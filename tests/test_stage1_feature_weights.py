@@ -190,3 +190,32 @@ def test_the_rims_of_a_thin_wall_stay_apart():
         if eq1:
             assert precision >= 0.98 and recall >= 0.9
     assert offsets[True] < 0.1 < 0.5 < offsets[False]
+
+
+def test_denoise_iterations_measure_a_denoised_copy(mesh_file):
+    """denoise_iterations: the weights of a noisy bumpy sphere are those of a denoised copy (the
+    noise's bending falls, the mesh does not move), reported in the filter's values; invariant
+    under scaling, rotation and reordering; nothing changes at 0 iterations."""
+    from meshlab_featreg import analysis
+    from synthetic import bumpy_sphere
+
+    v, f = bumpy_sphere(6, subdivisions=5)
+    v = analysis.add_normal_noise(v, f, 0.3, seed=4)
+    ms = load(mesh_file(v, f))
+    q0, c0, k0, r0 = weights(ms, normalization=0)
+    _, c1, k1, r1 = weights(ms, normalization=0, denoise_iterations=10)
+    assert r0["denoise_iterations_used"] == 0 and r1["denoise_iterations_used"] == 10
+    assert np.array_equal(ms.current_mesh().vertex_matrix(), v)  # the mesh itself is not changed
+    assert r1["radius"] == r0["radius"]
+    # The signed bending, convex - concave, scatters with the noise about the sphere's own.
+    assert np.std(c1 - k1) < 0.6 * np.std(c0 - k0)
+    assert np.array_equal(weights(ms, normalization=0, denoise_iterations=0)[0], q0)
+
+    q, *_ = weights(load(mesh_file(v * 1e3 @ _rotation(True).T + 7.0, f)), denoise_iterations=10)
+    qd, *_ = weights(ms, denoise_iterations=10)
+    assert q == pytest.approx(qd, abs=1e-7)
+    perm = np.random.default_rng(3).permutation(len(v))
+    v2 = np.empty_like(v)
+    v2[perm] = v
+    q2, *_ = weights(load(mesh_file(v2, perm[f])), denoise_iterations=10)
+    assert q2[perm] == pytest.approx(qd, abs=1e-9)

@@ -10,6 +10,7 @@
 #include "bending_at_scale.h"
 #include "fast_atan2.h"
 #include "mesh_checks.h"
+#include "normal_filtering.h"
 #include "scratch.h"
 #include "vec3.h"
 
@@ -189,7 +190,8 @@ void eq1_weights(const std::vector<double>& V, const std::vector<int>& F, Featur
 // eigenvalues (P - N = b), and
 //     convex = max(b, P - floor, 0),  concave = max(-b, N - floor, 0),
 // floor = max(kOppositeNoiseFactor x roughness / scale, min(kTypicalFactor x the median |b|,
-// kOppositeTypicalCap)). So a
+// kOppositeTypicalCap)), `roughness` the median Eq. 1 magnitude of the mesh the tensors were
+// measured on. So a
 // kind's part cancels the other's (as in b) up to the floor only: where both stand above it,
 // as at a reflex corner where a concave crease meets convex rims, each keeps its own strength
 // instead of their difference. The floor keeps noise (whose opposite parts fall only as
@@ -198,7 +200,7 @@ void eq1_weights(const std::vector<double>& V, const std::vector<int>& F, Featur
 // large enough for both parts to pass the floor need its eigenvalues (min(P, N) is at most
 // sqrt(3) / 2 times its Frobenius norm). -infinity for a vertex without interior edge.
 void split_bending(const ScratchArray<double>& T, const std::vector<std::uint8_t>& hinge, double scale,
-                   FeatureWeights& w)
+                   double roughness, FeatureWeights& w)
 {
     const int nv = static_cast<int>(hinge.size());
     std::vector<double> b(nv), magnitude;
@@ -210,7 +212,7 @@ void split_bending(const ScratchArray<double>& T, const std::vector<std::uint8_t
     }
     const double median = magnitude.empty() ? 0.0 : percentile_of(magnitude, 50.0);
     const double floor =
-        std::max(kOppositeNoiseFactor * w.roughness / scale, std::min(kTypicalFactor * median, kOppositeTypicalCap));
+        std::max(kOppositeNoiseFactor * roughness / scale, std::min(kTypicalFactor * median, kOppositeTypicalCap));
     w.opposite_floor = floor;
     const double lowest = -std::numeric_limits<double>::infinity();
     w.convex.resize(nv);
@@ -244,127 +246,138 @@ bool bending_weights(const std::vector<double>& V, const std::vector<int>& F, co
 {
     const int nv = static_cast<int>(V.size() / 3);
     std::vector<int> order;  // the renumbering of curvature_tensor_at_scale, sorted while the edges are read
-    std::thread sorter([&]() { order = morton_order(V); });
     // Per vertex: its share of the tensor measure (kTensorComponents values) and its largest
     // |hinge angle| side by side in a row of a cache line (one cache miss per edge end), and
     // whether it has an interior edge.
     constexpr int kRow = 8;
     static_assert(kRow >= kTensorComponents + 1);
     ScratchArray<double> measure_rough(kRow * static_cast<size_t>(nv));
-    std::fill(measure_rough.data(), measure_rough.data() + kRow * static_cast<size_t>(nv), 0.0);
     std::vector<std::uint8_t> hinge(nv, 0);
     const double* Vp = V.data();
     double* mr = measure_rough.data();
+    ScratchArray<int> edges(0);
+    double length = 0;
+    long count = 0;
 
-    // The pass over the edges in two parts, the edges whose smaller vertex is below `mid` and the
-    // others, run in parallel (one thread each when opt.threads > 1). Each part writes only the
-    // rows of its own vertices: the second one first takes the edges that cross from the first
-    // part's vertices into its own (their larger vertex's row), in the order of the edges, then
-    // its own, so that every row sums its edges in the order of a single pass, whatever the
-    // number of threads. The edge list, lengths and checks come from the part that owns the edge.
-    struct Part {
-        explicit Part(size_t capacity) : edges(capacity) {}
-        ScratchArray<int> edges;  // 2 vertices per edge, edges[0, 2 * count)
-        double length = 0;
-        long count = 0;
-        EdgeCheck check;
-    };
-    const int mid = nv / 2;
-    auto pass = [&](edge_sort::HalfEdgeRange range, int write_lo, int write_hi, Part* owner) {
-        auto mine = [&](int v) { return v >= write_lo && v < write_hi; };
-        // The edges are taken in batches (EdgeBatch); the sums run in the order of the
-        // edges, as they would one edge at a time.
-        auto prefetch = [&](const int* ahead) {
-            __builtin_prefetch(Vp + 3 * ahead[1]);
-            __builtin_prefetch(Vp + 3 * std::max(ahead[2], 0));
-            __builtin_prefetch(Vp + 3 * std::max(ahead[3], 0));
-            __builtin_prefetch(mr + kRow * ahead[1]);
-            __builtin_prefetch(hinge.data() + ahead[1]);
+    // One pass over the edges at the positions P (V, or its denoised copy): the rows of
+    // measure_rough, hinge, the edge list, their total length and count, the Morton order of P
+    // (sorted meanwhile), and the edges' checks into `into`.
+    auto edge_pass = [&](const std::vector<double>& P, EdgeCheck& into) {
+        Vp = P.data();
+        std::thread sorter([&]() { order = morton_order(P); });
+        std::fill(mr, mr + kRow * static_cast<size_t>(nv), 0.0);
+        std::fill(hinge.begin(), hinge.end(), 0);
+        // The pass over the edges in two parts, the edges whose smaller vertex is below `mid` and the
+        // others, run in parallel (one thread each when opt.threads > 1). Each part writes only the
+        // rows of its own vertices: the second one first takes the edges that cross from the first
+        // part's vertices into its own (their larger vertex's row), in the order of the edges, then
+        // its own, so that every row sums its edges in the order of a single pass, whatever the
+        // number of threads. The edge list, lengths and checks come from the part that owns the edge.
+        struct Part {
+            explicit Part(size_t capacity) : edges(capacity) {}
+            ScratchArray<int> edges;  // 2 vertices per edge, edges[0, 2 * count)
+            double length = 0;
+            long count = 0;
+            EdgeCheck check;
         };
-        auto add = [&](const int* q) {
-            const int a = q[0], b = q[1];
-            const P3 d = at(Vp, b) - at(Vp, a);
-            const double len = norm(d);
-            if (owner) owner->length += len;
-            if (q[2] < 0) return;
-            const double angle = hinge_angle(Vp, a, b, q[2], q[3]);
-            // half of angle |e| u u^T, u = d / |d| (through u, so that no quotient overflows on an
-            // edge of subnormal length; an edge of length 0, which the mesh checks refuse with its
-            // faces, would give 0)
-            const double half = 0.5 * angle * len;
-            const P3 u = len > 0 ? P3{d.x / len, d.y / len, d.z / len} : P3{};
-            const double t[kTensorComponents] = {half * u.x * u.x, half * u.y * u.y, half * u.z * u.z,
-                                                 half * u.x * u.y, half * u.x * u.z, half * u.y * u.z};
-            for (const int v : {a, b}) {
-                if (!mine(v)) continue;
-                for (int k = 0; k < kTensorComponents; ++k) mr[kRow * v + k] += t[k];
-                mr[kRow * v + kTensorComponents] = std::max(mr[kRow * v + kTensorComponents], std::abs(angle));
-                hinge[v] = 1;
-            }
+        const int mid = nv / 2;
+        auto pass = [&](edge_sort::HalfEdgeRange range, int write_lo, int write_hi, Part* owner) {
+            auto mine = [&](int v) { return v >= write_lo && v < write_hi; };
+            // The edges are taken in batches (EdgeBatch); the sums run in the order of the
+            // edges, as they would one edge at a time.
+            auto prefetch = [&](const int* ahead) {
+                __builtin_prefetch(Vp + 3 * ahead[1]);
+                __builtin_prefetch(Vp + 3 * std::max(ahead[2], 0));
+                __builtin_prefetch(Vp + 3 * std::max(ahead[3], 0));
+                __builtin_prefetch(mr + kRow * ahead[1]);
+                __builtin_prefetch(hinge.data() + ahead[1]);
+            };
+            auto add = [&](const int* q) {
+                const int a = q[0], b = q[1];
+                const P3 d = at(Vp, b) - at(Vp, a);
+                const double len = norm(d);
+                if (owner) owner->length += len;
+                if (q[2] < 0) return;
+                const double angle = hinge_angle(Vp, a, b, q[2], q[3]);
+                // half of angle |e| u u^T, u = d / |d| (through u, so that no quotient overflows on an
+                // edge of subnormal length; an edge of length 0, which the mesh checks refuse with its
+                // faces, would give 0)
+                const double half = 0.5 * angle * len;
+                const P3 u = len > 0 ? P3{d.x / len, d.y / len, d.z / len} : P3{};
+                const double t[kTensorComponents] = {half * u.x * u.x, half * u.y * u.y, half * u.z * u.z,
+                                                     half * u.x * u.y, half * u.x * u.z, half * u.y * u.z};
+                for (const int v : {a, b}) {
+                    if (!mine(v)) continue;
+                    for (int k = 0; k < kTensorComponents; ++k) mr[kRow * v + k] += t[k];
+                    mr[kRow * v + kTensorComponents] = std::max(mr[kRow * v + kTensorComponents], std::abs(angle));
+                    hinge[v] = 1;
+                }
+            };
+            EdgeBatch batch(prefetch, add);
+            for_each_edge(nv, F, range, [&](const EdgeRecord& e) {
+                if (owner) owner->check.add(e);
+                if (e.count > 2) return;  // refused by check_edges below
+                const bool interior = e.count == 2 && !e.flipped;
+                if (owner) {
+                    owner->edges[2 * owner->count] = e.a;
+                    owner->edges[2 * owner->count + 1] = e.b;
+                    ++owner->count;
+                } else if (!interior) {
+                    return;  // a crossing edge without hinge angle adds nothing to the other part's rows
+                }
+                int* q = batch.next();
+                q[0] = e.a;
+                q[1] = e.b;
+                q[2] = interior ? e.opposite[0] : -1;
+                q[3] = interior ? e.opposite[1] : -1;
+                batch.push();
+            });
+            batch.flush();
         };
-        EdgeBatch batch(prefetch, add);
-        for_each_edge(nv, F, range, [&](const EdgeRecord& e) {
-            if (owner) owner->check.add(e);
-            if (e.count > 2) return;  // refused by check_edges below
-            const bool interior = e.count == 2 && !e.flipped;
-            if (owner) {
-                owner->edges[2 * owner->count] = e.a;
-                owner->edges[2 * owner->count + 1] = e.b;
-                ++owner->count;
-            } else if (!interior) {
-                return;  // a crossing edge without hinge angle adds nothing to the other part's rows
-            }
-            int* q = batch.next();
-            q[0] = e.a;
-            q[1] = e.b;
-            q[2] = interior ? e.opposite[0] : -1;
-            q[3] = interior ? e.opposite[1] : -1;
-            batch.push();
-        });
-        batch.flush();
-    };
-    // Room for every edge in each part (at most 3 per face); the pages a part does not fill are
-    // never touched.
-    Part low(2 * F.size()), high(2 * F.size());
-    auto second = [&]() {
-        pass({0, mid, mid}, mid, nv, nullptr);
-        pass({mid, nv, 0}, mid, nv, &high);
-    };
-    if (opt.threads > 1) {
-        std::exception_ptr failed;  // e.g. bad_alloc, rethrown here rather than ending the process
-        std::thread worker([&]() {
+        // Room for every edge in each part (at most 3 per face); the pages a part does not fill are
+        // never touched.
+        Part low(2 * F.size()), high(2 * F.size());
+        auto second = [&]() {
+            pass({0, mid, mid}, mid, nv, nullptr);
+            pass({mid, nv, 0}, mid, nv, &high);
+        };
+        if (opt.threads > 1) {
+            std::exception_ptr failed;  // e.g. bad_alloc, rethrown here rather than ending the process
+            std::thread worker([&]() {
+                try {
+                    second();
+                } catch (...) {
+                    failed = std::current_exception();
+                }
+            });
             try {
-                second();
+                pass({0, mid, 0}, 0, mid, &low);
             } catch (...) {
-                failed = std::current_exception();
+                worker.join();
+                sorter.join();
+                throw;
             }
-        });
-        try {
-            pass({0, mid, 0}, 0, mid, &low);
-        } catch (...) {
             worker.join();
-            sorter.join();
-            throw;
+            if (failed) {
+                sorter.join();
+                std::rethrow_exception(failed);
+            }
+        } else {
+            pass({0, mid, 0}, 0, mid, &low);
+            second();
         }
-        worker.join();
-        if (failed) {
-            sorter.join();
-            std::rethrow_exception(failed);
-        }
-    } else {
-        pass({0, mid, 0}, 0, mid, &low);
-        second();
-    }
-    check.add(low.check);
-    check.add(high.check);
-    const double length = low.length + high.length;
-    const long count = low.count + high.count;
-    ScratchArray<int> edges(2 * static_cast<size_t>(count));
-    std::copy(low.edges.data(), low.edges.data() + 2 * low.count, edges.data());
-    std::copy(high.edges.data(), high.edges.data() + 2 * high.count, edges.data() + 2 * low.count);
-    low.edges.release();
-    high.edges.release();
-    sorter.join();
+        into.add(low.check);
+        into.add(high.check);
+        length = low.length + high.length;
+        count = low.count + high.count;
+        edges = ScratchArray<int>(2 * static_cast<size_t>(count));
+        std::copy(low.edges.data(), low.edges.data() + 2 * low.count, edges.data());
+        std::copy(high.edges.data(), high.edges.data() + 2 * high.count, edges.data() + 2 * low.count);
+        low.edges.release();
+        high.edges.release();
+        sorter.join();
+    };
+    edge_pass(V, check);
     check_edges(V, check);  // before the search, which assumes a valid mesh
     w.radius = opt.scale * length / static_cast<double>(count);
     std::vector<double> with_hinge;  // the Eq. 1 magnitudes, for the noise levels here and in normalize
@@ -376,9 +389,31 @@ bool bending_weights(const std::vector<double>& V, const std::vector<int>& F, co
     w.flat_share = nv > 0 ? static_cast<double>(flat) / nv : 0.0;
     if (opt.eq1_on_clean_cad && w.flat_share >= kFlatShare) return false;
     if (!with_hinge.empty()) w.roughness = percentile_of(with_hinge, 50.0);
-    const ScratchArray<double> T = curvature_tensor_at_scale(V, std::move(edges), std::move(measure_rough), kRow,
-                                                             w.radius, opt.threads, std::move(order));
-    split_bending(T, hinge, opt.scale, w);
+    // denoise_iterations: the bending of the denoised copy, at the radius of the mesh as given.
+    // The noise level of the unit (normalize) stays the roughness of the mesh as given: with the
+    // copy's, the noise's remaining bumps on a noisy bumpy sphere became regions. The floor of the
+    // tensor's opposite parts takes the copy's, whose opposite parts it bounds: with the mesh's,
+    // the ravines of the extruded shapes at noise 0.3 e lost 4-5% of their recall at the
+    // reflex corners.
+    double floor_roughness = w.roughness;
+    std::vector<double> denoised;
+    if (opt.denoise_iterations > 0) {
+        DenoiseOptions d;
+        d.iterations = opt.denoise_iterations;
+        d.threads = opt.threads;
+        denoised = bilateral_denoised(V, F, d);
+        EdgeCheck again;  // the same edges, checked already
+        edge_pass(denoised, again);
+        w.denoise_iterations_used = d.iterations;
+        with_hinge.clear();
+        for (int v = 0; v < nv; ++v)
+            if (hinge[v]) with_hinge.push_back(mr[kRow * v + kTensorComponents]);
+        floor_roughness = with_hinge.empty() ? 0.0 : percentile_of(with_hinge, 50.0);
+    }
+    const ScratchArray<double> T =
+        curvature_tensor_at_scale(denoised.empty() ? V : denoised, std::move(edges), std::move(measure_rough), kRow,
+                                  w.radius, opt.threads, std::move(order));
+    split_bending(T, hinge, opt.scale, floor_roughness, w);
     return true;
 }
 
@@ -441,6 +476,9 @@ FeatureWeights compute_feature_weights(const std::vector<double>& V, const std::
         throw InputError("scale: the scale must be 0 (Eq. 1, one edge) or a radius of up to " +
                          std::to_string(static_cast<int>(kMaximumScale)) + " mean edge lengths; got " +
                          std::to_string(options.scale) + ".");
+    if (!(options.denoise_iterations >= 0 && options.denoise_iterations <= kMaximumDenoiseIterations))
+        throw InputError("denoise_iterations: must be 0 (off) to " + std::to_string(kMaximumDenoiseIterations) +
+                         "; got " + std::to_string(options.denoise_iterations) + ".");
     check_vertices_and_faces(V, F);
     FeatureWeights w;
     EdgeCheck check;

@@ -19,6 +19,12 @@
 // scale 2.5 (docs/robust_weights.md measures the choice), where noise averages out and a crease
 // keeps its angle. Scale 0 is Eq. 1.
 //
+// Denoising (denoise_iterations, off by default): at scale s > 0 on a mesh that is not a
+// noise-free CAD mesh, the bending is measured on a copy denoised by bilateral normal filtering
+// and vertex updating (normal_filtering.h), with the radius and the noise level (roughness) of the
+// mesh as given; docs/robust_weights.md#denoising-before-the-ball measures what it gains on noisy
+// scans and costs on noisy CAD parts.
+//
 // Noise-free CAD meshes (eq1_on_clean_cad, on by default): when at least kFlatShare of the vertices
 // lie inside exactly flat faces (every hinge angle of their edges below kFlatAngle: a CAD model as
 // modelled or remeshed, which no scan or sculpt has: their noise and curvature bend every edge),
@@ -86,25 +92,32 @@ constexpr double kFlatAngle = 1e-3;
 constexpr double kFlatShare = 0.2;
 // The largest scale accepted, in mean edge lengths (the ball then holds about 2,000 vertices).
 constexpr double kMaximumScale = 25.0;
+// The most iterations of denoise_iterations accepted (the filter has converged long before).
+constexpr int kMaximumDenoiseIterations = 100;
 
 struct FeatureWeightsOptions {
     WeightNormalization normalization = WeightNormalization::TypicalBending;
     double percentile = 95.0;      // in (0, 100], used by RobustScale
     double scale = 2.5;            // ball radius in mean edge lengths; 0 = Eq. 1 (one edge)
     bool eq1_on_clean_cad = true;  // Eq. 1 instead of the ball on noise-free CAD meshes (see above)
+    int denoise_iterations = 0;    // > 0: the bending of a copy denoised by that many iterations of
+                                   // bilateral normal filtering and vertex updating
+                                   // (normal_filtering.h), at the mesh's own radius and roughness;
+                                   // not at scale 0 nor where Eq. 1 replaces the ball
     int threads = 2;               // for the bending at scale: its pass over the edges (in two
                                    // parts) and its ball sums; the result does not depend on it
 };
 
 struct FeatureWeights {
-    std::vector<double> convex;   // per vertex
-    std::vector<double> concave;  // per vertex
-    double scale = 1.0;           // weights = radians / scale (then clamped unless Radians)
-    double radius = 0.0;          // the ball radius of the bending at scale (0: Eq. 1)
-    double scale_used = 0.0;      // the scale applied: options.scale, or 0 where Eq. 1 replaced it
-    double flat_share = 0.0;      // share of the vertices inside flat faces (computed at scale > 0)
-    double roughness = 0.0;       // the median Eq. 1 magnitude (computed at scale > 0 only)
-    double opposite_floor = 0.0;  // the floor of the tensor's opposite parts, radians (scale > 0)
+    std::vector<double> convex;       // per vertex
+    std::vector<double> concave;      // per vertex
+    double scale = 1.0;               // weights = radians / scale (then clamped unless Radians)
+    double radius = 0.0;              // the ball radius of the bending at scale (0: Eq. 1)
+    double scale_used = 0.0;          // the scale applied: options.scale, or 0 where Eq. 1 replaced it
+    double flat_share = 0.0;          // share of the vertices inside flat faces (computed at scale > 0)
+    double roughness = 0.0;           // the median Eq. 1 magnitude (computed at scale > 0 only)
+    double opposite_floor = 0.0;      // the floor of the tensor's opposite parts, radians (scale > 0)
+    int denoise_iterations_used = 0;  // options.denoise_iterations where applied, else 0
     int interior_edges = 0;
     int border_edges = 0;
     int vertices_without_hinge = 0;  // vertices with no interior edge (weight 0)

@@ -53,7 +53,19 @@ public:
         o.data_ = nullptr;
         o.n_ = o.bytes_ = 0;
     }
-    ScratchArray& operator=(ScratchArray&&) = delete;
+    ScratchArray& operator=(ScratchArray&& o) noexcept
+    {
+        if (this != &o) {
+            release();
+            data_ = o.data_;
+            n_ = o.n_;
+            bytes_ = o.bytes_;
+            mapped_ = o.mapped_;
+            o.data_ = nullptr;
+            o.n_ = o.bytes_ = 0;
+        }
+        return *this;
+    }
 
     T* data()
     {

@@ -74,6 +74,15 @@ RichParameterList parameters()
                                 "into one band. Off: the scale always applies.")
                             .arg(100 * kFlatShare)
                             .arg(kFlatAngle)));
+    p.addParam(RichInt("denoise_iterations", defaults.denoise_iterations, "Denoising iterations",
+                       QString("0 (the default): off. Above 0, up to %1: with a scale above 0, the bending is "
+                               "measured on a copy of the mesh denoised by that many iterations of bilateral "
+                               "normal filtering and vertex updating (10 is a good value), which keeps creases "
+                               "and averages the noise out: cleaner regions on very noisy scans (noise of "
+                               "0.2-0.3 edge lengths and more), at some cost in time and in precision on "
+                               "noisy CAD parts. The mesh itself is not changed. Not used at scale 0 nor "
+                               "where Eq. 1 replaces the ball.")
+                           .arg(kMaximumDenoiseIterations)));
     return p;
 }
 
@@ -110,6 +119,7 @@ FeatureWeightsOptions options(const RichParameterList& par)
     opt.percentile = par.getFloat("percentile");
     opt.scale = float_or_default(par, "scale", FeatureWeightsOptions{}.scale);  // range checked by the core
     if (par.hasParameter("eq1_on_clean_cad")) opt.eq1_on_clean_cad = par.getBool("eq1_on_clean_cad");
+    opt.denoise_iterations = int_or_default(par, "denoise_iterations", opt.denoise_iterations);  // checked by the core
     return opt;
 }
 
@@ -140,6 +150,9 @@ FilterResult apply(MeshModel& mm, const RichParameterList& par, vcg::CallBackPos
             "Feature weights: a noise-free CAD mesh (%.1f%% of the vertices inside flat faces), so Eq. 1 "
             "instead of scale %.3g (eq1_on_clean_cad)",
             100 * w.flat_share, opt.scale);
+    if (w.denoise_iterations_used > 0)
+        logger.log("Feature weights: the bending of a copy denoised by %d iterations (denoise_iterations)",
+                   w.denoise_iterations_used);
     logger.log(
         "Feature weights (%s, %s, scale %.3g = radius %.6g): min %.6g, max %.6g, mean %.6g; "
         "weight 1 = %.6g rad; %d interior and %d border edges; %d vertices without hinge angle",
@@ -166,6 +179,7 @@ FilterResult results(const FeatureWeights& w, const std::vector<double>& u)
     r["radius"] = QVariant(w.radius);
     r["scale_used"] = QVariant(w.scale_used);
     r["flat_share"] = QVariant(w.flat_share);
+    r["denoise_iterations_used"] = QVariant(w.denoise_iterations_used);
     r["interior_edges"] = QVariant(w.interior_edges);
     r["border_edges"] = QVariant(w.border_edges);
     r["vertices_without_hinge"] = QVariant(w.vertices_without_hinge);

@@ -128,6 +128,7 @@ ADDED_PARAMETERS = (
     "min_curve_aspect",
     "extend_curve_ends",
     "eq1_on_clean_cad",
+    "denoise_iterations",
 )
 #: Screenshots worth showing in the README (copied by --docs).
 DOC_SHOTS = [

@@ -1,0 +1,185 @@
+#include "normal_filtering.h"
+
+#include <algorithm>
+#include <cmath>
+#include <exception>
+#include <thread>
+
+#include "mesh_topology.h"
+#include "vec3.h"
+
+namespace featreg {
+namespace {
+
+// body(lo, hi) over [0, n) in `threads` contiguous parts (at most 2 here: the machine's cores),
+// the calling thread taking the first; an exception of a part is rethrown here.
+template <class Body>
+void parallel_ranges(int n, int threads, Body body)
+{
+    if (threads < 2 || n < 4096) {
+        body(0, n);
+        return;
+    }
+    const int mid = n / 2;
+    std::exception_ptr failed;
+    std::thread worker([&]() {
+        try {
+            body(mid, n);
+        } catch (...) {
+            failed = std::current_exception();
+        }
+    });
+    try {
+        body(0, mid);
+    } catch (...) {
+        worker.join();
+        throw;
+    }
+    worker.join();
+    if (failed) std::rethrow_exception(failed);
+}
+
+// Unit normals (0 for a face of area 0), areas and centroids of the faces at positions X.
+void face_frames(const std::vector<double>& X, const std::vector<int>& F, std::vector<P3>& normal,
+                 std::vector<double>* area, std::vector<P3>& centroid)
+{
+    const int nf = static_cast<int>(F.size() / 3);
+    for (int f = 0; f < nf; ++f) {
+        const P3 a = at(X, F[3 * f]), b = at(X, F[3 * f + 1]), c = at(X, F[3 * f + 2]);
+        const P3 n = cross(b - a, c - a);
+        const double len = norm(n);
+        normal[f] = len > 0 ? (1.0 / len) * n : P3{};
+        if (area) (*area)[f] = 0.5 * len;
+        centroid[f] = (1.0 / 3.0) * (a + b + c);
+    }
+}
+
+}  // namespace
+
+std::vector<double> bilateral_denoised(const std::vector<double>& V, const std::vector<int>& F,
+                                       const DenoiseOptions& options)
+{
+    std::vector<double> X = V;
+    const int nv = static_cast<int>(V.size() / 3), nf = static_cast<int>(F.size() / 3);
+    if (options.iterations <= 0 || nf == 0) return X;
+    const VertexCorners vc = vertex_corners(nv, F);
+
+    // The faces that share a vertex with each face (itself included), by increasing index: a
+    // CSR table, each face's list gathered from its corners' vertices and deduplicated, in two
+    // parts of the faces (one per thread) joined in order.
+    std::vector<int> start(nf + 1, 0), neighbour;
+    {
+        struct Part {
+            std::vector<int> size, list;  // per face of the part: its list's length; the lists
+        };
+        Part parts[2];
+        parallel_ranges(nf, options.threads, [&](int lo, int hi) {
+            Part& p = parts[lo == 0 ? 0 : 1];
+            p.size.resize(hi - lo);
+            std::vector<int> gathered;
+            for (int f = lo; f < hi; ++f) {
+                gathered.clear();
+                for (int k = 0; k < 3; ++k) {
+                    const int v = F[3 * f + k];
+                    for (int c = vc.start[v]; c < vc.start[v + 1]; ++c) gathered.push_back(vc.corners[c] / 3);
+                }
+                std::sort(gathered.begin(), gathered.end());
+                const auto last = std::unique(gathered.begin(), gathered.end());
+                p.list.insert(p.list.end(), gathered.begin(), last);
+                p.size[f - lo] = static_cast<int>(last - gathered.begin());
+            }
+        });
+        int f = 0;
+        for (Part& p : parts) {
+            for (const int size : p.size) {
+                start[f + 1] = start[f] + size;
+                ++f;
+            }
+            neighbour.insert(neighbour.end(), p.list.begin(), p.list.end());
+            std::vector<int>().swap(p.list);
+        }
+    }
+    std::vector<P3> n(nf), c(nf);
+    std::vector<double> area(nf);
+    face_frames(X, F, n, &area, c);
+
+    // The spatial weights A_j exp(-|c_i - c_j|^2 / (2 sigma_s^2)), fixed over the iterations.
+    double distance_sum = 0;
+    long pairs = 0;
+    for (int f = 0; f < nf; ++f)
+        for (int k = start[f]; k < start[f + 1]; ++k)
+            if (neighbour[k] != f) {
+                distance_sum += norm(c[f] - c[neighbour[k]]);
+                ++pairs;
+            }
+    const double sigma_s = pairs > 0 ? distance_sum / static_cast<double>(pairs) : 1.0;
+    std::vector<double> spatial(neighbour.size());
+    const double inv_s = sigma_s > 0 ? 1.0 / (2 * sigma_s * sigma_s) : 0.0;
+    parallel_ranges(nf, options.threads, [&](int lo, int hi) {
+        for (int f = lo; f < hi; ++f)
+            for (int k = start[f]; k < start[f + 1]; ++k) {
+                const P3 d = c[f] - c[neighbour[k]];
+                spatial[k] = area[neighbour[k]] * std::exp(-dot(d, d) * inv_s);
+            }
+    });
+
+    // The range weight exp(-|n_i - n_j|^2 / (2 sigma_r^2)) from a table over |n_i - n_j|^2 in
+    // [0, 4] (unit normals; faces of area 0 have normal 0), linearly interpolated, within 2e-6
+    // of exp for the default sigma_r: a call to exp per pair made the denoising take 40% longer
+    // (150K vertices).
+    constexpr int kTable = 4096;
+    const double inv_r = 1.0 / (2 * options.sigma_r * options.sigma_r);
+    std::vector<double> range(kTable + 2);
+    for (int k = 0; k <= kTable + 1; ++k) range[k] = std::exp(-(4.0 * k / kTable) * inv_r);
+    auto range_weight = [&](double d2) {
+        const double x = std::min(d2, 4.0) * (kTable / 4.0);
+        const int k = static_cast<int>(x);
+        return range[k] + (x - k) * (range[k + 1] - range[k]);
+    };
+    std::vector<P3> next(nf);
+    for (int it = 0; it < options.iterations; ++it) {
+        parallel_ranges(nf, options.threads, [&](int lo, int hi) {
+            for (int f = lo; f < hi; ++f) {
+                P3 acc{};
+                for (int k = start[f]; k < start[f + 1]; ++k) {
+                    const P3 m = n[neighbour[k]];
+                    const P3 d = n[f] - m;
+                    acc = acc + (spatial[k] * range_weight(dot(d, d))) * m;
+                }
+                const double len = norm(acc);
+                next[f] = len > 0 ? (1.0 / len) * acc : n[f];
+            }
+        });
+        n.swap(next);
+    }
+    // The neighbour lists are no longer needed.
+    std::vector<int>().swap(neighbour);
+    std::vector<double>().swap(spatial);
+
+    std::vector<double> moved(X.size());
+    for (int it = 0; it < options.iterations; ++it) {
+        parallel_ranges(nf, options.threads, [&](int lo, int hi) {
+            for (int f = lo; f < hi; ++f)
+                c[f] = (1.0 / 3.0) * (at(X, F[3 * f]) + at(X, F[3 * f + 1]) + at(X, F[3 * f + 2]));
+        });
+        parallel_ranges(nv, options.threads, [&](int lo, int hi) {
+            for (int v = lo; v < hi; ++v) {
+                const P3 x = at(X, v);
+                P3 step{};
+                const int count = vc.start[v + 1] - vc.start[v];
+                for (int k = vc.start[v]; k < vc.start[v + 1]; ++k) {
+                    const int f = vc.corners[k] / 3;
+                    step = step + dot(n[f], c[f] - x) * n[f];
+                }
+                const P3 y = count > 0 ? x + (1.0 / count) * step : x;
+                moved[3 * v] = y.x;
+                moved[3 * v + 1] = y.y;
+                moved[3 * v + 2] = y.z;
+            }
+        });
+        X.swap(moved);
+    }
+    return X;
+}
+
+}  // namespace featreg
