@@ -20,8 +20,9 @@ Runs ``meshlab_featreg.extract`` with default parameters (or ``--param name=valu
 - **organic**: the registry's organic meshes: the share of curves shorter than 5 e, the smallest
   region; with noise of 0.3 e, the selected area against the clean mesh's and their IoU
   (``--organic-noise 0.1,0.2,0.3`` adds other levels, under ``by_noise``).
-- **triangulation**: one surface in two triangulations or at two resolutions: IoU of the regions
-  of each kind.
+- **triangulation**: one surface in two triangulations or at two resolutions (registry meshes
+  and their quadric decimations too, with the default ball and with one ``radius`` for both): IoU
+  of the regions of each kind.
 
     python benchmarks/robustness.py [--groups creases,modelled,bumps,tori,organic,triangulation]
                                     [--param scale=4] [--json out.json] [--quick]
@@ -370,10 +371,23 @@ def run_triangulation(params: dict[str, Any], quick: bool) -> list[dict[str, Any
             synthetic.remeshed(cv, cf, 0.9),
         )
     )
+    # A registry mesh and its decimation to half its faces, with the default ball (scale x each
+    # mesh's own mean edge length) and with one radius for both (the original's).
+    shared: dict[str, dict[str, Any]] = {}
+    for mesh in ("lion-head", "man") if not quick else ("lion-head",):
+        path = REGISTRY / f"{mesh}.off"
+        if path.is_file():
+            lv, lf = load(path)
+            pair = ((lv, lf), synthetic.decimated(lv, lf, 0.5))
+            pairs.append((f"{mesh}: original / decimated to 50%", *pair))
+            name = f"{mesh}: original / decimated to 50%, one radius"
+            pairs.append((name, *pair))
+            shared[name] = {"radius": 2.5 * analysis.mean_edge_length(lv, lf)}
     rows = []
     for name, (v1, f1), (v2, f2) in pairs:
-        r1 = run(v1, f1, params)
-        r2 = run(v2, f2, params)
+        pair_params = {**params, **shared.get(name, {})}
+        r1 = run(v1, f1, pair_params)
+        r2 = run(v2, f2, pair_params)
         row: dict[str, Any] = {"pair": name}
         for kind in ("convex", "concave"):
             a, b = r1.regions[kind] >= 0, r2.regions[kind] >= 0

@@ -247,6 +247,19 @@ def random_flips(v: np.ndarray, f: np.ndarray, fraction: float = 0.3, seed: int 
     return np.asarray(v, dtype=np.float64), f.astype(np.int32)
 
 
+def decimated(v: np.ndarray, f: np.ndarray, fraction: float = 0.5) -> Mesh:
+    """(v, f) decimated to ``fraction`` of its faces by MeshLab's quadric edge collapse (pymeshlab
+    ``meshing_decimation_quadric_edge_collapse``, normals preserved): small triangles where the
+    surface bends, large ones where it is flat, as a decimated scan has them."""
+    import pymeshlab
+
+    ms = pymeshlab.MeshSet()
+    ms.add_mesh(pymeshlab.Mesh(np.asarray(v, dtype=np.float64), np.asarray(f, dtype=np.int32)))
+    ms.meshing_decimation_quadric_edge_collapse(targetperc=fraction, preservenormal=True, qualitythr=0.3)
+    m = ms.current_mesh()
+    return np.array(m.vertex_matrix(), dtype=np.float64), np.array(m.face_matrix(), dtype=np.int32)
+
+
 def remeshed(v: np.ndarray, f: np.ndarray, edge_percent: float = 1.0, iterations: int = 10) -> Mesh:
     """An isotropic remesh of (v, f) by MeshLab's own filter (pymeshlab
     ``meshing_isotropic_explicit_remeshing``, creases of 30 degrees or more kept), with target

@@ -219,3 +219,29 @@ def test_denoise_iterations_measure_a_denoised_copy(mesh_file):
     v2[perm] = v
     q2, *_ = weights(load(mesh_file(v2, perm[f])), denoise_iterations=10)
     assert q2[perm] == pytest.approx(qd, abs=1e-9)
+
+
+def test_one_radius_gives_a_decimated_scan_the_same_regions():
+    """radius: one ball in the mesh's units for lion-head and its quadric decimation to half its
+    faces (larger triangles where it is flat): their smooth regions overlap with IoU 0.85 / 0.85
+    (convex / concave) when measured, against 0.62 / 0.52 with each mesh's own scale x mean edge
+    length; the filter reports the scale the radius amounts to on each mesh."""
+    import meshlab_featreg
+    from meshlab_featreg import analysis
+    from synthetic import decimated
+
+    ms = load(registry_mesh("lion-head"))
+    ms.current_mesh().compact()
+    v, f = ms.current_mesh().vertex_matrix(), ms.current_mesh().face_matrix()
+    v2, f2 = decimated(v, f, 0.5)
+    radius = 2.5 * analysis.mean_edge_length(v, f)
+    r1 = meshlab_featreg.extract((v, f), radius=radius)
+    r2 = meshlab_featreg.extract((v2, f2), radius=radius)
+    assert r1.stats["convex"]["weights"]["scale_used"] == pytest.approx(2.5)
+    assert r2.stats["convex"]["weights"]["scale_used"] == pytest.approx(
+        radius / analysis.mean_edge_length(v2, f2)
+    )
+    assert r2.stats["convex"]["weights"]["radius"] == pytest.approx(radius, rel=1e-6)  # a RichFloat is a float
+    for kind in ("convex", "concave"):
+        a, b = r1.regions[kind] >= 0, r2.regions[kind] >= 0
+        assert analysis.transferred_iou(v, f, a, v2, f2, b) >= 0.75, kind

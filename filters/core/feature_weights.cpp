@@ -379,7 +379,14 @@ bool bending_weights(const std::vector<double>& V, const std::vector<int>& F, co
     };
     edge_pass(V, check);
     check_edges(V, check);  // before the search, which assumes a valid mesh
-    w.radius = opt.scale * length / static_cast<double>(count);
+    const double mean_edge = length / static_cast<double>(count);
+    w.radius = opt.radius > 0 ? opt.radius : opt.scale * length / static_cast<double>(count);
+    w.scale_used = opt.radius > 0 ? w.radius / mean_edge : opt.scale;
+    if (!(w.scale_used <= kMaximumScale))
+        throw InputError("radius: " + std::to_string(opt.radius) + " is " + std::to_string(w.scale_used) +
+                         " mean edge lengths of this mesh, more than the " +
+                         std::to_string(static_cast<int>(kMaximumScale)) +
+                         " its ball can hold: use a smaller radius, or 0 for scale x the mean edge length.");
     std::vector<double> with_hinge;  // the Eq. 1 magnitudes, for the noise levels here and in normalize
     with_hinge.reserve(nv);
     for (int v = 0; v < nv; ++v)
@@ -413,7 +420,7 @@ bool bending_weights(const std::vector<double>& V, const std::vector<int>& F, co
     const ScratchArray<double> T =
         curvature_tensor_at_scale(denoised.empty() ? V : denoised, std::move(edges), std::move(measure_rough), kRow,
                                   w.radius, opt.threads, std::move(order));
-    split_bending(T, hinge, opt.scale, floor_roughness, w);
+    split_bending(T, hinge, w.scale_used, floor_roughness, w);
     return true;
 }
 
@@ -476,6 +483,9 @@ FeatureWeights compute_feature_weights(const std::vector<double>& V, const std::
         throw InputError("scale: the scale must be 0 (Eq. 1, one edge) or a radius of up to " +
                          std::to_string(static_cast<int>(kMaximumScale)) + " mean edge lengths; got " +
                          std::to_string(options.scale) + ".");
+    if (!(options.radius >= 0.0 && std::isfinite(options.radius)))
+        throw InputError("radius: must be 0 (scale x the mean edge length) or a length in the mesh's units; got " +
+                         std::to_string(options.radius) + ".");
     if (!(options.denoise_iterations >= 0 && options.denoise_iterations <= kMaximumDenoiseIterations))
         throw InputError("denoise_iterations: must be 0 (off) to " + std::to_string(kMaximumDenoiseIterations) +
                          "; got " + std::to_string(options.denoise_iterations) + ".");

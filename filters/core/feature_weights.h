@@ -4,14 +4,13 @@
 //              faces, in [-pi, pi], positive where the edge is convex, negative where concave;
 //   scale 0:   convex(v)  = max_{e incident to v} d(e)    (Eq. 1, first case, exactly as printed);
 //              concave(v) = -min_{e incident to v} d(e)   (Eq. 1, second case, negated);
-//   scale s>0: b(v) = the signed bending across the ball of radius r = s mean edge lengths around
-//              v (bending_at_scale.h: the hinge angles integrated along the edges with a smooth
-//              kernel, divided by the kernel's diameter, so that a crease through v gives its
-//              full angle), the trace of the curvature tensor T(v) over the same ball, whose
-//              positive and negative eigenvalues sum to P(v) and N(v) (P - N = b);
-//              convex(v) = max(b(v), P(v) - f, 0), concave(v) = max(-b(v), N(v) - f, 0), f the
-//              floor of the opposite parts (kOppositeNoiseFactor, kTypicalFactor): where a
-//              concave crease meets convex ones within the ball, b cancels them and T keeps both.
+//   scale s>0: b(v) = the signed bending across the ball of radius r = s mean edge lengths (or the
+//              given radius, in the mesh's units) around v (bending_at_scale.h: the hinge angles integrated along the
+//              edges with a smooth kernel, divided by the kernel's diameter, so that a crease through v gives its full
+//              angle), the trace of the curvature tensor T(v) over the same ball, whose positive and negative
+//              eigenvalues sum to P(v) and N(v) (P - N = b); convex(v) = max(b(v), P(v) - f, 0), concave(v) =
+//              max(-b(v), N(v) - f, 0), f the floor of the opposite parts (kOppositeNoiseFactor, kTypicalFactor): where
+//              a concave crease meets convex ones within the ball, b cancels them and T keeps both.
 //
 // Deviation from the paper: Eq. 1 reads one edge, so on a scan its weights are the noise (a normal
 // displacement of 0.1 edge lengths already gives hinge angles of 0.3 rad) and they follow the
@@ -99,6 +98,9 @@ struct FeatureWeightsOptions {
     WeightNormalization normalization = WeightNormalization::TypicalBending;
     double percentile = 95.0;      // in (0, 100], used by RobustScale
     double scale = 2.5;            // ball radius in mean edge lengths; 0 = Eq. 1 (one edge)
+    double radius = 0.0;           // > 0: the ball radius in the mesh's units instead (with scale > 0), at most
+                                   // kMaximumScale mean edge lengths: one ball for one surface at several
+                                   // resolutions
     bool eq1_on_clean_cad = true;  // Eq. 1 instead of the ball on noise-free CAD meshes (see above)
     int denoise_iterations = 0;    // > 0: the bending of a copy denoised by that many iterations of
                                    // bilateral normal filtering and vertex updating
@@ -113,7 +115,8 @@ struct FeatureWeights {
     std::vector<double> concave;      // per vertex
     double scale = 1.0;               // weights = radians / scale (then clamped unless Radians)
     double radius = 0.0;              // the ball radius of the bending at scale (0: Eq. 1)
-    double scale_used = 0.0;          // the scale applied: options.scale, or 0 where Eq. 1 replaced it
+    double scale_used = 0.0;          // the scale applied: options.scale (radius / the mean edge length with
+                                      // options.radius), or 0 where Eq. 1 replaced it
     double flat_share = 0.0;          // share of the vertices inside flat faces (computed at scale > 0)
     double roughness = 0.0;           // the median Eq. 1 magnitude (computed at scale > 0 only)
     double opposite_floor = 0.0;      // the floor of the tensor's opposite parts, radians (scale > 0)

@@ -66,6 +66,14 @@ RichParameterList parameters()
                                  "triangulation average out. Raise it on noisier scans; a feature narrower "
                                  "than the scale is blurred into its neighbours.")
                              .arg(kMaximumScale)));
+    p.addParam(RichFloat("radius", defaults.radius, "Radius (mesh units)",
+                         QString("0 (the default): the ball's radius is scale x the mean edge length. Above 0, "
+                                 "with a scale above 0: the radius in the mesh's own units instead, at most %1 "
+                                 "mean edge lengths of the mesh. The features found depend on the radius in "
+                                 "the mesh's units, so give one radius to meshes of one surface at several "
+                                 "resolutions or triangulations (a scan and its decimation) for the same "
+                                 "regions. Not used at scale 0 nor where Eq. 1 replaces the ball.")
+                             .arg(kMaximumScale)));
     p.addParam(RichBool("eq1_on_clean_cad", defaults.eq1_on_clean_cad, "Eq. 1 on noise-free CAD meshes",
                         QString("When at least %1% of the vertices lie inside exactly flat faces (all their "
                                 "hinge angles below %2 rad: a CAD model as modelled or remeshed; no scan or "
@@ -118,6 +126,7 @@ FeatureWeightsOptions options(const RichParameterList& par)
     opt.normalization = static_cast<WeightNormalization>(norm);
     opt.percentile = par.getFloat("percentile");
     opt.scale = float_or_default(par, "scale", FeatureWeightsOptions{}.scale);  // range checked by the core
+    opt.radius = float_or_default(par, "radius", opt.radius);                   // checked by the core
     if (par.hasParameter("eq1_on_clean_cad")) opt.eq1_on_clean_cad = par.getBool("eq1_on_clean_cad");
     opt.denoise_iterations = int_or_default(par, "denoise_iterations", opt.denoise_iterations);  // checked by the core
     return opt;
@@ -145,7 +154,7 @@ FilterResult apply(MeshModel& mm, const RichParameterList& par, vcg::CallBackPos
 
     FilterResult r = results(w, u);
     static const char* const kNormNames[] = {"radians", "robust scale", "typical bending"};
-    if (w.scale_used != opt.scale)
+    if (opt.scale > 0 && w.scale_used == 0)
         logger.log(
             "Feature weights: a noise-free CAD mesh (%.1f%% of the vertices inside flat faces), so Eq. 1 "
             "instead of scale %.3g (eq1_on_clean_cad)",

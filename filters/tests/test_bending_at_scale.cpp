@@ -301,3 +301,33 @@ TEST(BendingAtScale, MortonOrderCellsOfOrdinaryMeshes)
         if (cell(a, top) != cell(b, top)) EXPECT_LT(cell(a, top), cell(b, top)) << i;
     }
 }
+
+TEST(BendingAtScale, RadiusInTheMeshsUnits)
+{
+    // radius = scale x the mean edge length gives the ball of that scale; scale_used reports the
+    // scale a radius amounts to; a radius beyond kMaximumScale mean edge lengths, a negative or a
+    // non-finite one is refused; at scale 0 the radius is not used.
+    const test::Mesh m = big_l_prism();
+    FeatureWeightsOptions o;
+    o.normalization = WeightNormalization::Radians;
+    o.eq1_on_clean_cad = false;
+    const FeatureWeights at25 = compute_feature_weights(m.V, m.F, o);
+    o.radius = at25.radius;
+    const FeatureWeights same = compute_feature_weights(m.V, m.F, o);
+    EXPECT_EQ(same.radius, at25.radius);
+    EXPECT_NEAR(same.scale_used, 2.5, 1e-12);
+    for (int v = 0; v < m.nv(); ++v) EXPECT_NEAR(same.concave[v], at25.concave[v], 1e-9);
+    o.radius = 2 * at25.radius;
+    EXPECT_NEAR(compute_feature_weights(m.V, m.F, o).scale_used, 5.0, 1e-12);
+    o.radius = at25.radius / 2.5 * (kMaximumScale + 1);
+    EXPECT_THROW(compute_feature_weights(m.V, m.F, o), InputError);
+    for (const double bad : {-1.0, std::numeric_limits<double>::infinity(), std::nan("")}) {
+        o.radius = bad;
+        EXPECT_THROW(compute_feature_weights(m.V, m.F, o), InputError);
+    }
+    o.radius = 2 * at25.radius;
+    o.scale = 0;
+    const FeatureWeights eq1 = compute_feature_weights(m.V, m.F, o);
+    EXPECT_EQ(eq1.radius, 0.0);
+    EXPECT_EQ(eq1.scale_used, 0.0);
+}

@@ -129,6 +129,7 @@ ADDED_PARAMETERS = (
     "extend_curve_ends",
     "eq1_on_clean_cad",
     "denoise_iterations",
+    "radius",
 )
 #: Screenshots worth showing in the README (copied by --docs).
 DOC_SHOTS = [
