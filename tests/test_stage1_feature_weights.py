@@ -241,7 +241,8 @@ def test_one_radius_gives_a_decimated_scan_the_same_regions():
     assert r2.stats["convex"]["weights"]["scale_used"] == pytest.approx(
         radius / analysis.mean_edge_length(v2, f2)
     )
-    assert r2.stats["convex"]["weights"]["radius"] == pytest.approx(radius, rel=1e-6)  # a RichFloat is a float
+    # a RichFloat holds a float
+    assert r2.stats["convex"]["weights"]["radius"] == pytest.approx(radius, rel=1e-6)
     for kind in ("convex", "concave"):
         a, b = r1.regions[kind] >= 0, r2.regions[kind] >= 0
         assert analysis.transferred_iou(v, f, a, v2, f2, b) >= 0.75, kind
