@@ -76,7 +76,7 @@ def test_empty_mesh_gives_clear_error():
         (dict(percentile=0.0), "percentile"),
         (dict(percentile=150.0), "percentile"),
         (dict(percentile=float("nan")), "percentile"),
-        (dict(denoise_iterations=-1), "denoise_iterations"),
+        (dict(denoise_iterations=-2), "denoise_iterations"),
         (dict(radius=-1.0), "radius"),
         (dict(radius=1e6), "radius"),
         (dict(denoise_iterations=101), "denoise_iterations"),

@@ -202,7 +202,7 @@ def test_denoise_iterations_measure_a_denoised_copy(mesh_file):
     v, f = bumpy_sphere(6, subdivisions=5)
     v = analysis.add_normal_noise(v, f, 0.3, seed=4)
     ms = load(mesh_file(v, f))
-    q0, c0, k0, r0 = weights(ms, normalization=0)
+    q0, c0, k0, r0 = weights(ms, normalization=0, denoise_iterations=0)
     _, c1, k1, r1 = weights(ms, normalization=0, denoise_iterations=10)
     assert r0["denoise_iterations_used"] == 0 and r1["denoise_iterations_used"] == 10
     assert np.array_equal(ms.current_mesh().vertex_matrix(), v)  # the mesh itself is not changed
@@ -219,6 +219,27 @@ def test_denoise_iterations_measure_a_denoised_copy(mesh_file):
     v2[perm] = v
     q2, *_ = weights(load(mesh_file(v2, perm[f])), denoise_iterations=10)
     assert q2[perm] == pytest.approx(qd, abs=1e-9)
+
+
+def test_denoising_is_automatic_on_strong_noise_only(mesh_file):
+    """The default denoise_iterations (-1) denoises a bumpy sphere with noise of 0.3 e, exactly as
+    10 iterations given would, and leaves it as it is with 0.2 e and clean; the noise level the
+    filter reports grows with the noise, and is not measured (-1) where the hinge angles are too
+    small for such noise."""
+    from meshlab_featreg import analysis
+    from synthetic import bumpy_sphere
+
+    v, f = bumpy_sphere(6, subdivisions=5)
+    levels, used = [], []
+    for amplitude in (0.0, 0.2, 0.3):
+        ms = load(mesh_file(analysis.add_normal_noise(v, f, amplitude, seed=4), f))
+        q, _, _, r = weights(ms)
+        levels.append(r["noise_level"])
+        used.append(r["denoise_iterations_used"])
+        explicit = 10 if amplitude == 0.3 else 0
+        assert np.array_equal(weights(ms, denoise_iterations=explicit)[0], q)
+    assert used == [0, 0, 10]
+    assert levels[0] == -1 and 0.15 < levels[1] < 0.21 < levels[2] < 0.3
 
 
 def test_one_radius_gives_a_decimated_scan_the_same_regions():

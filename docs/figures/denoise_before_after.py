@@ -1,7 +1,8 @@
 """Stage 1's ``denoise_iterations`` on very noisy scans (docs/images/denoise_before_after.png):
-registry meshes with noise of 0.3 mean edge lengths along the normals, with the defaults and with
-``denoise_iterations=10``, next to the clean mesh with the defaults; each caption gives the
-convex and concave selected area's IoU with the clean mesh's regions.
+registry meshes with noise of 0.3 mean edge lengths along the normals, without denoising
+(``denoise_iterations=0``) and with the defaults (automatic: this noise is denoised), next to the
+clean mesh with the defaults (not denoised); each caption gives the convex and concave selected
+area's IoU with the clean mesh's regions and the iterations applied.
 
     .venv/bin/python docs/figures/denoise_before_after.py [--out docs/images/denoise_before_after.png]
 """
@@ -24,8 +25,8 @@ MESHES = ("lion-head", "bunny00", "mannequin-devil")
 NOISE = 0.3
 COLUMNS = (
     ("clean, defaults", False, {}),
+    ("noise 0.3 e, denoise_iterations=0", True, {"denoise_iterations": 0}),
     ("noise 0.3 e, defaults", True, {}),
-    ("noise 0.3 e, denoise_iterations=10", True, {"denoise_iterations": 10}),
 )
 
 
@@ -50,11 +51,16 @@ def main() -> int:
             overlap = " / ".join(
                 f"{iou(area, r0.regions[k] >= 0, r.regions[k] >= 0):.2f}" for k in ("convex", "concave")
             )
-            caption = f"{name}, {label}" + (f": IoU {overlap}" if with_noise else "")
+            used = r.by_kind["convex"].stats["weights"]["denoise_iterations_used"]
+            caption = f"{name}, {label}" + (f": IoU {overlap}" if with_noise else "") + f" (denoised {used}x)"
             cells.append((name, r.image(size=args.size, view=VIEWS.get(name)), caption))
             print(caption, flush=True)
     grid_with_strips(
-        args.out, cells, len(COLUMNS), "Noise of 0.3 e: the defaults and denoise_iterations=10", 18
+        args.out,
+        cells,
+        len(COLUMNS),
+        "Noise of 0.3 e: without denoising and with the defaults (automatic denoising)",
+        18,
     )
     print(args.out)
     return 0

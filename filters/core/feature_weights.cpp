@@ -403,10 +403,18 @@ bool bending_weights(const std::vector<double>& V, const std::vector<int>& F, co
     // the ravines of the extruded shapes at noise 0.3 e lost 4-5% of their recall at the
     // reflex corners.
     double floor_roughness = w.roughness;
+    // The automatic choice: the noise level is measured only where the roughness leaves room for
+    // noise of that level: its passes over the faces in the mesh's own order took a quarter of
+    // stage 1 on the 1M-vertex mesh of benchmarks/bench_stages.py, for nothing on a clean mesh.
+    int iterations = opt.denoise_iterations;
+    if (iterations == kAutoDenoise) {
+        w.noise_level = w.roughness >= kNoiseRoughness ? normal_noise_level(V, F, mean_edge, opt.threads) : -1.0;
+        iterations = w.noise_level >= kAutoDenoiseLevel ? kAutoDenoiseIterations : 0;
+    }
     std::vector<double> denoised;
-    if (opt.denoise_iterations > 0) {
+    if (iterations > 0) {
         DenoiseOptions d;
-        d.iterations = opt.denoise_iterations;
+        d.iterations = iterations;
         d.threads = opt.threads;
         denoised = bilateral_denoised(V, F, d);
         EdgeCheck again;  // the same edges, checked already
@@ -486,9 +494,11 @@ FeatureWeights compute_feature_weights(const std::vector<double>& V, const std::
     if (!(options.radius >= 0.0 && std::isfinite(options.radius)))
         throw InputError("radius: must be 0 (scale x the mean edge length) or a length in the mesh's units; got " +
                          std::to_string(options.radius) + ".");
-    if (!(options.denoise_iterations >= 0 && options.denoise_iterations <= kMaximumDenoiseIterations))
-        throw InputError("denoise_iterations: must be 0 (off) to " + std::to_string(kMaximumDenoiseIterations) +
-                         "; got " + std::to_string(options.denoise_iterations) + ".");
+    if (!(options.denoise_iterations >= kAutoDenoise && options.denoise_iterations <= kMaximumDenoiseIterations))
+        throw InputError("denoise_iterations: must be " + std::to_string(kAutoDenoise) +
+                         " (automatic: only on very noisy meshes), 0 (off) or 1 to " +
+                         std::to_string(kMaximumDenoiseIterations) + "; got " +
+                         std::to_string(options.denoise_iterations) + ".");
     check_vertices_and_faces(V, F);
     FeatureWeights w;
     EdgeCheck check;

@@ -18,11 +18,14 @@
 // scale 2.5 (docs/robust_weights.md measures the choice), where noise averages out and a crease
 // keeps its angle. Scale 0 is Eq. 1.
 //
-// Denoising (denoise_iterations, off by default): at scale s > 0 on a mesh that is not a
+// Denoising (denoise_iterations, automatic by default): at scale s > 0 on a mesh that is not a
 // noise-free CAD mesh, the bending is measured on a copy denoised by bilateral normal filtering
 // and vertex updating (normal_filtering.h), with the radius and the noise level (roughness) of the
-// mesh as given; docs/robust_weights.md#denoising-before-the-ball measures what it gains on noisy
-// scans and costs on noisy CAD parts.
+// mesh as given. Automatic (kAutoDenoise): kAutoDenoiseIterations where the mesh's normal noise
+// level (normal_noise_level, measured where the roughness is at least kNoiseRoughness) is at least
+// kAutoDenoiseLevel mean edge lengths, which the ball alone no longer averages out, else none;
+// docs/robust_weights.md#denoising-before-the-ball measures what it gains on noisy scans and costs on noisy CAD parts,
+// and why it waits for strong noise.
 //
 // Noise-free CAD meshes (eq1_on_clean_cad, on by default): when at least kFlatShare of the vertices
 // lie inside exactly flat faces (every hinge angle of their edges below kFlatAngle: a CAD model as
@@ -93,6 +96,14 @@ constexpr double kFlatShare = 0.2;
 constexpr double kMaximumScale = 25.0;
 // The most iterations of denoise_iterations accepted (the filter has converged long before).
 constexpr int kMaximumDenoiseIterations = 100;
+// denoise_iterations = kAutoDenoise: kAutoDenoiseIterations where normal_noise_level is at least
+// kAutoDenoiseLevel (about noise of 0.25 mean edge lengths), else 0.
+// The level is measured only where the roughness (the median Eq. 1 magnitude) is at least
+// kNoiseRoughness radians: every mesh measured at that level of noise had 0.9 rad or more.
+constexpr int kAutoDenoise = -1;
+constexpr int kAutoDenoiseIterations = 10;
+constexpr double kAutoDenoiseLevel = 0.21;
+constexpr double kNoiseRoughness = 0.5;
 
 struct FeatureWeightsOptions {
     WeightNormalization normalization = WeightNormalization::TypicalBending;
@@ -102,12 +113,13 @@ struct FeatureWeightsOptions {
                                    // kMaximumScale mean edge lengths: one ball for one surface at several
                                    // resolutions
     bool eq1_on_clean_cad = true;  // Eq. 1 instead of the ball on noise-free CAD meshes (see above)
-    int denoise_iterations = 0;    // > 0: the bending of a copy denoised by that many iterations of
-                                   // bilateral normal filtering and vertex updating
-                                   // (normal_filtering.h), at the mesh's own radius and roughness;
-                                   // not at scale 0 nor where Eq. 1 replaces the ball
-    int threads = 2;               // for the bending at scale: its pass over the edges (in two
-                                   // parts) and its ball sums; the result does not depend on it
+    int denoise_iterations = kAutoDenoise;  // > 0: the bending of a copy denoised by that many
+                                            // iterations of bilateral normal filtering and vertex
+                                            // updating (normal_filtering.h), at the mesh's own radius
+                                            // and roughness; 0: off; kAutoDenoise: see above; not at
+                                            // scale 0 nor where Eq. 1 replaces the ball
+    int threads = 2;                        // for the bending at scale: its pass over the edges (in two
+                                            // parts) and its ball sums; the result does not depend on it
 };
 
 struct FeatureWeights {
@@ -120,7 +132,8 @@ struct FeatureWeights {
     double flat_share = 0.0;          // share of the vertices inside flat faces (computed at scale > 0)
     double roughness = 0.0;           // the median Eq. 1 magnitude (computed at scale > 0 only)
     double opposite_floor = 0.0;      // the floor of the tensor's opposite parts, radians (scale > 0)
-    int denoise_iterations_used = 0;  // options.denoise_iterations where applied, else 0
+    double noise_level = -1.0;        // normal_noise_level of the mesh where kAutoDenoise measured it, else -1
+    int denoise_iterations_used = 0;  // the iterations applied (kAutoDenoise resolved), else 0
     int interior_edges = 0;
     int border_edges = 0;
     int vertices_without_hinge = 0;  // vertices with no interior edge (weight 0)

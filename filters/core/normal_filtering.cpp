@@ -6,6 +6,7 @@
 #include <thread>
 
 #include "mesh_topology.h"
+#include "scratch.h"
 #include "vec3.h"
 
 namespace featreg {
@@ -180,6 +181,84 @@ std::vector<double> bilateral_denoised(const std::vector<double>& V, const std::
         X.swap(moved);
     }
     return X;
+}
+
+double normal_noise_level(const std::vector<double>& V, const std::vector<int>& F, double mean_edge, int threads)
+{
+    const int nv = static_cast<int>(V.size() / 3), nf = static_cast<int>(F.size() / 3);
+    if (nf == 0 || !(mean_edge > 0)) return 0.0;
+    // Floats, zeroed, in scratch memory: the level is a median compared with a threshold, and
+    // the sums are of differences of nearby positions and of normals, well within a float's
+    // precision; half the memory of doubles, and its page faults are most of the cost.
+    auto zeroed = [](std::size_t n) {
+        ScratchArray<float> a(n);
+        std::fill(a.data(), a.data() + n, 0.0f);
+        return a;
+    };
+    // Per vertex: the sums of the area-weighted normals of its faces (n), of its neighbours'
+    // offsets from it (d), and the neighbours counted (count), each neighbour once per shared
+    // face; the corners are added in the parts of the vertices that own them (parallel_ranges):
+    // no two parts write one vertex, and the sums do not depend on the number of parts.
+    ScratchArray<float> n = zeroed(3 * static_cast<std::size_t>(nv)), d = zeroed(3 * static_cast<std::size_t>(nv));
+    ScratchArray<int> count(nv);
+    std::fill(count.data(), count.data() + nv, 0);
+    auto corners = [&](int lo, int hi, auto add) {
+        for (int f = 0; f < nf; ++f) {
+            const int* c = &F[3 * f];
+            for (int k = 0; k < 3; ++k)
+                if (c[k] >= lo && c[k] < hi) add(c, k);
+        }
+    };
+    auto add3 = [](float* to, P3 p) {
+        to[0] += static_cast<float>(p.x);
+        to[1] += static_cast<float>(p.y);
+        to[2] += static_cast<float>(p.z);
+    };
+    parallel_ranges(nv, threads, [&](int lo, int hi) {
+        corners(lo, hi, [&](const int* c, int k) {
+            const P3 a = at(V, c[k]), b = at(V, c[(k + 1) % 3]), e = at(V, c[(k + 2) % 3]);
+            add3(&n[3 * static_cast<std::size_t>(c[k])], cross(b - a, e - a));
+            add3(&d[3 * static_cast<std::size_t>(c[k])], (b - a) + (e - a));
+            count[c[k]] += 2;
+        });
+    });
+    // m: n summed over each vertex and its neighbours (the same neighbour counts as above).
+    ScratchArray<float> m(3 * static_cast<std::size_t>(nv));
+    std::copy(n.data(), n.data() + 3 * static_cast<std::size_t>(nv), m.data());
+    parallel_ranges(nv, threads, [&](int lo, int hi) {
+        corners(lo, hi, [&](const int* c, int k) {
+            float* to = &m[3 * static_cast<std::size_t>(c[k])];
+            const float *p = &n[3 * static_cast<std::size_t>(c[(k + 1) % 3])],
+                        *q = &n[3 * static_cast<std::size_t>(c[(k + 2) % 3])];
+            for (int i = 0; i < 3; ++i) to[i] += p[i] + q[i];
+        });
+    });
+    n.release();
+    // h: the umbrella offset -m/|m| . d / count; around: the sum of h over the neighbours.
+    ScratchArray<float> h = zeroed(nv), around = zeroed(nv);
+    parallel_ranges(nv, threads, [&](int lo, int hi) {
+        for (int v = lo; v < hi; ++v) {
+            const float* mv = &m[3 * static_cast<std::size_t>(v)];
+            const float* dv = &d[3 * static_cast<std::size_t>(v)];
+            const double len = std::sqrt(double(mv[0]) * mv[0] + double(mv[1]) * mv[1] + double(mv[2]) * mv[2]);
+            if (count[v] > 0 && len > 0)
+                h[v] = static_cast<float>(-(double(mv[0]) * dv[0] + double(mv[1]) * dv[1] + double(mv[2]) * dv[2]) /
+                                          (len * count[v]));
+        }
+    });
+    m.release();
+    d.release();
+    parallel_ranges(nv, threads, [&](int lo, int hi) {
+        corners(lo, hi, [&](const int* c, int k) { around[c[k]] += h[c[(k + 1) % 3]] + h[c[(k + 2) % 3]]; });
+    });
+    std::vector<float> residual;
+    residual.reserve(nv);
+    for (int v = 0; v < nv; ++v)
+        if (count[v] > 0) residual.push_back(std::abs(h[v] - around[v] / count[v]));
+    if (residual.empty()) return 0.0;
+    auto mid = residual.begin() + residual.size() / 2;
+    std::nth_element(residual.begin(), mid, residual.end());
+    return *mid / mean_edge;
 }
 
 }  // namespace featreg

@@ -1,4 +1,4 @@
-// Crease-preserving denoising of a mesh, for stage 1's optional `denoise_iterations`
+// Crease-preserving denoising of a mesh and its noise level, for stage 1's `denoise_iterations`
 // (docs/robust_weights.md#denoising-before-the-ball): the mesh's own positions are not changed,
 // stage 1 measures the bending of the denoised copy.
 //
@@ -45,5 +45,18 @@ struct DenoiseOptions {
 // neighbour lists of the faces, about 13 per face on a regular mesh, are stored.
 std::vector<double> bilateral_denoised(const std::vector<double>& V, const std::vector<int>& F,
                                        const DenoiseOptions& options);
+
+// The level of the mesh's high-frequency normal noise, in units of `mean_edge` (> 0): the median
+// over the vertices that belong to a face of |h(v) - mean of h over v's neighbours|, where h(v) =
+// m(v) . (x_v - mean of v's neighbours' positions) is the umbrella offset along m(v), the
+// normalised sum of the area-weighted vertex normals of v and its neighbours, each neighbour
+// counted once per face they share. A smooth surface bends alike across neighbouring vertices,
+// so the second difference cancels its curvature; noise does not cancel. Measured on generated
+// Gaussian noise of standard deviation sigma mean edge lengths along the normals: about 0.9 sigma
+// up to sigma = 0.2 and 0.8 sigma at 0.3; below 0.04 on the registry's scans and sculpts as
+// given (docs/robust_weights.md#denoising-before-the-ball). 0 for a mesh without faces. O(faces)
+// time, in `threads` parts (at most 2); independent of their number, of the order of the vertices
+// and faces (up to rounding), of a rotation, a translation and a uniform scaling.
+double normal_noise_level(const std::vector<double>& V, const std::vector<int>& F, double mean_edge, int threads = 2);
 
 }  // namespace featreg

@@ -83,13 +83,18 @@ RichParameterList parameters()
                             .arg(100 * kFlatShare)
                             .arg(kFlatAngle)));
     p.addParam(RichInt("denoise_iterations", defaults.denoise_iterations, "Denoising iterations",
-                       QString("0 (the default): off. Above 0, up to %1: with a scale above 0, the bending is "
-                               "measured on a copy of the mesh denoised by that many iterations of bilateral "
-                               "normal filtering and vertex updating (10 is a good value), which keeps creases "
-                               "and averages the noise out: cleaner regions on very noisy scans (noise of "
-                               "0.2-0.3 edge lengths and more), at some cost in time and in precision on "
-                               "noisy CAD parts. The mesh itself is not changed. Not used at scale 0 nor "
-                               "where Eq. 1 replaces the ball.")
+                       QString("%1 (the default): automatic, %2 iterations where the mesh's normal noise "
+                               "level is at least %3 mean edge lengths (about noise of 0.25 edge lengths, "
+                               "which the ball alone no longer averages out), else none. 0: off. 1 to %4: "
+                               "with a scale above 0, the bending is measured on a copy of the mesh "
+                               "denoised by that many iterations of bilateral normal filtering and vertex "
+                               "updating, which keeps creases and averages the noise out: cleaner regions "
+                               "on very noisy scans, at some cost in time and in precision on noisy CAD "
+                               "parts. The mesh itself is not changed. Not used at scale 0 nor where Eq. 1 "
+                               "replaces the ball.")
+                           .arg(kAutoDenoise)
+                           .arg(kAutoDenoiseIterations)
+                           .arg(kAutoDenoiseLevel)
                            .arg(kMaximumDenoiseIterations)));
     return p;
 }
@@ -160,8 +165,18 @@ FilterResult apply(MeshModel& mm, const RichParameterList& par, vcg::CallBackPos
             "instead of scale %.3g (eq1_on_clean_cad)",
             100 * w.flat_share, opt.scale);
     if (w.denoise_iterations_used > 0)
-        logger.log("Feature weights: the bending of a copy denoised by %d iterations (denoise_iterations)",
-                   w.denoise_iterations_used);
+        logger.log(
+            "Feature weights: the bending of a copy denoised by %d iterations (denoise_iterations%s; noise "
+            "level %.3g mean edge lengths)",
+            w.denoise_iterations_used, opt.denoise_iterations == kAutoDenoise ? " automatic" : "", w.noise_level);
+    else if (w.scale_used > 0 && w.noise_level >= 0)
+        logger.log("Feature weights: noise level %.3g mean edge lengths, below the automatic denoising's %.3g",
+                   w.noise_level, kAutoDenoiseLevel);
+    else if (w.scale_used > 0 && opt.denoise_iterations == kAutoDenoise)
+        logger.log(
+            "Feature weights: no denoising, the median hinge angle %.3g rad is below the %.3g of noise to "
+            "denoise",
+            w.roughness, kNoiseRoughness);
     logger.log(
         "Feature weights (%s, %s, scale %.3g = radius %.6g): min %.6g, max %.6g, mean %.6g; "
         "weight 1 = %.6g rad; %d interior and %d border edges; %d vertices without hinge angle",
@@ -188,6 +203,7 @@ FilterResult results(const FeatureWeights& w, const std::vector<double>& u)
     r["radius"] = QVariant(w.radius);
     r["scale_used"] = QVariant(w.scale_used);
     r["flat_share"] = QVariant(w.flat_share);
+    r["noise_level"] = QVariant(w.noise_level);
     r["denoise_iterations_used"] = QVariant(w.denoise_iterations_used);
     r["interior_edges"] = QVariant(w.interior_edges);
     r["border_edges"] = QVariant(w.border_edges);

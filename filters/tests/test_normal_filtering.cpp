@@ -1,5 +1,5 @@
-// Bilateral normal filtering and vertex updating (filters/core/normal_filtering.h), and stage 1's
-// denoise_iterations.
+// Bilateral normal filtering and vertex updating, the normal noise level (filters/core/normal_filtering.h),
+// and stage 1's denoise_iterations.
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -139,6 +139,7 @@ TEST(FeatureWeights, DenoiseIterationsLowerTheNoiseOfTheWeights)
     const test::Mesh m = noisy_grid(60, 0.2, 5);
     FeatureWeightsOptions o;
     o.normalization = WeightNormalization::Radians;
+    o.denoise_iterations = 0;
     const FeatureWeights plain = compute_feature_weights(m.V, m.F, o);
     o.denoise_iterations = 10;
     const FeatureWeights denoised = compute_feature_weights(m.V, m.F, o);
@@ -160,6 +161,81 @@ TEST(FeatureWeights, DenoiseIterationsLowerTheNoiseOfTheWeights)
     EXPECT_EQ(compute_feature_weights(m.V, m.F, o).convex, eq1.convex);
     o.denoise_iterations = kMaximumDenoiseIterations + 1;
     EXPECT_THROW(compute_feature_weights(m.V, m.F, o), InputError);
-    o.denoise_iterations = -1;
+    o.denoise_iterations = kAutoDenoise - 1;
     EXPECT_THROW(compute_feature_weights(m.V, m.F, o), InputError);
+}
+
+TEST(NormalNoiseLevel, MeasuresTheNoiseNotTheCurvature)
+{
+    // Noise of sigma grid spacings along z: about 0.9 sigma in mean edge lengths (1.138 spacings
+    // on this grid); a smooth paraboloid of curvature 0.1 per spacing, and a flat grid, about 0.
+    const double mean_edge = (2.0 + std::sqrt(2.0)) / 3.0;
+    for (const double sigma : {0.05, 0.1, 0.2}) {
+        const test::Mesh m = noisy_grid(80, sigma, 7);
+        const double level = normal_noise_level(m.V, m.F, mean_edge);
+        EXPECT_GT(level, 0.75 * sigma / mean_edge) << sigma;
+        EXPECT_LT(level, 1.0 * sigma / mean_edge) << sigma;
+    }
+    test::Mesh bowl = test::grid(40, 40);
+    for (int v = 0; v < bowl.nv(); ++v) {
+        const double x = bowl.V[3 * v] - 20, y = bowl.V[3 * v + 1] - 20;
+        bowl.V[3 * v + 2] = 0.05 * (x * x + y * y);
+    }
+    EXPECT_LT(normal_noise_level(bowl.V, bowl.F, mean_edge), 0.01);
+    const test::Mesh flat = test::grid(5, 5);
+    EXPECT_EQ(normal_noise_level(flat.V, flat.F, mean_edge), 0.0);
+    EXPECT_EQ(normal_noise_level(flat.V, {}, mean_edge), 0.0);
+}
+
+TEST(NormalNoiseLevel, IndependentOfScaleRotationAndOrder)
+{
+    const test::Mesh m = noisy_grid(30, 0.15, 2);
+    const double level = normal_noise_level(m.V, m.F, 1.0);
+    EXPECT_EQ(normal_noise_level(m.V, m.F, 1.0, 1), level);  // one part or two: the same sums
+    test::Mesh turned = m;  // scaled by 1000, turned 0.5 rad about z and about x, moved
+    const double c = std::cos(0.5), s = std::sin(0.5);
+    for (int v = 0; v < m.nv(); ++v) {
+        const double x = m.V[3 * v], y = m.V[3 * v + 1], z = m.V[3 * v + 2];
+        const double x1 = c * x - s * y, y1 = s * x + c * y;
+        turned.V[3 * v] = 1e3 * x1 + 5;
+        turned.V[3 * v + 1] = 1e3 * (c * y1 - s * z) - 2;
+        turned.V[3 * v + 2] = 1e3 * (s * y1 + c * z) + 1;
+    }
+    EXPECT_NEAR(normal_noise_level(turned.V, turned.F, 1e3), level, 1e-4 * level);  // float sums
+    std::vector<int> perm;
+    const test::Mesh p = test::permuted(m, perm, 11);
+    EXPECT_NEAR(normal_noise_level(p.V, p.F, 1.0), level, 1e-4 * level);
+}
+
+TEST(FeatureWeights, AutomaticDenoisingOnlyOnStrongNoise)
+{
+    // The default (kAutoDenoise) leaves a grid with noise of 0.2 spacings as it is and denoises
+    // one with 0.4, exactly as kAutoDenoiseIterations given explicitly would.
+    FeatureWeightsOptions o;
+    o.normalization = WeightNormalization::Radians;
+    ASSERT_EQ(o.denoise_iterations, kAutoDenoise);
+    const test::Mesh mild = noisy_grid(50, 0.2, 3), strong = noisy_grid(50, 0.4, 3);
+    const FeatureWeights a = compute_feature_weights(mild.V, mild.F, o);
+    EXPECT_EQ(a.denoise_iterations_used, 0);
+    EXPECT_GE(a.roughness, kNoiseRoughness);  // measured, and found below the level
+    EXPECT_GE(a.noise_level, 0.0);
+    EXPECT_LT(a.noise_level, kAutoDenoiseLevel);
+    const FeatureWeights b = compute_feature_weights(strong.V, strong.F, o);
+    EXPECT_EQ(b.denoise_iterations_used, kAutoDenoiseIterations);
+    EXPECT_GE(b.noise_level, kAutoDenoiseLevel);
+    o.denoise_iterations = kAutoDenoiseIterations;
+    EXPECT_EQ(compute_feature_weights(strong.V, strong.F, o).convex, b.convex);
+    o.denoise_iterations = 0;
+    EXPECT_EQ(compute_feature_weights(mild.V, mild.F, o).convex, a.convex);
+    // A smooth bowl: its roughness rules that noise out, and the level is not measured.
+    test::Mesh bowl = test::grid(40, 40);
+    for (int v = 0; v < bowl.nv(); ++v) {
+        const double x = bowl.V[3 * v] - 20, y = bowl.V[3 * v + 1] - 20;
+        bowl.V[3 * v + 2] = 0.05 * (x * x + y * y);
+    }
+    o.denoise_iterations = kAutoDenoise;
+    const FeatureWeights c = compute_feature_weights(bowl.V, bowl.F, o);
+    EXPECT_LT(c.roughness, kNoiseRoughness);
+    EXPECT_EQ(c.noise_level, -1.0);
+    EXPECT_EQ(c.denoise_iterations_used, 0);
 }
