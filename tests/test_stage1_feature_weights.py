@@ -267,3 +267,31 @@ def test_one_radius_gives_a_decimated_scan_the_same_regions():
     for kind in ("convex", "concave"):
         a, b = r1.regions[kind] >= 0, r2.regions[kind] >= 0
         assert analysis.transferred_iou(v, f, a, v2, f2, b) >= 0.75, kind
+
+
+def test_a_very_noisy_scan_keeps_its_clean_regions():
+    """bunny00 with noise of 0.3 mean edge lengths along the normals: with the defaults (which
+    denoise it) its smooth regions overlap the clean mesh's with IoU 0.78 / 0.63 (convex /
+    concave) when measured, and select 0.85 / 0.78 times the clean area; without denoising
+    0.49 / 0.30."""
+    import meshlab_featreg
+    from meshlab_featreg import analysis
+
+    ms = load(registry_mesh("bunny00"))
+    v, f = ms.current_mesh().vertex_matrix(), ms.current_mesh().face_matrix()
+    area = analysis.vertex_areas(v, f)
+    noisy = analysis.add_normal_noise(v, f, 0.3, seed=3)
+    clean = meshlab_featreg.extract((v, f))
+    denoised = meshlab_featreg.extract((noisy, f))
+    plain = meshlab_featreg.extract((noisy, f), denoise_iterations=0)
+    assert denoised.stats["convex"]["weights"]["denoise_iterations_used"] == 10
+    assert clean.stats["convex"]["weights"]["denoise_iterations_used"] == 0
+
+    def iou(r: meshlab_featreg.FeatureResult, kind: str) -> float:
+        a, b = clean.regions[kind] >= 0, r.regions[kind] >= 0
+        return float(area[a & b].sum() / area[a | b].sum())
+
+    for kind in ("convex", "concave"):
+        assert iou(denoised, kind) >= 0.6 and iou(denoised, kind) > iou(plain, kind) + 0.1, kind
+        ratio = area[denoised.regions[kind] >= 0].sum() / area[clean.regions[kind] >= 0].sum()
+        assert 0.67 < ratio < 1.5, kind
