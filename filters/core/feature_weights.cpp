@@ -242,7 +242,7 @@ void split_bending(const ScratchArray<double>& T, const std::vector<std::uint8_t
 // opt.eq1_on_clean_cad finds a noise-free CAD mesh (at least kFlatShare of the vertices with
 // hinge angles all below kFlatAngle), whose weights are then Eq. 1's.
 bool bending_weights(const std::vector<double>& V, const std::vector<int>& F, const FeatureWeightsOptions& opt,
-                     FeatureWeights& w, EdgeCheck& check)
+                     FeatureWeights& w, EdgeCheck& check, const Progress& progress)
 {
     const int nv = static_cast<int>(V.size() / 3);
     std::vector<int> order;  // the renumbering of curvature_tensor_at_scale, sorted while the edges are read
@@ -377,6 +377,7 @@ bool bending_weights(const std::vector<double>& V, const std::vector<int>& F, co
         high.edges.release();
         sorter.join();
     };
+    report(progress, 0, "Feature weights: hinge angles of the edges");
     edge_pass(V, check);
     check_edges(V, check);  // before the search, which assumes a valid mesh
     const double mean_edge = length / static_cast<double>(count);
@@ -416,7 +417,10 @@ bool bending_weights(const std::vector<double>& V, const std::vector<int>& F, co
         DenoiseOptions d;
         d.iterations = iterations;
         d.threads = opt.threads;
-        denoised = bilateral_denoised(V, F, d);
+        // 10-70%: the denoising, which takes about two thirds of stage 1 where it applies.
+        denoised =
+            bilateral_denoised(V, F, d, [&](int pc, const char* what) { report(progress, 10 + 6 * pc / 10, what); });
+        report(progress, 70, "Feature weights: hinge angles of the denoised copy");
         EdgeCheck again;  // the same edges, checked already
         edge_pass(denoised, again);
         w.denoise_iterations_used = d.iterations;
@@ -425,6 +429,7 @@ bool bending_weights(const std::vector<double>& V, const std::vector<int>& F, co
             if (hinge[v]) with_hinge.push_back(mr[kRow * v + kTensorComponents]);
         floor_roughness = with_hinge.empty() ? 0.0 : percentile_of(with_hinge, 50.0);
     }
+    report(progress, iterations > 0 ? 75 : 30, "Feature weights: the bending over the ball");
     const ScratchArray<double> T =
         curvature_tensor_at_scale(denoised.empty() ? V : denoised, std::move(edges), std::move(measure_rough), kRow,
                                   w.radius, opt.threads, std::move(order));
@@ -482,7 +487,7 @@ void normalize(const FeatureWeightsOptions& options, FeatureWeights& w)
 }  // namespace
 
 FeatureWeights compute_feature_weights(const std::vector<double>& V, const std::vector<int>& F,
-                                       const FeatureWeightsOptions& options)
+                                       const FeatureWeightsOptions& options, const Progress& progress)
 {
     if (!(options.percentile > 0.0 && options.percentile <= 100.0))
         throw InputError("percentile: the percentile of the robust scale must be in (0, 100]; got " +
@@ -503,7 +508,7 @@ FeatureWeights compute_feature_weights(const std::vector<double>& V, const std::
     FeatureWeights w;
     EdgeCheck check;
     w.scale_used = options.scale;
-    if (options.scale > 0 && !bending_weights(V, F, options, w, check)) {
+    if (options.scale > 0 && !bending_weights(V, F, options, w, check, progress)) {
         // A noise-free CAD mesh: Eq. 1, from a pass of its own (the mesh is checked already).
         EdgeCheck again;
         eq1_weights(V, F, w, again);
@@ -515,6 +520,7 @@ FeatureWeights compute_feature_weights(const std::vector<double>& V, const std::
     w.interior_edges = static_cast<int>(check.interior);
     w.border_edges = static_cast<int>(check.border);
     normalize(options, w);
+    report(progress, 100, "Feature weights: done");
     return w;
 }
 

@@ -63,6 +63,7 @@
 #include <vector>
 
 #include "mesh_topology.h"
+#include "progress.h"
 
 namespace featreg {
 
@@ -148,8 +149,9 @@ std::vector<double> hinge_angles(const std::vector<double>& V, const std::vector
 // meshes, for a percentile outside (0, 100] and for a scale outside [0, kMaximumScale]. At scale 0,
 // one pass over the edges and no stored topology; at scale s, that pass stores the edges and
 // curvature_tensor_at_scale runs on them, unless eq1_on_clean_cad finds a noise-free CAD mesh,
-// which then gets the pass of scale 0 instead.
+// which then gets the pass of scale 0 instead. Reports progress (0-100) at its steps, from the
+// calling thread.
 FeatureWeights compute_feature_weights(const std::vector<double>& V, const std::vector<int>& F,
-                                       const FeatureWeightsOptions& options);
+                                       const FeatureWeightsOptions& options, const Progress& progress = {});
 
 }  // namespace featreg

@@ -58,7 +58,7 @@ void face_frames(const std::vector<double>& X, const std::vector<int>& F, std::v
 }  // namespace
 
 std::vector<double> bilateral_denoised(const std::vector<double>& V, const std::vector<int>& F,
-                                       const DenoiseOptions& options)
+                                       const DenoiseOptions& options, const Progress& progress)
 {
     std::vector<double> X = V;
     const int nv = static_cast<int>(V.size() / 3), nf = static_cast<int>(F.size() / 3);
@@ -138,7 +138,9 @@ std::vector<double> bilateral_denoised(const std::vector<double>& V, const std::
         return range[k] + (x - k) * (range[k + 1] - range[k]);
     };
     std::vector<P3> next(nf);
+    // Progress: the normal filter's iterations take about four fifths of the time.
     for (int it = 0; it < options.iterations; ++it) {
+        report(progress, 80 * it / options.iterations, "Denoising: filtering the face normals");
         parallel_ranges(nf, options.threads, [&](int lo, int hi) {
             for (int f = lo; f < hi; ++f) {
                 P3 acc{};
@@ -159,6 +161,7 @@ std::vector<double> bilateral_denoised(const std::vector<double>& V, const std::
 
     std::vector<double> moved(X.size());
     for (int it = 0; it < options.iterations; ++it) {
+        report(progress, 80 + 20 * it / options.iterations, "Denoising: moving the vertices to the normals");
         parallel_ranges(nf, options.threads, [&](int lo, int hi) {
             for (int f = lo; f < hi; ++f)
                 c[f] = (1.0 / 3.0) * (at(X, F[3 * f]) + at(X, F[3 * f + 1]) + at(X, F[3 * f + 2]));

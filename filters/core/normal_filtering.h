@@ -30,6 +30,8 @@
 
 #include <vector>
 
+#include "progress.h"
+
 namespace featreg {
 
 struct DenoiseOptions {
@@ -41,10 +43,10 @@ struct DenoiseOptions {
 // The positions (3 doubles per vertex, as V) of the mesh (V, F) after options.iterations of
 // bilateral normal filtering and as many of vertex updating (above). A vertex that belongs to no
 // face keeps its position; a face of area 0 has normal 0 and adds nothing. V unchanged for 0
-// iterations. O(iterations x the sum over faces of the faces around their vertices) time; the
-// neighbour lists of the faces, about 13 per face on a regular mesh, are stored.
+// iterations; progress (0-100) between iterations, from the calling thread. O(iterations x the sum over faces of the
+// faces around their vertices) time; the neighbour lists of the faces, about 13 per face on a regular mesh, are stored.
 std::vector<double> bilateral_denoised(const std::vector<double>& V, const std::vector<int>& F,
-                                       const DenoiseOptions& options);
+                                       const DenoiseOptions& options, const Progress& progress = {});
 
 // The level of the mesh's high-frequency normal noise, in units of `mean_edge` (> 0): the median
 // over the vertices that belong to a face of |h(v) - mean of h over v's neighbours|, where h(v) =

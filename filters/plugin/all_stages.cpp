@@ -291,17 +291,23 @@ AllOptions read_options(const RichParameterList& par)
 // topology is built after stage 1 rather than beside it: at 662K vertices the two side by side
 // raised the filter's peak memory by 85 MB (a third of the mesh's own), for a few percent of
 // its time.
+// The share of the filter's progress (percent) that stage 1 and the topology take: about half of
+// its time, both kinds, at 250K-1M vertices (stage 1 0.43-0.50x discrete curvature, the filter
+// 0.83-0.90x, benchmarks/bench_stages.py); stages 2-4 the rest.
+constexpr int kStage1Progress = 45;
+
 struct Weighted {
     FeatureWeights w;
     EdgeTopology topo;
     double seconds = 0;  // stage 1 and the topology
 };
 
-Weighted weights_and_topology(const MeshArrays& a, const FeatureWeightsOptions& o1)
+Weighted weights_and_topology(const MeshArrays& a, const FeatureWeightsOptions& o1, vcg::CallBackPos* cb)
 {
     const auto t0 = std::chrono::steady_clock::now();
     Weighted out;
-    out.w = compute_feature_weights(a.V, a.F, o1);
+    out.w = compute_feature_weights(a.V, a.F, o1,
+                                    [cb](int pc, const char* what) { progress(cb, kStage1Progress * pc / 100, what); });
     out.topo = check_triangle_mesh(a.V, a.F);
     out.seconds = seconds_since(t0);
     return out;
@@ -322,7 +328,7 @@ std::array<KindResult, 2> run_kinds(const Stages& stages, const FeatureWeights& 
     if (run.size() == 2) {
         auto concave = std::async(std::launch::async, [&] { return run_kind(stages, 1, w.concave, Progress{}); });
         try {
-            result[0] = run_kind(stages, 0, w.convex, report(5, 98));
+            result[0] = run_kind(stages, 0, w.convex, report(kStage1Progress, 98));
         } catch (...) {
             concave.wait();  // never leave the worker running on the arrays of this frame
             throw;
@@ -330,7 +336,7 @@ std::array<KindResult, 2> run_kinds(const Stages& stages, const FeatureWeights& 
         result[1] = concave.get();
     } else {
         for (const int kind : run)
-            result[kind] = run_kind(stages, kind, kind == 0 ? w.convex : w.concave, report(5, 98));
+            result[kind] = run_kind(stages, kind, kind == 0 ? w.convex : w.concave, report(kStage1Progress, 98));
     }
     return result;
 }
@@ -417,7 +423,7 @@ FilterResult apply(MeshDocument& md, MeshModel& mm, const RichParameterList& par
     const AllOptions o = read_options(par);
     progress(cb, 0, "Feature regions: reading and checking the mesh");
     const MeshArrays a = read_mesh_arrays(mm.cm);
-    Weighted weighted = weights_and_topology(a, o.o1);
+    Weighted weighted = weights_and_topology(a, o.o1, cb);
     logger.log("Feature regions: preset %s; T %g, lambda1 %g, lambda2 %g, nu %g, dt %g, alpha %g, omega %g",
                o.preset == kCustom ? "Custom" : kPresets[o.preset].name, o.o2.T, o.o2.lambda1, o.o2.lambda2, o.o2.nu,
                o.o2.dt, o.o3.alpha, o.o4.omega);

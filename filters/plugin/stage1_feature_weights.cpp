@@ -148,7 +148,9 @@ FilterResult apply(MeshModel& mm, const RichParameterList& par, vcg::CallBackPos
     progress(cb, 0, "Feature weights: reading the mesh");
     const MeshArrays a = read_mesh_arrays(m);
     progress(cb, 10, "Feature weights: checking the mesh and computing hinge angles");
-    const FeatureWeights w = compute_feature_weights(a.V, a.F, opt);  // InputError: reported by the plugin
+    // InputError: reported by the plugin
+    const FeatureWeights w = compute_feature_weights(
+        a.V, a.F, opt, [cb](int pc, const char* what) { progress(cb, 10 + 7 * pc / 10, what); });
 
     progress(cb, 80, "Feature weights: writing quality and attributes");
     mm.updateDataMask(MeshModel::MM_VERTQUALITY);

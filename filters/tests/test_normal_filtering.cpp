@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cmath>
 #include <random>
+#include <string>
 
 #include "feature_weights.h"
 #include "mesh_checks.h"
@@ -238,4 +239,25 @@ TEST(FeatureWeights, AutomaticDenoisingOnlyOnStrongNoise)
     EXPECT_LT(c.roughness, kNoiseRoughness);
     EXPECT_EQ(c.noise_level, -1.0);
     EXPECT_EQ(c.denoise_iterations_used, 0);
+}
+
+TEST(FeatureWeights, ReportsProgressInOrder)
+{
+    // From 0 to 100 in order, the denoising's steps among them where it applies.
+    const test::Mesh m = noisy_grid(30, 0.4, 3);
+    for (const int iterations : {0, 10}) {
+        FeatureWeightsOptions o;
+        o.denoise_iterations = iterations;
+        std::vector<int> seen;
+        int denoising = 0;
+        compute_feature_weights(m.V, m.F, o, [&](int pc, const char* what) {
+            seen.push_back(pc);
+            denoising += std::string(what).find("Denoising") == 0;
+        });
+        ASSERT_FALSE(seen.empty());
+        EXPECT_EQ(seen.front(), 0);
+        EXPECT_EQ(seen.back(), 100);
+        EXPECT_TRUE(std::is_sorted(seen.begin(), seen.end()));
+        EXPECT_EQ(denoising, 2 * iterations);
+    }
 }
