@@ -223,9 +223,10 @@ def test_denoise_iterations_measure_a_denoised_copy(mesh_file):
 
 def test_denoising_is_automatic_on_strong_noise_only(mesh_file):
     """The default denoise_iterations (-1) denoises a bumpy sphere with noise of 0.3 e, exactly as
-    10 iterations given would, and leaves it as it is with 0.2 e and clean; the noise level the
-    filter reports grows with the noise, and is not measured (-1) where the hinge angles are too
-    small for such noise."""
+    10 iterations given would, and leaves it as it is when clean and with 0.2 e, where its
+    denoised copy turns by less than 0.06 rad per edge (as a CAD part's faces do); lion-head, more
+    curved per edge, is denoised at 0.2 e. The noise level the filter reports grows with the
+    noise, and is not measured (-1) where the hinge angles are too small for such noise."""
     from meshlab_featreg import analysis
     from synthetic import bumpy_sphere
 
@@ -240,6 +241,10 @@ def test_denoising_is_automatic_on_strong_noise_only(mesh_file):
         assert np.array_equal(weights(ms, denoise_iterations=explicit)[0], q)
     assert used == [0, 0, 10]
     assert levels[0] == -1 and 0.15 < levels[1] < 0.21 < levels[2] < 0.3
+    lion = load(registry_mesh("lion-head"))
+    v, f = lion.current_mesh().vertex_matrix(), lion.current_mesh().face_matrix()
+    q, _, _, r = weights(load(mesh_file(analysis.add_normal_noise(v, f, 0.2, seed=3), f)))
+    assert r["denoise_iterations_used"] == 10 and 0.15 < r["noise_level"] < 0.21
 
 
 def test_one_radius_gives_a_decimated_scan_the_same_regions():

@@ -408,9 +408,10 @@ bool bending_weights(const std::vector<double>& V, const std::vector<int>& F, co
     // noise of that level: its passes over the faces in the mesh's own order took a quarter of
     // stage 1 on the 1M-vertex mesh of benchmarks/bench_stages.py, for nothing on a clean mesh.
     int iterations = opt.denoise_iterations;
-    if (iterations == kAutoDenoise) {
+    const bool automatic = iterations == kAutoDenoise;
+    if (automatic) {
         w.noise_level = w.roughness >= kNoiseRoughness ? normal_noise_level(V, F, mean_edge, opt.threads) : -1.0;
-        iterations = w.noise_level >= kAutoDenoiseLevel ? kAutoDenoiseIterations : 0;
+        iterations = w.noise_level >= kAutoDenoiseSmoothLevel ? kAutoDenoiseIterations : 0;
     }
     std::vector<double> denoised;
     if (iterations > 0) {
@@ -428,6 +429,15 @@ bool bending_weights(const std::vector<double>& V, const std::vector<int>& F, co
         for (int v = 0; v < nv; ++v)
             if (hinge[v]) with_hinge.push_back(mr[kRow * v + kTensorComponents]);
         floor_roughness = with_hinge.empty() ? 0.0 : percentile_of(with_hinge, 50.0);
+        if (automatic && w.noise_level < kAutoDenoiseLevel && floor_roughness < kPiecewiseFlatRoughness) {
+            // A noisy CAD part (its denoised copy piecewise flat) below the level where the ball
+            // alone no longer copes: the mesh as given, from a pass of its own (see the header).
+            denoised.clear();
+            EdgeCheck third;
+            edge_pass(V, third);
+            w.denoise_iterations_used = 0;
+            floor_roughness = w.roughness;
+        }
     }
     report(progress, iterations > 0 ? 75 : 30, "Feature weights: the bending over the ball");
     const ScratchArray<double> T =

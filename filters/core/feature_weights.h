@@ -21,11 +21,14 @@
 // Denoising (denoise_iterations, automatic by default): at scale s > 0 on a mesh that is not a
 // noise-free CAD mesh, the bending is measured on a copy denoised by bilateral normal filtering
 // and vertex updating (normal_filtering.h), with the radius and the noise level (roughness) of the
-// mesh as given. Automatic (kAutoDenoise): kAutoDenoiseIterations where the mesh's normal noise
-// level (normal_noise_level, measured where the roughness is at least kNoiseRoughness) is at least
-// kAutoDenoiseLevel mean edge lengths, which the ball alone no longer averages out, else none;
-// docs/robust_weights.md#denoising-before-the-ball measures what it gains on noisy scans and costs on noisy CAD parts,
-// and why it waits for strong noise.
+// mesh as given. Automatic (kAutoDenoise), by the mesh's normal noise level (normal_noise_level,
+// measured where the roughness is at least kNoiseRoughness), in mean edge lengths:
+// kAutoDenoiseIterations from kAutoDenoiseLevel on, where the ball alone no longer averages the
+// noise out; from kAutoDenoiseSmoothLevel on too, unless the denoised copy is piecewise flat (its
+// median Eq. 1 magnitude below kPiecewiseFlatRoughness: a noisy CAD part, where the ball alone is
+// the more precise, for denoising brings out the boundaries of its fillets); else none.
+// docs/robust_weights.md#denoising-before-the-ball measures what it gains on noisy scans and
+// costs on noisy CAD parts.
 //
 // Noise-free CAD meshes (eq1_on_clean_cad, on by default): when at least kFlatShare of the vertices
 // lie inside exactly flat faces (every hinge angle of their edges below kFlatAngle: a CAD model as
@@ -97,13 +100,16 @@ constexpr double kFlatShare = 0.2;
 constexpr double kMaximumScale = 25.0;
 // The most iterations of denoise_iterations accepted (the filter has converged long before).
 constexpr int kMaximumDenoiseIterations = 100;
-// denoise_iterations = kAutoDenoise: kAutoDenoiseIterations where normal_noise_level is at least
-// kAutoDenoiseLevel (about noise of 0.25 mean edge lengths), else 0.
+// denoise_iterations = kAutoDenoise (see above): kAutoDenoiseIterations where normal_noise_level
+// is at least kAutoDenoiseLevel (about noise of 0.25 mean edge lengths), or at least
+// kAutoDenoiseSmoothLevel (about 0.15) with a denoised copy that is not piecewise flat, else 0.
 // The level is measured only where the roughness (the median Eq. 1 magnitude) is at least
-// kNoiseRoughness radians: every mesh measured at that level of noise had 0.9 rad or more.
+// kNoiseRoughness radians: every mesh measured at these levels of noise had 0.65 rad or more.
 constexpr int kAutoDenoise = -1;
 constexpr int kAutoDenoiseIterations = 10;
 constexpr double kAutoDenoiseLevel = 0.21;
+constexpr double kAutoDenoiseSmoothLevel = 0.14;
+constexpr double kPiecewiseFlatRoughness = 0.06;
 constexpr double kNoiseRoughness = 0.5;
 
 struct FeatureWeightsOptions {

@@ -210,16 +210,17 @@ TEST(NormalNoiseLevel, IndependentOfScaleRotationAndOrder)
 
 TEST(FeatureWeights, AutomaticDenoisingOnlyOnStrongNoise)
 {
-    // The default (kAutoDenoise) leaves a grid with noise of 0.2 spacings as it is and denoises
-    // one with 0.4, exactly as kAutoDenoiseIterations given explicitly would.
+    // The default (kAutoDenoise) leaves a flat grid with noise of 0.2 spacings as it is (its
+    // denoised copy is flat: a noisy CAD face) and denoises one with 0.4, exactly as
+    // kAutoDenoiseIterations given explicitly would.
     FeatureWeightsOptions o;
     o.normalization = WeightNormalization::Radians;
     ASSERT_EQ(o.denoise_iterations, kAutoDenoise);
     const test::Mesh mild = noisy_grid(50, 0.2, 3), strong = noisy_grid(50, 0.4, 3);
     const FeatureWeights a = compute_feature_weights(mild.V, mild.F, o);
     EXPECT_EQ(a.denoise_iterations_used, 0);
-    EXPECT_GE(a.roughness, kNoiseRoughness);  // measured, and found below the level
-    EXPECT_GE(a.noise_level, 0.0);
+    EXPECT_GE(a.roughness, kNoiseRoughness);            // measured: between the two levels, and the
+    EXPECT_GE(a.noise_level, kAutoDenoiseSmoothLevel);  // denoised copy is flat (a CAD face)
     EXPECT_LT(a.noise_level, kAutoDenoiseLevel);
     const FeatureWeights b = compute_feature_weights(strong.V, strong.F, o);
     EXPECT_EQ(b.denoise_iterations_used, kAutoDenoiseIterations);
@@ -239,6 +240,15 @@ TEST(FeatureWeights, AutomaticDenoisingOnlyOnStrongNoise)
     EXPECT_LT(c.roughness, kNoiseRoughness);
     EXPECT_EQ(c.noise_level, -1.0);
     EXPECT_EQ(c.denoise_iterations_used, 0);
+    // A wavy surface of curvature up to 0.125 per spacing with the noise of `mild`: curved, not
+    // piecewise flat, and denoised.
+    test::Mesh wavy = mild;
+    for (int v = 0; v < wavy.nv(); ++v)
+        wavy.V[3 * v + 2] += 2.0 * std::sin(wavy.V[3 * v] / 4.0) * std::sin(wavy.V[3 * v + 1] / 4.0);
+    const FeatureWeights d = compute_feature_weights(wavy.V, wavy.F, o);
+    EXPECT_GE(d.noise_level, kAutoDenoiseSmoothLevel);
+    EXPECT_LT(d.noise_level, kAutoDenoiseLevel);
+    EXPECT_EQ(d.denoise_iterations_used, kAutoDenoiseIterations);
 }
 
 TEST(FeatureWeights, ReportsProgressInOrder)
