@@ -390,8 +390,13 @@ bool bending_weights(const std::vector<double>& V, const std::vector<int>& F, co
                          " its ball can hold: use a smaller radius, or 0 for scale x the mean edge length.");
     std::vector<double> with_hinge;  // the Eq. 1 magnitudes, for the noise levels here and in normalize
     with_hinge.reserve(nv);
-    for (int v = 0; v < nv; ++v)
-        if (hinge[v]) with_hinge.push_back(mr[kRow * v + kTensorComponents]);
+    // with_hinge from the rows of the last edge pass.
+    auto read_magnitudes = [&]() {
+        with_hinge.clear();
+        for (int v = 0; v < nv; ++v)
+            if (hinge[v]) with_hinge.push_back(mr[kRow * v + kTensorComponents]);
+    };
+    read_magnitudes();
     const size_t flat = static_cast<size_t>(
         std::count_if(with_hinge.begin(), with_hinge.end(), [](double a) { return a < kFlatAngle; }));
     w.flat_share = nv > 0 ? static_cast<double>(flat) / nv : 0.0;
@@ -425,9 +430,7 @@ bool bending_weights(const std::vector<double>& V, const std::vector<int>& F, co
         EdgeCheck again;  // the same edges, checked already
         edge_pass(denoised, again);
         w.denoise_iterations_used = d.iterations;
-        with_hinge.clear();
-        for (int v = 0; v < nv; ++v)
-            if (hinge[v]) with_hinge.push_back(mr[kRow * v + kTensorComponents]);
+        read_magnitudes();
         floor_roughness = with_hinge.empty() ? 0.0 : percentile_of(with_hinge, 50.0);
         if (automatic && w.noise_level < kAutoDenoiseLevel && floor_roughness < kPiecewiseFlatRoughness) {
             // A noisy CAD part (its denoised copy piecewise flat) below the level where the ball

@@ -28,6 +28,18 @@ test::Mesh noisy_grid(int n, double sigma, unsigned seed)
     return m;
 }
 
+// An n x n grid lifted onto the paraboloid z = 0.05 r^2 about its centre: a smooth bowl of
+// curvature 0.1 per grid spacing.
+test::Mesh bowl(int n)
+{
+    test::Mesh m = test::grid(n, n);
+    for (int v = 0; v < m.nv(); ++v) {
+        const double x = m.V[3 * v] - n / 2.0, y = m.V[3 * v + 1] - n / 2.0;
+        m.V[3 * v + 2] = 0.05 * (x * x + y * y);
+    }
+    return m;
+}
+
 double rms_z(const std::vector<double>& V)
 {
     double sum = 0;
@@ -177,12 +189,8 @@ TEST(NormalNoiseLevel, MeasuresTheNoiseNotTheCurvature)
         EXPECT_GT(level, 0.75 * sigma / mean_edge) << sigma;
         EXPECT_LT(level, 1.0 * sigma / mean_edge) << sigma;
     }
-    test::Mesh bowl = test::grid(40, 40);
-    for (int v = 0; v < bowl.nv(); ++v) {
-        const double x = bowl.V[3 * v] - 20, y = bowl.V[3 * v + 1] - 20;
-        bowl.V[3 * v + 2] = 0.05 * (x * x + y * y);
-    }
-    EXPECT_LT(normal_noise_level(bowl.V, bowl.F, mean_edge), 0.01);
+    const test::Mesh smooth = bowl(40);
+    EXPECT_LT(normal_noise_level(smooth.V, smooth.F, mean_edge), 0.01);
     const test::Mesh flat = test::grid(5, 5);
     EXPECT_EQ(normal_noise_level(flat.V, flat.F, mean_edge), 0.0);
     EXPECT_EQ(normal_noise_level(flat.V, {}, mean_edge), 0.0);
@@ -230,13 +238,9 @@ TEST(FeatureWeights, AutomaticDenoisingOnlyOnStrongNoise)
     o.denoise_iterations = 0;
     EXPECT_EQ(compute_feature_weights(mild.V, mild.F, o).convex, a.convex);
     // A smooth bowl: its roughness rules that noise out, and the level is not measured.
-    test::Mesh bowl = test::grid(40, 40);
-    for (int v = 0; v < bowl.nv(); ++v) {
-        const double x = bowl.V[3 * v] - 20, y = bowl.V[3 * v + 1] - 20;
-        bowl.V[3 * v + 2] = 0.05 * (x * x + y * y);
-    }
+    const test::Mesh smooth = bowl(40);
     o.denoise_iterations = kAutoDenoise;
-    const FeatureWeights c = compute_feature_weights(bowl.V, bowl.F, o);
+    const FeatureWeights c = compute_feature_weights(smooth.V, smooth.F, o);
     EXPECT_LT(c.roughness, kNoiseRoughness);
     EXPECT_EQ(c.noise_level, -1.0);
     EXPECT_EQ(c.denoise_iterations_used, 0);
