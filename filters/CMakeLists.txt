@@ -87,6 +87,7 @@ elseif(FEATREG_TESTS)
     tests/test_closest_point.cpp
     tests/test_fast_marching.cpp
     tests/test_edge_sort.cpp
+    tests/test_parallel.cpp
   )
   target_link_libraries(featreg_core_tests PRIVATE featreg_core GTest::gtest GTest::gtest_main)
   enable_testing()

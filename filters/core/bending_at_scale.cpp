@@ -10,6 +10,7 @@
 #include <Eigen/Eigenvalues>
 
 #include "mesh_topology.h"
+#include "parallel.h"
 #include "scratch.h"
 
 #if defined(__SSE2__)
@@ -31,8 +32,9 @@ namespace {
 // The measure is apart from the positions, which the searches read alone: at 1M vertices,
 // positions and tensors side by side (9 doubles a vertex) made stage 1 a quarter slower.
 struct LocalMesh {
+    // `threads` > 1 copies the positions and measures while the adjacency is built.
     LocalMesh(const std::vector<double>& V, std::vector<int> order, const ScratchArray<int>& E, const double* measure,
-              int measure_stride);
+              int measure_stride, int threads);
     int nv;
     std::vector<int> order;          // new index -> old index
     ScratchArray<double> xyz;        // per new vertex: x, y, z, 0 (a vertex in 32 bytes)
@@ -115,8 +117,9 @@ std::vector<int> morton_order(const std::vector<double>& V)
     // Every stage runs on the canonical numbering (canonical_order.h), which is this order: one
     // linear check then spares stage 1 a sort of the whole mesh.
     // A large mesh is sorted in two halves on two threads, then merged: `less` is a strict total
-    // order, so the result is that of one sort (-4% of stage 1 at a million vertices).
-    constexpr int kParallelSort = 1 << 17;
+    // order, so the result is that of one sort (-4% of stage 1 at a million vertices, -10% of
+    // canonical_mesh at 35K).
+    constexpr int kParallelSort = 1 << 14;
     Key *first = key.data(), *last = first + nv;
     if (std::is_sorted(first, last, less)) {
         // the canonical numbering: nothing to do
@@ -137,7 +140,7 @@ std::vector<int> morton_order(const std::vector<double>& V)
 namespace {
 
 LocalMesh::LocalMesh(const std::vector<double>& V, std::vector<int> order_, const ScratchArray<int>& E,
-                     const double* measure, int measure_stride)
+                     const double* measure, int measure_stride, int threads)
     : nv(static_cast<int>(V.size() / 3)),
       order(std::move(order_)),
       xyz(4 * static_cast<size_t>(nv)),
@@ -146,29 +149,33 @@ LocalMesh::LocalMesh(const std::vector<double>& V, std::vector<int> order_, cons
       adj(E.size())
 {
     const size_t ne = E.size() / 2;
-    ScratchArray<int> rank(nv);
+    ScratchArray<int> rank(nv), fill(nv);
     for (int i = 0; i < nv; ++i) rank[order[i]] = i;
-    for (int i = 0; i < nv; ++i) {
-        const int v = order[i];
-        xyz[4 * i] = V[3 * v];
-        xyz[4 * i + 1] = V[3 * v + 1];
-        xyz[4 * i + 2] = V[3 * v + 2];
-        xyz[4 * i + 3] = 0.0;
-        const double* from = measure + static_cast<size_t>(measure_stride) * v;
-        std::copy(from, from + kTensorComponents, m.data() + static_cast<size_t>(kTensorComponents) * i);
-    }
+    auto copy = [&]() {
+        for (int i = 0; i < nv; ++i) {
+            const int v = order[i];
+            xyz[4 * i] = V[3 * v];
+            xyz[4 * i + 1] = V[3 * v + 1];
+            xyz[4 * i + 2] = V[3 * v + 2];
+            xyz[4 * i + 3] = 0.0;
+            const double* from = measure + static_cast<size_t>(measure_stride) * v;
+            std::copy(from, from + kTensorComponents, m.data() + static_cast<size_t>(kTensorComponents) * i);
+        }
+    };
     // adjacency_from_edges of the renumbered edges, without storing them renumbered: the same
     // rows, in the same order.
-    std::fill(offsets.data(), offsets.data() + nv + 1, 0);
-    for (size_t k = 0; k < 2 * ne; ++k) ++offsets[rank[E[k]] + 1];
-    for (int v = 0; v < nv; ++v) offsets[v + 1] += offsets[v];
-    ScratchArray<int> fill(nv);
-    std::copy(offsets.data(), offsets.data() + nv, fill.data());
-    for (size_t e = 0; e < ne; ++e) {
-        const int u = rank[E[2 * e]], w = rank[E[2 * e + 1]];
-        adj[fill[u]++] = w;
-        adj[fill[w]++] = u;
-    }
+    auto adjacency = [&]() {
+        std::fill(offsets.data(), offsets.data() + nv + 1, 0);
+        for (size_t k = 0; k < 2 * ne; ++k) ++offsets[rank[E[k]] + 1];
+        for (int v = 0; v < nv; ++v) offsets[v + 1] += offsets[v];
+        std::copy(offsets.data(), offsets.data() + nv, fill.data());
+        for (size_t e = 0; e < ne; ++e) {
+            const int u = rank[E[2 * e]], w = rank[E[2 * e + 1]];
+            adj[fill[u]++] = w;
+            adj[fill[w]++] = u;
+        }
+    };
+    parallel_invoke(nv >= kParallelMinimum ? threads : 1, copy, adjacency);
 }
 
 // The clusters: runs of consecutive (Morton) vertices, cluster k the vertices
@@ -562,7 +569,7 @@ ScratchArray<double> curvature_tensor_at_scale(const std::vector<double>& V, Scr
     constexpr int K = kTensorComponents;
     const int nv = static_cast<int>(V.size() / 3);
     if (order.size() != static_cast<size_t>(nv)) order = morton_order(V);
-    const LocalMesh L(V, std::move(order), edge_vertices, measure.data(), measure_stride);
+    const LocalMesh L(V, std::move(order), edge_vertices, measure.data(), measure_stride, threads);
     // L holds its own copies: the inputs' memory goes before the search's (on a large mesh the
     // peak of stage 1 is here).
     edge_vertices.release();

@@ -11,6 +11,7 @@
 #include "fast_atan2.h"
 #include "mesh_checks.h"
 #include "normal_filtering.h"
+#include "parallel.h"
 #include "scratch.h"
 #include "vec3.h"
 
@@ -197,10 +198,15 @@ void eq1_weights(const std::vector<double>& V, const std::vector<int>& F, Featur
 // instead of their difference. The floor keeps noise (whose opposite parts fall only as
 // 1 / scale, against 1 / scale^2 for b) and the saddles of smooth surfaces (which bend a little
 // both ways) out, so that there the weights are those of b alone. Only vertices whose tensor is
-// large enough for both parts to pass the floor need its eigenvalues (min(P, N) is at most
-// sqrt(3) / 2 times its Frobenius norm). -infinity for a vertex without interior edge.
+// large enough for both parts to pass the floor need its eigenvalues: with trace b and squared
+// Frobenius norm S, min(P, N) >= floor implies S >= floor^2 + (floor + |b|)^2 / 2 (one kind has a
+// single eigenvalue, the other at most two, and a sum of k values has squares of at least
+// sum^2 / k), so a tensor below that bound keeps the weights of b (a bound whose margin
+// covers rounding; at 35K vertices it skips the eigenvalues of nearly every vertex, against a
+// third of them with the bound sqrt(3) / 2 times the Frobenius norm). -infinity for a vertex
+// without interior edge. The loop over the vertices runs on `threads` (the same weights).
 void split_bending(const ScratchArray<double>& T, const std::vector<std::uint8_t>& hinge, double scale,
-                   double roughness, FeatureWeights& w)
+                   double roughness, int threads, FeatureWeights& w)
 {
     const int nv = static_cast<int>(hinge.size());
     std::vector<double> b(nv), magnitude;
@@ -217,22 +223,25 @@ void split_bending(const ScratchArray<double>& T, const std::vector<std::uint8_t
     const double lowest = -std::numeric_limits<double>::infinity();
     w.convex.resize(nv);
     w.concave.resize(nv);
-    for (int v = 0; v < nv; ++v) {
-        if (!hinge[v]) {
-            w.convex[v] = w.concave[v] = lowest;
-            continue;
+    parallel_ranges(nv, threads, [&](int lo, int hi) {
+        for (int v = lo; v < hi; ++v) {
+            if (!hinge[v]) {
+                w.convex[v] = w.concave[v] = lowest;
+                continue;
+            }
+            w.convex[v] = std::max(b[v], 0.0);
+            w.concave[v] = std::max(-b[v], 0.0);
+            const double* t = T.data() + kTensorComponents * static_cast<size_t>(v);
+            const double frobenius2 =
+                t[0] * t[0] + t[1] * t[1] + t[2] * t[2] + 2 * (t[3] * t[3] + t[4] * t[4] + t[5] * t[5]);
+            const double reach = floor + std::abs(b[v]);
+            if (frobenius2 < (1 - 1e-9) * (floor * floor + 0.5 * reach * reach)) continue;
+            double positive, negative;
+            tensor_parts(t, positive, negative);
+            w.convex[v] = std::max(w.convex[v], positive - floor);
+            w.concave[v] = std::max(w.concave[v], negative - floor);
         }
-        w.convex[v] = std::max(b[v], 0.0);
-        w.concave[v] = std::max(-b[v], 0.0);
-        const double* t = T.data() + kTensorComponents * static_cast<size_t>(v);
-        const double frobenius2 =
-            t[0] * t[0] + t[1] * t[1] + t[2] * t[2] + 2 * (t[3] * t[3] + t[4] * t[4] + t[5] * t[5]);
-        if (0.75 * frobenius2 <= floor * floor) continue;
-        double positive, negative;
-        tensor_parts(t, positive, negative);
-        w.convex[v] = std::max(w.convex[v], positive - floor);
-        w.concave[v] = std::max(w.concave[v], negative - floor);
-    }
+    });
 }
 
 // The bending at scale (bending_at_scale.h) split into its convex and concave parts, checking
@@ -446,7 +455,7 @@ bool bending_weights(const std::vector<double>& V, const std::vector<int>& F, co
     const ScratchArray<double> T =
         curvature_tensor_at_scale(denoised.empty() ? V : denoised, std::move(edges), std::move(measure_rough), kRow,
                                   w.radius, opt.threads, std::move(order));
-    split_bending(T, hinge, w.scale_used, floor_roughness, w);
+    split_bending(T, hinge, w.scale_used, floor_roughness, opt.threads, w);
     return true;
 }
 
@@ -481,20 +490,23 @@ void normalize(const FeatureWeightsOptions& options, FeatureWeights& w)
         s = std::clamp(std::max({kTypicalFactor * median, kCreaseShare * p99, noise}), kMinimumUnit, kMaximumUnit);
     }
     w.scale = s;
-    if (options.normalization == WeightNormalization::RobustScale) {
-        for (int v = 0; v < nv; ++v) {
-            w.convex[v] = std::clamp(w.convex[v] / s, -1.0, 1.0);
-            w.concave[v] = std::clamp(w.concave[v] / s, -1.0, 1.0);
+    const bool clamp = options.normalization == WeightNormalization::RobustScale;
+    parallel_ranges(nv, options.threads, [&](int lo, int hi) {
+        if (clamp) {
+            for (int v = lo; v < hi; ++v) {
+                w.convex[v] = std::clamp(w.convex[v] / s, -1.0, 1.0);
+                w.concave[v] = std::clamp(w.concave[v] / s, -1.0, 1.0);
+            }
+            return;
         }
-    } else {
         // tanh rather than a clamp: a clamp makes the weight flat across the middle of a strong
         // crease, where stage 4 needs its crest to follow.
         // One of the two is 0 at most vertices, and tanh(0 / s) is that 0 (its sign too).
-        for (int v = 0; v < nv; ++v) {
+        for (int v = lo; v < hi; ++v) {
             if (w.convex[v] != 0) w.convex[v] = std::tanh(w.convex[v] / s);
             if (w.concave[v] != 0) w.concave[v] = std::tanh(w.concave[v] / s);
         }
-    }
+    });
 }
 
 }  // namespace
@@ -517,7 +529,7 @@ FeatureWeights compute_feature_weights(const std::vector<double>& V, const std::
                          " (automatic: only on very noisy meshes), 0 (off) or 1 to " +
                          std::to_string(kMaximumDenoiseIterations) + "; got " +
                          std::to_string(options.denoise_iterations) + ".");
-    check_vertices_and_faces(V, F);
+    check_vertices_and_faces(V, F, options.threads);
     FeatureWeights w;
     EdgeCheck check;
     w.scale_used = options.scale;

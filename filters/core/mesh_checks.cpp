@@ -6,6 +6,8 @@
 #include <cstdio>
 #include <sstream>
 
+#include "parallel.h"
+
 namespace featreg {
 namespace {
 
@@ -25,10 +27,11 @@ void check_coordinate_range(const std::vector<double>& V)
     double largest = 0;
     for (double x : V) largest = std::max(largest, std::abs(x));
     double lo[3] = {V[0], V[1], V[2]}, hi[3] = {V[0], V[1], V[2]};
-    for (size_t i = 0; i < V.size(); ++i) {
-        lo[i % 3] = std::min(lo[i % 3], V[i]);
-        hi[i % 3] = std::max(hi[i % 3], V[i]);
-    }
+    for (size_t i = 0; i + 2 < V.size(); i += 3)
+        for (int k = 0; k < 3; ++k) {
+            lo[k] = std::min(lo[k], V[i + k]);
+            hi[k] = std::max(hi[k], V[i + k]);
+        }
     const double extent = std::max({hi[0] - lo[0], hi[1] - lo[1], hi[2] - lo[2]});
     char buf[64];
     if (largest > kMaxCoordinate) {
@@ -47,7 +50,7 @@ void check_coordinate_range(const std::vector<double>& V)
     }
 }
 
-void check_vertices_and_faces(const std::vector<double>& V, const std::vector<int>& F)
+void check_vertices_and_faces(const std::vector<double>& V, const std::vector<int>& F, int threads)
 {
     const long nv = static_cast<long>(V.size() / 3);
     const long nf = static_cast<long>(F.size() / 3);
@@ -71,31 +74,41 @@ void check_vertices_and_faces(const std::vector<double>& V, const std::vector<in
                          "). Remove or repair them before computing features.");
     check_coordinate_range(V);
 
-    long zero = 0;
-    first = -1;
-    for (long f = 0; f < nf; ++f) {
-        const int a = F[3 * f], b = F[3 * f + 1], c = F[3 * f + 2];
-        if (a < 0 || b < 0 || c < 0 || a >= nv || b >= nv || c >= nv)
-            throw InputError("Face " + std::to_string(f) + " references a vertex that does not exist.");
-        if (a == b || b == c || a == c) {
-            if (zero++ == 0) first = f;
-            continue;
+    // The faces in parts (parallel_ranges), each counting its zero-area faces and its first one;
+    // a face with a vertex out of range throws at once, the lowest such face of its part (and
+    // the lower part's exception wins): the error of a single pass.
+    struct Zero {
+        long count = 0, first = -1;
+    } part[2];
+    parallel_ranges(static_cast<int>(nf), threads, [&](int lo, int hi) {
+        Zero& z = part[lo == 0 ? 0 : 1];  // the first part starts at 0, the second after it
+        for (long f = lo; f < hi; ++f) {
+            const int a = F[3 * f], b = F[3 * f + 1], c = F[3 * f + 2];
+            if (a < 0 || b < 0 || c < 0 || a >= nv || b >= nv || c >= nv)
+                throw InputError("Face " + std::to_string(f) + " references a vertex that does not exist.");
+            if (a == b || b == c || a == c) {
+                if (z.count++ == 0) z.first = f;
+                continue;
+            }
+            const double* p = &V[3 * a];
+            const double* q = &V[3 * b];
+            const double* r = &V[3 * c];
+            const double u[3] = {q[0] - p[0], q[1] - p[1], q[2] - p[2]};
+            const double w[3] = {r[0] - p[0], r[1] - p[1], r[2] - p[2]};
+            const double x = u[1] * w[2] - u[2] * w[1], y = u[2] * w[0] - u[0] * w[2], z2 = u[0] * w[1] - u[1] * w[0];
+            const double cross2 = x * x + y * y + z2 * z2;
+            const double l0 = u[0] * u[0] + u[1] * u[1] + u[2] * u[2];
+            const double l1 = w[0] * w[0] + w[1] * w[1] + w[2] * w[2];
+            const double l2 =
+                (r[0] - q[0]) * (r[0] - q[0]) + (r[1] - q[1]) * (r[1] - q[1]) + (r[2] - q[2]) * (r[2] - q[2]);
+            const double lmax2 = std::max(l0, std::max(l1, l2));
+            if (!(cross2 > 1e-24 * lmax2 * lmax2)) {
+                if (z.count++ == 0) z.first = f;
+            }
         }
-        const double* p = &V[3 * a];
-        const double* q = &V[3 * b];
-        const double* r = &V[3 * c];
-        const double u[3] = {q[0] - p[0], q[1] - p[1], q[2] - p[2]};
-        const double w[3] = {r[0] - p[0], r[1] - p[1], r[2] - p[2]};
-        const double x = u[1] * w[2] - u[2] * w[1], y = u[2] * w[0] - u[0] * w[2], z = u[0] * w[1] - u[1] * w[0];
-        const double cross2 = x * x + y * y + z * z;
-        const double l0 = u[0] * u[0] + u[1] * u[1] + u[2] * u[2];
-        const double l1 = w[0] * w[0] + w[1] * w[1] + w[2] * w[2];
-        const double l2 = (r[0] - q[0]) * (r[0] - q[0]) + (r[1] - q[1]) * (r[1] - q[1]) + (r[2] - q[2]) * (r[2] - q[2]);
-        const double lmax2 = std::max(l0, std::max(l1, l2));
-        if (!(cross2 > 1e-24 * lmax2 * lmax2)) {
-            if (zero++ == 0) first = f;
-        }
-    }
+    });
+    const long zero = part[0].count + part[1].count;
+    first = part[0].count ? part[0].first : part[1].first;
     if (zero)
         throw InputError(plural(zero, "face has", "faces have") + " zero area (the first is face " +
                          std::to_string(first) +

@@ -29,8 +29,9 @@ constexpr double kMinExtent = 1e-70;
 void check_coordinate_range(const std::vector<double>& V);
 
 // The checks of check_triangle_mesh that need no edges: sizes, finite coordinates within
-// check_coordinate_range, valid indices, no zero-area face. Throws InputError.
-void check_vertices_and_faces(const std::vector<double>& V, const std::vector<int>& F);
+// check_coordinate_range, valid indices, no zero-area face. Throws InputError (the same one
+// whatever `threads`, which splits the pass over the faces).
+void check_vertices_and_faces(const std::vector<double>& V, const std::vector<int>& F, int threads = 1);
 
 // The edge checks of check_triangle_mesh, accumulated one edge at a time (so that they can run
 // inside a pass of for_each_edge) and then judged by check_edges, which throws InputError.

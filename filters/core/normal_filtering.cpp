@@ -2,43 +2,14 @@
 
 #include <algorithm>
 #include <cmath>
-#include <exception>
-#include <thread>
 
 #include "mesh_topology.h"
+#include "parallel.h"
 #include "scratch.h"
 #include "vec3.h"
 
 namespace featreg {
 namespace {
-
-// body(lo, hi) over [0, n) in `threads` contiguous parts (at most 2 here: the machine's cores),
-// the calling thread taking the first; an exception of a part is rethrown here.
-template <class Body>
-void parallel_ranges(int n, int threads, Body body)
-{
-    if (threads < 2 || n < 4096) {
-        body(0, n);
-        return;
-    }
-    const int mid = n / 2;
-    std::exception_ptr failed;
-    std::thread worker([&]() {
-        try {
-            body(mid, n);
-        } catch (...) {
-            failed = std::current_exception();
-        }
-    });
-    try {
-        body(0, mid);
-    } catch (...) {
-        worker.join();
-        throw;
-    }
-    worker.join();
-    if (failed) std::rethrow_exception(failed);
-}
 
 // Unit normals (0 for a face of area 0), areas and centroids of the faces at positions X.
 void face_frames(const std::vector<double>& X, const std::vector<int>& F, std::vector<P3>& normal,

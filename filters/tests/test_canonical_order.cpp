@@ -1,6 +1,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <cmath>
 #include <random>
 
 #include "canonical_order.h"
@@ -61,4 +62,30 @@ TEST(CanonicalOrder, KeepsEveryFaceWithItsOrientation)
         EXPECT_LT(out[0], out[2]);
     }
     for (size_t f = 1; f < c.face.size(); ++f) EXPECT_LE(c.F[3 * (f - 1)], c.F[3 * f]);
+}
+
+TEST(CanonicalOrder, AFanAroundOneVertexIsSortedToo)
+{
+    // A cone of 40 faces whose apex is the first vertex of the Morton order (the corner of the
+    // box): its 40 faces share their smallest corner, more than the insertion sort takes, and
+    // come out in the order of their other corners whatever the input's numbering.
+    test::Mesh m;
+    m.V = {0.0, 0.0, 0.0};
+    const int n = 40;
+    for (int i = 0; i < n; ++i) {
+        const double t = 2 * 3.14159265358979 * i / n;
+        m.V.insert(m.V.end(), {2 + std::cos(t), 2 + std::sin(t), 1.0 + 0.01 * i});
+    }
+    for (int i = 0; i < n; ++i) m.F.insert(m.F.end(), {0, 1 + i, 1 + (i + 1) % n});
+    const CanonicalMesh c = canonical_mesh(m.V, m.F);
+    ASSERT_EQ(c.vertex[0], 0);
+    for (size_t f = 1; f < c.face.size(); ++f)
+        EXPECT_TRUE(std::lexicographical_compare(&c.F[3 * (f - 1)], &c.F[3 * f], &c.F[3 * f], &c.F[3 * f + 3])) << f;
+    for (unsigned seed = 1; seed <= 3; ++seed) {
+        std::vector<int> perm;
+        const test::Mesh p = shuffled_faces(test::permuted(m, perm, seed), seed);
+        const CanonicalMesh q = canonical_mesh(p.V, p.F);
+        EXPECT_EQ(q.F, c.F);
+        EXPECT_EQ(q.V, c.V);
+    }
 }

@@ -76,6 +76,34 @@ TEST(MeshChecks, RejectsBadInput)
     EXPECT_THROW(check_triangle_mesh(m.V, nonmanifold), InputError);
 }
 
+TEST(MeshChecks, TheSameErrorOnAnyNumberOfThreads)
+{
+    // A grid of 8,192 faces, split between two threads: errors in either half, or in both, give
+    // the message of a single pass (the count and the first face).
+    auto message = [](const test::Mesh& m, int threads) {
+        try {
+            check_vertices_and_faces(m.V, m.F, threads);
+        } catch (const InputError& e) {
+            return std::string(e.what());
+        }
+        return std::string("no error");
+    };
+    const test::Mesh grid = test::grid(64, 64);
+    const int nf = static_cast<int>(grid.F.size() / 3);
+    EXPECT_EQ(message(grid, 2), "no error");
+    for (const std::vector<int>& zero : {std::vector<int>{nf - 5}, {7, nf - 5}, {nf / 2 - 1, nf / 2, nf - 1}}) {
+        test::Mesh m = grid;
+        for (int f : zero) m.F[3 * f + 1] = m.F[3 * f];  // a repeated corner: zero area
+        const std::string single = message(m, 1);
+        EXPECT_NE(single.find("face " + std::to_string(zero[0])), std::string::npos) << single;
+        EXPECT_NE(single.find(std::to_string(zero.size()) + " face"), std::string::npos) << single;
+        EXPECT_EQ(message(m, 2), single);
+        m.F[3 * (nf - 3)] = m.nv() + 1;  // and a vertex out of range, after them
+        EXPECT_EQ(message(m, 2), message(m, 1));
+        EXPECT_NE(message(m, 2).find("Face " + std::to_string(nf - 3) + " references"), std::string::npos);
+    }
+}
+
 TEST(MeshChecks, ZeroAreaTestIsScaleFree)
 {
     for (double s : {1e-6, 1.0, 1e6}) {
