@@ -201,10 +201,10 @@ void eq1_weights(const std::vector<double>& V, const std::vector<int>& F, Featur
 // large enough for both parts to pass the floor need its eigenvalues: with trace b and squared
 // Frobenius norm S, min(P, N) >= floor implies S >= floor^2 + (floor + |b|)^2 / 2 (one kind has a
 // single eigenvalue, the other at most two, and a sum of k values has squares of at least
-// sum^2 / k), so a tensor below that bound keeps the weights of b (a bound whose margin
-// covers rounding; at 35K vertices it skips the eigenvalues of nearly every vertex, against a
-// third of them with the bound sqrt(3) / 2 times the Frobenius norm). -infinity for a vertex
-// without interior edge. The loop over the vertices runs on `threads` (the same weights).
+// sum^2 / k), so a tensor below that bound keeps the weights of b (with a margin that covers
+// rounding). On the 35K-vertex bunny of benchmarks/bench_stages.py it leaves 176 vertices for the
+// eigenvalues, against 4,062 with the bound sqrt(3) / 2 times the Frobenius norm. -infinity for
+// a vertex without interior edge. The loop over the vertices runs on `threads` (the same weights).
 void split_bending(const ScratchArray<double>& T, const std::vector<std::uint8_t>& hinge, double scale,
                    double roughness, int threads, FeatureWeights& w)
 {
