@@ -199,10 +199,11 @@ void eq1_weights(const std::vector<double>& V, const std::vector<int>& F, Featur
 // 1 / scale, against 1 / scale^2 for b) and the saddles of smooth surfaces (which bend a little
 // both ways) out, so that there the weights are those of b alone. Only vertices whose tensor is
 // large enough for both parts to pass the floor need its eigenvalues: with trace b and squared
-// Frobenius norm S, min(P, N) >= floor implies S >= floor^2 + (floor + |b|)^2 / 2 (one kind has a
-// single eigenvalue, the other at most two, and a sum of k values has squares of at least
-// sum^2 / k), so a tensor below that bound keeps the weights of b (with a margin that covers
-// rounding). On the 35K-vertex bunny of benchmarks/bench_stages.py it leaves 176 vertices for the
+// Frobenius norm S, eigenvalues of both signs with min(P, N) = m imply S >= m^2 + (m + |b|)^2 / 2
+// (one kind has a single eigenvalue, the other at most two, and a sum of k values has squares of
+// at least sum^2 / k), so a tensor with S below floor^2 + (floor + |b|)^2 / 2 keeps the weights
+// of b (with a margin that covers rounding; for floor 0, it has eigenvalues of one sign only,
+// whose weights are b's too). On the 35K-vertex bunny of benchmarks/bench_stages.py it leaves 176 vertices for the
 // eigenvalues, against 4,062 with the bound sqrt(3) / 2 times the Frobenius norm. -infinity for
 // a vertex without interior edge. The loop over the vertices runs on `threads` (the same weights).
 void split_bending(const ScratchArray<double>& T, const std::vector<std::uint8_t>& hinge, double scale,

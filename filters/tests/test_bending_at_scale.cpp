@@ -128,6 +128,41 @@ TEST(BendingAtScale, TensorPartsOfKnownTensors)
     EXPECT_NEAR(N, 0.0, 1e-14);
 }
 
+TEST(BendingAtScale, TheEigenvalueBoundOfStage1Holds)
+{
+    // Stage 1 (split_bending) skips the eigenvalues of a tensor whose squared Frobenius norm S is
+    // below f^2 + (f + |b|)^2 / 2, b its trace, for then min(P, N) < f: the bound holds on random
+    // tensors with eigenvalues of both signs (with one sign only, min(P, N) = 0 and the bound does
+    // not hold, nor is it needed) and is reached by eigenvalues (M / 2, M / 2, -m), M = m + |b|.
+    std::mt19937 rng(5);
+    std::uniform_real_distribution<double> any(-2.0, 2.0);
+    int mixed = 0;
+    for (int i = 0; i < 20000; ++i) {
+        const double l[3] = {any(rng), any(rng), any(rng)};
+        const double a = any(rng), c = std::cos(a), s = std::sin(a);  // rotated about z, then x
+        const double b2 = any(rng), c2 = std::cos(b2), s2 = std::sin(b2);
+        double R[3][3] = {{c, -s, 0}, {s * c2, c * c2, -s2}, {s * s2, c * s2, c2}};
+        double A[3][3] = {};
+        for (int r = 0; r < 3; ++r)
+            for (int q = 0; q < 3; ++q)
+                for (int k = 0; k < 3; ++k) A[r][q] += R[r][k] * l[k] * R[q][k];
+        const double t[kTensorComponents] = {A[0][0], A[1][1], A[2][2], A[0][1], A[0][2], A[1][2]};
+        double P, N;
+        tensor_parts(t, P, N);
+        const double S = l[0] * l[0] + l[1] * l[1] + l[2] * l[2], b = l[0] + l[1] + l[2];
+        const double f = std::min(P, N), reach = f + std::abs(b);
+        if (f == 0) continue;
+        EXPECT_GE(S * (1 + 1e-12), f * f + 0.5 * reach * reach) << i;
+        ++mixed;
+    }
+    EXPECT_GT(mixed, 10000);
+    const double m = 0.3, M = 1.1;
+    const double t[kTensorComponents] = {M / 2, M / 2, -m, 0, 0, 0};
+    double P, N;
+    tensor_parts(t, P, N);
+    EXPECT_NEAR(M * M / 2 + m * m, N * N + 0.5 * (N + std::abs(P - N)) * (N + std::abs(P - N)), 1e-14);
+}
+
 TEST(BendingAtScale, SphereBendsInProportionToTheRadius)
 {
     // A sphere of radius R gives about 1.96 r / R (the kernel's share of the mean curvature),
