@@ -1235,13 +1235,11 @@ std::vector<double> skeleton_weights(const RegionMesh& g, const std::vector<doub
     return k;
 }
 
-// The area of each region, the sum of its vertices' areas (for the aspect rule of
+// The area of each region, the sum of its vertices' areas `area` (for the aspect rule of
 // drop_short_curves).
-std::vector<double> region_areas(const std::vector<double>& V, const std::vector<int>& F, const RegionMesh& g,
-                                 int regions)
+std::vector<double> region_areas(const std::vector<double>& area, const RegionMesh& g, int regions)
 {
     std::vector<double> region_area(regions, 0.0);
-    const std::vector<double> area = vertex_areas(V, F);
     for (int v = 0; v < g.size(); ++v) region_area[g.region[v]] += area[g.global[v]];
     return region_area;
 }
@@ -1266,10 +1264,14 @@ void check_feature_curve_options(const FeatureCurveOptions& o)
 
 FeatureCurves compute_feature_curves(const std::vector<double>& V, const std::vector<int>& F, const EdgeTopology& topo,
                                      const std::vector<int>& region, const std::vector<double>& u0,
-                                     const FeatureCurveOptions& o, const Progress& progress)
+                                     const FeatureCurveOptions& o, const Progress& progress,
+                                     const std::vector<double>* vertex_area)
 {
     check_feature_curve_options(o);
     check_curve_inputs(V, F, topo, region, u0);
+    if (vertex_area && vertex_area->size() != V.size() / 3)
+        throw InputError("vertex_area: one area per vertex expected, got " + std::to_string(vertex_area->size()) +
+                         " for " + std::to_string(V.size() / 3) + " vertices.");
     const int nv = static_cast<int>(V.size() / 3);
     std::vector<int> local, global;
     const int regions = number_region_vertices(region, u0, local, global);
@@ -1307,7 +1309,9 @@ FeatureCurves compute_feature_curves(const std::vector<double>& V, const std::ve
 
     report(progress, 95, "Feature curves: numbering");
     number_curves(g, skeleton, raw, out);
-    drop_short_curves(out, o.min_curve_length * L, region_areas(V, F, g, regions), o.min_curve_aspect);
+    const std::vector<double> own_area = vertex_area ? std::vector<double>{} : vertex_areas(V, F);
+    drop_short_curves(out, o.min_curve_length * L, region_areas(vertex_area ? *vertex_area : own_area, g, regions),
+                      o.min_curve_aspect);
     report(progress, 100, "Feature curves: done");
     return out;
 }

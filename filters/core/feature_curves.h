@@ -197,9 +197,12 @@ void drop_short_curves(FeatureCurves& curves, double min_length, const std::vect
 // Feature curves of the regions given as one label per vertex (-1 outside; labels in [0, nv)),
 // with u0 the feature weight of each vertex (only the regions' values are used). `topo` is the
 // edge topology of (V, F) (check_triangle_mesh). Throws InputError for invalid options, sizes,
-// labels or non-finite weights in a region. O(n log n).
+// labels or non-finite weights in a region. `vertex_area`: vertex_areas(V, F) if the caller has it
+// (the stages of both kinds of features share one), else null and it is computed here.
+// O(n log n).
 FeatureCurves compute_feature_curves(const std::vector<double>& V, const std::vector<int>& F, const EdgeTopology& topo,
                                      const std::vector<int>& region, const std::vector<double>& u0,
-                                     const FeatureCurveOptions& options, const Progress& progress = {});
+                                     const FeatureCurveOptions& options, const Progress& progress = {},
+                                     const std::vector<double>* vertex_area = nullptr);
 
 }  // namespace featreg

@@ -156,6 +156,11 @@ void check_edges(const std::vector<double>& V, EdgeCheck& check)
 EdgeTopology check_triangle_mesh(const std::vector<double>& V, const std::vector<int>& F)
 {
     check_vertices_and_faces(V, F);
+    return checked_edge_topology(V, F);
+}
+
+EdgeTopology checked_edge_topology(const std::vector<double>& V, const std::vector<int>& F)
+{
     EdgeCheck check;
     EdgeTopology topo =
         build_edge_topology(static_cast<int>(V.size() / 3), F, [&](const EdgeRecord& e) { check.add(e); });

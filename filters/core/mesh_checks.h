@@ -76,6 +76,10 @@ void check_edges(const std::vector<double>& V, EdgeCheck& check);
 // Unreferenced vertices are allowed. O(nv + nf), plus a sort of the border vertices.
 EdgeTopology check_triangle_mesh(const std::vector<double>& V, const std::vector<int>& F);
 
+// The edge checks of check_triangle_mesh and its edge topology, for a mesh that
+// check_vertices_and_faces (or stage 1, compute_feature_weights) has accepted already.
+EdgeTopology checked_edge_topology(const std::vector<double>& V, const std::vector<int>& F);
+
 // The checks of check_triangle_mesh, returning only the vertex adjacency and the border vertices
 // (the vertices of edges with one face): what stage 2 needs, without storing the edge topology.
 struct VertexGraph {

@@ -427,10 +427,15 @@ void remove_noise(const VertexGraph& graph, const std::vector<double>& area, std
 }
 
 RawRegions compute_raw_regions(const std::vector<double>& V, const std::vector<int>& F, const VertexGraph& graph,
-                               const std::vector<double>& u0, const RawRegionOptions& o, const Progress& progress)
+                               const std::vector<double>& u0, const RawRegionOptions& o, const Progress& progress,
+                               const std::vector<double>* vertex_area)
 {
     check_options(o, V.size() / 3, u0);
-    const std::vector<double> area = vertex_areas(V, F);
+    if (vertex_area && vertex_area->size() != V.size() / 3)
+        throw InputError("vertex_area: one area per vertex expected, got " + std::to_string(vertex_area->size()) +
+                         " for " + std::to_string(V.size() / 3) + " vertices.");
+    const std::vector<double> own = vertex_area ? std::vector<double>{} : vertex_areas(V, F);
+    const std::vector<double>& area = vertex_area ? *vertex_area : own;
     RawRegions r;
     std::vector<std::uint8_t> inside;
     evolve_level_set(u0, area, o, r, inside, progress);

@@ -87,9 +87,11 @@ void remove_noise(const VertexGraph& graph, const std::vector<double>& area, std
 
 // Raw feature regions of the mesh (V, F) with vertex graph `graph` (from
 // check_triangle_mesh_graph) for the per-vertex weights u0. Throws InputError for invalid
-// options or weights (non-finite, all equal, wrong length).
+// options or weights (non-finite, all equal, wrong length). `vertex_area`: vertex_areas(V, F) if
+// the caller has it (the stages of both kinds of features share one), else null and it is
+// computed here.
 RawRegions compute_raw_regions(const std::vector<double>& V, const std::vector<int>& F, const VertexGraph& graph,
                                const std::vector<double>& u0, const RawRegionOptions& options,
-                               const Progress& progress = {});
+                               const Progress& progress = {}, const std::vector<double>* vertex_area = nullptr);
 
 }  // namespace featreg

@@ -158,7 +158,7 @@ class BoundaryOptimiser
 public:
     BoundaryOptimiser(const std::vector<double>& V, const std::vector<int>& F, const EdgeTopology& topo,
                       const std::vector<int>& raw_region, int regions, const SmoothRegionOptions& o,
-                      const VertexCorners* corners);
+                      const VertexCorners* corners, const std::vector<double>* vertex_area);
 
     // Exact t's of every loop (in the order of trace_loops); returns I(C). A loop that no kept move
     // has touched has the same optimum as before: it is not solved again.
@@ -261,7 +261,7 @@ private:
 
 BoundaryOptimiser::BoundaryOptimiser(const std::vector<double>& V, const std::vector<int>& F, const EdgeTopology& topo,
                                      const std::vector<int>& raw_region, int regions, const SmoothRegionOptions& o,
-                                     const VertexCorners* corners)
+                                     const VertexCorners* corners, const std::vector<double>* vertex_area)
     : V_(V),
       topo_(topo),
       o_(o),
@@ -275,7 +275,7 @@ BoundaryOptimiser::BoundaryOptimiser(const std::vector<double>& V, const std::ve
     const int nv = static_cast<int>(V.size() / 3);
     // Scale-free units: lengths in mean edge lengths, areas in mean vertex areas.
     L_ = mean_edge_length(V, topo);
-    area_ = vertex_areas(V, F);
+    area_ = vertex_area ? *vertex_area : vertex_areas(V, F);
     double total = 0;
     int with_area = 0;
     for (double a : area_) {
@@ -747,15 +747,19 @@ void BoundaryOptimiser::take_result(SmoothRegions& out)
 
 SmoothRegions compute_smooth_regions(const std::vector<double>& V, const std::vector<int>& F, const EdgeTopology& topo,
                                      const std::vector<int>& raw_region, const SmoothRegionOptions& o,
-                                     const Progress& progress, const VertexCorners* corners)
+                                     const Progress& progress, const VertexCorners* corners,
+                                     const std::vector<double>* vertex_area)
 {
     const int nv = static_cast<int>(V.size() / 3);
     check_smooth_region_options(o);
     if (static_cast<int>(raw_region.size()) != nv) throw InputError("There must be one region label per vertex.");
+    if (vertex_area && static_cast<int>(vertex_area->size()) != nv)
+        throw InputError("vertex_area: one area per vertex expected, got " + std::to_string(vertex_area->size()) +
+                         " for " + std::to_string(nv) + " vertices.");
     int regions = 0;
     for (int r : raw_region) regions = std::max(regions, r + 1);
 
-    BoundaryOptimiser optimiser(V, F, topo, raw_region, regions, o, corners);  // step (a): S = R
+    BoundaryOptimiser optimiser(V, F, topo, raw_region, regions, o, corners, vertex_area);  // step (a): S = R
     SmoothRegions out;
     out.regions = regions;
     report(progress, 5, "Smooth regions: optimising the initial contour");

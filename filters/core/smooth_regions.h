@@ -97,9 +97,11 @@ void check_smooth_region_options(const SmoothRegionOptions& options);
 
 // Smooth regions for the raw regions given as one label per vertex (-1 outside, labels 0..k-1).
 // Throws InputError for invalid options or labels. `corners`: vertex_corners(nv, F) if the caller
-// has it (runs for two kinds of features at once share one), else null and it is built here.
+// has it (runs for two kinds of features at once share one), else null and it is built here;
+// `vertex_area` likewise, vertex_areas(V, F).
 SmoothRegions compute_smooth_regions(const std::vector<double>& V, const std::vector<int>& F, const EdgeTopology& topo,
                                      const std::vector<int>& raw_region, const SmoothRegionOptions& options,
-                                     const Progress& progress = {}, const VertexCorners* corners = nullptr);
+                                     const Progress& progress = {}, const VertexCorners* corners = nullptr,
+                                     const std::vector<double>* vertex_area = nullptr);
 
 }  // namespace featreg

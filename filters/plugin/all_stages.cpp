@@ -22,6 +22,7 @@
 #include "../core/components.h"
 #include "../core/mesh_checks.h"
 #include "../core/mesh_geometry.h"
+#include "../core/parallel.h"
 #include "stages.h"
 
 namespace featreg::all_stages {
@@ -132,7 +133,7 @@ KindResult run_stages(const Stages& s, int kind, const std::vector<double>& weig
     std::vector<std::uint8_t> selected(nv);
     auto t0 = std::chrono::steady_clock::now();
     {
-        RawRegions raw = compute_raw_regions(s.a.V, s.a.F, s.graph, u0, s.o2, part(0, 30));
+        RawRegions raw = compute_raw_regions(s.a.V, s.a.F, s.graph, u0, s.o2, part(0, 30), &s.areas);
         r.raw_stats = stage2::results(raw);
         for (int i = 0; i < nv; ++i) selected[i] = raw.region[i] >= 0;
         r.raw_id = std::move(raw.region);
@@ -152,7 +153,7 @@ KindResult run_stages(const Stages& s, int kind, const std::vector<double>& weig
     t0 = std::chrono::steady_clock::now();
     {
         SmoothRegions smooth =
-            compute_smooth_regions(s.a.V, s.a.F, s.topo, raw_regions, s.o3, part(30, 75), &s.corners);
+            compute_smooth_regions(s.a.V, s.a.F, s.topo, raw_regions, s.o3, part(30, 75), &s.corners, &s.areas);
         std::vector<int>().swap(raw_regions);
         r.smooth_stats = stage3::results(smooth);
         if (s.cut_mesh) r.cut = cut_mesh_along_contour(s.a.V, s.a.F, s.topo, smooth.region, smooth.loops);
@@ -168,7 +169,7 @@ KindResult run_stages(const Stages& s, int kind, const std::vector<double>& weig
 
     t0 = std::chrono::steady_clock::now();
     if (r.regions > 0) {
-        FeatureCurves fc = compute_feature_curves(s.a.V, s.a.F, s.topo, regions, u0, s.o4, part(75, 100));
+        FeatureCurves fc = compute_feature_curves(s.a.V, s.a.F, s.topo, regions, u0, s.o4, part(75, 100), &s.areas);
         r.curve_stats = stage4::results(fc, r.regions, kind);
         r.junctions = fc.junctions;
         r.curve_id = std::move(fc.curve);
@@ -308,7 +309,7 @@ Weighted weights_and_topology(const MeshArrays& a, const FeatureWeightsOptions& 
     Weighted out;
     out.w = compute_feature_weights(a.V, a.F, o1,
                                     [cb](int pc, const char* what) { progress(cb, kStage1Progress * pc / 100, what); });
-    out.topo = check_triangle_mesh(a.V, a.F);
+    out.topo = checked_edge_topology(a.V, a.F);  // stage 1 has checked the vertices and faces
     out.seconds = seconds_since(t0);
     return out;
 }
@@ -432,10 +433,18 @@ FilterResult apply(MeshDocument& md, MeshModel& mm, const RichParameterList& par
     {
         // What only stages 2-4 use goes before the layers and attributes are written (the peak
         // memory of a large mesh is in stages 2-4).
+        // The graph on this thread, the areas and corners on another (independent, the same result).
         const EdgeTopology topo = std::move(weighted.topo);
-        const VertexGraph graph = vertex_graph(static_cast<int>(a.vertex.size()), topo);
-        const std::vector<double> areas = vertex_areas(a.V, a.F);
-        const VertexCorners corners = vertex_corners(static_cast<int>(a.vertex.size()), a.F);
+        VertexGraph graph;
+        std::vector<double> areas;
+        VertexCorners corners;
+        parallel_invoke(
+            o.o1.threads,
+            [&]() {
+                areas = vertex_areas(a.V, a.F);
+                corners = vertex_corners(static_cast<int>(a.vertex.size()), a.F);
+            },
+            [&]() { graph = vertex_graph(static_cast<int>(a.vertex.size()), topo); });
         const Stages stages{a, topo, graph, areas, corners, o.o2, o.o3, o.o4, stage3::cut_mesh(par)};
         result = run_kinds(stages, weighted.w, o.run, cb);
     }

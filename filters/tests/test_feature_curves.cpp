@@ -267,6 +267,29 @@ TEST(FeatureCurves, RidgeGivesOneCurveOnTheCrest)
     EXPECT_NEAR(r.total_length, 30.0, 2.0);
 }
 
+TEST(FeatureCurves, GivenVertexAreasGiveTheSameCurves)
+{
+    // vertex_area as the all-stages filter passes it: the curves of the stage's own areas (the
+    // aspect rule reads them); a wrong size is refused.
+    const test::Mesh g = tent(40, 20, 10, 3, 2);
+    const EdgeTopology t = check_triangle_mesh(g.V, g.F);
+    std::vector<int> region(g.nv(), -1);
+    std::vector<double> u0(g.nv(), 0.0);
+    for (int v = 0; v < g.nv(); ++v) {
+        const double x = g.V[3 * v], y = g.V[3 * v + 1];
+        u0[v] = std::max(0.0, 1 - std::fabs(y - 10) / 3);
+        if (std::fabs(y - 10) <= 2 && x >= 5 && x <= 35) region[v] = 0;
+    }
+    const std::vector<double> area = vertex_areas(g.V, g.F);
+    const FeatureCurves own = compute_feature_curves(g.V, g.F, t, region, u0, {});
+    const FeatureCurves given = compute_feature_curves(g.V, g.F, t, region, u0, {}, {}, &area);
+    EXPECT_EQ(given.curve, own.curve);
+    ASSERT_EQ(given.curves.size(), own.curves.size());
+    for (size_t i = 0; i < own.curves.size(); ++i) EXPECT_EQ(given.curves[i].points, own.curves[i].points);
+    const std::vector<double> short_area(area.begin(), area.end() - 1);
+    EXPECT_THROW(compute_feature_curves(g.V, g.F, t, region, u0, {}, {}, &short_area), InputError);
+}
+
 TEST(FeatureCurves, DiagonalStripAgainstTheTriangulationIsSmoothed)
 {
     // A strip along the anti-diagonal x + y = 40, which the grid's diagonals (i, j)-(i+1, j+1) do

@@ -52,6 +52,22 @@ TEST(RawRegions, ThreeDiscsGiveThreeRegions)
     EXPECT_NEAR(r.c2, 0.0, 0.06);
 }
 
+TEST(RawRegions, GivenVertexAreasGiveTheSameRegions)
+{
+    // The all-stages filter passes one vertex_areas for all its stages: the same result as when
+    // the stage computes them; an array of the wrong size is refused.
+    const test::Mesh g = test::grid(40, 40);
+    const auto u = discs(g, {{{8, 8, 4}}, {{30, 10, 5}}});
+    const VertexGraph graph = check_triangle_mesh_graph(g.V, g.F);
+    const std::vector<double> area = vertex_areas(g.V, g.F);
+    const RawRegions own = compute_raw_regions(g.V, g.F, graph, u, {});
+    const RawRegions given = compute_raw_regions(g.V, g.F, graph, u, {}, {}, &area);
+    EXPECT_EQ(given.region, own.region);
+    EXPECT_EQ(given.energy_final, own.energy_final);
+    const std::vector<double> short_area(area.begin(), area.end() - 1);
+    EXPECT_THROW(compute_raw_regions(g.V, g.F, graph, u, {}, {}, &short_area), InputError);
+}
+
 TEST(RawRegions, ThresholdAboveEveryWeightGivesNoRegion)
 {
     const test::Mesh g = test::grid(20, 20);

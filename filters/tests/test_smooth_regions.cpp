@@ -5,6 +5,7 @@
 #include <random>
 
 #include "mesh_checks.h"
+#include "mesh_geometry.h"
 #include "smooth_regions.h"
 #include "test_meshes.h"
 
@@ -130,6 +131,22 @@ TEST(SmoothRegions, AlphaZeroKeepsTheRawRegion)
     EXPECT_EQ(s.region, raw);
     EXPECT_EQ(s.removed + s.added, 0);
     EXPECT_NEAR(s.internal_before, s.internal_after, 1e-9 * s.internal_before);
+}
+
+TEST(SmoothRegions, GivenVertexAreasGiveTheSameRegions)
+{
+    // vertex_area as the all-stages filter passes it: the result of the stage's own; a wrong size
+    // is refused.
+    const test::Mesh g = test::grid(40, 40);
+    const EdgeTopology t = check_triangle_mesh(g.V, g.F);
+    const auto raw = jagged_disc(g, 20, 20, 11, 2, 1.2);
+    const std::vector<double> area = vertex_areas(g.V, g.F);
+    const SmoothRegions own = compute_smooth_regions(g.V, g.F, t, raw, {});
+    const SmoothRegions given = compute_smooth_regions(g.V, g.F, t, raw, {}, {}, nullptr, &area);
+    EXPECT_EQ(given.region, own.region);
+    EXPECT_EQ(given.energy_after, own.energy_after);
+    const std::vector<double> short_area(area.begin(), area.end() - 1);
+    EXPECT_THROW(compute_smooth_regions(g.V, g.F, t, raw, {}, {}, nullptr, &short_area), InputError);
 }
 
 TEST(SmoothRegions, SmoothingLowersTheInternalEnergy)
