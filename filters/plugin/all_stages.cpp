@@ -22,7 +22,6 @@
 #include "../core/components.h"
 #include "../core/mesh_checks.h"
 #include "../core/mesh_geometry.h"
-#include "../core/parallel.h"
 #include "stages.h"
 
 namespace featreg::all_stages {
@@ -433,18 +432,13 @@ FilterResult apply(MeshDocument& md, MeshModel& mm, const RichParameterList& par
     {
         // What only stages 2-4 use goes before the layers and attributes are written (the peak
         // memory of a large mesh is in stages 2-4).
-        // The graph on this thread, the areas and corners on another (independent, the same result).
+        // (Built one after the other: the areas and corners built on a second thread beside the
+        // graph saved 1 ms at 35K vertices but raised the peak memory at 662K by 3-6%, from that
+        // thread's own heap.)
         const EdgeTopology topo = std::move(weighted.topo);
-        VertexGraph graph;
-        std::vector<double> areas;
-        VertexCorners corners;
-        parallel_invoke(
-            o.o1.threads,
-            [&]() {
-                areas = vertex_areas(a.V, a.F);
-                corners = vertex_corners(static_cast<int>(a.vertex.size()), a.F);
-            },
-            [&]() { graph = vertex_graph(static_cast<int>(a.vertex.size()), topo); });
+        const VertexGraph graph = vertex_graph(static_cast<int>(a.vertex.size()), topo);
+        const std::vector<double> areas = vertex_areas(a.V, a.F);
+        const VertexCorners corners = vertex_corners(static_cast<int>(a.vertex.size()), a.F);
         const Stages stages{a, topo, graph, areas, corners, o.o2, o.o3, o.o4, stage3::cut_mesh(par)};
         result = run_kinds(stages, weighted.w, o.run, cb);
     }
