@@ -92,16 +92,22 @@ std::vector<double> bilateral_denoised(const std::vector<double>& V, const std::
     face_frames(X, F, n, &area, c);
 
     // The spatial weights A_j exp(-|c_i - c_j|^2 / (2 sigma_s^2)), fixed over the iterations.
+    // sigma_s: the distances of the pairs computed in parts, then summed in the order of one
+    // pass (the same sum whatever the parts).
+    std::vector<double> spatial(neighbour.size());
+    parallel_ranges(nf, options.threads, [&](int lo, int hi) {
+        for (int f = lo; f < hi; ++f)
+            for (int k = start[f]; k < start[f + 1]; ++k) spatial[k] = norm(c[f] - c[neighbour[k]]);
+    });
     double distance_sum = 0;
     long pairs = 0;
     for (int f = 0; f < nf; ++f)
         for (int k = start[f]; k < start[f + 1]; ++k)
             if (neighbour[k] != f) {
-                distance_sum += norm(c[f] - c[neighbour[k]]);
+                distance_sum += spatial[k];
                 ++pairs;
             }
     const double sigma_s = pairs > 0 ? distance_sum / static_cast<double>(pairs) : 1.0;
-    std::vector<double> spatial(neighbour.size());
     const double inv_s = sigma_s > 0 ? 1.0 / (2 * sigma_s * sigma_s) : 0.0;
     parallel_ranges(nf, options.threads, [&](int lo, int hi) {
         for (int f = lo; f < hi; ++f)
