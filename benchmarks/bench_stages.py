@@ -22,6 +22,9 @@ the 35,378-vertex Buddha head and 15.399 s for the 67,173-vertex Venus, one kind
                                       [--repeat 5] [--json F]
 
 ``--stages`` times only the given stages; the earlier stages they read from still run once, untimed.
+``--noise S`` adds Gaussian noise of S mean edge lengths along the normals (seed 1) to each mesh
+first, as a scan has it: from about 0.15 stage 1's automatic denoising runs, and its cost shows
+(the targets are for the meshes as made, without noise).
 """
 
 from __future__ import annotations
@@ -37,6 +40,7 @@ from pathlib import Path
 import pymeshlab
 
 import meshlab_featreg
+from meshlab_featreg import analysis
 
 BASE = Path(pymeshlab.__file__).parent / "tests" / "sample_meshes" / "bunny.obj"
 CACHE = Path(__file__).resolve().parent / ".cache"
@@ -141,7 +145,12 @@ def main() -> int:
         help="comma-separated stage numbers to time (earlier stages run once, untimed)",
     )
     ap.add_argument("--json", type=Path, help="also write the results to this JSON file")
+    ap.add_argument(
+        "--noise", type=float, default=0.0, help="normal noise added first, in mean edge lengths (default 0)"
+    )
     args = ap.parse_args()
+    if not args.noise >= 0:
+        ap.error("--noise: a noise level of at least 0")
     wanted = {int(s) for s in args.stages.split(",")}
     if not wanted <= set(range(1, len(STAGES) + 1)):
         ap.error(f"--stages: numbers from 1 to {len(STAGES)}")
@@ -152,6 +161,10 @@ def main() -> int:
     for target in (int(s) for s in args.sizes.split(",")):
         ms = pymeshlab.MeshSet()
         ms.load_new_mesh(str(make_mesh(target)))
+        if args.noise > 0:
+            V, F = ms.current_mesh().vertex_matrix(), ms.current_mesh().face_matrix()
+            ms = pymeshlab.MeshSet()
+            ms.add_mesh(pymeshlab.Mesh(analysis.add_normal_noise(V, F, args.noise, seed=1), F), "noisy")
         nv = ms.current_mesh().vertex_number()
         ref = timed(ms, REFERENCE, {}, args.repeat)
         for number, (stage, (name, params)) in enumerate(STAGES.items(), start=1):
@@ -162,7 +175,16 @@ def main() -> int:
                     ms.apply_filter(name, **params)
                 continue
             t = timed(ms, name, params, args.repeat, keep_input=stage in KEEPS_INPUT)
-            rows.append(dict(vertices=nv, stage=stage, seconds=t, curvature_seconds=ref, ratio=t / ref))
+            rows.append(
+                dict(
+                    vertices=nv,
+                    stage=stage,
+                    seconds=t,
+                    curvature_seconds=ref,
+                    ratio=t / ref,
+                    noise=args.noise,
+                )
+            )
             print(f"{nv:>9}  {stage:<26} {t:>9.4f} {ref:>12.4f} {t / ref:>6.3f}x", flush=True)
     for nv in sorted({r["vertices"] for r in rows}):
         at = {r["stage"]: r for r in rows if r["vertices"] == nv}
