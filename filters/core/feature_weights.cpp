@@ -3,7 +3,6 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
-#include <exception>
 #include <limits>
 #include <thread>
 
@@ -351,30 +350,13 @@ bool bending_weights(const std::vector<double>& V, const std::vector<int>& F, co
             pass({0, mid, mid}, mid, nv, nullptr);
             pass({mid, nv, 0}, mid, nv, &high);
         };
-        if (opt.threads > 1) {
-            std::exception_ptr failed;  // e.g. bad_alloc, rethrown here rather than ending the process
-            std::thread worker([&]() {
-                try {
-                    second();
-                } catch (...) {
-                    failed = std::current_exception();
-                }
-            });
-            try {
-                pass({0, mid, 0}, 0, mid, &low);
-            } catch (...) {
-                worker.join();
-                sorter.join();
-                throw;
-            }
-            worker.join();
-            if (failed) {
-                sorter.join();
-                std::rethrow_exception(failed);
-            }
-        } else {
-            pass({0, mid, 0}, 0, mid, &low);
-            second();
+        // The second part on another thread; an exception (e.g. bad_alloc) is rethrown here, after
+        // the sorter too has ended, rather than ending the process.
+        try {
+            parallel_invoke(opt.threads, second, [&]() { pass({0, mid, 0}, 0, mid, &low); });
+        } catch (...) {
+            sorter.join();
+            throw;
         }
         into.add(low.check);
         into.add(high.check);

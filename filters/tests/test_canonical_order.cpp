@@ -28,13 +28,11 @@ test::Mesh shuffled_faces(const test::Mesh& m, unsigned seed)
     return out;
 }
 
-}  // namespace
-
-TEST(CanonicalOrder, SameForAnyNumberingOfVerticesFacesAndCorners)
+// The canonical mesh c of m is that of m renumbered (vertices, faces and corners) by each of
+// `seeds` seeds, and its vertices map to the renumbered ones.
+void expect_the_same_for_any_numbering(const test::Mesh& m, const CanonicalMesh& c, unsigned seeds)
 {
-    const test::Mesh m = test::cube(5);
-    const CanonicalMesh c = canonical_mesh(m.V, m.F);
-    for (unsigned seed = 1; seed <= 4; ++seed) {
+    for (unsigned seed = 1; seed <= seeds; ++seed) {
         std::vector<int> perm;
         const test::Mesh p = shuffled_faces(test::permuted(m, perm, seed), seed);
         const CanonicalMesh q = canonical_mesh(p.V, p.F);
@@ -42,6 +40,14 @@ TEST(CanonicalOrder, SameForAnyNumberingOfVerticesFacesAndCorners)
         EXPECT_EQ(q.F, c.F);
         for (size_t i = 0; i < q.vertex.size(); ++i) EXPECT_EQ(q.vertex[i], perm[c.vertex[i]]);
     }
+}
+
+}  // namespace
+
+TEST(CanonicalOrder, SameForAnyNumberingOfVerticesFacesAndCorners)
+{
+    const test::Mesh m = test::cube(5);
+    expect_the_same_for_any_numbering(m, canonical_mesh(m.V, m.F), 4);
 }
 
 TEST(CanonicalOrder, KeepsEveryFaceWithItsOrientation)
@@ -81,11 +87,5 @@ TEST(CanonicalOrder, AFanAroundOneVertexIsSortedToo)
     ASSERT_EQ(c.vertex[0], 0);
     for (size_t f = 1; f < c.face.size(); ++f)
         EXPECT_TRUE(std::lexicographical_compare(&c.F[3 * (f - 1)], &c.F[3 * f], &c.F[3 * f], &c.F[3 * f + 3])) << f;
-    for (unsigned seed = 1; seed <= 3; ++seed) {
-        std::vector<int> perm;
-        const test::Mesh p = shuffled_faces(test::permuted(m, perm, seed), seed);
-        const CanonicalMesh q = canonical_mesh(p.V, p.F);
-        EXPECT_EQ(q.F, c.F);
-        EXPECT_EQ(q.V, c.V);
-    }
+    expect_the_same_for_any_numbering(m, c, 3);
 }
