@@ -93,8 +93,9 @@ QString stored_kind_prefix(const CMeshO& m)
     return h() == 1 ? "concave " : "convex ";
 }
 
-std::vector<int> selected_regions(const CMeshO& m, const MeshArrays& a, const EdgeTopology& topo, const char* what_for,
-                                  int& regions, const MeshLabPluginLogger& logger)
+std::vector<int> selected_regions(const CMeshO& m, const MeshArrays& a, const EdgeTopology& topo,
+                                  const std::vector<double>& areas, const char* what_for, int& regions,
+                                  const MeshLabPluginLogger& logger)
 {
     // A selected vertex that belongs to no face (an unreferenced point) has no surface around it:
     // it is no region, and it is said in the log.
@@ -115,7 +116,7 @@ std::vector<int> selected_regions(const CMeshO& m, const MeshArrays& a, const Ed
                                           : "No vertex is selected: ") +
                           what_for);
     const VertexAdjacency adj = build_vertex_adjacency(static_cast<int>(a.vertex.size()), topo);
-    return label_components_by_weight(adj, selected, vertex_areas(a.V, a.F), regions);
+    return label_components_by_weight(adj, selected, areas, regions);
 }
 
 void add_polyline_layer(MeshDocument& md, const QString& label, const std::vector<Polyline>& lines,

@@ -101,9 +101,10 @@ FilterResult apply(MeshDocument& md, MeshModel& mm, const RichParameterList& par
     int regions = 0;
     const std::string what_for = "this stage smooths the selected regions. Run " + filter_reference(kRawRegions) +
                                  " first, or select the regions to smooth.";
-    const std::vector<int> raw = selected_regions(m, a, topo, what_for.c_str(), regions, logger);
-    const SmoothRegions s =
-        compute_smooth_regions(a.V, a.F, topo, raw, o, [cb](int pc, const char* what) { progress(cb, pc, what); });
+    const std::vector<double> areas = vertex_areas(a.V, a.F);
+    const std::vector<int> raw = selected_regions(m, a, topo, areas, what_for.c_str(), regions, logger);
+    const SmoothRegions s = compute_smooth_regions(
+        a.V, a.F, topo, raw, o, [cb](int pc, const char* what) { progress(cb, pc, what); }, nullptr, &areas);
 
     std::vector<std::uint8_t> smooth(s.region.size());
     for (size_t i = 0; i < s.region.size(); ++i) smooth[i] = s.region[i] >= 0;

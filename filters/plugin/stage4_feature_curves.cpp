@@ -115,7 +115,8 @@ FilterResult apply(MeshDocument& md, MeshModel& mm, const RichParameterList& par
     int regions = 0;
     const std::string what_for = "this stage skeletonises the selected regions. Run " +
                                  filter_reference(kSmoothRegions) + " (or stage 2) first, or select the regions.";
-    const std::vector<int> region = selected_regions(m, a, topo, what_for.c_str(), regions, logger);
+    const std::vector<double> areas = vertex_areas(a.V, a.F);
+    const std::vector<int> region = selected_regions(m, a, topo, areas, what_for.c_str(), regions, logger);
     std::vector<double> u0(a.vertex.size());
     for (size_t i = 0; i < a.vertex.size(); ++i) u0[i] = m.vert[a.vertex[i]].cQ();
 
@@ -125,8 +126,8 @@ FilterResult apply(MeshDocument& md, MeshModel& mm, const RichParameterList& par
     const int kind = known_kind ? kind_handle() : 0;
     if (!known_kind) logger.log("Feature curves: stage 1 has not run on this mesh, so the curves are taken as ridges.");
 
-    const FeatureCurves fc = compute_feature_curves(a.V, a.F, topo, region, u0, o,
-                                                    [cb](int pc, const char* what) { progress(cb, pc, what); });
+    const FeatureCurves fc = compute_feature_curves(
+        a.V, a.F, topo, region, u0, o, [cb](int pc, const char* what) { progress(cb, pc, what); }, &areas);
 
     vcg::tri::UpdateSelection<CMeshO>::VertexClear(m);
     vcg::tri::UpdateSelection<CMeshO>::FaceClear(m);

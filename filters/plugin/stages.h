@@ -133,10 +133,12 @@ inline int int_or_default(const RichParameterList& par, const char* name, int fa
 }
 
 // The selected regions: the connected parts of the vertex selection, numbered by decreasing area
-// (-1 outside). Selected vertices that belong to no face are ignored, and their number logged.
-// Throws MLException naming `what_for` when nothing (on a face) is selected.
-std::vector<int> selected_regions(const CMeshO& m, const MeshArrays& a, const EdgeTopology& topo, const char* what_for,
-                                  int& regions, const MeshLabPluginLogger& logger);
+// (`areas`: vertex_areas of a, which the stage passes on to its core function too; -1 outside).
+// Selected vertices that belong to no face are ignored, and their number logged. Throws
+// MLException naming `what_for` when nothing (on a face) is selected.
+std::vector<int> selected_regions(const CMeshO& m, const MeshArrays& a, const EdgeTopology& topo,
+                                  const std::vector<double>& areas, const char* what_for, int& regions,
+                                  const MeshLabPluginLogger& logger);
 
 // Selection helpers shared by the stages that output regions: vertex selection = `selected`
 // (one flag per compact vertex), faces selected when their three vertices are.
