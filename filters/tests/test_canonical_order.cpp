@@ -86,6 +86,8 @@ TEST(CanonicalOrder, AFanAroundOneVertexIsSortedToo)
     const CanonicalMesh c = canonical_mesh(m.V, m.F);
     ASSERT_EQ(c.vertex[0], 0);
     for (size_t f = 1; f < c.face.size(); ++f)
-        EXPECT_TRUE(std::lexicographical_compare(&c.F[3 * (f - 1)], &c.F[3 * f], &c.F[3 * f], &c.F[3 * f + 3])) << f;
+        EXPECT_TRUE(std::lexicographical_compare(c.F.data() + 3 * (f - 1), c.F.data() + 3 * f, c.F.data() + 3 * f,
+                                                 c.F.data() + 3 * f + 3))
+            << f;
     expect_the_same_for_any_numbering(m, c, 3);
 }
