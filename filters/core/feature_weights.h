@@ -125,8 +125,10 @@ struct FeatureWeightsOptions {
                                             // updating (normal_filtering.h), at the mesh's own radius
                                             // and roughness; 0: off; kAutoDenoise: see above; not at
                                             // scale 0 nor where Eq. 1 replaces the ball
-    int threads = 2;                        // for the bending at scale: its pass over the edges (in two
-                                            // parts) and its ball sums; the result does not depend on it
+    int threads = 2;                        // for the mesh checks' pass over the faces, the bending at scale
+                                            // (its pass over the edges in two parts, its ball sums, the split
+                                            // of its tensors), the denoising and the normalisation; the
+                                            // result does not depend on it
 };
 
 struct FeatureWeights {
