@@ -1269,9 +1269,7 @@ FeatureCurves compute_feature_curves(const std::vector<double>& V, const std::ve
 {
     check_feature_curve_options(o);
     check_curve_inputs(V, F, topo, region, u0);
-    if (vertex_area && vertex_area->size() != V.size() / 3)
-        throw InputError("vertex_area: one area per vertex expected, got " + std::to_string(vertex_area->size()) +
-                         " for " + std::to_string(V.size() / 3) + " vertices.");
+    check_vertex_area(vertex_area, V.size() / 3);
     const int nv = static_cast<int>(V.size() / 3);
     std::vector<int> local, global;
     const int regions = number_region_vertices(region, u0, local, global);

@@ -116,6 +116,13 @@ void check_vertices_and_faces(const std::vector<double>& V, const std::vector<in
                          "Repairing > Remove Zero Area Faces (pymeshlab: meshing_remove_null_faces).");
 }
 
+void check_vertex_area(const std::vector<double>* vertex_area, std::size_t nv)
+{
+    if (vertex_area && vertex_area->size() != nv)
+        throw InputError("vertex_area: one area per vertex expected, got " + std::to_string(vertex_area->size()) +
+                         " for " + std::to_string(nv) + " vertices.");
+}
+
 void check_edges(const std::vector<double>& V, EdgeCheck& check)
 {
     const long nonmanifold = check.nonmanifold, flipped = check.flipped, border = check.border,

@@ -2,6 +2,7 @@
 // and which MeshLab filter fixes it, any mesh on which its results would be undefined.
 #pragma once
 
+#include <cstddef>
 #include <cstdint>
 #include <stdexcept>
 #include <string>
@@ -32,6 +33,10 @@ void check_coordinate_range(const std::vector<double>& V);
 // check_coordinate_range, valid indices, no zero-area face. Throws InputError (the same one
 // whatever `threads`, which splits the pass over the faces).
 void check_vertices_and_faces(const std::vector<double>& V, const std::vector<int>& F, int threads = 1);
+
+// The `vertex_area` input of stages 2-4 (the caller's vertex_areas, or null for the stage's own):
+// throws InputError unless it is null or holds one area for each of the nv vertices.
+void check_vertex_area(const std::vector<double>* vertex_area, std::size_t nv);
 
 // The edge checks of check_triangle_mesh, accumulated one edge at a time (so that they can run
 // inside a pass of for_each_edge) and then judged by check_edges, which throws InputError.

@@ -431,9 +431,7 @@ RawRegions compute_raw_regions(const std::vector<double>& V, const std::vector<i
                                const std::vector<double>* vertex_area)
 {
     check_options(o, V.size() / 3, u0);
-    if (vertex_area && vertex_area->size() != V.size() / 3)
-        throw InputError("vertex_area: one area per vertex expected, got " + std::to_string(vertex_area->size()) +
-                         " for " + std::to_string(V.size() / 3) + " vertices.");
+    check_vertex_area(vertex_area, V.size() / 3);
     const std::vector<double> own = vertex_area ? std::vector<double>{} : vertex_areas(V, F);
     const std::vector<double>& area = vertex_area ? *vertex_area : own;
     RawRegions r;

@@ -753,9 +753,7 @@ SmoothRegions compute_smooth_regions(const std::vector<double>& V, const std::ve
     const int nv = static_cast<int>(V.size() / 3);
     check_smooth_region_options(o);
     if (static_cast<int>(raw_region.size()) != nv) throw InputError("There must be one region label per vertex.");
-    if (vertex_area && static_cast<int>(vertex_area->size()) != nv)
-        throw InputError("vertex_area: one area per vertex expected, got " + std::to_string(vertex_area->size()) +
-                         " for " + std::to_string(nv) + " vertices.");
+    check_vertex_area(vertex_area, static_cast<size_t>(nv));
     int regions = 0;
     for (int r : raw_region) regions = std::max(regions, r + 1);
 
