@@ -28,17 +28,20 @@ namespace {
 // it on nearly every neighbour (3x faster on a 1M-vertex mesh whose order is that of a
 // subdivision). Points and per-vertex measures are stored in that order; the adjacency is in
 // compressed rows of the new indices. Its arrays are scratch arrays (scratch.h): uninitialised,
-// on huge pages.
+// on huge pages. A mesh in the canonical numbering (every stage's, canonical_order.h) is in that
+// order already: its positions and measure are then searched in place, not copied.
 // The measure is apart from the positions, which the searches read alone: at 1M vertices,
 // positions and tensors side by side (9 doubles a vertex) made stage 1 a quarter slower.
 struct LocalMesh {
     // `threads` > 1 copies the positions and measures while the adjacency is built.
-    LocalMesh(const std::vector<double>& V, std::vector<int> order, const ScratchArray<int>& E, const double* measure,
-              int measure_stride, int threads);
+    LocalMesh(const std::vector<double>& V, std::vector<int> order, const ScratchArray<int>& E,
+              ScratchArray<double>&& measure, int measure_stride, int threads);
     int nv;
     std::vector<int> order;          // new index -> old index
-    ScratchArray<double> xyz;        // per new vertex: x, y, z, 0 (a vertex in 32 bytes)
+    const double* xyz;               // per new vertex: x, y, z (V itself where the order is the identity)
+    ScratchArray<double> own_xyz;    // the copy that xyz points to where the order is not the identity
     ScratchArray<double> m;          // per new vertex: its share of the measure, kTensorComponents values
+    int m_stride;                    // values per vertex in m (the rows' kTensorComponents, or the input's stride)
     ScratchArray<int> offsets, adj;  // neighbours of new vertex v: adj[offsets[v], offsets[v + 1])
 };
 
@@ -140,25 +143,41 @@ std::vector<int> morton_order(const std::vector<double>& V)
 namespace {
 
 LocalMesh::LocalMesh(const std::vector<double>& V, std::vector<int> order_, const ScratchArray<int>& E,
-                     const double* measure, int measure_stride, int threads)
+                     ScratchArray<double>&& measure, int measure_stride, int threads)
     : nv(static_cast<int>(V.size() / 3)),
       order(std::move(order_)),
-      xyz(4 * static_cast<size_t>(nv)),
-      m(static_cast<size_t>(kTensorComponents) * nv),
+      xyz(V.data()),
+      own_xyz(0),
+      m(0),
+      m_stride(kTensorComponents),
       offsets(static_cast<size_t>(nv) + 1),
       adj(E.size())
 {
+    // In the canonical numbering the Morton order is the identity: the positions are read from V
+    // and the measure is taken over as it is, rows and all, rather than copied (at 2.4M vertices
+    // the copies were 180 MiB of stage 1's peak memory).
+    bool identity = true;
+    for (int i = 0; i < nv && identity; ++i) identity = order[i] == i;
+    const double* from_measure = measure.data();
+    if (identity) {
+        m = std::move(measure);
+        m_stride = measure_stride;
+    } else {
+        m = ScratchArray<double>(static_cast<size_t>(kTensorComponents) * nv);
+        own_xyz = ScratchArray<double>(3 * static_cast<size_t>(nv));
+        xyz = own_xyz.data();
+    }
     const size_t ne = E.size() / 2;
-    ScratchArray<int> rank(nv), fill(nv);
-    for (int i = 0; i < nv; ++i) rank[order[i]] = i;
+    ScratchArray<int> rank(identity ? 0 : nv), fill(nv);  // rank: old index -> new index
+    if (!identity)
+        for (int i = 0; i < nv; ++i) rank[order[i]] = i;
+    const auto renumbered = [&](int v) { return identity ? v : rank[v]; };
     auto copy = [&]() {
+        if (identity) return;
         for (int i = 0; i < nv; ++i) {
             const int v = order[i];
-            xyz[4 * i] = V[3 * v];
-            xyz[4 * i + 1] = V[3 * v + 1];
-            xyz[4 * i + 2] = V[3 * v + 2];
-            xyz[4 * i + 3] = 0.0;
-            const double* from = measure + static_cast<size_t>(measure_stride) * v;
+            std::copy(V.data() + 3 * v, V.data() + 3 * v + 3, own_xyz.data() + 3 * static_cast<size_t>(i));
+            const double* from = from_measure + static_cast<size_t>(measure_stride) * v;
             std::copy(from, from + kTensorComponents, m.data() + static_cast<size_t>(kTensorComponents) * i);
         }
     };
@@ -166,16 +185,17 @@ LocalMesh::LocalMesh(const std::vector<double>& V, std::vector<int> order_, cons
     // rows, in the same order.
     auto adjacency = [&]() {
         std::fill(offsets.data(), offsets.data() + nv + 1, 0);
-        for (size_t k = 0; k < 2 * ne; ++k) ++offsets[rank[E[k]] + 1];
+        for (size_t k = 0; k < 2 * ne; ++k) ++offsets[renumbered(E[k]) + 1];
         for (int v = 0; v < nv; ++v) offsets[v + 1] += offsets[v];
         std::copy(offsets.data(), offsets.data() + nv, fill.data());
         for (size_t e = 0; e < ne; ++e) {
-            const int u = rank[E[2 * e]], w = rank[E[2 * e + 1]];
+            const int u = renumbered(E[2 * e]), w = renumbered(E[2 * e + 1]);
             adj[fill[u]++] = w;
             adj[fill[w]++] = u;
         }
     };
     parallel_invoke(nv >= kParallelMinimum ? threads : 1, copy, adjacency);
+    if (!identity) measure.release();  // copied: its memory goes before the search's
 }
 
 // The clusters: runs of consecutive (Morton) vertices, cluster k the vertices
@@ -193,18 +213,18 @@ std::vector<int> make_clusters(const LocalMesh& L, double r)
 {
     const int nv = L.nv;
     const double D2 = kClusterDiagonal * r * kClusterDiagonal * r;
-    const double* X = L.xyz.data();
+    const double* X = L.xyz;
     std::vector<int> starts;
     starts.reserve(nv / 8 + 2);
     for (int c = 0; c < nv;) {
         starts.push_back(c);
-        double lo[3] = {X[4 * c], X[4 * c + 1], X[4 * c + 2]}, hi[3] = {lo[0], lo[1], lo[2]};
+        double lo[3] = {X[3 * c], X[3 * c + 1], X[3 * c + 2]}, hi[3] = {lo[0], lo[1], lo[2]};
         int e = c + 1;
         for (; e < nv && e - c < kCluster; ++e) {
             double l[3], h[3], d2 = 0;
             for (int k = 0; k < 3; ++k) {
-                l[k] = std::min(lo[k], X[4 * e + k]);
-                h[k] = std::max(hi[k], X[4 * e + k]);
+                l[k] = std::min(lo[k], X[3 * e + k]);
+                h[k] = std::max(hi[k], X[3 * e + k]);
                 d2 += (h[k] - l[k]) * (h[k] - l[k]);
             }
             if (d2 > D2) break;
@@ -321,7 +341,7 @@ public:
     }
 
 private:
-    const double* at(int v) const { return L_.xyz.data() + 4 * v; }
+    const double* at(int v) const { return L_.xyz + 3 * v; }
 
     static double dist2(const double* a, const double* b)
     {
@@ -363,7 +383,7 @@ private:
         }
         const int* offsets = L_.offsets.data();
         const int* adj = L_.adj.data();
-        const double* X = L_.xyz.data();
+        const double* X = L_.xyz;
         Mark* mark = mark_.data();
         for (int head = 0; head < n; ++head) {
             const int u = queue_[head];
@@ -376,7 +396,7 @@ private:
             for (int k = 0; k < degree; ++k) {
                 const int w = nb[k];
                 const Mark mw = mark[w];
-                const double* p = X + 4 * w;
+                const double* p = X + 3 * w;
                 const double dx = p[0] - cx, dy = p[1] - cy, dz = p[2] - cz;
                 const int fresh = mw.cluster != c;
                 const int inside = dx * dx + dy * dy + dz * dz < R2;
@@ -393,11 +413,11 @@ private:
         // The gathered points' coordinates and measures, padded to fours with points at infinity
         // (outside every ball) for the loop over groups of points of kernel_terms.
         for (int j = 0; j < n; ++j) {
-            const double* p = X + 4 * queue_[j];
+            const double* p = X + 3 * queue_[j];
             x_[j] = p[0];
             y_[j] = p[1];
             z_[j] = p[2];
-            const double* mp = L_.m.data() + static_cast<size_t>(K) * queue_[j];
+            const double* mp = L_.m.data() + static_cast<size_t>(L_.m_stride) * queue_[j];
             std::copy(mp, mp + K, m_.data() + static_cast<size_t>(K) * j);
         }
         for (int j = n; j < n + 3; ++j) {
@@ -569,11 +589,10 @@ ScratchArray<double> curvature_tensor_at_scale(const std::vector<double>& V, Scr
     constexpr int K = kTensorComponents;
     const int nv = static_cast<int>(V.size() / 3);
     if (order.size() != static_cast<size_t>(nv)) order = morton_order(V);
-    const LocalMesh L(V, std::move(order), edge_vertices, measure.data(), measure_stride, threads);
-    // L holds its own copies: the inputs' memory goes before the search's (on a large mesh the
-    // peak of stage 1 is here).
+    const LocalMesh L(V, std::move(order), edge_vertices, std::move(measure), measure_stride, threads);
+    // L holds the adjacency: the edges go before the search's memory (on a large mesh the peak of
+    // stage 1 is here).
     edge_vertices.release();
-    measure.release();
     const std::vector<int> starts = make_clusters(L, radius);
     const int nc = static_cast<int>(starts.size() - 1);
     ScratchArray<double> out(static_cast<size_t>(K) * nv);  // every value written by its vertex's cluster

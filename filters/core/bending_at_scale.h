@@ -55,9 +55,11 @@ constexpr int kTensorComponents = 6;
 // vertex's share of the edges' tensor measure (half of beta(e) |e| u u^T summed over its edges),
 // likewise. Its trace is H_B(v) / (16 r / 15), the bending at scale. radius > 0. `threads` > 1
 // splits the work (the result does not depend on it). `order` may pass morton_order(V), computed
-// beforehand (e.g. while the edges are enumerated); otherwise it is computed here. The edges and
-// the measure are taken over and freed once copied into the search's own layout, before the
-// search's memory. O(sum over v of the edges in its ball).
+// beforehand (e.g. while the edges are enumerated); otherwise it is computed here. The edges are
+// taken over and freed once the search's adjacency is built, before the search's memory; the
+// measure is taken over too, and searched in place where `order` is the identity (a mesh in the
+// canonical numbering, canonical_order.h), else copied into the Morton order and freed. O(sum over v of the edges in
+// its ball).
 ScratchArray<double> curvature_tensor_at_scale(const std::vector<double>& V, ScratchArray<int> edge_vertices,
                                                ScratchArray<double> measure, int measure_stride, double radius,
                                                int threads = 1, std::vector<int> order = {});
