@@ -28,8 +28,9 @@ struct EdgeTopology {
     // When a face walks the edge from edge_vertices[2e] to edge_vertices[2e+1], it is
     // edge_faces[2e] (so on a consistently oriented edge the second face walks it backwards).
     std::vector<int> edge_faces;
-    // How many faces use each edge: 1 border, 2 interior, more than 2 non-manifold.
-    std::vector<int> edge_face_count;
+    // How many faces use each edge: 1 border, 2 interior, more than 2 non-manifold (saturated at
+    // 255: a byte, not an int, saves 3 bytes an edge of what stages 2-4 hold).
+    std::vector<std::uint8_t> edge_face_count;
     // Per edge: true when the two faces traverse it in the same direction (inconsistent orientation).
     std::vector<std::uint8_t> edge_flipped;
     // The edges whose smaller vertex is v are [vertex_edge_start[v], vertex_edge_start[v+1]).
@@ -193,7 +194,7 @@ EdgeTopology build_edge_topology(int nv, const std::vector<int>& F, Also&& also)
         t.edge_vertices.push_back(e.b);
         t.edge_faces.push_back(e.face[0]);
         t.edge_faces.push_back(e.face[1]);
-        t.edge_face_count.push_back(e.count);
+        t.edge_face_count.push_back(static_cast<std::uint8_t>(std::min(e.count, 255)));
         t.edge_flipped.push_back(e.flipped ? 1 : 0);
     });
     for (int v = 0; v < nv; ++v) t.vertex_edge_start[v + 1] += t.vertex_edge_start[v];

@@ -159,6 +159,8 @@ public:
     BoundaryOptimiser(const std::vector<double>& V, const std::vector<int>& F, const EdgeTopology& topo,
                       const std::vector<int>& raw_region, int regions, const SmoothRegionOptions& o,
                       const VertexCorners* corners, const std::vector<double>* vertex_area);
+    BoundaryOptimiser(const BoundaryOptimiser&) = delete;  // it points into itself (vertex_area_)
+    BoundaryOptimiser& operator=(const BoundaryOptimiser&) = delete;
 
     // Exact t's of every loop (in the order of trace_loops); returns I(C). A loop that no kept move
     // has touched has the same optimum as before: it is not solved again.
@@ -226,8 +228,14 @@ private:
     const EdgeTopology& topo_;
     const SmoothRegionOptions& o_;
     const int regions_, window_;
-    double L_ = 1;                            // the mean edge length
-    std::vector<double> area_;                // vertex areas in kAreaUnit mean vertex areas
+    double L_ = 1;  // the mean edge length
+    // Vertex areas in kAreaUnit mean vertex areas: area(v). The areas are the caller's (or
+    // own_area_), divided on use: a scaled copy per kind took 18 MiB of the all-stages filter's
+    // peak at 2.4M vertices, for each kind.
+    double area(int v) const { return (*vertex_area_)[v] / area_unit_; }
+    std::vector<double> own_area_;
+    const std::vector<double>* vertex_area_ = nullptr;
+    double area_unit_ = 1;
     std::vector<std::uint8_t> raw_, inside_;  // in the raw region; in the current one
     ScratchArray<Where> where_;               // where each candidate edge's point is
     std::vector<Loop> loops_;
@@ -275,15 +283,15 @@ BoundaryOptimiser::BoundaryOptimiser(const std::vector<double>& V, const std::ve
     const int nv = static_cast<int>(V.size() / 3);
     // Scale-free units: lengths in mean edge lengths, areas in mean vertex areas.
     L_ = mean_edge_length(V, topo);
-    area_ = vertex_area ? *vertex_area : vertex_areas(V, F);
+    if (!vertex_area) own_area_ = vertex_areas(V, F);
+    vertex_area_ = vertex_area ? vertex_area : &own_area_;
     double total = 0;
     int with_area = 0;
-    for (double a : area_) {
+    for (double a : *vertex_area_) {
         total += a;
         with_area += a > 0;
     }
-    const double area_unit = kAreaUnit * total / std::max(with_area, 1);
-    for (double& a : area_) a /= area_unit;
+    area_unit_ = kAreaUnit * total / std::max(with_area, 1);
 
     raw_.resize(nv);
     for (int v = 0; v < nv; ++v) raw_[v] = raw_region[v] >= 0;
@@ -292,7 +300,7 @@ BoundaryOptimiser::BoundaryOptimiser(const std::vector<double>& V, const std::ve
     raw_area_.assign(std::max(regions, 0), 0.0);
     region_size_.assign(std::max(regions, 0), 0);
     for (int v = 0; v < nv; ++v)
-        if (label_[v] >= 0 && label_[v] < regions) raw_area_[label_[v]] += area_[v], ++region_size_[label_[v]];
+        if (label_[v] >= 0 && label_[v] < regions) raw_area_[label_[v]] += area(v), ++region_size_[label_[v]];
     region_area_ = raw_area_;
     const int size_floor = RawRegionOptions{}.min_region_vertices;
     min_size_ = region_size_;
@@ -429,7 +437,7 @@ bool BoundaryOptimiser::movable(int v, const VertexRingCache::Ring& r)
     if (!simple(r) || (inside_[v] && strip_end(v))) return false;
     const int l = label_[v];
     return !(inside_[v] && l >= 0 && l < regions_ &&
-             (region_area_[l] - area_[v] < kMinKeptArea * raw_area_[l] || region_size_[l] - 1 < min_size_[l]));
+             (region_area_[l] - area(v) < kMinKeptArea * raw_area_[l] || region_size_[l] - 1 < min_size_[l]));
 }
 
 // The run of m.v's neighbours on the other side, the link edges and the piece of the contour
@@ -633,9 +641,9 @@ void BoundaryOptimiser::commit(const Move& m, int base)
     if (m.now) {
         for (int k = 0; k < m.d; ++k)
             if (inside_[m.r.ring[k]]) label_[v] = label_[m.r.ring[k]];
-        if (label_[v] >= 0 && label_[v] < regions_) region_area_[label_[v]] += area_[v], ++region_size_[label_[v]];
+        if (label_[v] >= 0 && label_[v] < regions_) region_area_[label_[v]] += area(v), ++region_size_[label_[v]];
     } else {
-        if (label_[v] >= 0 && label_[v] < regions_) region_area_[label_[v]] -= area_[v], --region_size_[label_[v]];
+        if (label_[v] >= 0 && label_[v] < regions_) region_area_[label_[v]] -= area(v), --region_size_[label_[v]];
         label_[v] = -1;
     }
     for (int i : after_.items) {
@@ -652,7 +660,7 @@ bool BoundaryOptimiser::try_move(int v)
     m.v = v;
     m.r = rings_.get(v);
     if (!movable(v, m.r) || !find_run(m)) return false;
-    const double de = (m.now == raw_[v] ? -1.0 : 1.0) * area_[v];
+    const double de = (m.now == raw_[v] ? -1.0 : 1.0) * area(v);
     if (!m.cyclic && !screen(m, de)) return false;
     int base = 0;
     const double dj = o_.alpha * relax(m, base) + (1 - o_.alpha) * de;
@@ -738,7 +746,7 @@ void BoundaryOptimiser::take_result(SmoothRegions& out)
     std::sort(moved_.begin(), moved_.end());
     moved_.erase(std::unique(moved_.begin(), moved_.end()), moved_.end());
     double ext = 0;
-    for (int v : moved_) ext += inside_[v] != raw_[v] ? area_[v] : 0.0;
+    for (int v : moved_) ext += inside_[v] != raw_[v] ? area(v) : 0.0;
     out.external_after = ext;
     out.region = std::move(label_);
 }
