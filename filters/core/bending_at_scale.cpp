@@ -94,8 +94,7 @@ std::vector<int> morton_order(const std::vector<double>& V)
         std::uint64_t code;
         int v;
     };
-    ScratchArray<Key> key(nv);
-    for (int v = 0; v < nv; ++v) {
+    auto code_of = [&](int v) {
         std::uint64_t code = 0;
         for (int k = 0; k < 3; ++k) {
             const double x = V[3 * v + k];
@@ -104,8 +103,8 @@ std::vector<int> morton_order(const std::vector<double>& V)
             if (!(t > 0)) t = 0;
             code |= spread_bits(static_cast<std::uint64_t>(t)) << k;
         }
-        key[v] = {code, v};
-    }
+        return code;
+    };
     // Ties by position, then by index (coincident vertices only): the order then depends on the
     // geometry, not on the input's numbering (canonical_mesh relies on it).
     const auto less = [&V](const Key& a, const Key& b) {
@@ -118,15 +117,28 @@ std::vector<int> morton_order(const std::vector<double>& V)
         return a.v < b.v;
     };
     // Every stage runs on the canonical numbering (canonical_order.h), which is this order: one
-    // linear check then spares stage 1 a sort of the whole mesh.
+    // linear check then spares stage 1 a sort of the whole mesh, and the keys' memory (38 MB
+    // of stage 1's peak at 2.4M vertices, for the check ran beside its pass over the edges).
+    std::vector<int> order(nv);
+    bool sorted = true;
+    Key previous{nv > 0 ? code_of(0) : 0, 0};
+    for (int v = 1; v < nv && sorted; ++v) {
+        const Key next{code_of(v), v};
+        sorted = less(previous, next);
+        previous = next;
+    }
+    if (sorted) {
+        std::iota(order.begin(), order.end(), 0);
+        return order;
+    }
+    ScratchArray<Key> key(nv);
+    for (int v = 0; v < nv; ++v) key[v] = {code_of(v), v};
     // A large mesh is sorted in two halves on two threads, then merged: `less` is a strict total
     // order, so the result is that of one sort (-4% of stage 1 at a million vertices, -10% of
     // canonical_mesh at 35K).
     constexpr int kParallelSort = 1 << 14;
     Key *first = key.data(), *last = first + nv;
-    if (std::is_sorted(first, last, less)) {
-        // the canonical numbering: nothing to do
-    } else if (nv >= kParallelSort && std::thread::hardware_concurrency() > 1) {
+    if (nv >= kParallelSort && std::thread::hardware_concurrency() > 1) {
         Key* half = first + nv / 2;
         std::thread other([&]() { std::sort(half, last, less); });
         std::sort(first, half, less);
@@ -135,7 +147,6 @@ std::vector<int> morton_order(const std::vector<double>& V)
     } else {
         std::sort(first, last, less);
     }
-    std::vector<int> order(nv);
     for (int i = 0; i < nv; ++i) order[i] = key[i].v;
     return order;
 }

@@ -290,7 +290,8 @@ bool bending_weights(const std::vector<double>& V, const std::vector<int>& F, co
             EdgeCheck check;
         };
         const int mid = nv / 2;
-        auto pass = [&](edge_sort::HalfEdgeRange range, int write_lo, int write_hi, Part* owner) {
+        // `parts`: the range's edges in that many parts one after the other (for_each_edge_in_parts).
+        auto pass = [&](edge_sort::HalfEdgeRange range, int parts, int write_lo, int write_hi, Part* owner) {
             auto mine = [&](int v) { return v >= write_lo && v < write_hi; };
             // The edges are taken in batches (EdgeBatch); the sums run in the order of the
             // edges, as they would one edge at a time.
@@ -323,7 +324,7 @@ bool bending_weights(const std::vector<double>& V, const std::vector<int>& F, co
                 }
             };
             EdgeBatch batch(prefetch, add);
-            for_each_edge(nv, F, range, [&](const EdgeRecord& e) {
+            for_each_edge_in_parts(nv, F, range, parts, [&](const EdgeRecord& e) {
                 if (owner) owner->check.add(e);
                 if (e.count > 2) return;  // refused by check_edges below
                 const bool interior = e.count == 2 && !e.flipped;
@@ -346,14 +347,17 @@ bool bending_weights(const std::vector<double>& V, const std::vector<int>& F, co
         // Room for every edge in each part (at most 3 per face); the pages a part does not fill are
         // never touched.
         Part low(2 * F.size()), high(2 * F.size());
+        // Each half's own edges in parts that keep its sort within kEdgeSortBytes (the two halves'
+        // sorts run side by side); the crossing edges, few, in one.
+        const int parts = edge_sort_parts(F.size() / 2);
         auto second = [&]() {
-            pass({0, mid, mid}, mid, nv, nullptr);
-            pass({mid, nv, 0}, mid, nv, &high);
+            pass({0, mid, mid}, 1, mid, nv, nullptr);
+            pass({mid, nv, 0}, parts, mid, nv, &high);
         };
         // The second part on another thread; an exception (e.g. bad_alloc) is rethrown here, after
         // the sorter too has ended, rather than ending the process.
         try {
-            parallel_invoke(opt.threads, second, [&]() { pass({0, mid, 0}, 0, mid, &low); });
+            parallel_invoke(opt.threads, second, [&]() { pass({0, mid, 0}, parts, 0, mid, &low); });
         } catch (...) {
             sorter.join();
             throw;

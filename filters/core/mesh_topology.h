@@ -62,6 +62,22 @@ void for_each_edge(int nv, const std::vector<int>& F, Visit&& visit);
 template <class Visit>
 void for_each_edge(int nv, const std::vector<int>& F, edge_sort::HalfEdgeRange range, Visit&& visit);
 
+// for_each_edge over the range in `parts` consecutive ranges of its smaller vertex, one after the
+// other: the same edges in the same order, while the sort holds only one part's half-edges at a
+// time (16 bytes each), for two more passes over the faces per part. edge_sort_parts gives the
+// parts that keep the sort of `half_edges` half-edges within kEdgeSortBytes.
+template <class Visit>
+void for_each_edge_in_parts(int nv, const std::vector<int>& F, edge_sort::HalfEdgeRange range, int parts,
+                            Visit&& visit);
+// Whole, the sort held 230 MB for the 14.4M half-edges of a mesh of 2.4M vertices, a fifth of
+// the all-stages filter's peak memory, at its pass over the edges and at the topology of stages
+// 2-4; meshes up to 1.2M vertices take one part.
+constexpr std::size_t kEdgeSortBytes = std::size_t(96) << 20;
+inline int edge_sort_parts(std::size_t half_edges)
+{
+    return static_cast<int>(std::min<std::size_t>(half_edges * sizeof(edge_sort::HalfEdge) / kEdgeSortBytes + 1, 16));
+}
+
 // Builds the edge topology of the triangles F over nv vertices. Faces must reference vertices in
 // [0, nv) and have three distinct corners (check_triangle_mesh enforces both).
 // Edges are numbered in increasing order of (smaller vertex, larger vertex). O(nv + nf).
@@ -177,6 +193,19 @@ void for_each_edge(int nv, const std::vector<int>& F, edge_sort::HalfEdgeRange r
     edge_sort::sort_half_edges(nv, F, group, edge_sort::last_level_cache_bytes(), range);
 }
 
+template <class Visit>
+void for_each_edge_in_parts(int nv, const std::vector<int>& F, edge_sort::HalfEdgeRange range, int parts, Visit&& visit)
+{
+    const long lo = std::max(range.small_lo, 0), hi = range.small_hi < 0 ? nv : std::min(range.small_hi, nv);
+    parts = std::max(parts, 1);
+    for (long p = 0; p < parts; ++p) {
+        edge_sort::HalfEdgeRange part = range;
+        part.small_lo = static_cast<int>(lo + (hi - lo) * p / parts);
+        part.small_hi = static_cast<int>(lo + (hi - lo) * (p + 1) / parts);
+        for_each_edge(nv, F, part, visit);
+    }
+}
+
 template <class Also>
 EdgeTopology build_edge_topology(int nv, const std::vector<int>& F, Also&& also)
 {
@@ -187,7 +216,7 @@ EdgeTopology build_edge_topology(int nv, const std::vector<int>& F, Also&& also)
     t.edge_face_count.reserve(guess);
     t.edge_flipped.reserve(guess);
     t.vertex_edge_start.assign(static_cast<size_t>(nv) + 1, 0);
-    for_each_edge(nv, F, [&](const EdgeRecord& e) {
+    auto add = [&](const EdgeRecord& e) {
         also(e);
         ++t.vertex_edge_start[e.a + 1];
         t.edge_vertices.push_back(e.a);
@@ -196,7 +225,8 @@ EdgeTopology build_edge_topology(int nv, const std::vector<int>& F, Also&& also)
         t.edge_faces.push_back(e.face[1]);
         t.edge_face_count.push_back(static_cast<std::uint8_t>(std::min(e.count, 255)));
         t.edge_flipped.push_back(e.flipped ? 1 : 0);
-    });
+    };
+    for_each_edge_in_parts(nv, F, {}, edge_sort_parts(F.size()), add);
     for (int v = 0; v < nv; ++v) t.vertex_edge_start[v + 1] += t.vertex_edge_start[v];
     return t;
 }

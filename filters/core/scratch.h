@@ -26,7 +26,12 @@ class ScratchArray
     static_assert(std::is_trivially_copyable_v<T> && std::is_trivially_destructible_v<T>);
 
 public:
-    explicit ScratchArray(std::size_t n) : n_(n)
+    // How the array is used: Dense, written whole (on huge pages), or Sparse, read and written
+    // at scattered entries only (on 4 KiB pages, of which only those touched take memory: on huge
+    // pages, stage 3's table of the contour's edges took most of its 58 MB at 2.4M vertices).
+    enum class Use { Dense, Sparse };
+
+    explicit ScratchArray(std::size_t n, Use use = Use::Dense) : n_(n)
     {
         if (n == 0) return;
         bytes_ = n * sizeof(T);
@@ -34,7 +39,8 @@ public:
         if (bytes_ >= (std::size_t(4) << 20)) {
             void* p = mmap(nullptr, bytes_, PROT_READ | PROT_WRITE, MAP_PRIVATE | MAP_ANONYMOUS, -1, 0);
             if (p == MAP_FAILED) throw std::bad_alloc();
-            madvise(p, bytes_, MADV_HUGEPAGE);  // a hint: ignored where huge pages are off
+            // A hint: ignored where huge pages are off.
+            madvise(p, bytes_, use == Use::Dense ? MADV_HUGEPAGE : MADV_NOHUGEPAGE);
             data_ = static_cast<T*>(p);
             mapped_ = true;
             return;

@@ -61,7 +61,7 @@ std::vector<TracedLoop> trace_loops(const std::vector<int>& F, const EdgeTopolog
     for (int e = 0; e < ne; ++e)
         if (inside[ev[2 * e]] != inside[ev[2 * e + 1]]) cand.push_back(e);
     const int nc = static_cast<int>(cand.size());
-    ScratchArray<int> slot(ne);  // read only at candidate edges
+    ScratchArray<int> slot(ne, ScratchArray<int>::Use::Sparse);  // read only at candidate edges
     for (int c = 0; c < nc; ++c) slot[cand[c]] = c;
     std::vector<int> succ(nc, -1), pred(nc, -1);
     for (int c = 0; c < nc; ++c) {
@@ -275,7 +275,7 @@ BoundaryOptimiser::BoundaryOptimiser(const std::vector<double>& V, const std::ve
       o_(o),
       regions_(regions),
       window_(o.window),
-      where_(topo.num_edges()),
+      where_(topo.num_edges(), ScratchArray<Where>::Use::Sparse),
       own_corners_(corners ? VertexCorners{} : vertex_corners(static_cast<int>(V.size() / 3), F)),
       rings_(corners ? *corners : own_corners_, F),
       label_(raw_region)

@@ -11,6 +11,7 @@
 
 #include <algorithm>
 #include <array>
+#include <atomic>
 #include <chrono>
 #include <cmath>
 #include <functional>
@@ -76,13 +77,42 @@ double seconds_since(std::chrono::steady_clock::time_point t0)
     return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 }
 
+// What only stages 2 and 3 read: the vertex graph (stage 2, and the numbering of the raw and
+// smooth regions) and the faces' vertex-to-corner table (stage 3's vertex rings). Each kind calls
+// release() once past its stage 3 (or when it stops earlier), and the last one frees them, so
+// that stage 4 of both kinds, the filter's peak memory, runs without them (at 2.4M vertices
+// 130 MiB).
+class Stage23Arrays
+{
+public:
+    Stage23Arrays(VertexGraph graph, VertexCorners corners, int kinds)
+        : graph_(std::move(graph)), corners_(std::move(corners)), users_(kinds)
+    {
+    }
+    const VertexGraph& graph() const { return graph_; }
+    const VertexCorners& corners() const { return corners_; }
+    void release()
+    {
+        if (users_.fetch_sub(1, std::memory_order_acq_rel) != 1) return;
+        std::vector<int>().swap(graph_.adjacency.offsets);
+        std::vector<int>().swap(graph_.adjacency.adj);
+        std::vector<std::uint8_t>().swap(graph_.border);
+        std::vector<int>().swap(corners_.start);
+        std::vector<int>().swap(corners_.corners);
+    }
+
+private:
+    VertexGraph graph_;
+    VertexCorners corners_;
+    std::atomic<int> users_;
+};
+
 // What stages 2-4 share for both kinds: the mesh, its topology and the options.
 struct Stages {
     const MeshArrays& a;
     const EdgeTopology& topo;
-    const VertexGraph& graph;
+    Stage23Arrays& stage23;
     const std::vector<double>& areas;  // vertex areas, the weights that number the regions
-    const VertexCorners& corners;      // of the faces, for stage 3's vertex rings
     const RawRegionOptions& o2;
     const SmoothRegionOptions& o3;
     const FeatureCurveOptions& o4;
@@ -114,6 +144,18 @@ KindResult run_stages(const Stages& s, int kind, const std::vector<double>& weig
         };
     };
     KindResult r;
+    // The graph and corners go once this kind is past its stage 3, however it ends.
+    struct Release {
+        Stage23Arrays& arrays;
+        bool done = false;
+        void operator()()
+        {
+            if (!done) arrays.release();
+            done = true;
+        }
+        ~Release() { (*this)(); }
+    } release{s.stage23};
+    const VertexGraph& graph = s.stage23.graph();
     // The weights as vertex quality holds them (where Scalarm is double, the weights themselves).
     std::vector<double> rounded;
     if constexpr (!std::is_same_v<Scalarm, double>) {
@@ -128,15 +170,15 @@ KindResult run_stages(const Stages& s, int kind, const std::vector<double>& weig
     }
     // Each stage's arrays go once the next stage's input is made: at the filter's peak (stage 3
     // of both kinds at once) a kind holds its stage 3 and nothing of its stage 2.
-    std::vector<int> raw_regions;  // stage 3's input
-    std::vector<std::uint8_t> selected(nv);
     auto t0 = std::chrono::steady_clock::now();
     {
-        RawRegions raw = compute_raw_regions(s.a.V, s.a.F, s.graph, u0, s.o2, part(0, 30), &s.areas);
+        // Stage 3's input is stage 2's own regions: they are the components of its selection,
+        // numbered by decreasing area (compute_raw_regions), which is how the stage 3 filter
+        // numbers the selection it reads, so they need no second numbering here.
+        RawRegions raw = compute_raw_regions(s.a.V, s.a.F, graph, u0, s.o2, part(0, 30), &s.areas);
         r.raw_stats = stage2::results(raw);
-        for (int i = 0; i < nv; ++i) selected[i] = raw.region[i] >= 0;
         r.raw_id = std::move(raw.region);
-        raw_regions = label_components_by_weight(s.graph.adjacency, selected, s.areas, r.raw_regions);
+        r.raw_regions = raw.regions;
         r.seconds_raw = seconds_since(t0);
         if (!raw.converged)
             r.log.push_back("the level set did NOT converge in " + std::to_string(raw.iterations) +
@@ -152,19 +194,19 @@ KindResult run_stages(const Stages& s, int kind, const std::vector<double>& weig
     t0 = std::chrono::steady_clock::now();
     {
         SmoothRegions smooth =
-            compute_smooth_regions(s.a.V, s.a.F, s.topo, raw_regions, s.o3, part(30, 75), &s.corners, &s.areas);
-        std::vector<int>().swap(raw_regions);
+            compute_smooth_regions(s.a.V, s.a.F, s.topo, r.raw_id, s.o3, part(30, 75), &s.stage23.corners(), &s.areas);
         r.smooth_stats = stage3::results(smooth);
         if (s.cut_mesh) r.cut = cut_mesh_along_contour(s.a.V, s.a.F, s.topo, smooth.region, smooth.loops);
         r.energy_before = smooth.energy_before;
         r.energy_after = smooth.energy_after;
+        std::vector<std::uint8_t> selected(nv);
         for (int i = 0; i < nv; ++i) selected[i] = smooth.region[i] >= 0;
-        regions = label_components_by_weight(s.graph.adjacency, selected, s.areas, r.regions);
+        regions = label_components_by_weight(graph.adjacency, selected, s.areas, r.regions);
         r.smooth_id = std::move(smooth.region);
         r.loops = std::move(smooth.loops);
         r.seconds_smooth = seconds_since(t0);
     }
-    std::vector<std::uint8_t>().swap(selected);
+    release();
 
     t0 = std::chrono::steady_clock::now();
     if (r.regions > 0) {
@@ -436,10 +478,10 @@ FilterResult apply(MeshDocument& md, MeshModel& mm, const RichParameterList& par
         // graph saved 1 ms at 35K vertices but raised the peak memory at 662K by 3-6%, from that
         // thread's own heap.)
         const EdgeTopology topo = std::move(weighted.topo);
-        const VertexGraph graph = vertex_graph(static_cast<int>(a.vertex.size()), topo);
+        const int nv = static_cast<int>(a.vertex.size());
+        Stage23Arrays stage23(vertex_graph(nv, topo), vertex_corners(nv, a.F), static_cast<int>(o.run.size()));
         const std::vector<double> areas = vertex_areas(a.V, a.F);
-        const VertexCorners corners = vertex_corners(static_cast<int>(a.vertex.size()), a.F);
-        const Stages stages{a, topo, graph, areas, corners, o.o2, o.o3, o.o4, stage3::cut_mesh(par)};
+        const Stages stages{a, topo, stage23, areas, o.o2, o.o3, o.o4, stage3::cut_mesh(par)};
         result = run_kinds(stages, weighted.w, o.run, cb);
     }
 

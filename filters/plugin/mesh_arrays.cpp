@@ -50,7 +50,7 @@ MeshArrays read_mesh_arrays(const CMeshO& m)
     std::vector<int> vertex(c.vertex.size());
     for (size_t i = 0; i < c.vertex.size(); ++i) vertex[i] = a.vertex[c.vertex[i]];
     a.vertex = std::move(vertex);
-    a.compact = std::move(c.vertex);
+    if (a.vertex.size() != m.vert.size()) a.compact = std::move(c.vertex);
     return a;
 }
 
@@ -174,7 +174,7 @@ void add_cut_layer(MeshDocument& md, const QString& label, const MeshArrays& a, 
     // Layer vertex of each cut-mesh vertex: the source's vertices where the source has them.
     std::vector<int> slot(nv);
     for (size_t i = 0; i < nv; ++i)
-        slot[i] = i < static_cast<size_t>(cut.source_vertices) ? a.compact[i] : static_cast<int>(i);
+        slot[i] = i < static_cast<size_t>(cut.source_vertices) ? a.compact_index(i) : static_cast<int>(i);
     CVertexO* v = &*vi;
     for (size_t i = 0; i < nv; ++i) {
         CVertexO& out = v[slot[i]];

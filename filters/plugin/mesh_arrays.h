@@ -13,11 +13,14 @@ namespace featreg {
 // The live (not deleted) vertices and faces of a CMeshO as arrays in the canonical order of
 // filters/core/canonical_order.h, so that no result depends on the mesh's numbering.
 struct MeshArrays {
-    std::vector<double> V;     // 3 per live vertex
-    std::vector<int> F;        // 3 per live face, indices into V
-    std::vector<int> vertex;   // vertex i is m.vert[vertex[i]]
-    std::vector<int> compact;  // vertex i is the compact[i]-th live vertex of m (its index in an
-                               // export, in pymeshlab's vertex_matrix)
+    std::vector<double> V;    // 3 per live vertex
+    std::vector<int> F;       // 3 per live face, indices into V
+    std::vector<int> vertex;  // vertex i is m.vert[vertex[i]]
+    // Vertex i is the compact_index(i)-th live vertex of m (its index in an export, in pymeshlab's
+    // vertex_matrix). Stored only where m has deleted vertices: otherwise it is `vertex`, and a
+    // copy would hold 4 bytes a vertex through every stage.
+    std::vector<int> compact;
+    int compact_index(size_t i) const { return compact.empty() ? vertex[i] : compact[i]; }
 };
 
 // Reads the live vertices and faces of m. Faces that reference a deleted vertex are a broken mesh

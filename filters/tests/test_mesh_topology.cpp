@@ -1,6 +1,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstdint>
 #include <iterator>
@@ -11,6 +12,11 @@
 #include "mesh_topology.h"
 #include "scratch.h"
 #include "test_meshes.h"
+
+#if defined(__linux__)
+#include <sys/mman.h>
+#include <unistd.h>
+#endif
 
 using namespace featreg;
 
@@ -48,6 +54,35 @@ TEST(EdgeTopology, BorderAndFlippedEdges)
     int flipped = 0;
     for (int e = 0; e < t.num_edges(); ++e) flipped += t.edge_flipped[e];
     EXPECT_EQ(flipped, 1);
+}
+
+TEST(EdgeTopology, EdgesInPartsAreTheEdgesOfOnePass)
+{
+    // Large meshes enumerate their edges in parts of the smaller vertex's range, one after the
+    // other (for_each_edge_in_parts), to bound the sort's memory: the same edges, in the same
+    // order, with the same records, for any number of parts and for ranges of a part of the mesh.
+    std::vector<int> perm;
+    const test::Mesh m = test::permuted(test::grid(60, 40), perm, 3);
+    const int nv = m.nv(), mid = nv / 2 + 5;
+    auto records = [&](edge_sort::HalfEdgeRange range, int parts) {
+        std::vector<std::array<int, 8>> out;
+        auto keep = [&](const EdgeRecord& e) {
+            out.push_back({e.a, e.b, e.face[0], e.face[1], e.opposite[0], e.opposite[1], e.count, e.flipped});
+        };
+        if (parts == 0)
+            for_each_edge(nv, m.F, range, keep);
+        else
+            for_each_edge_in_parts(nv, m.F, range, parts, keep);
+        return out;
+    };
+    const edge_sort::HalfEdgeRange ranges[] = {{}, {0, mid, 0}, {mid, nv, 0}, {0, mid, mid}};
+    for (const edge_sort::HalfEdgeRange& range : ranges) {
+        const auto one_pass = records(range, 0);
+        EXPECT_FALSE(one_pass.empty());
+        for (int parts : {1, 2, 3, 7, 64}) EXPECT_EQ(records(range, parts), one_pass) << parts;
+    }
+    EXPECT_EQ(edge_sort_parts(0), 1);
+    EXPECT_EQ(edge_sort_parts(kEdgeSortBytes / sizeof(edge_sort::HalfEdge)), 2);
 }
 
 TEST(VertexAdjacency, CubeVertexDegrees)
@@ -240,3 +275,26 @@ TEST(ScratchArray, MovingHandsTheMemoryOver)
         EXPECT_EQ(b.data(), nullptr);
     }
 }
+
+#if defined(__linux__)
+TEST(ScratchArray, SparseArraysTakeOnlyThePagesTouched)
+{
+    // A Sparse array (stage 3's tables over the edges, read at the contour's edges only) takes
+    // memory for the pages written, not for the whole array (nor for a huge page per entry).
+    const size_t n = size_t(32) << 20;  // 32 MB of bytes
+    const size_t stride = size_t(2) << 20;
+    for (const auto use : {ScratchArray<char>::Use::Sparse, ScratchArray<char>::Use::Dense}) {
+        ScratchArray<char> a(n, use);
+        for (size_t i = 0; i < n; i += stride) a[i] = 1;
+        const long page = sysconf(_SC_PAGESIZE);
+        std::vector<unsigned char> resident((n + page - 1) / page);
+        ASSERT_EQ(mincore(a.data(), n, resident.data()), 0);
+        size_t pages = 0;
+        for (unsigned char r : resident) pages += r & 1;
+        if (use == ScratchArray<char>::Use::Sparse)
+            EXPECT_LE(pages, n / stride) << "resident pages of a sparse array";
+        else
+            EXPECT_GE(pages, n / stride);  // at least the pages written
+    }
+}
+#endif

@@ -186,6 +186,47 @@ TEST(RawRegions, OnlyHolesOfOneRegionBelowTheLimitAreFilled)
     EXPECT_EQ(r.region[c], -1);
 }
 
+TEST(RawRegions, RegionsAreTheNumberedComponentsOfTheSelection)
+{
+    // The all-stages filter gives stage 3 stage 2's regions as they are, where the stage 3 filter
+    // numbers the components of the selection it reads (label_components_by_weight): the two must
+    // be the same. Random weights: many regions, small ones removed, holes filled, some regions
+    // touching the border.
+    const test::Mesh g = test::grid(60, 50);
+    const VertexGraph graph = check_triangle_mesh_graph(g.V, g.F);
+    const std::vector<double> area = vertex_areas(g.V, g.F);
+    std::mt19937 rng(11);
+    int removed = 0, filled = 0;
+    for (int trial = 0; trial < 6; ++trial) {
+        // Discs and rings (whose holes the hole filling takes) at random, some over the border or
+        // touching each other, with noise, which makes small regions for the noise removal.
+        std::uniform_real_distribution<double> unit(0, 1);
+        std::vector<double> u(g.nv());
+        for (double& x : u) x = 0.45 * unit(rng);
+        for (int d = 0; d < 10; ++d) {
+            const double cx = 60 * unit(rng), cy = 50 * unit(rng), R = 2 + 4 * unit(rng);
+            const double hole = d % 3 == 0 ? 0.5 * R : -1;
+            for (int v = 0; v < g.nv(); ++v) {
+                const double t = std::hypot(g.V[3 * v] - cx, g.V[3 * v + 1] - cy);
+                if (t <= R && t > hole) u[v] = 0.8 + 0.2 * unit(rng);
+            }
+        }
+        RawRegionOptions o;
+        o.max_hole_area = 0.002 * (trial + 1);
+        const RawRegions r = compute_raw_regions(g.V, g.F, graph, u, o, {}, &area);
+        std::vector<std::uint8_t> selected(g.nv());
+        for (int v = 0; v < g.nv(); ++v) selected[v] = r.region[v] >= 0;
+        int count = 0;
+        EXPECT_EQ(label_components_by_weight(graph.adjacency, selected, area, count), r.region) << trial;
+        EXPECT_EQ(count, r.regions) << trial;
+        EXPECT_GT(r.regions, 3) << trial;
+        removed += r.removed_regions;
+        filled += r.filled_holes;
+    }
+    EXPECT_GT(removed, 0);
+    EXPECT_GT(filled, 0);
+}
+
 TEST(Components, NumberingByWeightDoesNotDependOnTheLabels)
 {
     const test::Mesh g = test::grid(30, 20);
