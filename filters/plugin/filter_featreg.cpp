@@ -4,6 +4,10 @@
 
 #include <stdexcept>
 
+#if defined(__GLIBC__)
+#include <malloc.h>
+#endif
+
 #include "filter_table.h"
 
 using featreg::filter_spec;
@@ -75,6 +79,22 @@ std::map<std::string, QVariant> FilterFeatRegPlugin::applyFilter(const QAction* 
     if (mm == nullptr) throw MLException("No current mesh: load a mesh first.");
     const int id = ID(action);
     if (id < 0 || id >= featreg::kFilterCount) wrongActionCalled(action);
+    // On a large mesh, the heap memory that the filter freed goes back to the system when it
+    // ends, failed or not: glibc keeps freed memory in its arenas (the all-stages filter's, with
+    // its second thread's, held 150 MB after the filter at 2.4M vertices, which then added to the
+    // peak of whatever ran next: meshlab_featreg.extract reading the results, 1159 -> 1070 MiB).
+    // Not on smaller meshes, where the next filter's page faults on that memory cost more than it
+    // is worth (1.5 ms, 9% of stage 1 at 35K vertices).
+    constexpr int kTrimVertices = 1000000;
+    struct ReturnFreedMemory {
+        bool large;
+        ~ReturnFreedMemory()
+        {
+#if defined(__GLIBC__)
+            if (large) malloc_trim(0);
+#endif
+        }
+    } return_freed_memory{mm->cm.vn >= kTrimVertices};
     try {
         return filter_spec(id).apply(md, *mm, par, cb, *this);
     } catch (const MLException&) {
