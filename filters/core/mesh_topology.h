@@ -36,7 +36,7 @@ struct EdgeTopology {
     // The edges whose smaller vertex is v are [vertex_edge_start[v], vertex_edge_start[v+1]).
     std::vector<int> vertex_edge_start;
 
-    int num_edges() const { return static_cast<int>(edge_face_count.size()); }
+    int num_edges() const { return static_cast<int>(edge_vertices.size() / 2); }
     // The edge joining vertices a and b, or -1. O(degree).
     int find_edge(int a, int b) const;
 };

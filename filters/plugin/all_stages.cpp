@@ -477,9 +477,13 @@ FilterResult apply(MeshDocument& md, MeshModel& mm, const RichParameterList& par
         // (Built one after the other: the areas and corners built on a second thread beside the
         // graph saved 1 ms at 35K vertices but raised the peak memory at 662K by 3-6%, from that
         // thread's own heap.)
-        const EdgeTopology topo = std::move(weighted.topo);
+        EdgeTopology topo = std::move(weighted.topo);
         const int nv = static_cast<int>(a.vertex.size());
         Stage23Arrays stage23(vertex_graph(nv, topo), vertex_corners(nv, a.F), static_cast<int>(o.run.size()));
+        // Stages 2-4 read the edges' vertices and faces only: the face counts and orientation
+        // flags, checked by stage 1 and read into the graph's border, go (14 MB at 2.4M vertices).
+        std::vector<std::uint8_t>().swap(topo.edge_face_count);
+        std::vector<std::uint8_t>().swap(topo.edge_flipped);
         const std::vector<double> areas = vertex_areas(a.V, a.F);
         const Stages stages{a, topo, stage23, areas, o.o2, o.o3, o.o4, stage3::cut_mesh(par)};
         result = run_kinds(stages, weighted.w, o.run, cb);
