@@ -28,8 +28,8 @@ struct EdgeTopology {
     // When a face walks the edge from edge_vertices[2e] to edge_vertices[2e+1], it is
     // edge_faces[2e] (so on a consistently oriented edge the second face walks it backwards).
     std::vector<int> edge_faces;
-    // How many faces use each edge: 1 border, 2 interior, more than 2 non-manifold (saturated at
-    // 255: a byte, not an int, saves 3 bytes an edge of what stages 2-4 hold).
+    // How many faces use each edge: 1 border, 2 interior, more than 2 non-manifold (a byte,
+    // saturated at 255).
     std::vector<std::uint8_t> edge_face_count;
     // Per edge: true when the two faces traverse it in the same direction (inconsistent orientation).
     std::vector<std::uint8_t> edge_flipped;
