@@ -71,7 +71,8 @@ void for_each_edge_in_parts(int nv, const std::vector<int>& F, edge_sort::HalfEd
                             Visit&& visit);
 // Whole, the sort held 230 MB for the 14.4M half-edges of a mesh of 2.4M vertices, a fifth of
 // the all-stages filter's peak memory, at its pass over the edges and at the topology of stages
-// 2-4; meshes up to 1.2M vertices take one part.
+// 2-4. The topology takes one part up to about 1M vertices (6.3M half-edges), stage 1, whose two
+// halves sort side by side, up to about 2M.
 constexpr std::size_t kEdgeSortBytes = std::size_t(96) << 20;
 inline int edge_sort_parts(std::size_t half_edges)
 {
