@@ -80,8 +80,8 @@ double seconds_since(std::chrono::steady_clock::time_point t0)
 // What only stages 2 and 3 read: the vertex graph (stage 2, and the numbering of the raw and
 // smooth regions) and the faces' vertex-to-corner table (stage 3's vertex rings). Each kind calls
 // release() once past its stage 3 (or when it stops earlier), and the last one frees them, so
-// that stage 4 of both kinds, the filter's peak memory, runs without them (at 2.4M vertices
-// 130 MiB).
+// that stage 4 of both kinds runs without them (with them, at 2.4M vertices, stage 4 was the
+// filter's peak memory, 130 MiB higher).
 class Stage23Arrays
 {
 public:
@@ -480,8 +480,9 @@ FilterResult apply(MeshDocument& md, MeshModel& mm, const RichParameterList& par
         EdgeTopology topo = std::move(weighted.topo);
         const int nv = static_cast<int>(a.vertex.size());
         Stage23Arrays stage23(vertex_graph(nv, topo), vertex_corners(nv, a.F), static_cast<int>(o.run.size()));
-        // Stages 2-4 read the edges' vertices and faces only: the face counts and orientation
-        // flags, checked by stage 1 and read into the graph's border, go (14 MB at 2.4M vertices).
+        // Stages 2-4 read the edges' vertices and faces only: the face counts (read into the
+        // graph's border) and the orientation flags, which stage 1 checked, go (14 MB at 2.4M
+        // vertices).
         std::vector<std::uint8_t>().swap(topo.edge_face_count);
         std::vector<std::uint8_t>().swap(topo.edge_flipped);
         const std::vector<double> areas = vertex_areas(a.V, a.F);
