@@ -117,8 +117,8 @@ std::vector<int> morton_order(const std::vector<double>& V)
         return a.v < b.v;
     };
     // Every stage runs on the canonical numbering (canonical_order.h), which is this order: one
-    // linear check then spares stage 1 a sort of the whole mesh, and the keys' memory (38 MB
-    // of stage 1's peak at 2.4M vertices, for the check ran beside its pass over the edges).
+    // linear check then spares stage 1 a sort of the whole mesh, and the keys' memory (38 MB at
+    // 2.4M vertices, while stage 1's pass over the edges runs beside it).
     std::vector<int> order(nv);
     bool sorted = true;
     Key previous{nv > 0 ? code_of(0) : 0, 0};
