@@ -58,8 +58,8 @@ constexpr int kTensorComponents = 6;
 // beforehand (e.g. while the edges are enumerated); otherwise it is computed here. The edges are
 // taken over and freed once the search's adjacency is built, before the search's memory; the
 // measure is taken over too, and searched in place where `order` is the identity (a mesh in the
-// canonical numbering, canonical_order.h), else copied into the Morton order and freed. O(sum over v of the edges in
-// its ball).
+// canonical numbering, canonical_order.h), else copied into the Morton order and freed.
+// O(sum over v of the edges in its ball).
 ScratchArray<double> curvature_tensor_at_scale(const std::vector<double>& V, ScratchArray<int> edge_vertices,
                                                ScratchArray<double> measure, int measure_stride, double radius,
                                                int threads = 1, std::vector<int> order = {});
