@@ -58,6 +58,20 @@ def test_hinge_angles_and_crease_segments_of_an_l_prism():
     assert len(creases["concave"]) == 1 and np.allclose(creases["concave"][0][:, :2], 1.0)
 
 
+def test_a_crease_of_exactly_the_limit_in_single_precision_counts():
+    # two unit squares folded by 45 degrees along an edge, moved off the origin and written in
+    # float32, as a model's file holds them
+    c, s = np.cos(np.radians(45.0)), np.sin(np.radians(45.0))
+    v = np.array([[0, 0, 0], [1, 0, 0], [1, 1, 0], [0, 1, 0], [1, -c, -s], [0, -c, -s]]) + [0.1, 0.3, 0.7]
+    v = v.astype(np.float32).astype(float)
+    f = np.array([[0, 1, 2], [0, 2, 3], [1, 0, 5], [1, 5, 4]])
+    _, angle = analysis.hinge_angles(v, f)
+    assert 44.9999 < np.degrees(np.abs(angle)).max() < 45.0  # rounding moved it below the limit
+    creases = analysis.crease_segments(v, f, 45.0)
+    assert len(creases["convex"]) + len(creases["concave"]) == 1
+    assert len(analysis.crease_segments(v, f, 45.01)["convex"]) == 0
+
+
 def test_sample_segments_middles_and_ends():
     seg = np.array([[[0.0, 0, 0], [1.0, 0, 0]]])
     points, weights = analysis.sample_segments(seg, 0.25)

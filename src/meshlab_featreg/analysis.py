@@ -22,6 +22,9 @@ import numpy as np
 #: The two kinds of creases, as the feature kinds they are compared with.
 CREASE_KINDS = ("convex", "concave")
 
+#: How far below its limit, in degrees, a hinge angle still makes a crease (crease_segments).
+CREASE_ANGLE_TOLERANCE_DEG = 1e-3
+
 
 def edges_of(F: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """The undirected edges of the triangles ``F`` (m, 3): ``(E, face0, face1)`` with ``E`` (k, 2)
@@ -102,10 +105,14 @@ def hinge_angles(V: np.ndarray, F: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
 
 def crease_segments(V: np.ndarray, F: np.ndarray, min_angle_deg: float = 45.0) -> dict[str, np.ndarray]:
     """The creases of a mesh: its edges whose hinge angle is at least ``min_angle_deg``, as
-    (k, 2, 3) segment arrays per kind (``"convex"``: positive angles, ``"concave"``: negative)."""
+    (k, 2, 3) segment arrays per kind (``"convex"``: positive angles, ``"concave"``: negative).
+
+    An angle within ``CREASE_ANGLE_TOLERANCE_DEG`` below the limit counts: a model's crease of
+    exactly the limit, written in single precision, reads a little less (anchor_dense's 45-degree
+    creases read 44.99997 degrees)."""
     E, angle = hinge_angles(V, F)
     V = np.asarray(V, dtype=float)
-    limit = np.radians(min_angle_deg)
+    limit = np.radians(min_angle_deg - CREASE_ANGLE_TOLERANCE_DEG)
     return {"convex": V[E[angle >= limit]], "concave": V[E[angle <= -limit]]}
 
 
