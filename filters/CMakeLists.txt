@@ -74,6 +74,7 @@ elseif(FEATREG_TESTS)
   add_executable(featreg_core_tests
     tests/test_mesh_topology.cpp
     tests/test_feature_weights.cpp
+    tests/test_mesh_geometry.cpp
     tests/test_bending_at_scale.cpp
     tests/test_normal_filtering.cpp
     tests/test_fast_atan2.cpp

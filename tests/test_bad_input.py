@@ -89,7 +89,7 @@ def test_bad_parameters_give_clear_error(mesh_file, params, expected):
     assert run.error and expected in run.error, (run.error, run.result)
 
 
-@pytest.mark.parametrize("params", [dict(feature_kind=2), dict(normalization=-1)])
+@pytest.mark.parametrize("params", [dict(feature_kind=2), dict(normalization=-1), dict(orientation=2)])
 def test_out_of_range_enums_are_refused(mesh_file, params):
     run = run_isolated(mesh_file(*icosphere(1)), STAGE1, **params)
     assert run.returncode == 0, run.stderr[-2000:]

@@ -6,8 +6,9 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
+import meshlab_featreg
 from conftest import PYMESHLAB_SAMPLES, load, registry_mesh
-from synthetic import cube, cut_sphere, icosphere, l_prism
+from synthetic import bumpy_sphere, cube, cut_sphere, icosphere, l_prism
 
 FILTER = "compute_scalar_feature_weights_by_hinge_angle"
 RADIANS = dict(normalization=0, scale=0.0)  # Eq. 1 as printed
@@ -175,7 +176,6 @@ def test_the_rims_of_a_thin_wall_stay_apart():
     # A wall 2 cells thick: its two rims along each long side are 1.7 mean edge lengths apart,
     # closer than the ball's radius. Eq. 1 (the default on this noise-free mesh) keeps a ridge on
     # each rim; the ball merges the rims into one band whose curve runs between them.
-    import meshlab_featreg
     from meshlab_featreg import analysis
     from synthetic import voxel_surface
 
@@ -252,7 +252,6 @@ def test_one_radius_gives_a_decimated_scan_the_same_regions():
     faces (larger triangles where it is flat): their smooth regions overlap with IoU 0.85 / 0.85
     (convex / concave) when measured, against 0.62 / 0.52 with each mesh's own scale x mean edge
     length; the filter reports the scale the radius amounts to on each mesh."""
-    import meshlab_featreg
     from meshlab_featreg import analysis
     from synthetic import decimated
 
@@ -279,7 +278,6 @@ def test_a_very_noisy_scan_keeps_its_clean_regions():
     denoise it) its smooth regions overlap the clean mesh's with IoU 0.78 / 0.63 (convex /
     concave) when measured, and select 0.85 / 0.78 times the clean area; without denoising
     0.49 / 0.30."""
-    import meshlab_featreg
     from meshlab_featreg import analysis
 
     ms = load(registry_mesh("bunny00"))
@@ -300,3 +298,24 @@ def test_a_very_noisy_scan_keeps_its_clean_regions():
         assert iou(denoised, kind) >= 0.6 and iou(denoised, kind) > iou(plain, kind) + 0.1, kind
         ratio = area[denoised.regions[kind] >= 0].sum() / area[clean.regions[kind] >= 0].sum()
         assert 0.67 < ratio < 1.5, kind
+
+
+def test_inside_out_meshes_are_read_for_their_outside(mesh_file):
+    """orientation (default outward): a closed mesh whose faces point inward, as scans often
+    come, gets the weights, regions and curves of the outward mesh; as given (1), its kinds are
+    swapped; the filter says which it did."""
+    v, f = bumpy_sphere(6, subdivisions=4)
+    _, convex, concave, r = weights(load(mesh_file(v, f)))
+    _, in_convex, in_concave, r_in = weights(load(mesh_file(v, f[:, ::-1])))
+    assert not r["turned"] and r["volume_ratio"] > 0.05 and r["cap_share"] == 0
+    assert r_in["turned"] and r_in["volume_ratio"] == pytest.approx(-r["volume_ratio"])
+    assert in_convex == pytest.approx(convex, abs=1e-9) and in_concave == pytest.approx(concave, abs=1e-9)
+    _, given_convex, given_concave, r_given = weights(load(mesh_file(v, f[:, ::-1])), orientation=1)
+    assert not r_given["turned"]
+    assert given_convex == pytest.approx(concave, abs=1e-9)
+    assert given_concave == pytest.approx(convex, abs=1e-9)
+    out, inward = meshlab_featreg.extract((v, f)), meshlab_featreg.extract((v, f[:, ::-1]))
+    assert out.counts()["convex"]["regions"] == 6
+    for kind in ("convex", "concave"):
+        assert np.array_equal(out.regions[kind] >= 0, inward.regions[kind] >= 0)
+        assert len(out.curves[kind]) == len(inward.curves[kind])

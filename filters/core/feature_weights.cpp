@@ -9,6 +9,7 @@
 #include "bending_at_scale.h"
 #include "fast_atan2.h"
 #include "mesh_checks.h"
+#include "mesh_geometry.h"
 #include "normal_filtering.h"
 #include "parallel.h"
 #include "scratch.h"
@@ -511,6 +512,9 @@ FeatureWeights compute_feature_weights(const std::vector<double>& V, const std::
     if (!(options.radius >= 0.0 && std::isfinite(options.radius)))
         throw InputError("radius: must be 0 (scale x the mean edge length) or a length in the mesh's units; got " +
                          std::to_string(options.radius) + ".");
+    if (options.orientation != FaceOrientation::Outward && options.orientation != FaceOrientation::AsGiven)
+        throw InputError("orientation: must be 0 (outward) or 1 (as given); got " +
+                         std::to_string(static_cast<int>(options.orientation)) + ".");
     if (!(options.denoise_iterations >= kAutoDenoise && options.denoise_iterations <= kMaximumDenoiseIterations))
         throw InputError("denoise_iterations: must be " + std::to_string(kAutoDenoise) +
                          " (automatic: only on very noisy meshes), 0 (off) or 1 to " +
@@ -531,6 +535,15 @@ FeatureWeights compute_feature_weights(const std::vector<double>& V, const std::
     }
     w.interior_edges = static_cast<int>(check.interior);
     w.border_edges = static_cast<int>(check.border);
+    const Enclosure enclosed = enclosure(V, F, check.border_edges, options.threads);
+    w.volume_ratio = enclosed.volume_ratio;
+    w.cap_share = enclosed.cap_share;
+    w.turned = options.orientation == FaceOrientation::Outward && enclosed.volume_ratio < -kInwardVolumeRatio &&
+               enclosed.cap_share <= kInwardCapShare;
+    // Turning every face negates every hinge angle and the tensors: Eq. 1's max and -min, and
+    // split_bending's b, P and N, then give each kind the other's weights (the normalisation is
+    // symmetric in the kinds).
+    if (w.turned) std::swap(w.convex, w.concave);
     normalize(options, w);
     report(progress, 100, "Feature weights: done");
     return w;

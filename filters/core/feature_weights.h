@@ -37,6 +37,14 @@
 // would blur creases closer than its radius (the two rims of a thin wall) into one band and widen
 // every band in proportion to the edge length (docs/robust_weights.md#noise-free-cad-meshes).
 //
+// Face orientation (orientation, Outward by default; docs/design.md#convex-and-concave-are-those-of-the-outside): the
+// paper's convex and concave are those of the outward side of the surface, and scans often come with their faces turned
+// inward (then the nose of a face reads as a ravine). Where the faces point into the volume they enclose (enclosure()
+// in mesh_geometry.h: a volume ratio below -kInwardVolumeRatio, its borders, if any, closed by fans of at most
+// kInwardCapShare of the surface's area: a closed mesh, or one with holes), the two kinds are swapped, which is exactly
+// what turning every face does (every hinge angle, and the bending, changes sign). A disk-like patch, whose outside its
+// shape cannot tell, keeps its orientation, as does every mesh with AsGiven (Eq. 1 exactly as printed, on any mesh).
+//
 // Deviations and decisions (docs/design.md):
 //  - The concave weight is negated (docs/design.md#concave-weights-are-negated) so that for both kinds a larger weight
 //    means "more of this feature", and one threshold T and the later stages serve both kinds.
@@ -112,6 +120,17 @@ constexpr double kAutoDenoiseSmoothLevel = 0.14;
 constexpr double kPiecewiseFlatRoughness = 0.06;
 constexpr double kNoiseRoughness = 0.5;
 
+// How stage 1 reads the orientation of the faces (see above).
+enum class FaceOrientation {
+    Outward = 0,  // the kinds of the outward side: a mesh whose faces point inward is read turned
+    AsGiven = 1,  // the kinds of the side the faces point to
+};
+// Outward: the faces point inward when enclosure() gives a volume ratio below -kInwardVolumeRatio
+// (far above rounding, far below any solid: a flat plate of 1% thickness has 0.003) with a cap share of at most
+// kInwardCapShare (lion-head, a mask open at the back, needs 0.18; a hemisphere 0.5).
+constexpr double kInwardVolumeRatio = 1e-6;
+constexpr double kInwardCapShare = 0.25;
+
 struct FeatureWeightsOptions {
     WeightNormalization normalization = WeightNormalization::TypicalBending;
     double percentile = 95.0;      // in (0, 100], used by RobustScale
@@ -120,15 +139,16 @@ struct FeatureWeightsOptions {
                                    // kMaximumScale mean edge lengths: one ball for one surface at several
                                    // resolutions
     bool eq1_on_clean_cad = true;  // Eq. 1 instead of the ball on noise-free CAD meshes (see above)
-    int denoise_iterations = kAutoDenoise;  // > 0: the bending of a copy denoised by that many
-                                            // iterations of bilateral normal filtering and vertex
-                                            // updating (normal_filtering.h), at the mesh's own radius
-                                            // and roughness; 0: off; kAutoDenoise: see above; not at
-                                            // scale 0 nor where Eq. 1 replaces the ball
-    int threads = 2;                        // for the mesh checks' pass over the faces, the bending at scale
-                                            // (its pass over the edges in two parts, its ball sums, the split
-                                            // of its tensors), the denoising and the normalisation; the
-                                            // result does not depend on it
+    FaceOrientation orientation = FaceOrientation::Outward;  // see above
+    int denoise_iterations = kAutoDenoise;                   // > 0: the bending of a copy denoised by that many
+                                                             // iterations of bilateral normal filtering and vertex
+                                                             // updating (normal_filtering.h), at the mesh's own radius
+                                                             // and roughness; 0: off; kAutoDenoise: see above; not at
+                                                             // scale 0 nor where Eq. 1 replaces the ball
+    int threads = 2;  // for the mesh checks' pass over the faces, the bending at scale
+                      // (its pass over the edges in two parts, its ball sums, the split
+                      // of its tensors), the denoising and the normalisation; the
+                      // result does not depend on it
 };
 
 struct FeatureWeights {
@@ -143,6 +163,9 @@ struct FeatureWeights {
     double opposite_floor = 0.0;      // the floor of the tensor's opposite parts, radians (scale > 0)
     double noise_level = -1.0;        // normal_noise_level of the mesh where kAutoDenoise measured it, else -1
     int denoise_iterations_used = 0;  // the iterations applied (kAutoDenoise resolved), else 0
+    double volume_ratio = 0.0;        // enclosure() of the mesh: its signed volume / area^(3/2)
+    double cap_share = 0.0;           // and the share of its area that closes its borders
+    bool turned = false;              // the faces point inward, so the kinds were swapped (Outward)
     int interior_edges = 0;
     int border_edges = 0;
     int vertices_without_hinge = 0;  // vertices with no interior edge (weight 0)

@@ -123,7 +123,7 @@ void check_vertex_area(const std::vector<double>* vertex_area, std::size_t nv)
                          " for " + std::to_string(nv) + " vertices.");
 }
 
-void check_edges(const std::vector<double>& V, EdgeCheck& check)
+void check_edges(const std::vector<double>& V, const EdgeCheck& check)
 {
     const long nonmanifold = check.nonmanifold, flipped = check.flipped, border = check.border,
                interior = check.interior;
@@ -140,7 +140,7 @@ void check_edges(const std::vector<double>& V, EdgeCheck& check)
     if (border) {
         // Duplicated vertices show up as border edges whose vertices share their position with
         // another border vertex. Only border vertices can be affected, so only they are sorted.
-        std::vector<int>& bv = check.border_vertices;
+        std::vector<int> bv = check.border_edges;  // a copy: stage 1 reads the border edges after the checks
         std::sort(bv.begin(), bv.end());
         bv.erase(std::unique(bv.begin(), bv.end()), bv.end());
         auto pos = [&](int i) { return std::array<double, 3>{V[3 * i], V[3 * i + 1], V[3 * i + 2]}; };
@@ -189,7 +189,7 @@ VertexGraph check_triangle_mesh_graph(const std::vector<double>& V, const std::v
     });
     VertexGraph g;
     g.border.assign(nv, 0);
-    for (int v : check.border_vertices) g.border[v] = 1;
+    for (int v : check.border_edges) g.border[v] = 1;
     check_edges(V, check);
     g.adjacency = adjacency_from_edges(nv, edges);
     return g;

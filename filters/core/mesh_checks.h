@@ -42,15 +42,15 @@ void check_vertex_area(const std::vector<double>* vertex_area, std::size_t nv);
 // inside a pass of for_each_edge) and then judged by check_edges, which throws InputError.
 struct EdgeCheck {
     long nonmanifold = 0, flipped = 0, border = 0, interior = 0;
-    std::vector<int> border_vertices;
-    void add(const EdgeRecord& e)  // inline: called once per edge
+    std::vector<int> border_edges;  // two vertices per border edge, in the direction its face walks it
+    void add(const EdgeRecord& e)   // inline: called once per edge
     {
         if (e.count > 2) {
             ++nonmanifold;
         } else if (e.count == 1) {
             ++border;
-            border_vertices.push_back(e.a);
-            border_vertices.push_back(e.b);
+            border_edges.push_back(e.forward ? e.a : e.b);
+            border_edges.push_back(e.forward ? e.b : e.a);
         } else if (e.flipped) {
             ++flipped;
         } else {
@@ -63,10 +63,10 @@ struct EdgeCheck {
         flipped += other.flipped;
         border += other.border;
         interior += other.interior;
-        border_vertices.insert(border_vertices.end(), other.border_vertices.begin(), other.border_vertices.end());
+        border_edges.insert(border_edges.end(), other.border_edges.begin(), other.border_edges.end());
     }
 };
-void check_edges(const std::vector<double>& V, EdgeCheck& check);
+void check_edges(const std::vector<double>& V, const EdgeCheck& check);
 
 // Checks a triangle mesh and returns its edge topology. Throws InputError when:
 //  - there are no vertices, or no faces (a point cloud);

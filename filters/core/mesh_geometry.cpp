@@ -1,7 +1,11 @@
 #include "mesh_geometry.h"
 
+#include <algorithm>
 #include <cmath>
+#include <limits>
+#include <numeric>
 
+#include "parallel.h"
 #include "vec3.h"
 
 namespace featreg {
@@ -54,6 +58,85 @@ std::vector<double> vertex_normals(const std::vector<double>& V, const std::vect
             for (int k = 0; k < 3; ++k) N[v + k] /= len;
     }
     return N;
+}
+
+Enclosure enclosure(const std::vector<double>& V, const std::vector<int>& F, const std::vector<int>& border_edges,
+                    int threads)
+{
+    // Positions relative to the centre of the bounding box, in units of its largest half extent:
+    // products of three coordinates can then neither overflow nor lose the mesh to its offset.
+    const size_t nv = V.size() / 3, nf = F.size() / 3;
+    P3 lo{std::numeric_limits<double>::infinity(), std::numeric_limits<double>::infinity(),
+          std::numeric_limits<double>::infinity()};
+    P3 hi{-lo.x, -lo.y, -lo.z};
+    for (size_t v = 0; v < nv; ++v) {
+        lo = {std::min(lo.x, V[3 * v]), std::min(lo.y, V[3 * v + 1]), std::min(lo.z, V[3 * v + 2])};
+        hi = {std::max(hi.x, V[3 * v]), std::max(hi.y, V[3 * v + 1]), std::max(hi.z, V[3 * v + 2])};
+    }
+    const P3 centre{lo.x / 2 + hi.x / 2, lo.y / 2 + hi.y / 2, lo.z / 2 + hi.z / 2};
+    const double extent = std::max({hi.x / 2 - lo.x / 2, hi.y / 2 - lo.y / 2, hi.z / 2 - lo.z / 2});
+    Enclosure out;
+    if (!(extent > 0) || nf == 0) return out;
+    const double unit = 1.0 / extent;
+    const auto point = [&](int v) { return unit * (at(V, v) - centre); };
+
+    // 6 x the volume and 2 x the area of the faces, in two fixed halves.
+    struct Sums {
+        double volume = 0, area = 0;
+    } half[2];
+    const size_t mid = nf / 2;
+    auto faces = [&](size_t begin, size_t end, Sums& s) {
+        for (size_t f = begin; f < end; ++f) {
+            const P3 a = point(F[3 * f]), b = point(F[3 * f + 1]), c = point(F[3 * f + 2]);
+            s.volume += dot(a, cross(b, c));
+            s.area += norm(cross(b - a, c - a));
+        }
+    };
+    parallel_invoke(
+        threads, [&]() { faces(mid, nf, half[1]); }, [&]() { faces(0, mid, half[0]); });
+    double volume = half[0].volume + half[1].volume, area = half[0].area + half[1].area, cap = 0;
+
+    // The borders: components of the border edges by union-find over their vertices, numbered
+    // among the sorted distinct border vertices.
+    if (!border_edges.empty()) {
+        std::vector<int> vertices(border_edges);
+        std::sort(vertices.begin(), vertices.end());
+        vertices.erase(std::unique(vertices.begin(), vertices.end()), vertices.end());
+        const auto index = [&](int v) {
+            return static_cast<int>(std::lower_bound(vertices.begin(), vertices.end(), v) - vertices.begin());
+        };
+        std::vector<int> parent(vertices.size());
+        std::iota(parent.begin(), parent.end(), 0);
+        const auto root = [&](int i) {
+            while (parent[i] != i) i = parent[i] = parent[parent[i]];
+            return i;
+        };
+        for (size_t k = 0; k + 1 < border_edges.size(); k += 2) {
+            const int i = root(index(border_edges[k])), j = root(index(border_edges[k + 1]));
+            if (i != j) parent[std::max(i, j)] = std::min(i, j);
+        }
+        std::vector<P3> mean(vertices.size(), P3{});
+        std::vector<int> count(vertices.size(), 0);
+        for (size_t i = 0; i < vertices.size(); ++i) {
+            const int r = root(static_cast<int>(i));
+            mean[r] = mean[r] + point(vertices[i]);
+            ++count[r];
+        }
+        for (size_t i = 0; i < vertices.size(); ++i)
+            if (count[i]) mean[i] = (1.0 / count[i]) * mean[i];
+        // The fan triangle (centre, b, a) of a border edge a -> b walks it backwards, as the
+        // face beyond it would.
+        for (size_t k = 0; k + 1 < border_edges.size(); k += 2) {
+            const P3 a = point(border_edges[k]), b = point(border_edges[k + 1]);
+            const P3 c = mean[root(index(border_edges[k]))];
+            volume += dot(c, cross(b, a));
+            cap += norm(cross(b - c, a - c));
+        }
+    }
+    const double surface = area / 2;
+    out.volume_ratio = surface > 0 ? (volume / 6) / (surface * std::sqrt(surface)) : 0.0;
+    out.cap_share = surface > 0 ? (cap / 2) / surface : 0.0;
+    return out;
 }
 
 }  // namespace featreg

@@ -16,6 +16,25 @@ std::vector<double> vertex_areas(const std::vector<double>& V, const std::vector
 // an unreferenced vertex or one whose triangles cancel).
 std::vector<double> vertex_normals(const std::vector<double>& V, const std::vector<int>& F);
 
+// How the triangles F enclose a volume, as ratios that do not depend on the mesh's size (so that
+// any finite coordinates serve, 1e150 too): the signed volume they enclose, positive where their
+// normals point out of it, over area^(3/2) (a sphere's ratio: 1 / (6 sqrt(pi)) = 0.094), with
+// every border closed by a fan of triangles from the mean of its vertices, and the area of these
+// fans over the surface's. `border_edges` holds two vertices per border edge, in the direction its
+// face walks it (EdgeCheck::border_edges); a border is a connected component of these edges (a
+// loop, or loops that touch at a vertex). A closed mesh has no fan and an exact volume; a mesh
+// with small holes (a scan's) is closed by small fans; a disk-like patch (a height field, a scanned
+// face) needs a fan as large as itself, and the sign of its volume then says whether it bulges
+// towards its normals or away from them, not where its outside is. The pass over the faces runs
+// in two fixed parts (on two threads where `threads` > 1), so the result does not depend on
+// `threads`. Requires a mesh accepted by check_vertices_and_faces.
+struct Enclosure {
+    double volume_ratio = 0.0;  // signed enclosed volume / area^(3/2)
+    double cap_share = 0.0;     // area of the fans that close the borders / area of the surface
+};
+Enclosure enclosure(const std::vector<double>& V, const std::vector<int>& F, const std::vector<int>& border_edges,
+                    int threads = 1);
+
 // Mean length of the edges of `topo` (the length unit of the scale-free energies of stage 3).
 double mean_edge_length(const std::vector<double>& V, const EdgeTopology& topo);
 

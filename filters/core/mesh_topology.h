@@ -49,6 +49,7 @@ struct EdgeRecord {
     int opposite[2];  // the corners opposite the edge in face[0] and face[1] (-1 for none)
     int count;        // how many faces use the edge
     bool flipped;     // face[0] and face[1] walk the edge in the same direction
+    bool forward;     // face[0] walks the edge from a to b (a border edge's one face may walk it back)
 };
 
 // Calls visit(const EdgeRecord&) once for every edge of the triangles F over nv vertices, in
@@ -175,7 +176,7 @@ void for_each_edge(int nv, const std::vector<int>& F, edge_sort::HalfEdgeRange r
     using edge_sort::HalfEdge;
     const auto group = [&](int v, const HalfEdge* lo, const HalfEdge* hi) {
         for (const HalfEdge* h = lo; h != hi;) {
-            EdgeRecord e{v, h->other(), {-1, -1}, {-1, -1}, 0, false};
+            EdgeRecord e{v, h->other(), {-1, -1}, {-1, -1}, 0, false, false};
             bool forward[2] = {false, false};
             for (; h != hi && h->other() == e.b; ++h, ++e.count)
                 if (e.count < 2) {
@@ -186,8 +187,10 @@ void for_each_edge(int nv, const std::vector<int>& F, edge_sort::HalfEdgeRange r
             if (e.count >= 2 && !forward[0] && forward[1]) {
                 std::swap(e.face[0], e.face[1]);
                 std::swap(e.opposite[0], e.opposite[1]);
+                std::swap(forward[0], forward[1]);
             }
             e.flipped = e.count >= 2 && forward[0] == forward[1];
+            e.forward = forward[0];
             visit(static_cast<const EdgeRecord&>(e));
         }
     };

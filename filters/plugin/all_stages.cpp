@@ -466,6 +466,7 @@ FilterResult apply(MeshDocument& md, MeshModel& mm, const RichParameterList& par
     progress(cb, 0, "Feature regions: reading and checking the mesh");
     const MeshArrays a = read_mesh_arrays(mm.cm);
     Weighted weighted = weights_and_topology(a, o.o1, cb);
+    stage1::log_notes(weighted.w, o.o1, logger);
     logger.log("Feature regions: preset %s; T %g, lambda1 %g, lambda2 %g, nu %g, dt %g, alpha %g, omega %g",
                o.preset == kCustom ? "Custom" : kPresets[o.preset].name, o.o2.T, o.o2.lambda1, o.o2.lambda2, o.o2.nu,
                o.o2.dt, o.o3.alpha, o.o4.omega);

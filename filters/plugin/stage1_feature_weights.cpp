@@ -82,6 +82,15 @@ RichParameterList parameters()
                                 "into one band. Off: the scale always applies.")
                             .arg(100 * kFlatShare)
                             .arg(kFlatAngle)));
+    p.addParam(RichEnum("orientation", static_cast<int>(defaults.orientation),
+                        {"Outward (read inward-facing meshes turned)", "As given"}, "Face orientation",
+                        QString("Outward (the default): convex and concave are those of the outside of the "
+                                "surface. When the faces point into the volume they enclose (a closed mesh, or "
+                                "one whose holes take at most %1% of its area to close, turned inside out, as "
+                                "scans often are), the two kinds are swapped, as turning every face would. A "
+                                "disk-like patch keeps its orientation. As given: the kinds of the side the "
+                                "faces point to (Eq. 1 as printed, on any mesh).")
+                            .arg(100 * kInwardCapShare)));
     p.addParam(RichInt("denoise_iterations", defaults.denoise_iterations, "Denoising iterations",
                        QString("%1 (the default): automatic, %2 iterations where the mesh's normal noise "
                                "level is at least %3 mean edge lengths (about noise of 0.25 edge lengths, "
@@ -135,8 +144,47 @@ FeatureWeightsOptions options(const RichParameterList& par)
     opt.scale = float_or_default(par, "scale", FeatureWeightsOptions{}.scale);  // range checked by the core
     opt.radius = float_or_default(par, "radius", opt.radius);                   // checked by the core
     if (par.hasParameter("eq1_on_clean_cad")) opt.eq1_on_clean_cad = par.getBool("eq1_on_clean_cad");
+    if (par.hasParameter("orientation")) {
+        const int orientation = par.getEnum("orientation");
+        if (orientation < 0 || orientation > 1)
+            throw MLException("orientation: must be 0 (outward) or 1 (as given); got " + QString::number(orientation) +
+                              ".");
+        opt.orientation = static_cast<FaceOrientation>(orientation);
+    }
     opt.denoise_iterations = int_or_default(par, "denoise_iterations", opt.denoise_iterations);  // checked by the core
     return opt;
+}
+
+void log_notes(const FeatureWeights& w, const FeatureWeightsOptions& opt, const MeshLabPluginLogger& logger)
+{
+    if (w.turned)
+        logger.log(
+            "Feature weights: the faces point inward (enclosed volume %.3g x area^1.5, borders closed by %.1f%% of "
+            "the area), so convex and concave are read for the outside; orientation 'as given' keeps them",
+            w.volume_ratio, 100 * w.cap_share);
+    if (opt.scale > 0 && w.scale_used == 0)
+        logger.log(
+            "Feature weights: a noise-free CAD mesh (%.1f%% of the vertices inside flat faces), so Eq. 1 "
+            "instead of scale %.3g (eq1_on_clean_cad)",
+            100 * w.flat_share, opt.scale);
+    if (w.denoise_iterations_used > 0)
+        logger.log(
+            "Feature weights: the bending of a copy denoised by %d iterations (denoise_iterations%s; noise "
+            "level %.3g mean edge lengths)",
+            w.denoise_iterations_used, opt.denoise_iterations == kAutoDenoise ? " automatic" : "", w.noise_level);
+    else if (w.scale_used > 0 && w.noise_level >= kAutoDenoiseSmoothLevel)
+        logger.log(
+            "Feature weights: noise level %.3g mean edge lengths; not denoised, for the denoised copy is piecewise "
+            "flat (a noisy CAD part), where the ball alone is the more precise below %.3g",
+            w.noise_level, kAutoDenoiseLevel);
+    else if (w.scale_used > 0 && w.noise_level >= 0)
+        logger.log("Feature weights: noise level %.3g mean edge lengths, below the automatic denoising's %.3g",
+                   w.noise_level, kAutoDenoiseSmoothLevel);
+    else if (w.scale_used > 0 && opt.denoise_iterations == kAutoDenoise)
+        logger.log(
+            "Feature weights: no denoising, the median hinge angle %.3g rad is below the %.3g of noise to "
+            "denoise",
+            w.roughness, kNoiseRoughness);
 }
 
 FilterResult apply(MeshModel& mm, const RichParameterList& par, vcg::CallBackPos* cb, const MeshLabPluginLogger& logger)
@@ -163,29 +211,7 @@ FilterResult apply(MeshModel& mm, const RichParameterList& par, vcg::CallBackPos
 
     FilterResult r = results(w, u);
     static const char* const kNormNames[] = {"radians", "robust scale", "typical bending"};
-    if (opt.scale > 0 && w.scale_used == 0)
-        logger.log(
-            "Feature weights: a noise-free CAD mesh (%.1f%% of the vertices inside flat faces), so Eq. 1 "
-            "instead of scale %.3g (eq1_on_clean_cad)",
-            100 * w.flat_share, opt.scale);
-    if (w.denoise_iterations_used > 0)
-        logger.log(
-            "Feature weights: the bending of a copy denoised by %d iterations (denoise_iterations%s; noise "
-            "level %.3g mean edge lengths)",
-            w.denoise_iterations_used, opt.denoise_iterations == kAutoDenoise ? " automatic" : "", w.noise_level);
-    else if (w.scale_used > 0 && w.noise_level >= kAutoDenoiseSmoothLevel)
-        logger.log(
-            "Feature weights: noise level %.3g mean edge lengths; not denoised, for the denoised copy is piecewise "
-            "flat (a noisy CAD part), where the ball alone is the more precise below %.3g",
-            w.noise_level, kAutoDenoiseLevel);
-    else if (w.scale_used > 0 && w.noise_level >= 0)
-        logger.log("Feature weights: noise level %.3g mean edge lengths, below the automatic denoising's %.3g",
-                   w.noise_level, kAutoDenoiseSmoothLevel);
-    else if (w.scale_used > 0 && opt.denoise_iterations == kAutoDenoise)
-        logger.log(
-            "Feature weights: no denoising, the median hinge angle %.3g rad is below the %.3g of noise to "
-            "denoise",
-            w.roughness, kNoiseRoughness);
+    log_notes(w, opt, logger);
     logger.log(
         "Feature weights (%s, %s, scale %.3g = radius %.6g): min %.6g, max %.6g, mean %.6g; "
         "weight 1 = %.6g rad; %d interior and %d border edges; %d vertices without hinge angle",
@@ -214,6 +240,9 @@ FilterResult results(const FeatureWeights& w, const std::vector<double>& u)
     r["flat_share"] = QVariant(w.flat_share);
     r["noise_level"] = QVariant(w.noise_level);
     r["denoise_iterations_used"] = QVariant(w.denoise_iterations_used);
+    r["turned"] = QVariant(w.turned);
+    r["volume_ratio"] = QVariant(w.volume_ratio);
+    r["cap_share"] = QVariant(w.cap_share);
     r["interior_edges"] = QVariant(w.interior_edges);
     r["border_edges"] = QVariant(w.border_edges);
     r["vertices_without_hinge"] = QVariant(w.vertices_without_hinge);

@@ -181,3 +181,92 @@ TEST(FeatureWeights, NoiseFreeCadMeshesGetEq1AtAnyScale)
     EXPECT_GT(n.radius, 0.0);
     EXPECT_LT(n.flat_share, kFlatShare);
 }
+
+namespace {
+
+test::Mesh turned_inside_out(test::Mesh m)
+{
+    for (size_t f = 0; f < m.F.size(); f += 3) std::swap(m.F[f + 1], m.F[f + 2]);
+    return m;
+}
+
+void expect_near(const std::vector<double>& a, const std::vector<double>& b, double tolerance)
+{
+    ASSERT_EQ(a.size(), b.size());
+    for (size_t i = 0; i < a.size(); ++i) EXPECT_NEAR(a[i], b[i], tolerance) << i;
+}
+
+}  // namespace
+
+TEST(FeatureWeights, InsideOutMeshesAreReadForTheirOutside)
+{
+    // An L prism (both kinds) turned inside out: by default its weights are the outward prism's,
+    // at scale 0 (exactly: Eq. 1 swaps max and -min) and at a scale (up to the rounding of the
+    // tensors' eigenvalues); as given, the kinds are swapped.
+    const test::Mesh prism = test::voxel_surface({{0, 0, 0}, {1, 0, 0}, {0, 1, 0}, {2, 0, 0}, {0, 2, 0}});
+    const test::Mesh inward = turned_inside_out(prism);
+    FeatureWeightsOptions eq1;
+    eq1.scale = 0;
+    const FeatureWeights out = compute_feature_weights(prism.V, prism.F, eq1);
+    const FeatureWeights in = compute_feature_weights(inward.V, inward.F, eq1);
+    EXPECT_FALSE(out.turned);
+    EXPECT_TRUE(in.turned);
+    EXPECT_LT(in.volume_ratio, 0.0);
+    EXPECT_EQ(in.convex, out.convex);
+    EXPECT_EQ(in.concave, out.concave);
+    FeatureWeightsOptions given = eq1;
+    given.orientation = FaceOrientation::AsGiven;
+    const FeatureWeights as_given = compute_feature_weights(inward.V, inward.F, given);
+    EXPECT_FALSE(as_given.turned);
+    EXPECT_EQ(as_given.convex, out.concave);
+    EXPECT_EQ(as_given.concave, out.convex);
+    EXPECT_EQ(compute_feature_weights(prism.V, prism.F, given).convex, out.convex);  // outward: as given
+
+    FeatureWeightsOptions ball;  // the default scale, on the ball
+    ball.eq1_on_clean_cad = false;
+    const FeatureWeights b_out = compute_feature_weights(prism.V, prism.F, ball);
+    const FeatureWeights b_in = compute_feature_weights(inward.V, inward.F, ball);
+    EXPECT_TRUE(b_in.turned);
+    expect_near(b_in.convex, b_out.convex, 1e-9);
+    expect_near(b_in.concave, b_out.concave, 1e-9);
+}
+
+TEST(FeatureWeights, OnlyMeshesThatEncloseAVolumeAreTurned)
+{
+    // A box without its lid, inside out: its hole takes a fifth of its area to close, so it is
+    // turned. A bowl (a grid bent upwards) is a patch whose outside its shape cannot tell: either
+    // way up it keeps its faces' orientation.
+    test::Mesh open = test::cube(3);
+    std::vector<int> kept;
+    for (size_t f = 0; f < open.F.size(); f += 3) {
+        bool lid = true;
+        for (int k = 0; k < 3; ++k) lid = lid && open.V[3 * open.F[f + k] + 2] == 3.0;
+        if (!lid) kept.insert(kept.end(), {open.F[f], open.F[f + 1], open.F[f + 2]});
+    }
+    open.F = kept;
+    FeatureWeightsOptions eq1;
+    eq1.scale = 0;
+    const FeatureWeights open_in = compute_feature_weights(turned_inside_out(open).V, turned_inside_out(open).F, eq1);
+    EXPECT_TRUE(open_in.turned);
+    EXPECT_NEAR(open_in.cap_share, 0.2, 1e-12);
+    EXPECT_EQ(open_in.convex, compute_feature_weights(open.V, open.F, eq1).convex);
+
+    test::Mesh bowl = test::grid(8, 8);
+    for (int v = 0; v < bowl.nv(); ++v) {
+        const double x = bowl.V[3 * v] - 4, y = bowl.V[3 * v + 1] - 4;
+        bowl.V[3 * v + 2] = 0.1 * (x * x + y * y);
+    }
+    for (const test::Mesh& m : {bowl, turned_inside_out(bowl)}) {
+        const FeatureWeights w = compute_feature_weights(m.V, m.F, eq1);
+        EXPECT_FALSE(w.turned);
+        EXPECT_GT(w.cap_share, kInwardCapShare);
+    }
+}
+
+TEST(FeatureWeights, RefusesAnUnknownOrientation)
+{
+    const test::Mesh m = test::cube(1);
+    FeatureWeightsOptions o;
+    o.orientation = static_cast<FaceOrientation>(2);
+    EXPECT_THROW(compute_feature_weights(m.V, m.F, o), InputError);
+}

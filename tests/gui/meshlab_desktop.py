@@ -130,6 +130,7 @@ ADDED_PARAMETERS = (
     "eq1_on_clean_cad",
     "denoise_iterations",
     "radius",
+    "orientation",
 )
 #: Screenshots worth showing in the README (copied by --docs).
 DOC_SHOTS = [
