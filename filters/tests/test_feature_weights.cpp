@@ -184,12 +184,6 @@ TEST(FeatureWeights, NoiseFreeCadMeshesGetEq1AtAnyScale)
 
 namespace {
 
-test::Mesh turned_inside_out(test::Mesh m)
-{
-    for (size_t f = 0; f < m.F.size(); f += 3) std::swap(m.F[f + 1], m.F[f + 2]);
-    return m;
-}
-
 void expect_near(const std::vector<double>& a, const std::vector<double>& b, double tolerance)
 {
     ASSERT_EQ(a.size(), b.size());
@@ -204,7 +198,7 @@ TEST(FeatureWeights, InsideOutMeshesAreReadForTheirOutside)
     // at scale 0 (exactly: Eq. 1 swaps max and -min) and at a scale (up to the rounding of the
     // tensors' eigenvalues); as given, the kinds are swapped.
     const test::Mesh prism = test::voxel_surface({{0, 0, 0}, {1, 0, 0}, {0, 1, 0}, {2, 0, 0}, {0, 2, 0}});
-    const test::Mesh inward = turned_inside_out(prism);
+    const test::Mesh inward = test::inside_out(prism);
     FeatureWeightsOptions eq1;
     eq1.scale = 0;
     const FeatureWeights out = compute_feature_weights(prism.V, prism.F, eq1);
@@ -236,17 +230,11 @@ TEST(FeatureWeights, OnlyMeshesThatEncloseAVolumeAreTurned)
     // A box without its lid, inside out: its hole takes a fifth of its area to close, so it is
     // turned. A bowl (a grid bent upwards) is a patch whose outside its shape cannot tell: either
     // way up it keeps its faces' orientation.
-    test::Mesh open = test::cube(3);
-    std::vector<int> kept;
-    for (size_t f = 0; f < open.F.size(); f += 3) {
-        bool lid = true;
-        for (int k = 0; k < 3; ++k) lid = lid && open.V[3 * open.F[f + k] + 2] == 3.0;
-        if (!lid) kept.insert(kept.end(), {open.F[f], open.F[f + 1], open.F[f + 2]});
-    }
-    open.F = kept;
+    const test::Mesh open = test::without_lid(test::cube(3), 3.0);
     FeatureWeightsOptions eq1;
     eq1.scale = 0;
-    const FeatureWeights open_in = compute_feature_weights(turned_inside_out(open).V, turned_inside_out(open).F, eq1);
+    const test::Mesh open_inward = test::inside_out(open);
+    const FeatureWeights open_in = compute_feature_weights(open_inward.V, open_inward.F, eq1);
     EXPECT_TRUE(open_in.turned);
     EXPECT_NEAR(open_in.cap_share, 0.2, 1e-12);
     EXPECT_EQ(open_in.convex, compute_feature_weights(open.V, open.F, eq1).convex);
@@ -256,7 +244,7 @@ TEST(FeatureWeights, OnlyMeshesThatEncloseAVolumeAreTurned)
         const double x = bowl.V[3 * v] - 4, y = bowl.V[3 * v + 1] - 4;
         bowl.V[3 * v + 2] = 0.1 * (x * x + y * y);
     }
-    for (const test::Mesh& m : {bowl, turned_inside_out(bowl)}) {
+    for (const test::Mesh& m : {bowl, test::inside_out(bowl)}) {
         const FeatureWeights w = compute_feature_weights(m.V, m.F, eq1);
         EXPECT_FALSE(w.turned);
         EXPECT_GT(w.cap_share, kInwardCapShare);

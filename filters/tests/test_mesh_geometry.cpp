@@ -25,25 +25,6 @@ Enclosure enclosure_of(const test::Mesh& m, int threads = 1)
     return enclosure(m.V, m.F, border_edges(m), threads);
 }
 
-test::Mesh inside_out(test::Mesh m)
-{
-    for (size_t f = 0; f < m.F.size(); f += 3) std::swap(m.F[f + 1], m.F[f + 2]);
-    return m;
-}
-
-// m without the faces whose three corners have z == top (the lid of a box).
-test::Mesh without_lid(test::Mesh m, double top)
-{
-    std::vector<int> kept;
-    for (size_t f = 0; f < m.F.size(); f += 3) {
-        bool lid = true;
-        for (int k = 0; k < 3; ++k) lid = lid && m.V[3 * m.F[f + k] + 2] == top;
-        if (!lid) kept.insert(kept.end(), {m.F[f], m.F[f + 1], m.F[f + 2]});
-    }
-    m.F = kept;
-    return m;
-}
-
 }  // namespace
 
 TEST(Enclosure, ClosedBoxEnclosesItsVolume)
@@ -54,7 +35,7 @@ TEST(Enclosure, ClosedBoxEnclosesItsVolume)
     EXPECT_NEAR(e.volume_ratio, 27.0 / std::pow(54.0, 1.5), 1e-12);
     EXPECT_EQ(e.cap_share, 0.0);
     // Turned inside out: the same volume, negative.
-    const Enclosure turned = enclosure_of(inside_out(box));
+    const Enclosure turned = enclosure_of(test::inside_out(box));
     EXPECT_NEAR(turned.volume_ratio, -e.volume_ratio, 1e-12);
     // Whatever the size, the place and the threads.
     test::Mesh far = box;
@@ -67,12 +48,12 @@ TEST(Enclosure, ClosedBoxEnclosesItsVolume)
 TEST(Enclosure, OpenBoxIsClosedByTheFanOfItsHole)
 {
     // The box of side 3 without its lid: 45 of area and a hole of 9, whose fan restores the volume.
-    const test::Mesh open = without_lid(test::cube(3), 3.0);
+    const test::Mesh open = test::without_lid(test::cube(3), 3.0);
     ASSERT_EQ(border_edges(open).size(), 2u * 12);  // the rim: 12 edges
     const Enclosure e = enclosure_of(open);
     EXPECT_NEAR(e.volume_ratio, 27.0 / std::pow(45.0, 1.5), 1e-12);
     EXPECT_NEAR(e.cap_share, 9.0 / 45.0, 1e-12);
-    EXPECT_NEAR(enclosure_of(inside_out(open)).volume_ratio, -e.volume_ratio, 1e-12);
+    EXPECT_NEAR(enclosure_of(test::inside_out(open)).volume_ratio, -e.volume_ratio, 1e-12);
 }
 
 TEST(Enclosure, FlatPatchEnclosesNothingAndNeedsAFanOfItsOwnArea)

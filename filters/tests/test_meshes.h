@@ -127,4 +127,24 @@ inline Mesh permuted(const Mesh& m, std::vector<int>& perm, unsigned seed)
     return p;
 }
 
+// The mesh m turned inside out: every face walks its corners the other way.
+inline Mesh inside_out(Mesh m)
+{
+    for (size_t f = 0; f < m.F.size(); f += 3) std::swap(m.F[f + 1], m.F[f + 2]);
+    return m;
+}
+
+// The mesh m without the faces whose three corners have z == top (the lid of a box).
+inline Mesh without_lid(Mesh m, double top)
+{
+    std::vector<int> kept;
+    for (size_t f = 0; f < m.F.size(); f += 3) {
+        bool lid = true;
+        for (int k = 0; k < 3; ++k) lid = lid && m.V[3 * m.F[f + k] + 2] == top;
+        if (!lid) kept.insert(kept.end(), {m.F[f], m.F[f + 1], m.F[f + 2]});
+    }
+    m.F = kept;
+    return m;
+}
+
 }  // namespace featreg::test
