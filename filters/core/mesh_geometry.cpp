@@ -63,8 +63,10 @@ std::vector<double> vertex_normals(const std::vector<double>& V, const std::vect
 Enclosure enclosure(const std::vector<double>& V, const std::vector<int>& F, const std::vector<int>& border_edges,
                     int threads)
 {
-    // Positions relative to the centre of the bounding box, in units of its largest half extent:
-    // products of three coordinates can then neither overflow nor lose the mesh to its offset.
+    // Positions relative to a corner of the first face, in units of the bounding box's largest
+    // half extent: products of three coordinates can then neither overflow nor lose the mesh to
+    // its offset (a point of the mesh, not the box's centre, which an unreferenced vertex far
+    // away would move off the mesh).
     const size_t nv = V.size() / 3, nf = F.size() / 3;
     P3 lo{std::numeric_limits<double>::infinity(), std::numeric_limits<double>::infinity(),
           std::numeric_limits<double>::infinity()};
@@ -73,12 +75,12 @@ Enclosure enclosure(const std::vector<double>& V, const std::vector<int>& F, con
         lo = {std::min(lo.x, V[3 * v]), std::min(lo.y, V[3 * v + 1]), std::min(lo.z, V[3 * v + 2])};
         hi = {std::max(hi.x, V[3 * v]), std::max(hi.y, V[3 * v + 1]), std::max(hi.z, V[3 * v + 2])};
     }
-    const P3 centre{lo.x / 2 + hi.x / 2, lo.y / 2 + hi.y / 2, lo.z / 2 + hi.z / 2};
     const double extent = std::max({hi.x / 2 - lo.x / 2, hi.y / 2 - lo.y / 2, hi.z / 2 - lo.z / 2});
     Enclosure out;
     if (!(extent > 0) || nf == 0) return out;
     const double unit = 1.0 / extent;
-    const auto point = [&](int v) { return unit * (at(V, v) - centre); };
+    const P3 origin = at(V, F[0]);
+    const auto point = [&](int v) { return unit * (at(V, v) - origin); };
 
     // 6 x the volume and 2 x the area of the faces, in two fixed halves.
     struct Sums {

@@ -43,6 +43,10 @@ TEST(Enclosure, ClosedBoxEnclosesItsVolume)
     const Enclosure f = enclosure_of(far);
     EXPECT_NEAR(f.volume_ratio, e.volume_ratio, 1e-12);
     EXPECT_EQ(enclosure_of(box, 2).volume_ratio, e.volume_ratio);
+    // An unreferenced vertex far away moves the bounding box, not the result.
+    test::Mesh lone = box;
+    lone.V.insert(lone.V.end(), {1e12, -1e12, 1e12});
+    EXPECT_NEAR(enclosure_of(lone).volume_ratio, e.volume_ratio, 1e-12);
 }
 
 TEST(Enclosure, OpenBoxIsClosedByTheFanOfItsHole)
