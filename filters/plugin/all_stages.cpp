@@ -237,17 +237,11 @@ QString info()
 {
     // Kept short: MeshLab's filter dialog grows with this text, and the Apply button must stay on
     // a 1200-pixel screen (the README has the details).
-    return "Stages 1-4 (paper §4-6) for <b>convex</b> and <b>concave</b> features with one parameter set: "
-           "each kind gives what the four stage filters give one after the other. <b>Preset</b>: a row of "
-           "the paper's Table 2 (Buddha head = the defaults, Venus, Female, Male), or Custom for the values "
-           "below."
-           "<br>Writes: vertex <b>colour</b> as Fig. 8 (red convex, blue concave, purple both), "
-           "<b>selection</b> = the smooth regions, <b>quality</b> = the first kind's weight, attributes "
-           "<i>featreg_&lt;kind&gt;_weight</i>, <i>_raw_region</i>, <i>_region</i>, <i>_curve</i>; per kind "
-           "the layers \"&lt;mesh&gt; &lt;kind&gt; boundaries\" and \"&lt;mesh&gt; ridges\" or "
-           "\"ravines\" (with <i>cut_mesh</i> also \"&lt;mesh&gt; &lt;kind&gt; regions (cut)\"). The source "
-           "mesh stays current. Returns per kind the counts (convex_regions, ...), every stage filter's "
-           "values as &lt;kind&gt;.&lt;stage&gt;.&lt;value&gt;, the seconds, and the parameters used.";
+    return "Stages 1-4 (paper §4-6) for <b>convex</b> and <b>concave</b> features with one parameter set, as the "
+           "four stage filters one after the other. <b>Preset</b>: a row of Table 2, or Custom for the values below."
+           "<br>Writes vertex <b>colour</b> (Fig. 8: red convex, blue concave, purple both), <b>selection</b> (the "
+           "smooth regions), <b>quality</b> (the first kind's weight), attributes <i>featreg_&lt;kind&gt;_*</i> "
+           "and per kind a boundary and a ridge or ravine layer; the source mesh stays current. The README has the rest.";
 }
 
 RichParameterList parameters()
