@@ -196,6 +196,20 @@ def test_extract_default_and_folder_prefixes(meshes, tmp_path):
     assert not (tmp_path / "results" / f"{mesh.stem}_ravines.obj").exists()
 
 
+def test_extract_says_when_it_reads_the_faces_turned(tmp_path):
+    v, f = bumpy_sphere(3, subdivisions=4)
+    write_ply(tmp_path / "outward.ply", v, f)
+    write_ply(tmp_path / "inward.ply", v, f[:, ::-1])
+    note = "the faces point inward"
+    p = cli("extract", "outward.ply", cwd=tmp_path)
+    assert p.returncode == 0 and note not in p.stdout, p.stderr
+    p = cli("extract", "inward.ply", cwd=tmp_path)
+    assert p.returncode == 0 and note in p.stdout, p.stderr
+    assert "convex: 3 raw regions" in p.stdout, p.stdout
+    p = cli("extract", "inward.ply", "--param", "orientation=1", cwd=tmp_path)
+    assert p.returncode == 0 and note not in p.stdout and "concave: 3 raw regions" in p.stdout, p.stdout
+
+
 # ------------------------------------------------------------------------------- run-script
 
 

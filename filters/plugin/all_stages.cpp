@@ -241,7 +241,8 @@ QString info()
            "four stage filters one after the other. <b>Preset</b>: a row of Table 2, or Custom for the values below."
            "<br>Writes vertex <b>colour</b> (Fig. 8: red convex, blue concave, purple both), <b>selection</b> (the "
            "smooth regions), <b>quality</b> (the first kind's weight), attributes <i>featreg_&lt;kind&gt;_*</i> "
-           "and per kind a boundary and a ridge or ravine layer; the source mesh stays current. The README has the rest.";
+           "and per kind a boundary and a ridge or ravine layer; the source mesh stays current. The README has the "
+           "rest.";
 }
 
 RichParameterList parameters()

@@ -199,6 +199,12 @@ class FeatureResult:
         return self._per_kind("stats")
 
     @property
+    def turned(self) -> bool:
+        """True where stage 1 read the faces turned: they point into the volume they enclose, so
+        (with ``orientation`` 0, the default) convex and concave are those of the outside."""
+        return any(bool((s.get("weights") or {}).get("turned", False)) for s in self.stats.values())
+
+    @property
     def kind_timings(self) -> Mapping[str, dict[str, float]]:
         """Seconds per stage, per kind."""
         return self._per_kind("timings")

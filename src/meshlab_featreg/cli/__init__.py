@@ -466,6 +466,11 @@ def summary_lines(result: Any) -> list[str]:
     from ..names import CURVE_NAMES
 
     lines = [f"{result.name}: {len(result.vertices)} vertices, {len(result.faces)} faces"]
+    if result.turned:
+        lines.append(
+            "the faces point inward: convex and concave are read for the outside "
+            "(--param orientation=1 keeps the faces as given)"
+        )
     for kind in result.kinds:
         c = result.by_kind[kind].counts()
         lines.append(
