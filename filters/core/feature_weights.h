@@ -89,7 +89,7 @@ enum class WeightNormalization {
 // scale^2, kept within [kMinimumUnit, kMaximumUnit] radians (docs/robust_weights.md shows how
 // they were chosen).
 constexpr double kTypicalFactor = 4.0;
-constexpr double kCreaseShare = 0.8;
+constexpr double kCreaseShare = 0.9;
 constexpr double kNoiseFactor = 11.0;
 constexpr double kMinimumUnit = 0.1;
 constexpr double kMaximumUnit = 2.4;
