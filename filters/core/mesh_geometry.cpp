@@ -99,7 +99,8 @@ Enclosure enclosure(const std::vector<double>& V, const std::vector<int>& F, con
     double volume = half[0].volume + half[1].volume, area = half[0].area + half[1].area, cap = 0;
 
     // The borders: components of the border edges by union-find over their vertices, numbered
-    // among the sorted distinct border vertices.
+    // among the sorted distinct border vertices (a scan's few thousand at most; label_components
+    // of components.h would need an adjacency over every vertex of the mesh).
     if (!border_edges.empty()) {
         std::vector<int> vertices(border_edges);
         std::sort(vertices.begin(), vertices.end());
