@@ -538,8 +538,7 @@ FeatureWeights compute_feature_weights(const std::vector<double>& V, const std::
     const Enclosure enclosed = enclosure(V, F, check.border_edges, options.threads);
     w.volume_ratio = enclosed.volume_ratio;
     w.cap_share = enclosed.cap_share;
-    w.turned = options.orientation == FaceOrientation::Outward && enclosed.volume_ratio < -kInwardVolumeRatio &&
-               enclosed.cap_share <= kInwardCapShare;
+    w.turned = options.orientation == FaceOrientation::Outward && points_inward(enclosed);
     // Turning every face negates every hinge angle and the tensors: Eq. 1's max and -min, and
     // split_bending's b, P and N, then give each kind the other's weights (the normalisation is
     // symmetric in the kinds).

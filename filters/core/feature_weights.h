@@ -73,6 +73,7 @@
 
 #include <vector>
 
+#include "mesh_geometry.h"
 #include "mesh_topology.h"
 #include "progress.h"
 
@@ -125,11 +126,7 @@ enum class FaceOrientation {
     Outward = 0,  // the kinds of the outward side: a mesh whose faces point inward is read turned
     AsGiven = 1,  // the kinds of the side the faces point to
 };
-// Outward: the faces point inward when enclosure() gives a volume ratio below -kInwardVolumeRatio
-// (far above rounding, far below any solid: a flat plate of 1% thickness has 0.003) with a cap share of at most
-// kInwardCapShare (lion-head, a mask open at the back, needs 0.18; a hemisphere 0.5).
-constexpr double kInwardVolumeRatio = 1e-6;
-constexpr double kInwardCapShare = 0.25;
+// Outward: the faces point inward where points_inward (mesh_geometry.h) says so.
 
 struct FeatureWeightsOptions {
     WeightNormalization normalization = WeightNormalization::TypicalBending;

@@ -142,4 +142,25 @@ Enclosure enclosure(const std::vector<double>& V, const std::vector<int>& F, con
     return out;
 }
 
+bool faces_point_inward(const std::vector<double>& V, const std::vector<int>& F, const EdgeTopology& topo, int threads)
+{
+    std::vector<int> border;  // two vertices per border edge, in the direction its one face walks it
+    for (int e = 0; e < topo.num_edges(); ++e) {
+        if (topo.edge_face_count[e] != 1) continue;
+        const int a = topo.edge_vertices[2 * e], b = topo.edge_vertices[2 * e + 1];
+        const int f = topo.edge_faces[2 * e] >= 0 ? topo.edge_faces[2 * e] : topo.edge_faces[2 * e + 1];
+        bool forward = false;
+        for (int k = 0; k < 3; ++k) forward |= F[3 * f + k] == a && F[3 * f + (k + 1) % 3] == b;
+        border.push_back(forward ? a : b);
+        border.push_back(forward ? b : a);
+    }
+    return points_inward(enclosure(V, F, border, threads));
+}
+
+std::vector<int> turned_faces(std::vector<int> F)
+{
+    for (size_t f = 0; f + 2 < F.size(); f += 3) std::swap(F[f + 1], F[f + 2]);
+    return F;
+}
+
 }  // namespace featreg

@@ -35,6 +35,25 @@ struct Enclosure {
 Enclosure enclosure(const std::vector<double>& V, const std::vector<int>& F, const std::vector<int>& border_edges,
                     int threads = 1);
 
+// The faces point into the volume they enclose: a volume ratio below -kInwardVolumeRatio (far
+// above rounding, far below any solid: a flat plate of 1% thickness has 0.003), the borders closed
+// by at most kInwardCapShare of the area (a closed mesh, or one with holes: lion-head, a mask open
+// at the back, needs 0.18; a hemisphere 0.5). A disk-like patch, whose outside its shape cannot
+// tell, never does.
+constexpr double kInwardVolumeRatio = 1e-6;
+constexpr double kInwardCapShare = 0.25;
+inline bool points_inward(const Enclosure& e)
+{
+    return e.volume_ratio < -kInwardVolumeRatio && e.cap_share <= kInwardCapShare;
+}
+
+// points_inward of the mesh (V, F) with edge topology `topo` (check_triangle_mesh).
+bool faces_point_inward(const std::vector<double>& V, const std::vector<int>& F, const EdgeTopology& topo,
+                        int threads = 1);
+
+// F with every face walked the other way (the mesh turned inside out).
+std::vector<int> turned_faces(std::vector<int> F);
+
 // Mean length of the edges of `topo` (the length unit of the scale-free energies of stage 3).
 double mean_edge_length(const std::vector<double>& V, const EdgeTopology& topo);
 

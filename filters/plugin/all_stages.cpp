@@ -107,9 +107,12 @@ private:
     std::atomic<int> users_;
 };
 
-// What stages 2-4 share for both kinds: the mesh, its topology and the options.
+// What stages 2-4 share for both kinds: the mesh, the faces they run on (stage3::outward_faces),
+// their topology and the options.
 struct Stages {
     const MeshArrays& a;
+    const std::vector<int>& F;
+    bool turned;  // F is a.F turned (the cut mesh turns back)
     const EdgeTopology& topo;
     Stage23Arrays& stage23;
     const std::vector<double>& areas;  // vertex areas, the weights that number the regions
@@ -175,7 +178,7 @@ KindResult run_stages(const Stages& s, int kind, const std::vector<double>& weig
         // Stage 3's input is stage 2's own regions: they are the components of its selection,
         // numbered by decreasing area (compute_raw_regions), which is how the stage 3 filter
         // numbers the selection it reads, so they need no second numbering here.
-        RawRegions raw = compute_raw_regions(s.a.V, s.a.F, graph, u0, s.o2, part(0, 30), &s.areas);
+        RawRegions raw = compute_raw_regions(s.a.V, s.F, graph, u0, s.o2, part(0, 30), &s.areas);
         r.raw_stats = stage2::results(raw);
         r.raw_id = std::move(raw.region);
         r.raw_regions = raw.regions;
@@ -194,9 +197,12 @@ KindResult run_stages(const Stages& s, int kind, const std::vector<double>& weig
     t0 = std::chrono::steady_clock::now();
     {
         SmoothRegions smooth =
-            compute_smooth_regions(s.a.V, s.a.F, s.topo, r.raw_id, s.o3, part(30, 75), &s.stage23.corners(), &s.areas);
+            compute_smooth_regions(s.a.V, s.F, s.topo, r.raw_id, s.o3, part(30, 75), &s.stage23.corners(), &s.areas);
         r.smooth_stats = stage3::results(smooth);
-        if (s.cut_mesh) r.cut = cut_mesh_along_contour(s.a.V, s.a.F, s.topo, smooth.region, smooth.loops);
+        if (s.cut_mesh) {
+            r.cut = cut_mesh_along_contour(s.a.V, s.F, s.topo, smooth.region, smooth.loops);
+            if (s.turned) r.cut->F = turned_faces(std::move(r.cut->F));  // as the source mesh's faces
+        }
         r.energy_before = smooth.energy_before;
         r.energy_after = smooth.energy_after;
         std::vector<std::uint8_t> selected(nv);
@@ -210,7 +216,7 @@ KindResult run_stages(const Stages& s, int kind, const std::vector<double>& weig
 
     t0 = std::chrono::steady_clock::now();
     if (r.regions > 0) {
-        FeatureCurves fc = compute_feature_curves(s.a.V, s.a.F, s.topo, regions, u0, s.o4, part(75, 100), &s.areas);
+        FeatureCurves fc = compute_feature_curves(s.a.V, s.F, s.topo, regions, u0, s.o4, part(75, 100), &s.areas);
         r.curve_stats = stage4::results(fc, r.regions, kind);
         r.junctions = fc.junctions;
         r.curve_id = std::move(fc.curve);
@@ -335,8 +341,9 @@ constexpr int kStage1Progress = 45;
 
 struct Weighted {
     FeatureWeights w;
-    EdgeTopology topo;
-    double seconds = 0;  // stage 1 and the topology
+    std::vector<int> outward;  // a.F turned, where the faces point inward; else empty
+    EdgeTopology topo;         // of the faces stages 2-4 run on
+    double seconds = 0;        // stage 1 and the topology
 };
 
 Weighted weights_and_topology(const MeshArrays& a, const FeatureWeightsOptions& o1, vcg::CallBackPos* cb)
@@ -345,7 +352,11 @@ Weighted weights_and_topology(const MeshArrays& a, const FeatureWeightsOptions& 
     Weighted out;
     out.w = compute_feature_weights(a.V, a.F, o1,
                                     [cb](int pc, const char* what) { progress(cb, kStage1Progress * pc / 100, what); });
-    out.topo = checked_edge_topology(a.V, a.F);  // stage 1 has checked the vertices and faces
+    // Stages 2-4 walk the regions' boundaries in the direction of the faces: they run on the
+    // faces turned outward where they point inward (stage3::outward_faces), judged from stage 1's
+    // enclosure whatever its orientation.
+    out.outward = stage3::outward_faces(a, points_inward(Enclosure{out.w.volume_ratio, out.w.cap_share}));
+    out.topo = checked_edge_topology(a.V, out.outward.empty() ? a.F : out.outward);  // checked by stage 1
     out.seconds = seconds_since(t0);
     return out;
 }
@@ -475,14 +486,16 @@ FilterResult apply(MeshDocument& md, MeshModel& mm, const RichParameterList& par
         // thread's own heap.)
         EdgeTopology topo = std::move(weighted.topo);
         const int nv = static_cast<int>(a.vertex.size());
-        Stage23Arrays stage23(vertex_graph(nv, topo), vertex_corners(nv, a.F), static_cast<int>(o.run.size()));
+        const std::vector<int>& F = weighted.outward.empty() ? a.F : weighted.outward;
+        Stage23Arrays stage23(vertex_graph(nv, topo), vertex_corners(nv, F), static_cast<int>(o.run.size()));
         // Stages 2-4 read the edges' vertices and faces only: the face counts (read into the
         // graph's border) and the orientation flags, which stage 1 checked, go (14 MB at 2.4M
         // vertices).
         std::vector<std::uint8_t>().swap(topo.edge_face_count);
         std::vector<std::uint8_t>().swap(topo.edge_flipped);
         const std::vector<double> areas = vertex_areas(a.V, a.F);
-        const Stages stages{a, topo, stage23, areas, o.o2, o.o3, o.o4, stage3::cut_mesh(par)};
+        const Stages stages{a,    F,    !weighted.outward.empty(), topo, stage23, areas, o.o2,
+                            o.o3, o.o4, stage3::cut_mesh(par)};
         result = run_kinds(stages, weighted.w, o.run, cb);
     }
 

@@ -2,6 +2,7 @@
 #include <common/mlexception.h>
 #include <vcg/complex/allocate.h>
 
+#include "../core/canonical_order.h"
 #include "../core/mesh_checks.h"
 #include "../core/mesh_geometry.h"
 #include "../core/smooth_regions.h"
@@ -89,6 +90,11 @@ SmoothRegionOptions options(const RichParameterList& par)
     return o;
 }
 
+std::vector<int> outward_faces(const MeshArrays& a, bool inward)
+{
+    return inward ? canonical_faces(static_cast<int>(a.vertex.size()), turned_faces(a.F)) : std::vector<int>{};
+}
+
 FilterResult apply(MeshDocument& md, MeshModel& mm, const RichParameterList& par, vcg::CallBackPos* cb,
                    const MeshLabPluginLogger& logger)
 {
@@ -97,14 +103,22 @@ FilterResult apply(MeshDocument& md, MeshModel& mm, const RichParameterList& par
     CMeshO& m = mm.cm;
     progress(cb, 0, "Smooth regions: reading the mesh");
     const MeshArrays a = read_mesh_arrays(m);
-    const EdgeTopology topo = check_triangle_mesh(a.V, a.F);
+    const EdgeTopology given = check_triangle_mesh(a.V, a.F);
+    const std::vector<int> outward = outward_faces(a, faces_point_inward(a.V, a.F, given));
+    EdgeTopology turned;
+    if (!outward.empty()) turned = checked_edge_topology(a.V, outward);
+    const std::vector<int>& F = outward.empty() ? a.F : outward;
+    const EdgeTopology& topo = outward.empty() ? given : turned;
     int regions = 0;
     const std::string what_for = "this stage smooths the selected regions. Run " + filter_reference(kRawRegions) +
                                  " first, or select the regions to smooth.";
     const std::vector<double> areas = vertex_areas(a.V, a.F);
     const std::vector<int> raw = selected_regions(m, a, topo, areas, what_for.c_str(), regions, logger);
     const SmoothRegions s = compute_smooth_regions(
-        a.V, a.F, topo, raw, o, [cb](int pc, const char* what) { progress(cb, pc, what); }, nullptr, &areas);
+        a.V, F, topo, raw, o, [cb](int pc, const char* what) { progress(cb, pc, what); }, nullptr, &areas);
+    if (!outward.empty())
+        logger.log(
+            "Smooth regions: the faces point inward, so the boundaries are walked as on the faces turned outward");
 
     std::vector<std::uint8_t> smooth(s.region.size());
     for (size_t i = 0; i < s.region.size(); ++i) smooth[i] = s.region[i] >= 0;
@@ -113,7 +127,8 @@ FilterResult apply(MeshDocument& md, MeshModel& mm, const RichParameterList& par
     const int kind = stored_kind_prefix(m).startsWith("concave") ? 1 : 0;
     if (cut_mesh(par)) {
         progress(cb, 98, "Smooth regions: cutting the mesh along the boundaries");
-        const CutMesh cut = cut_mesh_along_contour(a.V, a.F, topo, s.region, s.loops);
+        CutMesh cut = cut_mesh_along_contour(a.V, F, topo, s.region, s.loops);
+        if (!outward.empty()) cut.F = turned_faces(std::move(cut.F));  // as the source mesh's faces
         add_cut_layer(md, layer_label(mm, stored_kind_prefix(m) + "regions (cut)"), a, cut, read_vertex_quality(mm, a),
                       attr::kSmoothRegion, palette::kRegion[kind]);
         logger.log("Smooth regions: cut layer with %d faces (%d faces cut, %d boundary points on vertices)",

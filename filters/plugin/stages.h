@@ -83,6 +83,12 @@ RichParameterList parameters();
 SmoothRegionOptions options(const RichParameterList& par);
 // The cut_mesh choice (false when a script saved before it lacks it).
 bool cut_mesh(const RichParameterList& par);
+// The faces stage 3 runs on: where they point into the volume they enclose (`inward`:
+// points_inward, the rule of stage 1's orientation), a.F turned and in the canonical order of the
+// turned mesh, else empty (a.F itself). Its moves walk each boundary in the direction of the
+// faces and break ties by face, so a mesh and the same mesh turned inside out give the same
+// regions.
+std::vector<int> outward_faces(const MeshArrays& a, bool inward);
 // The contour loops as polylines: point i at t_i v_i + (1 - t_i) w_i, the region id as id, the
 // normals (one per vertex of `a`) interpolated.
 std::vector<Polyline> loop_polylines(const MeshArrays& a, const std::vector<ContourLoop>& loops,

@@ -5,6 +5,7 @@
 #include <random>
 
 #include "canonical_order.h"
+#include "mesh_geometry.h"
 #include "test_meshes.h"
 
 using namespace featreg;
@@ -90,4 +91,21 @@ TEST(CanonicalOrder, AFanAroundOneVertexIsSortedToo)
                                                  c.F.data() + 3 * f + 3))
             << f;
     expect_the_same_for_any_numbering(m, c, 3);
+}
+
+TEST(CanonicalOrder, TurnedFacesOfACanonicalMeshAreTheTurnedMeshsCanonicalFaces)
+{
+    // What stage 3 runs on for a mesh whose faces point inward (stage3::outward_faces): the
+    // canonical faces of the canonical mesh turned are those of the turned input, whatever its
+    // numbering, so the mesh and its inside-out copy reach stage 3 alike.
+    const test::Mesh m = test::cube(4);
+    const CanonicalMesh c = canonical_mesh(m.V, m.F);
+    const std::vector<int> turned = canonical_faces(static_cast<int>(c.V.size() / 3), turned_faces(c.F));
+    for (unsigned seed = 1; seed <= 3; ++seed) {
+        const test::Mesh inside_out = test::inside_out(shuffled_faces(m, seed));
+        const CanonicalMesh t = canonical_mesh(inside_out.V, inside_out.F);
+        EXPECT_EQ(t.vertex, c.vertex);
+        EXPECT_EQ(t.F, turned) << seed;
+    }
+    EXPECT_EQ(canonical_faces(static_cast<int>(c.V.size() / 3), c.F), c.F);  // the canonical faces are canonical
 }
