@@ -86,6 +86,16 @@ def load(path: Path | str) -> pymeshlab.MeshSet:
     return ms
 
 
+#: The registry meshes extracted (sample_meshes/fetch_registry_meshes.sh), by name; empty without them.
+REGISTRY_MESHES = sorted(p.stem for p in REGISTRY.glob("*.off")) if REGISTRY.is_dir() else []
+
+
+def registry_arrays(name: str) -> tuple[np.ndarray, np.ndarray]:
+    """The vertices and faces of the registry mesh ``name``, as pymeshlab reads them."""
+    ms = load(registry_mesh(name))  # kept while the mesh is read: it owns it
+    return ms.current_mesh().vertex_matrix(), ms.current_mesh().face_matrix()
+
+
 def registry_mesh(name: str) -> Path:
     """A registry mesh (sample_meshes/fetch_registry_meshes.sh); skips when not extracted."""
     p = REGISTRY / f"{name}.off"

@@ -6,21 +6,16 @@ same weights, regions and curves, and the filter says it read one of the two tur
 from __future__ import annotations
 
 import numpy as np
-import pymeshlab
 import pytest
 
 import meshlab_featreg
-from conftest import REGISTRY
-
-REGISTRY_MESHES = sorted(p.stem for p in REGISTRY.glob("*.off")) if REGISTRY.is_dir() else []
+from conftest import REGISTRY_MESHES, registry_arrays
 
 
 @pytest.mark.skipif(not REGISTRY_MESHES, reason="registry meshes missing: run 'make meshes'")
 @pytest.mark.parametrize("name", REGISTRY_MESHES)
 def test_results_do_not_depend_on_which_way_the_faces_point(name):
-    ms = pymeshlab.MeshSet()
-    ms.load_new_mesh(str(REGISTRY / f"{name}.off"))
-    v, f = ms.current_mesh().vertex_matrix(), ms.current_mesh().face_matrix()
+    v, f = registry_arrays(name)
     given, turned = meshlab_featreg.extract((v, f)), meshlab_featreg.extract((v, f[:, ::-1]))
     assert given.turned != turned.turned
     for kind in given.kinds:

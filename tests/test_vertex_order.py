@@ -8,9 +8,7 @@ import numpy as np
 import pytest
 
 import meshlab_featreg
-from conftest import REGISTRY
-
-REGISTRY_MESHES = sorted(p.stem for p in REGISTRY.glob("*.off")) if REGISTRY.is_dir() else []
+from conftest import REGISTRY_MESHES, registry_arrays
 
 
 def _renumbered(v: np.ndarray, f: np.ndarray, seed: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -27,11 +25,7 @@ def _renumbered(v: np.ndarray, f: np.ndarray, seed: int) -> tuple[np.ndarray, np
 @pytest.mark.skipif(not REGISTRY_MESHES, reason="registry meshes missing: run 'make meshes'")
 @pytest.mark.parametrize("name", REGISTRY_MESHES)
 def test_results_do_not_depend_on_the_numbering(name):
-    import pymeshlab
-
-    ms = pymeshlab.MeshSet()
-    ms.load_new_mesh(str(REGISTRY / f"{name}.off"))
-    v, f = ms.current_mesh().vertex_matrix(), ms.current_mesh().face_matrix()
+    v, f = registry_arrays(name)
     base = meshlab_featreg.extract((v, f))
     vp, fp, p = _renumbered(v, f, seed=len(name))
     moved = meshlab_featreg.extract((vp, fp))
