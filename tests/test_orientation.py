@@ -9,7 +9,8 @@ import numpy as np
 import pytest
 
 import meshlab_featreg
-from conftest import REGISTRY_MESHES, registry_arrays
+from conftest import REGISTRY_MESHES, load, registry_arrays
+from meshlab_featreg.filter_scripts import shipped_script
 
 
 @pytest.mark.skipif(not REGISTRY_MESHES, reason="registry meshes missing: run 'make meshes'")
@@ -24,3 +25,32 @@ def test_results_do_not_depend_on_which_way_the_faces_point(name):
             assert np.array_equal(getattr(turned, field)[kind], getattr(given, field)[kind]), (kind, field)
         a, b = given.curves[kind], turned.curves[kind]
         assert len(a) == len(b) and all(np.allclose(x, y, rtol=0, atol=1e-9) for x, y in zip(a, b)), kind
+
+
+def test_the_stage_filters_read_an_inside_out_mesh_as_the_all_stages_filter_does(mesh_file):
+    """Stage 3 alone judges the orientation from its own mesh: the shipped chain of stage filters
+    on lion-head turned inside out gives the all-stages filter's regions, curves and layers, and
+    those of the mesh as given."""
+    v, f = registry_arrays("lion-head")
+    results = []
+    for faces in (f, f[:, ::-1]):
+        path = mesh_file(v, faces)
+        chain = load(path)
+        chain.load_filter_script(str(shipped_script("default_chain")))
+        chain.apply_filter_script()
+        whole = load(path)
+        whole.apply_filter("compute_feature_regions_and_curves", preset=0)
+        for stage, name in (("raw_region", "raw_region"), ("region", "smooth_region"), ("curve", "curve")):
+            assert np.array_equal(
+                _attr(whole, f"featreg_concave_{stage}"), _attr(chain, f"featreg_{name}")
+            ), stage
+        layers = [chain.mesh(i).vertex_matrix().copy() for i in range(1, chain.mesh_number())]
+        assert all(np.array_equal(whole.mesh(i + 1).vertex_matrix(), p) for i, p in enumerate(layers))
+        results.append((_attr(chain, "featreg_smooth_region"), layers))
+    (given, given_layers), (turned, turned_layers) = results
+    assert np.array_equal(given, turned) and given.max() >= 2
+    assert all(np.array_equal(a, b) for a, b in zip(given_layers, turned_layers))
+
+
+def _attr(ms, name: str) -> np.ndarray:
+    return np.rint(ms.mesh(0).vertex_custom_scalar_attribute_array(name)).astype(int)

@@ -494,8 +494,8 @@ FilterResult apply(MeshDocument& md, MeshModel& mm, const RichParameterList& par
         std::vector<std::uint8_t>().swap(topo.edge_face_count);
         std::vector<std::uint8_t>().swap(topo.edge_flipped);
         const std::vector<double> areas = vertex_areas(a.V, a.F);
-        const Stages stages{a,    F,    !weighted.outward.empty(), topo, stage23, areas, o.o2,
-                            o.o3, o.o4, stage3::cut_mesh(par)};
+        const bool turned = !weighted.outward.empty();
+        const Stages stages{a, F, turned, topo, stage23, areas, o.o2, o.o3, o.o4, stage3::cut_mesh(par)};
         result = run_kinds(stages, weighted.w, o.run, cb);
     }
 

@@ -95,6 +95,14 @@ std::vector<int> outward_faces(const MeshArrays& a, bool inward)
     return inward ? canonical_faces(static_cast<int>(a.vertex.size()), turned_faces(a.F)) : std::vector<int>{};
 }
 
+OutwardMesh outward_mesh(const MeshArrays& a, const EdgeTopology& given)
+{
+    OutwardMesh out;
+    out.turned = outward_faces(a, faces_point_inward(a.V, a.F, given));
+    if (!out.turned.empty()) out.turned_topo = checked_edge_topology(a.V, out.turned);  // checked as a.F
+    return out;
+}
+
 FilterResult apply(MeshDocument& md, MeshModel& mm, const RichParameterList& par, vcg::CallBackPos* cb,
                    const MeshLabPluginLogger& logger)
 {
@@ -104,11 +112,9 @@ FilterResult apply(MeshDocument& md, MeshModel& mm, const RichParameterList& par
     progress(cb, 0, "Smooth regions: reading the mesh");
     const MeshArrays a = read_mesh_arrays(m);
     const EdgeTopology given = check_triangle_mesh(a.V, a.F);
-    const std::vector<int> outward = outward_faces(a, faces_point_inward(a.V, a.F, given));
-    EdgeTopology turned;
-    if (!outward.empty()) turned = checked_edge_topology(a.V, outward);
-    const std::vector<int>& F = outward.empty() ? a.F : outward;
-    const EdgeTopology& topo = outward.empty() ? given : turned;
+    const OutwardMesh outward = outward_mesh(a, given);
+    const std::vector<int>& F = outward.F(a);
+    const EdgeTopology& topo = outward.topo(given);
     int regions = 0;
     const std::string what_for = "this stage smooths the selected regions. Run " + filter_reference(kRawRegions) +
                                  " first, or select the regions to smooth.";
@@ -116,7 +122,7 @@ FilterResult apply(MeshDocument& md, MeshModel& mm, const RichParameterList& par
     const std::vector<int> raw = selected_regions(m, a, topo, areas, what_for.c_str(), regions, logger);
     const SmoothRegions s = compute_smooth_regions(
         a.V, F, topo, raw, o, [cb](int pc, const char* what) { progress(cb, pc, what); }, nullptr, &areas);
-    if (!outward.empty())
+    if (!outward.turned.empty())
         logger.log(
             "Smooth regions: the faces point inward, so the boundaries are walked as on the faces turned outward");
 
@@ -128,7 +134,7 @@ FilterResult apply(MeshDocument& md, MeshModel& mm, const RichParameterList& par
     if (cut_mesh(par)) {
         progress(cb, 98, "Smooth regions: cutting the mesh along the boundaries");
         CutMesh cut = cut_mesh_along_contour(a.V, F, topo, s.region, s.loops);
-        if (!outward.empty()) cut.F = turned_faces(std::move(cut.F));  // as the source mesh's faces
+        if (!outward.turned.empty()) cut.F = turned_faces(std::move(cut.F));  // as the source mesh's faces
         add_cut_layer(md, layer_label(mm, stored_kind_prefix(m) + "regions (cut)"), a, cut, read_vertex_quality(mm, a),
                       attr::kSmoothRegion, palette::kRegion[kind]);
         logger.log("Smooth regions: cut layer with %d faces (%d faces cut, %d boundary points on vertices)",

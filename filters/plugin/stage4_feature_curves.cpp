@@ -126,8 +126,11 @@ FilterResult apply(MeshDocument& md, MeshModel& mm, const RichParameterList& par
     const int kind = known_kind ? kind_handle() : 0;
     if (!known_kind) logger.log("Feature curves: stage 1 has not run on this mesh, so the curves are taken as ridges.");
 
+    // On the faces the all-stages filter gives stage 4 (stage3::outward_mesh): the same curves.
+    const stage3::OutwardMesh outward = stage3::outward_mesh(a, topo);
     const FeatureCurves fc = compute_feature_curves(
-        a.V, a.F, topo, region, u0, o, [cb](int pc, const char* what) { progress(cb, pc, what); }, &areas);
+        a.V, outward.F(a), outward.topo(topo), region, u0, o,
+        [cb](int pc, const char* what) { progress(cb, pc, what); }, &areas);
 
     vcg::tri::UpdateSelection<CMeshO>::VertexClear(m);
     vcg::tri::UpdateSelection<CMeshO>::FaceClear(m);

@@ -83,12 +83,21 @@ RichParameterList parameters();
 SmoothRegionOptions options(const RichParameterList& par);
 // The cut_mesh choice (false when a script saved before it lacks it).
 bool cut_mesh(const RichParameterList& par);
-// The faces stage 3 runs on: where they point into the volume they enclose (`inward`:
+// The faces stages 3 and 4 run on: where they point into the volume they enclose (`inward`:
 // points_inward, the rule of stage 1's orientation), a.F turned and in the canonical order of the
 // turned mesh, else empty (a.F itself). Its moves walk each boundary in the direction of the
 // faces and break ties by face, so a mesh and the same mesh turned inside out give the same
 // regions.
 std::vector<int> outward_faces(const MeshArrays& a, bool inward);
+// The faces and topology that the stage 3 and 4 filters run on, from the mesh's own (`given`):
+// outward_faces judged by faces_point_inward, as the all-stages filter runs its stages 2-4.
+struct OutwardMesh {
+    std::vector<int> turned;   // outward_faces: a.F turned, or empty
+    EdgeTopology turned_topo;  // the topology of `turned`
+    const std::vector<int>& F(const MeshArrays& a) const { return turned.empty() ? a.F : turned; }
+    const EdgeTopology& topo(const EdgeTopology& given) const { return turned.empty() ? given : turned_topo; }
+};
+OutwardMesh outward_mesh(const MeshArrays& a, const EdgeTopology& given);
 // The contour loops as polylines: point i at t_i v_i + (1 - t_i) w_i, the region id as id, the
 // normals (one per vertex of `a`) interpolated.
 std::vector<Polyline> loop_polylines(const MeshArrays& a, const std::vector<ContourLoop>& loops,
