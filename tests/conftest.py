@@ -96,6 +96,11 @@ def registry_arrays(name: str) -> tuple[np.ndarray, np.ndarray]:
     return ms.current_mesh().vertex_matrix(), ms.current_mesh().face_matrix()
 
 
+def id_attribute(ms: pymeshlab.MeshSet, name: str, mesh_id: int = 0) -> np.ndarray:
+    """The per-vertex id attribute ``name`` of mesh ``mesh_id`` (stored as a scalar), as ints."""
+    return np.rint(ms.mesh(mesh_id).vertex_custom_scalar_attribute_array(name)).astype(int)
+
+
 def registry_mesh(name: str) -> Path:
     """A registry mesh (sample_meshes/fetch_registry_meshes.sh); skips when not extracted."""
     p = REGISTRY / f"{name}.off"

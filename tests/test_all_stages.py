@@ -8,7 +8,7 @@ import numpy as np
 import pymeshlab
 import pytest
 
-from conftest import load, registry_mesh, run_isolated
+from conftest import id_attribute, load, registry_mesh, run_isolated
 from meshlab_featreg import palette
 from meshlab_featreg.filter_scripts import SHIPPED_SCRIPTS, chain_steps, shipped_script
 from meshlab_featreg.presets import PRESET_ORDER, PRESETS
@@ -24,10 +24,6 @@ def _mesh_set(vertices, faces) -> pymeshlab.MeshSet:
     ms = pymeshlab.MeshSet()
     ms.add_mesh(pymeshlab.Mesh(vertices, faces))
     return ms
-
-
-def _attr(ms: pymeshlab.MeshSet, name: str, mesh_id: int = 0) -> np.ndarray:
-    return np.rint(ms.mesh(mesh_id).vertex_custom_scalar_attribute_array(name)).astype(int)
 
 
 def _layers(ms: pymeshlab.MeshSet) -> list[np.ndarray]:
@@ -52,12 +48,12 @@ def test_shipped_script_matches_all_stages_filter(script):
     for got, expected in zip(_layers(whole), _layers(chain)):
         assert got.shape == expected.shape and np.array_equal(got, expected)
     # The chain leaves the concave stage attributes; the filter has one per kind.
-    assert np.array_equal(_attr(whole, "featreg_concave_raw_region"), _attr(chain, "featreg_raw_region"))
-    assert np.array_equal(_attr(whole, "featreg_concave_region"), _attr(chain, "featreg_smooth_region"))
-    assert np.array_equal(_attr(whole, "featreg_concave_curve"), _attr(chain, "featreg_curve"))
+    for stage, name in (("raw_region", "raw_region"), ("region", "smooth_region"), ("curve", "curve")):
+        got = id_attribute(whole, f"featreg_concave_{stage}")
+        assert np.array_equal(got, id_attribute(chain, f"featreg_{name}")), stage
     assert r["convex_regions"] > 5 and r["concave_regions"] > 2 and r["convex_curves"] >= 5  # not empty
     # Convex regions: ids on the boundary layer equal the region ids of the filter's attribute.
-    convex_ids = set(np.unique(_attr(whole, "featreg_convex_region"))) - {-1}
+    convex_ids = set(np.unique(id_attribute(whole, "featreg_convex_region"))) - {-1}
     assert set(np.unique(np.rint(whole.mesh(1).vertex_scalar_array()).astype(int))) == convex_ids
 
 
@@ -96,7 +92,7 @@ def test_k_bumps_give_k_convex_regions_each_with_a_ridge(k):
     ms = _mesh_set(v, f)
     r = ms.apply_filter(ALL)
     assert r["convex_regions"] == k
-    region = _attr(ms, "featreg_convex_region")
+    region = id_attribute(ms, "featreg_convex_region")
     # The vertex nearest each bump's top is inside a region, and the k tops are in k regions.
     tops = [int(np.argmax(v @ d)) for d in fibonacci_directions(k)]
     assert all(region[t] >= 0 for t in tops) and len({region[t] for t in tops}) == k
@@ -105,7 +101,7 @@ def test_k_bumps_give_k_convex_regions_each_with_a_ridge(k):
     assert r["convex_curves"] <= k
     ms = _mesh_set(v, f)
     r = ms.apply_filter(ALL, min_curve_length=0.0, min_curve_aspect=0.0)
-    curve = _attr(ms, "featreg_convex_curve")
+    curve = id_attribute(ms, "featreg_convex_curve")
     assert r["convex_curves"] >= k
     assert len({region[i] for i in np.flatnonzero(curve >= 0)}) == k  # every region has a curve
 
@@ -132,7 +128,7 @@ def test_dents_give_concave_regions():
     ms = _mesh_set(v, f)
     r = ms.apply_filter(ALL)
     assert r["concave_regions"] == k
-    region = _attr(ms, "featreg_concave_region")
+    region = id_attribute(ms, "featreg_concave_region")
     bottoms = [
         int(np.argmin(np.linalg.norm(v - d, axis=1) + 10 * (np.linalg.norm(v, axis=1))))
         for d in fibonacci_directions(k)
@@ -145,8 +141,8 @@ def test_colours_selection_and_layers():
     ms.apply_filter(ALL)
     m = ms.current_mesh()
     assert ms.current_mesh_id() == 0
-    convex = _attr(ms, "featreg_convex_region") >= 0
-    concave = _attr(ms, "featreg_concave_region") >= 0
+    convex = id_attribute(ms, "featreg_convex_region") >= 0
+    concave = id_attribute(ms, "featreg_concave_region") >= 0
     assert convex.any() and concave.any()
     rgb = np.rint(m.vertex_color_matrix()[:, :3] * 255).astype(int)
     expected = np.where(
@@ -193,7 +189,7 @@ def test_convex_polytope_has_no_concave_feature():
     r = ms.apply_filter(ALL)
     assert r["convex_regions"] >= 1 and r["concave_raw_regions"] == 0 and r["concave_regions"] == 0
     assert ms.mesh_number() == 5 and ms.mesh(3).vertex_number() == 0  # empty concave layers
-    assert (_attr(ms, "featreg_concave_region") == -1).all()
+    assert (id_attribute(ms, "featreg_concave_region") == -1).all()
 
 
 def _partition(labels: np.ndarray) -> set[frozenset[int]]:
@@ -204,7 +200,7 @@ def test_invariant_under_scaling_rotation_and_reordering():
     v, f = bumpy_sphere(5)
     ms = _mesh_set(v, f)
     ms.apply_filter(ALL)
-    base = {k: _partition(_attr(ms, f"featreg_{k}_region")) for k in ("convex", "concave")}
+    base = {k: _partition(id_attribute(ms, f"featreg_{k}_region")) for k in ("convex", "concave")}
 
     rng = np.random.default_rng(3)
     q, _ = np.linalg.qr(rng.normal(size=(3, 3)))
@@ -214,7 +210,7 @@ def test_invariant_under_scaling_rotation_and_reordering():
     moved = _mesh_set((7.5 * v @ q.T)[perm], inverse[f])
     moved.apply_filter(ALL)
     for k in ("convex", "concave"):
-        labels = _attr(moved, f"featreg_{k}_region")[inverse]  # back to the original order
+        labels = id_attribute(moved, f"featreg_{k}_region")[inverse]  # back to the original order
         assert _partition(labels) == base[k], k
 
 

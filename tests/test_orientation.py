@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 
 import meshlab_featreg
-from conftest import REGISTRY_MESHES, load, registry_arrays
+from conftest import REGISTRY_MESHES, id_attribute, load, registry_arrays
 from meshlab_featreg.filter_scripts import shipped_script
 
 
@@ -42,15 +42,11 @@ def test_the_stage_filters_read_an_inside_out_mesh_as_the_all_stages_filter_does
         whole.apply_filter("compute_feature_regions_and_curves", preset=0)
         for stage, name in (("raw_region", "raw_region"), ("region", "smooth_region"), ("curve", "curve")):
             assert np.array_equal(
-                _attr(whole, f"featreg_concave_{stage}"), _attr(chain, f"featreg_{name}")
+                id_attribute(whole, f"featreg_concave_{stage}"), id_attribute(chain, f"featreg_{name}")
             ), stage
         layers = [chain.mesh(i).vertex_matrix().copy() for i in range(1, chain.mesh_number())]
         assert all(np.array_equal(whole.mesh(i + 1).vertex_matrix(), p) for i, p in enumerate(layers))
-        results.append((_attr(chain, "featreg_smooth_region"), layers))
+        results.append((id_attribute(chain, "featreg_smooth_region"), layers))
     (given, given_layers), (turned, turned_layers) = results
     assert np.array_equal(given, turned) and given.max() >= 2
     assert all(np.array_equal(a, b) for a, b in zip(given_layers, turned_layers))
-
-
-def _attr(ms, name: str) -> np.ndarray:
-    return np.rint(ms.mesh(0).vertex_custom_scalar_attribute_array(name)).astype(int)

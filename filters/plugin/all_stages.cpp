@@ -111,8 +111,7 @@ private:
 // their topology and the options.
 struct Stages {
     const MeshArrays& a;
-    const std::vector<int>& F;
-    bool turned;  // F is a.F turned (the cut mesh turns back)
+    const std::vector<int>& F;  // a.F, or a.F turned (the cut mesh then turns back)
     const EdgeTopology& topo;
     Stage23Arrays& stage23;
     const std::vector<double>& areas;  // vertex areas, the weights that number the regions
@@ -201,7 +200,7 @@ KindResult run_stages(const Stages& s, int kind, const std::vector<double>& weig
         r.smooth_stats = stage3::results(smooth);
         if (s.cut_mesh) {
             r.cut = cut_mesh_along_contour(s.a.V, s.F, s.topo, smooth.region, smooth.loops);
-            if (s.turned) r.cut->F = turned_faces(std::move(r.cut->F));  // as the source mesh's faces
+            if (&s.F != &s.a.F) r.cut->F = turned_faces(std::move(r.cut->F));  // as the source mesh's faces
         }
         r.energy_before = smooth.energy_before;
         r.energy_after = smooth.energy_after;
@@ -344,6 +343,7 @@ struct Weighted {
     std::vector<int> outward;  // a.F turned, where the faces point inward; else empty
     EdgeTopology topo;         // of the faces stages 2-4 run on
     double seconds = 0;        // stage 1 and the topology
+    const std::vector<int>& faces(const MeshArrays& a) const { return outward.empty() ? a.F : outward; }
 };
 
 Weighted weights_and_topology(const MeshArrays& a, const FeatureWeightsOptions& o1, vcg::CallBackPos* cb)
@@ -356,7 +356,7 @@ Weighted weights_and_topology(const MeshArrays& a, const FeatureWeightsOptions& 
     // faces turned outward where they point inward (stage3::outward_faces), judged from stage 1's
     // enclosure whatever its orientation.
     out.outward = stage3::outward_faces(a, points_inward(Enclosure{out.w.volume_ratio, out.w.cap_share}));
-    out.topo = checked_edge_topology(a.V, out.outward.empty() ? a.F : out.outward);  // checked by stage 1
+    out.topo = checked_edge_topology(a.V, out.faces(a));  // checked by stage 1
     out.seconds = seconds_since(t0);
     return out;
 }
@@ -486,7 +486,7 @@ FilterResult apply(MeshDocument& md, MeshModel& mm, const RichParameterList& par
         // thread's own heap.)
         EdgeTopology topo = std::move(weighted.topo);
         const int nv = static_cast<int>(a.vertex.size());
-        const std::vector<int>& F = weighted.outward.empty() ? a.F : weighted.outward;
+        const std::vector<int>& F = weighted.faces(a);
         Stage23Arrays stage23(vertex_graph(nv, topo), vertex_corners(nv, F), static_cast<int>(o.run.size()));
         // Stages 2-4 read the edges' vertices and faces only: the face counts (read into the
         // graph's border) and the orientation flags, which stage 1 checked, go (14 MB at 2.4M
@@ -494,8 +494,7 @@ FilterResult apply(MeshDocument& md, MeshModel& mm, const RichParameterList& par
         std::vector<std::uint8_t>().swap(topo.edge_face_count);
         std::vector<std::uint8_t>().swap(topo.edge_flipped);
         const std::vector<double> areas = vertex_areas(a.V, a.F);
-        const bool turned = !weighted.outward.empty();
-        const Stages stages{a, F, turned, topo, stage23, areas, o.o2, o.o3, o.o4, stage3::cut_mesh(par)};
+        const Stages stages{a, F, topo, stage23, areas, o.o2, o.o3, o.o4, stage3::cut_mesh(par)};
         result = run_kinds(stages, weighted.w, o.run, cb);
     }
 

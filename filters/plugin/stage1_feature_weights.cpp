@@ -144,13 +144,8 @@ FeatureWeightsOptions options(const RichParameterList& par)
     opt.scale = float_or_default(par, "scale", FeatureWeightsOptions{}.scale);  // range checked by the core
     opt.radius = float_or_default(par, "radius", opt.radius);                   // checked by the core
     if (par.hasParameter("eq1_on_clean_cad")) opt.eq1_on_clean_cad = par.getBool("eq1_on_clean_cad");
-    if (par.hasParameter("orientation")) {
-        const int orientation = par.getEnum("orientation");
-        if (orientation < 0 || orientation > 1)
-            throw MLException("orientation: must be 0 (outward) or 1 (as given); got " + QString::number(orientation) +
-                              ".");
-        opt.orientation = static_cast<FaceOrientation>(orientation);
-    }
+    if (par.hasParameter("orientation"))  // absent in scripts saved before it; checked by the core
+        opt.orientation = static_cast<FaceOrientation>(par.getEnum("orientation"));
     opt.denoise_iterations = int_or_default(par, "denoise_iterations", opt.denoise_iterations);  // checked by the core
     return opt;
 }

@@ -99,7 +99,7 @@ OutwardMesh outward_mesh(const MeshArrays& a, const EdgeTopology& given)
 {
     OutwardMesh out;
     out.turned = outward_faces(a, faces_point_inward(a.V, a.F, given));
-    if (!out.turned.empty()) out.turned_topo = checked_edge_topology(a.V, out.turned);  // checked as a.F
+    if (out.turns()) out.turned_topo = checked_edge_topology(a.V, out.turned);  // checked as a.F
     return out;
 }
 
@@ -122,7 +122,7 @@ FilterResult apply(MeshDocument& md, MeshModel& mm, const RichParameterList& par
     const std::vector<int> raw = selected_regions(m, a, topo, areas, what_for.c_str(), regions, logger);
     const SmoothRegions s = compute_smooth_regions(
         a.V, F, topo, raw, o, [cb](int pc, const char* what) { progress(cb, pc, what); }, nullptr, &areas);
-    if (!outward.turned.empty())
+    if (outward.turns())
         logger.log(
             "Smooth regions: the faces point inward, so the boundaries are walked as on the faces turned outward");
 
@@ -134,7 +134,7 @@ FilterResult apply(MeshDocument& md, MeshModel& mm, const RichParameterList& par
     if (cut_mesh(par)) {
         progress(cb, 98, "Smooth regions: cutting the mesh along the boundaries");
         CutMesh cut = cut_mesh_along_contour(a.V, F, topo, s.region, s.loops);
-        if (!outward.turned.empty()) cut.F = turned_faces(std::move(cut.F));  // as the source mesh's faces
+        if (outward.turns()) cut.F = turned_faces(std::move(cut.F));  // as the source mesh's faces
         add_cut_layer(md, layer_label(mm, stored_kind_prefix(m) + "regions (cut)"), a, cut, read_vertex_quality(mm, a),
                       attr::kSmoothRegion, palette::kRegion[kind]);
         logger.log("Smooth regions: cut layer with %d faces (%d faces cut, %d boundary points on vertices)",

@@ -94,8 +94,9 @@ std::vector<int> outward_faces(const MeshArrays& a, bool inward);
 struct OutwardMesh {
     std::vector<int> turned;   // outward_faces: a.F turned, or empty
     EdgeTopology turned_topo;  // the topology of `turned`
-    const std::vector<int>& F(const MeshArrays& a) const { return turned.empty() ? a.F : turned; }
-    const EdgeTopology& topo(const EdgeTopology& given) const { return turned.empty() ? given : turned_topo; }
+    bool turns() const { return !turned.empty(); }
+    const std::vector<int>& F(const MeshArrays& a) const { return turns() ? turned : a.F; }
+    const EdgeTopology& topo(const EdgeTopology& given) const { return turns() ? turned_topo : given; }
 };
 OutwardMesh outward_mesh(const MeshArrays& a, const EdgeTopology& given);
 // The contour loops as polylines: point i at t_i v_i + (1 - t_i) w_i, the region id as id, the

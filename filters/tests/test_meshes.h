@@ -11,6 +11,8 @@
 #include <random>
 #include <vector>
 
+#include "mesh_geometry.h"
+
 namespace featreg::test {
 
 struct Mesh {
@@ -130,7 +132,7 @@ inline Mesh permuted(const Mesh& m, std::vector<int>& perm, unsigned seed)
 // The mesh m turned inside out: every face walks its corners the other way.
 inline Mesh inside_out(Mesh m)
 {
-    for (size_t f = 0; f < m.F.size(); f += 3) std::swap(m.F[f + 1], m.F[f + 2]);
+    m.F = turned_faces(std::move(m.F));
     return m;
 }
 
