@@ -155,6 +155,23 @@ def bumpy_sphere(k: int, height: float = 0.25, width: float = 0.18, subdivisions
     return v * r[:, None], f
 
 
+def faceted_cylinder(sides: int = 16, height: float = 1.0) -> Mesh:
+    """A cylinder of radius 1 as CAD programs tessellate it, with vertices only on its two rims:
+    ``sides`` planar facets of two triangles each, and caps triangulated as fans from one rim
+    vertex. Its creases (90 degrees) are the rims; its facet edges turn 360 / sides degrees, and
+    every other edge (the facets' diagonals, the caps' fans) is exactly flat."""
+    t = 2 * np.pi * np.arange(sides) / sides
+    ring = np.column_stack([np.cos(t), np.sin(t)])
+    v = np.vstack([np.column_stack([ring, np.zeros(sides)]), np.column_stack([ring, np.full(sides, height)])])
+    i = np.arange(sides)
+    j = (i + 1) % sides
+    side = np.vstack([np.column_stack([i, j, j + sides]), np.column_stack([i, j + sides, i + sides])])
+    k = np.arange(1, sides - 1)
+    bottom = np.column_stack([np.zeros_like(k), k + 1, k])
+    top = np.column_stack([np.full_like(k, sides), k + sides, k + 1 + sides])
+    return v, np.vstack([side, bottom, top]).astype(np.int32)
+
+
 def grid(n: int, m: int | None = None) -> Mesh:
     """Flat grid of n x m unit squares in z = 0, two triangles per square; vertex (i, j) is at
     index j * (n + 1) + i, so a per-vertex array reshaped to (m + 1, n + 1) is an image."""

@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 
 from meshlab_featreg import analysis
-from synthetic import cube, grid, l_prism
+from synthetic import cube, faceted_cylinder, grid, l_prism
 
 
 def triangle_areas(v: np.ndarray, f: np.ndarray) -> np.ndarray:
@@ -148,3 +148,61 @@ def test_normal_noise_and_transferred_iou():
     inside = v[:, 2] > 1.5
     assert analysis.transferred_iou(v, f, inside, v, f, inside) == pytest.approx(1.0)
     assert analysis.transferred_iou(v, f, inside, v, f, ~inside) == pytest.approx(0.0)
+
+
+def _face_set(v: np.ndarray, f: np.ndarray) -> set[tuple]:
+    """The faces as cyclically rotated tuples of their corners' positions (orientation kept)."""
+    out = set()
+    for face in f:
+        corners = [tuple(v[i]) for i in face]
+        k = corners.index(min(corners))
+        out.add(tuple(corners[k:] + corners[:k]))
+    return out
+
+
+def fan_disk(sides: int = 24) -> tuple[np.ndarray, np.ndarray]:
+    """A unit disk as a fan of isosceles triangles around its centre."""
+    t = 2 * np.pi * np.arange(sides) / sides
+    v = np.vstack([[0.0, 0.0, 0.0], np.column_stack([np.cos(t), np.sin(t), np.zeros(sides)])])
+    i = np.arange(sides)
+    return v, np.column_stack([np.zeros(sides, dtype=int), 1 + i, 1 + (i + 1) % sides])
+
+
+@pytest.mark.parametrize(
+    "mesh, limit",
+    # faceted_cylinder: every pattern of splits; fan_disk with its legs alone split: every
+    # triangle a tie of two equally long diagonals
+    [(faceted_cylinder(12), 0.3), (fan_disk(24), 0.5)],
+)
+def test_split_long_edges_keeps_the_surface_and_depends_on_the_geometry_only(mesh, limit):
+    v, f = mesh
+    sv, sf = analysis.split_long_edges(v, f, limit)
+    assert np.array_equal(sv[: len(v)], v)  # the mesh's own vertices first
+    assert analysis.edge_lengths(sv, sf).max() <= limit
+    area = lambda a, b: (
+        0.5 * np.linalg.norm(np.cross(a[b[:, 1]] - a[b[:, 0]], a[b[:, 2]] - a[b[:, 0]]), axis=1)
+    )
+    assert area(sv, sf).sum() == pytest.approx(area(v, f).sum(), rel=1e-12)
+
+    # The faces keep their orientation: the same enclosed volume (the disk's is 0, its normals +z).
+    def volume(a: np.ndarray, b: np.ndarray) -> float:
+        return (
+            float(
+                np.einsum("ij,ij->", a[b[:, 0]], np.cross(a[b[:, 1]] - a[b[:, 0]], a[b[:, 2]] - a[b[:, 0]]))
+            )
+            / 6
+        )
+
+    assert volume(sv, sf) == pytest.approx(volume(v, f), rel=1e-12, abs=1e-12)
+    if np.ptp(v[:, 2]) == 0:
+        assert np.allclose(analysis.face_normals(sv, sf), [0, 0, 1])
+    # The same faces, whatever the numbering of the vertices and faces and the orientation.
+    rng = np.random.default_rng(4)
+    perm = rng.permutation(len(v))
+    pv, pf = v[np.argsort(perm)], perm[f][rng.permutation(len(f))]
+    assert _face_set(*analysis.split_long_edges(pv, pf, limit)) == _face_set(sv, sf)
+    turned = analysis.split_long_edges(v, f[:, ::-1], limit)
+    assert _face_set(turned[0], turned[1][:, ::-1]) == _face_set(sv, sf)
+    # Nothing to split: the mesh itself.
+    same = analysis.split_long_edges(v, f, 10.0)
+    assert np.array_equal(same[0], v) and np.array_equal(same[1], f)

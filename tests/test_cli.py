@@ -170,9 +170,16 @@ def test_extract_writes_what_the_api_gives(meshes, tmp_path):
     p = cli("run-script", "out/part.mlx", mesh, "-o", "replay/part.ply", "--layers", cwd=tmp_path)
     assert p.returncode == 0, p.stderr
     replay = read_ply_vertices(tmp_path / "replay" / "part.ply")
-    assert np.array_equal(replay["featreg_convex_region"], r.regions["convex"])
-    assert np.array_equal(replay["featreg_concave_region"], r.regions["concave"])
-    assert np.array_equal(replay["featreg_concave_weight"], r.weights["concave"])
+    # On a coarse CAD tessellation (couplingdown) the chain splits the long edges first, with
+    # MeshLab's midpoint subdivision: the mesh's own vertices come first in the replayed mesh, and
+    # where MeshLab's split takes the other of two equally long diagonals the weights move by
+    # round-off.
+    n = len(r.vertices)
+    assert len(replay) == (n if r.refined is None else len(r.refined.vertices))
+    assert np.array_equal(replay["featreg_convex_region"][:n], r.regions["convex"])
+    assert np.array_equal(replay["featreg_concave_region"][:n], r.regions["concave"])
+    atol = 0 if r.refined is None else 1e-12
+    assert np.allclose(replay["featreg_concave_weight"][:n], r.weights["concave"], rtol=0, atol=atol)
     ravines = tmp_path / "replay" / "part_ravines.obj"
     assert ravines.is_file() and "replay/part_ravines.obj" in p.stdout
     got, _ = read_obj_polylines(ravines)  # the layer's points (loops without the repeated one)

@@ -157,8 +157,12 @@ void eq1_weights(const std::vector<double>& V, const std::vector<int>& F, Featur
         __builtin_prefetch(Vp + 3 * ahead[3]);
         __builtin_prefetch(best.data() + 2 * ahead[1]);
     };
+    long flat = 0, hinged = 0;  // interior edges with |hinge angle| < kFlatAngle, and all
+    const double flat_tangent = std::tan(kFlatAngle / 2);
     auto fold = [&](const int* q) {
         const double h = hinge_half_tangent(Vp, q[0], q[1], q[2], q[3]);
+        ++hinged;
+        flat += std::abs(h) < flat_tangent;
         const int a = q[0], b = q[1];
         best[2 * a] = std::max(best[2 * a], h);
         best[2 * a + 1] = std::max(best[2 * a + 1], 0.0 - h);  // 0.0 - h: no negative zero
@@ -177,6 +181,7 @@ void eq1_weights(const std::vector<double>& V, const std::vector<int>& F, Featur
         batch.push();
     });
     batch.flush();
+    w.flat_edge_share = hinged > 0 ? static_cast<double>(flat) / hinged : 0.0;
     w.convex.resize(nv);
     w.concave.resize(nv);
     for (int v = 0; v < nv; ++v) {  // d = 2 atan(tan(d / 2))
@@ -268,6 +273,7 @@ bool bending_weights(const std::vector<double>& V, const std::vector<int>& F, co
     ScratchArray<int> edges(0);
     double length = 0;
     long count = 0;
+    long flat_edges = 0, hinged_edges = 0;  // interior edges with |hinge angle| < kFlatAngle, and all
 
     // One pass over the edges at the positions P (V, or its denoised copy): the rows of
     // measure_rough, hinge, the edge list, their total length and count, the Morton order of P
@@ -288,6 +294,7 @@ bool bending_weights(const std::vector<double>& V, const std::vector<int>& F, co
             ScratchArray<int> edges;  // 2 vertices per edge, edges[0, 2 * count)
             double length = 0;
             long count = 0;
+            long flat = 0, hinged = 0;  // its interior edges with |hinge angle| < kFlatAngle, and all
             EdgeCheck check;
         };
         const int mid = nv / 2;
@@ -310,6 +317,10 @@ bool bending_weights(const std::vector<double>& V, const std::vector<int>& F, co
                 if (owner) owner->length += len;
                 if (q[2] < 0) return;
                 const double angle = hinge_angle(Vp, a, b, q[2], q[3]);
+                if (owner) {
+                    ++owner->hinged;
+                    owner->flat += std::abs(angle) < kFlatAngle;
+                }
                 // half of angle |e| u u^T, u = d / |d| (through u, so that no quotient overflows on an
                 // edge of subnormal length; an edge of length 0, which the mesh checks refuse with its
                 // faces, would give 0)
@@ -366,6 +377,8 @@ bool bending_weights(const std::vector<double>& V, const std::vector<int>& F, co
         into.add(low.check);
         into.add(high.check);
         length = low.length + high.length;
+        flat_edges = low.flat + high.flat;
+        hinged_edges = low.hinged + high.hinged;
         count = low.count + high.count;
         edges = ScratchArray<int>(2 * static_cast<size_t>(count));
         std::copy(low.edges.data(), low.edges.data() + 2 * low.count, edges.data());
@@ -377,6 +390,7 @@ bool bending_weights(const std::vector<double>& V, const std::vector<int>& F, co
     report(progress, 0, "Feature weights: hinge angles of the edges");
     edge_pass(V, check);
     check_edges(V, check);  // before the search, which assumes a valid mesh
+    w.flat_edge_share = hinged_edges > 0 ? static_cast<double>(flat_edges) / hinged_edges : 0.0;
     const double mean_edge = length / static_cast<double>(count);
     w.radius = opt.radius > 0 ? opt.radius : opt.scale * length / static_cast<double>(count);
     w.scale_used = opt.radius > 0 ? w.radius / mean_edge : opt.scale;
@@ -498,6 +512,31 @@ void normalize(const FeatureWeightsOptions& options, FeatureWeights& w)
 }
 
 }  // namespace
+
+Tessellation judge_tessellation(const std::vector<double>& V, const std::vector<int>& F, const FeatureWeights& w,
+                                const FeatureWeightsOptions& options, double threshold)
+{
+    Tessellation t;
+    t.flat_edge_share = w.flat_edge_share;
+    const size_t nf = F.size() / 3;
+    if (nf == 0 || t.flat_edge_share < kCoarseFlatEdgeShare) return t;
+    FeatureWeights at_zero;
+    if (w.scale_used > 0) {
+        FeatureWeightsOptions eq1 = options;
+        eq1.scale = 0;
+        at_zero = compute_feature_weights(V, F, eq1);
+    }
+    const FeatureWeights& u = w.scale_used > 0 ? at_zero : w;
+    size_t spanning[2] = {0, 0};
+    for (size_t f = 0; f < nf; ++f) {
+        const int a = F[3 * f], b = F[3 * f + 1], c = F[3 * f + 2];
+        spanning[0] += u.convex[a] >= threshold && u.convex[b] >= threshold && u.convex[c] >= threshold;
+        spanning[1] += u.concave[a] >= threshold && u.concave[b] >= threshold && u.concave[c] >= threshold;
+    }
+    t.spanning_share = static_cast<double>(std::max(spanning[0], spanning[1])) / static_cast<double>(nf);
+    t.coarse = t.spanning_share >= kCoarseSpanningShare;
+    return t;
+}
 
 FeatureWeights compute_feature_weights(const std::vector<double>& V, const std::vector<int>& F,
                                        const FeatureWeightsOptions& options, const Progress& progress)

@@ -105,6 +105,23 @@ constexpr double kOppositeTypicalCap = 0.5;
 // kFlatAngle radians; Eq. 1 replaces the ball when at least kFlatShare of the vertices do.
 constexpr double kFlatAngle = 1e-3;
 constexpr double kFlatShare = 0.2;
+// Coarse CAD tessellations (judge_tessellation): a CAD model tessellated with vertices only on the
+// curves that bound its faces (a faceted cylinder, a plane triangulated from its outline) has a
+// crease at nearly every vertex, so a region of vertices cannot be narrower than a face: stage 2's
+// regions cover whole faces, and stage 4's curves cross them instead of following the creases
+// (docs/design.md#coarse-cad-tessellations). Such a mesh has at least kCoarseFlatEdgeShare of its
+// interior edges exactly flat (below kFlatAngle: the diagonals of its planar facets; scans and
+// sculpts have at most 0.06, noise of 0.01 mean edge lengths leaves 0.03) and at least
+// kCoarseSpanningShare of its faces with all three corners at or above stage 2's threshold in one
+// kind by Eq. 1 (remeshed CAD parts 0-0.03; as modelled: rotor 0.17, couplingdown 0.09, fandisk,
+// anchor_dense and blade, which have vertices inside their faces, 0-0.03; extruded polygons of
+// one cell 0.75-1; a cube of n x n cells a face about 1 / n^2). Splitting the edges longer than
+// kCoarseRefinePercent of the bounding box diagonal (MeshLab's Subdivision Surfaces: Midpoint,
+// which keeps every vertex and the surface exactly) resolves it; meshlab_featreg.extract does so
+// on its own copy of such a mesh.
+constexpr double kCoarseFlatEdgeShare = 0.2;
+constexpr double kCoarseSpanningShare = 0.05;
+constexpr double kCoarseRefinePercent = 1.5;
 // The largest scale accepted, in mean edge lengths (the ball then holds about 2,000 vertices).
 constexpr double kMaximumScale = 25.0;
 // The most iterations of denoise_iterations accepted (the filter has converged long before).
@@ -156,6 +173,7 @@ struct FeatureWeights {
     double scale_used = 0.0;          // the scale applied: options.scale (radius / the mean edge length with
                                       // options.radius), or 0 where Eq. 1 replaced it
     double flat_share = 0.0;          // share of the vertices inside flat faces (computed at scale > 0)
+    double flat_edge_share = 0.0;     // share of the interior edges with |hinge angle| < kFlatAngle
     double roughness = 0.0;           // the median Eq. 1 magnitude (computed at scale > 0 only)
     double opposite_floor = 0.0;      // the floor of the tensor's opposite parts, radians (scale > 0)
     double noise_level = -1.0;        // normal_noise_level of the mesh where kAutoDenoise measured it, else -1
@@ -167,6 +185,19 @@ struct FeatureWeights {
     int border_edges = 0;
     int vertices_without_hinge = 0;  // vertices with no interior edge (weight 0)
 };
+
+// Whether the mesh (V, F), whose weights with `options` are w, is a coarse CAD tessellation (see
+// kCoarseFlatEdgeShare). The corners are judged by their Eq. 1 weights (w where Eq. 1 gave it,
+// else computed at scale 0 with the same options): the ball's bands are wider than a face on any
+// mesh. Only where at least kCoarseFlatEdgeShare of the edges are flat; spanning_share is 0
+// elsewhere.
+struct Tessellation {
+    double flat_edge_share = 0.0;  // w.flat_edge_share
+    double spanning_share = 0.0;   // share of the faces with all three corners >= threshold, the larger kind's
+    bool coarse = false;           // both shares at or above their kCoarse* levels
+};
+Tessellation judge_tessellation(const std::vector<double>& V, const std::vector<int>& F, const FeatureWeights& w,
+                                const FeatureWeightsOptions& options, double threshold);
 
 // Signed hinge angle of every edge of `topo` over the triangles F of the vertices V, NaN for
 // border edges. Requires a mesh accepted by check_triangle_mesh.

@@ -391,8 +391,8 @@ std::array<KindResult, 2> run_kinds(const Stages& stages, const FeatureWeights& 
 
 // One kind's attributes on the mesh, its layers and its returned values (`kinds`: how many ran,
 // to share stage 1's time).
-void write_kind(MeshDocument& md, MeshModel& mm, const MeshArrays& a, const FeatureWeights& w, double seconds1,
-                int kind, int kinds, const KindResult& r, const std::vector<double>& normals,
+void write_kind(MeshDocument& md, MeshModel& mm, const MeshArrays& a, const FeatureWeights& w, const Tessellation& tess,
+                double seconds1, int kind, int kinds, const KindResult& r, const std::vector<double>& normals,
                 const MeshLabPluginLogger& logger, FilterResult& out)
 {
     CMeshO& m = mm.cm;
@@ -423,7 +423,7 @@ void write_kind(MeshDocument& md, MeshModel& mm, const MeshArrays& a, const Feat
     // Everything each stage filter would have returned, as "<kind>.<stage>.<value>", and the
     // seconds of each stage for this kind (stage 1 is computed once for both kinds: each gets its
     // share, so that the kinds' seconds add up to the stage's).
-    const std::pair<const char*, FilterResult> stats[] = {{"weights", stage1::results(w, u)},
+    const std::pair<const char*, FilterResult> stats[] = {{"weights", stage1::results(w, u, tess)},
                                                           {"raw_regions", r.raw_stats},
                                                           {"smooth_regions", r.smooth_stats},
                                                           {"curves", r.curve_stats}};
@@ -472,7 +472,8 @@ FilterResult apply(MeshDocument& md, MeshModel& mm, const RichParameterList& par
     progress(cb, 0, "Feature regions: reading and checking the mesh");
     const MeshArrays a = read_mesh_arrays(mm.cm);
     Weighted weighted = weights_and_topology(a, o.o1, cb);
-    stage1::log_notes(weighted.w, o.o1, logger);
+    const Tessellation tess = judge_tessellation(a.V, a.F, weighted.w, o.o1, o.o2.T);
+    stage1::log_notes(weighted.w, o.o1, tess, logger);
     logger.log("Feature regions: preset %s; T %g, lambda1 %g, lambda2 %g, nu %g, dt %g, alpha %g, omega %g",
                o.preset == kCustom ? "Custom" : kPresets[o.preset].name, o.o2.T, o.o2.lambda1, o.o2.lambda2, o.o2.nu,
                o.o2.dt, o.o3.alpha, o.o4.omega);
@@ -503,8 +504,8 @@ FilterResult apply(MeshDocument& md, MeshModel& mm, const RichParameterList& par
     double time_raw = 0, time_smooth = 0, time_curves = 0;
     for (const int kind : o.run) {
         const KindResult& r = result[kind];
-        write_kind(md, mm, a, weighted.w, weighted.seconds, kind, static_cast<int>(o.run.size()), r, normals, logger,
-                   out);
+        write_kind(md, mm, a, weighted.w, tess, weighted.seconds, kind, static_cast<int>(o.run.size()), r, normals,
+                   logger, out);
         time_raw += r.seconds_raw;
         time_smooth += r.seconds_smooth;
         time_curves += r.seconds_curves;

@@ -150,8 +150,17 @@ FeatureWeightsOptions options(const RichParameterList& par)
     return opt;
 }
 
-void log_notes(const FeatureWeights& w, const FeatureWeightsOptions& opt, const MeshLabPluginLogger& logger)
+void log_notes(const FeatureWeights& w, const FeatureWeightsOptions& opt, const Tessellation& t,
+               const MeshLabPluginLogger& logger)
 {
+    if (t.coarse)
+        logger.log(
+            "Feature weights: a coarse CAD tessellation (%.0f%% of the edges exactly flat, %.0f%% of the faces with "
+            "all three corners above the threshold): its faces span from crease to crease, so the regions will "
+            "cover whole faces and the curves cross them. Split its long edges first: Filters > Remeshing, "
+            "Simplification and Reconstruction > Subdivision Surfaces: Midpoint, Edge Threshold %.3g%% of the "
+            "diagonal (it keeps every vertex and the surface), then run the stages again",
+            100 * t.flat_edge_share, 100 * t.spanning_share, kCoarseRefinePercent);
     if (w.turned)
         logger.log(
             "Feature weights: the faces point inward (enclosed volume %.3g x area^1.5, borders closed by %.1f%% of "
@@ -204,9 +213,11 @@ FilterResult apply(MeshModel& mm, const RichParameterList& par, vcg::CallBackPos
     auto kindHandle = vcg::tri::Allocator<CMeshO>::GetPerMeshAttribute<int>(m, attr::kFeatureKind);
     kindHandle() = kind;
 
-    FilterResult r = results(w, u);
+    // Judged at stage 2's default threshold, which the stage does not know otherwise.
+    const Tessellation t = judge_tessellation(a.V, a.F, w, opt, RawRegionOptions{}.T);
+    FilterResult r = results(w, u, t);
     static const char* const kNormNames[] = {"radians", "robust scale", "typical bending"};
-    log_notes(w, opt, logger);
+    log_notes(w, opt, t, logger);
     logger.log(
         "Feature weights (%s, %s, scale %.3g = radius %.6g): min %.6g, max %.6g, mean %.6g; "
         "weight 1 = %.6g rad; %d interior and %d border edges; %d vertices without hinge angle",
@@ -217,7 +228,7 @@ FilterResult apply(MeshModel& mm, const RichParameterList& par, vcg::CallBackPos
     return r;
 }
 
-FilterResult results(const FeatureWeights& w, const std::vector<double>& u)
+FilterResult results(const FeatureWeights& w, const std::vector<double>& u, const Tessellation& t)
 {
     double lo = u.empty() ? 0 : u[0], hi = lo, sum = 0;
     for (double x : u) {
@@ -233,6 +244,10 @@ FilterResult results(const FeatureWeights& w, const std::vector<double>& u)
     r["radius"] = QVariant(w.radius);
     r["scale_used"] = QVariant(w.scale_used);
     r["flat_share"] = QVariant(w.flat_share);
+    r["flat_edge_share"] = QVariant(t.flat_edge_share);
+    r["spanning_share"] = QVariant(t.spanning_share);
+    r["coarse_tessellation"] = QVariant(t.coarse);
+    r["refine_percent"] = QVariant(kCoarseRefinePercent);
     r["noise_level"] = QVariant(w.noise_level);
     r["denoise_iterations_used"] = QVariant(w.denoise_iterations_used);
     r["turned"] = QVariant(w.turned);

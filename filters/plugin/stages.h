@@ -61,11 +61,13 @@ RichParameterList parameters();
 FeatureWeightsOptions options(const RichParameterList& par);
 FilterResult apply(MeshModel& mm, const RichParameterList& par, vcg::CallBackPos* cb,
                    const MeshLabPluginLogger& logger);
-// What the filter returns for the weights `u` of the chosen kind (also the all-stages filter's).
-FilterResult results(const FeatureWeights& w, const std::vector<double>& u);
+// What the filter returns for the weights `u` of the chosen kind (also the all-stages filter's),
+// with the judgement of the tessellation.
+FilterResult results(const FeatureWeights& w, const std::vector<double>& u, const Tessellation& t);
 // The log lines on what stage 1 decided for this mesh (its orientation, Eq. 1 on a noise-free CAD
-// mesh, the denoising), also the all-stages filter's.
-void log_notes(const FeatureWeights& w, const FeatureWeightsOptions& opt, const MeshLabPluginLogger& logger);
+// mesh, the denoising) and on a coarse CAD tessellation, also the all-stages filter's.
+void log_notes(const FeatureWeights& w, const FeatureWeightsOptions& opt, const Tessellation& t,
+               const MeshLabPluginLogger& logger);
 }  // namespace stage1
 
 namespace stage2 {

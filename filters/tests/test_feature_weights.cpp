@@ -4,9 +4,12 @@
 #include <cmath>
 #include <numeric>
 #include <random>
+#include <set>
+#include <array>
 
 #include "feature_weights.h"
 #include "mesh_checks.h"
+#include "raw_regions.h"
 #include "test_meshes.h"
 
 using namespace featreg;
@@ -257,4 +260,70 @@ TEST(FeatureWeights, RefusesAnUnknownOrientation)
     FeatureWeightsOptions o;
     o.orientation = static_cast<FaceOrientation>(2);
     EXPECT_THROW(compute_feature_weights(m.V, m.F, o), InputError);
+}
+
+TEST(FeatureWeights, FlatEdgeShareIsTheShareOfExactlyFlatInteriorEdges)
+{
+    // cube(1): the 6 diagonals of its 18 edges are flat; it has no vertex inside a flat face, so
+    // the default scale measures it with the ball's pass. cube(6): all but the 72 segments of its
+    // 12 creases, of 648 edges; the default scale takes Eq. 1's pass (a noise-free CAD mesh).
+    const std::pair<test::Mesh, double> cases[] = {{test::cube(1), 6.0 / 18.0}, {test::cube(6), 576.0 / 648.0}};
+    for (const auto& [m, share] : cases) {
+        FeatureWeightsOptions ball;
+        FeatureWeightsOptions eq1;
+        eq1.scale = 0;
+        EXPECT_NEAR(compute_feature_weights(m.V, m.F, ball).flat_edge_share, share, 1e-12);
+        EXPECT_NEAR(compute_feature_weights(m.V, m.F, eq1).flat_edge_share, share, 1e-12);
+    }
+    // Noise of a hundredth of an edge bends nearly every edge.
+    test::Mesh noisy = test::cube(6);
+    std::mt19937 rng(5);
+    std::normal_distribution<double> noise(0.0, 1e-2);
+    for (double& x : noisy.V) x += noise(rng);
+    EXPECT_LT(compute_feature_weights(noisy.V, noisy.F, FeatureWeightsOptions{}).flat_edge_share, 0.1);
+}
+
+TEST(JudgeTessellation, CoarseWhereFlatEdgesAndFacesOfCreaseVerticesAbound)
+{
+    const test::Mesh m = test::cube(1);
+    FeatureWeights w;
+    w.convex.assign(m.V.size() / 3, 0.5);
+    w.concave.assign(m.V.size() / 3, 0.0);
+    w.flat_edge_share = kCoarseFlatEdgeShare;
+    Tessellation t = judge_tessellation(m.V, m.F, w, {}, 0.4);
+    EXPECT_EQ(t.spanning_share, 1.0);
+    EXPECT_TRUE(t.coarse);
+    // Too few flat edges (a scan or a sculpt), or the corners below the threshold: not coarse.
+    w.flat_edge_share = 0.9 * kCoarseFlatEdgeShare;
+    EXPECT_FALSE(judge_tessellation(m.V, m.F, w, {}, 0.4).coarse);
+    w.flat_edge_share = 1.0;
+    EXPECT_FALSE(judge_tessellation(m.V, m.F, w, {}, 0.6).coarse);
+    // The larger kind's share counts: one corner of each face below in one kind only.
+    std::swap(w.convex, w.concave);
+    w.concave[0] = 0.0;
+    t = judge_tessellation(m.V, m.F, w, {}, 0.4);
+    size_t with0 = 0;
+    for (size_t f = 0; f < m.F.size() / 3; ++f) with0 += m.F[3 * f] == 0 || m.F[3 * f + 1] == 0 || m.F[3 * f + 2] == 0;
+    EXPECT_NEAR(t.spanning_share, 1.0 - static_cast<double>(with0) / (m.F.size() / 3), 1e-12);
+    EXPECT_TRUE(t.coarse);
+    // The real thing: cube(1) at the defaults (every vertex a corner) is coarse, cube(6) not.
+    EXPECT_TRUE(judge_tessellation(m.V, m.F, compute_feature_weights(m.V, m.F, {}), {}, RawRegionOptions{}.T).coarse);
+    // The corners are judged by Eq. 1 at any scale: a wall two cells thick measured with the ball
+    // (whose bands span its top) is not coarse; one cell thick, its top has no vertex off the rims.
+    for (const int thick : {1, 2}) {
+        std::set<std::array<int, 3>> cells;
+        for (int i = 0; i < 12; ++i)
+            for (int j = 0; j < thick; ++j)
+                for (int k = 0; k < 6; ++k) cells.insert({i, j, k});
+        const test::Mesh wall = test::voxel_surface(cells);
+        FeatureWeightsOptions ball;
+        ball.eq1_on_clean_cad = false;
+        const FeatureWeights bw = compute_feature_weights(wall.V, wall.F, ball);
+        ASSERT_GT(bw.scale_used, 0.0);
+        EXPECT_EQ(judge_tessellation(wall.V, wall.F, bw, ball, RawRegionOptions{}.T).coarse, thick == 1) << thick;
+    }
+    const test::Mesh fine = test::cube(6);
+    EXPECT_FALSE(
+        judge_tessellation(fine.V, fine.F, compute_feature_weights(fine.V, fine.F, {}), {}, RawRegionOptions{}.T)
+            .coarse);
 }

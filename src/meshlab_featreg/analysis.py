@@ -391,3 +391,68 @@ def subdivide_midpoints(
     ab, bc, ca = mid.T
     f4 = np.vstack([np.column_stack(t) for t in ((a, ab, ca), (ab, b, bc), (ca, bc, c), (ab, bc, ca))])
     return v, f4, out
+
+
+def _lex_less(p: np.ndarray, q: np.ndarray) -> np.ndarray:
+    """Row-wise ``p < q`` in lexicographic order of the coordinates, for (k, 3) points."""
+    less = p[:, 2] < q[:, 2]
+    for k in (1, 0):
+        less = (p[:, k] < q[:, k]) | ((p[:, k] == q[:, k]) & less)
+    return less
+
+
+def _rotated(F: np.ndarray, mid: np.ndarray, start: np.ndarray) -> tuple[np.ndarray, ...]:
+    """The corners (a, b, c) and the midpoints of the edges (ab, bc, ca) of faces ``F`` with
+    edge midpoints ``mid`` (-1 for none), each face read from its corner ``start``."""
+    order = (start[:, None] + np.arange(3)) % 3
+    f, m = np.take_along_axis(F, order, axis=1), np.take_along_axis(mid, order, axis=1)
+    return (*f.T, *m.T)
+
+
+def split_long_edges(
+    V: np.ndarray, F: np.ndarray, max_length: float, max_passes: int = 64
+) -> tuple[np.ndarray, np.ndarray]:
+    """The mesh with every edge longer than ``max_length`` split at its midpoint, pass after
+    pass until none is: ``(vertices, faces)``, the input vertices first and the surface and the
+    faces' orientation unchanged. Each face is split by the pattern of its split edges: one, into
+    two from the midpoint to the opposite corner; three, into four; two, into the triangle at
+    the corner they share and the rest along its shorter diagonal, of two equally long ones the
+    one that holds the lexicographically least point. So the result depends on the geometry only:
+    the same up to the numbering of the new vertices whatever the numbering of the vertices and
+    faces and whichever way the faces point. (MeshLab's Subdivision Surfaces: Midpoint splits
+    alike, but breaks ties of diagonals by the faces' vertex order.)"""
+    V = np.asarray(V, dtype=float)
+    F = np.asarray(F, dtype=np.int64)
+    for _ in range(max_passes):
+        edges = np.sort(face_edges(F), axis=2).reshape(-1, 2)
+        unique, inverse = np.unique(edges, axis=0, return_inverse=True)
+        long = np.linalg.norm(V[unique[:, 0]] - V[unique[:, 1]], axis=1) > max_length
+        if not long.any():
+            break
+        new = np.full(len(unique), -1, dtype=np.int64)
+        new[long] = len(V) + np.arange(int(long.sum()))
+        V = np.vstack([V, 0.5 * (V[unique[long, 0]] + V[unique[long, 1]])])
+        mid = new[inverse.reshape(-1, 3)]  # midpoints of the edges 01, 12, 20, -1 where not split
+        split = mid >= 0
+        count = split.sum(axis=1)
+        out = [F[count == 0]]
+        one = count == 1  # read from the split edge's first corner: ab split
+        a, b, c, ab, _, _ = _rotated(F[one], mid[one], np.argmax(split[one], axis=1))
+        out += [np.column_stack([a, ab, c]), np.column_stack([ab, b, c])]
+        two = count == 2  # read so that ca is the edge left whole: ab and bc split
+        a, b, c, ab, bc, _ = _rotated(F[two], mid[two], (np.argmin(split[two], axis=1) + 1) % 3)
+        pa, pc, pab, pbc = V[a], V[c], V[ab], V[bc]
+        d_a = np.sum((pa - pbc) ** 2, axis=1)  # diagonal a - bc
+        d_c = np.sum((pc - pab) ** 2, axis=1)  # diagonal c - ab
+        least_a = np.where(_lex_less(pa, pbc)[:, None], pa, pbc)
+        least_c = np.where(_lex_less(pc, pab)[:, None], pc, pab)
+        at_a = (d_a < d_c) | ((d_a == d_c) & _lex_less(least_a, least_c))
+        out.append(np.column_stack([ab, b, bc]))
+        out += [np.column_stack([a[at_a], ab[at_a], bc[at_a]]), np.column_stack([a[at_a], bc[at_a], c[at_a]])]
+        at_c = ~at_a
+        out += [np.column_stack([a[at_c], ab[at_c], c[at_c]]), np.column_stack([ab[at_c], bc[at_c], c[at_c]])]
+        three = count == 3
+        a, b, c, ab, bc, ca = _rotated(F[three], mid[three], np.zeros(int(three.sum()), dtype=np.int64))
+        out += [np.column_stack(t) for t in ((a, ab, ca), (ab, b, bc), (ca, bc, c), (ab, bc, ca))]
+        F = np.vstack(out)
+    return V, F

@@ -21,6 +21,7 @@ the result :mod:`meshlab_featreg.result`.
 
 from __future__ import annotations
 
+import dataclasses
 import os
 import tempfile
 from collections.abc import Callable, Iterable, Mapping, Sequence
@@ -29,6 +30,7 @@ from typing import TYPE_CHECKING, Any, Union
 
 import numpy as np
 
+from . import analysis
 from .layers import CutMesh, _int_attribute, boundary_polylines
 from .names import ALL_STAGES, CURVE_NAMES, KINDS, STAGES
 from .parameters import _check_kinds, _preset_key, parameter_names, resolve_parameters
@@ -193,8 +195,62 @@ def check_parameters(preset: str | None = None, **params: Any) -> dict[str, Any]
     return resolved
 
 
+REFINE_CHOICES = ("auto", "off")  # extract's refine besides a percentage
+
+
+def check_refine(refine: Any) -> float | str:
+    """``refine`` of :func:`extract` checked: ``"auto"``, ``"off"`` or the longest edge to keep
+    as a percentage of the bounding box diagonal, in (0, 100]; raises ``TypeError`` or
+    ``ValueError`` starting with ``refine``."""
+    if isinstance(refine, str):
+        if refine in REFINE_CHOICES:
+            return refine
+        raise ValueError(
+            f"refine: must be 'auto', 'off' or a percentage of the bounding box diagonal, got {refine!r}"
+        )
+    if isinstance(refine, bool) or not isinstance(refine, (int, float, np.integer, np.floating)):
+        raise TypeError(
+            f"refine: must be 'auto', 'off' or a number (a percentage), got {type(refine).__name__}"
+        )
+    if not (np.isfinite(refine) and 0 < refine <= 100):
+        raise ValueError(
+            f"refine: the percentage of the bounding box diagonal must be in (0, 100], got {refine}"
+        )
+    return float(refine)
+
+
+def _refined_copy(
+    vertices: np.ndarray, faces: np.ndarray, percent: float, name: str
+) -> tuple[pymeshlab.MeshSet, str]:
+    """A MeshSet holding the mesh with its edges longer than ``percent`` of its bounding box
+    diagonal split (:func:`analysis.split_long_edges`), and the filter script of MeshLab's
+    Subdivision Surfaces: Midpoint with that edge threshold, which splits alike in MeshLab."""
+    import pymeshlab
+
+    limit = percent / 100 * float(np.linalg.norm(np.ptp(vertices, axis=0)))
+    v, f = analysis.split_long_edges(vertices, faces, limit)
+    ms = pymeshlab.MeshSet()
+    ms.add_mesh(pymeshlab.Mesh(v, f), name)
+    # The script of the same split in MeshLab: the longest edge halves at least once a pass.
+    longest = float(analysis.edge_lengths(vertices, faces).max())
+    passes = int(np.clip(np.ceil(np.log2(max(longest / limit, 1.0))) + 1, 1, 64))
+    probe = pymeshlab.MeshSet()
+    probe.create_sphere(subdiv=0)
+    probe.meshing_surface_subdivision_midpoint(iterations=passes, threshold=pymeshlab.PureValue(limit))
+    with tempfile.TemporaryDirectory() as tmp:
+        script = Path(tmp) / "split.mlx"
+        probe.save_filter_script(str(script))
+        text = script.read_text(encoding="utf-8")
+    # The last filter of the probe's script (the first creates the probe).
+    return ms, text[text.rindex("<filter ") : text.rindex("</filter>") + len("</filter>")]
+
+
 def extract(
-    mesh: MeshInput, kinds: str | Iterable[str] = KINDS, preset: str | None = None, **params: Any
+    mesh: MeshInput,
+    kinds: str | Iterable[str] = KINDS,
+    preset: str | None = None,
+    refine: float | str = "auto",
+    **params: Any,
 ) -> FeatureResult:
     """Run the four stages for each kind of feature on ``mesh`` and return the results.
 
@@ -208,6 +264,16 @@ def extract(
     ``dt``, ``alpha`` and ``omega``; None or ``"custom"``: the filters' defaults (the Buddha
     row). params: any stage filter parameter by its name (:func:`parameter_names`); explicit
     params override the preset's values.
+    refine: ``"auto"`` (the default): where stage 1 finds a coarse CAD tessellation (its returned
+    ``coarse_tessellation``: faces that span from crease to crease, so that regions would cover
+    whole faces and curves cross them), the stages run again on a copy whose edges longer than
+    its ``refine_percent`` of the bounding box diagonal are split at their midpoints
+    (:func:`analysis.split_long_edges`); a number: that percentage, on any mesh; ``"off"``:
+    the mesh as given. ``script`` then starts with MeshLab's Subdivision Surfaces: Midpoint,
+    which splits alike (but for the diagonal chosen where two are equally long). The copy keeps the
+    surface and every vertex: the per-vertex results are those of the mesh's own vertices, the
+    polylines those of the copy, and :attr:`FeatureResult.refined` the result on the copy (which
+    :meth:`FeatureResult.render` draws).
 
     The four stages run for the kinds through the all-stages filter
     (``compute_feature_regions_and_curves``, which gives exactly what the four stage filters give
@@ -218,7 +284,7 @@ def extract(
 
     Raises ``ValueError`` naming the argument at fault: ``mesh`` (missing or unreadable file,
     no triangles, or a mesh the filters refuse, with the MeshLab filter that repairs it),
-    ``kinds``, ``preset`` or the parameter (unknown name, bad value).
+    ``kinds``, ``preset``, ``refine`` or the parameter (unknown name, bad value).
     """
     import pymeshlab
 
@@ -226,28 +292,50 @@ def extract(
 
     load()
     kinds_ = _check_kinds(kinds)
+    refine_ = check_refine(refine)
     resolved = resolve_parameters(preset, **params)
     given = dict(params)
     if _preset_key(preset) is not None:
         given.update(preset_parameters(preset))  # type: ignore[arg-type]
     ms, name, source = _load(mesh)
-    source_id = ms.current_mesh_id()
-    layers_before = ms.mesh_number()
     feature_kinds = 0 if len(kinds_) == 2 else (1 if kinds_ == ("convex",) else 2)
-    try:  # preset Custom: every value given, as resolved here
-        out = dict(
-            ms.apply_filter(
-                ALL_STAGES,
-                preset=len(PRESET_ORDER),
-                feature_kinds=feature_kinds,
-                **{p: v for p, v in resolved.items()},
+
+    def run() -> tuple[dict[str, Any], int, int]:
+        """The all-stages filter on the current mesh of ms: its values, the mesh's id and the
+        number of layers before it."""
+        source_id, layers_before = ms.current_mesh_id(), ms.mesh_number()
+        try:  # preset Custom: every value given, as resolved here
+            out = dict(
+                ms.apply_filter(
+                    ALL_STAGES,
+                    preset=len(PRESET_ORDER),
+                    feature_kinds=feature_kinds,
+                    **{p: v for p, v in resolved.items()},
+                )
+                or {}
             )
-            or {}
-        )
-    except pymeshlab.PyMeshLabException as e:
-        recover_after_failure(ms)
-        raise _filter_error(e, given, name) from None
-    ms.set_current_mesh(source_id)
+        except pymeshlab.PyMeshLabException as e:
+            recover_after_failure(ms)
+            raise _filter_error(e, given, name) from None
+        ms.set_current_mesh(source_id)
+        return out, source_id, layers_before
+
+    given_mesh: tuple[np.ndarray, np.ndarray] | None = None  # the mesh as given, once refined
+    split_script = ""  # the filter script of the split, once refined
+
+    def refined(percent: float) -> None:
+        nonlocal ms, given_mesh, split_script
+        m = ms.current_mesh()
+        given_mesh = (np.array(m.vertex_matrix(), dtype=float), np.array(m.face_matrix(), dtype=np.int64))
+        ms, split_script = _refined_copy(*given_mesh, percent, name)
+
+    if isinstance(refine_, float):
+        refined(refine_)
+    out, source_id, layers_before = run()
+    first = _first_weights(out, kinds_)
+    if refine_ == "auto" and first.get("coarse_tessellation"):
+        refined(float(first["refine_percent"]))
+        out, source_id, layers_before = run()
     m = ms.current_mesh()
     # The result's copies of the mesh are made after the filter, so that they do not add to its
     # peak memory.
@@ -261,11 +349,40 @@ def extract(
         source,
     )
     _read_all_stages(ms, source_id, layers_before, out, result, bool(resolved.get("cut_mesh")))
+    if given_mesh is not None:
+        result = _on_given_mesh(result, *given_mesh)
     with tempfile.TemporaryDirectory() as tmp:
         script = Path(tmp) / "chain.mlx"
         ms.save_filter_script(str(script))
         result.script = script.read_text(encoding="utf-8")
+    if split_script:  # the split first, as MeshLab runs it
+        at = result.script.index("<filter ")
+        result.script = result.script[:at] + split_script + "\n " + result.script[at:]
     return result
+
+
+def _on_given_mesh(refined: FeatureResult, vertices: np.ndarray, faces: np.ndarray) -> FeatureResult:
+    """The result on the mesh as given (``vertices``, ``faces``) of a run on its refinement
+    ``refined``, whose first vertices are the mesh's own: their per-vertex values, the
+    polylines, values and timings of the run, and ``refined`` itself."""
+    n = len(vertices)
+    if not np.array_equal(refined.vertices[:n], vertices):
+        raise RuntimeError("refine: the midpoint subdivision moved the mesh's own vertices")
+    result = dataclasses.replace(refined, vertices=vertices, faces=faces, by_kind={}, refined=refined)
+    for kind, r in refined.by_kind.items():
+        result.by_kind[kind] = dataclasses.replace(
+            r,
+            weights=r.weights[:n].copy(),
+            raw_regions=r.raw_regions[:n].copy(),
+            regions=r.regions[:n].copy(),
+            curve_ids=r.curve_ids[:n].copy(),
+        )
+    return result
+
+
+def _first_weights(out: dict[str, Any], kinds: Sequence[str]) -> dict[str, Any]:
+    """Stage 1's values as the all-stages filter returned them for the first kind."""
+    return {k.split(".", 2)[2]: v for k, v in out.items() if k.startswith(f"{kinds[0]}.weights.")}
 
 
 def _read_all_stages(

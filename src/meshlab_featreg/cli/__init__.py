@@ -187,6 +187,15 @@ def _parse_size(text: str) -> tuple[int, int]:
         ) from None
 
 
+def _parse_refine(text: str) -> float | str:
+    from ..pipeline import check_refine
+
+    try:
+        return check_refine(text if text in ("auto", "off") else float(text))
+    except ValueError as e:
+        raise argparse.ArgumentTypeError(_one_line(e).removeprefix("refine: ")) from None
+
+
 def _add_pipeline_options(p: argparse.ArgumentParser) -> None:
     from ..presets import PRESET_ORDER
 
@@ -214,6 +223,16 @@ def _add_pipeline_options(p: argparse.ArgumentParser) -> None:
         help="a stage parameter by its filter parameter name, e.g. --param "
         "threshold=0.5 --param alpha=0.3 (repeat for several; "
         "'meshlab-featreg parameters' lists them)",
+    )
+    p.add_argument(
+        "--refine",
+        type=_parse_refine,
+        default="auto",
+        metavar="auto|off|PCT",
+        help="auto (default): on a coarse CAD tessellation, whose faces span from crease to "
+        "crease, run the stages on a copy with its long edges split at their midpoints (the "
+        "results stay on the mesh's own vertices); PCT: split the edges longer than PCT%% of "
+        "the bounding box diagonal, on any mesh; off: the mesh as given",
     )
     p.add_argument(
         "--size",
@@ -466,6 +485,11 @@ def summary_lines(result: Any) -> list[str]:
     from ..names import CURVE_NAMES
 
     lines = [f"{result.name}: {len(result.vertices)} vertices, {len(result.faces)} faces"]
+    if result.refined is not None:
+        lines.append(
+            "a coarse CAD tessellation: the stages ran on a copy with its long edges split "
+            f"({len(result.refined.vertices)} vertices); --refine off takes the mesh as given"
+        )
     if result.turned:
         lines.append(
             "the faces point inward: convex and concave are read for the outside "
@@ -498,7 +522,9 @@ def cmd_extract(args: argparse.Namespace) -> int:
     start = time.perf_counter()
     _status(args.quiet, f"reading {args.input} and running the four stages ({', '.join(args.kinds)})")
     try:
-        result = extract(args.input, kinds=args.kinds, preset=args.preset, **dict(args.param))
+        result = extract(
+            args.input, kinds=args.kinds, preset=args.preset, refine=args.refine, **dict(args.param)
+        )
     except ValueError as e:
         # A value the filters refuse is a bad command line (exit 2); a mesh they refuse is not.
         head = str(e).split(":", 1)[0].split(" ", 1)[0]
@@ -576,6 +602,7 @@ def cmd_batch(args: argparse.Namespace) -> int:
             timeout=args.timeout,
             kinds=args.kinds,
             preset=args.preset,
+            refine=args.refine,
             png=args.png,
             render=_render_options(args),
             resume=args.resume,

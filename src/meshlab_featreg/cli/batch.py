@@ -168,11 +168,12 @@ def manifest_path(prefix: str | os.PathLike[str]) -> Path:
 
 
 def options_key(options: Mapping[str, Any], resolved: Mapping[str, Any]) -> dict[str, Any]:
-    """The options as the manifest records them: kinds, preset, every stage parameter's
+    """The options as the manifest records them: kinds, preset, refine, every stage parameter's
     resolved value, and the picture options when a picture is written (as JSON values)."""
     key = {
         "kinds": list(options["kinds"]),
         "preset": options["preset"],
+        "refine": options["refine"],
         "params": dict(resolved),
         "png": bool(options["png"]),
         "render": options["render"] if options["png"] else None,
@@ -320,7 +321,7 @@ def produce(task: Task) -> dict[str, Any]:
     stamp = input_stamp(task.mesh)
     start = time.perf_counter()
     o = task.options
-    result = extract(task.mesh, kinds=o["kinds"], preset=o["preset"], **o["params"])
+    result = extract(task.mesh, kinds=o["kinds"], preset=o["preset"], refine=o["refine"], **o["params"])
     paths = result.save(task.prefix)
     if o["png"]:
         paths.append(result.render(task.prefix + ".png", **o["render"]))
@@ -718,6 +719,7 @@ def batch(
     timeout: float | None = None,
     kinds: str | Iterable[str] = ("convex", "concave"),
     preset: str | None = None,
+    refine: float | str = "auto",
     png: bool = False,
     render: Mapping[str, Any] | None = None,
     resume: bool = False,
@@ -733,7 +735,7 @@ def batch(
     of a Dask scheduler (``"tcp://host:8786"``) to run each mesh as a task on its workers
     (they need this package and the files on a shared filesystem), or None for ``jobs``
     local worker processes (default: the number of cores); timeout: seconds per mesh;
-    kinds, preset, params: as for :func:`extract`; render: options of
+    kinds, preset, refine, params: as for :func:`extract`; render: options of
     :meth:`FeatureResult.render`; resume: skip the meshes whose outputs are complete and
     were made from the same input, options and package version; progress: a progress bar on
     stderr (True) or on the given stream; connect_timeout: seconds to reach the scheduler.
@@ -745,14 +747,16 @@ def batch(
     or ``RuntimeError`` when the cluster cannot run the batch, all before any mesh runs.
     """
     from ..parameters import _check_kinds, resolve_parameters
-    from ..pipeline import check_parameters
+    from ..pipeline import check_parameters, check_refine
 
     _check_arguments(jobs, timeout, connect_timeout)
+    refine = check_refine(refine)
     check_parameters(preset, **params)  # a value out of range: once, before any mesh
     out = Path(os.path.abspath(out))
     options = {
         "kinds": _check_kinds(kinds),
         "preset": preset,
+        "refine": refine,
         "params": dict(params),
         "png": bool(png),
         "render": dict(render or {}),
