@@ -412,7 +412,10 @@ def parse_params(items: list[str]) -> dict[str, Any]:
     out: dict[str, Any] = {}
     for item in items:
         name, _, value = item.partition("=")
-        out[name] = float(value) if any(c in value for c in ".e") else int(value)
+        try:
+            out[name] = float(value) if any(c in value for c in ".e") else int(value)
+        except ValueError:  # a word: refine=off
+            out[name] = value
     return out
 
 

@@ -14,6 +14,7 @@ SCRIPTS = sorted(p.name for p in FIGURES.glob("*.py") if p.name != "common.py")
 
 def test_every_figure_script_is_listed():
     assert SCRIPTS == [
+        "coarse_tessellation.py",
         "denoise_before_after.py",
         "gallery.py",
         "robust_before_after.py",
