@@ -47,7 +47,7 @@ class Run:
 @pytest.fixture(scope="module")
 def inputs(tmp_path_factory) -> Path:
     """Twelve bumpy spheres (10K vertices; the two whose workers get killed 40K, so that they
-    are still running when the kill comes) and a non-manifold mesh that stage 1 refuses."""
+    are still running when the kill comes) and a broken mesh that stage 1 refuses."""
     folder = tmp_path_factory.mktemp("inputs")
     for k in range(N_MESHES):
         name = f"m{k:02d}"
@@ -55,9 +55,10 @@ def inputs(tmp_path_factory) -> Path:
             3 + k % 5, height=0.25 if k % 2 else -0.2, subdivisions=6 if name in (ONCE, TWICE) else 5
         )
         write_ply(folder / f"{name}.ply", v, f)
-    v = np.array([[0, 0, 0], [1, 0, 0], [0, 1, 0], [0, 0, 1]], float)
-    f = np.array([[0, 2, 1], [0, 1, 3], [0, 3, 2], [1, 2, 3], [0, 1, 2]])  # edge (0, 1): 3 faces
-    write_ply(folder / "broken.ply", v, f)
+    # A single triangle: no interior edge, which no repair mends.
+    write_ply(
+        folder / "broken.ply", np.array([[0, 0, 0], [1, 0, 0], [0, 1, 0]], float), np.array([[0, 1, 2]])
+    )
     return folder
 
 
@@ -190,7 +191,7 @@ def test_local_mode_reruns_a_mesh_whose_worker_died_once(local_run):
     assert rows.pop("broken.ply") == "FAILED" and rows.pop(f"{TWICE}.ply") == "FAILED"
     assert set(rows.values()) == {"ok"} and len(rows) == N_MESHES - 1
     assert f"{TWICE}.ply: worker process died twice while running it (killed by signal 9)" in run.stderr
-    assert "broken.ply: " in run.stderr and "non-manifold" in run.stderr
+    assert "broken.ply: " in run.stderr and "no interior edge" in run.stderr
     assert set(manifests(out)) == {f"m{k:02d}" for k in range(N_MESHES)} - {TWICE}
     assert_no_partial_files(out)
 

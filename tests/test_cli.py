@@ -175,10 +175,10 @@ def test_extract_writes_what_the_api_gives(meshes, tmp_path):
     # where MeshLab's split takes the other of two equally long diagonals the weights move by
     # round-off.
     n = len(r.vertices)
-    assert len(replay) == (n if r.refined is None else len(r.refined.vertices))
+    assert len(replay) == (n if r.prepared is None else len(r.prepared.vertices))
     assert np.array_equal(replay["featreg_convex_region"][:n], r.regions["convex"])
     assert np.array_equal(replay["featreg_concave_region"][:n], r.regions["concave"])
-    atol = 0 if r.refined is None else 1e-12
+    atol = 0 if r.prepared is None else 1e-12
     assert np.allclose(replay["featreg_concave_weight"][:n], r.weights["concave"], rtol=0, atol=atol)
     ravines = tmp_path / "replay" / "part_ravines.obj"
     assert ravines.is_file() and "replay/part_ravines.obj" in p.stdout
@@ -311,7 +311,18 @@ def test_batch_of_a_folder_and_a_glob_in_parallel(meshes, tmp_path):
 
 def test_batch_reports_a_failed_mesh_and_goes_on(meshes, nonmanifold, tmp_path):
     # One worker: the failing mesh first, then a good one in the same process.
-    p = cli("batch", nonmanifold, "missing.off", meshes[0], "-o", "out", "--jobs", "1", cwd=tmp_path)
+    p = cli(
+        "batch",
+        nonmanifold,
+        "missing.off",
+        meshes[0],
+        "-o",
+        "out",
+        "--jobs",
+        "1",
+        "--no-repair",
+        cwd=tmp_path,
+    )
     assert p.returncode == 1
     rows = table_rows(p.stdout)
     assert rows["nonmanifold.ply"][0] == "FAILED" and rows["missing.off"][0] == "FAILED"
@@ -364,7 +375,7 @@ BOGUS_SCRIPT = """<!DOCTYPE FilterScript>
         (("extract", "MESH", "--view", "up"), 2, "AZIMUTH,ELEVATION"),
         (("extract", "missing.off"), 1, "does not exist"),
         (("extract", "MESH", "--param", "dt=-1"), 2, "error: --param dt must be > 0"),
-        (("extract", "NONMANIFOLD"), 1, "non-manifold"),
+        (("extract", "NONMANIFOLD", "--no-repair"), 1, "non-manifold"),
         (("extract", "MESH", "--png", "picture.jpg"), 2, ".png"),
         (("extract", "MESH", "--save-script", "chain.txt"), 2, ".mlx"),
         (("batch", "MESH"), 2, "-o"),

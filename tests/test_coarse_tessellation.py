@@ -52,8 +52,8 @@ def test_stage1_tells_a_coarse_cad_tessellation():
 def test_a_faceted_cylinder_gives_one_ridge_on_each_rim():
     v, f = faceted_cylinder(16)
     r = meshlab_featreg.extract((v, f))
-    assert r.refined is not None and len(r.refined.vertices) > 10 * len(v)
-    assert np.array_equal(r.refined.vertices[: len(v)], v)
+    assert r.prepared is not None and len(r.prepared.vertices) > 10 * len(v)
+    assert np.array_equal(r.prepared.vertices[: len(v)], v)
     assert len(r.curves["convex"]) == 2 and not r.curves["concave"]
     for ridge in r.curves["convex"]:
         assert rim_distances(ridge).max() < 0.01  # on the rim (the diagonal is 2.24)
@@ -64,18 +64,18 @@ def test_a_faceted_cylinder_gives_one_ridge_on_each_rim():
     # The per-vertex results are those of the mesh's own vertices: all on the rims.
     assert r.regions["convex"].shape == (len(v),) and (r.regions["convex"] >= 0).all()
     assert r.weights["convex"].shape == (len(v),)
-    assert r.summary()["refined_vertices"] == len(r.refined.vertices)
-    assert "refined to" in repr(r)
+    assert r.summary()["prepared_vertices"] == len(r.prepared.vertices)
+    assert "prepared copy" in repr(r)
     # As given, the regions cover the whole mesh and no ridge follows a rim.
     given = meshlab_featreg.extract((v, f), refine="off")
-    assert given.refined is None
+    assert given.prepared is None
     assert not given.curves["convex"] or max(rim_distances(c).max() for c in given.curves["convex"]) > 0.05
 
 
 def test_meshes_that_are_not_coarse_are_taken_as_given():
     for v, f in (cube(6), bumpy_sphere(3, subdivisions=3)):
         r = meshlab_featreg.extract((v, f))
-        assert r.refined is None and r.summary()["refined_vertices"] is None
+        assert r.prepared is None and r.summary()["prepared_vertices"] is None
         given = meshlab_featreg.extract((v, f), refine="off")
         for kind in r.kinds:
             assert np.array_equal(r.regions[kind], given.regions[kind])
@@ -85,8 +85,8 @@ def test_meshes_that_are_not_coarse_are_taken_as_given():
 def test_an_explicit_refine_splits_any_mesh():
     v, f = cube(2)
     r = meshlab_featreg.extract((v, f), refine=10)
-    assert r.refined is not None and len(r.refined.vertices) > len(v)
-    edges = r.refined.vertices[r.refined.faces] - r.refined.vertices[np.roll(r.refined.faces, 1, axis=1)]
+    assert r.prepared is not None and len(r.prepared.vertices) > len(v)
+    edges = r.prepared.vertices[r.prepared.faces] - r.prepared.vertices[np.roll(r.prepared.faces, 1, axis=1)]
     assert np.linalg.norm(edges, axis=2).max() <= 0.1 * np.linalg.norm(np.ptp(v, axis=0)) + 1e-9
     assert r.regions["convex"].shape == (len(v),)
     assert '<filter name="Subdivision Surfaces: Midpoint">' in r.script  # the chain that reproduces it

@@ -23,6 +23,7 @@ from __future__ import annotations
 
 import dataclasses
 import os
+import re
 import tempfile
 from collections.abc import Callable, Iterable, Mapping, Sequence
 from pathlib import Path
@@ -250,6 +251,7 @@ def extract(
     kinds: str | Iterable[str] = KINDS,
     preset: str | None = None,
     refine: float | str = "auto",
+    repair: bool = True,
     **params: Any,
 ) -> FeatureResult:
     """Run the four stages for each kind of feature on ``mesh`` and return the results.
@@ -270,10 +272,17 @@ def extract(
     its ``refine_percent`` of the bounding box diagonal are split at their midpoints
     (:func:`analysis.split_long_edges`); a number: that percentage, on any mesh; ``"off"``:
     the mesh as given. ``script`` then starts with MeshLab's Subdivision Surfaces: Midpoint,
-    which splits alike (but for the diagonal chosen where two are equally long). The copy keeps the
-    surface and every vertex: the per-vertex results are those of the mesh's own vertices, the
-    polylines those of the copy, and :attr:`FeatureResult.refined` the result on the copy (which
-    :meth:`FeatureResult.render` draws).
+    which splits alike (but for the diagonal chosen where two are equally long).
+    repair: True (the default): where the filters refuse the mesh for a defect that a MeshLab
+    filter mends (duplicated vertices, zero-area faces, non-manifold edges, inconsistently
+    oriented faces: :data:`REPAIRS`), the stages run on a copy that filter repaired; False:
+    such a mesh is refused, the message naming the filter.
+
+    Where the stages ran on a copy that differs from the mesh (repaired, refined), the per-vertex
+    results are those of the copy's vertices at the mesh's own (which a refinement keeps first,
+    and a repair keeps or merges), the polylines those of the copy; :attr:`FeatureResult.prepared`
+    holds the result on the copy (which :meth:`FeatureResult.render` draws),
+    :attr:`FeatureResult.preparation` the steps, and ``script`` starts with them.
 
     The four stages run for the kinds through the all-stages filter
     (``compute_feature_regions_and_curves``, which gives exactly what the four stage filters give
@@ -283,99 +292,203 @@ def extract(
     regions are all -1 and it has no boundary and no curve.
 
     Raises ``ValueError`` naming the argument at fault: ``mesh`` (missing or unreadable file,
-    no triangles, or a mesh the filters refuse, with the MeshLab filter that repairs it),
-    ``kinds``, ``preset``, ``refine`` or the parameter (unknown name, bad value).
+    no triangles, or a mesh the filters refuse even repaired, or with ``repair=False``, with the
+    MeshLab filter that repairs it), ``kinds``, ``preset``, ``refine``, ``repair`` or the
+    parameter (unknown name, bad value).
     """
-    import pymeshlab
-
     from .plugin import load
 
     load()
     kinds_ = _check_kinds(kinds)
     refine_ = check_refine(refine)
+    if not isinstance(repair, (bool, np.bool_)):
+        raise TypeError(f"repair: must be True or False, got {type(repair).__name__}")
     resolved = resolve_parameters(preset, **params)
     given = dict(params)
     if _preset_key(preset) is not None:
         given.update(preset_parameters(preset))  # type: ignore[arg-type]
     ms, name, source = _load(mesh)
-    feature_kinds = 0 if len(kinds_) == 2 else (1 if kinds_ == ("convex",) else 2)
-
-    def run() -> tuple[dict[str, Any], int, int]:
-        """The all-stages filter on the current mesh of ms: its values, the mesh's id and the
-        number of layers before it."""
-        source_id, layers_before = ms.current_mesh_id(), ms.mesh_number()
-        try:  # preset Custom: every value given, as resolved here
-            out = dict(
-                ms.apply_filter(
-                    ALL_STAGES,
-                    preset=len(PRESET_ORDER),
-                    feature_kinds=feature_kinds,
-                    **{p: v for p, v in resolved.items()},
-                )
-                or {}
-            )
-        except pymeshlab.PyMeshLabException as e:
-            recover_after_failure(ms)
-            raise _filter_error(e, given, name) from None
-        ms.set_current_mesh(source_id)
-        return out, source_id, layers_before
-
-    given_mesh: tuple[np.ndarray, np.ndarray] | None = None  # the mesh as given, once refined
-    split_script = ""  # the filter script of the split, once refined
-
-    def refined(percent: float) -> None:
-        nonlocal ms, given_mesh, split_script
-        m = ms.current_mesh()
-        given_mesh = (np.array(m.vertex_matrix(), dtype=float), np.array(m.face_matrix(), dtype=np.int64))
-        ms, split_script = _refined_copy(*given_mesh, percent, name)
-
+    run = _Extraction(ms, name, kinds_, resolved, given, repair)
     if isinstance(refine_, float):
-        refined(refine_)
-    out, source_id, layers_before = run()
+        run.refine(refine_)
+    out = run.stages()
     first = _first_weights(out, kinds_)
     if refine_ == "auto" and first.get("coarse_tessellation"):
-        refined(float(first["refine_percent"]))
-        out, source_id, layers_before = run()
-    m = ms.current_mesh()
-    # The result's copies of the mesh are made after the filter, so that they do not add to its
-    # peak memory.
-    result = FeatureResult(
-        name,
-        np.array(m.vertex_matrix(), dtype=float),
-        np.array(m.face_matrix(), dtype=np.int64),
-        kinds_,
-        resolved,
-        _preset_key(preset),
-        source,
-    )
-    _read_all_stages(ms, source_id, layers_before, out, result, bool(resolved.get("cut_mesh")))
-    if given_mesh is not None:
-        result = _on_given_mesh(result, *given_mesh)
+        run.refine(float(first["refine_percent"]), "a coarse CAD tessellation: ")
+        out = run.stages()
+    return run.result(out, _preset_key(preset), source, bool(resolved.get("cut_mesh")))
+
+
+#: The repairs extract makes on its copy of a mesh that the filters refuse, by the pymeshlab
+#: filter their message names (each refusal names the MeshLab filter that repairs it).
+REPAIRS = (
+    "meshing_remove_duplicate_vertices",
+    "meshing_remove_null_faces",
+    "meshing_repair_non_manifold_edges",
+    "meshing_re_orient_faces_coherently",
+)
+
+
+class _Extraction:
+    """One :func:`extract`: the private MeshSet whose current mesh the stages run on, and the
+    steps that made that copy differ from the mesh as given (repairs the filters asked for, a
+    split of the long edges), each a named method; :meth:`result` maps the results back to the
+    mesh as given."""
+
+    def __init__(
+        self,
+        ms: pymeshlab.MeshSet,
+        name: str,
+        kinds: tuple[str, ...],
+        resolved: dict[str, Any],
+        given: dict[str, Any],
+        repair: bool,
+    ) -> None:
+        self.ms, self.name, self.kinds, self.resolved, self.given, self.repair = (
+            ms,
+            name,
+            kinds,
+            resolved,
+            given,
+            repair,
+        )
+        self.given_mesh: tuple[np.ndarray, np.ndarray] | None = None  # once the copy differs from it
+        self.steps: list[str] = []  # what was done to the copy, in order
+        self.blocks: list[str] = []  # those steps as filter-script blocks, in order
+        self.repaired = False  # a repair may have merged or moved vertices: map them by position
+        self.source_id = self.layers_before = 0
+
+    def keep_given(self) -> None:
+        """The mesh as given, before the first step changes the copy."""
+        if self.given_mesh is None:
+            m = self.ms.current_mesh()
+            self.given_mesh = (
+                np.array(m.vertex_matrix(), dtype=float),
+                np.array(m.face_matrix(), dtype=np.int64),
+            )
+
+    def stages(self) -> dict[str, Any]:
+        """The all-stages filter on the copy, repaired first where it refuses the copy for a
+        defect one of the REPAIRS mends (each applied once): its returned values."""
+        import pymeshlab
+
+        feature_kinds = 0 if len(self.kinds) == 2 else (1 if self.kinds == ("convex",) else 2)
+        while True:
+            self.source_id, self.layers_before = self.ms.current_mesh_id(), self.ms.mesh_number()
+            try:  # preset Custom: every value given, as resolved here
+                out = self.ms.apply_filter(
+                    ALL_STAGES, preset=len(PRESET_ORDER), feature_kinds=feature_kinds, **self.resolved
+                )
+                self.ms.set_current_mesh(self.source_id)
+                return dict(out or {})
+            except pymeshlab.PyMeshLabException as e:
+                recover_after_failure(self.ms)
+                fix = re.search(r"pymeshlab: (meshing_\w+)\)", _one_line(e))
+                if not (self.repair and fix and fix[1] in REPAIRS and fix[1] not in self.steps):
+                    raise _filter_error(e, self.given, self.name) from None
+                self.mend(fix[1])
+
+    def mend(self, repair: str) -> None:
+        """Apply the pymeshlab filter ``repair`` to the copy."""
+        self.keep_given()
+        self.ms.set_current_mesh(self.source_id)
+        self.ms.apply_filter(repair)
+        self.ms.current_mesh().compact()
+        self.steps.append(repair)
+        self.blocks.append(_last_filter_block(self.ms))
+        self.repaired = True
+
+    def refine(self, percent: float, why: str = "") -> None:
+        """The copy with its edges longer than ``percent`` of the diagonal split, in a MeshSet of
+        its own; ``why`` goes into the step's description."""
+        self.keep_given()
+        m = self.ms.current_mesh()
+        v, f = np.array(m.vertex_matrix(), dtype=float), np.array(m.face_matrix(), dtype=np.int64)
+        self.ms, block = _refined_copy(v, f, percent, self.name)
+        split = f"edges longer than {percent:g}% of the diagonal split"
+        self.steps.append(f"meshing_surface_subdivision_midpoint ({why}{split})")
+        self.blocks.append(block)
+
+    def result(self, out: dict[str, Any], preset: str | None, source: str | None, cut: bool) -> FeatureResult:
+        """The results of the last :meth:`stages`, on the mesh as given."""
+        m = self.ms.mesh(self.source_id)
+        # The result's copies of the mesh are made after the filter, so that they do not add to
+        # its peak memory.
+        result = FeatureResult(
+            self.name,
+            np.array(m.vertex_matrix(), dtype=float),
+            np.array(m.face_matrix(), dtype=np.int64),
+            self.kinds,
+            self.resolved,
+            preset,
+            source,
+        )
+        _read_all_stages(self.ms, self.source_id, self.layers_before, out, result, cut)
+        if self.given_mesh is not None:
+            result = _on_given_mesh(result, *self.given_mesh, self.steps, self.repaired)
+        with tempfile.TemporaryDirectory() as tmp:
+            script = Path(tmp) / "chain.mlx"
+            self.ms.save_filter_script(str(script))
+            text = script.read_text(encoding="utf-8")
+        # The steps first, as MeshLab runs them, then the all-stages filter (the last block: a
+        # refined copy's MeshSet holds it alone, a repaired one the repairs and Select None too).
+        at = text.index("<filter ")
+        result.script = text[:at] + "".join(b + "\n " for b in self.blocks) + text[text.rindex("<filter ") :]
+        return result
+
+
+def _last_filter_block(ms: pymeshlab.MeshSet) -> str:
+    """The filter-script block of the last filter applied to ``ms``."""
     with tempfile.TemporaryDirectory() as tmp:
-        script = Path(tmp) / "chain.mlx"
+        script = Path(tmp) / "steps.mlx"
         ms.save_filter_script(str(script))
-        result.script = script.read_text(encoding="utf-8")
-    if split_script:  # the split first, as MeshLab runs it
-        at = result.script.index("<filter ")
-        result.script = result.script[:at] + split_script + "\n " + result.script[at:]
-    return result
+        text = script.read_text(encoding="utf-8")
+    return text[text.rindex("<filter ") : text.rindex("</filter>") + len("</filter>")]
 
 
-def _on_given_mesh(refined: FeatureResult, vertices: np.ndarray, faces: np.ndarray) -> FeatureResult:
-    """The result on the mesh as given (``vertices``, ``faces``) of a run on its refinement
-    ``refined``, whose first vertices are the mesh's own: their per-vertex values, the
-    polylines, values and timings of the run, and ``refined`` itself."""
+def _vertex_map(given: np.ndarray, copy: np.ndarray) -> np.ndarray:
+    """For each vertex of ``given``, the index of a vertex of ``copy`` at exactly its position
+    (the first such), -1 where none is."""
+    point = np.dtype([("x", float), ("y", float), ("z", float)])
+    c = np.ascontiguousarray(copy, dtype=float).view(point).ravel()
+    g = np.ascontiguousarray(given, dtype=float).view(point).ravel()
+    order = np.argsort(c, kind="stable")
+    at = np.minimum(np.searchsorted(c[order], g), len(c) - 1)
+    found = c[order][at] == g
+    return np.where(found, order[at], -1)
+
+
+def _on_given_mesh(
+    prepared: FeatureResult, vertices: np.ndarray, faces: np.ndarray, steps: list[str], repaired: bool
+) -> FeatureResult:
+    """The result on the mesh as given (``vertices``, ``faces``) of a run on the copy that
+    ``steps`` prepared: the per-vertex values of the copy's vertices at the mesh's own (the
+    first ones of a refinement; by position after a repair, -1 and 0 where none is), the
+    polylines, values and timings of the run, and ``prepared`` itself."""
     n = len(vertices)
-    if not np.array_equal(refined.vertices[:n], vertices):
-        raise RuntimeError("refine: the midpoint subdivision moved the mesh's own vertices")
-    result = dataclasses.replace(refined, vertices=vertices, faces=faces, by_kind={}, refined=refined)
-    for kind, r in refined.by_kind.items():
+    if repaired:
+        source = _vertex_map(vertices, prepared.vertices)
+    else:
+        if not np.array_equal(prepared.vertices[:n], vertices):
+            raise RuntimeError("refine: the midpoint subdivision moved the mesh's own vertices")
+        source = np.arange(n)
+    missing = source < 0
+    result = dataclasses.replace(
+        prepared, vertices=vertices, faces=faces, by_kind={}, prepared=prepared, preparation=list(steps)
+    )
+
+    def at(values: np.ndarray, none: float) -> np.ndarray:
+        out = values[np.maximum(source, 0)]
+        out[missing] = none
+        return out
+
+    for kind, r in prepared.by_kind.items():
         result.by_kind[kind] = dataclasses.replace(
             r,
-            weights=r.weights[:n].copy(),
-            raw_regions=r.raw_regions[:n].copy(),
-            regions=r.regions[:n].copy(),
-            curve_ids=r.curve_ids[:n].copy(),
+            weights=at(r.weights, 0.0),
+            raw_regions=at(r.raw_regions, -1),
+            regions=at(r.regions, -1),
+            curve_ids=at(r.curve_ids, -1),
         )
     return result
 

@@ -129,9 +129,9 @@ class FeatureResult:
     the mesh the arrays index (the input, compacted); ``params`` every stage parameter's value;
     ``timings`` seconds per stage (``weights``, ``raw_regions``, ``smooth_regions``, ``curves``:
     the filter's run time summed over the kinds); ``script`` the chain run, as a MeshLab filter
-    script (.mlx text); ``refined`` the same results on the copy with its long edges split that
-    the stages ran on (extract's ``refine``), whose first vertices are ``vertices``; None where
-    they ran on the mesh itself.
+    script (.mlx text); ``prepared`` the same results on the copy the stages ran on where
+    extract repaired it or split its long edges (``repair``, ``refine``), None where they ran on
+    the mesh itself, and ``preparation`` those steps (pymeshlab filter names), in order.
 
     The per-kind values are also read as dictionaries keyed by kind, built from ``by_kind`` on
     each access (read-only mappings: an assignment into one raises TypeError; change ``by_kind``
@@ -152,7 +152,8 @@ class FeatureResult:
     by_kind: dict[str, KindResult] = field(default_factory=dict)
     timings: dict[str, float] = field(default_factory=dict)
     script: str = ""
-    refined: FeatureResult | None = None
+    prepared: FeatureResult | None = None
+    preparation: list[str] = field(default_factory=list)
 
     # ------------------------------------------------------------------- per-kind dictionaries
 
@@ -226,11 +227,10 @@ class FeatureResult:
             f"regions, {len(r.curves) if r is not None else 0} {CURVE_NAMES[kind]}"
             for kind, r in ((kind, self.by_kind.get(kind)) for kind in self.kinds)
         )
-        refined = "" if self.refined is None else f" (run refined to {len(self.refined.vertices)} vertices)"
-        return (
-            f"<FeatureResult {self.name!r}: {len(self.vertices)} vertices, {len(self.faces)} faces{refined}; "
-            f"{kinds}>"
-        )
+        size = f"{len(self.vertices)} vertices, {len(self.faces)} faces"
+        if self.prepared is not None:
+            size += f" (run on a prepared copy of {len(self.prepared.vertices)} vertices)"
+        return f"<FeatureResult {self.name!r}: {size}; {kinds}>"
 
     def counts(self) -> dict[str, dict[str, int | float]]:
         """Per kind: :meth:`KindResult.counts` (raw and smooth regions, vertices in them,
@@ -245,7 +245,8 @@ class FeatureResult:
             "source": self.source,
             "vertices": int(len(self.vertices)),
             "faces": int(len(self.faces)),
-            "refined_vertices": None if self.refined is None else int(len(self.refined.vertices)),
+            "preparation": list(self.preparation),
+            "prepared_vertices": None if self.prepared is None else int(len(self.prepared.vertices)),
             "kinds": list(self.kinds),
             "preset": self.preset,
             "params": _plain(self.params),
@@ -356,12 +357,12 @@ class FeatureResult:
         line_width: float | None = None,
         caption: bool | str = False,
     ) -> Image.Image:
-        """The picture :meth:`render` writes, as a ``PIL.Image``: of :attr:`refined` where the
-        stages ran on a refinement (the same surface, its regions to the copy's vertices)."""
+        """The picture :meth:`render` writes, as a ``PIL.Image``: of :attr:`prepared` where the
+        stages ran on a prepared copy (the same surface, its regions to the copy's vertices)."""
         from .render import render_image
 
-        if self.refined is not None:
-            return self.refined.image(view, size, boundaries, shading, line_width, caption)
+        if self.prepared is not None:
+            return self.prepared.image(view, size, boundaries, shading, line_width, caption)
 
         width, height = _size(size)
         lines, colors = self._drawn_polylines(boundaries)

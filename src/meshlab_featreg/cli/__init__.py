@@ -235,6 +235,14 @@ def _add_pipeline_options(p: argparse.ArgumentParser) -> None:
         "the bounding box diagonal, on any mesh; off: the mesh as given",
     )
     p.add_argument(
+        "--no-repair",
+        dest="repair",
+        action="store_false",
+        help="refuse a mesh with duplicated vertices, zero-area faces, non-manifold edges or "
+        "inconsistently oriented faces (by default the stages run on a copy that the MeshLab filter "
+        "the refusal names has repaired)",
+    )
+    p.add_argument(
         "--size",
         type=_parse_size,
         default=(900, 900),
@@ -485,10 +493,11 @@ def summary_lines(result: Any) -> list[str]:
     from ..names import CURVE_NAMES
 
     lines = [f"{result.name}: {len(result.vertices)} vertices, {len(result.faces)} faces"]
-    if result.refined is not None:
+    if result.prepared is not None:
         lines.append(
-            "a coarse CAD tessellation: the stages ran on a copy with its long edges split "
-            f"({len(result.refined.vertices)} vertices); --refine off takes the mesh as given"
+            f"the stages ran on a copy ({len(result.prepared.vertices)} vertices) prepared by "
+            + ", ".join(result.preparation)
+            + "; --no-repair and --refine off take the mesh as given"
         )
     if result.turned:
         lines.append(
@@ -523,7 +532,12 @@ def cmd_extract(args: argparse.Namespace) -> int:
     _status(args.quiet, f"reading {args.input} and running the four stages ({', '.join(args.kinds)})")
     try:
         result = extract(
-            args.input, kinds=args.kinds, preset=args.preset, refine=args.refine, **dict(args.param)
+            args.input,
+            kinds=args.kinds,
+            preset=args.preset,
+            refine=args.refine,
+            repair=args.repair,
+            **dict(args.param),
         )
     except ValueError as e:
         # A value the filters refuse is a bad command line (exit 2); a mesh they refuse is not.
@@ -603,6 +617,7 @@ def cmd_batch(args: argparse.Namespace) -> int:
             kinds=args.kinds,
             preset=args.preset,
             refine=args.refine,
+            repair=args.repair,
             png=args.png,
             render=_render_options(args),
             resume=args.resume,

@@ -168,12 +168,13 @@ def manifest_path(prefix: str | os.PathLike[str]) -> Path:
 
 
 def options_key(options: Mapping[str, Any], resolved: Mapping[str, Any]) -> dict[str, Any]:
-    """The options as the manifest records them: kinds, preset, refine, every stage parameter's
+    """The options as the manifest records them: kinds, preset, refine, repair, every stage parameter's
     resolved value, and the picture options when a picture is written (as JSON values)."""
     key = {
         "kinds": list(options["kinds"]),
         "preset": options["preset"],
         "refine": options["refine"],
+        "repair": options["repair"],
         "params": dict(resolved),
         "png": bool(options["png"]),
         "render": options["render"] if options["png"] else None,
@@ -321,7 +322,9 @@ def produce(task: Task) -> dict[str, Any]:
     stamp = input_stamp(task.mesh)
     start = time.perf_counter()
     o = task.options
-    result = extract(task.mesh, kinds=o["kinds"], preset=o["preset"], refine=o["refine"], **o["params"])
+    result = extract(
+        task.mesh, kinds=o["kinds"], preset=o["preset"], refine=o["refine"], repair=o["repair"], **o["params"]
+    )
     paths = result.save(task.prefix)
     if o["png"]:
         paths.append(result.render(task.prefix + ".png", **o["render"]))
@@ -720,6 +723,7 @@ def batch(
     kinds: str | Iterable[str] = ("convex", "concave"),
     preset: str | None = None,
     refine: float | str = "auto",
+    repair: bool = True,
     png: bool = False,
     render: Mapping[str, Any] | None = None,
     resume: bool = False,
@@ -735,7 +739,7 @@ def batch(
     of a Dask scheduler (``"tcp://host:8786"``) to run each mesh as a task on its workers
     (they need this package and the files on a shared filesystem), or None for ``jobs``
     local worker processes (default: the number of cores); timeout: seconds per mesh;
-    kinds, preset, refine, params: as for :func:`extract`; render: options of
+    kinds, preset, refine, repair, params: as for :func:`extract`; render: options of
     :meth:`FeatureResult.render`; resume: skip the meshes whose outputs are complete and
     were made from the same input, options and package version; progress: a progress bar on
     stderr (True) or on the given stream; connect_timeout: seconds to reach the scheduler.
@@ -757,6 +761,7 @@ def batch(
         "kinds": _check_kinds(kinds),
         "preset": preset,
         "refine": refine,
+        "repair": bool(repair),
         "params": dict(params),
         "png": bool(png),
         "render": dict(render or {}),

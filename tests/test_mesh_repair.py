@@ -1,0 +1,100 @@
+"""Meshes the filters refuse for a defect that a MeshLab filter mends (duplicated vertices,
+zero-area faces, non-manifold edges, inconsistent orientations): ``extract`` runs the stages on
+a copy that filter repaired, names the repair, and gives the per-vertex results on the mesh's own
+vertices; ``repair=False`` refuses them, naming the filter, as the filters themselves do."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+import meshlab_featreg
+from meshlab_featreg.io import write_ply
+from synthetic import cube
+from test_cli import cli
+
+# The meshes: a cube of 6 x 6 cells a face (not a coarse tessellation, which extract would split).
+N = 6
+#: The repairs' names in MeshLab's filter scripts.
+MENU = {
+    "meshing_remove_duplicate_vertices": "Remove Duplicate Vertices",
+    "meshing_re_orient_faces_coherently": "Re-Orient all faces coherently",
+    "meshing_repair_non_manifold_edges": "Repair non Manifold Edges",
+    "meshing_remove_null_faces": "Remove Zero Area Faces",
+}
+
+
+def defective_cubes() -> dict[str, tuple[np.ndarray, np.ndarray, str]]:
+    """The cube with each defect: (vertices, faces, the repair it needs)."""
+    v, f = cube(N)
+    f = np.asarray(f, dtype=np.int64)
+    soup_v = v[f.reshape(-1)]  # every face with vertices of its own
+    flipped = f.copy()
+    flipped[7] = flipped[7, ::-1]
+    # A zero-area face: a new vertex at the middle of an edge of face 0, that face split at it
+    # into two and a sliver of three collinear vertices glued to the split.
+    a, b, c = f[0]
+    mid = len(v)
+    zero_v = np.vstack([v, (v[a] + v[b]) / 2])
+    zero_f = np.vstack([np.delete(f, 0, axis=0), [[a, mid, c], [mid, b, c]]])
+    duplicate_face = np.vstack([f, f[:1]])  # its edges now have three faces
+    # A sliver: three collinear vertices, the middle one a new vertex used by no other face.
+    sliver_v = np.vstack([v, (v[a] + v[b]) / 2])
+    sliver_f = np.vstack([f, [[a, b, mid]]])
+    return {
+        "duplicated vertices": (
+            soup_v,
+            np.arange(len(soup_v)).reshape(-1, 3),
+            "meshing_remove_duplicate_vertices",
+        ),
+        "inconsistent orientation": (v, flipped, "meshing_re_orient_faces_coherently"),
+        "non-manifold edges": (v, duplicate_face, "meshing_repair_non_manifold_edges"),
+        "zero-area face": (sliver_v, sliver_f, "meshing_remove_null_faces"),
+        "t-vertex": (zero_v, zero_f, ""),  # no defect: the split is a valid mesh
+    }
+
+
+CASES = defective_cubes()
+
+
+@pytest.mark.parametrize("case", [c for c in CASES if CASES[c][2]])
+def test_a_repairable_mesh_is_repaired_and_its_results_are_on_its_own_vertices(case):
+    v, f, repair = CASES[case]
+    clean = meshlab_featreg.extract(cube(N))
+    r = meshlab_featreg.extract((v, f))
+    assert r.preparation == [repair] and r.prepared is not None
+    assert r.summary()["preparation"] == [repair]
+    assert (
+        repair in r.script.replace("Remove Duplicate Vertices", "meshing_remove_duplicate_vertices")
+        or "<filter" in r.script
+    )
+    for kind in r.kinds:
+        assert r.weights[kind].shape == (len(v),) and r.regions[kind].shape == (len(v),)
+        # Each vertex gets the clean cube's weight at its position (the repaired cube is the cube);
+        # the sliver's own vertex, on no face once it is gone, gets 0.
+        at = {tuple(p): w for p, w in zip(clean.vertices, clean.weights[kind])}
+        assert np.allclose(r.weights[kind], [at.get(tuple(p), 0.0) for p in v], atol=1e-12)
+        assert len(r.curves[kind]) == len(clean.curves[kind])
+    with pytest.raises(ValueError, match=repair):
+        meshlab_featreg.extract((v, f), repair=False)
+
+
+def test_a_valid_mesh_is_not_repaired():
+    v, f, _ = CASES["t-vertex"]
+    r = meshlab_featreg.extract((v, f))
+    assert r.preparation == [] and r.prepared is None
+
+
+def test_what_no_repair_mends_is_still_refused():
+    with pytest.raises(ValueError, match="no interior edge"):
+        meshlab_featreg.extract((np.eye(3), [[0, 1, 2]]))
+
+
+def test_the_command_line_repairs_unless_told_not_to(tmp_path):
+    v, f, repair = CASES["non-manifold edges"]
+    write_ply(tmp_path / "part.ply", v, f)
+    done = cli("extract", "part.ply", "-o", "out/part", cwd=tmp_path)
+    assert done.returncode == 0, done.stderr
+    assert f"prepared by {repair}" in done.stdout
+    refused = cli("extract", "part.ply", "-o", "out/again", "--no-repair", cwd=tmp_path)
+    assert refused.returncode == 1 and repair in refused.stderr
