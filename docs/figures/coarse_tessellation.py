@@ -10,7 +10,6 @@ creases of at least 45 degrees, within one mean edge length of the mesh as given
 
 from __future__ import annotations
 
-import argparse
 import sys
 from pathlib import Path
 
@@ -18,17 +17,14 @@ import meshlab_featreg
 from meshlab_featreg import analysis
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
-from common import CAD_MESHES, IMAGES, REGISTRY, VIEWS, grid_with_strips  # noqa: E402
+from common import REGISTRY, VIEWS, grid_with_strips, picture_arguments, shading  # noqa: E402
 
 MESHES = ("couplingdown", "rotor")
 COLUMNS = (("as given (refine=off)", "off"), ("refined (the default)", "auto"))
 
 
 def main() -> int:
-    ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
-    ap.add_argument("--out", type=Path, default=IMAGES / "coarse_tessellation.png")
-    ap.add_argument("--size", type=int, default=480)
-    args = ap.parse_args()
+    args = picture_arguments(__doc__, "coarse_tessellation.png", 480)
     cells = []
     for name in MESHES:
         path = REGISTRY / f"{name}.off"
@@ -39,9 +35,9 @@ def main() -> int:
             recall = " / ".join(
                 f"{analysis.precision_recall(r.curves[k], truth[k], e, e / 4)[1]:.2f}" for k in r.kinds
             )
-            shading = "flat" if name in CAD_MESHES else "smooth"
             caption = f"{name}, {label}: recall {recall}"
-            cells.append((name, r.image(size=args.size, view=VIEWS.get(name), shading=shading), caption))
+            picture = r.image(size=args.size, view=VIEWS.get(name), shading=shading(name))
+            cells.append((name, picture, caption))
             print(caption, flush=True)
     grid_with_strips(args.out, cells, len(COLUMNS), "Coarse CAD tessellations: as given and refined", 18)
     print(args.out)

@@ -6,6 +6,7 @@ grid of square pictures with strips below it. The geometry the figures need is t
 
 from __future__ import annotations
 
+import argparse
 import sys
 import tempfile
 from collections.abc import Iterable, Sequence
@@ -67,6 +68,15 @@ def load_registry_mesh(name: str, loop_iterations: int = 0) -> pymeshlab.MeshSet
             iterations=loop_iterations, threshold=pymeshlab.PercentageValue(0.0)
         )
     return ms
+
+
+def picture_arguments(doc: str, picture: str, size: int) -> argparse.Namespace:
+    """The options of a before/after figure script: ``--out`` (default IMAGES / ``picture``)
+    and ``--size`` (pixels of a tile, default ``size``); ``doc``'s first paragraph describes it."""
+    ap = argparse.ArgumentParser(description=doc.split("\n\n")[0])
+    ap.add_argument("--out", type=Path, default=IMAGES / picture)
+    ap.add_argument("--size", type=int, default=size)
+    return ap.parse_args()
 
 
 def shading(name: str) -> str:

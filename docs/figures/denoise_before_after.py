@@ -9,7 +9,6 @@ area's IoU with the clean mesh's regions and the iterations applied.
 
 from __future__ import annotations
 
-import argparse
 import sys
 from pathlib import Path
 
@@ -19,7 +18,7 @@ import meshlab_featreg
 from meshlab_featreg import analysis
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
-from common import IMAGES, REGISTRY, VIEWS, grid_with_strips  # noqa: E402
+from common import REGISTRY, VIEWS, grid_with_strips, picture_arguments  # noqa: E402
 
 MESHES = ("lion-head", "bunny00", "mannequin-devil")
 NOISE = 0.3
@@ -36,10 +35,7 @@ def iou(area: np.ndarray, a: np.ndarray, b: np.ndarray) -> float:
 
 
 def main() -> int:
-    ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
-    ap.add_argument("--out", type=Path, default=IMAGES / "denoise_before_after.png")
-    ap.add_argument("--size", type=int, default=420)
-    args = ap.parse_args()
+    args = picture_arguments(__doc__, "denoise_before_after.png", 420)
     cells = []
     for name in MESHES:
         r0 = meshlab_featreg.extract(str(REGISTRY / f"{name}.off"))
