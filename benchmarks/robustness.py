@@ -12,8 +12,9 @@ Runs ``meshlab_featreg.extract`` with default parameters (or ``--param name=valu
   length within 2 e of a crease; 1 e on clean meshes), recall (share of crease length within that
   of a curve) and the curves' median offset from the crease. The same is measured for MeshLab's
   own ``compute_selection_crease_per_edge`` at its default 45 degrees, each kind on its own.
-- **modelled**: the registry's CAD parts as modelled (their own triangulation, long thin
-  triangles included), noise-free: the same measures within 1 e.
+- **modelled**: the extruded polygons and the registry's CAD parts as modelled (their own
+  triangulation, long thin triangles and faces without inner vertices included), noise-free: the
+  same measures within 1 e.
 - **bumps**: spheres with k Gaussian bumps, noise up to 0.2 e: counts of regions and curves.
 - **tori**: a smooth torus in four triangulations (regular grid, 10:1 thin triangles, random
   edge flips, isotropic remesh): counts (no region and no curve is right).
@@ -231,6 +232,13 @@ def run_creases(params: dict[str, Any], quick: bool) -> list[dict[str, Any]]:
 
 def run_modelled(params: dict[str, Any], quick: bool) -> list[dict[str, Any]]:
     rows = []
+    # The extruded polygons as modelled: two triangles per face of the voxels' outline, every
+    # vertex on a crease (a coarse CAD tessellation).
+    for name in ("L",) if quick else tuple(synthetic.POLYGONS):
+        if ONLY in f"extruded {name}":
+            v, f = synthetic.extruded_polygon(name, cell=1, height=1)
+            e, truth = analysis.mean_edge_length(v, f), analysis.crease_segments(v, f, TRUTH_DEGREES)
+            rows.append(crease_row(f"extruded {name} (modelled)", 0.0, v, f, e, truth, params))
     for name in CAD_PARTS[:2] if quick else CAD_PARTS + ("blade", "fandisk_large"):
         path = REGISTRY / f"{name}.off"
         if ONLY not in name or not path.is_file():
