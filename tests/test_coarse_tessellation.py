@@ -116,6 +116,22 @@ def test_the_command_line_says_it_refined(tmp_path):
     points, ridges = read_obj_polylines(tmp_path / "out_ridges.obj")
     assert len(ridges) == 2 and rim_distances(points).max() < 0.01
     done = cli("extract", path, "-o", tmp_path / "off", "--refine", "off", cwd=tmp_path)
-    assert done.returncode == 0 and "coarse" not in done.stdout
+    assert done.returncode == 0 and "prepared by" not in done.stdout and "--refine PCT" in done.stdout
     done = cli("extract", path, "--refine", "0", cwd=tmp_path)
     assert done.returncode == 2 and "--refine" in done.stderr
+
+
+def test_a_coarse_mesh_whose_edges_are_short_already_runs_once(tmp_path):
+    # Two faceted cylinders 1000 apart: coarse, but every edge is far below 1.5% of the diagonal.
+    v, f = faceted_cylinder(16)
+    v2, f2 = np.vstack([v, v + 1000.0]), np.vstack([f, f + len(v)])
+    r = meshlab_featreg.extract((v2, f2))
+    assert r.prepared is None and r.preparation == []
+    assert r.stats["convex"]["weights"]["coarse_tessellation"] is True
+    # An explicit percentage splits them, and the ridges come back to the rims.
+    split = meshlab_featreg.extract((v2, f2), refine=0.05)
+    assert split.prepared is not None and len(split.curves["convex"]) == 4
+    path = tmp_path / "two.ply"
+    write_ply(path, v2, f2)
+    done = cli("extract", path, "-o", tmp_path / "two", cwd=tmp_path)
+    assert done.returncode == 0 and "--refine PCT" in done.stdout, done.stdout

@@ -222,14 +222,17 @@ def check_refine(refine: Any) -> float | str:
 
 def _refined_copy(
     vertices: np.ndarray, faces: np.ndarray, percent: float, name: str
-) -> tuple[pymeshlab.MeshSet, str]:
+) -> tuple[pymeshlab.MeshSet, str] | None:
     """A MeshSet holding the mesh with its edges longer than ``percent`` of its bounding box
     diagonal split (:func:`analysis.split_long_edges`), and the filter script of MeshLab's
-    Subdivision Surfaces: Midpoint with that edge threshold, which splits alike in MeshLab."""
+    Subdivision Surfaces: Midpoint with that edge threshold, which splits alike in MeshLab; None
+    where no edge is that long."""
     import pymeshlab
 
     limit = percent / 100 * float(np.linalg.norm(np.ptp(vertices, axis=0)))
     v, f = analysis.split_long_edges(vertices, faces, limit)
+    if len(v) == len(vertices):
+        return None
     ms = pymeshlab.MeshSet()
     ms.add_mesh(pymeshlab.Mesh(v, f), name)
     # The script of the same split in MeshLab: the longest edge halves at least once a pass.
@@ -313,8 +316,11 @@ def extract(
         run.refine(refine_)
     out = run.stages()
     first = _first_weights(out, kinds_)
-    if refine_ == "auto" and first.get("coarse_tessellation"):
-        run.refine(float(first["refine_percent"]), "a coarse CAD tessellation: ")
+    if (
+        refine_ == "auto"
+        and first.get("coarse_tessellation")
+        and run.refine(float(first["refine_percent"]), "a coarse CAD tessellation: ")
+    ):
         out = run.stages()
     return run.result(out, _preset_key(preset), source, bool(resolved.get("cut_mesh")))
 
@@ -398,16 +404,21 @@ class _Extraction:
         self.blocks.append(_last_filter_block(self.ms))
         self.repaired = True
 
-    def refine(self, percent: float, why: str = "") -> None:
+    def refine(self, percent: float, why: str = "") -> bool:
         """The copy with its edges longer than ``percent`` of the diagonal split, in a MeshSet of
-        its own; ``why`` goes into the step's description."""
-        self.keep_given()
+        its own; ``why`` goes into the step's description. False, the copy as it was, where no
+        edge is that long."""
         m = self.ms.current_mesh()
         v, f = np.array(m.vertex_matrix(), dtype=float), np.array(m.face_matrix(), dtype=np.int64)
-        self.ms, block = _refined_copy(v, f, percent, self.name)
+        refined = _refined_copy(v, f, percent, self.name)
+        if refined is None:
+            return False
+        self.keep_given()
+        self.ms, block = refined
         split = f"edges longer than {percent:g}% of the diagonal split"
         self.steps.append(f"meshing_surface_subdivision_midpoint ({why}{split})")
         self.blocks.append(block)
+        return True
 
     def result(self, out: dict[str, Any], preset: str | None, source: str | None, cut: bool) -> FeatureResult:
         """The results of the last :meth:`stages`, on the mesh as given."""
