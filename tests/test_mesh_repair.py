@@ -85,9 +85,30 @@ def test_a_valid_mesh_is_not_repaired():
     assert r.preparation == [] and r.prepared is None
 
 
+def mobius_strip(segments: int = 24) -> tuple[np.ndarray, np.ndarray]:
+    """A Moebius strip: no orientation of its faces is consistent."""
+    t = 2 * np.pi * np.arange(segments) / segments
+    v = np.array(
+        [
+            [(1 + s * np.cos(a / 2)) * np.cos(a), (1 + s * np.cos(a / 2)) * np.sin(a), s * np.sin(a / 2)]
+            for a in t
+            for s in (-0.3, 0.3)
+        ]
+    )
+    f = []
+    for i in range(segments):
+        j = (i + 1) % segments
+        b0, b1 = (2 * j, 2 * j + 1) if j else (1, 0)  # the half twist joins the ends crosswise
+        f += [[2 * i, b0, 2 * i + 1], [2 * i + 1, b0, b1]]
+    return v, np.array(f)
+
+
 def test_what_no_repair_mends_is_still_refused():
     with pytest.raises(ValueError, match="no interior edge"):
         meshlab_featreg.extract((np.eye(3), [[0, 1, 2]]))
+    # Re-orienting cannot make a Moebius strip consistent: tried once, then refused.
+    with pytest.raises(ValueError, match="meshing_re_orient_faces_coherently"):
+        meshlab_featreg.extract(mobius_strip())
 
 
 def test_the_command_line_repairs_unless_told_not_to(tmp_path):

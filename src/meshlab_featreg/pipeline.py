@@ -392,17 +392,25 @@ class _Extraction:
                 fix = re.search(r"pymeshlab: (meshing_\w+)\)", _one_line(e))
                 if not (self.repair and fix and fix[1] in REPAIRS and fix[1] not in self.steps):
                     raise _filter_error(e, self.given, self.name) from None
-                self.mend(fix[1])
+                if not self.mend(fix[1]):
+                    raise _filter_error(e, self.given, self.name) from None
 
-    def mend(self, repair: str) -> None:
-        """Apply the pymeshlab filter ``repair`` to the copy."""
+    def mend(self, repair: str) -> bool:
+        """Apply the pymeshlab filter ``repair`` to the copy; False where it fails."""
+        import pymeshlab
+
         self.keep_given()
         self.ms.set_current_mesh(self.source_id)
-        self.ms.apply_filter(repair)
+        try:
+            self.ms.apply_filter(repair)
+        except pymeshlab.PyMeshLabException:
+            recover_after_failure(self.ms)
+            return False
         self.ms.current_mesh().compact()
         self.steps.append(repair)
         self.blocks.append(_last_filter_block(self.ms))
         self.repaired = True
+        return True
 
     def refine(self, percent: float, why: str = "") -> bool:
         """The copy with its edges longer than ``percent`` of the diagonal split, in a MeshSet of
