@@ -241,12 +241,7 @@ def _refined_copy(
     probe = pymeshlab.MeshSet()
     probe.create_sphere(subdiv=0)
     probe.meshing_surface_subdivision_midpoint(iterations=passes, threshold=pymeshlab.PureValue(limit))
-    with tempfile.TemporaryDirectory() as tmp:
-        script = Path(tmp) / "split.mlx"
-        probe.save_filter_script(str(script))
-        text = script.read_text(encoding="utf-8")
-    # The last filter of the probe's script (the first creates the probe).
-    return ms, text[text.rindex("<filter ") : text.rindex("</filter>") + len("</filter>")]
+    return ms, _last_filter_block(probe)
 
 
 def extract(

@@ -206,7 +206,17 @@ class FeatureResult:
     def turned(self) -> bool:
         """True where stage 1 read the faces turned: they point into the volume they enclose, so
         (with ``orientation`` 0, the default) convex and concave are those of the outside."""
-        return any(bool((s.get("weights") or {}).get("turned", False)) for s in self.stats.values())
+        return self._stage1_says("turned")
+
+    @property
+    def coarse_tessellation(self) -> bool:
+        """True where stage 1 judged the mesh the stages ran on a coarse CAD tessellation (faces
+        that span from crease to crease; extract's ``refine`` splits them)."""
+        return self._stage1_says("coarse_tessellation")
+
+    def _stage1_says(self, value: str) -> bool:
+        """Whether stage 1 returned ``value`` true for any kind."""
+        return any(bool((s.get("weights") or {}).get(value, False)) for s in self.stats.values())
 
     @property
     def kind_timings(self) -> Mapping[str, dict[str, float]]:

@@ -499,7 +499,7 @@ def summary_lines(result: Any) -> list[str]:
             + ", ".join(result.preparation)
             + "; --no-repair and --refine off take the mesh as given"
         )
-    elif any((s.get("weights") or {}).get("coarse_tessellation") for s in result.stats.values()):
+    elif result.coarse_tessellation:
         lines.append(
             "a coarse CAD tessellation (its faces span from crease to crease, so regions cover whole "
             "faces): --refine PCT runs the stages with the edges longer than PCT% of the diagonal split"
