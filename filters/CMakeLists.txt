@@ -116,6 +116,8 @@ if(FEATREG_PLUGIN)
   add_library(filter_featreg MODULE
     plugin/filter_featreg.h
     plugin/filter_featreg.cpp
+    plugin/pymeshlab_log.h
+    plugin/pymeshlab_log.cpp
     plugin/filter_table.cpp
     plugin/all_stages.cpp
     plugin/mesh_arrays.cpp

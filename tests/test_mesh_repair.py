@@ -64,10 +64,9 @@ def test_a_repairable_mesh_is_repaired_and_its_results_are_on_its_own_vertices(c
     r = meshlab_featreg.extract((v, f))
     assert r.preparation == [repair] and r.prepared is not None
     assert r.summary()["preparation"] == [repair]
-    assert (
-        repair in r.script.replace("Remove Duplicate Vertices", "meshing_remove_duplicate_vertices")
-        or "<filter" in r.script
-    )
+    # The chain replays the repair first, then the all-stages filter, and nothing else.
+    names = [b.split('"')[1] for b in r.script.split("<filter name=")[1:]]
+    assert names == [MENU[repair], "Feature Regions: All Stages, Convex and Concave"], names
     for kind in r.kinds:
         assert r.weights[kind].shape == (len(v),) and r.regions[kind].shape == (len(v),)
         # Each vertex gets the clean cube's weight at its position (the repaired cube is the cube);

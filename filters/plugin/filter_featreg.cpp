@@ -9,6 +9,7 @@
 #endif
 
 #include "filter_table.h"
+#include "pymeshlab_log.h"
 
 using featreg::filter_spec;
 
@@ -75,6 +76,25 @@ RichParameterList FilterFeatRegPlugin::initParameterList(const QAction* a, const
 std::map<std::string, QVariant> FilterFeatRegPlugin::applyFilter(const QAction* action, const RichParameterList& par,
                                                                  MeshDocument& md, unsigned int&, vcg::CallBackPos* cb)
 {
+    try {
+        return apply(action, par, md, cb);
+    } catch (const MLException&) {
+        featreg::forget_log_of_failed_filter(cb, &md.Log, *this);
+        throw;
+    } catch (const std::bad_alloc&) {
+        featreg::forget_log_of_failed_filter(cb, &md.Log, *this);
+        throw MLException("Out of memory while running " + filterName(action) + ".");
+    } catch (const std::exception& e) {
+        featreg::forget_log_of_failed_filter(cb, &md.Log, *this);
+        // vcg's Require* checks and the standard library throw std:: exceptions, which MeshLab
+        // desktop does not catch: report them as a filter error instead of ending the program.
+        throw MLException(filterName(action) + ": " + e.what());
+    }
+}
+
+std::map<std::string, QVariant> FilterFeatRegPlugin::apply(const QAction* action, const RichParameterList& par,
+                                                           MeshDocument& md, vcg::CallBackPos* cb)
+{
     MeshModel* mm = md.mm();
     if (mm == nullptr) throw MLException("No current mesh: load a mesh first.");
     const int id = ID(action);
@@ -95,17 +115,7 @@ std::map<std::string, QVariant> FilterFeatRegPlugin::applyFilter(const QAction* 
 #endif
         }
     } return_freed_memory{mm->cm.vn >= kTrimVertices};
-    try {
-        return filter_spec(id).apply(md, *mm, par, cb, *this);
-    } catch (const MLException&) {
-        throw;
-    } catch (const std::bad_alloc&) {
-        throw MLException("Out of memory while running " + filterName(action) + ".");
-    } catch (const std::exception& e) {
-        // vcg's Require* checks and the standard library throw std:: exceptions, which MeshLab
-        // desktop does not catch: report them as a filter error instead of ending the program.
-        throw MLException(filterName(action) + ": " + e.what());
-    }
+    return filter_spec(id).apply(md, *mm, par, cb, *this);
 }
 
 MESHLAB_PLUGIN_NAME_EXPORTER(FilterFeatRegPlugin)

@@ -32,4 +32,10 @@ public:
     std::map<std::string, QVariant> applyFilter(const QAction* action, const RichParameterList& parameters,
                                                 MeshDocument& md, unsigned int& postConditionMask,
                                                 vcg::CallBackPos* cb) override;
+
+private:
+    // The filter itself; applyFilter turns its failures into MLException (see pymeshlab_log.h
+    // for what else a failure must do).
+    std::map<std::string, QVariant> apply(const QAction* action, const RichParameterList& parameters, MeshDocument& md,
+                                          vcg::CallBackPos* cb);
 };

@@ -28,6 +28,7 @@ import tempfile
 from collections.abc import Callable, Iterable, Mapping, Sequence
 from pathlib import Path
 from typing import TYPE_CHECKING, Any, Union
+from xml.etree import ElementTree
 
 import numpy as np
 
@@ -138,11 +139,12 @@ def _one_line(e: BaseException) -> str:
 
 
 def recover_after_failure(ms: pymeshlab.MeshSet) -> None:
-    """Apply a harmless filter (Select None) after a filter of ``ms`` has failed.
+    """Apply a harmless filter (Select None) after one of MeshLab's own filters of ``ms`` failed.
 
-    pymeshlab 2025.7 leaves its log connected to a MeshSet whose filter raised; once that
-    MeshSet is gone, the next mesh loaded anywhere in the process crashes (PyMeshLab issue
-    #384). A filter that succeeds on the same MeshSet resets the connection."""
+    pymeshlab 2025.7 leaves its log pointing at a MeshSet whose filter raised; once that MeshSet
+    is gone, the next mesh loaded anywhere in the process can crash (PyMeshLab issue #384). A
+    filter that succeeds on the same MeshSet resets the pointer. The plugin's own filters reset
+    it themselves when they fail (filters/plugin/pymeshlab_log.h) and need no call of this."""
     try:
         if ms.mesh_number() > 0:
             ms.set_selection_none()
@@ -189,7 +191,6 @@ def check_parameters(preset: str | None = None, **params: Any) -> dict[str, Any]
     try:
         ms.apply_filter(ALL_STAGES, preset=len(PRESET_ORDER), **resolved)
     except pymeshlab.PyMeshLabException as e:
-        recover_after_failure(ms)
         error = _filter_error(e, params, "probe")
         if not str(error).startswith("mesh probe:"):  # the probe sphere itself is never at fault
             raise error from None
@@ -383,7 +384,6 @@ class _Extraction:
                 self.ms.set_current_mesh(self.source_id)
                 return dict(out or {})
             except pymeshlab.PyMeshLabException as e:
-                recover_after_failure(self.ms)
                 fix = re.search(r"pymeshlab: (meshing_\w+)\)", _one_line(e))
                 if not (self.repair and fix and fix[1] in REPAIRS and fix[1] not in self.steps):
                     raise _filter_error(e, self.given, self.name) from None
@@ -456,8 +456,9 @@ def _last_filter_block(ms: pymeshlab.MeshSet) -> str:
     with tempfile.TemporaryDirectory() as tmp:
         script = Path(tmp) / "steps.mlx"
         ms.save_filter_script(str(script))
-        text = script.read_text(encoding="utf-8")
-    return text[text.rindex("<filter ") : text.rindex("</filter>") + len("</filter>")]
+        last = ElementTree.parse(script).getroot().findall("filter")[-1]
+    last.tail = None  # a parameterless filter is one empty element: no closing tag to search for
+    return ElementTree.tostring(last, encoding="unicode")
 
 
 def _vertex_map(given: np.ndarray, copy: np.ndarray) -> np.ndarray:
