@@ -8,7 +8,7 @@ import numpy as np
 import pymeshlab
 import pytest
 
-from conftest import load, registry_mesh
+from conftest import REGISTRY_MESHES, load, registry_arrays, registry_mesh
 from synthetic import bumpy_sphere, cube, fibonacci_directions, grid
 
 STAGE1 = "compute_scalar_feature_weights_by_hinge_angle"
@@ -265,3 +265,26 @@ def test_agrees_with_a_2d_chan_vese_reference_on_an_image(mesh_file):
     agreement = (sel.reshape(img.shape) == ref).mean()
     assert r["converged"] and agreement >= 0.99, agreement
     assert ref.sum() < (img > params["threshold"]).sum()  # the Chan-Vese terms did change the result
+
+
+@pytest.mark.skipif("couplingdown" not in REGISTRY_MESHES, reason="registry missing: run 'make meshes'")
+def test_a_noisy_ring_around_a_small_boss_keeps_its_hole_and_its_ravine():
+    """The remeshed couplingdown with noise of 0.3 e: the concave band around each small boss (a
+    circular crease of about 15 e) leaves 13-17 vertices of the boss's top inside it. Filled as a
+    hole (max_hole_percent 0.05, the former default), the ring became a disk whose skeleton is a
+    point, and that ravine was lost (recall 0.92); kept, each ring gives a loop on its crease."""
+    import meshlab_featreg
+    from meshlab_featreg import analysis
+    from synthetic import remeshed
+
+    v0, f0 = registry_arrays("couplingdown")
+    truth = analysis.crease_segments(v0, f0, 45.0)["concave"]
+    v, f = remeshed(v0, f0, 0.8)
+    e = analysis.mean_edge_length(v, f)
+    noisy = analysis.add_normal_noise(v, f, 0.3, seed=1)
+    recall = {}
+    for hole in (0.05, None):
+        r = meshlab_featreg.extract((noisy, f), **({} if hole is None else {"max_hole_percent": hole}))
+        recall[hole] = analysis.precision_recall(r.curves["concave"], truth, 2 * e, e / 4)[1]
+    assert recall[None] >= 0.95, recall
+    assert recall[0.05] < recall[None] - 0.03, recall  # the former default loses the rings
