@@ -206,3 +206,14 @@ def test_split_long_edges_keeps_the_surface_and_depends_on_the_geometry_only(mes
     # Nothing to split: the mesh itself.
     same = analysis.split_long_edges(v, f, 10.0)
     assert np.array_equal(same[0], v) and np.array_equal(same[1], f)
+
+
+def test_unique_pairs_is_numpy_unique_of_the_rows():
+    rng = np.random.default_rng(4)
+    for n in (0, 1, 7, 5000):
+        pairs = np.sort(rng.integers(0, 60, (n, 2)), axis=1)
+        unique, inverse = analysis.unique_pairs(pairs)
+        expected, expected_inverse = np.unique(pairs.reshape(-1, 2), axis=0, return_inverse=True)
+        assert np.array_equal(unique, expected.reshape(-1, 2))
+        assert np.array_equal(inverse, expected_inverse.reshape(-1))
+        assert np.array_equal(unique[inverse], pairs.reshape(-1, 2))

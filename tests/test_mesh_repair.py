@@ -118,3 +118,18 @@ def test_the_command_line_repairs_unless_told_not_to(tmp_path):
     assert f"prepared by {repair}" in done.stdout
     refused = cli("extract", "part.ply", "-o", "out/again", "--no-repair", cwd=tmp_path)
     assert refused.returncode == 1 and repair in refused.stderr
+
+
+def test_vertex_map_finds_the_first_copy_vertex_at_each_position():
+    from meshlab_featreg.pipeline import _vertex_map
+
+    rng = np.random.default_rng(5)
+    copy = rng.integers(0, 3, (200, 3)).astype(float)  # many vertices share a position
+    given = np.vstack([copy[rng.permutation(200)], rng.integers(3, 5, (10, 3))])  # 10 not in the copy
+    at = _vertex_map(given, copy)
+    assert np.all(at[-10:] == -1)
+    for p, i in zip(given[:-10], at[:-10], strict=True):
+        assert i == np.flatnonzero(np.all(copy == p, axis=1))[0]
+    assert np.all(_vertex_map(given, copy[:0]) == -1)
+    # A copy that starts with the given vertices (faces removed, edges split): vertex i is vertex i.
+    assert np.array_equal(_vertex_map(copy, np.vstack([copy, given[:5]])), np.arange(len(copy)))

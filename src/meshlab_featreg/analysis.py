@@ -55,10 +55,23 @@ def face_edges(F: np.ndarray) -> np.ndarray:
     return np.stack([F[:, [0, 1]], F[:, [1, 2]], F[:, [2, 0]]], axis=1)
 
 
+def unique_pairs(pairs: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """The distinct rows of ``pairs`` ((k, 2) non-negative integers) in lexicographic order, and
+    for each row the index of its distinct row: ``np.unique(pairs, axis=0, return_inverse=True)``
+    through one integer key per row (numpy sorts rows as opaque records, which took 0.26 s per
+    call on the 130K edges of a refined CAD part, against 0.01 s)."""
+    pairs = np.asarray(pairs, dtype=np.int64).reshape(-1, 2)
+    if len(pairs) == 0:
+        return pairs, np.zeros(0, dtype=np.int64)
+    base = int(pairs.max()) + 1  # below 2**31 for vertex indices: the keys fit in 63 bits
+    keys, inverse = np.unique(pairs[:, 0] * base + pairs[:, 1], return_inverse=True)
+    return np.column_stack([keys // base, keys % base]), inverse.reshape(-1)
+
+
 def unique_edges(F: np.ndarray) -> np.ndarray:
     """Every undirected edge of the faces once, as (k, 2) sorted vertex pairs in lexicographic
     order."""
-    return np.unique(np.sort(face_edges(F).reshape(-1, 2), axis=1), axis=0)
+    return unique_pairs(np.sort(face_edges(F).reshape(-1, 2), axis=1))[0]
 
 
 def edge_lengths(V: np.ndarray, F: np.ndarray) -> np.ndarray:
@@ -383,8 +396,8 @@ def subdivide_midpoints(
     V = np.asarray(V, dtype=float)
     f = np.asarray(F, dtype=np.int64)
     edges = np.sort(face_edges(f).transpose(1, 0, 2).reshape(-1, 2), axis=1)  # all 01, all 12, all 20
-    unique, index = np.unique(edges, axis=0, return_inverse=True)
-    mid = len(V) + index.ravel().reshape(3, -1).T  # midpoints of edges 01, 12, 20
+    unique, index = unique_pairs(edges)
+    mid = len(V) + index.reshape(3, -1).T  # midpoints of edges 01, 12, 20
     v = np.vstack([V, 0.5 * (V[unique[:, 0]] + V[unique[:, 1]])])
     out = [np.concatenate([m, m[unique[:, 0]] & m[unique[:, 1]]]) for m in masks]
     a, b, c = f.T
@@ -425,7 +438,7 @@ def split_long_edges(
     F = np.asarray(F, dtype=np.int64)
     for _ in range(max_passes):
         edges = np.sort(face_edges(F), axis=2).reshape(-1, 2)
-        unique, inverse = np.unique(edges, axis=0, return_inverse=True)
+        unique, inverse = unique_pairs(edges)
         long = np.linalg.norm(V[unique[:, 0]] - V[unique[:, 1]], axis=1) > max_length
         if not long.any():
             break

@@ -463,14 +463,30 @@ def _last_filter_block(ms: pymeshlab.MeshSet) -> str:
 
 def _vertex_map(given: np.ndarray, copy: np.ndarray) -> np.ndarray:
     """For each vertex of ``given``, the index of a vertex of ``copy`` at exactly its position
-    (the first such), -1 where none is."""
-    point = np.dtype([("x", float), ("y", float), ("z", float)])
-    c = np.ascontiguousarray(copy, dtype=float).view(point).ravel()
-    g = np.ascontiguousarray(given, dtype=float).view(point).ravel()
-    order = np.argsort(c, kind="stable")
-    at = np.minimum(np.searchsorted(c[order], g), len(c) - 1)
-    found = c[order][at] == g
-    return np.where(found, order[at], -1)
+    (the first such), -1 where none is. Both point sets sorted together by (x, y, z) with the given
+    points before the copy's at equal positions (np.lexsort, stable): the copy's point at or after
+    a given point in that order is the only candidate. (Sorting the points as records took 11 s
+    at 1M vertices, against about 1 s.) Where the copy starts with the given vertices unchanged
+    (a repair that removes only faces, a refinement), vertex i is vertex i."""
+    copy = np.asarray(copy, dtype=float).reshape(-1, 3)
+    given = np.asarray(given, dtype=float).reshape(-1, 3)
+    if len(copy) == 0:
+        return np.full(len(given), -1, dtype=np.int64)
+    if len(copy) >= len(given) and np.array_equal(copy[: len(given)], given):
+        return np.arange(len(given), dtype=np.int64)
+    points = np.vstack([given, copy])
+    is_copy = np.r_[np.zeros(len(given), dtype=bool), np.ones(len(copy), dtype=bool)]
+    order = np.lexsort((is_copy, points[:, 2], points[:, 1], points[:, 0]))
+    # per sorted position: the sorted position of the first copy point at or after it
+    position = np.where(is_copy[order], np.arange(len(order)), len(order))
+    next_copy = np.minimum.accumulate(position[::-1])[::-1]
+    at = np.empty(len(given), dtype=np.int64)
+    mine = ~is_copy[order]
+    at[order[mine]] = next_copy[mine]
+    found = at < len(order)
+    candidate = np.where(found, order[np.minimum(at, len(order) - 1)] - len(given), 0)
+    found &= np.all(copy[candidate] == given, axis=1)
+    return np.where(found, candidate, -1)
 
 
 def _on_given_mesh(
