@@ -165,6 +165,23 @@ def test_automatic_view_faces_the_features():
     assert np.asarray(view["direction"]) @ np.array([1.0, 0.0, 0.0]) > 0.5
 
 
+@pytest.mark.parametrize("feature_side", [(1.0, 0.2, 0.4), (0.2, -0.6, 0.8), (-0.5, 0.5, 0.7)])
+def test_automatic_view_of_a_large_mesh_is_that_of_the_mesh_itself(monkeypatch, feature_side):
+    """Above render._VIEW_PROXY_FACES faces the candidate views are scored on a vertex-clustered
+    copy: the chosen view is the one the whole mesh gives (an ellipsoid, 327,680 faces, with
+    features on a side that breaks its symmetries, so that no two candidates tie)."""
+    v, f = icosphere(7)
+    v = v * [1.0, 0.7, 0.5]
+    centre = v[f].mean(axis=1)
+    side = np.asarray(feature_side) / np.linalg.norm(feature_side)
+    features = centre @ side > 0.4
+    assert len(f) > render._VIEW_PROXY_FACES
+    clustered = render.auto_view(v, f, feature_faces=features)
+    monkeypatch.setattr(render, "_VIEW_PROXY_FACES", 10**9)
+    whole = render.auto_view(v, f, feature_faces=features)
+    assert np.asarray(clustered["direction"]) @ np.asarray(whole["direction"]) > 0.999
+
+
 def test_tight_fit_fills_the_picture():
     v, f, c = face_colored_cube()
     v = v + [3.0, -1.0, 0.0]
