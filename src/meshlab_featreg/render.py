@@ -403,9 +403,12 @@ def _outward(vertices: np.ndarray, faces: np.ndarray) -> float:
     return -1.0 if volume < 0 else 1.0
 
 
-def _vertex_normals(vertices: np.ndarray, faces: np.ndarray) -> np.ndarray:
-    """Area-weighted vertex normals."""
-    fn = _face_normals(vertices, faces, unit=False)
+def _vertex_normals(
+    vertices: np.ndarray, faces: np.ndarray, area_normals: np.ndarray | None = None
+) -> np.ndarray:
+    """Area-weighted vertex normals (``area_normals``: the faces' :func:`_face_normals` with
+    ``unit=False``, if already known)."""
+    fn = _face_normals(vertices, faces, unit=False) if area_normals is None else area_normals
     n = np.zeros_like(vertices)
     for i in range(3):
         for k in range(3):
@@ -758,8 +761,9 @@ def _shaded_surface(
     rgb[:] = np.asarray(background, dtype=np.float32)[:3]
     pix = np.flatnonzero(fid.ravel() >= 0)
     if pix.size:
-        lighting = _lighting(v, f, frame.camera, *light)
-        rgb[pix], lit = _shade(pix, fid.ravel()[pix], W, f, coef, lighting, *surface)
+        face = fid.ravel()[pix]
+        lighting = _lighting(v, f, frame.camera, *light, seen=np.unique(face))
+        rgb[pix], lit = _shade(pix, face, W, f, coef, lighting, *surface)
         if overlays:
             tol = frame.depth_tolerance(1e-3)
             _paint_overlays(rgb, pix, lit, depth.ravel(), overlays, frame.project, W, H, tol)
@@ -845,10 +849,18 @@ def _surface_colors(
 
 
 def _lighting(
-    v: np.ndarray, f: np.ndarray, cam: Camera, shading: str, ambient: float, crease_degrees: float = 40.0
+    v: np.ndarray,
+    f: np.ndarray,
+    cam: Camera,
+    shading: str,
+    ambient: float,
+    crease_degrees: float = 40.0,
+    seen: np.ndarray | None = None,
 ) -> tuple[np.ndarray, np.ndarray]:
     """``(intensity, back)``: light intensity per face corner, shape (m, 3, 2) (columns: seen
-    from the front, seen from the back), and per face whether its back faces the viewer.
+    from the front, seen from the back), and per face whether its back faces the viewer; only
+    for the faces ``seen`` (indices; None: all), the others' rows left 0 (a picture of a large
+    mesh sees a fraction of its faces).
 
     Smooth shading uses vertex normals except at corners where the vertex normal is more than
     ``crease_degrees`` away from the face normal (sharp creases, fans of a coarse CAD mesh),
@@ -858,18 +870,25 @@ def _lighting(
     key = cam.back + 0.45 * cam.up - 0.35 * cam.right
     key /= np.linalg.norm(key)
     sign = _outward(v, f)
-    fn = _face_normals(v, f) * sign
-    back = fn @ cam.back < 0
-    n = np.repeat(fn[:, None, :], 3, axis=1)  # (m, 3, 3): a normal per corner
+    area_normals = _face_normals(v, f, unit=False)
+    rows = np.arange(len(f)) if seen is None else np.asarray(seen, dtype=np.int64)
+    fn = area_normals[rows]
+    length = np.linalg.norm(fn, axis=1, keepdims=True)
+    fn = fn / np.where(length > 0, length, 1.0) * sign
+    n = np.repeat(fn[:, None, :], 3, axis=1)  # (k, 3, 3): a normal per corner
     if shading == "smooth":
-        vn = (_vertex_normals(v, f) * sign)[f]
+        vn = (_vertex_normals(v, f, area_normals) * sign)[f[rows]]
         smooth = np.einsum("mkj,mj->mk", vn, fn) > np.cos(np.radians(crease_degrees))
         n[smooth] = vn[smooth]
 
     def intensity(normals: np.ndarray) -> np.ndarray:
         return ambient + 0.6 * np.maximum(normals @ key, 0.0) + 0.25 * np.maximum(normals @ cam.back, 0.0)
 
-    return np.stack([intensity(n), 0.85 * intensity(-n)], axis=-1).astype(np.float32), back
+    light = np.zeros((len(f), 3, 2), dtype=np.float32)
+    back = np.zeros(len(f), dtype=bool)
+    light[rows] = np.stack([intensity(n), 0.85 * intensity(-n)], axis=-1)
+    back[rows] = fn @ cam.back < 0
+    return light, back
 
 
 def _shade(
