@@ -345,8 +345,7 @@ def main() -> int:
     args.table.parent.mkdir(parents=True, exist_ok=True)
     args.table.write_text(
         "# Stage 2 raw feature regions with default parameters\n\n"
-        "Written by `docs/figures/stage2_gallery.py`: stage 1 (default normalization, robust "
-        "scale) and stage 2 with default parameters "
+        "Written by `docs/figures/stage2_gallery.py`: stage 1 and stage 2 with default parameters "
         f"({defaults_text(defaults)}, dt = {defaults['dt']:g}) for each feature kind.\n\n" + table + "\n"
     )
     print(f"\n{args.table} ({time.perf_counter() - start:.1f} s)")
