@@ -77,18 +77,20 @@ std::map<std::string, QVariant> FilterFeatRegPlugin::applyFilter(const QAction* 
                                                                  MeshDocument& md, unsigned int&, vcg::CallBackPos* cb)
 {
     try {
-        return apply(action, par, md, cb);
-    } catch (const MLException&) {
+        try {
+            return apply(action, par, md, cb);
+        } catch (const MLException&) {
+            throw;
+        } catch (const std::bad_alloc&) {
+            throw MLException("Out of memory while running " + filterName(action) + ".");
+        } catch (const std::exception& e) {
+            // vcg's Require* checks and the standard library throw std:: exceptions, which MeshLab
+            // desktop does not catch: report them as a filter error instead of ending the program.
+            throw MLException(filterName(action) + ": " + e.what());
+        }
+    } catch (...) {
         featreg::forget_log_of_failed_filter(cb, &md.Log, *this);
         throw;
-    } catch (const std::bad_alloc&) {
-        featreg::forget_log_of_failed_filter(cb, &md.Log, *this);
-        throw MLException("Out of memory while running " + filterName(action) + ".");
-    } catch (const std::exception& e) {
-        featreg::forget_log_of_failed_filter(cb, &md.Log, *this);
-        // vcg's Require* checks and the standard library throw std:: exceptions, which MeshLab
-        // desktop does not catch: report them as a filter error instead of ending the program.
-        throw MLException(filterName(action) + ": " + e.what());
     }
 }
 
