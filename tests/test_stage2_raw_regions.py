@@ -268,9 +268,9 @@ def test_agrees_with_a_2d_chan_vese_reference_on_an_image(mesh_file):
 
 
 @pytest.mark.skipif("couplingdown" not in REGISTRY_MESHES, reason="registry missing: run 'make meshes'")
-def test_a_noisy_ring_around_a_small_boss_keeps_its_hole_and_its_ravine():
-    """The remeshed couplingdown with noise of 0.3 e: the concave band around each small boss (a
-    circular crease of about 15 e) leaves 13-17 vertices of the boss's top inside it. Filled as a
+def test_a_noisy_ring_along_a_small_circular_crease_keeps_its_hole_and_its_ravine():
+    """The remeshed couplingdown with noise of 0.3 e: the concave band along each small circular
+    crease at four of its holes (about 15 e around) leaves 13-17 vertices inside it. Filled as a
     hole (max_hole_percent 0.05, the former default), the ring became a disk whose skeleton is a
     point, and that ravine was lost (recall 0.92); kept, each ring gives a loop on its crease."""
     import meshlab_featreg

@@ -45,9 +45,9 @@ struct RawRegionOptions {
     int max_iterations = 10000;     // time steps of Eq. 12 (quiet phases are skipped, see the .cpp)
     double min_region_area = 3e-4;  // regions smaller than this fraction of the mesh area are dropped
     double max_hole_area = 2e-4;    // holes smaller than this fraction of the mesh area are filled
-                                    // (5e-4 until a noisy band around a small boss, its inside
-                                    // narrowed to 13-17 vertices, was filled into a disk without
-                                    // a curve: docs/design.md "Holes")
+                                    // (5e-4 until a noisy band along a small circular crease, its
+                                    // inside narrowed to 13-17 vertices, was filled into a disk
+                                    // without a curve: docs/design.md "Holes")
     int min_region_vertices = 10;   // and regions with fewer vertices are dropped, holes with fewer
                                     // vertices filled, whatever their area (an absolute floor: on a
                                     // dense scan 0.03% of the area is a few vertices of noise)
