@@ -239,6 +239,21 @@ def run_modelled(params: dict[str, Any], quick: bool) -> list[dict[str, Any]]:
             v, f = synthetic.extruded_polygon(name, cell=1, height=1)
             e, truth = analysis.mean_edge_length(v, f), analysis.crease_segments(v, f, TRUTH_DEGREES)
             rows.append(crease_row(f"extruded {name} (modelled)", 0.0, v, f, e, truth, params))
+    # Primitives as CAD programs tessellate them: a cylinder of 64 long facets, a cone fanned from
+    # its apex and its base's centre, long facets under a finely tessellated dome. Their mean edge
+    # lengths are a tenth of the part or more, so the tolerance is in hundredths of the diagonal.
+    primitives = {
+        "cylinder 64": synthetic.faceted_cylinder(64, height=2.0),
+        "cone 48": synthetic.faceted_cone(48),
+        "domed cylinder": synthetic.domed_cylinder(),
+    }
+    for name, (v, f) in () if quick else primitives.items():
+        if ONLY in name:
+            e, truth = (
+                0.01 * float(np.linalg.norm(np.ptp(v, axis=0))),
+                analysis.crease_segments(v, f, TRUTH_DEGREES),
+            )
+            rows.append(crease_row(f"{name} (modelled)", 0.0, v, f, e, truth, params))
     for name in CAD_PARTS[:2] if quick else CAD_PARTS + ("blade", "fandisk_large"):
         path = REGISTRY / f"{name}.off"
         if ONLY not in name or not path.is_file():

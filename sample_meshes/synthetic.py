@@ -172,6 +172,55 @@ def faceted_cylinder(sides: int = 16, height: float = 1.0) -> Mesh:
     return v, np.vstack([side, bottom, top]).astype(np.int32)
 
 
+def faceted_cone(sides: int = 48, height: float = 2.0) -> Mesh:
+    """A cone of radius 1 as CAD programs tessellate it: ``sides`` triangles from its apex (at
+    z = height) and a base fanned from its centre. Its one crease is the rim of the base (90 +
+    atan(1 / height) degrees); no face has three corners on it, for every face has the apex or
+    the base's centre as a corner."""
+    t = 2 * np.pi * np.arange(sides) / sides
+    v = np.vstack([np.column_stack([np.cos(t), np.sin(t), np.zeros(sides)]), [[0, 0, height], [0, 0, 0]]])
+    i = np.arange(sides)
+    j = (i + 1) % sides
+    apex, centre = np.full(sides, sides), np.full(sides, sides + 1)
+    return v, np.vstack([np.column_stack([i, j, apex]), np.column_stack([j, i, centre])]).astype(np.int32)
+
+
+def domed_cylinder(sides: int = 64, rings: int = 24, height: float = 2.0, dome: float = 0.3) -> Mesh:
+    """A faceted cylinder of radius 1 (long facets from rim to rim, a base fanned from its
+    centre) under a finely tessellated spherical cap of height ``dome``: ``rings`` rings of
+    ``sides`` vertices, each turned half a facet from the one below so that no edge of the dome
+    is flat, and a pole, as a CAD program tessellates a dome. The two rims are its creases (90
+    degrees at the base, 90 - asin(1 / R) degrees at the dome, R the cap's sphere radius: 57 at
+    the default); the dome holds most of the edges, the facets and the base most of their
+    length and of the area."""
+    radius = (1 + dome * dome) / (2 * dome)
+    polar = np.arcsin(1 / radius) * np.arange(rings, 0, -1) / rings  # the rim first
+    t = 2 * np.pi * np.arange(sides) / sides
+    levels = [np.column_stack([np.cos(t), np.sin(t), np.zeros(sides)])]
+    for k, p in enumerate(polar):
+        turned = t + k * np.pi / sides
+        z = height + radius * (np.cos(p) - np.cos(polar[0]))
+        levels.append(
+            np.column_stack(
+                [radius * np.sin(p) * np.cos(turned), radius * np.sin(p) * np.sin(turned), np.full(sides, z)]
+            )
+        )
+    v = np.vstack(levels + [[[0, 0, height + dome], [0, 0, 0]]])
+    pole, centre = len(v) - 2, len(v) - 1
+    i = np.arange(sides)
+    j = (i + 1) % sides
+    faces = [np.column_stack([i, j, j + sides]), np.column_stack([i, j + sides, i + sides])]  # the facets
+    for level in range(1, rings):  # the dome's bands: vertex i above, half a facet on, from vertex i below
+        a, b = level * sides, (level + 1) * sides
+        faces += [np.column_stack([a + i, a + j, b + i]), np.column_stack([b + i, a + j, b + j])]
+    top = rings * sides
+    faces += [
+        np.column_stack([top + i, top + j, np.full(sides, pole)]),
+        np.column_stack([j, i, np.full(sides, centre)]),
+    ]
+    return v, np.vstack(faces).astype(np.int32)
+
+
 def grid(n: int, m: int | None = None) -> Mesh:
     """Flat grid of n x m unit squares in z = 0, two triangles per square; vertex (i, j) is at
     index j * (n + 1) + i, so a per-vertex array reshaped to (m + 1, n + 1) is an image."""

@@ -14,7 +14,7 @@ from meshlab_featreg import analysis
 from meshlab_featreg.io import write_ply
 from meshlab_featreg.names import STAGE1
 from meshlab_featreg.pipeline import check_refine
-from synthetic import bumpy_sphere, cube, faceted_cylinder
+from synthetic import bumpy_sphere, cube, domed_cylinder, faceted_cone, faceted_cylinder, icosphere
 from test_cli import cli
 from test_render import read_obj_polylines
 
@@ -80,6 +80,62 @@ def test_meshes_that_are_not_coarse_are_taken_as_given():
         for kind in r.kinds:
             assert np.array_equal(r.regions[kind], given.regions[kind])
             assert len(r.curves[kind]) == len(given.curves[kind])
+
+
+def rim_ridges(v: np.ndarray, f: np.ndarray, rims: int) -> meshlab_featreg.FeatureResult:
+    """extract() of (v, f), checked to run on a refined copy and to give one ridge on each of its
+    ``rims`` creases (precision 1 and recall above 0.99 within 2% of the diagonal) and no ravine."""
+    r = meshlab_featreg.extract((v, f))
+    assert r.prepared is not None
+    assert len(r.curves["convex"]) == rims and not r.curves["concave"]
+    truth = analysis.crease_segments(v, f, 45.0)
+    tolerance = 0.02 * np.linalg.norm(np.ptp(v, axis=0))
+    precision, recall = analysis.precision_recall(
+        r.curves["convex"], truth["convex"], tolerance, tolerance / 8
+    )
+    assert precision == 1.0 and recall > 0.99
+    return r
+
+
+def test_a_finely_faceted_cylinder_gives_its_rims_not_its_seams():
+    # Refined, its 64 seams (5.6 degrees) hold far more vertices than its rims, but stage 1's
+    # crease share is of the vertices that bend: one ridge along every seam before.
+    v, f = faceted_cylinder(64, height=2.0)
+    r = rim_ridges(v, f, 2)
+    # And exactly on the rims: the skeleton runs along their sharp edges, whose points the
+    # smoothing keeps (it pulled the loops up to 0.017 inside, a third of a refined edge).
+    for ridge in r.curves["convex"]:
+        assert np.minimum(np.abs(ridge[:, 2]), np.abs(ridge[:, 2] - 2.0)).max() < 1e-9
+        assert np.hypot(ridge[:, 0], ridge[:, 1]).min() > np.cos(np.pi / 64) - 1e-9
+
+
+def test_a_cone_fanned_from_its_apex_is_coarse_by_its_vertices_on_the_rim():
+    v, f = faceted_cone(48)
+    out = stage1(v, f)
+    assert out["spanning_share"] == 0.0  # each face has the apex or the base's centre as a corner
+    assert out["crease_vertex_share"] == pytest.approx(48 / 50)
+    assert out["coarse_tessellation"] is True
+    rim_ridges(v, f, 1)
+
+
+def test_long_flat_facets_under_a_fine_dome_are_coarse_by_their_area():
+    # The dome holds most of the edges, none of them flat; the facets and the base hold most of
+    # the edges' length and of the area, from crease to crease.
+    v, f = domed_cylinder()
+    out = stage1(v, f)
+    assert out["flat_edge_share"] < 0.2
+    assert out["long_face_share"] > 0.9 and out["flat_edge_length_share"] > 0.3
+    assert out["spanning_share"] < 0.05 and out["spanning_area_share"] > 0.6
+    assert out["coarse_tessellation"] is True
+    rim_ridges(v, f, 2)
+
+
+def test_a_noisy_coarse_mesh_is_not_coarse():
+    # Long faces over all of its area, but no flat edge: a coarse scan or sculpt.
+    v, f = icosphere(2)
+    out = stage1(analysis.add_normal_noise(v, f, 0.1, seed=2), f)
+    assert out["long_face_share"] == 1.0 and out["flat_edge_length_share"] < 0.01
+    assert out["coarse_tessellation"] is False
 
 
 def test_an_explicit_refine_splits_any_mesh():

@@ -537,16 +537,18 @@ follow the creases from those that run beside or across them.
 
 What the numbers and the pictures show. The fandisk, anchor_dense, blade and fandisk_large have
 exactly flat faces, so stage 1 measures them with Eq. 1 (eq1_on_clean_cad). On the fandisk (a
-regular triangulation, h close to the median edge) the curves lie on the creases (94 % within
+regular triangulation, h close to the median edge) the curves lie on the creases (98 % within
 0.5 h, all within 1 h) and cover all of them within 2 h. On the anchor_dense the curves lie on
-creases (85 % within 0.5 h, all within 2 h) and cover all of the convex ones and 96 % of the
-concave ones. The blade's four regions, one per long edge, give one ridge each, on its creases
-(mean distance 0.03 h). On the coarse parts, whose faceted cylinders leave no vertex inside a
-flat face and keep the ball, the convex regions cover a large share of the surface (the area
-column): the rotor's single ridge lies on a crease but leaves half of the crease length
-uncovered (mean distance crease → curve 2 h) and it has no ravine; on the couplingdown the
-skeletons cut across flat faces and cylinders, which is what its shares at 0.5 h and its mean
-distances show and what the 2 h shares hide. On the fandisk_large (a remeshing with a zigzag
+creases (93 % within 0.5 h, all within 1 h) and cover all of the convex ones and 96 % of the
+concave ones. The blade's two regions, one per long edge, give one ridge each, on its creases
+(mean distance 0.01 h; each ridge covers both rims of its edge, which lie within 2 h of each
+other). Where a skeleton runs along sharp crease edges, stage 4's smoothing leaves its points on
+them (docs/design.md), hence the shares at 0.25 h. The rotor and the couplingdown are coarse CAD
+tessellations (faceted cylinders, no vertex inside a flat face): `extract` runs them on a copy
+with their long edges split (docs/design.md#coarse-cad-tessellations), whose flat vertices give
+Eq. 1 again, and their curves lie on the creases (all within 0.25 h) and cover them (rotor all,
+couplingdown 99 % within 0.25 h). The couplingdown's 59 ridges include its creases of 30-45
+degrees, which count as creases here. On the fandisk_large (a remeshing with a zigzag
 triangulation) most concave "creases" are the zigzag of the triangulation beside convex ones
 (last column): they count against the concave coverage (57 %), while its 4 ravines are those of
 the fandisk, all on concave creases."""

@@ -1069,14 +1069,63 @@ void extend_open_ends(const RegionMesh& g, const std::vector<double>& u1, const 
     }
 }
 
+// Whether the mesh edge (a, b) is a sharp crease (kSharpEdgeAngle, kSharpEdgeContrast): its
+// hinge angle at least kSharpEdgeAngle and kSharpEdgeContrast times that of every other edge of
+// its two faces. False for a border edge or an edge not in `topo`.
+class SharpEdges
+{
+public:
+    SharpEdges(const std::vector<double>& V, const std::vector<int>& F, const EdgeTopology& topo)
+        : V_(V), F_(F), topo_(topo)
+    {
+    }
+
+    bool sharp(int a, int b) const
+    {
+        const int e = topo_.find_edge(a, b);
+        if (!interior(e)) return false;
+        const double angle = hinge(e);
+        if (angle < kSharpEdgeAngle) return false;
+        for (const int f : {topo_.edge_faces[2 * e], topo_.edge_faces[2 * e + 1]})
+            for (int k = 0; k < 3; ++k) {
+                const int x = F_[3 * f + k], y = F_[3 * f + (k + 1) % 3];
+                if ((x == a && y == b) || (x == b && y == a)) continue;
+                const int other = topo_.find_edge(x, y);
+                if (interior(other) && kSharpEdgeContrast * hinge(other) > angle) return false;
+            }
+        return true;
+    }
+
+private:
+    // (edge_face_count may have been released: the all-stages filter frees it before stage 2.)
+    bool interior(int e) const { return e >= 0 && topo_.edge_faces[2 * e] >= 0 && topo_.edge_faces[2 * e + 1] >= 0; }
+    // The unsigned angle between the normals of the two faces of interior edge e.
+    double hinge(int e) const
+    {
+        const P3 n0 = normal(topo_.edge_faces[2 * e]), n1 = normal(topo_.edge_faces[2 * e + 1]);
+        return std::atan2(norm(cross(n0, n1)), dot(n0, n1));
+    }
+    P3 normal(int f) const
+    {
+        const P3 a = at(V_, F_[3 * f]);
+        return cross(at(V_, F_[3 * f + 1]) - a, at(V_, F_[3 * f + 2]) - a);
+    }
+
+    const std::vector<double>& V_;
+    const std::vector<int>& F_;
+    const EdgeTopology& topo_;
+};
+
 // Smooths each curve from its skeleton vertices (CurveSmoother) and sets its points and smoothed
-// length. End points and the first point of a loop through a junction stay put.
-void smooth_curves(const std::vector<double>& V, const std::vector<int>& F, const RegionMesh& g, int iterations,
-                   double tolerance, std::vector<RawCurve>& raw)
+// length. End points, the first point of a loop through a junction and the points between two
+// sharp crease edges of the curve (SharpEdges) stay put.
+void smooth_curves(const std::vector<double>& V, const std::vector<int>& F, const EdgeTopology& topo,
+                   const RegionMesh& g, int iterations, double tolerance, std::vector<RawCurve>& raw)
 {
     std::vector<P3> pts;
-    std::vector<std::uint8_t> fixed;
+    std::vector<std::uint8_t> fixed, sharp;
     CurveSmoother smoother(V, F, g);
+    const SharpEdges edges(V, F, topo);
     for (RawCurve& r : raw) {
         FeatureCurve& c = r.curve;
         const int n = static_cast<int>(c.vertices.size());
@@ -1087,6 +1136,15 @@ void smooth_curves(const std::vector<double>& V, const std::vector<int>& F, cons
             fixed[0] = fixed[n - 1] = 1;
         } else if (r.cluster[0] >= 0) {
             fixed[0] = 1;
+        }
+        // sharp[i]: the curve's edge from point i to point i + 1 (to point 0 after the last of a loop).
+        const int links = c.closed ? n : n - 1;
+        sharp.assign(n, 0);
+        for (int i = 0; i < links && n > 1; ++i)
+            sharp[i] = edges.sharp(g.global[c.vertices[i]], g.global[c.vertices[(i + 1) % n]]);
+        for (int i = 0; i < n; ++i) {
+            const int before = i > 0 ? i - 1 : (c.closed ? n - 1 : -1);
+            if (before >= 0 && i < links && sharp[before] && sharp[i]) fixed[i] = 1;
         }
         smoother.run(pts, c.vertices, fixed, c.closed, iterations, tolerance);
         c.points.resize(3 * static_cast<size_t>(n));
@@ -1303,7 +1361,7 @@ FeatureCurves compute_feature_curves(const std::vector<double>& V, const std::ve
     if (o.extend_curve_ends) extend_open_ends(g, u1, k, L, skeleton.alive, raw);
 
     report(progress, 85, "Feature curves: smoothing");
-    smooth_curves(V, F, g, o.smoothing_iterations, 1e-4 * L, raw);  // stop when no point moves 1e-4 edge lengths
+    smooth_curves(V, F, topo, g, o.smoothing_iterations, 1e-4 * L, raw);  // stop when no point moves 1e-4 edge lengths
 
     report(progress, 95, "Feature curves: numbering");
     number_curves(g, skeleton, raw, out);

@@ -113,6 +113,11 @@
 //    smoothing_iterations or when no point moves more than 1e-4 mean edge lengths. I never
 //    increases, and every point lies on a triangle of the mesh. Like stage 3, the squared lengths
 //    pull curved curves towards their chords (a loop shrinks), by less than one edge length.
+//    Except on sharp creases (kSharpEdgeAngle, kSharpEdgeContrast): on a noise-free CAD mesh the
+//    skeleton runs exactly along a crease's edges, and a point between two such edges of its
+//    curve stays at its vertex (the loops along the rims of a faceted cylinder were pulled a third
+//    of an edge inside them; on the clean CAD remeshes the median offsets fell to 0.01-0.07 mean
+//    edge lengths from up to 0.35: docs/design.md#curve-smoothing).
 //    Gauss-Seidel converges slowly along long curves (100 sweeps leave the points on average 0.006
 //    mean edge lengths from the converged ones, mostly sliding along the curve).
 //  - Output conventions: a skeleton vertex with no skeleton neighbour (a one-vertex region, or an
@@ -133,6 +138,14 @@
 #include "progress.h"
 
 namespace featreg {
+
+// Smoothing: a point of a curve whose two edges along the curve are both sharp crease edges of
+// the mesh (a noise-free CAD mesh, where the skeleton runs exactly along a crease) stays at its
+// vertex. An edge is sharp when its hinge angle is at least kSharpEdgeAngle radians and
+// kSharpEdgeContrast times that of every other edge of its two faces (noise of 0.1 mean edge
+// lengths gives hinge angles of about 0.3 rad, so a noisy crease is not sharp).
+constexpr double kSharpEdgeAngle = 0.35;
+constexpr double kSharpEdgeContrast = 10.0;
 
 struct FeatureCurveOptions {
     double omega = 0.9;              // weight of u0 against u1 in Eq. 20 (paper: 0.9), in [0, 1]

@@ -87,18 +87,6 @@ double percentile_of(std::vector<double>& x, double p)
     return x[k];
 }
 
-// percentile_of(x, p) for p >= q on the x that percentile_of(x, q) left: only the part above the
-// q-th rank is searched (it holds the p-th rank, at the same place).
-double percentile_of_above(std::vector<double>& x, double q, double p)
-{
-    auto rank = [&](double t) {
-        return std::min(x.size() - 1, static_cast<size_t>(std::ceil(t / 100.0 * x.size())) - 1);
-    };
-    const size_t from = rank(q), k = rank(p);
-    std::nth_element(x.begin() + static_cast<long>(from), x.begin() + static_cast<long>(k), x.end());
-    return x[k];
-}
-
 // Edges (a, b, c0, c1: the vertices and the opposite corners, c0 < 0 for a border edge) computed
 // in batches, so that the vertices of an edge a few places ahead can be prefetched while one is
 // computed (the larger and the opposite vertices of consecutive edges, as for_each_edge gives
@@ -484,7 +472,14 @@ void normalize(const FeatureWeightsOptions& options, FeatureWeights& w)
         // A flat mesh (every hinge angle 0) has no feature scale: keep radians (all zeros anyway).
         if (!(s > 0)) s = 1.0;
     } else {
-        const double median = percentile_of(mag, 50.0), p99 = percentile_of_above(mag, 50.0, 99.0);
+        const double median = percentile_of(mag, 50.0);
+        // The crease share is of the vertices that bend at all: on a fine sampling of a CAD model
+        // (a refined coarse tessellation, a dense remesh of large flat faces) the creases hold
+        // far less than 1% of the vertices, and the 99th percentile of all of them would be
+        // the seams of a faceted cylinder (5.6 degrees at 64 facets), which then became ridges.
+        const auto bends = std::partition(mag.begin(), mag.end(), [](double x) { return x < kFlatAngle; });
+        mag.erase(mag.begin(), bends);
+        const double p99 = mag.empty() ? 0.0 : percentile_of(mag, 99.0);
         // The noise of the bending at scale s: about the roughness (the median Eq. 1 magnitude,
         // the noise's own hinge angles on a rough surface) over s^2 (bending_at_scale.h).
         const double scale = w.scale_used;
@@ -513,13 +508,60 @@ void normalize(const FeatureWeightsOptions& options, FeatureWeights& w)
 
 }  // namespace
 
+namespace {
+
+// The share of the area of the faces whose longest edge exceeds kCoarseRefinePercent of the
+// bounding box diagonal (the faces that refining would split).
+double long_face_share(const std::vector<double>& V, const std::vector<int>& F)
+{
+    const size_t nv = V.size() / 3, nf = F.size() / 3;
+    P3 lo = at(V, 0), hi = lo;
+    for (size_t v = 1; v < nv; ++v) {
+        const P3 p = at(V, static_cast<int>(v));
+        lo = {std::min(lo.x, p.x), std::min(lo.y, p.y), std::min(lo.z, p.z)};
+        hi = {std::max(hi.x, p.x), std::max(hi.y, p.y), std::max(hi.z, p.z)};
+    }
+    const double limit = kCoarseRefinePercent / 100 * norm(hi - lo), limit2 = limit * limit;
+    double total = 0, long_area = 0;
+    for (size_t f = 0; f < nf; ++f) {
+        const P3 a = at(V, F[3 * f]), b = at(V, F[3 * f + 1]), c = at(V, F[3 * f + 2]);
+        const double area = norm(cross(b - a, c - a));
+        total += area;
+        if (std::max({dot(b - a, b - a), dot(c - b, c - b), dot(a - c, a - c)}) > limit2) long_area += area;
+    }
+    return total > 0 ? long_area / total : 0.0;
+}
+
+// The share of the length of the interior edges that are exactly flat (|hinge angle| < kFlatAngle).
+double flat_edge_length_share(const std::vector<double>& V, const std::vector<int>& F)
+{
+    const EdgeTopology topo = build_edge_topology(static_cast<int>(V.size() / 3), F);
+    const std::vector<double> hinge = hinge_angles(V, F, topo);
+    double flat = 0, total = 0;
+    for (int e = 0; e < topo.num_edges(); ++e) {
+        if (std::isnan(hinge[e])) continue;
+        const double length = norm(at(V, topo.edge_vertices[2 * e + 1]) - at(V, topo.edge_vertices[2 * e]));
+        total += length;
+        flat += std::abs(hinge[e]) < kFlatAngle ? length : 0.0;
+    }
+    return total > 0 ? flat / total : 0.0;
+}
+
+}  // namespace
+
 Tessellation judge_tessellation(const std::vector<double>& V, const std::vector<int>& F, const FeatureWeights& w,
                                 const FeatureWeightsOptions& options, double threshold)
 {
     Tessellation t;
     t.flat_edge_share = w.flat_edge_share;
     const size_t nf = F.size() / 3;
-    if (nf == 0 || t.flat_edge_share < kCoarseFlatEdgeShare) return t;
+    if (nf == 0) return t;
+    if (t.flat_edge_share < kCoarseFlatEdgeShare) {
+        t.long_face_share = long_face_share(V, F);
+        if (t.long_face_share < kCoarseLongFaceShare) return t;
+        t.flat_edge_length_share = flat_edge_length_share(V, F);
+        if (t.flat_edge_length_share < kCoarseFlatEdgeShare) return t;
+    }
     FeatureWeights at_zero;
     if (w.scale_used > 0) {
         FeatureWeightsOptions eq1 = options;
@@ -528,13 +570,26 @@ Tessellation judge_tessellation(const std::vector<double>& V, const std::vector<
     }
     const FeatureWeights& u = w.scale_used > 0 ? at_zero : w;
     size_t spanning[2] = {0, 0};
+    double spanning_area[2] = {0, 0}, total_area = 0;
     for (size_t f = 0; f < nf; ++f) {
         const int a = F[3 * f], b = F[3 * f + 1], c = F[3 * f + 2];
-        spanning[0] += u.convex[a] >= threshold && u.convex[b] >= threshold && u.convex[c] >= threshold;
-        spanning[1] += u.concave[a] >= threshold && u.concave[b] >= threshold && u.concave[c] >= threshold;
+        const double area = norm(cross(at(V, b) - at(V, a), at(V, c) - at(V, a)));
+        total_area += area;
+        const bool convex = u.convex[a] >= threshold && u.convex[b] >= threshold && u.convex[c] >= threshold;
+        const bool concave = u.concave[a] >= threshold && u.concave[b] >= threshold && u.concave[c] >= threshold;
+        spanning[0] += convex;
+        spanning[1] += concave;
+        spanning_area[0] += convex ? area : 0.0;
+        spanning_area[1] += concave ? area : 0.0;
     }
     t.spanning_share = static_cast<double>(std::max(spanning[0], spanning[1])) / static_cast<double>(nf);
-    t.coarse = t.spanning_share >= kCoarseSpanningShare;
+    t.spanning_area_share = total_area > 0 ? std::max(spanning_area[0], spanning_area[1]) / total_area : 0.0;
+    const size_t nv = u.convex.size();
+    size_t on_crease = 0;
+    for (size_t v = 0; v < nv; ++v) on_crease += std::max(u.convex[v], u.concave[v]) >= threshold;
+    t.crease_vertex_share = nv ? static_cast<double>(on_crease) / static_cast<double>(nv) : 0.0;
+    t.coarse = t.spanning_share >= kCoarseSpanningShare || t.crease_vertex_share >= kCoarseCreaseVertexShare ||
+               t.spanning_area_share >= kCoarseSpanningAreaShare;
     return t;
 }
 

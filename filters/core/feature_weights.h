@@ -62,7 +62,8 @@
 //    bending b to tanh(b / U), the unit U the largest of three levels, each in radians: well
 //    above the mesh's typical bending (kTypicalFactor x the median of max(|convex|, |concave|):
 //    a torus, bent alike everywhere, has no feature), a share of its strongest bending
-//    (kCreaseShare x the 99th percentile: on a CAD part, its creases, so that its fillets and
+//    (kCreaseShare x the 99th percentile of the vertices that bend at all, kFlatAngle or more: on a
+//    CAD part, its creases, however few of its vertices they hold, so that its fillets and
 //    curved faces are not features), and above the noise (kNoiseFactor x the median Eq. 1
 //    magnitude / scale^2, the noise left in the bending at that scale); all within
 //    [kMinimumUnit, kMaximumUnit], the cap for small parts whose creases are everywhere. On
@@ -86,7 +87,8 @@ enum class WeightNormalization {
 };
 
 // TypicalBending: the unit U is the largest of kTypicalFactor times the median bending of the
-// mesh, kCreaseShare times its 99th percentile and the noise level kNoiseFactor x roughness /
+// mesh, kCreaseShare times the 99th percentile of its vertices that bend (at least kFlatAngle),
+// and the noise level kNoiseFactor x roughness /
 // scale^2, kept within [kMinimumUnit, kMaximumUnit] radians (docs/robust_weights.md shows how
 // they were chosen).
 constexpr double kTypicalFactor = 4.0;
@@ -115,12 +117,26 @@ constexpr double kFlatShare = 0.2;
 // kCoarseSpanningShare of its faces with all three corners at or above stage 2's threshold in one
 // kind by Eq. 1 (remeshed CAD parts 0-0.03; as modelled: rotor 0.17, couplingdown 0.09, fandisk,
 // anchor_dense and blade, which have vertices inside their faces, 0-0.03; extruded polygons of
-// one cell 0.75-1; a cube of n x n cells a face about 1 / n^2). Splitting the edges longer than
+// one cell 0.75-1; a cube of n x n cells a face about 1 / n^2), or at least
+// kCoarseCreaseVertexShare of its vertices at or above it: a cone whose faces are fans from its
+// apex and from the centre of its base has no face with three such corners, but all its vertices
+// except those two are on its rim (remeshed CAD parts 0.05-0.18; as modelled: rotor 0.50,
+// couplingdown 0.35, anchor_dense 0.23, fandisk 0.11), or such faces over at least
+// kCoarseSpanningAreaShare of its area. A mesh with fewer flat edges is judged too where faces
+// with an edge longer than kCoarseRefinePercent of the diagonal cover at least
+// kCoarseLongFaceShare of its area and at least kCoarseFlatEdgeShare of its edges' length is
+// flat: a CAD box of 12 triangles united with a finely tessellated sphere has 3% of its edges
+// flat but most of their length, and faces from crease to crease over 80% of its area (scans
+// and sculpts: at most 6% of their edges flat, none with noise; up to 0.99 of their area in long
+// faces, and their spanning faces 0-3% of it). Splitting the edges longer than
 // kCoarseRefinePercent of the bounding box diagonal (MeshLab's Subdivision Surfaces: Midpoint,
 // which keeps every vertex and the surface exactly) resolves it; meshlab_featreg.extract does so
 // on its own copy of such a mesh.
 constexpr double kCoarseFlatEdgeShare = 0.2;
 constexpr double kCoarseSpanningShare = 0.05;
+constexpr double kCoarseCreaseVertexShare = 0.5;
+constexpr double kCoarseSpanningAreaShare = 0.5;
+constexpr double kCoarseLongFaceShare = 0.5;
 constexpr double kCoarseRefinePercent = 1.5;
 // The largest scale accepted, in mean edge lengths (the ball then holds about 2,000 vertices).
 constexpr double kMaximumScale = 25.0;
@@ -189,12 +205,19 @@ struct FeatureWeights {
 // Whether the mesh (V, F), whose weights with `options` are w, is a coarse CAD tessellation (see
 // kCoarseFlatEdgeShare). The corners are judged by their Eq. 1 weights (w where Eq. 1 gave it,
 // else computed at scale 0 with the same options): the ball's bands are wider than a face on any
-// mesh. Only where at least kCoarseFlatEdgeShare of the edges are flat; spanning_share is 0
+// mesh. Only where at least kCoarseFlatEdgeShare of the edges, or of their length with the long
+// faces over kCoarseLongFaceShare of the area, are flat; the shares of the faces and vertices are 0
 // elsewhere.
 struct Tessellation {
-    double flat_edge_share = 0.0;  // w.flat_edge_share
-    double spanning_share = 0.0;   // share of the faces with all three corners >= threshold, the larger kind's
-    bool coarse = false;           // both shares at or above their kCoarse* levels
+    double flat_edge_share = 0.0;         // w.flat_edge_share
+    double spanning_share = 0.0;          // share of the faces with all three corners >= threshold, the larger kind's
+    double crease_vertex_share = 0.0;     // share of the vertices >= threshold in either kind
+    double spanning_area_share = 0.0;     // the spanning faces' share of the area, the larger kind's
+    double long_face_share = 0.0;         // area share of the faces with an edge > kCoarseRefinePercent of the
+                                          // diagonal (measured where the flat edges are too few)
+    double flat_edge_length_share = 0.0;  // the flat edges' share of the length (measured where the long
+                                          // faces reach kCoarseLongFaceShare)
+    bool coarse = false;  // the flat edges, and the spanning faces or the crease vertices, at their kCoarse* levels
 };
 Tessellation judge_tessellation(const std::vector<double>& V, const std::vector<int>& F, const FeatureWeights& w,
                                 const FeatureWeightsOptions& options, double threshold);

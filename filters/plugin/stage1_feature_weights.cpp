@@ -36,24 +36,25 @@ RichParameterList parameters()
                         "Which weight goes to vertex quality: convex = largest hinge angle at the "
                         "vertex, concave = minus the smallest. Both are always stored as attributes."));
     const FeatureWeightsOptions defaults;
-    p.addParam(
-        RichEnum("normalization", static_cast<int>(defaults.normalization),
-                 {"Radians (Eq. 1 as printed)", "Robust scale, clamped to [-1, 1]", "Typical bending, tanh to [0, 1)"},
-                 "Normalization",
-                 QString("Radians: the angles themselves. Robust scale: both kinds divided by the "
-                         "chosen percentile of max(|convex|, |concave|) over the vertices (the top "
-                         "few percent of any surface reach 1), clamped to [-1, 1]. Typical bending "
-                         "(default): tanh(weight / U), with U the largest of %1 times the median of "
-                         "max(|convex|, |concave|), %2 times its 99th percentile and the noise level "
-                         "(%3 times the median hinge angle / scale^2), kept within [%4, %5] rad, so "
-                         "that a surface bent alike everywhere (a torus) has no feature, the fillets "
-                         "of a CAD part stay below its creases, noise stays out, and the paper's "
-                         "thresholds (T = 0.4) mean the same on coarse and dense meshes.")
-                     .arg(kTypicalFactor)
-                     .arg(kCreaseShare)
-                     .arg(kNoiseFactor)
-                     .arg(kMinimumUnit)
-                     .arg(kMaximumUnit)));
+    p.addParam(RichEnum(
+        "normalization", static_cast<int>(defaults.normalization),
+        {"Radians (Eq. 1 as printed)", "Robust scale, clamped to [-1, 1]", "Typical bending, tanh to [0, 1)"},
+        "Normalization",
+        QString(
+            "Radians: the angles themselves. Robust scale: both kinds divided by the "
+            "chosen percentile of max(|convex|, |concave|) over the vertices (the top "
+            "few percent of any surface reach 1), clamped to [-1, 1]. Typical bending "
+            "(default): tanh(weight / U), with U the largest of %1 times the median of "
+            "max(|convex|, |concave|), %2 times its 99th percentile over the vertices that bend, and the noise level "
+            "(%3 times the median hinge angle / scale^2), kept within [%4, %5] rad, so "
+            "that a surface bent alike everywhere (a torus) has no feature, the fillets "
+            "of a CAD part stay below its creases, noise stays out, and the paper's "
+            "thresholds (T = 0.4) mean the same on coarse and dense meshes.")
+            .arg(kTypicalFactor)
+            .arg(kCreaseShare)
+            .arg(kNoiseFactor)
+            .arg(kMinimumUnit)
+            .arg(kMaximumUnit)));
     p.addParam(RichFloat("percentile", 95.0, "Robust scale percentile",
                          "Percentile (0, 100] of the per-vertex weight magnitudes that becomes weight 1 "
                          "with the robust scale. Used only by the robust scale."));
@@ -156,11 +157,11 @@ void log_notes(const FeatureWeights& w, const FeatureWeightsOptions& opt, const 
     if (t.coarse)
         logger.log(
             "Feature weights: a coarse CAD tessellation (%.0f%% of the edges exactly flat, %.0f%% of the faces with "
-            "all three corners above the threshold): its faces span from crease to crease, so the regions will "
-            "cover whole faces and the curves cross them. Split its long edges first: Filters > Remeshing, "
-            "Simplification and Reconstruction > Subdivision Surfaces: Midpoint, Edge Threshold %.3g%% of the "
-            "diagonal (it keeps every vertex and the surface), then run the stages again",
-            100 * t.flat_edge_share, 100 * t.spanning_share, kCoarseRefinePercent);
+            "all three corners and %.0f%% of the vertices above the threshold): its faces span from crease to "
+            "crease, so the regions will cover whole faces and the curves cross them. Split its long edges first: "
+            "Filters > Remeshing, Simplification and Reconstruction > Subdivision Surfaces: Midpoint, Edge "
+            "Threshold %.3g%% of the diagonal (it keeps every vertex and the surface), then run the stages again",
+            100 * t.flat_edge_share, 100 * t.spanning_share, 100 * t.crease_vertex_share, kCoarseRefinePercent);
     if (w.turned)
         logger.log(
             "Feature weights: the faces point inward (enclosed volume %.3g x area^1.5, borders closed by %.1f%% of "
@@ -246,6 +247,10 @@ FilterResult results(const FeatureWeights& w, const std::vector<double>& u, cons
     r["flat_share"] = QVariant(w.flat_share);
     r["flat_edge_share"] = QVariant(t.flat_edge_share);
     r["spanning_share"] = QVariant(t.spanning_share);
+    r["crease_vertex_share"] = QVariant(t.crease_vertex_share);
+    r["spanning_area_share"] = QVariant(t.spanning_area_share);
+    r["long_face_share"] = QVariant(t.long_face_share);
+    r["flat_edge_length_share"] = QVariant(t.flat_edge_length_share);
     r["coarse_tessellation"] = QVariant(t.coarse);
     r["refine_percent"] = QVariant(kCoarseRefinePercent);
     r["noise_level"] = QVariant(w.noise_level);

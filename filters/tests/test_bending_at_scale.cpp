@@ -2,6 +2,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <iterator>
 #include <cmath>
 #include <cstdint>
 #include <limits>
@@ -231,9 +232,10 @@ TEST(BendingAtScale, InvariantUnderScalingRotationReorderingAndThreads)
 
 TEST(BendingAtScale, TypicalBendingNormalisation)
 {
-    // U is the largest of kTypicalFactor x the median bending, kCreaseShare x its 99th
-    // percentile and kNoiseFactor x the median Eq. 1 magnitude / scale^2, within
-    // [kMinimumUnit, kMaximumUnit]; the weights are tanh(bending / U).
+    // U is the largest of kTypicalFactor x the median bending, kCreaseShare x the 99th
+    // percentile of the vertices that bend (at least kFlatAngle) and kNoiseFactor x the median
+    // Eq. 1 magnitude / scale^2, within [kMinimumUnit, kMaximumUnit]; the weights are
+    // tanh(bending / U).
     auto magnitudes = [](const FeatureWeights& w) {
         std::vector<double> m(w.convex.size());
         for (size_t i = 0; i < m.size(); ++i) m[i] = std::max(w.convex[i], w.concave[i]);
@@ -251,9 +253,11 @@ TEST(BendingAtScale, TypicalBendingNormalisation)
     for (const test::Mesh& m : {test::cube(12), test::cube(4), noisy}) {
         const FeatureWeights b = bending(m, 2.5), eq1 = bending(m, 0.0);
         const std::vector<double> mb = magnitudes(b), me = magnitudes(eq1);
-        const double expected = std::clamp(
-            std::max({kTypicalFactor * rank(mb, 50), kCreaseShare * rank(mb, 99), kNoiseFactor * rank(me, 50) / 6.25}),
-            kMinimumUnit, kMaximumUnit);
+        std::vector<double> bends;
+        std::copy_if(mb.begin(), mb.end(), std::back_inserter(bends), [](double x) { return x >= kFlatAngle; });
+        const double expected = std::clamp(std::max({kTypicalFactor * rank(mb, 50), kCreaseShare * rank(bends, 99),
+                                                     kNoiseFactor * rank(me, 50) / 6.25}),
+                                           kMinimumUnit, kMaximumUnit);
         FeatureWeightsOptions ball;  // the defaults, with the ball on these noise-free boxes too
         ball.eq1_on_clean_cad = false;
         const FeatureWeights w = compute_feature_weights(m.V, m.F, ball);

@@ -949,6 +949,63 @@ TEST(FeatureCurves, TwoAdjacentRegionsAreSeparate)
         for (size_t i = 0; i < c.vertices.size(); ++i) EXPECT_NEAR(pt(c, int(i)).y, c.region == 0 ? 6.0 : 11.0, 1e-9);
 }
 
+// A disk of `sectors` x `rings` polar cells (radius 2, a fan at the centre), flat inside radius
+// 1 and, when `slope` > 0, falling away outside it with that slope: a circular crease along the
+// ring of radius 1, exactly on mesh edges.
+test::Mesh polar_mesa(int sectors, int rings, double slope)
+{
+    test::Mesh m;
+    m.V = {0.0, 0.0, 0.0};
+    const double pi = std::acos(-1.0);
+    for (int k = 1; k <= rings; ++k) {
+        const double r = 2.0 * k / rings;
+        for (int j = 0; j < sectors; ++j) {
+            const double t = 2 * pi * j / sectors;
+            m.V.insert(m.V.end(), {r * std::cos(t), r * std::sin(t), -slope * std::max(r - 1.0, 0.0)});
+        }
+    }
+    auto at = [sectors](int k, int j) { return 1 + (k - 1) * sectors + (j % sectors); };
+    for (int j = 0; j < sectors; ++j) m.F.insert(m.F.end(), {0, at(1, j), at(1, j + 1)});
+    for (int k = 1; k < rings; ++k)
+        for (int j = 0; j < sectors; ++j)
+            m.F.insert(m.F.end(), {at(k, j), at(k + 1, j), at(k + 1, j + 1), at(k, j), at(k + 1, j + 1), at(k, j + 1)});
+    return m;
+}
+
+TEST(FeatureCurves, ALoopAlongASharpCreaseStaysOnIt)
+{
+    // A band around the ring of radius 1, u0 peaked on it: the skeleton is that ring. The
+    // smoothing's length term pulls a loop inwards (on the flat disk, by a good part of an edge);
+    // on the crease (a hinge of atan(2) = 63 degrees, its neighbours at most 3), every point stays
+    // at its vertex.
+    for (const double slope : {0.0, 2.0}) {
+        const test::Mesh m = polar_mesa(96, 20, slope);
+        const EdgeTopology t = check_triangle_mesh(m.V, m.F);
+        std::vector<int> region(m.nv(), -1);
+        std::vector<double> u0(m.nv(), 0.0);
+        for (int v = 0; v < m.nv(); ++v) {
+            const double off = std::abs(std::hypot(m.V[3 * v], m.V[3 * v + 1]) - 1.0);
+            if (off < 0.25) region[v] = 0;
+            u0[v] = 1 - off;
+        }
+        const FeatureCurves r = compute_feature_curves(m.V, m.F, t, region, u0, {});
+        check_invariants(m, region, r);
+        ASSERT_EQ(r.curves.size(), 1u) << slope;
+        const FeatureCurve& c = r.curves[0];
+        EXPECT_TRUE(c.closed);
+        double inside = 0;  // the largest distance inside the ring
+        for (size_t i = 0; i < c.vertices.size(); ++i) {
+            const Vec p = pt(c, int(i));
+            EXPECT_NEAR(std::hypot(vtx(m.V, c.vertices[i]).x, vtx(m.V, c.vertices[i]).y), 1.0, 1e-12);
+            inside = std::max(inside, 1.0 - std::hypot(p.x, p.y));
+        }
+        if (slope > 0)
+            EXPECT_LT(inside, 1e-12);  // at the ring's vertices
+        else
+            EXPECT_GT(inside, 0.01);  // an edge is 0.065 along the ring, 0.1 across it
+    }
+}
+
 TEST(FeatureCurves, SmoothingIsOptionalAndLowersTheEnergy)
 {
     const test::Mesh g = test::grid(50, 50);

@@ -283,6 +283,75 @@ TEST(FeatureWeights, FlatEdgeShareIsTheShareOfExactlyFlatInteriorEdges)
     EXPECT_LT(compute_feature_weights(noisy.V, noisy.F, FeatureWeightsOptions{}).flat_edge_share, 0.1);
 }
 
+TEST(FeatureWeights, CreaseShareIsOfTheVerticesThatBend)
+{
+    // A flat strip folded by 5 degrees at x = 100 and by 90 at x = 150: each fold holds 21 of its
+    // 4,221 vertices, so the 99th percentile of all of them is a flat vertex's 0 (then the unit
+    // fell to its minimum and the weak fold became a feature, as the seams of a finely refined
+    // faceted cylinder did); of the 42 that bend it is the strong fold.
+    test::Mesh m = test::grid(200, 20);
+    const double weak = 5 * kPi / 180, strong = kPi / 2;
+    for (size_t v = 0; v < m.V.size() / 3; ++v) {
+        const double x = m.V[3 * v];
+        double px = std::min(x, 100.0), pz = 0;
+        if (x > 100) {
+            const double a = std::min(x, 150.0) - 100;
+            px += a * std::cos(weak);
+            pz += a * std::sin(weak);
+        }
+        if (x > 150) {
+            px += (x - 150) * std::cos(weak + strong);
+            pz += (x - 150) * std::sin(weak + strong);
+        }
+        m.V[3 * v] = px;
+        m.V[3 * v + 2] = pz;
+    }
+    const FeatureWeights w = compute_feature_weights(m.V, m.F, {});
+    ASSERT_EQ(w.scale_used, 0.0);  // a noise-free CAD mesh: Eq. 1
+    EXPECT_NEAR(w.scale, kCreaseShare * strong, 1e-9);
+    const double T = RawRegionOptions{}.T;
+    for (int j = 0; j <= 20; ++j) {
+        EXPECT_LT(w.concave[j * 201 + 100], 0.1) << j;  // the folds turn towards the normal: concave
+        EXPECT_GT(w.concave[j * 201 + 150], T) << j;
+    }
+}
+
+TEST(JudgeTessellation, ACoarseConeIsCoarseByItsVerticesOnTheRim)
+{
+    // 48 triangles from the apex and a base fanned from its centre: no face has three corners on
+    // the rim, but 48 of its 50 vertices are on it.
+    const int n = 48;
+    test::Mesh cone;
+    for (int i = 0; i < n; ++i)
+        cone.V.insert(cone.V.end(), {std::cos(2 * kPi * i / n), std::sin(2 * kPi * i / n), 0.0});
+    cone.V.insert(cone.V.end(), {0.0, 0.0, 2.0, 0.0, 0.0, 0.0});
+    for (int i = 0; i < n; ++i) cone.F.insert(cone.F.end(), {i, (i + 1) % n, n, (i + 1) % n, i, n + 1});
+    const FeatureWeightsOptions o;
+    const Tessellation t =
+        judge_tessellation(cone.V, cone.F, compute_feature_weights(cone.V, cone.F, o), o, RawRegionOptions{}.T);
+    EXPECT_EQ(t.spanning_share, 0.0);
+    EXPECT_NEAR(t.crease_vertex_share, 48.0 / 50.0, 1e-12);
+    EXPECT_TRUE(t.coarse);
+}
+
+TEST(JudgeTessellation, LongFacesWithoutFlatEdgesAreNotCoarse)
+{
+    // cube(1) with noise: faces across the whole cube and from corner to corner, but no flat edge
+    // (a coarse scan): measured by length too, and not coarse.
+    test::Mesh m = test::cube(1);
+    std::mt19937 rng(3);
+    std::normal_distribution<double> noise(0.0, 1e-2);
+    for (double& x : m.V) x += noise(rng);
+    const FeatureWeightsOptions o;
+    const FeatureWeights w = compute_feature_weights(m.V, m.F, o);
+    ASSERT_LT(w.flat_edge_share, kCoarseFlatEdgeShare);
+    const Tessellation t = judge_tessellation(m.V, m.F, w, o, RawRegionOptions{}.T);
+    EXPECT_EQ(t.long_face_share, 1.0);
+    EXPECT_EQ(t.flat_edge_length_share, 0.0);
+    EXPECT_EQ(t.spanning_share, 0.0);  // not judged further
+    EXPECT_FALSE(t.coarse);
+}
+
 TEST(JudgeTessellation, CoarseWhereFlatEdgesAndFacesOfCreaseVerticesAbound)
 {
     const test::Mesh m = test::cube(1);
@@ -293,9 +362,14 @@ TEST(JudgeTessellation, CoarseWhereFlatEdgesAndFacesOfCreaseVerticesAbound)
     Tessellation t = judge_tessellation(m.V, m.F, w, {}, 0.4);
     EXPECT_EQ(t.spanning_share, 1.0);
     EXPECT_TRUE(t.coarse);
-    // Too few flat edges (a scan or a sculpt), or the corners below the threshold: not coarse.
+    // Too few flat edges by count: then by length, where long faces cover the area (the cube's
+    // diagonals are flat and long: still coarse; LongFacesWithoutFlatEdgesAreNotCoarse has a
+    // scan's), or the corners below the threshold: not coarse.
     w.flat_edge_share = 0.9 * kCoarseFlatEdgeShare;
-    EXPECT_FALSE(judge_tessellation(m.V, m.F, w, {}, 0.4).coarse);
+    t = judge_tessellation(m.V, m.F, w, {}, 0.4);
+    EXPECT_EQ(t.long_face_share, 1.0);
+    EXPECT_NEAR(t.flat_edge_length_share, 6 * std::sqrt(2.0) / (6 * std::sqrt(2.0) + 12), 1e-12);
+    EXPECT_TRUE(t.coarse);
     w.flat_edge_share = 1.0;
     EXPECT_FALSE(judge_tessellation(m.V, m.F, w, {}, 0.6).coarse);
     // The larger kind's share counts: one corner of each face below in one kind only.
