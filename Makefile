@@ -71,6 +71,8 @@ SAN_TESTS := tests/test_stage1_feature_weights.py tests/test_stage2_raw_regions.
   tests/test_bad_input.py tests/test_cut_mesh.py tests/test_orientation.py \
   tests/test_coarse_tessellation.py::test_stage1_tells_a_coarse_cad_tessellation \
   tests/test_coarse_tessellation.py::test_a_faceted_cylinder_gives_one_ridge_on_each_rim \
+  tests/test_coarse_tessellation.py::test_a_finely_faceted_cylinder_gives_its_rims_not_its_seams \
+  tests/test_coarse_tessellation.py::test_long_flat_facets_under_a_fine_dome_are_coarse_by_their_area \
   tests/test_api.py::test_bad_arguments_raise_value_errors_naming_them \
   tests/test_api.py::test_a_failed_load_leaves_the_working_folder_and_later_relative_paths_work \
   "tests/test_failed_filter_loop.py::test_no_crash_after_failed_filter[compute_feature_regions_and_curves]"
