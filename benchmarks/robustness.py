@@ -12,12 +12,15 @@ Runs ``meshlab_featreg.extract`` with default parameters (or ``--param name=valu
   length within 2 e of a crease; 1 e on clean meshes), recall (share of crease length within that
   of a curve) and the curves' median offset from the crease. The same is measured for MeshLab's
   own ``compute_selection_crease_per_edge`` at its default 45 degrees, each kind on its own.
-- **modelled**: the extruded polygons and the registry's CAD parts as modelled (their own
-  triangulation, long thin triangles and faces without inner vertices included), noise-free: the
-  same measures within 1 e.
+- **modelled**: the extruded polygons, three primitives as CAD programs tessellate them (a
+  cylinder of 64 facets, a cone fanned from its apex, long facets under a fine dome) and the
+  registry's CAD parts as modelled (their own triangulation, long thin triangles and faces
+  without inner vertices included), noise-free: the same measures within 1 e (the primitives:
+  within 1% of the diagonal).
 - **bumps**: spheres with k Gaussian bumps, noise up to 0.2 e: counts of regions and curves.
-- **tori**: a smooth torus in four triangulations (regular grid, 10:1 thin triangles, random
-  edge flips, isotropic remesh): counts (no region and no curve is right).
+- **tori**: a smooth torus in five triangulations (regular grid, 10:1 thin triangles, random
+  edge flips, isotropic remesh, a coarse grid of 64 x 24): counts (no region and no curve is
+  right).
 - **organic**: the registry's organic meshes: the share of curves shorter than 5 e, the smallest
   region; with noise of 0.3 e, the selected area against the clean mesh's and their IoU
   (``--organic-noise 0.1,0.2,0.3`` adds other levels, under ``by_noise``).
@@ -310,6 +313,8 @@ def tori() -> Iterator[tuple[str, np.ndarray, np.ndarray]]:
     yield "thin 10:1", *synthetic.torus(40, 400)
     yield "random flips", *synthetic.random_flips(v, f, 0.3)
     yield "isotropic", *synthetic.remeshed(*synthetic.torus(240, 80), 1.5)
+    # Coarse: the ball spans a good part of the tube, which then bends about 1 rad across it.
+    yield "coarse 64 x 24", *synthetic.torus(64, 24, minor=0.3)
 
 
 def run_tori(params: dict[str, Any], quick: bool) -> list[dict[str, Any]]:

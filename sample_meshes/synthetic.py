@@ -221,6 +221,35 @@ def domed_cylinder(sides: int = 64, rings: int = 24, height: float = 2.0, dome: 
     return v, np.vstack(faces).astype(np.int32)
 
 
+def filleted_cylinder(sides: int = 64, fillet: float = 0.2, steps: int = 6, height: float = 2.0) -> Mesh:
+    """A cylinder of radius 1 with its rims rounded by quarter circles of radius ``fillet`` (each
+    in ``steps`` facets), as a CAD program tessellates a revolved profile: rings of ``sides``
+    vertices, long facets between the fillets, caps fanned from their centres. It has no crease:
+    its sharpest edges turn 90 / steps degrees."""
+    a = np.linspace(0, np.pi / 2, steps + 1)
+    bottom = np.column_stack([1 - fillet + fillet * np.sin(a), fillet - fillet * np.cos(a)])
+    top = np.column_stack([1 - fillet + fillet * np.cos(a), height - fillet + fillet * np.sin(a)])
+    profile = np.vstack([bottom, top])  # (radius, z) from the bottom cap's rim to the top cap's
+    t = 2 * np.pi * np.arange(sides) / sides
+    v = np.vstack(
+        [np.column_stack([r * np.cos(t), r * np.sin(t), np.full(sides, z)]) for r, z in profile]
+        + [[[0, 0, 0], [0, 0, height]]]
+    )
+    i = np.arange(sides)
+    j = (i + 1) % sides
+    faces = []
+    for level in range(len(profile) - 1):
+        a0, b0 = level * sides, (level + 1) * sides
+        faces += [np.column_stack([a0 + i, a0 + j, b0 + j]), np.column_stack([a0 + i, b0 + j, b0 + i])]
+    low, high = len(v) - 2, len(v) - 1
+    last = (len(profile) - 1) * sides
+    faces += [
+        np.column_stack([j, i, np.full(sides, low)]),
+        np.column_stack([last + i, last + j, np.full(sides, high)]),
+    ]
+    return v, np.vstack(faces).astype(np.int32)
+
+
 def grid(n: int, m: int | None = None) -> Mesh:
     """Flat grid of n x m unit squares in z = 0, two triangles per square; vertex (i, j) is at
     index j * (n + 1) + i, so a per-vertex array reshaped to (m + 1, n + 1) is an image."""

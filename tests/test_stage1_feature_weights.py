@@ -8,7 +8,7 @@ import pytest
 
 import meshlab_featreg
 from conftest import PYMESHLAB_SAMPLES, load, registry_mesh
-from synthetic import bumpy_sphere, cube, cut_sphere, icosphere, l_prism
+from synthetic import bumpy_sphere, cube, cut_sphere, filleted_cylinder, icosphere, l_prism, torus
 
 FILTER = "compute_scalar_feature_weights_by_hinge_angle"
 RADIANS = dict(normalization=0, scale=0.0)  # Eq. 1 as printed
@@ -190,6 +190,24 @@ def test_the_rims_of_a_thin_wall_stay_apart():
         if eq1:
             assert precision >= 0.98 and recall >= 0.9
     assert offsets[True] < 0.1 < 0.5 < offsets[False]
+
+
+@pytest.mark.parametrize(
+    "name, mesh",
+    [
+        ("a torus of 64 x 24 vertices", torus(64, 24, minor=0.3)),
+        ("a cylinder with filleted rims", filleted_cylinder()),
+    ],
+)
+def test_a_coarse_smooth_shape_has_no_feature(name, mesh):
+    # The ball of 2.5 mean edge lengths spans the torus's tube and the fillets, so it bends 0.8-2.3
+    # rad everywhere, all alike: the unit is 4 times the median, above the 2.4 rad that caps it
+    # elsewhere (with the cap, the torus's outer equator was a ridge and the cylinder one region).
+    r = meshlab_featreg.extract(mesh)
+    weights = r.stats["convex"]["weights"]
+    assert weights["scale_used"] == 2.5 and weights["scale"] > 3.0, name
+    for kind in r.kinds:
+        assert r.counts()[kind]["regions"] == 0 and not r.curves[kind], (name, kind)
 
 
 def test_denoise_iterations_measure_a_denoised_copy(mesh_file):

@@ -484,7 +484,11 @@ void normalize(const FeatureWeightsOptions& options, FeatureWeights& w)
         // the noise's own hinge angles on a rough surface) over s^2 (bending_at_scale.h).
         const double scale = w.scale_used;
         const double noise = scale > 0 ? kNoiseFactor * w.roughness / (scale * scale) : 0.0;
-        s = std::clamp(std::max({kTypicalFactor * median, kCreaseShare * p99, noise}), kMinimumUnit, kMaximumUnit);
+        // No cap on a ball bent alike everywhere (kAlikeSpread): a coarse mesh of a smooth shape,
+        // whose ball spans its fillets or a torus's tube.
+        const bool alike = scale > 0 && p99 <= kAlikeSpread * median;
+        const double cap = alike ? std::numeric_limits<double>::infinity() : kMaximumUnit;
+        s = std::clamp(std::max({kTypicalFactor * median, kCreaseShare * p99, noise}), kMinimumUnit, cap);
     }
     w.scale = s;
     const bool clamp = options.normalization == WeightNormalization::RobustScale;

@@ -66,7 +66,8 @@
 //    CAD part, its creases, however few of its vertices they hold, so that its fillets and
 //    curved faces are not features), and above the noise (kNoiseFactor x the median Eq. 1
 //    magnitude / scale^2, the noise left in the bending at that scale); all within
-//    [kMinimumUnit, kMaximumUnit], the cap for small parts whose creases are everywhere. On
+//    [kMinimumUnit, kMaximumUnit], the cap for small parts whose creases are everywhere (none where
+//    the mesh bends alike everywhere, kAlikeSpread). On
 //    smooth surfaces all three levels grow with the ball like the bending itself, so a dense
 //    smooth scan keeps its features. tanh instead of a clamp keeps the crest of a strong crease,
 //    which stage 4 follows. Radians remain available.
@@ -96,6 +97,14 @@ constexpr double kCreaseShare = 0.9;
 constexpr double kNoiseFactor = 11.0;
 constexpr double kMinimumUnit = 0.1;
 constexpr double kMaximumUnit = 2.4;
+// With the ball, a mesh bent alike everywhere (the 99th percentile of the crease share at most
+// kAlikeSpread times the median) has no cap: kMaximumUnit would make all of a coarse mesh of a
+// smooth shape a feature (a revolved cylinder with filleted rims of 900 vertices, whose ball of
+// 2.5 mean edge lengths spans its fillets, bends 2.1-2.3 rad across it everywhere; a torus of
+// 64 x 24 vertices 0.8-1.0). Sculpts and scans spread 4-20 times, noise alone about 4, a small
+// CAD part whose creases are everywhere not at all: it is a coarse tessellation, which Eq. 1
+// judges (with the cap) and extract refines.
+constexpr double kAlikeSpread = 2.0;
 // The floor of the opposite parts of the curvature tensor: the largest of kOppositeNoiseFactor x
 // roughness / scale (their noise, which falls as 1 / scale) and kTypicalFactor x the median
 // bending (the saddles of smooth surfaces), the latter at most kOppositeTypicalCap radians (on a

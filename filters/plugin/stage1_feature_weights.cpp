@@ -46,7 +46,8 @@ RichParameterList parameters()
             "few percent of any surface reach 1), clamped to [-1, 1]. Typical bending "
             "(default): tanh(weight / U), with U the largest of %1 times the median of "
             "max(|convex|, |concave|), %2 times its 99th percentile over the vertices that bend, and the noise level "
-            "(%3 times the median hinge angle / scale^2), kept within [%4, %5] rad, so "
+            "(%3 times the median hinge angle / scale^2), kept within [%4, %5] rad (no upper bound where that "
+            "percentile is at most %6 times the median), so "
             "that a surface bent alike everywhere (a torus) has no feature, the fillets "
             "of a CAD part stay below its creases, noise stays out, and the paper's "
             "thresholds (T = 0.4) mean the same on coarse and dense meshes.")
@@ -54,7 +55,8 @@ RichParameterList parameters()
             .arg(kCreaseShare)
             .arg(kNoiseFactor)
             .arg(kMinimumUnit)
-            .arg(kMaximumUnit)));
+            .arg(kMaximumUnit)
+            .arg(kAlikeSpread)));
     p.addParam(RichFloat("percentile", 95.0, "Robust scale percentile",
                          "Percentile (0, 100] of the per-vertex weight magnitudes that becomes weight 1 "
                          "with the robust scale. Used only by the robust scale."));

@@ -234,8 +234,8 @@ TEST(BendingAtScale, TypicalBendingNormalisation)
 {
     // U is the largest of kTypicalFactor x the median bending, kCreaseShare x the 99th
     // percentile of the vertices that bend (at least kFlatAngle) and kNoiseFactor x the median
-    // Eq. 1 magnitude / scale^2, within [kMinimumUnit, kMaximumUnit]; the weights are
-    // tanh(bending / U).
+    // Eq. 1 magnitude / scale^2, within [kMinimumUnit, kMaximumUnit] (no cap where that
+    // percentile is at most kAlikeSpread times the median); the weights are tanh(bending / U).
     auto magnitudes = [](const FeatureWeights& w) {
         std::vector<double> m(w.convex.size());
         for (size_t i = 0; i < m.size(); ++i) m[i] = std::max(w.convex[i], w.concave[i]);
@@ -255,9 +255,13 @@ TEST(BendingAtScale, TypicalBendingNormalisation)
         const std::vector<double> mb = magnitudes(b), me = magnitudes(eq1);
         std::vector<double> bends;
         std::copy_if(mb.begin(), mb.end(), std::back_inserter(bends), [](double x) { return x >= kFlatAngle; });
-        const double expected = std::clamp(std::max({kTypicalFactor * rank(mb, 50), kCreaseShare * rank(bends, 99),
-                                                     kNoiseFactor * rank(me, 50) / 6.25}),
-                                           kMinimumUnit, kMaximumUnit);
+        // No cap where the mesh bends alike everywhere (cube(4): every vertex within the ball of an edge).
+        const bool alike = rank(bends, 99) <= kAlikeSpread * rank(mb, 50);
+        EXPECT_EQ(alike, m.V.size() == test::cube(4).V.size());
+        const double expected =
+            std::clamp(std::max({kTypicalFactor * rank(mb, 50), kCreaseShare * rank(bends, 99),
+                                 kNoiseFactor * rank(me, 50) / 6.25}),
+                       kMinimumUnit, alike ? std::numeric_limits<double>::infinity() : kMaximumUnit);
         FeatureWeightsOptions ball;  // the defaults, with the ball on these noise-free boxes too
         ball.eq1_on_clean_cad = false;
         const FeatureWeights w = compute_feature_weights(m.V, m.F, ball);
