@@ -510,22 +510,12 @@ void normalize(const FeatureWeightsOptions& options, FeatureWeights& w)
     });
 }
 
-}  // namespace
-
-namespace {
-
 // The share of the area of the faces whose longest edge exceeds kCoarseRefinePercent of the
 // bounding box diagonal (the faces that refining would split).
 double long_face_share(const std::vector<double>& V, const std::vector<int>& F)
 {
-    const size_t nv = V.size() / 3, nf = F.size() / 3;
-    P3 lo = at(V, 0), hi = lo;
-    for (size_t v = 1; v < nv; ++v) {
-        const P3 p = at(V, static_cast<int>(v));
-        lo = {std::min(lo.x, p.x), std::min(lo.y, p.y), std::min(lo.z, p.z)};
-        hi = {std::max(hi.x, p.x), std::max(hi.y, p.y), std::max(hi.z, p.z)};
-    }
-    const double limit = kCoarseRefinePercent / 100 * norm(hi - lo), limit2 = limit * limit;
+    const size_t nf = F.size() / 3;
+    const double limit = kCoarseRefinePercent / 100 * bounding_box_diagonal(V), limit2 = limit * limit;
     double total = 0, long_area = 0;
     for (size_t f = 0; f < nf; ++f) {
         const P3 a = at(V, F[3 * f]), b = at(V, F[3 * f + 1]), c = at(V, F[3 * f + 2]);

@@ -60,6 +60,19 @@ std::vector<double> vertex_normals(const std::vector<double>& V, const std::vect
     return N;
 }
 
+double bounding_box_diagonal(const std::vector<double>& V)
+{
+    const size_t nv = V.size() / 3;
+    if (nv == 0) return 0.0;
+    P3 lo = at(V, 0), hi = lo;
+    for (size_t v = 1; v < nv; ++v) {
+        const P3 p = at(V, static_cast<int>(v));
+        lo = {std::min(lo.x, p.x), std::min(lo.y, p.y), std::min(lo.z, p.z)};
+        hi = {std::max(hi.x, p.x), std::max(hi.y, p.y), std::max(hi.z, p.z)};
+    }
+    return norm(hi - lo);
+}
+
 Enclosure enclosure(const std::vector<double>& V, const std::vector<int>& F, const std::vector<int>& border_edges,
                     int threads)
 {

@@ -12,6 +12,9 @@ namespace featreg {
 // mesh is refined unevenly. Unreferenced vertices have area 0.
 std::vector<double> vertex_areas(const std::vector<double>& V, const std::vector<int>& F);
 
+// Length of the diagonal of the axis-aligned bounding box of the vertices V (0 without vertices).
+double bounding_box_diagonal(const std::vector<double>& V);
+
 // Unit normal of each vertex: the sum of its triangles' area-weighted normals, normalised (0 for
 // an unreferenced vertex or one whose triangles cancel).
 std::vector<double> vertex_normals(const std::vector<double>& V, const std::vector<int>& F);
