@@ -108,17 +108,19 @@ def test_k_bumps_give_k_convex_regions_each_with_a_ridge(k):
 
 @pytest.mark.parametrize("k", [3, 10])
 def test_noisy_bumps_give_k_regions_and_no_more_ridges(k):
-    # Noise of 0.2 mean edge lengths along the normals: each bump's top is a round region with a
-    # ragged border, whose skeleton is a star winding between its lobes; the diameter rule of
-    # min_curve_aspect drops it, which the other rules alone did not.
+    # Noise of 0.2 mean edge lengths along the normals, not denoised: each bump's top is a round
+    # region with a ragged border, whose skeleton is a star winding between its lobes; the
+    # diameter rule of min_curve_aspect drops it, which the other rules alone did not. (Denoised,
+    # as by default, the tops are round and give no curve either way.)
     from meshlab_featreg.analysis import add_normal_noise
 
     v, f = bumpy_sphere(k, subdivisions=6)
     v = add_normal_noise(v, f, 0.2, seed=2)
-    r = _mesh_set(v, f).apply_filter(ALL)
-    assert r["convex_regions"] == k
-    assert r["convex_curves"] <= k
-    loose = _mesh_set(v, f).apply_filter(ALL, min_curve_aspect=0.0)
+    for denoise in (0, -1):
+        r = _mesh_set(v, f).apply_filter(ALL, denoise_iterations=denoise)
+        assert r["convex_regions"] == k
+        assert r["convex_curves"] <= k
+    loose = _mesh_set(v, f).apply_filter(ALL, min_curve_aspect=0.0, denoise_iterations=0)
     assert loose["convex_curves"] > k
 
 

@@ -402,11 +402,12 @@ bool bending_weights(const std::vector<double>& V, const std::vector<int>& F, co
     if (opt.eq1_on_clean_cad && w.flat_share >= kFlatShare) return false;
     if (!with_hinge.empty()) w.roughness = percentile_of(with_hinge, 50.0);
     // denoise_iterations: the bending of the denoised copy, at the radius of the mesh as given.
-    // The noise level of the unit (normalize) stays the roughness of the mesh as given: with the
-    // copy's, the noise's remaining bumps on a noisy bumpy sphere became regions. The floor of the
-    // tensor's opposite parts takes the copy's, whose opposite parts it bounds: with the mesh's,
-    // the ravines of the extruded shapes at noise 0.3 e lost 4-5% of their recall at the
-    // reflex corners.
+    // The noise level of the unit (normalize) is that of the mesh as given, times
+    // kDenoisedNoiseShare: with the copy's own roughness (its curvature more than its noise), the
+    // noise's remaining bumps on a noisy bumpy sphere became regions. The floor of the tensor's
+    // opposite parts takes the copy's, whose opposite parts it bounds: with the mesh's, the
+    // ravines of the extruded shapes at noise 0.3 e lost 4-5% of their recall at the reflex
+    // corners.
     double floor_roughness = w.roughness;
     // The automatic choice: the noise level is measured only where the roughness leaves room for
     // noise of that level: its passes over the faces in the mesh's own order took a quarter of
@@ -415,7 +416,7 @@ bool bending_weights(const std::vector<double>& V, const std::vector<int>& F, co
     const bool automatic = iterations == kAutoDenoise;
     if (automatic) {
         w.noise_level = w.roughness >= kNoiseRoughness ? normal_noise_level(V, F, mean_edge, opt.threads) : -1.0;
-        iterations = w.noise_level >= kAutoDenoiseSmoothLevel ? kAutoDenoiseIterations : 0;
+        iterations = w.noise_level >= kAutoDenoiseLevel ? kAutoDenoiseIterations : 0;
     }
     std::vector<double> denoised;
     if (iterations > 0) {
@@ -431,15 +432,6 @@ bool bending_weights(const std::vector<double>& V, const std::vector<int>& F, co
         w.denoise_iterations_used = d.iterations;
         read_magnitudes();
         floor_roughness = with_hinge.empty() ? 0.0 : percentile_of(with_hinge, 50.0);
-        if (automatic && w.noise_level < kAutoDenoiseLevel && floor_roughness < kPiecewiseFlatRoughness) {
-            // A noisy CAD part (its denoised copy piecewise flat) below the level where the ball
-            // alone no longer copes: the mesh as given, from a pass of its own (see the header).
-            denoised.clear();
-            EdgeCheck third;
-            edge_pass(V, third);
-            w.denoise_iterations_used = 0;
-            floor_roughness = w.roughness;
-        }
     }
     report(progress, iterations > 0 ? 75 : 30, "Feature weights: the bending over the ball");
     const ScratchArray<double> T =
@@ -483,7 +475,9 @@ void normalize(const FeatureWeightsOptions& options, FeatureWeights& w)
         // The noise of the bending at scale s: about the roughness (the median Eq. 1 magnitude,
         // the noise's own hinge angles on a rough surface) over s^2 (bending_at_scale.h).
         const double scale = w.scale_used;
-        const double noise = scale > 0 ? kNoiseFactor * w.roughness / (scale * scale) : 0.0;
+        // On a denoised copy, kDenoisedNoiseShare of it (the copy's noise bends the ball less).
+        const double share = w.denoise_iterations_used > 0 ? kDenoisedNoiseShare : 1.0;
+        const double noise = scale > 0 ? share * kNoiseFactor * w.roughness / (scale * scale) : 0.0;
         // No cap on a ball bent alike everywhere (kAlikeSpread): a coarse mesh of a smooth shape,
         // whose ball spans its fillets or a torus's tube.
         const bool alike = scale > 0 && p99 <= kAlikeSpread * median;

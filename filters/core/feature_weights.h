@@ -24,9 +24,7 @@
 // mesh as given. Automatic (kAutoDenoise), by the mesh's normal noise level (normal_noise_level,
 // measured where the roughness is at least kNoiseRoughness), in mean edge lengths:
 // kAutoDenoiseIterations from kAutoDenoiseLevel on, where the ball alone no longer averages the
-// noise out; from kAutoDenoiseSmoothLevel on too, unless the denoised copy is piecewise flat (its
-// median Eq. 1 magnitude below kPiecewiseFlatRoughness: a noisy CAD part, where the ball alone is
-// the more precise, for denoising brings out the boundaries of its fillets); else none.
+// noise out below the bending of smooth features; else none.
 // docs/robust_weights.md#denoising-before-the-ball measures what it gains on noisy scans and
 // costs on noisy CAD parts.
 //
@@ -95,6 +93,11 @@ enum class WeightNormalization {
 constexpr double kTypicalFactor = 4.0;
 constexpr double kCreaseShare = 0.9;
 constexpr double kNoiseFactor = 11.0;
+// On a denoised copy the noise level of the unit is kDenoisedNoiseShare times the mesh's: the
+// copy's noise bends the ball 0.19-0.23 times as much as the mesh's (noisy spheres and grids at
+// 0.1-0.3 mean edge lengths); the share keeps a margin over that, for the roughness grows more
+// slowly than the noise's bending (docs/robust_weights.md#normalisation).
+constexpr double kDenoisedNoiseShare = 0.6;
 constexpr double kMinimumUnit = 0.1;
 constexpr double kMaximumUnit = 2.4;
 // With the ball, a mesh bent alike everywhere (the 99th percentile of the crease share at most
@@ -152,15 +155,12 @@ constexpr double kMaximumScale = 25.0;
 // The most iterations of denoise_iterations accepted (the filter has converged long before).
 constexpr int kMaximumDenoiseIterations = 100;
 // denoise_iterations = kAutoDenoise (see above): kAutoDenoiseIterations where normal_noise_level
-// is at least kAutoDenoiseLevel (about noise of 0.25 mean edge lengths), or at least
-// kAutoDenoiseSmoothLevel (about 0.15) with a denoised copy that is not piecewise flat, else 0.
+// is at least kAutoDenoiseLevel (about noise of 0.15 mean edge lengths), else 0.
 // The level is measured only where the roughness (the median Eq. 1 magnitude) is at least
 // kNoiseRoughness radians: every mesh measured at these levels of noise had 0.65 rad or more.
 constexpr int kAutoDenoise = -1;
 constexpr int kAutoDenoiseIterations = 10;
-constexpr double kAutoDenoiseLevel = 0.21;
-constexpr double kAutoDenoiseSmoothLevel = 0.14;
-constexpr double kPiecewiseFlatRoughness = 0.06;
+constexpr double kAutoDenoiseLevel = 0.14;
 constexpr double kNoiseRoughness = 0.5;
 
 // How stage 1 reads the orientation of the faces (see above).

@@ -96,20 +96,18 @@ RichParameterList parameters()
                             .arg(100 * kInwardCapShare)));
     p.addParam(RichInt("denoise_iterations", defaults.denoise_iterations, "Denoising iterations",
                        QString("%1 (the default): automatic, %2 iterations where the mesh's normal noise "
-                               "level is at least %3 mean edge lengths (about noise of 0.25 edge lengths, "
-                               "which the ball alone no longer averages out), or at least %5 (about 0.15) "
-                               "unless the denoised copy is piecewise flat (a noisy CAD part), else none. 0: "
-                               "off. 1 to %4: with a scale above 0, the bending is measured on a copy of the "
-                               "mesh denoised by that many iterations of bilateral normal filtering and "
-                               "vertex updating, which keeps creases and averages the noise out: cleaner "
-                               "regions on very noisy scans, at some cost in time and in precision on noisy "
-                               "CAD parts. The mesh itself is not changed. Not used at scale 0 nor where "
-                               "Eq. 1 replaces the ball.")
+                               "level is at least %3 mean edge lengths (about noise of 0.15 edge lengths, "
+                               "which the ball alone no longer averages out below the bending of smooth "
+                               "features), else none. 0: off. 1 to %4: with a scale above 0, the bending is "
+                               "measured on a copy of the mesh denoised by that many iterations of bilateral "
+                               "normal filtering and vertex updating, which keeps creases and averages the "
+                               "noise out: cleaner and fuller regions on noisy scans, at some cost in time. "
+                               "The mesh itself is not changed. Not used at scale 0 nor where Eq. 1 replaces "
+                               "the ball.")
                            .arg(kAutoDenoise)
                            .arg(kAutoDenoiseIterations)
                            .arg(kAutoDenoiseLevel)
-                           .arg(kMaximumDenoiseIterations)
-                           .arg(kAutoDenoiseSmoothLevel)));
+                           .arg(kMaximumDenoiseIterations)));
     return p;
 }
 
@@ -179,14 +177,9 @@ void log_notes(const FeatureWeights& w, const FeatureWeightsOptions& opt, const 
             "Feature weights: the bending of a copy denoised by %d iterations (denoise_iterations%s; noise "
             "level %.3g mean edge lengths)",
             w.denoise_iterations_used, opt.denoise_iterations == kAutoDenoise ? " automatic" : "", w.noise_level);
-    else if (w.scale_used > 0 && w.noise_level >= kAutoDenoiseSmoothLevel)
-        logger.log(
-            "Feature weights: noise level %.3g mean edge lengths; not denoised, for the denoised copy is piecewise "
-            "flat (a noisy CAD part), where the ball alone is the more precise below %.3g",
-            w.noise_level, kAutoDenoiseLevel);
     else if (w.scale_used > 0 && w.noise_level >= 0)
         logger.log("Feature weights: noise level %.3g mean edge lengths, below the automatic denoising's %.3g",
-                   w.noise_level, kAutoDenoiseSmoothLevel);
+                   w.noise_level, kAutoDenoiseLevel);
     else if (w.scale_used > 0 && opt.denoise_iterations == kAutoDenoise)
         logger.log(
             "Feature weights: no denoising, the median hinge angle %.3g rad is below the %.3g of noise to "

@@ -218,21 +218,20 @@ TEST(NormalNoiseLevel, IndependentOfScaleRotationAndOrder)
 
 TEST(FeatureWeights, AutomaticDenoisingOnlyOnStrongNoise)
 {
-    // The default (kAutoDenoise) leaves a flat grid with noise of 0.2 spacings as it is (its
-    // denoised copy is flat: a noisy CAD face) and denoises one with 0.4, exactly as
-    // kAutoDenoiseIterations given explicitly would.
+    // The default (kAutoDenoise) leaves a flat grid with noise of 0.1 spacings as it is and
+    // denoises one with 0.2, exactly as kAutoDenoiseIterations given explicitly would; a flat
+    // copy (a noisy CAD face) is denoised like any other.
     FeatureWeightsOptions o;
     o.normalization = WeightNormalization::Radians;
     ASSERT_EQ(o.denoise_iterations, kAutoDenoise);
-    const test::Mesh mild = noisy_grid(50, 0.2, 3), strong = noisy_grid(50, 0.4, 3);
+    const test::Mesh mild = noisy_grid(50, 0.1, 3), strong = noisy_grid(50, 0.2, 3);
     const FeatureWeights a = compute_feature_weights(mild.V, mild.F, o);
     EXPECT_EQ(a.denoise_iterations_used, 0);
-    EXPECT_GE(a.roughness, kNoiseRoughness);            // measured: between the two levels, and the
-    EXPECT_GE(a.noise_level, kAutoDenoiseSmoothLevel);  // denoised copy is flat (a CAD face)
-    EXPECT_LT(a.noise_level, kAutoDenoiseLevel);
+    if (a.noise_level >= 0) EXPECT_LT(a.noise_level, kAutoDenoiseLevel);
     const FeatureWeights b = compute_feature_weights(strong.V, strong.F, o);
-    EXPECT_EQ(b.denoise_iterations_used, kAutoDenoiseIterations);
+    EXPECT_GE(b.roughness, kNoiseRoughness);
     EXPECT_GE(b.noise_level, kAutoDenoiseLevel);
+    EXPECT_EQ(b.denoise_iterations_used, kAutoDenoiseIterations);
     o.denoise_iterations = kAutoDenoiseIterations;
     EXPECT_EQ(compute_feature_weights(strong.V, strong.F, o).convex, b.convex);
     o.denoise_iterations = 0;
@@ -244,15 +243,24 @@ TEST(FeatureWeights, AutomaticDenoisingOnlyOnStrongNoise)
     EXPECT_LT(c.roughness, kNoiseRoughness);
     EXPECT_EQ(c.noise_level, -1.0);
     EXPECT_EQ(c.denoise_iterations_used, 0);
-    // A wavy surface of curvature up to 0.125 per spacing with the noise of `mild`: curved, not
-    // piecewise flat, and denoised.
-    test::Mesh wavy = mild;
-    for (int v = 0; v < wavy.nv(); ++v)
-        wavy.V[3 * v + 2] += 2.0 * std::sin(wavy.V[3 * v] / 4.0) * std::sin(wavy.V[3 * v + 1] / 4.0);
-    const FeatureWeights d = compute_feature_weights(wavy.V, wavy.F, o);
-    EXPECT_GE(d.noise_level, kAutoDenoiseSmoothLevel);
-    EXPECT_LT(d.noise_level, kAutoDenoiseLevel);
-    EXPECT_EQ(d.denoise_iterations_used, kAutoDenoiseIterations);
+}
+
+TEST(FeatureWeights, TheUnitOfADenoisedCopyTakesItsShareOfTheNoise)
+{
+    // The noise level of the unit on a denoised copy is kDenoisedNoiseShare of the mesh's: on a
+    // noisy flat grid (no feature), where the unit is that noise level alone, the unit of the
+    // copy is kDenoisedNoiseShare times the unit of the mesh as given, whose roughness both use.
+    FeatureWeightsOptions o;
+    const test::Mesh strong = noisy_grid(50, 0.2, 3);
+    o.denoise_iterations = 0;
+    const FeatureWeights given = compute_feature_weights(strong.V, strong.F, o);
+    o.denoise_iterations = kAutoDenoiseIterations;
+    const FeatureWeights copy = compute_feature_weights(strong.V, strong.F, o);
+    ASSERT_EQ(copy.denoise_iterations_used, kAutoDenoiseIterations);
+    EXPECT_DOUBLE_EQ(copy.roughness, given.roughness);
+    const double noise = kNoiseFactor * given.roughness / (o.scale * o.scale);
+    EXPECT_NEAR(given.scale, noise, 1e-12 * noise);
+    EXPECT_NEAR(copy.scale, kDenoisedNoiseShare * noise, 1e-12 * noise);
 }
 
 TEST(FeatureWeights, ReportsProgressInOrder)
