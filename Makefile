@@ -65,7 +65,8 @@ SAN_PLUGIN := $(CURDIR)/$(SAN_BUILD)/libfilter_featreg.so
 PYMESHLAB_COMMON_LIB = $(shell $(PY) -c "import importlib.util as u, pathlib as p; \
   print(p.Path(u.find_spec('pymeshlab').origin).parent / 'lib' / 'libmeshlab-common.so')")
 # The stage, cut-mesh, orientation, coarse-tessellation and bad-input tests, the two that call
-# failing filters and loads in a row in one process, and the failure loop of the all-stages filter. Override on the command line for others: make test-sanitize SAN_TESTS=tests/x.py
+# failing filters and loads in a row in one process, the failure loop of the all-stages filter,
+# the meshes that pymeshlab's add_mesh copied and the unstitched patches. Override on the command line for others: make test-sanitize SAN_TESTS=tests/x.py
 SAN_TESTS := tests/test_stage1_feature_weights.py tests/test_stage2_raw_regions.py \
   tests/test_stage3_smooth_regions.py tests/test_stage4_feature_curves.py tests/test_all_stages.py \
   tests/test_bad_input.py tests/test_cut_mesh.py tests/test_orientation.py \
@@ -75,7 +76,8 @@ SAN_TESTS := tests/test_stage1_feature_weights.py tests/test_stage2_raw_regions.
   tests/test_coarse_tessellation.py::test_long_flat_facets_under_a_fine_dome_are_coarse_by_their_area \
   tests/test_api.py::test_bad_arguments_raise_value_errors_naming_them \
   tests/test_api.py::test_a_failed_load_leaves_the_working_folder_and_later_relative_paths_work \
-  "tests/test_failed_filter_loop.py::test_no_crash_after_failed_filter[compute_feature_regions_and_curves]"
+  "tests/test_failed_filter_loop.py::test_no_crash_after_failed_filter[compute_feature_regions_and_curves]" \
+  tests/test_copied_mesh.py tests/test_mesh_repair.py::test_stage_one_reports_unstitched_patches
 # Leak checks off: Qt and MeshLab keep their allocations until exit, which would swamp ours.
 SAN_ASAN_OPTIONS := detect_leaks=0:abort_on_error=1:halt_on_error=1
 SAN_UBSAN_OPTIONS := print_stacktrace=1:halt_on_error=1

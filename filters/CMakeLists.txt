@@ -121,6 +121,7 @@ if(FEATREG_PLUGIN)
     plugin/filter_table.cpp
     plugin/all_stages.cpp
     plugin/mesh_arrays.cpp
+    plugin/stale_attributes.cpp
     plugin/stage1_feature_weights.cpp
     plugin/stage2_raw_regions.cpp
     plugin/stage3_smooth_regions.cpp

@@ -133,3 +133,68 @@ def test_vertex_map_finds_the_first_copy_vertex_at_each_position():
     assert np.all(_vertex_map(given, copy[:0]) == -1)
     # A copy that starts with the given vertices (faces removed, edges split): vertex i is vertex i.
     assert np.array_equal(_vertex_map(copy, np.vstack([copy, given[:5]])), np.arange(len(copy)))
+    # Within a tolerance (a merge moved them): the nearest copy vertex, and -1 beyond it.
+    apart = np.arange(30, dtype=float).reshape(10, 3)  # distinct points
+    moved = apart + 1e-4
+    assert np.array_equal(_vertex_map(moved, apart, tolerance=1e-3), np.arange(10))
+    assert np.all(_vertex_map(moved, apart, tolerance=1e-5) == -1)
+
+
+def unstitched_cube(jitter: float = 1e-6) -> tuple[np.ndarray, np.ndarray]:
+    """The cube with each of its six faces a patch of its own vertices, those on the outlines
+    moved by up to ``jitter`` (rounding, as a face-by-face export leaves them)."""
+    v, f = cube(N)
+    f = np.asarray(f, dtype=np.int64)
+    n = np.cross(v[f[:, 1]] - v[f[:, 0]], v[f[:, 2]] - v[f[:, 0]])
+    axis = np.argmax(np.abs(n), axis=1)
+    patch = 2 * axis + (n[np.arange(len(n)), axis] > 0)
+    rng = np.random.default_rng(0)
+    vs, fs, base = [], [], 0
+    for p in range(6):
+        used, local = np.unique(f[patch == p].reshape(-1), return_inverse=True)
+        vs.append(v[used] + rng.uniform(-jitter, jitter, (len(used), 3)))
+        fs.append(local.reshape(-1, 3) + base)
+        base += len(used)
+    return np.vstack(vs), np.vstack(fs)
+
+
+def test_unstitched_patches_are_merged_and_their_results_are_on_their_own_vertices():
+    """A cube whose six faces are patches with their own copies of the outline vertices, off by
+    up to 1e-6: stage 1 finds every outline vertex close to another border vertex (the creases
+    are borders there, without weight, so the stages alone find no feature), and extract merges
+    them on its copy, then finds the clean cube's ridges; every vertex of the mesh as given, the
+    patches' copies too, gets the weight of the merged vertex within the tolerance."""
+    v, f = unstitched_cube()
+    clean = meshlab_featreg.extract(cube(N))
+    r = meshlab_featreg.extract((v, f))
+    assert r.preparation and r.preparation[0].startswith("meshing_merge_close_vertices")
+    names = [b.split('"')[1] for b in r.script.split("<filter name=")[1:]]
+    assert names == ["Merge Close Vertices", "Feature Regions: All Stages, Convex and Concave"], names
+    assert len(r.curves["convex"]) == len(clean.curves["convex"]) > 0
+    assert r.counts()["convex"]["regions"] == 1 and len(r.curves["concave"]) == 0
+    outline = np.sum(np.isclose(v, 0, atol=1e-5) | np.isclose(v, N, atol=1e-5), axis=1) >= 2  # on its edges
+    assert outline.sum() > 0 and (r.regions["convex"][outline] >= 0).all()
+    from scipy.spatial import cKDTree
+
+    nearest = cKDTree(clean.vertices).query(v)[1]
+    assert np.allclose(r.weights["convex"], clean.weights["convex"][nearest], atol=1e-3)
+    as_given = meshlab_featreg.extract((v, f), repair=False)
+    assert as_given.preparation == [] and len(as_given.curves["convex"]) == 0
+
+
+def test_stage_one_reports_unstitched_patches(mesh_file):
+    """The stage 1 filter on the unstitched cube: ``border_edges`` counts the patches' outlines
+    and ``seam_vertices`` their vertices, each of which has a copy on the next patch within
+    ``seam_tolerance`` (0.001 mean border edge lengths); the cube itself has none."""
+    from conftest import load
+
+    v, f = unstitched_cube()
+    r = load(mesh_file(v, f)).apply_filter("compute_scalar_feature_weights_by_hinge_angle")
+    edges = np.sort(np.vstack([f[:, [0, 1]], f[:, [1, 2]], f[:, [2, 0]]]), axis=1)
+    _, count = np.unique(edges, axis=0, return_counts=True)
+    assert r["border_edges"] == (count == 1).sum() == 6 * 4 * N
+    outline = np.sum(np.isclose(v, 0, atol=1e-5) | np.isclose(v, N, atol=1e-5), axis=1) >= 2  # on its edges
+    assert r["seam_vertices"] == outline.sum() == 6 * 4 * N
+    assert r["seam_tolerance"] == pytest.approx(1e-3, rel=1e-3)  # unit cells
+    r = load(mesh_file(*cube(N))).apply_filter("compute_scalar_feature_weights_by_hinge_angle")
+    assert r["seam_vertices"] == 0 and r["seam_tolerance"] == 0

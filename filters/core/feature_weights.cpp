@@ -617,6 +617,15 @@ FeatureWeights compute_feature_weights(const std::vector<double>& V, const std::
     }
     w.interior_edges = static_cast<int>(check.interior);
     w.border_edges = static_cast<int>(check.border);
+    if (check.border > 0) {
+        double length = 0;
+        for (size_t k = 0; k + 1 < check.border_edges.size(); k += 2) {
+            const int a = check.border_edges[k], b = check.border_edges[k + 1];
+            length += std::hypot(V[3 * a] - V[3 * b], V[3 * a + 1] - V[3 * b + 1], V[3 * a + 2] - V[3 * b + 2]);
+        }
+        w.seam_tolerance = kSeamTolerance * length / static_cast<double>(check.border);
+        w.seam_vertices = static_cast<int>(close_border_vertices(V, check.border_edges, w.seam_tolerance));
+    }
     const Enclosure enclosed = enclosure(V, F, check.border_edges, options.threads);
     w.volume_ratio = enclosed.volume_ratio;
     w.cap_share = enclosed.cap_share;

@@ -208,6 +208,8 @@ struct FeatureWeights {
     bool turned = false;              // the faces point inward, so the kinds were swapped (Outward)
     int interior_edges = 0;
     int border_edges = 0;
+    int seam_vertices = 0;           // close_border_vertices (mesh_checks.h) at seam_tolerance: unstitched patches
+    double seam_tolerance = 0;       // kSeamTolerance x the mean border edge length (0 without border)
     int vertices_without_hinge = 0;  // vertices with no interior edge (weight 0)
 };
 

@@ -5,6 +5,7 @@
 #include <cmath>
 #include <cstdio>
 #include <sstream>
+#include <utility>
 
 #include "parallel.h"
 
@@ -158,6 +159,56 @@ void check_edges(const std::vector<double>& V, const EdgeCheck& check)
         throw InputError(
             "The mesh has no interior edge (no two faces share an edge), so it has no hinge "
             "angles: this filter needs a connected triangle surface, not isolated triangles.");
+}
+
+long close_border_vertices(const std::vector<double>& V, const std::vector<int>& border_edges, double tolerance)
+{
+    std::vector<int> bv = border_edges;
+    std::sort(bv.begin(), bv.end());
+    bv.erase(std::unique(bv.begin(), bv.end()), bv.end());
+    if (bv.size() < 2 || !(tolerance > 0)) return 0;
+    std::vector<std::pair<int, int>> joined;  // the border edges, smaller vertex first, sorted
+    joined.reserve(border_edges.size() / 2);
+    for (size_t k = 0; k + 1 < border_edges.size(); k += 2)
+        joined.emplace_back(std::min(border_edges[k], border_edges[k + 1]),
+                            std::max(border_edges[k], border_edges[k + 1]));
+    std::sort(joined.begin(), joined.end());
+    // The border vertices in cells of side `tolerance` from the corner of their box, sorted by
+    // cell; each vertex is compared with those of its cell and the 26 around it (a sorted array
+    // rather than a hash map: the same cost here, and no order of its own). A sweep along one
+    // axis would compare every pair of a border that lies in a plane across it.
+    double lo[3] = {V[3 * bv[0]], V[3 * bv[0] + 1], V[3 * bv[0] + 2]};
+    for (int v : bv)
+        for (int k = 0; k < 3; ++k) lo[k] = std::min(lo[k], V[3 * v + k]);
+    using Cell = std::array<long long, 3>;
+    auto cell_of = [&](int v) {
+        Cell c;
+        for (int k = 0; k < 3; ++k) c[k] = static_cast<long long>(std::floor((V[3 * v + k] - lo[k]) / tolerance));
+        return c;
+    };
+    std::vector<std::pair<Cell, int>> cells;
+    cells.reserve(bv.size());
+    for (int v : bv) cells.emplace_back(cell_of(v), v);
+    std::sort(cells.begin(), cells.end());
+    std::vector<std::uint8_t> close(V.size() / 3, 0);
+    const double t2 = tolerance * tolerance;
+    for (const auto& [c, i] : cells)
+        for (long long dx = -1; dx <= 1; ++dx)
+            for (long long dy = -1; dy <= 1; ++dy)
+                for (long long dz = -1; dz <= 1; ++dz) {
+                    const Cell n = {c[0] + dx, c[1] + dy, c[2] + dz};
+                    auto at = std::lower_bound(cells.begin(), cells.end(), std::make_pair(n, -1));
+                    for (; at != cells.end() && at->first == n; ++at) {
+                        const int j = at->second;
+                        if (j <= i) continue;  // each pair once
+                        double d2 = 0;
+                        for (int k = 0; k < 3; ++k) d2 += (V[3 * j + k] - V[3 * i + k]) * (V[3 * j + k] - V[3 * i + k]);
+                        if (d2 > t2) continue;
+                        if (std::binary_search(joined.begin(), joined.end(), std::make_pair(i, j))) continue;
+                        close[i] = close[j] = 1;
+                    }
+                }
+    return static_cast<long>(std::count(close.begin(), close.end(), std::uint8_t{1}));
 }
 
 EdgeTopology check_triangle_mesh(const std::vector<double>& V, const std::vector<int>& F)

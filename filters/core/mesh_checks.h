@@ -68,6 +68,20 @@ struct EdgeCheck {
 };
 void check_edges(const std::vector<double>& V, const EdgeCheck& check);
 
+// Unstitched patches: the border vertices (those of `border_edges`, two per border edge as
+// EdgeCheck holds them) that lie within `tolerance` of another border vertex to which no border
+// edge joins them. A surface made of patches whose shared outlines carry separate copies of their
+// vertices, off by rounding (a CAD export face by face, meshes written in single precision), is
+// cut open along those outlines: its creases there are borders, without hinge angle or weight.
+// Exactly coincident ones are counted too (check_edges refuses them). O(b log b) for b border
+// vertices (each compared with those in the cells of side `tolerance` around it); 0 for a
+// tolerance that is not above 0.
+long close_border_vertices(const std::vector<double>& V, const std::vector<int>& border_edges, double tolerance);
+// The tolerance stage 1 gives it, in mean lengths of the border edges: rounding to single precision
+// moves a vertex by some 1e-7 of its coordinates, far less; a border edge shorter than this joins
+// its two vertices and does not count.
+constexpr double kSeamTolerance = 1e-3;
+
 // Checks a triangle mesh and returns its edge topology. Throws InputError when:
 //  - there are no vertices, or no faces (a point cloud);
 //  - a vertex has a NaN or infinite coordinate;

@@ -10,6 +10,7 @@
 
 #include "filter_table.h"
 #include "pymeshlab_log.h"
+#include "stale_attributes.h"
 
 using featreg::filter_spec;
 
@@ -117,6 +118,9 @@ std::map<std::string, QVariant> FilterFeatRegPlugin::apply(const QAction* action
 #endif
         }
     } return_freed_memory{mm->cm.vn >= kTrimVertices};
+    // Before anything reads or writes an attribute: a mesh copied by pymeshlab's add_mesh may
+    // carry attributes bound to a container that no longer exists (stale_attributes.h).
+    for (MeshModel& m : md.meshIterator()) featreg::rebind_stale_attributes(m.cm);
     return filter_spec(id).apply(md, *mm, par, cb, *this);
 }
 

@@ -162,6 +162,13 @@ void log_notes(const FeatureWeights& w, const FeatureWeightsOptions& opt, const 
             "Filters > Remeshing, Simplification and Reconstruction > Subdivision Surfaces: Midpoint, Edge "
             "Threshold %.3g%% of the diagonal (it keeps every vertex and the surface), then run the stages again",
             100 * t.flat_edge_share, 100 * t.spanning_share, 100 * t.crease_vertex_share, kCoarseRefinePercent);
+    if (w.seam_vertices > 0)
+        logger.log(
+            "Feature weights: %d border vertices lie within %.3g (%.3g mean border edge lengths) of another border "
+            "vertex: the mesh looks like patches that are not stitched together, and its creases along their "
+            "outlines are borders, without weight. Merge them first: Filters > Cleaning and Repairing > Merge Close "
+            "Vertices (pymeshlab: meshing_merge_close_vertices), Merging distance %.3g, then run the stages again",
+            w.seam_vertices, w.seam_tolerance, kSeamTolerance, w.seam_tolerance);
     if (w.turned)
         logger.log(
             "Feature weights: the faces point inward (enclosed volume %.3g x area^1.5, borders closed by %.1f%% of "
@@ -255,6 +262,8 @@ FilterResult results(const FeatureWeights& w, const std::vector<double>& u, cons
     r["cap_share"] = QVariant(w.cap_share);
     r["interior_edges"] = QVariant(w.interior_edges);
     r["border_edges"] = QVariant(w.border_edges);
+    r["seam_vertices"] = QVariant(w.seam_vertices);
+    r["seam_tolerance"] = QVariant(w.seam_tolerance);
     r["vertices_without_hinge"] = QVariant(w.vertices_without_hinge);
     return r;
 }

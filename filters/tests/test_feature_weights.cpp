@@ -401,3 +401,19 @@ TEST(JudgeTessellation, CoarseWhereFlatEdgesAndFacesOfCreaseVerticesAbound)
         judge_tessellation(fine.V, fine.F, compute_feature_weights(fine.V, fine.F, {}), {}, RawRegionOptions{}.T)
             .coarse);
 }
+
+TEST(FeatureWeights, CountsTheSeamOfUnstitchedPatches)
+{
+    // The same two grids, folded by 90 degrees along the seam: stage 1 reports the 8 seam
+    // vertices and a tolerance of kSeamTolerance mean border edge lengths.
+    const test::Mesh a = test::grid(4, 3);
+    test::Mesh m = a;
+    const int na = a.nv();
+    for (int v = 0; v < na; ++v) m.V.insert(m.V.end(), {4.0 + 1e-6, a.V[3 * v + 1], -a.V[3 * v]});
+    for (int k : a.F) m.F.push_back(k + na);
+    const FeatureWeights w = compute_feature_weights(m.V, m.F, FeatureWeightsOptions{});
+    EXPECT_EQ(w.seam_vertices, 8);
+    EXPECT_NEAR(w.seam_tolerance, kSeamTolerance * 1.0, 1e-12);
+    const FeatureWeights alone = compute_feature_weights(a.V, a.F, FeatureWeightsOptions{});
+    EXPECT_EQ(alone.seam_vertices, 0);
+}

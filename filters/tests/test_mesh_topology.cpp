@@ -183,6 +183,34 @@ TEST(MeshChecks, DuplicatedBorderVerticesAreReported)
     }
 }
 
+TEST(MeshChecks, CloseBorderVerticesAreThoseOfUnstitchedPatches)
+{
+    // Two 4 x 3 grids side by side along x = 4, the second with its own copies of the 4 vertices
+    // on that line, moved by 1e-6 (rounding): those 8 are close, the other border vertices not,
+    // nor the vertices of a border edge shorter than the tolerance.
+    const test::Mesh a = test::grid(4, 3);
+    test::Mesh m = a;
+    const int na = a.nv();
+    for (int v = 0; v < na; ++v)
+        m.V.insert(m.V.end(), {a.V[3 * v] + 4.0 + (a.V[3 * v] == 0 ? 1e-6 : 0.0), a.V[3 * v + 1] - 1e-6, 0.0});
+    for (int k : a.F) m.F.push_back(k + na);
+    EdgeCheck check;
+    build_edge_topology(m.nv(), m.F, [&](const EdgeRecord& e) { check.add(e); });
+    EXPECT_EQ(check.border, 2 * (2 * 4 + 2 * 3));
+    EXPECT_EQ(close_border_vertices(m.V, check.border_edges, 1e-3), 8);
+    EXPECT_EQ(close_border_vertices(m.V, check.border_edges, 1e-7), 0);
+    // One grid alone: no seam, whatever the tolerance below its spacing.
+    EdgeCheck one;
+    build_edge_topology(a.nv(), a.F, [&](const EdgeRecord& e) { one.add(e); });
+    EXPECT_EQ(close_border_vertices(a.V, one.border_edges, 0.5), 0);
+    // A grid whose first border edge is shorter than the tolerance: its two vertices are joined.
+    test::Mesh short_edge = a;
+    short_edge.V[3 * 1] = 1e-4;  // vertex (1, 0) next to (0, 0)
+    EdgeCheck s;
+    build_edge_topology(short_edge.nv(), short_edge.F, [&](const EdgeRecord& e) { s.add(e); });
+    EXPECT_EQ(close_border_vertices(short_edge.V, s.border_edges, 1e-3), 0);
+}
+
 TEST(VertexCorners, EachVertexHasItsCornersInFaceOrder)
 {
     int shared = -1;

@@ -102,15 +102,16 @@ def _load(mesh: MeshInput) -> tuple[pymeshlab.MeshSet, str, str | None]:
             )
         load_mesh_file(ms, path, f"mesh: cannot read {path}")
         name, source = path.stem, str(path)
-    elif isinstance(mesh, pymeshlab.MeshSet):
-        if mesh.mesh_number() == 0:
+    elif isinstance(mesh, (pymeshlab.MeshSet, pymeshlab.Mesh)):
+        if isinstance(mesh, pymeshlab.MeshSet) and mesh.mesh_number() == 0:
             raise ValueError("mesh: the MeshSet holds no mesh")
-        m = mesh.current_mesh()
+        m = mesh.current_mesh() if isinstance(mesh, pymeshlab.MeshSet) else mesh
         name = Path(m.label()).stem or "mesh"
-        ms.add_mesh(m, name)  # a copy: the caller's MeshSet is left as it is
-    elif isinstance(mesh, pymeshlab.Mesh):
-        name = Path(mesh.label()).stem or "mesh"
-        ms.add_mesh(mesh, name)
+        # A copy (the caller's mesh is left as it is) from its arrays: add_mesh(m) would copy
+        # m's attributes bound to a container that no longer exists (filters/plugin/
+        # stale_attributes.h), which compact() below would then reorder. Only a mesh with
+        # deleted elements, whose arrays would not match, goes through add_mesh.
+        ms.add_mesh(pymeshlab.Mesh(m.vertex_matrix(), m.face_matrix()) if m.is_compact() else m, name)
     elif isinstance(mesh, (tuple, list)):
         v, f = _mesh_arrays(mesh)
         name = "mesh"
@@ -274,8 +275,11 @@ def extract(
     which splits alike (but for the diagonal chosen where two are equally long).
     repair: True (the default): where the filters refuse the mesh for a defect that a MeshLab
     filter mends (duplicated vertices, zero-area faces, non-manifold edges, inconsistently
-    oriented faces: :data:`REPAIRS`), the stages run on a copy that filter repaired; False:
-    such a mesh is refused, the message naming the filter.
+    oriented faces: :data:`REPAIRS`), the stages run on a copy that filter repaired, and where
+    stage 1 finds patches that are not stitched together (its ``seam_vertices``: border vertices
+    within ``seam_tolerance`` of another border vertex), on a copy whose close vertices MeshLab's
+    Merge Close Vertices merged at that distance; False: such a mesh is refused, or runs as given,
+    the message or the log naming the filter.
 
     Where the stages ran on a copy that differs from the mesh (repaired, refined), the per-vertex
     results are those of the copy's vertices at the mesh's own (which a refinement keeps first,
@@ -312,6 +316,9 @@ def extract(
         run.refine(refine_)
     out = run.stages()
     first = _first_weights(out, kinds_)
+    if repair and first.get("seam_vertices") and run.stitch(float(first["seam_tolerance"])):
+        out = run.stages()
+        first = _first_weights(out, kinds_)
     if (
         refine_ == "auto"
         and first.get("coarse_tessellation")
@@ -358,6 +365,7 @@ class _Extraction:
         self.steps: list[str] = []  # what was done to the copy, in order
         self.blocks: list[str] = []  # those steps as filter-script blocks, in order
         self.repaired = False  # a repair may have merged or moved vertices: map them by position
+        self.merge_tolerance = 0.0  # how far a merge may have moved a vertex (stitch)
         self.source_id = self.layers_before = 0
 
     def keep_given(self) -> None:
@@ -407,6 +415,35 @@ class _Extraction:
         self.repaired = True
         return True
 
+    def stitch(self, tolerance: float) -> bool:
+        """The copy with its vertices closer than ``tolerance`` merged (MeshLab's Merge Close
+        Vertices), so that patches whose outlines carry separate copies of their vertices are one
+        surface; False, the copy as it was, where the filter fails or merges nothing."""
+        import pymeshlab
+
+        self.keep_given()
+        # In a MeshSet of its own: the stages' layers of the run before go with the old one
+        # (MeshLab would label the next run's "... (1)"). From the arrays, as refine does: a
+        # MeshSet given another one's Mesh object crashed in its next filter (pymeshlab 2025.7).
+        m = self.ms.mesh(self.source_id)
+        ms = pymeshlab.MeshSet()
+        ms.add_mesh(pymeshlab.Mesh(m.vertex_matrix(), m.face_matrix()), self.name)
+        before = ms.current_mesh().vertex_number()
+        try:
+            ms.meshing_merge_close_vertices(threshold=pymeshlab.PureValue(tolerance))
+        except pymeshlab.PyMeshLabException:
+            recover_after_failure(ms)
+            return False
+        ms.current_mesh().compact()
+        if ms.current_mesh().vertex_number() == before:
+            return False
+        self.ms, self.source_id = ms, ms.current_mesh_id()
+        self.steps.append(f"meshing_merge_close_vertices (patches not stitched together: {tolerance:.3g})")
+        self.blocks.append(_last_filter_block(self.ms))
+        self.repaired = True
+        self.merge_tolerance = max(self.merge_tolerance, tolerance)
+        return True
+
     def refine(self, percent: float, why: str = "") -> bool:
         """The copy with its edges longer than ``percent`` of the diagonal split, in a MeshSet of
         its own; ``why`` goes into the step's description. False, the copy as it was, where no
@@ -439,7 +476,7 @@ class _Extraction:
         )
         _read_all_stages(self.ms, self.source_id, self.layers_before, out, result, cut)
         if self.given_mesh is not None:
-            result = _on_given_mesh(result, *self.given_mesh, self.steps, self.repaired)
+            result = _on_given_mesh(result, *self.given_mesh, self.steps, self.repaired, self.merge_tolerance)
         with tempfile.TemporaryDirectory() as tmp:
             script = Path(tmp) / "chain.mlx"
             self.ms.save_filter_script(str(script))
@@ -461,13 +498,14 @@ def _last_filter_block(ms: pymeshlab.MeshSet) -> str:
     return ElementTree.tostring(last, encoding="unicode")
 
 
-def _vertex_map(given: np.ndarray, copy: np.ndarray) -> np.ndarray:
+def _vertex_map(given: np.ndarray, copy: np.ndarray, tolerance: float = 0.0) -> np.ndarray:
     """For each vertex of ``given``, the index of a vertex of ``copy`` at exactly its position
-    (the first such), -1 where none is. Both point sets sorted together by (x, y, z) with the given
-    points before the copy's at equal positions (np.lexsort, stable): the copy's point at or after
-    a given point in that order is the only candidate. (Sorting the points as records took 11 s
-    at 1M vertices, against about 1 s.) Where the copy starts with the given vertices unchanged
-    (a repair that removes only faces, a refinement), vertex i is vertex i."""
+    (the first such), else (``tolerance`` above 0) the nearest one within ``tolerance``, else -1.
+    Both point sets sorted together by (x, y, z) with the given points before the copy's at equal
+    positions (np.lexsort, stable): the copy's point at or after a given point in that order is
+    the only candidate. (Sorting the points as records took 11 s at 1M vertices, against about
+    1 s.) Where the copy starts with the given vertices unchanged (a repair that removes only
+    faces, a refinement), vertex i is vertex i."""
     copy = np.asarray(copy, dtype=float).reshape(-1, 3)
     given = np.asarray(given, dtype=float).reshape(-1, 3)
     if len(copy) == 0:
@@ -486,19 +524,33 @@ def _vertex_map(given: np.ndarray, copy: np.ndarray) -> np.ndarray:
     found = at < len(order)
     candidate = np.where(found, order[np.minimum(at, len(order) - 1)] - len(given), 0)
     found &= np.all(copy[candidate] == given, axis=1)
-    return np.where(found, candidate, -1)
+    out = np.where(found, candidate, -1)
+    if tolerance > 0 and not found.all():
+        from scipy.spatial import cKDTree
+
+        lost = np.flatnonzero(~found)
+        distance, nearest = cKDTree(copy).query(given[lost], distance_upper_bound=tolerance)
+        near = np.isfinite(distance)
+        out[lost[near]] = nearest[near]
+    return out
 
 
 def _on_given_mesh(
-    prepared: FeatureResult, vertices: np.ndarray, faces: np.ndarray, steps: list[str], repaired: bool
+    prepared: FeatureResult,
+    vertices: np.ndarray,
+    faces: np.ndarray,
+    steps: list[str],
+    repaired: bool,
+    tolerance: float = 0.0,
 ) -> FeatureResult:
     """The result on the mesh as given (``vertices``, ``faces``) of a run on the copy that
     ``steps`` prepared: the per-vertex values of the copy's vertices at the mesh's own (the
-    first ones of a refinement; by position after a repair, -1 and 0 where none is), the
-    polylines, values and timings of the run, and ``prepared`` itself."""
+    first ones of a refinement; by position after a repair, within ``tolerance`` where a merge
+    moved them, -1 and 0 where none is), the polylines, values and timings of the run, and
+    ``prepared`` itself."""
     n = len(vertices)
     if repaired:
-        source = _vertex_map(vertices, prepared.vertices)
+        source = _vertex_map(vertices, prepared.vertices, tolerance)
     else:
         if not np.array_equal(prepared.vertices[:n], vertices):
             raise RuntimeError("refine: the midpoint subdivision moved the mesh's own vertices")

@@ -239,8 +239,8 @@ def _add_pipeline_options(p: argparse.ArgumentParser) -> None:
         dest="repair",
         action="store_false",
         help="refuse a mesh with duplicated vertices, zero-area faces, non-manifold edges or "
-        "inconsistently oriented faces (by default the stages run on a copy that the MeshLab filter "
-        "the refusal names has repaired)",
+        "inconsistently oriented faces, and run unstitched patches as given (by default the stages "
+        "run on a copy that the MeshLab filter the refusal or the log names has repaired)",
     )
     p.add_argument(
         "--size",
