@@ -410,12 +410,14 @@ bool bending_weights(const std::vector<double>& V, const std::vector<int>& F, co
     // corners.
     double floor_roughness = w.roughness;
     // The automatic choice: the noise level is measured only where the roughness leaves room for
-    // noise of that level: its passes over the faces in the mesh's own order took a quarter of
-    // stage 1 on the 1M-vertex mesh of benchmarks/bench_stages.py, for nothing on a clean mesh.
+    // noise of that level, and the exactly flat edges do not rule noise out: its passes over the
+    // faces in the mesh's own order took a quarter of stage 1 on the 1M-vertex mesh of
+    // benchmarks/bench_stages.py, for nothing on a clean mesh.
     int iterations = opt.denoise_iterations;
     const bool automatic = iterations == kAutoDenoise;
     if (automatic) {
-        w.noise_level = w.roughness >= kNoiseRoughness ? normal_noise_level(V, F, mean_edge, opt.threads) : -1.0;
+        const bool may_be_noisy = w.roughness >= kNoiseRoughness && w.flat_edge_share < kNoiselessFlatEdgeShare;
+        w.noise_level = may_be_noisy ? normal_noise_level(V, F, mean_edge, opt.threads) : -1.0;
         iterations = w.noise_level >= kAutoDenoiseLevel ? kAutoDenoiseIterations : 0;
     }
     std::vector<double> denoised;

@@ -96,7 +96,7 @@ RichParameterList parameters()
                             .arg(100 * kInwardCapShare)));
     p.addParam(RichInt("denoise_iterations", defaults.denoise_iterations, "Denoising iterations",
                        QString("%1 (the default): automatic, %2 iterations where the mesh's normal noise "
-                               "level is at least %3 mean edge lengths (about noise of 0.15 edge lengths, "
+                               "level is at least %3 mean edge lengths (about noise of 0.13 edge lengths, "
                                "which the ball alone no longer averages out below the bending of smooth "
                                "features), else none. 0: off. 1 to %4: with a scale above 0, the bending is "
                                "measured on a copy of the mesh denoised by that many iterations of bilateral "

@@ -243,6 +243,16 @@ TEST(FeatureWeights, AutomaticDenoisingOnlyOnStrongNoise)
     EXPECT_LT(c.roughness, kNoiseRoughness);
     EXPECT_EQ(c.noise_level, -1.0);
     EXPECT_EQ(c.denoise_iterations_used, 0);
+    // The strong noise on all but the last rows of the grid, which are exactly flat: at least
+    // kNoiselessFlatEdgeShare of the edges then rule noise out, and the level is not measured.
+    test::Mesh part = strong;
+    for (int v = 0; v < part.nv(); ++v)
+        if (part.V[3 * v + 1] > 40) part.V[3 * v + 2] = 0;
+    const FeatureWeights d = compute_feature_weights(part.V, part.F, o);
+    EXPECT_GE(d.roughness, kNoiseRoughness);
+    EXPECT_GE(d.flat_edge_share, kNoiselessFlatEdgeShare);
+    EXPECT_EQ(d.noise_level, -1.0);
+    EXPECT_EQ(d.denoise_iterations_used, 0);
 }
 
 TEST(FeatureWeights, TheUnitOfADenoisedCopyTakesItsShareOfTheNoise)
