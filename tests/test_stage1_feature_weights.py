@@ -240,8 +240,8 @@ def test_denoise_iterations_measure_a_denoised_copy(mesh_file):
 
 
 def test_denoising_is_automatic_on_strong_noise_only(mesh_file):
-    """The default denoise_iterations (-1) denoises a bumpy sphere with noise of 0.2 and 0.3 e,
-    exactly as 10 iterations given would, and leaves it as it is when clean and with 0.1 e; a
+    """The default denoise_iterations (-1) denoises a bumpy sphere with noise of 0.1 and 0.3 e,
+    exactly as 10 iterations given would, and leaves it as it is when clean and with 0.04 e; a
     noisy CAD part's copy, flat again, is denoised too (the extruded cross at 0.2 e). The noise
     level the filter reports grows with the noise, and is not measured (-1) where the hinge angles
     are too small for such noise."""
@@ -250,32 +250,32 @@ def test_denoising_is_automatic_on_strong_noise_only(mesh_file):
 
     v, f = bumpy_sphere(6, subdivisions=5)
     levels, used = [], []
-    for amplitude in (0.0, 0.1, 0.2, 0.3):
+    for amplitude in (0.0, 0.04, 0.1, 0.3):
         ms = load(mesh_file(analysis.add_normal_noise(v, f, amplitude, seed=4), f))
         q, _, _, r = weights(ms)
         levels.append(r["noise_level"])
         used.append(r["denoise_iterations_used"])
-        explicit = 10 if amplitude >= 0.2 else 0
+        explicit = 10 if amplitude >= 0.1 else 0
         assert np.array_equal(weights(ms, denoise_iterations=explicit)[0], q)
     assert used == [0, 0, 10, 10]
-    assert levels[0] == -1 and levels[1] < 0.12 < levels[2] < levels[3] < 0.3
+    assert levels[0] == -1 and levels[1] < 0.07 < levels[2] < levels[3] < 0.3
     v, f = remeshed(*extruded_polygon("cross"), 1.2)
     q, _, _, r = weights(load(mesh_file(analysis.add_normal_noise(v, f, 0.2, seed=3), f)))
     assert r["denoise_iterations_used"] == 10 and 0.15 < r["noise_level"] < 0.21
 
 
 def test_noisy_bumps_keep_their_clean_regions():
-    """A sphere with 6 bumps (10,242 vertices) with noise of 0.15, 0.2 and 0.3 e: denoised, and
-    with 0.6 of the mesh's noise level in the unit, its 6 convex regions overlap the clean mesh's
-    with IoU 0.94 / 0.93 / 0.89 when measured (0.80 / 0.72 / 0.55 when 0.15 and 0.2 e were not
-    denoised and the copy's unit kept the whole noise level: the regions shrank to the bumps'
-    tops), with no ridge, ravine or concave region."""
+    """A sphere with 6 bumps (10,242 vertices) with noise of 0.1, 0.15, 0.2 and 0.3 e: denoised,
+    and with 0.6 of the mesh's noise level in the unit, its 6 convex regions overlap the clean
+    mesh's with IoU 0.95 / 0.94 / 0.93 / 0.89 when measured (0.85 / 0.80 / 0.72 / 0.55 when only
+    0.3 e was denoised and the copy's unit kept the whole noise level: the regions shrank to the
+    bumps' tops, with ragged borders), with no ridge, ravine or concave region."""
     from meshlab_featreg import analysis
     from synthetic import bumpy_sphere
 
     v, f = bumpy_sphere(6, subdivisions=5)
     clean = meshlab_featreg.extract((v, f)).regions["convex"] >= 0
-    for amplitude, least in ((0.15, 0.88), (0.2, 0.85), (0.3, 0.8)):
+    for amplitude, least in ((0.1, 0.9), (0.15, 0.88), (0.2, 0.85), (0.3, 0.8)):
         r = meshlab_featreg.extract((analysis.add_normal_noise(v, f, amplitude, seed=5), f))
         c = r.counts()
         assert (c["convex"]["regions"], c["concave"]["regions"]) == (6, 0), amplitude

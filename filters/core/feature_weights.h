@@ -155,14 +155,15 @@ constexpr double kMaximumScale = 25.0;
 // The most iterations of denoise_iterations accepted (the filter has converged long before).
 constexpr int kMaximumDenoiseIterations = 100;
 // denoise_iterations = kAutoDenoise (see above): kAutoDenoiseIterations where normal_noise_level
-// is at least kAutoDenoiseLevel (about noise of 0.13 mean edge lengths), else 0.
-// The level is measured only where the roughness (the median Eq. 1 magnitude) is at least
-// kNoiseRoughness radians: every mesh measured with noise of 0.13 mean edge lengths had 0.44 rad
-// or more, the clean ones at most 0.37.
+// is at least kAutoDenoiseLevel (about noise of 0.08 mean edge lengths; twice the level of any
+// clean mesh measured, 0.036 at most), else 0. The level is measured only where the roughness
+// (the median Eq. 1 magnitude) is at least kNoiseRoughness radians: every mesh measured with
+// noise of 0.08 mean edge lengths had 0.28 rad or more (the clean ones up to 0.37: measured,
+// and left as they are).
 constexpr int kAutoDenoise = -1;
 constexpr int kAutoDenoiseIterations = 10;
-constexpr double kAutoDenoiseLevel = 0.12;
-constexpr double kNoiseRoughness = 0.4;
+constexpr double kAutoDenoiseLevel = 0.07;
+constexpr double kNoiseRoughness = 0.2;
 // Nor where at least kNoiselessFlatEdgeShare of the interior edges are exactly flat (below
 // kFlatAngle): normal noise of 0.01 mean edge lengths already turns every edge by some 0.02 rad.
 // The coarse facets of a CAD model read as a level of noise (rotor and couplingdown as modelled:

@@ -94,20 +94,21 @@ RichParameterList parameters()
                                 "disk-like patch keeps its orientation. As given: the kinds of the side the "
                                 "faces point to (Eq. 1 as printed, on any mesh).")
                             .arg(100 * kInwardCapShare)));
-    p.addParam(RichInt("denoise_iterations", defaults.denoise_iterations, "Denoising iterations",
-                       QString("%1 (the default): automatic, %2 iterations where the mesh's normal noise "
-                               "level is at least %3 mean edge lengths (about noise of 0.13 edge lengths, "
-                               "which the ball alone no longer averages out below the bending of smooth "
-                               "features), else none. 0: off. 1 to %4: with a scale above 0, the bending is "
-                               "measured on a copy of the mesh denoised by that many iterations of bilateral "
-                               "normal filtering and vertex updating, which keeps creases and averages the "
-                               "noise out: cleaner and fuller regions on noisy scans, at some cost in time. "
-                               "The mesh itself is not changed. Not used at scale 0 nor where Eq. 1 replaces "
-                               "the ball.")
-                           .arg(kAutoDenoise)
-                           .arg(kAutoDenoiseIterations)
-                           .arg(kAutoDenoiseLevel)
-                           .arg(kMaximumDenoiseIterations)));
+    p.addParam(
+        RichInt("denoise_iterations", defaults.denoise_iterations, "Denoising iterations",
+                QString("%1 (the default): automatic, %2 iterations where the mesh's normal noise "
+                        "level is at least %3 mean edge lengths (about noise of 0.08 edge lengths, "
+                        "twice the level of a clean mesh: the ball alone leaves the noise in the "
+                        "borders of smooth features), else none. 0: off. 1 to %4: with a scale above 0, the bending is "
+                        "measured on a copy of the mesh denoised by that many iterations of bilateral "
+                        "normal filtering and vertex updating, which keeps creases and averages the "
+                        "noise out: cleaner and fuller regions on noisy scans, at some cost in time. "
+                        "The mesh itself is not changed. Not used at scale 0 nor where Eq. 1 replaces "
+                        "the ball.")
+                    .arg(kAutoDenoise)
+                    .arg(kAutoDenoiseIterations)
+                    .arg(kAutoDenoiseLevel)
+                    .arg(kMaximumDenoiseIterations)));
     return p;
 }
 

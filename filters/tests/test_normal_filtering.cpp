@@ -218,13 +218,13 @@ TEST(NormalNoiseLevel, IndependentOfScaleRotationAndOrder)
 
 TEST(FeatureWeights, AutomaticDenoisingOnlyOnStrongNoise)
 {
-    // The default (kAutoDenoise) leaves a flat grid with noise of 0.1 spacings as it is and
+    // The default (kAutoDenoise) leaves a flat grid with noise of 0.04 spacings as it is and
     // denoises one with 0.2, exactly as kAutoDenoiseIterations given explicitly would; a flat
     // copy (a noisy CAD face) is denoised like any other.
     FeatureWeightsOptions o;
     o.normalization = WeightNormalization::Radians;
     ASSERT_EQ(o.denoise_iterations, kAutoDenoise);
-    const test::Mesh mild = noisy_grid(50, 0.1, 3), strong = noisy_grid(50, 0.2, 3);
+    const test::Mesh mild = noisy_grid(50, 0.04, 3), strong = noisy_grid(50, 0.2, 3);
     const FeatureWeights a = compute_feature_weights(mild.V, mild.F, o);
     EXPECT_EQ(a.denoise_iterations_used, 0);
     if (a.noise_level >= 0) EXPECT_LT(a.noise_level, kAutoDenoiseLevel);
