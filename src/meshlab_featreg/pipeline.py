@@ -107,11 +107,11 @@ def _load(mesh: MeshInput) -> tuple[pymeshlab.MeshSet, str, str | None]:
             raise ValueError("mesh: the MeshSet holds no mesh")
         m = mesh.current_mesh() if isinstance(mesh, pymeshlab.MeshSet) else mesh
         name = Path(m.label()).stem or "mesh"
-        # A copy (the caller's mesh is left as it is) from its arrays: add_mesh(m) would copy
-        # m's attributes bound to a container that no longer exists (filters/plugin/
-        # stale_attributes.h), which compact() below would then reorder. Only a mesh with
-        # deleted elements, whose arrays would not match, goes through add_mesh.
-        ms.add_mesh(pymeshlab.Mesh(m.vertex_matrix(), m.face_matrix()) if m.is_compact() else m, name)
+        # A copy (the caller's mesh is left as it is). add_mesh leaves m's attributes bound to a
+        # container that no longer exists (filters/plugin/stale_attributes.h): compact() only
+        # moves their values, and the all-stages filter, the first to run on the copy, rebinds
+        # them. (A copy from the arrays took 1.7 s against 0.6 s at 655K vertices.)
+        ms.add_mesh(m, name)
     elif isinstance(mesh, (tuple, list)):
         v, f = _mesh_arrays(mesh)
         name = "mesh"
