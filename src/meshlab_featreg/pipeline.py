@@ -423,8 +423,9 @@ class _Extraction:
 
         self.keep_given()
         # In a MeshSet of its own: the stages' layers of the run before go with the old one
-        # (MeshLab would label the next run's "... (1)"). From the arrays, as refine does: a
-        # MeshSet given another one's Mesh object crashed in its next filter (pymeshlab 2025.7).
+        # (MeshLab would label the next run's "... (1)"). From the arrays, as refine does: with
+        # add_mesh, the copy's attributes would be bound to a dead container
+        # (filters/plugin/stale_attributes.h), and MeshLab's merge runs on it before any of ours.
         m = self.ms.mesh(self.source_id)
         ms = pymeshlab.MeshSet()
         ms.add_mesh(pymeshlab.Mesh(m.vertex_matrix(), m.face_matrix()), self.name)
@@ -441,7 +442,7 @@ class _Extraction:
         self.steps.append(f"meshing_merge_close_vertices (patches not stitched together: {tolerance:.3g})")
         self.blocks.append(_last_filter_block(self.ms))
         self.repaired = True
-        self.merge_tolerance = max(self.merge_tolerance, tolerance)
+        self.merge_tolerance = tolerance
         return True
 
     def refine(self, percent: float, why: str = "") -> bool:
