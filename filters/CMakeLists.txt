@@ -50,6 +50,7 @@ add_library(featreg_core STATIC
   core/components.cpp
   core/bending_at_scale.cpp
   core/normal_filtering.cpp
+  core/spikes.cpp
   core/feature_weights.cpp
   core/raw_regions.cpp
   core/banded_qp.cpp
@@ -89,6 +90,7 @@ elseif(FEATREG_TESTS)
     tests/test_fast_marching.cpp
     tests/test_edge_sort.cpp
     tests/test_parallel.cpp
+    tests/test_spikes.cpp
   )
   target_link_libraries(featreg_core_tests PRIVATE featreg_core GTest::gtest GTest::gtest_main)
   enable_testing()

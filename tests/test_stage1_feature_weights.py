@@ -356,3 +356,35 @@ def test_inside_out_meshes_are_read_for_their_outside(mesh_file):
     for kind in ("convex", "concave"):
         assert np.array_equal(out.regions[kind] >= 0, inward.regions[kind] >= 0)
         assert len(out.curves[kind]) == len(inward.curves[kind])
+
+
+def test_spikes_make_no_regions_of_their_own():
+    """30 spikes of 3 e (single vertices pushed out or in along the normal, a scan's outliers) on
+    a sphere with 6 bumps (10,242 vertices): with ignore_spikes (the default) stage 1 finds all 30
+    and the regions are the clean mesh's (6 convex, none concave; IoU 0.99-1.00 in three seeds);
+    measured as they are, the spikes made 7-12 convex and 6-12 concave regions of their own and
+    the bumps' regions lost 40-45% of their overlap."""
+    from meshlab_featreg import analysis
+
+    v, f = bumpy_sphere(6, subdivisions=5)
+    clean = meshlab_featreg.extract((v, f)).regions["convex"] >= 0
+    rng = np.random.default_rng(1)
+    spikes = rng.choice(len(v), 30, replace=False)
+    w = v.copy()
+    w[spikes] += (
+        3
+        * analysis.mean_edge_length(v, f)
+        * analysis.vertex_normals(v, f)[spikes]
+        * rng.choice([-1, 1], size=(30, 1))
+    )
+    r = meshlab_featreg.extract((w, f))
+    assert r.stats["convex"]["weights"]["spike_vertices"] == 30
+    c = r.counts()
+    assert (c["convex"]["regions"], c["concave"]["regions"]) == (6, 0)
+    regions = r.regions["convex"] >= 0
+    assert (regions & clean).sum() / (regions | clean).sum() >= 0.95
+    as_is = meshlab_featreg.extract((w, f), ignore_spikes=False)
+    assert as_is.stats["convex"]["weights"]["spike_vertices"] == 0
+    assert as_is.counts()["convex"]["regions"] > 6
+    # The mesh is not changed: the result's positions are the spiky ones.
+    assert np.array_equal(r.vertices, w)

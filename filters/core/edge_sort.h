@@ -4,8 +4,9 @@
 // (smaller vertex, larger vertex).
 //
 // The half-edges are sorted by their smaller vertex with a cache-conscious two-level counting sort:
-// first partitioned into blocks of 4096 vertices (a few hundred sequential write streams), then
-// each block, small enough for the L2 cache, is counting-sorted by vertex (with the counts per
+// first their corners are partitioned into blocks of 4096 vertices (a few hundred sequential write
+// streams), then each block's half-edges, small enough for the L2 cache, are counting-sorted by
+// vertex (with the counts per
 // vertex taken in the first pass over the faces). A direct scatter into per-vertex buckets misses
 // the cache on every half-edge and is several times slower on meshes with a million vertices;
 // while the half-edges fit in the last-level cache (8 MB: some 80K vertices) that direct scatter
@@ -80,6 +81,10 @@ inline HalfEdge* sort_by_key(HalfEdge* lo, HalfEdge* hi, HalfEdge* out)
     return lo;
 }
 
+// The memory of the sort per half-edge beyond the last-level cache: the corner that its first
+// level stages (the second sorts one block of vertices at a time, in the cache).
+constexpr std::size_t kStagedBytes = sizeof(int);
+
 // Which half-edges sort_half_edges takes: those whose smaller vertex is in [small_lo, small_hi)
 // and whose larger vertex is at least large_lo (all of them by default). A range of the smaller
 // vertex splits the edges into parts that can be enumerated in parallel, in order within each.
@@ -134,9 +139,9 @@ void sort_half_edges(int nv, const std::vector<int>& F, Group&& group,
             group(vlo + v, s, s + (to - from));
         }
     };
-    ScratchArray<HalfEdge> staged(nh);
     if (nh * sizeof(HalfEdge) <= one_level_bytes) {
         // Few enough half-edges for the cache: scattered by vertex straight away.
+        ScratchArray<HalfEdge> staged(nh);
         std::vector<size_t> fill(vn), end(vn);
         size_t at = 0;
         for (int v = 0; v < vn; ++v) {
@@ -152,13 +157,16 @@ void sort_half_edges(int nv, const std::vector<int>& F, Group&& group,
         group_vertices(staged.data(), 0, vn, end.data());
         return;
     }
+    // The first level stages corners (3 * face + k), not half-edges: a quarter of the memory, and
+    // of the fresh pages that the kernel clears for it (a tenth of stage 1 at 1M vertices with
+    // the half-edges), and the second level reads each block's faces in increasing order.
+    ScratchArray<int> staged(nh);
     {
         std::vector<size_t> fill(part_start.begin(), part_start.end() - 1);
         for (int f = 0; f < nf; ++f)
             for (int k = 0; k < 3; ++k) {
                 int m;
-                if (taken(F[3 * f + k], F[3 * f + (k + 1) % 3], m))
-                    staged[fill[m >> kBlockBits]++] = half_edge(F, f, k);
+                if (taken(F[3 * f + k], F[3 * f + (k + 1) % 3], m)) staged[fill[m >> kBlockBits]++] = 3 * f + k;
             }
     }
     std::vector<HalfEdge> block;
@@ -174,7 +182,11 @@ void sort_half_edges(int nv, const std::vector<int>& F, Group&& group,
             at += vcount[v];
             end[v - lo] = at;
         }
-        for (size_t i = 0; i < count; ++i) block[pos[staged[base + i].small - vlo - lo]++] = staged[base + i];
+        for (size_t i = 0; i < count; ++i) {
+            const int c = staged[base + i];
+            const HalfEdge h = half_edge(F, c / 3, c % 3);
+            block[pos[h.small - vlo - lo]++] = h;
+        }
         group_vertices(block.data(), lo, hi, end.data());
     }
 }

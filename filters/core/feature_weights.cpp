@@ -12,6 +12,7 @@
 #include "mesh_geometry.h"
 #include "normal_filtering.h"
 #include "parallel.h"
+#include "spikes.h"
 #include "scratch.h"
 #include "vec3.h"
 
@@ -401,6 +402,29 @@ bool bending_weights(const std::vector<double>& V, const std::vector<int>& F, co
     w.flat_share = nv > 0 ? static_cast<double>(flat) / nv : 0.0;
     if (opt.eq1_on_clean_cad && w.flat_share >= kFlatShare) return false;
     if (!with_hinge.empty()) w.roughness = percentile_of(with_hinge, 50.0);
+    // ignore_spikes (spikes.h): the candidates from the rows (the trace of a vertex's own share of
+    // the measure is m(v)); where spikes are found, the edges are read again at the positions P
+    // with the spikes on the surface, and all that follows measures P. Not on meshes with exactly
+    // flat edges (a CAD model's coarse cone would lose its apex); the roughness is that of the
+    // mesh as given (a median, which 0.1% of spikes do not move).
+    std::vector<double> despiked;
+    if (opt.ignore_spikes && w.flat_edge_share < kNoiselessFlatEdgeShare) {
+        std::vector<int> candidates;
+        for (int v = 0; v < nv; ++v) {
+            const double m = mr[kRow * v] + mr[kRow * v + 1] + mr[kRow * v + 2];
+            if (hinge[v] && std::abs(m) >= kSpikeCandidate * mean_edge) candidates.push_back(v);
+        }
+        if (!candidates.empty()) {
+            w.spike_vertices = static_cast<int>(
+                flatten_spikes(V, edges.data(), static_cast<size_t>(count), candidates, mean_edge, despiked).size());
+            if (w.spike_vertices > 0) {
+                EdgeCheck again;  // the same edges, checked already
+                edge_pass(despiked, again);
+                read_magnitudes();
+            }
+        }
+    }
+    const std::vector<double>& P = despiked.empty() ? V : despiked;
     // denoise_iterations: the bending of the denoised copy, at the radius of the mesh as given.
     // The noise level of the unit (normalize) is that of the mesh as given, times
     // kDenoisedNoiseShare: with the copy's own roughness (its curvature more than its noise), the
@@ -417,7 +441,7 @@ bool bending_weights(const std::vector<double>& V, const std::vector<int>& F, co
     const bool automatic = iterations == kAutoDenoise;
     if (automatic) {
         const bool may_be_noisy = w.roughness >= kNoiseRoughness && w.flat_edge_share < kNoiselessFlatEdgeShare;
-        w.noise_level = may_be_noisy ? normal_noise_level(V, F, mean_edge, opt.threads) : -1.0;
+        w.noise_level = may_be_noisy ? normal_noise_level(P, F, mean_edge, opt.threads) : -1.0;
         iterations = w.noise_level >= kAutoDenoiseLevel ? kAutoDenoiseIterations : 0;
     }
     std::vector<double> denoised;
@@ -427,7 +451,7 @@ bool bending_weights(const std::vector<double>& V, const std::vector<int>& F, co
         d.threads = opt.threads;
         // 10-70%: the denoising, which takes about two thirds of stage 1 where it applies.
         denoised =
-            bilateral_denoised(V, F, d, [&](int pc, const char* what) { report(progress, 10 + 6 * pc / 10, what); });
+            bilateral_denoised(P, F, d, [&](int pc, const char* what) { report(progress, 10 + 6 * pc / 10, what); });
         report(progress, 70, "Feature weights: hinge angles of the denoised copy");
         EdgeCheck again;  // the same edges, checked already
         edge_pass(denoised, again);
@@ -437,7 +461,7 @@ bool bending_weights(const std::vector<double>& V, const std::vector<int>& F, co
     }
     report(progress, iterations > 0 ? 75 : 30, "Feature weights: the bending over the ball");
     const ScratchArray<double> T =
-        curvature_tensor_at_scale(denoised.empty() ? V : denoised, std::move(edges), std::move(measure_rough), kRow,
+        curvature_tensor_at_scale(denoised.empty() ? P : denoised, std::move(edges), std::move(measure_rough), kRow,
                                   w.radius, opt.threads, std::move(order));
     split_bending(T, hinge, w.scale_used, floor_roughness, opt.threads, w);
     return true;

@@ -28,6 +28,11 @@
 // docs/robust_weights.md#denoising-before-the-ball measures what it gains on noisy scans and
 // costs on noisy CAD parts.
 //
+// Spikes (ignore_spikes, on by default): at scale s > 0 on a mesh without exactly flat edges, single
+// vertices that stand out of the surface around them, as a scan's outliers do, are measured as if
+// they lay on the plane of their two rings (spikes.h): on a copy, before the denoising, and only
+// where there are some. The mesh's own positions are not changed.
+//
 // Noise-free CAD meshes (eq1_on_clean_cad, on by default): when at least kFlatShare of the vertices
 // lie inside exactly flat faces (every hinge angle of their edges below kFlatAngle: a CAD model as
 // modelled or remeshed, which no scan or sculpt has: their noise and curvature bend every edge),
@@ -185,6 +190,7 @@ struct FeatureWeightsOptions {
                                    // kMaximumScale mean edge lengths: one ball for one surface at several
                                    // resolutions
     bool eq1_on_clean_cad = true;  // Eq. 1 instead of the ball on noise-free CAD meshes (see above)
+    bool ignore_spikes = true;     // measure spikes (spikes.h) on the surface of their neighbours (see above)
     FaceOrientation orientation = FaceOrientation::Outward;  // see above
     int denoise_iterations = kAutoDenoise;                   // > 0: the bending of a copy denoised by that many
                                                              // iterations of bilateral normal filtering and vertex
@@ -210,6 +216,7 @@ struct FeatureWeights {
     double opposite_floor = 0.0;      // the floor of the tensor's opposite parts, radians (scale > 0)
     double noise_level = -1.0;        // normal_noise_level of the mesh where kAutoDenoise measured it, else -1
     int denoise_iterations_used = 0;  // the iterations applied (kAutoDenoise resolved), else 0
+    int spike_vertices = 0;           // the spikes measured on the surface of their neighbours (ignore_spikes)
     double volume_ratio = 0.0;        // enclosure() of the mesh: its signed volume / area^(3/2)
     double cap_share = 0.0;           // and the share of its area that closes its borders
     bool turned = false;              // the faces point inward, so the kinds were swapped (Outward)

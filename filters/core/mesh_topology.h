@@ -65,19 +65,19 @@ void for_each_edge(int nv, const std::vector<int>& F, edge_sort::HalfEdgeRange r
 
 // for_each_edge over the range in `parts` consecutive ranges of its smaller vertex, one after the
 // other: the same edges in the same order, while the sort holds only one part's half-edges at a
-// time (16 bytes each), for two more passes over the faces per part. edge_sort_parts gives the
+// time (edge_sort::kStagedBytes each), for two more passes over the faces per part. edge_sort_parts gives the
 // parts that keep the sort of `half_edges` half-edges within kEdgeSortBytes.
 template <class Visit>
 void for_each_edge_in_parts(int nv, const std::vector<int>& F, edge_sort::HalfEdgeRange range, int parts,
                             Visit&& visit);
-// Whole, the sort held 230 MB for the 14.4M half-edges of a mesh of 2.4M vertices, a fifth of
-// the all-stages filter's peak memory, at its pass over the edges and at the topology of stages
-// 2-4. The topology takes one part up to about 1M vertices (6.3M half-edges), stage 1, whose two
-// halves sort side by side, up to about 2M.
+// When the sort staged whole half-edges (16 bytes), it held 230 MB for the 14.4M half-edges of a
+// mesh of 2.4M vertices, a fifth of the all-stages filter's peak memory, at its pass over the
+// edges and at the topology of stages 2-4. With corners, one part holds up to 25M half-edges
+// (about 4M vertices).
 constexpr std::size_t kEdgeSortBytes = std::size_t(96) << 20;
 inline int edge_sort_parts(std::size_t half_edges)
 {
-    return static_cast<int>(std::min<std::size_t>(half_edges * sizeof(edge_sort::HalfEdge) / kEdgeSortBytes + 1, 16));
+    return static_cast<int>(std::min<std::size_t>(half_edges * edge_sort::kStagedBytes / kEdgeSortBytes + 1, 16));
 }
 
 // Builds the edge topology of the triangles F over nv vertices. Faces must reference vertices in

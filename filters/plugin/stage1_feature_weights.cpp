@@ -5,6 +5,7 @@
 #include <algorithm>
 
 #include "../core/feature_weights.h"
+#include "../core/spikes.h"
 #include "mesh_arrays.h"
 #include "stages.h"
 
@@ -85,6 +86,15 @@ RichParameterList parameters()
                                 "into one band. Off: the scale always applies.")
                             .arg(100 * kFlatShare)
                             .arg(kFlatAngle)));
+    p.addParam(RichBool("ignore_spikes", defaults.ignore_spikes, "Ignore spikes",
+                        QString("With a scale above 0, on a mesh without exactly flat edges: a vertex that "
+                                "stands out of the surface around it alone, as a scan's outliers do (at least %1 "
+                                "mean edge lengths from the plane of its two rings, and %2 times as far as they "
+                                "spread about it), is measured as if it lay on that plane, so that it makes no "
+                                "region of its own and does not raise the unit of the weights. The mesh itself is "
+                                "not changed. Off: spikes are measured as they are.")
+                            .arg(kSpikeHeight)
+                            .arg(kSpikeRatio)));
     p.addParam(RichEnum("orientation", static_cast<int>(defaults.orientation),
                         {"Outward (read inward-facing meshes turned)", "As given"}, "Face orientation",
                         QString("Outward (the default): convex and concave are those of the outside of the "
@@ -146,6 +156,7 @@ FeatureWeightsOptions options(const RichParameterList& par)
     opt.scale = float_or_default(par, "scale", FeatureWeightsOptions{}.scale);  // range checked by the core
     opt.radius = float_or_default(par, "radius", opt.radius);                   // checked by the core
     if (par.hasParameter("eq1_on_clean_cad")) opt.eq1_on_clean_cad = par.getBool("eq1_on_clean_cad");
+    if (par.hasParameter("ignore_spikes")) opt.ignore_spikes = par.getBool("ignore_spikes");
     if (par.hasParameter("orientation"))  // absent in scripts saved before it; checked by the core
         opt.orientation = static_cast<FaceOrientation>(par.getEnum("orientation"));
     opt.denoise_iterations = int_or_default(par, "denoise_iterations", opt.denoise_iterations);  // checked by the core
@@ -170,6 +181,11 @@ void log_notes(const FeatureWeights& w, const FeatureWeightsOptions& opt, const 
             "outlines are borders, without weight. Merge them first: Filters > Cleaning and Repairing > Merge Close "
             "Vertices (pymeshlab: meshing_merge_close_vertices), Merging distance %.3g, then run the stages again",
             w.seam_vertices, w.seam_tolerance, kSeamTolerance, w.seam_tolerance);
+    if (w.spike_vertices > 0)
+        logger.log(
+            "Feature weights: %d spikes (vertices that stand out of the surface around them alone) measured as if "
+            "on the surface of their neighbours (ignore_spikes)",
+            w.spike_vertices);
     if (w.turned)
         logger.log(
             "Feature weights: the faces point inward (enclosed volume %.3g x area^1.5, borders closed by %.1f%% of "
@@ -258,6 +274,7 @@ FilterResult results(const FeatureWeights& w, const std::vector<double>& u, cons
     r["refine_percent"] = QVariant(kCoarseRefinePercent);
     r["noise_level"] = QVariant(w.noise_level);
     r["denoise_iterations_used"] = QVariant(w.denoise_iterations_used);
+    r["spike_vertices"] = QVariant(w.spike_vertices);
     r["turned"] = QVariant(w.turned);
     r["volume_ratio"] = QVariant(w.volume_ratio);
     r["cap_share"] = QVariant(w.cap_share);

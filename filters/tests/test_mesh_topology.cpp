@@ -82,7 +82,8 @@ TEST(EdgeTopology, EdgesInPartsAreTheEdgesOfOnePass)
         for (int parts : {1, 2, 3, 7, 64}) EXPECT_EQ(records(range, parts), one_pass) << parts;
     }
     EXPECT_EQ(edge_sort_parts(0), 1);
-    EXPECT_EQ(edge_sort_parts(kEdgeSortBytes / sizeof(edge_sort::HalfEdge)), 2);
+    EXPECT_EQ(edge_sort_parts(kEdgeSortBytes / edge_sort::kStagedBytes - 1), 1);
+    EXPECT_EQ(edge_sort_parts(kEdgeSortBytes / edge_sort::kStagedBytes), 2);
 }
 
 TEST(VertexAdjacency, CubeVertexDegrees)

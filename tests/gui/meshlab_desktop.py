@@ -131,6 +131,7 @@ ADDED_PARAMETERS = (
     "denoise_iterations",
     "radius",
     "orientation",
+    "ignore_spikes",
 )
 #: Screenshots worth showing in the README (copied by --docs).
 DOC_SHOTS = [
