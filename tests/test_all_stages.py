@@ -260,3 +260,63 @@ def test_layer_colours_are_the_palettes():
         want = palette.DARK[kind] if "boundaries" in label else palette.CURVE[kind]
         colours = np.unique(np.rint(layer.vertex_color_matrix()[:, :3] * 255).astype(int), axis=0)
         assert colours.tolist() == [list(want)], label
+
+
+def _spiky_bunny() -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """bunny00 (a scan of 37,706 vertices), clean and with 40 spikes of 6 e (seeded), and the
+    spikes' vertices."""
+    from meshlab_featreg import analysis
+
+    ms = load(registry_mesh("bunny00"))
+    v, f = ms.current_mesh().vertex_matrix(), ms.current_mesh().face_matrix()
+    rng = np.random.default_rng(1)
+    spikes = rng.choice(len(v), 40, replace=False)
+    w = v.copy()
+    w[spikes] += (
+        6
+        * analysis.mean_edge_length(v, f)
+        * analysis.vertex_normals(v, f)[spikes]
+        * rng.choice([-1, 1], size=(40, 1))
+    )
+    return v, w, f, spikes
+
+
+def test_curves_do_not_run_up_spikes():
+    """bunny00 with 40 spikes of 6 e: stages 2-4 take the spikes stage 1 found on the surface of
+    their neighbours, so the ridges and ravines are the clean mesh's (7 and 14, of the same
+    lengths; stage 1 finds all 40 spikes) and none passes near a spike's tip; when only stage 1
+    took them so, 10 ridges, and measured as they are, 21 / 21 regions (8 / 12 clean), 9 ridges
+    and 6 ravines."""
+    import meshlab_featreg
+    from meshlab_featreg import analysis
+
+    v, w, f, spikes = _spiky_bunny()
+    e = analysis.mean_edge_length(v, f)
+    clean = meshlab_featreg.extract((v, f))
+    r = meshlab_featreg.extract((w, f))
+    assert r.stats["convex"]["weights"]["spike_vertices"] >= 36
+    for kind in ("convex", "concave"):
+        assert len(r.curves[kind]) == len(clean.curves[kind]), kind
+        lengths = sorted(np.linalg.norm(np.diff(c, axis=0), axis=1).sum() for c in r.curves[kind])
+        expected = sorted(np.linalg.norm(np.diff(c, axis=0), axis=1).sum() for c in clean.curves[kind])
+        assert np.allclose(lengths, expected, rtol=0.1, atol=e), kind
+        points = np.concatenate(r.curves[kind])
+        tips = w[spikes]
+        assert np.min(np.linalg.norm(points[:, None, :] - tips[None, :, :], axis=2)) > 2 * e, kind
+
+
+def test_stage_filters_take_stage_one_spikes_as_the_all_stages_filter_does():
+    """The stage filters, one after the other, read the spikes that stage 1 marked
+    (featreg_spike) and give the layers of the all-stages filter on the spiky bunny."""
+    v, w, f, spikes = _spiky_bunny()
+    chain = _mesh_set(w, f)
+    chain.load_filter_script(str(shipped_script("default_chain")))
+    chain.apply_filter_script()
+    marked = chain.mesh(0).vertex_custom_scalar_attribute_array("featreg_spike")
+    assert np.isin(np.nonzero(marked)[0], spikes).all() and np.count_nonzero(marked) >= 36
+    whole = _mesh_set(w, f)
+    whole.apply_filter(ALL)
+    assert chain.mesh_number() == whole.mesh_number() == 5
+    for got, expected in zip(_layers(whole), _layers(chain)):
+        assert got.shape == expected.shape and np.allclose(got, expected, atol=0, rtol=0)
+    assert np.array_equal(whole.mesh(0).vertex_custom_scalar_attribute_array("featreg_spike"), marked)

@@ -363,7 +363,8 @@ def test_spikes_make_no_regions_of_their_own():
     a sphere with 6 bumps (10,242 vertices): with ignore_spikes (the default) stage 1 finds all 30
     and the regions are the clean mesh's (6 convex, none concave; IoU 0.99-1.00 in three seeds);
     measured as they are, the spikes made 7-12 convex and 6-12 concave regions of their own and
-    the bumps' regions lost 40-45% of their overlap."""
+    the bumps' regions lost 40-45% of their overlap. Rotated, scaled and renumbered, the same
+    spikes and regions."""
     from meshlab_featreg import analysis
 
     v, f = bumpy_sphere(6, subdivisions=5)
@@ -388,3 +389,41 @@ def test_spikes_make_no_regions_of_their_own():
     assert as_is.counts()["convex"]["regions"] > 6
     # The mesh is not changed: the result's positions are the spiky ones.
     assert np.array_equal(r.vertices, w)
+    # The same spikes and regions rotated, scaled and renumbered.
+    rotation = np.linalg.qr(np.random.default_rng(4).standard_normal((3, 3)))[0]
+    perm = np.random.default_rng(5).permutation(len(w))
+    moved = meshlab_featreg.extract(((w @ rotation.T * 37.5 + 5.0)[perm], np.argsort(perm)[f]))
+    assert moved.stats["convex"]["weights"]["spike_vertices"] == 30
+    assert np.array_equal(moved.regions["convex"][np.argsort(perm)] >= 0, regions)
+
+
+def test_floating_debris_does_not_change_the_features_of_the_scan():
+    """bunny00 with 30 floating blobs of 12 vertices (icosahedra of one mean edge length, 1% of the
+    vertices), as a raw scan's debris: the blobs bend more than any feature of the bunny, and they
+    raised the 99th percentile of the unit, so that the bunny's concave regions lost half their
+    vertices (865 against 1,617); left out of the unit (each under 1% of the vertices), the
+    bunny's regions are the clean scan's, and stage 1 returns how many vertices and components it
+    left out (its log names the MeshLab filter that removes them)."""
+    from meshlab_featreg import analysis
+
+    ms = load(registry_mesh("bunny00"))
+    v, f = ms.current_mesh().vertex_matrix(), ms.current_mesh().face_matrix()
+    clean = meshlab_featreg.extract((v, f))
+    bv, bf = icosphere(0)
+    e = analysis.mean_edge_length(v, f)
+    rng = np.random.default_rng(2)
+    lo, hi = v.min(0), v.max(0)
+    parts_v, parts_f = [v], [f]
+    for _ in range(30):
+        parts_f.append(bf + sum(len(p) for p in parts_v))
+        parts_v.append(bv * e + lo + rng.random(3) * (hi - lo) * 1.3 - 0.15 * (hi - lo))
+    w, g = np.concatenate(parts_v), np.concatenate(parts_f)
+    r = meshlab_featreg.extract((w, g))
+    weights = r.stats["convex"]["weights"]
+    assert (weights["small_components"], weights["unit_left_out_vertices"]) == (30, 360)
+    # (within the change of the mean edge length, and so of the radius, that the blobs make)
+    assert weights["scale"] == pytest.approx(clean.stats["convex"]["weights"]["scale"], rel=1e-3)
+    for kind in ("convex", "concave"):
+        a, b = clean.regions[kind] >= 0, r.regions[kind][: len(v)] >= 0
+        assert (a & b).sum() / (a | b).sum() >= 0.99, kind
+        assert len(r.curves[kind]) == len(clean.curves[kind]), kind

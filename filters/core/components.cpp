@@ -67,4 +67,32 @@ void number_components_by_weight(std::vector<int>& label, const std::vector<doub
         if (l >= 0) l = rank[l];
 }
 
+std::vector<int> component_sizes(int nv, const std::vector<int>& F)
+{
+    // Path halving, and the larger index joined under the smaller, so that the roots and the
+    // sizes do not depend on the order of the faces.
+    std::vector<int> parent(nv);
+    std::iota(parent.begin(), parent.end(), 0);
+    auto find = [&parent](int x) {
+        while (parent[x] != x) {
+            parent[x] = parent[parent[x]];
+            x = parent[x];
+        }
+        return x;
+    };
+    auto unite = [&](int a, int b) {
+        a = find(a);
+        b = find(b);
+        if (a != b) parent[std::max(a, b)] = std::min(a, b);
+    };
+    for (size_t f = 0; f + 2 < F.size(); f += 3) {
+        unite(F[f], F[f + 1]);
+        unite(F[f], F[f + 2]);
+    }
+    std::vector<int> size(nv, 0);
+    for (int v = 0; v < nv; ++v) ++size[parent[v] = find(v)];
+    for (int v = 0; v < nv; ++v) parent[v] = size[parent[v]];
+    return parent;
+}
+
 }  // namespace featreg

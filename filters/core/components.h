@@ -27,4 +27,9 @@ std::vector<int> label_components_by_weight(const VertexAdjacency& adj, const st
 // ties by smallest vertex index. `count` receives the number of labels in use.
 void number_components_by_weight(std::vector<int>& label, const std::vector<double>& weight, int& count);
 
+// The connected components of the triangles F over nv vertices (two vertices connected when a
+// face holds both), by union-find over the faces: per vertex, the number of vertices of its
+// component (1 for a vertex of no face). O(nf) and no adjacency, for stage 1, which has none.
+std::vector<int> component_sizes(int nv, const std::vector<int>& F);
+
 }  // namespace featreg

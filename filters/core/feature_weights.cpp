@@ -7,6 +7,7 @@
 #include <thread>
 
 #include "bending_at_scale.h"
+#include "components.h"
 #include "fast_atan2.h"
 #include "mesh_checks.h"
 #include "mesh_geometry.h"
@@ -390,38 +391,38 @@ bool bending_weights(const std::vector<double>& V, const std::vector<int>& F, co
                          " its ball can hold: use a smaller radius, or 0 for scale x the mean edge length.");
     std::vector<double> with_hinge;  // the Eq. 1 magnitudes, for the noise levels here and in normalize
     with_hinge.reserve(nv);
-    // with_hinge from the rows of the last edge pass.
-    auto read_magnitudes = [&]() {
+    // with_hinge from the rows of the last edge pass, and where `candidates` is given, the spike
+    // candidates of ignore_spikes (spikes.h) in the same pass over the rows: the trace of a
+    // vertex's own share of the measure is m(v).
+    auto read_magnitudes = [&](std::vector<int>* candidates) {
         with_hinge.clear();
-        for (int v = 0; v < nv; ++v)
-            if (hinge[v]) with_hinge.push_back(mr[kRow * v + kTensorComponents]);
+        const double least = kSpikeCandidate * mean_edge;
+        for (int v = 0; v < nv; ++v) {
+            if (!hinge[v]) continue;
+            const double* row = mr + kRow * static_cast<size_t>(v);
+            with_hinge.push_back(row[kTensorComponents]);
+            if (candidates && std::abs(row[0] + row[1] + row[2]) >= least) candidates->push_back(v);
+        }
     };
-    read_magnitudes();
+    // Not on meshes with exactly flat edges (a CAD model's coarse cone would lose its apex).
+    const bool look_for_spikes = opt.ignore_spikes && w.flat_edge_share < kNoiselessFlatEdgeShare;
+    std::vector<int> candidates;
+    read_magnitudes(look_for_spikes ? &candidates : nullptr);
     const size_t flat = static_cast<size_t>(
         std::count_if(with_hinge.begin(), with_hinge.end(), [](double a) { return a < kFlatAngle; }));
     w.flat_share = nv > 0 ? static_cast<double>(flat) / nv : 0.0;
     if (opt.eq1_on_clean_cad && w.flat_share >= kFlatShare) return false;
     if (!with_hinge.empty()) w.roughness = percentile_of(with_hinge, 50.0);
-    // ignore_spikes (spikes.h): the candidates from the rows (the trace of a vertex's own share of
-    // the measure is m(v)); where spikes are found, the edges are read again at the positions P
-    // with the spikes on the surface, and all that follows measures P. Not on meshes with exactly
-    // flat edges (a CAD model's coarse cone would lose its apex); the roughness is that of the
-    // mesh as given (a median, which 0.1% of spikes do not move).
+    // ignore_spikes: where spikes are found, the edges are read again at the positions P with the
+    // spikes on the surface, and all that follows measures P; the roughness is that of the mesh as
+    // given (a median, which 0.1% of spikes do not move).
     std::vector<double> despiked;
-    if (opt.ignore_spikes && w.flat_edge_share < kNoiselessFlatEdgeShare) {
-        std::vector<int> candidates;
-        for (int v = 0; v < nv; ++v) {
-            const double m = mr[kRow * v] + mr[kRow * v + 1] + mr[kRow * v + 2];
-            if (hinge[v] && std::abs(m) >= kSpikeCandidate * mean_edge) candidates.push_back(v);
-        }
-        if (!candidates.empty()) {
-            w.spike_vertices = static_cast<int>(
-                flatten_spikes(V, edges.data(), static_cast<size_t>(count), candidates, mean_edge, despiked).size());
-            if (w.spike_vertices > 0) {
-                EdgeCheck again;  // the same edges, checked already
-                edge_pass(despiked, again);
-                read_magnitudes();
-            }
+    if (!candidates.empty()) {
+        w.spikes = flatten_spikes(V, edges.data(), static_cast<size_t>(count), candidates, mean_edge, despiked);
+        if (!w.spikes.empty()) {
+            EdgeCheck again;  // the same edges, checked already
+            edge_pass(despiked, again);
+            read_magnitudes(nullptr);
         }
     }
     const std::vector<double>& P = despiked.empty() ? V : despiked;
@@ -456,7 +457,7 @@ bool bending_weights(const std::vector<double>& V, const std::vector<int>& F, co
         EdgeCheck again;  // the same edges, checked already
         edge_pass(denoised, again);
         w.denoise_iterations_used = d.iterations;
-        read_magnitudes();
+        read_magnitudes(nullptr);
         floor_roughness = with_hinge.empty() ? 0.0 : percentile_of(with_hinge, 50.0);
     }
     report(progress, iterations > 0 ? 75 : 30, "Feature weights: the bending over the ball");
@@ -469,19 +470,32 @@ bool bending_weights(const std::vector<double>& V, const std::vector<int>& F, co
 
 // Vertices without hinge get 0; then the normalisation of the options (see the header), for the
 // weights of w.scale_used.
-void normalize(const FeatureWeightsOptions& options, FeatureWeights& w)
+void normalize(const FeatureWeightsOptions& options, const std::vector<int>& component, FeatureWeights& w)
 {
     const int nv = static_cast<int>(w.convex.size());
     const double lowest = -std::numeric_limits<double>::infinity();
-    std::vector<double> mag;  // max(|convex|, |concave|) of the vertices that have a hinge angle
+    // The vertices whose bending sets the unit: those of the components of at least
+    // kUnitComponentShare of the vertices, where they hold at least half of them; else all.
+    const double least = kUnitComponentShare * nv;
+    long in_large = 0;
+    for (int size : component) in_large += size >= least;
+    const bool all = component.empty() || 2 * in_large < nv;
+    std::vector<double> mag;  // max(|convex|, |concave|) of those vertices that have a hinge angle
     mag.reserve(nv);
     for (int v = 0; v < nv; ++v) {
         if (w.convex[v] == lowest) {
             w.convex[v] = w.concave[v] = 0.0;
             ++w.vertices_without_hinge;
-        } else {
+        } else if (all || component[v] >= least) {
             mag.push_back(std::max(std::abs(w.convex[v]), std::abs(w.concave[v])));
         }
+    }
+    w.unit_left_out = all ? 0 : static_cast<int>(nv - in_large);
+    if (!all) {
+        double components = 0;  // each small component's vertices add up to 1
+        for (int size : component)
+            if (size < least) components += 1.0 / size;
+        w.small_components = static_cast<int>(std::lround(components));
     }
     if (options.normalization == WeightNormalization::Radians || mag.empty()) return;
     double s = 0;
@@ -632,15 +646,33 @@ FeatureWeights compute_feature_weights(const std::vector<double>& V, const std::
     FeatureWeights w;
     EdgeCheck check;
     w.scale_used = options.scale;
-    if (options.scale > 0 && !bending_weights(V, F, options, w, check, progress)) {
-        // A noise-free CAD mesh: Eq. 1, from a pass of its own (the mesh is checked already).
-        EdgeCheck again;
-        eq1_weights(V, F, w, again);
-        w.radius = w.scale_used = 0.0;
-    } else if (options.scale == 0) {
-        eq1_weights(V, F, w, check);
-        check_edges(V, check);
+    // The components' sizes, for the unit (normalize): on a thread of their own beside the passes
+    // below (a union-find over the faces, about 3% of stage 1 at 1M vertices on one thread).
+    const int nv = static_cast<int>(V.size() / 3);
+    std::vector<int> component;
+    auto components = [&]() {
+        if (options.normalization != WeightNormalization::Radians) component = component_sizes(nv, F);
+    };
+    std::thread beside;
+    if (options.threads > 1)
+        beside = std::thread(components);
+    else
+        components();
+    try {
+        if (options.scale > 0 && !bending_weights(V, F, options, w, check, progress)) {
+            // A noise-free CAD mesh: Eq. 1, from a pass of its own (the mesh is checked already).
+            EdgeCheck again;
+            eq1_weights(V, F, w, again);
+            w.radius = w.scale_used = 0.0;
+        } else if (options.scale == 0) {
+            eq1_weights(V, F, w, check);
+            check_edges(V, check);
+        }
+    } catch (...) {
+        if (beside.joinable()) beside.join();
+        throw;
     }
+    if (beside.joinable()) beside.join();
     w.interior_edges = static_cast<int>(check.interior);
     w.border_edges = static_cast<int>(check.border);
     if (check.border > 0) {
@@ -660,7 +692,7 @@ FeatureWeights compute_feature_weights(const std::vector<double>& V, const std::
     // split_bending's b, P and N, then give each kind the other's weights (the normalisation is
     // symmetric in the kinds).
     if (w.turned) std::swap(w.convex, w.concave);
-    normalize(options, w);
+    normalize(options, component, w);
     report(progress, 100, "Feature weights: done");
     return w;
 }

@@ -103,6 +103,12 @@ constexpr double kNoiseFactor = 11.0;
 // 0.1-0.3 mean edge lengths); the share keeps a margin over that, for the roughness grows more
 // slowly than the noise's bending (docs/robust_weights.md#normalisation).
 constexpr double kDenoisedNoiseShare = 0.6;
+// The unit's statistics (the median and the 99th percentile) are those of the vertices in
+// connected components of at least kUnitComponentShare of the vertices, where these hold at least
+// half of them (else of all): a scan's floating debris, small blobs bent strongly all over, raised
+// its 99th percentile, and 30 blobs of 12 vertices (1% of bunny00's vertices) halved its concave
+// regions (docs/robust_weights.md#debris).
+constexpr double kUnitComponentShare = 0.01;
 constexpr double kMinimumUnit = 0.1;
 constexpr double kMaximumUnit = 2.4;
 // With the ball, a mesh bent alike everywhere (the 99th percentile of the crease share at most
@@ -216,7 +222,9 @@ struct FeatureWeights {
     double opposite_floor = 0.0;      // the floor of the tensor's opposite parts, radians (scale > 0)
     double noise_level = -1.0;        // normal_noise_level of the mesh where kAutoDenoise measured it, else -1
     int denoise_iterations_used = 0;  // the iterations applied (kAutoDenoise resolved), else 0
-    int spike_vertices = 0;           // the spikes measured on the surface of their neighbours (ignore_spikes)
+    std::vector<int> spikes;          // the vertices measured on the surface of their neighbours (ignore_spikes)
+    int unit_left_out = 0;            // vertices of small components left out of the unit (kUnitComponentShare)
+    int small_components = 0;         // and the number of those components
     double volume_ratio = 0.0;        // enclosure() of the mesh: its signed volume / area^(3/2)
     double cap_share = 0.0;           // and the share of its area that closes its borders
     bool turned = false;              // the faces point inward, so the kinds were swapped (Outward)

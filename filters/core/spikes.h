@@ -18,7 +18,8 @@
 // root-mean-square distance of R2 from that plane and at least kSpikeHeight e, while R1 rises
 // above that plane, on v's side, by at most kSpikeLift r on average: the surface around it is flat
 // at its scale, v is not on it, and its neighbours do not follow it. The copy has v moved along
-// the plane's normal to the mean height of R1.
+// the plane's normal to the mean height of R1, R1 and R2 then taken without the other spikes
+// (with_spikes_on_surface).
 //
 // What is not a spike: a crease or a corner (R2 lies on two or three planes, r is of the order of
 // their spread); a cone's apex or a sculpt's horn, whose first ring rises with it (half of r on a
@@ -44,6 +45,13 @@ constexpr double kSpikeRatio = 6.0;      // r against the spread of R2 about its
 constexpr double kSpikeHeight = 0.5;     // r in mean edge lengths at least
 constexpr double kSpikeLift = 0.2;       // the first ring's rise against r at most
 constexpr int kSpikeRingPoints = 5;      // the fewest points of R2 for a plane
+
+// V with each of `spikes` moved along the normal of the plane of its second ring to the mean
+// height of its first ring, the other spikes left out of both rings (a vertex whose rings are too
+// small stays). flatten_spikes moves its spikes so; the stages after stage 1, which read the
+// spikes it found from the mesh, move them again on the mesh they are given.
+std::vector<double> with_spikes_on_surface(const std::vector<double>& V, const int* edges, std::size_t edge_count,
+                                           const std::vector<int>& spikes);
 
 // The spikes among `candidates` (vertices of the mesh whose edges are `edges`, two vertex
 // indices per edge, edge_count edges, each once) of the positions V, mean_edge the mean edge

@@ -23,6 +23,7 @@
 #include "../core/components.h"
 #include "../core/mesh_checks.h"
 #include "../core/mesh_geometry.h"
+#include "../core/spikes.h"
 #include "stages.h"
 
 namespace featreg::all_stages {
@@ -448,6 +449,7 @@ void write_mesh(MeshModel& mm, const MeshArrays& a, const FeatureWeights& w, con
     write_vertex_attribute(m, a, attr::kConvexWeight, w.convex);
     write_vertex_attribute(m, a, attr::kConcaveWeight, w.concave);
     vcg::tri::Allocator<CMeshO>::GetPerMeshAttribute<int>(m, attr::kFeatureKind)() = run[0];
+    write_spikes(m, a, w.spikes);
     auto in = [&](int kind, size_t i) {
         return std::find(run.begin(), run.end(), kind) != run.end() && result[kind].smooth_id[i] >= 0;
     };
@@ -470,9 +472,14 @@ FilterResult apply(MeshDocument& md, MeshModel& mm, const RichParameterList& par
 {
     const AllOptions o = read_options(par);
     progress(cb, 0, "Feature regions: reading and checking the mesh");
-    const MeshArrays a = read_mesh_arrays(mm.cm);
+    MeshArrays a = read_mesh_arrays(mm.cm);
     Weighted weighted = weights_and_topology(a, o.o1, cb);
     const Tessellation tess = judge_tessellation(a.V, a.F, weighted.w, o.o1, o.o2.T);
+    // Stages 2-4 on the positions stage 1 measured, its spikes on the surface of their neighbours,
+    // as the stage filters take them (place_spikes_on_surface).
+    if (!weighted.w.spikes.empty())
+        a.V = with_spikes_on_surface(a.V, weighted.topo.edge_vertices.data(), weighted.topo.edge_vertices.size() / 2,
+                                     weighted.w.spikes);
     stage1::log_notes(weighted.w, o.o1, tess, logger);
     logger.log("Feature regions: preset %s; T %g, lambda1 %g, lambda2 %g, nu %g, dt %g, alpha %g, omega %g",
                o.preset == kCustom ? "Custom" : kPresets[o.preset].name, o.o2.T, o.o2.lambda1, o.o2.lambda2, o.o2.nu,

@@ -9,7 +9,9 @@
 
 #include "../core/canonical_order.h"
 #include "../core/components.h"
+#include "../core/mesh_checks.h"
 #include "../core/mesh_geometry.h"
+#include "../core/spikes.h"
 #include "stages.h"
 
 namespace featreg {
@@ -72,6 +74,29 @@ void write_vertex_attribute(CMeshO& m, const MeshArrays& a, const char* name, co
 void write_vertex_attribute(CMeshO& m, const MeshArrays& a, const char* name, const std::vector<int>& values)
 {
     write_attribute(m, a, name, values);
+}
+
+void write_spikes(CMeshO& m, const MeshArrays& a, const std::vector<int>& spikes)
+{
+    auto h = vcg::tri::Allocator<CMeshO>::FindPerVertexAttribute<Scalarm>(m, attr::kSpike);
+    if (vcg::tri::Allocator<CMeshO>::IsValidHandle(m, h)) vcg::tri::Allocator<CMeshO>::DeletePerVertexAttribute(m, h);
+    if (spikes.empty()) return;
+    std::vector<int> flag(a.vertex.size(), 0);
+    for (int v : spikes) flag[v] = 1;
+    write_vertex_attribute(m, a, attr::kSpike, flag);
+}
+
+int place_spikes_on_surface(const CMeshO& m, MeshArrays& a)
+{
+    auto h = vcg::tri::Allocator<CMeshO>::FindPerVertexAttribute<Scalarm>(m, attr::kSpike);
+    if (!vcg::tri::Allocator<CMeshO>::IsValidHandle(m, h)) return 0;
+    std::vector<int> spikes;
+    for (size_t i = 0; i < a.vertex.size(); ++i)
+        if (h[a.vertex[i]] != 0) spikes.push_back(static_cast<int>(i));
+    if (spikes.empty()) return 0;
+    const EdgeTopology topo = check_triangle_mesh(a.V, a.F);
+    a.V = with_spikes_on_surface(a.V, topo.edge_vertices.data(), topo.edge_vertices.size() / 2, spikes);
+    return static_cast<int>(spikes.size());
 }
 
 void write_vertex_quality(CMeshO& m, const MeshArrays& a, const std::vector<double>& values)

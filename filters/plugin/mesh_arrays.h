@@ -29,6 +29,15 @@ MeshArrays read_mesh_arrays(const CMeshO& m);
 
 // Per-vertex scalar attribute `name` of type Scalarm, created when missing, set from `values`
 // (one per compact vertex); deleted vertices get 0.
+// Stage 1's spikes (vertices of a, core/spikes.h) as the attribute attr::kSpike, or no such
+// attribute where there are none (a mesh without spikes keeps no stale one).
+void write_spikes(CMeshO& m, const MeshArrays& a, const std::vector<int>& spikes);
+// For stages 2-4: the vertices that attr::kSpike marks moved in a.V onto the surface of their
+// neighbours (with_spikes_on_surface), as stage 1 measured them, so that regions and curves do
+// not run up a spike; the mesh itself is not changed. Returns how many. Checks the mesh first
+// where there are some (check_triangle_mesh, InputError).
+int place_spikes_on_surface(const CMeshO& m, MeshArrays& a);
+
 void write_vertex_attribute(CMeshO& m, const MeshArrays& a, const char* name, const std::vector<double>& values);
 void write_vertex_attribute(CMeshO& m, const MeshArrays& a, const char* name, const std::vector<int>& values);
 

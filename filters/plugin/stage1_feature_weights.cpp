@@ -51,13 +51,16 @@ RichParameterList parameters()
             "percentile is at most %6 times the median), so "
             "that a surface bent alike everywhere (a torus) has no feature, the fillets "
             "of a CAD part stay below its creases, noise stays out, and the paper's "
-            "thresholds (T = 0.4) mean the same on coarse and dense meshes.")
+            "thresholds (T = 0.4) mean the same on coarse and dense meshes. The percentiles are those of "
+            "the connected components of at least %7% of the vertices, where these hold half of them, so "
+            "that a scan's floating debris does not change the unit.")
             .arg(kTypicalFactor)
             .arg(kCreaseShare)
             .arg(kNoiseFactor)
             .arg(kMinimumUnit)
             .arg(kMaximumUnit)
-            .arg(kAlikeSpread)));
+            .arg(kAlikeSpread)
+            .arg(100 * kUnitComponentShare)));
     p.addParam(RichFloat("percentile", 95.0, "Robust scale percentile",
                          "Percentile (0, 100] of the per-vertex weight magnitudes that becomes weight 1 "
                          "with the robust scale. Used only by the robust scale."));
@@ -181,11 +184,18 @@ void log_notes(const FeatureWeights& w, const FeatureWeightsOptions& opt, const 
             "outlines are borders, without weight. Merge them first: Filters > Cleaning and Repairing > Merge Close "
             "Vertices (pymeshlab: meshing_merge_close_vertices), Merging distance %.3g, then run the stages again",
             w.seam_vertices, w.seam_tolerance, kSeamTolerance, w.seam_tolerance);
-    if (w.spike_vertices > 0)
+    if (!w.spikes.empty())
         logger.log(
             "Feature weights: %d spikes (vertices that stand out of the surface around them alone) measured as if "
             "on the surface of their neighbours (ignore_spikes)",
-            w.spike_vertices);
+            static_cast<int>(w.spikes.size()));
+    if (w.unit_left_out > 0)
+        logger.log(
+            "Feature weights: %d vertices in %d small components (each under %.3g%% of the vertices) left out of the "
+            "weights' unit, so that they do not change the features of the rest. If they are debris, remove them: "
+            "Filters > Cleaning and Repairing > Remove Isolated pieces (wrt Face Num.) (pymeshlab: "
+            "meshing_remove_connected_component_by_face_number)",
+            w.unit_left_out, w.small_components, 100 * kUnitComponentShare);
     if (w.turned)
         logger.log(
             "Feature weights: the faces point inward (enclosed volume %.3g x area^1.5, borders closed by %.1f%% of "
@@ -230,6 +240,7 @@ FilterResult apply(MeshModel& mm, const RichParameterList& par, vcg::CallBackPos
     mm.updateDataMask(MeshModel::MM_VERTQUALITY);
     const std::vector<double>& u = kind == 0 ? w.convex : w.concave;
     write_weights(m, a, u, w);
+    write_spikes(m, a, w.spikes);
     auto kindHandle = vcg::tri::Allocator<CMeshO>::GetPerMeshAttribute<int>(m, attr::kFeatureKind);
     kindHandle() = kind;
 
@@ -274,7 +285,9 @@ FilterResult results(const FeatureWeights& w, const std::vector<double>& u, cons
     r["refine_percent"] = QVariant(kCoarseRefinePercent);
     r["noise_level"] = QVariant(w.noise_level);
     r["denoise_iterations_used"] = QVariant(w.denoise_iterations_used);
-    r["spike_vertices"] = QVariant(w.spike_vertices);
+    r["spike_vertices"] = QVariant(static_cast<int>(w.spikes.size()));
+    r["unit_left_out_vertices"] = QVariant(w.unit_left_out);
+    r["small_components"] = QVariant(w.small_components);
     r["turned"] = QVariant(w.turned);
     r["volume_ratio"] = QVariant(w.volume_ratio);
     r["cap_share"] = QVariant(w.cap_share);

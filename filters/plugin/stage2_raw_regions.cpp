@@ -97,7 +97,9 @@ FilterResult apply(MeshModel& mm, const RichParameterList& par, vcg::CallBackPos
             "The mesh has no vertex quality, which this stage reads as the feature weights. Run " +
             filter_reference(kFeatureWeights) + " first, or put any per-vertex scalar in quality."));
     progress(cb, 0, "Raw regions: reading the mesh");
-    const MeshArrays a = read_mesh_arrays(m);
+    MeshArrays a = read_mesh_arrays(m);
+    if (const int spikes = place_spikes_on_surface(m, a))
+        logger.log("Raw regions: %d spikes that stage 1 found taken on the surface of their neighbours", spikes);
     const VertexGraph graph = check_triangle_mesh_graph(a.V, a.F);
     std::vector<double> u0(a.vertex.size());
     for (size_t i = 0; i < a.vertex.size(); ++i) u0[i] = m.vert[a.vertex[i]].cQ();

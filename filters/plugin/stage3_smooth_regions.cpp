@@ -110,7 +110,9 @@ FilterResult apply(MeshDocument& md, MeshModel& mm, const RichParameterList& par
 
     CMeshO& m = mm.cm;
     progress(cb, 0, "Smooth regions: reading the mesh");
-    const MeshArrays a = read_mesh_arrays(m);
+    MeshArrays a = read_mesh_arrays(m);
+    if (const int spikes = place_spikes_on_surface(m, a))
+        logger.log("Smooth regions: %d spikes that stage 1 found taken on the surface of their neighbours", spikes);
     const EdgeTopology given = check_triangle_mesh(a.V, a.F);
     const OutwardMesh outward = outward_mesh(a, given);
     const std::vector<int>& F = outward.F(a);

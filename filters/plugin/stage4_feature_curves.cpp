@@ -110,7 +110,9 @@ FilterResult apply(MeshDocument& md, MeshModel& mm, const RichParameterList& par
             "The mesh has no vertex quality, which this stage reads as the feature weights. Run " +
             filter_reference(kFeatureWeights) + " first."));
     progress(cb, 0, "Feature curves: reading the mesh");
-    const MeshArrays a = read_mesh_arrays(m);
+    MeshArrays a = read_mesh_arrays(m);
+    if (const int spikes = place_spikes_on_surface(m, a))
+        logger.log("Feature curves: %d spikes that stage 1 found taken on the surface of their neighbours", spikes);
     const EdgeTopology topo = check_triangle_mesh(a.V, a.F);
     int regions = 0;
     const std::string what_for = "this stage skeletonises the selected regions. Run " +

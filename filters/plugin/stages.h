@@ -31,7 +31,8 @@ using FilterResult = std::map<std::string, QVariant>;
 namespace attr {
 inline constexpr const char* kConvexWeight = "featreg_convex_weight";
 inline constexpr const char* kConcaveWeight = "featreg_concave_weight";
-inline constexpr const char* kFeatureKind = "featreg_feature_kind";        // per mesh: 0 convex, 1 concave
+inline constexpr const char* kFeatureKind = "featreg_feature_kind";  // per mesh: 0 convex, 1 concave
+inline constexpr const char* kSpike = "featreg_spike";  // 1 on stage 1's spikes (present only where it found some)
 inline constexpr const char* kRawRegion = "featreg_raw_region";            // region id, -1 outside
 inline constexpr const char* kLevelSet = "featreg_level_set";              // stage 2's final phi
 inline constexpr const char* kSmoothRegion = "featreg_smooth_region";      // region id, -1 outside

@@ -7,6 +7,7 @@
 #include <set>
 #include <array>
 
+#include "components.h"
 #include "feature_weights.h"
 #include "mesh_checks.h"
 #include "raw_regions.h"
@@ -24,6 +25,30 @@ FeatureWeights radians(const test::Mesh& m)
     o.normalization = WeightNormalization::Radians;
     o.scale = 0;  // Eq. 1 as printed
     return compute_feature_weights(m.V, m.F, o);
+}
+
+// A flat strip of 200 x 20 cells folded by 5 degrees at x = 100 and by 90 at x = 150 (both folds
+// concave: they turn towards the normal).
+test::Mesh folded_strip()
+{
+    test::Mesh m = test::grid(200, 20);
+    const double weak = 5 * kPi / 180, strong = kPi / 2;
+    for (size_t v = 0; v < m.V.size() / 3; ++v) {
+        const double x = m.V[3 * v];
+        double px = std::min(x, 100.0), pz = 0;
+        if (x > 100) {
+            const double a = std::min(x, 150.0) - 100;
+            px += a * std::cos(weak);
+            pz += a * std::sin(weak);
+        }
+        if (x > 150) {
+            px += (x - 150) * std::cos(weak + strong);
+            pz += (x - 150) * std::sin(weak + strong);
+        }
+        m.V[3 * v] = px;
+        m.V[3 * v + 2] = pz;
+    }
+    return m;
 }
 
 }  // namespace
@@ -289,23 +314,8 @@ TEST(FeatureWeights, CreaseShareIsOfTheVerticesThatBend)
     // 4,221 vertices, so the 99th percentile of all of them is a flat vertex's 0 (then the unit
     // fell to its minimum and the weak fold became a feature, as the seams of a finely refined
     // faceted cylinder did); of the 42 that bend it is the strong fold.
-    test::Mesh m = test::grid(200, 20);
-    const double weak = 5 * kPi / 180, strong = kPi / 2;
-    for (size_t v = 0; v < m.V.size() / 3; ++v) {
-        const double x = m.V[3 * v];
-        double px = std::min(x, 100.0), pz = 0;
-        if (x > 100) {
-            const double a = std::min(x, 150.0) - 100;
-            px += a * std::cos(weak);
-            pz += a * std::sin(weak);
-        }
-        if (x > 150) {
-            px += (x - 150) * std::cos(weak + strong);
-            pz += (x - 150) * std::sin(weak + strong);
-        }
-        m.V[3 * v] = px;
-        m.V[3 * v + 2] = pz;
-    }
+    test::Mesh m = folded_strip();
+    const double strong = kPi / 2;
     const FeatureWeights w = compute_feature_weights(m.V, m.F, {});
     ASSERT_EQ(w.scale_used, 0.0);  // a noise-free CAD mesh: Eq. 1
     EXPECT_NEAR(w.scale, kCreaseShare * strong, 1e-9);
@@ -314,6 +324,33 @@ TEST(FeatureWeights, CreaseShareIsOfTheVerticesThatBend)
         EXPECT_LT(w.concave[j * 201 + 100], 0.1) << j;  // the folds turn towards the normal: concave
         EXPECT_GT(w.concave[j * 201 + 150], T) << j;
     }
+}
+
+TEST(FeatureWeights, SmallComponentsDoNotSetTheUnit)
+{
+    // The folded strip above (strong fold 90 degrees) with 20 corner tetrahedra floating beside
+    // it, a scan's debris: their edges turn by 1.57-2.19 rad, and their 80 vertices are two thirds
+    // of those that bend, so they set the 99th percentile; each holds 4 of the 4,301 vertices,
+    // under kUnitComponentShare, and the unit is the strip's alone.
+    test::Mesh m = folded_strip();
+    const double strong = kPi / 2;
+    const int strip = m.nv();
+    const test::Mesh t = test::tetrahedron();
+    for (int k = 0; k < 20; ++k) {
+        const int base = m.nv();
+        for (int v = 0; v < t.nv(); ++v)
+            m.V.insert(m.V.end(), {t.V[3 * v] + 10.0 * k, t.V[3 * v + 1] - 30.0, t.V[3 * v + 2]});
+        for (int c : t.F) m.F.push_back(base + c);
+    }
+    const std::vector<int> sizes = component_sizes(m.nv(), m.F);
+    for (int v = 0; v < m.nv(); ++v) ASSERT_EQ(sizes[v], v < strip ? strip : 4) << v;
+    const FeatureWeights w = compute_feature_weights(m.V, m.F, {});
+    EXPECT_NEAR(w.scale, kCreaseShare * strong, 1e-9);
+    EXPECT_EQ(w.unit_left_out, 80);
+    EXPECT_EQ(w.small_components, 20);
+    // Where the small components hold most of the vertices, all of them count.
+    const test::Mesh few = test::tetrahedron();
+    EXPECT_EQ(compute_feature_weights(few.V, few.F, {}).unit_left_out, 0);
 }
 
 TEST(JudgeTessellation, ACoarseConeIsCoarseByItsVerticesOnTheRim)

@@ -89,17 +89,17 @@ TEST(Spikes, TheWeightsOfASpikyMeshAreThoseWithoutItsSpikes)
     o.normalization = WeightNormalization::Radians;
     const FeatureWeights w = compute_feature_weights(spiky.V, spiky.F, o);
     const FeatureWeights c = compute_feature_weights(clean.V, clean.F, o);
-    EXPECT_EQ(w.spike_vertices, static_cast<int>(kRaised.size()));
-    EXPECT_EQ(c.spike_vertices, 0);
+    EXPECT_EQ(w.spikes, kRaised);
+    EXPECT_TRUE(c.spikes.empty());
     const double clean_max = *std::max_element(c.convex.begin(), c.convex.end());
     const double max = *std::max_element(w.convex.begin(), w.convex.end());
     EXPECT_LT(max, clean_max + 0.05);
     o.ignore_spikes = false;
     const FeatureWeights as_is = compute_feature_weights(spiky.V, spiky.F, o);
-    EXPECT_EQ(as_is.spike_vertices, 0);
+    EXPECT_TRUE(as_is.spikes.empty());
     EXPECT_GT(*std::max_element(as_is.convex.begin(), as_is.convex.end()), 5 * clean_max);
     // Not at scale 0 (Eq. 1 exactly as printed).
     o.ignore_spikes = true;
     o.scale = 0;
-    EXPECT_EQ(compute_feature_weights(spiky.V, spiky.F, o).spike_vertices, 0);
+    EXPECT_TRUE(compute_feature_weights(spiky.V, spiky.F, o).spikes.empty());
 }
