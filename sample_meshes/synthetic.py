@@ -370,6 +370,46 @@ def remeshed(v: np.ndarray, f: np.ndarray, edge_percent: float = 1.0, iterations
     return np.array(m.vertex_matrix(), dtype=np.float64), np.array(m.face_matrix(), dtype=np.int32)
 
 
+def with_spikes(
+    v: np.ndarray, f: np.ndarray, count: int, height: float, seed: int = 1, size: int = 1
+) -> tuple[np.ndarray, np.ndarray]:
+    """``v`` with ``count`` spikes, as a raw scan's outliers are: vertices chosen at random, each
+    with ``size - 1`` of its neighbours (those of smallest index), pushed ``height`` mean edge
+    lengths out or in (at random) along the chosen vertex's normal; and the vertices moved."""
+    from meshlab_featreg import analysis
+
+    rng = np.random.default_rng(seed)
+    chosen = rng.choice(len(v), count, replace=False)
+    steps = height * analysis.mean_edge_length(v, f) * rng.choice([-1, 1], size=count)
+    normals = analysis.vertex_normals(v, f)
+    edges = np.concatenate([f[:, [0, 1]], f[:, [1, 2]], f[:, [2, 0]]])
+    w = np.array(v, dtype=np.float64)
+    moved = []
+    for c, step in zip(chosen, steps):
+        group = [c, *sorted(set(edges[edges[:, 0] == c, 1]) | set(edges[edges[:, 1] == c, 0]))[: size - 1]]
+        w[group] += normals[c] * step
+        moved += group
+    return w, np.array(moved)
+
+
+def with_blobs(
+    v: np.ndarray, f: np.ndarray, count: int, subdivisions: int = 0, radius: float = 1.0, seed: int = 2
+) -> Mesh:
+    """(v, f) with ``count`` floating blobs, as a raw scan's debris: icospheres of ``subdivisions``
+    and of ``radius`` mean edge lengths, scattered over the bounding box grown by 15% each way."""
+    from meshlab_featreg import analysis
+
+    bv, bf = icosphere(subdivisions)
+    e = analysis.mean_edge_length(v, f)
+    rng = np.random.default_rng(seed)
+    lo, hi = np.min(v, axis=0), np.max(v, axis=0)
+    parts_v, parts_f = [np.asarray(v, dtype=np.float64)], [np.asarray(f)]
+    for _ in range(count):
+        parts_f.append(bf + sum(len(p) for p in parts_v))
+        parts_v.append(bv * radius * e + lo + rng.random(3) * (hi - lo) * 1.3 - 0.15 * (hi - lo))
+    return np.concatenate(parts_v), np.concatenate(parts_f).astype(np.int32)
+
+
 def write_all(folder: Path) -> list[Path]:
     """Write every sample as PLY into ``folder``; return the paths."""
     sys.path.insert(0, str(Path(__file__).resolve().parent.parent))

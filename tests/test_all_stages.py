@@ -12,7 +12,7 @@ from conftest import id_attribute, load, registry_mesh, run_isolated
 from meshlab_featreg import palette
 from meshlab_featreg.filter_scripts import SHIPPED_SCRIPTS, chain_steps, shipped_script
 from meshlab_featreg.presets import PRESET_ORDER, PRESETS
-from synthetic import bumpy_sphere, cube, extruded_polygon, fibonacci_directions
+from synthetic import bumpy_sphere, cube, extruded_polygon, fibonacci_directions, with_spikes
 
 ALL = "compute_feature_regions_and_curves"
 CUSTOM = len(PRESET_ORDER)
@@ -265,19 +265,9 @@ def test_layer_colours_are_the_palettes():
 def _spiky_bunny() -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
     """bunny00 (a scan of 37,706 vertices), clean and with 40 spikes of 6 e (seeded), and the
     spikes' vertices."""
-    from meshlab_featreg import analysis
-
     ms = load(registry_mesh("bunny00"))
     v, f = ms.current_mesh().vertex_matrix(), ms.current_mesh().face_matrix()
-    rng = np.random.default_rng(1)
-    spikes = rng.choice(len(v), 40, replace=False)
-    w = v.copy()
-    w[spikes] += (
-        6
-        * analysis.mean_edge_length(v, f)
-        * analysis.vertex_normals(v, f)[spikes]
-        * rng.choice([-1, 1], size=(40, 1))
-    )
+    w, spikes = with_spikes(v, f, 40, 6.0)
     return v, w, f, spikes
 
 
@@ -320,3 +310,23 @@ def test_stage_filters_take_stage_one_spikes_as_the_all_stages_filter_does():
     for got, expected in zip(_layers(whole), _layers(chain)):
         assert got.shape == expected.shape and np.allclose(got, expected, atol=0, rtol=0)
     assert np.array_equal(whole.mesh(0).vertex_custom_scalar_attribute_array("featreg_spike"), marked)
+
+
+def test_spikes_of_three_vertices_are_found_in_rounds():
+    """bunny00 with 20 spikes of three vertices (a vertex and two of its neighbours raised by 4 e
+    together): stage 1 looks again once the spikes it found are on the surface, and finds 55 of the
+    60 vertices (44 in one round), no other, and the regions are within one of the clean scan's
+    (9 / 13 against 8 / 12; 11 / 16 in one round)."""
+    import meshlab_featreg
+
+    ms = load(registry_mesh("bunny00"))
+    v, f = ms.current_mesh().vertex_matrix(), ms.current_mesh().face_matrix()
+    w, moved = with_spikes(v, f, 20, 4.0, seed=4, size=3)
+    clean = meshlab_featreg.extract((v, f)).counts()
+    ms = _mesh_set(w, f)
+    ms.apply_filter(ALL)
+    marked = np.nonzero(ms.current_mesh().vertex_custom_scalar_attribute_array("featreg_spike"))[0]
+    assert len(marked) >= 50 and np.isin(marked, moved).all()
+    c = meshlab_featreg.extract((w, f)).counts()
+    for kind in ("convex", "concave"):
+        assert abs(c[kind]["regions"] - clean[kind]["regions"]) <= 1, kind

@@ -18,6 +18,7 @@ def test_every_figure_script_is_listed():
         "denoise_before_after.py",
         "gallery.py",
         "robust_before_after.py",
+        "spikes_and_debris.py",
         "stage1_gallery.py",
         "stage2_gallery.py",
         "stage3_gallery.py",

@@ -8,7 +8,17 @@ import pytest
 
 import meshlab_featreg
 from conftest import PYMESHLAB_SAMPLES, load, registry_mesh
-from synthetic import bumpy_sphere, cube, cut_sphere, filleted_cylinder, icosphere, l_prism, torus
+from synthetic import (
+    bumpy_sphere,
+    cube,
+    cut_sphere,
+    filleted_cylinder,
+    icosphere,
+    l_prism,
+    torus,
+    with_blobs,
+    with_spikes,
+)
 
 FILTER = "compute_scalar_feature_weights_by_hinge_angle"
 RADIANS = dict(normalization=0, scale=0.0)  # Eq. 1 as printed
@@ -365,19 +375,9 @@ def test_spikes_make_no_regions_of_their_own():
     measured as they are, the spikes made 7-12 convex and 6-12 concave regions of their own and
     the bumps' regions lost 40-45% of their overlap. Rotated, scaled and renumbered, the same
     spikes and regions."""
-    from meshlab_featreg import analysis
-
     v, f = bumpy_sphere(6, subdivisions=5)
     clean = meshlab_featreg.extract((v, f)).regions["convex"] >= 0
-    rng = np.random.default_rng(1)
-    spikes = rng.choice(len(v), 30, replace=False)
-    w = v.copy()
-    w[spikes] += (
-        3
-        * analysis.mean_edge_length(v, f)
-        * analysis.vertex_normals(v, f)[spikes]
-        * rng.choice([-1, 1], size=(30, 1))
-    )
+    w, _ = with_spikes(v, f, 30, 3.0)
     r = meshlab_featreg.extract((w, f))
     assert r.stats["convex"]["weights"]["spike_vertices"] == 30
     c = r.counts()
@@ -404,20 +404,10 @@ def test_floating_debris_does_not_change_the_features_of_the_scan():
     vertices (865 against 1,617); left out of the unit (each under 1% of the vertices), the
     bunny's regions are the clean scan's, and stage 1 returns how many vertices and components it
     left out (its log names the MeshLab filter that removes them)."""
-    from meshlab_featreg import analysis
-
     ms = load(registry_mesh("bunny00"))
     v, f = ms.current_mesh().vertex_matrix(), ms.current_mesh().face_matrix()
     clean = meshlab_featreg.extract((v, f))
-    bv, bf = icosphere(0)
-    e = analysis.mean_edge_length(v, f)
-    rng = np.random.default_rng(2)
-    lo, hi = v.min(0), v.max(0)
-    parts_v, parts_f = [v], [f]
-    for _ in range(30):
-        parts_f.append(bf + sum(len(p) for p in parts_v))
-        parts_v.append(bv * e + lo + rng.random(3) * (hi - lo) * 1.3 - 0.15 * (hi - lo))
-    w, g = np.concatenate(parts_v), np.concatenate(parts_f)
+    w, g = with_blobs(v, f, 30)
     r = meshlab_featreg.extract((w, g))
     weights = r.stats["convex"]["weights"]
     assert (weights["small_components"], weights["unit_left_out_vertices"]) == (30, 360)

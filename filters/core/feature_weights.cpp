@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
+#include <iterator>
 #include <limits>
 #include <thread>
 
@@ -415,15 +416,26 @@ bool bending_weights(const std::vector<double>& V, const std::vector<int>& F, co
     if (!with_hinge.empty()) w.roughness = percentile_of(with_hinge, 50.0);
     // ignore_spikes: where spikes are found, the edges are read again at the positions P with the
     // spikes on the surface, and all that follows measures P; the roughness is that of the mesh as
-    // given (a median, which 0.1% of spikes do not move).
+    // given (a median, which 0.1% of spikes do not move). Up to kSpikeRounds rounds: a spike of a
+    // few vertices shows its last ones once the others are on the surface (of three vertices
+    // raised together, the first round finds two). P always has every spike found so far moved
+    // from V at once (with_spikes_on_surface), as stages 2-4 move them.
     std::vector<double> despiked;
-    if (!candidates.empty()) {
-        w.spikes = flatten_spikes(V, edges.data(), static_cast<size_t>(count), candidates, mean_edge, despiked);
-        if (!w.spikes.empty()) {
-            EdgeCheck again;  // the same edges, checked already
-            edge_pass(despiked, again);
-            read_magnitudes(nullptr);
-        }
+    for (int round = 0; round < kSpikeRounds && !candidates.empty(); ++round) {
+        std::vector<double> moved;
+        const std::vector<int> found = flatten_spikes(despiked.empty() ? V : despiked, edges.data(),
+                                                      static_cast<size_t>(count), candidates, mean_edge, moved);
+        std::vector<int> fresh;
+        std::set_difference(found.begin(), found.end(), w.spikes.begin(), w.spikes.end(), std::back_inserter(fresh));
+        if (fresh.empty()) break;
+        std::vector<int> all;
+        std::set_union(w.spikes.begin(), w.spikes.end(), fresh.begin(), fresh.end(), std::back_inserter(all));
+        w.spikes = std::move(all);
+        despiked = with_spikes_on_surface(V, edges.data(), static_cast<size_t>(count), w.spikes);
+        EdgeCheck again;  // the same edges, checked already
+        edge_pass(despiked, again);
+        candidates.clear();
+        read_magnitudes(round + 1 < kSpikeRounds ? &candidates : nullptr);
     }
     const std::vector<double>& P = despiked.empty() ? V : despiked;
     // denoise_iterations: the bending of the denoised copy, at the radius of the mesh as given.

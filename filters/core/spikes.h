@@ -19,7 +19,9 @@
 // above that plane, on v's side, by at most kSpikeLift r on average: the surface around it is flat
 // at its scale, v is not on it, and its neighbours do not follow it. The copy has v moved along
 // the plane's normal to the mean height of R1, R1 and R2 then taken without the other spikes
-// (with_spikes_on_surface).
+// (with_spikes_on_surface). A spike of two or three vertices raised together hides its last
+// vertex behind the others (its first ring rises with it): stage 1 judges the candidates of the
+// copy again, up to kSpikeRounds times.
 //
 // What is not a spike: a crease or a corner (R2 lies on two or three planes, r is of the order of
 // their spread); a cone's apex or a sculpt's horn, whose first ring rises with it (half of r on a
@@ -45,6 +47,7 @@ constexpr double kSpikeRatio = 6.0;      // r against the spread of R2 about its
 constexpr double kSpikeHeight = 0.5;     // r in mean edge lengths at least
 constexpr double kSpikeLift = 0.2;       // the first ring's rise against r at most
 constexpr int kSpikeRingPoints = 5;      // the fewest points of R2 for a plane
+constexpr int kSpikeRounds = 3;          // stage 1 looks again on the copy, for spikes of a few vertices
 
 // V with each of `spikes` moved along the normal of the plane of its second ring to the mean
 // height of its first ring, the other spikes left out of both rings (a vertex whose rings are too
