@@ -27,8 +27,12 @@ Runs ``meshlab_featreg.extract`` with default parameters (or ``--param name=valu
 - **triangulation**: one surface in two triangulations or at two resolutions (registry meshes
   and their quadric decimations too, with the default ball and with one ``radius`` for both): IoU
   of the regions of each kind.
+- **outliers**: a raw scan's outliers on bunny00 and lion-head (spikes of one vertex of 3 and 6 e,
+  spikes of three vertices of 4 e, floating blobs of 12 vertices; sample_meshes/synthetic.py):
+  regions and curves, the regions' IoU with the clean scan's, the spikes found and the vertices
+  left out of the unit.
 
-    python benchmarks/robustness.py [--groups creases,modelled,bumps,tori,organic,triangulation]
+    python benchmarks/robustness.py [--groups creases,modelled,bumps,tori,organic,triangulation,outliers]
                                     [--param scale=4] [--json out.json] [--quick]
                                     [--truth-degrees 45] [--organic-noise 0.3]
 
@@ -426,6 +430,47 @@ def run_triangulation(params: dict[str, Any], quick: bool) -> list[dict[str, Any
     return rows
 
 
+def run_outliers(params: dict[str, Any], quick: bool) -> list[dict[str, Any]]:
+    """A raw scan's outliers on bunny00 (lion-head too unless quick): spikes of one vertex (3 and
+    6 e), of three (4 e) and floating blobs of 12 vertices, against the clean scan: regions and
+    curves per kind, the regions' IoU with the clean ones (on the scan's own vertices), the
+    spikes found and the vertices left out of the unit."""
+    rows = []
+    for name in ("bunny00",) if quick else ("bunny00", "lion-head"):
+        path = REGISTRY / f"{name}.off"
+        if not path.is_file():
+            print(f"outliers {name}: skipped, {path} is missing (make meshes)")
+            continue
+        v, f = load(path)
+        clean = run(v, f, params)
+        cases = [
+            ("clean", (v, f)),
+            ("40 spikes of 3 e", (synthetic.with_spikes(v, f, 40, 3.0)[0], f)),
+            ("40 spikes of 6 e", (synthetic.with_spikes(v, f, 40, 6.0)[0], f)),
+            ("20 spikes of 3 vertices, 4 e", (synthetic.with_spikes(v, f, 20, 4.0, seed=4, size=3)[0], f)),
+            ("30 blobs of 12 vertices", synthetic.with_blobs(v, f, 30)),
+        ]
+        for case, (w, g) in cases:
+            r = run(w, g, params)
+            weights = r.stats["convex"]["weights"]
+            row: dict[str, Any] = {
+                "mesh": name,
+                "case": case,
+                "spikes": weights.get("spike_vertices"),
+                "left_out": weights.get("unit_left_out_vertices"),
+            }
+            for kind in ("convex", "concave"):
+                a, b = clean.regions[kind] >= 0, r.regions[kind][: len(v)] >= 0
+                row[kind] = {
+                    "regions": r.counts()[kind]["regions"],
+                    "curves": len(r.curves[kind]),
+                    "iou": float((a & b).sum() / (a | b).sum()) if (a | b).any() else 1.0,
+                }
+            rows.append(row)
+            print(f"outliers {name:10s} {case:30s}: {row}", flush=True)
+    return rows
+
+
 GROUPS = {
     "creases": run_creases,
     "modelled": run_modelled,
@@ -433,6 +478,7 @@ GROUPS = {
     "tori": run_tori,
     "organic": run_organic,
     "triangulation": run_triangulation,
+    "outliers": run_outliers,
 }
 
 

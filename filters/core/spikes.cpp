@@ -122,7 +122,39 @@ Fit fit(const std::vector<double>& V, int v, const std::vector<int>& inner, cons
     f.height = std::abs(r);
     f.spread = std::sqrt(std::max(eig.eigenvalues()(0), 0.0));
     f.lift = r < 0 ? -rise : rise;
+    // Where it goes: onto the quadric z = q(x, y) fitted to R1 and R2 in the plane's frame (a
+    // height field over the plane, as jet fitting takes it), at v's own (x, y): the first ring's
+    // mean height sits below a convex surface and above a concave one, and left a dimple that a
+    // curved scan (lion-head) took for a feature. The mean height where the fit has too few points
+    // or is degenerate.
     f.onto = at(v) - (r - rise) * n;
+    const Eigen::Vector3d t1 = eig.eigenvectors().col(1), t2 = eig.eigenvectors().col(2);
+    const size_t k = inner.size() + outer.size();
+    if (k >= kSpikeQuadricPoints) {
+        Eigen::MatrixXd A(k, 6);
+        Eigen::VectorXd z(k);
+        size_t row = 0;
+        for (const std::vector<int>* ring : {&inner, &outer})
+            for (int u : *ring) {
+                const Eigen::Vector3d d = at(u) - c;
+                const double x = d.dot(t1), y = d.dot(t2);
+                A.row(row) << x * x, x * y, y * y, x, y, 1.0;
+                z(row++) = d.dot(n);
+            }
+        // Columns scaled to the rings' extent, so that the rank test does not depend on the units.
+        const double extent = std::sqrt(std::max(eig.eigenvalues()(2), 0.0));
+        if (extent > 0) {
+            const Eigen::Vector<double, 6> unit(extent * extent, extent * extent, extent * extent, extent, extent, 1.0);
+            const Eigen::ColPivHouseholderQR<Eigen::MatrixXd> qr(A * unit.cwiseInverse().asDiagonal());
+            if (qr.rank() == 6) {
+                const Eigen::Vector<double, 6> q = unit.cwiseInverse().cwiseProduct(qr.solve(z));
+                const Eigen::Vector3d d = at(v) - c;
+                const double x = d.dot(t1), y = d.dot(t2);
+                const double height = q(0) * x * x + q(1) * x * y + q(2) * y * y + q(3) * x + q(4) * y + q(5);
+                if (std::isfinite(height)) f.onto = c + x * t1 + y * t2 + height * n;
+            }
+        }
+    }
     return f;
 }
 

@@ -17,8 +17,9 @@
 // where its distance r from the least-squares plane of R2 is at least kSpikeRatio times the
 // root-mean-square distance of R2 from that plane and at least kSpikeHeight e, while R1 rises
 // above that plane, on v's side, by at most kSpikeLift r on average: the surface around it is flat
-// at its scale, v is not on it, and its neighbours do not follow it. The copy has v moved along
-// the plane's normal to the mean height of R1, R1 and R2 then taken without the other spikes
+// at its scale, v is not on it, and its neighbours do not follow it. The copy has v moved onto
+// the quadric height field over that plane fitted to R1 and R2 (at least kSpikeQuadricPoints
+// points; else to the mean height of R1), R1 and R2 then taken without the other spikes
 // (with_spikes_on_surface). A spike of two or three vertices raised together hides its last
 // vertex behind the others (its first ring rises with it): stage 1 judges the candidates of the
 // copy again, up to kSpikeRounds times.
@@ -42,12 +43,13 @@
 
 namespace featreg {
 
-constexpr double kSpikeCandidate = 4.0;  // |m(v)| in mean edge lengths (spikes of 1.3 e and more)
-constexpr double kSpikeRatio = 6.0;      // r against the spread of R2 about its plane
-constexpr double kSpikeHeight = 0.5;     // r in mean edge lengths at least
-constexpr double kSpikeLift = 0.2;       // the first ring's rise against r at most
-constexpr int kSpikeRingPoints = 5;      // the fewest points of R2 for a plane
-constexpr int kSpikeRounds = 3;          // stage 1 looks again on the copy, for spikes of a few vertices
+constexpr double kSpikeCandidate = 4.0;          // |m(v)| in mean edge lengths (spikes of 1.3 e and more)
+constexpr double kSpikeRatio = 6.0;              // r against the spread of R2 about its plane
+constexpr double kSpikeHeight = 0.5;             // r in mean edge lengths at least
+constexpr double kSpikeLift = 0.2;               // the first ring's rise against r at most
+constexpr int kSpikeRingPoints = 5;              // the fewest points of R2 for a plane
+constexpr std::size_t kSpikeQuadricPoints = 10;  // the fewest points of R1 and R2 for the quadric
+constexpr int kSpikeRounds = 3;                  // stage 1 looks again on the copy, for spikes of a few vertices
 
 // V with each of `spikes` moved along the normal of the plane of its second ring to the mean
 // height of its first ring, the other spikes left out of both rings (a vertex whose rings are too

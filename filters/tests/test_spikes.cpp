@@ -51,9 +51,12 @@ TEST(Spikes, ARaisedVertexGoesBackToTheSurfaceAndNothingElseMoves)
         for (int u = 0; u < m.nv(); ++u)
             if (u != v)
                 for (int k = 0; k < 3; ++k) ASSERT_EQ(moved[3 * u + k], m.V[3 * u + k]);
-        // On the bent surface within a fraction of an edge (the mean height of its first ring).
-        EXPECT_NEAR(moved[3 * v + 2], clean.V[3 * v + 2], 0.05) << height;
+        // On the bent surface (a quadric, which the rings' height field fits exactly), near where
+        // it was.
+        const double x = moved[3 * v] - 15, y = moved[3 * v + 1] - 15;
+        EXPECT_NEAR(moved[3 * v + 2], 0.01 * (x * x + y * y) + 0.005 * x * y, 1e-9) << height;
         EXPECT_NEAR(moved[3 * v], clean.V[3 * v], 0.05);
+        EXPECT_NEAR(moved[3 * v + 1], clean.V[3 * v + 1], 0.05);
     }
 }
 
