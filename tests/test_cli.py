@@ -23,7 +23,7 @@ from scipy.spatial import cKDTree
 import meshlab_featreg
 from conftest import REGISTRY, REPO, load
 from meshlab_featreg.io import write_ply
-from synthetic import bumpy_sphere, l_prism
+from synthetic import bumpy_sphere, l_prism, with_blobs, with_spikes
 from test_render import read_obj_polylines, read_ply_vertices
 
 COMMAND = Path(sys.executable).parent / "meshlab-featreg"
@@ -215,6 +215,21 @@ def test_extract_says_when_it_reads_the_faces_turned(tmp_path):
     assert "convex: 3 raw regions" in p.stdout, p.stdout
     p = cli("extract", "inward.ply", "--param", "orientation=1", cwd=tmp_path)
     assert p.returncode == 0 and note not in p.stdout and "concave: 3 raw regions" in p.stdout, p.stdout
+
+
+def test_extract_says_how_many_spikes_and_small_components_it_found(tmp_path):
+    """A bumpy sphere with 30 spikes and 10 floating blobs: the summary says how many of each
+    and how to keep or remove them; the clean sphere's says nothing of them."""
+    v, f = bumpy_sphere(6, subdivisions=5)
+    write_ply(tmp_path / "clean.ply", v, f)
+    w, _ = with_spikes(v, f, 30, 3.0)
+    write_ply(tmp_path / "scan.ply", *with_blobs(w, f, 10))
+    p = cli("extract", "clean.ply", cwd=tmp_path)
+    assert p.returncode == 0 and "spikes" not in p.stdout and "small components" not in p.stdout, p.stdout
+    p = cli("extract", "scan.ply", cwd=tmp_path)
+    assert p.returncode == 0, p.stderr
+    assert "30 spikes" in p.stdout and "ignore_spikes=0" in p.stdout, p.stdout
+    assert "10 small components (120 vertices)" in p.stdout, p.stdout
 
 
 # ------------------------------------------------------------------------------- run-script

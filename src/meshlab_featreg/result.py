@@ -214,6 +214,22 @@ class FeatureResult:
         that span from crease to crease; extract's ``refine`` splits them)."""
         return self._stage1_says("coarse_tessellation")
 
+    @property
+    def spikes(self) -> int:
+        """How many vertices stage 1 took for spikes (a scan's outliers) and measured, as stages
+        2-4 read them, on the surface of their neighbours (``ignore_spikes``)."""
+        return self._stage1_count("spike_vertices")
+
+    @property
+    def small_components(self) -> tuple[int, int]:
+        """The connected components that stage 1 left out of the weights' unit (each under 1% of
+        the vertices, as a scan's floating debris), and their vertices."""
+        return self._stage1_count("small_components"), self._stage1_count("unit_left_out_vertices")
+
+    def _stage1_count(self, value: str) -> int:
+        """The largest count ``value`` that stage 1 returned for any kind (0 where none did)."""
+        return max((int((s.get("weights") or {}).get(value, 0)) for s in self.stats.values()), default=0)
+
     def _stage1_says(self, value: str) -> bool:
         """Whether stage 1 returned ``value`` true for any kind."""
         return any(bool((s.get("weights") or {}).get(value, False)) for s in self.stats.values())

@@ -509,6 +509,17 @@ def summary_lines(result: Any) -> list[str]:
             "the faces point inward: convex and concave are read for the outside "
             "(--param orientation=1 keeps the faces as given)"
         )
+    if result.spikes:
+        lines.append(
+            f"{result.spikes} spikes (vertices that stand out of the surface alone) taken on the surface "
+            "of their neighbours (--param ignore_spikes=0 measures them as they are)"
+        )
+    components, vertices = result.small_components
+    if components:
+        lines.append(
+            f"{components} small components ({vertices} vertices) left out of the weights' unit; if they "
+            "are debris, remove them first (pymeshlab: meshing_remove_connected_component_by_face_number)"
+        )
     for kind in result.kinds:
         c = result.by_kind[kind].counts()
         lines.append(
