@@ -422,9 +422,8 @@ bool bending_weights(const std::vector<double>& V, const std::vector<int>& F, co
     // from V at once (with_spikes_on_surface), as stages 2-4 move them.
     std::vector<double> despiked;
     for (int round = 0; round < kSpikeRounds && !candidates.empty(); ++round) {
-        std::vector<double> moved;
-        const std::vector<int> found = flatten_spikes(despiked.empty() ? V : despiked, edges.data(),
-                                                      static_cast<size_t>(count), candidates, mean_edge, moved);
+        const std::vector<int> found = find_spikes(despiked.empty() ? V : despiked, edges.data(),
+                                                   static_cast<size_t>(count), candidates, mean_edge);
         std::vector<int> fresh;
         std::set_difference(found.begin(), found.end(), w.spikes.begin(), w.spikes.end(), std::back_inserter(fresh));
         if (fresh.empty()) break;

@@ -187,17 +187,15 @@ std::vector<double> with_spikes_on_surface(const std::vector<double>& V, const i
     return out;
 }
 
-std::vector<int> flatten_spikes(const std::vector<double>& V, const int* edges, std::size_t edge_count,
-                                const std::vector<int>& candidates, double mean_edge, std::vector<double>& moved)
+std::vector<int> find_spikes(const std::vector<double>& V, const int* edges, std::size_t edge_count,
+                             const std::vector<int>& candidates, double mean_edge)
 {
-    moved.clear();
     std::vector<int> spikes;
     if (candidates.empty()) return spikes;
     for (const auto& [v, f] : fits(V, edges, edge_count, candidates))
         if (f.valid && f.height >= kSpikeRatio * f.spread && f.height >= kSpikeHeight * mean_edge &&
             f.lift <= kSpikeLift * f.height)
             spikes.push_back(v);
-    if (!spikes.empty()) moved = with_spikes_on_surface(V, edges, edge_count, spikes);
     return spikes;
 }
 

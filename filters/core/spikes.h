@@ -51,19 +51,18 @@ constexpr int kSpikeRingPoints = 5;              // the fewest points of R2 for 
 constexpr std::size_t kSpikeQuadricPoints = 10;  // the fewest points of R1 and R2 for the quadric
 constexpr int kSpikeRounds = 3;                  // stage 1 looks again on the copy, for spikes of a few vertices
 
-// V with each of `spikes` moved along the normal of the plane of its second ring to the mean
-// height of its first ring, the other spikes left out of both rings (a vertex whose rings are too
-// small stays). flatten_spikes moves its spikes so; the stages after stage 1, which read the
-// spikes it found from the mesh, move them again on the mesh they are given.
-std::vector<double> with_spikes_on_surface(const std::vector<double>& V, const int* edges, std::size_t edge_count,
-                                           const std::vector<int>& spikes);
-
 // The spikes among `candidates` (vertices of the mesh whose edges are `edges`, two vertex
 // indices per edge, edge_count edges, each once) of the positions V, mean_edge the mean edge
-// length: returns them in increasing order, and sets `moved` to V with each spike moved onto the
-// surface (left empty where there is none). Every judgement reads V, not the moved
-// positions, so the result does not depend on the order of the candidates or of the edges.
-std::vector<int> flatten_spikes(const std::vector<double>& V, const int* edges, std::size_t edge_count,
-                                const std::vector<int>& candidates, double mean_edge, std::vector<double>& moved);
+// length, in increasing order. Every judgement reads V alone, so the result does not depend on
+// the order of the candidates or of the edges.
+std::vector<int> find_spikes(const std::vector<double>& V, const int* edges, std::size_t edge_count,
+                             const std::vector<int>& candidates, double mean_edge);
+
+// V with each of `spikes` moved onto the surface of its neighbours: the quadric height field
+// fitted to its two rings (or its first ring's mean height, see above), the other spikes left out
+// of both rings; a vertex whose rings are too small stays. Stage 1 measures this copy; the stages
+// after it, which read the spikes it found from the mesh, move them so on the mesh they are given.
+std::vector<double> with_spikes_on_surface(const std::vector<double>& V, const int* edges, std::size_t edge_count,
+                                           const std::vector<int>& spikes);
 
 }  // namespace featreg

@@ -27,10 +27,16 @@ test::Mesh bent_grid(const std::vector<int>& raised, double height)
     return m;
 }
 
+// The spikes among the candidates, and `moved` the mesh with them on the surface (empty where
+// there is none).
 std::vector<int> spikes_of(const test::Mesh& m, const std::vector<int>& candidates, std::vector<double>& moved)
 {
     const EdgeTopology t = build_edge_topology(m.nv(), m.F);
-    return flatten_spikes(m.V, t.edge_vertices.data(), t.num_edges(), candidates, mean_edge_length(m.V, t), moved);
+    const std::vector<int> found =
+        find_spikes(m.V, t.edge_vertices.data(), t.num_edges(), candidates, mean_edge_length(m.V, t));
+    moved = found.empty() ? std::vector<double>{}
+                          : with_spikes_on_surface(m.V, t.edge_vertices.data(), t.num_edges(), found);
+    return found;
 }
 
 const std::vector<int> kRaised = {31 * 8 + 8, 31 * 8 + 22, 31 * 15 + 15, 31 * 22 + 8, 31 * 22 + 22};
