@@ -664,12 +664,9 @@ FeatureWeights compute_feature_weights(const std::vector<double>& V, const std::
     auto components = [&]() {
         if (options.normalization != WeightNormalization::Radians) component = component_sizes(nv, F);
     };
-    std::thread beside;
-    if (options.threads > 1)
-        beside = std::thread(components);
-    else
-        components();
-    try {
+    // The passes on this thread, which reports the progress; an exception of either (an
+    // InputError of the passes, bad_alloc) is rethrown here once both have ended.
+    parallel_invoke(options.threads, components, [&]() {
         if (options.scale > 0 && !bending_weights(V, F, options, w, check, progress)) {
             // A noise-free CAD mesh: Eq. 1, from a pass of its own (the mesh is checked already).
             EdgeCheck again;
@@ -679,11 +676,7 @@ FeatureWeights compute_feature_weights(const std::vector<double>& V, const std::
             eq1_weights(V, F, w, check);
             check_edges(V, check);
         }
-    } catch (...) {
-        if (beside.joinable()) beside.join();
-        throw;
-    }
-    if (beside.joinable()) beside.join();
+    });
     w.interior_edges = static_cast<int>(check.interior);
     w.border_edges = static_cast<int>(check.border);
     if (check.border > 0) {
