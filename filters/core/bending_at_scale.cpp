@@ -6,6 +6,7 @@
 #include <limits>
 #include <numeric>
 #include <thread>
+#include <utility>
 
 #include <Eigen/Eigenvalues>
 
@@ -119,7 +120,7 @@ std::vector<int> morton_order(const std::vector<double>& V)
     // Every stage runs on the canonical numbering (canonical_order.h), which is this order: one
     // linear check then spares stage 1 a sort of the whole mesh, and the keys' memory (38 MB at
     // 2.4M vertices, while stage 1's pass over the edges runs beside it).
-    std::vector<int> order(nv);
+    std::vector<int> order = huge_page_vector<int>(nv);
     bool sorted = true;
     Key previous{nv > 0 ? code_of(0) : 0, 0};
     for (int v = 1; v < nv && sorted; ++v) {
@@ -131,23 +132,49 @@ std::vector<int> morton_order(const std::vector<double>& V)
         std::iota(order.begin(), order.end(), 0);
         return order;
     }
-    ScratchArray<Key> key(nv);
-    for (int v = 0; v < nv; ++v) key[v] = {code_of(v), v};
-    // A large mesh is sorted in two halves on two threads, then merged: `less` is a strict total
-    // order, so the result is that of one sort (-4% of stage 1 at a million vertices, -10% of
-    // canonical_mesh at 35K).
-    constexpr int kParallelSort = 1 << 14;
-    Key *first = key.data(), *last = first + nv;
-    if (nv >= kParallelSort && std::thread::hardware_concurrency() > 1) {
-        Key* half = first + nv / 2;
-        std::thread other([&]() { std::sort(half, last, less); });
-        std::sort(first, half, less);
-        other.join();
-        std::inplace_merge(first, half, last, less);
-    } else {
-        std::sort(first, last, less);
+    // An LSD radix sort of the codes' top digits, kDigitBits at a time (stable: equal digits keep
+    // the index order), enough of them for about 2^10 cells per vertex, then the runs of equal top
+    // digits (a few vertices at most, but for coincident ones) sorted by `less`: the order of one
+    // std::sort by `less`, a strict total order, in half the time of the two std::sorts on two
+    // threads and their merge that it replaces (at 1M vertices).
+    constexpr int kDigitBits = 11, kCodeBits = 63, kBuckets = 1 << kDigitBits;
+    int digits = 1;
+    while (digits * kDigitBits < kCodeBits && (std::uint64_t(1) << std::min(62, digits * kDigitBits)) < 1024ULL * nv)
+        ++digits;
+    const int low = std::max(0, kCodeBits - digits * kDigitBits);  // the bits below the digits sorted
+    ScratchArray<Key> key(nv), other(nv);
+    const size_t histogram = static_cast<size_t>(digits) * kBuckets;
+    std::vector<std::uint32_t> count(2 * histogram, 0);  // the digits' histograms of each half's keys
+    const auto digit = [low](std::uint64_t code, int d) { return (code >> (low + d * kDigitBits)) & (kBuckets - 1); };
+    const int threads = std::thread::hardware_concurrency() > 1 ? 2 : 1;
+    parallel_ranges(nv, threads, [&](int lo, int hi) {
+        std::uint32_t* c = count.data() + (lo > 0 ? histogram : 0);
+        for (int v = lo; v < hi; ++v) {
+            const std::uint64_t code = code_of(v);
+            key[v] = {code, v};
+            for (int d = 0; d < digits; ++d) ++c[d * kBuckets + digit(code, d)];
+        }
+    });
+    for (size_t k = 0; k < histogram; ++k) count[k] += count[histogram + k];
+    Key *from = key.data(), *to = other.data();
+    for (int d = 0; d < digits; ++d) {
+        std::uint32_t* c = count.data() + static_cast<size_t>(d) * kBuckets;
+        if (std::find(c, c + kBuckets, static_cast<std::uint32_t>(nv)) != c + kBuckets) continue;  // one value
+        std::uint32_t sum = 0;
+        for (int k = 0; k < kBuckets; ++k) sum += std::exchange(c[k], sum);
+        for (int i = 0; i < nv; ++i) {
+            const Key k = from[i];
+            to[c[digit(k.code, d)]++] = k;
+        }
+        std::swap(from, to);
     }
-    for (int i = 0; i < nv; ++i) order[i] = key[i].v;
+    for (int i = 0; i < nv;) {
+        int j = i + 1;
+        while (j < nv && (from[j].code >> low) == (from[i].code >> low)) ++j;
+        if (j - i > 1) std::sort(from + i, from + j, less);
+        i = j;
+    }
+    for (int i = 0; i < nv; ++i) order[i] = from[i].v;
     return order;
 }
 

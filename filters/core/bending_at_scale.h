@@ -70,7 +70,7 @@ void tensor_parts(const double* t, double& positive, double& negative);
 
 // The vertices in the order of a Morton (Z-order) curve through their positions (ties by
 // position, then by index), the renumbering under which curvature_tensor_at_scale searches its
-// balls. Sorted on two threads from 2^14 vertices on (the same order).
+// balls. A radix sort, its keys computed on two threads where the machine has them (the same order).
 std::vector<int> morton_order(const std::vector<double>& V);
 
 }  // namespace featreg

@@ -23,15 +23,16 @@ struct CanonicalMesh {
 };
 
 // The canonical numbering of the triangles F over the vertices V (faces must reference vertices
-// in range). O(n log n) for the vertices, O(n) for the faces.
+// in range). O(n log n) for the vertices, O(n) for the faces; on two threads where the machine has them.
 CanonicalMesh canonical_mesh(const std::vector<double>& V, const std::vector<int>& F);
 
 // The faces part of it: the triangles F over nv vertices, their vertices renumbered by `rank`
 // (input vertex v is vertex (*rank)[v]; null: as they are), each from its corner of smallest index
 // (orientation kept), in the canonical face order; `face`, if not null, gets output face f's input
 // face. Faces of a canonical mesh turned inside out (turned_faces, mesh_geometry.h) come out as
-// the canonical faces of the turned mesh. O(n).
+// the canonical faces of the turned mesh. `threads` > 1 splits the work (the result does not
+// depend on it). O(n).
 std::vector<int> canonical_faces(int nv, const std::vector<int>& F, const std::vector<int>* rank = nullptr,
-                                 std::vector<int>* face = nullptr);
+                                 std::vector<int>* face = nullptr, int threads = 1);
 
 }  // namespace featreg

@@ -1,4 +1,5 @@
 #include "components.h"
+#include "scratch.h"
 
 #include <algorithm>
 #include <numeric>
@@ -71,7 +72,7 @@ std::vector<int> component_sizes(int nv, const std::vector<int>& F)
 {
     // Path halving, and the larger index joined under the smaller, so that the roots and the
     // sizes do not depend on the order of the faces.
-    std::vector<int> parent(nv);
+    std::vector<int> parent = huge_page_vector<int>(nv);
     std::iota(parent.begin(), parent.end(), 0);
     auto find = [&parent](int x) {
         while (parent[x] != x) {
@@ -89,7 +90,7 @@ std::vector<int> component_sizes(int nv, const std::vector<int>& F)
         unite(F[f], F[f + 1]);
         unite(F[f], F[f + 2]);
     }
-    std::vector<int> size(nv, 0);
+    std::vector<int> size = huge_page_vector<int>(nv);
     for (int v = 0; v < nv; ++v) ++size[parent[v] = find(v)];
     for (int v = 0; v < nv; ++v) parent[v] = size[parent[v]];
     return parent;

@@ -1,6 +1,7 @@
 #include "feature_weights.h"
 
 #include <algorithm>
+#include <numeric>
 #include <cmath>
 #include <cstdint>
 #include <iterator>
@@ -121,7 +122,7 @@ public:
     }
 
 private:
-    static constexpr int kBatch = 256, kAhead = 8;
+    static constexpr int kBatch = 256, kAhead = 16;
     Prefetch prefetch_;
     Compute compute_;
     int quad_[4 * (kBatch + kAhead)] = {};  // a, b, c0, c1 per edge; zeros past the end
@@ -173,8 +174,8 @@ void eq1_weights(const std::vector<double>& V, const std::vector<int>& F, Featur
     });
     batch.flush();
     w.flat_edge_share = hinged > 0 ? static_cast<double>(flat) / hinged : 0.0;
-    w.convex.resize(nv);
-    w.concave.resize(nv);
+    w.convex = huge_page_vector<double>(nv);
+    w.concave = huge_page_vector<double>(nv);
     for (int v = 0; v < nv; ++v) {  // d = 2 atan(tan(d / 2))
         const bool any = best[2 * v] != lowest;
         w.convex[v] = any ? 2.0 * fast_atan2(best[2 * v], 1.0) : lowest;
@@ -206,8 +207,7 @@ void split_bending(const ScratchArray<double>& T, const std::vector<std::uint8_t
                    double roughness, int threads, FeatureWeights& w)
 {
     const int nv = static_cast<int>(hinge.size());
-    std::vector<double> b(nv), magnitude;
-    magnitude.reserve(nv);
+    std::vector<double> b = huge_page_vector<double>(nv), magnitude = huge_page_reserved<double>(nv);
     for (int v = 0; v < nv; ++v) {
         const double* t = T.data() + kTensorComponents * static_cast<size_t>(v);
         b[v] = t[0] + t[1] + t[2];
@@ -218,8 +218,8 @@ void split_bending(const ScratchArray<double>& T, const std::vector<std::uint8_t
         std::max(kOppositeNoiseFactor * roughness / scale, std::min(kTypicalFactor * median, kOppositeTypicalCap));
     w.opposite_floor = floor;
     const double lowest = -std::numeric_limits<double>::infinity();
-    w.convex.resize(nv);
-    w.concave.resize(nv);
+    w.convex = huge_page_vector<double>(nv);
+    w.concave = huge_page_vector<double>(nv);
     parallel_ranges(nv, threads, [&](int lo, int hi) {
         for (int v = lo; v < hi; ++v) {
             if (!hinge[v]) {
@@ -262,7 +262,7 @@ bool bending_weights(const std::vector<double>& V, const std::vector<int>& F, co
     const double* Vp = V.data();
     double* mr = measure_rough.data();
     ScratchArray<int> edges(0);
-    double length = 0;
+    double length = 0, longest = 0;  // of the edges at the positions of the last pass
     long count = 0;
     long flat_edges = 0, hinged_edges = 0;  // interior edges with |hinge angle| < kFlatAngle, and all
 
@@ -271,7 +271,17 @@ bool bending_weights(const std::vector<double>& V, const std::vector<int>& F, co
     // (sorted meanwhile), and the edges' checks into `into`.
     auto edge_pass = [&](const std::vector<double>& P, EdgeCheck& into) {
         Vp = P.data();
-        std::thread sorter([&]() { order = morton_order(P); });
+        // The Morton order of V is the identity where V is in the canonical order (opt.canonical):
+        // the check that finds it so, a pass over the vertices on a third thread, slowed the two
+        // threads of the pass over the edges on a machine with two cores.
+        const bool known = opt.canonical && &P == &V;
+        if (known) {
+            order.resize(nv);
+            std::iota(order.begin(), order.end(), 0);
+        }
+        std::thread sorter([&]() {
+            if (!known) order = morton_order(P);
+        });
         std::fill(mr, mr + kRow * static_cast<size_t>(nv), 0.0);
         std::fill(hinge.begin(), hinge.end(), 0);
         // The pass over the edges in two parts, the edges whose smaller vertex is below `mid` and the
@@ -283,7 +293,7 @@ bool bending_weights(const std::vector<double>& V, const std::vector<int>& F, co
         struct Part {
             explicit Part(size_t capacity) : edges(capacity) {}
             ScratchArray<int> edges;  // 2 vertices per edge, edges[0, 2 * count)
-            double length = 0;
+            double length = 0, longest = 0;
             long count = 0;
             long flat = 0, hinged = 0;  // its interior edges with |hinge angle| < kFlatAngle, and all
             EdgeCheck check;
@@ -305,7 +315,10 @@ bool bending_weights(const std::vector<double>& V, const std::vector<int>& F, co
                 const int a = q[0], b = q[1];
                 const P3 d = at(Vp, b) - at(Vp, a);
                 const double len = norm(d);
-                if (owner) owner->length += len;
+                if (owner) {
+                    owner->length += len;
+                    owner->longest = std::max(owner->longest, len);
+                }
                 if (q[2] < 0) return;
                 const double angle = hinge_angle(Vp, a, b, q[2], q[3]);
                 if (owner) {
@@ -368,6 +381,7 @@ bool bending_weights(const std::vector<double>& V, const std::vector<int>& F, co
         into.add(low.check);
         into.add(high.check);
         length = low.length + high.length;
+        longest = std::max(low.longest, high.longest);
         flat_edges = low.flat + high.flat;
         hinged_edges = low.hinged + high.hinged;
         count = low.count + high.count;
@@ -382,6 +396,7 @@ bool bending_weights(const std::vector<double>& V, const std::vector<int>& F, co
     edge_pass(V, check);
     check_edges(V, check);  // before the search, which assumes a valid mesh
     w.flat_edge_share = hinged_edges > 0 ? static_cast<double>(flat_edges) / hinged_edges : 0.0;
+    w.longest_edge = longest;
     const double mean_edge = length / static_cast<double>(count);
     w.radius = opt.radius > 0 ? opt.radius : opt.scale * length / static_cast<double>(count);
     w.scale_used = opt.radius > 0 ? w.radius / mean_edge : opt.scale;
@@ -390,8 +405,8 @@ bool bending_weights(const std::vector<double>& V, const std::vector<int>& F, co
                          " mean edge lengths of this mesh, more than the " +
                          std::to_string(static_cast<int>(kMaximumScale)) +
                          " its ball can hold: use a smaller radius, or 0 for scale x the mean edge length.");
-    std::vector<double> with_hinge;  // the Eq. 1 magnitudes, for the noise levels here and in normalize
-    with_hinge.reserve(nv);
+    // the Eq. 1 magnitudes, for the noise levels here and in normalize
+    std::vector<double> with_hinge = huge_page_reserved<double>(nv);
     // with_hinge from the rows of the last edge pass, and where `candidates` is given, the spike
     // candidates of ignore_spikes (spikes.h) in the same pass over the rows: the trace of a
     // vertex's own share of the measure is m(v).
@@ -491,8 +506,8 @@ void normalize(const FeatureWeightsOptions& options, const std::vector<int>& com
     long in_large = 0;
     for (int size : component) in_large += size >= least;
     const bool all = component.empty() || 2 * in_large < nv;
-    std::vector<double> mag;  // max(|convex|, |concave|) of those vertices that have a hinge angle
-    mag.reserve(nv);
+    // max(|convex|, |concave|) of those vertices that have a hinge angle
+    std::vector<double> mag = huge_page_reserved<double>(nv);
     for (int v = 0; v < nv; ++v) {
         if (w.convex[v] == lowest) {
             w.convex[v] = w.concave[v] = 0.0;
@@ -596,6 +611,9 @@ Tessellation judge_tessellation(const std::vector<double>& V, const std::vector<
     const size_t nf = F.size() / 3;
     if (nf == 0) return t;
     if (t.flat_edge_share < kCoarseFlatEdgeShare) {
+        // No face is long where no edge is (a pass over the faces saved on dense meshes).
+        const double limit = kCoarseRefinePercent / 100 * bounding_box_diagonal(V);
+        if (w.longest_edge >= 0 && w.longest_edge < limit * (1 - 1e-9)) return t;
         t.long_face_share = long_face_share(V, F);
         if (t.long_face_share < kCoarseLongFaceShare) return t;
         t.flat_edge_length_share = flat_edge_length_share(V, F);

@@ -203,10 +203,12 @@ struct FeatureWeightsOptions {
                                                              // updating (normal_filtering.h), at the mesh's own radius
                                                              // and roughness; 0: off; kAutoDenoise: see above; not at
                                                              // scale 0 nor where Eq. 1 replaces the ball
-    int threads = 2;  // for the mesh checks' pass over the faces, the bending at scale
-                      // (its pass over the edges in two parts, its ball sums, the split
-                      // of its tensors), the denoising and the normalisation; the
-                      // result does not depend on it
+    bool canonical = false;  // V and F are in the canonical order (canonical_order.h), as every filter has them:
+                             // the search of the bending at scale then needs no renumbering of its own
+    int threads = 2;         // for the mesh checks' pass over the faces, the bending at scale
+                             // (its pass over the edges in two parts, its ball sums, the split
+                             // of its tensors), the denoising and the normalisation; the
+                             // result does not depend on it
 };
 
 struct FeatureWeights {
@@ -218,6 +220,7 @@ struct FeatureWeights {
                                       // options.radius), or 0 where Eq. 1 replaced it
     double flat_share = 0.0;          // share of the vertices inside flat faces (computed at scale > 0)
     double flat_edge_share = 0.0;     // share of the interior edges with |hinge angle| < kFlatAngle
+    double longest_edge = -1.0;       // the length of the mesh's longest edge (computed at scale > 0), else -1
     double roughness = 0.0;           // the median Eq. 1 magnitude (computed at scale > 0 only)
     double opposite_floor = 0.0;      // the floor of the tensor's opposite parts, radians (scale > 0)
     double noise_level = -1.0;        // normal_noise_level of the mesh where kAutoDenoise measured it, else -1

@@ -11,8 +11,10 @@
 #pragma once
 
 #include <cstddef>
+#include <cstdint>
 #include <new>
 #include <type_traits>
+#include <vector>
 
 #if defined(__linux__)
 #include <sys/mman.h>
@@ -113,5 +115,37 @@ private:
     std::size_t n_ = 0, bytes_ = 0;
     bool mapped_ = false;
 };
+
+// Room for n elements reserved in an empty std::vector, on transparent huge pages where the
+// kernel allows it: for the large arrays that the core's functions take and return as
+// std::vector (positions, faces, orders, weights). The whole 2 MiB pages inside the buffer are
+// advised as huge before anything touches them. malloc serves such sizes from a mapping of their
+// own, which goes back to the system with the vector; on 4 KiB pages, their page faults made
+// half the time of reading a 1M-vertex mesh into arrays.
+template <class T>
+std::vector<T> huge_page_reserved(std::size_t n)
+{
+    std::vector<T> v;
+    v.reserve(n);
+#if defined(__linux__)
+    constexpr std::uintptr_t kHuge = std::uintptr_t(2) << 20;
+    const std::size_t bytes = n * sizeof(T);
+    if (bytes >= (std::size_t(4) << 20)) {
+        const std::uintptr_t at = reinterpret_cast<std::uintptr_t>(v.data());
+        const std::uintptr_t lo = (at + kHuge - 1) & ~(kHuge - 1), hi = (at + bytes) & ~(kHuge - 1);
+        if (hi > lo) madvise(reinterpret_cast<void*>(lo), hi - lo, MADV_HUGEPAGE);  // a hint
+    }
+#endif
+    return v;
+}
+
+// huge_page_reserved with its n elements value-initialised.
+template <class T>
+std::vector<T> huge_page_vector(std::size_t n)
+{
+    std::vector<T> v = huge_page_reserved<T>(n);
+    v.resize(n);
+    return v;
+}
 
 }  // namespace featreg

@@ -11,6 +11,8 @@
 #include "../core/components.h"
 #include "../core/mesh_checks.h"
 #include "../core/mesh_geometry.h"
+#include "../core/parallel.h"
+#include "../core/scratch.h"
 #include "../core/spikes.h"
 #include "stages.h"
 
@@ -19,31 +21,77 @@ namespace featreg {
 MeshArrays read_mesh_arrays(const CMeshO& m)
 {
     MeshArrays a;
-    std::vector<int> compact(m.vert.size(), -1);
-    a.V.reserve(3 * static_cast<size_t>(m.vn));
-    a.vertex.reserve(m.vn);
-    for (size_t i = 0; i < m.vert.size(); ++i) {
-        if (m.vert[i].IsD()) continue;
-        compact[i] = static_cast<int>(a.vertex.size());
-        a.vertex.push_back(static_cast<int>(i));
-        const auto& p = m.vert[i].cP();
-        a.V.push_back(p[0]);
-        a.V.push_back(p[1]);
-        a.V.push_back(p[2]);
-    }
-    a.F.reserve(3 * static_cast<size_t>(m.fn));
     const CVertexO* base = m.vert.empty() ? nullptr : &m.vert[0];
-    for (const CFaceO& f : m.face) {
-        if (f.IsD()) continue;
-        for (int k = 0; k < 3; ++k) {
-            const CVertexO* v = f.cV(k);
-            const std::ptrdiff_t i = v - base;
-            if (v == nullptr || i < 0 || i >= static_cast<std::ptrdiff_t>(m.vert.size()) || compact[i] < 0)
-                throw MLException(
-                    "The mesh is broken: a face references a deleted or missing vertex. "
-                    "Save and reload the mesh, or run Filters > Cleaning and Repairing > "
-                    "Remove Unreferenced Vertices.");
-            a.F.push_back(compact[i]);
+    auto broken = []() {
+        return MLException(
+            "The mesh is broken: a face references a deleted or missing vertex. "
+            "Save and reload the mesh, or run Filters > Cleaning and Repairing > "
+            "Remove Unreferenced Vertices.");
+    };
+    // Any mesh: the live vertices and faces, in order.
+    auto general = [&]() {
+        a = MeshArrays{};
+        std::vector<int> compact(m.vert.size(), -1);
+        a.V.reserve(3 * static_cast<size_t>(m.vn));
+        a.vertex.reserve(m.vn);
+        for (size_t i = 0; i < m.vert.size(); ++i) {
+            if (m.vert[i].IsD()) continue;
+            compact[i] = static_cast<int>(a.vertex.size());
+            a.vertex.push_back(static_cast<int>(i));
+            const auto& p = m.vert[i].cP();
+            a.V.push_back(p[0]);
+            a.V.push_back(p[1]);
+            a.V.push_back(p[2]);
+        }
+        a.F.reserve(3 * static_cast<size_t>(m.fn));
+        for (const CFaceO& f : m.face) {
+            if (f.IsD()) continue;
+            for (int k = 0; k < 3; ++k) {
+                const CVertexO* v = f.cV(k);
+                const std::ptrdiff_t i = v - base;
+                if (v == nullptr || i < 0 || i >= static_cast<std::ptrdiff_t>(m.vert.size()) || compact[i] < 0)
+                    throw broken();
+                a.F.push_back(compact[i]);
+            }
+        }
+    };
+    // A mesh without deleted elements (as loaded): vertex i is m.vert[i], and the vertices and the
+    // faces are copied at once, on two threads (a twentieth of stage 1 at 1M vertices on one:
+    // MeshLab's vertices and faces are large records). The deleted flags are read on the way, in
+    // case the counts do not match them; then the general pass takes over.
+    const size_t nv = m.vert.size(), nf = m.face.size();
+    if (static_cast<size_t>(m.vn) != nv || static_cast<size_t>(m.fn) != nf) {
+        general();
+    } else {
+        a.V = huge_page_vector<double>(3 * nv);
+        a.vertex = huge_page_vector<int>(nv);
+        a.F = huge_page_vector<int>(3 * nf);
+        bool deleted_vertex = false, deleted_face = false, missing = false;
+        parallel_invoke(
+            nv + nf >= static_cast<size_t>(kParallelMinimum) ? 2 : 1,
+            [&]() {
+                for (size_t i = 0; i < nv; ++i) {
+                    deleted_vertex = deleted_vertex || m.vert[i].IsD();
+                    const auto& p = m.vert[i].cP();
+                    for (int k = 0; k < 3; ++k) a.V[3 * i + k] = p[k];
+                    a.vertex[i] = static_cast<int>(i);
+                }
+            },
+            [&]() {
+                for (size_t f = 0; f < nf; ++f) {
+                    deleted_face = deleted_face || m.face[f].IsD();
+                    for (int k = 0; k < 3; ++k) {
+                        const CVertexO* v = m.face[f].cV(k);
+                        const std::ptrdiff_t i = v - base;
+                        missing = missing || v == nullptr || i < 0 || i >= static_cast<std::ptrdiff_t>(nv);
+                        a.F[3 * f + k] = static_cast<int>(i);
+                    }
+                }
+            });
+        if (deleted_vertex || deleted_face) {
+            general();
+        } else if (missing) {
+            throw broken();
         }
     }
     CanonicalMesh c = canonical_mesh(a.V, a.F);

@@ -154,6 +154,7 @@ FeatureWeightsOptions options(const RichParameterList& par)
             "got " +
             QString::number(norm) + ".");
     FeatureWeightsOptions opt;
+    opt.canonical = true;  // the filters run on read_mesh_arrays' arrays, in the canonical order
     opt.normalization = static_cast<WeightNormalization>(norm);
     opt.percentile = par.getFloat("percentile");
     opt.scale = float_or_default(par, "scale", FeatureWeightsOptions{}.scale);  // range checked by the core

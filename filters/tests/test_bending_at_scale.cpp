@@ -317,32 +317,75 @@ TEST(BendingAtScale, MortonOrderOfNonFiniteAndHugeCoordinates)
     }
 }
 
-// The cells of ordinary meshes are those of the straightforward (x - lo) * (2^21 - 1) / extent.
-TEST(BendingAtScale, MortonOrderCellsOfOrdinaryMeshes)
+namespace {
+
+// morton_order(V) orders the vertices by the Morton order of their cells, those of the
+// straightforward (x - lo) * (2^21 - 1) / extent: of every two consecutive vertices, the first's
+// cell comes first (or it is the same cell).
+void expect_morton_order_of_cells(const std::vector<double>& V)
 {
-    std::vector<int> perm;
-    const test::Mesh m = test::permuted(test::cube(6), perm, 3);
-    const int nv = m.nv();
+    const int nv = static_cast<int>(V.size() / 3);
     double lo[3], hi[3];
-    for (int k = 0; k < 3; ++k) lo[k] = hi[k] = m.V[k];
+    for (int k = 0; k < 3; ++k) lo[k] = hi[k] = V[k];
     for (int v = 0; v < nv; ++v)
         for (int k = 0; k < 3; ++k) {
-            lo[k] = std::min(lo[k], m.V[3 * v + k]);
-            hi[k] = std::max(hi[k], m.V[3 * v + k]);
+            lo[k] = std::min(lo[k], V[3 * v + k]);
+            hi[k] = std::max(hi[k], V[3 * v + k]);
         }
     const double q = 2097151.0 / std::max({hi[0] - lo[0], hi[1] - lo[1], hi[2] - lo[2]});
-    auto cell = [&](int v, int k) { return static_cast<std::uint64_t>((m.V[3 * v + k] - lo[k]) * q); };
+    auto cell = [&](int v, int k) { return static_cast<std::uint64_t>((V[3 * v + k] - lo[k]) * q); };
     auto morton_less = [](std::uint64_t a, std::uint64_t b) {  // a's highest differing bit is b's
         return a < b && a < (a ^ b);
     };
-    const std::vector<int> order = morton_order(m.V);
+    const std::vector<int> order = morton_order(V);
+    ASSERT_EQ(static_cast<int>(order.size()), nv);
     for (int i = 0; i + 1 < nv; ++i) {
         const int a = order[i], b = order[i + 1];
         int top = 0;  // the axis with the highest differing bit decides, z before y before x
         for (int k = 1; k < 3; ++k)
             if (!morton_less(cell(a, k) ^ cell(b, k), cell(a, top) ^ cell(b, top))) top = k;
-        if (cell(a, top) != cell(b, top)) EXPECT_LT(cell(a, top), cell(b, top)) << i;
+        if (cell(a, top) != cell(b, top)) {
+            EXPECT_LT(cell(a, top), cell(b, top)) << i;
+        } else {  // the same cell: by position, then by index
+            const std::vector<double> pa(V.begin() + 3 * a, V.begin() + 3 * a + 3);
+            const std::vector<double> pb(V.begin() + 3 * b, V.begin() + 3 * b + 3);
+            EXPECT_TRUE(pa < pb || (pa == pb && a < b)) << i;
+        }
     }
+}
+
+}  // namespace
+
+TEST(BendingAtScale, MortonOrderCellsOfOrdinaryMeshes)
+{
+    std::vector<int> perm;
+    expect_morton_order_of_cells(test::permuted(test::cube(6), perm, 3).V);
+}
+
+// The radix sort orders by the codes' top digits first and sorts runs that share them: points
+// crowded into a few top cells by one far point (long runs), coincident points (runs that only
+// the position and the index order), and enough random points for the keys' two threads.
+TEST(BendingAtScale, MortonOrderOfCrowdedCoincidentAndManyPoints)
+{
+    std::vector<int> perm;
+    std::vector<double> crowded = test::permuted(test::cube(8), perm, 5).V;
+    for (double& x : crowded) x *= 1e-5;
+    crowded.insert(crowded.end(), {1.0, 1.0, 1.0});
+    expect_morton_order_of_cells(crowded);
+
+    std::mt19937 rng(7);
+    std::uniform_real_distribution<double> u(-1.0, 1.0);
+    std::vector<double> many;
+    for (int i = 0; i < 20000; ++i)
+        for (int k = 0; k < 3; ++k) many.push_back(u(rng));
+    for (int i = 0; i < 300; ++i) {  // copies of earlier points
+        const size_t from = 3 * (rng() % 20000);
+        many.insert(many.end(), many.begin() + from, many.begin() + from + 3);
+    }
+    expect_morton_order_of_cells(many);
+    std::vector<int> order = morton_order(many);
+    std::sort(order.begin(), order.end());
+    for (int i = 0; i < static_cast<int>(order.size()); ++i) ASSERT_EQ(order[i], i);
 }
 
 TEST(BendingAtScale, RadiusInTheMeshsUnits)

@@ -4,6 +4,7 @@
 #include <cmath>
 #include <random>
 
+#include "bending_at_scale.h"
 #include "canonical_order.h"
 #include "mesh_geometry.h"
 #include "test_meshes.h"
@@ -108,4 +109,23 @@ TEST(CanonicalOrder, TurnedFacesOfACanonicalMeshAreTheTurnedMeshsCanonicalFaces)
         EXPECT_EQ(t.F, turned) << seed;
     }
     EXPECT_EQ(canonical_faces(static_cast<int>(c.V.size() / 3), c.F), c.F);  // the canonical faces are canonical
+}
+
+// On two threads, the faces part splits the faces and the buckets between them: the same faces
+// and the same face map as on one (a mesh large enough to be split).
+TEST(CanonicalOrder, TheSameOnTwoThreads)
+{
+    std::vector<int> perm;
+    const test::Mesh m = shuffled_faces(test::permuted(test::grid(90, 70), perm, 2), 2);
+    const int nv = m.nv();
+    std::vector<int> rank(nv);
+    const std::vector<int> order = morton_order(m.V);
+    for (int i = 0; i < nv; ++i) rank[order[i]] = i;
+    std::vector<int> one, two;
+    const std::vector<int> F1 = canonical_faces(nv, m.F, &rank, &one, 1);
+    const std::vector<int> F2 = canonical_faces(nv, m.F, &rank, &two, 2);
+    ASSERT_GE(m.F.size() / 3, 4096u);
+    EXPECT_EQ(F1, F2);
+    EXPECT_EQ(one, two);
+    EXPECT_EQ(canonical_faces(nv, F1, nullptr, nullptr, 2), F1);
 }

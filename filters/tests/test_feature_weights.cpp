@@ -7,6 +7,7 @@
 #include <set>
 #include <array>
 
+#include "canonical_order.h"
 #include "components.h"
 #include "feature_weights.h"
 #include "mesh_checks.h"
@@ -369,6 +370,37 @@ TEST(JudgeTessellation, ACoarseConeIsCoarseByItsVerticesOnTheRim)
     EXPECT_EQ(t.spanning_share, 0.0);
     EXPECT_NEAR(t.crease_vertex_share, 48.0 / 50.0, 1e-12);
     EXPECT_TRUE(t.coarse);
+}
+
+// The hint that the mesh is in the canonical order (as every filter has it) spares the check of
+// its Morton order and changes nothing; the longest edge, which spares judge_tessellation its pass
+// over the faces on dense meshes, is that of the mesh.
+TEST(FeatureWeights, TheCanonicalHintAndTheLongestEdge)
+{
+    test::Mesh m = folded_strip();
+    std::mt19937 rng(11);
+    std::normal_distribution<double> noise(0.0, 0.05);
+    for (double& x : m.V) x += noise(rng);  // no flat face: the ball
+    const CanonicalMesh c = canonical_mesh(m.V, m.F);
+    FeatureWeightsOptions o;
+    const FeatureWeights plain = compute_feature_weights(c.V, c.F, o);
+    o.canonical = true;
+    const FeatureWeights hinted = compute_feature_weights(c.V, c.F, o);
+    ASSERT_GT(plain.scale_used, 0);
+    EXPECT_EQ(plain.convex, hinted.convex);
+    EXPECT_EQ(plain.concave, hinted.concave);
+    double longest = 0;
+    for (size_t f = 0; f < c.F.size(); f += 3)
+        for (int k = 0; k < 3; ++k) {
+            const int a = c.F[f + k], b = c.F[f + (k + 1) % 3];
+            longest = std::max(longest, std::hypot(c.V[3 * a] - c.V[3 * b], c.V[3 * a + 1] - c.V[3 * b + 1],
+                                                   c.V[3 * a + 2] - c.V[3 * b + 2]));
+        }
+    EXPECT_DOUBLE_EQ(hinted.longest_edge, longest);
+    // Every edge is shorter than kCoarseRefinePercent of the diagonal: no long face, unjudged.
+    const Tessellation t = judge_tessellation(c.V, c.F, hinted, o, RawRegionOptions{}.T);
+    EXPECT_EQ(t.long_face_share, 0.0);
+    EXPECT_FALSE(t.coarse);
 }
 
 TEST(JudgeTessellation, LongFacesWithoutFlatEdgesAreNotCoarse)
