@@ -432,9 +432,9 @@ def run_triangulation(params: dict[str, Any], quick: bool) -> list[dict[str, Any
 
 def run_outliers(params: dict[str, Any], quick: bool) -> list[dict[str, Any]]:
     """A raw scan's outliers on bunny00 (lion-head too unless quick): spikes of one vertex (3 and
-    6 e), of three (4 e) and floating blobs of 12 vertices, against the clean scan: regions and
-    curves per kind, the regions' IoU with the clean ones (on the scan's own vertices), the
-    spikes found and the vertices left out of the unit."""
+    6 e), of three (4 e), floating blobs of 12 vertices and holes of 40 faces, against the clean
+    scan: regions and curves per kind, the regions' IoU with the clean ones (on the scan's own
+    vertices, those left by the holes), the spikes found and the vertices left out of the unit."""
     rows = []
     for name in ("bunny00",) if quick else ("bunny00", "lion-head"):
         path = REGISTRY / f"{name}.off"
@@ -443,14 +443,18 @@ def run_outliers(params: dict[str, Any], quick: bool) -> list[dict[str, Any]]:
             continue
         v, f = load(path)
         clean = run(v, f, params)
+        # (case, mesh, the scan's vertex of each vertex of the mesh where some went, else None)
+        holes = synthetic.with_holes(v, f, 20)
+        spikes_of_three = synthetic.with_spikes(v, f, 20, 4.0, seed=4, size=3)[0]
         cases = [
-            ("clean", (v, f)),
-            ("40 spikes of 3 e", (synthetic.with_spikes(v, f, 40, 3.0)[0], f)),
-            ("40 spikes of 6 e", (synthetic.with_spikes(v, f, 40, 6.0)[0], f)),
-            ("20 spikes of 3 vertices, 4 e", (synthetic.with_spikes(v, f, 20, 4.0, seed=4, size=3)[0], f)),
-            ("30 blobs of 12 vertices", synthetic.with_blobs(v, f, 30)),
+            ("clean", (v, f), None),
+            ("40 spikes of 3 e", (synthetic.with_spikes(v, f, 40, 3.0)[0], f), None),
+            ("40 spikes of 6 e", (synthetic.with_spikes(v, f, 40, 6.0)[0], f), None),
+            ("20 spikes of 3 vertices, 4 e", (spikes_of_three, f), None),
+            ("30 blobs of 12 vertices", synthetic.with_blobs(v, f, 30), None),
+            ("20 holes of 40 faces", holes[:2], holes[2]),
         ]
-        for case, (w, g) in cases:
+        for case, (w, g), at in cases:
             r = run(w, g, params)
             weights = r.stats["convex"]["weights"]
             row: dict[str, Any] = {
@@ -460,7 +464,8 @@ def run_outliers(params: dict[str, Any], quick: bool) -> list[dict[str, Any]]:
                 "left_out": weights.get("unit_left_out_vertices"),
             }
             for kind in ("convex", "concave"):
-                a, b = clean.regions[kind] >= 0, r.regions[kind][: len(v)] >= 0
+                a = clean.regions[kind] >= 0 if at is None else clean.regions[kind][at] >= 0
+                b = r.regions[kind][: len(v)] >= 0
                 row[kind] = {
                     "regions": r.counts()[kind]["regions"],
                     "curves": len(r.curves[kind]),

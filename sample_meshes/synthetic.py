@@ -410,6 +410,31 @@ def with_blobs(
     return np.concatenate(parts_v), np.concatenate(parts_f).astype(np.int32)
 
 
+def with_holes(
+    v: np.ndarray, f: np.ndarray, count: int, faces: int = 40, seed: int = 4
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """(v, f) with ``count`` holes, as a raw scan has them where the scanner saw nothing: patches
+    of about ``faces`` faces each (grown breadth first over the faces that share a vertex, from
+    seeded random faces) removed, and the vertices no face uses any more with them. Returns the
+    vertices, the faces and ``kept``, the index in ``v`` of each vertex left."""
+    from scipy.sparse import csr_matrix
+    from scipy.sparse.csgraph import breadth_first_order
+
+    f = np.asarray(f)
+    nf = len(f)
+    vertex_faces = csr_matrix((np.ones(3 * nf), (f.ravel(), np.repeat(np.arange(nf), 3))), shape=(len(v), nf))
+    face_graph = (vertex_faces.T @ vertex_faces).tocsr()
+    removed = np.zeros(nf, dtype=bool)
+    for start in np.random.default_rng(seed).choice(nf, count, replace=False):
+        patch = breadth_first_order(face_graph, start, directed=False, return_predecessors=False)
+        removed[patch[:faces]] = True
+    left = f[~removed]
+    kept = np.unique(left)
+    index = np.full(len(v), -1)
+    index[kept] = np.arange(len(kept))
+    return np.asarray(v, dtype=np.float64)[kept], index[left].astype(np.int32), kept
+
+
 def write_all(folder: Path) -> list[Path]:
     """Write every sample as PLY into ``folder``; return the paths."""
     sys.path.insert(0, str(Path(__file__).resolve().parent.parent))

@@ -17,6 +17,7 @@ from synthetic import (
     l_prism,
     torus,
     with_blobs,
+    with_holes,
     with_spikes,
 )
 
@@ -395,6 +396,30 @@ def test_spikes_make_no_regions_of_their_own():
     moved = meshlab_featreg.extract(((w @ rotation.T * 37.5 + 5.0)[perm], np.argsort(perm)[f]))
     assert moved.stats["convex"]["weights"]["spike_vertices"] == 30
     assert np.array_equal(moved.regions["convex"][np.argsort(perm)] >= 0, regions)
+
+
+def test_holes_leave_the_features_around_them_as_they_were():
+    """bunny00 with 20 holes of about 40 faces, as a raw scan has them where the scanner saw
+    nothing: the holes' rims are borders, which have no hinge angle and cut the ball short, so
+    that they bend no more than the surface did; the regions on the vertices left are the clean
+    scan's (IoU 0.98-1.00 convex, 0.94-0.99 concave over three seeds, where a region ran through a
+    hole), and no region hugs a rim."""
+    ms = load(registry_mesh("bunny00"))
+    v, f = ms.current_mesh().vertex_matrix(), ms.current_mesh().face_matrix()
+    clean = meshlab_featreg.extract((v, f))
+    w, g, kept = with_holes(v, f, 20)
+    r = meshlab_featreg.extract((w, g))
+    weights = r.stats["convex"]["weights"]
+    assert weights["border_edges"] > 20 * 10 and weights["seam_vertices"] == 0
+    rim = np.zeros(len(w), dtype=bool)
+    edges = np.sort(np.concatenate([g[:, [0, 1]], g[:, [1, 2]], g[:, [2, 0]]]), axis=1)
+    unique, uses = np.unique(edges, axis=0, return_counts=True)
+    rim[unique[uses == 1].ravel()] = True
+    for kind in ("convex", "concave"):
+        a, b = clean.regions[kind][kept] >= 0, r.regions[kind] >= 0
+        assert (a & b).sum() / (a | b).sum() >= 0.9, kind
+        # the rims' share of the regions is at most what the clean regions had there
+        assert (b & rim).sum() <= (a & rim).sum() + 10, kind
 
 
 def test_floating_debris_does_not_change_the_features_of_the_scan():
