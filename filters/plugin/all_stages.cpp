@@ -171,8 +171,10 @@ KindResult run_stages(const Stages& s, int kind, const std::vector<double>& weig
         r.log.push_back("every weight is " + std::to_string(*lo) + ", so there is no feature of this kind.");
         return r;
     }
-    // Each stage's arrays go once the next stage's input is made: at the filter's peak (stage 3
-    // of both kinds at once) a kind holds its stage 3 and nothing of its stage 2.
+    // Each stage's arrays go once the next stage's input is made: while both kinds run side by
+    // side, a kind holds one stage's working arrays at a time (its stage 3 nothing of its stage 2).
+    // (At 2.4M vertices the filter's peak after stage 1 is not stage 3 of both kinds at once: run
+    // one after the other, they left it as it was; docs/benchmarks.md.)
     auto t0 = std::chrono::steady_clock::now();
     {
         // Stage 3's input is stage 2's own regions: they are the components of its selection,
