@@ -226,7 +226,8 @@ EdgeTopology checked_edge_topology(const std::vector<double>& V, const std::vect
     return topo;
 }
 
-VertexGraph check_triangle_mesh_graph(const std::vector<double>& V, const std::vector<int>& F)
+VertexGraph check_triangle_mesh_graph(const std::vector<double>& V, const std::vector<int>& F,
+                                      std::vector<int>* edges_out)
 {
     check_vertices_and_faces(V, F);
     const int nv = static_cast<int>(V.size() / 3);
@@ -243,6 +244,7 @@ VertexGraph check_triangle_mesh_graph(const std::vector<double>& V, const std::v
     for (int v : check.border_edges) g.border[v] = 1;
     check_edges(V, check);
     g.adjacency = adjacency_from_edges(nv, edges);
+    if (edges_out) *edges_out = std::move(edges);
     return g;
 }
 

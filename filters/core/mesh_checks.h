@@ -101,10 +101,13 @@ EdgeTopology checked_edge_topology(const std::vector<double>& V, const std::vect
 
 // The checks of check_triangle_mesh, returning only the vertex adjacency and the border vertices
 // (the vertices of edges with one face): what stage 2 needs, without storing the edge topology.
+// `edges`, where given, gets the edge list the adjacency is built from (2 vertices per edge, the
+// smaller first, in the order of for_each_edge).
 struct VertexGraph {
     VertexAdjacency adjacency;
     std::vector<std::uint8_t> border;
 };
-VertexGraph check_triangle_mesh_graph(const std::vector<double>& V, const std::vector<int>& F);
+VertexGraph check_triangle_mesh_graph(const std::vector<double>& V, const std::vector<int>& F,
+                                      std::vector<int>* edges = nullptr);
 
 }  // namespace featreg

@@ -134,7 +134,7 @@ void write_spikes(CMeshO& m, const MeshArrays& a, const std::vector<int>& spikes
     write_vertex_attribute(m, a, attr::kSpike, flag);
 }
 
-int place_spikes_on_surface(const CMeshO& m, MeshArrays& a)
+int place_spikes_on_surface(const CMeshO& m, MeshArrays& a, const std::vector<int>& edges)
 {
     auto h = vcg::tri::Allocator<CMeshO>::FindPerVertexAttribute<Scalarm>(m, attr::kSpike);
     if (!vcg::tri::Allocator<CMeshO>::IsValidHandle(m, h)) return 0;
@@ -142,8 +142,7 @@ int place_spikes_on_surface(const CMeshO& m, MeshArrays& a)
     for (size_t i = 0; i < a.vertex.size(); ++i)
         if (h[a.vertex[i]] != 0) spikes.push_back(static_cast<int>(i));
     if (spikes.empty()) return 0;
-    const EdgeTopology topo = check_triangle_mesh(a.V, a.F);
-    a.V = with_spikes_on_surface(a.V, topo.edge_vertices.data(), topo.edge_vertices.size() / 2, spikes);
+    a.V = with_spikes_on_surface(a.V, edges.data(), edges.size() / 2, spikes);
     return static_cast<int>(spikes.size());
 }
 

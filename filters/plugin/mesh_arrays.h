@@ -34,9 +34,9 @@ MeshArrays read_mesh_arrays(const CMeshO& m);
 void write_spikes(CMeshO& m, const MeshArrays& a, const std::vector<int>& spikes);
 // For stages 2-4: the vertices that attr::kSpike marks moved in a.V onto the surface of their
 // neighbours (with_spikes_on_surface), as stage 1 measured them, so that regions and curves do
-// not run up a spike; the mesh itself is not changed. Returns how many. Checks the mesh first
-// where there are some (check_triangle_mesh, InputError).
-int place_spikes_on_surface(const CMeshO& m, MeshArrays& a);
+// not run up a spike; the mesh itself is not changed. `edges`: the edge list of a.F (2 vertices
+// per edge), from the stage's own checked topology. Returns how many.
+int place_spikes_on_surface(const CMeshO& m, MeshArrays& a, const std::vector<int>& edges);
 
 void write_vertex_attribute(CMeshO& m, const MeshArrays& a, const char* name, const std::vector<double>& values);
 void write_vertex_attribute(CMeshO& m, const MeshArrays& a, const char* name, const std::vector<int>& values);

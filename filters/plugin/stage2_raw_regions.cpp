@@ -98,9 +98,12 @@ FilterResult apply(MeshModel& mm, const RichParameterList& par, vcg::CallBackPos
             filter_reference(kFeatureWeights) + " first, or put any per-vertex scalar in quality."));
     progress(cb, 0, "Raw regions: reading the mesh");
     MeshArrays a = read_mesh_arrays(m);
-    if (const int spikes = place_spikes_on_surface(m, a))
+    // The mesh checked as given (as stage 1 checked it), then its spikes moved along its edges.
+    std::vector<int> edges;
+    const VertexGraph graph = check_triangle_mesh_graph(a.V, a.F, &edges);
+    if (const int spikes = place_spikes_on_surface(m, a, edges))
         logger.log("Raw regions: %d spikes that stage 1 found taken on the surface of their neighbours", spikes);
-    const VertexGraph graph = check_triangle_mesh_graph(a.V, a.F);
+    std::vector<int>().swap(edges);
     std::vector<double> u0(a.vertex.size());
     for (size_t i = 0; i < a.vertex.size(); ++i) u0[i] = m.vert[a.vertex[i]].cQ();
 

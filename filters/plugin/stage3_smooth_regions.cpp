@@ -111,9 +111,10 @@ FilterResult apply(MeshDocument& md, MeshModel& mm, const RichParameterList& par
     CMeshO& m = mm.cm;
     progress(cb, 0, "Smooth regions: reading the mesh");
     MeshArrays a = read_mesh_arrays(m);
-    if (const int spikes = place_spikes_on_surface(m, a))
-        logger.log("Smooth regions: %d spikes that stage 1 found taken on the surface of their neighbours", spikes);
+    // The mesh checked as given (as stage 1 checked it), then its spikes moved along its edges.
     const EdgeTopology given = check_triangle_mesh(a.V, a.F);
+    if (const int spikes = place_spikes_on_surface(m, a, given.edge_vertices))
+        logger.log("Smooth regions: %d spikes that stage 1 found taken on the surface of their neighbours", spikes);
     const OutwardMesh outward = outward_mesh(a, given);
     const std::vector<int>& F = outward.F(a);
     const EdgeTopology& topo = outward.topo(given);

@@ -111,9 +111,10 @@ FilterResult apply(MeshDocument& md, MeshModel& mm, const RichParameterList& par
             filter_reference(kFeatureWeights) + " first."));
     progress(cb, 0, "Feature curves: reading the mesh");
     MeshArrays a = read_mesh_arrays(m);
-    if (const int spikes = place_spikes_on_surface(m, a))
-        logger.log("Feature curves: %d spikes that stage 1 found taken on the surface of their neighbours", spikes);
+    // The mesh checked as given (as stage 1 checked it), then its spikes moved along its edges.
     const EdgeTopology topo = check_triangle_mesh(a.V, a.F);
+    if (const int spikes = place_spikes_on_surface(m, a, topo.edge_vertices))
+        logger.log("Feature curves: %d spikes that stage 1 found taken on the surface of their neighbours", spikes);
     int regions = 0;
     const std::string what_for = "this stage skeletonises the selected regions. Run " +
                                  filter_reference(kSmoothRegions) + " (or stage 2) first, or select the regions.";
