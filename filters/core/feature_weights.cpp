@@ -570,12 +570,12 @@ void normalize(const FeatureWeightsOptions& options, const std::vector<int>& com
     });
 }
 
-// The share of the area of the faces whose longest edge exceeds kCoarseRefinePercent of the
-// bounding box diagonal (the faces that refining would split).
-double long_face_share(const std::vector<double>& V, const std::vector<int>& F)
+// The share of the area of the faces whose longest edge exceeds `limit` (kCoarseRefinePercent of
+// the bounding box diagonal: the faces that refining would split).
+double long_face_share(const std::vector<double>& V, const std::vector<int>& F, double limit)
 {
     const size_t nf = F.size() / 3;
-    const double limit = kCoarseRefinePercent / 100 * bounding_box_diagonal(V), limit2 = limit * limit;
+    const double limit2 = limit * limit;
     double total = 0, long_area = 0;
     for (size_t f = 0; f < nf; ++f) {
         const P3 a = at(V, F[3 * f]), b = at(V, F[3 * f + 1]), c = at(V, F[3 * f + 2]);
@@ -614,7 +614,7 @@ Tessellation judge_tessellation(const std::vector<double>& V, const std::vector<
         // No face is long where no edge is (a pass over the faces saved on dense meshes).
         const double limit = kCoarseRefinePercent / 100 * bounding_box_diagonal(V);
         if (w.longest_edge >= 0 && w.longest_edge < limit * (1 - 1e-9)) return t;
-        t.long_face_share = long_face_share(V, F);
+        t.long_face_share = long_face_share(V, F, limit);
         if (t.long_face_share < kCoarseLongFaceShare) return t;
         t.flat_edge_length_share = flat_edge_length_share(V, F);
         if (t.flat_edge_length_share < kCoarseFlatEdgeShare) return t;
