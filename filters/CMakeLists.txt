@@ -91,6 +91,7 @@ elseif(FEATREG_TESTS)
     tests/test_edge_sort.cpp
     tests/test_parallel.cpp
     tests/test_spikes.cpp
+    tests/test_scratch.cpp
   )
   target_link_libraries(featreg_core_tests PRIVATE featreg_core GTest::gtest GTest::gtest_main)
   enable_testing()

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
+#include <cstring>
 #include <limits>
 #include <numeric>
 #include <thread>
@@ -33,12 +34,15 @@ namespace {
 // order already: its positions and measure are then searched in place, not copied.
 // The measure is apart from the positions, which the searches read alone: at 1M vertices,
 // positions and tensors side by side (9 doubles a vertex) made stage 1 a quarter slower.
+// The size of the measure's rows from which LocalMesh packs them (about 1M vertices at 8 values).
+constexpr std::size_t kPackRowsBytes = std::size_t(64) << 20;
+
 struct LocalMesh {
     // `threads` > 1 copies the positions and measures while the adjacency is built.
     LocalMesh(const std::vector<double>& V, std::vector<int> order, const ScratchArray<int>& E,
               ScratchArray<double>&& measure, int measure_stride, int threads);
     int nv;
-    std::vector<int> order;          // new index -> old index
+    std::vector<int> order;          // new index -> old index; empty where it is the identity
     const double* xyz;               // per new vertex: x, y, z (V itself where the order is the identity)
     ScratchArray<double> own_xyz;    // the copy that xyz points to where the order is not the identity
     ScratchArray<double> m;          // per new vertex: its share of the measure, kTensorComponents values
@@ -200,6 +204,16 @@ LocalMesh::LocalMesh(const std::vector<double>& V, std::vector<int> order_, cons
     if (identity) {
         m = std::move(measure);
         m_stride = measure_stride;
+        // On a large mesh the rows are packed to their kTensorComponents values in place and the
+        // memory of the rest goes back (2 of stage 1's 8 values a vertex: 36 MiB of its peak at
+        // 2.4M vertices); not on smaller ones, where the pass would cost time and save little.
+        if (m_stride > kTensorComponents && m.size() * sizeof(double) >= kPackRowsBytes) {
+            double* d = m.data();
+            for (size_t v = 0; v < static_cast<size_t>(nv); ++v)  // row v moves down: never over a later one
+                std::memmove(d + kTensorComponents * v, d + m_stride * v, kTensorComponents * sizeof(double));
+            m.shrink(static_cast<size_t>(kTensorComponents) * nv);
+            m_stride = kTensorComponents;
+        }
     } else {
         m = ScratchArray<double>(static_cast<size_t>(kTensorComponents) * nv);
         own_xyz = ScratchArray<double>(3 * static_cast<size_t>(nv));
@@ -234,6 +248,7 @@ LocalMesh::LocalMesh(const std::vector<double>& V, std::vector<int> order_, cons
     };
     parallel_invoke(nv >= kParallelMinimum ? threads : 1, copy, adjacency);
     if (!identity) measure.release();  // copied: its memory goes before the search's
+    if (identity) std::vector<int>().swap(order);
 }
 
 // The clusters: runs of consecutive (Morton) vertices, cluster k the vertices
@@ -374,7 +389,10 @@ public:
         for (int k = begin; k < end; ++k) {
             const int c = starts_[k], size = starts_[k + 1] - c;
             gather(c, size);
-            for (int i = 0; i < size; ++i) ball_sum(i, out + static_cast<size_t>(K) * L_.order[c + i]);
+            for (int i = 0; i < size; ++i) {
+                const size_t v = L_.order.empty() ? c + i : L_.order[c + i];
+                ball_sum(i, out + static_cast<size_t>(K) * v);
+            }
         }
     }
 

@@ -10,9 +10,9 @@
 // vertex taken in the first pass over the faces). A direct scatter into per-vertex buckets misses
 // the cache on every half-edge and is several times slower on meshes with a million vertices;
 // while the half-edges fit in the last-level cache (8 MB: some 80K vertices) that direct scatter
-// is the cheaper one and is used (-5% of stage 1 at 35K and 67K). The half-edges of one vertex are
-// then sorted by (larger vertex, corner): by rank (each key counts the smaller keys, no branches
-// to mispredict) for the usual handful of them, by insertion above 16 (sort_by_key).
+// is the cheaper one and is used, up to kDirectScatterMaxBytes (-5% of stage 1 at 35K and 67K). The half-edges of one
+// vertex are then sorted by (larger vertex, corner): by rank (each key counts the smaller keys, no branches to
+// mispredict) for the usual handful of them, by insertion above 16 (sort_by_key).
 #pragma once
 
 #include <algorithm>
@@ -39,6 +39,20 @@ inline std::size_t last_level_cache_bytes()
         return l3 > 0 ? static_cast<std::size_t>(l3) : std::size_t(4) << 20;
     }();
     return bytes;
+}
+
+// The most that the direct scatter may stage (16 bytes per half-edge, and 16 per vertex for its
+// fill and end positions, where the two-level sort stages 4 per half-edge): a virtual machine may
+// report its host's whole last-level cache (hundreds of MB), under which the 14.4M half-edges of a
+// 2.4M-vertex mesh were scattered directly, 230 MB for the topology of stages 2-4 and 270 MB for
+// stage 1's two halves side by side, which made the all-stages filter's peak memory there. Above
+// it, the two-level sort took some 10% longer in runs of the sort alone at 1M vertices.
+constexpr std::size_t kDirectScatterMaxBytes = std::size_t(64) << 20;
+
+// Where the direct scatter is used: up to the last-level cache, within kDirectScatterMaxBytes.
+inline std::size_t direct_scatter_bytes()
+{
+    return std::min(last_level_cache_bytes(), kDirectScatterMaxBytes);
 }
 
 // The half-edge from corner k to corner k + 1 of face f.
@@ -96,11 +110,11 @@ struct HalfEdgeRange {
 // Calls group(v, first, last) for every vertex v in [range.small_lo, range.small_hi) in
 // increasing order, [first, last) its half-edges of the range (those whose smaller vertex is v)
 // sorted by key. Faces must reference vertices in [0, nv). The half-edges are scattered by vertex
-// in one pass when they take at most `one_level_bytes` (the last-level cache), else by the
+// in one pass when they take at most `one_level_bytes` (direct_scatter_bytes), else by the
 // two-level sort (see above). O(nv + nf).
 template <class Group>
 void sort_half_edges(int nv, const std::vector<int>& F, Group&& group,
-                     std::size_t one_level_bytes = last_level_cache_bytes(), HalfEdgeRange range = {})
+                     std::size_t one_level_bytes = direct_scatter_bytes(), HalfEdgeRange range = {})
 {
     constexpr int kBlockBits = 12;
     const int nf = static_cast<int>(F.size() / 3);

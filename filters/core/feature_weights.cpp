@@ -405,7 +405,7 @@ bool bending_weights(const std::vector<double>& V, const std::vector<int>& F, co
                          " mean edge lengths of this mesh, more than the " +
                          std::to_string(static_cast<int>(kMaximumScale)) +
                          " its ball can hold: use a smaller radius, or 0 for scale x the mean edge length.");
-    // the Eq. 1 magnitudes, for the noise levels here and in normalize
+    // the Eq. 1 magnitudes of the vertices with a hinge angle, for the roughness (their median)
     std::vector<double> with_hinge = huge_page_reserved<double>(nv);
     // with_hinge from the rows of the last edge pass, and where `candidates` is given, the spike
     // candidates of ignore_spikes (spikes.h) in the same pass over the rows: the trace of a
@@ -486,6 +486,7 @@ bool bending_weights(const std::vector<double>& V, const std::vector<int>& F, co
         read_magnitudes(nullptr);
         floor_roughness = with_hinge.empty() ? 0.0 : percentile_of(with_hinge, 50.0);
     }
+    std::vector<double>().swap(with_hinge);  // read: its memory goes before the search's
     report(progress, iterations > 0 ? 75 : 30, "Feature weights: the bending over the ball");
     const ScratchArray<double> T =
         curvature_tensor_at_scale(denoised.empty() ? P : denoised, std::move(edges), std::move(measure_rough), kRow,

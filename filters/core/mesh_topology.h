@@ -194,7 +194,7 @@ void for_each_edge(int nv, const std::vector<int>& F, edge_sort::HalfEdgeRange r
             visit(static_cast<const EdgeRecord&>(e));
         }
     };
-    edge_sort::sort_half_edges(nv, F, group, edge_sort::last_level_cache_bytes(), range);
+    edge_sort::sort_half_edges(nv, F, group, edge_sort::direct_scatter_bytes(), range);
 }
 
 template <class Visit>

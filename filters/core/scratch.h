@@ -18,6 +18,7 @@
 
 #if defined(__linux__)
 #include <sys/mman.h>
+#include <unistd.h>
 #endif
 
 namespace featreg {
@@ -94,6 +95,25 @@ public:
     std::size_t size() const
     {
         return n_;
+    }
+    // Keeps the first n elements (n <= size()); a mapped array gives the whole pages beyond them
+    // back to the system at once.
+    void shrink(std::size_t n)
+    {
+        if (n >= n_) return;
+        if (n == 0) {
+            release();
+            n_ = bytes_ = 0;
+            return;
+        }
+#if defined(__linux__)
+        if (mapped_) {
+            const std::size_t page = static_cast<std::size_t>(sysconf(_SC_PAGESIZE));  // a huge page is split
+            const std::size_t keep = (n * sizeof(T) + page - 1) / page * page;
+            if (keep < bytes_ && munmap(reinterpret_cast<char*>(data_) + keep, bytes_ - keep) == 0) bytes_ = keep;
+        }
+#endif
+        n_ = n;
     }
     // Frees the memory now rather than at the end of the scope.
     void release()

@@ -417,3 +417,48 @@ TEST(BendingAtScale, RadiusInTheMeshsUnits)
     EXPECT_EQ(eq1.radius, 0.0);
     EXPECT_EQ(eq1.scale_used, 0.0);
 }
+
+TEST(BendingAtScale, PackedRowsOfALargeMeshGiveTheSameTensors)
+{
+    // From about 1M vertices (kPackRowsBytes) a measure in rows of 8 values a vertex, searched in
+    // place, is packed to 6 values a vertex and the rest of its memory freed before the search. A
+    // 64 x 64 patch of a rough grid and, beyond it, vertices without edges (balls of one vertex,
+    // so that the test stays quick) make 2^20 vertices.
+    const int side = 64, nv = 1 << 20;
+    std::vector<double> V(3 * static_cast<size_t>(nv));
+    std::mt19937 rng(7);
+    std::uniform_real_distribution<double> u(-1.0, 1.0);
+    for (int v = 0; v < nv; ++v) {
+        V[3 * v] = v % side;
+        V[3 * v + 1] = v / side;
+        V[3 * v + 2] = v < side * side ? 0.2 * u(rng) : 0.0;
+    }
+    std::vector<int> F;
+    for (int j = 0; j + 1 < side; ++j)
+        for (int i = 0; i + 1 < side; ++i) {
+            const int a = j * side + i, b = a + 1, c = a + side, d = c + 1;
+            F.insert(F.end(), {a, b, d, a, d, c});
+        }
+    const std::vector<int> E = build_edge_topology(nv, F).edge_vertices;
+    auto edges = [&]() {
+        ScratchArray<int> e(E.size());
+        std::copy(E.begin(), E.end(), e.data());
+        return e;
+    };
+    ScratchArray<double> rows(8 * static_cast<size_t>(nv)), packed(kTensorComponents * static_cast<size_t>(nv));
+    for (int v = 0; v < nv; ++v)
+        for (int k = 0; k < 8; ++k) {
+            const double x = k < kTensorComponents ? u(rng) : 99.0;  // values that the search must not read
+            rows[8 * static_cast<size_t>(v) + k] = x;
+            if (k < kTensorComponents) packed[kTensorComponents * static_cast<size_t>(v) + k] = x;
+        }
+    std::vector<int> identity(nv);
+    std::iota(identity.begin(), identity.end(), 0);
+    const ScratchArray<double> a = curvature_tensor_at_scale(V, edges(), std::move(rows), 8, 2.5, 2, identity);
+    const ScratchArray<double> b =
+        curvature_tensor_at_scale(V, edges(), std::move(packed), kTensorComponents, 2.5, 2, identity);
+    ASSERT_EQ(a.size(), b.size());
+    EXPECT_TRUE(std::equal(a.data(), a.data() + a.size(), b.data()));
+    // The patch's balls hold their neighbours' measure; a vertex without edges only its own.
+    EXPECT_NE(a[kTensorComponents * static_cast<size_t>(side + 1)], 0.0);
+}

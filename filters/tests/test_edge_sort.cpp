@@ -42,6 +42,9 @@ TEST(EdgeSort, LastLevelCacheSizeIsPositiveAndFixed)
 {
     EXPECT_GT(edge_sort::last_level_cache_bytes(), 0u);
     EXPECT_EQ(edge_sort::last_level_cache_bytes(), edge_sort::last_level_cache_bytes());
+    // The direct scatter stays within its bound whatever cache the machine reports.
+    EXPECT_LE(edge_sort::direct_scatter_bytes(), edge_sort::kDirectScatterMaxBytes);
+    EXPECT_LE(edge_sort::direct_scatter_bytes(), edge_sort::last_level_cache_bytes());
 }
 
 TEST(EdgeSort, SortByKeyByRankAndByInsertion)
