@@ -166,14 +166,47 @@ VertexCorners vertex_corners(int nv, const std::vector<int>& F)
 }
 
 VertexRingCache::VertexRingCache(const VertexCorners& corners, const std::vector<int>& F)
-    : F_(F), c_(corners), first_(corners.start.empty() ? 0 : corners.start.size() - 1, -1)
+    : F_(F), c_(&corners), first_(corners.start.empty() ? 0 : corners.start.size() - 1, -1)
 {
+}
+
+VertexRingCache::VertexRingCache(const VertexAdjacency& adjacency, const EdgeTopology& topo, const std::vector<int>& F)
+    : F_(F), adj_(&adjacency), topo_(&topo), first_(adjacency.offsets.empty() ? 0 : adjacency.offsets.size() - 1, -1)
+{
+}
+
+const int* VertexRingCache::corners(int v, int& d)
+{
+    if (c_) {
+        d = c_->start[v + 1] - c_->start[v];
+        return c_->corners.data() + c_->start[v];
+    }
+    // Each face of v lies on two of its edges (at most two faces per edge): the faces of its
+    // edges, each once, by increasing face, with v's corner in each.
+    corners_of_.clear();
+    for (int k = adj_->offsets[v]; k < adj_->offsets[v + 1]; ++k) {
+        const int e = topo_->find_edge(v, adj_->adj[k]);
+        for (int s = 0; e >= 0 && s < 2; ++s)
+            if (topo_->edge_faces[2 * e + s] >= 0) corners_of_.push_back(topo_->edge_faces[2 * e + s]);
+    }
+    std::sort(corners_of_.begin(), corners_of_.end());
+    corners_of_.erase(std::unique(corners_of_.begin(), corners_of_.end()), corners_of_.end());
+    for (int& f : corners_of_) f = 3 * f + (F_[3 * f] == v ? 0 : F_[3 * f + 1] == v ? 1 : 2);
+    d = static_cast<int>(corners_of_.size());
+    return corners_of_.data();
+}
+
+int VertexRingCache::faces(int v)
+{
+    int d = 0;
+    corners(v, d);
+    return d;
 }
 
 void VertexRingCache::compute(int v)
 {
-    const int* c = c_.corners.data() + c_.start[v];
-    const int d = c_.start[v + 1] - c_.start[v];
+    int d = 0;
+    const int* c = corners(v, d);
     // Room for the ring in the pool: kind, size, up to d + 1 neighbours and as many corners.
     const int need = 2 + 2 * (d + 1);
     if (chunk_used_ + need > chunk_capacity_) {

@@ -116,8 +116,9 @@ VertexRings build_vertex_rings(int nv, const std::vector<int>& F);
 
 // The rings of build_vertex_rings (the same order, kinds and faces), computed one vertex at a
 // time when first asked for and then kept: for algorithms that visit a small part of a large
-// mesh. Construction stores only the corners of each vertex (one pass over F); each ring then
-// costs O(degree^2) once.
+// mesh. Construction stores nothing per corner: the faces of each vertex come from the table of
+// vertex_corners (one pass over F), or from the vertex's edges where the caller has the vertex
+// adjacency and the edge topology anyway; each ring then costs O(degree^2) once.
 // The corners of each vertex of the triangles F over nv vertices: vertex v's are
 // corners[start[v] .. start[v + 1]), each 3 * face + (corner of v in it), by increasing face. One
 // pass over F; the table VertexRingCache reads, which several caches can share.
@@ -131,6 +132,11 @@ class VertexRingCache
 public:
     // `corners` = vertex_corners(nv, F), which must outlive the cache.
     VertexRingCache(const VertexCorners& corners, const std::vector<int>& F);
+    // The same rings, each vertex's faces found through its edges instead of a table of the corners
+    // (4 bytes per corner and per vertex: 64 MiB at 2.4M vertices): `adjacency` =
+    // build_vertex_adjacency(nv, topo) and `topo` the edge topology of F, which must outlive the
+    // cache. Every edge must have at most two faces (check_triangle_mesh); O(degree^2) more per ring.
+    VertexRingCache(const VertexAdjacency& adjacency, const EdgeTopology& topo, const std::vector<int>& F);
     struct Ring {
         const int* ring;    // the neighbours, as VertexRings::ring
         const int* corner;  // 3 * face + (corner of the vertex in it) for each ring_face; -1 for none
@@ -145,13 +151,19 @@ public:
         return {p + 2, p + 2 + p[1], p[1], static_cast<VertexRings::Kind>(p[0])};
     }
     // The number of faces that use v.
-    int faces(int v) const { return c_.start[v + 1] - c_.start[v]; }
+    int faces(int v);
 
 private:
+    // v's corners (3 * face + its corner there) by increasing face, as vertex_corners has them;
+    // `d` their number. From the table, or gathered into corners_of_ through the edges.
+    const int* corners(int v, int& d);
     void compute(int v);
     static constexpr int kChunk = 1 << 16;
     const std::vector<int>& F_;
-    const VertexCorners& c_;
+    const VertexCorners* c_ = nullptr;      // the table, or
+    const VertexAdjacency* adj_ = nullptr;  // the vertex graph and
+    const EdgeTopology* topo_ = nullptr;    // the edges
+    std::vector<int> corners_of_;
     std::vector<int> first_;  // per vertex: its entry in ptr_, -1 not computed yet
     std::vector<const int*> ptr_;
     std::vector<std::unique_ptr<int[]>> chunks_;  // never moved, so that the pointers stay valid

@@ -158,7 +158,7 @@ class BoundaryOptimiser
 public:
     BoundaryOptimiser(const std::vector<double>& V, const std::vector<int>& F, const EdgeTopology& topo,
                       const std::vector<int>& raw_region, int regions, const SmoothRegionOptions& o,
-                      const VertexCorners* corners, const std::vector<double>* vertex_area);
+                      const VertexAdjacency* adjacency, const std::vector<double>* vertex_area);
     BoundaryOptimiser(const BoundaryOptimiser&) = delete;  // it points into itself (vertex_area_)
     BoundaryOptimiser& operator=(const BoundaryOptimiser&) = delete;
 
@@ -269,15 +269,15 @@ private:
 
 BoundaryOptimiser::BoundaryOptimiser(const std::vector<double>& V, const std::vector<int>& F, const EdgeTopology& topo,
                                      const std::vector<int>& raw_region, int regions, const SmoothRegionOptions& o,
-                                     const VertexCorners* corners, const std::vector<double>* vertex_area)
+                                     const VertexAdjacency* adjacency, const std::vector<double>* vertex_area)
     : V_(V),
       topo_(topo),
       o_(o),
       regions_(regions),
       window_(o.window),
       where_(topo.num_edges(), ScratchArray<Where>::Use::Sparse),
-      own_corners_(corners ? VertexCorners{} : vertex_corners(static_cast<int>(V.size() / 3), F)),
-      rings_(corners ? *corners : own_corners_, F),
+      own_corners_(adjacency ? VertexCorners{} : vertex_corners(static_cast<int>(V.size() / 3), F)),
+      rings_(adjacency ? VertexRingCache(*adjacency, topo, F) : VertexRingCache(own_corners_, F)),
       label_(raw_region)
 {
     const int nv = static_cast<int>(V.size() / 3);
@@ -755,7 +755,7 @@ void BoundaryOptimiser::take_result(SmoothRegions& out)
 
 SmoothRegions compute_smooth_regions(const std::vector<double>& V, const std::vector<int>& F, const EdgeTopology& topo,
                                      const std::vector<int>& raw_region, const SmoothRegionOptions& o,
-                                     const Progress& progress, const VertexCorners* corners,
+                                     const Progress& progress, const VertexAdjacency* adjacency,
                                      const std::vector<double>* vertex_area)
 {
     const int nv = static_cast<int>(V.size() / 3);
@@ -765,7 +765,7 @@ SmoothRegions compute_smooth_regions(const std::vector<double>& V, const std::ve
     int regions = 0;
     for (int r : raw_region) regions = std::max(regions, r + 1);
 
-    BoundaryOptimiser optimiser(V, F, topo, raw_region, regions, o, corners, vertex_area);  // step (a): S = R
+    BoundaryOptimiser optimiser(V, F, topo, raw_region, regions, o, adjacency, vertex_area);  // step (a): S = R
     SmoothRegions out;
     out.regions = regions;
     report(progress, 5, "Smooth regions: optimising the initial contour");

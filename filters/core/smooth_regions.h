@@ -96,12 +96,13 @@ double optimize_contour(const std::vector<double>& V, ContourLoop& loop);
 void check_smooth_region_options(const SmoothRegionOptions& options);
 
 // Smooth regions for the raw regions given as one label per vertex (-1 outside, labels 0..k-1).
-// Throws InputError for invalid options or labels. `corners`: vertex_corners(nv, F) if the caller
-// has it (runs for two kinds of features at once share one), else null and it is built here;
+// Throws InputError for invalid options or labels. `adjacency`: build_vertex_adjacency(nv, topo)
+// if the caller has it (runs for two kinds of features at once share one): the vertex rings are
+// then found through the edges; else null, and a table of the faces' corners is built for them;
 // `vertex_area` likewise, vertex_areas(V, F).
 SmoothRegions compute_smooth_regions(const std::vector<double>& V, const std::vector<int>& F, const EdgeTopology& topo,
                                      const std::vector<int>& raw_region, const SmoothRegionOptions& options,
-                                     const Progress& progress = {}, const VertexCorners* corners = nullptr,
+                                     const Progress& progress = {}, const VertexAdjacency* adjacency = nullptr,
                                      const std::vector<double>* vertex_area = nullptr);
 
 }  // namespace featreg

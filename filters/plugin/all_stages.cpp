@@ -78,33 +78,27 @@ double seconds_since(std::chrono::steady_clock::time_point t0)
     return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 }
 
-// What only stages 2 and 3 read: the vertex graph (stage 2, and the numbering of the raw and
-// smooth regions) and the faces' vertex-to-corner table (stage 3's vertex rings). Each kind calls
-// release() once past its stage 3 (or when it stops earlier), and the last one frees them, so
-// that stage 4 of both kinds runs without them (with them, at 2.4M vertices, stage 4 was the
-// filter's peak memory, 130 MiB higher).
+// What only stages 2 and 3 read: the vertex graph (stage 2, the numbering of the raw and smooth
+// regions, and with the edge topology stage 3's vertex rings, rather than a table of the faces'
+// corners, which took 64 MiB more at 2.4M vertices). Each kind calls release() once past its
+// stage 3 (or when it stops earlier), and the last one frees it, so that stage 4 of both kinds
+// runs without it (with it and the table, at 2.4M vertices, stage 4 was the filter's peak memory,
+// 130 MiB higher).
 class Stage23Arrays
 {
 public:
-    Stage23Arrays(VertexGraph graph, VertexCorners corners, int kinds)
-        : graph_(std::move(graph)), corners_(std::move(corners)), users_(kinds)
-    {
-    }
+    Stage23Arrays(VertexGraph graph, int kinds) : graph_(std::move(graph)), users_(kinds) {}
     const VertexGraph& graph() const { return graph_; }
-    const VertexCorners& corners() const { return corners_; }
     void release()
     {
         if (users_.fetch_sub(1, std::memory_order_acq_rel) != 1) return;
         std::vector<int>().swap(graph_.adjacency.offsets);
         std::vector<int>().swap(graph_.adjacency.adj);
         std::vector<std::uint8_t>().swap(graph_.border);
-        std::vector<int>().swap(corners_.start);
-        std::vector<int>().swap(corners_.corners);
     }
 
 private:
     VertexGraph graph_;
-    VertexCorners corners_;
     std::atomic<int> users_;
 };
 
@@ -147,7 +141,7 @@ KindResult run_stages(const Stages& s, int kind, const std::vector<double>& weig
         };
     };
     KindResult r;
-    // The graph and corners go once this kind is past its stage 3, however it ends.
+    // The graph goes once this kind is past its stage 3, however it ends.
     struct Release {
         Stage23Arrays& arrays;
         bool done = false;
@@ -199,7 +193,7 @@ KindResult run_stages(const Stages& s, int kind, const std::vector<double>& weig
     t0 = std::chrono::steady_clock::now();
     {
         SmoothRegions smooth =
-            compute_smooth_regions(s.a.V, s.F, s.topo, r.raw_id, s.o3, part(30, 75), &s.stage23.corners(), &s.areas);
+            compute_smooth_regions(s.a.V, s.F, s.topo, r.raw_id, s.o3, part(30, 75), &graph.adjacency, &s.areas);
         r.smooth_stats = stage3::results(smooth);
         if (s.cut_mesh) {
             r.cut = cut_mesh_along_contour(s.a.V, s.F, s.topo, smooth.region, smooth.loops);
@@ -491,13 +485,12 @@ FilterResult apply(MeshDocument& md, MeshModel& mm, const RichParameterList& par
     {
         // What only stages 2-4 use goes before the layers and attributes are written (the peak
         // memory of a large mesh is in stages 2-4).
-        // (Built one after the other: the areas and corners built on a second thread beside the
-        // graph saved 1 ms at 35K vertices but raised the peak memory at 662K by 3-6%, from that
-        // thread's own heap.)
+        // (The areas are built after the graph, not beside it on a second thread: that saved 1 ms
+        // at 35K vertices but raised the peak memory at 662K by 3-6%, from that thread's own heap.)
         EdgeTopology topo = std::move(weighted.topo);
         const int nv = static_cast<int>(a.vertex.size());
         const std::vector<int>& F = weighted.faces(a);
-        Stage23Arrays stage23(vertex_graph(nv, topo), vertex_corners(nv, F), static_cast<int>(o.run.size()));
+        Stage23Arrays stage23(vertex_graph(nv, topo), static_cast<int>(o.run.size()));
         // Stages 2-4 read the edges' vertices and faces only: the face counts (read into the
         // graph's border) and the orientation flags, which stage 1 checked, go (14 MB at 2.4M
         // vertices).

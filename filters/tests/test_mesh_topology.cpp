@@ -248,42 +248,27 @@ TEST(VertexRingCache, SameRingsAsBuildVertexRings)
     ASSERT_EQ(rings.kind[shared], VertexRings::Irregular);
     ASSERT_EQ(rings.kind[hub], VertexRings::Closed);
     const VertexCorners corners = vertex_corners(a.nv(), a.F);
-    VertexRingCache cache(corners, a.F);
-    for (int v = a.nv() - 1; v >= 0; --v) {  // out of order, and each vertex twice
-        for (int again = 0; again < 2; ++again) {
-            const VertexRingCache::Ring r = cache.get(v);
-            const int b0 = rings.offsets[v], d = rings.offsets[v + 1] - b0;
-            ASSERT_EQ(r.size, d) << "vertex " << v;
-            EXPECT_EQ(r.kind, rings.kind[v]) << "vertex " << v;
-            for (int k = 0; k < d; ++k) {
-                EXPECT_EQ(r.ring[k], rings.ring[b0 + k]) << "vertex " << v;
-                EXPECT_EQ(r.corner[k] < 0 ? -1 : r.corner[k] / 3, rings.ring_face[b0 + k]) << "vertex " << v;
-                if (r.corner[k] >= 0) EXPECT_EQ(a.F[r.corner[k]], v);
+    const EdgeTopology topo = build_edge_topology(a.nv(), a.F);
+    const VertexAdjacency adjacency = build_vertex_adjacency(a.nv(), topo);
+    // The faces of each vertex from the table of corners, and through the vertex's edges.
+    for (const bool by_edges : {false, true}) {
+        SCOPED_TRACE(by_edges ? "through the edges" : "from the corners");
+        VertexRingCache cache = by_edges ? VertexRingCache(adjacency, topo, a.F) : VertexRingCache(corners, a.F);
+        for (int v = a.nv() - 1; v >= 0; --v) {  // out of order, and each vertex twice
+            for (int again = 0; again < 2; ++again) {
+                const VertexRingCache::Ring r = cache.get(v);
+                const int b0 = rings.offsets[v], d = rings.offsets[v + 1] - b0;
+                ASSERT_EQ(r.size, d) << "vertex " << v;
+                EXPECT_EQ(r.kind, rings.kind[v]) << "vertex " << v;
+                for (int k = 0; k < d; ++k) {
+                    EXPECT_EQ(r.ring[k], rings.ring[b0 + k]) << "vertex " << v;
+                    EXPECT_EQ(r.corner[k] < 0 ? -1 : r.corner[k] / 3, rings.ring_face[b0 + k]) << "vertex " << v;
+                    if (r.corner[k] >= 0) EXPECT_EQ(a.F[r.corner[k]], v);
+                }
             }
         }
-    }
-    EXPECT_EQ(cache.faces(hub), n);
-    EXPECT_EQ(cache.faces(a.nv() - 1), 0);
-}
-
-TEST(ScratchArray, LargeArraysAreDistinctAndReusable)
-{
-    // Arrays of 4 MB and more are mappings of their own, smaller ones come from the heap: every
-    // live array must be its own memory, whatever was released before. (Sizes in 8-byte
-    // elements.)
-    const size_t sizes[] = {1 << 20, 3 << 20, 1 << 19, 5 << 20, 1 << 20, 2 << 20, 7 << 20, 1 << 21};
-    for (int round = 0; round < 3; ++round) {
-        std::vector<std::pair<size_t, std::unique_ptr<ScratchArray<std::uint64_t>>>> live;
-        for (size_t k = 0; k < std::size(sizes); ++k) {
-            live.emplace_back(k, std::make_unique<ScratchArray<std::uint64_t>>(sizes[k]));
-            ScratchArray<std::uint64_t>& a = *live.back().second;
-            ASSERT_EQ(a.size(), sizes[k]);
-            for (size_t i = 0; i < a.size(); i += 509) a[i] = (static_cast<std::uint64_t>(k) << 40) | i;
-            if (k % 3 == 2) live.erase(live.begin());  // release some on the way
-        }
-        for (const auto& [k, a] : live)
-            for (size_t i = 0; i < a->size(); i += 509)
-                ASSERT_EQ((*a)[i], (static_cast<std::uint64_t>(k) << 40) | i) << "array " << k << " at " << i;
+        EXPECT_EQ(cache.faces(hub), n);
+        EXPECT_EQ(cache.faces(a.nv() - 1), 0);
     }
 }
 

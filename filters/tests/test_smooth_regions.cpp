@@ -133,7 +133,7 @@ TEST(SmoothRegions, AlphaZeroKeepsTheRawRegion)
     EXPECT_NEAR(s.internal_before, s.internal_after, 1e-9 * s.internal_before);
 }
 
-TEST(SmoothRegions, GivenVertexAreasGiveTheSameRegions)
+TEST(SmoothRegions, GivenVertexAreasAndAdjacencyGiveTheSameRegions)
 {
     // vertex_area as the all-stages filter passes it: the result of the stage's own; a wrong size
     // is refused.
@@ -145,6 +145,12 @@ TEST(SmoothRegions, GivenVertexAreasGiveTheSameRegions)
     const SmoothRegions given = compute_smooth_regions(g.V, g.F, t, raw, {}, {}, nullptr, &area);
     EXPECT_EQ(given.region, own.region);
     EXPECT_EQ(given.energy_after, own.energy_after);
+    // and the vertex adjacency, through which the vertex rings are then found
+    const VertexAdjacency adjacency = build_vertex_adjacency(g.nv(), t);
+    const SmoothRegions with_graph = compute_smooth_regions(g.V, g.F, t, raw, {}, {}, &adjacency, &area);
+    EXPECT_EQ(with_graph.region, own.region);
+    EXPECT_EQ(with_graph.energy_after, own.energy_after);
+    EXPECT_EQ(with_graph.rounds, own.rounds);
     const std::vector<double> short_area(area.begin(), area.end() - 1);
     EXPECT_THROW(compute_smooth_regions(g.V, g.F, t, raw, {}, {}, nullptr, &short_area), InputError);
 }
