@@ -118,6 +118,12 @@ def test_faces_selected_when_their_three_vertices_are(lion):
     fsel = ms.current_mesh().face_selection_array()
     assert (fsel == sel[f].all(axis=1)).all()
     assert (sel == (region >= 0)).all() and region.max() == r["regions"] - 1
+    # A selection made before is replaced, not added to: everything selected first.
+    ms.set_selection_all()
+    assert ms.current_mesh().face_selection_array().all()
+    again, _, _, _ = regions(ms)
+    assert np.array_equal(again, sel)
+    assert np.array_equal(ms.current_mesh().face_selection_array(), fsel)
 
 
 def test_energy_never_increases_over_the_iterations(lion):

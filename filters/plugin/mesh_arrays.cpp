@@ -2,6 +2,8 @@
 
 #include <QFileInfo>
 
+#include <thread>
+
 #include <common/mlexception.h>
 #include <vcg/complex/allocate.h>
 #include <vcg/complex/algorithms/update/bounding.h>
@@ -122,6 +124,32 @@ void write_vertex_attribute(CMeshO& m, const MeshArrays& a, const char* name, co
 void write_vertex_attribute(CMeshO& m, const MeshArrays& a, const char* name, const std::vector<int>& values)
 {
     write_attribute(m, a, name, values);
+}
+
+void write_vertex_and_face_selection(CMeshO& m, const MeshArrays& a, const std::vector<std::uint8_t>& selected)
+{
+    const int threads = std::thread::hardware_concurrency() > 1 ? 2 : 1;
+    // Each element's flags written by one thread; the faces read the vertices' flags once all
+    // are written. The deleted vertices and faces keep theirs (they are not in a; vcg skips them).
+    parallel_ranges(static_cast<int>(a.vertex.size()), threads, [&](int lo, int hi) {
+        for (int i = lo; i < hi; ++i) {
+            CVertexO& v = m.vert[a.vertex[i]];
+            if (selected[i])
+                v.SetS();
+            else
+                v.ClearS();
+        }
+    });
+    parallel_ranges(static_cast<int>(m.face.size()), threads, [&](int lo, int hi) {
+        for (int f = lo; f < hi; ++f) {
+            CFaceO& face = m.face[f];
+            if (face.IsD()) continue;
+            if (face.V(0)->IsS() && face.V(1)->IsS() && face.V(2)->IsS())
+                face.SetS();
+            else
+                face.ClearS();
+        }
+    });
 }
 
 void write_spikes(CMeshO& m, const MeshArrays& a, const std::vector<int>& spikes)

@@ -27,8 +27,6 @@ struct MeshArrays {
 // and raise MLException.
 MeshArrays read_mesh_arrays(const CMeshO& m);
 
-// Per-vertex scalar attribute `name` of type Scalarm, created when missing, set from `values`
-// (one per compact vertex); deleted vertices get 0.
 // Stage 1's spikes (vertices of a, core/spikes.h) as the attribute attr::kSpike, or no such
 // attribute where there are none (a mesh without spikes keeps no stale one).
 void write_spikes(CMeshO& m, const MeshArrays& a, const std::vector<int>& spikes);
@@ -38,8 +36,16 @@ void write_spikes(CMeshO& m, const MeshArrays& a, const std::vector<int>& spikes
 // per edge), from the stage's own checked topology. Returns how many.
 int place_spikes_on_surface(const CMeshO& m, MeshArrays& a, const std::vector<int>& edges);
 
+// Per-vertex scalar attribute `name` of type Scalarm, created when missing, set from `values`
+// (one per compact vertex); deleted vertices get 0.
 void write_vertex_attribute(CMeshO& m, const MeshArrays& a, const char* name, const std::vector<double>& values);
 void write_vertex_attribute(CMeshO& m, const MeshArrays& a, const char* name, const std::vector<int>& values);
+
+// The selection of the stages that output regions: vertex selection = `selected` (one flag per
+// compact vertex), faces selected where their three vertices are, as vcg's VertexClear, the
+// vertices set and FaceFromVertexStrict leave it, in one pass over the vertices and one over the
+// faces (four passes over MeshLab's large records before), each split between two threads.
+void write_vertex_and_face_selection(CMeshO& m, const MeshArrays& a, const std::vector<std::uint8_t>& selected);
 
 // Per-vertex quality set from `values` (one per compact vertex), quality enabled in the mesh.
 void write_vertex_quality(CMeshO& m, const MeshArrays& a, const std::vector<double>& values);

@@ -1,6 +1,5 @@
 // Glue of stage 2 (raw feature regions); the algorithm is filters/core/raw_regions.h.
 #include <common/mlexception.h>
-#include <vcg/complex/algorithms/update/selection.h>
 
 #include "../core/mesh_checks.h"
 #include "../core/raw_regions.h"
@@ -9,15 +8,6 @@
 #include "stages.h"
 
 namespace featreg {
-
-void write_vertex_and_face_selection(CMeshO& m, const MeshArrays& a, const std::vector<std::uint8_t>& selected)
-{
-    vcg::tri::UpdateSelection<CMeshO>::VertexClear(m);
-    vcg::tri::UpdateSelection<CMeshO>::FaceClear(m);
-    for (size_t i = 0; i < a.vertex.size(); ++i)
-        if (selected[i]) m.vert[a.vertex[i]].SetS();
-    vcg::tri::UpdateSelection<CMeshO>::FaceFromVertexStrict(m);
-}
 
 namespace stage2 {
 

@@ -162,8 +162,4 @@ std::vector<int> selected_regions(const CMeshO& m, const MeshArrays& a, const Ed
                                   const std::vector<double>& areas, const char* what_for, int& regions,
                                   const MeshLabPluginLogger& logger);
 
-// Selection helpers shared by the stages that output regions: vertex selection = `selected`
-// (one flag per compact vertex), faces selected when their three vertices are.
-void write_vertex_and_face_selection(CMeshO& m, const MeshArrays& a, const std::vector<std::uint8_t>& selected);
-
 }  // namespace featreg
