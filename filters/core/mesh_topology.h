@@ -116,9 +116,10 @@ VertexRings build_vertex_rings(int nv, const std::vector<int>& F);
 
 // The rings of build_vertex_rings (the same order, kinds and faces), computed one vertex at a
 // time when first asked for and then kept: for algorithms that visit a small part of a large
-// mesh. Construction stores nothing per corner: the faces of each vertex come from the table of
-// vertex_corners (one pass over F), or from the vertex's edges where the caller has the vertex
-// adjacency and the edge topology anyway; each ring then costs O(degree^2) once.
+// mesh. Construction stores one index per vertex; the faces of each vertex come from a table of
+// the corners (vertex_corners: one pass over F, a table several caches can share), or from the
+// vertex's edges where the caller has the vertex adjacency and the edge topology anyway. Each ring
+// then costs O(degree^2) once.
 // The corners of each vertex of the triangles F over nv vertices: vertex v's are
 // corners[start[v] .. start[v + 1]), each 3 * face + (corner of v in it), by increasing face. One
 // pass over F; the table VertexRingCache reads, which several caches can share.
