@@ -1323,7 +1323,7 @@ void check_feature_curve_options(const FeatureCurveOptions& o)
 FeatureCurves compute_feature_curves(const std::vector<double>& V, const std::vector<int>& F, const EdgeTopology& topo,
                                      const std::vector<int>& region, const std::vector<double>& u0,
                                      const FeatureCurveOptions& o, const Progress& progress,
-                                     const std::vector<double>* vertex_area)
+                                     const std::vector<double>* vertex_area, double mean_edge)
 {
     check_feature_curve_options(o);
     check_curve_inputs(V, F, topo, region, u0);
@@ -1338,7 +1338,7 @@ FeatureCurves compute_feature_curves(const std::vector<double>& V, const std::ve
     if (regions == 0) return out;
 
     report(progress, 2, "Feature curves: topology");
-    double L = mean_edge_length(V, topo);
+    double L = mean_edge > 0 ? mean_edge : mean_edge_length(V, topo);
     if (!(L > 0)) L = 1;
     const RegionMesh g = RegionMeshBuilder(V, F, region, local).build(std::move(global));
 

@@ -211,11 +211,11 @@ void drop_short_curves(FeatureCurves& curves, double min_length, const std::vect
 // with u0 the feature weight of each vertex (only the regions' values are used). `topo` is the
 // edge topology of (V, F) (check_triangle_mesh). Throws InputError for invalid options, sizes,
 // labels or non-finite weights in a region. `vertex_area`: vertex_areas(V, F) if the caller has it
-// (the stages of both kinds of features share one), else null and it is computed here.
-// O(n log n).
+// (the stages of both kinds of features share one), else null and it is computed here;
+// `mean_edge` likewise, mean_edge_length(V, topo), else 0. O(n log n).
 FeatureCurves compute_feature_curves(const std::vector<double>& V, const std::vector<int>& F, const EdgeTopology& topo,
                                      const std::vector<int>& region, const std::vector<double>& u0,
                                      const FeatureCurveOptions& options, const Progress& progress = {},
-                                     const std::vector<double>* vertex_area = nullptr);
+                                     const std::vector<double>* vertex_area = nullptr, double mean_edge = 0);
 
 }  // namespace featreg

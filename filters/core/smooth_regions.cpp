@@ -158,7 +158,7 @@ class BoundaryOptimiser
 public:
     BoundaryOptimiser(const std::vector<double>& V, const std::vector<int>& F, const EdgeTopology& topo,
                       const std::vector<int>& raw_region, int regions, const SmoothRegionOptions& o,
-                      const VertexAdjacency* adjacency, const std::vector<double>* vertex_area);
+                      const VertexAdjacency* adjacency, const std::vector<double>* vertex_area, double mean_edge);
     BoundaryOptimiser(const BoundaryOptimiser&) = delete;  // it points into itself (vertex_area_)
     BoundaryOptimiser& operator=(const BoundaryOptimiser&) = delete;
 
@@ -269,7 +269,8 @@ private:
 
 BoundaryOptimiser::BoundaryOptimiser(const std::vector<double>& V, const std::vector<int>& F, const EdgeTopology& topo,
                                      const std::vector<int>& raw_region, int regions, const SmoothRegionOptions& o,
-                                     const VertexAdjacency* adjacency, const std::vector<double>* vertex_area)
+                                     const VertexAdjacency* adjacency, const std::vector<double>* vertex_area,
+                                     double mean_edge)
     : V_(V),
       topo_(topo),
       o_(o),
@@ -282,7 +283,7 @@ BoundaryOptimiser::BoundaryOptimiser(const std::vector<double>& V, const std::ve
 {
     const int nv = static_cast<int>(V.size() / 3);
     // Scale-free units: lengths in mean edge lengths, areas in mean vertex areas.
-    L_ = mean_edge_length(V, topo);
+    L_ = mean_edge > 0 ? mean_edge : mean_edge_length(V, topo);
     if (!vertex_area) own_area_ = vertex_areas(V, F);
     vertex_area_ = vertex_area ? vertex_area : &own_area_;
     double total = 0;
@@ -756,7 +757,7 @@ void BoundaryOptimiser::take_result(SmoothRegions& out)
 SmoothRegions compute_smooth_regions(const std::vector<double>& V, const std::vector<int>& F, const EdgeTopology& topo,
                                      const std::vector<int>& raw_region, const SmoothRegionOptions& o,
                                      const Progress& progress, const VertexAdjacency* adjacency,
-                                     const std::vector<double>* vertex_area)
+                                     const std::vector<double>* vertex_area, double mean_edge)
 {
     const int nv = static_cast<int>(V.size() / 3);
     check_smooth_region_options(o);
@@ -765,7 +766,8 @@ SmoothRegions compute_smooth_regions(const std::vector<double>& V, const std::ve
     int regions = 0;
     for (int r : raw_region) regions = std::max(regions, r + 1);
 
-    BoundaryOptimiser optimiser(V, F, topo, raw_region, regions, o, adjacency, vertex_area);  // step (a): S = R
+    BoundaryOptimiser optimiser(V, F, topo, raw_region, regions, o, adjacency, vertex_area,
+                                mean_edge);  // step (a): S = R
     SmoothRegions out;
     out.regions = regions;
     report(progress, 5, "Smooth regions: optimising the initial contour");

@@ -99,10 +99,10 @@ void check_smooth_region_options(const SmoothRegionOptions& options);
 // Throws InputError for invalid options or labels. `adjacency`: build_vertex_adjacency(nv, topo)
 // if the caller has it (runs for two kinds of features at once share one): the vertex rings are
 // then found through the edges; else null, and a table of the faces' corners is built for them;
-// `vertex_area` likewise, vertex_areas(V, F).
+// `vertex_area` likewise, vertex_areas(V, F), and `mean_edge`, mean_edge_length(V, topo), else 0.
 SmoothRegions compute_smooth_regions(const std::vector<double>& V, const std::vector<int>& F, const EdgeTopology& topo,
                                      const std::vector<int>& raw_region, const SmoothRegionOptions& options,
                                      const Progress& progress = {}, const VertexAdjacency* adjacency = nullptr,
-                                     const std::vector<double>* vertex_area = nullptr);
+                                     const std::vector<double>* vertex_area = nullptr, double mean_edge = 0);
 
 }  // namespace featreg

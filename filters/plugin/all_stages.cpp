@@ -110,6 +110,7 @@ struct Stages {
     const EdgeTopology& topo;
     Stage23Arrays& stage23;
     const std::vector<double>& areas;  // vertex areas, the weights that number the regions
+    double mean_edge;                  // mean_edge_length(a.V, topo), the unit of stages 3 and 4
     const RawRegionOptions& o2;
     const SmoothRegionOptions& o3;
     const FeatureCurveOptions& o4;
@@ -192,8 +193,8 @@ KindResult run_stages(const Stages& s, int kind, const std::vector<double>& weig
     std::vector<int> regions;  // stage 4's input
     t0 = std::chrono::steady_clock::now();
     {
-        SmoothRegions smooth =
-            compute_smooth_regions(s.a.V, s.F, s.topo, r.raw_id, s.o3, part(30, 75), &graph.adjacency, &s.areas);
+        SmoothRegions smooth = compute_smooth_regions(s.a.V, s.F, s.topo, r.raw_id, s.o3, part(30, 75),
+                                                      &graph.adjacency, &s.areas, s.mean_edge);
         r.smooth_stats = stage3::results(smooth);
         if (s.cut_mesh) {
             r.cut = cut_mesh_along_contour(s.a.V, s.F, s.topo, smooth.region, smooth.loops);
@@ -212,7 +213,8 @@ KindResult run_stages(const Stages& s, int kind, const std::vector<double>& weig
 
     t0 = std::chrono::steady_clock::now();
     if (r.regions > 0) {
-        FeatureCurves fc = compute_feature_curves(s.a.V, s.F, s.topo, regions, u0, s.o4, part(75, 100), &s.areas);
+        FeatureCurves fc =
+            compute_feature_curves(s.a.V, s.F, s.topo, regions, u0, s.o4, part(75, 100), &s.areas, s.mean_edge);
         r.curve_stats = stage4::results(fc, r.regions, kind);
         r.junctions = fc.junctions;
         r.curve_id = std::move(fc.curve);
@@ -497,7 +499,8 @@ FilterResult apply(MeshDocument& md, MeshModel& mm, const RichParameterList& par
         std::vector<std::uint8_t>().swap(topo.edge_face_count);
         std::vector<std::uint8_t>().swap(topo.edge_flipped);
         const std::vector<double> areas = vertex_areas(a.V, a.F);
-        const Stages stages{a, F, topo, stage23, areas, o.o2, o.o3, o.o4, stage3::cut_mesh(par)};
+        const Stages stages{
+            a, F, topo, stage23, areas, mean_edge_length(a.V, topo), o.o2, o.o3, o.o4, stage3::cut_mesh(par)};
         result = run_kinds(stages, weighted.w, o.run, cb);
     }
 

@@ -286,6 +286,13 @@ TEST(FeatureCurves, GivenVertexAreasGiveTheSameCurves)
     EXPECT_EQ(given.curve, own.curve);
     ASSERT_EQ(given.curves.size(), own.curves.size());
     for (size_t i = 0; i < own.curves.size(); ++i) EXPECT_EQ(given.curves[i].points, own.curves[i].points);
+    // and the mean edge length, the unit of the curves' minimum length: the stage's own gives the
+    // same curves; one 20 times longer makes the curve too short to keep.
+    const double mean_edge = mean_edge_length(g.V, t);
+    const FeatureCurves with_unit = compute_feature_curves(g.V, g.F, t, region, u0, {}, {}, &area, mean_edge);
+    EXPECT_EQ(with_unit.curve, own.curve);
+    ASSERT_FALSE(own.curves.empty());
+    EXPECT_TRUE(compute_feature_curves(g.V, g.F, t, region, u0, {}, {}, &area, 20 * mean_edge).curves.empty());
     const std::vector<double> short_area(area.begin(), area.end() - 1);
     EXPECT_THROW(compute_feature_curves(g.V, g.F, t, region, u0, {}, {}, &short_area), InputError);
 }

@@ -151,6 +151,13 @@ TEST(SmoothRegions, GivenVertexAreasAndAdjacencyGiveTheSameRegions)
     EXPECT_EQ(with_graph.region, own.region);
     EXPECT_EQ(with_graph.energy_after, own.energy_after);
     EXPECT_EQ(with_graph.rounds, own.rounds);
+    // and the mean edge length, the unit of the energies
+    const double mean_edge = mean_edge_length(g.V, t);
+    const SmoothRegions with_unit = compute_smooth_regions(g.V, g.F, t, raw, {}, {}, &adjacency, &area, mean_edge);
+    EXPECT_EQ(with_unit.region, own.region);
+    EXPECT_EQ(with_unit.energy_after, own.energy_after);
+    EXPECT_NE(compute_smooth_regions(g.V, g.F, t, raw, {}, {}, &adjacency, &area, 2 * mean_edge).internal_before,
+              own.internal_before);
     const std::vector<double> short_area(area.begin(), area.end() - 1);
     EXPECT_THROW(compute_smooth_regions(g.V, g.F, t, raw, {}, {}, nullptr, &short_area), InputError);
 }
