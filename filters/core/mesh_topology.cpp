@@ -183,12 +183,16 @@ const int* VertexRingCache::corners(int v, int& d)
     }
     // Each face of v lies on two of its edges (at most two faces per edge): the faces of its
     // edges, each once, by increasing face, with v's corner in each.
+    // v's edges to larger vertices are its own range of the topology; those to smaller ones are
+    // found in theirs.
     corners_of_.clear();
-    for (int k = adj_->offsets[v]; k < adj_->offsets[v + 1]; ++k) {
-        const int e = topo_->find_edge(v, adj_->adj[k]);
+    auto faces_of = [&](int e) {
         for (int s = 0; e >= 0 && s < 2; ++s)
             if (topo_->edge_faces[2 * e + s] >= 0) corners_of_.push_back(topo_->edge_faces[2 * e + s]);
-    }
+    };
+    for (int e = topo_->vertex_edge_start[v]; e < topo_->vertex_edge_start[v + 1]; ++e) faces_of(e);
+    for (int k = adj_->offsets[v]; k < adj_->offsets[v + 1]; ++k)
+        if (adj_->adj[k] < v) faces_of(topo_->find_edge(adj_->adj[k], v));
     std::sort(corners_of_.begin(), corners_of_.end());
     corners_of_.erase(std::unique(corners_of_.begin(), corners_of_.end()), corners_of_.end());
     for (int& f : corners_of_) f = 3 * f + (F_[3 * f] == v ? 0 : F_[3 * f + 1] == v ? 1 : 2);
