@@ -150,7 +150,7 @@ std::vector<int> morton_order(const std::vector<double>& V)
     const size_t histogram = static_cast<size_t>(digits) * kBuckets;
     std::vector<std::uint32_t> count(2 * histogram, 0);  // the digits' histograms of each half's keys
     const auto digit = [low](std::uint64_t code, int d) { return (code >> (low + d * kDigitBits)) & (kBuckets - 1); };
-    const int threads = std::thread::hardware_concurrency() > 1 ? 2 : 1;
+    const int threads = machine_threads();
     parallel_ranges(nv, threads, [&](int lo, int hi) {
         std::uint32_t* c = count.data() + (lo > 0 ? histogram : 0);
         for (int v = lo; v < hi; ++v) {
@@ -247,8 +247,10 @@ LocalMesh::LocalMesh(const std::vector<double>& V, std::vector<int> order_, cons
         }
     };
     parallel_invoke(nv >= kParallelMinimum ? threads : 1, copy, adjacency);
-    if (!identity) measure.release();  // copied: its memory goes before the search's
-    if (identity) std::vector<int>().swap(order);
+    if (identity)
+        std::vector<int>().swap(order);  // the identity, not stored
+    else
+        measure.release();  // copied: its memory goes before the search's
 }
 
 // The clusters: runs of consecutive (Morton) vertices, cluster k the vertices

@@ -125,7 +125,7 @@ CanonicalMesh canonical_mesh(const std::vector<double>& V, const std::vector<int
     const int nv = static_cast<int>(V.size() / 3);
     CanonicalMesh c;
     c.vertex = morton_order(V);
-    const int threads = std::thread::hardware_concurrency() > 1 ? 2 : 1;
+    const int threads = machine_threads();
     std::vector<int> rank = huge_page_vector<int>(nv);
     c.V = huge_page_vector<double>(V.size());
     parallel_ranges(nv, threads, [&](int lo, int hi) {

@@ -10,6 +10,12 @@ namespace featreg {
 // The smallest n that parallel_ranges splits: below it a thread costs more than it saves.
 constexpr int kParallelMinimum = 4096;
 
+// The threads parallel_ranges can use here: 2 where the machine has two cores or more, else 1.
+inline int machine_threads()
+{
+    return std::thread::hardware_concurrency() > 1 ? 2 : 1;
+}
+
 // body(lo, hi) over [0, n) in `threads` contiguous parts (at most 2: the machines the project is
 // measured on have two cores), the calling thread taking the first; one part where threads < 2
 // or n < kParallelMinimum. An exception of a part is rethrown here, after both have ended.

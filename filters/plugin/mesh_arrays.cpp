@@ -2,8 +2,6 @@
 
 #include <QFileInfo>
 
-#include <thread>
-
 #include <common/mlexception.h>
 #include <vcg/complex/allocate.h>
 #include <vcg/complex/algorithms/update/bounding.h>
@@ -128,7 +126,7 @@ void write_vertex_attribute(CMeshO& m, const MeshArrays& a, const char* name, co
 
 void write_vertex_and_face_selection(CMeshO& m, const MeshArrays& a, const std::vector<std::uint8_t>& selected)
 {
-    const int threads = std::thread::hardware_concurrency() > 1 ? 2 : 1;
+    const int threads = machine_threads();
     // Each element's flags written by one thread; the faces read the vertices' flags once all
     // are written. The deleted vertices and faces keep theirs (they are not in a; vcg skips them).
     parallel_ranges(static_cast<int>(a.vertex.size()), threads, [&](int lo, int hi) {

@@ -54,3 +54,10 @@ TEST(Parallel, ExceptionsOfEitherPartReachTheCaller)
         EXPECT_STREQ(e.what(), "first");
     }
 }
+
+TEST(Parallel, MachineThreadsAreOneOrTwo)
+{
+    const int t = machine_threads();
+    EXPECT_TRUE(t == 1 || t == 2) << t;
+    EXPECT_EQ(t, std::thread::hardware_concurrency() > 1 ? 2 : 1);
+}
