@@ -7,7 +7,10 @@ percent), times each stage and ``compute_scalar_by_discrete_curvature_per_vertex
 mesh in the same process, and prints both times and their ratio (the targets in the issues are
 ratios: stage 1 at the default scale at most 0.5x, the whole pipeline, both kinds, at most 1.2x;
 ``cut_mesh`` adds at most 0.3x to stage 3). Times are the median of ``--repeat`` runs, through
-pymeshlab's ``apply_filter`` for both sides.
+pymeshlab's ``apply_filter`` for both sides; the runs of a stage and of the curvature filter (on its
+own copy of the mesh, so that it does not overwrite the quality the stages pass on) alternate, so
+that the ratio of each row is measured over the same stretch of time (on a shared machine the
+speed of both moves by tens of percent over a minute).
 
 The rows, numbered as ``--stages`` takes them: 1 stage 1, 2 stage 2, 3 stage 3 with
 ``cut_mesh`` (on the same raw regions as row 4, which it leaves selected), 4 stage 3, 5 stage 4,
@@ -99,14 +102,25 @@ def make_mesh(target: int) -> Path:
     return path
 
 
-def timed(ms: pymeshlab.MeshSet, name: str, params: dict, repeat: int, keep_input: bool = False) -> float:
-    """Median time of `repeat` runs, each on the state the previous stages left: the selection
-    is saved and restored around each run (stage 3 rewrites the selection it reads), and after
-    the last one too with `keep_input`; the layers a run adds are deleted."""
-    times = []
+def timed(
+    ms: pymeshlab.MeshSet,
+    name: str,
+    params: dict,
+    repeat: int,
+    reference: pymeshlab.MeshSet,
+    keep_input: bool = False,
+) -> tuple[float, float]:
+    """Median times of `repeat` runs of the filter and of REFERENCE on `reference`, alternating.
+    Each run of the filter is on the state the previous stages left: the selection is saved and
+    restored around each run (stage 3 rewrites the selection it reads), and after the last one too
+    with `keep_input`; the layers a run adds are deleted."""
+    times, reference_times = [], []
     source = ms.current_mesh_id()
     selection = ms.current_mesh().vertex_selection_array().copy()
     for _ in range(repeat):
+        t0 = time.perf_counter()
+        reference.apply_filter(REFERENCE)
+        reference_times.append(time.perf_counter() - t0)
         restore_selection(ms, selection)
         t0 = time.perf_counter()
         ms.apply_filter(name, **params)
@@ -118,7 +132,7 @@ def timed(ms: pymeshlab.MeshSet, name: str, params: dict, repeat: int, keep_inpu
         ms.set_current_mesh(source)
     if keep_input:
         restore_selection(ms, selection)
-    return statistics.median(times)
+    return statistics.median(times), statistics.median(reference_times)
 
 
 def restore_selection(ms: pymeshlab.MeshSet, selection) -> None:
@@ -166,7 +180,9 @@ def main() -> int:
             ms = pymeshlab.MeshSet()
             ms.add_mesh(pymeshlab.Mesh(analysis.add_normal_noise(V, F, args.noise, seed=1), F), "noisy")
         nv = ms.current_mesh().vertex_number()
-        ref = timed(ms, REFERENCE, {}, args.repeat)
+        reference = pymeshlab.MeshSet()
+        reference.add_mesh(ms.current_mesh(), "reference")  # a copy
+        reference.apply_filter(REFERENCE)  # a first run, untimed, as the stages' earlier ones
         for number, (stage, (name, params)) in enumerate(STAGES.items(), start=1):
             if number > max(wanted):
                 break
@@ -174,7 +190,7 @@ def main() -> int:
                 if stage not in KEEPS_INPUT:
                     ms.apply_filter(name, **params)
                 continue
-            t = timed(ms, name, params, args.repeat, keep_input=stage in KEEPS_INPUT)
+            t, ref = timed(ms, name, params, args.repeat, reference, keep_input=stage in KEEPS_INPUT)
             rows.append(
                 dict(
                     vertices=nv,

@@ -46,6 +46,7 @@ add_library(featreg_core STATIC
   core/mesh_topology.cpp
   core/mesh_checks.cpp
   core/mesh_geometry.cpp
+  core/scratch.cpp
   core/canonical_order.cpp
   core/components.cpp
   core/bending_at_scale.cpp

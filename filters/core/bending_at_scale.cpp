@@ -72,11 +72,15 @@ bool position_less(double a, double b)
 
 std::vector<int> morton_order(const std::vector<double>& V)
 {
+    return morton_order(V.data(), static_cast<int>(V.size() / 3));
+}
+
+std::vector<int> morton_order(const double* V, int nv)
+{
     // Any input, NaN and infinite coordinates included (the mesh checks that refuse them run on
     // the canonical numbering): the box is that of the finite coordinates, the others and
     // anything whose offset overflows get the cell at the box's end. Casting NaN or a value out of
     // the range of uint64 to it would be undefined behaviour.
-    const int nv = static_cast<int>(V.size() / 3);
     constexpr double kCells = 2097151.0;  // 2^21 - 1, 21 bits per axis
     double lo[3], hi[3];
     for (int k = 0; k < 3; ++k) {
@@ -112,7 +116,7 @@ std::vector<int> morton_order(const std::vector<double>& V)
     };
     // Ties by position, then by index (coincident vertices only): the order then depends on the
     // geometry, not on the input's numbering (canonical_mesh relies on it).
-    const auto less = [&V](const Key& a, const Key& b) {
+    const auto less = [V](const Key& a, const Key& b) {
         if (a.code != b.code) return a.code < b.code;
         for (int k = 0; k < 3; ++k) {
             const double x = V[3 * a.v + k], y = V[3 * b.v + k];

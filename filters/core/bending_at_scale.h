@@ -72,5 +72,7 @@ void tensor_parts(const double* t, double& positive, double& negative);
 // position, then by index), the renumbering under which curvature_tensor_at_scale searches its
 // balls. A radix sort, its keys computed on two threads where the machine has them (the same order).
 std::vector<int> morton_order(const std::vector<double>& V);
+// The same for nv vertices at V[0, 3 nv).
+std::vector<int> morton_order(const double* V, int nv);
 
 }  // namespace featreg

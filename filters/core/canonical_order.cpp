@@ -14,7 +14,11 @@ namespace featreg {
 std::vector<int> canonical_faces(int nv, const std::vector<int>& F, const std::vector<int>* rank,
                                  std::vector<int>* face, int threads)
 {
-    const int nf = static_cast<int>(F.size() / 3);
+    return canonical_faces(nv, F.data(), static_cast<int>(F.size() / 3), rank ? rank->data() : nullptr, face, threads);
+}
+
+std::vector<int> canonical_faces(int nv, const int* F, int nf, const int* rank, std::vector<int>* face, int threads)
+{
     // Faces bucketed by their smallest corner (a counting sort), then sorted within a bucket
     // (a handful of faces) by their other two corners, as one 64-bit key, then by face: by
     // insertion up to kInsertion faces (the bucket is filled in increasing face order and the
@@ -34,17 +38,17 @@ std::vector<int> canonical_faces(int nv, const std::vector<int>& F, const std::v
         int first, face;
     };
     // The faces renumbered, each from its smallest corner.
-    std::vector<int> R = huge_page_vector<int>(F.size());
-    const int* in = F.data();
+    std::vector<int> R = huge_page_vector<int>(3 * static_cast<size_t>(nf));
+    const int* in = F;
     parallel_ranges(nf, threads, [&](int lo, int hi) {
         for (int f = lo; f < hi; ++f) {
             int a = in[3 * f], b = in[3 * f + 1], c = in[3 * f + 2];
             if (rank) {
                 if (f + kAhead < hi)
-                    for (int k = 0; k < 3; ++k) __builtin_prefetch(rank->data() + in[3 * (f + kAhead) + k]);
-                a = (*rank)[a];
-                b = (*rank)[b];
-                c = (*rank)[c];
+                    for (int k = 0; k < 3; ++k) __builtin_prefetch(rank + in[3 * (f + kAhead) + k]);
+                a = rank[a];
+                b = rank[b];
+                c = rank[c];
             }
             int* r = R.data() + 3 * f;
             if (a <= b && a <= c) {
@@ -63,7 +67,8 @@ std::vector<int> canonical_faces(int nv, const std::vector<int>& F, const std::v
         parallel_invoke(
             split, [&]() { body(bucket_mid, nv); }, [&]() { body(0, bucket_mid); });
     };
-    std::vector<int> start(static_cast<size_t>(nv) + 1, 0);
+    ScratchArray<int> start(static_cast<size_t>(nv) + 1);
+    std::fill(start.data(), start.data() + nv + 1, 0);
     for_buckets([&](int lo, int hi) {
         for (int f = 0; f < nf; ++f) {
             const int a = R[3 * f];
@@ -72,7 +77,8 @@ std::vector<int> canonical_faces(int nv, const std::vector<int>& F, const std::v
     });
     for (int v = 0; v < nv; ++v) start[v + 1] += start[v];
     ScratchArray<Record> records(nf);
-    std::vector<int> fill(start.begin(), start.end() - 1);
+    ScratchArray<int> fill(nv);
+    std::copy(start.data(), start.data() + nv, fill.data());
     for_buckets([&](int lo, int hi) {
         for (int f = 0; f < nf; ++f) {
             if (f + kAhead < nf) {
@@ -122,12 +128,16 @@ std::vector<int> canonical_faces(int nv, const std::vector<int>& F, const std::v
 
 CanonicalMesh canonical_mesh(const std::vector<double>& V, const std::vector<int>& F)
 {
-    const int nv = static_cast<int>(V.size() / 3);
+    return canonical_mesh(V.data(), static_cast<int>(V.size() / 3), F.data(), static_cast<int>(F.size() / 3));
+}
+
+CanonicalMesh canonical_mesh(const double* V, int nv, const int* F, int nf, bool face_map)
+{
     CanonicalMesh c;
-    c.vertex = morton_order(V);
+    c.vertex = morton_order(V, nv);
     const int threads = machine_threads();
-    std::vector<int> rank = huge_page_vector<int>(nv);
-    c.V = huge_page_vector<double>(V.size());
+    ScratchArray<int> rank(nv);
+    c.V = huge_page_vector<double>(3 * static_cast<size_t>(nv));
     parallel_ranges(nv, threads, [&](int lo, int hi) {
         for (int i = lo; i < hi; ++i) {
             const int v = c.vertex[i];
@@ -135,7 +145,7 @@ CanonicalMesh canonical_mesh(const std::vector<double>& V, const std::vector<int
             for (int k = 0; k < 3; ++k) c.V[3 * static_cast<size_t>(i) + k] = V[3 * static_cast<size_t>(v) + k];
         }
     });
-    c.F = canonical_faces(nv, F, &rank, &c.face, threads);
+    c.F = canonical_faces(nv, F, nf, rank.data(), face_map ? &c.face : nullptr, threads);
     return c;
 }
 

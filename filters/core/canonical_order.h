@@ -25,6 +25,9 @@ struct CanonicalMesh {
 // The canonical numbering of the triangles F over the vertices V (faces must reference vertices
 // in range). O(n log n) for the vertices, O(n) for the faces; on two threads where the machine has them.
 CanonicalMesh canonical_mesh(const std::vector<double>& V, const std::vector<int>& F);
+// The same for nv vertices at V[0, 3 nv) and nf triangles at F[0, 3 nf); without `face_map`,
+// CanonicalMesh::face stays empty.
+CanonicalMesh canonical_mesh(const double* V, int nv, const int* F, int nf, bool face_map = true);
 
 // The faces part of it: the triangles F over nv vertices, their vertices renumbered by `rank`
 // (input vertex v is vertex (*rank)[v]; null: as they are), each from its corner of smallest index
@@ -33,6 +36,9 @@ CanonicalMesh canonical_mesh(const std::vector<double>& V, const std::vector<int
 // the canonical faces of the turned mesh. `threads` > 1 splits the work (the result does not
 // depend on it). O(n).
 std::vector<int> canonical_faces(int nv, const std::vector<int>& F, const std::vector<int>* rank = nullptr,
+                                 std::vector<int>* face = nullptr, int threads = 1);
+// The same for nf triangles at F[0, 3 nf) and `rank` null or nv values.
+std::vector<int> canonical_faces(int nv, const int* F, int nf, const int* rank = nullptr,
                                  std::vector<int>* face = nullptr, int threads = 1);
 
 }  // namespace featreg

@@ -90,7 +90,8 @@ std::vector<int> component_sizes(int nv, const std::vector<int>& F)
         unite(F[f], F[f + 1]);
         unite(F[f], F[f + 2]);
     }
-    std::vector<int> size = huge_page_vector<int>(nv);
+    ScratchArray<int> size(nv);
+    std::fill(size.data(), size.data() + nv, 0);
     for (int v = 0; v < nv; ++v) ++size[parent[v] = find(v)];
     for (int v = 0; v < nv; ++v) parent[v] = size[parent[v]];
     return parent;

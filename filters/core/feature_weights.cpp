@@ -83,12 +83,18 @@ std::vector<double> hinge_angles(const std::vector<double>& V, const std::vector
 
 namespace {
 
-// Nearest-rank percentile p in (0, 100] of x (reordered): invariant under vertex reordering.
-double percentile_of(std::vector<double>& x, double p)
+// Nearest-rank percentile p in (0, 100] of the values [first, last), not empty (reordered):
+// invariant under vertex reordering.
+double percentile_of(double* first, double* last, double p)
 {
-    const size_t k = std::min(x.size() - 1, static_cast<size_t>(std::ceil(p / 100.0 * x.size())) - 1);
-    std::nth_element(x.begin(), x.begin() + static_cast<long>(k), x.end());
-    return x[k];
+    const size_t n = static_cast<size_t>(last - first);
+    const size_t k = std::min(n - 1, static_cast<size_t>(std::ceil(p / 100.0 * n)) - 1);
+    std::nth_element(first, first + k, last);
+    return first[k];
+}
+double percentile_of(ScratchList<double>& x, double p)
+{
+    return percentile_of(x.begin(), x.end(), p);
 }
 
 // Edges (a, b, c0, c1: the vertices and the opposite corners, c0 < 0 for a border edge) computed
@@ -207,7 +213,8 @@ void split_bending(const ScratchArray<double>& T, const std::vector<std::uint8_t
                    double roughness, int threads, FeatureWeights& w)
 {
     const int nv = static_cast<int>(hinge.size());
-    std::vector<double> b = huge_page_vector<double>(nv), magnitude = huge_page_reserved<double>(nv);
+    ScratchArray<double> b(nv);
+    ScratchList<double> magnitude(nv);
     for (int v = 0; v < nv; ++v) {
         const double* t = T.data() + kTensorComponents * static_cast<size_t>(v);
         b[v] = t[0] + t[1] + t[2];
@@ -406,7 +413,7 @@ bool bending_weights(const std::vector<double>& V, const std::vector<int>& F, co
                          std::to_string(static_cast<int>(kMaximumScale)) +
                          " its ball can hold: use a smaller radius, or 0 for scale x the mean edge length.");
     // the Eq. 1 magnitudes of the vertices with a hinge angle, for the roughness (their median)
-    std::vector<double> with_hinge = huge_page_reserved<double>(nv);
+    ScratchList<double> with_hinge(nv);
     // with_hinge from the rows of the last edge pass, and where `candidates` is given, the spike
     // candidates of ignore_spikes (spikes.h) in the same pass over the rows: the trace of a
     // vertex's own share of the measure is m(v).
@@ -486,7 +493,7 @@ bool bending_weights(const std::vector<double>& V, const std::vector<int>& F, co
         read_magnitudes(nullptr);
         floor_roughness = with_hinge.empty() ? 0.0 : percentile_of(with_hinge, 50.0);
     }
-    std::vector<double>().swap(with_hinge);  // read: its memory goes before the search's
+    with_hinge.release();  // read: its memory goes before the search's
     report(progress, iterations > 0 ? 75 : 30, "Feature weights: the bending over the ball");
     const ScratchArray<double> T =
         curvature_tensor_at_scale(denoised.empty() ? P : denoised, std::move(edges), std::move(measure_rough), kRow,
@@ -508,7 +515,7 @@ void normalize(const FeatureWeightsOptions& options, const std::vector<int>& com
     for (int size : component) in_large += size >= least;
     const bool all = component.empty() || 2 * in_large < nv;
     // max(|convex|, |concave|) of those vertices that have a hinge angle
-    std::vector<double> mag = huge_page_reserved<double>(nv);
+    ScratchList<double> mag(nv);
     for (int v = 0; v < nv; ++v) {
         if (w.convex[v] == lowest) {
             w.convex[v] = w.concave[v] = 0.0;
@@ -536,9 +543,8 @@ void normalize(const FeatureWeightsOptions& options, const std::vector<int>& com
         // (a refined coarse tessellation, a dense remesh of large flat faces) the creases hold
         // far less than 1% of the vertices, and the 99th percentile of all of them would be
         // the seams of a faceted cylinder (5.6 degrees at 64 facets), which then became ridges.
-        const auto bends = std::partition(mag.begin(), mag.end(), [](double x) { return x < kFlatAngle; });
-        mag.erase(mag.begin(), bends);
-        const double p99 = mag.empty() ? 0.0 : percentile_of(mag, 99.0);
+        double* const bends = std::partition(mag.begin(), mag.end(), [](double x) { return x < kFlatAngle; });
+        const double p99 = bends == mag.end() ? 0.0 : percentile_of(bends, mag.end(), 99.0);
         // The noise of the bending at scale s: about the roughness (the median Eq. 1 magnitude,
         // the noise's own hinge angles on a rough surface) over s^2 (bending_at_scale.h).
         const double scale = w.scale_used;

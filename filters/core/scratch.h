@@ -3,11 +3,17 @@
 // (0.7 ms per MB with 4 KiB pages on the machine we measured, 0.1 ms with huge pages), and a
 // std::vector would also zero the memory before it is overwritten.
 //
-// A released array goes back to the system at once. An earlier version kept released mappings
-// for the next arrays (MADV_FREE), which saved their page faults on a later run in the same
-// process; but kept pages stay resident until the kernel needs them, and a smaller array took a
-// larger kept mapping whole: at 662K vertices they made 170 MB of the all-stages filter's peak
-// memory (697 MB against 528 without them, the loaded mesh 216).
+// A released mapped array (4 MB and more) goes back to the system at once. An earlier version kept
+// released mappings for the next arrays (MADV_FREE), which saved their page faults on a later run
+// in the same process; but kept pages stay resident until the kernel needs them, and a smaller
+// array took a larger kept mapping whole: at 662K vertices they made 170 MB of the all-stages
+// filter's peak memory (697 MB against 528 without them, the loaded mesh 216).
+//
+// Smaller arrays, from the heap, are kept for reuse instead (scratch_pool below), a few MB in all:
+// on a small mesh they are most of a filter's memory, and the heap gave them back to the system
+// when they were freed (glibc returns the top of its heap beyond a threshold of a few MB), so that
+// every run of a filter paid their page faults again (at 35K vertices some 2,000 a run, a sixth of
+// stage 1's time on the machine we measured).
 #pragma once
 
 #include <cstddef>
@@ -22,6 +28,29 @@
 #endif
 
 namespace featreg {
+
+// The heap blocks of released scratch arrays, kept for the next ones: a block of at least
+// kPoolMinBytes bytes goes to the pool when its array is released and serves the next array of its
+// size up to a quarter less (the arrays of a run on the same mesh come back with the same sizes);
+// the pool keeps at most kPoolMaxBytes bytes and kPoolMaxBlocks blocks, and frees the oldest
+// beyond. The memory it keeps stays with the process between runs (at most kPoolMaxBytes).
+// Thread-safe. Off in builds with AddressSanitizer, which then sees every block freed.
+namespace scratch_pool {
+constexpr std::size_t kPoolMinBytes = std::size_t(64) << 10;
+constexpr std::size_t kPoolMaxBytes = std::size_t(16) << 20;
+constexpr std::size_t kPoolMaxBlocks = 64;
+// Whether blocks are kept (false under AddressSanitizer).
+bool enabled();
+// A block of at least `bytes` bytes, kept or new; `capacity` gets its size (to give it back).
+void* take(std::size_t bytes, std::size_t& capacity);
+// Gives back a block of take(); kept or freed.
+void give(void* block, std::size_t capacity);
+// The bytes and blocks kept now.
+std::size_t kept_bytes();
+std::size_t kept_blocks();
+// Frees every kept block.
+void clear();
+}  // namespace scratch_pool
 
 template <class T>
 class ScratchArray
@@ -45,10 +74,15 @@ public:
             // A hint: ignored where huge pages are off.
             madvise(p, bytes_, use == Use::Dense ? MADV_HUGEPAGE : MADV_NOHUGEPAGE);
             data_ = static_cast<T*>(p);
-            mapped_ = true;
+            storage_ = Storage::Mapped;
             return;
         }
 #endif
+        if (bytes_ >= scratch_pool::kPoolMinBytes) {
+            data_ = static_cast<T*>(scratch_pool::take(bytes_, bytes_));
+            storage_ = Storage::Pooled;
+            return;
+        }
         data_ = static_cast<T*>(::operator new(bytes_));
     }
     ~ScratchArray()
@@ -57,7 +91,7 @@ public:
     }
     ScratchArray(const ScratchArray&) = delete;
     ScratchArray& operator=(const ScratchArray&) = delete;
-    ScratchArray(ScratchArray&& o) noexcept : data_(o.data_), n_(o.n_), bytes_(o.bytes_), mapped_(o.mapped_)
+    ScratchArray(ScratchArray&& o) noexcept : data_(o.data_), n_(o.n_), bytes_(o.bytes_), storage_(o.storage_)
     {
         o.data_ = nullptr;
         o.n_ = o.bytes_ = 0;
@@ -69,7 +103,7 @@ public:
             data_ = o.data_;
             n_ = o.n_;
             bytes_ = o.bytes_;
-            mapped_ = o.mapped_;
+            storage_ = o.storage_;
             o.data_ = nullptr;
             o.n_ = o.bytes_ = 0;
         }
@@ -97,7 +131,7 @@ public:
         return n_;
     }
     // Keeps the first n elements (n <= size()); a mapped array gives the whole pages beyond them
-    // back to the system at once.
+    // back to the system at once (a pooled block stays whole, for the pool).
     void shrink(std::size_t n)
     {
         if (n >= n_) return;
@@ -107,7 +141,7 @@ public:
             return;
         }
 #if defined(__linux__)
-        if (mapped_) {
+        if (storage_ == Storage::Mapped) {
             const std::size_t page = static_cast<std::size_t>(sysconf(_SC_PAGESIZE));  // a huge page is split
             const std::size_t keep = (n * sizeof(T) + page - 1) / page * page;
             if (keep < bytes_ && munmap(reinterpret_cast<char*>(data_) + keep, bytes_ - keep) == 0) bytes_ = keep;
@@ -119,21 +153,56 @@ public:
     void release()
     {
         if (!data_) return;
+        switch (storage_) {
+            case Storage::Mapped:
 #if defined(__linux__)
-        if (mapped_) {
-            munmap(data_, bytes_);
-            data_ = nullptr;
-            return;
-        }
+                munmap(data_, bytes_);
 #endif
-        ::operator delete(data_);
+                break;
+            case Storage::Pooled:
+                scratch_pool::give(data_, bytes_);
+                break;
+            case Storage::Heap:
+                ::operator delete(data_);
+                break;
+        }
         data_ = nullptr;
     }
 
 private:
+    // Where the memory is: operator new, a block of scratch_pool, or a mapping of its own.
+    enum class Storage { Heap, Pooled, Mapped };
     T* data_ = nullptr;
-    std::size_t n_ = 0, bytes_ = 0;
-    bool mapped_ = false;
+    std::size_t n_ = 0, bytes_ = 0;  // bytes_: of the block or mapping
+    Storage storage_ = Storage::Heap;
+};
+
+// A scratch array filled from the front, as a std::vector with reserved room that never grows:
+// push_back up to the capacity given.
+template <class T>
+class ScratchList
+{
+public:
+    explicit ScratchList(std::size_t capacity) : a_(capacity) {}
+
+    void push_back(const T& x) { a_[n_++] = x; }
+    void clear() { n_ = 0; }
+    // Frees the memory now (the list is then empty, with no room).
+    void release()
+    {
+        a_.shrink(0);
+        n_ = 0;
+    }
+    std::size_t size() const { return n_; }
+    bool empty() const { return n_ == 0; }
+    T* begin() { return a_.data(); }
+    T* end() { return a_.data() + n_; }
+    const T* begin() const { return a_.data(); }
+    const T* end() const { return a_.data() + n_; }
+
+private:
+    ScratchArray<T> a_;
+    std::size_t n_ = 0;
 };
 
 // Room for n elements reserved in an empty std::vector, on transparent huge pages where the

@@ -8,6 +8,7 @@
 #include <malloc.h>
 #endif
 
+#include "../core/scratch.h"
 #include "filter_table.h"
 #include "pymeshlab_log.h"
 #include "stale_attributes.h"
@@ -107,14 +108,20 @@ std::map<std::string, QVariant> FilterFeatRegPlugin::apply(const QAction* action
     // its second thread's, held 150 MB after the filter at 2.4M vertices, which then added to the
     // peak of whatever ran next: meshlab_featreg.extract reading the results, 1159 -> 1070 MiB).
     // Not on smaller meshes, where the next filter's page faults on that memory cost more than it
-    // is worth (1.5 ms, 9% of stage 1 at 35K vertices).
+    // is worth (1.5 ms, 9% of stage 1 at 35K vertices). The blocks the core's scratch pool keeps
+    // (at most scratch_pool::kPoolMaxBytes, core/scratch.h) go back with it.
     constexpr int kTrimVertices = 1000000;
     struct ReturnFreedMemory {
         bool large;
         ~ReturnFreedMemory()
         {
 #if defined(__GLIBC__)
-            if (large) malloc_trim(0);
+            if (large) {
+                featreg::scratch_pool::clear();
+                malloc_trim(0);
+            }
+#else
+            if (large) featreg::scratch_pool::clear();
 #endif
         }
     } return_freed_memory{mm->cm.vn >= kTrimVertices};

@@ -57,15 +57,13 @@ MeshArrays read_mesh_arrays(const CMeshO& m)
     };
     // A mesh without deleted elements (as loaded): vertex i is m.vert[i], and the vertices and the
     // faces are copied at once, on two threads (a twentieth of stage 1 at 1M vertices on one:
-    // MeshLab's vertices and faces are large records). The deleted flags are read on the way, in
-    // case the counts do not match them; then the general pass takes over.
+    // MeshLab's vertices and faces are large records), into scratch arrays that the canonical
+    // order replaces. The deleted flags are read on the way, in case the counts do not match
+    // them; then the general pass takes over.
     const size_t nv = m.vert.size(), nf = m.face.size();
-    if (static_cast<size_t>(m.vn) != nv || static_cast<size_t>(m.fn) != nf) {
-        general();
-    } else {
-        a.V = huge_page_vector<double>(3 * nv);
-        a.vertex = huge_page_vector<int>(nv);
-        a.F = huge_page_vector<int>(3 * nf);
+    if (static_cast<size_t>(m.vn) == nv && static_cast<size_t>(m.fn) == nf) {
+        ScratchArray<double> V(3 * nv);
+        ScratchArray<int> F(3 * nf);
         bool deleted_vertex = false, deleted_face = false, missing = false;
         parallel_invoke(
             nv + nf >= static_cast<size_t>(kParallelMinimum) ? 2 : 1,
@@ -73,8 +71,7 @@ MeshArrays read_mesh_arrays(const CMeshO& m)
                 for (size_t i = 0; i < nv; ++i) {
                     deleted_vertex = deleted_vertex || m.vert[i].IsD();
                     const auto& p = m.vert[i].cP();
-                    for (int k = 0; k < 3; ++k) a.V[3 * i + k] = p[k];
-                    a.vertex[i] = static_cast<int>(i);
+                    for (int k = 0; k < 3; ++k) V[3 * i + k] = p[k];
                 }
             },
             [&]() {
@@ -84,17 +81,23 @@ MeshArrays read_mesh_arrays(const CMeshO& m)
                         const CVertexO* v = m.face[f].cV(k);
                         const std::ptrdiff_t i = v - base;
                         missing = missing || v == nullptr || i < 0 || i >= static_cast<std::ptrdiff_t>(nv);
-                        a.F[3 * f + k] = static_cast<int>(i);
+                        F[3 * f + k] = static_cast<int>(i);
                     }
                 }
             });
-        if (deleted_vertex || deleted_face) {
-            general();
-        } else if (missing) {
-            throw broken();
+        if (!deleted_vertex && !deleted_face) {
+            if (missing) throw broken();
+            CanonicalMesh c =
+                canonical_mesh(V.data(), static_cast<int>(nv), F.data(), static_cast<int>(nf), /*face_map=*/false);
+            a.V = std::move(c.V);
+            a.F = std::move(c.F);
+            a.vertex = std::move(c.vertex);  // canonical vertex i is m.vert[c.vertex[i]]
+            return a;
         }
     }
-    CanonicalMesh c = canonical_mesh(a.V, a.F);
+    general();
+    CanonicalMesh c = canonical_mesh(a.V.data(), static_cast<int>(a.vertex.size()), a.F.data(),
+                                     static_cast<int>(a.F.size() / 3), /*face_map=*/false);
     a.V = std::move(c.V);
     a.F = std::move(c.F);
     std::vector<int> vertex(c.vertex.size());
