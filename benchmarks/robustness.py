@@ -25,8 +25,8 @@ Runs ``meshlab_featreg.extract`` with default parameters (or ``--param name=valu
   region; with noise of 0.3 e, the selected area against the clean mesh's and their IoU
   (``--organic-noise 0.1,0.2,0.3`` adds other levels, under ``by_noise``).
 - **triangulation**: one surface in two triangulations or at two resolutions (registry meshes
-  and their quadric decimations too, with the default ball and with one ``radius`` for both): IoU
-  of the regions of each kind.
+  and their quadric decimations too, and the same meshes with half of their faces split in four,
+  with the default ball and with one ``radius`` for both): IoU of the regions of each kind.
 - **outliers**: a raw scan's outliers on bunny00 and lion-head (spikes of one vertex of 3 and 6 e,
   spikes of three vertices of 4 e, floating blobs of 12 vertices; sample_meshes/synthetic.py):
   regions and curves, the regions' IoU with the clean scan's, the spikes found and the vertices
@@ -403,18 +403,22 @@ def run_triangulation(params: dict[str, Any], quick: bool) -> list[dict[str, Any
             synthetic.remeshed(cv, cf, 0.9),
         )
     )
-    # A registry mesh and its decimation to half its faces, with the default ball (scale x each
+    # A registry mesh and its decimation to half its faces, and the same mesh with half of it
+    # tessellated twice as finely (the surface unchanged), each with the default ball (scale x each
     # mesh's own mean edge length) and with one radius for both (the original's).
     shared: dict[str, dict[str, Any]] = {}
     for mesh in ("lion-head", "man") if not quick else ("lion-head",):
         path = REGISTRY / f"{mesh}.off"
         if path.is_file():
             lv, lf = load(path)
-            pair = ((lv, lf), synthetic.decimated(lv, lf, 0.5))
-            pairs.append((f"{mesh}: original / decimated to 50%", *pair))
-            name = f"{mesh}: original / decimated to 50%, one radius"
-            pairs.append((name, *pair))
-            shared[name] = {"radius": 2.5 * analysis.mean_edge_length(lv, lf)}
+            for other, made in (
+                ("decimated to 50%", synthetic.decimated(lv, lf, 0.5)),
+                ("half refined", synthetic.half_refined(lv, lf)),
+            ):
+                pairs.append((f"{mesh}: original / {other}", (lv, lf), made))
+                name = f"{mesh}: original / {other}, one radius"
+                pairs.append((name, (lv, lf), made))
+                shared[name] = {"radius": 2.5 * analysis.mean_edge_length(lv, lf)}
     rows = []
     for name, (v1, f1), (v2, f2) in pairs:
         pair_params = {**params, **shared.get(name, {})}

@@ -355,6 +355,25 @@ def decimated(v: np.ndarray, f: np.ndarray, fraction: float = 0.5) -> Mesh:
     return np.array(m.vertex_matrix(), dtype=np.float64), np.array(m.face_matrix(), dtype=np.int32)
 
 
+def half_refined(v: np.ndarray, f: np.ndarray) -> Mesh:
+    """(v, f) with the faces whose three corners lie below the median x split in four at their
+    edges' midpoints (pymeshlab ``meshing_surface_subdivision_midpoint`` on those faces, which also
+    splits their neighbours where they share a split edge): the same surface, tessellated about
+    twice as finely on one side, as a scan merged from scans at two distances has it."""
+    import pymeshlab
+
+    v = np.asarray(v, dtype=np.float64)
+    ms = pymeshlab.MeshSet()
+    ms.add_mesh(pymeshlab.Mesh(v, np.asarray(f, dtype=np.int32)))
+    x = float(np.median(v[:, 0]))
+    ms.compute_selection_by_condition_per_face(condselect=f"(x0 < {x!r}) && (x1 < {x!r}) && (x2 < {x!r})")
+    ms.meshing_surface_subdivision_midpoint(
+        iterations=1, selected=True, threshold=pymeshlab.PercentageValue(0)
+    )
+    m = ms.current_mesh()
+    return np.array(m.vertex_matrix(), dtype=np.float64), np.array(m.face_matrix(), dtype=np.int32)
+
+
 def remeshed(v: np.ndarray, f: np.ndarray, edge_percent: float = 1.0, iterations: int = 10) -> Mesh:
     """An isotropic remesh of (v, f) by MeshLab's own filter (pymeshlab
     ``meshing_isotropic_explicit_remeshing``, creases of 30 degrees or more kept), with target
