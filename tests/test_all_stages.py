@@ -198,6 +198,29 @@ def _partition(labels: np.ndarray) -> set[frozenset[int]]:
     return {frozenset(np.flatnonzero(labels == r).tolist()) for r in np.unique(labels) if r >= 0}
 
 
+def _everything(ms: pymeshlab.MeshSet) -> list[np.ndarray]:
+    """The weights, selection, per-kind attributes and layers the all-stages filter left."""
+    m = ms.mesh(0)
+    out = [m.vertex_scalar_array().copy(), m.vertex_selection_array().copy(), *_layers(ms)]
+    for kind in ("convex", "concave"):
+        out += [id_attribute(ms, f"featreg_{kind}_{stage}") for stage in ("raw_region", "region", "curve")]
+    return out
+
+
+def test_results_do_not_depend_on_the_runs_before():
+    """The plugin keeps memory between runs for the next (core/scratch.h): a mesh gives the same
+    results, to the bit, after runs on a larger and a smaller mesh as on its first run."""
+    mesh = registry_mesh("lion-head")
+    first = load(mesh)
+    first.apply_filter(ALL)
+    for vertices, faces in (bumpy_sphere(6, subdivisions=6), bumpy_sphere(3, subdivisions=4)):
+        _mesh_set(vertices, faces).apply_filter(ALL)
+    again = load(mesh)
+    again.apply_filter(ALL)
+    for got, expected in zip(_everything(again), _everything(first), strict=True):
+        assert got.shape == expected.shape and np.array_equal(got, expected)
+
+
 def test_invariant_under_scaling_rotation_and_reordering():
     v, f = bumpy_sphere(5)
     ms = _mesh_set(v, f)

@@ -128,7 +128,7 @@ std::vector<int> morton_order(const double* V, int nv)
     // Every stage runs on the canonical numbering (canonical_order.h), which is this order: one
     // linear check then spares stage 1 a sort of the whole mesh, and the keys' memory (38 MB at
     // 2.4M vertices, while stage 1's pass over the edges runs beside it).
-    std::vector<int> order = huge_page_vector<int>(nv);
+    std::vector<int> order = scratch_pool::reused_vector<int>(nv);
     bool sorted = true;
     Key previous{nv > 0 ? code_of(0) : 0, 0};
     for (int v = 1; v < nv && sorted; ++v) {

@@ -38,7 +38,7 @@ std::vector<int> canonical_faces(int nv, const int* F, int nf, const int* rank, 
         int first, face;
     };
     // The faces renumbered, each from its smallest corner.
-    std::vector<int> R = huge_page_vector<int>(3 * static_cast<size_t>(nf));
+    std::vector<int> R = scratch_pool::reused_vector<int>(3 * static_cast<size_t>(nf));
     const int* in = F;
     parallel_ranges(nf, threads, [&](int lo, int hi) {
         for (int f = lo; f < hi; ++f) {
@@ -137,7 +137,7 @@ CanonicalMesh canonical_mesh(const double* V, int nv, const int* F, int nf, bool
     c.vertex = morton_order(V, nv);
     const int threads = machine_threads();
     ScratchArray<int> rank(nv);
-    c.V = huge_page_vector<double>(3 * static_cast<size_t>(nv));
+    c.V = scratch_pool::reused_vector<double>(3 * static_cast<size_t>(nv));
     parallel_ranges(nv, threads, [&](int lo, int hi) {
         for (int i = lo; i < hi; ++i) {
             const int v = c.vertex[i];

@@ -104,14 +104,110 @@ std::size_t kept_blocks()
     return p.blocks.size();
 }
 
+namespace {
+
+template <class T>
+struct VectorPool {
+    std::mutex mutex;
+    std::vector<std::vector<T>> kept;  // oldest first
+};
+
+template <class T>
+VectorPool<T>& vector_pool()
+{
+    static VectorPool<T>* const p = new VectorPool<T>;  // never destroyed, as the pool
+    return *p;
+}
+
+template <class T>
+bool keeps(std::size_t capacity)
+{
+    const std::size_t bytes = capacity * sizeof(T);
+    return kEnabled && bytes >= kPoolMinBytes && bytes <= kVectorMaxBytes;
+}
+
+}  // namespace
+
+template <class T>
+std::vector<T> reused_vector(std::size_t n)
+{
+    if (keeps<T>(n)) {
+        VectorPool<T>& p = vector_pool<T>();
+        std::vector<T> v;
+        {
+            const std::lock_guard<std::mutex> lock(p.mutex);
+            auto best = p.kept.end();
+            for (auto it = p.kept.begin(); it != p.kept.end(); ++it)
+                if (it->capacity() >= n && it->capacity() - n <= n / 4 &&
+                    (best == p.kept.end() || it->capacity() < best->capacity()))
+                    best = it;
+            if (best != p.kept.end()) {
+                v = std::move(*best);
+                p.kept.erase(best);
+            }
+        }
+        if (v.capacity() >= n) {
+            v.clear();
+            v.resize(n);
+            return v;
+        }
+    }
+    return huge_page_vector<T>(n);
+}
+
+template <class T>
+void recycle(std::vector<T>&& v)
+{
+    std::vector<T> gone = std::move(v);
+    if (!keeps<T>(gone.capacity())) return;
+    std::vector<T> oldest;  // freed outside the lock
+    VectorPool<T>& p = vector_pool<T>();
+    const std::lock_guard<std::mutex> lock(p.mutex);
+    p.kept.push_back(std::move(gone));
+    if (p.kept.size() > kVectorsPerType) {
+        oldest = std::move(p.kept.front());
+        p.kept.erase(p.kept.begin());
+    }
+}
+
+template std::vector<double> reused_vector<double>(std::size_t);
+template std::vector<int> reused_vector<int>(std::size_t);
+template void recycle<double>(std::vector<double>&&);
+template void recycle<int>(std::vector<int>&&);
+
+std::size_t kept_vectors()
+{
+    std::size_t n = 0;
+    {
+        VectorPool<double>& p = vector_pool<double>();
+        const std::lock_guard<std::mutex> lock(p.mutex);
+        n += p.kept.size();
+    }
+    VectorPool<int>& p = vector_pool<int>();
+    const std::lock_guard<std::mutex> lock(p.mutex);
+    return n + p.kept.size();
+}
+
 void clear()
 {
     std::vector<std::pair<void*, std::size_t>> blocks;
+    std::vector<std::vector<double>> doubles;
+    std::vector<std::vector<int>> ints;
     {
         Pool& p = pool();
         const std::lock_guard<std::mutex> lock(p.mutex);
         blocks.swap(p.blocks);
         p.bytes = 0;
+    }
+    {
+        VectorPool<double>& p = vector_pool<double>();
+        const std::lock_guard<std::mutex> lock(p.mutex);
+        doubles.swap(p.kept);
+    }
+    {
+        VectorPool<int>& p = vector_pool<int>();
+        const std::lock_guard<std::mutex> lock(p.mutex);
+        ints.swap(p.kept);
     }
     for (const auto& b : blocks) ::operator delete(b.first);
 }

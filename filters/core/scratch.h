@@ -9,11 +9,14 @@
 // array took a larger kept mapping whole: at 662K vertices they made 170 MB of the all-stages
 // filter's peak memory (697 MB against 528 without them, the loaded mesh 216).
 //
-// Smaller arrays, from the heap, are kept for reuse instead (scratch_pool below), a few MB in all:
-// on a small mesh they are most of a filter's memory, and the heap gave them back to the system
-// when they were freed (glibc returns the top of its heap beyond a threshold of a few MB), so that
-// every run of a filter paid their page faults again (at 35K vertices some 2,000 a run, a sixth of
-// stage 1's time on the machine we measured).
+// Smaller arrays, from the heap, are kept for reuse instead (scratch_pool below), and so are the
+// vectors of the mesh in its canonical order that every filter reads: on a small mesh they are
+// most of a filter's memory, and the heap gave them back to the system when they were freed (glibc
+// returns the top of its heap beyond a threshold of a few MB), so that every run of a filter paid
+// their page faults again (at 35K vertices some 2,450 a stage 1 run, 14% of its processor time in
+// the kernel on the machine we measured; 45 with the pool). What the pool keeps stays with the
+// process between runs: at most kPoolMaxBytes of blocks and kVectorsPerType vectors of each type
+// below kVectorMaxBytes.
 #pragma once
 
 #include <cstddef>
@@ -48,7 +51,7 @@ void give(void* block, std::size_t capacity);
 // The bytes and blocks kept now.
 std::size_t kept_bytes();
 std::size_t kept_blocks();
-// Frees every kept block.
+// Frees every kept block, and the vectors recycle() keeps (below).
 void clear();
 }  // namespace scratch_pool
 
@@ -236,5 +239,23 @@ std::vector<T> huge_page_vector(std::size_t n)
     v.resize(n);
     return v;
 }
+
+// std::vectors whose memory is kept for reuse as the scratch pool keeps its blocks: for the arrays
+// of the mesh in its canonical order, which every filter reads and frees (read_mesh_arrays in the
+// plugin). reused_vector<T>(n) is n value-initialised elements on the memory of a vector given back
+// by recycle() of about that capacity (up to a quarter more), where one is kept, else
+// huge_page_vector<T>(n). recycle() keeps a vector of kPoolMinBytes up to kVectorMaxBytes,
+// at most kVectorsPerType of each type (the oldest go beyond), and frees any other. T is double
+// or int. Thread-safe; off in builds with AddressSanitizer, as the pool.
+namespace scratch_pool {
+constexpr std::size_t kVectorMaxBytes = std::size_t(4) << 20;
+constexpr std::size_t kVectorsPerType = 2;
+template <class T>
+std::vector<T> reused_vector(std::size_t n);
+template <class T>
+void recycle(std::vector<T>&& v);
+// The vectors kept now (both types).
+std::size_t kept_vectors();
+}  // namespace scratch_pool
 
 }  // namespace featreg

@@ -18,6 +18,13 @@
 
 namespace featreg {
 
+MeshArrays::~MeshArrays()
+{
+    scratch_pool::recycle(std::move(V));
+    scratch_pool::recycle(std::move(F));
+    scratch_pool::recycle(std::move(vertex));
+}
+
 MeshArrays read_mesh_arrays(const CMeshO& m)
 {
     MeshArrays a;

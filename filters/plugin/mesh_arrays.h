@@ -21,6 +21,13 @@ struct MeshArrays {
     // copy would hold 4 bytes a vertex through every stage.
     std::vector<int> compact;
     int compact_index(size_t i) const { return compact.empty() ? vertex[i] : compact[i]; }
+
+    MeshArrays() = default;
+    MeshArrays(MeshArrays&&) = default;
+    MeshArrays& operator=(MeshArrays&&) = default;
+    // Gives V, F and vertex back for the next read_mesh_arrays (scratch_pool::recycle: on a
+    // 35K-vertex mesh they took some 400 of the 450 page faults left in a stage 1 run).
+    ~MeshArrays();
 };
 
 // Reads the live vertices and faces of m. Faces that reference a deleted vertex are a broken mesh

@@ -146,3 +146,37 @@ TEST(ScratchList, FillsFromTheFront)
     EXPECT_TRUE(x.empty());
     EXPECT_EQ(x.begin(), nullptr);
 }
+
+TEST(ScratchPool, RecycledVectorsServeTheNextOfTheirSizeZeroed)
+{
+    scratch_pool::clear();
+    const std::size_t n = 100000;  // 800 KB of doubles
+    std::vector<double> v = scratch_pool::reused_vector<double>(n);
+    ASSERT_EQ(v.size(), n);
+    for (std::size_t i = 0; i < n; ++i) ASSERT_EQ(v[i], 0.0);
+    for (std::size_t i = 0; i < n; ++i) v[i] = 1.0 + static_cast<double>(i);
+    const double* memory = v.data();
+    scratch_pool::recycle(std::move(v));
+    if (!scratch_pool::enabled()) {
+        EXPECT_EQ(scratch_pool::kept_vectors(), 0u);
+        return;
+    }
+    EXPECT_EQ(scratch_pool::kept_vectors(), 1u);
+    std::vector<int> other = scratch_pool::reused_vector<int>(2 * n);  // another type: a new vector
+    EXPECT_EQ(scratch_pool::kept_vectors(), 1u);
+    std::vector<double> small = scratch_pool::reused_vector<double>(n / 2);  // too small for it
+    EXPECT_NE(small.data(), memory);
+    std::vector<double> again = scratch_pool::reused_vector<double>(n - 100);
+    EXPECT_EQ(again.data(), memory);
+    ASSERT_EQ(again.size(), n - 100);
+    for (std::size_t i = 0; i < again.size(); ++i) ASSERT_EQ(again[i], 0.0) << i;  // value-initialised
+    EXPECT_EQ(scratch_pool::kept_vectors(), 0u);
+    // At most kVectorsPerType of a type are kept, none too small or too large.
+    for (std::size_t k = 0; k < 2 * scratch_pool::kVectorsPerType; ++k)
+        scratch_pool::recycle(std::vector<int>(100000 + 1000 * k));
+    scratch_pool::recycle(std::vector<int>(10));
+    scratch_pool::recycle(std::vector<int>(scratch_pool::kVectorMaxBytes / sizeof(int) + 1));
+    EXPECT_EQ(scratch_pool::kept_vectors(), scratch_pool::kVectorsPerType);
+    scratch_pool::clear();
+    EXPECT_EQ(scratch_pool::kept_vectors(), 0u);
+}
