@@ -1,6 +1,7 @@
 #include "scratch.h"
 
 #include <algorithm>
+#include <atomic>
 #include <mutex>
 #include <utility>
 
@@ -29,6 +30,8 @@ struct Pool {
     std::vector<std::pair<void*, std::size_t>> blocks;
     std::size_t bytes = 0;
 };
+
+std::atomic<std::ptrdiff_t> mapped_bytes{0};
 
 // Never destroyed: an array released during the process's exit still finds it.
 Pool& pool()
@@ -66,10 +69,16 @@ void* take(std::size_t bytes, std::size_t& capacity)
     return ::operator new(bytes);
 }
 
+void count_mapped(std::ptrdiff_t bytes)
+{
+    mapped_bytes.fetch_add(bytes, std::memory_order_relaxed);
+}
+
 void give(void* block, std::size_t capacity)
 {
     if (!block) return;
-    if (!kEnabled || capacity > kPoolMaxBytes) {
+    if (!kEnabled || capacity > kPoolMaxBytes ||
+        mapped_bytes.load(std::memory_order_relaxed) >= static_cast<std::ptrdiff_t>(kLargeRunBytes)) {
         ::operator delete(block);
         return;
     }

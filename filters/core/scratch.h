@@ -36,12 +36,18 @@ namespace featreg {
 // kPoolMinBytes bytes goes to the pool when its array is released and serves the next array of its
 // size up to a quarter less (the arrays of a run on the same mesh come back with the same sizes);
 // the pool keeps at most kPoolMaxBytes bytes and kPoolMaxBlocks blocks, and frees the oldest
-// beyond. The memory it keeps stays with the process between runs (at most kPoolMaxBytes).
+// beyond. The memory it keeps stays with the process between runs (at most kPoolMaxBytes). While
+// kLargeRunBytes or more of mapped scratch arrays are live (a large mesh, whose own arrays are
+// mappings and whose page faults the blocks would save little of), released blocks are freed
+// instead: kept, they added some 10 MiB to the all-stages filter's peak at 2.4M vertices.
 // Thread-safe. Off in builds with AddressSanitizer, which then sees every block freed.
 namespace scratch_pool {
 constexpr std::size_t kPoolMinBytes = std::size_t(64) << 10;
 constexpr std::size_t kPoolMaxBytes = std::size_t(16) << 20;
 constexpr std::size_t kPoolMaxBlocks = 64;
+constexpr std::size_t kLargeRunBytes = std::size_t(64) << 20;
+// The bytes of the mapped scratch arrays, as ScratchArray maps (bytes > 0) and unmaps them (< 0).
+void count_mapped(std::ptrdiff_t bytes);
 // Whether blocks are kept (false under AddressSanitizer).
 bool enabled();
 // A block of at least `bytes` bytes, kept or new; `capacity` gets its size (to give it back).
@@ -74,6 +80,7 @@ public:
         if (bytes_ >= (std::size_t(4) << 20)) {
             void* p = mmap(nullptr, bytes_, PROT_READ | PROT_WRITE, MAP_PRIVATE | MAP_ANONYMOUS, -1, 0);
             if (p == MAP_FAILED) throw std::bad_alloc();
+            scratch_pool::count_mapped(static_cast<std::ptrdiff_t>(bytes_));
             // A hint: ignored where huge pages are off.
             madvise(p, bytes_, use == Use::Dense ? MADV_HUGEPAGE : MADV_NOHUGEPAGE);
             data_ = static_cast<T*>(p);
@@ -147,7 +154,10 @@ public:
         if (storage_ == Storage::Mapped) {
             const std::size_t page = static_cast<std::size_t>(sysconf(_SC_PAGESIZE));  // a huge page is split
             const std::size_t keep = (n * sizeof(T) + page - 1) / page * page;
-            if (keep < bytes_ && munmap(reinterpret_cast<char*>(data_) + keep, bytes_ - keep) == 0) bytes_ = keep;
+            if (keep < bytes_ && munmap(reinterpret_cast<char*>(data_) + keep, bytes_ - keep) == 0) {
+                scratch_pool::count_mapped(-static_cast<std::ptrdiff_t>(bytes_ - keep));
+                bytes_ = keep;
+            }
         }
 #endif
         n_ = n;
@@ -160,6 +170,7 @@ public:
             case Storage::Mapped:
 #if defined(__linux__)
                 munmap(data_, bytes_);
+                scratch_pool::count_mapped(-static_cast<std::ptrdiff_t>(bytes_));
 #endif
                 break;
             case Storage::Pooled:

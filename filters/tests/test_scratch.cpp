@@ -180,3 +180,21 @@ TEST(ScratchPool, RecycledVectorsServeTheNextOfTheirSizeZeroed)
     scratch_pool::clear();
     EXPECT_EQ(scratch_pool::kept_vectors(), 0u);
 }
+
+TEST(ScratchPool, NothingKeptWhileALargeRunsArraysAreMapped)
+{
+    scratch_pool::clear();
+    {
+        ScratchArray<char> large(scratch_pool::kLargeRunBytes);  // a mapping of its own
+        ScratchArray<double> block(100000);
+        block[0] = 1.0;
+        large[0] = 1;
+    }  // block released first, while `large` is mapped
+    EXPECT_EQ(scratch_pool::kept_blocks(), 0u);
+    {
+        ScratchArray<double> block(100000);
+        block[0] = 1.0;
+    }
+    EXPECT_EQ(scratch_pool::kept_blocks(), scratch_pool::enabled() ? 1u : 0u);
+    scratch_pool::clear();
+}
