@@ -40,6 +40,17 @@ Pool& pool()
     return *p;
 }
 
+// Of the kept items [first, last), the one of the smallest size(item) in [n, n + n / 4] (a smaller
+// request does not take a larger block whole), else last.
+template <class It, class Size>
+It best_fit(It first, It last, std::size_t n, Size size)
+{
+    It best = last;
+    for (It it = first; it != last; ++it)
+        if (size(*it) >= n && size(*it) - n <= n / 4 && (best == last || size(*it) < size(*best))) best = it;
+    return best;
+}
+
 }  // namespace
 
 bool enabled()
@@ -52,11 +63,7 @@ void* take(std::size_t bytes, std::size_t& capacity)
     if (kEnabled) {
         Pool& p = pool();
         const std::lock_guard<std::mutex> lock(p.mutex);
-        auto best = p.blocks.end();
-        for (auto it = p.blocks.begin(); it != p.blocks.end(); ++it)
-            if (it->second >= bytes && it->second - bytes <= bytes / 4 &&
-                (best == p.blocks.end() || it->second < best->second))
-                best = it;
+        const auto best = best_fit(p.blocks.begin(), p.blocks.end(), bytes, [](const auto& b) { return b.second; });
         if (best != p.blocks.end()) {
             void* block = best->first;
             capacity = best->second;
@@ -145,11 +152,8 @@ std::vector<T> reused_vector(std::size_t n)
         std::vector<T> v;
         {
             const std::lock_guard<std::mutex> lock(p.mutex);
-            auto best = p.kept.end();
-            for (auto it = p.kept.begin(); it != p.kept.end(); ++it)
-                if (it->capacity() >= n && it->capacity() - n <= n / 4 &&
-                    (best == p.kept.end() || it->capacity() < best->capacity()))
-                    best = it;
+            const auto best =
+                best_fit(p.kept.begin(), p.kept.end(), n, [](const std::vector<T>& k) { return k.capacity(); });
             if (best != p.kept.end()) {
                 v = std::move(*best);
                 p.kept.erase(best);
